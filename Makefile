@@ -1,0 +1,120 @@
+# fiberfluid: plain GNU Makefile.
+#   make                 build/libfiberfluid.a and build/libfiberfluid.so (soname libfiberfluid.so.0)
+#   make test            install missing dependencies, build and run the Check suites
+#   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
+#   make examples demo bench install PREFIX=...
+#   make SUITESPARSE=0   build without SuiteSparse
+
+PREFIX     ?= /usr/local
+CC         ?= cc
+SANITIZE   ?= 0
+SUITESPARSE ?= 1
+
+VERSION    := 0.1.0
+SOMAJOR    := 0
+
+ifeq ($(SANITIZE),1)
+BUILD      ?= build/san
+OPT        := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+LDSAN      := -fsanitize=address,undefined
+else
+BUILD      ?= build
+OPT        := -O2 -g
+LDSAN      :=
+endif
+
+WARN       := -std=c99 -Wall -Wextra -Wpedantic -Werror
+CFLAGS_ALL := $(WARN) $(OPT) -fPIC -fvisibility=hidden -Iinclude -Isrc $(CFLAGS)
+LIBS       := -lm
+
+SRC        := $(wildcard src/*.c)
+OBJ        := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC))
+HDR        := $(wildcard include/*.h include/fiberfluid/*.h src/*.h)
+
+STATIC     := $(BUILD)/libfiberfluid.a
+SHARED     := $(BUILD)/libfiberfluid.so.$(VERSION)
+
+TEST_SRC   := $(wildcard tests/*.c)
+TEST_OBJ   := $(patsubst tests/%.c,$(BUILD)/tests/%.o,$(TEST_SRC))
+TEST_BIN   := $(BUILD)/tests/fbf-tests
+CHECK_LIBS  = $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -pthread)
+
+EXAMPLES   := $(patsubst examples/%.c,$(BUILD)/examples/%,$(filter-out examples/svg.c,$(wildcard examples/*.c)))
+BENCH_BIN  := $(BUILD)/bench/fbf-bench
+BENCH_SRC  := $(wildcard bench/*.c)
+BENCH_LIBS := -lopenblas -llapacke
+
+.PHONY: all lib test check examples demo bench deps deps-bench install clean
+all: lib
+lib: $(STATIC) $(BUILD)/libfiberfluid.so
+
+$(BUILD)/obj/%.o: src/%.c $(HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(STATIC): $(OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(SHARED): $(OBJ)
+	$(CC) -shared -Wl,-soname,libfiberfluid.so.$(SOMAJOR) $(LDSAN) $(LDFLAGS) -o $@ $^ $(LIBS)
+
+$(BUILD)/libfiberfluid.so: $(SHARED)
+	ln -sf libfiberfluid.so.$(VERSION) $(BUILD)/libfiberfluid.so.$(SOMAJOR)
+	ln -sf libfiberfluid.so.$(VERSION) $@
+
+deps:
+	@sh scripts/deps.sh
+
+deps-bench:
+	@sh scripts/deps.sh --bench
+
+# Tests may include private headers from src/ and link the static library.
+$(BUILD)/tests/%.o: tests/%.c $(HDR) $(wildcard tests/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Itests -c $< -o $@
+
+$(TEST_BIN): $(TEST_OBJ) $(STATIC)
+	$(CC) $(LDSAN) $(LDFLAGS) -o $@ $(TEST_OBJ) $(STATIC) $(CHECK_LIBS) $(LIBS) -lpthread
+
+# FBF_MESHES: where the public test meshes are (../shared/meshes beside the checkout).
+FBF_MESHES ?= $(abspath ../shared/meshes)
+test check: deps
+	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
+	FBF_MESHES=$(FBF_MESHES) FBF_BUILD=$(BUILD) $(TEST_BIN)
+
+$(BUILD)/examples/%: examples/%.c examples/svg.c examples/svg.h $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iexamples $(LDSAN) -o $@ $< examples/svg.c $(STATIC) $(LIBS)
+
+examples: $(EXAMPLES)
+
+demo: deps
+	@$(MAKE) --no-print-directory $(BUILD)/examples/sphere
+	$(BUILD)/examples/sphere out
+
+$(BENCH_BIN): $(BENCH_SRC) $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -O3 -o $@ $(BENCH_SRC) $(STATIC) $(BENCH_LIBS) $(LIBS)
+
+bench: deps-bench
+	@$(MAKE) --no-print-directory $(BENCH_BIN)
+	FBF_MESHES=$(FBF_MESHES) $(BENCH_BIN)
+
+$(BUILD)/fiberfluid.pc: Makefile
+	@mkdir -p $(dir $@)
+	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fiberfluid\nDescription: soft tissue as elastic fibers filled with fluid (Costa method)\nVersion: %s\nLibs: -L$${libdir} -lfiberfluid\nLibs.private: %s\nCflags: -I$${includedir}\n' \
+	    '$(PREFIX)' '$(VERSION)' '$(LIBS)' > $@
+
+install: lib $(BUILD)/fiberfluid.pc
+	install -d $(DESTDIR)$(PREFIX)/include/fiberfluid $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 include/fiberfluid.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/fiberfluid/*.h $(DESTDIR)$(PREFIX)/include/fiberfluid/
+	install -m 644 $(STATIC) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(SHARED) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libfiberfluid.so.$(SOMAJOR)
+	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libfiberfluid.so
+	install -m 644 $(BUILD)/fiberfluid.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+
+clean:
+	rm -rf build

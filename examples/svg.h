@@ -1,0 +1,13 @@
+/* A small SVG writer for the examples: two views of a triangle mesh side by side (rest and
+ * deformed), triangles drawn back to front (painter's algorithm), coloured by the displacement
+ * magnitude of their vertices, with a colour bar. Uses only the C standard library. */
+#ifndef FBF_EXAMPLE_SVG_H
+#define FBF_EXAMPLE_SVG_H
+
+/* rest, deformed: 3*vertex_count doubles; triangles: 3*triangle_count 0-based indices.
+ * view: direction the camera looks along (need not be unit). Returns 0 on success. */
+int svg_write_pair(const char *path, const char *title, int vertex_count, const double *rest,
+                   const double *deformed, int triangle_count, const int *triangles,
+                   const double view[3]);
+
+#endif

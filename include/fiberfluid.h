@@ -1,0 +1,198 @@
+/*
+ * fiberfluid: soft tissue as a closed surface of elastic fibers filled with incompressible fluid
+ * (the Costa method; Sardinha, Oyama, Maroja and Costa, Source Code Biol. Med. 11:7, 2016).
+ *
+ * Conventions of this header (the host ABI):
+ * - Every index is 0-based: vertex v is positions[3v..3v+2], triangle t is triangles[3t..3t+2].
+ *   (The paper layer, <fiberfluid/paper.h>, is 1-based like the paper.)
+ * - Units are the caller's, but consistent: with lengths in m, forces in kN and Young's modulus in
+ *   kPa, the density is in t/m^3 (the paper's sphere uses 1 for water).
+ * - Every call that can fail returns an fbf_status. On failure the body is exactly as it was
+ *   before the call, and fbf_body_last_error() names what was wrong.
+ * - fiberfluid has no global mutable state: distinct bodies may be used from distinct threads at
+ *   the same time; one body must not be used by two threads at once.
+ * - Memory: every allocation that fiberfluid itself makes for a body goes through the body's
+ *   allocator. SuiteSparse and libccd, where used, keep their own process-wide allocators.
+ * - Nothing in the library prints, exits or aborts.
+ */
+#ifndef FIBERFLUID_H
+#define FIBERFLUID_H
+
+#include <stddef.h>
+
+#define FBF_VERSION_MAJOR 0
+#define FBF_VERSION_MINOR 1
+#define FBF_VERSION_PATCH 0
+#define FBF_VERSION_STRING "0.1.0"
+/* Single number for compile-time comparisons: major*10000 + minor*100 + patch. */
+#define FBF_VERSION_NUMBER (FBF_VERSION_MAJOR * 10000 + FBF_VERSION_MINOR * 100 + FBF_VERSION_PATCH)
+
+#if defined(_WIN32) && defined(FBF_BUILD_SHARED)
+#define FBF_EXPORT __declspec(dllexport)
+#elif defined(_WIN32) && defined(FBF_USE_SHARED)
+#define FBF_EXPORT __declspec(dllimport)
+#elif defined(__GNUC__)
+#define FBF_EXPORT __attribute__((visibility("default")))
+#else
+#define FBF_EXPORT
+#endif
+
+#ifdef __cplusplus
+#define FBF_API extern "C" FBF_EXPORT
+#else
+#define FBF_API extern FBF_EXPORT
+#endif
+
+/* Status of every call. 0 is success, every other value an error. New codes are only appended. */
+typedef enum fbf_status {
+    FBF_OK = 0,
+    FBF_E_INVALID_ARGUMENT, /* NULL pointer, count or index out of range, non-positive constant */
+    FBF_E_NOMEM,            /* an allocation failed; nothing leaked, nothing changed */
+    FBF_E_BAD_MESH,         /* open, degenerate, repeated or inward-oriented triangles */
+    FBF_E_SINGULAR,         /* no solution: too few fixed degrees of freedom (rigid motion) */
+    FBF_E_NOT_FINITE,       /* NaN or infinity in an input or a result */
+    FBF_E_IO,               /* a file could not be read or written, or does not parse */
+    FBF_E_UNSUPPORTED       /* asked for something this build does not have */
+} fbf_status;
+
+/* Run-time version: FBF_VERSION_NUMBER of the library actually linked. */
+FBF_API int fbf_version(void);
+/* A fixed English sentence for a status; never NULL. */
+FBF_API const char *fbf_status_string(fbf_status status);
+
+/* Allocator: alloc(size, user) returns NULL on failure; free(NULL, user) must be harmless. */
+typedef struct fbf_allocator {
+    void *(*alloc)(size_t size, void *user);
+    void (*free)(void *ptr, void *user);
+    void *user;
+} fbf_allocator;
+
+/* ---------------------------------------------------------------------------------------------
+ * Meshes (0-based). An fbf_mesh owns its arrays; release it with fbf_mesh_free().
+ */
+typedef struct fbf_mesh {
+    int vertex_count;
+    double *positions;  /* size 3*vertex_count: x0 y0 z0 x1 ... */
+    int triangle_count;
+    int *triangles;     /* size 3*triangle_count, counter-clockwise seen from outside */
+    fbf_allocator allocator; /* what allocated the arrays (copied from the call that made it) */
+} fbf_mesh;
+
+/* Reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
+ * negative (relative) indices, polygons fanned into triangles (v0, vi, vi+1); other lines
+ * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept.
+ * allocator: NULL for malloc/free. error: NULL or a buffer of error_size bytes that receives a
+ * message naming the line of a parse error. On failure *out is left zeroed. */
+FBF_API fbf_status fbf_mesh_load_obj(const char *path, const fbf_allocator *allocator,
+                                     fbf_mesh *out, char *error, size_t error_size);
+/* Writes `v` and `f` lines (1-based, as OBJ wants). */
+FBF_API fbf_status fbf_mesh_save_obj(const char *path, const fbf_mesh *mesh);
+/* Releases the arrays and zeroes the struct. NULL or an already freed mesh is a no-op. */
+FBF_API void fbf_mesh_free(fbf_mesh *mesh);
+
+/* Generators (all outward oriented, vertices on a sphere of the given radius about the origin). */
+FBF_API fbf_status fbf_mesh_octahedron(double radius, const fbf_allocator *allocator,
+                                       fbf_mesh *out);
+FBF_API fbf_status fbf_mesh_icosahedron(double radius, const fbf_allocator *allocator,
+                                        fbf_mesh *out);
+/* The icosahedron subdivided `subdivisions` times (each triangle into four), vertices pushed onto
+ * the sphere: 0 -> 12 vertices, 1 -> 42, 2 -> 162, 3 -> 642, 4 -> 2562, 5 -> 10242. */
+FBF_API fbf_status fbf_mesh_icosphere(int subdivisions, double radius,
+                                      const fbf_allocator *allocator, fbf_mesh *out);
+
+/* A dome on a flat base (a breast on the chest wall): the base is the disc z = 0 of the given
+ * radius, the dome rises to z = height along r = radius cos(phi), z = height sin(phi). segments
+ * (>= 3) vertices around, rings (>= 2) bands from the rim to the apex and from the rim to the
+ * centre: segments*(2 rings - 1) + 2 vertices and 2 segments (2 rings - 1) triangles
+ * (18 and 6 give 200 and 396, the paper's breast size). Base vertices are those with z == 0. */
+FBF_API fbf_status fbf_mesh_dome(int segments, int rings, double radius, double height,
+                                 const fbf_allocator *allocator, fbf_mesh *out);
+
+/* ---------------------------------------------------------------------------------------------
+ * Bodies.
+ */
+typedef struct fbf_body fbf_body; /* opaque */
+
+typedef enum fbf_mode {
+    FBF_MODE_LINEAR,   /* matrix from the rest shape, factored once; each step back-substitutes */
+    FBF_MODE_NONLINEAR /* matrix rebuilt from the current shape and refactored every increment */
+} fbf_mode;
+
+/* Axis bits for fbf_body_fix. */
+#define FBF_AXIS_X 1u
+#define FBF_AXIS_Y 2u
+#define FBF_AXIS_Z 4u
+#define FBF_AXIS_ALL 7u
+
+/* Young's modulus of one fiber as a function of its strain (nonlinear mode).
+ * young0: the def's Y_d for the direction being assembled; strain: (length - rest) / rest of the
+ * fiber in the current shape; user: the def's young_law_user. Must return a finite value > 0. */
+typedef double (*fbf_young_law)(double young0, double strain, void *user);
+
+typedef struct fbf_body_def {
+    int vertex_count;          /* >= 4 */
+    const double *positions;   /* size 3*vertex_count, copied at create */
+    int triangle_count;        /* >= 4 */
+    const int *triangles;      /* size 3*triangle_count, 0-based, counter-clockwise from outside */
+    double young[3];           /* Y_x, Y_y, Y_z of the bulk fibers (Eq. 6), > 0; default 1 */
+    double surface_tension;    /* gamma of the surface fibers (Eq. 7), >= 0; default 0 */
+    double density;            /* rho of the fluid, >= 0; default 1 */
+    fbf_mode mode;             /* default FBF_MODE_LINEAR */
+    const fbf_allocator *allocator; /* NULL: malloc/free; pointed-to struct must outlive the body */
+    /* Nonlinear mode only: NULL keeps Y constant. fbf_young_exponential is built in. */
+    fbf_young_law young_law;
+    void *young_law_user;      /* passed to young_law; for fbf_young_exponential a double *alpha */
+    double fixed_stiffness;    /* diagonal given to a fixed degree of freedom; default 1e9 (paper) */
+    int internal_cookie;       /* set by fbf_default_body_def(); leave it alone */
+} fbf_body_def;
+
+/* Y = young0 * exp(alpha * strain), alpha = *(const double *)user (soft-tissue exponential law). */
+FBF_API double fbf_young_exponential(double young0, double strain, void *user);
+
+/* Defaults documented per field above. Always start from this. */
+FBF_API fbf_body_def fbf_default_body_def(void);
+
+/* Validates the def and makes a body at rest. On failure *out is NULL and, when error is not
+ * NULL, error[0..error_size-1] receives a message naming the bad vertex, face or edge. */
+FBF_API fbf_status fbf_body_create(const fbf_body_def *def, fbf_body **out);
+FBF_API fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *error,
+                                      size_t error_size);
+/* NULL is a no-op. */
+FBF_API void fbf_body_destroy(fbf_body *body);
+
+/* Fixes (axes bits set) or frees (axes = 0) each direction of a vertex. Refactors at next step. */
+FBF_API fbf_status fbf_body_fix(fbf_body *body, int vertex, unsigned axes);
+/* Target acceleration of the fluid (gravity), reached over the next fbf_body_step. */
+FBF_API fbf_status fbf_body_set_acceleration(fbf_body *body, const double a[3]);
+/* Target contact force on a vertex, reached over the next fbf_body_step. */
+FBF_API fbf_status fbf_body_set_force(fbf_body *body, int vertex, const double f[3]);
+/* Target displacement (from the rest position) of a vertex's fixed axes: a moving support,
+ * reached over the next fbf_body_step. Components on axes that are not fixed must be 0. */
+FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const double d[3]);
+/* Moves the loads from what has been applied to the targets in `increments` equal increments
+ * (>= 1), each one solved on the current shape (NOTES.md, "Loading in steps"). */
+FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
+/* Back to the rest shape with no load applied and no targets (fixes are kept). */
+FBF_API fbf_status fbf_body_reset(fbf_body *body);
+
+FBF_API int fbf_body_vertex_count(const fbf_body *body);
+FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
+FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
+FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
+FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
+/* S_i of the current shape (Eq. 1-2), 3*N doubles. */
+FBF_API fbf_status fbf_body_get_vertex_areas(const fbf_body *body, double *xyz);
+FBF_API double fbf_body_pressure(const fbf_body *body); /* accumulated P; NaN for NULL */
+FBF_API double fbf_body_volume(const fbf_body *body);   /* enclosed volume now; NaN for NULL */
+/* Message about the last failed call on this body ("" after a success). Never NULL. */
+FBF_API const char *fbf_body_last_error(const fbf_body *body);
+
+/* Wall-clock seconds spent in the last fbf_body_step, summed over its increments. */
+typedef struct fbf_timings {
+    double assembly; /* building the matrix and right-hand sides */
+    double factor;   /* factorizations */
+    double solve;    /* back-substitutions and updates */
+} fbf_timings;
+FBF_API fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out);
+
+#endif /* FIBERFLUID_H */

@@ -1,0 +1,184 @@
+/* The paper's system: matrix_A (Eq. 3-7 and the boundary conditions) and vector_B (Eq. 4). */
+#include "fiberfluid/paper.h"
+#include "internal.h"
+
+#include <math.h>
+
+static double distance(const fbf_paper *p, int i, int j)
+{
+    double dx = p->X[i] - p->X[j], dy = p->Y[i] - p->Y[j];
+    double dz = p->Dim == 3 ? p->Z[i] - p->Z[j] : 0.0;
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+static double rest_distance(const fbf_paper *p, int i, int j)
+{
+    double dx = p->X0[i] - p->X0[j], dy = p->Y0[i] - p->Y0[j];
+    double dz = p->Dim == 3 ? p->Z0[i] - p->Z0[j] : 0.0;
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/* Young's modulus of fiber ij in each direction: Y_d, or the strain law of Y_d. */
+static fbf_status fiber_young(const fbf_paper *p, int i, int j, double length, double Yd[3])
+{
+    const double Y[3] = {p->Yx, p->Yy, p->Yz};
+    double strain;
+    int d;
+    for (d = 0; d < 3; d++) Yd[d] = Y[d];
+    if (!p->YoungLaw) return FBF_OK;
+    strain = length / rest_distance(p, i, j) - 1.0;
+    for (d = 0; d < p->Dim; d++) {
+        Yd[d] = p->YoungLaw(Y[d], strain, p->YoungUser);
+        if (!fbf__is_finite(Yd[d])) return FBF_E_NOT_FINITE;
+        if (!(Yd[d] > 0.0)) return FBF_E_INVALID_ARGUMENT;
+    }
+    return FBF_OK;
+}
+
+/* Adds stiffness w between unknowns of vertices i and j in direction d (row i only). */
+static void add_spring(fbf_paper *p, int d, int i, int j, double w)
+{
+    int ri = i + d * p->NVertex, rj = j + d * p->NVertex;
+    p->A[ri][ri] += w;
+    p->A[ri][rj] -= w;
+}
+
+/* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
+ * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle). */
+static fbf_status add_bulk_fibers(fbf_paper *p, int i)
+{
+    const double norm = 2.0 * (p->NVertex - 1);
+    int j, d;
+    for (j = 1; j <= p->NVertex; j++) {
+        double length, base, Yd[3];
+        fbf_status st;
+        if (j == i) continue;
+        length = distance(p, i, j);
+        if (!(length > 0.0)) return FBF_E_BAD_MESH; /* two vertices at one place */
+        if ((st = fiber_young(p, i, j, length, Yd)) != FBF_OK) return st;
+        base = (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) / (norm * length);
+        for (d = 0; d < p->Dim; d++) add_spring(p, d, i, j, Yd[d] * base);
+    }
+    return FBF_OK;
+}
+
+/* Whether vertex j is on a face Shared[i][1..before-1] (so edge ij was counted already). */
+static int seen_before(const fbf_paper *p, int i, int before, int j)
+{
+    int kk, c;
+    for (kk = 1; kk < before; kk++)
+        for (c = 1; c <= p->Dim; c++)
+            if (p->V[c][p->Shared[i][kk]] == j) return 1;
+    return 0;
+}
+
+/* Eq. 7: g_ik = gamma (|S_i| + |S_k|) / (2 |s_i - s_k|^2) for every mesh edge ik, once. */
+static void add_surface_fibers(fbf_paper *p, int i)
+{
+    int kk, c, d;
+    for (kk = 1; kk <= p->NFacesSharingVertex[i]; kk++) {
+        int face = p->Shared[i][kk];
+        for (c = 1; c <= p->Dim; c++) {
+            int j = p->V[c][face];
+            double length, g;
+            if (j == i || seen_before(p, i, kk, j)) continue;
+            length = distance(p, i, j);
+            g = p->gamma * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) /
+                (2.0 * length * length);
+            for (d = 0; d < p->Dim; d++) add_spring(p, d, i, j, g);
+        }
+    }
+}
+
+static void clear_matrix(fbf_paper *p)
+{
+    int r, c;
+    for (r = 1; r <= p->n; r++)
+        for (c = 1; c <= p->n; c++) p->A[r][c] = 0.0;
+}
+
+static fbf_status check_constants(const fbf_paper *p)
+{
+    const double c[5] = {p->Yx, p->Yy, p->Yz, p->gamma, p->FixedDiagonal};
+    int k;
+    for (k = 0; k < 5; k++)
+        if (!fbf__is_finite(c[k])) return FBF_E_NOT_FINITE;
+    if (!(p->Yx > 0.0) || !(p->Yy > 0.0) || (p->Dim == 3 && !(p->Yz > 0.0)) || p->gamma < 0.0 ||
+        !(p->FixedDiagonal > 0.0))
+        return FBF_E_INVALID_ARGUMENT;
+    if (p->YoungLaw && (!p->X0 || !p->Y0 || (p->Dim == 3 && !p->Z0))) return FBF_E_INVALID_ARGUMENT;
+    return FBF_OK;
+}
+
+fbf_status fbf_matrix_A(fbf_paper *p)
+{
+    const int N = p ? p->NVertex : 0;
+    fbf_status st;
+    int i, d, r;
+    if (!p || !p->X || !p->Shared || !p->Shared[1]) return FBF_E_INVALID_ARGUMENT;
+    if ((st = check_constants(p)) != FBF_OK) return st;
+    if (!p->A && !(p->A = fbf_matrix_alloc(p->n, &p->allocator))) return FBF_E_NOMEM;
+    clear_matrix(p);
+    for (i = 1; i <= N; i++) {
+        const double S[3] = {p->PerpendicularVertexX[i], p->PerpendicularVertexY[i],
+                             p->PerpendicularVertexZ[i]};
+        if ((st = add_bulk_fibers(p, i)) != FBF_OK) return st;
+        add_surface_fibers(p, i);
+        for (d = 0; d < p->Dim; d++) {
+            p->A[i + d * N][p->n] = -S[d]; /* Eq. 3-4: the fluid pushes with P S_i */
+            p->A[p->n][i + d * N] = S[d];  /* Eq. 5: sum S_i . u_i = 0 */
+        }
+    }
+    /* Boundary conditions: the paper makes A_ii of a fixed unknown large (10^9). */
+    for (r = 1; r < p->n; r++)
+        if (p->Fixed[r]) p->A[r][r] = p->FixedDiagonal;
+    return FBF_OK;
+}
+
+void fbf__add_pressure_load(const fbf_paper *p, const double a[3], double rho, double scale,
+                            double *B)
+{
+    const int N = p->NVertex;
+    const double *S[3] = {p->PerpendicularVertexX, p->PerpendicularVertexY,
+                          p->PerpendicularVertexZ};
+    double top = HUGE_VAL;
+    int i, d;
+    /* The top vertex is the one with the smallest s . a (a points down the depth). */
+    for (i = 1; i <= N; i++) {
+        double h = a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
+        if (h < top) top = h;
+    }
+    for (i = 1; i <= N; i++) {
+        double h = a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
+        double pressure = scale * rho * (h - top); /* rho |a| h_i of Eq. 4 */
+        for (d = 0; d < p->Dim; d++) B[i + d * N] += pressure * S[d][i];
+    }
+}
+
+fbf_status fbf_vector_B(fbf_paper *p)
+{
+    const int N = p ? p->NVertex : 0;
+    double dir[3], len;
+    int i;
+    if (!p || !p->X || !p->B) return FBF_E_INVALID_ARGUMENT;
+    dir[0] = p->GravityX;
+    dir[1] = p->GravityY;
+    dir[2] = p->Dim == 3 ? p->GravityZ : 0.0;
+    len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    if (!fbf__is_finite(p->gd) || !fbf__is_finite(len)) return FBF_E_NOT_FINITE;
+    if (p->gd != 0.0 && !(len > 0.0)) return FBF_E_INVALID_ARGUMENT;
+    for (i = 1; i <= N; i++) {
+        p->B[i] = p->ForceX[i];
+        p->B[i + N] = p->ForceY[i];
+        if (p->Dim == 3) p->B[i + 2 * N] = p->ForceZ[i];
+    }
+    p->B[p->n] = 0.0;
+    if (p->gd != 0.0) {
+        int d;
+        for (d = 0; d < 3; d++) dir[d] /= len;
+        fbf__add_pressure_load(p, dir, p->gd, 1.0, p->B);
+    }
+    for (i = 1; i <= p->n; i++)
+        if (!fbf__is_finite(p->B[i])) return FBF_E_NOT_FINITE;
+    return FBF_OK;
+}

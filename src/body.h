@@ -1,0 +1,34 @@
+/* The body: the host API's state around one fbf_paper (private). */
+#ifndef FBF_BODY_H
+#define FBF_BODY_H
+
+#include "fiberfluid/paper.h"
+
+#define FBF__COOKIE 0x0fbf0def
+
+struct fbf_body {
+    fbf_allocator allocator;
+    fbf_paper p;            /* current shape in p.X/Y/Z; p's geometry is always of that shape */
+    int N;                  /* vertices */
+    fbf_mode mode;
+    double density;
+    double *rest[3];        /* rest positions, 1-based [1..N] per axis (also the strain law's X0) */
+    double *backup[3];      /* positions at the start of a step, for rolling back a failure */
+    double *backup_force;   /* applied_force at the start of a step */
+    double *backup_shift;   /* applied_shift at the start of a step */
+    double *target_force;   /* 0-based 3N: forces to reach at the end of the next step */
+    double *applied_force;  /* 0-based 3N: forces applied so far */
+    double *target_shift;   /* 0-based 3N: prescribed displacement of fixed axes to reach */
+    double *applied_shift;  /* 0-based 3N: prescribed displacement applied so far */
+    double target_accel[3], applied_accel[3];
+    double pressure;        /* accumulated P */
+    int factored;           /* linear mode: p.A holds the LU factors of the rest-shape matrix */
+    fbf_timings timings;
+    char error[256];
+};
+
+/* Geometry routines of the paper on the shape now in p.X/Y/Z. */
+fbf_status fbf__body_geometry(fbf_body *b);
+double fbf__seconds(void);
+
+#endif

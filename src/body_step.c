@@ -1,0 +1,182 @@
+/* fbf_body_step: loads applied in increments (NOTES.md, "Loading in steps"), each solved with the
+ * paper's routines. Linear mode factors the rest-shape matrix once; nonlinear mode rebuilds and
+ * refactors it from the current shape every increment. A failure rolls the body back. */
+#include "body.h"
+#include "internal.h"
+
+#include <string.h>
+
+static void swap(double **a, double **b)
+{
+    double *t = *a;
+    *a = *b;
+    *b = t;
+}
+
+/* Puts the rest shape into p.X/Y/Z (and back): linear mode's matrix is of the rest shape. */
+static void swap_rest(fbf_body *b)
+{
+    swap(&b->p.X, &b->rest[0]);
+    swap(&b->p.Y, &b->rest[1]);
+    swap(&b->p.Z, &b->rest[2]);
+    b->p.X0 = b->rest[0];
+    b->p.Y0 = b->rest[1];
+    b->p.Z0 = b->rest[2];
+}
+
+static fbf_status factor(fbf_body *b)
+{
+    double t0 = fbf__seconds(), t1;
+    fbf_status st = fbf_matrix_A(&b->p);
+    t1 = fbf__seconds();
+    b->timings.assembly += t1 - t0;
+    if (st != FBF_OK) return st;
+    st = fbf_lu_decompose(b->p.A, b->p.n, b->p.indx, NULL);
+    b->timings.factor += fbf__seconds() - t1;
+    return st;
+}
+
+static fbf_status factor_rest_shape(fbf_body *b)
+{
+    fbf_status st;
+    swap_rest(b);
+    st = fbf__body_geometry(b);
+    if (st == FBF_OK) st = factor(b);
+    swap_rest(b);
+    if (st == FBF_OK) b->factored = 1;
+    return st;
+}
+
+/* B of one increment, fraction f of what remains of each load, on the current geometry:
+ * dF + (p(a_new) - p(a_old)) S_i (Eq. 4), and for a moving support FixedDiagonal * dshift. */
+static void increment_rhs(fbf_body *b, double f, double accel_new[3])
+{
+    fbf_paper *p = &b->p;
+    const int N = b->N;
+    double *force[3] = {p->ForceX, p->ForceY, p->ForceZ};
+    int i, d;
+    for (i = 0; i < N; i++)
+        for (d = 0; d < 3; d++)
+            force[d][i + 1] = f * (b->target_force[3 * i + d] - b->applied_force[3 * i + d]);
+    p->gd = 0.0;
+    fbf_vector_B(p); /* forces only: cannot fail on finite targets */
+    for (d = 0; d < 3; d++)
+        accel_new[d] = b->applied_accel[d] + f * (b->target_accel[d] - b->applied_accel[d]);
+    fbf__add_pressure_load(p, accel_new, b->density, 1.0, p->B);
+    fbf__add_pressure_load(p, b->applied_accel, b->density, -1.0, p->B);
+    for (i = 0; i < N; i++)
+        for (d = 0; d < 3; d++) {
+            int r = i + 1 + d * N;
+            if (p->Fixed[r])
+                p->B[r] += p->FixedDiagonal * f *
+                           (b->target_shift[3 * i + d] - b->applied_shift[3 * i + d]);
+        }
+}
+
+static void advance_loads(fbf_body *b, double f, const double accel_new[3])
+{
+    size_t k;
+    for (k = 0; k < 3 * (size_t)b->N; k++) {
+        b->applied_force[k] += f * (b->target_force[k] - b->applied_force[k]);
+        b->applied_shift[k] += f * (b->target_shift[k] - b->applied_shift[k]);
+    }
+    memcpy(b->applied_accel, accel_new, sizeof b->applied_accel);
+}
+
+static fbf_status solve_increment(fbf_body *b, double f)
+{
+    fbf_paper *p = &b->p;
+    double accel_new[3], t0;
+    fbf_status st;
+    int i;
+    if (b->mode == FBF_MODE_NONLINEAR && (st = factor(b)) != FBF_OK) return st;
+    t0 = fbf__seconds();
+    increment_rhs(b, f, accel_new);
+    b->timings.assembly += fbf__seconds() - t0;
+    t0 = fbf__seconds();
+    st = fbf_lu_backsubstitute(p->A, p->n, p->indx, p->B);
+    for (i = 1; st == FBF_OK && i <= p->n; i++)
+        if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
+    if (st == FBF_OK) {
+        for (i = 1; i <= b->N; i++) {
+            p->X[i] += p->B[i];
+            p->Y[i] += p->B[i + b->N];
+            p->Z[i] += p->B[i + 2 * b->N];
+        }
+        b->pressure += p->B[p->n];
+        advance_loads(b, f, accel_new);
+        st = fbf__body_geometry(b); /* S_i and h_i of the new shape for the next increment */
+    }
+    b->timings.solve += fbf__seconds() - t0;
+    return st;
+}
+
+/* The whole step either happens or leaves the body as it was: what it changes is saved first. */
+typedef struct saved_state {
+    double accel[3];
+    double pressure;
+} saved_state;
+
+static double *axis(fbf_body *b, int d) { return d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z; }
+
+static void save(fbf_body *b, saved_state *s)
+{
+    const size_t n3 = 3 * (size_t)b->N * sizeof(double);
+    int d;
+    for (d = 0; d < 3; d++) memcpy(b->backup[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
+    memcpy(b->backup_force, b->applied_force, n3);
+    memcpy(b->backup_shift, b->applied_shift, n3);
+    memcpy(s->accel, b->applied_accel, sizeof s->accel);
+    s->pressure = b->pressure;
+}
+
+static void restore(fbf_body *b, const saved_state *s)
+{
+    const size_t n3 = 3 * (size_t)b->N * sizeof(double);
+    int d;
+    for (d = 0; d < 3; d++) memcpy(axis(b, d), b->backup[d], ((size_t)b->N + 1) * sizeof(double));
+    memcpy(b->applied_force, b->backup_force, n3);
+    memcpy(b->applied_shift, b->backup_shift, n3);
+    memcpy(b->applied_accel, s->accel, sizeof s->accel);
+    b->pressure = s->pressure;
+    fbf__body_geometry(b); /* of a shape that passed it before */
+}
+
+static const char *step_message(fbf_status st)
+{
+    switch (st) {
+    case FBF_E_SINGULAR:
+        return "the system is singular: fix enough vertices (fbf_body_fix) to stop rigid motion";
+    case FBF_E_NOMEM: return "out of memory while stepping";
+    case FBF_E_NOT_FINITE: return "the solution is not finite";
+    case FBF_E_BAD_MESH: return "the deformed shape is degenerate (a zero-area triangle or two "
+                                "vertices at one place)";
+    default: return fbf_status_string(st);
+    }
+}
+
+fbf_status fbf_body_step(fbf_body *b, int increments)
+{
+    saved_state saved;
+    fbf_status st = FBF_OK;
+    int k;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (increments < 1) {
+        fbf__message(b->error, sizeof b->error, "increments = %d: must be >= 1", increments);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    memset(&b->timings, 0, sizeof b->timings);
+    save(b, &saved);
+    if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
+    /* Increment k takes 1/(increments - k) of what remains: equal steps, exact at the end. */
+    for (k = 0; st == FBF_OK && k < increments; k++)
+        st = solve_increment(b, 1.0 / (increments - k));
+    if (st != FBF_OK) {
+        b->factored = 0; /* the in-place factors may be partly overwritten */
+        restore(b, &saved);
+        fbf__message(b->error, sizeof b->error, "%s", step_message(st));
+        return st;
+    }
+    b->error[0] = '\0';
+    return FBF_OK;
+}

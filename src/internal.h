@@ -1,0 +1,32 @@
+/* Private helpers shared by the files of src/. Every name with external linkage starts with
+ * fbf__ (hidden from the shared library by -fvisibility=hidden, and prefixed in the static one). */
+#ifndef FBF_INTERNAL_H
+#define FBF_INTERNAL_H
+
+#include "fiberfluid.h"
+
+#include <stddef.h>
+
+/* The allocator to use: *a, or malloc/free when a is NULL or incomplete. */
+fbf_allocator fbf__allocator_or_default(const fbf_allocator *a);
+
+/* size bytes from a, NULL on failure or when count*size overflows. Zeroed memory. */
+void *fbf__calloc(const fbf_allocator *a, size_t count, size_t size);
+void fbf__free(const fbf_allocator *a, void *ptr);
+
+/* snprintf into buf[0..size-1] when buf is not NULL (size 0 is allowed). */
+void fbf__message(char *buf, size_t size, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+int fbf__is_finite(double x);
+
+struct fbf_paper;
+/* B[i + d N] += scale * rho * h_i * S_i,d with h_i = a . s_i - min_j a . s_j, the hydrostatic
+ * pressure of Eq. 4 for an acceleration a (|a| included, not normalised). */
+void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], double rho,
+                            double scale, double *B);
+
+#endif

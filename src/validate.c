@@ -1,0 +1,242 @@
+/* Checks a host mesh before a body is made of it: everything the method needs of a closed,
+ * outward-oriented triangle surface. Messages name the 0-based vertex, triangle or edge. */
+#include "internal.h"
+#include "validate.h"
+
+#include <stdlib.h>
+
+typedef struct edge {
+    int lo, hi;   /* vertex numbers, lo < hi */
+    int triangle; /* which triangle uses it */
+    int forward;  /* 1 when that triangle runs lo -> hi */
+} edge;
+
+typedef struct triple {
+    int v[3]; /* sorted vertex numbers */
+    int triangle;
+} triple;
+
+typedef struct point {
+    double x, y, z;
+    int vertex;
+} point;
+
+static int compare_edges(const void *a, const void *b)
+{
+    const edge *e = a, *f = b;
+    if (e->lo != f->lo) return e->lo < f->lo ? -1 : 1;
+    if (e->hi != f->hi) return e->hi < f->hi ? -1 : 1;
+    return e->triangle < f->triangle ? -1 : e->triangle > f->triangle;
+}
+
+static int compare_triples(const void *a, const void *b)
+{
+    const triple *s = a, *t = b;
+    int c;
+    for (c = 0; c < 3; c++)
+        if (s->v[c] != t->v[c]) return s->v[c] < t->v[c] ? -1 : 1;
+    return s->triangle < t->triangle ? -1 : s->triangle > t->triangle;
+}
+
+static int compare_points(const void *a, const void *b)
+{
+    const point *p = a, *q = b;
+    if (p->x != q->x) return p->x < q->x ? -1 : 1;
+    if (p->y != q->y) return p->y < q->y ? -1 : 1;
+    if (p->z != q->z) return p->z < q->z ? -1 : 1;
+    return p->vertex < q->vertex ? -1 : p->vertex > q->vertex;
+}
+
+static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size)
+{
+    int v, c;
+    for (v = 0; v < m->vertex_count; v++)
+        for (c = 0; c < 3; c++)
+            if (!fbf__is_finite(m->positions[3 * v + c])) {
+                fbf__message(err, size, "vertex %d: coordinate %d is not finite", v, c);
+                return FBF_E_NOT_FINITE;
+            }
+    return FBF_OK;
+}
+
+static double triangle_area2(const fbf__mesh_view *m, int t)
+{
+    const double *a = m->positions + 3 * m->triangles[3 * t];
+    const double *b = m->positions + 3 * m->triangles[3 * t + 1];
+    const double *c = m->positions + 3 * m->triangles[3 * t + 2];
+    double u[3], w[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        w[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    return n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+}
+
+static fbf_status check_triangles(const fbf__mesh_view *m, char *err, size_t size)
+{
+    int t, c;
+    for (t = 0; t < m->triangle_count; t++) {
+        const int *v = m->triangles + 3 * t;
+        for (c = 0; c < 3; c++)
+            if (v[c] < 0 || v[c] >= m->vertex_count) {
+                fbf__message(err, size, "triangle %d: vertex index %d is out of range 0..%d", t,
+                             v[c], m->vertex_count - 1);
+                return FBF_E_BAD_MESH;
+            }
+        if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) {
+            fbf__message(err, size, "triangle %d: repeats vertex (%d %d %d)", t, v[0], v[1], v[2]);
+            return FBF_E_BAD_MESH;
+        }
+        if (!(triangle_area2(m, t) > 0.0)) {
+            fbf__message(err, size, "triangle %d: zero area", t);
+            return FBF_E_BAD_MESH;
+        }
+    }
+    return FBF_OK;
+}
+
+static void sort3(int v[3])
+{
+    int t;
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+}
+
+static fbf_status check_repeated_triangles(const fbf__mesh_view *m, const fbf_allocator *a,
+                                           char *err, size_t size)
+{
+    triple *t = fbf__calloc(a, (size_t)m->triangle_count, sizeof *t);
+    fbf_status st = FBF_OK;
+    int k, c;
+    if (!t) return FBF_E_NOMEM;
+    for (k = 0; k < m->triangle_count; k++) {
+        for (c = 0; c < 3; c++) t[k].v[c] = m->triangles[3 * k + c];
+        sort3(t[k].v);
+        t[k].triangle = k;
+    }
+    qsort(t, (size_t)m->triangle_count, sizeof *t, compare_triples);
+    for (k = 1; k < m->triangle_count && st == FBF_OK; k++)
+        if (t[k].v[0] == t[k - 1].v[0] && t[k].v[1] == t[k - 1].v[1] &&
+            t[k].v[2] == t[k - 1].v[2]) {
+            fbf__message(err, size, "triangles %d and %d: the same three vertices",
+                         t[k - 1].triangle, t[k].triangle);
+            st = FBF_E_BAD_MESH;
+        }
+    fbf__free(a, t);
+    return st;
+}
+
+static fbf_status check_edge_run(const edge *e, int count, char *err, size_t size)
+{
+    if (count != 2) {
+        fbf__message(err, size,
+                     "edge %d-%d: used by %d triangle%s (a closed surface uses each edge twice)",
+                     e->lo, e->hi, count, count == 1 ? "" : "s");
+        return FBF_E_BAD_MESH;
+    }
+    if (e[0].forward == e[1].forward) {
+        fbf__message(err, size,
+                     "edge %d-%d: triangles %d and %d run it the same way (inconsistent "
+                     "orientation)", e->lo, e->hi, e[0].triangle, e[1].triangle);
+        return FBF_E_BAD_MESH;
+    }
+    return FBF_OK;
+}
+
+static fbf_status check_edges(const fbf__mesh_view *m, const fbf_allocator *a, char *err,
+                              size_t size)
+{
+    const int count = 3 * m->triangle_count;
+    edge *e = fbf__calloc(a, (size_t)count, sizeof *e);
+    fbf_status st = FBF_OK;
+    int k, start;
+    if (!e) return FBF_E_NOMEM;
+    for (k = 0; k < count; k++) {
+        int from = m->triangles[k], to = m->triangles[k % 3 == 2 ? k - 2 : k + 1];
+        e[k].lo = from < to ? from : to;
+        e[k].hi = from < to ? to : from;
+        e[k].forward = from < to;
+        e[k].triangle = k / 3;
+    }
+    qsort(e, (size_t)count, sizeof *e, compare_edges);
+    for (start = 0; start < count && st == FBF_OK;) {
+        int end = start + 1;
+        while (end < count && e[end].lo == e[start].lo && e[end].hi == e[start].hi) end++;
+        st = check_edge_run(e + start, end - start, err, size);
+        start = end;
+    }
+    fbf__free(a, e);
+    return st;
+}
+
+static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_allocator *a,
+                                          char *err, size_t size)
+{
+    point *p = fbf__calloc(a, (size_t)m->vertex_count, sizeof *p);
+    int *used = fbf__calloc(a, (size_t)m->vertex_count, sizeof *used);
+    fbf_status st = FBF_OK;
+    int k;
+    if (!p || !used) {
+        fbf__free(a, p);
+        fbf__free(a, used);
+        return FBF_E_NOMEM;
+    }
+    for (k = 0; k < 3 * m->triangle_count; k++) used[m->triangles[k]] = 1;
+    for (k = 0; k < m->vertex_count && st == FBF_OK; k++)
+        if (!used[k]) {
+            fbf__message(err, size, "vertex %d: no triangle uses it", k);
+            st = FBF_E_BAD_MESH;
+        }
+    for (k = 0; k < m->vertex_count; k++) {
+        p[k].x = m->positions[3 * k];
+        p[k].y = m->positions[3 * k + 1];
+        p[k].z = m->positions[3 * k + 2];
+        p[k].vertex = k;
+    }
+    qsort(p, (size_t)m->vertex_count, sizeof *p, compare_points);
+    for (k = 1; k < m->vertex_count && st == FBF_OK; k++)
+        if (p[k].x == p[k - 1].x && p[k].y == p[k - 1].y && p[k].z == p[k - 1].z) {
+            fbf__message(err, size, "vertices %d and %d: at the same position", p[k - 1].vertex,
+                         p[k].vertex);
+            st = FBF_E_BAD_MESH;
+        }
+    fbf__free(a, p);
+    fbf__free(a, used);
+    return st;
+}
+
+double fbf__mesh_volume(const fbf__mesh_view *m)
+{
+    double v = 0.0;
+    int t;
+    for (t = 0; t < m->triangle_count; t++) {
+        const double *a = m->positions + 3 * m->triangles[3 * t];
+        const double *b = m->positions + 3 * m->triangles[3 * t + 1];
+        const double *c = m->positions + 3 * m->triangles[3 * t + 2];
+        v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+             a[2] * (b[0] * c[1] - b[1] * c[0]);
+    }
+    return v / 6.0;
+}
+
+fbf_status fbf__validate_mesh(const fbf__mesh_view *m, const fbf_allocator *a, char *err,
+                              size_t size)
+{
+    fbf_status st;
+    if ((st = check_vertices(m, err, size)) != FBF_OK) return st;
+    if ((st = check_triangles(m, err, size)) != FBF_OK) return st;
+    if ((st = check_repeated_triangles(m, a, err, size)) != FBF_OK) return st;
+    if ((st = check_edges(m, a, err, size)) != FBF_OK) return st;
+    if ((st = check_used_and_distinct(m, a, err, size)) != FBF_OK) return st;
+    if (!(fbf__mesh_volume(m) > 0.0)) {
+        fbf__message(err, size, "mesh: enclosed volume %g is not positive (triangles must run "
+                     "counter-clockwise seen from outside)", fbf__mesh_volume(m));
+        return FBF_E_BAD_MESH;
+    }
+    return FBF_OK;
+}

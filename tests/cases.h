@@ -1,0 +1,20 @@
+/* The paper's cases, run through the paper layer, for the tests that compare against them. */
+#ifndef FBF_TEST_CASES_H
+#define FBF_TEST_CASES_H
+
+#include "fiberfluid/paper.h"
+
+/* The sphere of NOTES.md: icosphere(2), cap z >= 0.8 fixed, Y = gamma = 3, rho = 1, gravity -z
+ * raised by 1 per step for `gravity_steps` steps, linear mode (LU once). */
+typedef struct sphere_run {
+    int N;
+    double positions[3 * 162];   /* 0-based x y z after the steps */
+    double rest[3 * 162];
+    int fixed[162];              /* 0-based vertex is in the cap */
+    double pressure;             /* accumulated P */
+    double worst_volume_row;     /* max over steps of |sum S_i . du_i| / sum |S_i| |du_i| */
+} sphere_run;
+
+void run_paper_sphere(int gravity_steps, sphere_run *out);
+
+#endif

@@ -1,0 +1,27 @@
+/* The test runner: `fbf-tests` runs every suite, `fbf-tests NAME` only the suite NAME.
+ * Exits non-zero when any test fails. */
+#include "suites.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+typedef Suite *(*suite_fn)(void);
+
+int main(int argc, char **argv)
+{
+    static const suite_fn suites[] = {geometry_suite, lu_suite, mesh_suite, paper_suite};
+    const char *only = argc > 1 ? argv[1] : NULL;
+    SRunner *runner = NULL;
+    size_t i;
+    int failed;
+
+    for (i = 0; i < sizeof suites / sizeof suites[0]; i++) {
+        Suite *s = suites[i]();
+        if (!runner) runner = srunner_create(s);
+        else srunner_add_suite(runner, s);
+    }
+    srunner_run(runner, only, NULL, CK_NORMAL);
+    failed = srunner_ntests_failed(runner);
+    srunner_free(runner);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}

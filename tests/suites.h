@@ -1,0 +1,12 @@
+/* One Check suite per test file; tests/main.c runs them all (or the one named on argv). */
+#ifndef FBF_TEST_SUITES_H
+#define FBF_TEST_SUITES_H
+
+#include <check.h>
+
+Suite *geometry_suite(void);  /* test_geometry.c: Table 1, neighborhoods, Eq. 1-2 */
+Suite *lu_suite(void);        /* test_lu.c: in-place LU and back-substitution */
+Suite *mesh_suite(void);      /* test_mesh.c: OBJ I/O and the generators */
+Suite *paper_suite(void);     /* test_paper.c: the rectangle and the sphere through the paper layer */
+
+#endif

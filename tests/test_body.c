@@ -1,0 +1,282 @@
+/* The host API: stepping semantics, linear and nonlinear modes, and the tie to the paper layer. */
+#include "cases.h"
+#include "helpers.h"
+#include "suites.h"
+
+#include <math.h>
+#include <string.h>
+
+/* The paper's sphere as a body (cap z >= 0.8 fixed). */
+static fbf_body *sphere_body(fbf_mode mode, fbf_mesh *m)
+{
+    fbf_body_def def = fbf_default_body_def();
+    fbf_body *b = NULL;
+    int i;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, m), FBF_OK);
+    def.vertex_count = m->vertex_count;
+    def.positions = m->positions;
+    def.triangle_count = m->triangle_count;
+    def.triangles = m->triangles;
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 3.0;
+    def.density = 1.0;
+    def.mode = mode;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    for (i = 0; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] >= 0.8 - 1e-9)
+            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    return b;
+}
+
+static double max_abs_diff(const double *a, const double *b, int n)
+{
+    double worst = 0.0;
+    int i;
+    for (i = 0; i < n; i++)
+        if (fabs(a[i] - b[i]) > worst) worst = fabs(a[i] - b[i]);
+    return worst;
+}
+
+static void gravity(fbf_body *b, double gz)
+{
+    const double a[3] = {0, 0, gz};
+    ck_assert_int_eq(fbf_body_set_acceleration(b, a), FBF_OK);
+}
+
+START_TEST(sphere_api_matches_paper_layer)
+{
+    static sphere_run paper;
+    double pos[3 * 162];
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    run_paper_sphere(10, &paper);
+    gravity(b, -10.0);
+    ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, pos), FBF_OK);
+    /* Same positions to 1e-12 of the largest displacement, same pressure. */
+    ck_assert_double_le(max_abs_diff(pos, paper.positions, 3 * 162),
+                        1e-12 * max_abs_diff(paper.positions, paper.rest, 3 * 162));
+    ck_assert_double_eq_tol(fbf_body_pressure(b), paper.pressure, 1e-12 * fabs(paper.pressure));
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(one_step_of_ten_equals_ten_steps_of_one)
+{
+    double once[3 * 162], apart[3 * 162];
+    fbf_mesh m1, m2;
+    fbf_body *b1 = sphere_body(FBF_MODE_LINEAR, &m1), *b2 = sphere_body(FBF_MODE_LINEAR, &m2);
+    int k;
+    gravity(b1, -10.0);
+    ck_assert_int_eq(fbf_body_step(b1, 10), FBF_OK);
+    for (k = 1; k <= 10; k++) {
+        gravity(b2, -k);
+        ck_assert_int_eq(fbf_body_step(b2, 1), FBF_OK);
+    }
+    fbf_body_get_positions(b1, once);
+    fbf_body_get_positions(b2, apart);
+    ck_assert_double_le(max_abs_diff(once, apart, 3 * 162), 1e-12);
+    ck_assert_double_eq_tol(fbf_body_pressure(b1), fbf_body_pressure(b2), 1e-10);
+    fbf_body_destroy(b1);
+    fbf_body_destroy(b2);
+    fbf_mesh_free(&m1);
+    fbf_mesh_free(&m2);
+}
+END_TEST
+
+START_TEST(linear_mode_factors_once)
+{
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    fbf_timings t;
+    gravity(b, -1.0);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_timings(b, &t), FBF_OK);
+    ck_assert_double_gt(t.factor, 0.0);
+    gravity(b, -2.0);
+    ck_assert_int_eq(fbf_body_step(b, 3), FBF_OK);
+    fbf_body_get_timings(b, &t);
+    ck_assert_double_eq(t.factor, 0.0); /* back-substitution only */
+    ck_assert_double_gt(t.solve, 0.0);
+    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X), FBF_OK); /* changes the matrix */
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_timings(b, &t);
+    ck_assert_double_gt(t.factor, 0.0);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(decompression_returns_near_rest)
+{
+    double pos[3 * 162], rest[3 * 162], loaded;
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    fbf_body_get_rest_positions(b, rest);
+    ck_assert_double_le(max_abs_diff(rest, m.positions, 3 * 162), 0.0);
+    gravity(b, -10.0);
+    ck_assert_int_eq(fbf_body_step(b, 20), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    loaded = max_abs_diff(pos, rest, 3 * 162);
+    ck_assert_double_gt(loaded, 1e-2);
+    gravity(b, 0.0);
+    ck_assert_int_eq(fbf_body_step(b, 20), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_lt(max_abs_diff(pos, rest, 3 * 162), 0.1 * loaded);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(volume_is_kept_to_first_order)
+{
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_NONLINEAR, &m);
+    double v0 = fbf_body_volume(b), pos[3 * 162];
+    ck_assert_double_eq_tol(v0, 4.0 / 3.0 * 3.14159265358979 * 0.95, 0.1); /* icosphere(2) */
+    gravity(b, -10.0);
+    ck_assert_int_eq(fbf_body_step(b, 40), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_gt(max_abs_diff(pos, m.positions, 3 * 162), 0.05);
+    ck_assert_double_lt(fabs(fbf_body_volume(b) - v0), 0.01 * v0);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+static double sag_with_law(fbf_young_law law, double alpha)
+{
+    fbf_body_def def = fbf_default_body_def();
+    fbf_body *b = NULL;
+    fbf_mesh m;
+    double pos[3 * 162], sag;
+    int i, low = 0;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    def.vertex_count = m.vertex_count;
+    def.positions = m.positions;
+    def.triangle_count = m.triangle_count;
+    def.triangles = m.triangles;
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 3.0;
+    def.mode = FBF_MODE_NONLINEAR;
+    def.young_law = law;
+    def.young_law_user = &alpha;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    for (i = 0; i < m.vertex_count; i++) {
+        if (m.positions[3 * i + 2] >= 0.8 - 1e-9) fbf_body_fix(b, i, FBF_AXIS_ALL);
+        if (m.positions[3 * i + 2] < m.positions[3 * low + 2]) low = i;
+    }
+    gravity(b, -10.0);
+    ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    sag = m.positions[3 * low + 2] - pos[3 * low + 2];
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+    return sag;
+}
+
+START_TEST(nonlinear_strain_law)
+{
+    double plain = sag_with_law(NULL, 0.0);
+    double zero = sag_with_law(fbf_young_exponential, 0.0);
+    double stiff = sag_with_law(fbf_young_exponential, 20.0);
+    ck_assert_double_gt(plain, 0.01);
+    ck_assert_double_eq_tol(zero, plain, 1e-12); /* exp(0 * strain) = 1 */
+    ck_assert_double_lt(stiff, 0.9 * plain);     /* stretched fibers stiffen */
+    ck_assert_double_eq_tol(fbf_young_exponential(2.0, 0.5, &(double){2.0}), 2.0 * exp(1.0), 1e-15);
+}
+END_TEST
+
+START_TEST(prescribed_displacement_moves_support)
+{
+    const double d[3] = {0.0, 0.0, 0.05};
+    double pos[3 * 162];
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    int top = 0, i;
+    for (i = 1; i < m.vertex_count; i++)
+        if (m.positions[3 * i + 2] > m.positions[3 * top + 2]) top = i;
+    ck_assert_int_eq(fbf_body_set_displacement(b, top, d), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_eq_tol(pos[3 * top + 2], m.positions[3 * top + 2] + 0.05, 1e-6);
+    ck_assert_double_eq_tol(pos[3 * top], m.positions[3 * top], 1e-6);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(reset_and_read_outs)
+{
+    double pos[3 * 162], disp[3 * 162], area[3 * 162], total = 0.0, surface = 0.0;
+    float posf[3 * 162];
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    int i, k;
+    ck_assert_int_eq(fbf_body_vertex_count(b), 162);
+    gravity(b, -5.0);
+    ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    fbf_body_get_positions_f(b, posf);
+    fbf_body_get_displacements(b, disp);
+    for (i = 0; i < 3 * 162; i++) {
+        ck_assert(posf[i] == (float)pos[i]);
+        ck_assert_double_eq(disp[i], pos[i] - m.positions[i]);
+    }
+    fbf_body_get_vertex_areas(b, area);
+    for (i = 0; i < 162; i++)
+        total += sqrt(area[3 * i] * area[3 * i] + area[3 * i + 1] * area[3 * i + 1] +
+                      area[3 * i + 2] * area[3 * i + 2]);
+    for (k = 0; k < m.triangle_count; k++) { /* surface area of the deformed shape */
+        const double *p0 = pos + 3 * m.triangles[3 * k], *p1 = pos + 3 * m.triangles[3 * k + 1],
+                     *p2 = pos + 3 * m.triangles[3 * k + 2];
+        double u[3], v[3], n[3];
+        for (i = 0; i < 3; i++) u[i] = p1[i] - p0[i], v[i] = p2[i] - p0[i];
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        surface += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    }
+    ck_assert_double_eq_tol(total, surface, 1e-12 * surface); /* Eq. 2 on the current shape */
+    ck_assert_double_ne(fbf_body_pressure(b), 0.0);
+    ck_assert_int_eq(fbf_body_reset(b), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_eq(max_abs_diff(pos, m.positions, 3 * 162), 0.0);
+    ck_assert_double_eq(fbf_body_pressure(b), 0.0);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK); /* no targets left: nothing moves */
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_le(max_abs_diff(pos, m.positions, 3 * 162), 0.0);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(version_query)
+{
+    ck_assert_int_eq(fbf_version(), FBF_VERSION_NUMBER);
+    ck_assert_int_eq(FBF_VERSION_NUMBER, FBF_VERSION_MAJOR * 10000 + FBF_VERSION_MINOR * 100 +
+                                             FBF_VERSION_PATCH);
+    ck_assert_str_eq(fbf_status_string(FBF_E_SINGULAR),
+                     "singular system (too few fixed degrees of freedom?)");
+    ck_assert_str_eq(fbf_status_string((fbf_status)999), "unknown status");
+}
+END_TEST
+
+Suite *body_suite(void)
+{
+    Suite *s = suite_create("body");
+    TCase *t = tcase_create("body");
+    tcase_add_test(t, sphere_api_matches_paper_layer);
+    tcase_add_test(t, one_step_of_ten_equals_ten_steps_of_one);
+    tcase_add_test(t, linear_mode_factors_once);
+    tcase_add_test(t, decompression_returns_near_rest);
+    tcase_add_test(t, volume_is_kept_to_first_order);
+    tcase_add_test(t, nonlinear_strain_law);
+    tcase_add_test(t, prescribed_displacement_moves_support);
+    tcase_add_test(t, reset_and_read_outs);
+    tcase_add_test(t, version_query);
+    tcase_set_timeout(t, 120);
+    suite_add_tcase(s, t);
+    return s;
+}

@@ -1,0 +1,203 @@
+/* The paper's geometry routines: Table 1, neighborhoods, Eq. 1-2, and their argument checks. */
+#include "fiberfluid/paper.h"
+#include "helpers.h"
+#include "suites.h"
+
+#include <math.h>
+
+static void paper_from(fbf_paper *p, const fbf_mesh *m)
+{
+    ck_assert_int_eq(fbf_paper_init_mesh(p, m->vertex_count, m->positions, m->triangle_count,
+                                         m->triangles, NULL), FBF_OK);
+    ck_assert_int_eq(fbf_vector_A(p), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(p), FBF_OK);
+}
+
+/* Table 1 of the paper: surface areas for circumradius 1, and sum |S_i| = sum |A_k| (Eq. 2). */
+static void check_table1(fbf_status (*make)(fbf_mesh *), double expected, double tol)
+{
+    fbf_mesh m;
+    fbf_paper p;
+    ck_assert_int_eq(make(&m), FBF_OK);
+    paper_from(&p, &m);
+    ck_assert_double_eq_tol(p.AreaFacesTotal, expected, tol);
+    ck_assert_double_eq_tol(p.AreaVertexTotal, p.AreaFacesTotal, 1e-12 * p.AreaFacesTotal);
+    fbf_paper_free(&p);
+    fbf_mesh_free(&m);
+}
+
+static fbf_status make_octahedron(fbf_mesh *m) { return fbf_mesh_octahedron(1.0, NULL, m); }
+static fbf_status make_icosahedron(fbf_mesh *m) { return fbf_mesh_icosahedron(1.0, NULL, m); }
+static fbf_status make_icosphere3(fbf_mesh *m) { return fbf_mesh_icosphere(3, 1.0, NULL, m); }
+
+START_TEST(table1_octahedron) { check_table1(make_octahedron, 6.92820, 5e-6); }
+END_TEST
+
+START_TEST(table1_icosahedron) { check_table1(make_icosahedron, 9.57454, 5e-6); }
+END_TEST
+
+START_TEST(table1_icosphere_642)
+{
+    fbf_mesh m;
+    ck_assert_int_eq(fbf_mesh_icosphere(3, 1.0, NULL, &m), FBF_OK);
+    ck_assert_int_eq(m.vertex_count, 642);
+    ck_assert_int_eq(m.triangle_count, 1280);
+    fbf_mesh_free(&m);
+    check_table1(make_icosphere3, 12.5065, 5e-5);
+}
+END_TEST
+
+/* Tetrahedron with faces 1:(1,3,2) 2:(1,2,4) 3:(2,3,4) 4:(1,4,3), outward. */
+static void tetrahedron(fbf_paper *p)
+{
+    static const double xyz[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    static const int tri[] = {0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2};
+    ck_assert_int_eq(fbf_paper_init_mesh(p, 4, xyz, 4, tri, NULL), FBF_OK);
+}
+
+START_TEST(neighborhoods_tetrahedron)
+{
+    /* Hand count: vertex 1 is on faces 1, 2, 4; vertex 2 on 1, 2, 3; 3 on 1, 3, 4; 4 on 2, 3, 4. */
+    static const int expected[5][4] = {{0}, {0, 1, 2, 4}, {0, 1, 2, 3}, {0, 1, 3, 4},
+                                       {0, 2, 3, 4}};
+    fbf_paper p;
+    int i, kk;
+    tetrahedron(&p);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
+    for (i = 1; i <= 4; i++) {
+        ck_assert_int_eq(p.NFacesSharingVertex[i], 3);
+        for (kk = 1; kk <= 3; kk++) ck_assert_int_eq(p.Shared[i][kk], expected[i][kk]);
+    }
+    fbf_paper_free(&p);
+}
+END_TEST
+
+START_TEST(neighborhoods_octahedron)
+{
+    fbf_mesh m;
+    fbf_paper p;
+    int i, kk, c, total = 0;
+    ck_assert_int_eq(fbf_mesh_octahedron(1.0, NULL, &m), FBF_OK);
+    paper_from(&p, &m);
+    for (i = 1; i <= 6; i++) {
+        ck_assert_int_eq(p.NFacesSharingVertex[i], 4);
+        for (kk = 1; kk <= 4; kk++) {
+            int k = p.Shared[i][kk], found = 0;
+            for (c = 1; c <= 3; c++) found += p.V[c][k] == i;
+            ck_assert_int_eq(found, 1); /* the listed face really touches i */
+            total++;
+        }
+    }
+    ck_assert_int_eq(total, 3 * 8);
+    /* By symmetry every S_i points radially out with the same length. */
+    for (i = 1; i <= 6; i++) {
+        double dot = p.PerpendicularVertexX[i] * p.X[i] + p.PerpendicularVertexY[i] * p.Y[i] +
+                     p.PerpendicularVertexZ[i] * p.Z[i];
+        ck_assert_double_eq_tol(dot, p.PerpendicularVertex[i], 1e-12);
+        ck_assert_double_eq_tol(p.PerpendicularVertex[i], 6.92820323027551 / 6, 1e-12);
+    }
+    fbf_paper_free(&p);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* The paper's rectangle: corners (+-15, +-20), S_i = 7 (+-4, +-3), |S_i| = 35. */
+START_TEST(vector_S_rectangle)
+{
+    static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};
+    fbf_paper p;
+    int i;
+    ck_assert_int_eq(fbf_paper_init(&p, 2, 4, 4, NULL), FBF_OK);
+    for (i = 1; i <= 4; i++) {
+        p.X[i] = x[i];
+        p.Y[i] = y[i];
+        p.V[1][i] = i;
+        p.V[2][i] = i % 4 + 1;
+    }
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
+    ck_assert_double_eq_tol(p.AreaFacesTotal, 140.0, 1e-12);
+    for (i = 1; i <= 4; i++) {
+        ck_assert_double_eq_tol(p.PerpendicularVertexX[i], 28.0 * (x[i] > 0 ? 1 : -1), 1e-12);
+        ck_assert_double_eq_tol(p.PerpendicularVertexY[i], 21.0 * (y[i] > 0 ? 1 : -1), 1e-12);
+        ck_assert_double_eq_tol(p.PerpendicularVertex[i], 35.0, 1e-12);
+    }
+    fbf_paper_free(&p);
+}
+END_TEST
+
+START_TEST(geometry_rejects_bad_input)
+{
+    fbf_paper p;
+    tetrahedron(&p);
+    p.V[2][3] = 5; /* vertex number out of 1..4 */
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_E_INVALID_ARGUMENT);
+    p.V[2][3] = 0;
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_E_INVALID_ARGUMENT);
+    p.V[2][3] = 3; /* face 3 becomes (2, 3, 4) again */
+    p.Y[2] = NAN;
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_E_NOT_FINITE);
+    p.Y[2] = 0.0;
+    p.V[3][3] = 3; /* face (2, 3, 3): zero area */
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_E_BAD_MESH);
+    p.V[3][3] = 4;
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(&p), FBF_E_INVALID_ARGUMENT); /* neighborhoods not run yet */
+    fbf_paper_free(&p);
+
+    ck_assert_int_eq(fbf_paper_init(&p, 4, 10, 10, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_paper_init(&p, 3, 3, 10, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_paper_init(NULL, 3, 10, 10, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_vector_A(NULL), FBF_E_INVALID_ARGUMENT);
+}
+END_TEST
+
+START_TEST(vertex_on_no_face_is_bad_mesh)
+{
+    static const double xyz[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 5, 5, 5};
+    static const int tri[] = {0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2};
+    fbf_paper p;
+    ck_assert_int_eq(fbf_paper_init_mesh(&p, 5, xyz, 4, tri, NULL), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_E_BAD_MESH);
+    fbf_paper_free(&p);
+}
+END_TEST
+
+START_TEST(paper_init_out_of_memory)
+{
+    test_alloc state = {0};
+    fbf_allocator a = test_allocator(&state);
+    fbf_paper p;
+    long k, needed;
+    ck_assert_int_eq(fbf_paper_init(&p, 3, 10, 16, &a), FBF_OK);
+    needed = state.calls;
+    fbf_paper_free(&p);
+    ck_assert_int_eq(state.live, 0);
+    for (k = 1; k <= needed; k++) {
+        state.calls = 0;
+        state.fail_at = k;
+        ck_assert_int_eq(fbf_paper_init(&p, 3, 10, 16, &a), FBF_E_NOMEM);
+        ck_assert_int_eq(state.live, 0);
+    }
+}
+END_TEST
+
+Suite *geometry_suite(void)
+{
+    Suite *s = suite_create("geometry");
+    TCase *t = tcase_create("geometry");
+    tcase_add_test(t, table1_octahedron);
+    tcase_add_test(t, table1_icosahedron);
+    tcase_add_test(t, table1_icosphere_642);
+    tcase_add_test(t, neighborhoods_tetrahedron);
+    tcase_add_test(t, neighborhoods_octahedron);
+    tcase_add_test(t, vector_S_rectangle);
+    tcase_add_test(t, geometry_rejects_bad_input);
+    tcase_add_test(t, vertex_on_no_face_is_bad_mesh);
+    tcase_add_test(t, paper_init_out_of_memory);
+    suite_add_tcase(s, t);
+    return s;
+}
