@@ -35,11 +35,12 @@ STATIC     := $(BUILD)/libfiberfluid.a
 SHARED     := $(BUILD)/libfiberfluid.so.$(VERSION)
 
 TEST_SRC   := $(wildcard tests/*.c)
-TEST_OBJ   := $(patsubst tests/%.c,$(BUILD)/tests/%.o,$(TEST_SRC))
+TEST_OBJ   := $(patsubst tests/%.c,$(BUILD)/tests/%.o,$(TEST_SRC)) $(BUILD)/tests/breast_study.o
 TEST_BIN   := $(BUILD)/tests/fbf-tests
 CHECK_LIBS  = $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -pthread)
 
-EXAMPLES   := $(patsubst examples/%.c,$(BUILD)/examples/%,$(filter-out examples/svg.c,$(wildcard examples/*.c)))
+EXAMPLES   := $(patsubst examples/%.c,$(BUILD)/examples/%,$(wildcard examples/*.c))
+EX_COMMON  := $(wildcard examples/common/*.c)
 BENCH_BIN  := $(BUILD)/bench/fbf-bench
 BENCH_SRC  := $(wildcard bench/*.c)
 BENCH_LIBS := -lopenblas -llapacke
@@ -72,7 +73,11 @@ deps-bench:
 # Tests may include private headers from src/ and link the static library.
 $(BUILD)/tests/%.o: tests/%.c $(HDR) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Itests -c $< -o $@
+	$(CC) $(CFLAGS_ALL) -Itests -Iexamples/common -c $< -o $@
+
+$(BUILD)/tests/breast_study.o: examples/common/breast_study.c examples/common/breast_study.h $(HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 $(TEST_BIN): $(TEST_OBJ) $(STATIC)
 	$(CC) $(LDSAN) $(LDFLAGS) -o $@ $(TEST_OBJ) $(STATIC) $(CHECK_LIBS) $(LIBS) -lpthread
@@ -81,11 +86,14 @@ $(TEST_BIN): $(TEST_OBJ) $(STATIC)
 FBF_MESHES ?= $(abspath ../shared/meshes)
 test check: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
-	FBF_MESHES=$(FBF_MESHES) FBF_BUILD=$(BUILD) $(TEST_BIN)
+	FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
+	sh tests/embedding.sh $(BUILD)
 
-$(BUILD)/examples/%: examples/%.c examples/svg.c examples/svg.h $(STATIC)
+# Examples use only the public headers (no -Isrc) plus the helpers in examples/common/.
+EX_CFLAGS  := $(WARN) $(OPT) -Iinclude -Iexamples/common $(CFLAGS)
+$(BUILD)/examples/%: examples/%.c $(EX_COMMON) $(wildcard examples/common/*.h) $(STATIC)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iexamples $(LDSAN) -o $@ $< examples/svg.c $(STATIC) $(LIBS)
+	$(CC) $(EX_CFLAGS) $(LDSAN) -o $@ $< $(EX_COMMON) $(STATIC) $(LIBS)
 
 examples: $(EXAMPLES)
 

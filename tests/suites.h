@@ -8,5 +8,9 @@ Suite *geometry_suite(void);  /* test_geometry.c: Table 1, neighborhoods, Eq. 1-
 Suite *lu_suite(void);        /* test_lu.c: in-place LU and back-substitution */
 Suite *mesh_suite(void);      /* test_mesh.c: OBJ I/O and the generators */
 Suite *paper_suite(void);     /* test_paper.c: the rectangle and the sphere through the paper layer */
+Suite *body_suite(void);      /* test_body.c: the host API's stepping semantics */
+Suite *validation_suite(void); /* test_validation.c: bad input gets a status and changes nothing */
+Suite *embed_suite(void);     /* test_embed.c: allocator, threads, determinism */
+Suite *breast_suite(void);    /* test_breast.c: the Eq. 9 compression study */
 
 #endif

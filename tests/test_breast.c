@@ -1,0 +1,45 @@
+/* The paper's breast study (Eq. 9) on a generated dome: the residual of compressing and
+ * releasing in n steps falls at least 5x per tenfold n, and n = 1 gives 1 % to 10 %. */
+#include "breast_study.h"
+#include "suites.h"
+
+START_TEST(dome_is_a_valid_breast_mesh)
+{
+    fbf_mesh m;
+    int i, base = 0;
+    ck_assert_int_eq(fbf_mesh_dome(18, 6, 0.07, 0.07, NULL, &m), FBF_OK);
+    ck_assert_int_eq(m.vertex_count, 200);
+    ck_assert_int_eq(m.triangle_count, 396); /* the paper's breast has 402 */
+    for (i = 0; i < m.vertex_count; i++) base += m.positions[3 * i + 2] == 0.0;
+    ck_assert_int_eq(base, 18 * 6 + 1);
+    fbf_mesh_free(&m);
+    ck_assert_int_eq(fbf_mesh_dome(2, 6, 1, 1, NULL, &m), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_mesh_dome(18, 6, -1, 1, NULL, &m), FBF_E_INVALID_ARGUMENT);
+}
+END_TEST
+
+START_TEST(eq9_residual_converges_first_order)
+{
+    const breast_params prm = breast_default_params();
+    double r1, r10, r100, largest;
+    ck_assert_int_eq(breast_study(&prm, 1, &r1, NULL, NULL, &largest), FBF_OK);
+    ck_assert_int_eq(breast_study(&prm, 10, &r10, NULL, NULL, NULL), FBF_OK);
+    ck_assert_int_eq(breast_study(&prm, 100, &r100, NULL, NULL, NULL), FBF_OK);
+    ck_assert_double_ge(r1, 0.01);
+    ck_assert_double_le(r1, 0.10);
+    ck_assert_double_ge(r1 / r10, 5.0);
+    ck_assert_double_ge(r10 / r100, 5.0);
+    ck_assert_double_gt(largest, 0.005); /* a real compression: millimetres, not nanometres */
+}
+END_TEST
+
+Suite *breast_suite(void)
+{
+    Suite *s = suite_create("breast");
+    TCase *t = tcase_create("breast");
+    tcase_add_test(t, dome_is_a_valid_breast_mesh);
+    tcase_add_test(t, eq9_residual_converges_first_order);
+    tcase_set_timeout(t, 120);
+    suite_add_tcase(s, t);
+    return s;
+}
