@@ -127,8 +127,7 @@ static void set_paper_constants(fbf_body *b, const fbf_body_def *def)
 
 fbf_status fbf__body_geometry(fbf_body *b)
 {
-    fbf_status st = fbf_vector_A(&b->p);
-    if (st == FBF_OK) st = fbf_neighborhoods(&b->p);
+    fbf_status st = fbf_vector_A(&b->p); /* the neighborhoods never change after build() */
     if (st == FBF_OK) st = fbf_vector_S(&b->p);
     return st;
 }
@@ -147,7 +146,10 @@ static fbf_status build(const fbf_body_def *def, fbf_body *b)
         b->rest[2][i] = b->p.Z[i];
     }
     set_paper_constants(b, def);
-    return fbf__body_geometry(b);
+    st = fbf_vector_A(&b->p);
+    if (st == FBF_OK) st = fbf_neighborhoods(&b->p);
+    if (st == FBF_OK) st = fbf_vector_S(&b->p);
+    return st;
 }
 
 fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *error,
@@ -166,7 +168,11 @@ fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *err
         fbf__message(error, error_size, "def is NULL");
         return FBF_E_INVALID_ARGUMENT;
     }
-    if ((st = check_def(def, error, error_size)) != FBF_OK) return st;
+    if ((st = check_def(def, error, error_size)) != FBF_OK) {
+        if (st == FBF_E_NOMEM)
+            fbf__message(error, error_size, "out of memory while validating the mesh");
+        return st;
+    }
     a = fbf__allocator_or_default(def->allocator);
     b = fbf__calloc(&a, 1, sizeof *b);
     if (!b) {

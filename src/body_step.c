@@ -36,6 +36,19 @@ static fbf_status factor(fbf_body *b)
     return st;
 }
 
+/* K_d is a weighted graph Laplacian of a connected graph (every pair of vertices has a fiber)
+ * plus the fixed diagonals, so the system is regular exactly when every direction has at least
+ * one fixed vertex (NOTES.md, "Structure worth knowing"). Returns the first free axis, or -1. */
+static int unfixed_axis(const fbf_body *b)
+{
+    int d, i;
+    for (d = 0; d < 3; d++) {
+        for (i = 1; i <= b->N && !b->p.Fixed[i + d * b->N]; i++) continue;
+        if (i > b->N) return d;
+    }
+    return -1;
+}
+
 static fbf_status factor_rest_shape(fbf_body *b)
 {
     fbf_status st;
@@ -43,6 +56,7 @@ static fbf_status factor_rest_shape(fbf_body *b)
     st = fbf__body_geometry(b);
     if (st == FBF_OK) st = factor(b);
     swap_rest(b);
+    if (st == FBF_OK) st = fbf__body_geometry(b); /* back to the current shape's S_i */
     if (st == FBF_OK) b->factored = 1;
     return st;
 }
@@ -166,6 +180,12 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         return FBF_E_INVALID_ARGUMENT;
     }
     memset(&b->timings, 0, sizeof b->timings);
+    if (unfixed_axis(b) >= 0) {
+        fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c;"
+                     " fix at least one per axis (fbf_body_fix) to stop rigid motion",
+                     "xyz"[unfixed_axis(b)]);
+        return FBF_E_SINGULAR;
+    }
     save(b, &saved);
     if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
     /* Increment k takes 1/(increments - k) of what remains: equal steps, exact at the end. */
