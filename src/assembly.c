@@ -18,46 +18,33 @@ static double rest_distance(const fbf_paper *p, int i, int j)
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-/* Young's modulus of fiber ij in each direction: Y_d, or the strain law of Y_d. */
-static fbf_status fiber_young(const fbf_paper *p, int i, int j, double length, double Yd[3])
+/* Young's modulus of fiber ij in direction d: Y_d, or the strain law of Y_d. */
+static fbf_status fiber_young(const fbf_paper *p, int i, int j, int d, double length, double *Y)
 {
-    const double Y[3] = {p->Yx, p->Yy, p->Yz};
-    double strain;
-    int d;
-    for (d = 0; d < 3; d++) Yd[d] = Y[d];
+    const double Yd[3] = {p->Yx, p->Yy, p->Yz};
+    *Y = Yd[d];
     if (!p->YoungLaw) return FBF_OK;
-    strain = length / rest_distance(p, i, j) - 1.0;
-    for (d = 0; d < p->Dim; d++) {
-        Yd[d] = p->YoungLaw(Y[d], strain, p->YoungUser);
-        if (!fbf__is_finite(Yd[d])) return FBF_E_NOT_FINITE;
-        if (!(Yd[d] > 0.0)) return FBF_E_INVALID_ARGUMENT;
-    }
-    return FBF_OK;
-}
-
-/* Adds stiffness w between unknowns of vertices i and j in direction d (row i only). */
-static void add_spring(fbf_paper *p, int d, int i, int j, double w)
-{
-    int ri = i + d * p->NVertex, rj = j + d * p->NVertex;
-    p->A[ri][ri] += w;
-    p->A[ri][rj] -= w;
+    *Y = p->YoungLaw(Yd[d], length / rest_distance(p, i, j) - 1.0, p->YoungUser);
+    if (!fbf__is_finite(*Y)) return FBF_E_NOT_FINITE;
+    return *Y > 0.0 ? FBF_OK : FBF_E_INVALID_ARGUMENT;
 }
 
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
  * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle). */
-static fbf_status add_bulk_fibers(fbf_paper *p, int i)
+static fbf_status bulk_fibers(const fbf_paper *p, int i, int d, double *row)
 {
     const double norm = 2.0 * (p->NVertex - 1);
-    int j, d;
+    int j;
     for (j = 1; j <= p->NVertex; j++) {
-        double length, base, Yd[3];
+        double length, Y, w;
         fbf_status st;
         if (j == i) continue;
         length = distance(p, i, j);
         if (!(length > 0.0)) return FBF_E_BAD_MESH; /* two vertices at one place */
-        if ((st = fiber_young(p, i, j, length, Yd)) != FBF_OK) return st;
-        base = (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) / (norm * length);
-        for (d = 0; d < p->Dim; d++) add_spring(p, d, i, j, Yd[d] * base);
+        if ((st = fiber_young(p, i, j, d, length, &Y)) != FBF_OK) return st;
+        w = Y * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) / (norm * length);
+        row[j] = -w;
+        row[i] += w;
     }
     return FBF_OK;
 }
@@ -73,9 +60,9 @@ static int seen_before(const fbf_paper *p, int i, int before, int j)
 }
 
 /* Eq. 7: g_ik = gamma (|S_i| + |S_k|) / (2 |s_i - s_k|^2) for every mesh edge ik, once. */
-static void add_surface_fibers(fbf_paper *p, int i)
+static void surface_fibers(const fbf_paper *p, int i, double *row)
 {
-    int kk, c, d;
+    int kk, c;
     for (kk = 1; kk <= p->NFacesSharingVertex[i]; kk++) {
         int face = p->Shared[i][kk];
         for (c = 1; c <= p->Dim; c++) {
@@ -85,9 +72,19 @@ static void add_surface_fibers(fbf_paper *p, int i)
             length = distance(p, i, j);
             g = p->gamma * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) /
                 (2.0 * length * length);
-            for (d = 0; d < p->Dim; d++) add_spring(p, d, i, j, g);
+            row[j] -= g;
+            row[i] += g;
         }
     }
+}
+
+fbf_status fbf__stiffness_row(const fbf_paper *p, int i, int d, double *row)
+{
+    fbf_status st;
+    row[i] = 0.0;
+    if ((st = bulk_fibers(p, i, d, row)) != FBF_OK) return st;
+    surface_fibers(p, i, row);
+    return FBF_OK;
 }
 
 static void clear_matrix(fbf_paper *p)
@@ -122,9 +119,9 @@ fbf_status fbf_matrix_A(fbf_paper *p)
     for (i = 1; i <= N; i++) {
         const double S[3] = {p->PerpendicularVertexX[i], p->PerpendicularVertexY[i],
                              p->PerpendicularVertexZ[i]};
-        if ((st = add_bulk_fibers(p, i)) != FBF_OK) return st;
-        add_surface_fibers(p, i);
         for (d = 0; d < p->Dim; d++) {
+            /* Row i + dN, columns dN + 1 .. dN + N: the K_d block (NOTES.md, structure). */
+            if ((st = fbf__stiffness_row(p, i, d, p->A[i + d * N] + d * N)) != FBF_OK) return st;
             p->A[i + d * N][p->n] = -S[d]; /* Eq. 3-4: the fluid pushes with P S_i */
             p->A[p->n][i + d * N] = S[d];  /* Eq. 5: sum S_i . u_i = 0 */
         }

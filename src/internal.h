@@ -15,11 +15,12 @@ void *fbf__calloc(const fbf_allocator *a, size_t count, size_t size);
 void fbf__free(const fbf_allocator *a, void *ptr);
 
 /* snprintf into buf[0..size-1] when buf is not NULL (size 0 is allowed). */
-void fbf__message(char *buf, size_t size, const char *format, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
+#define FBF__PRINTF_LIKE __attribute__((format(printf, 3, 4)))
+#else
+#define FBF__PRINTF_LIKE
 #endif
-    ;
+void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_LIKE;
 
 int fbf__is_finite(double x);
 
@@ -28,5 +29,10 @@ struct fbf_paper;
  * pressure of Eq. 4 for an acceleration a (|a| included, not normalised). */
 void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], double rho,
                             double scale, double *B);
+
+/* Row i of the stiffness block K_d (d = 0, 1, 2 for x, y, z) without boundary conditions:
+ * row[j] = -(w^d_ij + g_ij) for j != i (Eq. 6-7) and row[i] = the sum of the weights, for
+ * j in 1..NVertex (every entry is written). FBF_E_BAD_MESH for two vertices at one place. */
+fbf_status fbf__stiffness_row(const struct fbf_paper *p, int i, int d, double *row);
 
 #endif

@@ -10,7 +10,7 @@ breast_params breast_default_params(void)
     p.rings = 6;
     p.radius = 0.07;
     p.height = 0.07;
-    p.young = 1500.0;
+    p.young = 800.0;
     p.surface_tension = 0.0;
     p.density = 1000.0;
     p.gravity = 10.0;

@@ -105,7 +105,8 @@ FBF_API fbf_status fbf_vector_B(fbf_paper *p);
 /* In-place LU with partial pivoting of a[1..n][1..n] (rows a[1..n], each of n+1 doubles with
  * column 0 unused): on return a holds L (unit diagonal, below) and U (on and above), indx[1..n]
  * the row swapped with row i at step i, and *d (may be NULL) = +1 or -1, the permutation's sign.
- * FBF_E_SINGULAR when a pivot is exactly 0 or below n*eps*max|a|, FBF_E_NOT_FINITE for a NaN or
+ * FBF_E_SINGULAR when a pivot is 0 or at most n*eps*max|a[.][j]| (its column as it stands, so
+ * unknowns of different scales are judged apart), FBF_E_NOT_FINITE for a NaN or
  * infinite entry; the factorization is then incomplete and a must be rebuilt. Blocked for cache.
  * Rows may live anywhere; fbf_lu_decompose is fastest when they are one contiguous block. */
 FBF_API fbf_status fbf_lu_decompose(double **a, int n, int *indx, double *d);

@@ -1,0 +1,441 @@
+/*
+ * fbf-bench: fiberfluid's solvers against OpenBLAS/LAPACKE on this machine (`make bench`).
+ *
+ *   fbf-bench [--quick] [--repeats N] [--json FILE]
+ *
+ * Every section adds rows to one table: a fiberfluid time, the same operation in OpenBLAS with one
+ * thread (the reference of the ratio) and with its default thread count, and how far the two
+ * answers are apart. Times are medians over the repeats; inputs are copied fresh before every
+ * repeat, outside the timed region. To add a section, write a `static void bench_xxx(bench_table *,
+ * const bench_options *)` and list it in `sections` below.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "fiberfluid/paper.h"
+
+#include <lapacke.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/utsname.h>
+#include <time.h>
+
+/* OpenBLAS extensions (declared here so that a netlib cblas.h does not matter). */
+void openblas_set_num_threads(int num_threads);
+int openblas_get_num_threads(void);
+char *openblas_get_config(void);
+
+/* ---------------------------------------------------------------------------------------------
+ * Options, timing, the table.
+ */
+typedef struct bench_options {
+    int quick;        /* only the small sizes */
+    int repeats;      /* timed runs per measurement (median reported) */
+    int blas_threads; /* OpenBLAS's default thread count, read at start-up */
+} bench_options;
+
+typedef struct bench_row {
+    char section[24];    /* "lu", ... */
+    char operation[40];  /* "decompose", "backsubstitute", ... */
+    int n;               /* problem size */
+    double flops;        /* floating-point operations of one run (0: not counted) */
+    double fbf;          /* fiberfluid, seconds, median */
+    double blas1;        /* OpenBLAS single thread, seconds, median */
+    double blasn;        /* OpenBLAS default threads, seconds, median */
+    double max_rel_diff; /* max |x_fbf - x_blas| / max |x_blas| */
+} bench_row;
+
+enum { MAX_ROWS = 64 };
+
+typedef struct bench_table {
+    bench_row rows[MAX_ROWS];
+    int count;
+} bench_table;
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* Median of t[0..count-1] (sorts t). */
+static double median(double *t, int count)
+{
+    qsort(t, (size_t)count, sizeof *t, cmp_double);
+    return count % 2 ? t[count / 2] : 0.5 * (t[count / 2 - 1] + t[count / 2]);
+}
+
+static void table_add(bench_table *t, const char *section, const char *operation, int n,
+                      double flops, double fbf, double blas1, double blasn, double max_rel_diff)
+{
+    bench_row *r;
+    if (t->count >= MAX_ROWS) return;
+    r = &t->rows[t->count++];
+    snprintf(r->section, sizeof r->section, "%s", section);
+    snprintf(r->operation, sizeof r->operation, "%s", operation);
+    r->n = n;
+    r->flops = flops;
+    r->fbf = fbf;
+    r->blas1 = blas1;
+    r->blasn = blasn;
+    r->max_rel_diff = max_rel_diff;
+}
+
+static double gflops(const bench_row *r) { return r->flops > 0 ? 1e-9 * r->flops / r->fbf : 0; }
+
+static void table_print(const bench_table *t, const bench_options *o, FILE *out)
+{
+    char blasn[32];
+    int i;
+    snprintf(blasn, sizeof blasn, "OpenBLAS %dt [s]", o->blas_threads);
+    fprintf(out, "\n%-8s %-15s %6s %15s %8s %15s %7s %15s %13s\n", "section", "operation", "n",
+            "fiberfluid [s]", "GFLOP/s", "OpenBLAS 1t [s]", "ratio", blasn, "max rel diff");
+    for (i = 0; i < t->count; i++) {
+        const bench_row *r = &t->rows[i];
+        fprintf(out, "%-8s %-15s %6d %15.6f %8.1f %15.6f %7.2f %15.6f %13.2e\n", r->section,
+                r->operation, r->n, r->fbf, gflops(r), r->blas1, r->fbf / r->blas1, r->blasn,
+                r->max_rel_diff);
+    }
+    fprintf(out, "ratio = fiberfluid / OpenBLAS single thread (below 1: fiberfluid is faster)\n");
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The machine.
+ */
+typedef struct machine_info {
+    char system[256]; /* uname: sysname release machine */
+    char cpu[256];    /* "model name" of /proc/cpuinfo */
+    int cores;        /* logical processors in /proc/cpuinfo */
+    char blas[256];   /* openblas_get_config() */
+    char simd[64];    /* vector extensions fiberfluid's LU can use here */
+} machine_info;
+
+static void machine_read(machine_info *m)
+{
+    struct utsname u;
+    char line[512];
+    FILE *f;
+    const char *cfg = openblas_get_config();
+
+    snprintf(m->system, sizeof m->system, "unknown");
+    snprintf(m->cpu, sizeof m->cpu, "unknown");
+    m->cores = 0;
+    if (uname(&u) == 0)
+        snprintf(m->system, sizeof m->system, "%s %s %s", u.sysname, u.release, u.machine);
+    f = fopen("/proc/cpuinfo", "r");
+    if (f) {
+        while (fgets(line, sizeof line, f)) {
+            char *colon = strchr(line, ':');
+            if (strncmp(line, "processor", 9) == 0) m->cores++;
+            if (strncmp(line, "model name", 10) == 0 && colon && m->cores == 1) {
+                colon += strspn(colon + 1, " \t") + 1;
+                colon[strcspn(colon, "\n")] = '\0';
+                snprintf(m->cpu, sizeof m->cpu, "%s", colon);
+            }
+        }
+        fclose(f);
+    }
+    snprintf(m->blas, sizeof m->blas, "%s", cfg ? cfg : "unknown");
+    snprintf(m->simd, sizeof m->simd, "baseline");
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+    __builtin_cpu_init();
+    snprintf(m->simd, sizeof m->simd, "sse2%s%s%s", __builtin_cpu_supports("avx2") ? " avx2" : "",
+             __builtin_cpu_supports("fma") ? " fma" : "",
+             __builtin_cpu_supports("avx512f") ? " avx512f" : "");
+#endif
+}
+
+static void machine_print(const machine_info *m, const bench_options *o, FILE *out)
+{
+    fprintf(out,
+            "machine : %s\ncpu     : %s\ncores   : %d\nsimd    : %s\n"
+            "OpenBLAS: %s (default %d threads)\n",
+            m->system, m->cpu, m->cores, m->simd, m->blas, o->blas_threads);
+    fprintf(out, "timing  : median of %d runs, inputs copied before each run (not timed)\n",
+            o->repeats);
+}
+
+/* JSON string without quotes or backslashes inside (they become '_'). */
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) fputc(*s == '"' || *s == '\\' || (unsigned char)*s < 32 ? '_' : *s, f);
+    fputc('"', f);
+}
+
+static int table_write_json(const bench_table *t, const machine_info *m, const bench_options *o,
+                            const char *path)
+{
+    FILE *f = fopen(path, "w");
+    int i;
+    if (!f) return -1;
+    fprintf(f, "{\n  \"fiberfluid\": \"%s\",\n  \"machine\": {\"system\": ", FBF_VERSION_STRING);
+    json_string(f, m->system);
+    fprintf(f, ", \"cpu\": ");
+    json_string(f, m->cpu);
+    fprintf(f, ", \"cores\": %d, \"simd\": ", m->cores);
+    json_string(f, m->simd);
+    fprintf(f, ", \"openblas\": ");
+    json_string(f, m->blas);
+    fprintf(f, ", \"openblas_threads\": %d},\n  \"repeats\": %d,\n  \"rows\": [\n",
+            o->blas_threads, o->repeats);
+    for (i = 0; i < t->count; i++) {
+        const bench_row *r = &t->rows[i];
+        fprintf(f, "    {\"section\": ");
+        json_string(f, r->section);
+        fprintf(f, ", \"operation\": ");
+        json_string(f, r->operation);
+        fprintf(f,
+                ", \"n\": %d, \"flops\": %.6g, \"fiberfluid_s\": %.9g, \"openblas_1t_s\": %.9g, "
+                "\"openblas_default_s\": %.9g, \"ratio_1t\": %.6g, \"max_rel_diff\": %.3g}%s\n",
+                r->n, r->flops, r->fbf, r->blas1, r->blasn, r->fbf / r->blas1, r->max_rel_diff,
+                i + 1 < t->count ? "," : "");
+    }
+    fprintf(f, "  ]\n}\n");
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Section "lu": fbf_lu_decompose / fbf_lu_backsubstitute against LAPACKE_dgetrf / dgetrs.
+ */
+
+/* Deterministic uniform numbers in [-1, 1) (xorshift64). */
+static double uniform(unsigned long long *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return (double)(*s >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+/* Random diagonally dominant a[1..n][1..n] (fbf_matrix_alloc: contiguous rows of n+1) and b. */
+static void lu_problem(int n, double **a, double *b)
+{
+    unsigned long long s = 0x9E3779B97F4A7C15ull ^ (unsigned long long)n;
+    int i, j;
+    for (i = 1; i <= n; i++) {
+        for (j = 1; j <= n; j++) a[i][j] = uniform(&s);
+        a[i][i] += (double)n;
+        b[i] = uniform(&s);
+    }
+}
+
+/* The same matrix for LAPACK: the row-major a is A^T in column-major order, so dgetrf factors
+ * A^T and dgetrs with 'T' solves A x = b; no transposition is timed on either side. */
+static void lu_to_lapack(int n, double *const *a, double *at)
+{
+    const size_t row = (size_t)n * sizeof *at;
+    int i;
+    for (i = 1; i <= n; i++) memcpy(at + (size_t)(i - 1) * (size_t)n, a[i] + 1, row);
+}
+
+static void copy_matrix(int n, double *const *src, double *const *dst)
+{
+    int i;
+    for (i = 1; i <= n; i++) memcpy(dst[i] + 1, src[i] + 1, (size_t)n * sizeof(double));
+}
+
+/* One timed LAPACK factor + solve; x[0..n-1] receives the solution. */
+static int lapack_run(int n, const double *at0, double *at, lapack_int *ipiv, const double *b,
+                      double *x, double *tf, double *ts)
+{
+    double t;
+    lapack_int info;
+    memcpy(at, at0, (size_t)n * (size_t)n * sizeof *at);
+    memcpy(x, b + 1, (size_t)n * sizeof *x);
+    t = now();
+    info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, n, n, at, n, ipiv);
+    *tf = now() - t;
+    if (info != 0) return -1;
+    t = now();
+    info = LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'T', n, 1, at, n, ipiv, x, n);
+    *ts = now() - t;
+    return info == 0 ? 0 : -1;
+}
+
+/* One timed fiberfluid factor + solve; x[1..n] receives the solution. */
+static int fbf_run(int n, double *const *a0, double **a, int *indx, const double *b, double *x,
+                   double *tf, double *ts)
+{
+    double t, d;
+    fbf_status s;
+    copy_matrix(n, a0, a);
+    memcpy(x + 1, b + 1, (size_t)n * sizeof *x);
+    t = now();
+    s = fbf_lu_decompose(a, n, indx, &d);
+    *tf = now() - t;
+    if (s != FBF_OK) return -1;
+    t = now();
+    s = fbf_lu_backsubstitute(a, n, indx, x);
+    *ts = now() - t;
+    return s == FBF_OK ? 0 : -1;
+}
+
+/* max |x1[i+1] - x0[i]| / max |x0[i]|, i < n. */
+static double max_rel_diff(int n, const double *x1, const double *x0)
+{
+    double dmax = 0.0, xmax = 0.0;
+    int i;
+    for (i = 0; i < n; i++) {
+        dmax = fmax(dmax, fabs(x1[i + 1] - x0[i]));
+        xmax = fmax(xmax, fabs(x0[i]));
+    }
+    return xmax > 0.0 ? dmax / xmax : dmax;
+}
+
+/* The buffers of one size, and the times: time[s][r] for series s and repeat r. */
+enum { FBF_F, FBF_S, BLAS1_F, BLAS1_S, BLASN_F, BLASN_S, SERIES };
+
+typedef struct lu_data {
+    double **a0, **a;  /* the problem and fiberfluid's copy (1-based) */
+    double *at0, *at;  /* the same for LAPACK (column-major A^T) */
+    double *b, *x, *xl; /* right-hand side [1..n], fiberfluid's x [1..n], LAPACK's x [0..n-1] */
+    int *indx;
+    lapack_int *ipiv;
+    double *time[SERIES];
+} lu_data;
+
+static void lu_data_free(lu_data *d)
+{
+    int s;
+    fbf_matrix_free(d->a0, NULL);
+    fbf_matrix_free(d->a, NULL);
+    free(d->at0);
+    free(d->at);
+    free(d->b);
+    free(d->x);
+    free(d->xl);
+    free(d->indx);
+    free(d->ipiv);
+    for (s = 0; s < SERIES; s++) free(d->time[s]);
+}
+
+static int lu_data_alloc(lu_data *d, int n, int repeats)
+{
+    const size_t m = (size_t)n + 1, nn = (size_t)n * (size_t)n;
+    int s, ok;
+    d->a0 = fbf_matrix_alloc(n, NULL);
+    d->a = fbf_matrix_alloc(n, NULL);
+    d->at0 = malloc(nn * sizeof *d->at0);
+    d->at = malloc(nn * sizeof *d->at);
+    d->b = malloc(m * sizeof *d->b);
+    d->x = malloc(m * sizeof *d->x);
+    d->xl = malloc(m * sizeof *d->xl);
+    d->indx = malloc(m * sizeof *d->indx);
+    d->ipiv = malloc(m * sizeof *d->ipiv);
+    ok = d->a0 && d->a && d->at0 && d->at && d->b && d->x && d->xl && d->indx && d->ipiv;
+    for (s = 0; s < SERIES; s++) {
+        d->time[s] = malloc((size_t)repeats * sizeof *d->time[s]);
+        ok = ok && d->time[s];
+    }
+    return ok ? 0 : -1;
+}
+
+/* Runs fiberfluid, OpenBLAS with 1 thread and OpenBLAS with its default threads in turn,
+ * `repeats` times, and adds the medians to the table. */
+static int lu_size(bench_table *t, const bench_options *o, int n)
+{
+    const int reps = o->repeats;
+    const double dn = (double)n;
+    lu_data d;
+    double diff = 0.0;
+    double **tm = d.time;
+    int r, ok;
+
+    memset(&d, 0, sizeof d);
+    ok = lu_data_alloc(&d, n, reps) == 0;
+    if (ok) {
+        lu_problem(n, d.a0, d.b);
+        lu_to_lapack(n, d.a0, d.at0);
+    }
+    for (r = 0; r < reps && ok; r++) {
+        ok = fbf_run(n, d.a0, d.a, d.indx, d.b, d.x, &tm[FBF_F][r], &tm[FBF_S][r]) == 0;
+        openblas_set_num_threads(1);
+        ok = ok && lapack_run(n, d.at0, d.at, d.ipiv, d.b, d.xl, &tm[BLAS1_F][r],
+                              &tm[BLAS1_S][r]) == 0;
+        openblas_set_num_threads(o->blas_threads);
+        ok = ok && lapack_run(n, d.at0, d.at, d.ipiv, d.b, d.xl, &tm[BLASN_F][r],
+                              &tm[BLASN_S][r]) == 0;
+        if (ok) diff = fmax(diff, max_rel_diff(n, d.x, d.xl));
+    }
+    if (!ok) {
+        fprintf(stderr, "lu: n = %d failed (allocation or factorization)\n", n);
+    } else if (!(diff <= 1e-9)) {
+        fprintf(stderr, "lu: n = %d: fiberfluid and LAPACK solutions differ by %.3g\n", n, diff);
+        ok = 0;
+    } else {
+        table_add(t, "lu", "decompose", n, 2.0 / 3.0 * dn * dn * dn, median(tm[FBF_F], reps),
+                  median(tm[BLAS1_F], reps), median(tm[BLASN_F], reps), diff);
+        table_add(t, "lu", "backsubstitute", n, 2.0 * dn * dn, median(tm[FBF_S], reps),
+                  median(tm[BLAS1_S], reps), median(tm[BLASN_S], reps), diff);
+    }
+    lu_data_free(&d);
+    return ok ? 0 : -1;
+}
+
+static int bench_lu(bench_table *t, const bench_options *o)
+{
+    static const int sizes[] = {3 * 162 + 1, 3 * 642 + 1}; /* icospheres 2 and 3 */
+    int i, count = o->quick ? 1 : 2, rc = 0;
+    for (i = 0; i < count; i++) rc |= lu_size(t, o, sizes[i]);
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Driver.
+ */
+typedef int (*bench_section)(bench_table *t, const bench_options *o);
+
+static void usage(FILE *out)
+{
+    fprintf(out, "usage: fbf-bench [--quick] [--repeats N] [--json FILE]\n"
+                 "  --quick      only the small size of every section\n"
+                 "  --repeats N  timed runs per measurement, median reported (default 5)\n"
+                 "  --json FILE  also write the table as JSON\n");
+}
+
+int main(int argc, char **argv)
+{
+    static const bench_section sections[] = {bench_lu};
+    static bench_table table;
+    bench_options o;
+    machine_info m;
+    const char *json = NULL;
+    size_t s;
+    int i, rc = 0;
+
+    o.quick = 0;
+    o.repeats = 5;
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--quick") == 0) {
+            o.quick = 1;
+        } else if (strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
+            json = argv[++i];
+        } else if (strcmp(argv[i], "--repeats") == 0 && i + 1 < argc && atoi(argv[i + 1]) > 0) {
+            o.repeats = atoi(argv[++i]);
+        } else {
+            usage(strcmp(argv[i], "--help") == 0 ? stdout : stderr);
+            return strcmp(argv[i], "--help") == 0 ? 0 : 2;
+        }
+    }
+    o.blas_threads = openblas_get_num_threads();
+    machine_read(&m);
+    machine_print(&m, &o, stdout);
+
+    for (s = 0; s < sizeof sections / sizeof sections[0]; s++) rc |= sections[s](&table, &o);
+    table_print(&table, &o, stdout);
+    if (json && table_write_json(&table, &m, &o, json) != 0) {
+        fprintf(stderr, "fbf-bench: cannot write %s\n", json);
+        rc = 1;
+    }
+    return rc ? 1 : 0;
+}
