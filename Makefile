@@ -3,7 +3,7 @@
 #   make test            install missing dependencies, build and run the Check suites
 #   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
 #   make examples demo bench install PREFIX=...
-#   make SUITESPARSE=0   build without SuiteSparse
+#   make SUITESPARSE=0   build without SuiteSparse (build/nosparse/, build/san-nosparse/)
 
 PREFIX     ?= /usr/local
 CC         ?= cc
@@ -13,19 +13,29 @@ SUITESPARSE ?= 1
 VERSION    := 0.1.0
 SOMAJOR    := 0
 
+ifeq ($(SUITESPARSE),1)
+SPARSE_DEF := -DFBF_HAVE_SUITESPARSE=1 -I/usr/include/suitesparse
+SPARSE_LIB := -lcholmod -lklu -lamd -lcolamd -lbtf -lsuitesparseconfig
+NOSPARSE   :=
+else
+SPARSE_DEF := -DFBF_HAVE_SUITESPARSE=0
+SPARSE_LIB :=
+NOSPARSE   := nosparse
+endif
+
 ifeq ($(SANITIZE),1)
-BUILD      ?= build/san
+BUILD      ?= build/san$(if $(NOSPARSE),-$(NOSPARSE))
 OPT        := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 LDSAN      := -fsanitize=address,undefined
 else
-BUILD      ?= build
+BUILD      ?= build$(if $(NOSPARSE),/$(NOSPARSE))
 OPT        := -O2 -g
 LDSAN      :=
 endif
 
 WARN       := -std=c99 -Wall -Wextra -Wpedantic -Werror
-CFLAGS_ALL := $(WARN) $(OPT) -fPIC -fvisibility=hidden -Iinclude -Isrc $(CFLAGS)
-LIBS       := -lm
+CFLAGS_ALL := $(WARN) $(OPT) -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
+LIBS       := $(strip $(SPARSE_LIB) -lm)
 
 SRC        := $(wildcard src/*.c)
 OBJ        := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC))
@@ -87,7 +97,7 @@ FBF_MESHES ?= $(abspath ../shared/meshes)
 test check: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
 	FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
-	sh tests/embedding.sh $(BUILD)
+	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
 
 # Examples use only the public headers (no -Isrc) plus the helpers in examples/common/.
 EX_CFLAGS  := $(WARN) $(OPT) -Iinclude -Iexamples/common $(CFLAGS)

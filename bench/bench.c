@@ -12,6 +12,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "fiberfluid/paper.h"
+#include "solver.h" /* private fbf__ kernels (the static library exports them) */
 
 #include <lapacke.h>
 
@@ -391,6 +392,205 @@ static int bench_lu(bench_table *t, const bench_options *o)
 }
 
 /* ---------------------------------------------------------------------------------------------
+ * Section "cholesky": fbf__cholesky_decompose / fbf__cholesky_solve (and _solve_many for the six
+ * right-hand sides of a step, K^-1 S_d and K^-1 B_d for d = x, y, z) against LAPACKE_dpotrf /
+ * dpotrs. LAPACKE_dpotrf checks its input for NaN as fbf__cholesky_decompose does; the solves
+ * use LAPACKE_dpotrs_work, which, like fbf__cholesky_solve, does not scan the factor.
+ */
+enum { CHOL_RHS = 6 };
+
+/* A stiffness-like matrix: points s_i uniform in the unit cube, off-diagonal -1/|s_i - s_j|, the
+ * diagonal the sum of the row's weights (a dense graph Laplacian), plus 10^9 on every 100th
+ * diagonal entry (the fixed vertices). rhs right-hand sides b[k*(n+1) + 1..n]. */
+static void chol_problem(int n, double **a, double *b, int rhs)
+{
+    unsigned long long s = 0x2545F4914F6CDD1Dull ^ (unsigned long long)n;
+    double *p = malloc(3 * (size_t)n * sizeof *p);
+    int i, j, k;
+
+    if (!p) return;
+    for (i = 0; i < 3 * n; i++) p[i] = 0.5 * (uniform(&s) + 1.0);
+    for (i = 1; i <= n; i++) a[i][i] = i % 100 == 1 ? FBF_PAPER_FIXED_DIAGONAL : 0.0;
+    for (i = 1; i <= n; i++)
+        for (j = 1; j < i; j++) {
+            const double *u = p + 3 * (i - 1), *v = p + 3 * (j - 1);
+            double w = 1.0 / sqrt((u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) +
+                                  (u[2] - v[2]) * (u[2] - v[2]));
+            a[i][j] = a[j][i] = -w;
+            a[i][i] += w;
+            a[j][j] += w;
+        }
+    for (k = 0; k < rhs; k++)
+        for (i = 1; i <= n; i++) b[(size_t)k * ((size_t)n + 1) + (size_t)i] = uniform(&s);
+    free(p);
+}
+
+/* The buffers of one size and the times: time[w * CH_SERIES + s][r] for who w (fiberfluid,
+ * OpenBLAS 1 thread, default threads), series s and repeat r. b and x hold CHOL_RHS vectors of
+ * n+1 doubles (1-based), xl as many of n (0-based); x1 and xl1 the single solve. */
+enum { CH_F, CH_S, CH_M, CH_SERIES };
+typedef struct chol_data {
+    double **a0, **a; /* the problem and fiberfluid's copy (1-based) */
+    double *at0, *at; /* the same for LAPACK: column-major, its upper triangle is our lower */
+    double *b, *x, *xl, *x1, *xl1;
+    double *time[3 * CH_SERIES];
+} chol_data;
+
+static void chol_data_free(chol_data *d)
+{
+    int s;
+    fbf_matrix_free(d->a0, NULL);
+    fbf_matrix_free(d->a, NULL);
+    free(d->at0);
+    free(d->at);
+    free(d->b);
+    free(d->x);
+    free(d->xl);
+    free(d->x1);
+    free(d->xl1);
+    for (s = 0; s < 3 * CH_SERIES; s++) free(d->time[s]);
+}
+
+static int chol_data_alloc(chol_data *d, int n, int repeats)
+{
+    const size_t m = (size_t)n + 1, v = CHOL_RHS * m, nn = (size_t)n * (size_t)n;
+    int s, ok;
+    d->a0 = fbf_matrix_alloc(n, NULL);
+    d->a = fbf_matrix_alloc(n, NULL);
+    d->at0 = malloc(nn * sizeof *d->at0);
+    d->at = malloc(nn * sizeof *d->at);
+    d->b = calloc(v, sizeof *d->b);
+    d->x = calloc(v, sizeof *d->x);
+    d->xl = calloc(v, sizeof *d->xl);
+    d->x1 = calloc(m, sizeof *d->x1);
+    d->xl1 = calloc(m, sizeof *d->xl1);
+    ok = d->a0 && d->a && d->at0 && d->at && d->b && d->x && d->xl && d->x1 && d->xl1;
+    for (s = 0; s < 3 * CH_SERIES; s++) {
+        d->time[s] = malloc((size_t)repeats * sizeof *d->time[s]);
+        ok = ok && d->time[s];
+    }
+    return ok ? 0 : -1;
+}
+
+/* One timed LAPACK factor (t[CH_F]), solve of the first right-hand side (t[CH_S], into xl1) and
+ * solve of all of them (t[CH_M], into xl). */
+static int chol_lapack_run(int n, chol_data *d, double *t)
+{
+    const size_t nn = (size_t)n * (size_t)n, row = (size_t)n * sizeof *d->xl;
+    double t0;
+    lapack_int info;
+    int k;
+
+    memcpy(d->at, d->at0, nn * sizeof *d->at);
+    for (k = 0; k < CHOL_RHS; k++)
+        memcpy(d->xl + (size_t)k * (size_t)n, d->b + (size_t)k * ((size_t)n + 1) + 1, row);
+    memcpy(d->xl1, d->b + 1, row);
+    t0 = now();
+    info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'U', n, d->at, n);
+    t[CH_F] = now() - t0;
+    if (info != 0) return -1;
+    t0 = now();
+    info = LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', n, 1, d->at, n, d->xl1, n);
+    t[CH_S] = now() - t0;
+    if (info != 0) return -1;
+    t0 = now();
+    info = LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', n, CHOL_RHS, d->at, n, d->xl, n);
+    t[CH_M] = now() - t0;
+    return info == 0 ? 0 : -1;
+}
+
+/* The same for fiberfluid, into x1 and x. */
+static int chol_fbf_run(int n, chol_data *d, double *t)
+{
+    double *xs[CHOL_RHS];
+    double t0;
+    fbf_status s;
+    int k;
+
+    copy_matrix(n, d->a0, d->a);
+    memcpy(d->x, d->b, CHOL_RHS * ((size_t)n + 1) * sizeof *d->x);
+    memcpy(d->x1, d->b, ((size_t)n + 1) * sizeof *d->x1);
+    for (k = 0; k < CHOL_RHS; k++) xs[k] = d->x + (size_t)k * ((size_t)n + 1);
+    t0 = now();
+    s = fbf__cholesky_decompose(d->a, n);
+    t[CH_F] = now() - t0;
+    if (s != FBF_OK) return -1;
+    t0 = now();
+    s = fbf__cholesky_solve(d->a, n, d->x1);
+    t[CH_S] = now() - t0;
+    if (s != FBF_OK) return -1;
+    t0 = now();
+    s = fbf__cholesky_solve_many(d->a, n, xs, CHOL_RHS);
+    t[CH_M] = now() - t0;
+    return s == FBF_OK ? 0 : -1;
+}
+
+/* The largest max_rel_diff over the single solve and the CHOL_RHS vectors. */
+static double chol_diff(int n, const chol_data *d)
+{
+    double m = max_rel_diff(n, d->x1, d->xl1);
+    int k;
+    for (k = 0; k < CHOL_RHS; k++)
+        m = fmax(m, max_rel_diff(n, d->x + (size_t)k * ((size_t)n + 1),
+                                 d->xl + (size_t)k * (size_t)n));
+    return m;
+}
+
+/* Runs fiberfluid, OpenBLAS with 1 thread and OpenBLAS with its default threads in turn,
+ * `repeats` times, and adds the medians to the table. */
+static int chol_size(bench_table *t, const bench_options *o, int n)
+{
+    const int reps = o->repeats;
+    const double dn = (double)n;
+    double run[3][CH_SERIES], diff = 0.0, med[3][CH_SERIES];
+    chol_data d;
+    int r, ok, w, s;
+
+    memset(&d, 0, sizeof d);
+    ok = chol_data_alloc(&d, n, reps) == 0;
+    if (ok) {
+        chol_problem(n, d.a0, d.b, CHOL_RHS);
+        lu_to_lapack(n, d.a0, d.at0);
+    }
+    for (r = 0; r < reps && ok; r++) {
+        ok = chol_fbf_run(n, &d, run[0]) == 0;
+        openblas_set_num_threads(1);
+        ok = ok && chol_lapack_run(n, &d, run[1]) == 0;
+        if (ok) diff = fmax(diff, chol_diff(n, &d));
+        openblas_set_num_threads(o->blas_threads);
+        ok = ok && chol_lapack_run(n, &d, run[2]) == 0;
+        for (w = 0; w < 3 && ok; w++)
+            for (s = 0; s < CH_SERIES; s++) d.time[w * CH_SERIES + s][r] = run[w][s];
+    }
+    if (!ok) {
+        fprintf(stderr, "cholesky: n = %d failed (allocation or factorization)\n", n);
+    } else if (!(diff <= 1e-9)) {
+        fprintf(stderr, "cholesky: n = %d: fiberfluid and LAPACK solutions differ by %.3g\n", n,
+                diff);
+        ok = 0;
+    } else {
+        for (w = 0; w < 3; w++)
+            for (s = 0; s < CH_SERIES; s++) med[w][s] = median(d.time[w * CH_SERIES + s], reps);
+        table_add(t, "cholesky", "decompose", n, dn * dn * dn / 3.0, med[0][CH_F], med[1][CH_F],
+                  med[2][CH_F], diff);
+        table_add(t, "cholesky", "solve", n, 2.0 * dn * dn, med[0][CH_S], med[1][CH_S],
+                  med[2][CH_S], diff);
+        table_add(t, "cholesky", "solve_many m=6", n, 2.0 * CHOL_RHS * dn * dn, med[0][CH_M],
+                  med[1][CH_M], med[2][CH_M], diff);
+    }
+    chol_data_free(&d);
+    return ok ? 0 : -1;
+}
+
+static int bench_cholesky(bench_table *t, const bench_options *o)
+{
+    static const int sizes[] = {642, 2562}; /* vertices of icospheres 3 and 4: one K_d */
+    int i, count = o->quick ? 1 : 2, rc = 0;
+    for (i = 0; i < count; i++) rc |= chol_size(t, o, sizes[i]);
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------------
  * Driver.
  */
 typedef int (*bench_section)(bench_table *t, const bench_options *o);
@@ -405,7 +605,7 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
-    static const bench_section sections[] = {bench_lu};
+    static const bench_section sections[] = {bench_lu, bench_cholesky};
     static bench_table table;
     bench_options o;
     machine_info m;

@@ -118,6 +118,22 @@ typedef enum fbf_mode {
     FBF_MODE_NONLINEAR /* matrix rebuilt from the current shape and refactored every increment */
 } fbf_mode;
 
+/* How the system is solved. All give the same displacements and pressure (to rounding). */
+typedef enum fbf_solver {
+    FBF_SOLVER_AUTO = 0, /* BLOCK; SPARSE when fibers are left out (cutoff, culling) and the build
+                            has SuiteSparse */
+    FBF_SOLVER_DENSE_LU, /* the paper's dense (3N+1)^2 system, in-place LU (fbf_lu_decompose) */
+    FBF_SOLVER_BLOCK,    /* P eliminated: dense Cholesky of each K_d (one when all are equal) */
+    FBF_SOLVER_SPARSE,   /* P eliminated: CHOLMOD supernodal Cholesky of each K_d */
+    FBF_SOLVER_SPARSE_LU /* the paper's system in sparse form, KLU */
+} fbf_solver;
+
+/* How a fixed degree of freedom is imposed. */
+typedef enum fbf_bc {
+    FBF_BC_PENALTY = 0, /* the paper: its diagonal becomes fixed_stiffness (10^9); it moves B/10^9 */
+    FBF_BC_ELIMINATE    /* exact: its row and column leave the system; it moves exactly as told */
+} fbf_bc;
+
 /* Axis bits for fbf_body_fix. */
 #define FBF_AXIS_X 1u
 #define FBF_AXIS_Y 2u
@@ -143,6 +159,14 @@ typedef struct fbf_body_def {
     fbf_young_law young_law;
     void *young_law_user;      /* passed to young_law; for fbf_young_exponential a double *alpha */
     double fixed_stiffness;    /* diagonal given to a fixed degree of freedom; default 1e9 (paper) */
+    fbf_solver solver;         /* default FBF_SOLVER_AUTO */
+    fbf_bc bc;                 /* default FBF_BC_PENALTY */
+    double fiber_cutoff;       /* > 0: bulk fibers longer than this at rest are left out and Eq. 6's
+                                  N-1 becomes each fiber's mean connection count; 0 (default): none */
+    int cull_concave;          /* nonzero: drop the fibers that leave a concave object (segment-
+                                  triangle test, NOTES.md); 0 (default): every fiber (convex) */
+    int recull_each_step;      /* nonlinear mode with cull_concave: cull again from the current
+                                  shape every increment, so a fold that closes drops its fibers */
     int internal_cookie;       /* set by fbf_default_body_def(); leave it alone */
 } fbf_body_def;
 
@@ -176,6 +200,8 @@ FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
 
 FBF_API int fbf_body_vertex_count(const fbf_body *body);
+/* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. */
+FBF_API int fbf_body_fiber_count(const fbf_body *body);
 FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
 FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);

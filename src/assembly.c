@@ -1,5 +1,6 @@
 /* The paper's system: matrix_A (Eq. 3-7 and the boundary conditions) and vector_B (Eq. 4). */
 #include "fiberfluid/paper.h"
+#include "cull.h"
 #include "internal.h"
 
 #include <math.h>
@@ -29,8 +30,31 @@ static fbf_status fiber_young(const fbf_paper *p, int i, int j, int d, double le
     return *Y > 0.0 ? FBF_OK : FBF_E_INVALID_ARGUMENT;
 }
 
+int fbf_fiber_kept(const fbf_paper *p, int i, int j)
+{
+    if (p->Kept && !fbf__cull_is_kept(p->Kept, p->NVertex, i - 1, j - 1)) return 0;
+    if (!(p->FiberCutoff > 0.0)) return 1;
+    return (p->X0 ? rest_distance(p, i, j) : distance(p, i, j)) <= p->FiberCutoff;
+}
+
+fbf_status fbf_count_connections(fbf_paper *p)
+{
+    int i, j;
+    if (!p || !p->X) return FBF_E_INVALID_ARGUMENT;
+    if (!p->Connections &&
+        !(p->Connections = fbf__calloc(&p->allocator, (size_t)p->NVertex + 1, sizeof(int))))
+        return FBF_E_NOMEM;
+    for (i = 1; i <= p->NVertex; i++) {
+        p->Connections[i] = 0;
+        for (j = 1; j <= p->NVertex; j++) p->Connections[i] += j != i && fbf_fiber_kept(p, i, j);
+        if (p->Connections[i] == 0) return FBF_E_BAD_MESH;
+    }
+    return FBF_OK;
+}
+
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
- * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle). */
+ * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle).
+ * With Connections, 2 (N-1) becomes c_i + c_j (twice the fiber's mean connection count). */
 static fbf_status bulk_fibers(const fbf_paper *p, int i, int d, double *row)
 {
     const double norm = 2.0 * (p->NVertex - 1);
@@ -39,10 +63,15 @@ static fbf_status bulk_fibers(const fbf_paper *p, int i, int d, double *row)
         double length, Y, w;
         fbf_status st;
         if (j == i) continue;
+        if (!fbf_fiber_kept(p, i, j)) {
+            row[j] = 0.0;
+            continue;
+        }
         length = distance(p, i, j);
         if (!(length > 0.0)) return FBF_E_BAD_MESH; /* two vertices at one place */
         if ((st = fiber_young(p, i, j, d, length, &Y)) != FBF_OK) return st;
-        w = Y * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) / (norm * length);
+        w = Y * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) /
+            ((p->Connections ? p->Connections[i] + p->Connections[j] : norm) * length);
         row[j] = -w;
         row[i] += w;
     }

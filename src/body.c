@@ -1,5 +1,6 @@
 /* The host API: creating a body, its boundary conditions, loads and read-outs (0-based). */
 #include "body.h"
+#include "cull.h"
 #include "internal.h"
 #include "validate.h"
 
@@ -48,6 +49,11 @@ static fbf_status check_material(const fbf_body_def *def, char *err, size_t size
     if (!(def->fixed_stiffness > 0.0) || !fbf__is_finite(def->fixed_stiffness)) {
         fbf__message(err, size, "fixed_stiffness = %g: must be finite and > 0",
                      def->fixed_stiffness);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (!(def->fiber_cutoff >= 0.0) || !fbf__is_finite(def->fiber_cutoff)) {
+        fbf__message(err, size, "fiber_cutoff = %g: must be finite and >= 0 (0: no cutoff)",
+                     def->fiber_cutoff);
         return FBF_E_INVALID_ARGUMENT;
     }
     if (def->mode != FBF_MODE_LINEAR && def->mode != FBF_MODE_NONLINEAR) {
@@ -105,6 +111,7 @@ static fbf_status allocate_state(fbf_body *b)
     b->applied_shift = doubles(b, 3 * N, &ok);
     b->backup_force = doubles(b, 3 * N, &ok);
     b->backup_shift = doubles(b, 3 * N, &ok);
+    b->delta = doubles(b, 3 * N + 2, &ok);
     return ok ? FBF_OK : FBF_E_NOMEM;
 }
 
@@ -116,6 +123,7 @@ static void set_paper_constants(fbf_body *b, const fbf_body_def *def)
     p->Yz = def->young[2];
     p->gamma = def->surface_tension;
     p->FixedDiagonal = def->fixed_stiffness;
+    p->FiberCutoff = def->fiber_cutoff;
     if (def->mode == FBF_MODE_NONLINEAR && def->young_law) {
         p->YoungLaw = def->young_law;
         p->YoungUser = def->young_law_user;
@@ -132,6 +140,37 @@ fbf_status fbf__body_geometry(fbf_body *b)
     return st;
 }
 
+fbf_status fbf__body_cull(fbf_body *b)
+{
+    fbf_status st;
+    int i;
+    for (i = 0; i < b->N; i++) {
+        b->xyz[3 * i] = b->p.X[i + 1];
+        b->xyz[3 * i + 1] = b->p.Y[i + 1];
+        b->xyz[3 * i + 2] = b->p.Z[i + 1];
+    }
+    st = fbf__cull_fibers(b->N, b->xyz, b->p.NFaces, b->triangles, &b->allocator, 0, b->kept,
+                          &b->kept_pairs);
+    if (st == FBF_OK) st = fbf_count_connections(&b->p);
+    return st;
+}
+
+/* Culling state: the bitset (and its backup when re-culling), triangles and scratch. */
+static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b)
+{
+    const size_t bytes = fbf__cull_bitset_bytes(b->N);
+    b->recull = def->recull_each_step && def->mode == FBF_MODE_NONLINEAR;
+    b->kept = fbf__calloc(&b->allocator, bytes, 1);
+    b->triangles = fbf__calloc(&b->allocator, 3 * (size_t)def->triangle_count, sizeof(int));
+    b->xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof(double));
+    if (b->recull) b->backup_kept = fbf__calloc(&b->allocator, bytes, 1);
+    if (!b->kept || !b->triangles || !b->xyz || (b->recull && !b->backup_kept))
+        return FBF_E_NOMEM;
+    memcpy(b->triangles, def->triangles, 3 * (size_t)def->triangle_count * sizeof(int));
+    b->p.Kept = b->kept;
+    return fbf__body_cull(b);
+}
+
 static fbf_status build(const fbf_body_def *def, fbf_body *b)
 {
     fbf_status st;
@@ -146,6 +185,8 @@ static fbf_status build(const fbf_body_def *def, fbf_body *b)
         b->rest[2][i] = b->p.Z[i];
     }
     set_paper_constants(b, def);
+    if (def->fiber_cutoff > 0.0 && (st = fbf_count_connections(&b->p)) != FBF_OK) return st;
+    if (def->cull_concave && (st = setup_culling(def, b)) != FBF_OK) return st;
     st = fbf_vector_A(&b->p);
     if (st == FBF_OK) st = fbf_neighborhoods(&b->p);
     if (st == FBF_OK) st = fbf_vector_S(&b->p);
@@ -184,7 +225,16 @@ fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *err
     b->mode = def->mode;
     b->density = def->density;
     if ((st = build(def, b)) != FBF_OK) {
-        fbf__message(error, error_size, "%s while setting up the body", fbf_status_string(st));
+        if (st == FBF_E_BAD_MESH)
+            fbf__message(error, error_size, "fiber_cutoff %g or culling leaves a vertex without "
+                         "fibers", def->fiber_cutoff);
+        else
+            fbf__message(error, error_size, "%s while setting up the body", fbf_status_string(st));
+        fbf_body_destroy(b);
+        return st;
+    }
+    if ((st = fbf__system_choose(&b->sys, &b->p, &b->allocator, def->solver, def->bc,
+                                 error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
         return st;
     }
@@ -203,6 +253,7 @@ void fbf_body_destroy(fbf_body *b)
     int d;
     if (!b) return;
     a = b->allocator;
+    fbf__system_free(&b->sys);
     fbf_paper_free(&b->p);
     for (d = 0; d < 3; d++) {
         fbf__free(&a, b->rest[d]);
@@ -214,6 +265,11 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->applied_shift);
     fbf__free(&a, b->backup_force);
     fbf__free(&a, b->backup_shift);
+    fbf__free(&a, b->delta);
+    fbf__free(&a, b->kept);
+    fbf__free(&a, b->backup_kept);
+    fbf__free(&a, b->triangles);
+    fbf__free(&a, b->xyz);
     fbf__free(&a, b);
 }
 
@@ -306,6 +362,17 @@ fbf_status fbf_body_reset(fbf_body *b)
 }
 
 int fbf_body_vertex_count(const fbf_body *b) { return b ? b->N : 0; }
+
+int fbf_body_fiber_count(const fbf_body *b)
+{
+    long twice = 0;
+    int i;
+    if (!b) return 0;
+    if (b->kept) return (int)b->kept_pairs;
+    if (!b->p.Connections) return (int)((long)b->N * (b->N - 1) / 2);
+    for (i = 1; i <= b->N; i++) twice += b->p.Connections[i];
+    return (int)(twice / 2);
+}
 
 /* Copies 1-based per-axis arrays into 0-based interleaved xyz. */
 static void interleave(const fbf_body *b, double *const axes[3], double *xyz)

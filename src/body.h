@@ -3,6 +3,7 @@
 #define FBF_BODY_H
 
 #include "fiberfluid/paper.h"
+#include "system.h"
 
 #define FBF__COOKIE 0x0fbf0def
 
@@ -16,19 +17,29 @@ struct fbf_body {
     double *backup[3];      /* positions at the start of a step, for rolling back a failure */
     double *backup_force;   /* applied_force at the start of a step */
     double *backup_shift;   /* applied_shift at the start of a step */
+    double *delta;          /* [1..n] prescribed-displacement increment per unknown */
+    /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
+    unsigned char *kept, *backup_kept;
+    long kept_pairs, backup_pairs;
+    int recull;             /* nonlinear mode: cull again every increment */
+    int *triangles;         /* 0-based copy of the triangles, for re-culling */
+    double *xyz;            /* 0-based scratch of the current positions, for re-culling */
     double *target_force;   /* 0-based 3N: forces to reach at the end of the next step */
     double *applied_force;  /* 0-based 3N: forces applied so far */
     double *target_shift;   /* 0-based 3N: prescribed displacement of fixed axes to reach */
     double *applied_shift;  /* 0-based 3N: prescribed displacement applied so far */
     double target_accel[3], applied_accel[3];
     double pressure;        /* accumulated P */
-    int factored;           /* linear mode: p.A holds the LU factors of the rest-shape matrix */
+    int factored;           /* linear mode: sys holds the factors of the rest-shape matrix */
+    fbf__system sys;
     fbf_timings timings;
     char error[256];
 };
 
+/* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections. */
+fbf_status fbf__body_cull(fbf_body *b);
+
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);
-double fbf__seconds(void);
 
 #endif

@@ -2,6 +2,7 @@
  * paper's routines. Linear mode factors the rest-shape matrix once; nonlinear mode rebuilds and
  * refactors it from the current shape every increment. A failure rolls the body back. */
 #include "body.h"
+#include "cull.h"
 #include "internal.h"
 
 #include <string.h>
@@ -24,21 +25,9 @@ static void swap_rest(fbf_body *b)
     b->p.Z0 = b->rest[2];
 }
 
-static fbf_status factor(fbf_body *b)
-{
-    double t0 = fbf__seconds(), t1;
-    fbf_status st = fbf_matrix_A(&b->p);
-    t1 = fbf__seconds();
-    b->timings.assembly += t1 - t0;
-    if (st != FBF_OK) return st;
-    st = fbf_lu_decompose(b->p.A, b->p.n, b->p.indx, NULL);
-    b->timings.factor += fbf__seconds() - t1;
-    return st;
-}
-
-/* K_d is a weighted graph Laplacian of a connected graph (every pair of vertices has a fiber)
- * plus the fixed diagonals, so the system is regular exactly when every direction has at least
- * one fixed vertex (NOTES.md, "Structure worth knowing"). Returns the first free axis, or -1. */
+/* K_d is a weighted graph Laplacian (every pair of vertices has a fiber, unless a cutoff leaves
+ * some out) plus the fixed diagonals, so the system is singular when a direction has no fixed
+ * vertex (NOTES.md, "Structure worth knowing"). Returns the first free axis, or -1. */
 static int unfixed_axis(const fbf_body *b)
 {
     int d, i;
@@ -54,7 +43,7 @@ static fbf_status factor_rest_shape(fbf_body *b)
     fbf_status st;
     swap_rest(b);
     st = fbf__body_geometry(b);
-    if (st == FBF_OK) st = factor(b);
+    if (st == FBF_OK) st = fbf__system_factor(&b->sys, &b->timings);
     swap_rest(b);
     if (st == FBF_OK) st = fbf__body_geometry(b); /* back to the current shape's S_i */
     if (st == FBF_OK) b->factored = 1;
@@ -62,7 +51,7 @@ static fbf_status factor_rest_shape(fbf_body *b)
 }
 
 /* B of one increment, fraction f of what remains of each load, on the current geometry:
- * dF + (p(a_new) - p(a_old)) S_i (Eq. 4), and for a moving support FixedDiagonal * dshift. */
+ * dF + (p(a_new) - p(a_old)) S_i (Eq. 4). Moving supports are the solver's (src/solve.c). */
 static void increment_rhs(fbf_body *b, double f, double accel_new[3])
 {
     fbf_paper *p = &b->p;
@@ -78,12 +67,16 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
         accel_new[d] = b->applied_accel[d] + f * (b->target_accel[d] - b->applied_accel[d]);
     fbf__add_pressure_load(p, accel_new, b->density, 1.0, p->B);
     fbf__add_pressure_load(p, b->applied_accel, b->density, -1.0, p->B);
-    for (i = 0; i < N; i++)
+}
+
+/* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */
+static void shift_increment(fbf_body *b, double f)
+{
+    int i, d;
+    for (i = 1; i <= b->N; i++)
         for (d = 0; d < 3; d++) {
-            int r = i + 1 + d * N;
-            if (p->Fixed[r])
-                p->B[r] += p->FixedDiagonal * f *
-                           (b->target_shift[3 * i + d] - b->applied_shift[3 * i + d]);
+            const int k = 3 * (i - 1) + d;
+            b->delta[i + d * b->N] = f * (b->target_shift[k] - b->applied_shift[k]);
         }
 }
 
@@ -103,12 +96,15 @@ static fbf_status solve_increment(fbf_body *b, double f)
     double accel_new[3], t0;
     fbf_status st;
     int i;
-    if (b->mode == FBF_MODE_NONLINEAR && (st = factor(b)) != FBF_OK) return st;
+    if (b->recull && (st = fbf__body_cull(b)) != FBF_OK) return st; /* folds drop fibers */
+    if (b->mode == FBF_MODE_NONLINEAR && (st = fbf__system_factor(&b->sys, &b->timings)) != FBF_OK)
+        return st;
     t0 = fbf__seconds();
     increment_rhs(b, f, accel_new);
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
-    st = fbf_lu_backsubstitute(p->A, p->n, p->indx, p->B);
+    shift_increment(b, f);
+    st = fbf__system_solve(&b->sys, p->B, b->delta);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
     if (st == FBF_OK) {
@@ -142,6 +138,10 @@ static void save(fbf_body *b, saved_state *s)
     memcpy(b->backup_shift, b->applied_shift, n3);
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
     s->pressure = b->pressure;
+    if (b->recull) {
+        memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
+        b->backup_pairs = b->kept_pairs;
+    }
 }
 
 static void restore(fbf_body *b, const saved_state *s)
@@ -153,6 +153,11 @@ static void restore(fbf_body *b, const saved_state *s)
     memcpy(b->applied_shift, b->backup_shift, n3);
     memcpy(b->applied_accel, s->accel, sizeof s->accel);
     b->pressure = s->pressure;
+    if (b->recull) {
+        memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
+        b->kept_pairs = b->backup_pairs;
+        fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that passed */
+    }
     fbf__body_geometry(b); /* of a shape that passed it before */
 }
 

@@ -24,6 +24,9 @@ void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_L
 
 int fbf__is_finite(double x);
 
+/* Seconds of a monotonic clock (src/timer.c), for fbf_timings. */
+double fbf__seconds(void);
+
 struct fbf_paper;
 /* B[i + d N] += scale * rho * h_i * S_i,d with h_i = a . s_i - min_j a . s_j, the hydrostatic
  * pressure of Eq. 4 for an acceleration a (|a| included, not normalised). */

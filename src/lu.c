@@ -21,8 +21,13 @@
  * On x86 with GCC or Clang they are compiled three times (AVX-512, AVX2+FMA, baseline SSE2) and
  * the version the CPU supports is chosen at run time; -DFBF_LU_NO_DISPATCH keeps only the
  * baseline. Nothing is allocated.
+ *
+ * The same kernels serve the Cholesky factorization (src/cholesky.c) through
+ * fbf__dense_update_lower: there U12 = L21^T is packed from the rows of L21 (transposed) and
+ * only the lower triangle of A22 is updated (see solver.h).
  */
 #include "internal.h"
+#include "solver.h"
 
 #include "fiberfluid/paper.h"
 
@@ -68,16 +73,26 @@ fbf_status fbf__lu_decompose_version(double **a, int n, int *indx, double *d, in
 
 struct lu_ctx;
 
-/* The operations compiled once per instruction set (see LU_VERSION below). */
-typedef struct lu_ops {
+typedef void (*lu_strip_fn)(const struct lu_ctx *c, int i0, int i1, int k0, int kc, int j0,
+                            int nc);
+
+/* The operations compiled once per instruction set (see LU_VERSION below); the struct is the
+ * opaque fbf__dense_kernels of solver.h. */
+typedef struct fbf__dense_kernels {
     /* A22 -= L21 U12 for rows [i0, i1), columns [j0, j0+nc) (nc <= nr), depth [k0, k0+kc). */
-    void (*strip)(const struct lu_ctx *c, int i0, int i1, int k0, int kc, int j0, int nc);
+    lu_strip_fn strip;
+    /* The same with U12 = L21^T, read from the rows j0.. of L21, on the lower triangle j <= i. */
+    lu_strip_fn strip_lower;
     /* Step j of the panel [j0, je); returns the next pivot row. */
     int (*eliminate)(const struct lu_ctx *c, int j, int j0, int je);
     /* trsm on a triangle of at most PANEL rows. */
     void (*trsm_small)(double *const *a, int k0, int k1, int j0, int j1);
-    /* max |a[i][j]|, or FBF_E_NOT_FINITE. */
+    /* max |a[i][j]|, or FBF_E_NOT_FINITE; scan_lower: the same over the lower triangle j <= i. */
     fbf_status (*scan)(double *const *a, int n, double *amax);
+    fbf_status (*scan_lower)(double *const *a, int n, double *amax);
+    /* The multi-vector dot products and axpys of the Cholesky solves (see solver.h). */
+    void (*dots)(const double *r, double *const *x, int j0, int j1, int g, double *acc);
+    void (*axpys)(const double *r, double *const *x, int j0, int j1, int g, const double *y);
     int nr; /* columns per strip */
 } lu_ops;
 
@@ -91,6 +106,7 @@ typedef struct lu_ctx {
 } lu_ctx;
 
 static int min_int(int x, int y) { return x < y ? x : y; }
+static int max_int(int x, int y) { return x > y ? x : y; }
 
 /* ---------------------------------------------------------------------------------------------
  * Bodies of the per-instruction-set operations. They are inlined into each version, where mr,
@@ -141,10 +157,30 @@ static LU_INLINE void pack_body(double *const *a, int k0, int kc, int j0, int nc
     }
 }
 
-/* A tile at the edge of A22 (fewer than mr rows or nr columns) through a scratch tile. */
+/* The transposed strip: b[k*nr + j] = a[j0+j][k0+k] for k < kc, j < nc; zero for j >= nc. */
+static LU_INLINE void pack_t_body(double *const *a, int k0, int kc, int j0, int nc, int nr,
+                                  double *restrict b)
+{
+    int k, j;
+    for (j = 0; j < nr; j++) {
+        const double *src = j < nc ? a[j0 + j] + k0 : zeros;
+        for (k = 0; k < kc; k++) b[(size_t)k * (size_t)nr + (size_t)j] = src[k];
+    }
+}
+
+/* Bytes of row i of an edge tile at the columns [j0, j0+nc), d = i - j0: all nc columns, or when
+ * lower only those j <= i. */
+static LU_INLINE size_t edge_bytes(int nc, int d, int lower)
+{
+    return (size_t)(lower ? min_int(nc, d + 1) : nc) * sizeof(double);
+}
+
+/* A tile at the edge of A22 (fewer than mr rows or nr columns, or, when lower, crossing the
+ * diagonal) through a scratch tile. When lower, row i+r reads and writes only the columns
+ * j <= i+r (the rows of a lower strip start at j0, so at least one). */
 static LU_INLINE void edge_tile_body(double *const *a, int i, int rows, int j0, int nc, int kc,
                                      const double *const *ar, const double *b, int mr, int nr,
-                                     int fused)
+                                     int fused, int lower)
 {
     double tile[MR_MAX][NR_MAX];
     double *cr[MR_MAX];
@@ -152,14 +188,18 @@ static LU_INLINE void edge_tile_body(double *const *a, int i, int rows, int j0, 
 
     memset(tile, 0, sizeof tile);
     for (r = 0; r < mr; r++) cr[r] = tile[r];
-    for (r = 0; r < rows; r++) memcpy(tile[r], a[i + r] + j0, (size_t)nc * sizeof(double));
+    for (r = 0; r < rows; r++)
+        memcpy(tile[r], a[i + r] + j0, edge_bytes(nc, i + r - j0, lower));
     tile_body(kc, ar, b, cr, mr, nr, fused);
-    for (r = 0; r < rows; r++) memcpy(a[i + r] + j0, tile[r], (size_t)nc * sizeof(double));
+    for (r = 0; r < rows; r++)
+        memcpy(a[i + r] + j0, tile[r], edge_bytes(nc, i + r - j0, lower));
 }
 
-/* lu_ops.strip: pack the strip of U12, then sweep it down the rows in tiles of mr. */
+/* lu_ops.strip (lower = 0) and lu_ops.strip_lower (lower = 1): pack the strip of U12, then
+ * sweep it down the rows in tiles of mr. When lower, U12 is packed from the rows [j0, j0+nc)
+ * of L21 and the rows above j0 are skipped. */
 static LU_INLINE void strip_body(const lu_ctx *c, int i0, int i1, int k0, int kc, int j0, int nc,
-                                 int mr, int nr, int fused)
+                                 int mr, int nr, int fused, int lower)
 {
     double b[KC * NR_MAX];
     const double *ar[MR_MAX];
@@ -167,17 +207,23 @@ static LU_INLINE void strip_body(const lu_ctx *c, int i0, int i1, int k0, int kc
     double *const *a = c->a;
     int i, r;
 
-    pack_body(a, k0, kc, j0, nc, nr, b);
+    if (lower) {
+        i0 = max_int(i0, j0);
+        if (i0 >= i1) return;
+        pack_t_body(a, k0, kc, j0, nc, nr, b);
+    } else {
+        pack_body(a, k0, kc, j0, nc, nr, b);
+    }
     for (i = i0; i < i1; i += mr) {
         const int rows = min_int(mr, i1 - i);
         for (r = 0; r < mr; r++) {
             ar[r] = r < rows ? a[i + r] + k0 : zeros;
             cr[r] = r < rows ? a[i + r] + j0 : NULL;
         }
-        if (rows == mr && nc == nr)
+        if (rows == mr && nc == nr && (!lower || i >= j0 + nc - 1))
             tile_body(kc, ar, b, cr, mr, nr, fused);
         else
-            edge_tile_body(a, i, rows, j0, nc, kc, ar, b, mr, nr, fused);
+            edge_tile_body(a, i, rows, j0, nc, kc, ar, b, mr, nr, fused, lower);
     }
 }
 
@@ -239,10 +285,11 @@ static LU_INLINE void trsm_small_body(double *const *a, int k0, int k1, int j0, 
     }
 }
 
-/* lu_ops.scan: max |a[i][j]| over the matrix into *amax, FBF_E_NOT_FINITE for a NaN or an
- * infinity. On IEEE doubles the bits of |x| (sign cleared) order like |x| as unsigned integers,
- * and NaN and infinity have the largest, so one integer max (which vectorises) does both. */
-static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax)
+/* lu_ops.scan: max |a[i][j]| over the matrix (when lower, its lower triangle j <= i) into *amax,
+ * FBF_E_NOT_FINITE for a NaN or an infinity. On IEEE doubles the bits of |x| (sign cleared) order
+ * like |x| as unsigned integers, and NaN and infinity have the largest, so one integer max (which
+ * vectorises) does both. */
+static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax, int lower)
 {
     enum { W = 8 };
     const uint64_t magnitude = 0x7FFFFFFFFFFFFFFFu, infinity = 0x7FF0000000000000u;
@@ -251,7 +298,8 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax)
 
     for (i = 1; i <= n; i++) {
         const double *r = a[i];
-        for (j = 1; j + W <= n + 1; j += W) {
+        const int last = lower ? i : n;
+        for (j = 1; j + W <= last + 1; j += W) {
             LU_UNROLL
             for (t = 0; t < W; t++) {
                 memcpy(&u, r + j + t, sizeof u);
@@ -259,7 +307,7 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax)
                 m[t] = u > m[t] ? u : m[t];
             }
         }
-        for (; j <= n; j++) {
+        for (; j <= last; j++) {
             memcpy(&u, r + j, sizeof u);
             u &= magnitude;
             m[0] = u > m[0] ? u : m[0];
@@ -271,12 +319,98 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax)
     return FBF_OK;
 }
 
+/* lu_ops.dots for g <= DOT_G vectors: acc[8v + t] += r[j] * x[v][j] for the j = j0 + 8b + t of
+ * the full blocks of 8 in [j0, j1) (constant trip counts: they vectorise), acc[8v] += for the
+ * rest, in order. The operations on a vector do not depend on g. */
+enum { DOT_G = 4 };
+static LU_INLINE void dots_group(const double *r, double *const *x, int j0, int j1, int g,
+                                 double *acc, int fused)
+{
+    double s[DOT_G][8];
+    int j, t, v;
+
+    for (v = 0; v < g; v++) memcpy(s[v], acc + 8 * v, sizeof s[v]);
+    for (j = j0; j + 8 <= j1; j += 8) {
+        LU_UNROLL
+        for (v = 0; v < g; v++) {
+            const double *xv = x[v] + j, *rj = r + j;
+            for (t = 0; t < 8; t++)
+                s[v][t] = fused ? fma(rj[t], xv[t], s[v][t]) : s[v][t] + rj[t] * xv[t];
+        }
+    }
+    for (; j < j1; j++)
+        for (v = 0; v < g; v++)
+            s[v][0] = fused ? fma(r[j], x[v][j], s[v][0]) : s[v][0] + r[j] * x[v][j];
+    for (v = 0; v < g; v++) memcpy(acc + 8 * v, s[v], sizeof s[v]);
+}
+
+/* x_v[j] -= y[v] * r[j] for j in [j0, j1), v < g <= DOT_G; the x_v are distinct arrays (the
+ * ones past g unused), restrict so that the loop vectorises. */
+static LU_INLINE void axpys_part(const double *restrict r, int j0, int j1, int g, const double *y,
+                                 double *restrict x0, double *restrict x1, double *restrict x2,
+                                 double *restrict x3, int fused)
+{
+    int j;
+    for (j = j0; j < j1; j++) {
+        const double rj = r[j];
+        x0[j] = fused ? fma(-y[0], rj, x0[j]) : x0[j] - y[0] * rj;
+        if (g > 1) x1[j] = fused ? fma(-y[1], rj, x1[j]) : x1[j] - y[1] * rj;
+        if (g > 2) x2[j] = fused ? fma(-y[2], rj, x2[j]) : x2[j] - y[2] * rj;
+        if (g > 3) x3[j] = fused ? fma(-y[3], rj, x3[j]) : x3[j] - y[3] * rj;
+    }
+}
+
+/* axpys_part in blocks of 8 (constant trip counts: they vectorise), then the rest. */
+static LU_INLINE void axpys_group(const double *r, double *const *x, int j0, int j1, int g,
+                                  const double *y, int fused)
+{
+    double *x1 = g > 1 ? x[1] : NULL, *x2 = g > 2 ? x[2] : NULL, *x3 = g > 3 ? x[3] : NULL;
+    int j;
+    for (j = j0; j + 8 <= j1; j += 8) axpys_part(r, j, j + 8, g, y, x[0], x1, x2, x3, fused);
+    axpys_part(r, j, j1, g, y, x[0], x1, x2, x3, fused);
+}
+
+/* lu_ops.dots and lu_ops.axpys for any g: groups of DOT_G, each with g a constant. */
+static LU_INLINE void dots_body(const double *r, double *const *x, int j0, int j1, int g,
+                                double *acc, int fused)
+{
+    int v;
+    for (v = 0; v < g; v += DOT_G) {
+        double *a = acc + 8 * v;
+        switch (min_int(g - v, DOT_G)) {
+        case 4: dots_group(r, x + v, j0, j1, 4, a, fused); break;
+        case 3: dots_group(r, x + v, j0, j1, 3, a, fused); break;
+        case 2: dots_group(r, x + v, j0, j1, 2, a, fused); break;
+        default: dots_group(r, x + v, j0, j1, 1, a, fused); break;
+        }
+    }
+}
+
+static LU_INLINE void axpys_body(const double *r, double *const *x, int j0, int j1, int g,
+                                 const double *y, int fused)
+{
+    int v;
+    for (v = 0; v < g; v += DOT_G) {
+        switch (min_int(g - v, DOT_G)) {
+        case 4: axpys_group(r, x + v, j0, j1, 4, y + v, fused); break;
+        case 3: axpys_group(r, x + v, j0, j1, 3, y + v, fused); break;
+        case 2: axpys_group(r, x + v, j0, j1, 2, y + v, fused); break;
+        default: axpys_group(r, x + v, j0, j1, 1, y + v, fused); break;
+        }
+    }
+}
+
 /* One version of lu_ops: target attribute, register tile mr x nr, fma or not. */
 #define LU_VERSION(name, target, mr, nr, fused)                                                  \
     target static void strip_##name(const lu_ctx *c, int i0, int i1, int k0, int kc, int j0,     \
                                     int nc)                                                      \
     {                                                                                            \
-        strip_body(c, i0, i1, k0, kc, j0, nc, mr, nr, fused);                                    \
+        strip_body(c, i0, i1, k0, kc, j0, nc, mr, nr, fused, 0);                                 \
+    }                                                                                            \
+    target static void strip_lower_##name(const lu_ctx *c, int i0, int i1, int k0, int kc,       \
+                                          int j0, int nc)                                        \
+    {                                                                                            \
+        strip_body(c, i0, i1, k0, kc, j0, nc, mr, nr, fused, 1);                                 \
     }                                                                                            \
     target static int eliminate_##name(const lu_ctx *c, int j, int j0, int je)                   \
     {                                                                                            \
@@ -288,10 +422,25 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax)
     }                                                                                            \
     target static fbf_status scan_##name(double *const *a, int n, double *amax)                  \
     {                                                                                            \
-        return scan_body(a, n, amax);                                                            \
+        return scan_body(a, n, amax, 0);                                                         \
     }                                                                                            \
-    static const lu_ops ops_##name = {strip_##name, eliminate_##name, trsm_small_##name,         \
-                                      scan_##name, nr};
+    target static fbf_status scan_lower_##name(double *const *a, int n, double *amax)            \
+    {                                                                                            \
+        return scan_body(a, n, amax, 1);                                                         \
+    }                                                                                            \
+    target static void dots_##name(const double *r, double *const *x, int j0, int j1, int g,     \
+                                   double *acc)                                                  \
+    {                                                                                            \
+        dots_body(r, x, j0, j1, g, acc, fused);                                                  \
+    }                                                                                            \
+    target static void axpys_##name(const double *r, double *const *x, int j0, int j1, int g,    \
+                                    const double *y)                                             \
+    {                                                                                            \
+        axpys_body(r, x, j0, j1, g, y, fused);                                                   \
+    }                                                                                            \
+    static const lu_ops ops_##name = {strip_##name,      strip_lower_##name, eliminate_##name,   \
+                                      trsm_small_##name, scan_##name,        scan_lower_##name,  \
+                                      dots_##name,       axpys_##name,       nr};
 
 #ifdef FP_FAST_FMA /* fma() is a single instruction (e.g. AArch64): use it in the baseline too */
 #define LU_BASE_FUSED 1
@@ -332,9 +481,9 @@ static int split(int w)
     return h >= PANEL ? h - h % PANEL : h;
 }
 
-/* a[i][j] -= sum_{k0 <= k < k1} a[i][k] * a[k][j] for i in [i0, i1), j in [j0, j1). The column
- * range [k0, k1) lies left of [j0, j1) and the row range [k0, k1) above [i0, i1). */
-static void update(const lu_ctx *c, int i0, int i1, int j0, int j1, int k0, int k1)
+/* The blocks of an update, each done by strip (lu_ops.strip or strip_lower). */
+static void sweep(const lu_ctx *c, lu_strip_fn strip, int i0, int i1, int j0, int j1, int k0,
+                  int k1)
 {
     const int nr = c->ops->nr;
     int kb, ib, jb;
@@ -343,10 +492,16 @@ static void update(const lu_ctx *c, int i0, int i1, int j0, int j1, int k0, int 
         const int kc = min_int(KC, k1 - kb);
         for (ib = i0; ib < i1; ib += MC) {
             const int ie = min_int(ib + MC, i1);
-            for (jb = j0; jb < j1; jb += nr)
-                c->ops->strip(c, ib, ie, kb, kc, jb, min_int(nr, j1 - jb));
+            for (jb = j0; jb < j1; jb += nr) strip(c, ib, ie, kb, kc, jb, min_int(nr, j1 - jb));
         }
     }
+}
+
+/* a[i][j] -= sum_{k0 <= k < k1} a[i][k] * a[k][j] for i in [i0, i1), j in [j0, j1). The column
+ * range [k0, k1) lies left of [j0, j1) and the row range [k0, k1) above [i0, i1). */
+static void update(const lu_ctx *c, int i0, int i1, int j0, int j1, int k0, int k1)
+{
+    sweep(c, c->ops->strip, i0, i1, j0, j1, k0, k1);
 }
 
 /* Rows [k0, k1) of the columns [j0, j1) times L11^-1 (see trsm_small_body), recursively so that
@@ -503,6 +658,39 @@ fbf_status fbf__lu_decompose_version(double **a, int n, int *indx, double *d, in
 fbf_status fbf_lu_decompose(double **a, int n, int *indx, double *d)
 {
     return fbf__lu_decompose_version(a, n, indx, d, 0);
+}
+
+/* The kernels shared with src/cholesky.c (solver.h). */
+const fbf__dense_kernels *fbf__dense_kernels_pick(int version) { return pick_ops(version); }
+
+void fbf__dense_update_lower(const fbf__dense_kernels *k, double *const *a, int i0, int i1,
+                             int j0, int j1, int k0, int k1)
+{
+    lu_ctx c;
+    c.a = a;
+    c.n = 0;
+    c.indx = NULL;
+    c.sign = 1.0;
+    c.ops = k;
+    sweep(&c, k->strip_lower, i0, i1, j0, j1, k0, k1);
+}
+
+fbf_status fbf__dense_scan_lower(const fbf__dense_kernels *k, double *const *a, int n,
+                                 double *amax)
+{
+    return k->scan_lower(a, n, amax);
+}
+
+void fbf__dense_dots(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
+                     int j1, int g, double *acc)
+{
+    k->dots(r, x, j0, j1, g, acc);
+}
+
+void fbf__dense_axpys(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
+                      int j1, int g, const double *y)
+{
+    k->axpys(r, x, j0, j1, g, y);
 }
 
 /* sum of r[j] * x[j] over j in [j0, j1), with 8 partial sums so that the loop vectorises. */

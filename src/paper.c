@@ -88,6 +88,7 @@ void fbf_paper_free(fbf_paper *p)
     fbf__free(a, p->PerpendicularVertexZ);
     fbf__free(a, p->PerpendicularVertex);
     fbf__free(a, p->Fixed);
+    fbf__free(a, p->Connections);
     fbf__free(a, p->ForceX);
     fbf__free(a, p->ForceY);
     fbf__free(a, p->ForceZ);

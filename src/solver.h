@@ -15,6 +15,44 @@ fbf_status fbf__cholesky_decompose(double **a, int n);
 fbf_status fbf__cholesky_solve(double *const *l, int n, double *b);
 /* Solves for m right-hand sides at once: b is m blocks b[k][1..n], k = 0..m-1. */
 fbf_status fbf__cholesky_solve_many(double *const *l, int n, double *const *b, int m);
+/* The solves read only the lower triangle of l. They refuse NULL pointers, n < 1 or m < 1
+ * (FBF_E_INVALID_ARGUMENT), a diagonal entry of L that is not finite and > 0 (FBF_E_SINGULAR)
+ * and a non-finite b (FBF_E_NOT_FINITE), leaving b as it was; FBF_E_NOT_FINITE also when the
+ * solution overflows. The b[k] must be distinct arrays, none a row of l. Each b[k] gets the same
+ * operations in the same order as from fbf__cholesky_solve: the results agree bit for bit. */
+/* For the tests: the same with the kernel version `version` of fbf__dense_kernels_pick;
+ * FBF_E_UNSUPPORTED when this build or CPU lacks it. */
+fbf_status fbf__cholesky_decompose_version(double **a, int n, int version);
+fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *const *b, int m,
+                                            int version);
+
+/* The kernels of the dense factorizations, in src/lu.c, shared with src/cholesky.c. One version
+ * per instruction set: 0 automatic, 1 baseline C, 2 AVX2+FMA, 3 AVX-512; NULL when this build or
+ * CPU lacks it. */
+typedef struct fbf__dense_kernels fbf__dense_kernels;
+const fbf__dense_kernels *fbf__dense_kernels_pick(int version);
+/* A22 -= L21 L21^T on the lower triangle, in place on the rows a[..] (1-based as above):
+ *     a[i][j] -= sum_{k0 <= k < k1} a[i][k] * a[j][k]   for i in [i0, i1), j in [j0, j1), j <= i,
+ * where [k0, k1) lies left of [j0, j1). Reads and writes nothing above the diagonal. */
+void fbf__dense_update_lower(const fbf__dense_kernels *k, double *const *a, int i0, int i1,
+                             int j0, int j1, int k0, int k1);
+/* max |a[i][j]| over the lower triangle (1 <= j <= i <= n) into *amax, or FBF_E_NOT_FINITE for a
+ * NaN or an infinity there. */
+fbf_status fbf__dense_scan_lower(const fbf__dense_kernels *k, double *const *a, int n,
+                                 double *amax);
+/* For g vectors x[0..g-1] at once, each element r[j] loaded once for all of them:
+ *   dots:  the dot products r . x[v] over [j0, j1) in 8 partial sums acc[8v .. 8v+7] (added to):
+ *          r[j0 + 8b + t] * x[v][j0 + 8b + t] goes to acc[8v + t] for the full blocks of 8, the
+ *          products of the last (j1 - j0) % 8 elements to acc[8v], in order. Consecutive ranges,
+ *          all but the last of a multiple of 8 elements, thus add what one call over their union
+ *          adds.
+ *   axpys: x[v][j] -= y[v] * r[j] for j in [j0, j1) (y[0..g-1]); the x[v] must be distinct
+ *          arrays, none overlapping r.
+ * Each vector gets the same operations in the same order whatever g and its place among them. */
+void fbf__dense_dots(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
+                     int j1, int g, double *acc);
+void fbf__dense_axpys(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
+                      int j1, int g, const double *y);
 
 /* Sparse factorizations through SuiteSparse (src/sparse.c). Matrices are given in compressed
  * column form, 0-based: colptr[0..n], rowind[0..nnz-1], values[0..nnz-1], row indices sorted
@@ -43,5 +81,12 @@ fbf_status fbf__sparse_lu_factor(fbf__sparse_lu *s, int n, const int *colptr, co
                                  const double *values);
 fbf_status fbf__sparse_lu_solve(fbf__sparse_lu *s, double *b);
 void fbf__sparse_lu_destroy(fbf__sparse_lu *s);
+/* A factor call refused for its input (FBF_E_INVALID_ARGUMENT, FBF_E_NOT_FINITE) changes nothing;
+ * after any other failure the solves return FBF_E_INVALID_ARGUMENT until a factor call succeeds.
+ * For the tests: successful cholmod_analyze / klu_analyze calls and full klu_factor calls (the
+ * other factor calls were klu_refactor) of an object; 0 for NULL and without SuiteSparse. */
+int fbf__sparse_chol_analyses(const fbf__sparse_chol *s);
+int fbf__sparse_lu_analyses(const fbf__sparse_lu *s);
+int fbf__sparse_lu_full_factors(const fbf__sparse_lu *s);
 
 #endif

@@ -2,7 +2,7 @@
 #if !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 199309L
 #endif
-#include "body.h"
+#include "internal.h"
 
 #include <time.h>
 #if defined(__unix__) || defined(__APPLE__)

@@ -160,7 +160,7 @@ what="C++11 program with both headers links against libfiberfluid.a and runs"
 if [ ! -f "$static" ]; then
     echo "$static does not exist" > "$tmp/why"
     fail "$what" "$tmp/why"
-elif ! $CXX $cxxflags $LDSAN -I"$inc" -o "$tmp/host_cpp" "$tmp/host.cpp" "$static" -lm \
+elif ! $CXX $cxxflags $LDSAN -I"$inc" -o "$tmp/host_cpp" "$tmp/host.cpp" "$static" ${FBF_LIBS:--lm} \
     > "$tmp/cxx.err" 2>&1; then
     fail "$what (build)" "$tmp/cxx.err"
 else

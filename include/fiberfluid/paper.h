@@ -59,6 +59,17 @@ typedef struct fbf_paper {
     fbf_young_law YoungLaw;
     void *YoungUser;
     const double *X0, *Y0, *Z0; /* [1..NVertex]; required when YoungLaw is set */
+    /* Optional sparsity (an extension of the paper): FiberCutoff > 0 leaves out every bulk fiber
+     * longer than it (measured on X0, Y0, Z0 when set, else on X, Y, Z). Connections[1..N], when
+     * set, replaces Eq. 6's N-1 by the fiber's effective connection count, (c_i + c_j) / 2 with
+     * c_i the fibers kept at i: one count per fiber, so A stays symmetric. fbf_count_connections
+     * fills it. */
+    double FiberCutoff;
+    int *Connections;
+    /* Optional kept-fiber set of a concave object (NOTES.md, "Concave objects"): a bitset of
+     * NVertex^2 bits, fiber i-j kept when bit (i-1)*NVertex + (j-1) is set (least significant bit
+     * first in each byte; both orders set). NULL keeps every fiber (the convex case). */
+    const unsigned char *Kept;
 
     /* Loads (caller fills; read by vector_B). */
     double *ForceX, *ForceY, *ForceZ; /* [1..NVertex] contact forces F_i (zeroed by init) */
@@ -98,6 +109,12 @@ FBF_API fbf_status fbf_vector_S(fbf_paper *p);
  * column -S_i,d (Eq. 3-4), the volume row S_i,d (Eq. 5), then A_rr = FixedDiagonal for every
  * fixed unknown r. Needs vector_S. */
 FBF_API fbf_status fbf_matrix_A(fbf_paper *p);
+/* Connections[i] = the number of bulk fibers kept at vertex i (all N-1 without a cutoff).
+ * Allocates p->Connections on first use. FBF_E_BAD_MESH when a vertex keeps none. */
+FBF_API fbf_status fbf_count_connections(fbf_paper *p);
+/* Whether the bulk fiber between vertices i and j (1-based, i != j) is kept: by Kept and by
+ * FiberCutoff. */
+FBF_API int fbf_fiber_kept(const fbf_paper *p, int i, int j);
 /* B_i,d = F_i,d + gd * h_i * S_i,d with h_i = (s_i - s_top) . a_hat (Eq. 4); B[n] = 0.
  * Needs vector_S. */
 FBF_API fbf_status fbf_vector_B(fbf_paper *p);
@@ -113,6 +130,13 @@ FBF_API fbf_status fbf_lu_decompose(double **a, int n, int *indx, double *d);
 /* Solves a.x = b in place (b[1..n] becomes x) with the factors of fbf_lu_decompose; the factors
  * are not modified, so any number of right-hand sides may follow one decomposition. */
 FBF_API fbf_status fbf_lu_backsubstitute(double *const *a, int n, const int *indx, double *b);
+
+/* Solves the paper's system for B (after fbf_vector_S and fbf_vector_B, with Fixed set) by any
+ * of the host API's solvers, in place: B[1..n] becomes u and B[n] the pressure P. DENSE_LU with
+ * FBF_BC_PENALTY is exactly fbf_matrix_A + fbf_lu_decompose + fbf_lu_backsubstitute; BLOCK and
+ * SPARSE eliminate P and factor each K_d by Cholesky; ELIMINATE imposes u = 0 on fixed unknowns
+ * exactly. Builds and frees its factors in the call. */
+FBF_API fbf_status fbf_paper_solve(fbf_paper *p, fbf_solver solver, fbf_bc bc);
 
 /* Allocates an n x n 1-based matrix (n+1 row pointers and one zeroed contiguous block of
  * (n+1)*(n+1) doubles, row 0 and column 0 unused). Free with fbf_matrix_free. */

@@ -1,0 +1,293 @@
+/*
+ * Dense Cholesky A = L L^T on the paper's 1-based row-pointer matrices (fiberfluid/paper.h), in
+ * place in the lower triangle (contract in solver.h).
+ *
+ * Algorithm: the recursion of src/lu.c without pivoting. To factor the columns [j0, je) of the
+ * rows [j0, n], whose updates from the columns left of j0 are done:
+ *
+ *     split at j1:  factor [j0, j1)                                       (recursion)
+ *                   A22 -= L21 L21^T   rows [j1, n], columns [j1, je), j <= i   (update)
+ *                   factor [j1, je)                                       (recursion)
+ *
+ * down to panels of PANEL columns. The U12 of the LU is L21^T here, so no triangular solve is
+ * needed for it: a panel factors its small diagonal triangle L11 and then solves every row below
+ * against L11 (one pass over the rows). Almost all flops are in the update, which is lu.c's
+ * register-tiled kernel with its run-time choice of instruction set (fbf__dense_update_lower):
+ * it packs strips of L21^T from the rows of L21 and leaves everything above the diagonal alone.
+ *
+ * The solves go over the rows of L only: forward y_i = (b_i - L[i][1..i-1] . y) / L_ii, then
+ * backward by rows too, x_i = y_i / L_ii and y[1..i-1] -= x_i L[i][1..i-1]. Each pass reads L
+ * once for up to MB right-hand sides, in blocks of RB rows whose dot products and axpys over the
+ * columns left of the block go chunk by chunk (L1-sized), through lu.c's multi-vector kernels
+ * (fbf__dense_dots, fbf__dense_axpys, again one version per instruction set). Every right-hand
+ * side gets the same operations however many are solved together.
+ *
+ * Nothing is allocated; the strict upper triangle is never read or written.
+ */
+#include "internal.h"
+#include "solver.h"
+
+#include <float.h>
+#include <math.h>
+
+#if defined(__clang__)
+#define CHOL_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__) && __GNUC__ >= 8
+#define CHOL_UNROLL _Pragma("GCC unroll 16")
+#else
+#define CHOL_UNROLL
+#endif
+
+/* PANEL: width of the panels factored directly (as in lu.c). */
+enum { PANEL = 8 };
+
+/* State of one factorization. */
+typedef struct chol_ctx {
+    double *const *a;             /* rows a[1..n] */
+    int n;
+    double tiny;                  /* a pivot must be > tiny = n eps max|a_jj| */
+    const fbf__dense_kernels *k;  /* the update kernels */
+} chol_ctx;
+
+/* Split w columns in two, the first part a multiple of PANEL when possible (as in lu.c). */
+static int split(int w)
+{
+    int h = w / 2;
+    return h >= PANEL ? h - h % PANEL : h;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Panels.
+ */
+
+/* The triangle L11 of a panel, copied (0-based), and the reciprocals of its diagonal. */
+typedef struct panel_l11 {
+    double l[PANEL][PANEL];
+    double inv[PANEL];
+} panel_l11;
+
+/* r[0..w) becomes r L11^-T: r[q] = (r[q] - sum_{p < q} r[p] l[q][p]) * inv[q], q ascending. */
+static void solve_row(double *restrict r, const panel_l11 *t, int w)
+{
+    int q, p;
+    for (q = 0; q < w; q++) {
+        double x = r[q];
+        for (p = 0; p < q; p++) x -= r[p] * t->l[q][p];
+        r[q] = x * t->inv[q];
+    }
+}
+
+/* solve_row on the full width for the rows [i0, i1) of a, at the columns [j0, j0+PANEL): W rows
+ * at a time, copied into x (transposed) so that their independent recurrences interleave and
+ * vectorise across the rows. The operations on each row are those of solve_row, in its order. */
+static void solve_rows_full(double *const *a, int i0, int i1, int j0, const panel_l11 *t)
+{
+    enum { W = 4 };
+    double x[PANEL][W];
+    int i, r, q, p;
+
+    for (i = i0; i + W <= i1; i += W) {
+        for (r = 0; r < W; r++)
+            for (q = 0; q < PANEL; q++) x[q][r] = a[i + r][j0 + q];
+        CHOL_UNROLL
+        for (q = 0; q < PANEL; q++) {
+            CHOL_UNROLL
+            for (p = 0; p < q; p++)
+                for (r = 0; r < W; r++) x[q][r] -= x[p][r] * t->l[q][p];
+            for (r = 0; r < W; r++) x[q][r] *= t->inv[q];
+        }
+        for (r = 0; r < W; r++)
+            for (q = 0; q < PANEL; q++) a[i + r][j0 + q] = x[q][r];
+    }
+    for (; i < i1; i++) solve_row(a[i] + j0, t, PANEL);
+}
+
+/* Row q of the panel's triangle, r = a[j0+q] + j0: its entries left of the diagonal, then the
+ * pivot d = r[q] - sum r[p]^2, checked (d > tiny also refuses NaN) before r[q] = sqrt(d). The
+ * row goes into t. */
+static fbf_status triangle_row(const chol_ctx *c, double *r, int q, panel_l11 *t)
+{
+    double d;
+    int p;
+
+    solve_row(r, t, q);
+    d = r[q];
+    for (p = 0; p < q; p++) d -= r[p] * r[p];
+    if (!(d > c->tiny)) return FBF_E_SINGULAR;
+    r[q] = sqrt(d);
+    t->inv[q] = 1.0 / r[q];
+    for (p = 0; p <= q; p++) t->l[q][p] = r[p];
+    return FBF_OK;
+}
+
+/* Columns [j0, j0+w) of the rows [j0, n], w <= PANEL: the triangle L11 row by row, then every
+ * row below solved against it. */
+static fbf_status panel(const chol_ctx *c, int j0, int w)
+{
+    panel_l11 t = {{{0.0}}, {0.0}};
+    int q, i;
+
+    for (q = 0; q < w; q++) {
+        fbf_status s = triangle_row(c, c->a[j0 + q] + j0, q, &t);
+        if (s != FBF_OK) return s;
+    }
+    if (w == PANEL)
+        solve_rows_full(c->a, j0 + w, c->n + 1, j0, &t);
+    else
+        for (i = j0 + w; i <= c->n; i++) solve_row(c->a[i] + j0, &t, w);
+    return FBF_OK;
+}
+
+/* Factors the columns [j0, j0+w) of the rows [j0, n]; see the top of the file. */
+static fbf_status factor(const chol_ctx *c, int j0, int w)
+{
+    const int je = j0 + w;
+    int j1;
+    fbf_status s;
+
+    if (w <= PANEL) return panel(c, j0, w);
+    j1 = j0 + split(w);
+    s = factor(c, j0, j1 - j0);
+    if (s != FBF_OK) return s;
+    fbf__dense_update_lower(c->k, c->a, j1, c->n + 1, j1, je, j0, j1);
+    return factor(c, j1, je - j1);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Factorization entry points.
+ */
+
+fbf_status fbf__cholesky_decompose_version(double **a, int n, int version)
+{
+    chol_ctx c;
+    double amax, dmax = 0.0;
+    fbf_status s;
+    int i;
+
+    if (!a || n < 1) return FBF_E_INVALID_ARGUMENT;
+    for (i = 1; i <= n; i++)
+        if (!a[i]) return FBF_E_INVALID_ARGUMENT;
+    c.k = fbf__dense_kernels_pick(version);
+    if (!c.k) return FBF_E_UNSUPPORTED;
+    s = fbf__dense_scan_lower(c.k, a, n, &amax); /* NaN and infinity in the lower triangle */
+    if (s != FBF_OK) return s;
+    for (i = 1; i <= n; i++) dmax = fmax(dmax, fabs(a[i][i]));
+
+    c.a = a;
+    c.n = n;
+    c.tiny = (double)n * DBL_EPSILON * dmax;
+    return factor(&c, 1, n);
+}
+
+fbf_status fbf__cholesky_decompose(double **a, int n)
+{
+    return fbf__cholesky_decompose_version(a, n, 0);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Solves.
+ */
+
+/* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them), the
+ * rows of L in blocks of RB and the columns left of a block in chunks of CC, so that a chunk of
+ * the vectors stays in L1 for all the rows of the block. RB and CC are multiples of 8, the
+ * blocks of fbf__dense_dots. */
+enum { MB = 8, RB = 8, CC = 256 };
+
+static int min_int(int x, int y) { return x < y ? x : y; }
+
+/* The pairwise sum of 8 partial sums. */
+static double sum8(const double *s)
+{
+    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
+/* Forward substitution on the rows [i0, i1) (i1 - i0 <= RB, i0 - 1 a multiple of RB) for g <= MB
+ * vectors x, solved before i0: x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. The dot
+ * products run over the chunks left of the block, then the triangle: as one fbf__dense_dots call
+ * over [1, i) would. */
+static void forward_block(const fbf__dense_kernels *k, double *const *l, int i0, int i1,
+                          double *const *x, int g)
+{
+    double acc[RB][MB * 8] = {{0.0}};
+    int c, i, v;
+
+    for (c = 1; c < i0; c += CC)
+        for (i = i0; i < i1; i++)
+            fbf__dense_dots(k, l[i], x, c, min_int(c + CC, i0), g, acc[i - i0]);
+    for (i = i0; i < i1; i++) {
+        fbf__dense_dots(k, l[i], x, i0, i, g, acc[i - i0]);
+        for (v = 0; v < g; v++) x[v][i] = (x[v][i] - sum8(acc[i - i0] + 8 * v)) / l[i][i];
+    }
+}
+
+/* Backward substitution on the rows [i0, i1), descending, for g <= MB vectors x, solved from i1
+ * on: x[v][i] /= L_ii, then x[v][1..i-1] -= x[v][i] L[i][1..i-1], first inside the block, then
+ * chunk by chunk left of it (every x[v][j] still gets its subtractions with i descending). */
+static void backward_block(const fbf__dense_kernels *k, double *const *l, int i0, int i1,
+                           double *const *x, int g)
+{
+    double y[RB][MB];
+    int c, i, v;
+
+    for (i = i1 - 1; i >= i0; i--) {
+        for (v = 0; v < g; v++) y[i - i0][v] = x[v][i] = x[v][i] / l[i][i];
+        fbf__dense_axpys(k, l[i], x, i0, i, g, y[i - i0]);
+    }
+    for (c = 1; c < i0; c += CC)
+        for (i = i1 - 1; i >= i0; i--)
+            fbf__dense_axpys(k, l[i], x, c, min_int(c + CC, i0), g, y[i - i0]);
+}
+
+/* Arguments of the solves: rows present, diagonal of L finite and > 0, finite right-hand
+ * sides. */
+static fbf_status check_solve_args(double *const *l, int n, double *const *b, int m)
+{
+    int i, k;
+    if (!l || !b || n < 1 || m < 1) return FBF_E_INVALID_ARGUMENT;
+    for (i = 1; i <= n; i++)
+        if (!l[i]) return FBF_E_INVALID_ARGUMENT;
+    for (k = 0; k < m; k++)
+        if (!b[k]) return FBF_E_INVALID_ARGUMENT;
+    for (i = 1; i <= n; i++)
+        if (!(l[i][i] > 0.0) || !fbf__is_finite(l[i][i])) return FBF_E_SINGULAR;
+    for (k = 0; k < m; k++)
+        for (i = 1; i <= n; i++)
+            if (!fbf__is_finite(b[k][i])) return FBF_E_NOT_FINITE;
+    return FBF_OK;
+}
+
+/* L y = b, then L^T x = y, by blocks of rows (see MB). */
+fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *const *b, int m,
+                                            int version)
+{
+    const fbf__dense_kernels *kern;
+    fbf_status s = check_solve_args(l, n, b, m);
+    int i, k;
+
+    if (s != FBF_OK) return s;
+    kern = fbf__dense_kernels_pick(version);
+    if (!kern) return FBF_E_UNSUPPORTED;
+    for (k = 0; k < m; k += MB) {
+        const int g = min_int(MB, m - k);
+        for (i = 1; i <= n; i += RB) forward_block(kern, l, i, min_int(i + RB, n + 1), b + k, g);
+        for (i = 1 + (n - 1) / RB * RB; i >= 1; i -= RB)
+            backward_block(kern, l, i, min_int(i + RB, n + 1), b + k, g);
+    }
+    for (k = 0; k < m; k++)
+        for (i = 1; i <= n; i++)
+            if (!fbf__is_finite(b[k][i])) return FBF_E_NOT_FINITE;
+    return FBF_OK;
+}
+
+fbf_status fbf__cholesky_solve_many(double *const *l, int n, double *const *b, int m)
+{
+    return fbf__cholesky_solve_many_version(l, n, b, m, 0);
+}
+
+fbf_status fbf__cholesky_solve(double *const *l, int n, double *b)
+{
+    double *bs[1];
+    bs[0] = b;
+    return fbf__cholesky_solve_many(l, n, bs, 1);
+}
