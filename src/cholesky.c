@@ -45,7 +45,7 @@ enum { PANEL = 8 };
 typedef struct chol_ctx {
     double *const *a;             /* rows a[1..n] */
     int n;
-    double tiny;                  /* a pivot must be > tiny = n eps max|a_jj| */
+    double eps_n;                 /* n eps: a pivot must be > n eps a_jj (its own diagonal) */
     const fbf__dense_kernels *k;  /* the update kernels */
 } chol_ctx;
 
@@ -102,10 +102,19 @@ static void solve_rows_full(double *const *a, int i0, int i1, int j0, const pane
     for (; i < i1; i++) solve_row(a[i] + j0, t, PANEL);
 }
 
+/* The original diagonal a_jj = L_jj^2 + sum_k<j L_jk^2: the pivot d plus row j of L so far. */
+static double original_diagonal(const double *row, int j, double d)
+{
+    int k;
+    for (k = 1; k < j; k++) d += row[k] * row[k];
+    return d;
+}
+
 /* Row q of the panel's triangle, r = a[j0+q] + j0: its entries left of the diagonal, then the
- * pivot d = r[q] - sum r[p]^2, checked (d > tiny also refuses NaN) before r[q] = sqrt(d). The
- * row goes into t. */
-static fbf_status triangle_row(const chol_ctx *c, double *r, int q, panel_l11 *t)
+ * pivot d = r[q] - sum r[p]^2, checked before r[q] = sqrt(d): d must exceed n eps a_jj, relative
+ * to its own row so that unknowns of different scales (10^9 penalties beside small stiffnesses)
+ * are judged apart, as in lu.c (the test also refuses NaN). The row goes into t. */
+static fbf_status triangle_row(const chol_ctx *c, double *r, int j0, int q, panel_l11 *t)
 {
     double d;
     int p;
@@ -113,7 +122,8 @@ static fbf_status triangle_row(const chol_ctx *c, double *r, int q, panel_l11 *t
     solve_row(r, t, q);
     d = r[q];
     for (p = 0; p < q; p++) d -= r[p] * r[p];
-    if (!(d > c->tiny)) return FBF_E_SINGULAR;
+    if (!(d > 0.0) || !(d > c->eps_n * original_diagonal(c->a[j0 + q], j0 + q, d)))
+        return FBF_E_SINGULAR;
     r[q] = sqrt(d);
     t->inv[q] = 1.0 / r[q];
     for (p = 0; p <= q; p++) t->l[q][p] = r[p];
@@ -128,7 +138,7 @@ static fbf_status panel(const chol_ctx *c, int j0, int w)
     int q, i;
 
     for (q = 0; q < w; q++) {
-        fbf_status s = triangle_row(c, c->a[j0 + q] + j0, q, &t);
+        fbf_status s = triangle_row(c, c->a[j0 + q] + j0, j0, q, &t);
         if (s != FBF_OK) return s;
     }
     if (w == PANEL)
@@ -160,7 +170,7 @@ static fbf_status factor(const chol_ctx *c, int j0, int w)
 fbf_status fbf__cholesky_decompose_version(double **a, int n, int version)
 {
     chol_ctx c;
-    double amax, dmax = 0.0;
+    double amax;
     fbf_status s;
     int i;
 
@@ -171,11 +181,10 @@ fbf_status fbf__cholesky_decompose_version(double **a, int n, int version)
     if (!c.k) return FBF_E_UNSUPPORTED;
     s = fbf__dense_scan_lower(c.k, a, n, &amax); /* NaN and infinity in the lower triangle */
     if (s != FBF_OK) return s;
-    for (i = 1; i <= n; i++) dmax = fmax(dmax, fabs(a[i][i]));
 
     c.a = a;
     c.n = n;
-    c.tiny = (double)n * DBL_EPSILON * dmax;
+    c.eps_n = (double)n * DBL_EPSILON;
     return factor(&c, 1, n);
 }
 
@@ -190,7 +199,7 @@ fbf_status fbf__cholesky_decompose(double **a, int n)
 
 /* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them), the
  * rows of L in blocks of RB and the columns left of a block in chunks of CC, so that a chunk of
- * the vectors stays in L1 for all the rows of the block. RB and CC are multiples of 8, the
+ * the vectors is reused from L1 for all the rows of the block. RB and CC are multiples of 8, the
  * blocks of fbf__dense_dots. */
 enum { MB = 8, RB = 8, CC = 256 };
 

@@ -24,7 +24,8 @@
  *
  * The same kernels serve the Cholesky factorization (src/cholesky.c) through
  * fbf__dense_update_lower: there U12 = L21^T is packed from the rows of L21 (transposed) and
- * only the lower triangle of A22 is updated (see solver.h).
+ * only the lower triangle of A22 is updated (see solver.h). Its solves use the multi-vector dot
+ * products and axpys (fbf__dense_dots, fbf__dense_axpys), compiled per version likewise.
  */
 #include "internal.h"
 #include "solver.h"

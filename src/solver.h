@@ -7,8 +7,8 @@
 /* Dense Cholesky of a symmetric positive definite a[1..n][1..n] (the 1-based layout of
  * fbf_matrix_alloc: rows a[1..n], column 0 unused), in place: on return the lower triangle
  * (j <= i) holds L with A = L L^T; the strict upper triangle is not referenced. Blocked for
- * cache. FBF_E_SINGULAR when a pivot is <= 0 or <= n eps max|a_jj| (not positive definite, e.g.
- * no fixed vertex in that direction), FBF_E_NOT_FINITE for NaN/Inf, FBF_E_INVALID_ARGUMENT for
+ * cache. FBF_E_SINGULAR when a pivot is <= 0 or <= n eps a_jj of its own row (not positive
+ * definite, e.g. no fixed vertex in that direction), FBF_E_NOT_FINITE for NaN/Inf, FBF_E_INVALID_ARGUMENT for
  * NULL rows or n < 1. Allocates nothing. */
 fbf_status fbf__cholesky_decompose(double **a, int n);
 /* Solves A x = b in place (b[1..n] becomes x) with the factor of fbf__cholesky_decompose. */

@@ -504,10 +504,12 @@ START_TEST(test_singular_threshold)
     a[2][2] = 1.0 + 1e-10;
     expect_status(a, 2, FBF_OK);
     a[1][2] = a[2][1] = 0.0;
-    a[1][1] = 1e9, a[2][2] = 1e-6; /* 1e-6 > 2 eps 1e9 = 4.4e-7 */
+    a[1][1] = 1e9, a[2][2] = 1e-7; /* relative to its own row: small beside 10^9 is fine */
     expect_status(a, 2, FBF_OK);
-    a[2][2] = 1e-7; /* below it: relative to the largest diagonal entry */
+    a[1][1] = 1e9, a[1][2] = a[2][1] = 1e4;
+    a[2][2] = (1e4 / sqrt(1e9)) * (1e4 / sqrt(1e9)); /* rank one: the pivot is rounding */
     expect_status(a, 2, FBF_E_SINGULAR);
+    a[1][2] = a[2][1] = 0.0;
     a[1][1] = a[2][2] = 1e-300; /* tiny but perfectly conditioned */
     expect_status(a, 2, FBF_OK);
     a[1][1] = a[2][2] = 0.0; /* the zero matrix */
