@@ -16,6 +16,7 @@ int main(int argc, char **argv)
     const breast_params prm = breast_default_params();
     const int steps[3] = {1, 10, 100};
     const double view[3] = {1, 2, -0.6};
+    const double up[3] = {0, 0, 1};
     double residual, largest, *compressed = NULL;
     char path[1024];
     fbf_mesh m;
@@ -36,7 +37,7 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/breast.svg", dir);
     if (svg_write_pair(path, "fiberfluid: breast compressed toward the chest wall (n = 100)",
                        m.vertex_count, m.positions, compressed, m.triangle_count, m.triangles,
-                       view) != 0)
+                       view, up) != 0)
         fprintf(stderr, "cannot write %s (does the folder exist?)\n", path);
     else
         printf("wrote %s\n", path);

@@ -54,10 +54,11 @@ static int write_svg(const char *dir, const char *name, const char *title, const
                      const double *deformed)
 {
     const double view[3] = {-1, 2, -0.4};
+    const double up[3] = {0, 0, 1};
     char path[1024];
     snprintf(path, sizeof path, "%s/%s", dir, name);
     if (svg_write_pair(path, title, m->vertex_count, m->positions, deformed, m->triangle_count,
-                       m->triangles, view) != 0) {
+                       m->triangles, view, up) != 0) {
         fprintf(stderr, "cannot write %s\n", path);
         return 1;
     }

@@ -100,6 +100,13 @@ FBF_API fbf_status fbf_mesh_icosahedron(double radius, const fbf_allocator *allo
 FBF_API fbf_status fbf_mesh_icosphere(int subdivisions, double radius,
                                       const fbf_allocator *allocator, fbf_mesh *out);
 
+/* A torus about the z axis: the circle of radius major_radius in the plane z = 0 swept by a tube
+ * of radius minor_radius (0 < minor_radius < major_radius); segments (>= 3) around the main
+ * circle times rings (>= 3) around the tube: segments*rings vertices, 2 segments*rings triangles,
+ * closed, outward, genus 1. A concave test object (NOTES.md, "Concave objects"). */
+FBF_API fbf_status fbf_mesh_torus(double major_radius, double minor_radius, int segments,
+                                  int rings, const fbf_allocator *allocator, fbf_mesh *out);
+
 /* A dome on a flat base (a breast on the chest wall): the base is the disc z = 0 of the given
  * radius, the dome rises to z = height along r = radius cos(phi), z = height sin(phi). segments
  * (>= 3) vertices around, rings (>= 2) bands from the rim to the apex and from the rim to the

@@ -34,11 +34,12 @@ static void normalise(double v[3])
     if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
 }
 
-/* An orthographic camera looking along view, with world +z up on the page where possible. */
-static camera make_camera(const double view[3], int n, const double *a, const double *b)
+/* An orthographic camera looking along view, with world `up` up on the page where possible. */
+static camera make_camera(const double view[3], const double up[3], int n, const double *a,
+                          const double *b)
 {
     camera c;
-    double z[3] = {0, 0, 1}, lo[3], hi[3], extent = 0;
+    double z[3] = {up[0], up[1], up[2]}, lo[3], hi[3], extent = 0;
     int i, k;
     for (k = 0; k < 3; k++) c.forward[k] = view[k];
     normalise(c.forward);
@@ -147,9 +148,9 @@ static void colour_bar(FILE *out, double maxmag)
 
 int svg_write_pair(const char *path, const char *title, int vertex_count, const double *rest,
                    const double *deformed, int triangle_count, const int *triangles,
-                   const double view[3])
+                   const double view[3], const double up[3])
 {
-    camera c = make_camera(view, vertex_count, rest, deformed);
+    camera c = make_camera(view, up, vertex_count, rest, deformed);
     double *mag = malloc(sizeof *mag * (size_t)vertex_count), maxmag = 0;
     face *faces = malloc(sizeof *faces * (size_t)triangle_count);
     FILE *out = fopen(path, "w");

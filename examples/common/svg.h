@@ -5,9 +5,10 @@
 #define FBF_EXAMPLE_SVG_H
 
 /* rest, deformed: 3*vertex_count doubles; triangles: 3*triangle_count 0-based indices.
- * view: direction the camera looks along (need not be unit). Returns 0 on success. */
+ * view: direction the camera looks along; up: the world direction shown upwards (neither need be
+ * unit). Returns 0 on success. */
 int svg_write_pair(const char *path, const char *title, int vertex_count, const double *rest,
                    const double *deformed, int triangle_count, const int *triangles,
-                   const double view[3]);
+                   const double view[3], const double up[3]);
 
 #endif
