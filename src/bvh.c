@@ -37,11 +37,10 @@ static void select_nth(int *idx, int n, int nth, const double *cent, int axis)
     }
 }
 
-/* The axis along which the centroids of idx[0..n-1] spread the most. */
-static int longest_axis(const int *idx, int n, const double *cent)
+/* The bounding box lo, hi of the centroids of idx[0..n-1], n >= 1. */
+static void centroid_bounds(const double *cent, const int *idx, int n, double *lo, double *hi)
 {
-    double lo[3], hi[3];
-    int k, s, best = 0;
+    int k, s;
     for (k = 0; k < 3; k++) lo[k] = hi[k] = cent[3 * idx[0] + k];
     for (s = 1; s < n; s++) {
         for (k = 0; k < 3; k++) {
@@ -50,6 +49,12 @@ static int longest_axis(const int *idx, int n, const double *cent)
             if (x > hi[k]) hi[k] = x;
         }
     }
+}
+
+/* The axis along which the box lo, hi is longest. */
+static int longest_axis(const double *lo, const double *hi)
+{
+    int k, best = 0;
     for (k = 1; k < 3; k++)
         if (hi[k] - lo[k] > hi[best] - lo[best]) best = k;
     return best;
@@ -58,7 +63,7 @@ static int longest_axis(const int *idx, int n, const double *cent)
 /* ---- binned SAH split ---- */
 
 #define SAH_BINS 16
-#define SAH_MAX_DEPTH 32 /* beyond it, median splits: the depth stays below 32 + 31 */
+#define SAH_MAX_DEPTH 32 /* from there on median splits: depth <= 32 + 29 (2^31 / 2^29 = 4) */
 
 typedef struct sah_bin { double box[6]; int count; } sah_bin;
 
@@ -71,6 +76,7 @@ static void box_empty(double *box)
     }
 }
 
+/* box (lower corner, then upper) grown to hold the box lo, hi. */
 static void box_grow(double *box, const double *lo, const double *hi)
 {
     int k;
@@ -163,19 +169,13 @@ static int choose_split(const split_ctx *sc, int *idx, int n, int depth)
 {
     double lo[3], hi[3], scale[3], best = DBL_MAX;
     int k, s, axis = -1, bin = 0;
-    for (k = 0; k < 3; k++) lo[k] = hi[k] = sc->cent[3 * idx[0] + k];
-    for (s = 1; s < n; s++) {
-        for (k = 0; k < 3; k++) {
-            double x = sc->cent[3 * idx[s] + k];
-            if (x < lo[k]) lo[k] = x;
-            if (x > hi[k]) hi[k] = x;
-        }
-    }
+    centroid_bounds(sc->cent, idx, n, lo, hi);
     for (k = 0; k < 3 && depth < SAH_MAX_DEPTH; k++) {
         double cost;
         int b = 0;
         if (!(hi[k] > lo[k])) continue;
         scale[k] = SAH_BINS / (hi[k] - lo[k]);
+        if (!fbf__is_finite(scale[k])) continue; /* a spread too small to bin */
         cost = sah_axis(sc, idx, n, k, lo[k], scale[k], &b);
         if (cost < best) {
             best = cost;
@@ -187,7 +187,7 @@ static int choose_split(const split_ctx *sc, int *idx, int n, int depth)
         s = partition_bins(sc, idx, n, axis, lo[axis], scale[axis], bin);
         if (s > 0 && s < n) return s;
     }
-    select_nth(idx, n, n / 2, sc->cent, longest_axis(idx, n, sc->cent));
+    select_nth(idx, n, n / 2, sc->cent, longest_axis(lo, hi));
     return n / 2;
 }
 
@@ -249,6 +249,11 @@ static fbf_status check_build_args(const fbf__bvh *b, int nv, const double *xyz,
     if (!b || nv < 0 || nt < 0 || (nt > 0 && (!xyz || !tri))) return FBF_E_INVALID_ARGUMENT;
     for (i = 0; i < 3 * nt; i++)
         if (tri[i] < 0 || tri[i] >= nv) return FBF_E_INVALID_ARGUMENT;
+    for (i = 0; i < 3 * nt; i++) {
+        const double *v = xyz + 3 * tri[i];
+        if (!fbf__is_finite(v[0]) || !fbf__is_finite(v[1]) || !fbf__is_finite(v[2]))
+            return FBF_E_NOT_FINITE;
+    }
     return FBF_OK;
 }
 
@@ -297,16 +302,6 @@ fbf_status fbf__bvh_build(fbf__bvh *bvh, int vertex_count, const double *xyz,
 
 /* ---- refit ----------------------------------------------------------------------------------- */
 
-/* box grown to hold box2 (both lower corner first, then upper). */
-static void box_union(double *box, const double *box2)
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        if (box2[k] < box[k]) box[k] = box2[k];
-        if (box2[k + 3] > box[k + 3]) box[k + 3] = box2[k + 3];
-    }
-}
-
 /* Prepares the triangles of a leaf and sets its box (their R(T) boxes plus the margin). */
 static void refit_leaf(fbf__bvh *b, fbf__bvh_node *nd, const double *xyz)
 {
@@ -318,7 +313,7 @@ static void refit_leaf(fbf__bvh *b, fbf__bvh_node *nd, const double *xyz)
         fbf__segtri_prepare(pa, pb, pc, &b->tris[s]);
         fbf__segtri_box(pa, pb, pc, &b->tris[s], box, box + 3);
         if (s == nd->first) memcpy(nd->box, box, sizeof box);
-        else box_union(nd->box, box);
+        else box_grow(nd->box, box, box + 3);
     }
     for (k = 0; k < 3; k++) {
         nd->box[k] -= b->margin;
@@ -338,11 +333,22 @@ static double rounding_margin(const fbf__bvh *b, const double *xyz)
     return 64 * DBL_EPSILON * m;
 }
 
+static int corners_finite(const fbf__bvh *b, const double *xyz)
+{
+    int i;
+    for (i = 0; i < 3 * b->triangle_count; i++) {
+        const double *v = xyz + 3 * b->corners[i];
+        if (!fbf__is_finite(v[0]) || !fbf__is_finite(v[1]) || !fbf__is_finite(v[2])) return 0;
+    }
+    return 1;
+}
+
 fbf_status fbf__bvh_refit(fbf__bvh *bvh, const double *xyz)
 {
     int n;
     if (!bvh || (bvh->triangle_count > 0 && !xyz)) return FBF_E_INVALID_ARGUMENT;
     if (bvh->node_count == 0) return FBF_OK;
+    if (!corners_finite(bvh, xyz)) return FBF_E_NOT_FINITE;
     bvh->margin = rounding_margin(bvh, xyz);
     /* Children come after their parent, so a backward sweep sees them first. */
     for (n = bvh->node_count - 1; n >= 0; n--) {
@@ -351,7 +357,7 @@ fbf_status fbf__bvh_refit(fbf__bvh *bvh, const double *xyz)
             refit_leaf(bvh, nd, xyz);
         } else {
             memcpy(nd->box, bvh->nodes[nd->first].box, sizeof nd->box);
-            box_union(nd->box, bvh->nodes[nd->first + 1].box);
+            box_grow(nd->box, bvh->nodes[nd->first + 1].box, bvh->nodes[nd->first + 1].box + 3);
         }
     }
     return FBF_OK;
@@ -437,7 +443,7 @@ int fbf__bvh_segment_hits(const fbf__bvh *bvh, const double p[3], const double q
     return 0;
 }
 
-/* ---- fans of segments from one vertex ---------------------------------------------------------- */
+/* ---- fans of segments from one vertex -------------------------------------------------------- */
 
 fbf_status fbf__bvh_fan_init(fbf__bvh_fan *fan, const fbf__bvh *bvh, int capacity,
                              const fbf_allocator *allocator)
@@ -577,14 +583,24 @@ static void fan_traverse(const fan_query *f, int *lists, int count)
     }
 }
 
+static int fan_args_ok(const fbf__bvh *bvh, const fbf__bvh_fan *fan, const double *xyz, int i,
+                       int count, const int *targets, const unsigned char *hit)
+{
+    int k;
+    if (!bvh || !fan || !xyz || count < 0 || count > fan->capacity) return 0;
+    if (count > 0 && (!targets || !hit)) return 0;
+    if (i < 0 || i >= bvh->vertex_count) return 0;
+    if (bvh->node_count > 0 && fan->levels < bvh->depth + 1) return 0;
+    for (k = 0; k < count; k++)
+        if (targets[k] < 0 || targets[k] >= bvh->vertex_count) return 0;
+    return 1;
+}
+
 fbf_status fbf__bvh_fan_hits(const fbf__bvh *bvh, fbf__bvh_fan *fan, const double *xyz, int i,
                              int count, const int *targets, unsigned char *hit)
 {
     fan_query f;
-    if (!bvh || !fan || count < 0 || count > fan->capacity || (count > 0 && (!xyz || !targets ||
-        !hit)) || i < 0 || i >= bvh->vertex_count)
-        return FBF_E_INVALID_ARGUMENT;
-    if (bvh->node_count > 0 && fan->levels < bvh->depth + 1) return FBF_E_INVALID_ARGUMENT;
+    if (!fan_args_ok(bvh, fan, xyz, i, count, targets, hit)) return FBF_E_INVALID_ARGUMENT;
     memset(&f, 0, sizeof f);
     f.bvh = bvh;
     f.xyz = xyz;

@@ -139,7 +139,8 @@ static int share_face(const cull_ctx *c, int i, int j)
     return 0;
 }
 
-/* Rule (1) at i: some face k touching i has A_k . (s_j - s_i) > eps |A_k| |s_j - s_i|. */
+/* Rule (1) at i (NOTES.md, "Concave objects"): some face k touching i has
+ * A_k . (s_j - s_i) > eps |A_k| |s_j - s_i| (eps: cull.h). */
 static int leaves_outward(const cull_ctx *c, int i, int j)
 {
     const double *si = c->xyz + 3 * i, *sj = c->xyz + 3 * j;
@@ -155,7 +156,8 @@ static int leaves_outward(const cull_ctx *c, int i, int j)
     return 0;
 }
 
-/* Rule (2) by brute force: s_i s_j hits a triangle touching neither i nor j. */
+/* Rule (2) by brute force (NOTES.md, "Concave objects"): s_i s_j hits a triangle touching neither
+ * i nor j. */
 static int crosses_brute(const cull_ctx *c, int i, int j)
 {
     const double *p = c->xyz + 3 * i, *q = c->xyz + 3 * j;

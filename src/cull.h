@@ -8,10 +8,23 @@
  *   (2) the segment s_i s_j hits a triangle that touches neither i nor j, by the rule of
  *       segtri.h: crossing, touching an edge or vertex, or lying in the plane and overlapping all
  *       count (the fiber leaves or grazes the surface).
- * NOTES.md writes rule (1) as A_k . (s_j - s_i) > 0; eps = 1e-9 (a cosine) only keeps rounding
- * from dropping fibers that run along a face's plane (for example across a planar quad split into
- * two triangles), which rule (2) then judges. The cheap rule (1) runs first; it rejects most
- * fibers outside a concave object, and only the survivors are tested against the triangles.
+ * The cheap rule (1) runs first; it rejects most fibers outside a concave object, and only the
+ * survivors are tested against the triangles (all fibers of one vertex in one BVH fan).
+ *
+ * eps. NOTES.md writes rule (1) as A_k . (s_j - s_i) > 0. Rounding in double alone would need an
+ * eps of about 1e-12, but meshes come from files with 6 or 7 significant digits: ball.obj (a UV
+ * sphere written with 6 decimals) has about half of its quads folded inward by up to 4.3e-6 rad,
+ * and with eps = 1e-9 rule (1) drops 116 of its 29161 fibers (the second diagonals of those
+ * quads, which leave the surface by less than 2e-6 of their length). eps = 1e-5 (a cosine: 6e-4
+ * degrees) treats that as flat; on liver2, liver-smooth, malleus and spot it keeps 2, 17, 153 and
+ * 3 more fibers than 1e-9 would (of 0.55, 1.37, 0.55 and 1.77 million). Fibers along a face's
+ * plane (across a planar quad split in two, say) are then judged by rule (2) alone.
+ *
+ * Rule (1) is the exact interior test at a convex vertex; at a saddle or concave vertex it is
+ * stricter than "the fiber starts into the solid" (it asks for the fiber to lie below every face
+ * plane at the vertex), so it also drops some fibers that stay inside: the paper's rule, kept as
+ * written. Given rule (2), the test at the second end only saves queries: a segment can leave the
+ * solid through a face incident to its end only by lying in that face's plane.
  *
  * Cost: N (N - 1) / 2 pairs; each survivor of rule (1) costs one BVH segment query (bvh.h), about
  * log N' box tests, or N' triangle tests by brute force (the test oracle). The BVH answer is the
@@ -22,8 +35,10 @@
 
 #include "fiberfluid.h"
 
-/* Rule (1)'s tolerance: the cosine of the angle above a face's plane below which a fiber does not
- * count as leaving through that face. */
+#include <stddef.h>
+
+/* Rule (1)'s tolerance: the cosine of the angle above a face's plane up to which a fiber does
+ * not count as leaving through that face (see above). */
 #define FBF__CULL_OUTWARD_EPS 1e-5
 
 /* Largest vertex_count: vertex_count^2 bits and the pair count then fit 32-bit integers. */
@@ -36,10 +51,13 @@ size_t fbf__cull_bitset_bytes(int vertex_count);
  * significant. */
 int fbf__cull_is_kept(const unsigned char *kept, int vertex_count, int u, int v);
 
-/* Writes the kept fibers of the closed, outward-oriented mesh (1 <= vertex_count <= FBF__CULL_MAX_VERTICES vertices xyz,
- * triangle_count >= 0 triangles tri, 0-based) into kept, fbf__cull_bitset_bytes(vertex_count)
- * bytes provided by the caller: for a kept fiber u-v both bits (u, v) and (v, u) are set; the
- * diagonal never is. *kept_count receives the number of kept fibers (unordered pairs).
+/* Writes the kept fibers of the closed, outward-oriented mesh into kept:
+ *   vertex_count vertices xyz (3 doubles each), 1 <= vertex_count <= FBF__CULL_MAX_VERTICES;
+ *   triangle_count >= 0 triangles tri (3 vertex indices each, 0-based, counter-clockwise seen
+ *   from outside); a: NULL for malloc/free;
+ *   kept: fbf__cull_bitset_bytes(vertex_count) bytes from the caller. For a kept fiber u-v both
+ *   bits (u, v) and (v, u) are set; the diagonal never is. *kept_count receives the number of
+ *   kept fibers (unordered pairs).
  * brute_force != 0 tests rule (2) against every triangle instead of the BVH (slow; the oracle).
  * Errors: FBF_E_INVALID_ARGUMENT (NULL, count out of range, index out of range),
  * FBF_E_NOT_FINITE (a coordinate), FBF_E_NOMEM. On any failure kept is all zero (when not NULL)

@@ -1,6 +1,6 @@
-/* The torus generator (declared in mesh_torus_decl.h): a closed genus-1 surface, the simplest
+/* The torus generator (declared in fiberfluid.h): a closed genus-1 surface, the simplest
  * concave test object for fiber culling (NOTES.md, "Concave objects"). */
-#include "mesh_torus_decl.h"
+#include "fiberfluid.h"
 
 #include "internal.h"
 

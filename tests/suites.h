@@ -8,6 +8,7 @@ Suite *geometry_suite(void);  /* test_geometry.c: Table 1, neighborhoods, Eq. 1-
 Suite *lu_suite(void);        /* test_lu.c: in-place LU and back-substitution */
 Suite *cholesky_suite(void);  /* test_cholesky.c: dense Cholesky and its solves */
 Suite *solvers_suite(void);   /* test_solvers.c: every solver gives the same answer */
+Suite *cull_suite(void);      /* test_cull.c: segment-triangle test, BVH, fiber culling */
 Suite *concave_suite(void);   /* test_concave.c: culled bodies through the host API */
 Suite *sparse_suite(void);    /* test_sparse.c: CHOLMOD and KLU wrappers (src/sparse.c) */
 Suite *mesh_suite(void);      /* test_mesh.c: OBJ I/O and the generators */
