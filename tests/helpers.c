@@ -1,5 +1,9 @@
 #include "helpers.h"
 
+#include "fiberfluid/paper.h"
+
+#include <check.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,4 +51,102 @@ const char *test_mesh_path(const char *name, char *buf, size_t size)
     const char *dir = getenv("FBF_MESHES");
     snprintf(buf, size, "%s/%s", dir && *dir ? dir : "../shared/meshes", name);
     return buf;
+}
+
+fbf_body_def test_def_for_mesh(const fbf_mesh *m)
+{
+    fbf_body_def def = fbf_default_body_def();
+    def.vertex_count = m->vertex_count;
+    def.positions = m->positions;
+    def.triangle_count = m->triangle_count;
+    def.triangles = m->triangles;
+    return def;
+}
+
+fbf_body_def test_sphere_def(const fbf_mesh *m, fbf_mode mode)
+{
+    fbf_body_def def = test_def_for_mesh(m);
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 3.0;
+    def.mode = mode;
+    return def;
+}
+
+fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin)
+{
+    fbf_status st = FBF_OK;
+    int i;
+    for (i = 0; i < m->vertex_count && st == FBF_OK; i++)
+        if (m->positions[3 * i + 2] >= zmin) st = fbf_body_fix(b, i, FBF_AXIS_ALL);
+    return st;
+}
+
+double test_uniform(unsigned long long *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return (double)(*s >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+double **test_new_matrix(int n)
+{
+    double **a = fbf_matrix_alloc(n, NULL);
+    ck_assert_ptr_nonnull(a);
+    return a;
+}
+
+double *test_new_vector(int n)
+{
+    double *v = calloc((size_t)n + 1, sizeof *v);
+    ck_assert_ptr_nonnull(v);
+    return v;
+}
+
+void test_fill_vector(double *b, int n, unsigned long long seed)
+{
+    int i;
+    for (i = 1; i <= n; i++) b[i] = test_uniform(&seed);
+}
+
+void test_copy_matrix(double **dst, double *const *src, int n)
+{
+    int i;
+    for (i = 0; i <= n; i++) memcpy(dst[i], src[i], ((size_t)n + 1) * sizeof(double));
+}
+
+double test_relative_residual(double *const *a, int n, const double *x, const double *b)
+{
+    double rmax = 0.0, amax = 0.0, xmax = 0.0;
+    int i, j;
+    for (i = 1; i <= n; i++) {
+        double r = -b[i], row = 0.0;
+        for (j = 1; j <= n; j++) {
+            r += a[i][j] * x[j];
+            row += fabs(a[i][j]);
+        }
+        rmax = fmax(rmax, fabs(r));
+        amax = fmax(amax, row);
+        xmax = fmax(xmax, fabs(x[i]));
+    }
+    return rmax / (amax * xmax);
+}
+
+double **test_new_separate_rows(int n)
+{
+    double **s = calloc((size_t)n + 1, sizeof *s);
+    int i;
+    ck_assert_ptr_nonnull(s);
+    for (i = n; i >= 0; i--) {
+        s[i] = malloc(((size_t)n + 1) * sizeof(double));
+        ck_assert_ptr_nonnull(s[i]);
+    }
+    return s;
+}
+
+void test_free_rows(double **s, int n)
+{
+    int i;
+    for (i = 0; i <= n; i++) free(s[i]);
+    free(s);
 }

@@ -1,4 +1,5 @@
-/* Shared test helpers: a counting allocator that can fail the k-th allocation, mesh paths. */
+/* Shared test helpers: a counting allocator that can fail the k-th allocation, mesh paths, body
+ * defs from meshes, and the 1-based dense matrices of the LU and Cholesky tests. */
 #ifndef FBF_TEST_HELPERS_H
 #define FBF_TEST_HELPERS_H
 
@@ -20,5 +21,36 @@ fbf_allocator test_allocator(test_alloc *state);
 /* Full path of a file in the public mesh folder ($FBF_MESHES, default ../shared/meshes),
  * written into buf; returns buf. */
 const char *test_mesh_path(const char *name, char *buf, size_t size);
+
+/* fbf_default_body_def() with m's vertices and triangles filled in. */
+fbf_body_def test_def_for_mesh(const fbf_mesh *m);
+
+/* test_def_for_mesh with the paper's sphere material: Y = 3 on each axis, gamma = 3, mode. */
+fbf_body_def test_sphere_def(const fbf_mesh *m, fbf_mode mode);
+
+/* Fixes all axes of each vertex with z >= zmin; the first failing status, else FBF_OK. */
+fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin);
+
+/* Deterministic uniform numbers in [-1, 1) (xorshift64). */
+double test_uniform(unsigned long long *s);
+
+/* fbf_matrix_alloc(n) (rows and columns 0..n), asserted non-NULL. */
+double **test_new_matrix(int n);
+
+/* n + 1 zeroed doubles (1-based), asserted non-NULL. */
+double *test_new_vector(int n);
+
+/* b[1..n] uniform in [-1, 1) from seed. */
+void test_fill_vector(double *b, int n, unsigned long long seed);
+
+/* All of rows 0..n, columns 0..n. */
+void test_copy_matrix(double **dst, double *const *src, int n);
+
+/* ||a x - b||_inf / (||a||_inf ||x||_inf), 1-based. */
+double test_relative_residual(double *const *a, int n, const double *x, const double *b);
+
+/* Rows 0..n malloc'ed one by one in reverse order (not contiguous); test_free_rows frees them. */
+double **test_new_separate_rows(int n);
+void test_free_rows(double **s, int n);
 
 #endif

@@ -9,22 +9,12 @@
 /* The paper's sphere as a body (cap z >= 0.8 fixed). */
 static fbf_body *sphere_body(fbf_mode mode, fbf_mesh *m)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = NULL;
-    int i;
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, m), FBF_OK);
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0;
-    def.surface_tension = 3.0;
-    def.density = 1.0;
-    def.mode = mode;
+    def = test_sphere_def(m, mode);
     ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
-    for (i = 0; i < m->vertex_count; i++)
-        if (m->positions[3 * i + 2] >= 0.8 - 1e-9)
-            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, m, 0.8 - 1e-9), FBF_OK);
     return b;
 }
 
@@ -147,26 +137,19 @@ END_TEST
 
 static double sag_with_law(fbf_young_law law, double alpha)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = NULL;
     fbf_mesh m;
     double pos[3 * 162], sag;
     int i, low = 0;
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
-    def.vertex_count = m.vertex_count;
-    def.positions = m.positions;
-    def.triangle_count = m.triangle_count;
-    def.triangles = m.triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0;
-    def.surface_tension = 3.0;
-    def.mode = FBF_MODE_NONLINEAR;
+    def = test_sphere_def(&m, FBF_MODE_NONLINEAR);
     def.young_law = law;
     def.young_law_user = &alpha;
     ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
-    for (i = 0; i < m.vertex_count; i++) {
-        if (m.positions[3 * i + 2] >= 0.8 - 1e-9) fbf_body_fix(b, i, FBF_AXIS_ALL);
+    test_fix_z_at_least(b, &m, 0.8 - 1e-9);
+    for (i = 0; i < m.vertex_count; i++)
         if (m.positions[3 * i + 2] < m.positions[3 * low + 2]) low = i;
-    }
     gravity(b, -10.0);
     ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
     fbf_body_get_positions(b, pos);

@@ -1,6 +1,7 @@
 /* fbf__cholesky_decompose, fbf__cholesky_solve, fbf__cholesky_solve_many (src/solver.h) and the
  * lower-triangle kernels they share with the LU (fbf__dense_update_lower). */
 #include "fiberfluid/paper.h"
+#include "helpers.h"
 #include "solver.h"
 #include "suites.h"
 
@@ -13,42 +14,6 @@ enum { VERSIONS = 3 }; /* 0 automatic, 1 baseline, 2 AVX2+FMA, 3 AVX-512 */
 
 /* ---- helpers --------------------------------------------------------------------------------- */
 
-/* Deterministic uniform numbers in [-1, 1) (xorshift64). */
-static double uniform(unsigned long long *s)
-{
-    *s ^= *s << 13;
-    *s ^= *s >> 7;
-    *s ^= *s << 17;
-    return (double)(*s >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-}
-
-static double **new_matrix(int n)
-{
-    double **a = fbf_matrix_alloc(n, NULL);
-    ck_assert_ptr_nonnull(a);
-    return a;
-}
-
-static double *new_vector(int n)
-{
-    double *v = calloc((size_t)n + 1, sizeof *v);
-    ck_assert_ptr_nonnull(v);
-    return v;
-}
-
-static void fill_vector(double *b, int n, unsigned long long seed)
-{
-    int i;
-    for (i = 1; i <= n; i++) b[i] = uniform(&seed);
-}
-
-/* All of rows 0..n, columns 0..n. */
-static void copy_matrix(double **dst, double *const *src, int n)
-{
-    int i;
-    for (i = 0; i <= n; i++) memcpy(dst[i], src[i], ((size_t)n + 1) * sizeof(double));
-}
-
 /* M M^T + n I with M an n x R matrix uniform in [-1, 1): symmetric positive definite, well
  * conditioned, dense (R columns keep the tests fast). */
 static void fill_gram(double **a, int n, unsigned long long seed)
@@ -58,7 +23,7 @@ static void fill_gram(double **a, int n, unsigned long long seed)
     int i, j, k;
 
     ck_assert_ptr_nonnull(m);
-    for (i = 0; i < n * R; i++) m[i] = uniform(&seed);
+    for (i = 0; i < n * R; i++) m[i] = test_uniform(&seed);
     for (i = 1; i <= n; i++)
         for (j = 1; j <= i; j++) {
             const double *u = m + (size_t)(i - 1) * R, *v = m + (size_t)(j - 1) * R;
@@ -78,7 +43,7 @@ static void fill_laplacian(double **a, int n, double fixed, unsigned long long s
     int i, j;
 
     ck_assert_ptr_nonnull(p);
-    for (i = 0; i < 3 * n; i++) p[i] = 0.5 * (uniform(&seed) + 1.0);
+    for (i = 0; i < 3 * n; i++) p[i] = 0.5 * (test_uniform(&seed) + 1.0);
     for (i = 1; i <= n; i++) a[i][i] = i % 10 == 1 ? fixed : 0.0;
     for (i = 1; i <= n; i++)
         for (j = 1; j < i; j++) {
@@ -112,24 +77,6 @@ static void assert_upper_is(double *const *a, int n, double value)
     ck_assert_int_eq(bad, 0);
 }
 
-/* ||a x - b||_inf / (||a||_inf ||x||_inf) with the full symmetric a. */
-static double relative_residual(double *const *a, int n, const double *x, const double *b)
-{
-    double rmax = 0.0, amax = 0.0, xmax = 0.0;
-    int i, j;
-    for (i = 1; i <= n; i++) {
-        double r = -b[i], row = 0.0;
-        for (j = 1; j <= n; j++) {
-            r += a[i][j] * x[j];
-            row += fabs(a[i][j]);
-        }
-        rmax = fmax(rmax, fabs(r));
-        amax = fmax(amax, row);
-        xmax = fmax(xmax, fabs(x[i]));
-    }
-    return rmax / (amax * xmax);
-}
-
 /* (L L^T)_ij = a_ij for j <= i, within 4 (n+1) eps sqrt(a_ii a_jj) (the backward error bound of
  * Cholesky, whose |L| |L^T| is at most that), on every `step`-th row. */
 static void assert_factor_reproduces(double *const *l, double *const *a, int n, int step)
@@ -150,9 +97,9 @@ static void assert_factor_reproduces(double *const *l, double *const *a, int n, 
  * is not available here, else the factor (to be freed). */
 static double **factor_copy(double *const *a0, int n, int version, double upper)
 {
-    double **l = new_matrix(n);
+    double **l = test_new_matrix(n);
     fbf_status s;
-    copy_matrix(l, a0, n);
+    test_copy_matrix(l, a0, n);
     poison_upper(l, n, upper);
     s = fbf__cholesky_decompose_version(l, n, version);
     if (s == FBF_E_UNSUPPORTED) {
@@ -171,8 +118,8 @@ static double **new_rhs(int n, int m, unsigned long long seed)
     int k;
     ck_assert_ptr_nonnull(b);
     for (k = 0; k < m; k++) {
-        b[k] = new_vector(n);
-        fill_vector(b[k], n, seed + (unsigned long long)k);
+        b[k] = test_new_vector(n);
+        test_fill_vector(b[k], n, seed + (unsigned long long)k);
     }
     return b;
 }
@@ -189,7 +136,7 @@ static void free_rhs(double **b, int m)
 static void check_solve_many(double *const *a0, double *const *l, int n, double *const *b, int m,
                              int version)
 {
-    double **x = new_rhs(n, m, 0), *y = new_vector(n);
+    double **x = new_rhs(n, m, 0), *y = test_new_vector(n);
     int k;
 
     for (k = 0; k < m; k++) memcpy(x[k], b[k], ((size_t)n + 1) * sizeof(double));
@@ -198,7 +145,7 @@ static void check_solve_many(double *const *a0, double *const *l, int n, double 
         memcpy(y, b[k], ((size_t)n + 1) * sizeof(double));
         ck_assert_int_eq(fbf__cholesky_solve_many_version(l, n, &y, 1, version), FBF_OK);
         ck_assert(memcmp(x[k] + 1, y + 1, (size_t)n * sizeof(double)) == 0);
-        ck_assert_double_le(relative_residual(a0, n, x[k], b[k]), 1e-12);
+        ck_assert_double_le(test_relative_residual(a0, n, x[k], b[k]), 1e-12);
     }
     free_rhs(x, m);
     free(y);
@@ -217,9 +164,9 @@ static const int sizes[] = {1, 2, 3, 7, 8, 9, 31, 64, 65, 100, 257, 513, 600};
 START_TEST(test_random_every_version)
 {
     const int n = sizes[_i];
-    double **a0 = new_matrix(n);
+    double **a0 = test_new_matrix(n);
     double **b = new_rhs(n, 3, 2000u + (unsigned)n);
-    double *x = new_vector(n);
+    double *x = test_new_vector(n);
     int kind, v, ran = 0;
 
     for (kind = 0; kind < 2; kind++) {
@@ -233,7 +180,7 @@ START_TEST(test_random_every_version)
             assert_factor_reproduces(l, a0, n, n <= 257 ? 1 : 37);
             memcpy(x, b[0], ((size_t)n + 1) * sizeof *x);
             ck_assert_int_eq(fbf__cholesky_solve(l, n, x), FBF_OK);
-            ck_assert_double_le(relative_residual(a0, n, x, b[0]), 1e-12);
+            ck_assert_double_le(test_relative_residual(a0, n, x, b[0]), 1e-12);
             check_solve_many(a0, l, n, b, 3, v);
             fbf_matrix_free(l, NULL);
         }
@@ -252,8 +199,8 @@ START_TEST(test_solve_many_counts)
 {
     static const int ms[] = {1, 2, 3, 4, 5, 6, 8, 9, 13};
     const int n = 300;
-    double **a0 = new_matrix(n), **l;
-    double *y = new_vector(n);
+    double **a0 = test_new_matrix(n), **l;
+    double *y = test_new_vector(n);
     size_t t;
     int k, v;
 
@@ -268,7 +215,7 @@ START_TEST(test_solve_many_counts)
             memcpy(y, b[k], ((size_t)n + 1) * sizeof *y);
             ck_assert_int_eq(fbf__cholesky_solve(l, n, y), FBF_OK);
             ck_assert(memcmp(x[k] + 1, y + 1, (size_t)n * sizeof(double)) == 0);
-            ck_assert_double_le(relative_residual(a0, n, x[k], b[k]), 1e-12);
+            ck_assert_double_le(test_relative_residual(a0, n, x[k], b[k]), 1e-12);
         }
         for (v = 1; v <= VERSIONS && (m == 5 || m == 13); v++) /* each version on its own */
             if (fbf__dense_kernels_pick(v)) check_solve_many(a0, l, n, b, m, v);
@@ -286,7 +233,7 @@ START_TEST(test_known_factor)
 {
     static const double m[4][4] = {{0, 0, 0, 0}, {0, 4, 2, -2}, {0, 2, 10, 2}, {0, -2, 2, 6}};
     static const double f[4][4] = {{0, 0, 0, 0}, {0, 2, 0, 0}, {0, 1, 3, 0}, {0, -1, 1, 2}};
-    double **a = new_matrix(3);
+    double **a = test_new_matrix(3);
     double b[4] = {NAN, 4.0, 14.0, 6.0}; /* A (1, 1, 1) */
     int i, j;
 
@@ -309,12 +256,12 @@ END_TEST
 START_TEST(test_index_zero_untouched)
 {
     const int n = 50;
-    double **a = new_matrix(n), **ref = new_matrix(n);
-    double *b = new_vector(n), *c = new_vector(n);
+    double **a = test_new_matrix(n), **ref = test_new_matrix(n);
+    double *b = test_new_vector(n), *c = test_new_vector(n);
     int i;
 
     fill_gram(a, n, 41u);
-    copy_matrix(ref, a, n);
+    test_copy_matrix(ref, a, n);
     for (i = 0; i <= n; i++) a[0][i] = a[i][0] = NAN;
     ck_assert_int_eq(fbf__cholesky_decompose(a, n), FBF_OK);
     ck_assert_int_eq(fbf__cholesky_decompose(ref, n), FBF_OK);
@@ -322,7 +269,7 @@ START_TEST(test_index_zero_untouched)
         ck_assert(isnan(a[0][i]) && isnan(a[i][0]));
         if (i > 0) ck_assert(memcmp(a[i] + 1, ref[i] + 1, (size_t)n * sizeof(double)) == 0);
     }
-    fill_vector(b, n, 42u);
+    test_fill_vector(b, n, 42u);
     memcpy(c, b, ((size_t)n + 1) * sizeof *c);
     b[0] = NAN;
     ck_assert_int_eq(fbf__cholesky_solve(a, n, b), FBF_OK);
@@ -340,29 +287,23 @@ END_TEST
 START_TEST(test_separate_rows)
 {
     const int n = 137;
-    double **c = new_matrix(n);
-    double **s = calloc((size_t)n + 1, sizeof *s);
-    double *xc = new_vector(n), *xs = new_vector(n);
+    double **c = test_new_matrix(n);
+    double **s = test_new_separate_rows(n);
+    double *xc = test_new_vector(n), *xs = test_new_vector(n);
     int i, same = 0;
 
-    ck_assert_ptr_nonnull(s);
-    for (i = n; i >= 0; i--) {
-        s[i] = malloc(((size_t)n + 1) * sizeof(double));
-        ck_assert_ptr_nonnull(s[i]);
-    }
     fill_laplacian(c, n, FBF_PAPER_FIXED_DIAGONAL, 61u);
     for (i = 0; i <= n; i++) memcpy(s[i], c[i], ((size_t)n + 1) * sizeof(double));
     ck_assert_int_eq(fbf__cholesky_decompose(c, n), FBF_OK);
     ck_assert_int_eq(fbf__cholesky_decompose(s, n), FBF_OK);
     for (i = 1; i <= n; i++) same += memcmp(c[i] + 1, s[i] + 1, (size_t)i * sizeof(double)) == 0;
     ck_assert_int_eq(same, n);
-    fill_vector(xc, n, 62u);
+    test_fill_vector(xc, n, 62u);
     memcpy(xs, xc, ((size_t)n + 1) * sizeof *xs);
     ck_assert_int_eq(fbf__cholesky_solve(c, n, xc), FBF_OK);
     ck_assert_int_eq(fbf__cholesky_solve(s, n, xs), FBF_OK);
     ck_assert(memcmp(xc + 1, xs + 1, (size_t)n * sizeof(double)) == 0);
-    for (i = 0; i <= n; i++) free(s[i]);
-    free(s);
+    test_free_rows(s, n);
     fbf_matrix_free(c, NULL);
     free(xc);
     free(xs);
@@ -379,21 +320,21 @@ START_TEST(test_update_lower)
                                {33, 34, 33, 34, 2, 33},  {41, 300, 9, 37, 1, 9},
                                {281, 301, 281, 301, 1, 281}};
     const int n = 300;
-    double **a0 = new_matrix(n), **a = new_matrix(n);
+    double **a0 = test_new_matrix(n), **a = test_new_matrix(n);
     unsigned long long seed = 5u;
     double err;
     size_t t;
     int v, i, j, k;
 
     for (i = 1; i <= n; i++)
-        for (j = 1; j <= i; j++) a0[i][j] = uniform(&seed);
+        for (j = 1; j <= i; j++) a0[i][j] = test_uniform(&seed);
     for (v = 0; v <= 2 * VERSIONS + 1; v++) { /* each version with NaN, then 1 above */
         const fbf__dense_kernels *kern = fbf__dense_kernels_pick(v / 2);
         const double upper = v % 2 ? 1.0 : NAN;
         if (!kern) continue;
         poison_upper(a0, n, upper);
         for (t = 0; t < sizeof r / sizeof r[0]; t++) {
-            copy_matrix(a, a0, n);
+            test_copy_matrix(a, a0, n);
             fbf__dense_update_lower(kern, a, r[t][0], r[t][1], r[t][2], r[t][3], r[t][4],
                                     r[t][5]);
             err = 0.0;
@@ -420,11 +361,11 @@ END_TEST
 /* Factoring a copy of a0 gives `expected` in every available version. */
 static void expect_status(double *const *a0, int n, fbf_status expected)
 {
-    double **a = new_matrix(n);
+    double **a = test_new_matrix(n);
     int v;
     for (v = 0; v <= VERSIONS; v++) {
         fbf_status s;
-        copy_matrix(a, a0, n);
+        test_copy_matrix(a, a0, n);
         s = fbf__cholesky_decompose_version(a, n, v);
         if (s != FBF_E_UNSUPPORTED) ck_assert_int_eq(s, expected);
     }
@@ -439,7 +380,7 @@ START_TEST(test_indefinite)
     size_t t;
     for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
         const int n = ns[t], ks[2] = {1, n / 2 + 1};
-        double **a = new_matrix(n), **l;
+        double **a = test_new_matrix(n), **l;
         int q;
         fill_gram(a, n, 71u + (unsigned)n);
         l = factor_copy(a, n, 0, NAN);
@@ -464,10 +405,10 @@ START_TEST(test_zero_row)
     int q, i;
     for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
         const int n = ns[t], ks[3] = {1, (n + 1) / 2, n};
-        double **a0 = new_matrix(n), **a = new_matrix(n);
+        double **a0 = test_new_matrix(n), **a = test_new_matrix(n);
         fill_gram(a0, n, 81u);
         for (q = 0; q < 3; q++) {
-            copy_matrix(a, a0, n);
+            test_copy_matrix(a, a0, n);
             for (i = 1; i <= n; i++) a[ks[q]][i] = a[i][ks[q]] = 0.0;
             expect_status(a, n, FBF_E_SINGULAR);
         }
@@ -485,7 +426,7 @@ START_TEST(test_laplacian_singular)
     size_t t;
     for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
         const int n = ns[t];
-        double **a = new_matrix(n);
+        double **a = test_new_matrix(n);
         fill_laplacian(a, n, 0.0, 91u + (unsigned)n);
         if (n <= 257) expect_status(a, n, FBF_E_SINGULAR);
         else ck_assert_int_eq(fbf__cholesky_decompose(a, n), FBF_E_SINGULAR);
@@ -497,7 +438,7 @@ END_TEST
 /* The threshold: a pivot must exceed n eps max|a_jj| (of the whole diagonal). */
 START_TEST(test_singular_threshold)
 {
-    double **a = new_matrix(2);
+    double **a = test_new_matrix(2);
     a[1][1] = a[1][2] = a[2][1] = 1.0;
     a[2][2] = 1.0 + DBL_EPSILON; /* pivot eps: below 2 eps (1 + eps) */
     expect_status(a, 2, FBF_E_SINGULAR);
@@ -524,9 +465,9 @@ START_TEST(test_not_finite)
 {
     static const double bad[3] = {NAN, INFINITY, -INFINITY};
     const int n = 30;
-    double **a = new_matrix(n);
+    double **a = test_new_matrix(n);
     double **b = new_rhs(n, 3, 92u);
-    double *keep = new_vector(n);
+    double *keep = test_new_vector(n);
     int q;
 
     fill_gram(a, n, 91u);
@@ -558,7 +499,7 @@ END_TEST
 /* A solution too large for a double: FBF_E_NOT_FINITE, not an infinity with FBF_OK. */
 START_TEST(test_solve_overflow)
 {
-    double **l = new_matrix(1);
+    double **l = test_new_matrix(1);
     double b[2] = {0.0, 1e200};
     l[1][1] = 1e-200; /* x = b / 1e-400 */
     ck_assert_int_eq(fbf__cholesky_solve(l, 1, b), FBF_E_NOT_FINITE);
@@ -568,8 +509,8 @@ END_TEST
 
 START_TEST(test_invalid_arguments)
 {
-    double **a = new_matrix(3);
-    double *b = new_vector(3), *row;
+    double **a = test_new_matrix(3);
+    double *b = test_new_vector(3), *row;
     double *bs[2];
     int v;
 

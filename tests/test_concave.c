@@ -18,12 +18,8 @@ static const fbf_solver solvers[4] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK, FBF
 
 static fbf_body *make(const fbf_mesh *m, fbf_solver solver, fbf_mode mode, int recull)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def = test_def_for_mesh(m);
     fbf_body *b = NULL;
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
     def.young[0] = def.young[1] = def.young[2] = 3.0;
     def.surface_tension = 1.0;
     def.cull_concave = 1;
@@ -155,14 +151,11 @@ END_TEST
 
 START_TEST(fiber_count_with_cutoff)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = NULL;
     fbf_mesh m;
     ck_assert_int_eq(fbf_mesh_octahedron(1.0, NULL, &m), FBF_OK);
-    def.vertex_count = m.vertex_count;
-    def.positions = m.positions;
-    def.triangle_count = m.triangle_count;
-    def.triangles = m.triangles;
+    def = test_def_for_mesh(&m);
     def.fiber_cutoff = 1.5; /* keeps the 12 edges (sqrt 2), drops the 3 diameters (2) */
     ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
     ck_assert_int_eq(fbf_body_fiber_count(b), 12);

@@ -28,15 +28,7 @@ static void small_sphere_mesh(fbf_mesh *m)
 
 static fbf_body_def sphere_def(const fbf_mesh *m, fbf_mode mode, const fbf_allocator *a)
 {
-    fbf_body_def def = fbf_default_body_def();
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0;
-    def.surface_tension = 3.0;
-    def.density = 1.0;
-    def.mode = mode;
+    fbf_body_def def = test_sphere_def(m, mode);
     def.allocator = a;
     return def;
 }
@@ -44,11 +36,7 @@ static fbf_body_def sphere_def(const fbf_mesh *m, fbf_mode mode, const fbf_alloc
 /* Fixes the cap z >= 0.8 (as tests/test_body.c's sphere_body). No ck_assert: threads use it. */
 static fbf_status fix_cap(fbf_body *b, const fbf_mesh *m)
 {
-    fbf_status st = FBF_OK;
-    int i;
-    for (i = 0; i < m->vertex_count && st == FBF_OK; i++)
-        if (m->positions[3 * i + 2] >= 0.8 - 1e-9) st = fbf_body_fix(b, i, FBF_AXIS_ALL);
-    return st;
+    return test_fix_z_at_least(b, m, 0.8 - 1e-9);
 }
 
 static int lowest_vertex(const fbf_mesh *m)

@@ -16,29 +16,6 @@ enum { VERSIONS = 3 };
 
 /* ---- helpers --------------------------------------------------------------------------------- */
 
-/* Deterministic uniform numbers in [-1, 1) (xorshift64). */
-static double uniform(unsigned long long *s)
-{
-    *s ^= *s << 13;
-    *s ^= *s >> 7;
-    *s ^= *s << 17;
-    return (double)(*s >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-}
-
-static double **new_matrix(int n)
-{
-    double **a = fbf_matrix_alloc(n, NULL);
-    ck_assert_ptr_nonnull(a);
-    return a;
-}
-
-static double *new_vector(int n)
-{
-    double *v = calloc((size_t)n + 1, sizeof *v);
-    ck_assert_ptr_nonnull(v);
-    return v;
-}
-
 static int *new_indx(int n)
 {
     int *p = calloc((size_t)n + 1, sizeof *p);
@@ -52,50 +29,20 @@ static void fill_random(double **a, int n, unsigned long long seed)
 {
     int i, j;
     for (i = 1; i <= n; i++)
-        for (j = 1; j <= n; j++) a[i][j] = uniform(&seed);
-}
-
-static void fill_vector(double *b, int n, unsigned long long seed)
-{
-    int i;
-    for (i = 1; i <= n; i++) b[i] = uniform(&seed);
-}
-
-static void copy_matrix(double **dst, double **src, int n)
-{
-    int i;
-    for (i = 0; i <= n; i++) memcpy(dst[i], src[i], ((size_t)n + 1) * sizeof(double));
-}
-
-/* ||a x - b||_inf / (||a||_inf ||x||_inf). */
-static double relative_residual(double **a, int n, const double *x, const double *b)
-{
-    double rmax = 0.0, amax = 0.0, xmax = 0.0;
-    int i, j;
-    for (i = 1; i <= n; i++) {
-        double r = -b[i], row = 0.0;
-        for (j = 1; j <= n; j++) {
-            r += a[i][j] * x[j];
-            row += fabs(a[i][j]);
-        }
-        rmax = fmax(rmax, fabs(r));
-        amax = fmax(amax, row);
-        xmax = fmax(xmax, fabs(x[i]));
-    }
-    return rmax / (amax * xmax);
+        for (j = 1; j <= n; j++) a[i][j] = test_uniform(&seed);
 }
 
 /* Factors a copy of a0 with `version`, solves for b and checks the residual bound. Returns 0
  * when the version is not available here. */
 static int check_solve(double **a0, int n, int version, const double *b)
 {
-    double **a = new_matrix(n);
-    double *x = new_vector(n);
+    double **a = test_new_matrix(n);
+    double *x = test_new_vector(n);
     int *indx = new_indx(n);
     double d = 0.0;
     fbf_status s;
 
-    copy_matrix(a, a0, n);
+    test_copy_matrix(a, a0, n);
     s = fbf__lu_decompose_version(a, n, indx, &d, version);
     if (s == FBF_E_UNSUPPORTED) {
         fbf_matrix_free(a, NULL);
@@ -107,7 +54,7 @@ static int check_solve(double **a0, int n, int version, const double *b)
     ck_assert(d == 1.0 || d == -1.0);
     memcpy(x, b, ((size_t)n + 1) * sizeof *x);
     ck_assert_int_eq(fbf_lu_backsubstitute(a, n, indx, x), FBF_OK);
-    ck_assert_double_le(relative_residual(a0, n, x, b), 1e-12);
+    ck_assert_double_le(test_relative_residual(a0, n, x, b), 1e-12);
     fbf_matrix_free(a, NULL);
     free(x);
     free(indx);
@@ -124,12 +71,12 @@ static const int sizes[] = {1, 2, 3, 7, 8, 9, 17, 31, 64, 65, 100, 257, 513};
 START_TEST(test_random_every_version)
 {
     const int n = sizes[_i];
-    double **a0 = new_matrix(n);
-    double *b = new_vector(n);
+    double **a0 = test_new_matrix(n);
+    double *b = test_new_vector(n);
     int v, ran = 0;
 
     fill_random(a0, n, 1000u + (unsigned)n);
-    fill_vector(b, n, 2000u + (unsigned)n);
+    test_fill_vector(b, n, 2000u + (unsigned)n);
     for (v = 0; v <= VERSIONS; v++) ran += check_solve(a0, n, v, b);
     ck_assert_int_ge(ran, 2); /* automatic and baseline exist everywhere */
     fbf_matrix_free(a0, NULL);
@@ -141,10 +88,10 @@ END_TEST
 START_TEST(test_random_large)
 {
     const int n = 600;
-    double **a0 = new_matrix(n);
-    double *b = new_vector(n);
+    double **a0 = test_new_matrix(n);
+    double *b = test_new_vector(n);
     fill_random(a0, n, 77u);
-    fill_vector(b, n, 78u);
+    test_fill_vector(b, n, 78u);
     ck_assert_int_eq(check_solve(a0, n, 0, b), 1);
     fbf_matrix_free(a0, NULL);
     free(b);
@@ -155,14 +102,14 @@ END_TEST
 START_TEST(test_factors_reproduce_matrix)
 {
     const int n = 70;
-    double **a0 = new_matrix(n), **a = new_matrix(n), **pa = new_matrix(n);
+    double **a0 = test_new_matrix(n), **a = test_new_matrix(n), **pa = test_new_matrix(n);
     int *indx = new_indx(n);
     double d, sign = 1.0;
     int i, j, k;
 
     fill_random(a0, n, 5u);
-    copy_matrix(a, a0, n);
-    copy_matrix(pa, a0, n);
+    test_copy_matrix(a, a0, n);
+    test_copy_matrix(pa, a0, n);
     ck_assert_int_eq(fbf_lu_decompose(a, n, indx, &d), FBF_OK);
     for (i = 1; i <= n; i++) {
         ck_assert_int_ge(indx[i], i);
@@ -195,8 +142,8 @@ START_TEST(test_pivoting_required)
 {
     static const double p[4][4] = {{0, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 1, 0, 0}};
     const int n = 40;
-    double **a = new_matrix(3), **big0 = new_matrix(n);
-    double *x = new_vector(n), *b = new_vector(n);
+    double **a = test_new_matrix(3), **big0 = test_new_matrix(n);
+    double *x = test_new_vector(n), *b = test_new_vector(n);
     int *indx = new_indx(n);
     unsigned long long seed = 9u;
     int i, j;
@@ -212,8 +159,8 @@ START_TEST(test_pivoting_required)
 
     for (i = 1; i <= n; i++) /* large anti-diagonal, zero diagonal */
         for (j = 1; j <= n; j++)
-            big0[i][j] = i == j ? 0.0 : (i + j == n + 1 ? 10.0 : 0.1 * uniform(&seed));
-    fill_vector(b, n, 10u);
+            big0[i][j] = i == j ? 0.0 : (i + j == n + 1 ? 10.0 : 0.1 * test_uniform(&seed));
+    test_fill_vector(b, n, 10u);
     ck_assert_int_eq(check_solve(big0, n, 0, b), 1);
     fbf_matrix_free(a, NULL);
     fbf_matrix_free(big0, NULL);
@@ -227,20 +174,20 @@ END_TEST
 START_TEST(test_many_right_hand_sides)
 {
     const int n = 120;
-    double **a0 = new_matrix(n), **a = new_matrix(n), **f = new_matrix(n);
-    double *b = new_vector(n), *x = new_vector(n);
+    double **a0 = test_new_matrix(n), **a = test_new_matrix(n), **f = test_new_matrix(n);
+    double *b = test_new_vector(n), *x = test_new_vector(n);
     int *indx = new_indx(n);
     int r, i;
 
     fill_random(a0, n, 31u);
-    copy_matrix(a, a0, n);
+    test_copy_matrix(a, a0, n);
     ck_assert_int_eq(fbf_lu_decompose(a, n, indx, NULL), FBF_OK);
-    copy_matrix(f, a, n);
+    test_copy_matrix(f, a, n);
     for (r = 0; r < 100; r++) {
-        fill_vector(b, n, 500u + (unsigned)r);
+        test_fill_vector(b, n, 500u + (unsigned)r);
         memcpy(x, b, ((size_t)n + 1) * sizeof *x);
         ck_assert_int_eq(fbf_lu_backsubstitute(a, n, indx, x), FBF_OK);
-        ck_assert_double_le(relative_residual(a0, n, x, b), 1e-12);
+        ck_assert_double_le(test_relative_residual(a0, n, x, b), 1e-12);
     }
     for (i = 0; i <= n; i++)
         ck_assert(memcmp(a[i], f[i], ((size_t)n + 1) * sizeof(double)) == 0);
@@ -257,13 +204,13 @@ END_TEST
 START_TEST(test_index_zero_untouched)
 {
     const int n = 50;
-    double **a = new_matrix(n), **ref = new_matrix(n);
-    double *b = new_vector(n);
+    double **a = test_new_matrix(n), **ref = test_new_matrix(n);
+    double *b = test_new_vector(n);
     int *indx = new_indx(n);
     int i;
 
     fill_random(a, n, 41u);
-    copy_matrix(ref, a, n);
+    test_copy_matrix(ref, a, n);
     for (i = 0; i <= n; i++) a[0][i] = a[i][0] = NAN; /* would make the scan fail if read */
     ck_assert_int_eq(fbf_lu_decompose(a, n, indx, NULL), FBF_OK);
     ck_assert_int_eq(fbf_lu_decompose(ref, n, indx, NULL), FBF_OK);
@@ -272,7 +219,7 @@ START_TEST(test_index_zero_untouched)
         if (i > 0) ck_assert(memcmp(a[i] + 1, ref[i] + 1, (size_t)n * sizeof(double)) == 0);
     }
     b[0] = NAN;
-    fill_vector(b, n, 42u);
+    test_fill_vector(b, n, 42u);
     ck_assert_int_eq(fbf_lu_backsubstitute(a, n, indx, b), FBF_OK);
     ck_assert(isnan(b[0]));
     fbf_matrix_free(a, NULL);
@@ -287,7 +234,7 @@ END_TEST
 START_TEST(test_determinant_sign)
 {
     static const double m[4][4] = {{0, 0, 0, 0}, {0, 2, 1, 1}, {0, 4, -6, 0}, {0, -2, 7, 2}};
-    double **a = new_matrix(3);
+    double **a = test_new_matrix(3);
     int indx[4];
     double d = 0.0, det;
     int i, j;
@@ -324,18 +271,13 @@ END_TEST
 START_TEST(test_separate_rows)
 {
     const int n = 137;
-    double **c = new_matrix(n);
-    double **s = calloc((size_t)n + 1, sizeof *s);
-    double *xc = new_vector(n), *xs = new_vector(n);
+    double **c = test_new_matrix(n);
+    double **s = test_new_separate_rows(n);
+    double *xc = test_new_vector(n), *xs = test_new_vector(n);
     int *ic = new_indx(n), *is = new_indx(n);
     double dc, ds;
     int i;
 
-    ck_assert_ptr_nonnull(s);
-    for (i = n; i >= 0; i--) {
-        s[i] = malloc(((size_t)n + 1) * sizeof(double));
-        ck_assert_ptr_nonnull(s[i]);
-    }
     fill_random(c, n, 61u);
     for (i = 0; i <= n; i++) memcpy(s[i], c[i], ((size_t)n + 1) * sizeof(double));
     ck_assert_int_eq(fbf_lu_decompose(c, n, ic, &dc), FBF_OK);
@@ -345,13 +287,12 @@ START_TEST(test_separate_rows)
         ck_assert_int_eq(ic[i], is[i]);
         ck_assert(memcmp(c[i] + 1, s[i] + 1, (size_t)n * sizeof(double)) == 0);
     }
-    fill_vector(xc, n, 62u);
+    test_fill_vector(xc, n, 62u);
     memcpy(xs, xc, ((size_t)n + 1) * sizeof *xs);
     ck_assert_int_eq(fbf_lu_backsubstitute(c, n, ic, xc), FBF_OK);
     ck_assert_int_eq(fbf_lu_backsubstitute(s, n, is, xs), FBF_OK);
     ck_assert(memcmp(xc + 1, xs + 1, (size_t)n * sizeof(double)) == 0);
-    for (i = 0; i <= n; i++) free(s[i]);
-    free(s);
+    test_free_rows(s, n);
     fbf_matrix_free(c, NULL);
     free(xc);
     free(xs);
@@ -364,11 +305,11 @@ END_TEST
 
 static fbf_status decompose_copy(double **a0, int n, int version)
 {
-    double **a = new_matrix(n);
+    double **a = test_new_matrix(n);
     int *indx = new_indx(n);
     double d;
     fbf_status s;
-    copy_matrix(a, a0, n);
+    test_copy_matrix(a, a0, n);
     s = fbf__lu_decompose_version(a, n, indx, &d, version);
     fbf_matrix_free(a, NULL);
     free(indx);
@@ -391,7 +332,7 @@ START_TEST(test_singular_equal_rows)
     size_t k;
     for (k = 0; k < sizeof ns / sizeof ns[0]; k++) {
         const int n = ns[k];
-        double **a = new_matrix(n);
+        double **a = test_new_matrix(n);
         fill_random(a, n, 71u);
         memcpy(a[n / 2 + 1] + 1, a[1] + 1, (size_t)n * sizeof(double));
         expect_status(a, n, FBF_E_SINGULAR);
@@ -407,7 +348,7 @@ START_TEST(test_singular_zero_column)
     int i;
     for (k = 0; k < sizeof ns / sizeof ns[0]; k++) {
         const int n = ns[k];
-        double **a = new_matrix(n);
+        double **a = test_new_matrix(n);
         fill_random(a, n, 81u);
         for (i = 1; i <= n; i++) a[i][(n + 1) / 2] = 0.0;
         expect_status(a, n, FBF_E_SINGULAR);
@@ -422,7 +363,7 @@ END_TEST
 /* The threshold |pivot| <= n * DBL_EPSILON * max|column| is relative to the pivot's column. */
 START_TEST(test_singular_threshold)
 {
-    double **a = new_matrix(2);
+    double **a = test_new_matrix(2);
     a[1][1] = a[1][2] = a[2][1] = 1.0;
     a[2][2] = 1.0 + DBL_EPSILON; /* pivot eps after elimination: below 2 eps * 1 */
     expect_status(a, 2, FBF_E_SINGULAR);
@@ -443,8 +384,8 @@ END_TEST
 START_TEST(test_not_finite)
 {
     const int n = 30;
-    double **a = new_matrix(n);
-    double *b = new_vector(n);
+    double **a = test_new_matrix(n);
+    double *b = test_new_vector(n);
     int *indx = new_indx(n);
 
     fill_random(a, n, 91u);
@@ -456,7 +397,7 @@ START_TEST(test_not_finite)
     expect_status(a, n, FBF_E_NOT_FINITE);
     a[17][5] = 0.5;
     ck_assert_int_eq(fbf_lu_decompose(a, n, indx, NULL), FBF_OK);
-    fill_vector(b, n, 92u);
+    test_fill_vector(b, n, 92u);
     b[3] = NAN;
     ck_assert_int_eq(fbf_lu_backsubstitute(a, n, indx, b), FBF_E_NOT_FINITE);
     ck_assert(isnan(b[3])); /* b untouched */
@@ -468,8 +409,8 @@ END_TEST
 
 START_TEST(test_invalid_arguments)
 {
-    double **a = new_matrix(3);
-    double *b = new_vector(3);
+    double **a = test_new_matrix(3);
+    double *b = test_new_vector(3);
     int indx[4] = {0, 1, 2, 3};
     double *row;
     double d;

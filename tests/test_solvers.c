@@ -101,16 +101,13 @@ typedef struct sphere_case {
 static fbf_status sphere(const sphere_case *c, fbf_solver solver, double *pos, double *P)
 {
     const double g[3] = {0.5, 0.0, -10.0}, f[3] = {0.3, -0.2, 0.1};
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = NULL;
     fbf_mesh m;
     fbf_status st;
     int i;
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
-    def.vertex_count = m.vertex_count;
-    def.positions = m.positions;
-    def.triangle_count = m.triangle_count;
-    def.triangles = m.triangles;
+    def = test_def_for_mesh(&m);
     memcpy(def.young, c->young, sizeof def.young);
     def.surface_tension = 3.0;
     def.mode = c->mode;
@@ -190,7 +187,7 @@ END_TEST
 START_TEST(eliminate_fixes_exactly_and_moves_supports_exactly)
 {
     const double shift[3] = {0.0, 0.0, 0.05}, g[3] = {0, 0, -10};
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = NULL;
     fbf_mesh m;
     double *u;
@@ -200,16 +197,12 @@ START_TEST(eliminate_fixes_exactly_and_moves_supports_exactly)
     for (i = 1; i < m.vertex_count; i++)
         if (m.positions[3 * i + 2] > m.positions[3 * top + 2]) top = i;
     for (s = 0; s < SOLVERS; s++) {
-        def.vertex_count = m.vertex_count;
-        def.positions = m.positions;
-        def.triangle_count = m.triangle_count;
-        def.triangles = m.triangles;
+        def = test_def_for_mesh(&m);
         def.young[0] = def.young[1] = def.young[2] = 3.0;
         def.solver = solvers[s];
         def.bc = FBF_BC_ELIMINATE;
         ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
-        for (i = 0; i < m.vertex_count; i++)
-            if (m.positions[3 * i + 2] >= 0.8 - 1e-9) fbf_body_fix(b, i, FBF_AXIS_ALL);
+        test_fix_z_at_least(b, &m, 0.8 - 1e-9);
         ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
         ck_assert_int_eq(fbf_body_set_displacement(b, top, shift), FBF_OK);
         ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
@@ -239,12 +232,8 @@ START_TEST(real_mesh_all_solvers)
     ck_assert_int_eq(m.vertex_count, 242);
     for (i = 0; i < m.vertex_count; i++) zmax = fmax(zmax, m.positions[3 * i + 2]);
     for (s = 0; s < SOLVERS; s++) {
-        fbf_body_def def = fbf_default_body_def();
+        fbf_body_def def = test_def_for_mesh(&m);
         fbf_body *b = NULL;
-        def.vertex_count = m.vertex_count;
-        def.positions = m.positions;
-        def.triangle_count = m.triangle_count;
-        def.triangles = m.triangles;
         def.young[0] = def.young[1] = def.young[2] = 3.0;
         def.surface_tension = 1.0;
         def.solver = solvers[s];

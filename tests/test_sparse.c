@@ -17,19 +17,10 @@
 
 /* ---- helpers --------------------------------------------------------------------------------- */
 
-/* Deterministic uniform numbers in [-1, 1) (xorshift64). */
-static double uniform(unsigned long long *s)
-{
-    *s ^= *s << 13;
-    *s ^= *s >> 7;
-    *s ^= *s << 17;
-    return (double)(*s >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-}
-
 /* Uniform in 0..n-1. */
 static int index_below(unsigned long long *s, int n)
 {
-    int i = (int)((uniform(s) + 1.0) * 0.5 * n);
+    int i = (int)((test_uniform(s) + 1.0) * 0.5 * n);
     return i < n ? i : n - 1;
 }
 
@@ -78,13 +69,13 @@ static dense laplacian(int n, int degree, unsigned long long edge_seed,
 {
     dense d = dense_new(n);
     int i, j, k;
-    for (i = 0; i < n; i++) add(&d, i, i, shift * (1.0 + 0.5 * uniform(&weight_seed)));
+    for (i = 0; i < n; i++) add(&d, i, i, shift * (1.0 + 0.5 * test_uniform(&weight_seed)));
     for (i = 0; i < n; i++)
         for (k = 0; k < (degree >= n - 1 ? n : degree); k++) {
             double w;
             j = degree >= n - 1 ? k : index_below(&edge_seed, n);
             if (j == i || (degree >= n - 1 && j < i)) continue;
-            w = 0.6 + 0.5 * uniform(&weight_seed);
+            w = 0.6 + 0.5 * test_uniform(&weight_seed);
             add(&d, i, i, w);
             add(&d, j, j, w);
             add(&d, i, j, -w);
@@ -106,7 +97,7 @@ static dense random_general(int n, int per_col, double diag, unsigned long long 
         for (k = 0; k < per_col; k++) d.mask[index_below(&pattern_seed, n) + (size_t)j * n] = 1;
     }
     for (p = 0; p < (size_t)n * n; p++)
-        if (d.mask[p]) d.a[p] = uniform(&value_seed);
+        if (d.mask[p]) d.a[p] = test_uniform(&value_seed);
     for (j = 0; j < n; j++) d.a[j + (size_t)j * n] += diag;
     return d;
 }
@@ -152,7 +143,7 @@ static double *random_vector(int n, unsigned long long seed)
     double *b = malloc((size_t)n * sizeof *b);
     int i;
     ck_assert_ptr_nonnull(b);
-    for (i = 0; i < n; i++) b[i] = uniform(&seed);
+    for (i = 0; i < n; i++) b[i] = test_uniform(&seed);
     return b;
 }
 
@@ -622,7 +613,7 @@ static dense saddle(int N, double penalty, unsigned long long seed)
         dense_free(&k);
     }
     for (i = 0; i < 3 * N; i++) {
-        const double si = 1.0 + 0.5 * uniform(&seed);
+        const double si = 1.0 + 0.5 * test_uniform(&seed);
         set(&d, i, n - 1, -si);
         set(&d, n - 1, i, si);
     }

@@ -514,7 +514,7 @@ static fbf_status create_from_file(const char *name, char *err, size_t size)
 {
     char path[1024];
     fbf_mesh m;
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def;
     fbf_body *b = SENTINEL;
     test_alloc state;
     fbf_allocator counting;
@@ -524,10 +524,7 @@ static fbf_status create_from_file(const char *name, char *err, size_t size)
     test_mesh_path(name, path, sizeof path);
     st = fbf_mesh_load_obj(path, NULL, &m, err, size);
     ck_assert_msg(st == FBF_OK, "%s: load: %s", path, err);
-    def.vertex_count = m.vertex_count;
-    def.positions = m.positions;
-    def.triangle_count = m.triangle_count;
-    def.triangles = m.triangles;
+    def = test_def_for_mesh(&m);
     def.allocator = &counting;
     st = fbf_body_create_ex(&def, &b, err, size);
     if (st == FBF_OK) {
@@ -587,21 +584,11 @@ typedef struct twins {
 
 static fbf_body *small_body(const fbf_mesh *m, int fix_cap)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def = test_sphere_def(m, FBF_MODE_LINEAR);
     fbf_body *b = NULL;
     char err[256];
-    int i;
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0;
-    def.surface_tension = 3.0;
     ck_assert_msg(fbf_body_create_ex(&def, &b, err, sizeof err) == FBF_OK, "%s", err);
-    if (fix_cap)
-        for (i = 0; i < m->vertex_count; i++)
-            if (m->positions[3 * i + 2] >= 0.8 - 1e-9)
-                ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    if (fix_cap) ck_assert_int_eq(test_fix_z_at_least(b, m, 0.8 - 1e-9), FBF_OK);
     return b;
 }
 
@@ -761,7 +748,7 @@ START_TEST(step_without_fixed_vertices)
     fbf_mesh m;
     fbf_body *a, *b;
     double before[3 * 64], after[3 * 64], pb[3 * 64], qa, qb;
-    int i, N;
+    int N;
     ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
     N = m.vertex_count;
     a = small_body(&m, 0);
@@ -776,9 +763,7 @@ START_TEST(step_without_fixed_vertices)
     ck_assert(memcmp(before, m.positions, 3 * (size_t)N * sizeof(double)) == 0);
     ck_assert_double_eq(fbf_body_pressure(a), 0.0);
     ck_assert_int_eq(fbf_body_step(a, 1), FBF_E_SINGULAR); /* still nothing fixed */
-    for (i = 0; i < N; i++)
-        if (m.positions[3 * i + 2] >= 0.8 - 1e-9)
-            ck_assert_int_eq(fbf_body_fix(a, i, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(a, &m, 0.8 - 1e-9), FBF_OK);
     ck_assert_int_eq(fbf_body_step(a, 2), FBF_OK);
     ck_assert_str_eq(fbf_body_last_error(a), "");
     ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
