@@ -3,13 +3,19 @@
  *
  *   fbf-bench [--quick] [--repeats N] [--json FILE]
  *
- * Every section adds rows to one table: a fiberfluid time, the same operation in OpenBLAS with one
- * thread (the reference of the ratio) and with its default thread count, and how far the two
- * answers are apart. Times are medians over the repeats; inputs are copied fresh before every
- * repeat, outside the timed region. To add a section, write a `static void bench_xxx(bench_table *,
- * const bench_options *)` and list it in `sections` below.
+ * The kernel sections ("lu", "cholesky") add rows to the kernel table: a fiberfluid time, the same
+ * operation in OpenBLAS with one thread (the reference of the ratio) and with its default thread
+ * count, and how far the two answers are apart. Times are medians over the repeats; inputs are
+ * copied fresh before every repeat, outside the timed region. To add a kernel section, write a
+ * `static int bench_xxx(bench_table *, const bench_options *)` and list it in `sections` below.
+ *
+ * The "solvers" section (bench_solvers.c) runs the body's solvers on icospheres and real meshes
+ * against OpenBLAS on the identical dense system and prints its own table; the targets
+ * (bench_targets.c) follow, PASS or FAIL. --json writes all three.
  */
 #define _POSIX_C_SOURCE 200809L
+
+#include "bench.h"
 
 #include "fiberfluid/paper.h"
 #include "solver.h" /* private fbf__ kernels (the static library exports them) */
@@ -22,40 +28,12 @@
 #include <string.h>
 #include <sys/utsname.h>
 #include <time.h>
-
-/* OpenBLAS extensions (declared here so that a netlib cblas.h does not matter). */
-void openblas_set_num_threads(int num_threads);
-int openblas_get_num_threads(void);
-char *openblas_get_config(void);
+#include <unistd.h>
 
 /* ---------------------------------------------------------------------------------------------
- * Options, timing, the table.
+ * Timing, the kernel table.
  */
-typedef struct bench_options {
-    int quick;        /* only the small sizes */
-    int repeats;      /* timed runs per measurement (median reported) */
-    int blas_threads; /* OpenBLAS's default thread count, read at start-up */
-} bench_options;
-
-typedef struct bench_row {
-    char section[24];    /* "lu", ... */
-    char operation[40];  /* "decompose", "backsubstitute", ... */
-    int n;               /* problem size */
-    double flops;        /* floating-point operations of one run (0: not counted) */
-    double fbf;          /* fiberfluid, seconds, median */
-    double blas1;        /* OpenBLAS single thread, seconds, median */
-    double blasn;        /* OpenBLAS default threads, seconds, median */
-    double max_rel_diff; /* max |x_fbf - x_blas| / max |x_blas| */
-} bench_row;
-
-enum { MAX_ROWS = 64 };
-
-typedef struct bench_table {
-    bench_row rows[MAX_ROWS];
-    int count;
-} bench_table;
-
-static double now(void)
+double now(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
@@ -69,7 +47,7 @@ static int cmp_double(const void *x, const void *y)
 }
 
 /* Median of t[0..count-1] (sorts t). */
-static double median(double *t, int count)
+double median(double *t, int count)
 {
     qsort(t, (size_t)count, sizeof *t, cmp_double);
     return count % 2 ? t[count / 2] : 0.5 * (t[count / 2 - 1] + t[count / 2]);
@@ -89,6 +67,17 @@ static void table_add(bench_table *t, const char *section, const char *operation
     r->blas1 = blas1;
     r->blasn = blasn;
     r->max_rel_diff = max_rel_diff;
+}
+
+const bench_row *table_find(const bench_table *t, const char *section, const char *operation,
+                            int n)
+{
+    int i;
+    for (i = 0; i < t->count; i++)
+        if (t->rows[i].n == n && strcmp(t->rows[i].section, section) == 0 &&
+            strcmp(t->rows[i].operation, operation) == 0)
+            return &t->rows[i];
+    return NULL;
 }
 
 static double gflops(const bench_row *r) { return r->flops > 0 ? 1e-9 * r->flops / r->fbf : 0; }
@@ -118,6 +107,7 @@ typedef struct machine_info {
     int cores;        /* logical processors in /proc/cpuinfo */
     char blas[256];   /* openblas_get_config() */
     char simd[64];    /* vector extensions fiberfluid's LU can use here */
+    double memory_gb; /* physical memory */
 } machine_info;
 
 static void machine_read(machine_info *m)
@@ -146,6 +136,7 @@ static void machine_read(machine_info *m)
         fclose(f);
     }
     snprintf(m->blas, sizeof m->blas, "%s", cfg ? cfg : "unknown");
+    m->memory_gb = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE) / 1e9;
     snprintf(m->simd, sizeof m->simd, "baseline");
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
     __builtin_cpu_init();
@@ -155,27 +146,45 @@ static void machine_read(machine_info *m)
 #endif
 }
 
+#ifdef __VERSION__
+#define COMPILER "cc " __VERSION__
+#else
+#define COMPILER "unknown"
+#endif
+
 static void machine_print(const machine_info *m, const bench_options *o, FILE *out)
 {
     fprintf(out,
-            "machine : %s\ncpu     : %s\ncores   : %d\nsimd    : %s\n"
-            "OpenBLAS: %s (default %d threads)\n",
-            m->system, m->cpu, m->cores, m->simd, m->blas, o->blas_threads);
-    fprintf(out, "timing  : median of %d runs, inputs copied before each run (not timed)\n",
+            "machine : %s\ncpu     : %s\ncores   : %d\nmemory  : %.1f GB\nsimd    : %s\n"
+            "compiler: %s\nOpenBLAS: %s (default %d threads)\n",
+            m->system, m->cpu, m->cores, m->memory_gb, m->simd, COMPILER, m->blas,
+            o->blas_threads);
+    fprintf(out, "timing  : median of %d runs, inputs copied before each run (not timed); "
+                 "solvers: at most 3 runs above N = 1200, 1 above N = 3000\n",
             o->repeats);
 }
 
 /* JSON string without quotes or backslashes inside (they become '_'). */
-static void json_string(FILE *f, const char *s)
+void json_string(FILE *f, const char *s)
 {
     fputc('"', f);
     for (; *s; s++) fputc(*s == '"' || *s == '\\' || (unsigned char)*s < 32 ? '_' : *s, f);
     fputc('"', f);
 }
 
-static int table_write_json(const bench_table *t, const machine_info *m, const bench_options *o,
-                            const char *path)
+/* Everything the run measured: the machine, the kernel table ("rows"), the solver table
+ * ("solvers") and the targets. */
+typedef struct bench_results {
+    bench_table kernels;
+    solver_table solvers;
+    bench_target targets[MAX_TARGETS];
+    int target_count;
+} bench_results;
+
+static int results_write_json(const bench_results *res, const machine_info *m,
+                              const bench_options *o, const char *path)
 {
+    const bench_table *t = &res->kernels;
     FILE *f = fopen(path, "w");
     int i;
     if (!f) return -1;
@@ -183,7 +192,7 @@ static int table_write_json(const bench_table *t, const machine_info *m, const b
     json_string(f, m->system);
     fprintf(f, ", \"cpu\": ");
     json_string(f, m->cpu);
-    fprintf(f, ", \"cores\": %d, \"simd\": ", m->cores);
+    fprintf(f, ", \"cores\": %d, \"memory_gb\": %.3g, \"simd\": ", m->cores, m->memory_gb);
     json_string(f, m->simd);
     fprintf(f, ", \"openblas\": ");
     json_string(f, m->blas);
@@ -201,7 +210,11 @@ static int table_write_json(const bench_table *t, const machine_info *m, const b
                 r->n, r->flops, r->fbf, r->blas1, r->blasn, r->fbf / r->blas1, r->max_rel_diff,
                 i + 1 < t->count ? "," : "");
     }
-    fprintf(f, "  ]\n}\n");
+    fprintf(f, "  ],\n");
+    solver_table_json(&res->solvers, f);
+    fprintf(f, ",\n");
+    targets_json(res->targets, res->target_count, f);
+    fprintf(f, "\n}\n");
     return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -598,42 +611,62 @@ typedef int (*bench_section)(bench_table *t, const bench_options *o);
 static void usage(FILE *out)
 {
     fprintf(out, "usage: fbf-bench [--quick] [--repeats N] [--json FILE]\n"
-                 "  --quick      only the small size of every section\n"
-                 "  --repeats N  timed runs per measurement, median reported (default 5)\n"
-                 "  --json FILE  also write the table as JSON\n");
+                 "  --quick      only the small sizes: n = 487 and 642 kernels, icosphere-162 and\n"
+                 "               ball.obj solvers (CI)\n"
+                 "  --repeats N  timed runs per measurement, median reported (default 5; the\n"
+                 "               solvers use at most 3 above N = 1200 and 1 above N = 3000)\n"
+                 "  --json FILE  also write the tables and targets as JSON\n"
+                 "environment: FBF_MESHES, the folder of the real meshes (default "
+                 "../shared/meshes)\n");
 }
 
-int main(int argc, char **argv)
+static int parse_options(int argc, char **argv, bench_options *o, const char **json)
 {
-    static const bench_section sections[] = {bench_lu, bench_cholesky};
-    static bench_table table;
-    bench_options o;
-    machine_info m;
-    const char *json = NULL;
-    size_t s;
-    int i, rc = 0;
-
-    o.quick = 0;
-    o.repeats = 5;
+    const char *meshes = getenv("FBF_MESHES");
+    int i;
+    o->quick = 0;
+    o->repeats = 5;
+    o->meshes = meshes && meshes[0] ? meshes : "../shared/meshes";
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--quick") == 0) {
-            o.quick = 1;
+            o->quick = 1;
         } else if (strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
-            json = argv[++i];
+            *json = argv[++i];
         } else if (strcmp(argv[i], "--repeats") == 0 && i + 1 < argc && atoi(argv[i + 1]) > 0) {
-            o.repeats = atoi(argv[++i]);
+            o->repeats = atoi(argv[++i]);
         } else {
             usage(strcmp(argv[i], "--help") == 0 ? stdout : stderr);
             return strcmp(argv[i], "--help") == 0 ? 0 : 2;
         }
     }
+    return -1;
+}
+
+int main(int argc, char **argv)
+{
+    static const bench_section sections[] = {bench_lu, bench_cholesky};
+    static bench_results res;
+    bench_options o;
+    machine_info m;
+    const char *json = NULL;
+    size_t s;
+    int rc = parse_options(argc, argv, &o, &json);
+
+    if (rc >= 0) return rc;
+    rc = 0;
     o.blas_threads = openblas_get_num_threads();
     machine_read(&m);
     machine_print(&m, &o, stdout);
 
-    for (s = 0; s < sizeof sections / sizeof sections[0]; s++) rc |= sections[s](&table, &o);
-    table_print(&table, &o, stdout);
-    if (json && table_write_json(&table, &m, &o, json) != 0) {
+    /* The solvers first: their children then inherit a parent that has not run OpenBLAS yet. */
+    rc |= bench_solvers(&res.solvers, &o);
+    for (s = 0; s < sizeof sections / sizeof sections[0]; s++)
+        rc |= sections[s](&res.kernels, &o);
+    table_print(&res.kernels, &o, stdout);
+    solver_table_print(&res.solvers, stdout);
+    res.target_count = targets_evaluate(&res.kernels, &res.solvers, &o, res.targets);
+    targets_print(res.targets, res.target_count, stdout);
+    if (json && results_write_json(&res, &m, &o, json) != 0) {
         fprintf(stderr, "fbf-bench: cannot write %s\n", json);
         rc = 1;
     }
