@@ -34,7 +34,8 @@ LDSAN      :=
 endif
 
 WARN       := -std=c99 -Wall -Wextra -Wpedantic -Werror
-CFLAGS_ALL := $(WARN) $(OPT) -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
+# -fno-math-errno: the library never reads errno, and it lets sqrt loops vectorise.
+CFLAGS_ALL := $(WARN) $(OPT) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
 LIBS       := $(strip $(SPARSE_LIB) -lm)
 
 SRC        := $(wildcard src/*.c)

@@ -55,6 +55,27 @@ fbf_status fbf_count_connections(fbf_paper *p)
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
  * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle).
  * With Connections, 2 (N-1) becomes c_i + c_j (twice the fiber's mean connection count). */
+/* bulk_fibers for the paper's plain case (every fiber, constant Y_d): one loop the compiler can
+ * vectorise, since row assembly is the O(N^2) part of a factorization. */
+static fbf_status bulk_fibers_plain(const fbf_paper *p, int i, double Y, double *row)
+{
+    const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;
+    const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i], si = S[i];
+    double sum = 0.0, shortest = HUGE_VAL;
+    int j;
+    for (j = 1; j <= p->NVertex; j++) {
+        const double dx = X[j] - xi, dy = Yc[j] - yi, dz = p->Dim == 3 ? Z[j] - zi : 0.0;
+        const double length2 = dx * dx + dy * dy + dz * dz;
+        const double w = c * (si + S[j]) / sqrt(length2);
+        row[j] = -w;
+        sum += j == i ? 0.0 : w;
+        shortest = j == i || length2 >= shortest ? shortest : length2;
+    }
+    if (!(shortest > 0.0)) return FBF_E_BAD_MESH; /* two vertices at one place */
+    row[i] = sum;
+    return FBF_OK;
+}
+
 static fbf_status bulk_fibers(const fbf_paper *p, int i, int d, double *row)
 {
     const double norm = 2.0 * (p->NVertex - 1);
@@ -109,9 +130,14 @@ static void surface_fibers(const fbf_paper *p, int i, double *row)
 
 fbf_status fbf__stiffness_row(const fbf_paper *p, int i, int d, double *row)
 {
+    const double Yd[3] = {p->Yx, p->Yy, p->Yz};
     fbf_status st;
     row[i] = 0.0;
-    if ((st = bulk_fibers(p, i, d, row)) != FBF_OK) return st;
+    if (!p->Kept && !(p->FiberCutoff > 0.0) && !p->YoungLaw && !p->Connections)
+        st = bulk_fibers_plain(p, i, Yd[d], row);
+    else
+        st = bulk_fibers(p, i, d, row);
+    if (st != FBF_OK) return st;
     surface_fibers(p, i, row);
     return FBF_OK;
 }

@@ -297,19 +297,30 @@ static double dot(const double *x, const double *y, int N)
     return s;
 }
 
+/* y_d = K_d^-1 y_d for the Dim blocks y[d][1..N] at once (one pass over a shared factor). */
+static fbf_status solve_blocks(fbf__system *s, double *const y[3])
+{
+    fbf_status st = FBF_OK;
+    int d;
+    if (s->kind == FBF_SOLVER_BLOCK && s->distinct == 1)
+        return fbf__cholesky_solve_many(s->K[0], s->p->NVertex, y, s->p->Dim);
+    for (d = 0; d < s->p->Dim && st == FBF_OK; d++)
+        st = block_solve(s, s->distinct == 1 ? 0 : d, y[d]);
+    return st;
+}
+
 /* Z_d = K_d^-1 S_d and their sum of S_d . Z_d: once per factorization. */
 static fbf_status pressure_response(fbf__system *s)
 {
-        fbf_status st = FBF_OK;
+    double *const z[3] = {s->Z[0], s->Z[1], s->Z[2]};
+    fbf_status st;
     int d;
-    s->SZ = 0.0;
-    for (d = 0; d < s->p->Dim && st == FBF_OK; d++) {
+    for (d = 0; d < s->p->Dim; d++)
         memcpy(s->Z[d], s->S[d], ((size_t)s->p->NVertex + 1) * sizeof(double));
-        st = block_solve(s, s->distinct == 1 ? 0 : d, s->Z[d]);
-        s->SZ += dot(s->S[d], s->Z[d], s->p->NVertex);
-    }
-    if (st == FBF_OK && !(s->SZ > 0.0)) st = FBF_E_SINGULAR; /* S = 0: no volume to keep */
-    return st;
+    if ((st = solve_blocks(s, z)) != FBF_OK) return st;
+    s->SZ = 0.0;
+    for (d = 0; d < s->p->Dim; d++) s->SZ += dot(s->S[d], s->Z[d], s->p->NVertex);
+    return s->SZ > 0.0 ? FBF_OK : FBF_E_SINGULAR; /* S = 0: no volume to keep */
 }
 
 fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
@@ -378,18 +389,11 @@ static fbf_status rhs_boundary(fbf__system *s, double *B, const double *delta)
 
 static fbf_status solve_eliminated(fbf__system *s, double *B)
 {
-        const int N = s->p->NVertex;
-    fbf_status st = FBF_OK;
+    const int N = s->p->NVertex, D = s->p->Dim;
+    double *const y[3] = {B, B + N, B + 2 * N}; /* 1-based views of the blocks of B */
     double P, num = B[s->p->n];
+    fbf_status st = solve_blocks(s, y);
     int d, i;
-    const int D = s->p->Dim;
-    if (s->kind == FBF_SOLVER_BLOCK && s->distinct == 1) {
-        double *y[3] = {B, B + N, B + 2 * N}; /* 1-based views of the blocks */
-        st = fbf__cholesky_solve_many(s->K[0], N, y, D);
-    } else {
-        for (d = 0; d < D && st == FBF_OK; d++)
-            st = block_solve(s, s->distinct == 1 ? 0 : d, B + d * N);
-    }
     if (st != FBF_OK) return st;
     for (d = 0; d < D; d++) num -= dot(s->S[d], B + d * N, N);
     P = num / s->SZ;
