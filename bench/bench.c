@@ -177,6 +177,7 @@ void json_string(FILE *f, const char *s)
 typedef struct bench_results {
     bench_table kernels;
     solver_table solvers;
+    cull_table culling;
     bench_target targets[MAX_TARGETS];
     int target_count;
 } bench_results;
@@ -212,6 +213,8 @@ static int results_write_json(const bench_results *res, const machine_info *m,
     }
     fprintf(f, "  ],\n");
     solver_table_json(&res->solvers, f);
+    fprintf(f, ",\n");
+    cull_table_json(&res->culling, f);
     fprintf(f, ",\n");
     targets_json(res->targets, res->target_count, f);
     fprintf(f, "\n}\n");
@@ -662,9 +665,12 @@ int main(int argc, char **argv)
     rc |= bench_solvers(&res.solvers, &o);
     for (s = 0; s < sizeof sections / sizeof sections[0]; s++)
         rc |= sections[s](&res.kernels, &o);
+    rc |= bench_cull(&res.culling, &o);
     table_print(&res.kernels, &o, stdout);
     solver_table_print(&res.solvers, stdout);
+    cull_table_print(&res.culling, stdout);
     res.target_count = targets_evaluate(&res.kernels, &res.solvers, &o, res.targets);
+    res.target_count = cull_targets(&res.culling, res.targets, res.target_count);
     targets_print(res.targets, res.target_count, stdout);
     if (json && results_write_json(&res, &m, &o, json) != 0) {
         fprintf(stderr, "fbf-bench: cannot write %s\n", json);

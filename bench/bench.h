@@ -104,6 +104,32 @@ int bench_solvers(solver_table *t, const bench_options *o);
 void solver_table_print(const solver_table *t, FILE *out);
 void solver_table_json(const solver_table *t, FILE *f);
 
+struct bench_target; /* below */
+
+/* ---------------------------------------------------------------------------------------------
+ * The culling table (bench_cull.c): concave fiber culling, BVH against brute force.
+ */
+typedef struct cull_row_t {
+    char mesh[24];
+    int N, triangles;
+    double kept_fraction; /* kept fibers / N(N-1)/2 */
+    double bvh;           /* seconds, median of the repeats; < 0: failed */
+    double brute;         /* seconds, one run; < 0: not run (note says why) */
+    int same;             /* BVH and brute force kept bit-identical sets */
+    char note[64];
+} cull_row_t;
+
+typedef struct cull_table {
+    cull_row_t rows[16];
+    int count;
+} cull_table;
+
+int bench_cull(cull_table *t, const bench_options *o);
+void cull_table_print(const cull_table *t, FILE *out);
+void cull_table_json(const cull_table *t, FILE *f);
+/* Appends targets e1 (liver-smooth culled in < 10 s) and e2 (>= 20x brute force); new count. */
+int cull_targets(const cull_table *t, struct bench_target *out, int count);
+
 /* ---------------------------------------------------------------------------------------------
  * Targets (bench_targets.c): PASS / FAIL lines from both tables.
  */
