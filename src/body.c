@@ -286,8 +286,10 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
 {
     int d;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex)) return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
-    if (axes & ~FBF_AXIS_ALL) return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits", (int)axes);
+    if (!vertex_ok(b, vertex))
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
+    if (axes & ~FBF_AXIS_ALL)
+        return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits", (int)axes);
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
         int want = (axes >> d) & 1u;
@@ -316,7 +318,8 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex)) return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
+    if (!vertex_ok(b, vertex))
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
     if (!f) return fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex", vertex);
     if (!finite3(f)) return fail(b, FBF_E_NOT_FINITE, "force not finite on vertex", vertex);
     memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
@@ -328,7 +331,8 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex)) return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
+    if (!vertex_ok(b, vertex))
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
     if (!d) return fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex", vertex);
     if (!finite3(d)) return fail(b, FBF_E_NOT_FINITE, "displacement not finite on vertex", vertex);
     for (k = 0; k < 3; k++)

@@ -7,7 +7,10 @@
 /* Vertex numbering: ring 0 is the rim; dome ring k (1..rings-1) and base ring k follow; then the
  * apex and the centre. */
 static int rim(int segments, int j) { return j % segments; }
-static int dome_ring(int segments, int k, int j) { return k == 0 ? rim(segments, j) : k * segments + j % segments; }
+static int dome_ring(int segments, int k, int j)
+{
+    return k == 0 ? rim(segments, j) : k * segments + j % segments;
+}
 static int base_ring(int segments, int rings, int k, int j)
 {
     return k == 0 ? rim(segments, j) : (rings - 1 + k) * segments + j % segments;
@@ -29,7 +32,8 @@ static void place_vertices(int segments, int rings, double radius, double height
             double theta = 2 * pi * j / segments, phi = 0.5 * pi * k / rings;
             double r = radius * cos(phi), rb = radius * (1.0 - (double)k / rings);
             put(xyz, dome_ring(segments, k, j), r * cos(theta), r * sin(theta), height * sin(phi));
-            if (k > 0) put(xyz, base_ring(segments, rings, k, j), rb * cos(theta), rb * sin(theta), 0);
+            if (k > 0)
+                put(xyz, base_ring(segments, rings, k, j), rb * cos(theta), rb * sin(theta), 0);
         }
     put(xyz, segments * (2 * rings - 1), 0, 0, height); /* apex */
     put(xyz, segments * (2 * rings - 1) + 1, 0, 0, 0);  /* centre of the base */
@@ -53,14 +57,15 @@ static void connect(int segments, int rings, int *t)
             int a = dome_ring(segments, k, j), b = dome_ring(segments, k, j + 1);
             int c = dome_ring(segments, k + 1, j), d = dome_ring(segments, k + 1, j + 1);
             int e = base_ring(segments, rings, k, j), f = base_ring(segments, rings, k, j + 1);
-            int g = base_ring(segments, rings, k + 1, j), h = base_ring(segments, rings, k + 1, j + 1);
+            int g = base_ring(segments, rings, k + 1, j);
+            int h = base_ring(segments, rings, k + 1, j + 1);
             t = tri(tri(t, a, b, d), a, d, c);
             t = tri(tri(t, e, h, f), e, g, h);
         }
     for (j = 0; j < segments; j++) {
         t = tri(t, dome_ring(segments, rings - 1, j), dome_ring(segments, rings - 1, j + 1), apex);
-        t = tri(t, base_ring(segments, rings, rings - 1, j + 1), base_ring(segments, rings, rings - 1, j),
-                centre);
+        t = tri(t, base_ring(segments, rings, rings - 1, j + 1),
+                base_ring(segments, rings, rings - 1, j), centre);
     }
 }
 

@@ -71,7 +71,7 @@ static double *vector(fbf__system *s, double **v)
 /* The arrays every solver needs, allocated on first use and kept. */
 static fbf_status prepare(fbf__system *s)
 {
-        int d, k;
+    int d, k;
     for (d = 0; d < 3; d++) /* all three even in 2D: S_z = 0 keeps the sums right */
         if (!vector(s, &s->S[d]) || !vector(s, &s->Z[d])) return FBF_E_NOMEM;
     for (k = 0; k < 7; k++)
@@ -82,11 +82,12 @@ static fbf_status prepare(fbf__system *s)
 /* Records the geometry of the matrix and its S_d (zero where ELIMINATE removes the unknown). */
 static void snapshot(fbf__system *s)
 {
-        const double *src[7] = {s->p->X, s->p->Y, s->p->Z, s->p->PerpendicularVertex,
+    const double *src[7] = {s->p->X, s->p->Y, s->p->Z, s->p->PerpendicularVertex,
                             s->p->PerpendicularVertexX, s->p->PerpendicularVertexY,
                             s->p->PerpendicularVertexZ};
     int k, i, d;
-    for (k = 0; k < 7; k++) memcpy(s->snap[k], src[k], ((size_t)s->p->NVertex + 1) * sizeof(double));
+    for (k = 0; k < 7; k++)
+        memcpy(s->snap[k], src[k], ((size_t)s->p->NVertex + 1) * sizeof(double));
     for (d = 0; d < 3; d++)
         for (i = 1; i <= s->p->NVertex; i++)
             s->S[d][i] = d >= s->p->Dim || (s->bc == FBF_BC_ELIMINATE && fixed(s, i, d))
@@ -137,11 +138,12 @@ static fbf_status assemble_block(fbf__system *s, int d, double **K)
 
 static fbf_status factor_block(fbf__system *s)
 {
-        double t0;
+    double t0;
     fbf_status st = FBF_OK;
     int d;
     for (d = 0; d < s->distinct && st == FBF_OK; d++) {
-        if (!s->K[d] && !(s->K[d] = fbf_matrix_alloc(s->p->NVertex, &s->allocator))) return FBF_E_NOMEM;
+        if (!s->K[d] && !(s->K[d] = fbf_matrix_alloc(s->p->NVertex, &s->allocator)))
+            return FBF_E_NOMEM;
         t0 = fbf__seconds();
         st = assemble_block(s, d, s->K[d]);
         s->timings->assembly += fbf__seconds() - t0;
@@ -155,7 +157,7 @@ static fbf_status factor_block(fbf__system *s)
 /* Makes room for `entries` CSC entries of an n-column matrix. */
 static fbf_status reserve_csc(fbf__system *s, size_t entries, int n)
 {
-        if (!s->colptr && !(s->colptr = fbf__calloc(&s->allocator, (size_t)n + 1, sizeof(int))))
+    if (!s->colptr && !(s->colptr = fbf__calloc(&s->allocator, (size_t)n + 1, sizeof(int))))
         return FBF_E_NOMEM;
     if (entries <= s->capacity) return FBF_OK;
     fbf__free(&s->allocator, s->rowind);
@@ -205,10 +207,11 @@ static void append(fbf__system *s, size_t *nz, int first, int last, int diag, in
 /* The upper triangle of K_d in CSC. A fiber-less pair is a structural zero. */
 static fbf_status csc_upper_block(fbf__system *s, int d)
 {
-        size_t nz = 0;
+    size_t nz = 0;
     fbf_status st;
     int j;
-    if ((st = reserve_csc(s, (size_t)s->p->NVertex * ((size_t)s->p->NVertex + 1) / 2, s->p->NVertex)) != FBF_OK) return st;
+    const size_t N = (size_t)s->p->NVertex;
+    if ((st = reserve_csc(s, N * (N + 1) / 2, s->p->NVertex)) != FBF_OK) return st;
     for (j = 1; j <= s->p->NVertex; j++) {
         s->colptr[j - 1] = (int)nz;
         if ((st = block_column(s, d, j)) != FBF_OK) return st;
@@ -220,7 +223,7 @@ static fbf_status csc_upper_block(fbf__system *s, int d)
 
 static fbf_status factor_sparse(fbf__system *s)
 {
-        fbf_status st = FBF_OK;
+    fbf_status st = FBF_OK;
     double t0;
     int d;
     for (d = 0; d < s->distinct && st == FBF_OK; d++) {
@@ -231,7 +234,8 @@ static fbf_status factor_sparse(fbf__system *s)
         s->timings->assembly += fbf__seconds() - t0;
         t0 = fbf__seconds();
         if (st == FBF_OK)
-            st = fbf__sparse_chol_factor(s->chol[d], s->p->NVertex, s->colptr, s->rowind, s->values);
+            st = fbf__sparse_chol_factor(s->chol[d], s->p->NVertex, s->colptr, s->rowind,
+                                         s->values);
         s->timings->factor += fbf__seconds() - t0;
     }
     return st;
@@ -241,7 +245,7 @@ static fbf_status factor_sparse(fbf__system *s)
  * column -S_d (Eq. 3-5). */
 static fbf_status csc_full(fbf__system *s)
 {
-        const int N = s->p->NVertex, n = s->p->n;
+    const int N = s->p->NVertex, n = s->p->n;
     size_t nz = 0;
     fbf_status st;
     int d, i, j;
@@ -270,7 +274,7 @@ static fbf_status csc_full(fbf__system *s)
 
 static fbf_status factor_sparse_lu(fbf__system *s)
 {
-        fbf_status st = FBF_OK;
+    fbf_status st = FBF_OK;
     double t0;
     if (!s->klu && (st = fbf__sparse_lu_create(&s->allocator, &s->klu)) != FBF_OK) return st;
     t0 = fbf__seconds();
@@ -325,7 +329,7 @@ static fbf_status pressure_response(fbf__system *s)
 
 fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
 {
-        fbf_status st;
+    fbf_status st;
     s->timings = timings;
     if ((st = prepare(s)) != FBF_OK) return st;
     s->distinct = distinct_blocks(s);
@@ -348,7 +352,7 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
  * system as B_j -= K_d[j][i] delta and B_n -= S_i,d delta, with K_d of the matrix's geometry. */
 static fbf_status move_known_to_rhs(fbf__system *s, double *B, int i, int d, double delta)
 {
-        fbf_paper q = *s->p; /* the paper's view of the matrix's geometry */
+    fbf_paper q = *s->p; /* the paper's view of the matrix's geometry */
     fbf_status st;
     int j;
     q.X = s->snap[0];
@@ -416,7 +420,7 @@ fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta)
 
 void fbf__system_free(fbf__system *s)
 {
-        int d, k;
+    int d, k;
     for (d = 0; d < 3; d++) {
         fbf_matrix_free(s->K[d], &s->allocator);
         fbf__sparse_chol_destroy(s->chol[d]);
