@@ -741,23 +741,29 @@ fbf_status fbf_lu_backsubstitute(double *const *a, int n, const int *indx, doubl
     return FBF_OK;
 }
 
+/* Rows of a stride that is a multiple of 8 doubles, placed so that column 1 of every row is
+ * 64-byte aligned: the vector loops of the factorizations and solves then never split a cache
+ * line. a[0] is the start of the block (row 0 is unused), which fbf_matrix_free releases. */
 double **fbf_matrix_alloc(int n, const fbf_allocator *allocator)
 {
-    size_t m, i;
+    size_t m, stride, i, shift;
     double **a;
     double *block;
 
     if (n < 1) return NULL;
     m = (size_t)n + 1;
-    if (m > SIZE_MAX / m) return NULL;
+    stride = (m + 7) / 8 * 8;
+    if (stride > (SIZE_MAX / sizeof(double) - 16) / m) return NULL;
     a = fbf__calloc(allocator, m, sizeof *a);
     if (!a) return NULL;
-    block = fbf__calloc(allocator, m * m, sizeof *block);
+    block = fbf__calloc(allocator, m * stride + 8, sizeof *block);
     if (!block) {
         fbf__free(allocator, a);
         return NULL;
     }
-    for (i = 0; i < m; i++) a[i] = block + i * m;
+    shift = (15 - ((uintptr_t)block / sizeof(double)) % 8) % 8; /* (block + shift + 1) aligned */
+    a[0] = block;
+    for (i = 1; i < m; i++) a[i] = block + shift + i * stride;
     return a;
 }
 

@@ -27,6 +27,8 @@ typedef struct fbf__system {
     double SZ;              /* sum_d S_d . Z_d */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
+    double *work[3];        /* [1..N] BLOCK solves, work[d] + 1 64-byte aligned (see solve.c) */
+    double *work_block;     /* the allocation behind work */
 } fbf__system;
 
 /* Resolves AUTO, checks the choice (FBF_E_UNSUPPORTED without SuiteSparse), binds p. */

@@ -5,6 +5,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -460,7 +461,10 @@ START_TEST(test_matrix_alloc_layout)
     ck_assert_ptr_nonnull(a);
     ck_assert_int_eq(state.live, 2);
     for (i = 0; i <= n; i++) {
-        ck_assert(a[i] == a[0] + (size_t)i * (n + 1)); /* one contiguous block */
+        if (i >= 1) { /* one block, rows of stride n + 1 rounded up to 8, column 1 aligned */
+            ck_assert(a[i] == a[1] + (size_t)(i - 1) * ((n + 1 + 7) / 8 * 8));
+            ck_assert_uint_eq((uintptr_t)(a[i] + 1) % 64, 0);
+        }
         for (j = 0; j <= n; j++) ck_assert(a[i][j] == 0.0);
     }
     fbf_matrix_free(a, &al);

@@ -138,8 +138,9 @@ FBF_API fbf_status fbf_lu_backsubstitute(double *const *a, int n, const int *ind
  * exactly. Builds and frees its factors in the call. */
 FBF_API fbf_status fbf_paper_solve(fbf_paper *p, fbf_solver solver, fbf_bc bc);
 
-/* Allocates an n x n 1-based matrix (n+1 row pointers and one zeroed contiguous block of
- * (n+1)*(n+1) doubles, row 0 and column 0 unused). Free with fbf_matrix_free. */
+/* Allocates an n x n 1-based matrix: n+1 row pointers into one zeroed block, rows of equal
+ * stride (n+1 rounded up to a multiple of 8 doubles) with a[i][1] 64-byte aligned for i >= 1,
+ * row 0 and column 0 unused. Free with fbf_matrix_free. */
 FBF_API double **fbf_matrix_alloc(int n, const fbf_allocator *allocator);
 FBF_API void fbf_matrix_free(double **a, const fbf_allocator *allocator);
 
