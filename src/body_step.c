@@ -197,7 +197,8 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     for (k = 0; st == FBF_OK && k < increments; k++)
         st = solve_increment(b, 1.0 / (increments - k));
     if (st != FBF_OK) {
-        b->factored = 0; /* the in-place factors may be partly overwritten */
+        /* Linear mode's factors stay valid: a failed factorization never set factored, and the
+         * increments only read them. */
         restore(b, &saved);
         fbf__message(b->error, sizeof b->error, "%s", step_message(st));
         return st;

@@ -235,6 +235,26 @@ START_TEST(reset_and_read_outs)
 }
 END_TEST
 
+START_TEST(failed_step_keeps_linear_factors)
+{
+    const double huge[3] = {1e308, 1e308, 1e308}, none[3] = {0.0, 0.0, 0.0};
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    fbf_timings t;
+    gravity(b, -1.0);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(b, 100, huge), FBF_OK);
+    ck_assert_int_ne(fbf_body_step(b, 1), FBF_OK); /* the shape degenerates: rolled back */
+    ck_assert_int_eq(fbf_body_set_force(b, 100, none), FBF_OK);
+    gravity(b, -2.0);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_timings(b, &t);
+    ck_assert_double_eq(t.factor, 0.0); /* the rest-shape factors survived the failure */
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(version_query)
 {
     ck_assert_int_eq(fbf_version(), FBF_VERSION_NUMBER);
@@ -258,6 +278,7 @@ Suite *body_suite(void)
     tcase_add_test(t, nonlinear_strain_law);
     tcase_add_test(t, prescribed_displacement_moves_support);
     tcase_add_test(t, reset_and_read_outs);
+    tcase_add_test(t, failed_step_keeps_linear_factors);
     tcase_add_test(t, version_query);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);
