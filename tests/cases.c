@@ -71,3 +71,21 @@ void run_paper_sphere(int gravity_steps, sphere_run *out)
     }
     fbf_paper_free(&p);
 }
+
+/* Rectangle of NOTES.md: corners 1 (-15,-20), 2 (15,-20), 3 (15,20), 4 (-15,20), CCW edges. */
+void paper_rectangle(fbf_paper *p)
+{
+    static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};
+    int i;
+    ck_assert_int_eq(fbf_paper_init(p, 2, 4, 4, NULL), FBF_OK);
+    for (i = 1; i <= 4; i++) {
+        p->X[i] = x[i];
+        p->Y[i] = y[i];
+        p->V[1][i] = i;
+        p->V[2][i] = i % 4 + 1;
+    }
+    p->Yx = p->Yy = 360.0;
+    p->Fixed[1] = p->Fixed[1 + 4] = 1; /* lower left: x and y */
+    p->Fixed[2 + 4] = 1;               /* lower right: y */
+    p->ForceY[3] = p->ForceY[4] = 1680.0;
+}

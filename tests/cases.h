@@ -17,4 +17,9 @@ typedef struct sphere_run {
 
 void run_paper_sphere(int gravity_steps, sphere_run *out);
 
+/* The rectangle of NOTES.md (2D, 1-based): corners 1 (-15,-20), 2 (15,-20), 3 (15,20),
+ * 4 (-15,20), counter-clockwise edges, Y = 360, lower left fixed in x and y, lower right in y,
+ * 1680 up on both upper corners. Initialises *p (free with fbf_paper_free). */
+void paper_rectangle(fbf_paper *p);
+
 #endif

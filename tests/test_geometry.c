@@ -1,5 +1,6 @@
 /* The paper's geometry routines: Table 1, neighborhoods, Eq. 1-2, and their argument checks. */
 #include "fiberfluid/paper.h"
+#include "cases.h"
 #include "helpers.h"
 #include "suites.h"
 
@@ -105,23 +106,16 @@ END_TEST
 /* The paper's rectangle: corners (+-15, +-20), S_i = 7 (+-4, +-3), |S_i| = 35. */
 START_TEST(vector_S_rectangle)
 {
-    static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};
     fbf_paper p;
     int i;
-    ck_assert_int_eq(fbf_paper_init(&p, 2, 4, 4, NULL), FBF_OK);
-    for (i = 1; i <= 4; i++) {
-        p.X[i] = x[i];
-        p.Y[i] = y[i];
-        p.V[1][i] = i;
-        p.V[2][i] = i % 4 + 1;
-    }
+    paper_rectangle(&p);
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
     ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
     ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
     ck_assert_double_eq_tol(p.AreaFacesTotal, 140.0, 1e-12);
     for (i = 1; i <= 4; i++) {
-        ck_assert_double_eq_tol(p.PerpendicularVertexX[i], 28.0 * (x[i] > 0 ? 1 : -1), 1e-12);
-        ck_assert_double_eq_tol(p.PerpendicularVertexY[i], 21.0 * (y[i] > 0 ? 1 : -1), 1e-12);
+        ck_assert_double_eq_tol(p.PerpendicularVertexX[i], 28.0 * (p.X[i] > 0 ? 1 : -1), 1e-12);
+        ck_assert_double_eq_tol(p.PerpendicularVertexY[i], 21.0 * (p.Y[i] > 0 ? 1 : -1), 1e-12);
         ck_assert_double_eq_tol(p.PerpendicularVertex[i], 35.0, 1e-12);
     }
     fbf_paper_free(&p);

@@ -5,24 +5,6 @@
 
 #include <math.h>
 
-/* Rectangle of NOTES.md: corners 1 (-15,-20), 2 (15,-20), 3 (15,20), 4 (-15,20), CCW edges. */
-static void rectangle(fbf_paper *p)
-{
-    static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};
-    int i;
-    ck_assert_int_eq(fbf_paper_init(p, 2, 4, 4, NULL), FBF_OK);
-    for (i = 1; i <= 4; i++) {
-        p->X[i] = x[i];
-        p->Y[i] = y[i];
-        p->V[1][i] = i;
-        p->V[2][i] = i % 4 + 1;
-    }
-    p->Yx = p->Yy = 360.0;
-    p->Fixed[1] = p->Fixed[1 + 4] = 1; /* lower left: x and y */
-    p->Fixed[2 + 4] = 1;               /* lower right: y */
-    p->ForceY[3] = p->ForceY[4] = 1680.0;
-}
-
 static void solve(fbf_paper *p)
 {
     ck_assert_int_eq(fbf_vector_A(p), FBF_OK);
@@ -39,7 +21,7 @@ START_TEST(rectangle_matrix_entries)
     /* Eq. 6 with N - 1 = 3, |S| = 35: w = 360 * 35 / (3 |s_i - s_j|) = 140, 105, 84 for the
      * lengths 30, 40, 50. Row 3 (vertex 3, x): neighbours 4 (30 apart), 2 (40), 1 (50). */
     fbf_paper p;
-    rectangle(&p);
+    paper_rectangle(&p);
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
     ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
     ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
@@ -60,7 +42,7 @@ START_TEST(rectangle_result)
 {
     fbf_paper p;
     int i;
-    rectangle(&p);
+    paper_rectangle(&p);
     solve(&p);
     /* Right corners end at x = 11, upper corners at y = 25.333..., P = -32 (NOTES.md). */
     ck_assert_double_eq_tol(p.X[2] + p.B[2], 11.0, 1e-5);
@@ -79,7 +61,7 @@ END_TEST
 START_TEST(rectangle_without_fixes_is_singular)
 {
     fbf_paper p;
-    rectangle(&p);
+    paper_rectangle(&p);
     p.Fixed[1] = p.Fixed[5] = p.Fixed[6] = 0;
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
     ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
@@ -93,7 +75,7 @@ END_TEST
 START_TEST(matrix_A_rejects_bad_constants)
 {
     fbf_paper p;
-    rectangle(&p);
+    paper_rectangle(&p);
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
     ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
     ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);

@@ -1,5 +1,6 @@
 /* All solvers agree (issue: fast solvers): DENSE_LU, BLOCK, SPARSE and SPARSE_LU give the same
  * displacements and pressure to 1e-9 of the largest displacement; ELIMINATE fixes exactly. */
+#include "cases.h"
 #include "helpers.h"
 #include "suites.h"
 
@@ -36,19 +37,8 @@ static double max_diff(const double *x, const double *y, int n)
 /* The rectangle through fbf_paper_solve; u[0..8] receives B[1..9]. */
 static void rectangle(fbf_solver solver, fbf_bc bc, double u[9])
 {
-    static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};
     fbf_paper p;
-    int i;
-    ck_assert_int_eq(fbf_paper_init(&p, 2, 4, 4, NULL), FBF_OK);
-    for (i = 1; i <= 4; i++) {
-        p.X[i] = x[i];
-        p.Y[i] = y[i];
-        p.V[1][i] = i;
-        p.V[2][i] = i % 4 + 1;
-    }
-    p.Yx = p.Yy = 360.0;
-    p.Fixed[1] = p.Fixed[5] = p.Fixed[6] = 1;
-    p.ForceY[3] = p.ForceY[4] = 1680.0;
+    paper_rectangle(&p);
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
     ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
     ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
