@@ -17,8 +17,8 @@
  *
  * The solves go over the rows of L only: forward y_i = (b_i - L[i][1..i-1] . y) / L_ii, then
  * backward by rows too, x_i = y_i / L_ii and y[1..i-1] -= x_i L[i][1..i-1]. Each pass reads L
- * once for up to MB right-hand sides, in blocks of RB rows whose dot products and axpys over the
- * columns left of the block go chunk by chunk (L1-sized), through lu.c's multi-vector kernels
+ * once for up to MB right-hand sides, in tiles of a few rows whose dot products and axpys over
+ * the columns left of the tile load each vector element once for the tile, through lu.c's kernels
  * (fbf__dense_dots, fbf__dense_axpys, again one version per instruction set). Every right-hand
  * side gets the same operations however many are solved together.
  *
@@ -29,6 +29,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <string.h>
 
 #if defined(__clang__)
 #define CHOL_UNROLL _Pragma("unroll")
@@ -197,11 +198,11 @@ fbf_status fbf__cholesky_decompose(double **a, int n)
  * Solves.
  */
 
-/* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them), the
- * rows of L in blocks of RB and the columns left of a block in chunks of CC, so that a chunk of
- * the vectors is reused from L1 for all the rows of the block. RB and CC are multiples of 8, the
- * blocks of fbf__dense_dots. */
-enum { MB = 8, RB = 8, CC = 256 };
+/* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them) and
+ * the rows of L in tiles of R = fbf__dense_solve_rows rows (4 with AVX-512), so that each element
+ * of a vector is loaded once per tile: the vectors (3 x 8N bytes) stay in L1 or L2 while L
+ * streams past. */
+enum { MB = FBF__SOLVE_G, R_MAX = 8 };
 
 static int min_int(int x, int y) { return x < y ? x : y; }
 
@@ -211,41 +212,45 @@ static double sum8(const double *s)
     return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
 }
 
-/* Forward substitution on the rows [i0, i1) (i1 - i0 <= RB, i0 - 1 a multiple of RB) for g <= MB
- * vectors x, solved before i0: x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. The dot
- * products run over the chunks left of the block, then the triangle: as one fbf__dense_dots call
- * over [1, i) would. */
-static void forward_block(const fbf__dense_kernels *k, double *const *l, int i0, int i1,
-                          double *const *x, int g)
+/* Forward substitution on the rows [i0, i0 + nr) for g <= MB vectors x, solved before i0:
+ * x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. The dot products run over the columns left
+ * of the tile for all its rows at once, then over the triangle row by row. */
+static void forward_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
+                         double *const *x, int g)
 {
-    double acc[RB][MB * 8] = {{0.0}};
-    int c, i, v;
+    double acc[R_MAX * MB * 8];
+    const double *rows[R_MAX] = {NULL};
+    int q, v;
 
-    for (c = 1; c < i0; c += CC)
-        for (i = i0; i < i1; i++)
-            fbf__dense_dots(k, l[i], x, c, min_int(c + CC, i0), g, acc[i - i0]);
-    for (i = i0; i < i1; i++) {
-        fbf__dense_dots(k, l[i], x, i0, i, g, acc[i - i0]);
-        for (v = 0; v < g; v++) x[v][i] = (x[v][i] - sum8(acc[i - i0] + 8 * v)) / l[i][i];
+    memset(acc, 0, sizeof(double) * 8 * MB * (size_t)nr);
+    for (q = 0; q < nr; q++) rows[q] = l[i0 + q];
+    fbf__dense_dots(k, rows, nr, x, 1, i0, g, acc);
+    for (q = 0; q < nr; q++) {
+        const int i = i0 + q;
+        double *a = acc + 8 * MB * q;
+        fbf__dense_dots(k, rows + q, 1, x, i0, i, g, a);
+        for (v = 0; v < g; v++) x[v][i] = (x[v][i] - sum8(a + 8 * v)) / l[i][i];
     }
 }
 
-/* Backward substitution on the rows [i0, i1), descending, for g <= MB vectors x, solved from i1
- * on: x[v][i] /= L_ii, then x[v][1..i-1] -= x[v][i] L[i][1..i-1], first inside the block, then
- * chunk by chunk left of it (every x[v][j] still gets its subtractions with i descending). */
-static void backward_block(const fbf__dense_kernels *k, double *const *l, int i0, int i1,
-                           double *const *x, int g)
+/* Backward substitution on the rows [i0, i0 + nr), descending, for g <= MB vectors x, solved
+ * from i0 + nr on: x[v][i] /= L_ii, then x[v][1..i-1] -= x[v][i] L[i][1..i-1], first inside the
+ * tile row by row, then for the columns left of it with all its rows at once (every x[v][j]
+ * still gets its subtractions with i descending). */
+static void backward_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
+                          double *const *x, int g)
 {
-    double y[RB][MB];
-    int c, i, v;
+    double y[R_MAX * MB];
+    const double *rows[R_MAX] = {NULL};
+    int q, v;
 
-    for (i = i1 - 1; i >= i0; i--) {
-        for (v = 0; v < g; v++) y[i - i0][v] = x[v][i] = x[v][i] / l[i][i];
-        fbf__dense_axpys(k, l[i], x, i0, i, g, y[i - i0]);
+    for (q = 0; q < nr; q++) rows[q] = l[i0 + q];
+    for (q = nr - 1; q >= 0; q--) {
+        const int i = i0 + q;
+        for (v = 0; v < g; v++) y[MB * q + v] = x[v][i] = x[v][i] / l[i][i];
+        fbf__dense_axpys(k, rows + q, 1, x, i0, i, g, y + MB * q);
     }
-    for (c = 1; c < i0; c += CC)
-        for (i = i1 - 1; i >= i0; i--)
-            fbf__dense_axpys(k, l[i], x, c, min_int(c + CC, i0), g, y[i - i0]);
+    fbf__dense_axpys(k, rows, nr, x, 1, i0, g, y);
 }
 
 /* Arguments of the solves: rows present, diagonal of L finite and > 0, finite right-hand
@@ -272,16 +277,17 @@ fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *con
 {
     const fbf__dense_kernels *kern;
     fbf_status s = check_solve_args(l, n, b, m);
-    int i, k;
+    int i, k, r;
 
     if (s != FBF_OK) return s;
     kern = fbf__dense_kernels_pick(version);
     if (!kern) return FBF_E_UNSUPPORTED;
+    r = min_int(fbf__dense_solve_rows(kern), R_MAX);
     for (k = 0; k < m; k += MB) {
         const int g = min_int(MB, m - k);
-        for (i = 1; i <= n; i += RB) forward_block(kern, l, i, min_int(i + RB, n + 1), b + k, g);
-        for (i = 1 + (n - 1) / RB * RB; i >= 1; i -= RB)
-            backward_block(kern, l, i, min_int(i + RB, n + 1), b + k, g);
+        for (i = 1; i <= n; i += r) forward_tile(kern, l, i, min_int(r, n + 1 - i), b + k, g);
+        for (i = 1 + (n - 1) / r * r; i >= 1; i -= r)
+            backward_tile(kern, l, i, min_int(r, n + 1 - i), b + k, g);
     }
     for (k = 0; k < m; k++)
         for (i = 1; i <= n; i++)

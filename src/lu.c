@@ -92,9 +92,12 @@ typedef struct fbf__dense_kernels {
     fbf_status (*scan)(double *const *a, int n, double *amax);
     fbf_status (*scan_lower)(double *const *a, int n, double *amax);
     /* The multi-vector dot products and axpys of the Cholesky solves (see solver.h). */
-    void (*dots)(const double *r, double *const *x, int j0, int j1, int g, double *acc);
-    void (*axpys)(const double *r, double *const *x, int j0, int j1, int g, const double *y);
-    int nr; /* columns per strip */
+    void (*dots)(const double *const *r, int nr, double *const *x, int j0, int j1, int g,
+                 double *acc);
+    void (*axpys)(const double *const *r, int nr, double *const *x, int j0, int j1, int g,
+                  const double *y);
+    int nr;         /* columns per strip */
+    int solve_rows; /* rows per tile of dots and axpys */
 } lu_ops;
 
 /* State of one factorization. */
@@ -320,89 +323,128 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax, int
     return FBF_OK;
 }
 
-/* lu_ops.dots for g <= DOT_G vectors: acc[8v + t] += r[j] * x[v][j] for the j = j0 + 8b + t of
- * the full blocks of 8 in [j0, j1) (constant trip counts: they vectorise), acc[8v] += for the
- * rest, in order. The operations on a vector do not depend on g. */
-enum { DOT_G = 4 };
-static LU_INLINE void dots_group(const double *r, double *const *x, int j0, int j1, int g,
-                                 double *acc, int fused)
-{
-    double s[DOT_G][8];
-    int j, t, v;
+/* The solve kernels (contract in solver.h) on a tile of NR rows r[0..NR-1] and G vectors, both
+ * constants after inlining, so that the NR x G x 8 partial sums (or the G running x values) stay
+ * in registers: each element of x is loaded once for all NR rows and each element of a row once
+ * for all G vectors, and NR x G independent FMA chains hide the FMA latency. The operations on
+ * one vector do not depend on G. SOLVE_R_MAX: the most rows of any version's tile. */
+enum { DOT_G = 3, SOLVE_R_MAX = 4, ACC_ROW = 8 * FBF__SOLVE_G };
 
-    for (v = 0; v < g; v++) memcpy(s[v], acc + 8 * v, sizeof s[v]);
+static LU_INLINE void dots_tile(const double *const *r, int nr, double *const *x, int j0, int j1,
+                                int g, double *acc, int fused)
+{
+    double s[SOLVE_R_MAX][DOT_G][8];
+    const double *rq[SOLVE_R_MAX], *xv[DOT_G];
+    int j, q, t, v;
+
+    for (q = 0; q < nr; q++) {
+        rq[q] = r[q];
+        for (v = 0; v < g; v++) memcpy(s[q][v], acc + ACC_ROW * q + 8 * v, sizeof s[q][v]);
+    }
+    for (v = 0; v < g; v++) xv[v] = x[v];
     for (j = j0; j + 8 <= j1; j += 8) {
         LU_UNROLL
-        for (v = 0; v < g; v++) {
-            const double *xv = x[v] + j, *rj = r + j;
-            for (t = 0; t < 8; t++)
-                s[v][t] = fused ? fma(rj[t], xv[t], s[v][t]) : s[v][t] + rj[t] * xv[t];
+        for (q = 0; q < nr; q++) {
+            LU_UNROLL
+            for (v = 0; v < g; v++) {
+                const double *a = rq[q] + j, *b = xv[v] + j;
+                for (t = 0; t < 8; t++)
+                    s[q][v][t] = fused ? fma(a[t], b[t], s[q][v][t]) : s[q][v][t] + a[t] * b[t];
+            }
         }
     }
     for (; j < j1; j++)
-        for (v = 0; v < g; v++)
-            s[v][0] = fused ? fma(r[j], x[v][j], s[v][0]) : s[v][0] + r[j] * x[v][j];
-    for (v = 0; v < g; v++) memcpy(acc + 8 * v, s[v], sizeof s[v]);
+        for (q = 0; q < nr; q++)
+            for (v = 0; v < g; v++)
+                s[q][v][0] = fused ? fma(rq[q][j], xv[v][j], s[q][v][0])
+                                   : s[q][v][0] + rq[q][j] * xv[v][j];
+    for (q = 0; q < nr; q++)
+        for (v = 0; v < g; v++) memcpy(acc + ACC_ROW * q + 8 * v, s[q][v], sizeof s[q][v]);
 }
 
-/* x_v[j] -= y[v] * r[j] for j in [j0, j1), v < g <= DOT_G; the x_v are distinct arrays (the
- * ones past g unused), restrict so that the loop vectorises. */
-static LU_INLINE void axpys_part(const double *restrict r, int j0, int j1, int g, const double *y,
-                                 double *restrict x0, double *restrict x1, double *restrict x2,
-                                 double *restrict x3, int fused)
+/* x_v[j] -= y[q][v] * r_q[j] for q = nr-1 down to 0, v < g <= DOT_G, j in [j0, j1); the x_v
+ * are distinct arrays (the ones past g unused), restrict so that the loop vectorises. */
+static LU_INLINE void axpys_part(const double *const *r, int nr, int j0, int j1, int g,
+                                 const double *y, double *restrict x0, double *restrict x1,
+                                 double *restrict x2, int fused)
 {
-    int j;
+    const double *rq[SOLVE_R_MAX];
+    int j, q;
+
+    for (q = 0; q < nr; q++) rq[q] = r[q];
     for (j = j0; j < j1; j++) {
-        const double rj = r[j];
-        x0[j] = fused ? fma(-y[0], rj, x0[j]) : x0[j] - y[0] * rj;
-        if (g > 1) x1[j] = fused ? fma(-y[1], rj, x1[j]) : x1[j] - y[1] * rj;
-        if (g > 2) x2[j] = fused ? fma(-y[2], rj, x2[j]) : x2[j] - y[2] * rj;
-        if (g > 3) x3[j] = fused ? fma(-y[3], rj, x3[j]) : x3[j] - y[3] * rj;
+        double a0 = x0[j], a1 = g > 1 ? x1[j] : 0.0, a2 = g > 2 ? x2[j] : 0.0;
+        LU_UNROLL
+        for (q = nr - 1; q >= 0; q--) {
+            const double *c = y + FBF__SOLVE_G * q, e = rq[q][j];
+            a0 = fused ? fma(-c[0], e, a0) : a0 - c[0] * e;
+            if (g > 1) a1 = fused ? fma(-c[1], e, a1) : a1 - c[1] * e;
+            if (g > 2) a2 = fused ? fma(-c[2], e, a2) : a2 - c[2] * e;
+        }
+        x0[j] = a0;
+        if (g > 1) x1[j] = a1;
+        if (g > 2) x2[j] = a2;
     }
 }
 
 /* axpys_part in blocks of 8 (constant trip counts: they vectorise), then the rest. */
-static LU_INLINE void axpys_group(const double *r, double *const *x, int j0, int j1, int g,
-                                  const double *y, int fused)
+static LU_INLINE void axpys_tile(const double *const *r, int nr, double *const *x, int j0,
+                                 int j1, int g, const double *y, int fused)
 {
-    double *x1 = g > 1 ? x[1] : NULL, *x2 = g > 2 ? x[2] : NULL, *x3 = g > 3 ? x[3] : NULL;
+    double *x1 = g > 1 ? x[1] : NULL, *x2 = g > 2 ? x[2] : NULL;
     int j;
-    for (j = j0; j + 8 <= j1; j += 8) axpys_part(r, j, j + 8, g, y, x[0], x1, x2, x3, fused);
-    axpys_part(r, j, j1, g, y, x[0], x1, x2, x3, fused);
+    for (j = j0; j + 8 <= j1; j += 8) axpys_part(r, nr, j, j + 8, g, y, x[0], x1, x2, fused);
+    axpys_part(r, nr, j, j1, g, y, x[0], x1, x2, fused);
 }
 
-/* lu_ops.dots and lu_ops.axpys for any g: groups of DOT_G, each with g a constant. */
-static LU_INLINE void dots_body(const double *r, double *const *x, int j0, int j1, int g,
-                                double *acc, int fused)
+/* lu_ops.dots and lu_ops.axpys for any nr and g: tiles of R rows (the version's tile height) or
+ * single rows, and groups of DOT_G vectors, each tile with its sizes constant. */
+#define SOLVE_SWITCH(tile, R, nr, g, ...)                                                      \
+    do {                                                                                       \
+        if ((nr) == (R)) {                                                                     \
+            switch (g) {                                                                       \
+            case 3: tile(r, R, x, j0, j1, 3, __VA_ARGS__); break;                              \
+            case 2: tile(r, R, x, j0, j1, 2, __VA_ARGS__); break;                              \
+            default: tile(r, R, x, j0, j1, 1, __VA_ARGS__); break;                             \
+            }                                                                                  \
+        } else {                                                                               \
+            switch (g) {                                                                       \
+            case 3: tile(r, 1, x, j0, j1, 3, __VA_ARGS__); break;                              \
+            case 2: tile(r, 1, x, j0, j1, 2, __VA_ARGS__); break;                              \
+            default: tile(r, 1, x, j0, j1, 1, __VA_ARGS__); break;                             \
+            }                                                                                  \
+        }                                                                                      \
+    } while (0)
+
+static LU_INLINE void dots_body(const double *const *r0, int nr, double *const *x0, int j0,
+                                int j1, int g, double *acc0, int fused, int R)
 {
-    int v;
-    for (v = 0; v < g; v += DOT_G) {
-        double *a = acc + 8 * v;
-        switch (min_int(g - v, DOT_G)) {
-        case 4: dots_group(r, x + v, j0, j1, 4, a, fused); break;
-        case 3: dots_group(r, x + v, j0, j1, 3, a, fused); break;
-        case 2: dots_group(r, x + v, j0, j1, 2, a, fused); break;
-        default: dots_group(r, x + v, j0, j1, 1, a, fused); break;
+    int q, v;
+    for (q = 0; q < nr; q += (nr == R ? R : 1))
+        for (v = 0; v < g; v += DOT_G) {
+            const double *const *r = r0 + q;
+            double *const *x = x0 + v;
+            double *acc = acc0 + ACC_ROW * q + 8 * v;
+            SOLVE_SWITCH(dots_tile, R, nr, min_int(g - v, DOT_G), acc, fused);
         }
-    }
 }
 
-static LU_INLINE void axpys_body(const double *r, double *const *x, int j0, int j1, int g,
-                                 const double *y, int fused)
+static LU_INLINE void axpys_body(const double *const *r0, int nr, double *const *x0, int j0,
+                                 int j1, int g, const double *y0, int fused, int R)
 {
-    int v;
-    for (v = 0; v < g; v += DOT_G) {
-        switch (min_int(g - v, DOT_G)) {
-        case 4: axpys_group(r, x + v, j0, j1, 4, y + v, fused); break;
-        case 3: axpys_group(r, x + v, j0, j1, 3, y + v, fused); break;
-        case 2: axpys_group(r, x + v, j0, j1, 2, y + v, fused); break;
-        default: axpys_group(r, x + v, j0, j1, 1, y + v, fused); break;
+    int q, v;
+    /* descending rows: with single rows (nr < R) the last row goes first, as inside a tile */
+    for (q = nr == R ? 0 : nr - 1; q >= 0; q -= (nr == R ? R : 1))
+        for (v = 0; v < g; v += DOT_G) {
+            const double *const *r = r0 + q;
+            double *const *x = x0 + v;
+            const double *y = y0 + FBF__SOLVE_G * q + v;
+            SOLVE_SWITCH(axpys_tile, R, nr, min_int(g - v, DOT_G), y, fused);
         }
-    }
 }
 
 /* One version of lu_ops: target attribute, register tile mr x nr, fma or not. */
-#define LU_VERSION(name, target, mr, nr, fused)                                                  \
+#define LU_VERSION(name, target, mr, nr, sr, fused)                                              \
     target static void strip_##name(const lu_ctx *c, int i0, int i1, int k0, int kc, int j0,     \
                                     int nc)                                                      \
     {                                                                                            \
@@ -429,19 +471,19 @@ static LU_INLINE void axpys_body(const double *r, double *const *x, int j0, int 
     {                                                                                            \
         return scan_body(a, n, amax, 1);                                                         \
     }                                                                                            \
-    target static void dots_##name(const double *r, double *const *x, int j0, int j1, int g,     \
-                                   double *acc)                                                  \
+    target static void dots_##name(const double *const *r, int n_r, double *const *x, int j0,   \
+                                   int j1, int g, double *acc)                                   \
     {                                                                                            \
-        dots_body(r, x, j0, j1, g, acc, fused);                                                  \
+        dots_body(r, n_r, x, j0, j1, g, acc, fused, sr);                                         \
     }                                                                                            \
-    target static void axpys_##name(const double *r, double *const *x, int j0, int j1, int g,    \
-                                    const double *y)                                             \
+    target static void axpys_##name(const double *const *r, int n_r, double *const *x, int j0,  \
+                                    int j1, int g, const double *y)                              \
     {                                                                                            \
-        axpys_body(r, x, j0, j1, g, y, fused);                                                   \
+        axpys_body(r, n_r, x, j0, j1, g, y, fused, sr);                                          \
     }                                                                                            \
     static const lu_ops ops_##name = {strip_##name,      strip_lower_##name, eliminate_##name,   \
                                       trsm_small_##name, scan_##name,        scan_lower_##name,  \
-                                      dots_##name,       axpys_##name,       nr};
+                                      dots_##name,       axpys_##name,       nr, sr};
 
 #ifdef FP_FAST_FMA /* fma() is a single instruction (e.g. AArch64): use it in the baseline too */
 #define LU_BASE_FUSED 1
@@ -449,10 +491,10 @@ static LU_INLINE void axpys_body(const double *r, double *const *x, int j0, int 
 #define LU_BASE_FUSED 0
 #endif
 #define LU_NO_TARGET
-LU_VERSION(base, LU_NO_TARGET, 8, 4, LU_BASE_FUSED)
+LU_VERSION(base, LU_NO_TARGET, 8, 4, 1, LU_BASE_FUSED)
 #ifdef LU_X86_DISPATCH
-LU_VERSION(avx2, __attribute__((target("avx2,fma"))), 6, 8, 1)
-LU_VERSION(avx512, __attribute__((target("avx512f,fma"))), 8, 16, 1)
+LU_VERSION(avx2, __attribute__((target("avx2,fma"))), 6, 8, 2, 1)
+LU_VERSION(avx512, __attribute__((target("avx512f,fma"))), 8, 16, 4, 1)
 #endif
 
 /* The version for `version` (see fbf__lu_decompose_version), NULL when unavailable. */
@@ -682,16 +724,18 @@ fbf_status fbf__dense_scan_lower(const fbf__dense_kernels *k, double *const *a, 
     return k->scan_lower(a, n, amax);
 }
 
-void fbf__dense_dots(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
-                     int j1, int g, double *acc)
+int fbf__dense_solve_rows(const fbf__dense_kernels *k) { return k->solve_rows; }
+
+void fbf__dense_dots(const fbf__dense_kernels *k, const double *const *r, int nr,
+                     double *const *x, int j0, int j1, int g, double *acc)
 {
-    k->dots(r, x, j0, j1, g, acc);
+    k->dots(r, nr, x, j0, j1, g, acc);
 }
 
-void fbf__dense_axpys(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
-                      int j1, int g, const double *y)
+void fbf__dense_axpys(const fbf__dense_kernels *k, const double *const *r, int nr,
+                      double *const *x, int j0, int j1, int g, const double *y)
 {
-    k->axpys(r, x, j0, j1, g, y);
+    k->axpys(r, nr, x, j0, j1, g, y);
 }
 
 /* sum of r[j] * x[j] over j in [j0, j1), with 8 partial sums so that the loop vectorises. */

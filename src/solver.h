@@ -40,19 +40,23 @@ void fbf__dense_update_lower(const fbf__dense_kernels *k, double *const *a, int 
  * NaN or an infinity there. */
 fbf_status fbf__dense_scan_lower(const fbf__dense_kernels *k, double *const *a, int n,
                                  double *amax);
-/* For g vectors x[0..g-1] at once, each element r[j] loaded once for all of them:
- *   dots:  the dot products r . x[v] over [j0, j1) in 8 partial sums acc[8v .. 8v+7] (added to):
- *          r[j0 + 8b + t] * x[v][j0 + 8b + t] goes to acc[8v + t] for the full blocks of 8, the
- *          products of the last (j1 - j0) % 8 elements to acc[8v], in order. Consecutive ranges,
- *          all but the last of a multiple of 8 elements, thus add what one call over their union
- *          adds.
- *   axpys: x[v][j] -= y[v] * r[j] for j in [j0, j1) (y[0..g-1]); the x[v] must be distinct
- *          arrays, none overlapping r.
+/* The multi-vector kernels of the Cholesky solves, on nr rows r[0..nr-1] and g <= FBF__SOLVE_G
+ * vectors x[0..g-1] at once, each element of a row loaded once for all vectors and each element
+ * of a vector once for a tile of fbf__dense_solve_rows(k) rows:
+ *   dots:  the dot products r[q] . x[v] over [j0, j1) in 8 partial sums acc[8 (FBF__SOLVE_G q + v)
+ *          + t] (added to): r[q][j0 + 8b + t] * x[v][j0 + 8b + t] goes to partial sum t for the
+ *          full blocks of 8, the products of the last (j1 - j0) % 8 elements to partial sum 0, in
+ *          order. Consecutive ranges, all but the last of a multiple of 8 elements, thus add what
+ *          one call over their union adds.
+ *   axpys: x[v][j] -= y[FBF__SOLVE_G q + v] * r[q][j] for j in [j0, j1), q from nr - 1 down to 0;
+ *          the x[v] must be distinct arrays, none overlapping a row.
  * Each vector gets the same operations in the same order whatever g and its place among them. */
-void fbf__dense_dots(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
-                     int j1, int g, double *acc);
-void fbf__dense_axpys(const fbf__dense_kernels *k, const double *r, double *const *x, int j0,
-                      int j1, int g, const double *y);
+enum { FBF__SOLVE_G = 8 };
+int fbf__dense_solve_rows(const fbf__dense_kernels *k);
+void fbf__dense_dots(const fbf__dense_kernels *k, const double *const *r, int nr,
+                     double *const *x, int j0, int j1, int g, double *acc);
+void fbf__dense_axpys(const fbf__dense_kernels *k, const double *const *r, int nr,
+                      double *const *x, int j0, int j1, int g, const double *y);
 
 /* Sparse factorizations through SuiteSparse (src/sparse.c). Matrices are given in compressed
  * column form, 0-based: colptr[0..n], rowind[0..nnz-1], values[0..nnz-1], row indices sorted
