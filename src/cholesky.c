@@ -29,6 +29,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #if defined(__clang__)
@@ -165,6 +166,42 @@ static fbf_status factor(const chol_ctx *c, int j0, int w)
 }
 
 /* ---------------------------------------------------------------------------------------------
+ * Packed storage.
+ */
+
+/* Row i holds columns 1..i rounded up to a multiple of 8, rows back to back with column 1 of each
+ * 64-byte aligned: half the memory of fbf_matrix_alloc, and a factor that streams through the
+ * cache without the gaps of the unused upper triangle. */
+double **fbf__lower_alloc(int n, const fbf_allocator *allocator)
+{
+    size_t m, total = 0, shift, i;
+    double **a;
+    double *block;
+
+    if (n < 1) return NULL;
+    m = (size_t)n + 1;
+    for (i = 1; i < m; i++) {
+        const size_t len = (i + 7) / 8 * 8;
+        if (total > SIZE_MAX / sizeof(double) - 16 - len) return NULL;
+        total += len;
+    }
+    a = fbf__calloc(allocator, m, sizeof *a);
+    if (!a) return NULL;
+    block = fbf__calloc(allocator, total + 16, sizeof *block);
+    if (!block) {
+        fbf__free(allocator, a);
+        return NULL;
+    }
+    shift = (15 - ((uintptr_t)block / sizeof(double)) % 8) % 8; /* (block + shift + 1) aligned */
+    a[0] = block;
+    for (i = 1, total = 0; i < m; i++) {
+        a[i] = block + shift + total;
+        total += (i + 7) / 8 * 8;
+    }
+    return a;
+}
+
+/* ---------------------------------------------------------------------------------------------
  * Factorization entry points.
  */
 
@@ -199,9 +236,10 @@ fbf_status fbf__cholesky_decompose(double **a, int n)
  */
 
 /* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them) and
- * the rows of L in tiles of R = fbf__dense_solve_rows rows (4 with AVX-512), so that each element
- * of a vector is loaded once per tile: the vectors (3 x 8N bytes) stay in L1 or L2 while L
- * streams past. */
+ * the rows of L in tiles of R = fbf__dense_solve_rows rows (8 with AVX-512): lu.c's kernels
+ * handle the full blocks of 8 columns left of a tile for all its rows at once, each element of
+ * a vector loaded once for the tile, and the few columns from there to the diagonal are done here
+ * row by row. */
 enum { MB = FBF__SOLVE_G, R_MAX = 8 };
 
 static int min_int(int x, int y) { return x < y ? x : y; }
@@ -212,45 +250,56 @@ static double sum8(const double *s)
     return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
 }
 
+/* The end of the full blocks of 8 columns left of column i0: 1 + 8 floor((i0 - 1) / 8). */
+static int full_blocks_end(int i0) { return 1 + (i0 - 1) / 8 * 8; }
+
 /* Forward substitution on the rows [i0, i0 + nr) for g <= MB vectors x, solved before i0:
- * x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. The dot products run over the columns left
- * of the tile for all its rows at once, then over the triangle row by row. */
+ * x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. */
 static void forward_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
                          double *const *x, int g)
 {
     double acc[R_MAX * MB * 8];
     const double *rows[R_MAX] = {NULL};
-    int q, v;
+    const int jf = full_blocks_end(i0);
+    int q, v, j;
 
-    memset(acc, 0, sizeof(double) * 8 * MB * (size_t)nr);
-    for (q = 0; q < nr; q++) rows[q] = l[i0 + q];
-    fbf__dense_dots(k, rows, nr, x, 1, i0, g, acc);
+    for (q = 0; q < nr; q++) {
+        rows[q] = l[i0 + q];
+        for (v = 0; v < g; v++) memset(acc + 8 * (MB * q + v), 0, 8 * sizeof(double));
+    }
+    fbf__dense_dots(k, rows, nr, x, 1, jf, g, acc);
     for (q = 0; q < nr; q++) {
         const int i = i0 + q;
-        double *a = acc + 8 * MB * q;
-        fbf__dense_dots(k, rows + q, 1, x, i0, i, g, a);
-        for (v = 0; v < g; v++) x[v][i] = (x[v][i] - sum8(a + 8 * v)) / l[i][i];
+        for (v = 0; v < g; v++) {
+            double dot = sum8(acc + 8 * (MB * q + v));
+            for (j = jf; j < i; j++) dot += rows[q][j] * x[v][j];
+            x[v][i] = (x[v][i] - dot) / rows[q][i];
+        }
     }
 }
 
 /* Backward substitution on the rows [i0, i0 + nr), descending, for g <= MB vectors x, solved
- * from i0 + nr on: x[v][i] /= L_ii, then x[v][1..i-1] -= x[v][i] L[i][1..i-1], first inside the
- * tile row by row, then for the columns left of it with all its rows at once (every x[v][j]
- * still gets its subtractions with i descending). */
+ * from i0 + nr on: x[v][i] /= L_ii, then x[v][1..i-1] -= x[v][i] L[i][1..i-1], here down to
+ * the full blocks, then for those with all the tile's rows at once (every x[v][j] still gets
+ * its subtractions with i descending). */
 static void backward_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
                           double *const *x, int g)
 {
     double y[R_MAX * MB];
     const double *rows[R_MAX] = {NULL};
-    int q, v;
+    const int jf = full_blocks_end(i0);
+    int q, v, j;
 
     for (q = 0; q < nr; q++) rows[q] = l[i0 + q];
     for (q = nr - 1; q >= 0; q--) {
         const int i = i0 + q;
-        for (v = 0; v < g; v++) y[MB * q + v] = x[v][i] = x[v][i] / l[i][i];
-        fbf__dense_axpys(k, rows + q, 1, x, i0, i, g, y + MB * q);
+        for (v = 0; v < g; v++) {
+            const double xi = x[v][i] / rows[q][i];
+            x[v][i] = y[MB * q + v] = xi;
+            for (j = jf; j < i; j++) x[v][j] -= xi * rows[q][j];
+        }
     }
-    fbf__dense_axpys(k, rows, nr, x, 1, i0, g, y);
+    fbf__dense_axpys(k, rows, nr, x, 1, jf, g, y);
 }
 
 /* Arguments of the solves: rows present, diagonal of L finite and > 0, finite right-hand

@@ -328,7 +328,7 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax, int
  * in registers: each element of x is loaded once for all NR rows and each element of a row once
  * for all G vectors, and NR x G independent FMA chains hide the FMA latency. The operations on
  * one vector do not depend on G. SOLVE_R_MAX: the most rows of any version's tile. */
-enum { DOT_G = 3, SOLVE_R_MAX = 4, ACC_ROW = 8 * FBF__SOLVE_G };
+enum { DOT_G = 3, SOLVE_R_MAX = 8, ACC_ROW = 8 * FBF__SOLVE_G };
 
 static LU_INLINE void dots_tile(const double *const *r, int nr, double *const *x, int j0, int j1,
                                 int g, double *acc, int fused)
@@ -494,7 +494,7 @@ static LU_INLINE void axpys_body(const double *const *r0, int nr, double *const 
 LU_VERSION(base, LU_NO_TARGET, 8, 4, 1, LU_BASE_FUSED)
 #ifdef LU_X86_DISPATCH
 LU_VERSION(avx2, __attribute__((target("avx2,fma"))), 6, 8, 2, 1)
-LU_VERSION(avx512, __attribute__((target("avx512f,fma"))), 8, 16, 4, 1)
+LU_VERSION(avx512, __attribute__((target("avx512f,fma"))), 8, 16, 8, 1)
 #endif
 
 /* The version for `version` (see fbf__lu_decompose_version), NULL when unavailable. */

@@ -123,17 +123,37 @@ static fbf_status factor_dense_lu(fbf__system *s)
     return st;
 }
 
-/* K_d dense with its boundary conditions. */
+/* Column j of K_d (by symmetry, row j) with its boundary conditions, into s->row. */
+static fbf_status block_column(fbf__system *s, int d, int j)
+{
+    double *row = s->row;
+    fbf_status st = fbf__stiffness_row(s->p, j, d, row);
+    int i;
+    if (st != FBF_OK) return st;
+    if (!fixed(s, j, d)) {
+        if (s->bc == FBF_BC_ELIMINATE)
+            for (i = 1; i <= s->p->NVertex; i++)
+                if (fixed(s, i, d)) row[i] = 0.0;
+        return FBF_OK;
+    }
+    if (s->bc == FBF_BC_ELIMINATE) {
+        memset(row + 1, 0, (size_t)s->p->NVertex * sizeof *row);
+        row[j] = 1.0;
+    } else {
+        row[j] = s->p->FixedDiagonal;
+    }
+    return FBF_OK;
+}
+
+/* The lower triangle of K_d with its boundary conditions, row by row (block_column). */
 static fbf_status assemble_block(fbf__system *s, int d, double **K)
 {
     fbf_status st;
     int i;
-    for (i = 1; i <= s->p->NVertex; i++)
-        if ((st = fbf__stiffness_row(s->p, i, d, K[i])) != FBF_OK) return st;
-    if (s->bc == FBF_BC_ELIMINATE) eliminate_dense(s, K, s->p->NVertex, d, 0);
-    else
-        for (i = 1; i <= s->p->NVertex; i++)
-            if (fixed(s, i, d)) K[i][i] = s->p->FixedDiagonal;
+    for (i = 1; i <= s->p->NVertex; i++) {
+        if ((st = block_column(s, d, i)) != FBF_OK) return st;
+        memcpy(K[i] + 1, s->row + 1, (size_t)i * sizeof(double));
+    }
     return FBF_OK;
 }
 
@@ -143,7 +163,7 @@ static fbf_status factor_block(fbf__system *s)
     fbf_status st = FBF_OK;
     int d;
     for (d = 0; d < s->distinct && st == FBF_OK; d++) {
-        if (!s->K[d] && !(s->K[d] = fbf_matrix_alloc(s->p->NVertex, &s->allocator)))
+        if (!s->K[d] && !(s->K[d] = fbf__lower_alloc(s->p->NVertex, &s->allocator)))
             return FBF_E_NOMEM;
         t0 = fbf__seconds();
         st = assemble_block(s, d, s->K[d]);
@@ -168,28 +188,6 @@ static fbf_status reserve_csc(fbf__system *s, size_t entries, int n)
     s->values = fbf__calloc(&s->allocator, entries, sizeof(double));
     if (!s->rowind || !s->values) return FBF_E_NOMEM;
     s->capacity = entries;
-    return FBF_OK;
-}
-
-/* Column j of K_d (by symmetry, row j) with its boundary conditions, into s->row. */
-static fbf_status block_column(fbf__system *s, int d, int j)
-{
-    double *row = s->row;
-    fbf_status st = fbf__stiffness_row(s->p, j, d, row);
-    int i;
-    if (st != FBF_OK) return st;
-    if (!fixed(s, j, d)) {
-        if (s->bc == FBF_BC_ELIMINATE)
-            for (i = 1; i <= s->p->NVertex; i++)
-                if (fixed(s, i, d)) row[i] = 0.0;
-        return FBF_OK;
-    }
-    if (s->bc == FBF_BC_ELIMINATE) {
-        memset(row + 1, 0, (size_t)s->p->NVertex * sizeof *row);
-        row[j] = 1.0;
-    } else {
-        row[j] = s->p->FixedDiagonal;
-    }
     return FBF_OK;
 }
 

@@ -11,6 +11,10 @@
  * definite, e.g. no fixed vertex in that direction), FBF_E_NOT_FINITE for NaN/Inf, FBF_E_INVALID_ARGUMENT for
  * NULL rows or n < 1. Allocates nothing. */
 fbf_status fbf__cholesky_decompose(double **a, int n);
+/* A matrix for fbf__cholesky_decompose with the lower triangle only: rows a[1..n], row i holding
+ * columns 1..i (and padding), column 1 of every row 64-byte aligned. NULL when n < 1 or out of
+ * memory. Free with fbf_matrix_free. */
+double **fbf__lower_alloc(int n, const fbf_allocator *allocator);
 /* Solves A x = b in place (b[1..n] becomes x) with the factor of fbf__cholesky_decompose. */
 fbf_status fbf__cholesky_solve(double *const *l, int n, double *b);
 /* Solves for m right-hand sides at once: b is m blocks b[k][1..n], k = 0..m-1. */

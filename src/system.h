@@ -16,7 +16,7 @@ typedef struct fbf__system {
     fbf_solver kind;        /* resolved: never FBF_SOLVER_AUTO */
     fbf_bc bc;
     int distinct;           /* BLOCK/SPARSE: 1 when K_x = K_y (= K_z), else Dim */
-    double **K[3];          /* BLOCK: Cholesky factors [1..N][1..N] */
+    double **K[3];          /* BLOCK: Cholesky factors, lower triangles (fbf__lower_alloc) */
     struct fbf__sparse_chol *chol[3]; /* SPARSE */
     struct fbf__sparse_lu *klu;       /* SPARSE_LU */
     int *colptr, *rowind;   /* CSC scratch for the sparse solvers */
