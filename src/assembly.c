@@ -187,22 +187,30 @@ fbf_status fbf_matrix_A(fbf_paper *p)
     return FBF_OK;
 }
 
-void fbf__add_pressure_load(const fbf_paper *p, const double a[3], double rho, double scale,
-                            double *B)
+static double depth(const fbf_paper *p, const double a[3], int i)
 {
+    return a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
+}
+
+void fbf__add_pressure_load(const fbf_paper *p, const double a[3], const double *a_old,
+                            double rho, double *B)
+{
+    static const double none[3] = {0.0, 0.0, 0.0};
+    const double *b = a_old ? a_old : none;
     const int N = p->NVertex;
     const double *S[3] = {p->PerpendicularVertexX, p->PerpendicularVertexY,
                           p->PerpendicularVertexZ};
-    double top = HUGE_VAL;
+    double top_a = HUGE_VAL, top_b = HUGE_VAL;
     int i, d;
     /* The top vertex is the one with the smallest s . a (a points down the depth). */
     for (i = 1; i <= N; i++) {
-        double h = a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
-        if (h < top) top = h;
+        const double ha = depth(p, a, i), hb = depth(p, b, i);
+        top_a = ha < top_a ? ha : top_a;
+        top_b = hb < top_b ? hb : top_b;
     }
     for (i = 1; i <= N; i++) {
-        double h = a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
-        double pressure = scale * rho * (h - top); /* rho |a| h_i of Eq. 4 */
+        /* rho |a| h_i of Eq. 4, new minus old */
+        const double pressure = rho * ((depth(p, a, i) - top_a) - (depth(p, b, i) - top_b));
         for (d = 0; d < p->Dim; d++) B[i + d * N] += pressure * S[d][i];
     }
 }
@@ -228,7 +236,7 @@ fbf_status fbf_vector_B(fbf_paper *p)
     if (p->gd != 0.0) {
         int d;
         for (d = 0; d < 3; d++) dir[d] /= len;
-        fbf__add_pressure_load(p, dir, p->gd, 1.0, p->B);
+        fbf__add_pressure_load(p, dir, NULL, p->gd, p->B);
     }
     for (i = 1; i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) return FBF_E_NOT_FINITE;

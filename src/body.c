@@ -135,7 +135,8 @@ static void set_paper_constants(fbf_body *b, const fbf_body_def *def)
 
 fbf_status fbf__body_geometry(fbf_body *b)
 {
-    fbf_status st = fbf_vector_A(&b->p); /* the neighborhoods never change after build() */
+    /* the faces passed fbf_vector_A at create and never change, nor do the neighborhoods */
+    fbf_status st = fbf__face_areas(&b->p);
     if (st == FBF_OK) st = fbf_vector_S(&b->p);
     return st;
 }

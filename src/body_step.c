@@ -65,8 +65,7 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
     for (d = 0; d < 3; d++)
         accel_new[d] = b->applied_accel[d] + f * (b->target_accel[d] - b->applied_accel[d]);
-    fbf__add_pressure_load(p, accel_new, b->density, 1.0, p->B);
-    fbf__add_pressure_load(p, b->applied_accel, b->density, -1.0, p->B);
+    fbf__add_pressure_load(p, accel_new, b->applied_accel, b->density, p->B);
 }
 
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */

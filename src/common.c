@@ -72,5 +72,3 @@ void fbf__message(char *buf, size_t size, const char *format, ...)
     vsnprintf(buf, size, format, ap);
     va_end(ap);
 }
-
-int fbf__is_finite(double x) { return isfinite(x) != 0; }

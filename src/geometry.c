@@ -16,15 +16,6 @@ static fbf_status check_positions(const fbf_paper *p)
     return FBF_OK;
 }
 
-static fbf_status check_faces(const fbf_paper *p)
-{
-    int k, c;
-    for (k = 1; k <= p->NFaces; k++)
-        for (c = 1; c <= vertices_per_face(p); c++)
-            if (p->V[c][k] < 1 || p->V[c][k] > p->NVertex) return FBF_E_INVALID_ARGUMENT;
-    return FBF_OK;
-}
-
 /* 3D: A_k = (s_b - s_a) x (s_c - s_a) / 2. 2D: the edge a->b of a counter-clockwise polygon,
  * A_k = length * outward normal = (dy, -dx). */
 static void face_area_vector(const fbf_paper *p, int k, double out[3])
@@ -48,19 +39,28 @@ static void face_area_vector(const fbf_paper *p, int k, double out[3])
     out[2] = 0.5 * (ux * vy - uy * vx);
 }
 
-fbf_status fbf_vector_A(fbf_paper *p)
+static fbf_status check_faces(const fbf_paper *p)
 {
-    fbf_status st;
+    int k, c;
+    for (k = 1; k <= p->NFaces; k++)
+        for (c = 1; c <= vertices_per_face(p); c++)
+            if (p->V[c][k] < 1 || p->V[c][k] > p->NVertex) return FBF_E_INVALID_ARGUMENT;
+    return FBF_OK;
+}
+
+/* The loop of fbf_vector_A, for faces already checked (the body's, every step): the positions
+ * are looked at only when an area fails (a NaN or an infinity there makes one fail), to tell
+ * FBF_E_NOT_FINITE from a degenerate face. */
+fbf_status fbf__face_areas(fbf_paper *p)
+{
     int k;
     double total = 0.0;
-    if (!p || !p->X) return FBF_E_INVALID_ARGUMENT;
-    if ((st = check_faces(p)) != FBF_OK) return st;
-    if ((st = check_positions(p)) != FBF_OK) return st;
     for (k = 1; k <= p->NFaces; k++) {
         double A[3], area;
         face_area_vector(p, k, A);
         area = sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2]);
-        if (!(area > 0.0)) return FBF_E_BAD_MESH;
+        if (!(area > 0.0) || !fbf__is_finite(area))
+            return check_positions(p) != FBF_OK ? FBF_E_NOT_FINITE : FBF_E_BAD_MESH;
         p->PerpendicularFaceX[k] = A[0];
         p->PerpendicularFaceY[k] = A[1];
         p->PerpendicularFaceZ[k] = A[2];
@@ -69,6 +69,15 @@ fbf_status fbf_vector_A(fbf_paper *p)
     }
     p->AreaFacesTotal = total;
     return FBF_OK;
+}
+
+fbf_status fbf_vector_A(fbf_paper *p)
+{
+    fbf_status st;
+    if (!p || !p->X) return FBF_E_INVALID_ARGUMENT;
+    if ((st = check_faces(p)) != FBF_OK) return st;
+    if ((st = check_positions(p)) != FBF_OK) return st;
+    return fbf__face_areas(p);
 }
 
 /* Shared[i] are rows of one block: row i occupies NFacesSharingVertex[i] + 1 ints (its index 0

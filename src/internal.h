@@ -5,6 +5,7 @@
 
 #include "fiberfluid.h"
 
+#include <math.h>
 #include <stddef.h>
 
 /* The allocator to use: *a, or malloc/free when a is NULL or incomplete. */
@@ -22,16 +23,22 @@ void fbf__free(const fbf_allocator *a, void *ptr);
 #endif
 void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_LIKE;
 
-int fbf__is_finite(double x);
+/* Inline: the hot loops of a step check thousands of values. */
+static inline int fbf__is_finite(double x) { return isfinite(x) != 0; }
 
 /* Seconds of a monotonic clock (src/timer.c), for fbf_timings. */
 double fbf__seconds(void);
 
 struct fbf_paper;
-/* B[i + d N] += scale * rho * h_i * S_i,d with h_i = a . s_i - min_j a . s_j, the hydrostatic
- * pressure of Eq. 4 for an acceleration a (|a| included, not normalised). */
-void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], double rho,
-                            double scale, double *B);
+/* B[i + d N] += rho * (h_i(a) - h_i(a_old)) * S_i,d with h_i(a) = a . s_i - min_j a . s_j, the
+ * change of the hydrostatic pressure of Eq. 4 from acceleration a_old (NULL: none) to a (|a|
+ * included, not normalised), in one pass for both. */
+void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], const double *a_old,
+                            double rho, double *B);
+
+/* fbf_vector_A without its checks of the faces' indices and of the positions, for faces that
+ * passed them (a non-finite position still fails: FBF_E_NOT_FINITE). */
+fbf_status fbf__face_areas(struct fbf_paper *p);
 
 /* Row i of the stiffness block K_d (d = 0, 1, 2 for x, y, z) without boundary conditions:
  * row[j] = -(w^d_ij + g_ij) for j != i (Eq. 6-7) and row[i] = the sum of the weights, for
