@@ -7,6 +7,8 @@
 
 #include <float.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -193,11 +195,11 @@ START_TEST(test_random_every_version)
 END_TEST
 
 /* The automatic solves agree bit for bit with fbf__cholesky_solve, for numbers of right-hand
- * sides across the groups of the kernels (4) and of the passes (8), at a size whose columns
- * cross the chunks of the solves (256). */
+ * sides across the groups of the kernels (3) and of the passes (8), at a size that ends in a
+ * partial tile of rows (300 = 37 x 8 + 4). */
 START_TEST(test_solve_many_counts)
 {
-    static const int ms[] = {1, 2, 3, 4, 5, 6, 8, 9, 13};
+    static const int ms[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 13};
     const int n = 300;
     double **a0 = test_new_matrix(n), **l;
     double *y = test_new_vector(n);
@@ -307,6 +309,56 @@ START_TEST(test_separate_rows)
     fbf_matrix_free(c, NULL);
     free(xc);
     free(xs);
+}
+END_TEST
+
+/* fbf__lower_alloc: rows back to back, i doubles rounded up to 8 each, column 1 64-byte
+ * aligned; factor and solves bit for bit those of the full matrix, for sizes across the tiles
+ * of the solves (8 rows) and the panels; NULL for n < 1 and on a failed allocation. */
+START_TEST(test_lower_storage)
+{
+    static const int ns[] = {1, 7, 8, 9, 65, 300};
+    test_alloc state = {0, 0, 0, 0, 0};
+    fbf_allocator a = test_allocator(&state);
+    size_t t;
+    int fail;
+
+    for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
+        const int n = ns[t];
+        double **c = test_new_matrix(n), **p = fbf__lower_alloc(n, &a);
+        double *xc = test_new_vector(n), *xp = test_new_vector(n);
+        int i, same = 0, laid_out = 0;
+
+        ck_assert_ptr_nonnull(p);
+        fill_laplacian(c, n, FBF_PAPER_FIXED_DIAGONAL, 70u + (unsigned)n);
+        for (i = 1; i <= n; i++) {
+            laid_out += (uintptr_t)(p[i] + 1) % 64 == 0 &&
+                        (i == 1 || p[i] - p[i - 1] == (ptrdiff_t)((i + 6) / 8 * 8));
+            memcpy(p[i] + 1, c[i] + 1, (size_t)i * sizeof(double));
+        }
+        ck_assert_int_eq(laid_out, n);
+        ck_assert_int_eq(fbf__cholesky_decompose(c, n), FBF_OK);
+        ck_assert_int_eq(fbf__cholesky_decompose(p, n), FBF_OK);
+        for (i = 1; i <= n; i++) same += memcmp(c[i] + 1, p[i] + 1, (size_t)i * sizeof(double)) == 0;
+        ck_assert_int_eq(same, n);
+        test_fill_vector(xc, n, 71u);
+        memcpy(xp, xc, ((size_t)n + 1) * sizeof *xp);
+        ck_assert_int_eq(fbf__cholesky_solve(c, n, xc), FBF_OK);
+        ck_assert_int_eq(fbf__cholesky_solve(p, n, xp), FBF_OK);
+        ck_assert(memcmp(xc + 1, xp + 1, (size_t)n * sizeof(double)) == 0);
+        fbf_matrix_free(p, &a);
+        fbf_matrix_free(c, NULL);
+        free(xc);
+        free(xp);
+    }
+    ck_assert_int_eq(state.live, 0);
+    ck_assert_ptr_null(fbf__lower_alloc(0, &a));
+    for (fail = 1; fail <= 2; fail++) {
+        state.calls = 0;
+        state.fail_at = fail;
+        ck_assert_ptr_null(fbf__lower_alloc(10, &a));
+        ck_assert_int_eq(state.live, 0);
+    }
 }
 END_TEST
 
@@ -563,6 +615,7 @@ Suite *cholesky_suite(void)
     tcase_add_test(solve, test_known_factor);
     tcase_add_test(solve, test_index_zero_untouched);
     tcase_add_test(solve, test_separate_rows);
+    tcase_add_test(solve, test_lower_storage);
     tcase_add_test(solve, test_update_lower);
     suite_add_tcase(s, solve);
 

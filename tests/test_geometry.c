@@ -2,6 +2,7 @@
 #include "fiberfluid/paper.h"
 #include "cases.h"
 #include "helpers.h"
+#include "internal.h"
 #include "suites.h"
 
 #include <math.h>
@@ -149,6 +150,33 @@ START_TEST(geometry_rejects_bad_input)
 }
 END_TEST
 
+/* The body's per-step fbf__face_areas (no index or position pre-checks): the same areas as
+ * fbf_vector_A, and the same statuses for a NaN or infinite position and a collapsed face. */
+START_TEST(face_areas_match_vector_A)
+{
+    fbf_paper p;
+    double area[5], total;
+    int k;
+    tetrahedron(&p);
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    for (k = 1; k <= 4; k++) area[k] = p.PerpendicularFace[k];
+    total = p.AreaFacesTotal;
+    for (k = 1; k <= 4; k++) p.PerpendicularFace[k] = 0.0;
+    ck_assert_int_eq(fbf__face_areas(&p), FBF_OK);
+    for (k = 1; k <= 4; k++) ck_assert(p.PerpendicularFace[k] == area[k]);
+    ck_assert(p.AreaFacesTotal == total);
+    p.Z[3] = INFINITY;
+    ck_assert_int_eq(fbf__face_areas(&p), FBF_E_NOT_FINITE);
+    p.Z[3] = NAN;
+    ck_assert_int_eq(fbf__face_areas(&p), FBF_E_NOT_FINITE);
+    p.Z[3] = p.Z[2];
+    p.X[3] = p.X[2];
+    p.Y[3] = p.Y[2]; /* vertex 3 onto vertex 2: the faces through both collapse */
+    ck_assert_int_eq(fbf__face_areas(&p), FBF_E_BAD_MESH);
+    fbf_paper_free(&p);
+}
+END_TEST
+
 START_TEST(vertex_on_no_face_is_bad_mesh)
 {
     static const double xyz[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 5, 5, 5};
@@ -190,6 +218,7 @@ Suite *geometry_suite(void)
     tcase_add_test(t, neighborhoods_octahedron);
     tcase_add_test(t, vector_S_rectangle);
     tcase_add_test(t, geometry_rejects_bad_input);
+    tcase_add_test(t, face_areas_match_vector_A);
     tcase_add_test(t, vertex_on_no_face_is_bad_mesh);
     tcase_add_test(t, paper_init_out_of_memory);
     suite_add_tcase(s, t);
