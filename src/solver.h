@@ -5,10 +5,11 @@
 #include "fiberfluid.h"
 
 /* Dense Cholesky of a symmetric positive definite a[1..n][1..n] (the 1-based layout of
- * fbf_matrix_alloc: rows a[1..n], column 0 unused), in place: on return the lower triangle
- * (j <= i) holds L with A = L L^T; the strict upper triangle is not referenced. Blocked for
- * cache. FBF_E_SINGULAR when a pivot is <= 0 or <= n eps a_jj of its own row (not positive
- * definite, e.g. no fixed vertex in that direction), FBF_E_NOT_FINITE for NaN/Inf, FBF_E_INVALID_ARGUMENT for
+ * fbf_matrix_alloc: rows a[1..n], column 0 unused; or only the lower triangle, from
+ * fbf__lower_alloc), in place: on return the lower triangle (j <= i) holds L with A = L L^T;
+ * the strict upper triangle is not referenced. Blocked for cache. FBF_E_SINGULAR when a pivot
+ * is <= 0 or <= n eps a_jj of its own row (not positive definite, e.g. no fixed vertex in that
+ * direction), FBF_E_NOT_FINITE for NaN/Inf, FBF_E_INVALID_ARGUMENT for
  * NULL rows or n < 1. Allocates nothing. */
 fbf_status fbf__cholesky_decompose(double **a, int n);
 /* A matrix for fbf__cholesky_decompose with the lower triangle only: rows a[1..n], row i holding
