@@ -285,30 +285,38 @@ START_TEST(test_index_zero_untouched)
 }
 END_TEST
 
+/* Factors the same matrix in c and in d (another storage of its lower triangle): the factors
+ * and the solutions of a random b agree bit for bit. */
+static void assert_same_factor_and_solve(double **c, double **d, int n, unsigned seed)
+{
+    double *xc = test_new_vector(n), *xd = test_new_vector(n);
+    int i, same = 0;
+    ck_assert_int_eq(fbf__cholesky_decompose(c, n), FBF_OK);
+    ck_assert_int_eq(fbf__cholesky_decompose(d, n), FBF_OK);
+    for (i = 1; i <= n; i++) same += memcmp(c[i] + 1, d[i] + 1, (size_t)i * sizeof(double)) == 0;
+    ck_assert_int_eq(same, n);
+    test_fill_vector(xc, n, seed);
+    memcpy(xd, xc, ((size_t)n + 1) * sizeof *xd);
+    ck_assert_int_eq(fbf__cholesky_solve(c, n, xc), FBF_OK);
+    ck_assert_int_eq(fbf__cholesky_solve(d, n, xd), FBF_OK);
+    ck_assert(memcmp(xc + 1, xd + 1, (size_t)n * sizeof(double)) == 0);
+    free(xc);
+    free(xd);
+}
+
 /* Rows allocated one by one, in reverse address order: bit for bit the contiguous result. */
 START_TEST(test_separate_rows)
 {
     const int n = 137;
     double **c = test_new_matrix(n);
     double **s = test_new_separate_rows(n);
-    double *xc = test_new_vector(n), *xs = test_new_vector(n);
-    int i, same = 0;
+    int i;
 
     fill_laplacian(c, n, FBF_PAPER_FIXED_DIAGONAL, 61u);
     for (i = 0; i <= n; i++) memcpy(s[i], c[i], ((size_t)n + 1) * sizeof(double));
-    ck_assert_int_eq(fbf__cholesky_decompose(c, n), FBF_OK);
-    ck_assert_int_eq(fbf__cholesky_decompose(s, n), FBF_OK);
-    for (i = 1; i <= n; i++) same += memcmp(c[i] + 1, s[i] + 1, (size_t)i * sizeof(double)) == 0;
-    ck_assert_int_eq(same, n);
-    test_fill_vector(xc, n, 62u);
-    memcpy(xs, xc, ((size_t)n + 1) * sizeof *xs);
-    ck_assert_int_eq(fbf__cholesky_solve(c, n, xc), FBF_OK);
-    ck_assert_int_eq(fbf__cholesky_solve(s, n, xs), FBF_OK);
-    ck_assert(memcmp(xc + 1, xs + 1, (size_t)n * sizeof(double)) == 0);
+    assert_same_factor_and_solve(c, s, n, 62u);
     test_free_rows(s, n);
     fbf_matrix_free(c, NULL);
-    free(xc);
-    free(xs);
 }
 END_TEST
 
@@ -326,8 +334,7 @@ START_TEST(test_lower_storage)
     for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
         const int n = ns[t];
         double **c = test_new_matrix(n), **p = fbf__lower_alloc(n, &a);
-        double *xc = test_new_vector(n), *xp = test_new_vector(n);
-        int i, same = 0, laid_out = 0;
+        int i, laid_out = 0;
 
         ck_assert_ptr_nonnull(p);
         fill_laplacian(c, n, FBF_PAPER_FIXED_DIAGONAL, 70u + (unsigned)n);
@@ -337,19 +344,9 @@ START_TEST(test_lower_storage)
             memcpy(p[i] + 1, c[i] + 1, (size_t)i * sizeof(double));
         }
         ck_assert_int_eq(laid_out, n);
-        ck_assert_int_eq(fbf__cholesky_decompose(c, n), FBF_OK);
-        ck_assert_int_eq(fbf__cholesky_decompose(p, n), FBF_OK);
-        for (i = 1; i <= n; i++) same += memcmp(c[i] + 1, p[i] + 1, (size_t)i * sizeof(double)) == 0;
-        ck_assert_int_eq(same, n);
-        test_fill_vector(xc, n, 71u);
-        memcpy(xp, xc, ((size_t)n + 1) * sizeof *xp);
-        ck_assert_int_eq(fbf__cholesky_solve(c, n, xc), FBF_OK);
-        ck_assert_int_eq(fbf__cholesky_solve(p, n, xp), FBF_OK);
-        ck_assert(memcmp(xc + 1, xp + 1, (size_t)n * sizeof(double)) == 0);
+        assert_same_factor_and_solve(c, p, n, 71u);
         fbf_matrix_free(p, &a);
         fbf_matrix_free(c, NULL);
-        free(xc);
-        free(xp);
     }
     ck_assert_int_eq(state.live, 0);
     ck_assert_ptr_null(fbf__lower_alloc(0, &a));
