@@ -22,7 +22,8 @@
  * (fbf__dense_dots, fbf__dense_axpys, again one version per instruction set). Every right-hand
  * side gets the same operations however many are solved together.
  *
- * Nothing is allocated; the strict upper triangle is never read or written.
+ * The factorization and the solves allocate nothing and never read or write the strict upper
+ * triangle, so the matrix may be stored as its lower triangle alone (fbf__lower_alloc).
  */
 #include "internal.h"
 #include "solver.h"
@@ -182,12 +183,12 @@ double **fbf__lower_alloc(int n, const fbf_allocator *allocator)
     m = (size_t)n + 1;
     for (i = 1; i < m; i++) {
         const size_t len = (i + 7) / 8 * 8;
-        if (total > SIZE_MAX / sizeof(double) - 16 - len) return NULL;
+        if (total > SIZE_MAX / sizeof(double) - 8 - len) return NULL;
         total += len;
     }
     a = fbf__calloc(allocator, m, sizeof *a);
     if (!a) return NULL;
-    block = fbf__calloc(allocator, total + 16, sizeof *block);
+    block = fbf__calloc(allocator, total + 8, sizeof *block); /* + 8: room for the shift */
     if (!block) {
         fbf__free(allocator, a);
         return NULL;
@@ -320,7 +321,7 @@ static fbf_status check_solve_args(double *const *l, int n, double *const *b, in
     return FBF_OK;
 }
 
-/* L y = b, then L^T x = y, by blocks of rows (see MB). */
+/* L y = b, then L^T x = y, MB right-hand sides per pass, in tiles of r rows. */
 fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *const *b, int m,
                                             int version)
 {

@@ -326,8 +326,9 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax, int
 /* The solve kernels (contract in solver.h) on a tile of NR rows r[0..NR-1] and G vectors, both
  * constants after inlining, so that the NR x G x 8 partial sums (or the G running x values) stay
  * in registers: each element of x is loaded once for all NR rows and each element of a row once
- * for all G vectors, and NR x G independent FMA chains hide the FMA latency. The operations on
- * one vector do not depend on G. SOLVE_R_MAX: the most rows of any version's tile. */
+ * for all G vectors; in dots the NR x G partial sums are independent FMA chains that hide the
+ * FMA latency, in axpys the elements of x are. The operations on one vector do not depend on G.
+ * SOLVE_R_MAX: the most rows of any version's tile. */
 enum { DOT_G = 3, SOLVE_R_MAX = 8, ACC_ROW = 8 * FBF__SOLVE_G };
 
 static LU_INLINE void dots_tile(const double *const *r, int nr, double *const *x, int j0, int j1,
@@ -376,7 +377,8 @@ static LU_INLINE void axpys_part(const double *const *r, int nr, int j0, int j1,
         double a0 = x0[j], a1 = g > 1 ? x1[j] : 0.0, a2 = g > 2 ? x2[j] : 0.0;
         LU_UNROLL
         for (q = nr - 1; q >= 0; q--) {
-            const double *c = y + FBF__SOLVE_G * q, e = rq[q][j];
+            const double *c = y + FBF__SOLVE_G * q;
+            const double e = rq[q][j];
             a0 = fused ? fma(-c[0], e, a0) : a0 - c[0] * e;
             if (g > 1) a1 = fused ? fma(-c[1], e, a1) : a1 - c[1] * e;
             if (g > 2) a2 = fused ? fma(-c[2], e, a2) : a2 - c[2] * e;
@@ -397,21 +399,21 @@ static LU_INLINE void axpys_tile(const double *const *r, int nr, double *const *
     axpys_part(r, nr, j, j1, g, y, x[0], x1, x2, fused);
 }
 
-/* lu_ops.dots and lu_ops.axpys for any nr and g: tiles of R rows (the version's tile height) or
- * single rows, and groups of DOT_G vectors, each tile with its sizes constant. */
-#define SOLVE_SWITCH(tile, R, nr, g, ...)                                                      \
+/* lu_ops.dots and lu_ops.axpys for any nr and g: one tile of R rows (the version's tile height)
+ * when nr == R, else single rows; groups of DOT_G vectors; each call with its sizes constant. */
+#define SOLVE_SWITCH(tile, R, nr, g, r, x, j0, j1, extra, fused)                                \
     do {                                                                                       \
         if ((nr) == (R)) {                                                                     \
             switch (g) {                                                                       \
-            case 3: tile(r, R, x, j0, j1, 3, __VA_ARGS__); break;                              \
-            case 2: tile(r, R, x, j0, j1, 2, __VA_ARGS__); break;                              \
-            default: tile(r, R, x, j0, j1, 1, __VA_ARGS__); break;                             \
+            case 3: tile(r, R, x, j0, j1, 3, extra, fused); break;                             \
+            case 2: tile(r, R, x, j0, j1, 2, extra, fused); break;                             \
+            default: tile(r, R, x, j0, j1, 1, extra, fused); break;                            \
             }                                                                                  \
         } else {                                                                               \
             switch (g) {                                                                       \
-            case 3: tile(r, 1, x, j0, j1, 3, __VA_ARGS__); break;                              \
-            case 2: tile(r, 1, x, j0, j1, 2, __VA_ARGS__); break;                              \
-            default: tile(r, 1, x, j0, j1, 1, __VA_ARGS__); break;                             \
+            case 3: tile(r, 1, x, j0, j1, 3, extra, fused); break;                             \
+            case 2: tile(r, 1, x, j0, j1, 2, extra, fused); break;                             \
+            default: tile(r, 1, x, j0, j1, 1, extra, fused); break;                            \
             }                                                                                  \
         }                                                                                      \
     } while (0)
@@ -421,29 +423,24 @@ static LU_INLINE void dots_body(const double *const *r0, int nr, double *const *
 {
     int q, v;
     for (q = 0; q < nr; q += (nr == R ? R : 1))
-        for (v = 0; v < g; v += DOT_G) {
-            const double *const *r = r0 + q;
-            double *const *x = x0 + v;
-            double *acc = acc0 + ACC_ROW * q + 8 * v;
-            SOLVE_SWITCH(dots_tile, R, nr, min_int(g - v, DOT_G), acc, fused);
-        }
+        for (v = 0; v < g; v += DOT_G)
+            SOLVE_SWITCH(dots_tile, R, nr, min_int(g - v, DOT_G), r0 + q, x0 + v, j0, j1,
+                         acc0 + ACC_ROW * q + 8 * v, fused);
 }
 
 static LU_INLINE void axpys_body(const double *const *r0, int nr, double *const *x0, int j0,
                                  int j1, int g, const double *y0, int fused, int R)
 {
     int q, v;
-    /* descending rows: with single rows (nr < R) the last row goes first, as inside a tile */
+    /* descending rows: with single rows (nr != R) the last row goes first, as inside a tile */
     for (q = nr == R ? 0 : nr - 1; q >= 0; q -= (nr == R ? R : 1))
-        for (v = 0; v < g; v += DOT_G) {
-            const double *const *r = r0 + q;
-            double *const *x = x0 + v;
-            const double *y = y0 + FBF__SOLVE_G * q + v;
-            SOLVE_SWITCH(axpys_tile, R, nr, min_int(g - v, DOT_G), y, fused);
-        }
+        for (v = 0; v < g; v += DOT_G)
+            SOLVE_SWITCH(axpys_tile, R, nr, min_int(g - v, DOT_G), r0 + q, x0 + v, j0, j1,
+                         y0 + FBF__SOLVE_G * q + v, fused);
 }
 
-/* One version of lu_ops: target attribute, register tile mr x nr, fma or not. */
+/* One version of lu_ops: target attribute, register tile mr x nr of the updates, sr rows per
+ * tile of the solve kernels (at most SOLVE_R_MAX, checked below), fma or not. */
 #define LU_VERSION(name, target, mr, nr, sr, fused)                                              \
     target static void strip_##name(const lu_ctx *c, int i0, int i1, int k0, int kc, int j0,     \
                                     int nc)                                                      \
@@ -481,6 +478,7 @@ static LU_INLINE void axpys_body(const double *const *r0, int nr, double *const 
     {                                                                                            \
         axpys_body(r, n_r, x, j0, j1, g, y, fused, sr);                                          \
     }                                                                                            \
+    typedef char solve_rows_fit_##name[(sr) >= 1 && (sr) <= SOLVE_R_MAX ? 1 : -1];              \
     static const lu_ops ops_##name = {strip_##name,      strip_lower_##name, eliminate_##name,   \
                                       trsm_small_##name, scan_##name,        scan_lower_##name,  \
                                       dots_##name,       axpys_##name,       nr, sr};

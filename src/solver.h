@@ -13,8 +13,10 @@
  * NULL rows or n < 1. Allocates nothing. */
 fbf_status fbf__cholesky_decompose(double **a, int n);
 /* A matrix for fbf__cholesky_decompose with the lower triangle only: rows a[1..n], row i holding
- * columns 1..i (and padding), column 1 of every row 64-byte aligned. NULL when n < 1 or out of
- * memory. Free with fbf_matrix_free. */
+ * columns 1..i (and padding to a multiple of 8), rows back to back, column 1 of every row 64-byte
+ * aligned. a[0] is the start of the block, not a row, and a[i][0] is not storage of row i (it is
+ * the last padding cell, or the diagonal, of row i - 1). NULL when n < 1 or out of memory. Free
+ * with fbf_matrix_free. */
 double **fbf__lower_alloc(int n, const fbf_allocator *allocator);
 /* Solves A x = b in place (b[1..n] becomes x) with the factor of fbf__cholesky_decompose. */
 fbf_status fbf__cholesky_solve(double *const *l, int n, double *b);
@@ -46,8 +48,9 @@ void fbf__dense_update_lower(const fbf__dense_kernels *k, double *const *a, int 
 fbf_status fbf__dense_scan_lower(const fbf__dense_kernels *k, double *const *a, int n,
                                  double *amax);
 /* The multi-vector kernels of the Cholesky solves, on nr rows r[0..nr-1] and g <= FBF__SOLVE_G
- * vectors x[0..g-1] at once, each element of a row loaded once for all vectors and each element
- * of a vector once for a tile of fbf__dense_solve_rows(k) rows:
+ * vectors x[0..g-1] at once. nr == fbf__dense_solve_rows(k) makes one tile: each element of a
+ * row is loaded once for a group of up to 3 vectors, each element of a vector once for the tile;
+ * any other nr goes row by row (same results).
  *   dots:  the dot products r[q] . x[v] over [j0, j1) in 8 partial sums acc[8 (FBF__SOLVE_G q + v)
  *          + t] (added to): r[q][j0 + 8b + t] * x[v][j0 + 8b + t] goes to partial sum t for the
  *          full blocks of 8, the products of the last (j1 - j0) % 8 elements to partial sum 0, in

@@ -156,7 +156,7 @@ static void check_solve_many(double *const *a0, double *const *l, int n, double 
 /* ---- factorization and solves ---------------------------------------------------------------- */
 
 /* Sizes across the edges of the panels (8), the register tiles (4, 8, 16 columns; 6, 8 rows),
- * the row blocks of the solves (8), the row and depth blocks of the update (256). */
+ * the row tiles of the solves (8, 2, 1), the row and depth blocks of the update (256). */
 static const int sizes[] = {1, 2, 3, 7, 8, 9, 31, 64, 65, 100, 257, 513, 600};
 
 /* Both kinds of matrices (only one of them beyond 257, for time), every version (automatic is
@@ -196,11 +196,11 @@ END_TEST
 
 /* The automatic solves agree bit for bit with fbf__cholesky_solve, for numbers of right-hand
  * sides across the groups of the kernels (3) and of the passes (8), at a size that ends in a
- * partial tile of rows (300 = 37 x 8 + 4). */
+ * partial tile of rows for every version (301 = 37 x 8 + 5, odd). */
 START_TEST(test_solve_many_counts)
 {
     static const int ms[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 13};
-    const int n = 300;
+    const int n = 301;
     double **a0 = test_new_matrix(n), **l;
     double *y = test_new_vector(n);
     size_t t;
@@ -356,6 +356,158 @@ START_TEST(test_lower_storage)
         ck_assert_ptr_null(fbf__lower_alloc(10, &a));
         ck_assert_int_eq(state.live, 0);
     }
+}
+END_TEST
+
+/* ---- the solve kernels, directly ------------------------------------------------------------ */
+
+enum { KR = 8, KG = 8, KLEN = 72 }; /* rows, vectors, elements (1-based, 0 unused) */
+
+typedef struct kernel_case {
+    double row[KR][KLEN], vec[KG][KLEN], coef[KR * FBF__SOLVE_G], acc[KR * FBF__SOLVE_G * 8];
+    const double *r[KR];
+    double *x[KG];
+} kernel_case;
+
+static void kernel_case_fill(kernel_case *c, unsigned long long seed)
+{
+    int q, v, j;
+    for (q = 0; q < KR; q++) {
+        for (j = 0; j < KLEN; j++) c->row[q][j] = test_uniform(&seed) - 0.5;
+        c->r[q] = c->row[q];
+    }
+    for (v = 0; v < KG; v++) {
+        for (j = 0; j < KLEN; j++) c->vec[v][j] = test_uniform(&seed) - 0.5;
+        c->x[v] = c->vec[v];
+    }
+    for (q = 0; q < KR * FBF__SOLVE_G; q++) c->coef[q] = test_uniform(&seed) - 0.5;
+    for (q = 0; q < KR * FBF__SOLVE_G * 8; q++) c->acc[q] = 0.25; /* a start, and a sentinel */
+}
+
+/* One kernel call on a copy of c: dots into the copy's acc, or axpys on its vectors. */
+static void kernel_call(const fbf__dense_kernels *k, const kernel_case *c, kernel_case *out,
+                        int axpys, int q0, int nr, int v0, int g, int j0, int j1)
+{
+    int q, v;
+    *out = *c;
+    for (q = 0; q < KR; q++) out->r[q] = out->row[q];
+    for (v = 0; v < KG; v++) out->x[v] = out->vec[v];
+    if (axpys)
+        fbf__dense_axpys(k, out->r + q0, nr, out->x + v0, j0, j1, g,
+                         out->coef + FBF__SOLVE_G * q0 + v0);
+    else
+        fbf__dense_dots(k, out->r + q0, nr, out->x + v0, j0, j1, g,
+                        out->acc + 8 * (FBF__SOLVE_G * q0 + v0));
+}
+
+/* The sum of the 8 partial sums of row q, vector v, less the start 8 x 0.25. */
+static double kernel_dot(const kernel_case *c, int q, int v)
+{
+    double s = 0.0;
+    int t;
+    for (t = 0; t < 8; t++) s += c->acc[8 * (FBF__SOLVE_G * q + v) + t];
+    return s - 2.0;
+}
+
+/* The largest error of the 8 partial sums of row q, vector v: partial sum t holds the products
+ * at j0 + 8b + t of the full blocks, partial sum 0 also those of the last (j1 - j0) % 8. */
+static double partial_sums_error(const kernel_case *c, const kernel_case *d, int q, int v,
+                                 int j0, int j1)
+{
+    const int full = j0 + (j1 - j0) / 8 * 8;
+    double want[8], err = 0.0;
+    int j, t;
+    for (t = 0; t < 8; t++) want[t] = 0.25;
+    for (j = j0; j < j1; j++) want[j < full ? (j - j0) % 8 : 0] += c->row[q][j] * c->vec[v][j];
+    for (t = 0; t < 8; t++)
+        err = fmax(err, fabs(d->acc[8 * (FBF__SOLVE_G * q + v) + t] - want[t]));
+    return err;
+}
+
+/* Against the plain sums: dots add r[q] . x[v] over [j0, j1) and nothing elsewhere; axpys
+ * subtract the sum over q of y[q][v] r[q][j] inside [j0, j1) and change nothing outside. */
+static void check_kernel_sums(const kernel_case *c, const kernel_case *d, const kernel_case *a,
+                              int nr, int g, int j0, int j1)
+{
+    double err = 0.0;
+    long touched = 0;
+    int q, v, j;
+    for (q = 0; q < KR; q++)
+        for (v = 0; v < KG; v++) {
+            double want = 0.0;
+            if (q >= nr || v >= g) {
+                touched += memcmp(d->acc + 8 * (FBF__SOLVE_G * q + v),
+                                  c->acc + 8 * (FBF__SOLVE_G * q + v), 8 * sizeof(double)) != 0;
+                continue;
+            }
+            for (j = j0; j < j1; j++) want += c->row[q][j] * c->vec[v][j];
+            err = fmax(err, fabs(kernel_dot(d, q, v) - want));
+            err = fmax(err, partial_sums_error(c, d, q, v, j0, j1));
+        }
+    for (v = 0; v < KG; v++)
+        for (j = 0; j < KLEN; j++) {
+            double want = c->vec[v][j];
+            if (v >= g || j < j0 || j >= j1) {
+                touched += a->vec[v][j] != want;
+                continue;
+            }
+            for (q = 0; q < nr; q++) want -= c->coef[FBF__SOLVE_G * q + v] * c->row[q][j];
+            err = fmax(err, fabs(a->vec[v][j] - want));
+        }
+    ck_assert_double_le(err, 1e-13);
+    ck_assert_int_eq(touched, 0);
+}
+
+/* fbf__dense_dots and fbf__dense_axpys of every version, for every number of rows (the version's
+ * tile and the row-by-row fallback) and of vectors (groups of 3), on ranges with and without a
+ * partial block: the plain sums, and each vector's results bit for bit those of a call with that
+ * vector alone and with the rows one at a time (descending for axpys). */
+START_TEST(test_solve_kernels)
+{
+    static const int ranges[][2] = {{1, 1}, {1, 9}, {1, 65}, {3, 20}, {5, 6}, {9, 70}};
+    kernel_case *c = malloc(sizeof *c), *d = malloc(sizeof *d), *a = malloc(sizeof *a);
+    kernel_case *e = malloc(sizeof *e);
+    int version, nr, g, t, q, v, mismatches = 0, ran = 0;
+
+    ck_assert(c && d && a && e);
+    kernel_case_fill(c, 81u);
+    for (version = 1; version <= VERSIONS; version++) {
+        const fbf__dense_kernels *k = fbf__dense_kernels_pick(version);
+        if (!k) continue;
+        ran++;
+        ck_assert_int_ge(fbf__dense_solve_rows(k), 1);
+        ck_assert_int_le(fbf__dense_solve_rows(k), KR);
+        for (t = 0; t < (int)(sizeof ranges / sizeof ranges[0]); t++)
+            for (nr = 1; nr <= KR; nr++)
+                for (g = 1; g <= KG; g++) {
+                    const int j0 = ranges[t][0], j1 = ranges[t][1];
+                    kernel_call(k, c, d, 0, 0, nr, 0, g, j0, j1);
+                    kernel_call(k, c, a, 1, 0, nr, 0, g, j0, j1);
+                    check_kernel_sums(c, d, a, nr, g, j0, j1);
+                    for (v = 0; v < g; v++)
+                        for (q = 0; q < nr; q++) { /* vector v alone, row q alone */
+                            kernel_call(k, c, e, 0, q, 1, v, 1, j0, j1);
+                            mismatches += memcmp(e->acc + 8 * (FBF__SOLVE_G * q + v),
+                                                 d->acc + 8 * (FBF__SOLVE_G * q + v),
+                                                 8 * sizeof(double)) != 0;
+                        }
+                    for (v = 0; v < g; v++) { /* vector v alone, rows one by one, descending */
+                        *e = *c;
+                        for (q = 0; q < KR; q++) e->r[q] = e->row[q];
+                        for (q = 0; q < KG; q++) e->x[q] = e->vec[q];
+                        for (q = nr - 1; q >= 0; q--)
+                            fbf__dense_axpys(k, e->r + q, 1, e->x + v, j0, j1, 1,
+                                             e->coef + FBF__SOLVE_G * q + v);
+                        mismatches += memcmp(e->vec[v], a->vec[v], sizeof e->vec[v]) != 0;
+                    }
+                }
+    }
+    ck_assert_int_ge(ran, 1);
+    ck_assert_int_eq(mismatches, 0);
+    free(c);
+    free(d);
+    free(a);
+    free(e);
 }
 END_TEST
 
@@ -614,6 +766,7 @@ Suite *cholesky_suite(void)
     tcase_add_test(solve, test_separate_rows);
     tcase_add_test(solve, test_lower_storage);
     tcase_add_test(solve, test_update_lower);
+    tcase_add_test(solve, test_solve_kernels);
     suite_add_tcase(s, solve);
 
     tcase_set_timeout(fail, 60);

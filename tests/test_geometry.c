@@ -6,6 +6,7 @@
 #include "suites.h"
 
 #include <math.h>
+#include <string.h>
 
 static void paper_from(fbf_paper *p, const fbf_mesh *m)
 {
@@ -151,20 +152,42 @@ START_TEST(geometry_rejects_bad_input)
 END_TEST
 
 /* The body's per-step fbf__face_areas (no index or position pre-checks): the same areas as
- * fbf_vector_A, and the same statuses for a NaN or infinite position and a collapsed face. */
+ * fbf_vector_A, and the same statuses for areas that overflow, a NaN or infinite position and a
+ * collapsed face. */
 START_TEST(face_areas_match_vector_A)
 {
     fbf_paper p;
-    double area[5], total;
+    double saved[4][5], total; /* |A_k|, A_k at indices 0..4 (0 unused) */
     int k;
     tetrahedron(&p);
     ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
-    for (k = 1; k <= 4; k++) area[k] = p.PerpendicularFace[k];
+    memcpy(saved[0], p.PerpendicularFace, sizeof saved[0]);
+    memcpy(saved[1], p.PerpendicularFaceX, sizeof saved[1]);
+    memcpy(saved[2], p.PerpendicularFaceY, sizeof saved[2]);
+    memcpy(saved[3], p.PerpendicularFaceZ, sizeof saved[3]);
     total = p.AreaFacesTotal;
-    for (k = 1; k <= 4; k++) p.PerpendicularFace[k] = 0.0;
+    memset(p.PerpendicularFace, 0, sizeof saved[0]);
+    memset(p.PerpendicularFaceX, 0, sizeof saved[1]);
+    memset(p.PerpendicularFaceY, 0, sizeof saved[2]);
+    memset(p.PerpendicularFaceZ, 0, sizeof saved[3]);
     ck_assert_int_eq(fbf__face_areas(&p), FBF_OK);
-    for (k = 1; k <= 4; k++) ck_assert(p.PerpendicularFace[k] == area[k]);
+    ck_assert(memcmp(saved[0], p.PerpendicularFace, sizeof saved[0]) == 0);
+    ck_assert(memcmp(saved[1], p.PerpendicularFaceX, sizeof saved[1]) == 0);
+    ck_assert(memcmp(saved[2], p.PerpendicularFaceY, sizeof saved[2]) == 0);
+    ck_assert(memcmp(saved[3], p.PerpendicularFaceZ, sizeof saved[3]) == 0);
     ck_assert(p.AreaFacesTotal == total);
+    for (k = 1; k <= 4; k++) { /* finite positions whose areas overflow to +Inf: degenerate */
+        p.X[k] *= 1e200;
+        p.Y[k] *= 1e200;
+        p.Z[k] *= 1e200;
+    }
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_E_BAD_MESH);
+    ck_assert_int_eq(fbf__face_areas(&p), FBF_E_BAD_MESH);
+    for (k = 1; k <= 4; k++) {
+        p.X[k] /= 1e200;
+        p.Y[k] /= 1e200;
+        p.Z[k] /= 1e200;
+    }
     p.Z[3] = INFINITY;
     ck_assert_int_eq(fbf__face_areas(&p), FBF_E_NOT_FINITE);
     p.Z[3] = NAN;
@@ -173,6 +196,33 @@ START_TEST(face_areas_match_vector_A)
     p.X[3] = p.X[2];
     p.Y[3] = p.Y[2]; /* vertex 3 onto vertex 2: the faces through both collapse */
     ck_assert_int_eq(fbf__face_areas(&p), FBF_E_BAD_MESH);
+    fbf_paper_free(&p);
+}
+END_TEST
+
+/* fbf__add_pressure_load with an old acceleration: the new load less the old one (Eq. 4), in
+ * one pass, and exactly nothing when the acceleration does not change. */
+START_TEST(pressure_load_change)
+{
+    const double a[3] = {0.3, -0.2, -9.0}, b[3] = {-0.1, 0.4, -4.0};
+    double B1[14] = {0}, B2[14] = {0}, B3[14] = {0}, B4[14] = {0}, err = 0.0;
+    fbf_paper p;
+    int r;
+    tetrahedron(&p);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
+    fbf__add_pressure_load(&p, a, NULL, 2.0, B1);
+    fbf__add_pressure_load(&p, b, NULL, 2.0, B2);
+    fbf__add_pressure_load(&p, a, b, 2.0, B3);
+    fbf__add_pressure_load(&p, a, a, 2.0, B4);
+    for (r = 1; r <= 12; r++) {
+        err = fmax(err, fabs(B3[r] - (B1[r] - B2[r])));
+        ck_assert(B4[r] == 0.0);
+    }
+    ck_assert_double_le(err, 1e-14);
+    ck_assert(B1[1] != B2[1] || B1[3] != B2[3]); /* the two loads differ */
+    ck_assert(B3[0] == 0.0 && B3[13] == 0.0);    /* nothing outside B[1..3N] */
     fbf_paper_free(&p);
 }
 END_TEST
@@ -219,6 +269,7 @@ Suite *geometry_suite(void)
     tcase_add_test(t, vector_S_rectangle);
     tcase_add_test(t, geometry_rejects_bad_input);
     tcase_add_test(t, face_areas_match_vector_A);
+    tcase_add_test(t, pressure_load_change);
     tcase_add_test(t, vertex_on_no_face_is_bad_mesh);
     tcase_add_test(t, paper_init_out_of_memory);
     suite_add_tcase(s, t);
