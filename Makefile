@@ -34,8 +34,12 @@ LDSAN      :=
 endif
 
 WARN       := -std=c99 -Wall -Wextra -Wpedantic -Werror
+# GCC only: -fno-tree-loop-distribute-patterns. GCC 12.2 (Debian 12's) at -O2 turns a loop that
+# copies a[k] out and then overwrites a[k] into a memset before the memcpy, through pointers it
+# cannot see the origin of (tests/test_geometry.c, copy_before_overwrite); loops stay loops.
+GCC_FIX    := $(if $(shell $(CC) --version 2>/dev/null | grep 'Free Software Foundation'),-fno-tree-loop-distribute-patterns)
 # -fno-math-errno: the library never reads errno, and it lets sqrt loops vectorise.
-CFLAGS_ALL := $(WARN) $(OPT) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
+CFLAGS_ALL := $(WARN) $(OPT) $(GCC_FIX) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
 LIBS       := $(strip $(SPARSE_LIB) -lm)
 
 SRC        := $(wildcard src/*.c)
@@ -101,7 +105,7 @@ test check: deps
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
 
 # Examples use only the public headers (no -Isrc) plus the helpers in examples/common/.
-EX_CFLAGS  := $(WARN) $(OPT) -Iinclude -Iexamples/common $(CFLAGS)
+EX_CFLAGS  := $(WARN) $(OPT) $(GCC_FIX) -Iinclude -Iexamples/common $(CFLAGS)
 $(BUILD)/examples/%: examples/%.c $(EX_COMMON) $(wildcard examples/common/*.h) $(STATIC)
 	@mkdir -p $(dir $@)
 	$(CC) $(EX_CFLAGS) $(LDSAN) -o $@ $< $(EX_COMMON) $(STATIC) $(LIBS)

@@ -227,6 +227,32 @@ START_TEST(pressure_load_change)
 }
 END_TEST
 
+/* A guard on the build flags: GCC 12.2 at -O2 (with loop distribution into memcpy/memset)
+ * compiled this loop, over arrays it cannot see the origin of, into "zero Z, then copy Z", and
+ * the copy got zeros. The Makefile's -fno-tree-loop-distribute-patterns keeps the order. */
+START_TEST(copy_before_overwrite)
+{
+    fbf_paper p;
+    double copy[3][5];
+    int k, wrong = 0;
+    tetrahedron(&p);
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    for (k = 1; k <= 4; k++) {
+        copy[0][k] = p.PerpendicularFaceX[k];
+        copy[1][k] = p.PerpendicularFaceY[k];
+        copy[2][k] = p.PerpendicularFaceZ[k];
+        p.PerpendicularFaceX[k] = 0.0;
+        p.PerpendicularFaceZ[k] = 0.0;
+    }
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    for (k = 1; k <= 4; k++)
+        wrong += copy[0][k] != p.PerpendicularFaceX[k] || copy[1][k] != p.PerpendicularFaceY[k] ||
+                 copy[2][k] != p.PerpendicularFaceZ[k];
+    ck_assert_int_eq(wrong, 0);
+    fbf_paper_free(&p);
+}
+END_TEST
+
 START_TEST(vertex_on_no_face_is_bad_mesh)
 {
     static const double xyz[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 5, 5, 5};
@@ -270,6 +296,7 @@ Suite *geometry_suite(void)
     tcase_add_test(t, geometry_rejects_bad_input);
     tcase_add_test(t, face_areas_match_vector_A);
     tcase_add_test(t, pressure_load_change);
+    tcase_add_test(t, copy_before_overwrite);
     tcase_add_test(t, vertex_on_no_face_is_bad_mesh);
     tcase_add_test(t, paper_init_out_of_memory);
     suite_add_tcase(s, t);
