@@ -321,18 +321,13 @@ static fbf_status check_solve_args(double *const *l, int n, double *const *b, in
     return FBF_OK;
 }
 
-/* L y = b, then L^T x = y, MB right-hand sides per pass, in tiles of r rows. */
-fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *const *b, int m,
-                                            int version)
+/* L y = b, then L^T x = y, MB right-hand sides per pass, in tiles of r rows; the arguments
+ * checked by the caller. FBF_E_NOT_FINITE when a solution overflows. */
+static fbf_status solve_passes(const fbf__dense_kernels *kern, double *const *l, int n,
+                               double *const *b, int m)
 {
-    const fbf__dense_kernels *kern;
-    fbf_status s = check_solve_args(l, n, b, m);
-    int i, k, r;
-
-    if (s != FBF_OK) return s;
-    kern = fbf__dense_kernels_pick(version);
-    if (!kern) return FBF_E_UNSUPPORTED;
-    r = min_int(fbf__dense_solve_rows(kern), R_MAX);
+    const int r = min_int(fbf__dense_solve_rows(kern), R_MAX);
+    int i, k;
     for (k = 0; k < m; k += MB) {
         const int g = min_int(MB, m - k);
         for (i = 1; i <= n; i += r) forward_tile(kern, l, i, min_int(r, n + 1 - i), b + k, g);
@@ -343,6 +338,22 @@ fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *con
         for (i = 1; i <= n; i++)
             if (!fbf__is_finite(b[k][i])) return FBF_E_NOT_FINITE;
     return FBF_OK;
+}
+
+fbf_status fbf__cholesky_solve_many_version(double *const *l, int n, double *const *b, int m,
+                                            int version)
+{
+    const fbf__dense_kernels *kern;
+    fbf_status s = check_solve_args(l, n, b, m);
+    if (s != FBF_OK) return s;
+    kern = fbf__dense_kernels_pick(version);
+    if (!kern) return FBF_E_UNSUPPORTED;
+    return solve_passes(kern, l, n, b, m);
+}
+
+fbf_status fbf__cholesky_solve_factored(double *const *l, int n, double *const *b, int m)
+{
+    return solve_passes(fbf__dense_kernels_pick(0), l, n, b, m);
 }
 
 fbf_status fbf__cholesky_solve_many(double *const *l, int n, double *const *b, int m)

@@ -309,6 +309,7 @@ static fbf_status work_vectors(fbf__system *s)
 }
 
 /* y_d = K_d^-1 y_d for the Dim blocks y[d][1..N] at once (one pass over a shared factor). */
+/* (The factors passed fbf__cholesky_decompose, and fbf__system_solve checked B.) */
 static fbf_status solve_blocks(fbf__system *s, double *const y[3])
 {
     const size_t bytes = (size_t)s->p->NVertex * sizeof(double);
@@ -322,10 +323,10 @@ static fbf_status solve_blocks(fbf__system *s, double *const y[3])
     if ((st = work_vectors(s)) != FBF_OK) return st;
     for (d = 0; d < s->p->Dim; d++) memcpy(s->work[d] + 1, y[d] + 1, bytes);
     if (s->distinct == 1) {
-        st = fbf__cholesky_solve_many(s->K[0], s->p->NVertex, s->work, s->p->Dim);
+        st = fbf__cholesky_solve_factored(s->K[0], s->p->NVertex, s->work, s->p->Dim);
     } else {
         for (d = 0; d < s->p->Dim && st == FBF_OK; d++)
-            st = fbf__cholesky_solve(s->K[d], s->p->NVertex, s->work[d]);
+            st = fbf__cholesky_solve_factored(s->K[d], s->p->NVertex, s->work + d, 1);
     }
     for (d = 0; st == FBF_OK && d < s->p->Dim; d++) memcpy(y[d] + 1, s->work[d] + 1, bytes);
     return st;
@@ -427,8 +428,11 @@ static fbf_status solve_eliminated(fbf__system *s, double *B)
 
 fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta)
 {
-    fbf_status st = rhs_boundary(s, B, delta);
-    if (st != FBF_OK) return st;
+    fbf_status st;
+    int r;
+    for (r = 1; r <= s->p->n; r++)
+        if (!fbf__is_finite(B[r])) return FBF_E_NOT_FINITE;
+    if ((st = rhs_boundary(s, B, delta)) != FBF_OK) return st;
     switch (s->kind) {
     case FBF_SOLVER_DENSE_LU: return fbf_lu_backsubstitute(s->p->A, s->p->n, s->p->indx, B);
     case FBF_SOLVER_SPARSE_LU: return fbf__sparse_lu_solve(s->klu, B + 1);

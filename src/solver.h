@@ -27,6 +27,10 @@ fbf_status fbf__cholesky_solve_many(double *const *l, int n, double *const *b, i
  * and a non-finite b (FBF_E_NOT_FINITE), leaving b as it was; FBF_E_NOT_FINITE also when the
  * solution overflows. The b[k] must be distinct arrays, none a row of l. Each b[k] gets the same
  * operations in the same order as from fbf__cholesky_solve: the results agree bit for bit. */
+/* fbf__cholesky_solve_many without the scans of its arguments, for the hot loop of a linear-mode
+ * step: l must be a factor that fbf__cholesky_decompose returned FBF_OK for, the b[k] finite,
+ * distinct and n, m >= 1. Still FBF_E_NOT_FINITE when a solution overflows. */
+fbf_status fbf__cholesky_solve_factored(double *const *l, int n, double *const *b, int m);
 /* For the tests: the same with the kernel version `version` of fbf__dense_kernels_pick;
  * FBF_E_UNSUPPORTED when this build or CPU lacks it. */
 fbf_status fbf__cholesky_decompose_version(double **a, int n, int version);

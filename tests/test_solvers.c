@@ -63,6 +63,26 @@ START_TEST(rectangle_all_solvers)
 }
 END_TEST
 
+/* A NaN or an infinity in B: every solver refuses it (FBF_E_NOT_FINITE) before solving. */
+START_TEST(rectangle_rejects_non_finite_B)
+{
+    static const double bad[2] = {NAN, INFINITY};
+    int s, k;
+    for (s = 0; s < SOLVERS; s++)
+        for (k = 0; k < 2; k++) {
+            fbf_paper p;
+            paper_rectangle(&p);
+            ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+            ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
+            ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
+            ck_assert_int_eq(fbf_vector_B(&p), FBF_OK);
+            p.B[3] = bad[k];
+            ck_assert_int_eq(fbf_paper_solve(&p, solvers[s], FBF_BC_PENALTY), FBF_E_NOT_FINITE);
+            fbf_paper_free(&p);
+        }
+}
+END_TEST
+
 START_TEST(rectangle_eliminate_is_exact)
 {
     double pen[9], u[9];
@@ -270,6 +290,7 @@ Suite *solvers_suite(void)
     TCase *t = tcase_create("solvers");
     tcase_add_test(t, rectangle_all_solvers);
     tcase_add_test(t, rectangle_eliminate_is_exact);
+    tcase_add_test(t, rectangle_rejects_non_finite_B);
     tcase_add_test(t, sphere_all_solvers);
     tcase_add_test(t, anisotropic_per_axis_all_solvers);
     tcase_add_test(t, nonlinear_all_solvers);
