@@ -191,7 +191,9 @@ FBF_API fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, c
 /* NULL is a no-op. */
 FBF_API void fbf_body_destroy(fbf_body *body);
 
-/* Fixes (axes bits set) or frees (axes = 0) each direction of a vertex. Refactors at next step. */
+/* Fixes (axes bits set) or frees (axes = 0) each direction of a vertex. Refactors at next step.
+ * A newly fixed axis holds the vertex where it is now; a freed axis drops its prescribed
+ * displacement (fbf_body_set_displacement). */
 FBF_API fbf_status fbf_body_fix(fbf_body *body, int vertex, unsigned axes);
 /* Target acceleration of the fluid (gravity), reached over the next fbf_body_step. */
 FBF_API fbf_status fbf_body_set_acceleration(fbf_body *body, const double a[3]);

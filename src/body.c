@@ -226,9 +226,12 @@ fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *err
     b->mode = def->mode;
     b->density = def->density;
     if ((st = build(def, b)) != FBF_OK) {
-        if (st == FBF_E_BAD_MESH)
+        if (st == FBF_E_BAD_MESH && (def->fiber_cutoff > 0.0 || def->cull_concave))
             fbf__message(error, error_size, "fiber_cutoff %g or culling leaves a vertex without "
                          "fibers", def->fiber_cutoff);
+        else if (st == FBF_E_BAD_MESH)
+            fbf__message(error, error_size, "the mesh's vertex areas are degenerate (a triangle "
+                         "or a vertex's area is zero or not representable)");
         else
             fbf__message(error, error_size, "%s while setting up the body", fbf_status_string(st));
         fbf_body_destroy(b);
@@ -283,6 +286,16 @@ static fbf_status fail(fbf_body *b, fbf_status st, const char *what, int value)
 
 static int vertex_ok(const fbf_body *b, int v) { return v >= 0 && v < b->N; }
 
+/* Axis d of vertex v changes between fixed and free. Prescribed displacements count from the rest
+ * position and move in increments from what was applied: a newly fixed axis holds the vertex where
+ * it is now (applied = target = its displacement), a freed axis drops its prescription. */
+static void hold_where_it_is(fbf_body *b, int v, int d, int fixing)
+{
+    const double *now = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+    const double u = fixing ? now[v + 1] - b->rest[d][v + 1] : 0.0;
+    b->applied_shift[3 * v + d] = b->target_shift[3 * v + d] = u;
+}
+
 fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
 {
     int d;
@@ -293,8 +306,11 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
         return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits", (int)axes);
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
-        int want = (axes >> d) & 1u;
-        if (*fixed != want) b->factored = 0; /* the matrix changes: refactor at the next step */
+        const int want = (axes >> d) & 1u;
+        if (*fixed != want) {
+            hold_where_it_is(b, vertex, d, want);
+            b->factored = 0; /* the matrix changes: refactor at the next step */
+        }
         *fixed = want;
     }
     b->error[0] = '\0';

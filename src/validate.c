@@ -3,6 +3,8 @@
 #include "internal.h"
 #include "validate.h"
 
+#include <math.h>
+
 #include <stdlib.h>
 
 typedef struct edge {
@@ -47,15 +49,35 @@ static int compare_points(const void *a, const void *b)
     return p->vertex < q->vertex ? -1 : p->vertex > q->vertex;
 }
 
+/* The extents whose arithmetic stays representable: squared areas go as extent^4 and volumes as
+ * extent^3, so a much larger mesh would overflow and a much smaller one underflow (areas of 0,
+ * inf or NaN, misreported as degenerate triangles). */
+#define MESH_EXTENT_MIN 1e-50
+#define MESH_EXTENT_MAX 1e50
+
 static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size)
 {
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double extent = 0.0;
     int v, c;
     for (v = 0; v < m->vertex_count; v++)
-        for (c = 0; c < 3; c++)
-            if (!fbf__is_finite(m->positions[3 * v + c])) {
+        for (c = 0; c < 3; c++) {
+            const double x = m->positions[3 * v + c];
+            if (!fbf__is_finite(x)) {
                 fbf__message(err, size, "vertex %d: coordinate %d is not finite", v, c);
                 return FBF_E_NOT_FINITE;
             }
+            lo[c] = x < lo[c] ? x : lo[c];
+            hi[c] = x > hi[c] ? x : hi[c];
+        }
+    for (c = 0; c < 3 && m->vertex_count > 0; c++)
+        extent = hi[c] - lo[c] > extent ? hi[c] - lo[c] : extent;
+    if (m->vertex_count > 0 && !(extent >= MESH_EXTENT_MIN && extent <= MESH_EXTENT_MAX)) {
+        fbf__message(err, size, "mesh: extent %g is out of range %g .. %g (scale the mesh: its "
+                     "areas and volume would not be representable)", extent, MESH_EXTENT_MIN,
+                     MESH_EXTENT_MAX);
+        return FBF_E_BAD_MESH;
+    }
     return FBF_OK;
 }
 

@@ -190,6 +190,55 @@ START_TEST(prescribed_displacement_moves_support)
 }
 END_TEST
 
+/* Fixing and freeing an axis: a freed axis drops its prescribed displacement (the body moves as
+ * if it had never been prescribed), a newly fixed one holds the vertex where it is, and a later
+ * target counts from the rest position again. Both boundary conditions. */
+START_TEST(refixed_vertex_counts_from_rest)
+{
+    const double d1[3] = {0.1, 0.0, 0.0}, d2[3] = {0.2, 0.0, 0.0};
+    double pos[3 * 162], twin_pos[3 * 162], held[3];
+    fbf_mesh m;
+    int bc, v = 0, i, k;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    for (i = 1; i < m.vertex_count; i++) /* a vertex near the equator, far from the cap */
+        if (fabs(m.positions[3 * i + 2]) < fabs(m.positions[3 * v + 2])) v = i;
+    for (bc = 0; bc < 2; bc++) {
+        fbf_body_def def = test_sphere_def(&m, FBF_MODE_LINEAR);
+        fbf_body *b = NULL, *twin = NULL;
+        def.bc = bc ? FBF_BC_ELIMINATE : FBF_BC_PENALTY;
+        ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+        ck_assert_int_eq(fbf_body_create(&def, &twin), FBF_OK);
+        ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+        ck_assert_int_eq(test_fix_z_at_least(twin, &m, 0.8 - 1e-9), FBF_OK);
+        ck_assert_int_eq(fbf_body_fix(b, v, FBF_AXIS_ALL), FBF_OK);
+        ck_assert_int_eq(fbf_body_set_displacement(b, v, d1), FBF_OK);
+        ck_assert_int_eq(fbf_body_fix(b, v, 0), FBF_OK); /* freed: d1 is dropped */
+        gravity(b, -1.0);
+        gravity(twin, -1.0);
+        ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+        ck_assert_int_eq(fbf_body_step(twin, 1), FBF_OK);
+        fbf_body_get_positions(b, pos);
+        fbf_body_get_positions(twin, twin_pos);
+        ck_assert_double_le(max_abs_diff(pos, twin_pos, 3 * m.vertex_count), 1e-12);
+        ck_assert_double_gt(fabs(pos[3 * v + 2] - m.positions[3 * v + 2]), 1e-3); /* it sagged */
+        memcpy(held, pos + 3 * v, sizeof held);
+        ck_assert_int_eq(fbf_body_fix(b, v, FBF_AXIS_ALL), FBF_OK); /* held where it is */
+        gravity(b, -2.0);
+        ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+        fbf_body_get_positions(b, pos);
+        for (k = 0; k < 3; k++) ck_assert_double_eq_tol(pos[3 * v + k], held[k], 1e-6);
+        ck_assert_int_eq(fbf_body_set_displacement(b, v, d2), FBF_OK); /* from the rest position */
+        ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+        fbf_body_get_positions(b, pos);
+        for (k = 0; k < 3; k++)
+            ck_assert_double_eq_tol(pos[3 * v + k], m.positions[3 * v + k] + d2[k], 1e-6);
+        fbf_body_destroy(b);
+        fbf_body_destroy(twin);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(reset_and_read_outs)
 {
     double pos[3 * 162], disp[3 * 162], area[3 * 162], total = 0.0, surface = 0.0;
@@ -271,6 +320,7 @@ Suite *body_suite(void)
     Suite *s = suite_create("body");
     TCase *t = tcase_create("body");
     tcase_add_test(t, sphere_api_matches_paper_layer);
+    tcase_add_test(t, refixed_vertex_counts_from_rest);
     tcase_add_test(t, one_step_of_ten_equals_ten_steps_of_one);
     tcase_add_test(t, linear_mode_factors_once);
     tcase_add_test(t, decompression_returns_near_rest);

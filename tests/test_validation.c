@@ -335,6 +335,24 @@ START_TEST(non_finite_coordinates)
 }
 END_TEST
 
+/* A mesh whose extent would overflow or underflow the areas and the volume: refused with the
+ * extent named, not as a zero-area triangle; the range's ends are accepted. */
+START_TEST(mesh_extent_out_of_range)
+{
+    static const double scales[6] = {1e150, 1e-120, 1e60, 1e-60, 0.5e50, 1e-50};
+    test_mesh t;
+    fbf_body_def def;
+    int s, k;
+    for (s = 0; s < 6; s++) {
+        octahedron(&t); /* extent 2 */
+        def = def_of(&t);
+        for (k = 0; k < 3 * t.nv; k++) t.pos[k] *= scales[s];
+        if (s < 4) expect_create_fails(&def, FBF_E_BAD_MESH, "extent", NO_NUMBER);
+        else expect_creates(&def);
+    }
+}
+END_TEST
+
 /* A closed tetrahedron A B C D whose edge AB is split by its midpoint M on one side only, closed
  * by the flat triangle 5 = (B, A, M). With M moved off the line AB the mesh is valid. */
 static void split_tetrahedron(test_mesh *t, int flat)
@@ -885,6 +903,7 @@ Suite *validation_suite(void)
     tcase_add_test(c, error_buffer_sizes);
     tcase_add_test(m, triangle_index_out_of_range);
     tcase_add_test(m, non_finite_coordinates);
+    tcase_add_test(m, mesh_extent_out_of_range);
     tcase_add_test(m, zero_area_triangle);
     tcase_add_test(m, triangle_repeats_a_vertex);
     tcase_add_test(m, repeated_triangle);
