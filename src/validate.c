@@ -55,23 +55,34 @@ static int compare_points(const void *a, const void *b)
 #define MESH_EXTENT_MIN 1e-50
 #define MESH_EXTENT_MAX 1e50
 
-static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size)
+/* The largest side of the bounding box of finite positions (0 without vertices). */
+static double mesh_extent(const fbf__mesh_view *m)
 {
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     double extent = 0.0;
     int v, c;
-    for (v = 0; v < m->vertex_count; v++)
-        for (c = 0; c < 3; c++) {
+    for (c = 0; c < 3 && m->vertex_count > 0; c++) {
+        double lo = m->positions[c], hi = lo;
+        for (v = 1; v < m->vertex_count; v++) {
             const double x = m->positions[3 * v + c];
-            if (!fbf__is_finite(x)) {
+            lo = x < lo ? x : lo;
+            hi = x > hi ? x : hi;
+        }
+        extent = hi - lo > extent ? hi - lo : extent;
+    }
+    return extent;
+}
+
+static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size)
+{
+    double extent;
+    int v, c;
+    for (v = 0; v < m->vertex_count; v++)
+        for (c = 0; c < 3; c++)
+            if (!fbf__is_finite(m->positions[3 * v + c])) {
                 fbf__message(err, size, "vertex %d: coordinate %d is not finite", v, c);
                 return FBF_E_NOT_FINITE;
             }
-            lo[c] = x < lo[c] ? x : lo[c];
-            hi[c] = x > hi[c] ? x : hi[c];
-        }
-    for (c = 0; c < 3 && m->vertex_count > 0; c++)
-        extent = hi[c] - lo[c] > extent ? hi[c] - lo[c] : extent;
+    extent = mesh_extent(m);
     if (m->vertex_count > 0 && !(extent >= MESH_EXTENT_MIN && extent <= MESH_EXTENT_MAX)) {
         fbf__message(err, size, "mesh: extent %g is out of range %g .. %g (scale the mesh: its "
                      "areas and volume would not be representable)", extent, MESH_EXTENT_MIN,
@@ -196,6 +207,30 @@ static fbf_status check_edges(const fbf__mesh_view *m, const fbf_allocator *a, c
     return st;
 }
 
+/* Two vertices closer than NEAR x the extent (in every coordinate) make the fibers between them
+ * so stiff that the system is numerically singular. p is sorted by x, so only the run of points
+ * within that distance in x is compared with each one. */
+#define NEAR 1e-10
+
+static fbf_status check_distinct(const point *p, int count, double extent, char *err,
+                                 size_t size)
+{
+    const double tol = NEAR * extent;
+    int k, j;
+    for (k = 0; k < count; k++)
+        for (j = k + 1; j < count && p[j].x - p[k].x <= tol; j++) {
+            if (fabs(p[j].y - p[k].y) > tol || fabs(p[j].z - p[k].z) > tol) continue;
+            if (p[j].x == p[k].x && p[j].y == p[k].y && p[j].z == p[k].z)
+                fbf__message(err, size, "vertices %d and %d: at the same position", p[k].vertex,
+                             p[j].vertex);
+            else
+                fbf__message(err, size, "vertices %d and %d: closer than %g of the mesh's extent "
+                             "(merge them)", p[k].vertex, p[j].vertex, NEAR);
+            return FBF_E_BAD_MESH;
+        }
+    return FBF_OK;
+}
+
 static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_allocator *a,
                                           char *err, size_t size)
 {
@@ -221,12 +256,7 @@ static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_all
         p[k].vertex = k;
     }
     qsort(p, (size_t)m->vertex_count, sizeof *p, compare_points);
-    for (k = 1; k < m->vertex_count && st == FBF_OK; k++)
-        if (p[k].x == p[k - 1].x && p[k].y == p[k - 1].y && p[k].z == p[k - 1].z) {
-            fbf__message(err, size, "vertices %d and %d: at the same position", p[k - 1].vertex,
-                         p[k].vertex);
-            st = FBF_E_BAD_MESH;
-        }
+    if (st == FBF_OK) st = check_distinct(p, m->vertex_count, mesh_extent(m), err, size);
     fbf__free(a, p);
     fbf__free(a, used);
     return st;

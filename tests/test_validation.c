@@ -521,6 +521,11 @@ START_TEST(two_vertices_at_one_place)
     def = def_of(&t);
     expect_create_fails(&def, FBF_E_BAD_MESH, "vertices 0 and 7", NO_NUMBER);
     expect_create_fails(&def, FBF_E_BAD_MESH, "same position", NO_NUMBER);
+    t.pos[3 * 7] += 1e-11; /* 1e-11 apart, extent 4: closer than 1e-10 of it */
+    expect_create_fails(&def, FBF_E_BAD_MESH, "vertices 0 and 7", NO_NUMBER);
+    expect_create_fails(&def, FBF_E_BAD_MESH, "closer than", NO_NUMBER);
+    t.pos[3 * 7] += 1e-6; /* 1e-6 apart: distinct */
+    expect_creates(&def);
     t.pos[3 * 7] += 0.5; /* control: B moved apart at that vertex: valid */
     expect_creates(&def);
 }
