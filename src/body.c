@@ -294,6 +294,7 @@ static void hold_where_it_is(fbf_body *b, int v, int d, int fixing)
     const double *now = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
     const double u = fixing ? now[v + 1] - b->rest[d][v + 1] : 0.0;
     b->applied_shift[3 * v + d] = b->target_shift[3 * v + d] = u;
+    if (u != 0.0) b->shifts_set = 1;
 }
 
 fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
@@ -340,6 +341,7 @@ fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
     if (!f) return fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex", vertex);
     if (!finite3(f)) return fail(b, FBF_E_NOT_FINITE, "force not finite on vertex", vertex);
     memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
+    if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->forces_set = 1;
     b->error[0] = '\0';
     return FBF_OK;
 }
@@ -357,6 +359,7 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
             return fail(b, FBF_E_INVALID_ARGUMENT,
                         "prescribed displacement on an axis that is not fixed, vertex", vertex);
     memcpy(b->target_shift + 3 * vertex, d, 3 * sizeof *d);
+    if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) b->shifts_set = 1;
     b->error[0] = '\0';
     return FBF_OK;
 }

@@ -29,6 +29,8 @@ struct fbf_body {
     double *target_shift;   /* 0-based 3N: prescribed displacement of fixed axes to reach */
     double *applied_shift;  /* 0-based 3N: prescribed displacement applied so far */
     double target_accel[3], applied_accel[3];
+    int forces_set;         /* a force target was ever nonzero (else the force arrays stay 0) */
+    int shifts_set;         /* a prescribed displacement was ever nonzero (else they stay 0) */
     double pressure;        /* accumulated P */
     int factored;           /* linear mode: sys holds the factors of the rest-shape matrix */
     fbf__system sys;

@@ -52,15 +52,31 @@ static fbf_status factor_rest_shape(fbf_body *b)
 
 /* B of one increment, fraction f of what remains of each load, on the current geometry:
  * dF + (p(a_new) - p(a_old)) S_i (Eq. 4). Moving supports are the solver's (src/solve.c). */
+/* out[i] = f (target[3i] - applied[3i]) for i < n: one axis of the 3-vectors per vertex
+ * (restrict: the arrays are distinct, so the loop need not reload). */
+static void gap(double *restrict out, const double *restrict target,
+                const double *restrict applied, double f, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) out[i] = f * (target[3 * i] - applied[3 * i]);
+}
+
+/* applied[k] += f (target[k] - applied[k]) for k < n. */
+static void move_toward(double *restrict applied, const double *restrict target, double f,
+                        size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; k++) applied[k] += f * (target[k] - applied[k]);
+}
+
 static void increment_rhs(fbf_body *b, double f, double accel_new[3])
 {
     fbf_paper *p = &b->p;
     const int N = b->N;
     double *force[3] = {p->ForceX, p->ForceY, p->ForceZ};
-    int i, d;
-    for (i = 0; i < N; i++)
-        for (d = 0; d < 3; d++)
-            force[d][i + 1] = f * (b->target_force[3 * i + d] - b->applied_force[3 * i + d]);
+    int d;
+    for (d = 0; d < 3 && b->forces_set; d++)
+        gap(force[d] + 1, b->target_force + d, b->applied_force + d, f, N);
     p->gd = 0.0;
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
     for (d = 0; d < 3; d++)
@@ -71,21 +87,15 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */
 static void shift_increment(fbf_body *b, double f)
 {
-    int i, d;
-    for (i = 1; i <= b->N; i++)
-        for (d = 0; d < 3; d++) {
-            const int k = 3 * (i - 1) + d;
-            b->delta[i + d * b->N] = f * (b->target_shift[k] - b->applied_shift[k]);
-        }
+    int d;
+    for (d = 0; d < 3 && b->shifts_set; d++)
+        gap(b->delta + 1 + d * b->N, b->target_shift + d, b->applied_shift + d, f, b->N);
 }
 
 static void advance_loads(fbf_body *b, double f, const double accel_new[3])
 {
-    size_t k;
-    for (k = 0; k < 3 * (size_t)b->N; k++) {
-        b->applied_force[k] += f * (b->target_force[k] - b->applied_force[k]);
-        b->applied_shift[k] += f * (b->target_shift[k] - b->applied_shift[k]);
-    }
+    if (b->forces_set) move_toward(b->applied_force, b->target_force, f, 3 * (size_t)b->N);
+    if (b->shifts_set) move_toward(b->applied_shift, b->target_shift, f, 3 * (size_t)b->N);
     memcpy(b->applied_accel, accel_new, sizeof b->applied_accel);
 }
 
@@ -103,7 +113,7 @@ static fbf_status solve_increment(fbf_body *b, double f)
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
     shift_increment(b, f);
-    st = fbf__system_solve(&b->sys, p->B, b->delta);
+    st = fbf__system_solve(&b->sys, p->B, b->shifts_set ? b->delta : NULL);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
     if (st == FBF_OK) {

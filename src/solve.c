@@ -285,12 +285,15 @@ static fbf_status factor_sparse_lu(fbf__system *s)
     return st;
 }
 
+/* x[1..N] . y[1..N] in 8 partial sums: no chain of N dependent additions. */
 static double dot(const double *x, const double *y, int N)
 {
-    double s = 0.0;
-    int i;
-    for (i = 1; i <= N; i++) s += x[i] * y[i];
-    return s;
+    double s[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int i, t;
+    for (i = 1; i + 8 <= N + 1; i += 8)
+        for (t = 0; t < 8; t++) s[t] += x[i + t] * y[i + t];
+    for (; i <= N; i++) s[0] += x[i] * y[i];
+    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
 }
 
 /* Three work vectors whose element 1 is 64-byte aligned, like the rows of fbf_matrix_alloc:
