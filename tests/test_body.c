@@ -239,6 +239,36 @@ START_TEST(refixed_vertex_counts_from_rest)
 }
 END_TEST
 
+/* A force alone (no gravity) moves its vertex along it, and moves it twice as far at twice the
+ * force (linear mode); a zero force afterwards brings it back. */
+START_TEST(force_moves_its_vertex)
+{
+    const double f1[3] = {0.5, 0.0, 0.0}, f2[3] = {1.0, 0.0, 0.0}, none[3] = {0.0, 0.0, 0.0};
+    double pos[3 * 162], u1, u2;
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    int v = 0, i;
+    for (i = 1; i < m.vertex_count; i++) /* the vertex furthest along +x */
+        if (m.positions[3 * i] > m.positions[3 * v]) v = i;
+    ck_assert_int_eq(fbf_body_set_force(b, v, f1), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    u1 = pos[3 * v] - m.positions[3 * v];
+    ck_assert_double_gt(u1, 1e-4);
+    ck_assert_int_eq(fbf_body_set_force(b, v, f2), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    u2 = pos[3 * v] - m.positions[3 * v];
+    ck_assert_double_eq_tol(u2, 2.0 * u1, 0.05 * u1); /* linear to first order */
+    ck_assert_int_eq(fbf_body_set_force(b, v, none), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_positions(b, pos);
+    ck_assert_double_le(fabs(pos[3 * v] - m.positions[3 * v]), 0.05 * u1);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(reset_and_read_outs)
 {
     double pos[3 * 162], disp[3 * 162], area[3 * 162], total = 0.0, surface = 0.0;
@@ -321,6 +351,7 @@ Suite *body_suite(void)
     TCase *t = tcase_create("body");
     tcase_add_test(t, sphere_api_matches_paper_layer);
     tcase_add_test(t, refixed_vertex_counts_from_rest);
+    tcase_add_test(t, force_moves_its_vertex);
     tcase_add_test(t, one_step_of_ten_equals_ten_steps_of_one);
     tcase_add_test(t, linear_mode_factors_once);
     tcase_add_test(t, decompression_returns_near_rest);
