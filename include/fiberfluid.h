@@ -200,7 +200,9 @@ FBF_API fbf_status fbf_body_set_acceleration(fbf_body *body, const double a[3]);
 /* Target contact force on a vertex, reached over the next fbf_body_step. */
 FBF_API fbf_status fbf_body_set_force(fbf_body *body, int vertex, const double f[3]);
 /* Target displacement (from the rest position) of a vertex's fixed axes: a moving support,
- * reached over the next fbf_body_step. Components on axes that are not fixed must be 0. */
+ * reached over the next fbf_body_step. Components on axes that are not fixed must be 0. All three
+ * are set: to keep a held axis where it is, pass its current displacement
+ * (fbf_body_get_displacements). */
 FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const double d[3]);
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
  * (>= 1), each one solved on the current shape (NOTES.md, "Loading in steps"). */

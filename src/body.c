@@ -380,6 +380,8 @@ fbf_status fbf_body_reset(fbf_body *b)
     memset(b->applied_shift, 0, n3 * sizeof(double));
     memset(b->target_accel, 0, sizeof b->target_accel);
     memset(b->applied_accel, 0, sizeof b->applied_accel);
+    /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
+     * delta, and the steps only skip those loops while nothing was ever set */
     b->pressure = 0.0;
     b->error[0] = '\0';
     return fbf__body_geometry(b); /* the rest shape passed it at create */
@@ -462,10 +464,13 @@ double fbf_body_volume(const fbf_body *b)
     double v = 0.0;
     int k;
     if (!b) return NAN;
-    for (k = 1; k <= b->p.NFaces; k++) { /* divergence theorem: V = sum_k s_a . A_k / 3 */
+    /* divergence theorem: V = sum_k (s_a - s_1) . A_k / 3 (the A_k of a closed surface sum to
+     * 0, so any origin gives V; vertex 1 keeps the products small far from the origin) */
+    for (k = 1; k <= b->p.NFaces; k++) {
         int a = b->p.V[1][k];
-        v += b->p.X[a] * b->p.PerpendicularFaceX[k] + b->p.Y[a] * b->p.PerpendicularFaceY[k] +
-             b->p.Z[a] * b->p.PerpendicularFaceZ[k];
+        v += (b->p.X[a] - b->p.X[1]) * b->p.PerpendicularFaceX[k] +
+             (b->p.Y[a] - b->p.Y[1]) * b->p.PerpendicularFaceY[k] +
+             (b->p.Z[a] - b->p.Z[1]) * b->p.PerpendicularFaceZ[k];
     }
     return v / 3.0;
 }

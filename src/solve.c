@@ -431,11 +431,11 @@ static fbf_status solve_eliminated(fbf__system *s, double *B)
 
 fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta)
 {
-    fbf_status st;
+    fbf_status st = rhs_boundary(s, B, delta);
     int r;
-    for (r = 1; r <= s->p->n; r++)
+    if (st != FBF_OK) return st;
+    for (r = 1; r <= s->p->n; r++) /* with the boundary terms (a huge prescribed displacement) */
         if (!fbf__is_finite(B[r])) return FBF_E_NOT_FINITE;
-    if ((st = rhs_boundary(s, B, delta)) != FBF_OK) return st;
     switch (s->kind) {
     case FBF_SOLVER_DENSE_LU: return fbf_lu_backsubstitute(s->p->A, s->p->n, s->p->indx, B);
     case FBF_SOLVER_SPARSE_LU: return fbf__sparse_lu_solve(s->klu, B + 1);

@@ -262,14 +262,21 @@ static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_all
     return st;
 }
 
+/* The sum of the tetrahedra (o, a, b, c) with o = vertex 0: a closed surface encloses the same
+ * volume from any o, and one on the mesh keeps the products small for a mesh far from the
+ * origin (world coordinates), where a . (b x c) would cancel catastrophically. */
 double fbf__mesh_volume(const fbf__mesh_view *m)
 {
+    const double *o = m->positions;
     double v = 0.0;
-    int t;
+    int t, k;
     for (t = 0; t < m->triangle_count; t++) {
-        const double *a = m->positions + 3 * m->triangles[3 * t];
-        const double *b = m->positions + 3 * m->triangles[3 * t + 1];
-        const double *c = m->positions + 3 * m->triangles[3 * t + 2];
+        double a[3], b[3], c[3];
+        for (k = 0; k < 3; k++) {
+            a[k] = m->positions[3 * m->triangles[3 * t] + k] - o[k];
+            b[k] = m->positions[3 * m->triangles[3 * t + 1] + k] - o[k];
+            c[k] = m->positions[3 * m->triangles[3 * t + 2] + k] - o[k];
+        }
         v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
              a[2] * (b[0] * c[1] - b[1] * c[0]);
     }

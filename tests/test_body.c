@@ -4,6 +4,7 @@
 #include "suites.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* The paper's sphere as a body (cap z >= 0.8 fixed). */
@@ -269,6 +270,43 @@ START_TEST(force_moves_its_vertex)
 }
 END_TEST
 
+/* The same sphere moved 1e6 and 1e8 away from the origin (world coordinates): it is accepted,
+ * encloses the same volume, and sags the same under gravity. */
+START_TEST(far_from_origin_same_as_at_origin)
+{
+    static const double offsets[2] = {1e6, 1e8};
+    double u0[3 * 162], u[3 * 162], v0, scale = 0.0;
+    fbf_mesh m;
+    fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
+    int t, k;
+    gravity(b, -1.0);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(b, u0), FBF_OK);
+    v0 = fbf_body_volume(b);
+    for (k = 0; k < 3 * m.vertex_count; k++) scale = fmax(scale, fabs(u0[k]));
+    fbf_body_destroy(b);
+    for (t = 0; t < 2; t++) {
+        fbf_mesh far = m;
+        fbf_body_def def;
+        double *xyz = malloc(3 * (size_t)m.vertex_count * sizeof *xyz);
+        ck_assert_ptr_nonnull(xyz);
+        for (k = 0; k < 3 * m.vertex_count; k++) xyz[k] = m.positions[k] + offsets[t];
+        far.positions = xyz;
+        def = test_sphere_def(&far, FBF_MODE_LINEAR);
+        ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+        ck_assert_int_eq(test_fix_z_at_least(b, &far, offsets[t] + 0.8 - 1e-9), FBF_OK);
+        gravity(b, -1.0);
+        ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+        ck_assert_double_le(max_abs_diff(u, u0, 3 * m.vertex_count), 1e-6 * scale * offsets[t] / 1e6);
+        ck_assert_double_eq_tol(fbf_body_volume(b), v0, 1e-6 * v0 * offsets[t] / 1e6);
+        fbf_body_destroy(b);
+        free(xyz);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(reset_and_read_outs)
 {
     double pos[3 * 162], disp[3 * 162], area[3 * 162], total = 0.0, surface = 0.0;
@@ -352,6 +390,7 @@ Suite *body_suite(void)
     tcase_add_test(t, sphere_api_matches_paper_layer);
     tcase_add_test(t, refixed_vertex_counts_from_rest);
     tcase_add_test(t, force_moves_its_vertex);
+    tcase_add_test(t, far_from_origin_same_as_at_origin);
     tcase_add_test(t, one_step_of_ten_equals_ten_steps_of_one);
     tcase_add_test(t, linear_mode_factors_once);
     tcase_add_test(t, decompression_returns_near_rest);
