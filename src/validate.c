@@ -72,9 +72,9 @@ static double mesh_extent(const fbf__mesh_view *m)
     return extent;
 }
 
-static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size)
+static fbf_status check_vertices(const fbf__mesh_view *m, double extent, char *err,
+                                 size_t size)
 {
-    double extent;
     int v, c;
     for (v = 0; v < m->vertex_count; v++)
         for (c = 0; c < 3; c++)
@@ -82,7 +82,6 @@ static fbf_status check_vertices(const fbf__mesh_view *m, char *err, size_t size
                 fbf__message(err, size, "vertex %d: coordinate %d is not finite", v, c);
                 return FBF_E_NOT_FINITE;
             }
-    extent = mesh_extent(m);
     if (m->vertex_count > 0 && !(extent >= MESH_EXTENT_MIN && extent <= MESH_EXTENT_MAX)) {
         fbf__message(err, size, "mesh: extent %g is out of range %g .. %g (scale the mesh: its "
                      "areas and volume would not be representable)", extent, MESH_EXTENT_MIN,
@@ -231,8 +230,8 @@ static fbf_status check_distinct(const point *p, int count, double extent, char 
     return FBF_OK;
 }
 
-static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_allocator *a,
-                                          char *err, size_t size)
+static fbf_status check_used_and_distinct(const fbf__mesh_view *m, double extent,
+                                          const fbf_allocator *a, char *err, size_t size)
 {
     point *p = fbf__calloc(a, (size_t)m->vertex_count, sizeof *p);
     int *used = fbf__calloc(a, (size_t)m->vertex_count, sizeof *used);
@@ -256,7 +255,7 @@ static fbf_status check_used_and_distinct(const fbf__mesh_view *m, const fbf_all
         p[k].vertex = k;
     }
     qsort(p, (size_t)m->vertex_count, sizeof *p, compare_points);
-    if (st == FBF_OK) st = check_distinct(p, m->vertex_count, mesh_extent(m), err, size);
+    if (st == FBF_OK) st = check_distinct(p, m->vertex_count, extent, err, size);
     fbf__free(a, p);
     fbf__free(a, used);
     return st;
@@ -286,12 +285,13 @@ double fbf__mesh_volume(const fbf__mesh_view *m)
 fbf_status fbf__validate_mesh(const fbf__mesh_view *m, const fbf_allocator *a, char *err,
                               size_t size)
 {
+    const double extent = mesh_extent(m); /* used once the positions are known finite */
     fbf_status st;
-    if ((st = check_vertices(m, err, size)) != FBF_OK) return st;
+    if ((st = check_vertices(m, extent, err, size)) != FBF_OK) return st;
     if ((st = check_triangles(m, err, size)) != FBF_OK) return st;
     if ((st = check_repeated_triangles(m, a, err, size)) != FBF_OK) return st;
     if ((st = check_edges(m, a, err, size)) != FBF_OK) return st;
-    if ((st = check_used_and_distinct(m, a, err, size)) != FBF_OK) return st;
+    if ((st = check_used_and_distinct(m, extent, a, err, size)) != FBF_OK) return st;
     if (!(fbf__mesh_volume(m) > 0.0)) {
         fbf__message(err, size, "mesh: enclosed volume %g is not positive (triangles must run "
                      "counter-clockwise seen from outside)", fbf__mesh_volume(m));

@@ -34,15 +34,21 @@ static double max_diff(const double *x, const double *y, int n)
     return m;
 }
 
+/* The rectangle with its geometry and B, ready for fbf_paper_solve. */
+static void rectangle_ready(fbf_paper *p)
+{
+    paper_rectangle(p);
+    ck_assert_int_eq(fbf_vector_A(p), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_B(p), FBF_OK);
+}
+
 /* The rectangle through fbf_paper_solve; u[0..8] receives B[1..9]. */
 static void rectangle(fbf_solver solver, fbf_bc bc, double u[9])
 {
     fbf_paper p;
-    paper_rectangle(&p);
-    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
-    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
-    ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
-    ck_assert_int_eq(fbf_vector_B(&p), FBF_OK);
+    rectangle_ready(&p);
     ck_assert_int_eq(fbf_paper_solve(&p, solver, bc), FBF_OK);
     memcpy(u, p.B + 1, 9 * sizeof *u);
     fbf_paper_free(&p);
@@ -71,11 +77,7 @@ START_TEST(rectangle_rejects_non_finite_B)
     for (s = 0; s < SOLVERS; s++)
         for (k = 0; k < 2; k++) {
             fbf_paper p;
-            paper_rectangle(&p);
-            ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
-            ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
-            ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
-            ck_assert_int_eq(fbf_vector_B(&p), FBF_OK);
+            rectangle_ready(&p);
             p.B[3] = bad[k];
             ck_assert_int_eq(fbf_paper_solve(&p, solvers[s], FBF_BC_PENALTY), FBF_E_NOT_FINITE);
             fbf_paper_free(&p);
