@@ -245,12 +245,6 @@ enum { MB = FBF__SOLVE_G, R_MAX = 8 };
 
 static int min_int(int x, int y) { return x < y ? x : y; }
 
-/* The pairwise sum of 8 partial sums. */
-static double sum8(const double *s)
-{
-    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-}
-
 /* The end of the full blocks of 8 columns left of column i0: 1 + 8 floor((i0 - 1) / 8). */
 static int full_blocks_end(int i0) { return 1 + (i0 - 1) / 8 * 8; }
 
@@ -272,7 +266,7 @@ static void forward_tile(const fbf__dense_kernels *k, double *const *l, int i0, 
     for (q = 0; q < nr; q++) {
         const int i = i0 + q;
         for (v = 0; v < g; v++) {
-            double dot = sum8(acc + 8 * (MB * q + v));
+            double dot = fbf__sum8(acc + 8 * (MB * q + v));
             for (j = jf; j < i; j++) dot += rows[q][j] * x[v][j];
             x[v][i] = (x[v][i] - dot) / rows[q][i];
         }

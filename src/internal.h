@@ -23,6 +23,12 @@ void fbf__free(const fbf_allocator *a, void *ptr);
 #endif
 void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_LIKE;
 
+/* The pairwise sum of 8 partial sums s[0..7]. */
+double fbf__sum8(const double *s);
+/* x[j] * y[j] summed over j in [j0, j1) in 8 partial sums (j0 + 8b + t into sum t, the rest into
+ * sum 0), added pairwise: vectorisable, and no chain of dependent additions. */
+double fbf__dot(const double *x, const double *y, int j0, int j1);
+
 /* Inline: the hot loops of a step check thousands of values. */
 static inline int fbf__is_finite(double x) { return isfinite(x) != 0; }
 

@@ -736,19 +736,6 @@ void fbf__dense_axpys(const fbf__dense_kernels *k, const double *const *r, int n
     k->axpys(r, nr, x, j0, j1, g, y);
 }
 
-/* sum of r[j] * x[j] over j in [j0, j1), with 8 partial sums so that the loop vectorises. */
-static double dot(const double *r, const double *x, int j0, int j1)
-{
-    double s[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    int j, t;
-    for (j = j0; j + 8 <= j1; j += 8) {
-        LU_UNROLL
-        for (t = 0; t < 8; t++) s[t] += r[j + t] * x[j + t];
-    }
-    for (; j < j1; j++) s[0] += r[j] * x[j];
-    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-}
-
 /* Arguments of fbf_lu_backsubstitute: rows present, indx[i] in [i, n], nonzero diagonal of U,
  * finite b. */
 static fbf_status check_solve_args(double *const *a, int n, const int *indx, const double *b)
@@ -776,8 +763,8 @@ fbf_status fbf_lu_backsubstitute(double *const *a, int n, const int *indx, doubl
         b[i] = b[indx[i]];
         b[indx[i]] = t;
     }
-    for (i = 2; i <= n; i++) b[i] -= dot(a[i], b, 1, i);
-    for (i = n; i >= 1; i--) b[i] = (b[i] - dot(a[i], b, i + 1, n + 1)) / a[i][i];
+    for (i = 2; i <= n; i++) b[i] -= fbf__dot(a[i], b, 1, i);
+    for (i = n; i >= 1; i--) b[i] = (b[i] - fbf__dot(a[i], b, i + 1, n + 1)) / a[i][i];
     for (i = 1; i <= n; i++)
         if (!fbf__is_finite(b[i])) return FBF_E_NOT_FINITE;
     return FBF_OK;

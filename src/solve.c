@@ -285,17 +285,6 @@ static fbf_status factor_sparse_lu(fbf__system *s)
     return st;
 }
 
-/* x[1..N] . y[1..N] in 8 partial sums: no chain of N dependent additions. */
-static double dot(const double *x, const double *y, int N)
-{
-    double s[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    int i, t;
-    for (i = 1; i + 8 <= N + 1; i += 8)
-        for (t = 0; t < 8; t++) s[t] += x[i + t] * y[i + t];
-    for (; i <= N; i++) s[0] += x[i] * y[i];
-    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-}
-
 /* Three work vectors whose element 1 is 64-byte aligned, like the rows of fbf_matrix_alloc:
  * the dense solves run about 1.5x faster on aligned vectors than on B's 8-byte offset blocks. */
 static fbf_status work_vectors(fbf__system *s)
@@ -345,7 +334,7 @@ static fbf_status pressure_response(fbf__system *s)
         memcpy(s->Z[d], s->S[d], ((size_t)s->p->NVertex + 1) * sizeof(double));
     if ((st = solve_blocks(s, z)) != FBF_OK) return st;
     s->SZ = 0.0;
-    for (d = 0; d < s->p->Dim; d++) s->SZ += dot(s->S[d], s->Z[d], s->p->NVertex);
+    for (d = 0; d < s->p->Dim; d++) s->SZ += fbf__dot(s->S[d], s->Z[d], 1, s->p->NVertex + 1);
     return s->SZ > 0.0 ? FBF_OK : FBF_E_SINGULAR; /* S = 0: no volume to keep */
 }
 
@@ -421,7 +410,7 @@ static fbf_status solve_eliminated(fbf__system *s, double *B)
     fbf_status st = solve_blocks(s, y);
     int d, i;
     if (st != FBF_OK) return st;
-    for (d = 0; d < D; d++) num -= dot(s->S[d], B + d * N, N);
+    for (d = 0; d < D; d++) num -= fbf__dot(s->S[d], B + d * N, 1, N + 1);
     P = num / s->SZ;
     for (d = 0; d < D; d++)
         for (i = 1; i <= N; i++) B[i + d * N] += P * s->Z[d][i];

@@ -298,7 +298,8 @@ START_TEST(far_from_origin_same_as_at_origin)
         gravity(b, -1.0);
         ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
         ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
-        ck_assert_double_le(max_abs_diff(u, u0, 3 * m.vertex_count), 1e-6 * scale * offsets[t] / 1e6);
+        ck_assert_double_le(max_abs_diff(u, u0, 3 * m.vertex_count),
+                            1e-6 * scale * offsets[t] / 1e6);
         ck_assert_double_eq_tol(fbf_body_volume(b), v0, 1e-6 * v0 * offsets[t] / 1e6);
         fbf_body_destroy(b);
         free(xyz);
