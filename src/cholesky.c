@@ -33,14 +33,6 @@
 #include <stdint.h>
 #include <string.h>
 
-#if defined(__clang__)
-#define CHOL_UNROLL _Pragma("unroll")
-#elif defined(__GNUC__) && __GNUC__ >= 8
-#define CHOL_UNROLL _Pragma("GCC unroll 16")
-#else
-#define CHOL_UNROLL
-#endif
-
 /* PANEL: width of the panels factored directly (as in lu.c). */
 enum { PANEL = 8 };
 
@@ -92,9 +84,9 @@ static void solve_rows_full(double *const *a, int i0, int i1, int j0, const pane
     for (i = i0; i + W <= i1; i += W) {
         for (r = 0; r < W; r++)
             for (q = 0; q < PANEL; q++) x[q][r] = a[i + r][j0 + q];
-        CHOL_UNROLL
+        FBF__UNROLL
         for (q = 0; q < PANEL; q++) {
-            CHOL_UNROLL
+            FBF__UNROLL
             for (p = 0; p < q; p++)
                 for (r = 0; r < W; r++) x[q][r] -= x[p][r] * t->l[q][p];
             for (r = 0; r < W; r++) x[q][r] *= t->inv[q];

@@ -72,18 +72,3 @@ void fbf__message(char *buf, size_t size, const char *format, ...)
     vsnprintf(buf, size, format, ap);
     va_end(ap);
 }
-
-double fbf__sum8(const double *s)
-{
-    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-}
-
-double fbf__dot(const double *x, const double *y, int j0, int j1)
-{
-    double s[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    int j, t;
-    for (j = j0; j + 8 <= j1; j += 8)
-        for (t = 0; t < 8; t++) s[t] += x[j + t] * y[j + t];
-    for (; j < j1; j++) s[0] += x[j] * y[j];
-    return fbf__sum8(s);
-}

@@ -23,11 +23,35 @@ void fbf__free(const fbf_allocator *a, void *ptr);
 #endif
 void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_LIKE;
 
+/* Unroll the next loop fully (its trip count is a constant), so that GCC and Clang vectorise it. */
+#if defined(__clang__)
+#define FBF__UNROLL _Pragma("unroll")
+#elif defined(__GNUC__) && __GNUC__ >= 8
+#define FBF__UNROLL _Pragma("GCC unroll 16")
+#else
+#define FBF__UNROLL
+#endif
+
 /* The pairwise sum of 8 partial sums s[0..7]. */
-double fbf__sum8(const double *s);
+static inline double fbf__sum8(const double *s)
+{
+    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
 /* x[j] * y[j] summed over j in [j0, j1) in 8 partial sums (j0 + 8b + t into sum t, the rest into
- * sum 0), added pairwise: vectorisable, and no chain of dependent additions. */
-double fbf__dot(const double *x, const double *y, int j0, int j1);
+ * sum 0), added pairwise: vectorisable, and no chain of dependent additions. Inline: the LU
+ * back-substitution calls it once per row. */
+static inline double fbf__dot(const double *x, const double *y, int j0, int j1)
+{
+    double s[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int j, t;
+    for (j = j0; j + 8 <= j1; j += 8) {
+        FBF__UNROLL
+        for (t = 0; t < 8; t++) s[t] += x[j + t] * y[j + t];
+    }
+    for (; j < j1; j++) s[0] += x[j] * y[j];
+    return fbf__sum8(s);
+}
 
 /* Inline: the hot loops of a step check thousands of values. */
 static inline int fbf__is_finite(double x) { return isfinite(x) != 0; }

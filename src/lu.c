@@ -46,14 +46,6 @@
 #define LU_INLINE inline
 #endif
 
-#if defined(__clang__)
-#define LU_UNROLL _Pragma("unroll")
-#elif defined(__GNUC__) && __GNUC__ >= 8
-#define LU_UNROLL _Pragma("GCC unroll 16")
-#else
-#define LU_UNROLL
-#endif
-
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__)) && \
     !defined(FBF_LU_NO_DISPATCH)
 #define LU_X86_DISPATCH 1
@@ -126,19 +118,19 @@ static LU_INLINE void tile_body(int kc, const double *const *ar, const double *r
     double acc[MR_MAX][NR_MAX];
     int r, j, k;
 
-    LU_UNROLL
+    FBF__UNROLL
     for (r = 0; r < mr; r++)
         for (j = 0; j < nr; j++) acc[r][j] = 0.0;
     for (k = 0; k < kc; k++) {
         const double *restrict bk = b + (size_t)k * (size_t)nr;
-        LU_UNROLL
+        FBF__UNROLL
         for (r = 0; r < mr; r++) {
             const double x = ar[r][k];
             for (j = 0; j < nr; j++)
                 acc[r][j] = fused ? fma(x, bk[j], acc[r][j]) : acc[r][j] + x * bk[j];
         }
     }
-    LU_UNROLL
+    FBF__UNROLL
     for (r = 0; r < mr; r++) {
         double *c = cr[r];
         for (j = 0; j < nr; j++) c[j] -= acc[r][j];
@@ -304,7 +296,7 @@ static LU_INLINE fbf_status scan_body(double *const *a, int n, double *amax, int
         const double *r = a[i];
         const int last = lower ? i : n;
         for (j = 1; j + W <= last + 1; j += W) {
-            LU_UNROLL
+            FBF__UNROLL
             for (t = 0; t < W; t++) {
                 memcpy(&u, r + j + t, sizeof u);
                 u &= magnitude;
@@ -344,9 +336,9 @@ static LU_INLINE void dots_tile(const double *const *r, int nr, double *const *x
     }
     for (v = 0; v < g; v++) xv[v] = x[v];
     for (j = j0; j + 8 <= j1; j += 8) {
-        LU_UNROLL
+        FBF__UNROLL
         for (q = 0; q < nr; q++) {
-            LU_UNROLL
+            FBF__UNROLL
             for (v = 0; v < g; v++) {
                 const double *a = rq[q] + j, *b = xv[v] + j;
                 for (t = 0; t < 8; t++)
@@ -375,7 +367,7 @@ static LU_INLINE void axpys_part(const double *const *r, int nr, int j0, int j1,
     for (q = 0; q < nr; q++) rq[q] = r[q];
     for (j = j0; j < j1; j++) {
         double a0 = x0[j], a1 = g > 1 ? x1[j] : 0.0, a2 = g > 2 ? x2[j] : 0.0;
-        LU_UNROLL
+        FBF__UNROLL
         for (q = nr - 1; q >= 0; q--) {
             const double *c = y + FBF__SOLVE_G * q;
             const double e = rq[q][j];
