@@ -1,6 +1,6 @@
 # fiberfluid: plain GNU Makefile.
-#   make                 build/libfiberfluid.a and build/libfiberfluid.so (soname libfiberfluid.so.0)
-#   make test            install missing dependencies, build and run the Check suites
+#   make                 build/libfiberfluid.a and build/libfiberfluid.so (soname libfiberfluid.so.0.2)
+#   make test            build and run the Check suites (installs the dependencies that are missing)
 #   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
 #   make examples demo bench install PREFIX=...
 #   make SUITESPARSE=0   build without SuiteSparse (build/nosparse/, build/san-nosparse/)
@@ -10,17 +10,24 @@ CC         ?= cc
 SANITIZE   ?= 0
 SUITESPARSE ?= 1
 
-VERSION    := 0.1.0
-SOMAJOR    := 0
+# The version has one source, include/fiberfluid.h. While the major version is 0 the soname
+# carries major.minor (a minor version may break the ABI), from 1 on the major version alone.
+version_of = $(shell sed -n 's/^[#]define FBF_VERSION_$(1) *\([0-9][0-9]*\).*/\1/p' include/fiberfluid.h)
+VMAJOR     := $(call version_of,MAJOR)
+VMINOR     := $(call version_of,MINOR)
+VERSION    := $(VMAJOR).$(VMINOR).$(call version_of,PATCH)
+SOMAJOR    := $(if $(filter 0,$(VMAJOR)),$(VMAJOR).$(VMINOR),$(VMAJOR))
 
 ifeq ($(SUITESPARSE),1)
 SPARSE_DEF := -DFBF_HAVE_SUITESPARSE=1 -I/usr/include/suitesparse
 SPARSE_LIB := -lcholmod -lklu -lamd -lcolamd -lbtf -lsuitesparseconfig
 NOSPARSE   :=
+SPARSE_HDR := cholmod.h klu.h
 else
 SPARSE_DEF := -DFBF_HAVE_SUITESPARSE=0
 SPARSE_LIB :=
 NOSPARSE   := nosparse
+SPARSE_HDR :=
 endif
 
 ifeq ($(SANITIZE),1)
@@ -39,12 +46,13 @@ WARN       := -std=c99 -Wall -Wextra -Wpedantic -Werror
 # cannot see the origin of (tests/test_geometry.c, copy_before_overwrite); loops stay loops.
 GCC_FIX    := $(if $(shell $(CC) --version 2>/dev/null | grep 'Free Software Foundation'),-fno-tree-loop-distribute-patterns)
 # -fno-math-errno: the library never reads errno, and it lets sqrt loops vectorise.
-CFLAGS_ALL := $(WARN) $(OPT) $(GCC_FIX) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(CFLAGS)
+# -MMD -MP: each object depends on the headers it includes (build/.../*.d).
+DEPFLAGS   := -MMD -MP
+CFLAGS_ALL := $(WARN) $(OPT) $(GCC_FIX) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(DEPFLAGS) $(CFLAGS)
 LIBS       := $(strip $(SPARSE_LIB) -lm)
 
 SRC        := $(wildcard src/*.c)
 OBJ        := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC))
-HDR        := $(wildcard include/*.h include/fiberfluid/*.h src/*.h)
 
 STATIC     := $(BUILD)/libfiberfluid.a
 SHARED     := $(BUILD)/libfiberfluid.so.$(VERSION)
@@ -57,14 +65,19 @@ CHECK_LIBS  = $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubu
 EXAMPLES   := $(patsubst examples/%.c,$(BUILD)/examples/%,$(wildcard examples/*.c))
 EX_COMMON  := $(wildcard examples/common/*.c)
 BENCH_BIN  := $(BUILD)/bench/fbf-bench
-BENCH_SRC  := $(wildcard bench/*.c)
+BENCH_OBJ  := $(patsubst bench/%.c,$(BUILD)/bench/%.o,$(wildcard bench/*.c))
 BENCH_LIBS := -lopenblas -llapacke
+
+# The headers whose absence makes `make deps` run scripts/deps.sh (which installs only the
+# Debian packages that are missing); when all are found nothing is run.
+DEPS_HDR   := check.h ccd/ccd.h $(SPARSE_HDR)
+BENCH_HDR  := $(DEPS_HDR) cblas.h lapacke.h
 
 .PHONY: all lib test check examples demo bench deps deps-bench install clean
 all: lib
 lib: $(STATIC) $(BUILD)/libfiberfluid.so
 
-$(BUILD)/obj/%.o: src/%.c $(HDR)
+$(BUILD)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
@@ -79,18 +92,25 @@ $(BUILD)/libfiberfluid.so: $(SHARED)
 	ln -sf libfiberfluid.so.$(VERSION) $(BUILD)/libfiberfluid.so.$(SOMAJOR)
 	ln -sf libfiberfluid.so.$(VERSION) $@
 
+# missing_headers HEADERS: a shell loop that sets $$missing to the headers the compiler lacks.
+missing_headers = missing=""; for h in $(1); do \
+	    printf '\043include <%s>\n' "$$h" | $(CC) $(SPARSE_DEF) -E -x c - >/dev/null 2>&1 || \
+	        missing="$$missing $$h"; done
+
 deps:
-	@sh scripts/deps.sh
+	@$(call missing_headers,$(DEPS_HDR)); \
+	if [ -n "$$missing" ]; then echo "missing:$$missing"; sh scripts/deps.sh; fi
 
 deps-bench:
-	@sh scripts/deps.sh --bench
+	@$(call missing_headers,$(BENCH_HDR)); \
+	if [ -n "$$missing" ]; then echo "missing:$$missing"; sh scripts/deps.sh --bench; fi
 
 # Tests may include private headers from src/ and link the static library.
-$(BUILD)/tests/%.o: tests/%.c $(HDR) $(wildcard tests/*.h)
+$(BUILD)/tests/%.o: tests/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -Itests -Iexamples/common -c $< -o $@
 
-$(BUILD)/tests/breast_study.o: examples/common/breast_study.c examples/common/breast_study.h $(HDR)
+$(BUILD)/tests/breast_study.o: examples/common/breast_study.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
@@ -105,10 +125,18 @@ test check: deps
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
 
 # Examples use only the public headers (no -Isrc) plus the helpers in examples/common/.
-EX_CFLAGS  := $(WARN) $(OPT) $(GCC_FIX) -Iinclude -Iexamples/common $(CFLAGS)
-$(BUILD)/examples/%: examples/%.c $(EX_COMMON) $(wildcard examples/common/*.h) $(STATIC)
+EX_CFLAGS  := $(WARN) $(OPT) $(GCC_FIX) -Iinclude -Iexamples/common $(DEPFLAGS) $(CFLAGS)
+EX_OBJ     := $(patsubst examples/common/%.c,$(BUILD)/examples/common/%.o,$(EX_COMMON))
+$(BUILD)/examples/common/%.o: examples/common/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(EX_CFLAGS) $(LDSAN) -o $@ $< $(EX_COMMON) $(STATIC) $(LIBS)
+	$(CC) $(EX_CFLAGS) -c $< -o $@
+
+$(BUILD)/examples/%.o: examples/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(EX_CFLAGS) -c $< -o $@
+
+$(BUILD)/examples/%: $(BUILD)/examples/%.o $(EX_OBJ) $(STATIC)
+	$(CC) $(LDSAN) $(LDFLAGS) -o $@ $< $(EX_OBJ) $(STATIC) $(LIBS)
 
 examples: $(EXAMPLES)
 
@@ -116,9 +144,12 @@ demo: deps
 	@$(MAKE) --no-print-directory $(BUILD)/examples/sphere
 	$(BUILD)/examples/sphere out
 
-$(BENCH_BIN): $(BENCH_SRC) $(STATIC)
+$(BUILD)/bench/%.o: bench/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -O3 -o $@ $(BENCH_SRC) $(STATIC) $(BENCH_LIBS) $(LIBS)
+	$(CC) $(CFLAGS_ALL) -O3 -c $< -o $@
+
+$(BENCH_BIN): $(BENCH_OBJ) $(STATIC)
+	$(CC) $(LDFLAGS) -o $@ $(BENCH_OBJ) $(STATIC) $(BENCH_LIBS) $(LIBS)
 
 bench: deps-bench
 	@$(MAKE) --no-print-directory $(BENCH_BIN)
@@ -141,3 +172,7 @@ install: lib $(BUILD)/fiberfluid.pc
 
 clean:
 	rm -rf build
+
+# The header dependencies that -MMD wrote (none before the first build).
+-include $(wildcard $(BUILD)/obj/*.d $(BUILD)/tests/*.d $(BUILD)/examples/*.d \
+                    $(BUILD)/examples/common/*.d $(BUILD)/bench/*.d)

@@ -1,7 +1,14 @@
-/* What the files of fbf-bench share: options, timing, the kernel table (bench.c), the solver
- * table (bench_solvers.c) and the targets (bench_targets.c). One program, one run. */
+/* What the files of fbf-bench share. One program, one run:
+ *   bench.c          the driver: options, the order of the sections, the JSON file
+ *   bench_harness.c  timing (now, median), the kernel table, the machine facts, JSON strings
+ *   bench_kernels.c  the kernel sections "lu" and "cholesky" against LAPACK
+ *   bench_solvers.c  the solver table: the library's solvers and OpenBLAS on whole cases
+ *   bench_cull.c     the culling table
+ *   bench_targets.c  the targets, PASS or FAIL */
 #ifndef FBF_BENCH_H
 #define FBF_BENCH_H
+
+#include "fiberfluid.h"
 
 #include <stdio.h>
 
@@ -18,7 +25,8 @@ typedef struct bench_options {
 } bench_options;
 
 /* ---------------------------------------------------------------------------------------------
- * The kernel table (sections "lu" and "cholesky" of bench.c): one operation per row.
+ * The kernel table (bench_harness.c), filled by the kernel sections (bench_kernels.c): one
+ * operation per row.
  */
 typedef struct bench_row {
     char section[24];    /* "lu", ... */
@@ -38,23 +46,52 @@ typedef struct bench_table {
     int count;
 } bench_table;
 
+void table_add(bench_table *t, const char *section, const char *operation, int n, double flops,
+               double fbf, double blas1, double blasn, double max_rel_diff);
 /* The row of a section and operation at size n, or NULL. */
 const bench_row *table_find(const bench_table *t, const char *section, const char *operation,
                             int n);
+void table_print(const bench_table *t, const bench_options *o, FILE *out);
+void table_json(const bench_table *t, FILE *f); /* "rows": [...] */
+
+/* Runs every kernel section; returns nonzero when one failed. */
+int bench_kernels(bench_table *t, const bench_options *o);
+
+/* ---------------------------------------------------------------------------------------------
+ * The machine (bench_harness.c).
+ */
+typedef struct machine_info {
+    char system[256]; /* uname: sysname release machine */
+    char cpu[256];    /* "model name" of /proc/cpuinfo */
+    int cores;        /* logical processors in /proc/cpuinfo */
+    char blas[256];   /* openblas_get_config() */
+    char simd[64];    /* vector extensions fiberfluid's LU can use here */
+    double memory_gb; /* physical memory */
+} machine_info;
+
+void machine_read(machine_info *m);
+void machine_print(const machine_info *m, const bench_options *o, FILE *out);
+void machine_json(const machine_info *m, const bench_options *o, FILE *f); /* "machine": {...} */
 
 /* ---------------------------------------------------------------------------------------------
  * The solver table (bench_solvers.c): one physical case (a mesh with its fixed cap under
  * gravity) per group of rows, one row per way of solving it.
  */
-typedef enum solver_method {
-    M_DENSE_LU,   /* fbf_body, FBF_SOLVER_DENSE_LU: the reference answer */
-    M_BLOCK,      /* fbf_body, FBF_SOLVER_BLOCK */
-    M_SPARSE,     /* fbf_body, FBF_SOLVER_SPARSE (CHOLMOD) */
-    M_SPARSE_LU,  /* fbf_body, FBF_SOLVER_SPARSE_LU (KLU) */
-    M_BLAS1,      /* the paper's dense system, LAPACKE_dgetrf + dgetrs, OpenBLAS 1 thread */
-    M_BLASN,      /* the same with OpenBLAS's default thread count */
-    M_COUNT
-} solver_method;
+/* A method is a way of solving a case: methods 0 .. fbf__solver_count() - 1 are the library's
+ * solvers, one per row of its solver table (src/solve.h) in its order, so a new solver of the
+ * library is a new method here; the two OpenBLAS references follow. */
+typedef int solver_method;
+
+typedef enum blas_reference {
+    BLAS_1T, /* the paper's dense system, LAPACKE_dgetrf + dgetrs, OpenBLAS 1 thread */
+    BLAS_NT, /* the same with OpenBLAS's default thread count */
+    BLAS_REFERENCES
+} blas_reference;
+
+int method_count(void);
+const char *method_name(solver_method m);            /* "dense_lu", ..., "openblas_nt"; "?" */
+solver_method method_of_solver(fbf_solver solver);   /* -1: not in the library's table */
+solver_method method_of_blas(blas_reference r);
 
 typedef enum row_status {
     ROW_OK,
@@ -96,7 +133,6 @@ typedef struct solver_table {
     double baseline_rss_mb; /* peak RSS of a child that does nothing: what fork hands it */
 } solver_table;
 
-const char *method_name(solver_method m);
 /* The row of mesh name and method, or NULL. */
 const solver_row *solver_find(const solver_table *t, const char *mesh, solver_method m);
 /* Runs every case; returns nonzero when a row failed (skips and time limits are not failures). */
@@ -150,7 +186,7 @@ void targets_print(const bench_target *t, int count, FILE *out);
 void targets_json(const bench_target *t, int count, FILE *f);
 
 /* ---------------------------------------------------------------------------------------------
- * Helpers (bench.c).
+ * Helpers (bench_harness.c).
  */
 double now(void);                         /* monotonic seconds */
 double median(double *t, int count);      /* sorts t */

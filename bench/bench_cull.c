@@ -1,15 +1,12 @@
 /* The culling table of fbf-bench (issue: concave objects): fiber culling through the BVH against
  * the brute-force oracle (every triangle per fiber) on generated tori and the real meshes, with
  * the kept fraction. Targets: liver-smooth.obj culled in under 10 s, and >= 20x brute force. */
-#define _POSIX_C_SOURCE 200809L
-
 #include "bench.h"
 #include "cull.h"
 #include "fiberfluid.h"
 
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 typedef struct cull_case {
     const char *name;  /* torus RxS or a file of the mesh folder */
@@ -17,13 +14,6 @@ typedef struct cull_case {
     int brute;         /* also run the brute-force oracle */
     int quick;         /* part of --quick */
 } cull_case;
-
-static double seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static int load(const cull_case *c, const bench_options *o, fbf_mesh *m)
 {
@@ -39,11 +29,11 @@ static double time_cull(const fbf_mesh *m, int brute, int runs, unsigned char *k
     double t[16];
     int r;
     for (r = 0; r < runs && r < 16; r++) {
-        double t0 = seconds();
+        double t0 = now();
         if (fbf__cull_fibers(m->vertex_count, m->positions, m->triangle_count, m->triangles, NULL,
                              brute, kept, count) != FBF_OK)
             return -1.0;
-        t[r] = seconds() - t0;
+        t[r] = now() - t0;
     }
     for (r = 1; r < runs && r < 16; r++) { /* insertion sort: runs is small */
         double v = t[r];

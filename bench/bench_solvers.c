@@ -20,6 +20,9 @@
  * fiberfluid rows run with OpenBLAS at 1 thread (only CHOLMOD calls it; fiberfluid's own kernels
  * are single-threaded).
  *
+ * The methods are the rows of the library's solver table (src/solve.h), in its order, then the
+ * two OpenBLAS references: a solver the library adds is benchmarked without an edit here.
+ *
  * A row whose estimate (the last measured run of the same method scaled by N^3) is over the
  * budget of a row, or whose memory estimate is over what the machine has free, is skipped with
  * the estimate as its note.
@@ -29,6 +32,7 @@
 #include "bench.h"
 
 #include "fiberfluid/paper.h"
+#include "solve.h" /* the library's solver table (fbf__solver_row_at) */
 
 #include <lapacke.h>
 
@@ -53,11 +57,42 @@ enum { STEPS = 10, MAX_RUNS = 32 };
  * N = 1170, over 60 s at N = 1876 on a 2-core Xeon), so it runs only up to here. */
 #define SPARSE_LU_MAX_N 1200
 
+enum { MAX_METHODS = 16 }; /* room in a plan: the library's solvers and the references */
+
+/* ---------------------------------------------------------------------------------------------
+ * The methods: the library's solver table, then the OpenBLAS references.
+ */
+int method_count(void) { return fbf__solver_count() + BLAS_REFERENCES; }
+
+/* The library's solver row of a method; NULL for an OpenBLAS reference. */
+static const fbf__solver_row *method_solver(solver_method m)
+{
+    return m >= 0 && m < fbf__solver_count() ? fbf__solver_row_at(m) : NULL;
+}
+
+solver_method method_of_blas(blas_reference r) { return fbf__solver_count() + (int)r; }
+
+solver_method method_of_solver(fbf_solver solver)
+{
+    int m;
+    for (m = 0; m < fbf__solver_count(); m++)
+        if (fbf__solver_row_at(m)->id == solver) return m;
+    return -1;
+}
+
+/* Whether method m is the library's solver `solver`. */
+static int method_is(solver_method m, fbf_solver solver)
+{
+    const fbf__solver_row *row = method_solver(m);
+    return row && row->id == solver;
+}
+
 const char *method_name(solver_method m)
 {
-    static const char *names[M_COUNT] = {"dense_lu",    "block",       "sparse",
-                                         "sparse_lu",   "openblas_1t", "openblas_nt"};
-    return (int)m >= 0 && m < M_COUNT ? names[m] : "?";
+    static const char *references[BLAS_REFERENCES] = {"openblas_1t", "openblas_nt"};
+    const fbf__solver_row *row = method_solver(m);
+    const int r = m - fbf__solver_count();
+    return row ? row->name : r >= 0 && r < BLAS_REFERENCES ? references[r] : "?";
 }
 
 const solver_row *solver_find(const solver_table *t, const char *mesh, solver_method m)
@@ -237,17 +272,7 @@ static void count_free(void *ptr, void *user)
 /* ---------------------------------------------------------------------------------------------
  * fiberfluid: one run of the case through fbf_body.
  */
-static fbf_solver solver_of(solver_method m)
-{
-    switch (m) {
-    case M_DENSE_LU: return FBF_SOLVER_DENSE_LU;
-    case M_SPARSE: return FBF_SOLVER_SPARSE;
-    case M_SPARSE_LU: return FBF_SOLVER_SPARSE_LU;
-    default: return FBF_SOLVER_BLOCK;
-    }
-}
-
-static fbf_status body_make(const bench_case *c, solver_method m, const fbf_allocator *a,
+static fbf_status body_make(const bench_case *c, fbf_solver solver, const fbf_allocator *a,
                             fbf_body **out, char *err, size_t size)
 {
     fbf_body_def def = fbf_default_body_def();
@@ -261,7 +286,7 @@ static fbf_status body_make(const bench_case *c, solver_method m, const fbf_allo
     def.surface_tension = GAMMA;
     def.density = RHO;
     def.mode = FBF_MODE_LINEAR;
-    def.solver = solver_of(m);
+    def.solver = solver;
     def.allocator = a;
     st = fbf_body_create_ex(&def, out, err, size);
     for (i = 0; st == FBF_OK && i < c->mesh.vertex_count; i++)
@@ -294,7 +319,7 @@ static fbf_status body_steps(fbf_body *b, run_times *t, double *u)
     return st;
 }
 
-static int body_child(const bench_case *c, solver_method m, int runs, child_result *r)
+static int body_child(const bench_case *c, fbf_solver solver, int runs, child_result *r)
 {
     counter mem = {0, 0};
     const fbf_allocator a = {count_alloc, count_free, &mem};
@@ -305,7 +330,7 @@ static int body_child(const bench_case *c, solver_method m, int runs, child_resu
     int k;
     openblas_set_num_threads(1); /* CHOLMOD's BLAS */
     for (k = 0; k < runs && st == FBF_OK; k++) {
-        st = body_make(c, m, &a, &b, r->message, sizeof r->message);
+        st = body_make(c, solver, &a, &b, r->message, sizeof r->message);
         if (st == FBF_OK) st = body_steps(b, &t[k], k == 0 ? r->u : NULL);
         if (st != FBF_OK && b)
             snprintf(r->message, sizeof r->message, "%s: %s", fbf_status_string(st),
@@ -425,9 +450,9 @@ typedef struct child_outcome {
 static int child_main(const bench_case *c, solver_method m, int runs, int threads,
                       child_result *r)
 {
-    if (m == M_BLAS1) return blas_child(c, 1, runs, r);
-    if (m == M_BLASN) return blas_child(c, threads, runs, r);
-    return body_child(c, m, runs, r);
+    const fbf__solver_row *row = method_solver(m);
+    if (row) return body_child(c, row->id, runs, r);
+    return blas_child(c, m == method_of_blas(BLAS_1T) ? 1 : threads, runs, r);
 }
 
 /* Runs method m on case c in a child with an alarm of `limit` seconds; r is shared memory. */
@@ -487,21 +512,22 @@ static double baseline_rss(void)
  * Planning: how many runs a row gets, and whether it is skipped.
  */
 typedef struct plan {
-    int N[M_COUNT];          /* largest N measured so far per method (0: none) */
-    double per_run[M_COUNT]; /* seconds of one run at that N */
-    double free_bytes;       /* memory a child may use */
+    int N[MAX_METHODS];          /* largest N measured so far per method (0: none) */
+    double per_run[MAX_METHODS]; /* seconds of one run at that N */
+    double free_bytes;           /* memory a child may use */
 } plan;
 
-/* Bytes the largest arrays of a method take (its factor and its assembly scratch). */
+/* Bytes the largest arrays of a method take (its factor and its assembly scratch): the sparse
+ * solvers' by their id; another solver's by the shape it factors, one dense K (blocks) or the
+ * paper's A; the OpenBLAS references the paper's A. */
 static double memory_estimate(solver_method m, int N)
 {
+    const fbf__solver_row *row = method_solver(m);
     const double n = 3.0 * N + 1.0, dN = (double)N;
-    switch (m) {
-    case M_BLOCK: return 8.0 * (dN + 1) * (dN + 1); /* one dense K */
-    case M_SPARSE: return 24.0 * dN * dN;           /* CSC, CHOLMOD's copy, L */
-    case M_SPARSE_LU: return 16.0 * n * n;          /* CSC and dense L + U */
-    default: return 8.0 * (n + 1) * (n + 1);        /* the paper's A, in place */
-    }
+    if (method_is(m, FBF_SOLVER_SPARSE)) return 24.0 * dN * dN;  /* CSC, CHOLMOD's copy, L */
+    if (method_is(m, FBF_SOLVER_SPARSE_LU)) return 16.0 * n * n; /* CSC and dense L + U */
+    if (row && row->blocks) return 8.0 * (dN + 1) * (dN + 1);    /* one dense K (BLOCK) */
+    return 8.0 * (n + 1) * (n + 1); /* the paper's A, in place (DENSE_LU, OpenBLAS) */
 }
 
 static int runs_for(const bench_options *o, int N)
@@ -521,9 +547,15 @@ static double time_estimate(const plan *pl, solver_method m, int N)
 static int plan_runs(const plan *pl, solver_method m, int N, const bench_options *o, char *note,
                      size_t size)
 {
-    const double est = time_estimate(pl, m, N), bytes = memory_estimate(m, N);
+    const double bytes = memory_estimate(m, N);
+    double est;
     int runs = runs_for(o, N);
-    if (m == M_SPARSE_LU && N > SPARSE_LU_MAX_N) {
+    if (m >= MAX_METHODS) {
+        snprintf(note, size, "skipped: more methods than MAX_METHODS = %d", MAX_METHODS);
+        return 0;
+    }
+    est = time_estimate(pl, m, N);
+    if (method_is(m, FBF_SOLVER_SPARSE_LU) && N > SPARSE_LU_MAX_N) {
         snprintf(note, size, "skipped: KLU on a dense pattern, run up to N = %d only "
                  "(slower than N^3 beyond)", SPARSE_LU_MAX_N);
         return 0;
@@ -535,7 +567,7 @@ static int plan_runs(const plan *pl, solver_method m, int N, const bench_options
     }
     if (est > ROW_BUDGET) {
         char flops[48] = "";
-        if (m == M_DENSE_LU || m == M_BLAS1 || m == M_BLASN)
+        if (method_is(m, FBF_SOLVER_DENSE_LU) || !method_solver(m)) /* dense LU of A */
             snprintf(flops, sizeof flops, ", %.3g flop", 2.0 / 3.0 * pow(3.0 * N + 1.0, 3.0));
         snprintf(note, size, "skipped: est. %.0f s per run (N^3 from N = %d), %.2f GB%s; "
                  "budget %.0f s", est, pl->N[m], bytes / 1e9, flops, ROW_BUDGET);
@@ -604,7 +636,7 @@ static void case_ratios(solver_row *rows, int count)
     const solver_row *ref = NULL;
     int i;
     for (i = 0; i < count; i++)
-        if (rows[i].method == M_BLAS1 && rows[i].status == ROW_OK) ref = &rows[i];
+        if (rows[i].method == method_of_blas(BLAS_1T) && rows[i].status == ROW_OK) ref = &rows[i];
     for (i = 0; ref && i < count; i++)
         if (rows[i].status == ROW_OK) {
             rows[i].ratio_first = rows[i].first / ref->first;
@@ -619,24 +651,24 @@ static int run_case(solver_table *t, const bench_case *c, const bench_options *o
 {
     const int first_row = t->count, count3 = 3 * c->mesh.vertex_count;
     int m, have_ref = 0, rc = 0;
-    for (m = 0; m < M_COUNT; m++) {
-        solver_row *row = row_new(t, c, (solver_method)m);
+    for (m = 0; m < method_count(); m++) {
+        solver_row *row = row_new(t, c, m);
         child_outcome out = {ROW_SKIPPED, 0.0, ""};
         int runs;
         if (!row) return -1;
-        runs = plan_runs(pl, (solver_method)m, row->N, o, out.note, sizeof out.note);
+        runs = plan_runs(pl, m, row->N, o, out.note, sizeof out.note);
         if (runs > 0) {
             fprintf(stderr, "  %-18s %-12s %d run(s)\n", c->name, method_name(row->method), runs);
-            out = run_child(c, (solver_method)m, runs, o, shared);
+            out = run_child(c, m, runs, o, shared);
         }
         row_fill(row, &out, shared);
         if (out.status == ROW_FAILED) rc = -1;
         if (out.status != ROW_OK) continue;
-        plan_learn(pl, (solver_method)m, row->N, shared);
-        if (!have_ref && (m == M_DENSE_LU || m == M_BLOCK)) {
+        plan_learn(pl, m, row->N, shared);
+        if (!have_ref && (method_is(m, FBF_SOLVER_DENSE_LU) || method_is(m, FBF_SOLVER_BLOCK))) {
             memcpy(ref, shared->u, (size_t)count3 * sizeof *ref);
-            have_ref = m == M_DENSE_LU ? 1 : 2;
-            if (m == M_BLOCK)
+            have_ref = method_is(m, FBF_SOLVER_DENSE_LU) ? 1 : 2;
+            if (have_ref == 2)
                 snprintf(row->note, sizeof row->note, "reference of max diff (no dense_lu)");
             continue;
         }
@@ -682,7 +714,7 @@ int bench_solvers(solver_table *t, const bench_options *o)
             fprintf(stderr, "solvers: %s skipped: %s\n", CASES[k].file ? CASES[k].file : c.name,
                     note[0] ? note : "too large");
             if (t->count < MAX_SOLVER_ROWS) {
-                solver_row *row = row_new(t, &c, M_DENSE_LU);
+                solver_row *row = row_new(t, &c, method_of_solver(FBF_SOLVER_DENSE_LU));
                 snprintf(row->mesh, sizeof row->mesh, "%s", CASES[k].file ? CASES[k].file : "?");
                 row->status = ROW_SKIPPED;
                 snprintf(row->note, sizeof row->note, "mesh skipped: %.120s", note);
@@ -726,7 +758,7 @@ static void row_print(const solver_row *r, FILE *out)
     if (r->fbf_mb >= 0.0) fprintf(out, " %8.1f", r->fbf_mb);
     else fprintf(out, " %8s", "-");
     if (r->diff >= 0.0) fprintf(out, " %9.2e", r->diff);
-    else fprintf(out, " %9s", r->method == M_DENSE_LU ? "ref" : "-");
+    else fprintf(out, " %9s", method_is(r->method, FBF_SOLVER_DENSE_LU) ? "ref" : "-");
     fprintf(out, "%s%s\n", r->note[0] ? "  " : "", r->note);
 }
 

@@ -24,6 +24,18 @@ static const solver_row *measured(const solver_table *t, const char *mesh, solve
     return r && r->status == ROW_OK ? r : NULL;
 }
 
+/* The rows of the library's solver `solver` and of an OpenBLAS reference that ran on mesh. */
+static const solver_row *measured_solver(const solver_table *t, const char *mesh,
+                                         fbf_solver solver)
+{
+    return measured(t, mesh, method_of_solver(solver));
+}
+
+static const solver_row *measured_blas(const solver_table *t, const char *mesh, blas_reference r)
+{
+    return measured(t, mesh, method_of_blas(r));
+}
+
 static bench_target *target_new(bench_target *out, int *count, const char *id, double value,
                                 double limit, int pass)
 {
@@ -36,17 +48,25 @@ static bench_target *target_new(bench_target *out, int *count, const char *id, d
     return g;
 }
 
+/* A target whose rows did not run: `what` says what it compares. */
+static void target_unmeasured(bench_target *out, int *count, const char *id, double limit,
+                              const char *what)
+{
+    bench_target *g = target_new(out, count, id, 0, limit, -1);
+    snprintf(g->text, sizeof g->text, "%s", what);
+}
+
 static void target_a(const solver_table *t, bench_target *out, int *count)
 {
-    const solver_row *b = measured(t, ICO_642, M_BLOCK), *r = measured(t, ICO_642, M_BLAS1);
-    const solver_row *rn = measured(t, ICO_642, M_BLASN);
+    const solver_row *b = measured_solver(t, ICO_642, FBF_SOLVER_BLOCK);
+    const solver_row *r = measured_blas(t, ICO_642, BLAS_1T);
+    const solver_row *rn = measured_blas(t, ICO_642, BLAS_NT);
     bench_target *g;
     char threads[48] = "";
     double speedup;
     int same;
     if (!b || !r) {
-        g = target_new(out, count, "a", 0, 20, -1);
-        snprintf(g->text, sizeof g->text, "BLOCK step 1 vs dgetrf + dgetrs at N = 642");
+        target_unmeasured(out, count, "a", 20, "BLOCK step 1 vs dgetrf + dgetrs at N = 642");
         return;
     }
     speedup = r->first / b->first;
@@ -65,12 +85,12 @@ static void target_a(const solver_table *t, bench_target *out, int *count)
 
 static void target_b(const solver_table *t, bench_target *out, int *count)
 {
-    const solver_row *b = measured(t, ICO_642, M_BLOCK), *r = measured(t, ICO_642, M_BLAS1);
+    const solver_row *b = measured_solver(t, ICO_642, FBF_SOLVER_BLOCK);
+    const solver_row *r = measured_blas(t, ICO_642, BLAS_1T);
     bench_target *g;
     double ratio;
     if (!b || !r) {
-        g = target_new(out, count, "b", 0, 0.1, -1);
-        snprintf(g->text, sizeof g->text, "BLOCK linear-mode step vs one dgetrs at N = 642");
+        target_unmeasured(out, count, "b", 0.1, "BLOCK linear-mode step vs one dgetrs at N = 642");
         return;
     }
     ratio = b->step / r->step;
@@ -100,9 +120,10 @@ static void target_kernel(const bench_table *k, bench_target *out, int *count, c
 }
 
 /* The OpenBLAS row with the largest n that ran, for the dense LU's estimate. */
-static const solver_row *largest_reference(const solver_table *t, solver_method m)
+static const solver_row *largest_reference(const solver_table *t, blas_reference ref)
 {
     const solver_row *best = NULL;
+    const solver_method m = method_of_blas(ref);
     int i;
     for (i = 0; i < t->count; i++) {
         const solver_row *r = &t->rows[i];
@@ -119,16 +140,17 @@ static double gflops_dgetrf(const solver_row *r)
 
 static void target_d(const solver_table *t, bench_target *out, int *count)
 {
-    const solver_row *b = measured(t, ICO_10242, M_BLOCK), *s = measured(t, ICO_10242, M_SPARSE);
-    const solver_row *r1 = largest_reference(t, M_BLAS1), *rn = largest_reference(t, M_BLASN);
-    const solver_row *done = b ? b : s, *any = solver_find(t, ICO_10242, M_BLOCK);
+    const solver_row *b = measured_solver(t, ICO_10242, FBF_SOLVER_BLOCK);
+    const solver_row *s = measured_solver(t, ICO_10242, FBF_SOLVER_SPARSE);
+    const solver_row *r1 = largest_reference(t, BLAS_1T), *rn = largest_reference(t, BLAS_NT);
+    const solver_row *done = b ? b : s;
+    const solver_row *any = solver_find(t, ICO_10242, method_of_solver(FBF_SOLVER_BLOCK));
     const double n = 3.0 * 10242 + 1, flops = 2.0 / 3.0 * n * n * n, bytes = 8.0 * n * n;
     char dense[160] = "dense LU estimate: no OpenBLAS row measured";
     char sparse[96] = "";
     bench_target *g;
     if (!any) {
-        g = target_new(out, count, "d", 0, 0, -1);
-        snprintf(g->text, sizeof g->text, "N = 10242 factor + 10 steps with BLOCK or SPARSE");
+        target_unmeasured(out, count, "d", 0, "N = 10242 factor + 10 steps with BLOCK or SPARSE");
         return;
     }
     if (r1)

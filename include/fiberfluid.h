@@ -20,12 +20,36 @@
 
 #include <stddef.h>
 
+/* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 1
+#define FBF_VERSION_MINOR 2
 #define FBF_VERSION_PATCH 0
-#define FBF_VERSION_STRING "0.1.0"
+#define FBF_STRINGIFY_(x) #x
+#define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
+#define FBF_VERSION_STRING                                                                        \
+    FBF_STRINGIFY(FBF_VERSION_MAJOR) "." FBF_STRINGIFY(FBF_VERSION_MINOR) "." FBF_STRINGIFY(      \
+        FBF_VERSION_PATCH)
 /* Single number for compile-time comparisons: major*10000 + minor*100 + patch. */
 #define FBF_VERSION_NUMBER (FBF_VERSION_MAJOR * 10000 + FBF_VERSION_MINOR * 100 + FBF_VERSION_PATCH)
+
+/* ABI rules.
+ * - The shared library's soname carries the major version, and while the major version is 0 the
+ *   minor one too (libfiberfluid.so.0.2): a change of it may break binary compatibility.
+ * - Structs that grow within one soname: fbf_body_def and fbf_timings. New fields are only
+ *   appended. fbf_body_def records the size and version of the header its host was compiled
+ *   with (fbf_default_body_def, inline below, fills them in): a newer library gives the fields an
+ *   older host does not know their defaults, and an older library refuses a def larger than it
+ *   knows (FBF_E_INVALID_ARGUMENT, naming both versions). fbf_body_get_timings (inline) passes
+ *   the host's sizeof(fbf_timings), and the library writes no more than that.
+ * - Frozen structs: fbf_mesh and fbf_allocator change only with the soname.
+ * - <fiberfluid/paper.h>'s fbf_paper follows the minor version: its layout may change with it.
+ * - Bindings through an FFI call the exported fbf_body_def_init and fbf_body_get_timings_sized
+ *   with their own struct sizes; the inline functions are conveniences for C and C++. */
+#if defined(_MSC_VER) && !defined(__cplusplus)
+#define FBF_INLINE static __inline
+#else
+#define FBF_INLINE static inline
+#endif
 
 #if defined(_WIN32) && defined(FBF_BUILD_SHARED)
 #define FBF_EXPORT __declspec(dllexport)
@@ -135,6 +159,11 @@ typedef enum fbf_solver {
     FBF_SOLVER_SPARSE_LU /* the paper's system in sparse form, KLU */
 } fbf_solver;
 
+/* The solver's name ("auto", "dense_lu", "block", "sparse", "sparse_lu"; NULL for a value that is
+ * not an fbf_solver) and whether this build has it (SPARSE and SPARSE_LU need SuiteSparse). */
+FBF_API const char *fbf_solver_name(fbf_solver solver);
+FBF_API int fbf_solver_available(fbf_solver solver);
+
 /* How a fixed degree of freedom is imposed. */
 typedef enum fbf_bc {
     FBF_BC_PENALTY = 0, /* the paper: its diagonal becomes fixed_stiffness (10^9); it moves B/10^9 */
@@ -153,6 +182,8 @@ typedef enum fbf_bc {
 typedef double (*fbf_young_law)(double young0, double strain, void *user);
 
 typedef struct fbf_body_def {
+    size_t struct_size;        /* sizeof(fbf_body_def) in the host's header: leave it alone */
+    int header_version;        /* FBF_VERSION_NUMBER of the host's header: leave it alone */
     int vertex_count;          /* >= 4 */
     const double *positions;   /* size 3*vertex_count, copied at create */
     int triangle_count;        /* >= 4 */
@@ -174,14 +205,27 @@ typedef struct fbf_body_def {
                                   triangle test, NOTES.md); 0 (default): every fiber (convex) */
     int recull_each_step;      /* nonlinear mode with cull_concave: cull again from the current
                                   shape every increment, so a fold that closes drops its fibers */
-    int internal_cookie;       /* set by fbf_default_body_def(); leave it alone */
+    /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
 
 /* Y = young0 * exp(alpha * strain), alpha = *(const double *)user (soft-tissue exponential law). */
 FBF_API double fbf_young_exponential(double young0, double strain, void *user);
 
-/* Defaults documented per field above. Always start from this. */
-FBF_API fbf_body_def fbf_default_body_def(void);
+/* Fills the first `size` bytes of *def with the defaults documented per field above and records
+ * size and header_version (FBF_VERSION_NUMBER of the caller's header) in it. size: the caller's
+ * sizeof(fbf_body_def), at least offsetof(fbf_body_def, vertex_count) + sizeof(int). A size
+ * larger than this library's fbf_body_def (a newer header) fills what the library knows, still
+ * records size and version, and returns FBF_E_INVALID_ARGUMENT; fbf_body_create then refuses the
+ * def with a message naming both versions. */
+FBF_API fbf_status fbf_body_def_init(fbf_body_def *def, size_t size, int header_version);
+
+/* The defaults, with this header's size and version. Always start from this. */
+FBF_INLINE fbf_body_def fbf_default_body_def(void)
+{
+    fbf_body_def def;
+    (void)fbf_body_def_init(&def, sizeof def, FBF_VERSION_NUMBER);
+    return def;
+}
 
 /* Validates the def and makes a body at rest. On failure *out is NULL and, when error is not
  * NULL, error[0..error_size-1] receives a message naming the bad vertex, face or edge. */
@@ -230,6 +274,12 @@ typedef struct fbf_timings {
     double factor;   /* factorizations */
     double solve;    /* back-substitutions and updates */
 } fbf_timings;
-FBF_API fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out);
+/* Writes min(size, sizeof the library's fbf_timings) bytes of the timings to out: size is the
+ * caller's sizeof(fbf_timings) (fields a newer header has and this library lacks are zeroed). */
+FBF_API fbf_status fbf_body_get_timings_sized(const fbf_body *body, fbf_timings *out, size_t size);
+FBF_INLINE fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out)
+{
+    return fbf_body_get_timings_sized(body, out, sizeof *out);
+}
 
 #endif /* FIBERFLUID_H */

@@ -1,7 +1,9 @@
 /* The paper's system: matrix_A (Eq. 3-7 and the boundary conditions) and vector_B (Eq. 4). */
+#include "assembly.h"
+
 #include "fiberfluid/paper.h"
 #include "cull.h"
-#include "internal.h"
+#include "common.h"
 
 #include <math.h>
 
@@ -37,20 +39,38 @@ int fbf_fiber_kept(const fbf_paper *p, int i, int j)
     return (p->X0 ? rest_distance(p, i, j) : distance(p, i, j)) <= p->FiberCutoff;
 }
 
-fbf_status fbf_count_connections(fbf_paper *p)
+/* What left vertex i without a bulk fiber: the cutoff, the culling or both. */
+static void no_fiber_message(const fbf_paper *p, int i, char *err, size_t size)
+{
+    char cutoff[48] = "";
+    if (p->FiberCutoff > 0.0)
+        fbf__message(cutoff, sizeof cutoff, "fiber_cutoff %g", p->FiberCutoff);
+    fbf__message(err, size, "vertex %d keeps no bulk fiber (%s%s%s): raise fiber_cutoff or leave "
+                 "the culling off", i - 1, cutoff, cutoff[0] && p->Kept ? " and " : "",
+                 p->Kept ? "concave culling" : "");
+}
+
+fbf_status fbf__count_connections(fbf_paper *p, char *err, size_t size)
 {
     int i, j;
     if (!p || !p->X) return FBF_E_INVALID_ARGUMENT;
     if (!p->Connections &&
-        !(p->Connections = fbf__calloc(&p->allocator, (size_t)p->NVertex + 1, sizeof(int))))
+        !(p->Connections = fbf__calloc(&p->allocator, (size_t)p->NVertex + 1, sizeof(int)))) {
+        fbf__message(err, size, "out of memory for the connection counts");
         return FBF_E_NOMEM;
+    }
     for (i = 1; i <= p->NVertex; i++) {
         p->Connections[i] = 0;
         for (j = 1; j <= p->NVertex; j++) p->Connections[i] += j != i && fbf_fiber_kept(p, i, j);
-        if (p->Connections[i] == 0) return FBF_E_BAD_MESH;
+        if (p->Connections[i] == 0) {
+            no_fiber_message(p, i, err, size);
+            return FBF_E_BAD_MESH;
+        }
     }
     return FBF_OK;
 }
+
+fbf_status fbf_count_connections(fbf_paper *p) { return fbf__count_connections(p, NULL, 0); }
 
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
  * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle).

@@ -1,23 +1,75 @@
 /* The host API: creating a body, its boundary conditions, loads and read-outs (0-based). */
 #include "body.h"
 #include "cull.h"
-#include "internal.h"
+#include "assembly.h"
+#include "common.h"
+#include "geometry.h"
 #include "validate.h"
 
 #include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
 #include <string.h>
 
-fbf_body_def fbf_default_body_def(void)
+/* ---------------------------------------------------------------------------------------------
+ * The def and its size (fiberfluid.h, "ABI rules").
+ */
+
+/* The smallest def: the two bookkeeping fields and vertex_count. */
+#define DEF_MIN_SIZE (offsetof(fbf_body_def, vertex_count) + sizeof(int))
+
+static fbf_body_def library_defaults(void)
 {
     fbf_body_def def;
     memset(&def, 0, sizeof def);
+    def.struct_size = sizeof def;
+    def.header_version = FBF_VERSION_NUMBER;
     def.young[0] = def.young[1] = def.young[2] = 1.0;
     def.surface_tension = 0.0;
     def.density = 1.0;
     def.mode = FBF_MODE_LINEAR;
     def.fixed_stiffness = FBF_PAPER_FIXED_DIAGONAL;
-    def.internal_cookie = FBF__COOKIE;
     return def;
+}
+
+fbf_status fbf_body_def_init(fbf_body_def *def, size_t size, int header_version)
+{
+    const fbf_body_def d = library_defaults();
+    if (!def || size < DEF_MIN_SIZE) return FBF_E_INVALID_ARGUMENT;
+    memcpy(def, &d, size < sizeof d ? size : sizeof d);
+    def->struct_size = size;
+    def->header_version = header_version;
+    return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
+}
+
+static void version_text(int v, char *buf, size_t size)
+{
+    fbf__message(buf, size, "%d.%d.%d", v / 10000, v / 100 % 100, v % 100);
+}
+
+/* *out = the host's def as this library's: the fields past the host's struct_size take their
+ * defaults. Refuses a def that fbf_default_body_def did not make or one larger than this
+ * library knows (a newer header). */
+static fbf_status def_as_known(const fbf_body_def *def, fbf_body_def *out, char *err, size_t size)
+{
+    char host[32], lib[32];
+    if (def->struct_size < DEF_MIN_SIZE || def->struct_size > ((size_t)1 << 20)) {
+        fbf__message(err, size, "def.struct_size = %lu: start from fbf_default_body_def()",
+                     (unsigned long)def->struct_size);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->struct_size > sizeof *out) {
+        version_text(def->header_version, host, sizeof host);
+        version_text(FBF_VERSION_NUMBER, lib, sizeof lib);
+        fbf__message(err, size, "def is an fbf_body_def of %lu bytes from the fiberfluid %s "
+                     "header; this library, fiberfluid %s, knows %lu bytes: link the library "
+                     "of that header", (unsigned long)def->struct_size, host, lib,
+                     (unsigned long)sizeof *out);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    *out = library_defaults();
+    memcpy(out, def, def->struct_size);
+    return FBF_OK;
 }
 
 double fbf_young_exponential(double young0, double strain, void *user)
@@ -66,10 +118,6 @@ static fbf_status check_material(const fbf_body_def *def, char *err, size_t size
 static fbf_status check_def(const fbf_body_def *def, char *err, size_t size)
 {
     fbf__mesh_view m;
-    if (def->internal_cookie != FBF__COOKIE) {
-        fbf__message(err, size, "def was not made by fbf_default_body_def()");
-        return FBF_E_INVALID_ARGUMENT;
-    }
     if (def->vertex_count < 4 || def->triangle_count < 4 || !def->positions || !def->triangles) {
         fbf__message(err, size, "need positions and triangles with vertex_count >= 4 and "
                      "triangle_count >= 4 (got %d and %d)", def->vertex_count, def->triangle_count);
@@ -141,7 +189,7 @@ fbf_status fbf__body_geometry(fbf_body *b)
     return st;
 }
 
-fbf_status fbf__body_cull(fbf_body *b)
+fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size)
 {
     fbf_status st;
     int i;
@@ -152,12 +200,16 @@ fbf_status fbf__body_cull(fbf_body *b)
     }
     st = fbf__cull_fibers(b->N, b->xyz, b->p.NFaces, b->triangles, &b->allocator, 0, b->kept,
                           &b->kept_pairs);
-    if (st == FBF_OK) st = fbf_count_connections(&b->p);
-    return st;
+    if (st != FBF_OK) {
+        fbf__message(err, size, "%s while culling the fibers that leave the surface",
+                     fbf_status_string(st));
+        return st;
+    }
+    return fbf__count_connections(&b->p, err, size);
 }
 
 /* Culling state: the bitset (and its backup when re-culling), triangles and scratch. */
-static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b)
+static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b, char *err, size_t size)
 {
     const size_t bytes = fbf__cull_bitset_bytes(b->N);
     b->recull = def->recull_each_step && def->mode == FBF_MODE_NONLINEAR;
@@ -165,38 +217,45 @@ static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b)
     b->triangles = fbf__calloc(&b->allocator, 3 * (size_t)def->triangle_count, sizeof(int));
     b->xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof(double));
     if (b->recull) b->backup_kept = fbf__calloc(&b->allocator, bytes, 1);
-    if (!b->kept || !b->triangles || !b->xyz || (b->recull && !b->backup_kept))
+    if (!b->kept || !b->triangles || !b->xyz || (b->recull && !b->backup_kept)) {
+        fbf__message(err, size, "out of memory for the culling's fiber set");
         return FBF_E_NOMEM;
+    }
     memcpy(b->triangles, def->triangles, 3 * (size_t)def->triangle_count * sizeof(int));
     b->p.Kept = b->kept;
-    return fbf__body_cull(b);
+    return fbf__body_cull(b, err, size);
 }
 
-static fbf_status build(const fbf_body_def *def, fbf_body *b)
+/* The body's state and the paper's arrays for the rest shape. The step that fails writes what
+ * failed into err. */
+static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t size)
 {
     fbf_status st;
     int i;
-    if ((st = allocate_state(b)) != FBF_OK) return st;
-    st = fbf_paper_init_mesh(&b->p, def->vertex_count, def->positions, def->triangle_count,
-                             def->triangles, &b->allocator);
-    if (st != FBF_OK) return st;
+    if ((st = allocate_state(b)) == FBF_OK)
+        st = fbf_paper_init_mesh(&b->p, def->vertex_count, def->positions, def->triangle_count,
+                                 def->triangles, &b->allocator);
+    if (st != FBF_OK) {
+        fbf__message(err, size, "%s while allocating the body's arrays", fbf_status_string(st));
+        return st;
+    }
     for (i = 1; i <= b->N; i++) {
         b->rest[0][i] = b->p.X[i];
         b->rest[1][i] = b->p.Y[i];
         b->rest[2][i] = b->p.Z[i];
     }
     set_paper_constants(b, def);
-    if (def->fiber_cutoff > 0.0 && (st = fbf_count_connections(&b->p)) != FBF_OK) return st;
-    if (def->cull_concave && (st = setup_culling(def, b)) != FBF_OK) return st;
-    st = fbf_vector_A(&b->p);
-    if (st == FBF_OK) st = fbf_neighborhoods(&b->p);
-    if (st == FBF_OK) st = fbf_vector_S(&b->p);
-    return st;
+    if (def->fiber_cutoff > 0.0 && (st = fbf__count_connections(&b->p, err, size)) != FBF_OK)
+        return st;
+    if (def->cull_concave && (st = setup_culling(def, b, err, size)) != FBF_OK) return st;
+    return fbf__rest_geometry(&b->p, err, size);
 }
 
-fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *error,
+fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char *error,
                               size_t error_size)
 {
+    fbf_body_def known;
+    const fbf_body_def *def = &known;
     fbf_allocator a;
     fbf_body *b;
     fbf_status st;
@@ -206,10 +265,11 @@ fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *err
         return FBF_E_INVALID_ARGUMENT;
     }
     *out = NULL;
-    if (!def) {
+    if (!host_def) {
         fbf__message(error, error_size, "def is NULL");
         return FBF_E_INVALID_ARGUMENT;
     }
+    if ((st = def_as_known(host_def, &known, error, error_size)) != FBF_OK) return st;
     if ((st = check_def(def, error, error_size)) != FBF_OK) {
         if (st == FBF_E_NOMEM)
             fbf__message(error, error_size, "out of memory while validating the mesh");
@@ -225,15 +285,7 @@ fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *err
     b->N = def->vertex_count;
     b->mode = def->mode;
     b->density = def->density;
-    if ((st = build(def, b)) != FBF_OK) {
-        if (st == FBF_E_BAD_MESH && (def->fiber_cutoff > 0.0 || def->cull_concave))
-            fbf__message(error, error_size, "fiber_cutoff %g or culling leaves a vertex without "
-                         "fibers", def->fiber_cutoff);
-        else if (st == FBF_E_BAD_MESH)
-            fbf__message(error, error_size, "the mesh's vertex areas are degenerate (a triangle "
-                         "or a vertex's area is zero or not representable)");
-        else
-            fbf__message(error, error_size, "%s while setting up the body", fbf_status_string(st));
+    if ((st = build(def, b, error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
         return st;
     }
@@ -277,10 +329,16 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b);
 }
 
-/* Records the message of a failed call (or clears it) and returns st. */
-static fbf_status fail(fbf_body *b, fbf_status st, const char *what, int value)
+/* Records the message of a failed call and returns st. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static fbf_status fail(fbf_body *b, fbf_status st, const char *format, ...)
 {
-    fbf__message(b->error, sizeof b->error, "%s: %d", what, value);
+    va_list ap;
+    va_start(ap, format);
+    fbf__vmessage(b->error, sizeof b->error, format, ap);
+    va_end(ap);
     return st;
 }
 
@@ -302,9 +360,10 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
     int d;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+                    b->N - 1);
     if (axes & ~FBF_AXIS_ALL)
-        return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits", (int)axes);
+        return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is 7)", axes);
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
         const int want = (axes >> d) & 1u;
@@ -318,16 +377,22 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
     return FBF_OK;
 }
 
-static int finite3(const double v[3])
+/* The first component of v that is not finite, or -1. */
+static int non_finite_component(const double v[3])
 {
-    return fbf__is_finite(v[0]) && fbf__is_finite(v[1]) && fbf__is_finite(v[2]);
+    int k;
+    for (k = 0; k < 3; k++)
+        if (!fbf__is_finite(v[k])) return k;
+    return -1;
 }
 
 fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 {
+    int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!a) return fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL", 0);
-    if (!finite3(a)) return fail(b, FBF_E_NOT_FINITE, "acceleration component not finite", 0);
+    if (!a) return fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
+    if ((k = non_finite_component(a)) >= 0)
+        return fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
     memcpy(b->target_accel, a, sizeof b->target_accel);
     b->error[0] = '\0';
     return FBF_OK;
@@ -335,11 +400,15 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 
 fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
 {
+    int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
-    if (!f) return fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex", vertex);
-    if (!finite3(f)) return fail(b, FBF_E_NOT_FINITE, "force not finite on vertex", vertex);
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+                    b->N - 1);
+    if (!f) return fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex %d", vertex);
+    if ((k = non_finite_component(f)) >= 0)
+        return fail(b, FBF_E_NOT_FINITE, "force on vertex %d: %c = %g is not finite", vertex,
+                    "xyz"[k], f[k]);
     memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
     if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->forces_set = 1;
     b->error[0] = '\0';
@@ -351,13 +420,16 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex out of range", vertex);
-    if (!d) return fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex", vertex);
-    if (!finite3(d)) return fail(b, FBF_E_NOT_FINITE, "displacement not finite on vertex", vertex);
+        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+                    b->N - 1);
+    if (!d) return fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex %d", vertex);
+    if ((k = non_finite_component(d)) >= 0)
+        return fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
+                    vertex, "xyz"[k], d[k]);
     for (k = 0; k < 3; k++)
         if (d[k] != 0.0 && !b->p.Fixed[vertex + 1 + k * b->N])
-            return fail(b, FBF_E_INVALID_ARGUMENT,
-                        "prescribed displacement on an axis that is not fixed, vertex", vertex);
+            return fail(b, FBF_E_INVALID_ARGUMENT, "prescribed displacement in %c on vertex %d, "
+                        "whose %c axis is not fixed", "xyz"[k], vertex, "xyz"[k]);
     memcpy(b->target_shift + 3 * vertex, d, 3 * sizeof *d);
     if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) b->shifts_set = 1;
     b->error[0] = '\0';
@@ -461,18 +533,17 @@ double fbf_body_pressure(const fbf_body *b) { return b ? b->pressure : NAN; }
 
 double fbf_body_volume(const fbf_body *b)
 {
-    double v = 0.0;
-    int k;
+    fbf__surface s;
+    int c;
     if (!b) return NAN;
-    /* divergence theorem: V = sum_k (s_a - s_1) . A_k / 3 (the A_k of a closed surface sum to
-     * 0, so any origin gives V; vertex 1 keeps the products small far from the origin) */
-    for (k = 1; k <= b->p.NFaces; k++) {
-        int a = b->p.V[1][k];
-        v += (b->p.X[a] - b->p.X[1]) * b->p.PerpendicularFaceX[k] +
-             (b->p.Y[a] - b->p.Y[1]) * b->p.PerpendicularFaceY[k] +
-             (b->p.Z[a] - b->p.Z[1]) * b->p.PerpendicularFaceZ[k];
-    }
-    return v / 3.0;
+    s.coord[0] = b->p.X; /* the paper's arrays: 1-based, per axis (validate.h) */
+    s.coord[1] = b->p.Y;
+    s.coord[2] = b->p.Z;
+    for (c = 0; c < 3; c++) s.corner[c] = b->p.V[c + 1] + 1;
+    s.vertex_stride = 1;
+    s.triangle_stride = 1;
+    s.triangle_count = b->p.NFaces;
+    return fbf__surface_volume(&s, 1); /* from vertex 1 */
 }
 
 const char *fbf_body_last_error(const fbf_body *b)
@@ -480,9 +551,11 @@ const char *fbf_body_last_error(const fbf_body *b)
     return b ? b->error : "body is NULL";
 }
 
-fbf_status fbf_body_get_timings(const fbf_body *b, fbf_timings *out)
+fbf_status fbf_body_get_timings_sized(const fbf_body *b, fbf_timings *out, size_t size)
 {
-    if (!b || !out) return FBF_E_INVALID_ARGUMENT;
-    *out = b->timings;
+    if (!b || !out || size == 0) return FBF_E_INVALID_ARGUMENT;
+    if (size > sizeof b->timings) memset((char *)out + sizeof b->timings, 0,
+                                         size - sizeof b->timings);
+    memcpy(out, &b->timings, size < sizeof b->timings ? size : sizeof b->timings);
     return FBF_OK;
 }

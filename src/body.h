@@ -3,9 +3,7 @@
 #define FBF_BODY_H
 
 #include "fiberfluid/paper.h"
-#include "system.h"
-
-#define FBF__COOKIE 0x0fbf0def
+#include "solve.h"
 
 struct fbf_body {
     fbf_allocator allocator;
@@ -38,8 +36,9 @@ struct fbf_body {
     char error[256];
 };
 
-/* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections. */
-fbf_status fbf__body_cull(fbf_body *b);
+/* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
+ * failure err says what failed (a vertex left without fibers). */
+fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

@@ -3,7 +3,9 @@
  * refactors it from the current shape every increment. A failure rolls the body back. */
 #include "body.h"
 #include "cull.h"
-#include "internal.h"
+#include "assembly.h"
+#include "common.h"
+#include "timer.h"
 
 #include <string.h>
 
@@ -105,7 +107,8 @@ static fbf_status solve_increment(fbf_body *b, double f)
     double accel_new[3], t0;
     fbf_status st;
     int i;
-    if (b->recull && (st = fbf__body_cull(b)) != FBF_OK) return st; /* folds drop fibers */
+    if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
+        return st; /* folds drop fibers */
     if (b->mode == FBF_MODE_NONLINEAR && (st = fbf__system_factor(&b->sys, &b->timings)) != FBF_OK)
         return st;
     t0 = fbf__seconds();
@@ -201,6 +204,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         return FBF_E_SINGULAR;
     }
     save(b, &saved);
+    b->error[0] = '\0'; /* the place that fails may say what failed */
     if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
     /* Increment k takes 1/(increments - k) of what remains: equal steps, exact at the end. */
     for (k = 0; st == FBF_OK && k < increments; k++)
@@ -209,7 +213,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         /* Linear mode's factors stay valid: a failed factorization never set factored, and the
          * increments only read them. */
         restore(b, &saved);
-        fbf__message(b->error, sizeof b->error, "%s", step_message(st));
+        if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
         return st;
     }
     b->error[0] = '\0';

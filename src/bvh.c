@@ -1,7 +1,7 @@
 /* Bounding-volume hierarchy for the segment queries of fiber culling (see bvh.h). */
 #include "bvh.h"
 
-#include "internal.h"
+#include "common.h"
 
 #include <float.h>
 #include <math.h>

@@ -1,6 +1,6 @@
 /*
  * Dense Cholesky A = L L^T on the paper's 1-based row-pointer matrices (fiberfluid/paper.h), in
- * place in the lower triangle (contract in solver.h).
+ * place in the lower triangle (contract in cholesky.h).
  *
  * Algorithm: the recursion of src/lu.c without pivoting. To factor the columns [j0, je) of the
  * rows [j0, n], whose updates from the columns left of j0 are done:
@@ -11,22 +11,25 @@
  *
  * down to panels of PANEL columns. The U12 of the LU is L21^T here, so no triangular solve is
  * needed for it: a panel factors its small diagonal triangle L11 and then solves every row below
- * against L11 (one pass over the rows). Almost all flops are in the update, which is lu.c's
- * register-tiled kernel with its run-time choice of instruction set (fbf__dense_update_lower):
- * it packs strips of L21^T from the rows of L21 and leaves everything above the diagonal alone.
+ * against L11 (one pass over the rows). Almost all flops are in the update, the register-tiled
+ * kernel of src/dense_kernels.c with its run-time choice of instruction set
+ * (fbf__dense_update_lower): it packs strips of L21^T from the rows of L21 and leaves everything
+ * above the diagonal alone.
  *
  * The solves go over the rows of L only: forward y_i = (b_i - L[i][1..i-1] . y) / L_ii, then
  * backward by rows too, x_i = y_i / L_ii and y[1..i-1] -= x_i L[i][1..i-1]. Each pass reads L
  * once for up to MB right-hand sides, in tiles of a few rows whose dot products and axpys over
- * the columns left of the tile load each vector element once for the tile, through lu.c's kernels
- * (fbf__dense_dots, fbf__dense_axpys, again one version per instruction set). Every right-hand
- * side gets the same operations however many are solved together.
+ * the columns left of the tile load each vector element once for the tile, through the dense
+ * kernels (fbf__dense_dots, fbf__dense_axpys, again one version per instruction set). Every
+ * right-hand side gets the same operations however many are solved together.
  *
  * The factorization and the solves allocate nothing and never read or write the strict upper
  * triangle, so the matrix may be stored as its lower triangle alone (fbf__lower_alloc).
  */
-#include "internal.h"
-#include "solver.h"
+#include "cholesky.h"
+
+#include "dense_kernels.h"
+#include "common.h"
 
 #include <float.h>
 #include <math.h>
@@ -34,7 +37,7 @@
 #include <string.h>
 
 /* PANEL: width of the panels factored directly (as in lu.c). */
-enum { PANEL = 8 };
+enum { PANEL = FBF__DENSE_PANEL };
 
 /* State of one factorization. */
 typedef struct chol_ctx {
@@ -43,13 +46,6 @@ typedef struct chol_ctx {
     double eps_n;                 /* n eps: a pivot must be > n eps a_jj (its own diagonal) */
     const fbf__dense_kernels *k;  /* the update kernels */
 } chol_ctx;
-
-/* Split w columns in two, the first part a multiple of PANEL when possible (as in lu.c). */
-static int split(int w)
-{
-    int h = w / 2;
-    return h >= PANEL ? h - h % PANEL : h;
-}
 
 /* ---------------------------------------------------------------------------------------------
  * Panels.
@@ -151,7 +147,7 @@ static fbf_status factor(const chol_ctx *c, int j0, int w)
     fbf_status s;
 
     if (w <= PANEL) return panel(c, j0, w);
-    j1 = j0 + split(w);
+    j1 = j0 + fbf__dense_split(w);
     s = factor(c, j0, j1 - j0);
     if (s != FBF_OK) return s;
     fbf__dense_update_lower(c->k, c->a, j1, c->n + 1, j1, je, j0, j1);
@@ -185,7 +181,7 @@ double **fbf__lower_alloc(int n, const fbf_allocator *allocator)
         fbf__free(allocator, a);
         return NULL;
     }
-    shift = (15 - ((uintptr_t)block / sizeof(double)) % 8) % 8; /* (block + shift + 1) aligned */
+    shift = fbf__align64_shift(block);
     a[0] = block;
     for (i = 1, total = 0; i < m; i++) {
         a[i] = block + shift + total;
@@ -229,7 +225,7 @@ fbf_status fbf__cholesky_decompose(double **a, int n)
  */
 
 /* The solves take the right-hand sides MB at a time (one pass over L for up to MB of them) and
- * the rows of L in tiles of R = fbf__dense_solve_rows rows (8 with AVX-512): lu.c's kernels
+ * the rows of L in tiles of R = fbf__dense_solve_rows rows (8 with AVX-512): the dense kernels
  * handle the full blocks of 8 columns left of a tile for all its rows at once, each element of
  * a vector loaded once for the tile, and the few columns from there to the diagonal are done here
  * row by row. */

@@ -1,5 +1,6 @@
 /* Status strings, version, allocator defaults. */
-#include "internal.h"
+
+#include "common.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -64,11 +65,15 @@ void fbf__free(const fbf_allocator *a, void *ptr)
     if (ptr) al.free(ptr, al.user);
 }
 
+void fbf__vmessage(char *buf, size_t size, const char *format, va_list ap)
+{
+    if (buf && size > 0) vsnprintf(buf, size, format, ap);
+}
+
 void fbf__message(char *buf, size_t size, const char *format, ...)
 {
     va_list ap;
-    if (!buf || size == 0) return;
     va_start(ap, format);
-    vsnprintf(buf, size, format, ap);
+    fbf__vmessage(buf, size, format, ap);
     va_end(ap);
 }

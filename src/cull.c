@@ -2,8 +2,9 @@
 #include "cull.h"
 
 #include "bvh.h"
-#include "internal.h"
+#include "common.h"
 #include "segtri.h"
+#include "vec3.h"
 
 #include <math.h>
 #include <string.h>
@@ -73,20 +74,12 @@ static void build_incidence(cull_ctx *c)
 /* Unit direction of the face area vector A_k = 1/2 (s_b - s_a) x (s_c - s_a) (NOTES.md). */
 static void face_normals(cull_ctx *c)
 {
-    int f, k;
+    int f;
     for (f = 0; f < c->nt; f++) {
-        const double *a = c->xyz + 3 * c->tri[3 * f], *b = c->xyz + 3 * c->tri[3 * f + 1];
-        const double *d = c->xyz + 3 * c->tri[3 * f + 2];
-        double u[3], v[3], *n = c->normal + 3 * f, len;
-        for (k = 0; k < 3; k++) {
-            u[k] = b[k] - a[k];
-            v[k] = d[k] - a[k];
-        }
-        n[0] = u[1] * v[2] - u[2] * v[1];
-        n[1] = u[2] * v[0] - u[0] * v[2];
-        n[2] = u[0] * v[1] - u[1] * v[0];
-        len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        for (k = 0; k < 3 && len > 0; k++) n[k] /= len;
+        const int *v = c->tri + 3 * f;
+        double *n = c->normal + 3 * f;
+        fbf__triangle_normal(c->xyz + 3 * v[0], c->xyz + 3 * v[1], c->xyz + 3 * v[2], n);
+        fbf__vec3_normalise(n); /* a face of zero area keeps n = 0 */
     }
 }
 
@@ -144,13 +137,12 @@ static int share_face(const cull_ctx *c, int i, int j)
 static int leaves_outward(const cull_ctx *c, int i, int j)
 {
     const double *si = c->xyz + 3 * i, *sj = c->xyz + 3 * j;
-    double d[3] = {sj[0] - si[0], sj[1] - si[1], sj[2] - si[2]};
-    double bound = FBF__CULL_OUTWARD_EPS * FBF__CULL_OUTWARD_EPS * (d[0] * d[0] + d[1] * d[1] +
-                                                                  d[2] * d[2]);
+    double d[3], bound;
     int k;
+    fbf__vec3_sub(sj, si, d);
+    bound = FBF__CULL_OUTWARD_EPS * FBF__CULL_OUTWARD_EPS * fbf__vec3_dot(d, d);
     for (k = c->vstart[i]; k < c->vstart[i + 1]; k++) {
-        const double *n = c->normal + 3 * c->vfaces[k];
-        double x = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+        double x = fbf__vec3_dot(c->normal + 3 * c->vfaces[k], d);
         if (x > 0 && x * x > bound) return 1;
     }
     return 0;

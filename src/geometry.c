@@ -1,6 +1,9 @@
 /* The paper's geometry routines: vector_A, neighborhoods, vector_S (Eq. 1-2). */
+#include "geometry.h"
+
 #include "fiberfluid/paper.h"
-#include "internal.h"
+#include "common.h"
+#include "vec3.h"
 
 #include <math.h>
 
@@ -16,27 +19,30 @@ static fbf_status check_positions(const fbf_paper *p)
     return FBF_OK;
 }
 
+/* s_i gathered from the per-axis arrays (3D). */
+static void position(const fbf_paper *p, int i, double out[3])
+{
+    out[0] = p->X[i];
+    out[1] = p->Y[i];
+    out[2] = p->Z[i];
+}
+
 /* 3D: A_k = (s_b - s_a) x (s_c - s_a) / 2. 2D: the edge a->b of a counter-clockwise polygon,
  * A_k = length * outward normal = (dy, -dx). */
 static void face_area_vector(const fbf_paper *p, int k, double out[3])
 {
     int a = p->V[1][k], b = p->V[2][k];
-    double ux = p->X[b] - p->X[a], uy = p->Y[b] - p->Y[a], uz, vx, vy, vz;
-    int c;
+    double sa[3], sb[3], sc[3];
     if (p->Dim == 2) {
-        out[0] = uy;
-        out[1] = -ux;
+        out[0] = p->Y[b] - p->Y[a];
+        out[1] = -(p->X[b] - p->X[a]);
         out[2] = 0.0;
         return;
     }
-    c = p->V[3][k];
-    uz = p->Z[b] - p->Z[a];
-    vx = p->X[c] - p->X[a];
-    vy = p->Y[c] - p->Y[a];
-    vz = p->Z[c] - p->Z[a];
-    out[0] = 0.5 * (uy * vz - uz * vy);
-    out[1] = 0.5 * (uz * vx - ux * vz);
-    out[2] = 0.5 * (ux * vy - uy * vx);
+    position(p, a, sa);
+    position(p, b, sb);
+    position(p, p->V[3][k], sc);
+    fbf__triangle_area_vector(sa, sb, sc, out);
 }
 
 static fbf_status check_faces(const fbf_paper *p)
@@ -51,16 +57,18 @@ static fbf_status check_faces(const fbf_paper *p)
 /* The loop of fbf_vector_A, for faces already checked (the body's, every step): the positions
  * are looked at only when an area fails (a NaN or an infinity there makes one fail), to tell
  * FBF_E_NOT_FINITE from a degenerate face. */
-fbf_status fbf__face_areas(fbf_paper *p)
+static fbf_status face_areas(fbf_paper *p, int *bad_face)
 {
     int k;
     double total = 0.0;
     for (k = 1; k <= p->NFaces; k++) {
         double A[3], area;
         face_area_vector(p, k, A);
-        area = sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2]);
-        if (!(area > 0.0) || !fbf__is_finite(area))
+        area = fbf__vec3_norm(A);
+        if (!(area > 0.0) || !fbf__is_finite(area)) {
+            *bad_face = k;
             return check_positions(p) != FBF_OK ? FBF_E_NOT_FINITE : FBF_E_BAD_MESH;
+        }
         p->PerpendicularFaceX[k] = A[0];
         p->PerpendicularFaceY[k] = A[1];
         p->PerpendicularFaceZ[k] = A[2];
@@ -69,6 +77,12 @@ fbf_status fbf__face_areas(fbf_paper *p)
     }
     p->AreaFacesTotal = total;
     return FBF_OK;
+}
+
+fbf_status fbf__face_areas(fbf_paper *p)
+{
+    int bad;
+    return face_areas(p, &bad);
 }
 
 fbf_status fbf_vector_A(fbf_paper *p)
@@ -144,4 +158,41 @@ fbf_status fbf_vector_S(fbf_paper *p)
         p->AreaVertexTotal += p->PerpendicularVertex[i];
     }
     return FBF_OK;
+}
+
+/* The first vertex (1-based) that no face uses, or 0. */
+static int lonely_vertex(const fbf_paper *p)
+{
+    int i;
+    for (i = 1; i <= p->NVertex; i++)
+        if (p->NFacesSharingVertex[i] == 0) return i;
+    return 0;
+}
+
+fbf_status fbf__rest_geometry(fbf_paper *p, char *err, size_t size)
+{
+    fbf_status st;
+    int bad = 0;
+    if ((st = check_faces(p)) != FBF_OK) {
+        fbf__message(err, size, "a triangle has a vertex index out of range");
+        return st;
+    }
+    if ((st = face_areas(p, &bad)) != FBF_OK) {
+        fbf__message(err, size, "triangle %d: its area is %s", bad - 1,
+                     st == FBF_E_NOT_FINITE ? "not finite (a position is NaN or infinite)"
+                                            : "zero or not representable in double");
+        return st;
+    }
+    if ((st = fbf_neighborhoods(p)) != FBF_OK) {
+        if (st == FBF_E_BAD_MESH)
+            fbf__message(err, size, "vertex %d is on no triangle", lonely_vertex(p) - 1);
+        else
+            fbf__message(err, size, "%s while listing the triangles of each vertex",
+                         fbf_status_string(st));
+        return st;
+    }
+    if ((st = fbf_vector_S(p)) != FBF_OK)
+        fbf__message(err, size, "the vertex area vectors (Eq. 1) sum to a length that is zero or "
+                     "not finite: Eq. 2 has no scale factor");
+    return st;
 }

@@ -1,5 +1,5 @@
 /* fbf_mesh_dome: a closed dome on a flat disc, the breast-on-chest-wall test shape. */
-#include "internal.h"
+#include "common.h"
 
 #include <math.h>
 #include <string.h>

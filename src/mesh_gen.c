@@ -2,7 +2,7 @@
  * triangle split into four, `subdivisions` times, new vertices pushed onto the sphere at every
  * level). Every triangle is counter-clockwise seen from outside; the vertex order is fixed: the
  * base vertices first, then each level's edge midpoints in the order their triangles are split. */
-#include "internal.h"
+#include "common.h"
 
 #include <math.h>
 #include <string.h>

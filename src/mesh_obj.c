@@ -6,7 +6,7 @@
  * against the vertices read so far; positive ones may point forward and are checked against the
  * final vertex count at the end. Every allocation goes through the caller's allocator, and arrays
  * grow by allocating a larger block, copying and freeing the old one (there is no realloc). */
-#include "internal.h"
+#include "common.h"
 
 #include <limits.h>
 #include <stdint.h>

@@ -2,7 +2,7 @@
  * concave test object for fiber culling (NOTES.md, "Concave objects"). */
 #include "fiberfluid.h"
 
-#include "internal.h"
+#include "common.h"
 
 #include <limits.h>
 #include <math.h>

@@ -1,6 +1,6 @@
 /* fbf_paper: allocation of the paper's 1-based arrays (index 0 allocated, never used). */
 #include "fiberfluid/paper.h"
-#include "internal.h"
+#include "common.h"
 
 #include <string.h>
 

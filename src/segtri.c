@@ -1,40 +1,10 @@
 /* Segment-triangle intersection: the plane-first test and the tolerance region of segtri.h. */
 #include "segtri.h"
+#include "vec3.h"
 
 #include <float.h>
 #include <math.h>
 #include <string.h>
-
-static double dot3(const double *x, const double *y)
-{
-    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-}
-
-static void sub3(const double *x, const double *y, double *out)
-{
-    out[0] = x[0] - y[0];
-    out[1] = x[1] - y[1];
-    out[2] = x[2] - y[2];
-}
-
-static void cross3(const double *x, const double *y, double *out)
-{
-    out[0] = x[1] * y[2] - x[2] * y[1];
-    out[1] = x[2] * y[0] - x[0] * y[2];
-    out[2] = x[0] * y[1] - x[1] * y[0];
-}
-
-/* x scaled to unit length; returns the old length (x unchanged when it is 0). */
-static double normalise3(double *x)
-{
-    double len = sqrt(dot3(x, x));
-    if (len > 0) {
-        x[0] /= len;
-        x[1] /= len;
-        x[2] /= len;
-    }
-    return len;
-}
 
 static double max_abs_coordinate(const double *a, const double *b, const double *c)
 {
@@ -54,19 +24,19 @@ static void set_edges_and_corners(const double *v[3], fbf__segtri *t)
     double e[3][3]; /* unit edge directions v0->v1, v1->v2, v2->v0 */
     int k;
     for (k = 0; k < 3; k++) {
-        sub3(v[(k + 1) % 3], v[k], e[k]);
-        normalise3(e[k]);
-        cross3(t->n, e[k], t->m[k]); /* n x e points inside for a counter-clockwise triangle */
-        normalise3(t->m[k]);
-        t->md[k] = dot3(t->m[k], v[k]);
+        fbf__vec3_sub(v[(k + 1) % 3], v[k], e[k]);
+        fbf__vec3_normalise(e[k]);
+        fbf__vec3_cross(t->n, e[k], t->m[k]); /* n x e points inside for a CCW triangle */
+        fbf__vec3_normalise(t->m[k]);
+        t->md[k] = fbf__vec3_dot(t->m[k], v[k]);
     }
     for (k = 0; k < 3; k++) {
         const double *out_edge = e[k], *in_edge = e[(k + 2) % 3]; /* v_k -> v_k+1, v_k-1 -> v_k */
         int d;
         /* The inside bisector at v_k is out_edge - in_edge; the bevel uses its opposite. */
         for (d = 0; d < 3; d++) t->u[k][d] = in_edge[d] - out_edge[d];
-        normalise3(t->u[k]);
-        t->ud[k] = dot3(t->u[k], v[k]);
+        fbf__vec3_normalise(t->u[k]);
+        t->ud[k] = fbf__vec3_dot(t->u[k], v[k]);
     }
 }
 
@@ -78,19 +48,20 @@ void fbf__segtri_prepare(const double a[3], const double b[3], const double c[3]
     v[1] = b;
     v[2] = c;
     memset(t, 0, sizeof *t);
-    sub3(b, a, ab);
-    sub3(c, b, bc);
-    sub3(a, c, ca);
-    sub3(c, a, ac);
-    longest = sqrt(fmax(dot3(ab, ab), fmax(dot3(bc, bc), dot3(ca, ca))));
+    fbf__vec3_sub(b, a, ab);
+    fbf__vec3_sub(c, b, bc);
+    fbf__vec3_sub(a, c, ca);
+    fbf__vec3_sub(c, a, ac);
+    longest = sqrt(
+        fmax(fbf__vec3_dot(ab, ab), fmax(fbf__vec3_dot(bc, bc), fbf__vec3_dot(ca, ca))));
     t->tol = FBF__SEGTRI_EPS * longest + 16 * DBL_EPSILON * max_abs_coordinate(a, b, c);
-    cross3(ab, ac, t->n);
-    area2 = normalise3(t->n);
+    fbf__vec3_cross(ab, ac, t->n);
+    area2 = fbf__vec3_normalise(t->n);
     if (!(area2 > 64 * DBL_EPSILON * longest * longest)) {
         t->degenerate = 1;
         return;
     }
-    t->nd = dot3(t->n, a);
+    t->nd = fbf__vec3_dot(t->n, a);
     set_edges_and_corners(v, t);
 }
 
@@ -115,10 +86,14 @@ static int clip_in_plane(const fbf__segtri *t, const double *p, const double *d,
 {
     int k;
     for (k = 0; k < 3; k++) {
-        if (!clip(dot3(t->m[k], p) - t->md[k], dot3(t->m[k], d), -t->tol, lo, hi)) return 0;
+        if (!clip(fbf__vec3_dot(t->m[k], p) - t->md[k], fbf__vec3_dot(t->m[k], d), -t->tol, lo,
+                  hi))
+            return 0;
     }
     for (k = 0; k < 3; k++) { /* u . X - ud <= tol, written as -(u . X - ud) >= -tol */
-        if (!clip(t->ud[k] - dot3(t->u[k], p), -dot3(t->u[k], d), -t->tol, lo, hi)) return 0;
+        if (!clip(t->ud[k] - fbf__vec3_dot(t->u[k], p), -fbf__vec3_dot(t->u[k], d), -t->tol, lo,
+                  hi))
+            return 0;
     }
     return 1;
 }
@@ -129,8 +104,8 @@ int fbf__segtri_hits(const fbf__segtri *t, const double p[3], const double q[3])
     double d[3], len2, lo, hi;
     /* Plane first: both ends beyond tol on one side (the common case) cannot hit. */
     if (fbf__segtri_one_side(t, hp, hq) || t->degenerate) return 0;
-    sub3(q, p, d);
-    len2 = dot3(d, d);
+    fbf__vec3_sub(q, p, d);
+    len2 = fbf__vec3_dot(d, d);
     if (!(len2 > 0)) return 0;
     lo = 2 * tol / sqrt(len2); /* the end points and what lies within 2 tol of them are out */
     hi = 1 - lo;

@@ -40,6 +40,8 @@
 #ifndef FBF_SEGTRI_H
 #define FBF_SEGTRI_H
 
+#include "vec3.h"
+
 /* Relative tolerance: tol is this times the triangle's longest edge (see above). */
 #define FBF__SEGTRI_EPS 1e-9
 
@@ -59,7 +61,7 @@ typedef struct fbf__segtri {
  * fbf__segtri_hits computes it. */
 static inline double fbf__segtri_height(const fbf__segtri *t, const double x[3])
 {
-    return t->n[0] * x[0] + t->n[1] * x[1] + t->n[2] * x[2] - t->nd;
+    return fbf__vec3_dot(t->n, x) - t->nd;
 }
 
 /* The plane-first rejection of fbf__segtri_hits: 1 when heights hp and hq (fbf__segtri_height of

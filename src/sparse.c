@@ -28,9 +28,9 @@
  * reciprocal pivot growth (klu_rgrowth) is below 1e-3 times that of the last klu_factor. Singular: Common.status == KLU_SINGULAR (an exact zero
  * pivot, structural or numerical) or klu_rcond (min |U_kk| / max |U_kk| of the row-scaled
  * matrix) <= n eps, the same n eps rule as the dense kernels. */
-#include "solver.h"
+#include "sparse.h"
 
-#include "internal.h"
+#include "common.h"
 
 #ifndef FBF_HAVE_SUITESPARSE
 #define FBF_HAVE_SUITESPARSE 0

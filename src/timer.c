@@ -2,7 +2,8 @@
 #if !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 199309L
 #endif
-#include "internal.h"
+
+#include "timer.h"
 
 #include <time.h>
 #if defined(__unix__) || defined(__APPLE__)

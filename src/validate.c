@@ -1,7 +1,8 @@
 /* Checks a host mesh before a body is made of it: everything the method needs of a closed,
  * outward-oriented triangle surface. Messages name the 0-based vertex, triangle or edge. */
-#include "internal.h"
+#include "common.h"
 #include "validate.h"
+#include "vec3.h"
 
 #include <math.h>
 
@@ -93,19 +94,11 @@ static fbf_status check_vertices(const fbf__mesh_view *m, double extent, char *e
 
 static double triangle_area2(const fbf__mesh_view *m, int t)
 {
-    const double *a = m->positions + 3 * m->triangles[3 * t];
-    const double *b = m->positions + 3 * m->triangles[3 * t + 1];
-    const double *c = m->positions + 3 * m->triangles[3 * t + 2];
-    double u[3], w[3], n[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        w[k] = c[k] - a[k];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
-    return n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    const int *v = m->triangles + 3 * t;
+    double n[3];
+    fbf__triangle_normal(m->positions + 3 * v[0], m->positions + 3 * v[1], m->positions + 3 * v[2],
+                         n);
+    return fbf__vec3_dot(n, n);
 }
 
 static fbf_status check_triangles(const fbf__mesh_view *m, char *err, size_t size)
@@ -261,25 +254,44 @@ static fbf_status check_used_and_distinct(const fbf__mesh_view *m, double extent
     return st;
 }
 
-/* The sum of the tetrahedra (o, a, b, c) with o = vertex 0: a closed surface encloses the same
- * volume from any o, and one on the mesh keeps the products small for a mesh far from the
- * origin (world coordinates), where a . (b x c) would cancel catastrophically. */
-double fbf__mesh_volume(const fbf__mesh_view *m)
+static void surface_vertex(const fbf__surface *s, int i, double out[3])
 {
-    const double *o = m->positions;
-    double v = 0.0;
-    int t, k;
-    for (t = 0; t < m->triangle_count; t++) {
-        double a[3], b[3], c[3];
-        for (k = 0; k < 3; k++) {
-            a[k] = m->positions[3 * m->triangles[3 * t] + k] - o[k];
-            b[k] = m->positions[3 * m->triangles[3 * t + 1] + k] - o[k];
-            c[k] = m->positions[3 * m->triangles[3 * t + 2] + k] - o[k];
-        }
-        v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-             a[2] * (b[0] * c[1] - b[1] * c[0]);
+    int d;
+    for (d = 0; d < 3; d++) out[d] = s->coord[d][(size_t)i * (size_t)s->vertex_stride];
+}
+
+double fbf__surface_volume(const fbf__surface *s, int origin)
+{
+    double o[3], v = 0.0;
+    int t;
+    if (s->triangle_count < 1) return 0.0;
+    surface_vertex(s, origin, o);
+    for (t = 0; t < s->triangle_count; t++) {
+        const size_t at = (size_t)t * (size_t)s->triangle_stride;
+        double a[3], b[3], c[3], area[3], r[3];
+        surface_vertex(s, s->corner[0][at], a);
+        surface_vertex(s, s->corner[1][at], b);
+        surface_vertex(s, s->corner[2][at], c);
+        fbf__triangle_area_vector(a, b, c, area); /* as fbf__face_areas */
+        fbf__vec3_sub(a, o, r);
+        v += fbf__vec3_dot(r, area);
     }
-    return v / 6.0;
+    return v / 3.0;
+}
+
+/* The host mesh's enclosed volume, from its vertex 0. */
+static double volume(const fbf__mesh_view *m)
+{
+    fbf__surface s;
+    int d;
+    for (d = 0; d < 3; d++) {
+        s.coord[d] = m->positions + d;
+        s.corner[d] = m->triangles + d;
+    }
+    s.vertex_stride = 3;
+    s.triangle_stride = 3;
+    s.triangle_count = m->triangle_count;
+    return fbf__surface_volume(&s, 0);
 }
 
 fbf_status fbf__validate_mesh(const fbf__mesh_view *m, const fbf_allocator *a, char *err,
@@ -287,14 +299,15 @@ fbf_status fbf__validate_mesh(const fbf__mesh_view *m, const fbf_allocator *a, c
 {
     const double extent = mesh_extent(m); /* used once the positions are known finite */
     fbf_status st;
+    double v;
     if ((st = check_vertices(m, extent, err, size)) != FBF_OK) return st;
     if ((st = check_triangles(m, err, size)) != FBF_OK) return st;
     if ((st = check_repeated_triangles(m, a, err, size)) != FBF_OK) return st;
     if ((st = check_edges(m, a, err, size)) != FBF_OK) return st;
     if ((st = check_used_and_distinct(m, extent, a, err, size)) != FBF_OK) return st;
-    if (!(fbf__mesh_volume(m) > 0.0)) {
+    if (!((v = volume(m)) > 0.0)) {
         fbf__message(err, size, "mesh: enclosed volume %g is not positive (triangles must run "
-                     "counter-clockwise seen from outside)", fbf__mesh_volume(m));
+                     "counter-clockwise seen from outside)", v);
         return FBF_E_BAD_MESH;
     }
     return FBF_OK;

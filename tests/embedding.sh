@@ -1,7 +1,8 @@
 #!/bin/sh
 # Embedding checks on a built library (run by `make test` after the Check suites):
 #   sh tests/embedding.sh BUILD        (BUILD: build or build/san)
-# 1. libfiberfluid.so and libfiberfluid.a define no global symbol outside fbf_* / FBF_*.
+# 1. libfiberfluid.so and libfiberfluid.a define no global symbol outside fbf_* / FBF_*, and the
+#    soname follows the version in include/fiberfluid.h.
 # 2. include/fiberfluid.h and include/fiberfluid/paper.h compile on their own as C99 and C++11
 #    with every warning an error, and a C++ program using them links against the static library
 #    and runs.
@@ -54,10 +55,12 @@ fail() {
 
 # Global defined symbols of an nm listing that are not ours. Keeps only "address type name"
 # lines (drops archive member headers "x.o:", blank lines and anything else nm prints).
+# AddressSanitizer builds add a one-definition-rule indicator "__odr_asan.NAME" for each of our
+# global variables (the solver table's rows): ours too when NAME is.
 foreign_symbols() {
     awk 'NF == 3 && $1 ~ /^[0-9a-fA-F]+$/ && length($2) == 1 { print $3 }' "$1" |
         sed 's/@.*//' |
-        grep -v -e '^fbf_' -e '^FBF_' \
+        grep -v -e '^fbf_' -e '^FBF_' -e '^__odr_asan\.fbf_' \
             -e '^_init$' -e '^_fini$' -e '^_edata$' -e '^_end$' -e '^__bss_start$' \
             -e '^__bss_start__$' -e '^__bss_end__$' -e '^_bss_end__$' -e '^__end__$' |
         sort -u
@@ -96,8 +99,8 @@ check_exports() {
     total=$(awk 'NF == 3 && $3 ~ /^fbf_/' "$out" | wc -l | tr -d ' ')
     if [ -s "$tmp/foreign" ]; then
         fail "$what: symbols outside fbf_/FBF_" "$tmp/foreign"
-    elif ! grep -q ' fbf_body_create$' "$out" || ! grep -q ' fbf_default_body_def$' "$out"; then
-        echo "fbf_body_create or fbf_default_body_def missing: is this the library?" > "$tmp/why"
+    elif ! grep -q ' fbf_body_create$' "$out" || ! grep -q ' fbf_body_def_init$' "$out"; then
+        echo "fbf_body_create or fbf_body_def_init missing: is this the library?" > "$tmp/why"
         fail "$what" "$tmp/why"
     else
         pass "$what ($total fbf_ symbols)"
@@ -107,6 +110,19 @@ check_exports() {
 # 1. Exported symbols.
 check_exports "shared library exports only fbf_/FBF_ symbols" "$shared" -D --defined-only
 check_exports "static library defines only fbf_/FBF_ global symbols" "$static" --defined-only -g
+
+# 1b. The soname comes from the header's version: major.minor while the major version is 0.
+version_part() { sed -n "s/^#define FBF_VERSION_$1 *\([0-9][0-9]*\).*/\1/p" "$inc/fiberfluid.h"; }
+major=$(version_part MAJOR)
+minor=$(version_part MINOR)
+if [ "$major" = 0 ]; then want="libfiberfluid.so.0.$minor"; else want="libfiberfluid.so.$major"; fi
+soname=$(objdump -p "$shared" 2>/dev/null | awk '$1 == "SONAME" { print $2 }')
+if [ "$soname" = "$want" ]; then
+    pass "soname $soname follows include/fiberfluid.h"
+else
+    echo "soname '$soname', header version $major.$minor wants '$want'" > "$tmp/soname"
+    fail "soname follows include/fiberfluid.h" "$tmp/soname"
+fi
 
 # 2. The headers on their own, as C99 and C++11.
 cflags="-std=c99 -Wall -Wextra -Wpedantic -Werror"

@@ -46,6 +46,46 @@ fbf_allocator test_allocator(test_alloc *state)
     return a;
 }
 
+long for_each_failing_allocation(test_alloc_case_fn run, void *ctx, long max_calls)
+{
+    test_alloc state;
+    const fbf_allocator a = test_allocator(&state);
+    fbf_status st;
+    long k, calls;
+
+    memset(&state, 0, sizeof state);
+    st = run(&a, &state, ctx);
+    ck_assert_msg(st == FBF_OK, "no allocation failing: status %d", (int)st);
+    ck_assert_msg(state.live == 0 && state.live_bytes == 0,
+                  "no allocation failing: %ld blocks (%lu bytes) leaked", state.live,
+                  (unsigned long)state.live_bytes);
+    calls = state.calls;
+    ck_assert_msg(calls <= max_calls, "%ld allocations, more than %ld", calls, max_calls);
+    for (k = 1; k <= calls; k++) {
+        memset(&state, 0, sizeof state);
+        state.fail_at = k;
+        st = run(&a, &state, ctx);
+        ck_assert_msg(state.calls >= k, "allocation %ld of %ld failing: only %ld asked for", k,
+                      calls, state.calls);
+        ck_assert_msg(st == FBF_E_NOMEM, "allocation %ld of %ld failing: status %d", k, calls,
+                      (int)st);
+        ck_assert_msg(state.live == 0 && state.live_bytes == 0,
+                      "allocation %ld of %ld failing: %ld blocks (%lu bytes) leaked", k, calls,
+                      state.live, (unsigned long)state.live_bytes);
+    }
+    return calls;
+}
+
+fbf_status test_matrix_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const test_matrix_case *c = ctx;
+    double **m = c->alloc(c->n, a);
+    const fbf_status st = m ? FBF_OK : FBF_E_NOMEM;
+    (void)state;
+    fbf_matrix_free(m, a);
+    return st;
+}
+
 const char *test_mesh_path(const char *name, char *buf, size_t size)
 {
     const char *dir = getenv("FBF_MESHES");

@@ -18,6 +18,27 @@ typedef struct test_alloc {
 /* An fbf_allocator that counts into *state and fails call number state->fail_at. */
 fbf_allocator test_allocator(test_alloc *state);
 
+/* One attempt of for_each_failing_allocation: runs the code under test with a (test_allocator of
+ * *state, which fails allocation number state->fail_at; 0 fails none), checks what the case
+ * needs (outputs untouched after a failure, results after a success), frees all the attempt made
+ * and returns the status of the code under test. */
+typedef fbf_status (*test_alloc_case_fn)(const fbf_allocator *a, test_alloc *state, void *ctx);
+
+/* Runs the case first with no failing allocation: it must give FBF_OK, leave no block live and
+ * make at most max_calls allocations. Then for k = 1 up to that count runs it with allocation k
+ * failing (k one more would repeat the first run, which succeeded): each run must ask for
+ * allocation k, give FBF_E_NOMEM and leave no block live. Returns the count, the number of
+ * failing runs, for the caller to assert on. */
+long for_each_failing_allocation(test_alloc_case_fn run, void *ctx, long max_calls);
+
+/* A test_alloc_case_fn for a matrix allocator: ctx is a test_matrix_case; one attempt calls
+ * alloc(n, a), frees the matrix with fbf_matrix_free and gives FBF_E_NOMEM for NULL. */
+typedef struct test_matrix_case {
+    double **(*alloc)(int n, const fbf_allocator *allocator); /* fbf_matrix_alloc, ... */
+    int n;
+} test_matrix_case;
+fbf_status test_matrix_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx);
+
 /* Full path of a file in the public mesh folder ($FBF_MESHES, default ../shared/meshes),
  * written into buf; returns buf. */
 const char *test_mesh_path(const char *name, char *buf, size_t size);

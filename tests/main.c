@@ -12,7 +12,7 @@ int main(int argc, char **argv)
     static const suite_fn suites[] = {geometry_suite, lu_suite,         mesh_suite,  paper_suite,
                                       body_suite,     validation_suite, embed_suite, breast_suite,
                                       sparse_suite,   cholesky_suite,   solvers_suite,
-                                      cull_suite,     concave_suite};
+                                      cull_suite,     concave_suite,    abi_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;

@@ -17,5 +17,6 @@ Suite *body_suite(void);      /* test_body.c: the host API's stepping semantics 
 Suite *validation_suite(void); /* test_validation.c: bad input gets a status and changes nothing */
 Suite *embed_suite(void);     /* test_embed.c: allocator, threads, determinism */
 Suite *breast_suite(void);    /* test_breast.c: the Eq. 9 compression study */
+Suite *abi_suite(void);       /* test_abi.c: structs that grow, the version */
 
 #endif

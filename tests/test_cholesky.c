@@ -2,7 +2,8 @@
  * lower-triangle kernels they share with the LU (fbf__dense_update_lower). */
 #include "fiberfluid/paper.h"
 #include "helpers.h"
-#include "solver.h"
+#include "cholesky.h"
+#include "dense_kernels.h"
 #include "suites.h"
 
 #include <float.h>
@@ -328,8 +329,8 @@ START_TEST(test_lower_storage)
     static const int ns[] = {1, 7, 8, 9, 65, 300};
     test_alloc state = {0, 0, 0, 0, 0};
     fbf_allocator a = test_allocator(&state);
+    test_matrix_case lower10 = {fbf__lower_alloc, 10};
     size_t t;
-    int fail;
 
     for (t = 0; t < sizeof ns / sizeof ns[0]; t++) {
         const int n = ns[t];
@@ -350,12 +351,7 @@ START_TEST(test_lower_storage)
     }
     ck_assert_int_eq(state.live, 0);
     ck_assert_ptr_null(fbf__lower_alloc(0, &a));
-    for (fail = 1; fail <= 2; fail++) {
-        state.calls = 0;
-        state.fail_at = fail;
-        ck_assert_ptr_null(fbf__lower_alloc(10, &a));
-        ck_assert_int_eq(state.live, 0);
-    }
+    ck_assert_int_eq(for_each_failing_allocation(test_matrix_alloc_case, &lower10, 2), 2);
 }
 END_TEST
 

@@ -949,76 +949,75 @@ START_TEST(test_cull_arguments)
 }
 END_TEST
 
+/* fbf__cull_fibers on ctx's mesh: on a failure no pair kept and count 0. */
+typedef struct cull_case {
+    fbf_mesh m;
+    int brute;
+    unsigned char *kept;
+    size_t bytes;
+} cull_case;
+
+static fbf_status cull_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const cull_case *c = ctx;
+    long count = -1;
+    fbf_status st;
+    memset(c->kept, 0xFF, c->bytes);
+    st = fbf__cull_fibers(c->m.vertex_count, c->m.positions, c->m.triangle_count, c->m.triangles,
+                          a, c->brute, c->kept, &count);
+    if (st != FBF_OK)
+        ck_assert_msg(count == 0 && all_zero(c->kept, c->bytes),
+                      "allocation %ld failing: count %ld, or pairs kept", state->fail_at, count);
+    return st;
+}
+
 START_TEST(test_cull_allocation_failures)
 {
-    fbf_mesh m = torus(1, 0.3, 12, 6);
-    size_t bytes = fbf__cull_bitset_bytes(m.vertex_count);
-    unsigned char *kept = malloc(bytes), *expected = malloc(bytes);
-    test_alloc state;
-    fbf_allocator a = test_allocator(&state);
-    long count, expected_count, calls, k;
-    int brute;
-    ck_assert(kept && expected);
-    for (brute = 0; brute <= 1; brute++) {
-        memset(&state, 0, sizeof state);
-        ck_assert_int_eq(fbf__cull_fibers(m.vertex_count, m.positions, m.triangle_count,
-                                          m.triangles, &a, brute, expected, &expected_count),
-                         FBF_OK);
-        ck_assert_int_eq(state.live, 0);
-        calls = state.calls;
-        ck_assert_int_ge(calls, brute ? 6 : 11);
-        for (k = 1; k <= calls; k++) {
-            fbf_status st;
-            memset(&state, 0, sizeof state);
-            state.fail_at = k;
-            memset(kept, 0xFF, bytes);
-            st = fbf__cull_fibers(m.vertex_count, m.positions, m.triangle_count, m.triangles, &a,
-                                  brute, kept, &count);
-            ck_assert_msg(st == FBF_E_NOMEM, "allocation %ld of %ld: %d", k, calls, st);
-            ck_assert_msg(state.live == 0, "allocation %ld of %ld: %ld leaked", k, calls,
-                          state.live);
-            ck_assert(count == 0 && all_zero(kept, bytes));
-        }
-    }
-    free(kept);
-    free(expected);
-    fbf_mesh_free(&m);
+    cull_case c;
+    c.m = torus(1, 0.3, 12, 6);
+    c.bytes = fbf__cull_bitset_bytes(c.m.vertex_count);
+    c.kept = malloc(c.bytes);
+    ck_assert_ptr_nonnull(c.kept);
+    for (c.brute = 0; c.brute <= 1; c.brute++)
+        ck_assert_int_ge(for_each_failing_allocation(cull_alloc_case, &c, 100), c.brute ? 6 : 11);
+    free(c.kept);
+    fbf_mesh_free(&c.m);
 }
 END_TEST
+
+/* fbf__bvh_build on the mesh ctx: b.nodes NULL after a failure. */
+static fbf_status bvh_build_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const fbf_mesh *m = ctx;
+    fbf__bvh b;
+    fbf_status st;
+    (void)state;
+    memset(&b, 0xA5, sizeof b);
+    st = fbf__bvh_build(&b, m->vertex_count, m->positions, m->triangle_count, m->triangles, a);
+    if (st == FBF_OK) fbf__bvh_free(&b);
+    else ck_assert_ptr_null(b.nodes);
+    return st;
+}
+
+/* fbf__bvh_fan_init of capacity 10 on the bvh ctx. */
+static fbf_status bvh_fan_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    fbf__bvh_fan fan;
+    const fbf_status st = fbf__bvh_fan_init(&fan, ctx, 10, a);
+    (void)state;
+    if (st == FBF_OK) fbf__bvh_fan_free(&fan);
+    return st;
+}
 
 START_TEST(test_bvh_allocation_failures)
 {
     fbf_mesh m = torus(1, 0.3, 12, 6);
-    test_alloc state;
-    fbf_allocator a = test_allocator(&state);
     fbf__bvh b;
-    fbf__bvh_fan fan;
-    long k, calls;
-    memset(&state, 0, sizeof state);
-    ck_assert_int_eq(fbf__bvh_build(&b, m.vertex_count, m.positions, m.triangle_count,
-                                    m.triangles, &a),
-                     FBF_OK);
-    calls = state.calls;
-    fbf__bvh_free(&b);
-    ck_assert_int_eq(state.live, 0);
-    for (k = 1; k <= calls; k++) {
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        ck_assert_int_eq(fbf__bvh_build(&b, m.vertex_count, m.positions, m.triangle_count,
-                                        m.triangles, &a),
-                         FBF_E_NOMEM);
-        ck_assert_int_eq(state.live, 0);
-        ck_assert_ptr_null(b.nodes);
-    }
+    ck_assert_int_gt(for_each_failing_allocation(bvh_build_case, &m, 100), 0);
     ck_assert_int_eq(fbf__bvh_build(&b, m.vertex_count, m.positions, m.triangle_count,
                                     m.triangles, NULL),
                      FBF_OK);
-    for (k = 1; k <= 2; k++) {
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        ck_assert_int_eq(fbf__bvh_fan_init(&fan, &b, 10, &a), FBF_E_NOMEM);
-        ck_assert_int_eq(state.live, 0);
-    }
+    ck_assert_int_eq(for_each_failing_allocation(bvh_fan_case, &b, 2), 2);
     fbf__bvh_free(&b);
     fbf_mesh_free(&m);
 }
@@ -1085,12 +1084,26 @@ START_TEST(test_torus_generator)
 }
 END_TEST
 
+/* fbf_mesh_torus(1, 0.3, 24, 12): a failure leaves no positions, a success keeps the allocator. */
+static fbf_status torus_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    fbf_mesh m;
+    fbf_status st;
+    (void)ctx;
+    memset(&m, 0xA5, sizeof m);
+    st = fbf_mesh_torus(1, 0.3, 24, 12, a, &m);
+    if (st != FBF_OK) {
+        ck_assert_ptr_null(m.positions);
+        return st;
+    }
+    ck_assert_ptr_eq(m.allocator.user, state);
+    fbf_mesh_free(&m);
+    return st;
+}
+
 START_TEST(test_torus_arguments)
 {
     fbf_mesh m;
-    test_alloc state;
-    fbf_allocator a = test_allocator(&state);
-    long k;
     memset(&m, 0xA5, sizeof m);
     ck_assert_int_eq(fbf_mesh_torus(1, 0.3, 2, 12, NULL, &m), FBF_E_INVALID_ARGUMENT);
     ck_assert_ptr_null(m.positions);
@@ -1101,18 +1114,7 @@ START_TEST(test_torus_arguments)
     ck_assert_int_eq(fbf_mesh_torus(INFINITY, 0.3, 24, 12, NULL, &m), FBF_E_INVALID_ARGUMENT);
     ck_assert_int_eq(fbf_mesh_torus(1, 0.3, 1 << 20, 1 << 20, NULL, &m), FBF_E_INVALID_ARGUMENT);
     ck_assert_int_eq(fbf_mesh_torus(1, 0.3, 24, 12, NULL, NULL), FBF_E_INVALID_ARGUMENT);
-    for (k = 1; k <= 2; k++) {
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        ck_assert_int_eq(fbf_mesh_torus(1, 0.3, 24, 12, &a, &m), FBF_E_NOMEM);
-        ck_assert_int_eq(state.live, 0);
-        ck_assert_ptr_null(m.positions);
-    }
-    memset(&state, 0, sizeof state);
-    ck_assert_int_eq(fbf_mesh_torus(1, 0.3, 24, 12, &a, &m), FBF_OK);
-    ck_assert_ptr_eq(m.allocator.user, &state);
-    fbf_mesh_free(&m);
-    ck_assert_int_eq(state.live, 0);
+    ck_assert_int_eq(for_each_failing_allocation(torus_alloc_case, NULL, 2), 2);
 }
 END_TEST
 

@@ -82,77 +82,93 @@ static fbf_status sequence(const fbf_mesh *m, const fbf_allocator *a, const test
     return st;
 }
 
+/* What allocation_failures keeps over the runs of the sequence on *m: the run with no failure
+ * (calls after each stage, final and rest positions) and counts of the failing runs. */
+typedef struct sequence_case {
+    const fbf_mesh *m;
+    long ref_calls[5];
+    double ref[3 * SPHERE_N], rest[3 * SPHERE_N];
+    int failures_in_create, failures_in_step, silent_count;
+    char silent[320];
+} sequence_case;
+
+/* One run of the sequence, the body destroyed at the end. With no failure it sets the reference;
+ * with allocation k failing, the call that made it fails, every call before it succeeded, a
+ * failed create leaves no body and a failed step leaves the body at rest, stepping as the
+ * reference does once memory is back. */
+static fbf_status sequence_case_run(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    sequence_case *c = ctx;
+    const long k = state->fail_at;
+    long calls[5];
+    double pos[3 * SPHERE_N];
+    char err[256];
+    fbf_body *b;
+    int stage;
+    const fbf_status st = sequence(c->m, a, state, &b, &stage, k ? calls : c->ref_calls, err,
+                                   sizeof err);
+    if (k == 0) {
+        /* Without a failure: counts every allocation, all of them through the body's allocator. */
+        ck_assert_int_eq(st, FBF_OK);
+        ck_assert_int_eq(stage, 4);
+        ck_assert_int_gt(c->ref_calls[1], 0);
+        /* fix and set_acceleration do not allocate; the step does (the matrix at least) */
+        ck_assert_int_eq(c->ref_calls[2], c->ref_calls[1]);
+        ck_assert_int_eq(c->ref_calls[3], c->ref_calls[1]);
+        ck_assert_int_gt(c->ref_calls[4], c->ref_calls[3]);
+        fbf_body_get_positions(b, c->ref);
+        fbf_body_get_rest_positions(b, c->rest);
+        ck_assert(memcmp(c->rest, c->m->positions, sizeof c->rest) == 0);
+        ck_assert_int_gt(state->live, 0);
+        fbf_body_destroy(b);
+        return st;
+    }
+    ck_assert_msg(st == FBF_E_NOMEM, "allocation %ld of %ld failed: status %d (%s) at stage %d", k,
+                  c->ref_calls[4], (int)st, err, stage);
+    /* The call that made allocation k fails; every call before it succeeded. */
+    ck_assert_msg(calls[stage] >= k && (stage == 1 || calls[stage - 1] < k),
+                  "allocation %ld failed but stage %d failed", k, stage);
+    if (stage == 1) {
+        c->failures_in_create++;
+        ck_assert_ptr_null(b);
+        if (!strstr(err, "memory") && c->silent_count++ == 0) /* reported after the loop */
+            snprintf(c->silent, sizeof c->silent, "allocation %ld: message \"%s\"", k, err);
+    } else {
+        ck_assert_int_eq(stage, 4);
+        c->failures_in_step++;
+        ck_assert_ptr_nonnull(b);
+        ck_assert_msg(strstr(fbf_body_last_error(b), "memory") != NULL, "step: \"%s\"",
+                      fbf_body_last_error(b));
+        fbf_body_get_positions(b, pos);
+        ck_assert_msg(memcmp(pos, c->rest, sizeof pos) == 0,
+                      "allocation %ld: positions moved by a failed step", k);
+        ck_assert_double_eq(fbf_body_pressure(b), 0.0);
+        /* The allocator no longer fails: the same step now gives the reference result. */
+        ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
+        fbf_body_get_positions(b, pos);
+        ck_assert_msg(memcmp(pos, c->ref, sizeof pos) == 0,
+                      "allocation %ld: the step after a failed one differs", k);
+    }
+    fbf_body_destroy(b);
+    return st;
+}
+
 START_TEST(allocation_failures)
 {
     fbf_mesh m;
-    test_alloc state;
-    fbf_allocator a;
-    fbf_body *b;
-    long ref_calls[5], calls[5], total, k;
-    double ref[3 * SPHERE_N], rest[3 * SPHERE_N], pos[3 * SPHERE_N];
-    char err[256], silent[320] = "";
-    int stage, failures_in_create = 0, failures_in_step = 0, silent_count = 0;
+    sequence_case c;
+    long total;
 
     sphere_mesh(&m);
-    /* Without a failure: counts every allocation, all of them through the body's allocator. */
-    memset(&state, 0, sizeof state);
-    a = test_allocator(&state);
-    ck_assert_int_eq(sequence(&m, &a, &state, &b, &stage, ref_calls, err, sizeof err), FBF_OK);
-    ck_assert_int_eq(stage, 4);
-    ck_assert_int_gt(ref_calls[1], 0);
-    ck_assert_int_eq(ref_calls[2], ref_calls[1]); /* fix and set_acceleration do not allocate */
-    ck_assert_int_eq(ref_calls[3], ref_calls[1]);
-    ck_assert_int_gt(ref_calls[4], ref_calls[3]); /* the step allocates (the matrix at least) */
-    fbf_body_get_positions(b, ref);
-    fbf_body_get_rest_positions(b, rest);
-    ck_assert(memcmp(rest, m.positions, sizeof rest) == 0);
-    ck_assert_int_gt(state.live, 0);
-    fbf_body_destroy(b);
-    ck_assert_int_eq(state.live, 0);
-    ck_assert_uint_eq(state.live_bytes, 0);
-    ck_assert_int_gt(state.calls, 0);
-    total = ref_calls[4];
-
-    for (k = 1; k <= total; k++) {
-        fbf_status st;
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        st = sequence(&m, &a, &state, &b, &stage, calls, err, sizeof err);
-        ck_assert_msg(st == FBF_E_NOMEM, "allocation %ld of %ld failed: status %d (%s) at stage %d",
-                      k, total, (int)st, err, stage);
-        /* The call that made allocation k fails; every call before it succeeded. */
-        ck_assert_msg(calls[stage] >= k && (stage == 1 || calls[stage - 1] < k),
-                      "allocation %ld failed but stage %d failed", k, stage);
-        if (stage == 1) {
-            failures_in_create++;
-            ck_assert_ptr_null(b);
-            if (!strstr(err, "memory") && silent_count++ == 0) /* reported after the loop */
-                snprintf(silent, sizeof silent, "allocation %ld: message \"%s\"", k, err);
-        } else {
-            ck_assert_int_eq(stage, 4);
-            failures_in_step++;
-            ck_assert_ptr_nonnull(b);
-            ck_assert_msg(strstr(fbf_body_last_error(b), "memory") != NULL, "step: \"%s\"",
-                          fbf_body_last_error(b));
-            fbf_body_get_positions(b, pos);
-            ck_assert_msg(memcmp(pos, rest, sizeof pos) == 0,
-                          "allocation %ld: positions moved by a failed step", k);
-            ck_assert_double_eq(fbf_body_pressure(b), 0.0);
-            /* The allocator no longer fails: the same step now gives the reference result. */
-            ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
-            fbf_body_get_positions(b, pos);
-            ck_assert_msg(memcmp(pos, ref, sizeof pos) == 0,
-                          "allocation %ld: the step after a failed one differs", k);
-        }
-        fbf_body_destroy(b);
-        ck_assert_msg(state.live == 0, "allocation %ld failed: %ld blocks leaked", k, state.live);
-        ck_assert_uint_eq(state.live_bytes, 0);
-    }
-    ck_assert_int_eq(failures_in_create, ref_calls[1]);
-    ck_assert_int_eq(failures_in_step, total - ref_calls[3]);
-    ck_assert_msg(silent_count == 0,
+    memset(&c, 0, sizeof c);
+    c.m = &m;
+    total = for_each_failing_allocation(sequence_case_run, &c, 1000);
+    ck_assert_int_eq(total, c.ref_calls[4]);
+    ck_assert_int_eq(c.failures_in_create, c.ref_calls[1]);
+    ck_assert_int_eq(c.failures_in_step, total - c.ref_calls[3]);
+    ck_assert_msg(c.silent_count == 0,
                   "%d of %d failed creates do not say they ran out of memory; first: %s",
-                  silent_count, failures_in_create, silent);
+                  c.silent_count, c.failures_in_create, c.silent);
     fbf_mesh_free(&m);
 }
 END_TEST
@@ -440,7 +456,8 @@ START_TEST(default_def)
     ck_assert_ptr_null(def.positions);
     ck_assert_int_eq(def.triangle_count, 0);
     ck_assert_ptr_null(def.triangles);
-    ck_assert_int_ne(def.internal_cookie, 0);
+    ck_assert_uint_eq(def.struct_size, sizeof def);
+    ck_assert_int_eq(def.header_version, FBF_VERSION_NUMBER);
 }
 END_TEST
 

@@ -2,7 +2,8 @@
 #include "fiberfluid/paper.h"
 #include "cases.h"
 #include "helpers.h"
-#include "internal.h"
+#include "assembly.h"
+#include "geometry.h"
 #include "suites.h"
 
 #include <math.h>
@@ -264,22 +265,20 @@ START_TEST(vertex_on_no_face_is_bad_mesh)
 }
 END_TEST
 
+/* fbf_paper_init(3 vertices, 10 triangles, 16 fibers), freed when it succeeds. */
+static fbf_status paper_init_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    fbf_paper p;
+    const fbf_status st = fbf_paper_init(&p, 3, 10, 16, a);
+    (void)state;
+    (void)ctx;
+    if (st == FBF_OK) fbf_paper_free(&p);
+    return st;
+}
+
 START_TEST(paper_init_out_of_memory)
 {
-    test_alloc state = {0};
-    fbf_allocator a = test_allocator(&state);
-    fbf_paper p;
-    long k, needed;
-    ck_assert_int_eq(fbf_paper_init(&p, 3, 10, 16, &a), FBF_OK);
-    needed = state.calls;
-    fbf_paper_free(&p);
-    ck_assert_int_eq(state.live, 0);
-    for (k = 1; k <= needed; k++) {
-        state.calls = 0;
-        state.fail_at = k;
-        ck_assert_int_eq(fbf_paper_init(&p, 3, 10, 16, &a), FBF_E_NOMEM);
-        ck_assert_int_eq(state.live, 0);
-    }
+    ck_assert_int_gt(for_each_failing_allocation(paper_init_case, NULL, 100), 0);
 }
 END_TEST
 

@@ -1,6 +1,7 @@
 /* fbf_lu_decompose, fbf_lu_backsubstitute, fbf_matrix_alloc and fbf_matrix_free (paper.h). */
 #include "fiberfluid/paper.h"
 #include "helpers.h"
+#include "lu.h"
 #include "suites.h"
 
 #include <float.h>
@@ -8,10 +9,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* Private in src/lu.c: the factorization with a chosen kernel version (0 automatic, 1 baseline,
- * 2 AVX2+FMA, 3 AVX-512); FBF_E_UNSUPPORTED when this machine or build lacks it. */
-fbf_status fbf__lu_decompose_version(double **a, int n, int *indx, double *d, int version);
 
 enum { VERSIONS = 3 };
 
@@ -479,18 +476,8 @@ END_TEST
 
 START_TEST(test_matrix_alloc_failure)
 {
-    long k;
-    for (k = 1; k <= 2; k++) {
-        test_alloc state;
-        fbf_allocator al;
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        al = test_allocator(&state);
-        ck_assert_ptr_null(fbf_matrix_alloc(10, &al));
-        ck_assert_int_eq(state.live, 0);
-        ck_assert_uint_eq(state.live_bytes, 0);
-        ck_assert_int_ge(state.calls, k);
-    }
+    test_matrix_case alloc10 = {fbf_matrix_alloc, 10};
+    ck_assert_int_eq(for_each_failing_allocation(test_matrix_alloc_case, &alloc10, 2), 2);
 }
 END_TEST
 

@@ -839,31 +839,32 @@ END_TEST
 
 typedef fbf_status (*make_fn)(const fbf_allocator *a, fbf_mesh *out, void *arg);
 
+typedef struct make_case { make_fn make; void *arg; } make_case;
+
+/* One make: a failure leaves the mesh zeroed, a success records the allocator. */
+static fbf_status make_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const make_case *c = ctx;
+    fbf_mesh m;
+    fbf_status st;
+    dirty(&m);
+    st = c->make(a, &m, c->arg);
+    if (st != FBF_OK) {
+        ck_assert_msg(is_zeroed(&m), "allocation %ld failing: the mesh is not zeroed",
+                      state->fail_at);
+        return st;
+    }
+    ck_assert(m.allocator.alloc == a->alloc && m.allocator.free == a->free);
+    ck_assert_ptr_eq(m.allocator.user, state);
+    fbf_mesh_free(&m);
+    return st;
+}
+
 /* Counts the allocations of a successful make, then fails each of them in turn. */
 static void fail_each_allocation(make_fn make, void *arg, long min_calls)
 {
-    test_alloc state;
-    fbf_allocator a;
-    fbf_mesh m;
-    long k, calls;
-    memset(&state, 0, sizeof state);
-    a = test_allocator(&state);
-    ck_assert_int_eq(make(&a, &m, arg), FBF_OK);
-    ck_assert(m.allocator.alloc == a.alloc && m.allocator.free == a.free);
-    ck_assert_ptr_eq(m.allocator.user, &state);
-    calls = state.calls;
-    ck_assert_int_ge(calls, min_calls);
-    fbf_mesh_free(&m);
-    ck_assert_int_eq(state.live, 0);
-    for (k = 1; k <= calls; k++) {
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        dirty(&m);
-        ck_assert_msg(make(&a, &m, arg) == FBF_E_NOMEM, "allocation %ld of %ld", k, calls);
-        ck_assert_msg(state.live == 0, "allocation %ld of %ld: %ld blocks leaked", k, calls,
-                      state.live);
-        ck_assert(is_zeroed(&m));
-    }
+    make_case c = {make, arg};
+    ck_assert_int_ge(for_each_failing_allocation(make_alloc_case, &c, 100), min_calls);
 }
 
 typedef struct text_arg { const char *text; size_t len; } text_arg;

@@ -1,22 +1,42 @@
-/* All solvers agree (issue: fast solvers): DENSE_LU, BLOCK, SPARSE and SPARSE_LU give the same
- * displacements and pressure to 1e-9 of the largest displacement; ELIMINATE fixes exactly. */
+/* All solvers agree (issue: fast solvers): every row of the solver table (src/solve.h) that this
+ * build has gives the displacements and pressure of DENSE_LU to 1e-9 of the largest
+ * displacement; ELIMINATE fixes exactly; solve_many is solve, bit for bit. */
 #include "cases.h"
 #include "helpers.h"
 #include "suites.h"
 
 #include "fiberfluid/paper.h"
+#include "solve.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+enum { MAX_SOLVERS = 16 };
+/* The solvers of the table this build has, DENSE_LU (the reference) first; their number. */
+static int SOLVERS;
+static fbf_solver solvers[MAX_SOLVERS];
+
+static void table_solvers(void)
+{
+    int i;
+    SOLVERS = 0;
+    solvers[SOLVERS++] = FBF_SOLVER_DENSE_LU;
+    for (i = 0; i < fbf__solver_count(); i++) {
+        const fbf_solver id = fbf__solver_row_at(i)->id;
+        if (id != FBF_SOLVER_DENSE_LU && fbf_solver_available(id) && SOLVERS < MAX_SOLVERS)
+            solvers[SOLVERS++] = id;
+    }
+}
+
+static int defined_suitesparse(void)
+{
 #if defined(FBF_HAVE_SUITESPARSE) && FBF_HAVE_SUITESPARSE
-#define SOLVERS 4
+    return 1;
 #else
-#define SOLVERS 2
+    return 0;
 #endif
-static const fbf_solver solvers[4] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK, FBF_SOLVER_SPARSE,
-                                      FBF_SOLVER_SPARSE_LU};
+}
 
 static double max_abs(const double *x, int n)
 {
@@ -271,6 +291,7 @@ START_TEST(solver_choice_is_checked)
     const sphere_case c = {FBF_MODE_LINEAR, {3, 3, 3}, 0, 0.0, FBF_BC_PENALTY};
     double u[3 * 162], P;
     sphere_case bad = c;
+    int s;
     ck_assert_int_eq(sphere(&c, (fbf_solver)42, u, &P), FBF_E_INVALID_ARGUMENT);
     bad.bc = (fbf_bc)7;
     ck_assert_int_eq(sphere(&bad, FBF_SOLVER_BLOCK, u, &P), FBF_E_INVALID_ARGUMENT);
@@ -279,16 +300,115 @@ START_TEST(solver_choice_is_checked)
     ck_assert_int_eq(sphere(&bad, FBF_SOLVER_BLOCK, u, &P), FBF_E_INVALID_ARGUMENT);
     bad.cutoff = 1e-3; /* shorter than every fiber */
     ck_assert_int_eq(sphere(&bad, FBF_SOLVER_BLOCK, u, &P), FBF_E_BAD_MESH);
-#if !(defined(FBF_HAVE_SUITESPARSE) && FBF_HAVE_SUITESPARSE)
-    ck_assert_int_eq(sphere(&c, FBF_SOLVER_SPARSE, u, &P), FBF_E_UNSUPPORTED);
-    ck_assert_int_eq(sphere(&c, FBF_SOLVER_SPARSE_LU, u, &P), FBF_E_UNSUPPORTED);
-#endif
+    for (s = 0; s < fbf__solver_count(); s++) /* what this build lacks is refused */
+        if (!fbf_solver_available(fbf__solver_row_at(s)->id))
+            ck_assert_int_eq(sphere(&c, fbf__solver_row_at(s)->id, u, &P), FBF_E_UNSUPPORTED);
+}
+END_TEST
+
+/* The table: one row per fbf_solver after AUTO, in order, each with its own name; the public
+ * names and availability read it. */
+START_TEST(table_has_every_solver_once)
+{
+    int i, j;
+    ck_assert_int_eq(fbf__solver_count(), FBF_SOLVER_SPARSE_LU);
+    for (i = 0; i < fbf__solver_count(); i++) {
+        const fbf__solver_row *r = fbf__solver_row_at(i);
+        ck_assert_int_eq(r->id, (fbf_solver)(i + 1));
+        ck_assert_ptr_eq(fbf__solver_find(r->id), r);
+        ck_assert_str_eq(fbf_solver_name(r->id), r->name);
+        ck_assert(r->factor && r->solve && r->solve_many && r->free);
+        for (j = 0; j < i; j++) ck_assert_str_ne(fbf__solver_row_at(j)->name, r->name);
+        ck_assert_int_eq(fbf_solver_available(r->id),
+                         !r->needs_sparse || defined_suitesparse());
+    }
+    ck_assert_ptr_null(fbf__solver_row_at(-1));
+    ck_assert_ptr_null(fbf__solver_row_at(fbf__solver_count()));
+    ck_assert_ptr_null(fbf__solver_find(FBF_SOLVER_AUTO));
+    ck_assert_ptr_null(fbf__solver_find((fbf_solver)42));
+    ck_assert_str_eq(fbf_solver_name(FBF_SOLVER_AUTO), "auto");
+    ck_assert_ptr_null(fbf_solver_name((fbf_solver)42));
+    ck_assert_int_eq(fbf_solver_available(FBF_SOLVER_AUTO), 1);
+    ck_assert_int_eq(fbf_solver_available((fbf_solver)-1), 0);
+}
+END_TEST
+
+/* m right-hand sides at once (fbf__system_solve_many, through each row's solve_many) give what m
+ * single solves give, bit for bit: the rectangle (Dim 2) and the 162-vertex sphere (Dim 3, its
+ * cap fixed, anisotropic so that BLOCK holds three factors, and isotropic: one shared). */
+static void solve_many_is_solve(fbf_paper *p, fbf_solver solver, fbf_bc bc, int m)
+{
+    enum { M_MAX = 20 };
+    fbf__system sys;
+    fbf_timings t;
+    double *one[M_MAX], *many[M_MAX];
+    unsigned long long seed = 7;
+    int k, r;
+    ck_assert_int_le(m, M_MAX);
+    memset(&sys, 0, sizeof sys);
+    memset(&t, 0, sizeof t);
+    ck_assert_int_eq(fbf__system_choose(&sys, p, NULL, solver, bc, NULL, 0), FBF_OK);
+    ck_assert_int_eq(fbf__system_factor(&sys, &t), FBF_OK);
+    for (k = 0; k < m; k++) {
+        one[k] = test_new_vector(p->n);
+        many[k] = test_new_vector(p->n);
+        for (r = 1; r <= p->n; r++) one[k][r] = many[k][r] = test_uniform(&seed);
+        ck_assert_int_eq(fbf__system_solve(&sys, one[k], NULL), FBF_OK);
+    }
+    ck_assert_int_eq(fbf__system_solve_many(&sys, many, m), FBF_OK);
+    for (k = 0; k < m; k++) {
+        ck_assert_msg(memcmp(one[k] + 1, many[k] + 1, (size_t)p->n * sizeof(double)) == 0,
+                      "%s: right-hand side %d of %d differs", fbf_solver_name(solver), k, m);
+        free(one[k]);
+        free(many[k]);
+    }
+    ck_assert_int_eq(fbf__system_solve_many(&sys, many, 0), FBF_E_INVALID_ARGUMENT);
+    fbf__system_free(&sys);
+}
+
+static void sphere_paper(fbf_paper *p, double yz)
+{
+    fbf_mesh m;
+    int i, d;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    ck_assert_int_eq(fbf_paper_init_mesh(p, m.vertex_count, m.positions, m.triangle_count,
+                                         m.triangles, NULL), FBF_OK);
+    p->Yx = p->Yy = 3.0;
+    p->Yz = yz;
+    p->gamma = 3.0;
+    for (i = 1; i <= p->NVertex; i++)
+        for (d = 0; d < 3 && p->Z[i] >= 0.8 - 1e-9; d++) p->Fixed[i + d * p->NVertex] = 1;
+    ck_assert_int_eq(fbf_vector_A(p), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(p), FBF_OK);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(solve_many_equals_solve)
+{
+    static const int counts[3] = {1, 3, 11}; /* 11: more than one batch of 8 */
+    int s, c, bc;
+    for (s = 0; s < SOLVERS; s++)
+        for (bc = 0; bc < 2; bc++)
+            for (c = 0; c < 3; c++) {
+                fbf_paper p;
+                rectangle_ready(&p);
+                solve_many_is_solve(&p, solvers[s], (fbf_bc)bc, counts[c]);
+                fbf_paper_free(&p);
+                sphere_paper(&p, 3.0);
+                solve_many_is_solve(&p, solvers[s], (fbf_bc)bc, counts[c]);
+                fbf_paper_free(&p);
+                sphere_paper(&p, 5.0);
+                solve_many_is_solve(&p, solvers[s], (fbf_bc)bc, counts[c]);
+                fbf_paper_free(&p);
+            }
 }
 END_TEST
 
 Suite *solvers_suite(void)
 {
     Suite *s = suite_create("solvers");
+    table_solvers();
     TCase *t = tcase_create("solvers");
     tcase_add_test(t, rectangle_all_solvers);
     tcase_add_test(t, rectangle_eliminate_is_exact);
@@ -300,6 +420,8 @@ Suite *solvers_suite(void)
     tcase_add_test(t, eliminate_fixes_exactly_and_moves_supports_exactly);
     tcase_add_test(t, real_mesh_all_solvers);
     tcase_add_test(t, solver_choice_is_checked);
+    tcase_add_test(t, table_has_every_solver_once);
+    tcase_add_test(t, solve_many_equals_solve);
     tcase_set_timeout(t, 300);
     suite_add_tcase(s, t);
     return s;

@@ -1,7 +1,7 @@
 /* fbf__sparse_chol_* (CHOLMOD) and fbf__sparse_lu_* (KLU) of src/solver.h. Built without
  * SuiteSparse (SUITESPARSE=0), only the refusal FBF_E_UNSUPPORTED is tested. */
 #include "helpers.h"
-#include "solver.h"
+#include "sparse.h"
 #include "suites.h"
 
 #include <float.h>
@@ -517,6 +517,56 @@ START_TEST(test_chol_invalid_arguments)
 }
 END_TEST
 
+/* ---- allocation failures ------------------------------------------------------------------- */
+
+/* A new object (KLU or CHOLMOD) factoring m (of d), then me (of e, another pattern). */
+typedef struct sparse_case {
+    int lu;
+    const dense *d, *e;
+    const csc *m, *me;
+    unsigned long long seed;
+} sparse_case;
+
+static double sparse_residual(const sparse_case *c, void *s, const dense *d, unsigned long long k)
+{
+    return c->lu ? lu_residual(s, d, c->seed + k) : chol_residual(s, d, c->seed + k);
+}
+
+/* A failed create leaves no object; with 3 blocks (object, column pointers, row indices) each
+ * factor solves; a failed re-analysis for me keeps m's, which refactors without a new one. */
+static fbf_status sparse_alloc_case(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const sparse_case *c = ctx;
+    const factor_fn factor = c->lu ? lu_factor_fn : chol_factor_fn;
+    fbf__sparse_chol *chol = (fbf__sparse_chol *)state; /* must become NULL */
+    fbf__sparse_lu *lu = (fbf__sparse_lu *)state;
+    fbf_status st = c->lu ? fbf__sparse_lu_create(a, &lu) : fbf__sparse_chol_create(a, &chol);
+    void *s = c->lu ? (void *)lu : (void *)chol;
+    int analyses;
+    if (st != FBF_OK) {
+        ck_assert_ptr_null(s);
+        return st;
+    }
+    st = factor(s, c->m->n, c->m->colptr, c->m->rowind, c->m->values);
+    if (st == FBF_OK) {
+        ck_assert_int_eq(state->live, 3);
+        ck_assert_double_le(sparse_residual(c, s, c->d, 0), 1e-12);
+        st = factor(s, c->me->n, c->me->colptr, c->me->rowind, c->me->values);
+        ck_assert_int_eq(state->live, 3);
+        if (st == FBF_OK) {
+            ck_assert_double_le(sparse_residual(c, s, c->e, 1), 1e-12);
+        } else {
+            ck_assert_int_eq(factor(s, c->m->n, c->m->colptr, c->m->rowind, c->m->values), FBF_OK);
+            analyses = c->lu ? fbf__sparse_lu_analyses(lu) : fbf__sparse_chol_analyses(chol);
+            ck_assert_int_eq(analyses, 1);
+            ck_assert_double_le(sparse_residual(c, s, c->d, 2), 1e-12);
+        }
+    }
+    if (c->lu) fbf__sparse_lu_destroy(lu);
+    else fbf__sparse_chol_destroy(chol);
+    return st;
+}
+
 /* Every allocation of the wrapper (object, pattern copies) failing in turn: FBF_E_NOMEM, no
  * leak; a failed re-analysis keeps the old one. */
 START_TEST(test_chol_alloc_failure)
@@ -524,51 +574,9 @@ START_TEST(test_chol_alloc_failure)
     const int n = 30;
     dense d = laplacian(n, 3, 61u, 62u, 1.0), e = laplacian(n, 4, 63u, 64u, 1.0);
     csc m = to_csc(&d, 1), me = to_csc(&e, 1);
-    long k;
-
-    for (k = 1;; k++) {
-        test_alloc state;
-        fbf_allocator al;
-        fbf__sparse_chol *s = (fbf__sparse_chol *)&state; /* must become NULL */
-        fbf_status st;
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        al = test_allocator(&state);
-        st = fbf__sparse_chol_create(&al, &s);
-        if (st != FBF_OK) {
-            ck_assert_int_eq(st, FBF_E_NOMEM);
-            ck_assert_ptr_null(s);
-            ck_assert_int_eq(state.live, 0);
-            continue;
-        }
-        st = chol_factor(s, &m);
-        if (st == FBF_OK) ck_assert_double_le(chol_residual(s, &d, 65u), 1e-12);
-        else ck_assert_int_eq(st, FBF_E_NOMEM);
-        fbf__sparse_chol_destroy(s);
-        ck_assert_int_eq(state.live, 0);
-        ck_assert_uint_eq(state.live_bytes, 0);
-        if (state.calls < k) break; /* nothing failed */
-    }
-    ck_assert_int_ge(k, 4); /* object, column pointers, row indices */
-
-    {
-        test_alloc state;
-        fbf_allocator al;
-        fbf__sparse_chol *s = NULL;
-        memset(&state, 0, sizeof state);
-        al = test_allocator(&state);
-        ck_assert_int_eq(fbf__sparse_chol_create(&al, &s), FBF_OK);
-        ck_assert_int_eq(chol_factor(s, &m), FBF_OK);
-        ck_assert_int_eq(state.live, 3);
-        state.fail_at = state.calls + 1;
-        ck_assert_int_eq(chol_factor(s, &me), FBF_E_NOMEM);
-        ck_assert_int_eq(state.live, 3);
-        ck_assert_int_eq(chol_factor(s, &m), FBF_OK);
-        ck_assert_int_eq(fbf__sparse_chol_analyses(s), 1);
-        ck_assert_double_le(chol_residual(s, &d, 66u), 1e-12);
-        fbf__sparse_chol_destroy(s);
-        ck_assert_int_eq(state.live, 0);
-    }
+    sparse_case c = {0, &d, &e, &m, &me, 65u};
+    /* object, then column pointers and row indices of each pattern */
+    ck_assert_int_ge(for_each_failing_allocation(sparse_alloc_case, &c, 100), 5);
     csc_free(&m);
     csc_free(&me);
     dense_free(&d);
@@ -819,36 +827,14 @@ END_TEST
 START_TEST(test_lu_alloc_failure)
 {
     const int n = 30;
-    dense d = random_general(n, 4, 0.0, 121u, 122u);
-    csc m = to_csc(&d, 0);
-    long k;
-
-    for (k = 1;; k++) {
-        test_alloc state;
-        fbf_allocator al;
-        fbf__sparse_lu *s = (fbf__sparse_lu *)&state;
-        fbf_status st;
-        memset(&state, 0, sizeof state);
-        state.fail_at = k;
-        al = test_allocator(&state);
-        st = fbf__sparse_lu_create(&al, &s);
-        if (st != FBF_OK) {
-            ck_assert_int_eq(st, FBF_E_NOMEM);
-            ck_assert_ptr_null(s);
-            ck_assert_int_eq(state.live, 0);
-            continue;
-        }
-        st = lu_factor(s, &m);
-        if (st == FBF_OK) ck_assert_double_le(lu_residual(s, &d, 123u), 1e-12);
-        else ck_assert_int_eq(st, FBF_E_NOMEM);
-        fbf__sparse_lu_destroy(s);
-        ck_assert_int_eq(state.live, 0);
-        ck_assert_uint_eq(state.live_bytes, 0);
-        if (state.calls < k) break;
-    }
-    ck_assert_int_ge(k, 4);
+    dense d = random_general(n, 4, 0.0, 121u, 122u), e = random_general(n, 5, 0.0, 124u, 125u);
+    csc m = to_csc(&d, 0), me = to_csc(&e, 0);
+    sparse_case c = {1, &d, &e, &m, &me, 123u};
+    ck_assert_int_ge(for_each_failing_allocation(sparse_alloc_case, &c, 100), 5);
     csc_free(&m);
+    csc_free(&me);
     dense_free(&d);
+    dense_free(&e);
 }
 END_TEST
 

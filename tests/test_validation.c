@@ -2,6 +2,8 @@
  * wrong (the index of the vertex, triangle or edge) and changes nothing. Create failures leave
  * *out NULL and leak nothing; failed calls on a body leave it bit-identical to a twin body that
  * never got the call (positions, pressure, and the result of the next successful step). */
+#include "assembly.h"
+#include "fiberfluid/paper.h"
 #include "helpers.h"
 #include "suites.h"
 
@@ -180,13 +182,59 @@ START_TEST(null_def_and_null_out)
 }
 END_TEST
 
+/* The place that fails writes the message: a cutoff shorter than every fiber leaves vertex 0
+ * without fibers, and the message says which vertex and which cutoff (not a guess from the def).
+ * With culling on too, the cutoff is still what failed (it is counted first). */
+START_TEST(cutoff_message_names_vertex_and_cutoff)
+{
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b = NULL;
+    char err[256];
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    def = test_def_for_mesh(&m);
+    def.fiber_cutoff = 1e-3;
+    ck_assert_int_eq(fbf_body_create_ex(&def, &b, err, sizeof err), FBF_E_BAD_MESH);
+    ck_assert_msg(strstr(err, "vertex 0 ") && strstr(err, "fiber_cutoff 0.001"), "%s", err);
+    ck_assert_ptr_null(strstr(err, "culling ("));
+    def.cull_concave = 1;
+    ck_assert_int_eq(fbf_body_create_ex(&def, &b, err, sizeof err), FBF_E_BAD_MESH);
+    ck_assert_msg(strstr(err, "fiber_cutoff 0.001)"), "%s", err);
+    def.fiber_cutoff = 0.0; /* culling alone keeps every fiber of a convex sphere */
+    ck_assert_int_eq(fbf_body_create_ex(&def, &b, err, sizeof err), FBF_OK);
+    ck_assert_str_eq(err, "");
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Culling that leaves a vertex without fibers: the counting names the vertex and the culling. */
+START_TEST(culling_message_names_vertex)
+{
+    unsigned char none[8] = {0}; /* 36 bits for the octahedron's 6 x 6 pairs, all dropped */
+    fbf_mesh m;
+    fbf_paper p;
+    char err[256];
+    ck_assert_int_eq(fbf_mesh_octahedron(1.0, NULL, &m), FBF_OK);
+    ck_assert_int_eq(fbf_paper_init_mesh(&p, m.vertex_count, m.positions, m.triangle_count,
+                                         m.triangles, NULL), FBF_OK);
+    p.Kept = none;
+    ck_assert_int_eq(fbf__count_connections(&p, err, sizeof err), FBF_E_BAD_MESH);
+    ck_assert_str_eq(err, "vertex 0 keeps no bulk fiber (concave culling): raise fiber_cutoff or "
+                          "leave the culling off");
+    ck_assert_int_eq(fbf_count_connections(&p), FBF_E_BAD_MESH); /* the paper's: no message */
+    fbf_paper_free(&p);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(def_not_from_default)
 {
     test_mesh t;
     fbf_body_def def;
     octahedron(&t);
     def = def_of(&t);
-    def.internal_cookie = 0;
+    def.struct_size = 0;
     expect_create_fails(&def, FBF_E_INVALID_ARGUMENT, "fbf_default_body_def", NO_NUMBER);
     memset(&def, 0, sizeof def); /* a zeroed def with a good mesh in it */
     def.vertex_count = t.nv;
@@ -714,6 +762,7 @@ START_TEST(set_force_bad_arguments)
     const int N = 42;
     BAD_CALL(FBF_E_NOT_FINITE, "finite", 5, fbf_body_set_force(body, 5, nan3));
     BAD_CALL(FBF_E_NOT_FINITE, "finite", 5, fbf_body_set_force(body, 5, inf3));
+    BAD_CALL(FBF_E_NOT_FINITE, "y = inf", 5, fbf_body_set_force(body, 5, inf3));
     BAD_CALL(FBF_E_NOT_FINITE, "vertex", 0, fbf_body_set_force(body, 0, ninf3));
     BAD_CALL(FBF_E_INVALID_ARGUMENT, "NULL", 7, fbf_body_set_force(body, 7, NULL));
     BAD_CALL(FBF_E_INVALID_ARGUMENT, "vertex", -1, fbf_body_set_force(body, -1, ok3));
@@ -723,9 +772,11 @@ END_TEST
 
 START_TEST(set_acceleration_bad_arguments)
 {
-    BAD_CALL(FBF_E_NOT_FINITE, "acceleration", NO_NUMBER, fbf_body_set_acceleration(body, nan3));
+    /* the message names the component */
+    BAD_CALL(FBF_E_NOT_FINITE, "acceleration x", NO_NUMBER, fbf_body_set_acceleration(body, nan3));
+    BAD_CALL(FBF_E_NOT_FINITE, "acceleration y", NO_NUMBER, fbf_body_set_acceleration(body, inf3));
     BAD_CALL(FBF_E_NOT_FINITE, "finite", NO_NUMBER, fbf_body_set_acceleration(body, inf3));
-    BAD_CALL(FBF_E_NOT_FINITE, "finite", NO_NUMBER, fbf_body_set_acceleration(body, ninf3));
+    BAD_CALL(FBF_E_NOT_FINITE, "acceleration z", NO_NUMBER, fbf_body_set_acceleration(body, ninf3));
     BAD_CALL(FBF_E_INVALID_ARGUMENT, "NULL", NO_NUMBER, fbf_body_set_acceleration(body, NULL));
 }
 END_TEST
@@ -903,6 +954,8 @@ Suite *validation_suite(void)
     tcase_add_test(c, control_meshes_create);
     tcase_add_test(c, null_def_and_null_out);
     tcase_add_test(c, def_not_from_default);
+    tcase_add_test(c, cutoff_message_names_vertex_and_cutoff);
+    tcase_add_test(c, culling_message_names_vertex);
     tcase_add_test(c, bad_counts_and_null_arrays);
     tcase_add_test(c, material_constants);
     tcase_add_test(c, error_buffer_sizes);

@@ -1,12 +1,16 @@
-/* Private helpers shared by the files of src/. Every name with external linkage starts with
- * fbf__ (hidden from the shared library by -fvisibility=hidden, and prefixed in the static one). */
-#ifndef FBF_INTERNAL_H
-#define FBF_INTERNAL_H
+/* Private helpers shared by the files of src/ (src/common.c): allocation through the body's
+ * allocator, messages, and the small inline loops of the hot paths. Every name with external
+ * linkage starts with fbf__ (hidden from the shared library by -fvisibility=hidden, and prefixed
+ * in the static one). */
+#ifndef FBF_COMMON_H
+#define FBF_COMMON_H
 
 #include "fiberfluid.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 
 /* The allocator to use: *a, or malloc/free when a is NULL or incomplete. */
 fbf_allocator fbf__allocator_or_default(const fbf_allocator *a);
@@ -22,6 +26,8 @@ void fbf__free(const fbf_allocator *a, void *ptr);
 #define FBF__PRINTF_LIKE
 #endif
 void fbf__message(char *buf, size_t size, const char *format, ...) FBF__PRINTF_LIKE;
+/* fbf__message with a va_list. */
+void fbf__vmessage(char *buf, size_t size, const char *format, va_list ap);
 
 /* Unroll the next loop fully (its trip count is a constant), so that GCC and Clang vectorise it. */
 #if defined(__clang__)
@@ -56,23 +62,12 @@ static inline double fbf__dot(const double *x, const double *y, int j0, int j1)
 /* Inline: the hot loops of a step check thousands of values. */
 static inline int fbf__is_finite(double x) { return isfinite(x) != 0; }
 
-/* Seconds of a monotonic clock (src/timer.c), for fbf_timings. */
-double fbf__seconds(void);
-
-struct fbf_paper;
-/* B[i + d N] += rho * (h_i(a) - h_i(a_old)) * S_i,d with h_i(a) = a . s_i - min_j a . s_j, the
- * change of the hydrostatic pressure of Eq. 4 from acceleration a_old (NULL: none) to a (|a|
- * included, not normalised), in one pass for both. */
-void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], const double *a_old,
-                            double rho, double *B);
-
-/* fbf_vector_A without its checks of the faces' indices and of the positions, for faces that
- * passed them (a non-finite position still fails: FBF_E_NOT_FINITE). */
-fbf_status fbf__face_areas(struct fbf_paper *p);
-
-/* Row i of the stiffness block K_d (d = 0, 1, 2 for x, y, z) without boundary conditions:
- * row[j] = -(w^d_ij + g_ij) for j != i (Eq. 6-7) and row[i] = the sum of the weights, for
- * j in 1..NVertex (every entry is written). FBF_E_BAD_MESH for two vertices at one place. */
-fbf_status fbf__stiffness_row(const struct fbf_paper *p, int i, int d, double *row);
+/* The shift s that puts block + s + 1 on a 64-byte boundary (s in 0..7), for 1-based rows and
+ * vectors whose element 1 starts a cache line; block must come from fbf__calloc with 8 doubles
+ * to spare. */
+static inline size_t fbf__align64_shift(const double *block)
+{
+    return (15 - ((uintptr_t)block / sizeof(double)) % 8) % 8;
+}
 
 #endif

@@ -1,0 +1,91 @@
+/* The factored system behind a body or fbf_paper_solve (src/solve.c), and the solver table.
+ *
+ * Every solver is one row of the table and one file (src/solver_*.c). A row factors either the
+ * paper's whole system A u = B of Eq. 4-7 (blocks = 0: DENSE_LU, SPARSE_LU) or the stiffness
+ * blocks K_d alone (blocks = 1: BLOCK, SPARSE), in which case solve.c eliminates the pressure
+ * (NOTES.md, "Structure worth knowing"). A new solver is a new fbf_solver value, a row and a file;
+ * the range check, the bench and the agreement tests read the table. */
+#ifndef FBF_SOLVE_H
+#define FBF_SOLVE_H
+
+#include "fiberfluid/paper.h"
+
+#include <stddef.h>
+
+typedef struct fbf__system fbf__system;
+
+typedef struct fbf__solver_row {
+    fbf_solver id;
+    const char *name;  /* lower case, as fbf_solver_name gives it: "dense_lu", "block", ... */
+    int needs_sparse;  /* 1: exists only in builds with SuiteSparse */
+    int blocks;        /* 1: factors the K_d (x are N-vectors); 0: the whole A (n-vectors) */
+    /* Factors the system of the shape in s->p (its vector_S computed, s->S and s->distinct set),
+     * adding its seconds to s->timings->assembly and ->factor. Called again for a new shape. */
+    fbf_status (*factor)(fbf__system *s);
+    /* x[1..] becomes the solution: K_d^-1 x (blocks; d in 0..distinct-1) or A^-1 x (d unused). */
+    fbf_status (*solve)(fbf__system *s, int d, double *x);
+    /* The same for m >= 1 distinct vectors x[0..m-1] at once (one pass over a dense factor),
+     * each with the same operations as from solve: the results agree bit for bit. */
+    fbf_status (*solve_many)(fbf__system *s, int d, double *const *x, int m);
+    /* Releases s->data (NULL is harmless). */
+    void (*free)(fbf__system *s);
+} fbf__solver_row;
+
+/* The rows, in fbf_solver order: fbf__solver_row_at(i) for i in [0, fbf__solver_count()). */
+int fbf__solver_count(void);
+const fbf__solver_row *fbf__solver_row_at(int i);
+/* The row of a solver; NULL for FBF_SOLVER_AUTO and for values that are not an fbf_solver. */
+const fbf__solver_row *fbf__solver_find(fbf_solver id);
+
+/* CSC scratch of the sparse solvers: the matrix in compressed columns, 0-based. */
+typedef struct fbf__csc {
+    int *colptr, *rowind;
+    double *values;
+    size_t capacity; /* entries rowind and values hold */
+} fbf__csc;
+
+struct fbf__system {
+    fbf_paper *p;           /* the paper's arrays: geometry, constants, Fixed, A */
+    fbf_allocator allocator;
+    fbf_timings *timings;   /* where the last factorization adds its seconds */
+    const fbf__solver_row *solver; /* resolved: never AUTO */
+    fbf_bc bc;
+    int distinct;           /* blocks: 1 when K_x = K_y (= K_z), else Dim */
+    void *data;             /* the solver's own state (its factors) */
+    double *S[3];           /* [1..N] the matrix's S_d (0 where ELIMINATE removes the unknown) */
+    double *Z[3];           /* [1..N] K_d^-1 S_d (blocks) */
+    double SZ;              /* sum_d S_d . Z_d */
+    double *row;            /* [1..N] scratch row */
+    double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
+};
+
+/* Resolves AUTO, checks the choice (FBF_E_UNSUPPORTED without SuiteSparse), binds p. */
+fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator *a,
+                              fbf_solver asked, fbf_bc bc, char *err, size_t size);
+/* Factors the system of the shape now in p (its vector_S computed); adds to *timings. */
+fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings);
+/* Solves B[1..n] in place (B becomes u, B[n] the pressure). delta[1..n-1]: increments of the
+ * prescribed displacement of fixed unknowns (NULL: none), added to B under the penalty and
+ * imposed exactly under ELIMINATE. */
+fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta);
+/* fbf__system_solve (delta NULL) for m >= 1 distinct right-hand sides B[0..m-1] at once, each
+ * bit for bit what fbf__system_solve gives it: one pass over a dense factor per 8 vectors. */
+fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m);
+void fbf__system_free(fbf__system *s);
+
+/* For the solvers (src/solver_*.c). */
+/* Fixed[i + d N]: vertex i (1-based) fixed in direction d. */
+int fbf__system_fixed(const fbf__system *s, int i, int d);
+/* Column j of K_d (by symmetry, row j) with its boundary conditions, into s->row[1..N]. */
+fbf_status fbf__system_block_column(fbf__system *s, int d, int j);
+/* Makes room in c for `entries` entries of an n-column matrix. */
+fbf_status fbf__csc_reserve(fbf__csc *c, const fbf_allocator *a, size_t entries, int n);
+/* Appends the nonzeros of row[first..last] (and always the entry `diag`) to c as rows
+ * (i - 1 + offset), counting in *nz. */
+void fbf__csc_append(fbf__csc *c, const double *row, size_t *nz, int first, int last, int diag,
+                     int offset);
+void fbf__csc_free(fbf__csc *c, const fbf_allocator *a);
+/* A row's solve_many as its solve called on each vector in turn (the sparse solvers'). */
+fbf_status fbf__solve_each(fbf__system *s, int d, double *const *x, int m);
+
+#endif
