@@ -59,7 +59,7 @@ static int run(const char *dir, fbf_mesh *m)
         return fail("create", st, error);
     }
     fixed = fix_lowest(body, m);
-    printf("%d vertices, %d triangles, %d fixed; kept fibers %d of %.0f (%.1f %%)\n",
+    printf("%d vertices, %d triangles, %d fixed; kept fibers %lld of %.0f (%.1f %%)\n",
            m->vertex_count, m->triangle_count, fixed, fbf_body_fiber_count(body), pairs,
            100.0 * fbf_body_fiber_count(body) / pairs);
     fbf_body_set_acceleration(body, gravity);

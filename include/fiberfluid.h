@@ -19,6 +19,7 @@
 #define FIBERFLUID_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
@@ -76,7 +77,8 @@ typedef enum fbf_status {
     FBF_E_SINGULAR,         /* no solution: too few fixed degrees of freedom (rigid motion) */
     FBF_E_NOT_FINITE,       /* NaN or infinity in an input or a result */
     FBF_E_IO,               /* a file could not be read or written, or does not parse */
-    FBF_E_UNSUPPORTED       /* asked for something this build does not have */
+    FBF_E_UNSUPPORTED,      /* asked for something this build does not have */
+    FBF_E_CANCELLED         /* the def's progress callback asked to stop; the step rolled back */
 } fbf_status;
 
 /* Run-time version: FBF_VERSION_NUMBER of the library actually linked. */
@@ -205,6 +207,14 @@ typedef struct fbf_body_def {
                                   triangle test, NOTES.md); 0 (default): every fiber (convex) */
     int recull_each_step;      /* nonlinear mode with cull_concave: cull again from the current
                                   shape every increment, so a fold that closes drops its fibers */
+    /* Since 0.2.0. */
+    int max_increments;        /* fbf_body_step refuses more increments (FBF_E_INVALID_ARGUMENT);
+                                  default 1000000 */
+    /* NULL, or called after each increment of fbf_body_step with the increments done and asked
+     * for; a nonzero return stops the step: it rolls back and returns FBF_E_CANCELLED. It must
+     * not call fbf_ functions on this body. */
+    int (*progress)(int done, int total, void *user);
+    void *progress_user;       /* passed to progress */
     /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
 
@@ -249,14 +259,21 @@ FBF_API fbf_status fbf_body_set_force(fbf_body *body, int vertex, const double f
  * (fbf_body_get_displacements). */
 FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const double d[3]);
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
- * (>= 1), each one solved on the current shape (NOTES.md, "Loading in steps"). */
+ * (1 .. the def's max_increments), each one solved on the current shape (NOTES.md, "Loading in
+ * steps"). After each increment the def's progress callback, if any, may cancel the step. A
+ * failed or cancelled step leaves the body as it was; an accumulated quantity that is no longer
+ * finite (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE. */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
 
 FBF_API int fbf_body_vertex_count(const fbf_body *body);
-/* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. */
-FBF_API int fbf_body_fiber_count(const fbf_body *body);
+/* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. 0 for NULL. */
+FBF_API long long fbf_body_fiber_count(const fbf_body *body);
+/* A 64-bit hash (FNV-1a) of the bits of the current positions, the accumulated pressure and the
+ * applied loads (acceleration, forces, prescribed displacements): equal on two runs with the same
+ * inputs, library and thread settings (README, "Determinism"). 0 for NULL. */
+FBF_API uint64_t fbf_body_state_hash(const fbf_body *body);
 FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
 FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);

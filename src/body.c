@@ -1,14 +1,16 @@
 /* The host API: creating a body, its boundary conditions, loads and read-outs (0-based). */
 #include "body.h"
-#include "cull.h"
+
 #include "assembly.h"
 #include "common.h"
+#include "cull.h"
 #include "geometry.h"
 #include "validate.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 /* ---------------------------------------------------------------------------------------------
@@ -29,6 +31,7 @@ static fbf_body_def library_defaults(void)
     def.density = 1.0;
     def.mode = FBF_MODE_LINEAR;
     def.fixed_stiffness = FBF_PAPER_FIXED_DIAGONAL;
+    def.max_increments = FBF__DEFAULT_MAX_INCREMENTS;
     return def;
 }
 
@@ -110,6 +113,10 @@ static fbf_status check_material(const fbf_body_def *def, char *err, size_t size
     }
     if (def->mode != FBF_MODE_LINEAR && def->mode != FBF_MODE_NONLINEAR) {
         fbf__message(err, size, "mode %d is not an fbf_mode", (int)def->mode);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->max_increments < 1) {
+        fbf__message(err, size, "max_increments = %d: must be >= 1", def->max_increments);
         return FBF_E_INVALID_ARGUMENT;
     }
     return FBF_OK;
@@ -285,6 +292,9 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
     b->N = def->vertex_count;
     b->mode = def->mode;
     b->density = def->density;
+    b->max_increments = def->max_increments;
+    b->progress = def->progress;
+    b->progress_user = def->progress_user;
     if ((st = build(def, b, error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
         return st;
@@ -329,11 +339,7 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b);
 }
 
-/* Records the message of a failed call and returns st. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static fbf_status fail(fbf_body *b, fbf_status st, const char *format, ...)
+fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...)
 {
     va_list ap;
     va_start(ap, format);
@@ -360,10 +366,10 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
     int d;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
     if (axes & ~FBF_AXIS_ALL)
-        return fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is 7)", axes);
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is 7)", axes);
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
         const int want = (axes >> d) & 1u;
@@ -390,9 +396,9 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!a) return fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
+    if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
     if ((k = non_finite_component(a)) >= 0)
-        return fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
     memcpy(b->target_accel, a, sizeof b->target_accel);
     b->error[0] = '\0';
     return FBF_OK;
@@ -403,11 +409,11 @@ fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
-    if (!f) return fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex %d", vertex);
+    if (!f) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex %d", vertex);
     if ((k = non_finite_component(f)) >= 0)
-        return fail(b, FBF_E_NOT_FINITE, "force on vertex %d: %c = %g is not finite", vertex,
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "force on vertex %d: %c = %g is not finite", vertex,
                     "xyz"[k], f[k]);
     memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
     if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->forces_set = 1;
@@ -420,15 +426,15 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!vertex_ok(b, vertex))
-        return fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
-    if (!d) return fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex %d", vertex);
+    if (!d) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex %d", vertex);
     if ((k = non_finite_component(d)) >= 0)
-        return fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
                     vertex, "xyz"[k], d[k]);
     for (k = 0; k < 3; k++)
         if (d[k] != 0.0 && !b->p.Fixed[vertex + 1 + k * b->N])
-            return fail(b, FBF_E_INVALID_ARGUMENT, "prescribed displacement in %c on vertex %d, "
+            return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "prescribed displacement in %c on vertex %d, "
                         "whose %c axis is not fixed", "xyz"[k], vertex, "xyz"[k]);
     memcpy(b->target_shift + 3 * vertex, d, 3 * sizeof *d);
     if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) b->shifts_set = 1;
@@ -461,15 +467,38 @@ fbf_status fbf_body_reset(fbf_body *b)
 
 int fbf_body_vertex_count(const fbf_body *b) { return b ? b->N : 0; }
 
-int fbf_body_fiber_count(const fbf_body *b)
+long long fbf_body_fiber_count(const fbf_body *b)
 {
-    long twice = 0;
+    long long twice = 0;
     int i;
     if (!b) return 0;
-    if (b->kept) return (int)b->kept_pairs;
-    if (!b->p.Connections) return (int)((long)b->N * (b->N - 1) / 2);
+    if (b->kept) return b->kept_pairs;
+    if (!b->p.Connections) return (long long)b->N * (b->N - 1) / 2;
     for (i = 1; i <= b->N; i++) twice += b->p.Connections[i];
-    return (int)(twice / 2);
+    return twice / 2;
+}
+
+/* FNV-1a over the bytes of n doubles. */
+static uint64_t hash_doubles(uint64_t h, const double *x, size_t n)
+{
+    const unsigned char *c = (const unsigned char *)x;
+    size_t k;
+    for (k = 0; k < n * sizeof *x; k++) h = (h ^ c[k]) * 1099511628211u;
+    return h;
+}
+
+uint64_t fbf_body_state_hash(const fbf_body *b)
+{
+    const size_t N = b ? (size_t)b->N : 0, n3 = 3 * N;
+    uint64_t h = 14695981039346656037u;
+    if (!b) return 0;
+    h = hash_doubles(h, b->p.X + 1, N);
+    h = hash_doubles(h, b->p.Y + 1, N);
+    h = hash_doubles(h, b->p.Z + 1, N);
+    h = hash_doubles(h, &b->pressure, 1);
+    h = hash_doubles(h, b->applied_accel, 3);
+    h = hash_doubles(h, b->applied_force, n3);
+    return hash_doubles(h, b->applied_shift, n3);
 }
 
 /* Copies 1-based per-axis arrays into 0-based interleaved xyz. */

@@ -2,8 +2,14 @@
 #ifndef FBF_BODY_H
 #define FBF_BODY_H
 
+#include "common.h"
 #include "fiberfluid/paper.h"
 #include "solve.h"
+
+/* fbf_body_def.max_increments by default: that many increments take about 3 s on a 42-vertex
+ * sphere and minutes on an organ mesh; a larger request is more likely a host's bug (INT_MAX
+ * increments took two hours on the 42-vertex sphere, with no way to stop them). */
+#define FBF__DEFAULT_MAX_INCREMENTS 1000000
 
 struct fbf_body {
     fbf_allocator allocator;
@@ -11,6 +17,9 @@ struct fbf_body {
     int N;                  /* vertices */
     fbf_mode mode;
     double density;
+    int max_increments;     /* the def's: fbf_body_step refuses more */
+    int (*progress)(int done, int total, void *user); /* the def's, NULL: none */
+    void *progress_user;
     double *rest[3];        /* rest positions, 1-based [1..N] per axis (also the strain law's X0) */
     double *backup[3];      /* positions at the start of a step, for rolling back a failure */
     double *backup_force;   /* applied_force at the start of a step */
@@ -39,6 +48,9 @@ struct fbf_body {
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
  * failure err says what failed (a vertex left without fibers). */
 fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size);
+
+/* Records the message (printf-like) of a failed call in b->error and returns st. */
+fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

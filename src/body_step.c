@@ -2,9 +2,10 @@
  * paper's routines. Linear mode factors the rest-shape matrix once; nonlinear mode rebuilds and
  * refactors it from the current shape every increment. A failure rolls the body back. */
 #include "body.h"
-#include "cull.h"
+
 #include "assembly.h"
 #include "common.h"
+#include "cull.h"
 #include "timer.h"
 
 #include <string.h>
@@ -101,6 +102,43 @@ static void advance_loads(fbf_body *b, double f, const double accel_new[3])
     memcpy(b->applied_accel, accel_new, sizeof b->applied_accel);
 }
 
+/* The first of n doubles that is not finite, or -1. */
+static long first_non_finite(const double *x, size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; k++)
+        if (!fbf__is_finite(x[k])) return (long)k;
+    return -1;
+}
+
+/* After an increment: the sums it added to (pressure, positions, applied loads) are finite, or
+ * FBF_E_NOT_FINITE with a message naming the first that is not (each increment's solution is
+ * finite; its sum with what came before may still overflow). */
+static fbf_status check_accumulated(fbf_body *b)
+{
+    const double *axes[3] = {b->p.X + 1, b->p.Y + 1, b->p.Z + 1};
+    const size_t N = (size_t)b->N;
+    long k;
+    int d;
+    if (!fbf__is_finite(b->pressure))
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "the accumulated pressure is %g",
+                              b->pressure);
+    for (d = 0; d < 3; d++)
+        if ((k = first_non_finite(axes[d], N)) >= 0)
+            return fbf__body_fail(b, FBF_E_NOT_FINITE, "vertex %ld's %c position is %g", k,
+                                  "xyz"[d], axes[d][k]);
+    if ((k = first_non_finite(b->applied_accel, 3)) >= 0)
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied acceleration's %c is %g",
+                              "xyz"[k], b->applied_accel[k]);
+    if (b->forces_set && (k = first_non_finite(b->applied_force, 3 * N)) >= 0)
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied force on vertex %ld is not "
+                              "finite", k / 3);
+    if (b->shifts_set && (k = first_non_finite(b->applied_shift, 3 * N)) >= 0)
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "the prescribed displacement of vertex "
+                              "%ld is not finite", k / 3);
+    return FBF_OK;
+}
+
 static fbf_status solve_increment(fbf_body *b, double f)
 {
     fbf_paper *p = &b->p;
@@ -127,7 +165,8 @@ static fbf_status solve_increment(fbf_body *b, double f)
         }
         b->pressure += p->B[p->n];
         advance_loads(b, f, accel_new);
-        st = fbf__body_geometry(b); /* S_i and h_i of the new shape for the next increment */
+        st = check_accumulated(b);
+        if (st == FBF_OK) st = fbf__body_geometry(b); /* S_i, h_i of the new shape */
     }
     b->timings.solve += fbf__seconds() - t0;
     return st;
@@ -182,6 +221,7 @@ static const char *step_message(fbf_status st)
     case FBF_E_NOT_FINITE: return "the solution is not finite";
     case FBF_E_BAD_MESH: return "the deformed shape is degenerate (a zero-area triangle or two "
                                 "vertices at one place)";
+    case FBF_E_CANCELLED: return "the step was cancelled by the progress callback";
     default: return fbf_status_string(st);
     }
 }
@@ -192,8 +232,9 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     fbf_status st = FBF_OK;
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (increments < 1) {
-        fbf__message(b->error, sizeof b->error, "increments = %d: must be >= 1", increments);
+    if (increments < 1 || increments > b->max_increments) {
+        fbf__message(b->error, sizeof b->error, "increments = %d: must be in 1 .. %d "
+                     "(fbf_body_def.max_increments)", increments, b->max_increments);
         return FBF_E_INVALID_ARGUMENT;
     }
     memset(&b->timings, 0, sizeof b->timings);
@@ -207,8 +248,14 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     b->error[0] = '\0'; /* the place that fails may say what failed */
     if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
     /* Increment k takes 1/(increments - k) of what remains: equal steps, exact at the end. */
-    for (k = 0; st == FBF_OK && k < increments; k++)
+    for (k = 0; st == FBF_OK && k < increments; k++) {
         st = solve_increment(b, 1.0 / (increments - k));
+        if (st == FBF_OK && b->progress && b->progress(k + 1, increments, b->progress_user)) {
+            fbf__message(b->error, sizeof b->error, "cancelled by the progress callback after "
+                         "increment %d of %d", k + 1, increments);
+            st = FBF_E_CANCELLED;
+        }
+    }
     if (st != FBF_OK) {
         /* Linear mode's factors stay valid: a failed factorization never set factored, and the
          * increments only read them. */

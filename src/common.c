@@ -22,6 +22,7 @@ const char *fbf_status_string(fbf_status status)
     case FBF_E_NOT_FINITE: return "not a finite number";
     case FBF_E_IO: return "input/output or parse error";
     case FBF_E_UNSUPPORTED: return "not supported by this build";
+    case FBF_E_CANCELLED: return "cancelled";
     }
     return "unknown status";
 }

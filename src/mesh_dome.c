@@ -1,6 +1,7 @@
 /* fbf_mesh_dome: a closed dome on a flat disc, the breast-on-chest-wall test shape. */
 #include "common.h"
 
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 
@@ -72,14 +73,19 @@ static void connect(int segments, int rings, int *t)
 fbf_status fbf_mesh_dome(int segments, int rings, double radius, double height,
                          const fbf_allocator *allocator, fbf_mesh *out)
 {
+    long long bands;
     int nv, nt;
     if (!out) return FBF_E_INVALID_ARGUMENT;
     memset(out, 0, sizeof *out);
     if (segments < 3 || rings < 2 || segments > 100000 || rings > 100000 ||
         !(radius > 0.0) || !(height > 0.0) || !fbf__is_finite(radius) || !fbf__is_finite(height))
         return FBF_E_INVALID_ARGUMENT;
-    nv = segments * (2 * rings - 1) + 2;
-    nt = 2 * segments * (2 * rings - 1);
+    /* counted in long long (65536 segments and 32769 rings wrapped an int to 65538 vertices):
+     * 3 nt indices must fit an int, as every index of the mesh does */
+    bands = (long long)segments * (2LL * rings - 1);
+    if (2 * bands > INT_MAX / 3) return FBF_E_INVALID_ARGUMENT;
+    nv = (int)bands + 2;
+    nt = (int)(2 * bands);
     out->allocator = fbf__allocator_or_default(allocator);
     out->positions = fbf__calloc(&out->allocator, 3 * (size_t)nv, sizeof(double));
     out->triangles = fbf__calloc(&out->allocator, 3 * (size_t)nt, sizeof(int));

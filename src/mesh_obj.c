@@ -143,8 +143,8 @@ static fbf_status parse_vertex(obj_reader *r, char *rest)
             return fail(r, FBF_E_NOT_FINITE, "vertex coordinate is not finite", tok);
     }
     /* Anything after z (w, or the colors some exporters add) is ignored. */
-    if (r->nv == INT_MAX)
-        return fail(r, FBF_E_INVALID_ARGUMENT, "more vertices than an int can count", NULL);
+    if (r->nv >= INT_MAX / 3) /* 3 nv coordinates are indexed by int */
+        return fail(r, FBF_E_INVALID_ARGUMENT, "more vertices than an int can index", NULL);
     st = grow(&r->al, (void **)&r->pos, &r->pos_cap, (size_t)r->nv, (size_t)r->nv + 1,
               3 * sizeof(double), VERTEX_CAP0);
     if (st != FBF_OK) return st;
@@ -210,8 +210,8 @@ static fbf_status add_triangle(obj_reader *r, int a, int b, int c)
 {
     fbf_status st;
     int *t;
-    if (r->nt == INT_MAX)
-        return fail(r, FBF_E_INVALID_ARGUMENT, "more triangles than an int can count", NULL);
+    if (r->nt >= INT_MAX / 3) /* 3 nt indices are indexed by int */
+        return fail(r, FBF_E_INVALID_ARGUMENT, "more triangles than an int can index", NULL);
     st = grow(&r->al, (void **)&r->tri, &r->tri_cap, (size_t)r->nt, (size_t)r->nt + 1,
               3 * sizeof(int), TRIANGLE_CAP0);
     if (st != FBF_OK) return st;

@@ -77,6 +77,13 @@ int fbf__system_fixed(const fbf__system *s, int i, int d)
     return s->p->Fixed[i + d * s->p->NVertex] != 0;
 }
 
+/* The solver can hold p's vertices (its row's max_vertices). */
+static int fits(fbf_solver id, const fbf_paper *p)
+{
+    const fbf__solver_row *r = fbf__solver_find(id);
+    return r && (r->max_vertices == 0 || p->NVertex <= r->max_vertices);
+}
+
 fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator *a,
                               fbf_solver asked, fbf_bc bc, char *err, size_t size)
 {
@@ -86,8 +93,9 @@ fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator 
         return FBF_E_INVALID_ARGUMENT;
     }
     if (asked == FBF_SOLVER_AUTO)
-        asked = HAVE_SPARSE && (p->FiberCutoff > 0.0 || p->Kept) ? FBF_SOLVER_SPARSE
-                                                                  : FBF_SOLVER_BLOCK;
+        asked = HAVE_SPARSE && (p->FiberCutoff > 0.0 || p->Kept) && fits(FBF_SOLVER_SPARSE, p)
+                    ? FBF_SOLVER_SPARSE
+                    : FBF_SOLVER_BLOCK;
     if (!(row = fbf__solver_find(asked))) {
         fbf__message(err, size, "solver %d is not an fbf_solver", (int)asked);
         return FBF_E_INVALID_ARGUMENT;
@@ -95,6 +103,11 @@ fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator 
     if (!fbf_solver_available(asked)) {
         fbf__message(err, size, "solver %s: this build has no SuiteSparse (built with "
                                 "SUITESPARSE=0)", row->name);
+        return FBF_E_UNSUPPORTED;
+    }
+    if (!fits(asked, p)) {
+        fbf__message(err, size, "solver %s holds at most %d vertices and the mesh has %d: "
+                     "use FBF_SOLVER_BLOCK", row->name, row->max_vertices, p->NVertex);
         return FBF_E_UNSUPPORTED;
     }
     s->p = p;

@@ -19,6 +19,7 @@ typedef struct fbf__solver_row {
     const char *name;  /* lower case, as fbf_solver_name gives it: "dense_lu", "block", ... */
     int needs_sparse;  /* 1: exists only in builds with SuiteSparse */
     int blocks;        /* 1: factors the K_d (x are N-vectors); 0: the whole A (n-vectors) */
+    int max_vertices;  /* the most vertices it can hold (0: no limit but memory) */
     /* Factors the system of the shape in s->p (its vector_S computed, s->S and s->distinct set),
      * adding its seconds to s->timings->assembly and ->factor. Called again for a new shape. */
     fbf_status (*factor)(fbf__system *s);

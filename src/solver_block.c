@@ -101,5 +101,5 @@ static void release(fbf__system *s)
     s->data = NULL;
 }
 
-const fbf__solver_row fbf__solver_block = {FBF_SOLVER_BLOCK, "block", 0, 1, factor, solve,
+const fbf__solver_row fbf__solver_block = {FBF_SOLVER_BLOCK, "block", 0, 1, 0, factor, solve,
                                            solve_many, release};

@@ -7,6 +7,10 @@
 #include "timer.h"
 #include "sparse.h"
 
+/* The CSC of the upper triangle holds N (N + 1) / 2 entries counted by int (CHOLMOD's int
+ * interface): at most 65535 vertices. */
+enum { MAX_VERTICES = 65535 };
+
 typedef struct sparse_data {
     fbf__sparse_chol *chol[3];
     fbf__csc csc;
@@ -71,5 +75,5 @@ static void release(fbf__system *s)
     s->data = NULL;
 }
 
-const fbf__solver_row fbf__solver_sparse = {FBF_SOLVER_SPARSE, "sparse", 1, 1, factor, solve,
+const fbf__solver_row fbf__solver_sparse = {FBF_SOLVER_SPARSE, "sparse", 1, 1, MAX_VERTICES, factor, solve,
                                             fbf__solve_each, release};

@@ -6,6 +6,10 @@
 #include "timer.h"
 #include "sparse.h"
 
+/* The CSC of the whole system holds up to 3 N^2 + 6 N + 1 entries counted by int (KLU's int
+ * interface): at most 26753 vertices. */
+enum { MAX_VERTICES = 26753 };
+
 typedef struct sparse_lu_data {
     fbf__sparse_lu *klu;
     fbf__csc csc;
@@ -79,5 +83,5 @@ static void release(fbf__system *s)
     s->data = NULL;
 }
 
-const fbf__solver_row fbf__solver_sparse_lu = {FBF_SOLVER_SPARSE_LU, "sparse_lu", 1, 0, factor,
+const fbf__solver_row fbf__solver_sparse_lu = {FBF_SOLVER_SPARSE_LU, "sparse_lu", 1, 0, MAX_VERTICES, factor,
                                                solve, fbf__solve_each, release};

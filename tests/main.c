@@ -1,5 +1,6 @@
 /* The test runner: `fbf-tests` runs every suite, `fbf-tests NAME` only the suite NAME.
- * Exits non-zero when any test fails. */
+ * Exits non-zero when any test fails. `fbf-tests --state-hashes` prints the state hashes of one
+ * run per solver (the hardening suite compares two processes' lines). */
 #include "suites.h"
 
 #include <stdlib.h>
@@ -12,12 +13,14 @@ int main(int argc, char **argv)
     static const suite_fn suites[] = {geometry_suite, lu_suite,         mesh_suite,  paper_suite,
                                       body_suite,     validation_suite, embed_suite, breast_suite,
                                       sparse_suite,   cholesky_suite,   solvers_suite,
-                                      cull_suite,     concave_suite,    abi_suite};
+                                      cull_suite,     concave_suite,    abi_suite,
+                                      hardening_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;
     int failed;
 
+    if (only && strcmp(only, "--state-hashes") == 0) return test_print_state_hashes();
     for (i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         Suite *s = suites[i]();
         if (!runner) runner = srunner_create(s);

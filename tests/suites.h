@@ -18,5 +18,9 @@ Suite *validation_suite(void); /* test_validation.c: bad input gets a status and
 Suite *embed_suite(void);     /* test_embed.c: allocator, threads, determinism */
 Suite *breast_suite(void);    /* test_breast.c: the Eq. 9 compression study */
 Suite *abi_suite(void);       /* test_abi.c: structs that grow, the version */
+Suite *hardening_suite(void); /* test_hardening.c: the audit's findings, determinism */
+
+/* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
+int test_print_state_hashes(void);
 
 #endif
