@@ -173,6 +173,116 @@ install: lib $(BUILD)/fiberfluid.pc
 clean:
 	rm -rf build
 
+# --- valgrind and ThreadSanitizer ---
+# make valgrind  one suite under valgrind memcheck (VALGRIND_SUITES, default solvers: every solver,
+#                CHOLMOD and KLU included, through the body API), in build/valgrind/
+# make tsan      the embed suite, whose two_bodies_in_two_threads steps two bodies in two threads,
+#                built with -fsanitize=thread, in build/tsan/
+# Both exit non-zero on a finding and end with a one-line summary.
+#
+# CK_FORK=no in both: Check runs every test in the one process the tool watches, so a finding in
+# any test sets the exit status make sees, the leak check runs once over the whole suite instead
+# of in each forked child (which exits without freeing Check's state), and Check's timeouts (which
+# need a fork) do not kill tests that memcheck slows down some 50 times. (--trace-children would not
+# be the alternative: valgrind follows a fork without an exec anyway; it is about exec.)
+#
+# valgrind: the normal flags (-O2 -g) in a build of its own. No -DFBF_LU_NO_DISPATCH is needed:
+# valgrind 3.19 has no AVX-512 and its virtual CPUID says so, so __builtin_cpu_supports in
+# src/dense_kernels.c picks the AVX2+FMA kernels under valgrind (ASan runs the AVX-512 ones). On a
+# valgrind whose CPUID lies, `make valgrind CFLAGS=-DFBF_LU_NO_DISPATCH` builds only the baseline.
+# Memcheck errors exit 99 (test failures exit 1). Leaks count when "definitely lost" (and are shown
+# with what they hold): libgomp keeps its pool threads' TLS blocks, which are "possibly lost".
+VALGRIND_BUILD  ?= build/valgrind$(if $(NOSPARSE),-$(NOSPARSE))
+VALGRIND_SUITES ?= solvers
+VALGRIND_FLAGS  ?= -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+                   --show-leak-kinds=definite,indirect --track-origins=yes --num-callers=30
+# tsan: -fsanitize=thread through CFLAGS and LDFLAGS (SANITIZE stays 0) at the normal -O2 -g (at
+# -O1, GCC 12 with -fsanitize=thread warns a false -Wmaybe-uninitialized in src/mesh_obj.c, an error
+# under -Werror). halt_on_error: the first report ends the run with exit 66. tests/tsan.supp
+# suppresses libgomp and OpenBLAS only (the reasons are in the file); $TSAN_OPTIONS may add more.
+TSAN_BUILD      ?= build/tsan$(if $(NOSPARSE),-$(NOSPARSE))
+TSAN_SUITES     ?= embed
+TSAN_OPTS       := suppressions=$(CURDIR)/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1
+
+.PHONY: valgrind tsan deps-valgrind
+deps-valgrind:
+	@command -v valgrind >/dev/null 2>&1 || { echo "missing: valgrind"; sh scripts/deps.sh --valgrind; }
+
+valgrind: deps deps-valgrind
+	@$(MAKE) --no-print-directory BUILD=$(VALGRIND_BUILD) SANITIZE=0 $(VALGRIND_BUILD)/tests/fbf-tests
+	@start=$$(date +%s); for s in $(VALGRIND_SUITES); do \
+	    echo "valgrind memcheck: $(VALGRIND_BUILD)/tests/fbf-tests $$s"; \
+	    CK_FORK=no FBF_MESHES=$(FBF_MESHES) valgrind $(VALGRIND_FLAGS) $(VALGRIND_BUILD)/tests/fbf-tests $$s; \
+	    rc=$$?; \
+	    if [ $$rc = 99 ]; then echo "valgrind: FAILED, memcheck errors in suite $$s (above)"; exit 1; fi; \
+	    if [ $$rc != 0 ]; then echo "valgrind: FAILED, suite $$s failed under memcheck (exit $$rc)"; exit 1; fi; \
+	done; echo "valgrind: memcheck clean on suite(s) $(VALGRIND_SUITES) in $$(($$(date +%s) - start)) s"
+
+tsan: deps
+	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) SANITIZE=0 \
+	    CFLAGS='-fsanitize=thread -fno-omit-frame-pointer $(CFLAGS)' LDFLAGS='-fsanitize=thread $(LDFLAGS)' \
+	    $(TSAN_BUILD)/tests/fbf-tests
+	@start=$$(date +%s); for s in $(TSAN_SUITES); do \
+	    echo "ThreadSanitizer: $(TSAN_BUILD)/tests/fbf-tests $$s"; \
+	    CK_FORK=no FBF_MESHES=$(FBF_MESHES) TSAN_OPTIONS="$(TSAN_OPTS):$$TSAN_OPTIONS" \
+	        $(TSAN_BUILD)/tests/fbf-tests $$s; \
+	    rc=$$?; \
+	    if [ $$rc = 66 ]; then echo "tsan: FAILED, ThreadSanitizer report in suite $$s (above)"; exit 1; fi; \
+	    if [ $$rc != 0 ]; then echo "tsan: FAILED, suite $$s failed under ThreadSanitizer (exit $$rc)"; exit 1; fi; \
+	done; echo "tsan: no ThreadSanitizer report on suite(s) $(TSAN_SUITES) in $$(($$(date +%s) - start)) s"
+# --- end of valgrind and ThreadSanitizer ---
+
 # The header dependencies that -MMD wrote (none before the first build).
 -include $(wildcard $(BUILD)/obj/*.d $(BUILD)/tests/*.d $(BUILD)/examples/*.d \
                     $(BUILD)/examples/common/*.d $(BUILD)/bench/*.d)
+
+# --- fuzzing (tests/fuzz/) ---
+# make fuzz [FUZZ_SECONDS=60]: the libFuzzer targets of tests/fuzz/ (see tests/fuzz/README.md),
+# built with clang (scripts/deps.sh --fuzz installs it when it is missing) into build/fuzz/, the
+# library's sources included, under AddressSanitizer and UndefinedBehaviorSanitizer. Each target
+# runs FUZZ_SECONDS on build/fuzz/corpus/<target>/, a scratch copy of tests/fuzz/corpus/<target>/
+# that keeps what the previous runs found; a crash, a failed check, a leak or a timeout stops make
+# with the input in build/fuzz/artifacts/<target>/.
+.PHONY: fuzz deps-fuzz
+FUZZ_CC        ?= clang
+FUZZ_SECONDS   ?= 60
+FUZZ_DIR       := build/fuzz$(if $(NOSPARSE),-$(NOSPARSE))
+FUZZ_CFLAGS    := $(filter-out -Werror,$(WARN)) -O1 -g -fno-omit-frame-pointer \
+                  -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all \
+                  -fno-math-errno -Iinclude -Isrc $(SPARSE_DEF) $(DEPFLAGS)
+FUZZ_LDFLAGS   := -fsanitize=fuzzer,address,undefined
+FUZZ_LIB_OBJ   := $(patsubst src/%.c,$(FUZZ_DIR)/obj/%.o,$(SRC))
+FUZZ_BINS      := $(FUZZ_DIR)/fuzz_obj $(FUZZ_DIR)/fuzz_api
+FUZZ_ENV       := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+FUZZ_FLAGS      = -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
+                  -print_final_stats=1
+
+$(FUZZ_DIR)/obj/%.o: src/%.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
+
+$(FUZZ_BINS:=.o): $(FUZZ_DIR)/%.o: tests/fuzz/%.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/fuzz -c $< -o $@
+
+$(FUZZ_BINS): $(FUZZ_DIR)/%: $(FUZZ_DIR)/%.o $(FUZZ_LIB_OBJ)
+	$(FUZZ_CC) $(FUZZ_LDFLAGS) $(LDFLAGS) -o $@ $< $(FUZZ_LIB_OBJ) $(LIBS)
+
+# clang with libFuzzer, or scripts/deps.sh --fuzz (which installs only what is missing).
+deps-fuzz:
+	@printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { return d && n; }\n' | \
+	    $(FUZZ_CC) -fsanitize=fuzzer -x c - -o /dev/null >/dev/null 2>&1 || \
+	    { echo "missing: $(FUZZ_CC) with libFuzzer"; sh scripts/deps.sh --fuzz; }
+
+fuzz: deps deps-fuzz
+	@$(MAKE) --no-print-directory $(FUZZ_BINS)
+	@for t in obj api; do \
+	    mkdir -p $(FUZZ_DIR)/corpus/$$t $(FUZZ_DIR)/artifacts/$$t && \
+	    cp tests/fuzz/corpus/$$t/* $(FUZZ_DIR)/corpus/$$t/ || exit 1; done
+	$(FUZZ_ENV) $(FUZZ_DIR)/fuzz_obj $(FUZZ_FLAGS) -max_len=8192 -dict=tests/fuzz/obj.dict \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts/obj/ $(FUZZ_DIR)/corpus/obj
+	$(FUZZ_ENV) $(FUZZ_DIR)/fuzz_api $(FUZZ_FLAGS) -max_len=512 \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts/api/ $(FUZZ_DIR)/corpus/api
+
+-include $(wildcard $(FUZZ_DIR)/obj/*.d $(FUZZ_DIR)/*.d)
+# --- end of fuzzing ---

@@ -2,13 +2,17 @@
 # Installs what fiberfluid needs on Debian or Ubuntu when it is missing.
 #   scripts/deps.sh          build and test dependencies
 #   scripts/deps.sh --bench  also the benchmark-only references (OpenBLAS, LAPACKE)
+#   scripts/deps.sh --valgrind  also valgrind (make valgrind)
+#   scripts/deps.sh --fuzz   also clang, whose libFuzzer the fuzz targets use (make fuzz)
 # As root (or with sudo available) it runs apt-get; otherwise it prints the exact command.
 set -eu
 
 packages="libsuitesparse-dev libccd-dev check pkg-config"
-if [ "${1:-}" = "--bench" ]; then
-    packages="$packages libopenblas-dev liblapacke-dev"
-fi
+case "${1:-}" in
+--bench) packages="$packages libopenblas-dev liblapacke-dev" ;;
+--fuzz) packages="$packages clang" ;;
+--valgrind) packages="$packages valgrind" ;;
+esac
 
 missing=""
 for p in $packages; do

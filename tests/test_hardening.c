@@ -312,6 +312,72 @@ START_TEST(thread_count_changes_only_sparse)
 }
 END_TEST
 
+/* Found by tests/fuzz/fuzz_api (corpus/api/crash-klu-pivots-after-failed-step.bin): a nonlinear
+ * step that fails (a re-cull leaves vertex 24 without fibers) rolls the body back bit for bit,
+ * and the next steps agree with a body that never tried it: bit for bit with DENSE_LU, to
+ * rounding only with SPARSE_LU, whose KLU keeps the pivot sequence of its last full factorization
+ * (the failed step's) for klu_refactor (README, "Determinism"). */
+static fbf_body *fuzz_dome_body(fbf_mesh *m, fbf_solver solver)
+{
+    fbf_body_def def;
+    fbf_body *b = NULL;
+    const double f[3] = {1, 0, -1};
+    def = test_def_for_mesh(m);
+    def.young[0] = 0.1;
+    def.young[1] = 5e-7;
+    def.young[2] = 2e-7;
+    def.surface_tension = 7e-7;
+    def.density = 0.0;
+    def.mode = FBF_MODE_NONLINEAR;
+    def.solver = solver;
+    def.fiber_cutoff = 0.5;
+    def.cull_concave = def.recull_each_step = 1;
+    def.fixed_stiffness = 2e-7;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(b, 16, f), FBF_OK);
+    return b;
+}
+
+static void failed_step_then_twin(fbf_solver solver, double tolerance)
+{
+    fbf_mesh m;
+    fbf_body *a, *b;
+    double xa[3 * 26], xb[3 * 26], worst = 0.0, scale = 0.0;
+    uint64_t before;
+    int i;
+    ck_assert_int_eq(fbf_mesh_dome(8, 2, 1.0, 0.2, NULL, &m), FBF_OK);
+    a = fuzz_dome_body(&m, solver);
+    b = fuzz_dome_body(&m, solver);
+    before = fbf_body_state_hash(a);
+    ck_assert_int_eq(fbf_body_step(a, 3), FBF_E_BAD_MESH);
+    ck_assert_msg(strstr(fbf_body_last_error(a), "vertex 24"), "%s", fbf_body_last_error(a));
+    ck_assert_uint_eq(fbf_body_state_hash(a), before);
+    ck_assert_int_eq(fbf_body_fix(a, 1, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(b, 1, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(a, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_positions(a, xa);
+    fbf_body_get_positions(b, xb);
+    for (i = 0; i < 3 * 26; i++) {
+        worst = fmax(worst, fabs(xa[i] - xb[i]));
+        scale = fmax(scale, fabs(xb[i]));
+    }
+    if (tolerance == 0.0) ck_assert_uint_eq(fbf_body_state_hash(a), fbf_body_state_hash(b));
+    else ck_assert_double_le(worst, tolerance * scale);
+    fbf_body_destroy(a);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(failed_step_leaves_no_trace)
+{
+    failed_step_then_twin(FBF_SOLVER_DENSE_LU, 0.0);
+    if (fbf_solver_available(FBF_SOLVER_SPARSE_LU))
+        failed_step_then_twin(FBF_SOLVER_SPARSE_LU, 1e-13);
+}
+END_TEST
+
 /* ---------------------------------------------------------------------------------------------
  * Known limit, kept in view (issue 11 answers it with exact volume): linear mode cycled
  * 0 -> 10 g -> 0 does not come back to rest; the drift grows with the cycles (0.49 of the radius
@@ -353,6 +419,7 @@ Suite *hardening_suite(void)
     tcase_add_test(t, state_hash_follows_the_state);
     tcase_add_test(t, same_bits_in_two_processes);
     tcase_add_test(t, thread_count_changes_only_sparse);
+    tcase_add_test(t, failed_step_leaves_no_trace);
     tcase_add_test(t, linear_cycles_drift_from_rest);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);

@@ -1,0 +1,799 @@
+/* libFuzzer target: a body made from the bytes, then a sequence of API calls decoded from them.
+ *
+ * Two bodies are made of the same def: A, under test, with the counting allocator of
+ * fuzz_common.h (which can be told to fail one allocation), and its twin B with malloc. Every call
+ * goes to A; only the calls that succeed on A are repeated on B. The promises checked:
+ *  - a failing call leaves A bit-identical (positions, displacements, vertex areas, rest
+ *    positions, pressure and volume bits) and sets a non-empty fbf_body_last_error;
+ *  - a successful call leaves A finite (positions, displacements, areas, pressure, volume) and
+ *    fbf_body_last_error empty, and B, which never saw the failed calls, bit-identical to A: a
+ *    failed call changed no hidden state either;
+ *  - a call that meets the injected allocation failure fails with FBF_E_NOMEM (or succeeds);
+ *  - a step with an axis that no vertex holds fails with FBF_E_SINGULAR, a reset gives the rest
+ *    shape and P = 0, the read-outs agree (positions_f is the float of positions) and nothing
+ *    leaks (every block of A's allocator is freed by fbf_body_destroy).
+ *
+ * The decoding of the bytes (a reader past the end gives zeros) is described in README.md. */
+#include "fuzz_common.h"
+
+#include <float.h>
+#include <limits.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define MAX_VERTICES 42
+#define MAX_OPS 64
+#define MAX_INCREMENTS 32 /* summed over the steps of one input (one run stays fast) */
+
+/* ---------------------------------------------------------------------------------------------
+ * Reading the bytes.
+ */
+typedef struct reader {
+    const uint8_t *data;
+    size_t size, pos;
+} reader;
+
+static int at_end(const reader *r) { return r->pos >= r->size; }
+
+static unsigned u8(reader *r) { return r->pos < r->size ? r->data[r->pos++] : 0u; }
+
+static uint64_t bytes_le(reader *r, int n)
+{
+    uint64_t v = 0;
+    int k;
+    for (k = 0; k < n; k++) v |= (uint64_t)u8(r) << (8 * k);
+    return v;
+}
+
+static double raw_double(reader *r)
+{
+    uint64_t bits = bytes_le(r, 8);
+    double x;
+    memcpy(&x, &bits, sizeof x);
+    return x;
+}
+
+static const double pow10_table[15] = {1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0,
+                                       1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7};
+
+static double special(unsigned k)
+{
+    switch (k & 15u) {
+    case 0: return NAN;
+    case 1: return INFINITY;
+    case 2: return -INFINITY;
+    case 3: return 1e300;
+    case 4: return -1e300;
+    case 5: return DBL_MAX;
+    case 6: return -DBL_MAX;
+    case 7: return DBL_MIN;
+    case 8: return 4.9406564584124654e-324; /* the smallest subnormal */
+    case 9: return -0.0;
+    case 10: return 1e-300;
+    case 11: return 1e150;
+    case 12: return -1e150;
+    case 13: return 1e20;
+    case 14: return -1e20;
+    default: return -NAN;
+    }
+}
+
+/* Any double: tag t, then
+ *   t>>5 in 0..2: (int8) next byte / 8 * 10^((t & 31) % 9 - 4)   (moderate, either sign)
+ *   3: 0;  4: (t & 31) - 16;  5: special(t)  (NaN, inf, 1e300, subnormal, -0, ...)
+ *   6: the next 8 bytes as an IEEE double (little endian);  7: (int16) next 2 bytes / 256 */
+static double value(reader *r)
+{
+    const unsigned t = u8(r);
+    switch (t >> 5) {
+    case 0:
+    case 1:
+    case 2: return (double)(int8_t)u8(r) / 8.0 * pow10_table[3 + (t & 31u) % 9];
+    case 3: return 0.0;
+    case 4: return (double)(t & 31u) - 16.0;
+    case 5: return special(t);
+    case 6: return raw_double(r);
+    default: return (double)(int16_t)bytes_le(r, 2) / 256.0;
+    }
+}
+
+/* A positive constant mostly: t < 0xF0 gives (1 + (t & 15)) * 10^((t >> 4) - 7), 1e-7 .. 1.6e8;
+ * t >= 0xF0 gives value() (anything). */
+static double positive(reader *r)
+{
+    const unsigned t = u8(r);
+    if (t >= 0xF0) return value(r);
+    return (1.0 + (t & 15u)) * pow10_table[t >> 4];
+}
+
+static void vec3(reader *r, double v[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) v[k] = value(r);
+}
+
+/* A vertex: b < 0xF0 gives b % n, otherwise one out of range (or a raw int). */
+static int vertex(reader *r, int n)
+{
+    const unsigned b = u8(r);
+    if (b < 0xF0) return (int)(b % (unsigned)n);
+    switch (b & 7u) {
+    case 0: return -1;
+    case 1: return n;
+    case 2: return n + 1;
+    case 3: return INT_MIN;
+    case 4: return INT_MAX;
+    case 5: return -n;
+    case 6: return n - 1; /* in range: the last one */
+    default: return (int)(int32_t)(uint32_t)bytes_le(r, 4);
+    }
+}
+
+/* Axis bits: usually b & 7; b >= 0xF8 gives b itself (unknown bits). */
+static unsigned axes(reader *r)
+{
+    const unsigned b = u8(r);
+    return b >= 0xF8 ? b : (b & 7u);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The bodies and what is compared.
+ */
+typedef struct snapshot {
+    double pos[3 * MAX_VERTICES], disp[3 * MAX_VERTICES], area[3 * MAX_VERTICES];
+    double rest[3 * MAX_VERTICES];
+    double pressure, volume;
+    uint64_t hash; /* fbf_body_state_hash: positions, P and the applied loads */
+} snapshot;
+
+static void take(const fbf_body *b, int n, snapshot *s)
+{
+    memset(s, 0, sizeof *s);
+    FUZZ_CHECK(fbf_body_get_positions(b, s->pos) == FBF_OK, "get_positions failed");
+    FUZZ_CHECK(fbf_body_get_displacements(b, s->disp) == FBF_OK, "get_displacements failed");
+    FUZZ_CHECK(fbf_body_get_vertex_areas(b, s->area) == FBF_OK, "get_vertex_areas failed");
+    FUZZ_CHECK(fbf_body_get_rest_positions(b, s->rest) == FBF_OK, "get_rest_positions failed");
+    s->pressure = fbf_body_pressure(b);
+    s->volume = fbf_body_volume(b);
+    s->hash = fbf_body_state_hash(b);
+    (void)n;
+}
+
+/* Where two snapshots differ first ("" when they do not). */
+static const char *difference(const snapshot *a, const snapshot *b, int n, char *buf, size_t size)
+{
+    const size_t m = 3 * (size_t)n;
+    size_t i;
+    for (i = 0; i < m; i++) {
+        if (!fuzz_same_bits(&a->pos[i], &b->pos[i], sizeof(double))) {
+            snprintf(buf, size, "position %lu: %.17g vs %.17g", (unsigned long)i, a->pos[i],
+                     b->pos[i]);
+            return buf;
+        }
+        if (!fuzz_same_bits(&a->disp[i], &b->disp[i], sizeof(double))) {
+            snprintf(buf, size, "displacement %lu: %.17g vs %.17g", (unsigned long)i, a->disp[i],
+                     b->disp[i]);
+            return buf;
+        }
+        if (!fuzz_same_bits(&a->area[i], &b->area[i], sizeof(double))) {
+            snprintf(buf, size, "vertex area %lu: %.17g vs %.17g", (unsigned long)i, a->area[i],
+                     b->area[i]);
+            return buf;
+        }
+        if (!fuzz_same_bits(&a->rest[i], &b->rest[i], sizeof(double))) {
+            snprintf(buf, size, "rest position %lu: %.17g vs %.17g", (unsigned long)i,
+                     a->rest[i], b->rest[i]);
+            return buf;
+        }
+    }
+    if (!fuzz_same_bits(&a->pressure, &b->pressure, sizeof(double))) {
+        snprintf(buf, size, "pressure: %.17g vs %.17g", a->pressure, b->pressure);
+        return buf;
+    }
+    if (!fuzz_same_bits(&a->volume, &b->volume, sizeof(double))) {
+        snprintf(buf, size, "volume: %.17g vs %.17g", a->volume, b->volume);
+        return buf;
+    }
+    if (a->hash != b->hash) {
+        snprintf(buf, size, "state hash (applied loads): %016llx vs %016llx",
+                 (unsigned long long)a->hash, (unsigned long long)b->hash);
+        return buf;
+    }
+    return "";
+}
+
+/* Where B's positions differ from A's by more than 1e-6 of A's largest coordinate ("" when they
+ * do not): the twin comparison once SPARSE_LU's kept pivots may differ (see run()). */
+static const char *difference_beyond_rounding(const snapshot *a, const snapshot *b, int n,
+                                              char *buf, size_t size)
+{
+    const size_t m = 3 * (size_t)n;
+    double scale = 0.0;
+    size_t i;
+    for (i = 0; i < m; i++)
+        if (fabs(a->pos[i]) > scale) scale = fabs(a->pos[i]);
+    for (i = 0; i < m; i++)
+        if (!(fabs(a->pos[i] - b->pos[i]) <= 1e-6 * scale)) {
+            snprintf(buf, size, "position %lu: %.17g vs %.17g (beyond 1e-6 of %g)",
+                     (unsigned long)i, a->pos[i], b->pos[i], scale);
+            return buf;
+        }
+    return "";
+}
+
+static void check_finite(const snapshot *s, int n, const char *after)
+{
+    const size_t m = 3 * (size_t)n;
+    long k;
+    k = fuzz_first_non_finite(s->pos, m);
+    FUZZ_CHECK(k < 0, "after %s: position %ld = %g", after, k, s->pos[k]);
+    k = fuzz_first_non_finite(s->disp, m);
+    FUZZ_CHECK(k < 0, "after %s: displacement %ld = %g", after, k, s->disp[k]);
+    k = fuzz_first_non_finite(s->area, m);
+    FUZZ_CHECK(k < 0, "after %s: vertex area %ld = %g", after, k, s->area[k]);
+    FUZZ_CHECK(isfinite(s->pressure), "after %s: P = %g", after, s->pressure);
+    FUZZ_CHECK(isfinite(s->volume), "after %s: volume = %g", after, s->volume);
+}
+
+/* One call of the sequence. */
+typedef enum call_kind {
+    CALL_FIX,
+    CALL_ACCELERATION,
+    CALL_FORCE,
+    CALL_DISPLACEMENT,
+    CALL_STEP,
+    CALL_RESET,
+    CALL_NULL_ACCELERATION,
+    CALL_NULL_FORCE,
+    CALL_NULL_DISPLACEMENT
+} call_kind;
+
+static const char *const call_names[] = {"fix", "set_acceleration", "set_force",
+                                         "set_displacement", "step", "reset",
+                                         "set_acceleration(NULL)", "set_force(NULL)",
+                                         "set_displacement(NULL)"};
+
+typedef struct call {
+    call_kind kind;
+    int vertex;
+    unsigned axes;
+    double v[3];
+    int increments;
+} call;
+
+static fbf_status apply(fbf_body *b, const call *c)
+{
+    switch (c->kind) {
+    case CALL_FIX: return fbf_body_fix(b, c->vertex, c->axes);
+    case CALL_ACCELERATION: return fbf_body_set_acceleration(b, c->v);
+    case CALL_FORCE: return fbf_body_set_force(b, c->vertex, c->v);
+    case CALL_DISPLACEMENT: return fbf_body_set_displacement(b, c->vertex, c->v);
+    case CALL_STEP: return fbf_body_step(b, c->increments);
+    case CALL_RESET: return fbf_body_reset(b);
+    case CALL_NULL_ACCELERATION: return fbf_body_set_acceleration(b, NULL);
+    case CALL_NULL_FORCE: return fbf_body_set_force(b, c->vertex, NULL);
+    case CALL_NULL_DISPLACEMENT: return fbf_body_set_displacement(b, c->vertex, NULL);
+    }
+    return FBF_E_INVALID_ARGUMENT;
+}
+
+/* A's progress callback: counts its calls, checks its arguments, and returns nonzero at call
+ * number cancel_at (0: never), once. */
+typedef struct progress_state {
+    long calls, cancel_at;
+    int hit;
+    int last_done, total; /* of the step under way: total = its increments */
+} progress_state;
+
+static int progress(int done, int total, void *user)
+{
+    progress_state *p = user;
+    FUZZ_CHECK(total == p->total, "progress(%d, %d) during a step of %d increments", done, total,
+               p->total);
+    FUZZ_CHECK(done == p->last_done + 1 && done <= total, "progress(%d, %d) after progress(%d)",
+               done, total, p->last_done);
+    p->last_done = done;
+    if (++p->calls == p->cancel_at) {
+        p->hit = 1;
+        return 1;
+    }
+    return 0;
+}
+
+typedef struct world {
+    fbf_body *a, *b; /* under test, and its twin */
+    fuzz_alloc *alloc;
+    progress_state *progress; /* A's callback (never called if struct_size leaves it out) */
+    int max_increments;       /* the def's, or the default if struct_size leaves it out */
+    int n;
+    unsigned fixed[MAX_VERTICES]; /* the axes fixed on A (successful fix calls) */
+    int calls;
+    int increments_left;          /* of MAX_INCREMENTS; a step asking for more is skipped */
+    int sparse_lu;                /* the def asked for FBF_SOLVER_SPARSE_LU */
+    int pivots_may_differ;        /* a step of A failed with SPARSE_LU (see run()) */
+    int twin_lost;                /* since then a call failed on B only: B is left alone */
+} world;
+
+static int axis_unheld(const world *w)
+{
+    int d, i;
+    for (d = 0; d < 3; d++) {
+        for (i = 0; i < w->n && !(w->fixed[i] & (1u << d)); i++) continue;
+        if (i == w->n) return 1;
+    }
+    return 0;
+}
+
+/* FBF_FUZZ_TRACE set in the environment: print every call (to read a crash's input). */
+static int tracing(void)
+{
+    static int t = -1;
+    if (t < 0) t = getenv("FBF_FUZZ_TRACE") != NULL;
+    return t;
+}
+
+static void trace_call(const world *w, const call *c, fbf_status st)
+{
+    fprintf(stderr, "  %2d %s", w->calls, call_names[c->kind]);
+    switch (c->kind) {
+    case CALL_FIX: fprintf(stderr, "(%d, %u)", c->vertex, c->axes); break;
+    case CALL_ACCELERATION: fprintf(stderr, "(%g, %g, %g)", c->v[0], c->v[1], c->v[2]); break;
+    case CALL_FORCE:
+    case CALL_DISPLACEMENT:
+        fprintf(stderr, "(%d, %g, %g, %g)", c->vertex, c->v[0], c->v[1], c->v[2]);
+        break;
+    case CALL_STEP: fprintf(stderr, "(%d)", c->increments); break;
+    case CALL_NULL_FORCE:
+    case CALL_NULL_DISPLACEMENT: fprintf(stderr, " vertex %d", c->vertex); break;
+    default: break;
+    }
+    fprintf(stderr, " -> %s%s%s\n", fbf_status_string(st), st ? ": " : "",
+            st ? fbf_body_last_error(w->a) : "");
+}
+
+/* Runs c on A, checks the promises, repeats it on B when it succeeded. */
+static void run(world *w, const call *c)
+{
+    static snapshot before, after, twin;
+    char where[160];
+    const char *name = call_names[c->kind];
+    const int too_many = c->kind == CALL_STEP && c->increments > w->max_increments;
+    const int singular = c->kind == CALL_STEP && c->increments >= 1 && !too_many &&
+                         axis_unheld(w);
+    const int hit_before = w->alloc->hit;
+    const int cancel_before = w->progress->hit;
+    fbf_status st, st_b;
+    w->calls++;
+    take(w->a, w->n, &before);
+    w->progress->last_done = 0;
+    w->progress->total = c->increments;
+    st = apply(w->a, c);
+    if (tracing()) trace_call(w, c, st);
+    take(w->a, w->n, &after);
+    FUZZ_CHECK(fuzz_known_status(st), "%s returned the unknown status %d", name, (int)st);
+    if (singular)
+        FUZZ_CHECK(st == FBF_E_SINGULAR, "step with an axis no vertex holds returned %s",
+                   fbf_status_string(st));
+    if (too_many)
+        FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT, "step(%d) with max_increments %d returned %s",
+                   c->increments, w->max_increments, fbf_status_string(st));
+    if (w->progress->hit && !cancel_before)
+        FUZZ_CHECK(st == FBF_E_CANCELLED, "the progress callback cancelled, the step returned %s",
+                   fbf_status_string(st));
+    else
+        FUZZ_CHECK(st != FBF_E_CANCELLED, "FBF_E_CANCELLED without a cancelling callback");
+    if (w->alloc->hit && !hit_before && st != FBF_OK)
+        FUZZ_CHECK(st == FBF_E_NOMEM, "%s met a failed allocation but returned %s (%s)", name,
+                   fbf_status_string(st), fbf_body_last_error(w->a));
+    if (st != FBF_OK) {
+        /* KLU keeps the pivot sequence of its last klu_factor for klu_refactor (src/sparse.c):
+         * after a failed step of A that one may be of a matrix B never saw, and B's later steps
+         * then differ from A's in the last bits. FBF_FUZZ_STRICT_TWIN in the environment keeps
+         * the bit-for-bit comparison anyway (corpus/api/crash-klu-pivots-after-failed-step.bin) */
+        if (c->kind == CALL_STEP && w->sparse_lu && !getenv("FBF_FUZZ_STRICT_TWIN"))
+            w->pivots_may_differ = 1;
+        FUZZ_CHECK(fbf_body_last_error(w->a)[0] != '\0', "%s failed (%s) without a message",
+                   name, fbf_status_string(st));
+        FUZZ_CHECK(difference(&before, &after, w->n, where, sizeof where)[0] == '\0',
+                   "%s failed (%s: %s) but changed the body: %s", name, fbf_status_string(st),
+                   fbf_body_last_error(w->a), where);
+        return;
+    }
+    FUZZ_CHECK(fbf_body_last_error(w->a)[0] == '\0', "%s succeeded, last_error '%s'", name,
+               fbf_body_last_error(w->a));
+    check_finite(&after, w->n, name);
+    if (c->kind == CALL_FIX) w->fixed[c->vertex] = c->axes;
+    if (c->kind == CALL_RESET) {
+        FUZZ_CHECK(fuzz_same_bits(after.pos, after.rest, 3 * (size_t)w->n * sizeof(double)),
+                   "reset did not give the rest shape");
+        FUZZ_CHECK(after.pressure == 0.0, "reset left P = %g", after.pressure);
+    }
+    if (w->twin_lost) return;
+    st_b = apply(w->b, c);
+    if (st_b != FBF_OK && w->pivots_may_differ) { /* rounding decided a singularity test */
+        w->twin_lost = 1;
+        return;
+    }
+    FUZZ_CHECK(st_b == FBF_OK, "%s succeeded on A but failed on its twin: %s (%s)", name,
+               fbf_status_string(st_b), fbf_body_last_error(w->b));
+    take(w->b, w->n, &twin);
+    if (w->pivots_may_differ)
+        FUZZ_CHECK(difference_beyond_rounding(&after, &twin, w->n, where, sizeof where)[0] == 0,
+                   "after %s (call %d) the body that saw the failed calls differs from its twin "
+                   "(SPARSE_LU, a failed step before): %s", name, w->calls, where);
+    else
+        FUZZ_CHECK(difference(&after, &twin, w->n, where, sizeof where)[0] == '\0',
+                   "after %s (call %d) the body that saw the failed calls differs from its twin: "
+                   "%s", name, w->calls, where);
+}
+
+/* The read-outs: const, consistent, finite. */
+static void read_outs(world *w)
+{
+    static snapshot s0, s1;
+    static float pf[3 * MAX_VERTICES];
+    const long long n = w->n;
+    long long fibers;
+    fbf_timings t;
+    char where[160];
+    int i;
+    take(w->a, w->n, &s0);
+    FUZZ_CHECK(fbf_body_get_positions_f(w->a, pf) == FBF_OK, "get_positions_f failed");
+    for (i = 0; i < 3 * w->n; i++)
+        FUZZ_CHECK(pf[i] == (float)s0.pos[i], "positions_f[%d] = %g, positions %g", i, pf[i],
+                   s0.pos[i]);
+    FUZZ_CHECK(fbf_body_get_timings(w->a, &t) == FBF_OK, "get_timings failed");
+    FUZZ_CHECK(t.assembly >= 0 && t.factor >= 0 && t.solve >= 0, "negative timings");
+    FUZZ_CHECK(fbf_body_vertex_count(w->a) == w->n, "vertex_count %d", fbf_body_vertex_count(w->a));
+    fibers = (long long)fbf_body_fiber_count(w->a);
+    FUZZ_CHECK(fibers >= 0 && fibers <= n * (n - 1) / 2, "fiber_count %lld of %lld vertices",
+               fibers, n);
+    if (!w->pivots_may_differ) /* else re-culling may differ where a fiber grazes a face */
+        FUZZ_CHECK(fibers == (long long)fbf_body_fiber_count(w->b),
+                   "fiber_count %lld, twin %lld", fibers, (long long)fbf_body_fiber_count(w->b));
+    FUZZ_CHECK(fbf_body_get_positions(w->a, NULL) != FBF_OK, "get_positions(NULL) succeeded");
+    FUZZ_CHECK(fbf_body_get_displacements(w->a, NULL) != FBF_OK, "get_displacements(NULL)");
+    FUZZ_CHECK(fbf_body_get_vertex_areas(w->a, NULL) != FBF_OK, "get_vertex_areas(NULL)");
+    FUZZ_CHECK(fbf_body_get_positions_f(w->a, NULL) != FBF_OK, "get_positions_f(NULL)");
+    FUZZ_CHECK(fbf_body_get_timings_sized(w->a, &t, 0) != FBF_OK, "get_timings_sized(0)");
+    take(w->a, w->n, &s1);
+    FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
+               "the read-outs changed the body: %s", where);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The mesh and the def.
+ */
+
+/* kind = byte % 4: octahedron (6 vertices), icosphere(byte & 1) (12 or 42), torus (3..6 segments
+ * x 3..6 rings), dome (3..8 segments, 2..3 rings: at most 42 vertices); a size from positive();
+ * then up to 7 coordinates moved by value() * size (byte p: p & 1, count (p >> 1) % 8). */
+static fbf_status make_mesh(reader *r, fbf_mesh *m, double *size)
+{
+    const unsigned kind = u8(r) % 4u;
+    const double radius = positive(r);
+    fbf_status st;
+    unsigned p, k;
+    *size = radius;
+    switch (kind) {
+    case 0: st = fbf_mesh_octahedron(radius, NULL, m); break;
+    case 1: st = fbf_mesh_icosphere((int)(u8(r) & 1u), radius, NULL, m); break;
+    case 2: {
+        const unsigned b = u8(r);
+        const double minor = b >= 0xF8 ? value(r) : radius * (1.0 + b % 9u) / 10.0;
+        const int segments = 3 + (int)(u8(r) % 4u), rings = 3 + (int)(u8(r) % 4u);
+        st = fbf_mesh_torus(radius, minor, segments, rings, NULL, m);
+        break;
+    }
+    default: {
+        const int segments = 3 + (int)(u8(r) % 6u), rings = 2 + (int)(u8(r) % 2u);
+        const unsigned b = u8(r);
+        const double height = b >= 0xF8 ? value(r) : radius * (1.0 + b % 20u) / 10.0;
+        st = fbf_mesh_dome(segments, rings, radius, height, NULL, m);
+        break;
+    }
+    }
+    FUZZ_CHECK(fuzz_known_status(st), "generator status %d", (int)st);
+    if (st != FBF_OK) {
+        FUZZ_CHECK(fuzz_all_zero(m, sizeof *m), "a failed generator left the mesh non-zero");
+        return st;
+    }
+    FUZZ_CHECK(m->vertex_count >= 4 && m->vertex_count <= MAX_VERTICES, "%d vertices",
+               m->vertex_count);
+    p = u8(r);
+    if (p & 1u)
+        for (k = 0; k < (p >> 1) % 8u; k++) {
+            const unsigned v = u8(r) % (unsigned)m->vertex_count, c = u8(r) % 3u;
+            m->positions[3 * v + c] += value(r) * radius;
+        }
+    return FBF_OK;
+}
+
+static double exponential_alpha;
+
+/* The def's fields in this order (see README.md): flags byte (bit 0 isotropic young, 1
+ * cull_concave, 2 recull_each_step, 3 fixed_stiffness given, 4 young_law exponential, 5 an
+ * allocation of A's create fails, 6 struct_size from a table, 7 max_increments), young x (y, z),
+ * surface_tension, density, mode, solver, bc, fiber_cutoff, then the optional fields the flags
+ * asked for. */
+static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_at)
+{
+    static fbf_solver available[5];
+    int count = 0, s;
+    const unsigned flags = u8(r);
+    unsigned b;
+    for (s = FBF_SOLVER_AUTO; s <= FBF_SOLVER_SPARSE_LU; s++)
+        if (fbf_solver_available((fbf_solver)s)) available[count++] = (fbf_solver)s;
+    def->young[0] = positive(r);
+    def->young[1] = flags & 1u ? def->young[0] : positive(r);
+    def->young[2] = flags & 1u ? def->young[0] : positive(r);
+    switch (u8(r) % 4u) { /* surface_tension: 0, positive() twice, value() */
+    case 0: def->surface_tension = 0.0; break;
+    case 3: def->surface_tension = value(r); break;
+    default: def->surface_tension = positive(r);
+    }
+    switch (u8(r) % 4u) { /* density: 0, 1, positive(), value() */
+    case 0: def->density = 0.0; break;
+    case 1: def->density = 1.0; break;
+    case 2: def->density = positive(r); break;
+    default: def->density = value(r);
+    }
+    b = u8(r); /* mode: b & 1, or for b >= 0xF0 the invalid (int)b - 0xF0 + 2 */
+    def->mode = (fbf_mode)(b >= 0xF0 ? (int)b - 0xF0 + 2 : (int)(b & 1u));
+    b = u8(r); /* solver: one of those this build has, or (int)b - 0xF3 (-3 .. 12) */
+    def->solver = b >= 0xF0 ? (fbf_solver)((int)b - 0xF3) : available[b % (unsigned)count];
+    b = u8(r); /* bc: b & 1, or (int)b - 0xF3 */
+    def->bc = (fbf_bc)(b >= 0xF0 ? (int)b - 0xF3 : (int)(b & 1u));
+    switch (u8(r) % 4u) { /* fiber_cutoff: 0, size * (0.5 .. 2.375), positive(), value() */
+    case 0: def->fiber_cutoff = 0.0; break;
+    case 1: def->fiber_cutoff = size * (0.5 + (u8(r) % 16u) / 8.0); break;
+    case 2: def->fiber_cutoff = positive(r); break;
+    default: def->fiber_cutoff = value(r);
+    }
+    def->cull_concave = (flags >> 1) & 1u;
+    def->recull_each_step = (flags >> 2) & 1u;
+    if (flags & 8u) def->fixed_stiffness = u8(r) & 1u ? value(r) : positive(r);
+    if (flags & 16u) { /* alpha = (int8) byte / 16, -8 .. 8 */
+        exponential_alpha = (double)(int8_t)u8(r) / 16.0;
+        def->young_law = fbf_young_exponential;
+        def->young_law_user = &exponential_alpha;
+    }
+    *fail_at = flags & 32u ? 1 + (long)u8(r) : 0;
+    if (flags & 64u) { /* struct_size: short, exact or too large */
+        const size_t sizes[8] = {0, offsetof(fbf_body_def, vertex_count),
+                                 offsetof(fbf_body_def, vertex_count) + sizeof(int),
+                                 offsetof(fbf_body_def, young), offsetof(fbf_body_def, mode),
+                                 sizeof *def, sizeof *def + 8, (size_t)1 << 21};
+        def->struct_size = sizes[u8(r) % 8u];
+    }
+    if (flags & 128u) { /* max_increments: 1 + m % 8, or from 0xF0 (int)m - 0xF4 (-4 .. 11) */
+        const unsigned m = u8(r);
+        def->max_increments = m < 0xF0 ? 1 + (int)(m % 8u) : (int)m - 0xF4;
+    }
+    return flags;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The sequence: op = byte % 12 (README.md).
+ */
+static void displacement_call(world *w, reader *r, call *c)
+{
+    const unsigned sel = u8(r);
+    int k;
+    c->kind = CALL_DISPLACEMENT;
+    c->vertex = vertex(r, w->n);
+    vec3(r, c->v);
+    if (c->vertex < 0 || c->vertex >= w->n) return;
+    if (sel & 2u) { /* relative to where the vertex is now */
+        static double disp[3 * MAX_VERTICES];
+        FUZZ_CHECK(fbf_body_get_displacements(w->a, disp) == FBF_OK, "get_displacements");
+        for (k = 0; k < 3; k++) c->v[k] += disp[3 * c->vertex + k];
+    }
+    if (sel & 1u) /* nothing on the free axes: may succeed */
+        for (k = 0; k < 3; k++)
+            if (!(w->fixed[c->vertex] & (1u << k))) c->v[k] = 0.0;
+}
+
+/* Fixes a support: the lowest vertex in z, all axes; sel & 1 also the highest; sel & 2 the
+ * lowest in x on the axes (sel >> 2) & 7. */
+static void support(world *w, reader *r)
+{
+    const unsigned sel = u8(r);
+    static double pos[3 * MAX_VERTICES];
+    int i, lo = 0, hi = 0, west = 0;
+    call c;
+    memset(&c, 0, sizeof c);
+    FUZZ_CHECK(fbf_body_get_positions(w->a, pos) == FBF_OK, "get_positions");
+    for (i = 1; i < w->n; i++) {
+        if (pos[3 * i + 2] < pos[3 * lo + 2]) lo = i;
+        if (pos[3 * i + 2] > pos[3 * hi + 2]) hi = i;
+        if (pos[3 * i] < pos[3 * west]) west = i;
+    }
+    c.kind = CALL_FIX;
+    c.vertex = lo;
+    c.axes = FBF_AXIS_ALL;
+    run(w, &c);
+    if (sel & 1u) {
+        c.vertex = hi;
+        run(w, &c);
+    }
+    if (sel & 2u) {
+        c.vertex = west;
+        c.axes = (sel >> 2) & 7u;
+        run(w, &c);
+    }
+}
+
+static void sequence(world *w, reader *r)
+{
+    int ops;
+    for (ops = 0; ops < MAX_OPS && !at_end(r); ops++) {
+        const unsigned op = u8(r) % 12u;
+        call c;
+        memset(&c, 0, sizeof c);
+        switch (op) {
+        case 0:
+            c.kind = CALL_FIX;
+            c.vertex = vertex(r, w->n);
+            c.axes = axes(r);
+            run(w, &c);
+            break;
+        case 1:
+            c.kind = CALL_ACCELERATION;
+            vec3(r, c.v);
+            run(w, &c);
+            break;
+        case 2:
+            c.kind = CALL_FORCE;
+            c.vertex = vertex(r, w->n);
+            vec3(r, c.v);
+            run(w, &c);
+            break;
+        case 3:
+            displacement_call(w, r, &c);
+            run(w, &c);
+            break;
+        case 4:
+        case 5: { /* step: b < 0xF8 gives 1 + b % 8, else (int)b - 0xFC (-4 .. 3) */
+            const unsigned b = u8(r);
+            c.kind = CALL_STEP;
+            c.increments = b < 0xF8 ? 1 + (int)(b % 8u) : (int)b - 0xFC;
+            if (c.increments > w->increments_left) break;
+            if (c.increments > 0) w->increments_left -= c.increments;
+            run(w, &c);
+            break;
+        }
+        case 6:
+            c.kind = CALL_RESET;
+            run(w, &c);
+            break;
+        case 7:
+            read_outs(w);
+            if (tracing())
+                fprintf(stderr, "     read-outs: P = %g, volume = %g\n", fbf_body_pressure(w->a),
+                        fbf_body_volume(w->a));
+            break;
+        case 8: support(w, r); break;
+        case 9: { /* NULL vectors */
+            const unsigned b = u8(r) % 3u;
+            c.kind = b == 0 ? CALL_NULL_ACCELERATION : b == 1 ? CALL_NULL_FORCE
+                                                              : CALL_NULL_DISPLACEMENT;
+            c.vertex = vertex(r, w->n);
+            run(w, &c);
+            break;
+        }
+        case 10: { /* b < 0x80: A's allocation count + 1 + b % 32 fails; else A's progress
+                      callback cancels at its call count + 1 + b % 16 */
+            const unsigned b = u8(r);
+            if (b < 0x80) {
+                w->alloc->fail_at = w->alloc->count + 1 + (long)(b % 32u);
+                w->alloc->hit = 0;
+                if (tracing())
+                    fprintf(stderr, "     allocation %ld will fail\n", w->alloc->fail_at);
+            } else {
+                w->progress->cancel_at = w->progress->calls + 1 + (long)(b % 16u);
+                w->progress->hit = 0;
+                if (tracing())
+                    fprintf(stderr, "     progress call %ld will cancel\n", w->progress->cancel_at);
+            }
+            break;
+        }
+        default: /* a gravity-like acceleration: (0, 0, -positive()) */
+            c.kind = CALL_ACCELERATION;
+            c.v[2] = -positive(r);
+            run(w, &c);
+            break;
+        }
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static fuzz_alloc alloc; /* must outlive body A */
+    static fbf_allocator al;
+    static progress_state prog;
+    reader r;
+    fbf_mesh m;
+    fbf_body_def def = fbf_default_body_def();
+    world w;
+    char err[256], err_b[256];
+    double mesh_size;
+    long fail_at;
+    fbf_status st, st_b;
+    r.data = data;
+    r.size = size;
+    r.pos = 0;
+    memset(&alloc, 0, sizeof alloc);
+    memset(&prog, 0, sizeof prog);
+    al = fuzz_allocator(&alloc);
+    memset(&m, 0x5a, sizeof m);
+    if (make_mesh(&r, &m, &mesh_size) != FBF_OK) return 0;
+    make_def(&r, &def, mesh_size, &fail_at);
+    def.vertex_count = m.vertex_count;
+    def.positions = m.positions;
+    def.triangle_count = m.triangle_count;
+    def.triangles = m.triangles;
+
+    memset(&w, 0, sizeof w);
+    w.n = m.vertex_count;
+    w.alloc = &alloc;
+    w.progress = &prog;
+    /* the library's default when the def's struct_size leaves the field out */
+    w.max_increments = def.struct_size >= offsetof(fbf_body_def, max_increments) + sizeof(int)
+                           ? def.max_increments
+                           : fbf_default_body_def().max_increments;
+    w.increments_left = MAX_INCREMENTS;
+    w.sparse_lu = def.solver == FBF_SOLVER_SPARSE_LU;
+    def.allocator = NULL;
+    st_b = fbf_body_create_ex(&def, &w.b, err_b, sizeof err_b);
+    def.allocator = &al;
+    def.progress = progress; /* A only: it never changes a result */
+    def.progress_user = &prog;
+    alloc.fail_at = fail_at;
+    st = fbf_body_create_ex(&def, &w.a, err, sizeof err);
+    if (tracing())
+        fprintf(stderr, "create: %d vertices, young %g %g %g, gamma %g, density %g, mode %d, "
+                "solver %d, bc %d, cutoff %g, cull %d/%d, stiffness %g, law %s, "
+                "max_increments %d, struct_size %lu, failing allocation %ld -> %s%s%s\n", w.n,
+                def.young[0], def.young[1], def.young[2], def.surface_tension, def.density,
+                (int)def.mode, (int)def.solver, (int)def.bc, def.fiber_cutoff, def.cull_concave,
+                def.recull_each_step, def.fixed_stiffness,
+                def.young_law ? "exponential" : "none", def.max_increments,
+                (unsigned long)def.struct_size, fail_at, fbf_status_string(st), st ? ": " : "",
+                err);
+    FUZZ_CHECK(fuzz_known_status(st), "create returned the unknown status %d", (int)st);
+    if (alloc.hit && st != FBF_OK)
+        FUZZ_CHECK(st == FBF_E_NOMEM, "create met a failed allocation but returned %s (%s)",
+                   fbf_status_string(st), err);
+    if (st != FBF_OK) {
+        FUZZ_CHECK(w.a == NULL, "a failed create left *out set");
+        FUZZ_CHECK(err[0] != '\0', "create failed (%s) without a message", fbf_status_string(st));
+        FUZZ_CHECK(alloc.live == 0, "a failed create (%s) leaked %ld blocks",
+                   fbf_status_string(st), alloc.live);
+        if (!alloc.hit)
+            FUZZ_CHECK(st_b == st, "create: %s with the counting allocator, %s with malloc",
+                       fbf_status_string(st), fbf_status_string(st_b));
+        fbf_body_destroy(w.b);
+        fbf_mesh_free(&m);
+        return 0;
+    }
+    FUZZ_CHECK(st_b == FBF_OK, "create: OK with the counting allocator, %s (%s) with malloc",
+               fbf_status_string(st_b), err_b);
+    FUZZ_CHECK(err[0] == '\0', "a successful create left the message '%s'", err);
+    alloc.fail_at = 0;
+    fbf_mesh_free(&m); /* the def's arrays are copied at create */
+    {
+        static snapshot s, twin;
+        char where[160];
+        take(w.a, w.n, &s);
+        check_finite(&s, w.n, "create");
+        take(w.b, w.n, &twin);
+        FUZZ_CHECK(difference(&s, &twin, w.n, where, sizeof where)[0] == '\0',
+                   "the two bodies differ after create: %s", where);
+    }
+    sequence(&w, &r);
+    fbf_body_destroy(w.a);
+    fbf_body_destroy(w.b);
+    FUZZ_CHECK(alloc.live == 0, "fbf_body_destroy left %ld blocks of its allocator", alloc.live);
+    return 0;
+}

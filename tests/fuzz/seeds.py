@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Writes the seed inputs of fuzz_api into tests/fuzz/corpus/api/ (the decoding: README.md).
+
+Run from the top of the tree: python3 tests/fuzz/seeds.py. The OBJ seeds in corpus/obj/ are
+plain files, kept as they are."""
+import math
+import os
+import struct
+
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus", "api")
+
+
+def P(x):
+    """positive(): the byte for m * 10^e, m in 1..16, e in -7..7."""
+    e = math.floor(math.log10(x) + 1e-9)
+    m = round(x / 10 ** e)
+    while m > 16:
+        e, m = e + 1, round(x / 10 ** (e + 1))
+    assert 1 <= m <= 16 and -7 <= e <= 7, x
+    return [((e + 7) << 4) | (m - 1)]
+
+
+def I(k):
+    """value(): a small integer -16..15."""
+    assert -16 <= k <= 15
+    return [0x80 | (k + 16)]
+
+
+ZERO = [0x60]
+
+
+def S(i):
+    """value(): special(i): 0 NaN, 1 inf, 2 -inf, 3 1e300, 4 -1e300, 5 DBL_MAX, ..., 9 -0."""
+    return [0xA0 | i]
+
+
+def RAW(x):
+    """value(): an IEEE double."""
+    return [0xC0] + list(struct.pack("<d", x))
+
+
+def mesh(kind, *rest):
+    return [kind] + [b for part in rest for b in part]
+
+
+def octahedron(r=1.0):
+    return mesh(0, P(r), [0])
+
+
+def icosphere(sub, r=1.0):
+    return mesh(1, P(r), [sub], [0])
+
+
+def torus(r=2.0, minor_tenths=4, segments=6, rings=4):
+    return mesh(2, P(r), [minor_tenths - 1], [segments - 3], [rings - 3], [0])
+
+
+def dome(segments=8, rings=3, r=1.0, height_tenths=7):
+    return mesh(3, P(r), [segments - 3], [rings - 2], [height_tenths - 1], [0])
+
+
+SOLVER = {"auto": 0, "dense_lu": 1, "block": 2, "sparse": 3, "sparse_lu": 4}  # in a full build
+
+
+def define(young=3.0, gamma=3.0, density=1, mode=0, solver="auto", bc=0, cutoff=None,
+           cull=0, recull=0, stiffness=None, alpha=None, fail_create=None, max_increments=None):
+    flags = 1 | (cull << 1) | (recull << 2) | ((stiffness is not None) << 3) \
+        | ((alpha is not None) << 4) | ((fail_create is not None) << 5) \
+        | ((max_increments is not None) << 7)
+    out = [flags] + P(young)
+    out += [0] if gamma == 0 else [1] + P(gamma)
+    out += [1] if density == 1 else [0] if density == 0 else [2] + P(density)
+    out += [mode, SOLVER[solver], bc]
+    out += [0] if cutoff is None else [1, cutoff]
+    if stiffness is not None:
+        out += [0] + P(stiffness)
+    if alpha is not None:
+        out += [alpha & 0xFF]
+    if fail_create is not None:
+        out += [fail_create - 1]
+    if max_increments is not None:
+        assert 1 <= max_increments <= 8
+        out += [max_increments - 1]
+    return out
+
+
+def fix(v, axes=7): return [0, v, axes]
+def accel(x, y, z): return [1] + x + y + z
+def force(v, x, y, z): return [2, v] + x + y + z
+def displace(sel, v, x, y, z): return [3, sel, v] + x + y + z
+def step(n): return [4, n - 1]
+def step_raw(b): return [4, b]
+def reset(): return [6]
+def reads(): return [7]
+def support(sel=0): return [8, sel]
+def null_call(which, v=0): return [9, which, v]
+def fail_alloc(after): return [10, after - 1]
+def cancel(after): return [10, 0x80 | (after - 1)]
+def gravity(g): return [11] + P(g)
+
+
+SEEDS = {
+    "octahedron_gravity": octahedron() + define() + support() + gravity(10) + step(2) + reads()
+    + force(3, I(1), ZERO, I(-2)) + step(4) + reads() + reset() + reads() + step(1),
+    "icosphere1_nonlinear_law": icosphere(1) + define(mode=1, solver="block", alpha=16)
+    + support(1) + gravity(1) + step(8) + force(5, I(0), I(3), I(0)) + step(3) + reads(),
+    "icosphere0_dense_lu": icosphere(0) + define(solver="dense_lu", stiffness=1e7)
+    + fix(0) + accel(I(1), I(-1), I(-9)) + step(5) + reads() + reset() + step(1),
+    "torus_cull_sparse": torus() + define(mode=1, solver="sparse", cull=1, recull=1)
+    + support(3 | (7 << 2)) + gravity(5) + step(4) + reads(),
+    "torus_cutoff": torus(segments=5, rings=3) + define(cutoff=8) + support() + gravity(2)
+    + step(2) + reads(),
+    "dome_eliminate_displacement": dome() + define(solver="sparse_lu", bc=1, gamma=0)
+    + support() + fix(1, 7) + displace(1, 1, I(1), ZERO, I(-1)) + step(3) + reads()
+    + displace(3, 1, ZERO, ZERO, I(1)) + step(2) + reads(),
+    "octahedron_failing_create": octahedron() + define(fail_create=6) + support() + step(1),
+    "octahedron_failing_step": octahedron() + define(mode=1) + support() + gravity(10)
+    + fail_alloc(1) + step(2) + fail_alloc(3) + step(2) + step(2) + reads(),
+    "octahedron_bad_calls": octahedron() + define() + step(1) + fix(0xF0, 7) + fix(2, 0xF9)
+    + accel(S(0), ZERO, ZERO) + force(0xF1, I(1), I(1), I(1)) + force(1, S(1), ZERO, ZERO)
+    + displace(0, 2, I(1), ZERO, ZERO) + null_call(0) + null_call(1, 2) + null_call(2, 2)
+    + support() + step_raw(0xFC) + step_raw(0xFB) + reads() + step(1),
+    "octahedron_huge_loads": octahedron() + define() + support() + accel(ZERO, ZERO, S(3))
+    + step(1) + force(2, S(5), ZERO, ZERO) + step(1) + accel(RAW(1e154), ZERO, ZERO) + step(8)
+    + reads(),
+    "dome_small_world": dome(segments=4, rings=2, r=1e-5) + define(young=1e-3, density=1000)
+    + support() + gravity(10) + step(8) + reads(),
+    "icosphere1_free_fix": icosphere(1) + define() + support(1) + gravity(10) + step(2)
+    + fix(0, 0) + fix(0, 5) + displace(3, 0, I(1), ZERO, ZERO) + step(2) + reset() + reads(),
+    "icosphere1_cancel": icosphere(1) + define(mode=1) + support() + gravity(10) + cancel(3)
+    + step(5) + step(2) + cancel(1) + step(1) + reads(),
+    "octahedron_max_increments": octahedron() + define(max_increments=3) + support() + gravity(10)
+    + step(4) + step(3) + reads(),
+}
+
+if __name__ == "__main__":
+    os.makedirs(OUT, exist_ok=True)
+    for name, data in SEEDS.items():
+        with open(os.path.join(OUT, name + ".bin"), "wb") as f:
+            f.write(bytes(data))
