@@ -555,6 +555,16 @@ static int plan_runs(const plan *pl, solver_method m, int N, const bench_options
         return 0;
     }
     est = time_estimate(pl, m, N);
+    if (method_solver(m) && !fbf_solver_available(method_solver(m)->id)) {
+        snprintf(note, size, "skipped: not in this build (SUITESPARSE=0)");
+        return 0;
+    }
+    if (method_solver(m) && method_solver(m)->max_vertices &&
+        N > method_solver(m)->max_vertices) {
+        snprintf(note, size, "skipped: the solver holds at most %d vertices",
+                 method_solver(m)->max_vertices);
+        return 0;
+    }
     if (method_is(m, FBF_SOLVER_SPARSE_LU) && N > SPARSE_LU_MAX_N) {
         snprintf(note, size, "skipped: KLU on a dense pattern, run up to N = %d only "
                  "(slower than N^3 beyond)", SPARSE_LU_MAX_N);
