@@ -192,10 +192,10 @@ static fbf_status parse_corner(obj_reader *r, const char *tok, int *index)
     if (raw == 0)
         return fail(r, FBF_E_IO, "face vertex index 0 (OBJ indices start at 1)", NULL);
     idx = raw > 0 ? raw - 1 : r->nv + raw;
-    if (idx < 0 || idx >= INT_MAX) {
+    if (idx < 0 || idx >= INT_MAX) { /* the index as written (strtol saturates past long) */
         fbf__message(r->error, r->error_size,
-                     "line %lu: face vertex index %ld is out of range (%d vertices so far)",
-                     r->line_no, raw, r->nv);
+                     "line %lu: face vertex index %.*s is out of range (%d vertices so far)",
+                     r->line_no, (int)(p - tok), tok, r->nv);
         return FBF_E_BAD_MESH;
     }
     if (idx > r->max_index) {

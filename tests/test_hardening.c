@@ -312,6 +312,26 @@ START_TEST(thread_count_changes_only_sparse)
 }
 END_TEST
 
+/* Found by tests/fuzz/fuzz_obj: an index past long was reported as strtol's saturated value
+ * (9223372036854775807); the message now quotes the file. */
+START_TEST(huge_face_index_is_quoted)
+{
+    char path[] = "/tmp/fbf-hardening-XXXXXX", err[256];
+    fbf_mesh m;
+    FILE *f;
+    int fd = mkstemp(path);
+    ck_assert_int_ge(fd, 0);
+    f = fdopen(fd, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n", f);
+    fclose(f);
+    ck_assert_int_eq(fbf_mesh_load_obj(path, NULL, &m, err, sizeof err), FBF_E_BAD_MESH);
+    remove(path);
+    ck_assert_msg(strstr(err, "index 99999999999999999999 is out of range"), "%s", err);
+    ck_assert_ptr_null(m.positions);
+}
+END_TEST
+
 /* Found by tests/fuzz/fuzz_api (corpus/api/crash-klu-pivots-after-failed-step.bin): a nonlinear
  * step that fails (a re-cull leaves vertex 24 without fibers) rolls the body back bit for bit,
  * and the next steps agree with a body that never tried it: bit for bit with DENSE_LU, to
@@ -419,6 +439,7 @@ Suite *hardening_suite(void)
     tcase_add_test(t, state_hash_follows_the_state);
     tcase_add_test(t, same_bits_in_two_processes);
     tcase_add_test(t, thread_count_changes_only_sparse);
+    tcase_add_test(t, huge_face_index_is_quoted);
     tcase_add_test(t, failed_step_leaves_no_trace);
     tcase_add_test(t, linear_cycles_drift_from_rest);
     tcase_set_timeout(t, 120);
