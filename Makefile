@@ -12,10 +12,13 @@ SUITESPARSE ?= 1
 
 # The version has one source, include/fiberfluid.h. While the major version is 0 the soname
 # carries major.minor (a minor version may break the ABI), from 1 on the major version alone.
-version_of = $(shell sed -n 's/^[#]define FBF_VERSION_$(1) *\([0-9][0-9]*\).*/\1/p' include/fiberfluid.h)
+# (HASH: a literal # inside $(shell) starts a comment in GNU make before 4.3.)
+HASH       := \#
+version_of = $(shell sed -n 's/^$(HASH)define FBF_VERSION_$(1) *\([0-9][0-9]*\).*/\1/p' include/fiberfluid.h)
 VMAJOR     := $(call version_of,MAJOR)
 VMINOR     := $(call version_of,MINOR)
 VERSION    := $(VMAJOR).$(VMINOR).$(call version_of,PATCH)
+$(if $(and $(VMAJOR),$(VMINOR)),,$(error cannot read FBF_VERSION_* from include/fiberfluid.h))
 SOMAJOR    := $(if $(filter 0,$(VMAJOR)),$(VMAJOR).$(VMINOR),$(VMAJOR))
 
 ifeq ($(SUITESPARSE),1)
@@ -94,7 +97,7 @@ $(BUILD)/libfiberfluid.so: $(SHARED)
 
 # missing_headers HEADERS: a shell loop that sets $$missing to the headers the compiler lacks.
 missing_headers = missing=""; for h in $(1); do \
-	    printf '\043include <%s>\n' "$$h" | $(CC) $(SPARSE_DEF) -E -x c - >/dev/null 2>&1 || \
+	    printf '\043include <%s>\n' "$$h" | $(CC) $(CPPFLAGS) $(CFLAGS) $(SPARSE_DEF) -E -x c - >/dev/null 2>&1 || \
 	        missing="$$missing $$h"; done
 
 deps:
@@ -155,7 +158,7 @@ bench: deps-bench
 	@$(MAKE) --no-print-directory $(BENCH_BIN)
 	FBF_MESHES=$(FBF_MESHES) $(BENCH_BIN)
 
-$(BUILD)/fiberfluid.pc: Makefile
+$(BUILD)/fiberfluid.pc: Makefile include/fiberfluid.h
 	@mkdir -p $(dir $@)
 	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fiberfluid\nDescription: soft tissue as elastic fibers filled with fluid (Costa method)\nVersion: %s\nLibs: -L$${libdir} -lfiberfluid\nLibs.private: %s\nCflags: -I$${includedir}\n' \
 	    '$(PREFIX)' '$(VERSION)' '$(LIBS)' > $@

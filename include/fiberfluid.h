@@ -46,10 +46,14 @@
  * - <fiberfluid/paper.h>'s fbf_paper follows the minor version: its layout may change with it.
  * - Bindings through an FFI call the exported fbf_body_def_init and fbf_body_get_timings_sized
  *   with their own struct sizes; the inline functions are conveniences for C and C++. */
-#if defined(_MSC_VER) && !defined(__cplusplus)
+#if defined(__cplusplus) || (defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L)
+#define FBF_INLINE static inline
+#elif defined(__GNUC__)
+#define FBF_INLINE static __inline__
+#elif defined(_MSC_VER)
 #define FBF_INLINE static __inline
 #else
-#define FBF_INLINE static inline
+#define FBF_INLINE static
 #endif
 
 #if defined(_WIN32) && defined(FBF_BUILD_SHARED)

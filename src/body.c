@@ -40,9 +40,19 @@ fbf_status fbf_body_def_init(fbf_body_def *def, size_t size, int header_version)
     const fbf_body_def d = library_defaults();
     if (!def || size < DEF_MIN_SIZE) return FBF_E_INVALID_ARGUMENT;
     memcpy(def, &d, size < sizeof d ? size : sizeof d);
+    if (size > sizeof d) memset((char *)def + sizeof d, 0, size - sizeof d); /* a newer host's */
     def->struct_size = size;
     def->header_version = header_version;
     return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
+}
+
+/* The end of the last field of fbf_body_def in the header of each release, so that a def's
+ * tail padding is never read as a field (sizeof can hold padding a later field may fill: 128
+ * bytes for 124 of fields on 32-bit ARM). A release that appends fields adds a line. */
+static size_t def_fields_end(int header_version)
+{
+    (void)header_version; /* 0.2.0, the first def that records its size, up to now */
+    return offsetof(fbf_body_def, progress_user) + sizeof(void *);
 }
 
 static void version_text(int v, char *buf, size_t size)
@@ -50,28 +60,34 @@ static void version_text(int v, char *buf, size_t size)
     fbf__message(buf, size, "%d.%d.%d", v / 10000, v / 100 % 100, v % 100);
 }
 
-/* *out = the host's def as this library's: the fields past the host's struct_size take their
- * defaults. Refuses a def that fbf_default_body_def did not make or one larger than this
- * library knows (a newer header). */
+/* *out = the host's def as this library's: the fields past what the host's header has (its
+ * struct_size, and the fields its header_version's def ends with) take their defaults. Refuses a
+ * def that fbf_default_body_def did not make, or one from a newer header with more than this
+ * library's fields (a larger struct_size, or fields in what is padding here). */
 static fbf_status def_as_known(const fbf_body_def *def, fbf_body_def *out, char *err, size_t size)
 {
+    const size_t lib_end = def_fields_end(FBF_VERSION_NUMBER);
+    size_t take = def->struct_size;
     char host[32], lib[32];
     if (def->struct_size < DEF_MIN_SIZE || def->struct_size > ((size_t)1 << 20)) {
         fbf__message(err, size, "def.struct_size = %lu: start from fbf_default_body_def()",
                      (unsigned long)def->struct_size);
         return FBF_E_INVALID_ARGUMENT;
     }
-    if (def->struct_size > sizeof *out) {
+    if (def->header_version <= FBF_VERSION_NUMBER && take > def_fields_end(def->header_version))
+        take = def_fields_end(def->header_version); /* the rest is the host's padding */
+    if (take > sizeof *out || (def->header_version > FBF_VERSION_NUMBER && take > lib_end)) {
         version_text(def->header_version, host, sizeof host);
         version_text(FBF_VERSION_NUMBER, lib, sizeof lib);
         fbf__message(err, size, "def is an fbf_body_def of %lu bytes from the fiberfluid %s "
                      "header; this library, fiberfluid %s, knows %lu bytes: link the library "
                      "of that header", (unsigned long)def->struct_size, host, lib,
-                     (unsigned long)sizeof *out);
+                     (unsigned long)lib_end);
         return FBF_E_INVALID_ARGUMENT;
     }
     *out = library_defaults();
-    memcpy(out, def, def->struct_size);
+    memcpy(out, def, take);
+    out->struct_size = def->struct_size;
     return FBF_OK;
 }
 

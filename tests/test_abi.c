@@ -106,6 +106,37 @@ START_TEST(larger_def_is_refused_with_both_versions)
 }
 END_TEST
 
+/* A newer header whose def has no more fields (a release that added functions only) is
+ * accepted; one byte more than this library's fields is refused, even where that byte would be
+ * this library's tail padding (32-bit ARM: 124 bytes of fields, sizeof 128). */
+START_TEST(newer_header_with_the_same_fields)
+{
+    const size_t fields_end = offsetof(fbf_body_def, progress_user) + sizeof(void *);
+    old_host_def host;
+    fbf_body_def full, *newer = (fbf_body_def *)(void *)host.bytes;
+    fbf_mesh m;
+    fbf_body *b = NULL;
+    char err[256];
+    octahedron_def(&m, &full);
+    memset(host.bytes, 0, sizeof host.bytes);
+    memcpy(host.bytes, &full, sizeof full);
+    newer->header_version = FBF_VERSION_NUMBER + 1;
+    newer->struct_size = fields_end;
+    ck_assert_int_eq(fbf_body_create_ex(newer, &b, err, sizeof err), FBF_OK);
+    fbf_body_destroy(b);
+    b = NULL;
+    newer->struct_size = fields_end + 1;
+    ck_assert_int_eq(fbf_body_create_ex(newer, &b, err, sizeof err), FBF_E_INVALID_ARGUMENT);
+    ck_assert_ptr_null(b);
+    ck_assert_ptr_nonnull(strstr(err, "link the library of that header"));
+    /* this library's own version with the same bytes: what is past its fields is padding */
+    newer->header_version = FBF_VERSION_NUMBER;
+    ck_assert_int_eq(fbf_body_create_ex(newer, &b, err, sizeof err), FBF_OK);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(unset_size_is_refused)
 {
     fbf_body_def def;
@@ -169,6 +200,7 @@ Suite *abi_suite(void)
     tcase_add_test(t, truncated_def_takes_the_defaults);
     tcase_add_test(t, init_writes_only_the_hosts_bytes);
     tcase_add_test(t, larger_def_is_refused_with_both_versions);
+    tcase_add_test(t, newer_header_with_the_same_fields);
     tcase_add_test(t, unset_size_is_refused);
     tcase_add_test(t, timings_written_up_to_the_hosts_size);
     tcase_add_test(t, one_version);
