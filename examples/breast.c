@@ -1,6 +1,7 @@
 /* The paper's breast compression study: a dome of 396 triangles on a fixed chest wall is
  * compressed by raising the acceleration toward the wall to 10 m/s^2 in n steps and released in
- * n steps. Eq. 9 measures where the vertices end; it falls about tenfold per tenfold n.
+ * n steps. Eq. 9 measures where the vertices end; with the paper's scheme it falls about tenfold
+ * per tenfold n, with fiberfluid's (exact volume, midpoint steps) about a thousandfold.
  * Usage: breast [output folder, default out]. Writes breast.svg (rest and compressed, n = 100). */
 #include <fiberfluid.h>
 
@@ -13,7 +14,7 @@
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : "out";
-    const breast_params prm = breast_default_params();
+    breast_params prm = breast_default_params();
     const int steps[3] = {1, 10, 100};
     const double view[3] = {1, 2, -0.6};
     const double up[3] = {0, 0, 1};
@@ -24,15 +25,19 @@ int main(int argc, char **argv)
     printf("dome %d x %d: radius %g m, height %g m, Y %g Pa, gamma %g N/m, rho %g kg/m^3, "
            "g %g m/s^2\n", prm.segments, prm.rings, prm.radius, prm.height, prm.young,
            prm.surface_tension, prm.density, prm.gravity);
-    printf("%6s %14s %18s\n", "n", "Eq. 9 residual", "max |u| compressed");
-    for (k = 0; k < 3; k++) {
-        fbf_status st = breast_study(&prm, steps[k], &residual, k == 2 ? &m : NULL,
-                                     k == 2 ? &compressed : NULL, &largest);
+    printf("%-34s %6s %14s %18s\n", "scheme", "n", "Eq. 9 residual", "max |u| compressed");
+    for (k = 0; k < 6; k++) {
+        fbf_status st;
+        prm.paper_scheme = k < 3;
+        st = breast_study(&prm, steps[k % 3], &residual, k == 5 ? &m : NULL,
+                          k == 5 ? &compressed : NULL, &largest);
         if (st != FBF_OK) {
-            fprintf(stderr, "n = %d: %s\n", steps[k], fbf_status_string(st));
+            fprintf(stderr, "n = %d: %s\n", steps[k % 3], fbf_status_string(st));
             return 1;
         }
-        printf("%6d %13.4f%% %16.4f m\n", steps[k], 100.0 * residual, largest);
+        printf("%-34s %6d %13.3g%% %16.4f m\n",
+               k < 3 ? "paper (linearised volume, Euler)" : "fiberfluid (exact volume, midpoint)",
+               steps[k % 3], 100.0 * residual, largest);
     }
     snprintf(path, sizeof path, "%s/breast.svg", dir);
     if (svg_write_pair(path, "fiberfluid: breast compressed toward the chest wall (n = 100)",

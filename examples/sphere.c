@@ -1,9 +1,12 @@
 /* The paper's sphere (NOTES.md): radius 1, 162 vertices, the cap z >= 0.8 fixed, Y = gamma = 3,
- * rho = 1; gravity grows to 10 in 10 steps (linear mode: one LU, then back-substitutions), then
- * a force -300 (1, 1, 1) pulls the free vertex nearest (-1, -1, -1)/sqrt(3).
+ * rho = 1. First the paper's loads in linear mode: gravity grows to 10 in 10 steps (one
+ * factorization, then back-substitutions), then the paper's force -300 (1, 1, 1) on the free
+ * vertex nearest (-1, -1, -1)/sqrt(3) in one increment, which fiberfluid refuses (the membrane
+ * folds: FBF_E_DIVERGED, and the body stays as it was). Then a pull the body can carry, -3 (1, 1,
+ * 1), in nonlinear mode with a tolerance. The tables print V/V0 - 1: the fluid keeps its volume.
  * Usage: sphere [output folder, default out]. Writes there sphere_rest.obj, sphere_deformed.obj
  * (after the pull), sphere.svg (rest and after gravity, the paper's Fig. 4) and sphere_pulled.svg
- * (rest and after the pull: a point load of 520 on this soft a body, in linear mode, moves far). */
+ * (rest and after the pull). */
 #include <fiberfluid.h>
 
 #include "svg.h"
@@ -77,76 +80,135 @@ static int write_outputs(const char *dir, fbf_mesh *m, const double *sagged,
     snprintf(path, sizeof path, "%s/sphere_deformed.obj", dir);
     if (report(fbf_mesh_save_obj(path, &out), path, NULL)) return 1;
     if (write_svg(dir, "sphere.svg", "fiberfluid: the paper's sphere under gravity 10", m, sagged) ||
-        write_svg(dir, "sphere_pulled.svg", "fiberfluid: the sphere, then -300 (1, 1, 1) on one vertex",
-                  m, deformed))
+        write_svg(dir, "sphere_pulled.svg", "fiberfluid: gravity 10, then -3 (1, 1, 1) on one "
+                  "vertex (nonlinear)", m, deformed))
         return 1;
     printf("wrote %s/sphere_rest.obj, sphere_deformed.obj, sphere.svg, sphere_pulled.svg\n", dir);
     return 0;
 }
 
-static int run(fbf_body *body, const fbf_mesh *m, int pulled, int bottom, double *sagged,
-               double *deformed)
+static void print_row(const char *what, const fbf_body *body, const double *xyz, int bottom,
+                      int pulled)
 {
-    const double gravity_step[3] = {0, 0, -1}, pull[3] = {-300, -300, -300};
-    double a[3] = {0, 0, 0};
-    int step, k;
-    printf("%4s %14s %14s %14s\n", "step", "bottom z", "P", "volume");
-    printf("%4d %14.9f %14.9f %14.9f\n", 0, m->positions[3 * bottom + 2], 0.0,
-           fbf_body_volume(body));
-    for (step = 1; step <= 11; step++) {
-        if (step <= 10) { /* gravity grows by 1 per step */
-            for (k = 0; k < 3; k++) a[k] += gravity_step[k];
-            if (report(fbf_body_set_acceleration(body, a), "set_acceleration", body)) return 1;
-        } else if (report(fbf_body_set_force(body, pulled, pull), "set_force", body)) {
-            return 1;
-        }
-        if (report(fbf_body_step(body, 1), "step", body)) return 1;
-        if (report(fbf_body_get_positions(body, deformed), "get_positions", body)) return 1;
-        printf("%4d %14.9f %14.9f %14.9f%s\n", step, deformed[3 * bottom + 2],
-               fbf_body_pressure(body), fbf_body_volume(body), step == 11 ? "  (pulled)" : "");
-        if (step == 10) memcpy(sagged, deformed, 3 * sizeof(double) * (size_t)m->vertex_count);
+    const double *u = xyz + 3 * pulled;
+    fbf_step_stats stats;
+    fbf_body_get_stats(body, &stats);
+    printf("%-22s %12.6f %12.4f %12.6f %12.3e %6d %6d\n", what, xyz[3 * bottom + 2],
+           fbf_body_pressure(body), sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]),
+           fbf_body_volume(body) / fbf_body_rest_volume(body) - 1.0, stats.increments,
+           stats.rejected);
+}
+
+static int step_and_print(fbf_body *body, int increments, const char *what, int bottom,
+                          int pulled, double *xyz)
+{
+    fbf_status st = fbf_body_step(body, increments);
+    if (st != FBF_OK) {
+        printf("%-22s refused: %s (%s)\n", what, fbf_status_string(st),
+               fbf_body_last_error(body));
+        return 1;
     }
+    if (report(fbf_body_get_positions(body, xyz), "get_positions", body)) return -1;
+    print_row(what, body, xyz, bottom, pulled);
     return 0;
+}
+
+/* The paper's load: gravity grows by 1 per step to 10 (xyz receives the sagged shape), then the
+ * pull, in one increment. Returns -1 on an unexpected failure. */
+static int paper_loads(fbf_body *body, int bottom, int pulled, double *xyz)
+{
+    const double pull[3] = {-300, -300, -300};
+    double a[3] = {0, 0, 0}, keep[3 * 162];
+    char what[32];
+    int step;
+    for (step = 1; step <= 10; step++) {
+        a[2] = -step;
+        snprintf(what, sizeof what, "gravity %d", step);
+        if (report(fbf_body_set_acceleration(body, a), "set_acceleration", body) ||
+            step_and_print(body, 1, what, bottom, pulled, xyz) != 0)
+            return -1;
+    }
+    memcpy(keep, xyz, sizeof keep);
+    if (report(fbf_body_set_force(body, pulled, pull), "set_force", body)) return -1;
+    if (step_and_print(body, 1, "pull -300 (1,1,1)", bottom, pulled, xyz) < 0) return -1;
+    memcpy(xyz, keep, sizeof keep); /* the refused pull left the body as it was */
+    return 0;
+}
+
+/* The physical pull: nonlinear mode, a tolerance, a force the membrane can carry. */
+static int physical_pull(fbf_body *body, int bottom, int pulled, double *xyz)
+{
+    const double g[3] = {0, 0, -10}, pull[3] = {-3, -3, -3};
+    if (report(fbf_body_set_acceleration(body, g), "set_acceleration", body) ||
+        step_and_print(body, 10, "gravity 10", bottom, pulled, xyz) != 0 ||
+        report(fbf_body_set_force(body, pulled, pull), "set_force", body) ||
+        step_and_print(body, 10, "pull -3 (1,1,1)", bottom, pulled, xyz) != 0)
+        return -1;
+    return 0;
+}
+
+static void print_header(const char *title)
+{
+    printf("\n%s\n%-22s %12s %12s %12s %12s %6s %6s\n", title, "load", "bottom z", "P",
+           "|u pulled|", "V/V0 - 1", "incr", "halved");
+}
+
+static fbf_status make_body(const fbf_mesh *m, fbf_mode mode, double tolerance,
+                            fbf_body **out)
+{
+    fbf_body_def def = fbf_default_body_def();
+    char error[256];
+    fbf_status st;
+    int i;
+    def.vertex_count = m->vertex_count;
+    def.positions = m->positions;
+    def.triangle_count = m->triangle_count;
+    def.triangles = m->triangles;
+    def.young[0] = def.young[1] = def.young[2] = 3.0; /* kN/m^2 */
+    def.surface_tension = 3.0;                         /* kN/m */
+    def.density = 1.0;                                 /* t/m^3 */
+    def.mode = mode;
+    def.tolerance = tolerance;
+    if ((st = fbf_body_create_ex(&def, out, error, sizeof error)) != FBF_OK) {
+        fprintf(stderr, "create: %s\n", error);
+        return st;
+    }
+    for (i = 0; i < m->vertex_count; i++) /* the cap of height 0.2 */
+        if (m->positions[3 * i + 2] >= 0.8 - 1e-9 &&
+            report(st = fbf_body_fix(*out, i, FBF_AXIS_ALL), "fix", *out))
+            return st;
+    return FBF_OK;
 }
 
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : "out";
-    fbf_body_def def = fbf_default_body_def();
-    fbf_body *body = NULL;
+    fbf_body *paper = NULL, *pulling = NULL;
     fbf_mesh m;
-    int *fixed, i, fixed_count = 0, status = 1;
+    int *fixed, i, status = 1;
     double *deformed, *sagged;
-    char error[256];
 
     if (report(fbf_mesh_icosphere(2, 1.0, NULL, &m), "icosphere", NULL)) return 1;
-    def.vertex_count = m.vertex_count;
-    def.positions = m.positions;
-    def.triangle_count = m.triangle_count;
-    def.triangles = m.triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0; /* kN/m^2 */
-    def.surface_tension = 3.0;                         /* kN/m */
-    def.density = 1.0;                                 /* t/m^3 */
     fixed = calloc((size_t)m.vertex_count, sizeof *fixed);
     deformed = calloc(3 * (size_t)m.vertex_count, sizeof *deformed);
     sagged = calloc(3 * (size_t)m.vertex_count, sizeof *sagged);
     if (!fixed || !deformed || !sagged) goto done;
-    if (fbf_body_create_ex(&def, &body, error, sizeof error) != FBF_OK) {
-        fprintf(stderr, "create: %s\n", error);
+    for (i = 0; i < m.vertex_count; i++) fixed[i] = m.positions[3 * i + 2] >= 0.8 - 1e-9;
+    if (make_body(&m, FBF_MODE_LINEAR, 0.0, &paper) != FBF_OK ||
+        make_body(&m, FBF_MODE_NONLINEAR, 1e-3, &pulling) != FBF_OK)
         goto done;
-    }
-    for (i = 0; i < m.vertex_count; i++) {
-        fixed[i] = m.positions[3 * i + 2] >= 0.8 - 1e-9; /* the cap of height 0.2 */
-        fixed_count += fixed[i];
-        if (fixed[i] && report(fbf_body_fix(body, i, FBF_AXIS_ALL), "fix", body)) goto done;
-    }
-    printf("%d vertices, %d fixed in the cap; pulled vertex %d\n", m.vertex_count, fixed_count,
-           nearest_free_vertex(&m, fixed));
-    if (run(body, &m, nearest_free_vertex(&m, fixed), lowest_vertex(&m), sagged, deformed))
+    printf("%d vertices, the cap z >= 0.8 fixed; pulled vertex %d; exact volume, midpoint "
+           "steps\n", m.vertex_count, nearest_free_vertex(&m, fixed));
+    print_header("The paper's loads, linear mode (one factorization):");
+    if (paper_loads(paper, lowest_vertex(&m), nearest_free_vertex(&m, fixed), sagged) < 0)
+        goto done;
+    print_header("A pull the body can carry, nonlinear mode, tolerance 1e-3:");
+    if (physical_pull(pulling, lowest_vertex(&m), nearest_free_vertex(&m, fixed), deformed) < 0)
         goto done;
     status = write_outputs(dir, &m, sagged, deformed);
 done:
-    fbf_body_destroy(body);
+    fbf_body_destroy(paper);
+    fbf_body_destroy(pulling);
     fbf_mesh_free(&m);
     free(fixed);
     free(deformed);

@@ -23,7 +23,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 2
+#define FBF_VERSION_MINOR 3
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
@@ -35,17 +35,18 @@
 
 /* ABI rules.
  * - The shared library's soname carries the major version, and while the major version is 0 the
- *   minor one too (libfiberfluid.so.0.2): a change of it may break binary compatibility.
- * - Structs that grow within one soname: fbf_body_def and fbf_timings. New fields are only
- *   appended. fbf_body_def records the size and version of the header its host was compiled
- *   with (fbf_default_body_def, inline below, fills them in): a newer library gives the fields an
- *   older host does not know their defaults, and an older library refuses a def larger than it
- *   knows (FBF_E_INVALID_ARGUMENT, naming both versions). fbf_body_get_timings (inline) passes
- *   the host's sizeof(fbf_timings), and the library writes no more than that.
+ *   minor one too (libfiberfluid.so.0.3): a change of it may break binary compatibility.
+ * - Structs that grow within one soname: fbf_body_def, fbf_timings and fbf_step_stats. New
+ *   fields are only appended. fbf_body_def records the size and version of the header its host
+ *   was compiled with (fbf_default_body_def, inline below, fills them in): a newer library gives
+ *   the fields an older host does not know their defaults, and an older library refuses a def larger than it
+ *   knows (FBF_E_INVALID_ARGUMENT, naming both versions). fbf_body_get_timings and
+ *   fbf_body_get_stats (inline) pass the host's sizeof, and the library writes no more than that.
  * - Frozen structs: fbf_mesh and fbf_allocator change only with the soname.
  * - <fiberfluid/paper.h>'s fbf_paper follows the minor version: its layout may change with it.
  * - Bindings through an FFI call the exported fbf_body_def_init and fbf_body_get_timings_sized
- *   with their own struct sizes; the inline functions are conveniences for C and C++. */
+ *   (and fbf_body_get_stats_sized) with their own struct sizes; the inline functions are
+ *   conveniences for C and C++. */
 #if defined(__cplusplus) || (defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L)
 #define FBF_INLINE static inline
 #elif defined(__GNUC__)
@@ -82,7 +83,10 @@ typedef enum fbf_status {
     FBF_E_NOT_FINITE,       /* NaN or infinity in an input or a result */
     FBF_E_IO,               /* a file could not be read or written, or does not parse */
     FBF_E_UNSUPPORTED,      /* asked for something this build does not have */
-    FBF_E_CANCELLED         /* the def's progress callback asked to stop; the step rolled back */
+    FBF_E_CANCELLED,        /* the def's progress callback asked to stop; the step rolled back */
+    FBF_E_DIVERGED          /* an increment left a shape that is no longer a body (an inverted
+                               triangle, a lost volume, a runaway vertex) or the volume Newton
+                               failed; the step rolled back (since 0.3.0) */
 } fbf_status;
 
 /* Run-time version: FBF_VERSION_NUMBER of the library actually linked. */
@@ -172,9 +176,28 @@ FBF_API int fbf_solver_available(fbf_solver solver);
 
 /* How a fixed degree of freedom is imposed. */
 typedef enum fbf_bc {
-    FBF_BC_PENALTY = 0, /* the paper: its diagonal becomes fixed_stiffness (10^9); it moves B/10^9 */
-    FBF_BC_ELIMINATE    /* exact: its row and column leave the system; it moves exactly as told */
+    FBF_BC_PENALTY = 0, /* the paper: its diagonal becomes fixed_stiffness (10^9, absolute, so a
+                           body written in other units moves differently); it moves B/10^9 */
+    FBF_BC_ELIMINATE    /* exact (the default since 0.3.0): its row and column leave the system;
+                           it moves exactly as told, in any units */
 } fbf_bc;
+
+/* How the fluid keeps its volume (since 0.3.0). */
+typedef enum fbf_volume {
+    FBF_VOLUME_EXACT = 0, /* after each increment, Newton on the true enclosed volume along the
+                             displacement a uniform pressure causes (K^-1 S) until
+                             |V - V_target| <= 1e-12 V_target: the fluid is incompressible */
+    FBF_VOLUME_PAPER      /* the paper's linearised row S . u = dV alone (Eq. 5): first order in
+                             nonlinear mode, and linear mode's rest-shape row lets it drift */
+} fbf_volume;
+
+/* How an increment follows the load (since 0.3.0). */
+typedef enum fbf_stepping {
+    FBF_STEPPING_MIDPOINT = 0, /* second order: a predictor on the current shape, then the
+                                  corrector with S, h (and, nonlinear, the matrix) of the shape
+                                  half-way along the predictor */
+    FBF_STEPPING_EULER         /* the paper's: one solve on the current shape (first order) */
+} fbf_stepping;
 
 /* Axis bits for fbf_body_fix. */
 #define FBF_AXIS_X 1u
@@ -204,7 +227,7 @@ typedef struct fbf_body_def {
     void *young_law_user;      /* passed to young_law; for fbf_young_exponential a double *alpha */
     double fixed_stiffness;    /* diagonal given to a fixed degree of freedom; default 1e9 (paper) */
     fbf_solver solver;         /* default FBF_SOLVER_AUTO */
-    fbf_bc bc;                 /* default FBF_BC_PENALTY */
+    fbf_bc bc;                 /* default FBF_BC_ELIMINATE (since 0.3.0; before, PENALTY) */
     double fiber_cutoff;       /* > 0: bulk fibers longer than this at rest are left out and Eq. 6's
                                   N-1 becomes each fiber's mean connection count; 0 (default): none */
     int cull_concave;          /* nonzero: drop the fibers that leave a concave object (segment-
@@ -219,6 +242,20 @@ typedef struct fbf_body_def {
      * not call fbf_ functions on this body. */
     int (*progress)(int done, int total, void *user);
     void *progress_user;       /* passed to progress */
+    /* Since 0.3.0. */
+    fbf_volume volume;         /* default FBF_VOLUME_EXACT */
+    fbf_stepping stepping;     /* default FBF_STEPPING_MIDPOINT */
+    /* > 0: adaptive increments. Each increment's error estimate (the largest |corrector -
+     * predictor| over the vertices, divided by the rest shape's bounding-box diagonal) must be
+     * <= tolerance, else the increment is taken again at half the size; so is an increment that
+     * diverges. The step starts at the size `increments` asks for, grows back to it after easy
+     * increments, and fails with FBF_E_DIVERGED when max_increments attempts do not reach the
+     * end. Under EULER stepping the corrector is computed for the estimate only. 0 (default):
+     * exactly the increments asked for. */
+    double tolerance;
+    /* An increment that moves a vertex by more than this fraction of the rest shape's bounding-
+     * box diagonal fails with FBF_E_DIVERGED (> 0, INFINITY for no limit); default 1. */
+    double max_increment_displacement;
     /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
 
@@ -262,11 +299,22 @@ FBF_API fbf_status fbf_body_set_force(fbf_body *body, int vertex, const double f
  * are set: to keep a held axis where it is, pass its current displacement
  * (fbf_body_get_displacements). */
 FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const double d[3]);
+/* Target enclosed volume (> 0, finite): an injection, an oedema, a drained cyst; reached over the
+ * next fbf_body_step like the other loads. Under FBF_VOLUME_PAPER only the linearised row moves
+ * toward it (S . u = dV), so it is reached to first order. fbf_body_reset returns the target to
+ * the rest volume. */
+FBF_API fbf_status fbf_body_set_volume(fbf_body *body, double volume);
+/* The enclosed volume of the rest shape; NaN for NULL. */
+FBF_API double fbf_body_rest_volume(const fbf_body *body);
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
- * (1 .. the def's max_increments), each one solved on the current shape (NOTES.md, "Loading in
- * steps"). After each increment the def's progress callback, if any, may cancel the step. A
- * failed or cancelled step leaves the body as it was; an accumulated quantity that is no longer
- * finite (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE. */
+ * (1 .. the def's max_increments; with a tolerance, the starting size), each one solved on the
+ * current shape (NOTES.md, "Loading in steps") by the def's stepping and volume schemes. After
+ * each increment the def's progress callback, if any, may cancel the step. A failed or
+ * cancelled step leaves the body as it was; an accumulated quantity that is no longer finite
+ * (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE; an increment that inverts
+ * a triangle, collapses the volume, moves a vertex further than max_increment_displacement
+ * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a
+ * tolerance; with one, the increment is halved first). */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
@@ -301,6 +349,25 @@ FBF_API fbf_status fbf_body_get_timings_sized(const fbf_body *body, fbf_timings 
 FBF_INLINE fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out)
 {
     return fbf_body_get_timings_sized(body, out, sizeof *out);
+}
+
+/* What the last fbf_body_step did (since 0.3.0); of a failed step, what it did before failing. */
+typedef struct fbf_step_stats {
+    int increments;        /* increments accepted */
+    int rejected;          /* increments taken again at half the size (tolerance > 0) */
+    int volume_iterations; /* Newton iterations on the volume, summed over the increments */
+    int refactorizations;  /* matrix factorizations (linear mode: 1 when the rest shape's matrix
+                              was factored in this step, else 0) */
+    double max_error;      /* the largest error estimate of an accepted increment (see
+                              tolerance); 0 when none was computed (Euler, no tolerance) */
+    double volume_error;   /* (V - V_target) / V_target after the step */
+} fbf_step_stats;
+/* Writes min(size, sizeof the library's fbf_step_stats) bytes to out (as the timings). */
+FBF_API fbf_status fbf_body_get_stats_sized(const fbf_body *body, fbf_step_stats *out,
+                                            size_t size);
+FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *out)
+{
+    return fbf_body_get_stats_sized(body, out, sizeof *out);
 }
 
 #endif /* FIBERFLUID_H */

@@ -5,7 +5,9 @@
 #include "common.h"
 #include "cull.h"
 #include "geometry.h"
+#include "step_checks.h"
 #include "validate.h"
+#include "volume.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -32,6 +34,10 @@ static fbf_body_def library_defaults(void)
     def.mode = FBF_MODE_LINEAR;
     def.fixed_stiffness = FBF_PAPER_FIXED_DIAGONAL;
     def.max_increments = FBF__DEFAULT_MAX_INCREMENTS;
+    def.bc = FBF_BC_ELIMINATE; /* exact in any units (issue 11); the paper's PENALTY on request */
+    def.volume = FBF_VOLUME_EXACT;
+    def.stepping = FBF_STEPPING_MIDPOINT;
+    def.max_increment_displacement = 1.0;
     return def;
 }
 
@@ -51,8 +57,9 @@ fbf_status fbf_body_def_init(fbf_body_def *def, size_t size, int header_version)
  * bytes for 124 of fields on 32-bit ARM). A release that appends fields adds a line. */
 static size_t def_fields_end(int header_version)
 {
-    (void)header_version; /* 0.2.0, the first def that records its size, up to now */
-    return offsetof(fbf_body_def, progress_user) + sizeof(void *);
+    if (header_version < 300) /* 0.2.0, the first def that records its size */
+        return offsetof(fbf_body_def, progress_user) + sizeof(void *);
+    return offsetof(fbf_body_def, max_increment_displacement) + sizeof(double); /* 0.3.0 */
 }
 
 static void version_text(int v, char *buf, size_t size)
@@ -97,6 +104,30 @@ double fbf_young_exponential(double young0, double strain, void *user)
     return young0 * exp(alpha * strain);
 }
 
+/* The fields of issue 11: volume and stepping schemes, tolerance, displacement limit. */
+static fbf_status check_stepping(const fbf_body_def *def, char *err, size_t size)
+{
+    if (def->volume != FBF_VOLUME_EXACT && def->volume != FBF_VOLUME_PAPER) {
+        fbf__message(err, size, "volume %d is not an fbf_volume", (int)def->volume);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->stepping != FBF_STEPPING_MIDPOINT && def->stepping != FBF_STEPPING_EULER) {
+        fbf__message(err, size, "stepping %d is not an fbf_stepping", (int)def->stepping);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (!(def->tolerance >= 0.0) || !fbf__is_finite(def->tolerance)) {
+        fbf__message(err, size, "tolerance = %g: must be finite and >= 0 (0: the increments "
+                     "as asked)", def->tolerance);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (!(def->max_increment_displacement > 0.0)) {
+        fbf__message(err, size, "max_increment_displacement = %g: must be > 0 (a fraction of "
+                     "the body's extent; INFINITY for no limit)", def->max_increment_displacement);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    return FBF_OK;
+}
+
 static fbf_status check_material(const fbf_body_def *def, char *err, size_t size)
 {
     const double c[5] = {def->young[0], def->young[1], def->young[2], def->surface_tension,
@@ -135,7 +166,7 @@ static fbf_status check_material(const fbf_body_def *def, char *err, size_t size
         fbf__message(err, size, "max_increments = %d: must be >= 1", def->max_increments);
         return FBF_E_INVALID_ARGUMENT;
     }
-    return FBF_OK;
+    return check_stepping(def, err, size);
 }
 
 static fbf_status check_def(const fbf_body_def *def, char *err, size_t size)
@@ -175,7 +206,9 @@ static fbf_status allocate_state(fbf_body *b)
     for (d = 0; d < 3; d++) {
         b->rest[d] = doubles(b, N + 1, &ok);
         b->backup[d] = doubles(b, N + 1, &ok);
+        b->start[d] = doubles(b, N + 1, &ok);
     }
+    b->predictor = doubles(b, 3 * N + 2, &ok);
     b->target_force = doubles(b, 3 * N, &ok);
     b->applied_force = doubles(b, 3 * N, &ok);
     b->target_shift = doubles(b, 3 * N, &ok);
@@ -249,6 +282,41 @@ static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b, char *err,
     return fbf__body_cull(b, err, size);
 }
 
+/* The bounding-box diagonal of the rest shape: the length scale of the step's limits. */
+static double rest_extent(const fbf_body *b)
+{
+    double lo[3], hi[3], e2 = 0.0;
+    int i, d;
+    for (d = 0; d < 3; d++) lo[d] = hi[d] = b->rest[d][1];
+    for (d = 0; d < 3; d++)
+        for (i = 2; i <= b->N; i++) {
+            if (b->rest[d][i] < lo[d]) lo[d] = b->rest[d][i];
+            if (b->rest[d][i] > hi[d]) hi[d] = b->rest[d][i];
+        }
+    for (d = 0; d < 3; d++) e2 += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+    return sqrt(e2);
+}
+
+/* What the step checks an increment against (issue 11): the face neighbours, the start-of-
+ * increment normals, the extent, the rest volume. */
+static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *err,
+                                    size_t size)
+{
+    const size_t F = (size_t)b->p.NFaces;
+    fbf_status st = fbf__face_neighbours(&b->p, &b->allocator, &b->face_neighbours);
+    int ok = 1, d;
+    for (d = 0; d < 3; d++) b->start_normals[d] = doubles(b, F + 1, &ok);
+    if (st == FBF_OK && !ok) st = FBF_E_NOMEM;
+    if (st != FBF_OK) {
+        fbf__message(err, size, "%s while finding the faces' neighbours", fbf_status_string(st));
+        return st;
+    }
+    b->extent = rest_extent(b);
+    b->max_move = def->max_increment_displacement * b->extent; /* INFINITY stays INFINITY */
+    b->rest_volume = b->target_volume = b->applied_volume = fbf__body_volume(b);
+    return FBF_OK;
+}
+
 /* The body's state and the paper's arrays for the rest shape. The step that fails writes what
  * failed into err. */
 static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t size)
@@ -271,7 +339,8 @@ static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t 
     if (def->fiber_cutoff > 0.0 && (st = fbf__count_connections(&b->p, err, size)) != FBF_OK)
         return st;
     if (def->cull_concave && (st = setup_culling(def, b, err, size)) != FBF_OK) return st;
-    return fbf__rest_geometry(&b->p, err, size);
+    if ((st = fbf__rest_geometry(&b->p, err, size)) != FBF_OK) return st;
+    return setup_step_checks(b, def, err, size);
 }
 
 fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char *error,
@@ -309,6 +378,9 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
     b->mode = def->mode;
     b->density = def->density;
     b->max_increments = def->max_increments;
+    b->volume = def->volume;
+    b->stepping = def->stepping;
+    b->tolerance = def->tolerance;
     b->progress = def->progress;
     b->progress_user = def->progress_user;
     if ((st = build(def, b, error, error_size)) != FBF_OK) {
@@ -340,7 +412,11 @@ void fbf_body_destroy(fbf_body *b)
     for (d = 0; d < 3; d++) {
         fbf__free(&a, b->rest[d]);
         fbf__free(&a, b->backup[d]);
+        fbf__free(&a, b->start[d]);
+        fbf__free(&a, b->start_normals[d]);
     }
+    fbf__free(&a, b->predictor);
+    fbf__free(&a, b->face_neighbours);
     fbf__free(&a, b->target_force);
     fbf__free(&a, b->applied_force);
     fbf__free(&a, b->target_shift);
@@ -477,6 +553,7 @@ fbf_status fbf_body_reset(fbf_body *b)
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
     b->pressure = 0.0;
+    b->target_volume = b->applied_volume = b->rest_volume;
     b->error[0] = '\0';
     return fbf__body_geometry(b); /* the rest shape passed it at create */
 }
@@ -512,6 +589,7 @@ uint64_t fbf_body_state_hash(const fbf_body *b)
     h = hash_doubles(h, b->p.Y + 1, N);
     h = hash_doubles(h, b->p.Z + 1, N);
     h = hash_doubles(h, &b->pressure, 1);
+    h = hash_doubles(h, &b->applied_volume, 1);
     h = hash_doubles(h, b->applied_accel, 3);
     h = hash_doubles(h, b->applied_force, n3);
     return hash_doubles(h, b->applied_shift, n3);
@@ -576,24 +654,33 @@ fbf_status fbf_body_get_vertex_areas(const fbf_body *b, double *xyz)
 
 double fbf_body_pressure(const fbf_body *b) { return b ? b->pressure : NAN; }
 
-double fbf_body_volume(const fbf_body *b)
+double fbf_body_volume(const fbf_body *b) { return b ? fbf__body_volume(b) : NAN; }
+
+double fbf_body_rest_volume(const fbf_body *b) { return b ? b->rest_volume : NAN; }
+
+fbf_status fbf_body_set_volume(fbf_body *b, double volume)
 {
-    fbf__surface s;
-    int c;
-    if (!b) return NAN;
-    s.coord[0] = b->p.X; /* the paper's arrays: 1-based, per axis (validate.h) */
-    s.coord[1] = b->p.Y;
-    s.coord[2] = b->p.Z;
-    for (c = 0; c < 3; c++) s.corner[c] = b->p.V[c + 1] + 1;
-    s.vertex_stride = 1;
-    s.triangle_stride = 1;
-    s.triangle_count = b->p.NFaces;
-    return fbf__surface_volume(&s, 1); /* from vertex 1 */
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (!fbf__is_finite(volume))
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "volume = %g is not finite", volume);
+    if (!(volume > 0.0))
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "volume = %g: must be > 0", volume);
+    b->target_volume = volume;
+    b->error[0] = '\0';
+    return FBF_OK;
 }
 
 const char *fbf_body_last_error(const fbf_body *b)
 {
     return b ? b->error : "body is NULL";
+}
+
+fbf_status fbf_body_get_stats_sized(const fbf_body *b, fbf_step_stats *out, size_t size)
+{
+    if (!b || !out || size == 0) return FBF_E_INVALID_ARGUMENT;
+    if (size > sizeof b->stats) memset((char *)out + sizeof b->stats, 0, size - sizeof b->stats);
+    memcpy(out, &b->stats, size < sizeof b->stats ? size : sizeof b->stats);
+    return FBF_OK;
 }
 
 fbf_status fbf_body_get_timings_sized(const fbf_body *b, fbf_timings *out, size_t size)

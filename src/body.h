@@ -18,6 +18,13 @@ struct fbf_body {
     fbf_mode mode;
     double density;
     int max_increments;     /* the def's: fbf_body_step refuses more */
+    fbf_volume volume;      /* the def's volume scheme */
+    fbf_stepping stepping;  /* the def's stepping scheme */
+    double tolerance;       /* the def's: > 0 adaptive increments */
+    double max_move;        /* the def's max_increment_displacement times extent */
+    double extent;          /* the rest shape's bounding-box diagonal */
+    double rest_volume;     /* V of the rest shape */
+    double target_volume, applied_volume; /* the volume to reach and the one applied so far */
     int (*progress)(int done, int total, void *user); /* the def's, NULL: none */
     void *progress_user;
     double *rest[3];        /* rest positions, 1-based [1..N] per axis (also the strain law's X0) */
@@ -25,6 +32,11 @@ struct fbf_body {
     double *backup_force;   /* applied_force at the start of a step */
     double *backup_shift;   /* applied_shift at the start of a step */
     double *delta;          /* [1..n] prescribed-displacement increment per unknown */
+    /* One increment (src/body_step.c): where it started, to take it again or roll it back. */
+    double *start[3];       /* positions [1..N] per axis at the start of the increment */
+    double *start_normals[3]; /* face area vectors [1..NFaces] at the start of the increment */
+    double *predictor;      /* [1..n] the predictor's solution */
+    int *face_neighbours;   /* 3 per face (0-based): the face across each edge (step_checks.h) */
     /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
     unsigned char *kept, *backup_kept;
     long kept_pairs, backup_pairs;
@@ -42,6 +54,7 @@ struct fbf_body {
     int factored;           /* linear mode: sys holds the factors of the rest-shape matrix */
     fbf__system sys;
     fbf_timings timings;
+    fbf_step_stats stats;   /* of the last step */
     char error[256];
 };
 

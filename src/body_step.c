@@ -6,8 +6,11 @@
 #include "assembly.h"
 #include "common.h"
 #include "cull.h"
+#include "step_checks.h"
 #include "timer.h"
+#include "volume.h"
 
+#include <math.h>
 #include <string.h>
 
 static void swap(double **a, double **b)
@@ -16,6 +19,8 @@ static void swap(double **a, double **b)
     *a = *b;
     *b = t;
 }
+
+static double *axis(fbf_body *b, int d) { return d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z; }
 
 /* Puts the rest shape into p.X/Y/Z (and back): linear mode's matrix is of the rest shape. */
 static void swap_rest(fbf_body *b)
@@ -41,12 +46,19 @@ static int unfixed_axis(const fbf_body *b)
     return -1;
 }
 
+static fbf_status factor(fbf_body *b)
+{
+    fbf_status st = fbf__system_factor(&b->sys, &b->timings);
+    if (st == FBF_OK) b->stats.refactorizations++;
+    return st;
+}
+
 static fbf_status factor_rest_shape(fbf_body *b)
 {
     fbf_status st;
     swap_rest(b);
     st = fbf__body_geometry(b);
-    if (st == FBF_OK) st = fbf__system_factor(&b->sys, &b->timings);
+    if (st == FBF_OK) st = factor(b);
     swap_rest(b);
     if (st == FBF_OK) st = fbf__body_geometry(b); /* back to the current shape's S_i */
     if (st == FBF_OK) b->factored = 1;
@@ -111,74 +123,294 @@ static long first_non_finite(const double *x, size_t n)
     return -1;
 }
 
-/* After an increment: the sums it added to (pressure, positions, applied loads) are finite, or
- * FBF_E_NOT_FINITE with a message naming the first that is not (each increment's solution is
- * finite; its sum with what came before may still overflow). */
-static fbf_status check_accumulated(fbf_body *b)
+/* ---------------------------------------------------------------------------------------------
+ * One increment (issue 11): the paper's solve on the current shape (Euler in the load), or a
+ * predictor and a corrector from the shape half-way along it (the midpoint rule, second order);
+ * then the exact volume, and the checks that the result is still a body.
+ */
+
+typedef struct increment {
+    double f;         /* the fraction of what remains of each load it applies */
+    double accel[3];  /* the applied acceleration at its end */
+    double volume;    /* the target volume at its end */
+    double pressure0; /* the pressure at its start */
+    double estimate;  /* max |corrector - predictor| / extent; 0 when not computed */
+} increment;
+
+/* p->B becomes the increment's solution (u, dP) on the shape now in p (its geometry current):
+ * nonlinear mode factors this shape's matrix first. */
+static fbf_status solve_on_shape(fbf_body *b, increment *inc)
+{
+    fbf_paper *p = &b->p;
+    fbf_status st;
+    double t0;
+    int i;
+    if (b->mode == FBF_MODE_NONLINEAR && (st = factor(b)) != FBF_OK) return st;
+    t0 = fbf__seconds();
+    increment_rhs(b, inc->f, inc->accel);
+    p->B[p->n] = inc->volume - b->applied_volume; /* the volume row asks for dV (Eq. 5) */
+    b->timings.assembly += fbf__seconds() - t0;
+    t0 = fbf__seconds();
+    shift_increment(b, inc->f);
+    st = fbf__system_solve(&b->sys, p->B, b->shifts_set ? b->delta : NULL);
+    for (i = 1; st == FBF_OK && i <= p->n; i++)
+        if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
+    b->timings.solve += fbf__seconds() - t0;
+    return st;
+}
+
+/* p's positions = the increment's start + scale u, u[1..3N] as the system orders it. */
+static void move_from_start(fbf_body *b, const double *u, double scale)
+{
+    double *s[3] = {b->p.X, b->p.Y, b->p.Z};
+    int i, d;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= b->N; i++) s[d][i] = b->start[d][i] + scale * u[i + d * b->N];
+}
+
+static void remember_start(fbf_body *b, increment *inc)
+{
+    const double *normals[3] = {b->p.PerpendicularFaceX, b->p.PerpendicularFaceY,
+                                b->p.PerpendicularFaceZ};
+    const size_t F = (size_t)b->p.NFaces + 1;
+    int d;
+    for (d = 0; d < 3; d++) {
+        memcpy(b->start[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
+        memcpy(b->start_normals[d], normals[d], F * sizeof(double));
+    }
+    inc->pressure0 = b->pressure;
+}
+
+/* Back to the increment's start (its shape passed the geometry before). */
+static void undo_increment(fbf_body *b, const increment *inc)
+{
+    int d;
+    for (d = 0; d < 3; d++) memcpy(axis(b, d), b->start[d], ((size_t)b->N + 1) * sizeof(double));
+    b->pressure = inc->pressure0;
+    fbf__body_geometry(b);
+}
+
+/* The largest |corrector - predictor| over the vertices, over the extent (tolerance). */
+static double error_estimate(const fbf_body *b)
+{
+    const int N = b->N;
+    double worst = 0.0;
+    int i, d;
+    for (i = 1; i <= N; i++) {
+        double r2 = 0.0;
+        for (d = 0; d < 3; d++) {
+            const double e = b->p.B[i + d * N] - b->predictor[i + d * N];
+            r2 += e * e;
+        }
+        if (r2 > worst) worst = r2;
+    }
+    return sqrt(worst) / b->extent;
+}
+
+/* The shape half-way along the predictor. With exact volume it is put back on V = V_target
+ * (half-way between the increment's two targets) as the step will put the result: the
+ * corrector's slope must be taken on the path the projected step follows, else the projection
+ * and the midpoint rule together are only first order. The pressure of that projection is not
+ * kept (the half-way shape only gives the corrector its S, h and matrix). */
+static fbf_status move_half_way(fbf_body *b, const increment *inc)
+{
+    const double pressure = b->pressure;
+    fbf_status st;
+    move_from_start(b, b->predictor, 0.5);
+    if (b->volume != FBF_VOLUME_EXACT) return FBF_OK;
+    st = fbf__keep_volume(b, 0.5 * (b->applied_volume + inc->volume),
+                          &b->stats.volume_iterations);
+    b->pressure = pressure;
+    return st;
+}
+
+/* p->B = the increment's solution by the def's stepping scheme; inc->estimate set when the
+ * corrector was computed (midpoint, or any scheme with a tolerance). */
+static fbf_status solve_by_scheme(fbf_body *b, increment *inc)
+{
+    const size_t bytes = ((size_t)b->p.n + 1) * sizeof(double);
+    fbf_status st = solve_on_shape(b, inc); /* the predictor: Euler on the current shape */
+    inc->estimate = 0.0;
+    if (st != FBF_OK || (b->stepping == FBF_STEPPING_EULER && b->tolerance == 0.0)) return st;
+    memcpy(b->predictor, b->p.B, bytes);
+    if ((st = move_half_way(b, inc)) != FBF_OK || (st = fbf__body_geometry(b)) != FBF_OK ||
+        (st = solve_on_shape(b, inc)) != FBF_OK)
+        return st;
+    inc->estimate = error_estimate(b);
+    if (b->stepping == FBF_STEPPING_EULER) memcpy(b->p.B, b->predictor, bytes);
+    return FBF_OK;
+}
+
+/* The pressure and positions are finite, or FBF_E_NOT_FINITE naming the first that is not. */
+static fbf_status check_finite_state(fbf_body *b)
 {
     const double *axes[3] = {b->p.X + 1, b->p.Y + 1, b->p.Z + 1};
-    const size_t N = (size_t)b->N;
     long k;
     int d;
     if (!fbf__is_finite(b->pressure))
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the accumulated pressure is %g",
                               b->pressure);
     for (d = 0; d < 3; d++)
-        if ((k = first_non_finite(axes[d], N)) >= 0)
+        if ((k = first_non_finite(axes[d], (size_t)b->N)) >= 0)
             return fbf__body_fail(b, FBF_E_NOT_FINITE, "vertex %ld's %c position is %g", k,
                                   "xyz"[d], axes[d][k]);
+    return FBF_OK;
+}
+
+static const char *remedy(const fbf_body *b)
+{
+    return b->mode == FBF_MODE_LINEAR
+               ? "take more increments, set a tolerance, or use FBF_MODE_NONLINEAR (linear mode "
+                 "keeps the rest shape's stiffness)"
+               : "take more increments or set a tolerance (fbf_body_def.tolerance)";
+}
+
+/* The increment's result is still a body: no vertex ran away, no triangle inverted, and under
+ * the paper's volume row the volume stayed within a factor FBF__PAPER_VOLUME_BAND of its
+ * target. FBF_E_DIVERGED naming the vertex or face otherwise. */
+#define FBF__PAPER_VOLUME_BAND 2.0
+static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
+{
+    double moved;
+    const int v = fbf__furthest_moved(&b->p, b->start, &moved);
+    int k;
+    if (!(moved <= b->max_move))
+        return fbf__body_fail(b, FBF_E_DIVERGED, "vertex %d moved %.3g (%.3g of the body's "
+                              "extent) in one increment, more than max_increment_displacement "
+                              "allows: %s", v - 1, moved, moved / b->extent, remedy(b));
+    if ((k = fbf__first_inverted_face(&b->p, b->face_neighbours, b->start_normals)) > 0)
+        return fbf__body_fail(b, FBF_E_DIVERGED, "triangle %d turned inside out (vertices %d "
+                              "%d %d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
+                              b->p.V[3][k] - 1, remedy(b));
+    if (b->volume == FBF_VOLUME_PAPER) {
+        const double ratio = fbf__body_volume(b) / inc->volume;
+        if (!(ratio >= 1.0 / FBF__PAPER_VOLUME_BAND && ratio <= FBF__PAPER_VOLUME_BAND))
+            return fbf__body_fail(b, FBF_E_DIVERGED, "the volume is %.3g times its target under"
+                                  " the paper's linearised volume row: use FBF_VOLUME_EXACT",
+                                  ratio);
+    }
+    return FBF_OK;
+}
+
+/* Takes the increment inc->f from the current state: on success p holds its result (loads not
+ * yet advanced: commit_increment); on failure the body is back at the increment's start. */
+static fbf_status try_increment(fbf_body *b, increment *inc)
+{
+    fbf_status st;
+    double t0;
+    int d;
+    for (d = 0; d < 3; d++)
+        inc->accel[d] = b->applied_accel[d] + inc->f * (b->target_accel[d] - b->applied_accel[d]);
+    inc->volume = b->applied_volume + inc->f * (b->target_volume - b->applied_volume);
+    if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
+        return st; /* folds drop fibers; the state is untouched */
+    remember_start(b, inc);
+    st = solve_by_scheme(b, inc);
+    t0 = fbf__seconds();
+    if (st == FBF_OK) {
+        move_from_start(b, b->p.B, 1.0);
+        b->pressure = inc->pressure0 + b->p.B[b->p.n];
+        st = check_finite_state(b);
+    }
+    if (st == FBF_OK && b->volume == FBF_VOLUME_EXACT)
+        st = fbf__keep_volume(b, inc->volume, &b->stats.volume_iterations);
+    if (st == FBF_OK && (st = fbf__body_geometry(b)) == FBF_OK) /* S_i, h_i of the new shape */
+        st = check_still_a_body(b, inc);
+    if (st != FBF_OK) undo_increment(b, inc);
+    b->timings.solve += fbf__seconds() - t0;
+    return st;
+}
+
+/* The loads advance to the increment's end; they must stay finite. */
+static fbf_status commit_increment(fbf_body *b, const increment *inc)
+{
+    const size_t n3 = 3 * (size_t)b->N;
+    long k;
+    advance_loads(b, inc->f, inc->accel);
+    b->applied_volume = inc->volume;
+    b->stats.increments++;
+    if (inc->estimate > b->stats.max_error) b->stats.max_error = inc->estimate;
     if ((k = first_non_finite(b->applied_accel, 3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied acceleration's %c is %g",
                               "xyz"[k], b->applied_accel[k]);
-    if (b->forces_set && (k = first_non_finite(b->applied_force, 3 * N)) >= 0)
+    if (b->forces_set && (k = first_non_finite(b->applied_force, n3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied force on vertex %ld is not "
                               "finite", k / 3);
-    if (b->shifts_set && (k = first_non_finite(b->applied_shift, 3 * N)) >= 0)
+    if (b->shifts_set && (k = first_non_finite(b->applied_shift, n3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the prescribed displacement of vertex "
                               "%ld is not finite", k / 3);
     return FBF_OK;
 }
 
-static fbf_status solve_increment(fbf_body *b, double f)
+static fbf_status report_progress(fbf_body *b, int done, int total)
 {
-    fbf_paper *p = &b->p;
-    double accel_new[3], t0;
-    fbf_status st;
-    int i;
-    if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
-        return st; /* folds drop fibers */
-    if (b->mode == FBF_MODE_NONLINEAR && (st = fbf__system_factor(&b->sys, &b->timings)) != FBF_OK)
-        return st;
-    t0 = fbf__seconds();
-    increment_rhs(b, f, accel_new);
-    b->timings.assembly += fbf__seconds() - t0;
-    t0 = fbf__seconds();
-    shift_increment(b, f);
-    st = fbf__system_solve(&b->sys, p->B, b->shifts_set ? b->delta : NULL);
-    for (i = 1; st == FBF_OK && i <= p->n; i++)
-        if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
-    if (st == FBF_OK) {
-        for (i = 1; i <= b->N; i++) {
-            p->X[i] += p->B[i];
-            p->Y[i] += p->B[i + b->N];
-            p->Z[i] += p->B[i + 2 * b->N];
-        }
-        b->pressure += p->B[p->n];
-        advance_loads(b, f, accel_new);
-        st = check_accumulated(b);
-        if (st == FBF_OK) st = fbf__body_geometry(b); /* S_i, h_i of the new shape */
+    if (!b->progress || !b->progress(done, total, b->progress_user)) return FBF_OK;
+    return fbf__body_fail(b, FBF_E_CANCELLED, "cancelled by the progress callback after "
+                          "increment %d of %d", done, total);
+}
+
+/* The increments as asked: increment k takes 1/(increments - k) of what remains (equal steps,
+ * exact at the end). */
+static fbf_status fixed_increments(fbf_body *b, int increments)
+{
+    fbf_status st = FBF_OK;
+    increment inc;
+    int k;
+    for (k = 0; st == FBF_OK && k < increments; k++) {
+        inc.f = 1.0 / (increments - k);
+        if ((st = try_increment(b, &inc)) == FBF_OK && (st = commit_increment(b, &inc)) == FBF_OK)
+            st = report_progress(b, k + 1, increments);
     }
-    b->timings.solve += fbf__seconds() - t0;
     return st;
+}
+
+/* An attempt that a smaller increment may fix. */
+static int halvable(fbf_status st) { return st == FBF_E_DIVERGED || st == FBF_E_BAD_MESH; }
+
+/* Adaptive increments (tolerance > 0): sizes h as fractions of the whole step, starting at and
+ * never above 1/increments; an attempt whose estimate exceeds the tolerance, or that diverges,
+ * is taken again at h/2; after an easy one (estimate <= tolerance/4: the estimate is Euler's
+ * local error, O(h^2)) h doubles. At most max_increments attempts. */
+static fbf_status adaptive_increments(fbf_body *b, int increments)
+{
+    const double h0 = 1.0 / increments, h_min = 1.0 / b->max_increments;
+    double h = h0, remaining = 1.0;
+    int attempts = 0;
+    while (remaining > 0.0) {
+        const int last = h >= remaining * (1.0 - 1e-9);
+        increment inc;
+        fbf_status st;
+        if (++attempts > b->max_increments)
+            return fbf__body_fail(b, FBF_E_DIVERGED, "the tolerance %g was not met within "
+                                  "max_increments = %d attempts (%d accepted, at %.3g of the "
+                                  "step): raise the tolerance or max_increments", b->tolerance,
+                                  b->max_increments, b->stats.increments, 1.0 - remaining);
+        inc.f = last ? 1.0 : h / remaining;
+        st = try_increment(b, &inc);
+        if (st == FBF_OK && inc.estimate > b->tolerance) undo_increment(b, &inc);
+        if ((st == FBF_OK && inc.estimate > b->tolerance) || halvable(st)) {
+            b->stats.rejected++;
+            if ((h *= 0.5) < h_min) return st != FBF_OK ? st : fbf__body_fail(b,
+                FBF_E_DIVERGED, "the tolerance %g needs increments below 1/max_increments "
+                "= 1/%d of the step", b->tolerance, b->max_increments);
+            continue;
+        }
+        if (st != FBF_OK || (st = commit_increment(b, &inc)) != FBF_OK) return st;
+        remaining = last ? 0.0 : remaining - h;
+        if (inc.estimate <= 0.25 * b->tolerance && 2.0 * h <= h0) h *= 2.0;
+        st = report_progress(b, b->stats.increments,
+                             b->stats.increments + (remaining > 0.0 ? (int)ceil(remaining / h) : 0));
+        if (st != FBF_OK) return st;
+    }
+    return FBF_OK;
 }
 
 /* The whole step either happens or leaves the body as it was: what it changes is saved first. */
 typedef struct saved_state {
     double accel[3];
     double pressure;
+    double volume; /* applied_volume */
 } saved_state;
-
-static double *axis(fbf_body *b, int d) { return d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z; }
 
 static void save(fbf_body *b, saved_state *s)
 {
@@ -189,6 +421,7 @@ static void save(fbf_body *b, saved_state *s)
     memcpy(b->backup_shift, b->applied_shift, n3);
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
     s->pressure = b->pressure;
+    s->volume = b->applied_volume;
     if (b->recull) {
         memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
         b->backup_pairs = b->kept_pairs;
@@ -204,6 +437,7 @@ static void restore(fbf_body *b, const saved_state *s)
     memcpy(b->applied_shift, b->backup_shift, n3);
     memcpy(b->applied_accel, s->accel, sizeof s->accel);
     b->pressure = s->pressure;
+    b->applied_volume = s->volume;
     if (b->recull) {
         memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
         b->kept_pairs = b->backup_pairs;
@@ -222,6 +456,7 @@ static const char *step_message(fbf_status st)
     case FBF_E_BAD_MESH: return "the deformed shape is degenerate (a zero-area triangle or two "
                                 "vertices at one place)";
     case FBF_E_CANCELLED: return "the step was cancelled by the progress callback";
+    case FBF_E_DIVERGED: return "the step diverged: take more increments or set a tolerance";
     default: return fbf_status_string(st);
     }
 }
@@ -230,7 +465,6 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
 {
     saved_state saved;
     fbf_status st = FBF_OK;
-    int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (increments < 1 || increments > b->max_increments) {
         fbf__message(b->error, sizeof b->error, "increments = %d: must be in 1 .. %d "
@@ -238,6 +472,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         return FBF_E_INVALID_ARGUMENT;
     }
     memset(&b->timings, 0, sizeof b->timings);
+    memset(&b->stats, 0, sizeof b->stats);
     if (unfixed_axis(b) >= 0) {
         fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c;"
                      " fix at least one per axis (fbf_body_fix) to stop rigid motion",
@@ -247,22 +482,17 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     save(b, &saved);
     b->error[0] = '\0'; /* the place that fails may say what failed */
     if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
-    /* Increment k takes 1/(increments - k) of what remains: equal steps, exact at the end. */
-    for (k = 0; st == FBF_OK && k < increments; k++) {
-        st = solve_increment(b, 1.0 / (increments - k));
-        if (st == FBF_OK && b->progress && b->progress(k + 1, increments, b->progress_user)) {
-            fbf__message(b->error, sizeof b->error, "cancelled by the progress callback after "
-                         "increment %d of %d", k + 1, increments);
-            st = FBF_E_CANCELLED;
-        }
-    }
+    if (st == FBF_OK)
+        st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
+                                : fixed_increments(b, increments);
     if (st != FBF_OK) {
         /* Linear mode's factors stay valid: a failed factorization never set factored, and the
          * increments only read them. */
         restore(b, &saved);
         if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
-        return st;
+    } else {
+        b->error[0] = '\0';
     }
-    b->error[0] = '\0';
-    return FBF_OK;
+    b->stats.volume_error = (fbf__body_volume(b) - b->applied_volume) / b->applied_volume;
+    return st;
 }

@@ -23,6 +23,7 @@ const char *fbf_status_string(fbf_status status)
     case FBF_E_IO: return "input/output or parse error";
     case FBF_E_UNSUPPORTED: return "not supported by this build";
     case FBF_E_CANCELLED: return "cancelled";
+    case FBF_E_DIVERGED: return "diverged (the result would no longer be a body)";
     }
     return "unknown status";
 }

@@ -251,19 +251,37 @@ static fbf_status pressure_response(fbf__system *s)
     return s->SZ > 0.0 ? FBF_OK : FBF_E_SINGULAR; /* S = 0: no volume to keep */
 }
 
+/* The whole-system solvers: A (u, P) = e_n gives u = Z / SZ and P = 1 / SZ (the volume row
+ * asks for a unit volume, the pressure that makes it is 1 / SZ), so Z = u / P. */
+static fbf_status pressure_response_whole(fbf__system *s)
+{
+    const int N = s->p->NVertex, n = s->p->n;
+    fbf_status st;
+    int d, i;
+    if (!s->unit && !(s->unit = fbf__calloc(&s->allocator, (size_t)n + 1, sizeof *s->unit)))
+        return FBF_E_NOMEM;
+    memset(s->unit, 0, ((size_t)n + 1) * sizeof *s->unit);
+    s->unit[n] = 1.0;
+    if ((st = fbf__system_solve(s, s->unit, NULL)) != FBF_OK) return st;
+    if (!(s->unit[n] > 0.0) || !fbf__is_finite(s->unit[n])) return FBF_E_SINGULAR;
+    s->SZ = 1.0 / s->unit[n];
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= N; i++) s->Z[d][i] = d < s->p->Dim ? s->unit[i + d * N] * s->SZ : 0.0;
+    return FBF_OK;
+}
+
 fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
 {
     fbf_status st;
+    double t0;
     s->timings = timings;
     if ((st = prepare(s)) != FBF_OK) return st;
     s->distinct = distinct_blocks(s);
     snapshot(s);
-    if ((st = s->solver->factor(s)) != FBF_OK || !s->solver->blocks) return st;
-    {
-        double t0 = fbf__seconds();
-        st = pressure_response(s);
-        s->timings->factor += fbf__seconds() - t0;
-    }
+    if ((st = s->solver->factor(s)) != FBF_OK) return st;
+    t0 = fbf__seconds();
+    st = s->solver->blocks ? pressure_response(s) : pressure_response_whole(s);
+    s->timings->factor += fbf__seconds() - t0;
     return st;
 }
 
@@ -376,6 +394,7 @@ void fbf__system_free(fbf__system *s)
     }
     for (k = 0; k < 7; k++) fbf__free(&s->allocator, s->snap[k]);
     fbf__free(&s->allocator, s->row);
+    fbf__free(&s->allocator, s->unit);
     memset(s, 0, sizeof *s);
 }
 

@@ -54,8 +54,10 @@ struct fbf__system {
     int distinct;           /* blocks: 1 when K_x = K_y (= K_z), else Dim */
     void *data;             /* the solver's own state (its factors) */
     double *S[3];           /* [1..N] the matrix's S_d (0 where ELIMINATE removes the unknown) */
-    double *Z[3];           /* [1..N] K_d^-1 S_d (blocks) */
+    double *Z[3];           /* [1..N] K_d^-1 S_d, the displacement per unit pressure increment
+                               (every solver: the whole-system ones solve A u = e_n for it) */
     double SZ;              /* sum_d S_d . Z_d */
+    double *unit;           /* [1..n] scratch of the whole-system solvers' e_n solve */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
 };

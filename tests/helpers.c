@@ -112,6 +112,13 @@ fbf_body_def test_sphere_def(const fbf_mesh *m, fbf_mode mode)
     return def;
 }
 
+void test_paper_scheme(fbf_body_def *def)
+{
+    def->volume = FBF_VOLUME_PAPER;
+    def->stepping = FBF_STEPPING_EULER;
+    def->bc = FBF_BC_PENALTY;
+}
+
 fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin)
 {
     fbf_status st = FBF_OK;

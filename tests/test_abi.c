@@ -67,6 +67,32 @@ START_TEST(truncated_def_takes_the_defaults)
 }
 END_TEST
 
+/* A 0.2.0 host: its def ends with progress_user (sizeof may add padding, which it records as
+ * its struct_size). The bytes after (0xA5) would be a volume scheme that is not an fbf_volume;
+ * the library takes 0.3.0's defaults for the fields that header lacks. */
+START_TEST(def_of_0_2_0_takes_the_new_defaults)
+{
+    const size_t size = offsetof(fbf_body_def, volume);
+    old_host_def host;
+    fbf_mesh m;
+    fbf_body_def full;
+    fbf_body_def *old;
+    fbf_body *b = NULL;
+    char err[256];
+    octahedron_def(&m, &full);
+    old = (fbf_body_def *)(void *)truncated_def(&host, &full, size);
+    old->header_version = 200;
+    ck_assert_int_eq(fbf_body_create_ex(old, &b, err, sizeof err), FBF_OK);
+    fbf_body_destroy(b);
+    b = NULL;
+    old->header_version = FBF_VERSION_NUMBER; /* 0.3.0 with this size: volume is cut off */
+    old->struct_size = size + sizeof(int);    /* ... or garbage, if the size says it is there */
+    ck_assert_int_eq(fbf_body_create_ex(old, &b, err, sizeof err), FBF_E_INVALID_ARGUMENT);
+    ck_assert_msg(strstr(err, "fbf_volume"), "%s", err);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* fbf_body_def_init with an older size writes only that many bytes. */
 START_TEST(init_writes_only_the_hosts_bytes)
 {
@@ -111,7 +137,7 @@ END_TEST
  * this library's tail padding (32-bit ARM: 124 bytes of fields, sizeof 128). */
 START_TEST(newer_header_with_the_same_fields)
 {
-    const size_t fields_end = offsetof(fbf_body_def, progress_user) + sizeof(void *);
+    const size_t fields_end = offsetof(fbf_body_def, max_increment_displacement) + sizeof(double);
     old_host_def host;
     fbf_body_def full, *newer = (fbf_body_def *)(void *)host.bytes;
     fbf_mesh m;
@@ -198,6 +224,7 @@ Suite *abi_suite(void)
     TCase *t = tcase_create("abi");
     tcase_add_test(t, default_def_records_the_header);
     tcase_add_test(t, truncated_def_takes_the_defaults);
+    tcase_add_test(t, def_of_0_2_0_takes_the_new_defaults);
     tcase_add_test(t, init_writes_only_the_hosts_bytes);
     tcase_add_test(t, larger_def_is_refused_with_both_versions);
     tcase_add_test(t, newer_header_with_the_same_fields);

@@ -7,13 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The paper's sphere as a body (cap z >= 0.8 fixed). */
+/* The paper's sphere as a body (cap z >= 0.8 fixed), stepped by the paper's scheme. */
 static fbf_body *sphere_body(fbf_mode mode, fbf_mesh *m)
 {
     fbf_body_def def;
     fbf_body *b = NULL;
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, m), FBF_OK);
     def = test_sphere_def(m, mode);
+    test_paper_scheme(&def); /* this suite pins the paper's scheme; tests/test_steps.c the rest */
     ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
     ck_assert_int_eq(test_fix_z_at_least(b, m, 0.8 - 1e-9), FBF_OK);
     return b;
@@ -293,6 +294,7 @@ START_TEST(far_from_origin_same_as_at_origin)
         for (k = 0; k < 3 * m.vertex_count; k++) xyz[k] = m.positions[k] + offsets[t];
         far.positions = xyz;
         def = test_sphere_def(&far, FBF_MODE_LINEAR);
+        test_paper_scheme(&def);
         ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
         ck_assert_int_eq(test_fix_z_at_least(b, &far, offsets[t] + 0.8 - 1e-9), FBF_OK);
         gravity(b, -1.0);

@@ -1,5 +1,6 @@
-/* The paper's breast study (Eq. 9) on a generated dome: the residual of compressing and
- * releasing in n steps falls at least 5x per tenfold n, and n = 1 gives 1 % to 10 %. */
+/* The paper's breast study (Eq. 9) on a generated dome: with the paper's scheme the residual of
+ * compressing and releasing in n steps falls at least 5x per tenfold n, and n = 1 gives 1 % to
+ * 10 %; with fiberfluid's it falls at least 100x per tenfold n. */
 #include "breast_study.h"
 #include "suites.h"
 
@@ -18,10 +19,12 @@ START_TEST(dome_is_a_valid_breast_mesh)
 }
 END_TEST
 
+/* The paper's scheme: first order, as the paper prints (3 %, 0.3 %, 0.03 %). */
 START_TEST(eq9_residual_converges_first_order)
 {
-    const breast_params prm = breast_default_params();
+    breast_params prm = breast_default_params();
     double r1, r10, r100, largest;
+    prm.paper_scheme = 1;
     ck_assert_int_eq(breast_study(&prm, 1, &r1, NULL, NULL, &largest), FBF_OK);
     ck_assert_int_eq(breast_study(&prm, 10, &r10, NULL, NULL, NULL), FBF_OK);
     ck_assert_int_eq(breast_study(&prm, 100, &r100, NULL, NULL, NULL), FBF_OK);
@@ -33,12 +36,28 @@ START_TEST(eq9_residual_converges_first_order)
 }
 END_TEST
 
+/* fiberfluid's scheme (exact volume, midpoint steps): the loop closes at least to second order
+ * (measured: 2.9 %, 2.2e-3 %, 2.1e-6 %: the h^2 terms of the way there and back cancel). */
+START_TEST(eq9_residual_converges_second_order)
+{
+    const breast_params prm = breast_default_params();
+    double r1, r10, r100, largest;
+    ck_assert_int_eq(breast_study(&prm, 1, &r1, NULL, NULL, NULL), FBF_OK);
+    ck_assert_int_eq(breast_study(&prm, 10, &r10, NULL, NULL, &largest), FBF_OK);
+    ck_assert_int_eq(breast_study(&prm, 100, &r100, NULL, NULL, NULL), FBF_OK);
+    ck_assert_double_ge(r1 / r10, 100.0);
+    ck_assert_double_ge(r10 / r100, 100.0);
+    ck_assert_double_gt(largest, 0.005);
+}
+END_TEST
+
 Suite *breast_suite(void)
 {
     Suite *s = suite_create("breast");
     TCase *t = tcase_create("breast");
     tcase_add_test(t, dome_is_a_valid_breast_mesh);
     tcase_add_test(t, eq9_residual_converges_first_order);
+    tcase_add_test(t, eq9_residual_converges_second_order);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);
     return s;

@@ -16,18 +16,29 @@
 static const fbf_solver solvers[4] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK, FBF_SOLVER_SPARSE,
                                       FBF_SOLVER_SPARSE_LU};
 
-static fbf_body *make(const fbf_mesh *m, fbf_solver solver, fbf_mode mode, int recull)
+static fbf_body_def concave_def(const fbf_mesh *m, fbf_solver solver, fbf_mode mode, int recull)
 {
     fbf_body_def def = test_def_for_mesh(m);
-    fbf_body *b = NULL;
     def.young[0] = def.young[1] = def.young[2] = 3.0;
     def.surface_tension = 1.0;
     def.cull_concave = 1;
     def.solver = solver;
     def.mode = mode;
     def.recull_each_step = recull;
-    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    return def;
+}
+
+static fbf_body *create(const fbf_body_def *def)
+{
+    fbf_body *b = NULL;
+    ck_assert_int_eq(fbf_body_create(def, &b), FBF_OK);
     return b;
+}
+
+static fbf_body *make(const fbf_mesh *m, fbf_solver solver, fbf_mode mode, int recull)
+{
+    const fbf_body_def def = concave_def(m, solver, mode, recull);
+    return create(&def);
 }
 
 /* Hangs the body by its vertices with z above top - 0.1. */
@@ -89,9 +100,11 @@ START_TEST(torus_culled_all_solvers_agree)
 }
 END_TEST
 
+/* The paper's linearised volume row (Eq. 5) holds for the increment with culled fibers. */
 START_TEST(culled_volume_row_holds)
 {
-    const double g[3] = {0.0, -10.0, 0.0};
+    const double g[3] = {0.0, -1.0, 0.0}; /* at -10 in one linear increment a face inverts */
+    fbf_body_def def;
     char path[1024];
     fbf_mesh m;
     fbf_body *b;
@@ -101,7 +114,9 @@ START_TEST(culled_volume_row_holds)
                                        NULL, 0), FBF_OK);
     S = calloc(3 * (size_t)m.vertex_count, sizeof *S);
     u = calloc(3 * (size_t)m.vertex_count, sizeof *u);
-    b = make(&m, FBF_SOLVER_AUTO, FBF_MODE_LINEAR, 0);
+    def = concave_def(&m, FBF_SOLVER_AUTO, FBF_MODE_LINEAR, 0);
+    test_paper_scheme(&def);
+    b = create(&def);
     ck_assert_int_lt(fbf_body_fiber_count(b), m.vertex_count * (m.vertex_count - 1) / 2);
     for (i = 0; i < m.vertex_count; i++) ylo = fmin(ylo, m.positions[3 * i + 1]);
     for (i = 0; i < m.vertex_count; i++)

@@ -352,6 +352,8 @@ static fbf_body *fuzz_dome_body(fbf_mesh *m, fbf_solver solver)
     def.solver = solver;
     def.fiber_cutoff = 0.5;
     def.cull_concave = def.recull_each_step = 1;
+    test_paper_scheme(&def); /* the fuzzer's path: the paper's scheme, no displacement limit */
+    def.max_increment_displacement = INFINITY;
     def.fixed_stiffness = 2e-7;
     ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
     ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_ALL), FBF_OK);
@@ -363,6 +365,7 @@ static void failed_step_then_twin(fbf_solver solver, double tolerance)
 {
     fbf_mesh m;
     fbf_body *a, *b;
+    const double small[3] = {1e-10, 0, -1e-10}; /* Y_z = 2e-7 */
     double xa[3 * 26], xb[3 * 26], worst = 0.0, scale = 0.0;
     uint64_t before;
     int i;
@@ -370,12 +373,14 @@ static void failed_step_then_twin(fbf_solver solver, double tolerance)
     a = fuzz_dome_body(&m, solver);
     b = fuzz_dome_body(&m, solver);
     before = fbf_body_state_hash(a);
-    ck_assert_int_eq(fbf_body_step(a, 3), FBF_E_BAD_MESH);
-    ck_assert_msg(strstr(fbf_body_last_error(a), "vertex 24"), "%s", fbf_body_last_error(a));
+    ck_assert_int_eq(fbf_body_step(a, 3), FBF_E_DIVERGED); /* before 0.3.0: BAD_MESH, later */
+    ck_assert_msg(strstr(fbf_body_last_error(a), "inside out"), "%s", fbf_body_last_error(a));
     ck_assert_uint_eq(fbf_body_state_hash(a), before);
     ck_assert_int_eq(fbf_body_fix(a, 1, FBF_AXIS_ALL), FBF_OK);
     ck_assert_int_eq(fbf_body_fix(b, 1, FBF_AXIS_ALL), FBF_OK);
-    ck_assert_int_eq(fbf_body_step(a, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(a, 16, small), FBF_OK); /* a load it can carry */
+    ck_assert_int_eq(fbf_body_set_force(b, 16, small), FBF_OK);
+    ck_assert_msg(fbf_body_step(a, 1) == FBF_OK, "%s", fbf_body_last_error(a));
     ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
     fbf_body_get_positions(a, xa);
     fbf_body_get_positions(b, xb);
@@ -399,30 +404,40 @@ START_TEST(failed_step_leaves_no_trace)
 END_TEST
 
 /* ---------------------------------------------------------------------------------------------
- * Known limit, kept in view (issue 11 answers it with exact volume): linear mode cycled
- * 0 -> 10 g -> 0 does not come back to rest; the drift grows with the cycles (0.49 of the radius
- * after 10 cycles when measured), and every step says OK. When issue 11's volume and validity
- * checks land, this test must change to assert a drift below 1e-9 of the radius or a refusal.
+ * Linear mode cycled 0 -> 10 g -> 0 ten times. The paper's scheme drifted from rest (0.49 of the
+ * radius after 10 cycles, growing with the cycles, every step OK). The load path is reversible,
+ * so what is left is the stepping's error: with exact volume and midpoint steps (the defaults)
+ * it is below 1 % of the radius at 10 increments per half cycle and falls about 4x when the
+ * increments double (second order: the loop closes as the increments grow).
  */
-START_TEST(linear_cycles_drift_from_rest)
+static double drift_after_cycles(fbf_mesh *m, int increments)
 {
     const double g[3] = {0, 0, -10}, zero[3] = {0, 0, 0};
-    fbf_mesh m;
-    fbf_body *b;
     double x[3 * 162], drift = 0.0;
+    fbf_body *b = sphere_with_progress(m, NULL);
     int c, i;
-    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
-    b = sphere_with_progress(&m, NULL);
     for (c = 0; c < 10; c++) {
         ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
-        ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
+        ck_assert_int_eq(fbf_body_step(b, increments), FBF_OK);
         ck_assert_int_eq(fbf_body_set_acceleration(b, zero), FBF_OK);
-        ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
+        ck_assert_int_eq(fbf_body_step(b, increments), FBF_OK);
     }
     fbf_body_get_displacements(b, x);
-    for (i = 0; i < 3 * m.vertex_count; i++) drift = fmax(drift, fabs(x[i]));
-    ck_assert_msg(drift > 0.1 && drift < 2.0, "drift %g of the radius after 10 cycles", drift);
+    for (i = 0; i < 3 * m->vertex_count; i++) drift = fmax(drift, fabs(x[i]));
+    ck_assert_double_le(fabs(fbf_body_volume(b) / fbf_body_rest_volume(b) - 1.0), 1e-12);
     fbf_body_destroy(b);
+    return drift;
+}
+
+START_TEST(linear_cycles_come_back_to_rest)
+{
+    fbf_mesh m;
+    double d10, d20;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    d10 = drift_after_cycles(&m, 10);
+    d20 = drift_after_cycles(&m, 20);
+    ck_assert_msg(d10 < 0.01, "drift %g of the radius after 10 cycles", d10);
+    ck_assert_msg(d10 / d20 >= 3.2, "drift %g at 10 increments, %g at 20", d10, d20);
     fbf_mesh_free(&m);
 }
 END_TEST
@@ -441,7 +456,7 @@ Suite *hardening_suite(void)
     tcase_add_test(t, thread_count_changes_only_sparse);
     tcase_add_test(t, huge_face_index_is_quoted);
     tcase_add_test(t, failed_step_leaves_no_trace);
-    tcase_add_test(t, linear_cycles_drift_from_rest);
+    tcase_add_test(t, linear_cycles_come_back_to_rest);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);
     return s;

@@ -231,6 +231,7 @@ START_TEST(eliminate_fixes_exactly_and_moves_supports_exactly)
     for (s = 0; s < SOLVERS; s++) {
         def = test_def_for_mesh(&m);
         def.young[0] = def.young[1] = def.young[2] = 3.0;
+        def.surface_tension = 3.0; /* the paper's sphere: without it g = 10 turns it inside out */
         def.solver = solvers[s];
         def.bc = FBF_BC_ELIMINATE;
         ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
@@ -253,7 +254,7 @@ END_TEST
 
 START_TEST(real_mesh_all_solvers)
 {
-    const double g[3] = {0, 0, -10};
+    const double g[3] = {0, 0, -2}; /* at -10 the ball (gamma 1) turns inside out */
     static double ref[3 * 242], u[3 * 242];
     char path[1024];
     fbf_mesh m;

@@ -14,6 +14,7 @@ breast_params breast_default_params(void)
     p.surface_tension = 0.0;
     p.density = 1000.0;
     p.gravity = 10.0;
+    p.paper_scheme = 0;
     return p;
 }
 
@@ -29,6 +30,11 @@ static fbf_status make_body(const breast_params *prm, const fbf_mesh *m, fbf_bod
     def.young[0] = def.young[1] = def.young[2] = prm->young;
     def.surface_tension = prm->surface_tension;
     def.density = prm->density;
+    if (prm->paper_scheme) {
+        def.volume = FBF_VOLUME_PAPER;
+        def.stepping = FBF_STEPPING_EULER;
+        def.bc = FBF_BC_PENALTY;
+    }
     if ((st = fbf_body_create(&def, out)) != FBF_OK) return st;
     for (i = 0; i < m->vertex_count; i++) /* the chest wall: the flat base z = 0 */
         if (m->positions[3 * i + 2] == 0.0 && (st = fbf_body_fix(*out, i, FBF_AXIS_ALL)) != FBF_OK)

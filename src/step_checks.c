@@ -1,0 +1,96 @@
+/* Inverted triangles and runaway vertices after an increment (step_checks.h). */
+#include "step_checks.h"
+
+#include "common.h"
+
+#include <math.h>
+
+/* The face other than k whose edge runs b -> a (the partner of edge a -> b of k), or -1. */
+static int partner(const fbf_paper *p, int k, int a, int b)
+{
+    int kk;
+    for (kk = 1; kk <= p->NFacesSharingVertex[a]; kk++) {
+        const int f = p->Shared[a][kk];
+        int e;
+        if (f == k) continue;
+        for (e = 1; e <= 3; e++)
+            if (p->V[e][f] == b && p->V[e % 3 + 1][f] == a) return f - 1;
+    }
+    return -1;
+}
+
+fbf_status fbf__face_neighbours(const fbf_paper *p, const fbf_allocator *a, int **out)
+{
+    int *n = fbf__calloc(a, 3 * (size_t)p->NFaces, sizeof *n);
+    int k, e;
+    *out = n;
+    if (!n) return FBF_E_NOMEM;
+    for (k = 1; k <= p->NFaces; k++)
+        for (e = 0; e < 3; e++) {
+            n[3 * (k - 1) + e] = partner(p, k, p->V[e + 1][k], p->V[(e + 1) % 3 + 1][k]);
+            if (n[3 * (k - 1) + e] < 0) return FBF_E_BAD_MESH;
+        }
+    return FBF_OK;
+}
+
+static void area_vector(double *const A[3], int k, double out[3])
+{
+    out[0] = A[0][k];
+    out[1] = A[1][k];
+    out[2] = A[2][k];
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Face k (1-based) points against each of its three edge neighbours (0-based in nbr): a fold,
+ * the face lies flipped over onto its neighbours. (One neighbour at more than 90 degrees is a
+ * kink, which a membrane clamped at a fixed cap can have.) */
+static int against_all_neighbours(double *const A[3], const int *nbr, int k)
+{
+    double own[3];
+    int e;
+    area_vector(A, k, own);
+    for (e = 0; e < 3; e++) {
+        double n[3];
+        area_vector(A, nbr[3 * (k - 1) + e] + 1, n);
+        if (dot3(own, n) > 0.0) return 0;
+    }
+    return 1;
+}
+
+int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3])
+{
+    double *const now[3] = {p->PerpendicularFaceX, p->PerpendicularFaceY,
+                            p->PerpendicularFaceZ};
+    int k;
+    for (k = 1; k <= p->NFaces; k++) {
+        double a[3], b[3];
+        area_vector(now, k, a);
+        area_vector(start, k, b);
+        if (!(dot3(a, b) > 0.0)) return k; /* turned over within the increment */
+        if (against_all_neighbours(now, neighbours, k) &&
+            !against_all_neighbours(start, neighbours, k))
+            return k; /* folded onto its neighbours */
+    }
+    return 0;
+}
+
+int fbf__furthest_moved(const fbf_paper *p, double *const start[3], double *moved)
+{
+    const double *s[3] = {p->X, p->Y, p->Z};
+    double worst = -1.0;
+    int i, d, at = 1;
+    for (i = 1; i <= p->NVertex; i++) {
+        double r2 = 0.0;
+        for (d = 0; d < 3; d++) r2 += (s[d][i] - start[d][i]) * (s[d][i] - start[d][i]);
+        if (!(r2 <= worst)) {
+            worst = r2;
+            at = i;
+        }
+    }
+    *moved = sqrt(worst);
+    return at;
+}

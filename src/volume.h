@@ -1,0 +1,24 @@
+/* Exact incompressibility (issue 11): Newton on the true enclosed volume after an increment. */
+#ifndef FBF_VOLUME_H
+#define FBF_VOLUME_H
+
+#include "body.h"
+
+/* The volume is kept to |V - V_target| <= FBF__VOLUME_TOLERANCE V_target, or to what the
+ * rounding of the coordinates allows when that is more (a body far from the origin). */
+#define FBF__VOLUME_TOLERANCE 1e-12
+/* Newton iterations before the volume is declared lost (2 or 3 are the rule, quadratic). */
+#define FBF__VOLUME_MAX_ITERATIONS 30
+
+/* The enclosed volume of the body's current shape (fbf_body_volume's). */
+double fbf__body_volume(const fbf_body *b);
+
+/* Newton on V(s + c w) = goal along w = K^-1 S, the displacement a unit pressure increment
+ * causes (b->sys.Z, of the factor in use): each iteration c = -(V - goal) / (g . w) with
+ * g_i = 1/3 sum_{k at i} A_k the exact dV/ds_i, then s += c w and P += c. Adds its iterations to
+ * *iterations. FBF_E_DIVERGED, with a message, when a pressure increase no longer increases the
+ * volume or FBF__VOLUME_MAX_ITERATIONS do not reach the tolerance. p's geometry is stale after
+ * it (the caller recomputes it). */
+fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations);
+
+#endif
