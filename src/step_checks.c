@@ -45,20 +45,21 @@ static double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* Face k (1-based) points against each of its three edge neighbours (0-based in nbr): a fold,
- * the face lies flipped over onto its neighbours. (One neighbour at more than 90 degrees is a
- * kink, which a membrane clamped at a fixed cap can have.) */
-static int against_all_neighbours(double *const A[3], const int *nbr, int k)
+/* A_k . sum over the edge neighbours j of A_j / |A_j| (1-based k, 0-based neighbours) > 0: the
+ * face points with its neighbours on the whole. <= 0 is a fold: the face lies flipped over
+ * toward its neighbours (a kink against one neighbour, as at a clamped edge, is not). */
+static int with_neighbours(double *const A[3], const int *nbr, int k)
 {
-    double own[3];
-    int e;
+    double own[3], sum[3] = {0.0, 0.0, 0.0};
+    int e, d;
     area_vector(A, k, own);
     for (e = 0; e < 3; e++) {
-        double n[3];
+        double n[3], len;
         area_vector(A, nbr[3 * (k - 1) + e] + 1, n);
-        if (dot3(own, n) > 0.0) return 0;
+        len = sqrt(dot3(n, n));
+        for (d = 0; d < 3; d++) sum[d] += n[d] / len; /* faces have area: checked before */
     }
-    return 1;
+    return dot3(own, sum) > 0.0;
 }
 
 int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3])
@@ -71,9 +72,8 @@ int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *
         area_vector(now, k, a);
         area_vector(start, k, b);
         if (!(dot3(a, b) > 0.0)) return k; /* turned over within the increment */
-        if (against_all_neighbours(now, neighbours, k) &&
-            !against_all_neighbours(start, neighbours, k))
-            return k; /* folded onto its neighbours */
+        if (!with_neighbours(now, neighbours, k) && with_neighbours(start, neighbours, k))
+            return k; /* folded against its neighbours */
     }
     return 0;
 }

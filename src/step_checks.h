@@ -13,8 +13,8 @@ fbf_status fbf__face_neighbours(const fbf_paper *p, const fbf_allocator *a, int 
 /* The first face (1-based) that the increment inverted, or 0. start[d][k] are the face area
  * vectors at the start of the increment, p's PerpendicularFace* those now. A face is inverted
  * when its normal turned by more than 90 degrees within the increment, or when it now points
- * against each of its three edge neighbours and did not at the start (a fold: the face lies
- * flipped over onto its neighbours; a shape that already had such a face keeps it). */
+ * against the sum of its three edge neighbours' unit normals and did not at the start (a fold;
+ * a shape that already had such a face may keep it). */
 int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3]);
 
 /* The vertex (1-based) that moved furthest from start[d][i] to p's positions, and the
