@@ -8,6 +8,7 @@
  * default thread count, and how far the two answers are apart. The "solvers" section
  * (bench_solvers.c) runs the library's solvers on icospheres and real meshes against OpenBLAS on
  * the identical dense system and prints its own table, the culling table (bench_cull.c) follows,
+ * then the step table (bench_steps.c: the cost of an increment by volume and stepping scheme),
  * then the targets (bench_targets.c), PASS or FAIL. --json writes them all. This file is the
  * driver: the options, the order of the sections and the JSON file.
  */
@@ -18,11 +19,12 @@
 #include <string.h>
 
 /* Everything the run measured: the kernel table ("rows"), the solver table ("solvers"), the
- * culling table and the targets. */
+ * culling table, the step table and the targets. */
 typedef struct bench_results {
     bench_table kernels;
     solver_table solvers;
     cull_table culling;
+    step_table steps;
     bench_target targets[MAX_TARGETS];
     int target_count;
 } bench_results;
@@ -41,6 +43,8 @@ static int results_write_json(const bench_results *res, const machine_info *m,
     fprintf(f, ",\n");
     cull_table_json(&res->culling, f);
     fprintf(f, ",\n");
+    step_table_json(&res->steps, f);
+    fprintf(f, ",\n");
     targets_json(res->targets, res->target_count, f);
     fprintf(f, "\n}\n");
     return fclose(f) == 0 ? 0 : -1;
@@ -53,7 +57,7 @@ static void usage(FILE *out)
 {
     fprintf(out, "usage: fbf-bench [--quick] [--repeats N] [--json FILE]\n"
                  "  --quick      only the small sizes: n = 487 and 642 kernels, icosphere-162 and\n"
-                 "               ball.obj solvers (CI)\n"
+                 "               ball.obj solvers, icosphere-642 steps (CI)\n"
                  "  --repeats N  timed runs per measurement, median reported (default 5; the\n"
                  "               solvers use at most 3 above N = 1200 and 1 above N = 3000)\n"
                  "  --json FILE  also write the tables and targets as JSON\n"
@@ -99,13 +103,16 @@ int main(int argc, char **argv)
 
     /* The solvers first: their children then inherit a parent that has not run OpenBLAS yet. */
     rc |= bench_solvers(&res.solvers, &o);
+    rc |= bench_steps(&res.steps, &o); /* in this process, before OpenBLAS has threads here */
     rc |= bench_kernels(&res.kernels, &o);
     rc |= bench_cull(&res.culling, &o);
     table_print(&res.kernels, &o, stdout);
     solver_table_print(&res.solvers, stdout);
     cull_table_print(&res.culling, stdout);
+    step_table_print(&res.steps, stdout);
     res.target_count = targets_evaluate(&res.kernels, &res.solvers, &o, res.targets);
     res.target_count = cull_targets(&res.culling, res.targets, res.target_count);
+    res.target_count = step_targets(&res.steps, &o, res.targets, res.target_count);
     targets_print(res.targets, res.target_count, stdout);
     if (json && results_write_json(&res, &m, &o, json) != 0) {
         fprintf(stderr, "fbf-bench: cannot write %s\n", json);

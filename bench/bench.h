@@ -4,6 +4,7 @@
  *   bench_kernels.c  the kernel sections "lu" and "cholesky" against LAPACK
  *   bench_solvers.c  the solver table: the library's solvers and OpenBLAS on whole cases
  *   bench_cull.c     the culling table
+ *   bench_steps.c    the step table: one increment by volume and stepping scheme (issue 11)
  *   bench_targets.c  the targets, PASS or FAIL */
 #ifndef FBF_BENCH_H
 #define FBF_BENCH_H
@@ -167,6 +168,50 @@ void cull_table_json(const cull_table *t, FILE *f);
 int cull_targets(const cull_table *t, struct bench_target *out, int count);
 
 /* ---------------------------------------------------------------------------------------------
+ * The step table (bench_steps.c): seconds per increment of fbf_body_step by volume and stepping
+ * scheme, on icospheres in linear and nonlinear mode.
+ */
+typedef enum step_scheme {
+    STEP_PLAIN,    /* FBF_VOLUME_PAPER + FBF_STEPPING_EULER: the paper's increment */
+    STEP_EXACT,    /* FBF_VOLUME_EXACT + FBF_STEPPING_EULER */
+    STEP_MIDPOINT, /* FBF_VOLUME_PAPER + FBF_STEPPING_MIDPOINT */
+    STEP_DEFAULT,  /* FBF_VOLUME_EXACT + FBF_STEPPING_MIDPOINT: the library's defaults */
+    STEP_SCHEMES
+} step_scheme;
+
+typedef struct step_row {
+    char mesh[24];
+    int N;
+    fbf_mode mode;
+    step_scheme scheme;
+    int increments;           /* K of each timed fbf_body_step */
+    int runs;                 /* timed steps behind the best */
+    double per_increment;     /* seconds, best of step / K; < 0: not measured (note says why) */
+    double ratio;             /* per_increment / the plain scheme's on the same mesh and mode */
+    double volume_iterations; /* fbf_step_stats per increment */
+    double refactorizations;  /* fbf_step_stats per increment */
+    double volume_error;      /* fbf_step_stats.volume_error after the step */
+    char note[160];
+} step_row;
+
+enum { MAX_STEP_ROWS = 16 };
+
+typedef struct step_table {
+    step_row rows[MAX_STEP_ROWS];
+    int count;
+} step_table;
+
+/* Runs every mesh, mode and scheme; returns nonzero when a step failed. */
+int bench_steps(step_table *t, const bench_options *o);
+const char *step_scheme_name(step_scheme s); /* "plain", "exact", "midpoint", "default"; "?" */
+void step_table_print(const step_table *t, FILE *out);
+void step_table_json(const step_table *t, FILE *f);
+/* Appends targets f1 and f2 (exact volume <= 1.5x the plain increment in linear mode, N = 642
+ * and 2562); new count. */
+int step_targets(const step_table *t, const bench_options *o, struct bench_target *out,
+                 int count);
+
+/* ---------------------------------------------------------------------------------------------
  * Targets (bench_targets.c): PASS / FAIL lines from both tables.
  */
 typedef struct bench_target {
@@ -177,7 +222,7 @@ typedef struct bench_target {
     double limit;
 } bench_target;
 
-enum { MAX_TARGETS = 8 };
+enum { MAX_TARGETS = 12 };
 
 /* Fills out[0..] from both tables; returns the count. */
 int targets_evaluate(const bench_table *kernels, const solver_table *solvers,

@@ -288,6 +288,11 @@ static fbf_status body_make(const bench_case *c, fbf_solver solver, const fbf_al
     def.mode = FBF_MODE_LINEAR;
     def.solver = solver;
     def.allocator = a;
+    /* The paper's scheme: one solve per increment with the paper's penalty, the system the
+     * OpenBLAS rows solve (the cost of exact volume and midpoint steps: bench_steps.c). */
+    def.volume = FBF_VOLUME_PAPER;
+    def.stepping = FBF_STEPPING_EULER;
+    def.bc = FBF_BC_PENALTY;
     st = fbf_body_create_ex(&def, out, err, size);
     for (i = 0; st == FBF_OK && i < c->mesh.vertex_count; i++)
         if (c->fixed[i]) st = fbf_body_fix(*out, i, FBF_AXIS_ALL);

@@ -362,7 +362,8 @@ typedef struct fbf_step_stats {
                               tolerance); 0 when none was computed (Euler, no tolerance) */
     double volume_error;   /* (V - V_target) / V_target after the step */
 } fbf_step_stats;
-/* Writes min(size, sizeof the library's fbf_step_stats) bytes to out (as the timings). */
+/* Writes min(size, sizeof the library's fbf_step_stats) bytes of the stats to out and zeroes the
+ * rest of a larger size (fields a newer header has and this library lacks), as the timings. */
 FBF_API fbf_status fbf_body_get_stats_sized(const fbf_body *body, fbf_step_stats *out,
                                             size_t size);
 FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *out)

@@ -259,6 +259,9 @@ static fbf_status check_finite_state(fbf_body *b)
 
 static const char *remedy(const fbf_body *b)
 {
+    if (b->tolerance > 0.0) /* the adaptive step halves before it reports */
+        return "halving the increment down to 1/max_increments of the step did not avoid it: "
+               "the load is more than this body can carry";
     return b->mode == FBF_MODE_LINEAR
                ? "take more increments, set a tolerance, or use FBF_MODE_NONLINEAR (linear mode "
                  "keeps the rest shape's stiffness)"
