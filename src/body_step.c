@@ -76,12 +76,23 @@ static void gap(double *restrict out, const double *restrict target,
     for (i = 0; i < n; i++) out[i] = f * (target[3 * i] - applied[3 * i]);
 }
 
-/* applied[k] += f (target[k] - applied[k]) for k < n. */
+/* applied[k] += f (target[k] - applied[k]) for k < n; f = 1 (the last increment) lands on the
+ * target exactly, which the sum does only to a unit in the last place of the larger. */
 static void move_toward(double *restrict applied, const double *restrict target, double f,
                         size_t n)
 {
     size_t k;
+    if (f == 1.0) {
+        memcpy(applied, target, n * sizeof *applied);
+        return;
+    }
     for (k = 0; k < n; k++) applied[k] += f * (target[k] - applied[k]);
+}
+
+/* What a load reaches at the end of an increment of fraction f (exactly the target at f = 1). */
+static double toward(double applied, double target, double f)
+{
+    return f == 1.0 ? target : applied + f * (target - applied);
 }
 
 static void increment_rhs(fbf_body *b, double f, double accel_new[3])
@@ -94,8 +105,7 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
         gap(force[d] + 1, b->target_force + d, b->applied_force + d, f, N);
     p->gd = 0.0;
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
-    for (d = 0; d < 3; d++)
-        accel_new[d] = b->applied_accel[d] + f * (b->target_accel[d] - b->applied_accel[d]);
+    for (d = 0; d < 3; d++) accel_new[d] = toward(b->applied_accel[d], b->target_accel[d], f);
     fbf__add_pressure_load(p, accel_new, b->applied_accel, b->density, p->B);
 }
 
@@ -302,9 +312,8 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     fbf_status st;
     double t0;
     int d;
-    for (d = 0; d < 3; d++)
-        inc->accel[d] = b->applied_accel[d] + inc->f * (b->target_accel[d] - b->applied_accel[d]);
-    inc->volume = b->applied_volume + inc->f * (b->target_volume - b->applied_volume);
+    for (d = 0; d < 3; d++) inc->accel[d] = toward(b->applied_accel[d], b->target_accel[d], inc->f);
+    inc->volume = toward(b->applied_volume, b->target_volume, inc->f);
     if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
         return st; /* folds drop fibers; the state is untouched */
     remember_start(b, inc);

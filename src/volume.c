@@ -27,24 +27,27 @@ double fbf__body_volume(const fbf_body *b)
 
 /* dV/dc of V(s + c w) at c = 0: sum_i g_i . w_i with g_i = 1/3 sum_{k at i} A_k (the gradient of
  * the divergence-theorem volume of a closed surface), summed face by face:
- * sum_k A_k . (w_a + w_b + w_c) / 3. */
-static double volume_slope(const fbf_paper *p, double *const w[3])
+ * sum_k A_k . (w_a + w_b + w_c) / 3. *area gets sum_k |A_k| of the same shape. */
+static double volume_slope(const fbf_paper *p, double *const w[3], double *area)
 {
     const double *s[3] = {p->X, p->Y, p->Z};
-    double slope = 0.0;
+    double slope = 0.0, total = 0.0;
     int k, d;
     for (k = 1; k <= p->NFaces; k++) {
         const int a = p->V[1][k], bb = p->V[2][k], c = p->V[3][k];
-        double e1[3], e2[3], wsum[3];
+        double e1[3], e2[3], wsum[3], A[3];
         for (d = 0; d < 3; d++) {
             e1[d] = s[d][bb] - s[d][a];
             e2[d] = s[d][c] - s[d][a];
             wsum[d] = w[d][a] + w[d][bb] + w[d][c];
         }
-        slope += ((e1[1] * e2[2] - e1[2] * e2[1]) * wsum[0] +
-                  (e1[2] * e2[0] - e1[0] * e2[2]) * wsum[1] +
-                  (e1[0] * e2[1] - e1[1] * e2[0]) * wsum[2]) / 6.0; /* A_k = e1 x e2 / 2 */
+        A[0] = e1[1] * e2[2] - e1[2] * e2[1]; /* 2 A_k = e1 x e2 */
+        A[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        A[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        slope += (A[0] * wsum[0] + A[1] * wsum[1] + A[2] * wsum[2]) / 6.0;
+        total += 0.5 * sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2]);
     }
+    *area = total;
     return slope;
 }
 
@@ -58,32 +61,32 @@ static void move_along(fbf_body *b, double *const w[3], double c)
 }
 
 /* The volume that the rounding of the coordinates alone can change: a few units in the last
- * place of the largest coordinate times the surface area. Far from the origin (world
- * coordinates of 10^6 for a body of size 1) it is above 1e-12 V, and no shape with those
- * coordinates is closer. */
-static double rounding_volume(const fbf_body *b)
+ * place of the largest coordinate times the surface area (of the shape now: a large shrink
+ * changes it). Far from the origin (world coordinates of 10^6 for a body of size 1) it is above
+ * 1e-12 V, and no shape with those coordinates is closer. */
+static double rounding_volume(const fbf_body *b, double area)
 {
     const double *s[3] = {b->p.X, b->p.Y, b->p.Z};
     double largest = 0.0;
     int i, d;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= b->N; i++) largest = fmax(largest, fabs(s[d][i]));
-    return 4.0 * DBL_EPSILON * largest * b->p.AreaFacesTotal;
+    return 4.0 * DBL_EPSILON * largest * area;
 }
 
 fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations)
 {
     double *const w[3] = {b->sys.Z[0], b->sys.Z[1], b->sys.Z[2]};
-    const double allowed = fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b));
     double error = 0.0;
     int it;
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
         const double V = fbf__body_volume(b);
-        double slope;
+        double area;
+        const double slope = volume_slope(&b->p, w, &area);
         error = (V - goal) / goal;
-        if (fabs(V - goal) <= allowed) return FBF_OK;
+        if (fabs(V - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
+            return FBF_OK;
         if (it == FBF__VOLUME_MAX_ITERATIONS || !fbf__is_finite(V)) break;
-        slope = volume_slope(&b->p, w);
         if (!(slope > 0.0))
             return fbf__body_fail(b, FBF_E_DIVERGED, "the volume is lost: at V/V_target = %.6g "
                                   "a pressure increase no longer increases it (the shape "

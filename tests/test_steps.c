@@ -738,6 +738,38 @@ END_TEST
 
 /* Pins item 2's edges: fbf_body_reset returns the target to the rest volume (a step after it
  * stays at rest), and NULL is refused (NaN for the rest volume). */
+/* Pins the fuzzer's finding (tests/fuzz/corpus/api/crash-volume-*.bin): a target far below the
+ * volume is reached to 1e-12 of itself, not of the volume before, and volume_error says so (the
+ * last increment aimed at applied + 1 (target - applied), and the Newton's rounding floor used
+ * the area before the shrink). */
+START_TEST(set_volume_far_below)
+{
+    static const double factors[3] = {1e-6, 0x1p-40 / (4.0 / 3.0), 1e-3};
+    fbf_mesh m;
+    int k;
+    ck_assert_int_eq(fbf_mesh_octahedron(1.0, NULL, &m), FBF_OK);
+    for (k = 0; k < 3; k++) {
+        fbf_body_def def = test_def_for_mesh(&m);
+        fbf_body *b = create(&def);
+        double t;
+        fbf_step_stats st;
+        ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_ALL), FBF_OK);
+        t = factors[k] * fbf_body_rest_volume(b);
+        ck_assert_int_eq(fbf_body_set_volume(b, t), FBF_OK);
+        if (fbf_body_step(b, 1) == FBF_OK) {
+            ck_assert_int_eq(fbf_body_get_stats(b, &st), FBF_OK);
+            ck_assert_double_le(fabs(fbf_body_volume(b) - t), 2e-12 * t);
+            ck_assert_double_eq_tol(st.volume_error, (fbf_body_volume(b) - t) / t, 1e-15);
+        } else {
+            ck_assert_int_eq(fbf_body_get_stats(b, &st), FBF_OK);
+            ck_assert_msg(isfinite(st.volume_error), "volume_error %g", st.volume_error);
+        }
+        fbf_body_destroy(b);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(set_volume_reset_and_null)
 {
     fbf_mesh m;
@@ -1119,6 +1151,7 @@ Suite *steps_suite(void)
     tcase_add_test(diverged, held_loads_succeed_with_a_tolerance);
     tcase_add_test(api, set_volume_reaches_target_and_back);
     tcase_add_test(api, set_volume_reset_and_null);
+    tcase_add_test(api, set_volume_far_below);
     tcase_add_test(api, displacements_do_not_depend_on_units);
     tcase_add_test(api, absolute_penalty_depends_on_units);
     tcase_add_test(api, stats_linear_euler);

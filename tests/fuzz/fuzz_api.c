@@ -11,7 +11,13 @@
  *  - a call that meets the injected allocation failure fails with FBF_E_NOMEM (or succeeds);
  *  - a step with an axis that no vertex holds fails with FBF_E_SINGULAR, a reset gives the rest
  *    shape and P = 0, the read-outs agree (positions_f is the float of positions) and nothing
- *    leaks (every block of A's allocator is freed by fbf_body_destroy).
+ *    leaks (every block of A's allocator is freed by fbf_body_destroy);
+ *  - after a step, fbf_body_get_stats succeeds (and agrees with the sized calls); after a
+ *    successful one it counts increments >= 1 and rejected >= 0, its volume_error is finite and
+ *    agrees with the volume, and A's and B's stats agree; under FBF_VOLUME_EXACT the volume is
+ *    the target (the last fbf_body_set_volume that succeeded, or the rest volume) to 1e-9, or to
+ *    what the rounding of the coordinates allows; only fbf_body_step changes the stats;
+ *  - fbf_body_rest_volume is the volume at create and never changes.
  *
  * The decoding of the bytes (a reader past the end gives zeros) is described in README.md. */
 #include "fuzz_common.h"
@@ -245,13 +251,14 @@ typedef enum call_kind {
     CALL_RESET,
     CALL_NULL_ACCELERATION,
     CALL_NULL_FORCE,
-    CALL_NULL_DISPLACEMENT
+    CALL_NULL_DISPLACEMENT,
+    CALL_VOLUME
 } call_kind;
 
 static const char *const call_names[] = {"fix", "set_acceleration", "set_force",
                                          "set_displacement", "step", "reset",
                                          "set_acceleration(NULL)", "set_force(NULL)",
-                                         "set_displacement(NULL)"};
+                                         "set_displacement(NULL)", "set_volume"};
 
 typedef struct call {
     call_kind kind;
@@ -273,6 +280,7 @@ static fbf_status apply(fbf_body *b, const call *c)
     case CALL_NULL_ACCELERATION: return fbf_body_set_acceleration(b, NULL);
     case CALL_NULL_FORCE: return fbf_body_set_force(b, c->vertex, NULL);
     case CALL_NULL_DISPLACEMENT: return fbf_body_set_displacement(b, c->vertex, NULL);
+    case CALL_VOLUME: return fbf_body_set_volume(b, c->v[0]);
     }
     return FBF_E_INVALID_ARGUMENT;
 }
@@ -283,13 +291,15 @@ typedef struct progress_state {
     long calls, cancel_at;
     int hit;
     int last_done, total; /* of the step under way: total = its increments */
+    int adaptive;         /* tolerance > 0: total is the step's estimate, not its increments */
 } progress_state;
 
 static int progress(int done, int total, void *user)
 {
     progress_state *p = user;
-    FUZZ_CHECK(total == p->total, "progress(%d, %d) during a step of %d increments", done, total,
-               p->total);
+    if (!p->adaptive)
+        FUZZ_CHECK(total == p->total, "progress(%d, %d) during a step of %d increments", done,
+                   total, p->total);
     FUZZ_CHECK(done == p->last_done + 1 && done <= total, "progress(%d, %d) after progress(%d)",
                done, total, p->last_done);
     p->last_done = done;
@@ -312,6 +322,14 @@ typedef struct world {
     int sparse_lu;                /* the def asked for FBF_SOLVER_SPARSE_LU */
     int pivots_may_differ;        /* a step of A failed with SPARSE_LU (see run()) */
     int twin_lost;                /* since then a call failed on B only: B is left alone */
+    int volume_exact;             /* the def's volume (or the default) is FBF_VOLUME_EXACT */
+    int adaptive;                 /* the def's tolerance (or the default) is > 0 */
+    int linear;                   /* the def's mode is FBF_MODE_LINEAR */
+    double rest_volume;           /* fbf_body_rest_volume at create */
+    double target_volume;         /* the rest volume, or the last set_volume that succeeded */
+    double applied_volume;        /* the volume the last successful step reached for (to
+                                     rounding), or the rest volume after create and reset */
+    fbf_step_stats stats;         /* A's stats after its last step (only a step changes them) */
 } world;
 
 static int axis_unheld(const world *w)
@@ -343,12 +361,121 @@ static void trace_call(const world *w, const call *c, fbf_status st)
         fprintf(stderr, "(%d, %g, %g, %g)", c->vertex, c->v[0], c->v[1], c->v[2]);
         break;
     case CALL_STEP: fprintf(stderr, "(%d)", c->increments); break;
+    case CALL_VOLUME: fprintf(stderr, "(%.17g)", c->v[0]); break;
     case CALL_NULL_FORCE:
     case CALL_NULL_DISPLACEMENT: fprintf(stderr, " vertex %d", c->vertex); break;
     default: break;
     }
     fprintf(stderr, " -> %s%s%s\n", fbf_status_string(st), st ? ": " : "",
             st ? fbf_body_last_error(w->a) : "");
+}
+
+/* fbf_body_get_stats of b, checked against the sized calls (a larger size zeroes the tail, a
+ * smaller one writes no more than it, 0 and NULL are refused). */
+static void stats_of(const fbf_body *b, fbf_step_stats *out)
+{
+    static unsigned char big[sizeof(fbf_step_stats) + 16], small[sizeof(fbf_step_stats)];
+    size_t k;
+    FUZZ_CHECK(fbf_body_get_stats(b, out) == FBF_OK, "get_stats failed");
+    memset(big, 0xA5, sizeof big);
+    FUZZ_CHECK(fbf_body_get_stats_sized(b, (fbf_step_stats *)(void *)big, sizeof big) == FBF_OK,
+               "get_stats_sized(%lu) failed", (unsigned long)sizeof big);
+    FUZZ_CHECK(memcmp(big, out, sizeof *out) == 0, "get_stats_sized(larger) differs");
+    FUZZ_CHECK(fuzz_all_zero(big + sizeof *out, sizeof big - sizeof *out),
+               "get_stats_sized(larger) left the tail non-zero");
+    memset(small, 0xA5, sizeof small);
+    FUZZ_CHECK(fbf_body_get_stats_sized(b, (fbf_step_stats *)(void *)small, sizeof(int)) ==
+                   FBF_OK, "get_stats_sized(sizeof(int)) failed");
+    FUZZ_CHECK(memcmp(small, out, sizeof(int)) == 0, "get_stats_sized(sizeof(int)) differs");
+    for (k = sizeof(int); k < sizeof small; k++)
+        FUZZ_CHECK(small[k] == 0xA5, "get_stats_sized(sizeof(int)) wrote byte %lu",
+                   (unsigned long)k);
+    FUZZ_CHECK(fbf_body_get_stats_sized(b, (fbf_step_stats *)(void *)small, 0) != FBF_OK,
+               "get_stats_sized(0) succeeded");
+    FUZZ_CHECK(fbf_body_get_stats_sized(b, NULL, sizeof *out) != FBF_OK,
+               "get_stats_sized(NULL) succeeded");
+    FUZZ_CHECK(fbf_body_get_stats(NULL, out) != FBF_OK, "get_stats(NULL body) succeeded");
+    FUZZ_CHECK(fbf_body_get_stats(b, out) == FBF_OK, "get_stats failed");
+}
+
+static int same_stats(const fbf_step_stats *a, const fbf_step_stats *b)
+{
+    return a->increments == b->increments && a->rejected == b->rejected &&
+           a->volume_iterations == b->volume_iterations &&
+           a->refactorizations == b->refactorizations &&
+           fuzz_same_bits(&a->max_error, &b->max_error, sizeof a->max_error) &&
+           fuzz_same_bits(&a->volume_error, &b->volume_error, sizeof a->volume_error);
+}
+
+static void trace_stats(const char *who, const fbf_step_stats *s)
+{
+    fprintf(stderr, "     %s stats: %d increments, %d rejected, %d volume iterations, %d "
+            "refactorizations, max_error %g, volume_error %g\n", who, s->increments, s->rejected,
+            s->volume_iterations, s->refactorizations, s->max_error, s->volume_error);
+}
+
+static double surface_area(const snapshot *s, int n) /* sum |S_i| = sum |A_k| (Eq. 2) */
+{
+    double area = 0.0;
+    int i;
+    for (i = 0; i < n; i++)
+        area += sqrt(s->area[3 * i] * s->area[3 * i] + s->area[3 * i + 1] * s->area[3 * i + 1] +
+                     s->area[3 * i + 2] * s->area[3 * i + 2]);
+    return area;
+}
+
+/* After a step of A that returned st (after: A's state after it): its stats,
+ * and the volume it reached: under FBF_VOLUME_EXACT |V - target| <= max(2e-12 target, 256 eps
+ * largest coordinate area after), and volume_error = (V - target) / target to rounding. (The
+ * fuzzer found the last increment aiming at applied + 1 * (target - applied), the target only to
+ * an ulp of the larger, and the Newton's rounding floor taken with the area of the increment's
+ * start: corpus/api/crash-volume-*.bin.) */
+static void check_step(world *w, const call *c, fbf_status st, const snapshot *after)
+{
+    fbf_step_stats s;
+    double V, largest = 0.0, area, bound, expected, t = w->target_volume;
+    int i;
+    stats_of(w->a, &s);
+    if (tracing()) trace_stats("A", &s);
+    FUZZ_CHECK(s.increments >= 0 && s.rejected >= 0 && s.volume_iterations >= 0 &&
+                   s.refactorizations >= 0, "negative stats: %d %d %d %d", s.increments,
+               s.rejected, s.volume_iterations, s.refactorizations);
+    FUZZ_CHECK(s.max_error >= 0.0, "stats.max_error = %g", s.max_error);
+    FUZZ_CHECK(isfinite(s.volume_error), "after a step (%s) stats.volume_error = %g",
+                   fbf_status_string(st), s.volume_error);
+    w->stats = s;
+    if (w->adaptive && c->increments >= 1 && c->increments <= w->max_increments &&
+        s.increments + s.rejected > c->increments) /* charge the attempts it took */
+        w->increments_left -= s.increments + s.rejected - c->increments;
+    if (st != FBF_OK) return;
+    FUZZ_CHECK(s.increments >= 1, "a successful step counted %d increments", s.increments);
+    FUZZ_CHECK(isfinite(s.max_error), "a successful step: stats.max_error = %g", s.max_error);
+    if (w->adaptive) {
+        FUZZ_CHECK(s.increments >= c->increments, "an adaptive step(%d) took %d increments",
+                   c->increments, s.increments);
+        FUZZ_CHECK(s.increments + s.rejected <= w->max_increments, "an adaptive step took %d + "
+                   "%d attempts, max_increments %d", s.increments, s.rejected, w->max_increments);
+    } else {
+        FUZZ_CHECK(s.increments == c->increments && s.rejected == 0, "step(%d) without a "
+                   "tolerance: %d increments, %d rejected", c->increments, s.increments,
+                   s.rejected);
+    }
+    if (w->linear) FUZZ_CHECK(s.refactorizations <= 1, "linear mode: %d refactorizations",
+                              s.refactorizations);
+    V = after->volume;
+    w->applied_volume = t;
+    if (w->volume_exact) {
+        for (i = 0; i < 3 * w->n; i++) largest = fmax(largest, fabs(after->pos[i]));
+        area = surface_area(after, w->n);
+        bound = fmax(2e-12 * t, 256.0 * DBL_EPSILON * largest * area);
+        FUZZ_CHECK(fabs(V - t) <= bound, "FBF_VOLUME_EXACT: after step(%d) the volume is %.17g, "
+                   "the target %.17g (relative %.3g, allowed %.3g; largest coordinate %g, area "
+                   "%g)", c->increments, V, t, (V - t) / t, bound / t, largest, area);
+    }
+    expected = (V - t) / t;
+    FUZZ_CHECK(fabs(s.volume_error - expected) <= 4.0 * DBL_EPSILON *
+                   (1.0 + fabs(V / t)), "stats.volume_error %.17g, (V - target)/target %.17g "
+               "(V %.17g, target %.17g)", s.volume_error, expected, V, t);
 }
 
 /* Runs c on A, checks the promises, repeats it on B when it succeeded. */
@@ -371,6 +498,14 @@ static void run(world *w, const call *c)
     if (tracing()) trace_call(w, c, st);
     take(w->a, w->n, &after);
     FUZZ_CHECK(fuzz_known_status(st), "%s returned the unknown status %d", name, (int)st);
+    if (c->kind == CALL_STEP) {
+        check_step(w, c, st, &after); /* (progress() checks the callback) */
+    } else {
+        fbf_step_stats s;
+        stats_of(w->a, &s);
+        FUZZ_CHECK(same_stats(&s, &w->stats), "%s (%s) changed the step stats", name,
+                   fbf_status_string(st));
+    }
     if (singular)
         FUZZ_CHECK(st == FBF_E_SINGULAR, "step with an axis no vertex holds returned %s",
                    fbf_status_string(st));
@@ -403,10 +538,17 @@ static void run(world *w, const call *c)
                fbf_body_last_error(w->a));
     check_finite(&after, w->n, name);
     if (c->kind == CALL_FIX) w->fixed[c->vertex] = c->axes;
+    if (c->kind == CALL_VOLUME) {
+        FUZZ_CHECK(isfinite(c->v[0]) && c->v[0] > 0.0, "set_volume(%g) succeeded", c->v[0]);
+        w->target_volume = c->v[0];
+    }
     if (c->kind == CALL_RESET) {
         FUZZ_CHECK(fuzz_same_bits(after.pos, after.rest, 3 * (size_t)w->n * sizeof(double)),
                    "reset did not give the rest shape");
         FUZZ_CHECK(after.pressure == 0.0, "reset left P = %g", after.pressure);
+        FUZZ_CHECK(fuzz_same_bits(&after.volume, &w->rest_volume, sizeof(double)),
+                   "reset: volume %.17g, rest volume %.17g", after.volume, w->rest_volume);
+        w->target_volume = w->applied_volume = w->rest_volume; /* and the target */
     }
     if (w->twin_lost) return;
     st_b = apply(w->b, c);
@@ -425,6 +567,20 @@ static void run(world *w, const call *c)
         FUZZ_CHECK(difference(&after, &twin, w->n, where, sizeof where)[0] == '\0',
                    "after %s (call %d) the body that saw the failed calls differs from its twin: "
                    "%s", name, w->calls, where);
+    if (c->kind == CALL_STEP && !w->pivots_may_differ) {
+        fbf_step_stats sb, sa = w->stats;
+        stats_of(w->b, &sb);
+        if (tracing()) trace_stats("B", &sb);
+        /* linear mode: A may have kept the rest factor of a failed step B never took */
+        if (w->linear && sa.refactorizations <= sb.refactorizations)
+            sa.refactorizations = sb.refactorizations;
+        FUZZ_CHECK(same_stats(&sa, &sb), "after step (call %d) A's stats (%d %d %d %d %.17g "
+                   "%.17g) differ from its twin's (%d %d %d %d %.17g %.17g)", w->calls,
+                   w->stats.increments, w->stats.rejected, w->stats.volume_iterations,
+                   w->stats.refactorizations, w->stats.max_error, w->stats.volume_error,
+                   sb.increments, sb.rejected, sb.volume_iterations, sb.refactorizations,
+                   sb.max_error, sb.volume_error);
+    }
 }
 
 /* The read-outs: const, consistent, finite. */
@@ -435,6 +591,8 @@ static void read_outs(world *w)
     const long long n = w->n;
     long long fibers;
     fbf_timings t;
+    fbf_step_stats st;
+    double rest;
     char where[160];
     int i;
     take(w->a, w->n, &s0);
@@ -456,6 +614,13 @@ static void read_outs(world *w)
     FUZZ_CHECK(fbf_body_get_vertex_areas(w->a, NULL) != FBF_OK, "get_vertex_areas(NULL)");
     FUZZ_CHECK(fbf_body_get_positions_f(w->a, NULL) != FBF_OK, "get_positions_f(NULL)");
     FUZZ_CHECK(fbf_body_get_timings_sized(w->a, &t, 0) != FBF_OK, "get_timings_sized(0)");
+    stats_of(w->a, &st);
+    FUZZ_CHECK(same_stats(&st, &w->stats), "the read-outs changed the stats");
+    rest = fbf_body_rest_volume(w->a);
+    FUZZ_CHECK(fuzz_same_bits(&rest, &w->rest_volume, sizeof rest), "rest volume %.17g, at "
+               "create %.17g", rest, w->rest_volume);
+    FUZZ_CHECK(isnan(fbf_body_rest_volume(NULL)), "fbf_body_rest_volume(NULL) is not NaN");
+    FUZZ_CHECK(fbf_body_set_volume(NULL, 1.0) != FBF_OK, "set_volume(NULL body) succeeded");
     take(w->a, w->n, &s1);
     FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
                "the read-outs changed the body: %s", where);
@@ -511,17 +676,40 @@ static fbf_status make_mesh(reader *r, fbf_mesh *m, double *size)
 
 static double exponential_alpha;
 
+/* The fields of 0.3.0 (issue 11), read when the mode byte's bit 1 asks for them: volume and
+ * stepping (b & 1, or for b >= 0xF0 the invalid (int)b - 0xF3, -3 .. 12), tolerance (byte % 4:
+ * 0, positive() twice, value()), max_increment_displacement (byte % 4: the default 1,
+ * positive(), INFINITY, value()). */
+static void make_def_0_3(reader *r, fbf_body_def *def)
+{
+    unsigned b = u8(r);
+    def->volume = (fbf_volume)(b >= 0xF0 ? (int)b - 0xF3 : (int)(b & 1u));
+    b = u8(r);
+    def->stepping = (fbf_stepping)(b >= 0xF0 ? (int)b - 0xF3 : (int)(b & 1u));
+    switch (u8(r) % 4u) {
+    case 0: def->tolerance = 0.0; break;
+    case 3: def->tolerance = value(r); break; /* negative, NaN, inf, ... */
+    default: def->tolerance = positive(r);
+    }
+    switch (u8(r) % 4u) {
+    case 0: break; /* the default, 1 */
+    case 1: def->max_increment_displacement = positive(r); break;
+    case 2: def->max_increment_displacement = INFINITY; break;
+    default: def->max_increment_displacement = value(r); /* 0, negative, NaN, ... */
+    }
+}
+
 /* The def's fields in this order (see README.md): flags byte (bit 0 isotropic young, 1
  * cull_concave, 2 recull_each_step, 3 fixed_stiffness given, 4 young_law exponential, 5 an
  * allocation of A's create fails, 6 struct_size from a table, 7 max_increments), young x (y, z),
- * surface_tension, density, mode, solver, bc, fiber_cutoff, then the optional fields the flags
- * asked for. */
+ * surface_tension, density, mode (bit 1: the 0.3.0 fields follow at the end), solver, bc,
+ * fiber_cutoff, then the optional fields the flags asked for, then the 0.3.0 fields. */
 static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_at)
 {
     static fbf_solver available[5];
     int count = 0, s;
     const unsigned flags = u8(r);
-    unsigned b;
+    unsigned b, fields_0_3;
     for (s = FBF_SOLVER_AUTO; s <= FBF_SOLVER_SPARSE_LU; s++)
         if (fbf_solver_available((fbf_solver)s)) available[count++] = (fbf_solver)s;
     def->young[0] = positive(r);
@@ -538,8 +726,10 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_a
     case 2: def->density = positive(r); break;
     default: def->density = value(r);
     }
-    b = u8(r); /* mode: b & 1, or for b >= 0xF0 the invalid (int)b - 0xF0 + 2 */
+    b = u8(r); /* mode: b & 1, or for b >= 0xF0 the invalid (int)b - 0xF0 + 2; b < 0xF0 with
+                  bit 1: the 0.3.0 fields follow at the end of the def */
     def->mode = (fbf_mode)(b >= 0xF0 ? (int)b - 0xF0 + 2 : (int)(b & 1u));
+    fields_0_3 = b < 0xF0 && (b & 2u);
     b = u8(r); /* solver: one of those this build has, or (int)b - 0xF3 (-3 .. 12) */
     def->solver = b >= 0xF0 ? (fbf_solver)((int)b - 0xF3) : available[b % (unsigned)count];
     b = u8(r); /* bc: b & 1, or (int)b - 0xF3 */
@@ -570,11 +760,16 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_a
         const unsigned m = u8(r);
         def->max_increments = m < 0xF0 ? 1 + (int)(m % 8u) : (int)m - 0xF4;
     }
+    if (fields_0_3) {
+        make_def_0_3(r, def);
+        /* adaptive steps make up to max_increments attempts: bound the default 10^6 */
+        if (!(flags & 128u) && def->tolerance > 0.0) def->max_increments = 64;
+    }
     return flags;
 }
 
 /* ---------------------------------------------------------------------------------------------
- * The sequence: op = byte % 12 (README.md).
+ * The sequence: op = byte % 13 (README.md).
  */
 static void displacement_call(world *w, reader *r, call *c)
 {
@@ -624,11 +819,42 @@ static void support(world *w, reader *r)
     }
 }
 
+/* A target volume: b < 0x80 the rest volume times 1 + (b - 0x40) / 1024 (0.9375 .. 1.062);
+ * b < 0xE0 times 0.25 + (b - 0x80) / 32 (0.25 .. 3.22); b < 0xF0 by b & 15: the rest volume,
+ * A's volume now, 0, -rest, NaN, inf, -inf, DBL_MIN, the smallest subnormal, rest * 1e6,
+ * rest * 1e-6, -0, rest * (1 + 1e-12), rest * 1e3, rest * 1e-3, DBL_MAX; else value(). */
+static double target_volume(const world *w, reader *r)
+{
+    const unsigned b = u8(r);
+    const double rest = w->rest_volume;
+    if (b < 0x80) return rest * (1.0 + ((double)b - 64.0) / 1024.0);
+    if (b < 0xE0) return rest * (0.25 + ((double)b - 128.0) / 32.0);
+    if (b >= 0xF0) return value(r);
+    switch (b & 15u) {
+    case 0: return rest;
+    case 1: return fbf_body_volume(w->a);
+    case 2: return 0.0;
+    case 3: return -rest;
+    case 4: return NAN;
+    case 5: return INFINITY;
+    case 6: return -INFINITY;
+    case 7: return DBL_MIN;
+    case 8: return 4.9406564584124654e-324;
+    case 9: return rest * 1e6;
+    case 10: return rest * 1e-6;
+    case 11: return -0.0;
+    case 12: return rest * (1.0 + 1e-12);
+    case 13: return rest * 1e3;
+    case 14: return rest * 1e-3;
+    default: return DBL_MAX;
+    }
+}
+
 static void sequence(world *w, reader *r)
 {
     int ops;
     for (ops = 0; ops < MAX_OPS && !at_end(r); ops++) {
-        const unsigned op = u8(r) % 12u;
+        const unsigned op = u8(r) % 13u;
         call c;
         memset(&c, 0, sizeof c);
         switch (op) {
@@ -698,9 +924,14 @@ static void sequence(world *w, reader *r)
             }
             break;
         }
-        default: /* a gravity-like acceleration: (0, 0, -positive()) */
+        case 11: /* a gravity-like acceleration: (0, 0, -positive()) */
             c.kind = CALL_ACCELERATION;
             c.v[2] = -positive(r);
+            run(w, &c);
+            break;
+        default: /* 12 */
+            c.kind = CALL_VOLUME;
+            c.v[0] = target_volume(w, r);
             run(w, &c);
             break;
         }
@@ -744,6 +975,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                            : fbf_default_body_def().max_increments;
     w.increments_left = MAX_INCREMENTS;
     w.sparse_lu = def.solver == FBF_SOLVER_SPARSE_LU;
+    {
+        const fbf_body_def d = fbf_default_body_def();
+        const int has_mode = def.struct_size >= offsetof(fbf_body_def, mode) + sizeof def.mode;
+        const int has_0_3 = def.struct_size >= offsetof(fbf_body_def, max_increment_displacement)
+                                                   + sizeof(double);
+        w.linear = (has_mode ? def.mode : d.mode) == FBF_MODE_LINEAR;
+        w.volume_exact = (has_0_3 ? def.volume : d.volume) == FBF_VOLUME_EXACT;
+        w.adaptive = (has_0_3 ? def.tolerance : d.tolerance) > 0.0;
+        prog.adaptive = w.adaptive;
+    }
     def.allocator = NULL;
     st_b = fbf_body_create_ex(&def, &w.b, err_b, sizeof err_b);
     def.allocator = &al;
@@ -754,11 +995,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (tracing())
         fprintf(stderr, "create: %d vertices, young %g %g %g, gamma %g, density %g, mode %d, "
                 "solver %d, bc %d, cutoff %g, cull %d/%d, stiffness %g, law %s, "
-                "max_increments %d, struct_size %lu, failing allocation %ld -> %s%s%s\n", w.n,
+                "max_increments %d, volume %d, stepping %d, tolerance %g, "
+                "max_increment_displacement %g, struct_size %lu, failing allocation %ld -> "
+                "%s%s%s\n", w.n,
                 def.young[0], def.young[1], def.young[2], def.surface_tension, def.density,
                 (int)def.mode, (int)def.solver, (int)def.bc, def.fiber_cutoff, def.cull_concave,
                 def.recull_each_step, def.fixed_stiffness,
-                def.young_law ? "exponential" : "none", def.max_increments,
+                def.young_law ? "exponential" : "none", def.max_increments, (int)def.volume,
+                (int)def.stepping, def.tolerance, def.max_increment_displacement,
                 (unsigned long)def.struct_size, fail_at, fbf_status_string(st), st ? ": " : "",
                 err);
     FUZZ_CHECK(fuzz_known_status(st), "create returned the unknown status %d", (int)st);
@@ -790,6 +1034,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         take(w.b, w.n, &twin);
         FUZZ_CHECK(difference(&s, &twin, w.n, where, sizeof where)[0] == '\0',
                    "the two bodies differ after create: %s", where);
+        w.rest_volume = w.target_volume = w.applied_volume = fbf_body_rest_volume(w.a);
+        FUZZ_CHECK(fuzz_same_bits(&w.rest_volume, &s.volume, sizeof(double)),
+                   "create: rest volume %.17g, volume %.17g", w.rest_volume, s.volume);
+        FUZZ_CHECK(isfinite(w.rest_volume) && w.rest_volume > 0.0, "create: rest volume %g",
+                   w.rest_volume);
+        {
+            const double rest_b = fbf_body_rest_volume(w.b);
+            fbf_step_stats sb;
+            FUZZ_CHECK(fuzz_same_bits(&w.rest_volume, &rest_b, sizeof(double)),
+                       "create: rest volume %.17g, twin %.17g", w.rest_volume, rest_b);
+            stats_of(w.a, &w.stats);
+            stats_of(w.b, &sb);
+            FUZZ_CHECK(fuzz_all_zero(&w.stats, sizeof w.stats) && fuzz_all_zero(&sb, sizeof sb),
+                       "create: the step stats are not zero");
+        }
     }
     sequence(&w, &r);
     fbf_body_destroy(w.a);

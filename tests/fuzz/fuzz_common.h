@@ -78,7 +78,7 @@ static int fuzz_same_bits(const void *a, const void *b, size_t bytes)
 
 static int fuzz_known_status(fbf_status st)
 {
-    return st >= FBF_OK && st <= FBF_E_CANCELLED;
+    return st >= FBF_OK && st <= FBF_E_DIVERGED;
 }
 
 /* Is every byte of *p zero? */

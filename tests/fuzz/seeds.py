@@ -63,14 +63,19 @@ SOLVER = {"auto": 0, "dense_lu": 1, "block": 2, "sparse": 3, "sparse_lu": 4}  # 
 
 
 def define(young=3.0, gamma=3.0, density=1, mode=0, solver="auto", bc=0, cutoff=None,
-           cull=0, recull=0, stiffness=None, alpha=None, fail_create=None, max_increments=None):
+           cull=0, recull=0, stiffness=None, alpha=None, fail_create=None, max_increments=None,
+           volume=None, stepping=0, tolerance=0, max_move=None):
+    """volume (0 exact, 1 paper, or a raw byte >= 0xF0) switches on the 0.3.0 fields (bit 1 of
+    the mode byte): stepping (0 midpoint, 1 Euler, or a raw byte), tolerance (a number for
+    positive(), or a list for value()), max_move (None: the default 1, "inf", a number for
+    positive(), a list for value())."""
     flags = 1 | (cull << 1) | (recull << 2) | ((stiffness is not None) << 3) \
         | ((alpha is not None) << 4) | ((fail_create is not None) << 5) \
         | ((max_increments is not None) << 7)
     out = [flags] + P(young)
     out += [0] if gamma == 0 else [1] + P(gamma)
     out += [1] if density == 1 else [0] if density == 0 else [2] + P(density)
-    out += [mode, SOLVER[solver], bc]
+    out += [mode | (2 if volume is not None else 0), SOLVER[solver], bc]
     out += [0] if cutoff is None else [1, cutoff]
     if stiffness is not None:
         out += [0] + P(stiffness)
@@ -81,6 +86,12 @@ def define(young=3.0, gamma=3.0, density=1, mode=0, solver="auto", bc=0, cutoff=
     if max_increments is not None:
         assert 1 <= max_increments <= 8
         out += [max_increments - 1]
+    if volume is not None:
+        out += [volume, stepping]
+        out += [0] if tolerance == 0 else [3] + tolerance if isinstance(tolerance, list) \
+            else [1] + P(tolerance)
+        out += [0] if max_move is None else [2] if max_move == "inf" \
+            else [3] + max_move if isinstance(max_move, list) else [1] + P(max_move)
     return out
 
 
@@ -97,6 +108,24 @@ def null_call(which, v=0): return [9, which, v]
 def fail_alloc(after): return [10, after - 1]
 def cancel(after): return [10, 0x80 | (after - 1)]
 def gravity(g): return [11] + P(g)
+def set_volume(b, *rest): return [12, b] + [x for part in rest for x in part]
+
+
+def near(ratio):
+    """set_volume's byte for rest * ratio, ratio in 0.9375 .. 1.062 (steps of 1/1024)."""
+    b = round((ratio - 1.0) * 1024) + 64
+    assert 0 <= b < 0x80, ratio
+    return b
+
+
+def far(ratio):
+    """set_volume's byte for rest * ratio, ratio in 0.25 .. 3.22 (steps of 1/32)."""
+    b = round((ratio - 0.25) * 32) + 128
+    assert 0x80 <= b < 0xE0, ratio
+    return b
+
+
+VOLUME_REST, VOLUME_NOW, VOLUME_ZERO, VOLUME_MINUS_REST, VOLUME_NAN, VOLUME_INF = range(0xE0, 0xE6)
 
 
 SEEDS = {
@@ -131,6 +160,16 @@ SEEDS = {
     + step(5) + step(2) + cancel(1) + step(1) + reads(),
     "octahedron_max_increments": octahedron() + define(max_increments=3) + support() + gravity(10)
     + step(4) + step(3) + reads(),
+    "icosphere1_set_volume": icosphere(1) + define(volume=0) + support(1) + gravity(10)
+    + set_volume(near(1.03125)) + step(4) + reads() + set_volume(VOLUME_ZERO)
+    + set_volume(VOLUME_NAN) + set_volume(VOLUME_MINUS_REST) + set_volume(VOLUME_INF)
+    + set_volume(0xF0, S(1)) + set_volume(far(0.75)) + step(3) + reads() + reset() + step(1)
+    + reads(),
+    "octahedron_adaptive_euler_set_volume": octahedron() + define(mode=1, volume=0, stepping=1,
+    tolerance=1e-3, max_move="inf") + support() + gravity(10) + set_volume(far(1.25)) + step(2)
+    + reads() + set_volume(VOLUME_NOW) + step(1) + set_volume(VOLUME_REST) + step(2) + reads(),
+    "dome_paper_scheme_bad_fields": dome(segments=5, rings=2) + define(volume=1, stepping=1,
+    tolerance=[0xA0], max_move=[0x60]) + support() + gravity(10) + step(2),
 }
 
 if __name__ == "__main__":
