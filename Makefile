@@ -52,7 +52,7 @@ GCC_FIX    := $(if $(shell $(CC) --version 2>/dev/null | grep 'Free Software Fou
 # -MMD -MP: each object depends on the headers it includes (build/.../*.d).
 DEPFLAGS   := -MMD -MP
 CFLAGS_ALL := $(WARN) $(OPT) $(GCC_FIX) -fno-math-errno -fPIC -fvisibility=hidden -Iinclude -Isrc $(SPARSE_DEF) $(DEPFLAGS) $(CFLAGS)
-LIBS       := $(strip $(SPARSE_LIB) -lm)
+LIBS       := $(strip $(SPARSE_LIB) -lccd -lm)
 
 SRC        := $(wildcard src/*.c)
 OBJ        := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC))

@@ -371,4 +371,79 @@ FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *o
     return fbf_body_get_stats_sized(body, out, sizeof *out);
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * Rigid tools (since 0.3.0; work in progress, see README "Rigid tools"): convex shapes with a
+ * pose that the body may not enter and that may only push (unilateral, frictionless contact,
+ * solved exactly per increment by an active set on the contact compliance W = C H C^T).
+ */
+typedef enum fbf_tool_shape {
+    FBF_TOOL_PLANE,    /* the solid half-space z <= 0 of the tool's frame */
+    FBF_TOOL_BOX,      /* |x_d| <= half_extents[d] */
+    FBF_TOOL_SPHERE,   /* |x| <= radius */
+    FBF_TOOL_CAPSULE,  /* within radius of the segment |z| <= half_length on the z axis */
+    FBF_TOOL_CYLINDER, /* x^2 + y^2 <= radius^2, |z| <= half_length */
+    FBF_TOOL_HULL,     /* the convex hull of points (libccd GJK + EPA) */
+    FBF_TOOL_SUPPORT   /* the host's support function (libccd GJK + EPA) */
+} fbf_tool_shape;
+
+typedef enum fbf_friction {
+    FBF_FRICTION_NONE, /* frictionless: the tool pushes along its normal only */
+    FBF_FRICTION_STICK /* reserved: sticking friction is not implemented yet (FBF_E_UNSUPPORTED) */
+} fbf_friction;
+
+/* The point of the shape farthest along dir (tool frame); must be finite. */
+typedef void (*fbf_support_fn)(const double dir[3], double out[3], void *user);
+
+typedef struct fbf_tool_def {
+    size_t struct_size;        /* as fbf_body_def's: leave it alone */
+    int header_version;
+    fbf_tool_shape shape;      /* default FBF_TOOL_PLANE */
+    double half_extents[3];    /* BOX, > 0 */
+    double radius;             /* SPHERE, CAPSULE, CYLINDER, > 0 */
+    double half_length;        /* CAPSULE, CYLINDER: along the tool's z, > 0 */
+    const double *points;      /* HULL: 3 * point_count, tool frame, copied at add */
+    int point_count;           /* HULL: >= 4, not all in one plane */
+    fbf_support_fn support;    /* SUPPORT */
+    double center[3];          /* SUPPORT: a point inside the shape (tool frame) */
+    void *support_user;        /* passed to support */
+    double position[3];        /* the tool frame's origin in body coordinates */
+    double rotation[4];        /* unit quaternion x, y, z, w (libccd's order); default 0 0 0 1 */
+    fbf_friction friction;     /* default FBF_FRICTION_NONE */
+} fbf_tool_def;
+
+/* What a tool does to the body after the last step. */
+typedef struct fbf_tool_contact {
+    double force[3];      /* on the tool, from the body */
+    double area;          /* sum of |S_i| over the active vertices */
+    double mean_pressure; /* |force| / area (0 without contact) */
+    int active_vertices;  /* vertices the tool pushes */
+    int iterations;       /* active-set iterations of the last increment */
+} fbf_tool_contact;
+
+FBF_API fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version);
+FBF_INLINE fbf_tool_def fbf_default_tool_def(void)
+{
+    fbf_tool_def def;
+    (void)fbf_tool_def_init(&def, sizeof def, FBF_VERSION_NUMBER);
+    return def;
+}
+/* Adds a tool at def's pose; *id receives its number (>= 0). The tool acts from the next step.
+ * Validated: shape, sizes, a hull of at least 4 points not in one plane, a unit quaternion (to
+ * 1e-6), finite values. */
+FBF_API fbf_status fbf_body_add_tool(fbf_body *body, const fbf_tool_def *def, int *id);
+/* Target pose, reached over the next fbf_body_step (positions interpolated, rotations by slerp). */
+FBF_API fbf_status fbf_body_set_tool_pose(fbf_body *body, int id, const double position[3],
+                                          const double rotation[4]);
+/* Removes the tool; its contact forces are released over the next step. */
+FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
+FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
+/* 3N: the force of the tools on each vertex (0 where none pushes). */
+FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
+/* 3N: the force each fixed axis of a vertex exerts on its support (0 on free axes), summed over
+ * the increments since create or reset: the haptic answer to a drag (a prescribed
+ * displacement), also without tools. They balance the loads: the sum over the vertices of the
+ * reactions equals that of the contact forces, the applied forces and the hydrostatic loads
+ * the increments applied. */
+FBF_API fbf_status fbf_body_get_reactions(const fbf_body *body, double *xyz);
+
 #endif /* FIBERFLUID_H */

@@ -209,6 +209,10 @@ static fbf_status allocate_state(fbf_body *b)
         b->start[d] = doubles(b, N + 1, &ok);
     }
     b->predictor = doubles(b, 3 * N + 2, &ok);
+    b->rhs = doubles(b, 3 * N + 2, &ok);
+    b->row = doubles(b, N + 1, &ok);
+    b->reaction = doubles(b, 3 * N, &ok);
+    b->backup_reaction = doubles(b, 3 * N, &ok);
     b->target_force = doubles(b, 3 * N, &ok);
     b->applied_force = doubles(b, 3 * N, &ok);
     b->target_shift = doubles(b, 3 * N, &ok);
@@ -416,7 +420,12 @@ void fbf_body_destroy(fbf_body *b)
         fbf__free(&a, b->start_normals[d]);
     }
     fbf__free(&a, b->predictor);
+    fbf__free(&a, b->rhs);
+    fbf__free(&a, b->row);
+    fbf__free(&a, b->reaction);
+    fbf__free(&a, b->backup_reaction);
     fbf__free(&a, b->face_neighbours);
+    fbf__body_free_tools(b);
     fbf__free(&a, b->target_force);
     fbf__free(&a, b->applied_force);
     fbf__free(&a, b->target_shift);
@@ -553,7 +562,12 @@ fbf_status fbf_body_reset(fbf_body *b)
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
     b->pressure = 0.0;
+    memset(b->reaction, 0, n3 * sizeof(double));
     b->target_volume = b->applied_volume = b->rest_volume;
+    if (b->contact_force) { /* the tools stay where they are; their forces go */
+        memset(b->contact_force, 0, n3 * sizeof(double));
+        for (i = 0; i < b->N; i++) b->contact_tool[i] = -1;
+    }
     b->error[0] = '\0';
     return fbf__body_geometry(b); /* the rest shape passed it at create */
 }
@@ -673,6 +687,13 @@ fbf_status fbf_body_set_volume(fbf_body *b, double volume)
 const char *fbf_body_last_error(const fbf_body *b)
 {
     return b ? b->error : "body is NULL";
+}
+
+fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
+{
+    if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
+    memcpy(xyz, b->reaction, 3 * (size_t)b->N * sizeof *xyz);
+    return FBF_OK;
 }
 
 fbf_status fbf_body_get_stats_sized(const fbf_body *b, fbf_step_stats *out, size_t size)

@@ -3,8 +3,10 @@
 #define FBF_BODY_H
 
 #include "common.h"
+#include "contact.h"
 #include "fiberfluid/paper.h"
 #include "solve.h"
+#include "tool.h"
 
 /* fbf_body_def.max_increments by default: that many increments take about 3 s on a 42-vertex
  * sphere and minutes on an organ mesh; a larger request is more likely a host's bug (INT_MAX
@@ -55,6 +57,18 @@ struct fbf_body {
     fbf__system sys;
     fbf_timings timings;
     fbf_step_stats stats;   /* of the last step */
+    /* Rigid tools (src/tool.c, src/contact.c). */
+    fbf__tool *tools;       /* tool_slots slots (removed ones unused), allocated tool_capacity */
+    int tool_slots, tool_capacity, tools_used;
+    double *contact_force;  /* 0-based 3N: the tools' forces on the vertices (NULL: no tool yet) */
+    double *backup_contact; /* contact_force at the start of a step */
+    int *contact_tool;      /* [N] the slot of the tool pushing vertex i, -1: none */
+    int *backup_contact_tool;
+    fbf__contact contact;   /* the contact solve's scratch and its last answer */
+    double *reaction;       /* 0-based 3N: the force of each fixed axis on its support */
+    double *backup_reaction;
+    double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
+    double *row;            /* [1..N] scratch of a stiffness row */
     char error[256];
 };
 
@@ -64,6 +78,16 @@ fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size);
 
 /* Records the message (printf-like) of a failed call in b->error and returns st. */
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;
+
+/* Tools (src/body_tools.c): freeing, committing an increment's contact, posing for one. */
+void fbf__body_free_tools(fbf_body *b);
+void fbf__body_commit_contact(fbf_body *b);
+void fbf__body_pose_tools(fbf_body *b, double f);
+
+/* The increment's reactions (src/reactions.c): adds to b->reaction, at every fixed axis, the
+ * loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
+ * (K du - dP S), K and S of the factored matrix (what the support takes). du: p->B layout. */
+fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

@@ -159,12 +159,14 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     t0 = fbf__seconds();
     increment_rhs(b, inc->f, inc->accel);
     p->B[p->n] = inc->volume - b->applied_volume; /* the volume row asks for dV (Eq. 5) */
+    memcpy(b->rhs, p->B, ((size_t)p->n + 1) * sizeof *p->B); /* for the reactions */
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
     shift_increment(b, inc->f);
     st = fbf__system_solve(&b->sys, p->B, b->shifts_set ? b->delta : NULL);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
+    if (st == FBF_OK && b->contact_force) st = fbf__contact_solve(b); /* the tools push */
     b->timings.solve += fbf__seconds() - t0;
     return st;
 }
@@ -305,6 +307,45 @@ static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
     return FBF_OK;
 }
 
+/* p->B becomes the shape and pressure now (from the increment's start), moved[1..n] how far
+ * they are from what p->B held (the volume Newton's move; moved may be b->predictor, free by
+ * then). */
+static void measure_move(fbf_body *b, const increment *inc, double *moved)
+{
+    const int N = b->N;
+    int i, d;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= N; i++) {
+            const double now = axis(b, d)[i] - b->start[d][i];
+            moved[i + d * N] = now - b->p.B[i + d * N];
+            b->p.B[i + d * N] = now;
+        }
+    moved[b->p.n] = b->pressure - inc->pressure0 - b->p.B[b->p.n];
+    b->p.B[b->p.n] = b->pressure - inc->pressure0;
+}
+
+/* The exact volume; with tools, alternated with the contact until the volume Newton (which
+ * holds the pushed vertices) has moved no other vertex into a tool. */
+static fbf_status keep_volume(fbf_body *b, const increment *inc)
+{
+    int round;
+    for (round = 0;; round++) {
+        double depth;
+        fbf_status st = fbf__keep_volume(b, inc->volume, &b->stats.volume_iterations);
+        if (st != FBF_OK || !b->contact_force) return st;
+        if ((st = fbf__contact_penetration(b, &depth)) != FBF_OK) return st;
+        if (depth <= 1e-9 * b->extent) return FBF_OK;
+        if (round == 10)
+            return fbf__body_fail(b, FBF_E_DIVERGED, "the volume and the tools do not agree: "
+                                  "a vertex stays %.3g inside a tool; take more increments",
+                                  depth);
+        measure_move(b, inc, b->predictor);
+        if ((st = fbf__contact_resolve(b)) != FBF_OK) return st;
+        move_from_start(b, b->p.B, 1.0);
+        b->pressure = inc->pressure0 + b->p.B[b->p.n];
+    }
+}
+
 /* Takes the increment inc->f from the current state: on success p holds its result (loads not
  * yet advanced: commit_increment); on failure the body is back at the increment's start. */
 static fbf_status try_increment(fbf_body *b, increment *inc)
@@ -314,6 +355,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     int d;
     for (d = 0; d < 3; d++) inc->accel[d] = toward(b->applied_accel[d], b->target_accel[d], inc->f);
     inc->volume = toward(b->applied_volume, b->target_volume, inc->f);
+    if (b->tools_used) fbf__body_pose_tools(b, inc->f);
     if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
         return st; /* folds drop fibers; the state is untouched */
     remember_start(b, inc);
@@ -324,8 +366,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
         b->pressure = inc->pressure0 + b->p.B[b->p.n];
         st = check_finite_state(b);
     }
-    if (st == FBF_OK && b->volume == FBF_VOLUME_EXACT)
-        st = fbf__keep_volume(b, inc->volume, &b->stats.volume_iterations);
+    if (st == FBF_OK && b->volume == FBF_VOLUME_EXACT) st = keep_volume(b, inc);
     if (st == FBF_OK && (st = fbf__body_geometry(b)) == FBF_OK) /* S_i, h_i of the new shape */
         st = check_still_a_body(b, inc);
     if (st != FBF_OK) undo_increment(b, inc);
@@ -337,9 +378,16 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
 static fbf_status commit_increment(fbf_body *b, const increment *inc)
 {
     const size_t n3 = 3 * (size_t)b->N;
+    fbf_status st;
     long k;
+    int i, d;
+    for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
+        for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
+    if ((st = fbf__body_add_reactions(b, b->predictor, b->pressure - inc->pressure0)) != FBF_OK)
+        return st;
     advance_loads(b, inc->f, inc->accel);
     b->applied_volume = inc->volume;
+    if (b->contact_force) fbf__body_commit_contact(b);
     b->stats.increments++;
     if (inc->estimate > b->stats.max_error) b->stats.max_error = inc->estimate;
     if ((k = first_non_finite(b->applied_accel, 3)) >= 0)
@@ -424,6 +472,35 @@ typedef struct saved_state {
     double volume; /* applied_volume */
 } saved_state;
 
+/* The tools' applied poses and the contact state. */
+static void save_contact(fbf_body *b)
+{
+    int t;
+    if (!b->contact_force) return;
+    memcpy(b->backup_contact, b->contact_force, 3 * (size_t)b->N * sizeof(double));
+    memcpy(b->backup_contact_tool, b->contact_tool, (size_t)b->N * sizeof(int));
+    for (t = 0; t < b->tool_slots; t++) {
+        fbf__tool *tl = &b->tools[t];
+        memcpy(tl->saved_pos, tl->applied_pos, sizeof tl->saved_pos);
+        memcpy(tl->saved_rot, tl->applied_rot, sizeof tl->saved_rot);
+        tl->saved_contact = tl->contact;
+    }
+}
+
+static void restore_contact(fbf_body *b)
+{
+    int t;
+    if (!b->contact_force) return;
+    memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
+    memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
+    for (t = 0; t < b->tool_slots; t++) {
+        fbf__tool *tl = &b->tools[t];
+        memcpy(tl->applied_pos, tl->saved_pos, sizeof tl->saved_pos);
+        memcpy(tl->applied_rot, tl->saved_rot, sizeof tl->saved_rot);
+        tl->contact = tl->saved_contact;
+    }
+}
+
 static void save(fbf_body *b, saved_state *s)
 {
     const size_t n3 = 3 * (size_t)b->N * sizeof(double);
@@ -431,9 +508,11 @@ static void save(fbf_body *b, saved_state *s)
     for (d = 0; d < 3; d++) memcpy(b->backup[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
     memcpy(b->backup_force, b->applied_force, n3);
     memcpy(b->backup_shift, b->applied_shift, n3);
+    memcpy(b->backup_reaction, b->reaction, n3);
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
     s->pressure = b->pressure;
     s->volume = b->applied_volume;
+    save_contact(b);
     if (b->recull) {
         memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
         b->backup_pairs = b->kept_pairs;
@@ -447,9 +526,11 @@ static void restore(fbf_body *b, const saved_state *s)
     for (d = 0; d < 3; d++) memcpy(axis(b, d), b->backup[d], ((size_t)b->N + 1) * sizeof(double));
     memcpy(b->applied_force, b->backup_force, n3);
     memcpy(b->applied_shift, b->backup_shift, n3);
+    memcpy(b->reaction, b->backup_reaction, n3);
     memcpy(b->applied_accel, s->accel, sizeof s->accel);
     b->pressure = s->pressure;
     b->applied_volume = s->volume;
+    restore_contact(b);
     if (b->recull) {
         memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
         b->kept_pairs = b->backup_pairs;

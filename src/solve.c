@@ -291,16 +291,21 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
 
 /* ELIMINATE with a moving support: the known increment delta of unknown (i, d) leaves the
  * system as B_j -= K_d[j][i] delta and B_n -= S_i,d delta, with K_d of the matrix's geometry. */
-static fbf_status move_known_to_rhs(fbf__system *s, double *B, int i, int d, double delta)
+fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *row)
 {
     fbf_paper q = *s->p; /* the paper's view of the matrix's geometry */
-    fbf_status st;
-    int j;
     q.X = s->snap[0];
     q.Y = s->snap[1];
     q.Z = s->snap[2];
     q.PerpendicularVertex = s->snap[3];
-    if ((st = fbf__stiffness_row(&q, i, d, s->row)) != FBF_OK) return st;
+    return fbf__stiffness_row(&q, i, d, row);
+}
+
+static fbf_status move_known_to_rhs(fbf__system *s, double *B, int i, int d, double delta)
+{
+    fbf_status st;
+    int j;
+    if ((st = fbf__system_matrix_row(s, i, d, s->row)) != FBF_OK) return st;
     for (j = 1; j <= s->p->NVertex; j++)
         if (j != i && !fbf__system_fixed(s, j, d)) B[j + d * s->p->NVertex] -= s->row[j] * delta;
     B[s->p->n] -= s->snap[4 + d][i] * delta;

@@ -79,6 +79,9 @@ void fbf__system_free(fbf__system *s);
 /* For the solvers (src/solver_*.c). */
 /* Fixed[i + d N]: vertex i (1-based) fixed in direction d. */
 int fbf__system_fixed(const fbf__system *s, int i, int d);
+/* Row i of K_d of the factored matrix's geometry, without boundary conditions, into row[1..N]
+ * (fbf__stiffness_row on the snapshot). */
+fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *row);
 /* Column j of K_d (by symmetry, row j) with its boundary conditions, into s->row[1..N]. */
 fbf_status fbf__system_block_column(fbf__system *s, int d, int j);
 /* Makes room in c for `entries` entries of an n-column matrix. */

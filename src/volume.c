@@ -28,7 +28,7 @@ double fbf__body_volume(const fbf_body *b)
 /* dV/dc of V(s + c w) at c = 0: sum_i g_i . w_i with g_i = 1/3 sum_{k at i} A_k (the gradient of
  * the divergence-theorem volume of a closed surface), summed face by face:
  * sum_k A_k . (w_a + w_b + w_c) / 3. *area gets sum_k |A_k| of the same shape. */
-static double volume_slope(const fbf_paper *p, double *const w[3], double *area)
+static double volume_slope(const fbf_paper *p, double *const *w, double *area)
 {
     const double *s[3] = {p->X, p->Y, p->Z};
     double slope = 0.0, total = 0.0;
@@ -51,7 +51,7 @@ static double volume_slope(const fbf_paper *p, double *const w[3], double *area)
     return slope;
 }
 
-static void move_along(fbf_body *b, double *const w[3], double c)
+static void move_along(fbf_body *b, double *const *w, double c)
 {
     double *s[3] = {b->p.X, b->p.Y, b->p.Z};
     int i, d;
@@ -76,9 +76,13 @@ static double rounding_volume(const fbf_body *b, double area)
 
 fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations)
 {
-    double *const w[3] = {b->sys.Z[0], b->sys.Z[1], b->sys.Z[2]};
+    double **w = b->sys.Z;
     double error = 0.0;
     int it;
+    if (b->contact_force) { /* the tools hold their vertices while the pressure moves */
+        fbf_status st = fbf__contact_volume_direction(b, &w);
+        if (st != FBF_OK) return st;
+    }
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
         const double V = fbf__body_volume(b);
         double area;
@@ -93,6 +97,7 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations)
                                   "folded); take more increments or set a tolerance",
                                   V / goal);
         move_along(b, w, -(V - goal) / slope);
+        if (b->contact_force) fbf__contact_volume_step(b, -(V - goal) / slope);
         ++*iterations;
     }
     return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in %d "

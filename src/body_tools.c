@@ -1,0 +1,245 @@
+/* The host API of rigid tools (fiberfluid.h, "Rigid tools"): adding, moving, removing tools and
+ * reading what they do. The contact itself is solved per increment (src/contact.c). */
+#include "body.h"
+
+#include "common.h"
+#include "tool.h"
+
+#include <math.h>
+#include <string.h>
+
+static fbf_tool_def tool_defaults(void)
+{
+    fbf_tool_def d;
+    memset(&d, 0, sizeof d);
+    d.struct_size = sizeof d;
+    d.header_version = FBF_VERSION_NUMBER;
+    d.shape = FBF_TOOL_PLANE;
+    d.rotation[3] = 1.0;
+    d.friction = FBF_FRICTION_NONE;
+    return d;
+}
+
+fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version)
+{
+    const fbf_tool_def d = tool_defaults();
+    if (!def || size < offsetof(fbf_tool_def, shape) + sizeof(int)) return FBF_E_INVALID_ARGUMENT;
+    memcpy(def, &d, size < sizeof d ? size : sizeof d);
+    if (size > sizeof d) memset((char *)def + sizeof d, 0, size - sizeof d);
+    def->struct_size = size;
+    def->header_version = header_version;
+    return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
+}
+
+/* The body's contact arrays, on the first tool. */
+static fbf_status contact_arrays(fbf_body *b)
+{
+    const size_t N = (size_t)b->N;
+    int i;
+    if (b->contact_force) return FBF_OK;
+    b->contact_force = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    b->backup_contact = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    b->contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    b->backup_contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    if (!b->contact_force || !b->backup_contact || !b->contact_tool || !b->backup_contact_tool) {
+        fbf__free(&b->allocator, b->contact_force), b->contact_force = NULL;
+        fbf__free(&b->allocator, b->backup_contact), b->backup_contact = NULL;
+        fbf__free(&b->allocator, b->contact_tool), b->contact_tool = NULL;
+        fbf__free(&b->allocator, b->backup_contact_tool), b->backup_contact_tool = NULL;
+        return FBF_E_NOMEM;
+    }
+    for (i = 0; i < b->N; i++) b->contact_tool[i] = -1;
+    return FBF_OK;
+}
+
+/* A free slot (growing the array), or -1 out of memory. */
+static int free_slot(fbf_body *b)
+{
+    fbf__tool *grown;
+    int s;
+    for (s = 0; s < b->tool_slots; s++)
+        if (!b->tools[s].used) return s;
+    if (b->tool_slots == b->tool_capacity) {
+        const int cap = b->tool_capacity ? 2 * b->tool_capacity : 4;
+        if (!(grown = fbf__calloc(&b->allocator, (size_t)cap, sizeof *grown))) return -1;
+        if (b->tools) memcpy(grown, b->tools, (size_t)b->tool_slots * sizeof *grown);
+        fbf__free(&b->allocator, b->tools);
+        b->tools = grown;
+        b->tool_capacity = cap;
+    }
+    return b->tool_slots++;
+}
+
+static double shape_size(const fbf_tool_def *d)
+{
+    switch (d->shape) {
+    case FBF_TOOL_BOX: return 2.0 * fmax(d->half_extents[0], fmax(d->half_extents[1],
+                                                                   d->half_extents[2]));
+    case FBF_TOOL_SPHERE: return 2.0 * d->radius;
+    case FBF_TOOL_CAPSULE: case FBF_TOOL_CYLINDER: return 2.0 * fmax(d->radius, d->half_length);
+    default: return 1.0;
+    }
+}
+
+static fbf_status place(fbf_body *b, int slot, const fbf_tool_def *def)
+{
+    fbf__tool *t = &b->tools[slot];
+    memset(t, 0, sizeof *t);
+    t->def = *def;
+    if (def->shape == FBF_TOOL_HULL) {
+        const size_t n = 3 * (size_t)def->point_count;
+        size_t k;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        if (!(t->points = fbf__calloc(&b->allocator, n, sizeof(double)))) return FBF_E_NOMEM;
+        memcpy(t->points, def->points, n * sizeof(double));
+        for (k = 0; k < n; k++) lo = fmin(lo, def->points[k]), hi = fmax(hi, def->points[k]);
+        t->size = hi - lo;
+    } else {
+        t->size = shape_size(def);
+    }
+    t->def.points = t->points;
+    memcpy(t->applied_pos, def->position, sizeof t->applied_pos);
+    memcpy(t->target_pos, def->position, sizeof t->target_pos);
+    memcpy(t->applied_rot, def->rotation, sizeof t->applied_rot);
+    memcpy(t->target_rot, def->rotation, sizeof t->target_rot);
+    fbf__tool_pose_at(t, 1.0);
+    t->used = 1;
+    return FBF_OK;
+}
+
+fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
+{
+    fbf_tool_def known;
+    fbf_status st;
+    int slot;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (!def || !id) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "def or id is NULL");
+    if (def->struct_size < offsetof(fbf_tool_def, friction) + sizeof(int) ||
+        def->struct_size > sizeof known)
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool def.struct_size = %lu: start "
+                              "from fbf_default_tool_def()", (unsigned long)def->struct_size);
+    known = *def;
+    if ((st = fbf__tool_check(&known, b->error, sizeof b->error)) != FBF_OK) return st;
+    if ((st = contact_arrays(b)) != FBF_OK || (slot = free_slot(b)) < 0)
+        return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for a tool");
+    if ((st = place(b, slot, &known)) != FBF_OK) {
+        if (slot == b->tool_slots - 1) b->tool_slots--;
+        return fbf__body_fail(b, st, "out of memory for the hull's points");
+    }
+    b->tools_used++;
+    *id = slot;
+    b->error[0] = '\0';
+    return FBF_OK;
+}
+
+static fbf__tool *tool_of(fbf_body *b, int id)
+{
+    return id >= 0 && id < b->tool_slots && b->tools[id].used ? &b->tools[id] : NULL;
+}
+
+fbf_status fbf_body_set_tool_pose(fbf_body *b, int id, const double position[3],
+                                  const double rotation[4])
+{
+    fbf__tool *t;
+    int k;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (!(t = tool_of(b, id)))
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
+    if (!position || !rotation)
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "position or rotation is NULL");
+    for (k = 0; k < 3; k++)
+        if (!fbf__is_finite(position[k]))
+            return fbf__body_fail(b, FBF_E_NOT_FINITE, "tool %d: position %c = %g is not "
+                                  "finite", id, "xyz"[k], position[k]);
+    if (!fbf__quat_ok(rotation))
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d: rotation (%g, %g, %g, %g) is "
+                              "not a unit quaternion (to 1e-6)", id, rotation[0], rotation[1],
+                              rotation[2], rotation[3]);
+    memcpy(t->target_pos, position, sizeof t->target_pos);
+    memcpy(t->target_rot, rotation, sizeof t->target_rot);
+    b->error[0] = '\0';
+    return FBF_OK;
+}
+
+fbf_status fbf_body_remove_tool(fbf_body *b, int id)
+{
+    fbf__tool *t;
+    int i;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (!(t = tool_of(b, id)))
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
+    fbf__free(&b->allocator, t->points);
+    memset(t, 0, sizeof *t);
+    for (i = 0; i < b->N; i++)
+        if (b->contact_tool[i] == id) b->contact_tool[i] = -1; /* its forces go next step */
+    b->tools_used--;
+    b->error[0] = '\0';
+    return FBF_OK;
+}
+
+fbf_status fbf_body_get_tool_contact(const fbf_body *b, int id, fbf_tool_contact *out)
+{
+    if (!b || !out || !tool_of((fbf_body *)(void *)b, id)) return FBF_E_INVALID_ARGUMENT;
+    *out = b->tools[id].contact;
+    return FBF_OK;
+}
+
+fbf_status fbf_body_get_contact_forces(const fbf_body *b, double *xyz)
+{
+    if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
+    if (b->contact_force) memcpy(xyz, b->contact_force, 3 * (size_t)b->N * sizeof *xyz);
+    else memset(xyz, 0, 3 * (size_t)b->N * sizeof *xyz);
+    return FBF_OK;
+}
+
+void fbf__body_free_tools(fbf_body *b)
+{
+    int s;
+    for (s = 0; s < b->tool_slots; s++) fbf__free(&b->allocator, b->tools[s].points);
+    fbf__free(&b->allocator, b->tools);
+    fbf__free(&b->allocator, b->contact_force);
+    fbf__free(&b->allocator, b->backup_contact);
+    fbf__free(&b->allocator, b->contact_tool);
+    fbf__free(&b->allocator, b->backup_contact_tool);
+    fbf__contact_free(&b->contact, &b->allocator);
+}
+
+/* After an accepted increment: the tools' poses reached, the contact forces, each tool's sums. */
+void fbf__body_commit_contact(fbf_body *b)
+{
+    const fbf__contact *c = &b->contact;
+    int s, j, d;
+    for (s = 0; s < b->tool_slots; s++) {
+        fbf__tool *t = &b->tools[s];
+        if (!t->used) continue;
+        memcpy(t->applied_pos, t->pos, sizeof t->pos);
+        memcpy(t->applied_rot, t->rot, sizeof t->rot);
+        memset(&t->contact, 0, sizeof t->contact);
+        t->contact.iterations = c->iterations;
+    }
+    memcpy(b->contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
+    for (j = 0; j < b->N; j++) b->contact_tool[j] = -1;
+    for (j = 0; j < c->k; j++) {
+        fbf__tool *t = &b->tools[c->tool[j]];
+        const int v = c->vertex[j];
+        if (!(c->lambda[j] > 0.0)) continue;
+        b->contact_tool[v - 1] = c->tool[j];
+        for (d = 0; d < 3; d++) t->contact.force[d] -= b->contact_force[3 * (v - 1) + d];
+        t->contact.area += b->p.PerpendicularVertex[v];
+        t->contact.active_vertices++;
+    }
+    for (s = 0; s < b->tool_slots; s++) {
+        fbf_tool_contact *tc = &b->tools[s].contact;
+        const double f = sqrt(tc->force[0] * tc->force[0] + tc->force[1] * tc->force[1] +
+                              tc->force[2] * tc->force[2]);
+        tc->mean_pressure = tc->area > 0.0 ? f / tc->area : 0.0;
+    }
+}
+
+/* The tools' poses for the increment ending at fraction f of what remains. */
+void fbf__body_pose_tools(fbf_body *b, double f)
+{
+    int s;
+    for (s = 0; s < b->tool_slots; s++)
+        if (b->tools[s].used) fbf__tool_pose_at(&b->tools[s], f);
+}

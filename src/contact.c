@@ -1,0 +1,491 @@
+/* Unilateral frictionless contact with the rigid tools (contact.h; the method:
+ * ../shared/design/contact.md). Per solve of an increment, with u0 the increment's solution
+ * under the loads alone and F the contact forces of the last increments (total, on the
+ * vertices):
+ *   u = u0 + H (F_new - F),  F_new = sum_c lambda_c n_c e_c,  lambda >= 0,
+ *   gap_c = phi_c(y) + n_c . (u_c - y_c + x_c) >= 0,  lambda_c gap_c = 0,
+ * linearised at y = x + u (the start plus the current guess) and repeated from the new y until
+ * no vertex is inside a tool by more than 1e-9 of the body's extent (exact for planes in one
+ * pass). H f is one solve of the paper's system with the load f and B_n = 0. */
+#include "contact.h"
+
+#include "body.h"
+#include "common.h"
+#include "tool.h"
+
+#include <math.h>
+#include <string.h>
+
+#define FBF__CONTACT_PASSES 10       /* relinearisations for curved tools */
+#define FBF__ACTIVE_SET_ITERATIONS 200
+#define FBF__PGS_SWEEPS 2000
+
+static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int k, int n)
+{
+    int j;
+    if (!c->u0) {
+        c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
+        c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
+        c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
+        for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
+        for (j = 0; j < 8; j++) c->col[j] = fbf__calloc(a, (size_t)n + 1, sizeof(double));
+        if (!c->u0 || !c->load || !c->pending || !c->w[2]) return FBF_E_NOMEM;
+        for (j = 0; j < 8; j++)
+            if (!c->col[j]) return FBF_E_NOMEM;
+    }
+    if (k <= c->capacity) return FBF_OK;
+    fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
+    fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
+    fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
+    fbf__free(a, c->mu), fbf__free(a, c->block), fbf__free(a, c->index);
+    c->capacity = 0;
+    c->vertex = fbf__calloc(a, (size_t)k, sizeof(int));
+    c->tool = fbf__calloc(a, (size_t)k, sizeof(int));
+    c->active = fbf__calloc(a, (size_t)k, sizeof(int));
+    c->normal = fbf__calloc(a, 3 * (size_t)k, sizeof(double));
+    c->q = fbf__calloc(a, (size_t)k, sizeof(double));
+    c->lambda = fbf__calloc(a, (size_t)k, sizeof(double));
+    c->W = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    c->factor = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    c->rhs = fbf__calloc(a, (size_t)k, sizeof(double));
+    c->z = fbf__calloc(a, (size_t)k, sizeof(double));
+    c->mu = fbf__calloc(a, (size_t)k, sizeof(double));
+    c->block = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    c->index = fbf__calloc(a, (size_t)k, sizeof(int));
+    if (!c->block || !c->index || !c->vertex || !c->tool || !c->active || !c->normal || !c->q || !c->lambda || !c->W ||
+        !c->factor || !c->rhs || !c->z || !c->mu)
+        return FBF_E_NOMEM;
+    c->capacity = k;
+    return FBF_OK;
+}
+
+void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
+{
+    int j;
+    fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
+    fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
+    fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
+    fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
+    fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
+    for (j = 0; j < 3; j++) fbf__free(a, c->w[j]);
+    for (j = 0; j < 8; j++) fbf__free(a, c->col[j]);
+    memset(c, 0, sizeof *c);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Vectors of the system (1-based, x blocks of N then the pressure at n).
+ */
+
+static const double *axis_of(const fbf_body *b, int d)
+{
+    return d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+}
+
+static void vertex_of(const fbf_body *b, const double *u, int v, double out[3])
+{
+    out[0] = u[v], out[1] = u[v + b->N], out[2] = u[v + 2 * b->N];
+}
+
+/* load = sum_c w_c n_c e_{v_c} (0-based 3N forces f too, when f is not NULL: + f). */
+static void contact_load(const fbf_body *b, const fbf__contact *c, const double *w, double *load)
+{
+    int j, d;
+    memset(load, 0, ((size_t)b->p.n + 1) * sizeof *load);
+    for (j = 0; j < c->k; j++)
+        for (d = 0; d < 3; d++) load[c->vertex[j] + d * b->N] += w[j] * c->normal[3 * j + d];
+}
+
+/* load = H load (the paper's system, B_n = 0, no prescribed displacement increment). */
+static fbf_status respond(fbf_body *b, double *load)
+{
+    load[b->p.n] = 0.0;
+    return fbf__system_solve(&b->sys, load, NULL);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Candidates: every vertex free in all three axes within reach of a tool at y = x + u.
+ */
+
+static int free_vertex(const fbf_body *b, int v)
+{
+    return !b->p.Fixed[v] && !b->p.Fixed[v + b->N] && !b->p.Fixed[v + 2 * b->N];
+}
+
+/* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
+static fbf_status nearest_tool(const fbf_body *b, const double y[3], double margin, int *slot,
+                               double *phi, double n[3])
+{
+    int t;
+    *slot = -1;
+    *phi = HUGE_VAL;
+    for (t = 0; t < b->tool_slots; t++) {
+        double f, m[3];
+        fbf_status st;
+        if (!b->tools[t].used) continue;
+        if ((st = fbf__tool_distance(&b->tools[t], y, margin, &f, m)) != FBF_OK) return st;
+        if (f < *phi && f < margin) *slot = t, *phi = f, memcpy(n, m, sizeof m);
+    }
+    return FBF_OK;
+}
+
+/* c's candidates and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
+static fbf_status find_candidates(fbf_body *b, const double *u, double margin)
+{
+    fbf__contact *c = &b->contact;
+    fbf_status st;
+    int v, k = 0;
+    if ((st = reserve(c, &b->allocator, b->N, b->p.n)) != FBF_OK) return st;
+    for (v = 1; v <= b->N; v++) {
+        double y[3], phi, n[3];
+        int slot, d;
+        if (!free_vertex(b, v)) continue; /* a fixed vertex wins over a tool */
+        vertex_of(b, u, v, y);
+        for (d = 0; d < 3; d++) y[d] += b->start[d][v];
+        if ((st = nearest_tool(b, y, margin, &slot, &phi, n)) != FBF_OK) return st;
+        if (slot < 0) continue;
+        c->vertex[k] = v, c->tool[k] = slot, c->q[k] = phi;
+        memcpy(c->normal + 3 * k, n, sizeof n);
+        c->active[k] = phi < 0.0 || b->contact_tool[v - 1] == slot;
+        k++;
+    }
+    c->k = k;
+    return FBF_OK;
+}
+
+/* q_c -= n_c . (u_c - u0_c): the gap as a function of the forces added to u0. */
+static void gaps_from_u0(fbf_body *b, const double *u)
+{
+    fbf__contact *c = &b->contact;
+    int j;
+    for (j = 0; j < c->k; j++) {
+        double a[3], a0[3];
+        const double *n = c->normal + 3 * j;
+        vertex_of(b, u, c->vertex[j], a);
+        vertex_of(b, c->u0, c->vertex[j], a0);
+        c->q[j] -= n[0] * (a[0] - a0[0]) + n[1] * (a[1] - a0[1]) + n[2] * (a[2] - a0[2]);
+    }
+}
+
+/* W: column d is H of a unit push n_d at vertex d, read at every candidate along its normal. */
+static fbf_status build_W(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    int d0, g, i, j;
+    for (d0 = 0; d0 < c->k; d0 += 8) {
+        const int m = c->k - d0 < 8 ? c->k - d0 : 8;
+        fbf_status st;
+        for (g = 0; g < m; g++) {
+            double *col = c->col[g];
+            const int v = c->vertex[d0 + g];
+            memset(col, 0, ((size_t)b->p.n + 1) * sizeof *col);
+            for (i = 0; i < 3; i++) col[v + i * b->N] = c->normal[3 * (d0 + g) + i];
+        }
+        if ((st = fbf__system_solve_many(&b->sys, c->col, m)) != FBF_OK) return st;
+        for (g = 0; g < m; g++)
+            for (j = 0; j < c->k; j++) {
+                double a[3];
+                const double *n = c->normal + 3 * j;
+                vertex_of(b, c->col[g], c->vertex[j], a);
+                c->W[(size_t)j * c->k + d0 + g] = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+            }
+    }
+    return FBF_OK;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The LCP  g = q + W lambda >= 0, lambda >= 0, lambda . g = 0.
+ */
+
+/* M = the symmetric part of W's block on the rows idx (m x m, row-major). */
+static void gather(const fbf__contact *c, const int *idx, int m, double *M)
+{
+    int i, j;
+    for (i = 0; i < m; i++)
+        for (j = 0; j < m; j++)
+            M[i * m + j] = 0.5 * (c->W[(size_t)idx[i] * c->k + idx[j]] +
+                                  c->W[(size_t)idx[j] * c->k + idx[i]]);
+}
+
+/* x = M^-1 r by Cholesky (L: m x m scratch); 0 when M is not positive definite to rounding. */
+static int spd_solve(const double *M, int m, const double *r, double *x, double *L)
+{
+    double scale = 0.0;
+    int i, j, k;
+    for (i = 0; i < m; i++) scale = fmax(scale, fabs(M[i * m + i]));
+    for (i = 0; i < m; i++)
+        for (j = 0; j <= i; j++) {
+            double s = M[i * m + j];
+            for (k = 0; k < j; k++) s -= L[i * m + k] * L[j * m + k];
+            if (i == j) {
+                if (!(s > 1e-12 * scale)) return 0;
+                L[i * m + i] = sqrt(s);
+            } else {
+                L[i * m + j] = s / L[j * m + j];
+            }
+        }
+    for (i = 0; i < m; i++) { /* L y = r, then L^T x = y */
+        double s = r[i];
+        for (k = 0; k < i; k++) s -= L[i * m + k] * x[k];
+        x[i] = s / L[i * m + i];
+    }
+    for (i = m - 1; i >= 0; i--) {
+        double s = x[i];
+        for (k = i + 1; k < m; k++) s -= L[k * m + i] * x[k];
+        x[i] = s / L[i * m + i];
+    }
+    return 1;
+}
+
+static double gap(const fbf__contact *c, const double *W, int i)
+{
+    double g = c->q[i];
+    int j;
+    for (j = 0; j < c->k; j++) g += W[(size_t)i * c->k + j] * c->lambda[j];
+    return g;
+}
+
+/* Projected Gauss-Seidel: the fallback for a semidefinite W (a whole surface in contact). */
+static void pgs(fbf__contact *c, const double *W)
+{
+    int sweep, i;
+    for (sweep = 0; sweep < FBF__PGS_SWEEPS; sweep++) {
+        double change = 0.0, size = 0.0;
+        for (i = 0; i < c->k; i++) {
+            const double wii = W[(size_t)i * c->k + i];
+            double l;
+            if (!(wii > 0.0)) continue;
+            l = c->lambda[i] - gap(c, W, i) / wii;
+            l = l > 0.0 ? l : 0.0;
+            change = fmax(change, fabs(l - c->lambda[i]));
+            size = fmax(size, fabs(l));
+            c->lambda[i] = l;
+        }
+        if (change <= 1e-14 * size) break;
+    }
+    for (i = 0; i < c->k; i++) c->active[i] = c->lambda[i] > 0.0;
+}
+
+/* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere. 0: W_AA is not
+ * positive definite. */
+static int solve_active(fbf__contact *c, int *idx)
+{
+    int m = 0, i;
+    for (i = 0; i < c->k; i++) {
+        c->lambda[i] = 0.0;
+        if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
+    }
+    if (m == 0) return 1;
+    gather(c, idx, m, c->block);
+    if (!spd_solve(c->block, m, c->rhs, c->mu, c->factor)) return 0;
+    for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
+    return 1;
+}
+
+/* Primal-dual active set: release the most pulling contact, else add the most violated gap. */
+static void active_set(fbf_body *b, double tolerance)
+{
+    fbf__contact *c = &b->contact;
+    int it, i, *idx = c->index;
+    for (it = 0; it < FBF__ACTIVE_SET_ITERATIONS; it++) {
+        int worst = -1;
+        double most = 0.0;
+        c->iterations = it + 1;
+        if (!solve_active(c, idx)) {
+            pgs(c, c->W);
+            return;
+        }
+        for (i = 0; i < c->k; i++)
+            if (c->active[i] && c->lambda[i] < most) most = c->lambda[i], worst = i;
+        if (worst >= 0) {
+            c->active[worst] = 0;
+            continue;
+        }
+        most = -tolerance;
+        for (i = 0; i < c->k; i++) {
+            const double g = c->active[i] ? 0.0 : gap(c, c->W, i);
+            if (g < most) most = g, worst = i;
+        }
+        if (worst < 0) return;
+        c->active[worst] = 1;
+    }
+    pgs(c, c->W); /* cycling */
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The solve.
+ */
+
+/* The largest penetration of a candidate at the solution u, and whether any vertex that is not
+ * a candidate came within reach (both measured exactly, at the tools' poses). */
+static fbf_status worst_penetration(fbf_body *b, const double *u, double *depth)
+{
+    fbf_status st;
+    int v;
+    *depth = 0.0;
+    for (v = 1; v <= b->N; v++) {
+        double y[3], phi, n[3];
+        int slot, d;
+        if (!free_vertex(b, v)) continue;
+        vertex_of(b, u, v, y);
+        for (d = 0; d < 3; d++) y[d] += b->start[d][v];
+        if ((st = nearest_tool(b, y, 0.0, &slot, &phi, n)) != FBF_OK) return st;
+        if (slot >= 0 && -phi > *depth) *depth = -phi;
+    }
+    return FBF_OK;
+}
+
+/* u = u0 + H (F_new), F_new from the active set; c->pending the forces. */
+static fbf_status apply_forces(fbf_body *b, double *u)
+{
+    fbf__contact *c = &b->contact;
+    fbf_status st;
+    int j, d, i;
+    contact_load(b, c, c->lambda, c->load);
+    memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+    for (j = 0; j < c->k; j++)
+        for (d = 0; d < 3; d++)
+            c->pending[3 * (c->vertex[j] - 1) + d] = c->lambda[j] * c->normal[3 * j + d];
+    if ((st = respond(b, c->load)) != FBF_OK) return st;
+    for (i = 1; i <= b->p.n; i++) u[i] = c->u0[i] + c->load[i];
+    return FBF_OK;
+}
+
+/* u0 = u - H F: the old contact forces released into the load. */
+static fbf_status release_old_forces(fbf_body *b, const double *u)
+{
+    fbf__contact *c = &b->contact;
+    int i, d, any = 0;
+    memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof(double));
+    for (i = 0; i < b->N; i++)
+        for (d = 0; d < 3; d++) {
+            c->load[i + 1 + d * b->N] = -b->contact_force[3 * i + d];
+            any |= b->contact_force[3 * i + d] != 0.0;
+        }
+    if (any) {
+        fbf_status st = respond(b, c->load);
+        if (st != FBF_OK) return st;
+    }
+    for (i = 1; i <= b->p.n; i++) c->u0[i] = u[i] + (any ? c->load[i] : 0.0);
+    return FBF_OK;
+}
+
+static double largest_motion(const fbf_body *b, const double *u)
+{
+    double m = 0.0;
+    int v;
+    for (v = 1; v <= b->N; v++) {
+        double a[3];
+        vertex_of(b, u, v, a);
+        m = fmax(m, sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+    }
+    return m;
+}
+
+/* The passes from the guess u = p->B: candidates, W and the active set at y = x + u, until no
+ * vertex is inside a tool. */
+static fbf_status settle(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    double *u = b->p.B, depth = 0.0;
+    const double tolerance = 1e-9 * b->extent;
+    fbf_status st;
+    int pass;
+    for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
+        /* reach: the motion of the increment plus a tenth of the body (vertices that come close
+         * are candidates, so that a curved tool's linearisation sees them) */
+        const double margin = largest_motion(b, u) + 0.1 * b->extent;
+        if ((st = find_candidates(b, u, margin)) != FBF_OK) return st;
+        if (c->k == 0) break;
+        gaps_from_u0(b, u);
+        if ((st = build_W(b)) != FBF_OK) return st;
+        active_set(b, tolerance);
+        if ((st = apply_forces(b, u)) != FBF_OK) return st;
+        if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
+        if (depth <= tolerance) break;
+    }
+    if (c->k == 0) memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+    if (depth > tolerance)
+        return fbf__body_fail(b, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
+                              "linearisations of the contact: take more increments",
+                              depth, FBF__CONTACT_PASSES);
+    return FBF_OK;
+}
+
+fbf_status fbf__contact_solve(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    fbf_status st;
+    if ((st = reserve(c, &b->allocator, 1, b->p.n)) != FBF_OK) return st;
+    if ((st = release_old_forces(b, b->p.B)) != FBF_OK) return st;
+    memcpy(b->p.B, c->u0, ((size_t)b->p.n + 1) * sizeof(double));
+    c->pressure_moved = 0.0;
+    return settle(b);
+}
+
+fbf_status fbf__contact_resolve(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    int i, d;
+    for (d = 0; d < 3; d++) /* the Newton's pressure response joins the free solution */
+        for (i = 1; i <= b->N; i++) c->u0[i + d * b->N] += c->pressure_moved * b->sys.Z[d][i];
+    c->u0[b->p.n] += c->pressure_moved;
+    c->pressure_moved = 0.0;
+    return settle(b);
+}
+
+fbf_status fbf__contact_penetration(fbf_body *b, double *depth)
+{
+    double *u = b->contact.load;
+    int v, d;
+    for (d = 0; d < 3; d++)
+        for (v = 1; v <= b->N; v++) u[v + d * b->N] = axis_of(b, d)[v] - b->start[d][v];
+    return worst_penetration(b, u, depth);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The volume Newton with the active contacts held.
+ */
+
+fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
+{
+    fbf__contact *c = &b->contact;
+    const double SZ = b->sys.SZ;
+    double zmu = 0.0;
+    int j, m = 0, d, i, v;
+    fbf_status st;
+    c->zmu = 0.0;
+    for (j = 0; j < c->k; j++) {
+        const double *n = c->normal + 3 * j;
+        c->mu[j] = 0.0;
+        c->z[j] = 0.0;
+        for (d = 0; d < 3; d++) c->z[j] += n[d] * b->sys.Z[d][c->vertex[j]];
+        if (c->lambda[j] > 0.0) c->index[m] = j, c->rhs[m] = -c->z[j], m++;
+    }
+    *w = b->sys.Z;
+    if (m == 0) return FBF_OK;
+    gather(c, c->index, m, c->block); /* W_AA + z z^T / SZ: the volume row released */
+    for (i = 0; i < m; i++)
+        for (j = 0; j < m; j++) c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
+    if (!spd_solve(c->block, m, c->rhs, c->q, c->factor))
+        return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
+                              "volume cannot be kept: take more increments");
+    for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
+    c->zmu = zmu;
+    contact_load(b, c, c->mu, c->load);
+    if ((st = respond(b, c->load)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++)
+        for (v = 1; v <= b->N; v++)
+            c->w[d][v] = b->sys.Z[d][v] * (1.0 + zmu / SZ) + c->load[v + d * b->N];
+    *w = c->w;
+    return FBF_OK;
+}
+
+void fbf__contact_volume_step(fbf_body *b, double step)
+{
+    fbf__contact *c = &b->contact;
+    int j, d;
+    c->pressure_moved += step * (1.0 + c->zmu / b->sys.SZ); /* w's part along Z */
+    for (j = 0; j < c->k; j++)
+        for (d = 0; d < 3; d++)
+            c->pending[3 * (c->vertex[j] - 1) + d] += step * c->mu[j] * c->normal[3 * j + d];
+}

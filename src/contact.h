@@ -1,0 +1,64 @@
+/* Unilateral frictionless contact of the body with its rigid tools (src/contact.c): per solve of
+ * an increment, the linear complementarity problem on the contact compliance W = C H C^T over
+ * the factor in use, by a primal-dual active set (projected Gauss-Seidel when W_AA is not
+ * positive definite). H is the response of the paper's system to a load with the pressure
+ * eliminated, so every solver serves: one solve of A per contact vertex gives W's column. */
+#ifndef FBF_CONTACT_H
+#define FBF_CONTACT_H
+
+#include "fiberfluid.h"
+
+#include <stddef.h>
+
+struct fbf_body;
+
+typedef struct fbf__contact {
+    int k, capacity;       /* candidates, and the room for them */
+    int *vertex;           /* [k] 1-based vertex of candidate c */
+    int *tool;             /* [k] its tool's slot */
+    int *active;           /* [k] the tool pushes it */
+    double *normal;        /* [3k] the tool's outward normal at the linearisation point */
+    double *q;             /* [k] the gap at lambda = 0 */
+    double *lambda;        /* [k] the normal force (>= 0) */
+    double *W;             /* [k k] n_c . (H n_d e_d) at vertex c */
+    double *block;         /* [k k] scratch: the active block of W */
+    double *factor;        /* [k k] scratch of the active block's Cholesky */
+    int *index;            /* [k] scratch: the active candidates */
+    double *rhs;           /* [k] scratch */
+    double *z;             /* [k] n_c . Z at vertex c (the volume Newton's) */
+    double *mu;            /* [k] the volume Newton's contact response to a unit pressure */
+    double *u0;            /* [n + 1] the increment's solution without new contact forces */
+    double *load;          /* [n + 1] a load vector, solved in place */
+    double *col[8];        /* [n + 1] columns solved together */
+    double *pending;       /* 0-based 3N: the contact forces at the end of the increment */
+    double *w[3];          /* [1..N] the volume Newton's direction with contacts held */
+    int iterations;        /* active-set iterations of the last solve */
+    double zmu;            /* z . mu of the volume direction */
+    double pressure_moved; /* the volume Newton's steps along Z since the last contact solve */
+} fbf__contact;
+
+/* p->B holds the increment's solution u (from the increment's start, b->start). Replaces it by
+ * the solution with the tools' contact forces: no vertex inside a tool at its end-of-increment
+ * pose, every force a push. The forces go to c->pending (committed with the increment). */
+fbf_status fbf__contact_solve(struct fbf_body *b);
+
+/* After the volume Newton moved the shape (p->B: the shape and pressure now, from the
+ * increment's start): the part of its move that a pressure change makes (along Z) joins the
+ * increment's free solution, its contact forces become unknowns again, and the contact is
+ * solved anew from p->B (a vertex the Newton pushed into a tool). */
+fbf_status fbf__contact_resolve(struct fbf_body *b);
+/* The deepest a free vertex of the current shape is inside a tool (0 for none). */
+fbf_status fbf__contact_penetration(struct fbf_body *b, double *depth);
+
+/* The volume Newton's direction with the active contacts held (their normal motion zero):
+ * w = Z (1 + z . mu / SZ) + H (sum mu_c n_c e_c), z_c = n_c . Z at vertex c, with
+ * (W + z z^T / SZ) mu = -z on the pushing contacts; *w points to it (to sys.Z when none
+ * pushes). c->mu: the contact force per unit pressure. */
+fbf_status fbf__contact_volume_direction(struct fbf_body *b, double ***w);
+
+/* The contact forces move with the volume Newton's step: pending += step mu_c n_c. */
+void fbf__contact_volume_step(struct fbf_body *b, double step);
+
+void fbf__contact_free(fbf__contact *c, const fbf_allocator *a);
+
+#endif

@@ -1,0 +1,844 @@
+/* Issue 12, rigid tools: the sphere squeezed between two plates and released (every solver,
+ * both modes, both volume schemes), the balance of the contact forces, one contact against the
+ * prescribed displacement it amounts to, the tools' signed distances against closed forms (the
+ * internal fbf__tool_distance of src/tool.h), bad input that changes nothing, and a spherical
+ * probe that indents the body and leaves it. */
+#include "helpers.h"
+#include "suites.h"
+
+#include "tool.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+
+static const fbf_solver all_solvers[4] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK,
+                                          FBF_SOLVER_SPARSE, FBF_SOLVER_SPARSE_LU};
+
+static const double identity_rot[4] = {0.0, 0.0, 0.0, 1.0};
+static const double flip_x_rot[4] = {1.0, 0.0, 0.0, 0.0}; /* 180 degrees about x */
+
+/* ---------------------------------------------------------------------------------------------
+ * Meshes, bodies and tools.
+ */
+
+static void sphere_mesh(fbf_mesh *m)
+{
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, m), FBF_OK);
+    ck_assert_int_eq(m->vertex_count, 162);
+}
+
+static fbf_body *create(const fbf_body_def *def)
+{
+    fbf_body *b = NULL;
+    char err[256] = "";
+    fbf_status st = fbf_body_create_ex(def, &b, err, sizeof err);
+    ck_assert_msg(st == FBF_OK, "create: %s (%s)", fbf_status_string(st), err);
+    return b;
+}
+
+static void step_ok(fbf_body *b, const char *what)
+{
+    fbf_status st = fbf_body_step(b, 1);
+    ck_assert_msg(st == FBF_OK, "%s: step: %s (%s)", what, fbf_status_string(st),
+                  fbf_body_last_error(b));
+}
+
+static int add_plane(fbf_body *b, double z, const double rot[4])
+{
+    fbf_tool_def td = fbf_default_tool_def();
+    int id = -1;
+    fbf_status st;
+    td.shape = FBF_TOOL_PLANE;
+    td.position[2] = z;
+    memcpy(td.rotation, rot, sizeof td.rotation);
+    st = fbf_body_add_tool(b, &td, &id);
+    ck_assert_msg(st == FBF_OK, "add plane: %s (%s)", fbf_status_string(st),
+                  fbf_body_last_error(b));
+    ck_assert_int_ge(id, 0);
+    return id;
+}
+
+static void set_pose(fbf_body *b, int id, double x, double y, double z, const double rot[4])
+{
+    const double p[3] = {x, y, z};
+    ck_assert_int_eq(fbf_body_set_tool_pose(b, id, p, rot), FBF_OK);
+}
+
+static fbf_tool_contact contact_of(const fbf_body *b, int id)
+{
+    fbf_tool_contact c;
+    ck_assert_int_eq(fbf_body_get_tool_contact(b, id, &c), FBF_OK);
+    return c;
+}
+
+static double norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+static double max_abs(const double *v, int n)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < n; i++) m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+/* mirror[i]: the vertex at (x, y, -z) of vertex i, or -1. */
+static void mirror_map(const fbf_mesh *m, int *mirror)
+{
+    int i, j, found = 0;
+    for (i = 0; i < m->vertex_count; i++) {
+        const double *p = m->positions + 3 * i;
+        mirror[i] = -1;
+        for (j = 0; j < m->vertex_count; j++) {
+            const double *q = m->positions + 3 * j;
+            if (fabs(q[0] - p[0]) < 1e-9 && fabs(q[1] - p[1]) < 1e-9 &&
+                fabs(q[2] + p[2]) < 1e-9)
+                mirror[i] = j;
+        }
+        found += mirror[i] >= 0;
+    }
+    ck_assert_int_eq(found, m->vertex_count); /* the icosphere is symmetric in z */
+}
+
+/* The plates' sphere: Y = gamma = 3, no gravity, the equator (|z| < 1e-9) fixed in all axes,
+ * the lower plate (solid z <= -1) and the upper one (rotated 180 degrees about x: solid z >= 1). */
+static fbf_body *plates_body(const fbf_mesh *m, fbf_solver solver, fbf_mode mode,
+                             fbf_volume volume, int *lower, int *upper)
+{
+    fbf_body_def def = test_sphere_def(m, mode);
+    fbf_body *b;
+    int i, fixed = 0;
+    def.density = 0.0;
+    def.solver = solver;
+    def.volume = volume;
+    b = create(&def);
+    for (i = 0; i < m->vertex_count; i++)
+        if (fabs(m->positions[3 * i + 2]) < 1e-9) {
+            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+            fixed++;
+        }
+    ck_assert_int_gt(fixed, 3);
+    *lower = add_plane(b, -1.0, identity_rot);
+    *upper = add_plane(b, 1.0, flip_x_rot);
+    return b;
+}
+
+/* After a step with the plates at -top and top: nobody beyond a plate by more than 1e-9, the two
+ * forces equal and opposite to 1e-9 relative, the upper one along +z; with `squeezed`, both
+ * plates push (active > 0). Returns the upper plate's force along z. */
+static double check_plates(const fbf_body *b, int lower, int upper, double top, int squeezed,
+                           const char *what)
+{
+    const int N = fbf_body_vertex_count(b);
+    double x[3 * 162], sum[3], fu;
+    fbf_tool_contact cl = contact_of(b, lower), cu = contact_of(b, upper);
+    int i, d;
+    ck_assert_int_eq(N, 162);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    for (i = 0; i < N; i++) {
+        ck_assert_msg(x[3 * i + 2] <= top + 1e-9 && x[3 * i + 2] >= -top - 1e-9,
+                      "%s: vertex %d at z = %.17g beyond a plate at +-%.17g", what, i,
+                      x[3 * i + 2], top);
+    }
+    for (d = 0; d < 3; d++) sum[d] = cl.force[d] + cu.force[d];
+    fu = norm3(cu.force);
+    ck_assert_msg(norm3(sum) <= 1e-9 * fu || (fu == 0.0 && norm3(cl.force) == 0.0),
+                  "%s: plate forces (%g %g %g) and (%g %g %g) not opposite", what, cl.force[0],
+                  cl.force[1], cl.force[2], cu.force[0], cu.force[1], cu.force[2]);
+    if (squeezed) {
+        ck_assert_msg(cl.active_vertices > 0 && cu.active_vertices > 0,
+                      "%s: active %d %d", what, cl.active_vertices, cu.active_vertices);
+        ck_assert_msg(cu.force[2] > 0.0 && fabs(cu.force[0]) <= 1e-12 * fu &&
+                      fabs(cu.force[1]) <= 1e-12 * fu,
+                      "%s: upper plate force (%g %g %g) not along +z", what, cu.force[0],
+                      cu.force[1], cu.force[2]);
+    }
+    return cu.force[2];
+}
+
+/* Displacements mirror in z: u_mirror(i) = (ux, uy, -uz) of i, to 1e-9. */
+static void check_mirror(const fbf_body *b, const int *mirror, const char *what)
+{
+    double u[3 * 162];
+    int i;
+    ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+    for (i = 0; i < 162; i++) {
+        const double *a = u + 3 * i, *c = u + 3 * mirror[i];
+        ck_assert_msg(fabs(a[0] - c[0]) <= 1e-9 && fabs(a[1] - c[1]) <= 1e-9 &&
+                      fabs(a[2] + c[2]) <= 1e-9,
+                      "%s: vertex %d (%g %g %g) and its mirror %d (%g %g %g)", what, i, a[0],
+                      a[1], a[2], mirror[i], c[0], c[1], c[2]);
+    }
+}
+
+/* Closes the plates from +-1 to +-0.5 in 10 steps and opens them to +-1.001 in 10 more,
+ * checking each step; linear mode must come back to rest to rest_tol. */
+static void squeeze_and_release(fbf_solver solver, fbf_mode mode, fbf_volume volume,
+                                double rest_tol)
+{
+    fbf_mesh m = {0};
+    int mirror[162], lower, upper, k;
+    fbf_body *b;
+    double V0, u[3 * 162], fz_prev = 0.0;
+    char what[96];
+    sphere_mesh(&m);
+    mirror_map(&m, mirror);
+    b = plates_body(&m, solver, mode, volume, &lower, &upper);
+    V0 = fbf_body_rest_volume(b);
+    for (k = 1; k <= 10; k++) {
+        const double top = 1.0 - 0.05 * k;
+        double fz;
+        snprintf(what, sizeof what, "%s %s squeeze %d", fbf_solver_name(solver),
+                 mode == FBF_MODE_LINEAR ? "linear" : "nonlinear", k);
+        set_pose(b, lower, 0.0, 0.0, -top, identity_rot);
+        set_pose(b, upper, 0.0, 0.0, top, flip_x_rot);
+        step_ok(b, what);
+        fz = check_plates(b, lower, upper, top, 1, what);
+        ck_assert_msg(fz > fz_prev, "%s: plate force %g not above the last %g", what, fz,
+                      fz_prev);
+        fz_prev = fz;
+        if (volume == FBF_VOLUME_EXACT)
+            ck_assert_msg(fabs(fbf_body_volume(b) / V0 - 1.0) <= 1e-12, "%s: V/V0 - 1 = %g",
+                          what, fbf_body_volume(b) / V0 - 1.0);
+        if (mode == FBF_MODE_LINEAR) check_mirror(b, mirror, what);
+    }
+    for (k = 1; k <= 10; k++) {
+        const double top = 0.5 + 0.0501 * k;
+        snprintf(what, sizeof what, "%s %s release %d", fbf_solver_name(solver),
+                 mode == FBF_MODE_LINEAR ? "linear" : "nonlinear", k);
+        set_pose(b, lower, 0.0, 0.0, -top, identity_rot);
+        set_pose(b, upper, 0.0, 0.0, top, flip_x_rot);
+        step_ok(b, what);
+        (void)check_plates(b, lower, upper, top, 0, what);
+    }
+    ck_assert_int_eq(contact_of(b, lower).active_vertices, 0);
+    ck_assert_int_eq(contact_of(b, upper).active_vertices, 0);
+    ck_assert_msg(norm3(contact_of(b, upper).force) == 0.0, "%s: force left on the open plate",
+                  what);
+    if (mode == FBF_MODE_LINEAR) {
+        ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+        ck_assert_msg(max_abs(u, 3 * 162) <= rest_tol, "%s: |u| = %g after release (> %g)",
+                      what, max_abs(u, 3 * 162), rest_tol);
+    }
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The plates.
+ */
+
+/* Pins, for every available solver in linear mode: no vertex beyond a plate, equal and opposite
+ * plate forces that grow with the squeeze, the upper one along +z, the exact volume, mirror
+ * symmetry in z, and a release that frees every contact and returns to rest. */
+START_TEST(plates_squeeze_and_release)
+{
+    int s;
+    for (s = 0; s < 4; s++)
+        if (fbf_solver_available(all_solvers[s]))
+            squeeze_and_release(all_solvers[s], FBF_MODE_LINEAR, FBF_VOLUME_EXACT, 1e-9);
+}
+END_TEST
+
+/* Pins the same in nonlinear mode (every available solver): no penetration, equal and opposite
+ * forces, exact volume, every contact released at the end. */
+START_TEST(plates_squeeze_and_release_nonlinear)
+{
+    int s;
+    for (s = 0; s < 4; s++)
+        if (fbf_solver_available(all_solvers[s]))
+            squeeze_and_release(all_solvers[s], FBF_MODE_NONLINEAR, FBF_VOLUME_EXACT, 0.0);
+}
+END_TEST
+
+/* Pins that with the paper's (linear) volume row the linear squeeze is undone exactly: back to
+ * rest to 1e-12. */
+START_TEST(paper_volume_returns_exactly)
+{
+    squeeze_and_release(FBF_SOLVER_AUTO, FBF_MODE_LINEAR, FBF_VOLUME_PAPER, 1e-12);
+}
+END_TEST
+
+/* Pins fbf_body_get_contact_forces against the tools' sums after the squeeze: each plate's force
+ * is minus the sum of its vertices' forces, the total balances, and only the vertices on a plate
+ * carry a force, along the plate's normal, pushing them away from it. */
+START_TEST(contact_forces_balance)
+{
+    fbf_mesh m = {0};
+    int lower, upper, k, i, d, on_top = 0, on_bottom = 0;
+    fbf_body *b;
+    double f[3 * 162], x[3 * 162], top_sum[3] = {0, 0, 0}, bottom_sum[3] = {0, 0, 0};
+    double all[3] = {0, 0, 0}, tools[3], scale;
+    fbf_tool_contact cl, cu;
+    const double top = 0.5;
+    sphere_mesh(&m);
+    b = plates_body(&m, FBF_SOLVER_AUTO, FBF_MODE_LINEAR, FBF_VOLUME_EXACT, &lower, &upper);
+    for (k = 1; k <= 10; k++) {
+        set_pose(b, lower, 0.0, 0.0, -(1.0 - 0.05 * k), identity_rot);
+        set_pose(b, upper, 0.0, 0.0, 1.0 - 0.05 * k, flip_x_rot);
+        step_ok(b, "balance");
+    }
+    cl = contact_of(b, lower), cu = contact_of(b, upper);
+    scale = norm3(cu.force);
+    ck_assert(scale > 0.0);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    for (i = 0; i < 162; i++) {
+        const double *fi = f + 3 * i, z = x[3 * i + 2], fn = norm3(fi);
+        for (d = 0; d < 3; d++) all[d] += fi[d];
+        if (fn == 0.0) continue;
+        ck_assert_msg(fabs(fi[0]) <= 1e-12 * fn && fabs(fi[1]) <= 1e-12 * fn,
+                      "vertex %d: force (%g %g %g) not along z", i, fi[0], fi[1], fi[2]);
+        if (z > 0.0) {
+            ck_assert_msg(fabs(z - top) <= 1e-9 && fi[2] < 0.0,
+                          "vertex %d at z = %.17g: force %g (top plate at %g)", i, z, fi[2], top);
+            for (d = 0; d < 3; d++) top_sum[d] += fi[d];
+            on_top++;
+        } else {
+            ck_assert_msg(fabs(z + top) <= 1e-9 && fi[2] > 0.0,
+                          "vertex %d at z = %.17g: force %g (bottom plate at %g)", i, z, fi[2],
+                          -top);
+            for (d = 0; d < 3; d++) bottom_sum[d] += fi[d];
+            on_bottom++;
+        }
+    }
+    ck_assert_int_eq(on_top, cu.active_vertices);
+    ck_assert_int_eq(on_bottom, cl.active_vertices);
+    for (d = 0; d < 3; d++) {
+        tools[d] = cl.force[d] + cu.force[d];
+        ck_assert_msg(fabs(all[d] + tools[d]) <= 1e-9 * scale, "axis %d: %g vs %g", d, all[d],
+                      tools[d]);
+        ck_assert_msg(fabs(top_sum[d] + cu.force[d]) <= 1e-9 * scale, "top axis %d: %g vs %g",
+                      d, top_sum[d], cu.force[d]);
+        ck_assert_msg(fabs(bottom_sum[d] + cl.force[d]) <= 1e-9 * scale,
+                      "bottom axis %d: %g vs %g", d, bottom_sum[d], cl.force[d]);
+    }
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Pins a HULL paddle (the 8 corners of the slab |x|, |y| <= 3, -1 <= z <= 0 of its frame, at the
+ * lower plate's pose) against the PLANE it stands for: through the squeeze to +-0.75 and back to
+ * +-1.001, the same displacements and plate forces to 1e-9, and no vertex inside it. */
+START_TEST(hull_paddle_equals_plane)
+{
+    fbf_mesh m = {0};
+    fbf_body *ref, *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    double corners[24], ur[3 * 162], uh[3 * 162], diff, scale;
+    int rl, ru, lower, upper, hull = -1, k, i, d;
+    char what[64];
+    for (k = 0; k < 8; k++)
+        for (d = 0; d < 3; d++)
+            corners[3 * k + d] = d < 2 ? ((k >> d & 1) ? 3.0 : -3.0) : ((k >> d & 1) ? 0.0 : -1.0);
+    sphere_mesh(&m);
+    ref = plates_body(&m, FBF_SOLVER_AUTO, FBF_MODE_LINEAR, FBF_VOLUME_EXACT, &rl, &ru);
+    b = plates_body(&m, FBF_SOLVER_AUTO, FBF_MODE_LINEAR, FBF_VOLUME_EXACT, &lower, &upper);
+    ck_assert_int_eq(fbf_body_remove_tool(b, lower), FBF_OK);
+    td.shape = FBF_TOOL_HULL, td.points = corners, td.point_count = 8, td.position[2] = -1.0;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &hull), FBF_OK);
+    for (k = 1; k <= 10; k++) {
+        const double top = k <= 5 ? 1.0 - 0.05 * k : 0.75 + 0.0502 * (k - 5);
+        fbf_tool_contact cr, ch;
+        snprintf(what, sizeof what, "hull paddle step %d (plates at +-%g)", k, top);
+        set_pose(ref, rl, 0.0, 0.0, -top, identity_rot);
+        set_pose(ref, ru, 0.0, 0.0, top, flip_x_rot);
+        set_pose(b, hull, 0.0, 0.0, -top, identity_rot);
+        set_pose(b, upper, 0.0, 0.0, top, flip_x_rot);
+        step_ok(ref, what);
+        step_ok(b, what);
+        (void)check_plates(b, hull, upper, top, k <= 5, what);
+        ck_assert_int_eq(fbf_body_get_displacements(ref, ur), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_displacements(b, uh), FBF_OK);
+        diff = 0.0;
+        for (i = 0; i < 3 * 162; i++) diff = fmax(diff, fabs(ur[i] - uh[i]));
+        ck_assert_msg(diff <= 1e-9, "%s: max |u_hull - u_plane| = %g", what, diff);
+        cr = contact_of(ref, rl), ch = contact_of(b, hull);
+        scale = fmax(1.0, norm3(cr.force));
+        ck_assert_msg(cr.active_vertices == ch.active_vertices &&
+                      fabs(cr.force[2] - ch.force[2]) <= 1e-9 * scale,
+                      "%s: hull %d vertices, force z %.17g; plane %d, %.17g", what,
+                      ch.active_vertices, ch.force[2], cr.active_vertices, cr.force[2]);
+    }
+    ck_assert_int_eq(contact_of(b, hull).active_vertices, 0);
+    fbf_body_destroy(ref);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * One contact is a prescribed normal displacement.
+ */
+
+static fbf_body_def one_contact_def(const fbf_mesh *m)
+{
+    fbf_body_def def = test_sphere_def(m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    def.volume = FBF_VOLUME_PAPER;
+    def.stepping = FBF_STEPPING_EULER;
+    def.bc = FBF_BC_ELIMINATE;
+    return def;
+}
+
+/* Pins that a plane touching only the lowest vertex and pushing it up by 0.05 gives, to 1e-12,
+ * the displacements of the same vertex fixed in z and moved by 0.05 (the tool constrains only
+ * the normal, z, as the prescribed axis does), and a tool force equal to the reaction it needs. */
+START_TEST(one_contact_equals_prescribed_displacement)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *a, *p;
+    fbf_tool_def td = fbf_default_tool_def();
+    double ua[3 * 162], up[3 * 162], zmin = HUGE_VAL, scale, diff = 0.0, second = HUGE_VAL;
+    const double push = 0.05, d3[3] = {0.0, 0.0, 0.05};
+    fbf_tool_contact c;
+    int low = -1, i, id = -1;
+    sphere_mesh(&m);
+    for (i = 0; i < m.vertex_count; i++)
+        if (m.positions[3 * i + 2] < zmin) zmin = m.positions[3 * i + 2], low = i;
+    for (i = 0; i < m.vertex_count; i++)
+        if (i != low) second = fmin(second, m.positions[3 * i + 2]);
+    ck_assert_double_eq_tol(zmin, -1.0, 1e-12);
+    def = one_contact_def(&m);
+    a = create(&def);
+    p = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(a, &m, 0.8 - 1e-9), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(p, &m, 0.8 - 1e-9), FBF_OK);
+
+    td.position[2] = zmin - 1e-3;
+    ck_assert_int_eq(fbf_body_add_tool(a, &td, &id), FBF_OK);
+    set_pose(a, id, 0.0, 0.0, zmin + push, identity_rot);
+    step_ok(a, "tool");
+    c = contact_of(a, id);
+    ck_assert_msg(c.active_vertices == 1, "the push touches %d vertices (next lowest z = %g)",
+                  c.active_vertices, second);
+
+    ck_assert_int_eq(fbf_body_fix(p, low, FBF_AXIS_Z), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_displacement(p, low, d3), FBF_OK);
+    step_ok(p, "prescribed");
+
+    ck_assert_int_eq(fbf_body_get_displacements(a, ua), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(p, up), FBF_OK);
+    scale = max_abs(up, 3 * 162);
+    ck_assert_double_eq_tol(ua[3 * low + 2], push, 1e-12);
+    for (i = 0; i < 3 * 162; i++) diff = fmax(diff, fabs(ua[i] - up[i]));
+    ck_assert_msg(diff <= 1e-12 * scale, "tool vs prescribed: max |du| = %g (scale %g)", diff,
+                  scale);
+    ck_assert_msg(c.force[2] < 0.0, "the body pushes the tool down: force z = %g", c.force[2]);
+    ck_assert_double_eq_tol(fbf_body_pressure(a), fbf_body_pressure(p),
+                            1e-12 * fmax(1.0, fabs(fbf_body_pressure(p))));
+    fbf_body_destroy(a);
+    fbf_body_destroy(p);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * Shapes (src/tool.h directly).
+ */
+
+/* A tool as src/body_tools.c's place() makes it, at its def's pose. */
+static void make_tool(fbf__tool *t, const fbf_tool_def *def, double *points, double size)
+{
+    memset(t, 0, sizeof *t);
+    ck_assert_int_eq(fbf__tool_check(def, NULL, 0), FBF_OK);
+    t->def = *def;
+    t->points = points;
+    t->def.points = points;
+    t->size = size;
+    memcpy(t->applied_pos, def->position, sizeof t->applied_pos);
+    memcpy(t->target_pos, def->position, sizeof t->target_pos);
+    memcpy(t->applied_rot, def->rotation, sizeof t->applied_rot);
+    memcpy(t->target_rot, def->rotation, sizeof t->target_rot);
+    fbf__tool_pose_at(t, 1.0);
+    t->used = 1;
+}
+
+static void distance_at(const fbf__tool *t, const double x[3], double margin, double *phi,
+                        double n[3])
+{
+    fbf_status st = fbf__tool_distance(t, x, margin, phi, n);
+    ck_assert_msg(st == FBF_OK, "distance at (%g %g %g): %s", x[0], x[1], x[2],
+                  fbf_status_string(st));
+}
+
+/* Expects phi and n at the body point (x, y, z) to 1e-12. */
+static void expect(const fbf__tool *t, double x, double y, double z, double phi, double nx,
+                   double ny, double nz)
+{
+    const double p[3] = {x, y, z};
+    double f, n[3];
+    distance_at(t, p, 0.0, &f, n);
+    ck_assert_msg(fabs(f - phi) <= 1e-12 && fabs(n[0] - nx) <= 1e-12 &&
+                  fabs(n[1] - ny) <= 1e-12 && fabs(n[2] - nz) <= 1e-12,
+                  "shape %d at (%g %g %g): phi %.17g n (%g %g %g), want %.17g (%g %g %g)",
+                  (int)t->def.shape, x, y, z, f, n[0], n[1], n[2], phi, nx, ny, nz);
+}
+
+/* The box's signed distance in its frame (test's own closed form); *face: the nearest feature is
+ * a face, clear of edges by 1e-3. */
+static double box_reference(const double h[3], const double q[3], double nl[3], int *face)
+{
+    double e[3], out = 0.0, best = -HUGE_VAL, next = -HUGE_VAL;
+    int d, outside = 0, axis = 0;
+    for (d = 0; d < 3; d++) {
+        e[d] = fabs(q[d]) - h[d];
+        if (e[d] > 0.0) out += e[d] * e[d], outside++;
+    }
+    for (d = 0; d < 3; d++) {
+        if (e[d] > best) next = best, best = e[d], axis = d;
+        else if (e[d] > next) next = e[d];
+    }
+    for (d = 0; d < 3; d++) nl[d] = d == axis ? (q[d] < 0.0 ? -1.0 : 1.0) : 0.0;
+    *face = outside <= 1 && best - next > 1e-3;
+    if (outside == 0) return best;
+    if (outside == 1) return best;
+    for (d = 0; d < 3; d++) nl[d] = e[d] > 0.0 ? (q[d] < 0.0 ? -e[d] : e[d]) / sqrt(out) : 0.0;
+    return sqrt(out);
+}
+
+/* The box h = (2, 2, 0.5) rotated 30 degrees about (1, 1, 1) / sqrt 3 and moved, as a BOX or as
+ * the HULL of its 8 corners, against box_reference at 300 random points (within 0.5 of the box
+ * or inside): distances always, normals where the nearest feature is a face, to tol. Counts the
+ * misses and fails with the worst one, so that a message says how often and by how much. */
+static void box_case(int hull, double margin, double tol)
+{
+    const double h[3] = {2.0, 2.0, 0.5}, c30 = cos(PI / 12.0), s30 = sin(PI / 12.0);
+    double corners[24], worst = 0.0, worst_q[3] = {0, 0, 0}, worst_ref = 0.0, worst_got = 0.0;
+    double worst_n = 0.0;
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf__tool t;
+    unsigned long long seed = 0x2545F4914F6CDD1DULL;
+    int k, d, faces = 0, inside = 0, points = 0, missed = 0, missed_n = 0;
+    for (k = 0; k < 8; k++)
+        for (d = 0; d < 3; d++) corners[3 * k + d] = (k >> d & 1) ? h[d] : -h[d];
+    td.shape = hull ? FBF_TOOL_HULL : FBF_TOOL_BOX;
+    memcpy(td.half_extents, h, sizeof h);
+    if (hull) td.points = corners, td.point_count = 8;
+    td.position[0] = 0.3, td.position[1] = -0.2, td.position[2] = 0.1;
+    td.rotation[0] = td.rotation[1] = td.rotation[2] = s30 / sqrt(3.0), td.rotation[3] = c30;
+    make_tool(&t, &td, hull ? corners : NULL, 4.0);
+    for (k = 0; k < 300; k++) {
+        double q[3], x[3], nl[3], nb[3], phi, n[3], ref, e, en = 0.0;
+        int face;
+        q[0] = 2.5 * test_uniform(&seed), q[1] = 2.5 * test_uniform(&seed);
+        q[2] = 1.0 * test_uniform(&seed);
+        ref = box_reference(h, q, nl, &face);
+        if (ref > 0.5) continue;
+        for (d = 0; d < 3; d++) {
+            x[d] = t.pos[d] + t.R[3 * d] * q[0] + t.R[3 * d + 1] * q[1] + t.R[3 * d + 2] * q[2];
+            nb[d] = t.R[3 * d] * nl[0] + t.R[3 * d + 1] * nl[1] + t.R[3 * d + 2] * nl[2];
+        }
+        distance_at(&t, x, margin, &phi, n);
+        e = fabs(phi - ref);
+        if (face)
+            for (d = 0; d < 3; d++) en = fmax(en, fabs(n[d] - nb[d]));
+        missed += !(e <= tol), missed_n += !(en <= tol);
+        if (!(e <= worst)) {
+            worst = e, worst_ref = ref, worst_got = phi;
+            memcpy(worst_q, q, sizeof q);
+        }
+        worst_n = fmax(worst_n, en);
+        points++, faces += face, inside += ref < 0.0;
+    }
+    ck_assert_int_gt(faces, 50);
+    ck_assert_int_gt(inside, 20);
+    ck_assert_msg(missed == 0 && missed_n == 0,
+                  "%s (margin %g): %d of %d distances and %d of %d face normals off by more "
+                  "than %g; worst distance at q (%g %g %g): %.10g, want %.10g; worst normal "
+                  "error %.3g", hull ? "hull" : "box", margin, missed, points, missed_n, faces,
+                  tol, worst_q[0], worst_q[1], worst_q[2], worst_got, worst_ref, worst_n);
+}
+
+/* Pins the BOX closed form, posed, against the test's own box distance: distance and face
+ * normal to 1e-12 at random points inside and within 0.5 outside. */
+START_TEST(shapes_box_closed_form)
+{
+    box_case(0, 0.0, 1e-12);
+}
+END_TEST
+
+/* Pins the HULL of the box's corners (libccd GJK + EPA, with the fallback) against the same
+ * closed form, with a margin (0.6) that covers the points: distances always, normals where the
+ * nearest feature is a face, to 1e-6. */
+START_TEST(shapes_hull_matches_box)
+{
+    box_case(1, 0.6, 1e-6);
+}
+END_TEST
+
+/* Pins the SPHERE (phi = |x - c| - r, bit for bit), the CAPSULE (upright and along x), the
+ * CYLINDER (side, cap, rim, inside) and a PLANE tilted 30 degrees about x, at points computed by
+ * hand. */
+START_TEST(shapes_against_closed_forms)
+{
+    fbf_tool_def d = fbf_default_tool_def();
+    fbf__tool t;
+    unsigned long long seed = 7;
+    const double r2 = sqrt(0.5), s74 = sqrt(0.74), h3 = sqrt(3.0) / 2.0;
+    int k;
+    /* sphere of radius 0.7 at (0.1, -0.4, 2) */
+    d.shape = FBF_TOOL_SPHERE, d.radius = 0.7;
+    d.position[0] = 0.1, d.position[1] = -0.4, d.position[2] = 2.0;
+    make_tool(&t, &d, NULL, 1.4);
+    for (k = 0; k < 100; k++) {
+        double x[3], v[3], phi, n[3], r;
+        int j;
+        for (j = 0; j < 3; j++) x[j] = d.position[j] + 1.5 * test_uniform(&seed);
+        for (j = 0; j < 3; j++) v[j] = x[j] - d.position[j];
+        r = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        distance_at(&t, x, 0.0, &phi, n);
+        ck_assert_msg(phi == r - 0.7, "sphere: phi %.17g, want %.17g", phi, r - 0.7);
+        for (j = 0; j < 3; j++) ck_assert_double_eq_tol(n[j], v[j] / r, 1e-15);
+    }
+    /* capsule: radius 0.5, half length 1, upright at (1, 2, 3) */
+    memset(d.position, 0, sizeof d.position);
+    d.shape = FBF_TOOL_CAPSULE, d.radius = 0.5, d.half_length = 1.0;
+    d.position[0] = 1.0, d.position[1] = 2.0, d.position[2] = 3.0;
+    make_tool(&t, &d, NULL, 2.0);
+    expect(&t, 1.8, 2.0, 3.3, 0.3, 1.0, 0.0, 0.0);      /* side */
+    expect(&t, 1.0, 2.6, 4.8, 0.5, 0.0, 0.6, 0.8);      /* beyond the upper end */
+    expect(&t, 1.0, 2.0, 1.6, -0.1, 0.0, 0.0, -1.0);    /* inside the lower end */
+    expect(&t, 1.2, 2.0, 3.0, -0.3, 1.0, 0.0, 0.0);     /* inside, by the side */
+    /* the same along x: 90 degrees about y takes the tool's z to x */
+    d.rotation[0] = 0.0, d.rotation[1] = r2, d.rotation[2] = 0.0, d.rotation[3] = r2;
+    make_tool(&t, &d, NULL, 2.0);
+    expect(&t, 2.5, 2.0, 3.7, s74 - 0.5, 0.5 / s74, 0.0, 0.7 / s74);
+    expect(&t, 1.3, 2.0, 2.4, 0.1, 0.0, 0.0, -1.0);
+    /* cylinder: radius 1, half length 0.5, at the origin */
+    memset(d.position, 0, sizeof d.position);
+    memcpy(d.rotation, identity_rot, sizeof d.rotation);
+    d.shape = FBF_TOOL_CYLINDER, d.radius = 1.0, d.half_length = 0.5;
+    make_tool(&t, &d, NULL, 2.0);
+    expect(&t, 2.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);      /* side */
+    expect(&t, 0.0, 0.0, 0.9, 0.4, 0.0, 0.0, 1.0);      /* cap */
+    expect(&t, 0.0, 1.3, -0.9, 0.5, 0.0, 0.6, -0.8);    /* beyond the rim */
+    expect(&t, 0.5, 0.0, 0.1, -0.4, 0.0, 0.0, 1.0);     /* inside, the cap nearer */
+    expect(&t, -0.9, 0.0, -0.2, -0.1, -1.0, 0.0, 0.0);  /* inside, the side nearer */
+    /* plane at (0, 0, 1) tilted 30 degrees about x: normal (0, -1/2, sqrt3/2) */
+    d.shape = FBF_TOOL_PLANE;
+    d.position[2] = 1.0;
+    d.rotation[0] = sin(PI / 12.0), d.rotation[1] = 0.0, d.rotation[2] = 0.0;
+    d.rotation[3] = cos(PI / 12.0);
+    make_tool(&t, &d, NULL, 1.0);
+    expect(&t, 0.0, 0.0, 2.0, h3, 0.0, -0.5, h3);
+    expect(&t, 3.0, 1.0, 1.0, -0.5, 0.0, -0.5, h3);
+    expect(&t, 0.0, -2.0, 1.0, 1.0, 0.0, -0.5, h3);
+    expect(&t, 1.0, 0.5, 1.0 + h3, 0.5, 0.0, -0.5, h3);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * Bad input.
+ */
+
+static void nan_support(const double dir[3], double out[3], void *user)
+{
+    (void)dir, (void)user;
+    out[0] = out[1] = out[2] = NAN;
+}
+
+#define EXPECT_REFUSED(call, status)                                                          \
+    do {                                                                                      \
+        fbf_status st_ = (call);                                                              \
+        ck_assert_msg(st_ == (status), "%s: %s, want %s", #call, fbf_status_string(st_),     \
+                      fbf_status_string(status));                                             \
+        ck_assert_msg(fbf_body_state_hash(b) == hash, "%s changed the body", #call);          \
+    } while (0)
+
+/* Pins that bad tools, poses, ids and NULLs are refused with the documented status (and a
+ * message) and change nothing, and that a support function returning NaN fails the step with
+ * FBF_E_NOT_FINITE, leaving the body as it was. */
+START_TEST(bad_input)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td;
+    fbf_tool_contact c;
+    double flat[18], f[3 * 162], x0[3 * 162], x1[3 * 162];
+    const double pos[3] = {0.0, 0.0, -1.5}, bad_pos[3] = {0.0, NAN, 0.0};
+    const double bad_rot[4] = {0.0, 0.0, 0.0, 1.0 + 1e-5};
+    const int ids[3] = {-1, 99, 0};
+    uint64_t hash;
+    int id = -1, good = -1, removed = -1, k;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    b = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    hash = fbf_body_state_hash(b);
+
+    for (k = 0; k < 6; k++) /* six points of a hexagon in the plane z = 0.2 */
+        flat[3 * k] = cos(k * PI / 3.0), flat[3 * k + 1] = sin(k * PI / 3.0),
+        flat[3 * k + 2] = 0.2;
+    td = fbf_default_tool_def();
+    td.shape = FBF_TOOL_HULL, td.points = flat, td.point_count = 6;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
+    ck_assert_msg(strlen(fbf_body_last_error(b)) > 0, "no message for a flat hull");
+    td = fbf_default_tool_def();
+    memcpy(td.rotation, bad_rot, sizeof td.rotation);
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
+    ck_assert(strlen(fbf_body_last_error(b)) > 0);
+    td = fbf_default_tool_def();
+    td.position[1] = NAN;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_NOT_FINITE);
+    td = fbf_default_tool_def();
+    td.shape = FBF_TOOL_SPHERE, td.radius = 0.0;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
+    td = fbf_default_tool_def();
+    td.shape = (fbf_tool_shape)99;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
+    td = fbf_default_tool_def();
+    td.friction = FBF_FRICTION_STICK;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_UNSUPPORTED);
+    ck_assert_int_eq(id, -1);
+    td = fbf_default_tool_def();
+    EXPECT_REFUSED(fbf_body_add_tool(NULL, &td, &id), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_add_tool(b, NULL, &id), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, NULL), FBF_E_INVALID_ARGUMENT);
+
+    /* a valid tool (a sphere far below) and one added then removed */
+    td = fbf_default_tool_def();
+    td.shape = FBF_TOOL_SPHERE, td.radius = 0.1;
+    memcpy(td.position, pos, sizeof pos);
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &good), FBF_OK);
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &removed), FBF_OK);
+    ck_assert_int_ne(good, removed);
+    ck_assert_int_eq(fbf_body_remove_tool(b, removed), FBF_OK);
+    ck_assert(fbf_body_state_hash(b) == hash);
+    for (k = 0; k < 3; k++) {
+        const int bad = k == 2 ? removed : ids[k];
+        EXPECT_REFUSED(fbf_body_set_tool_pose(b, bad, pos, identity_rot),
+                       FBF_E_INVALID_ARGUMENT);
+        EXPECT_REFUSED(fbf_body_remove_tool(b, bad), FBF_E_INVALID_ARGUMENT);
+        EXPECT_REFUSED(fbf_body_get_tool_contact(b, bad, &c), FBF_E_INVALID_ARGUMENT);
+    }
+    EXPECT_REFUSED(fbf_body_set_tool_pose(b, good, bad_pos, identity_rot), FBF_E_NOT_FINITE);
+    EXPECT_REFUSED(fbf_body_set_tool_pose(b, good, pos, bad_rot), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_set_tool_pose(b, good, NULL, identity_rot), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_set_tool_pose(b, good, pos, NULL), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_set_tool_pose(NULL, good, pos, identity_rot),
+                   FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_remove_tool(NULL, good), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_get_tool_contact(b, good, NULL), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_get_tool_contact(NULL, good, &c), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_get_contact_forces(b, NULL), FBF_E_INVALID_ARGUMENT);
+    EXPECT_REFUSED(fbf_body_get_contact_forces(NULL, f), FBF_E_INVALID_ARGUMENT);
+    /* the valid tool still answers, with nothing touched */
+    ck_assert_int_eq(fbf_body_get_tool_contact(b, good, &c), FBF_OK);
+    ck_assert_int_eq(c.active_vertices, 0);
+
+    /* a support function that returns NaN, around the bottom of the body */
+    td = fbf_default_tool_def();
+    td.shape = FBF_TOOL_SUPPORT, td.support = nan_support;
+    td.position[2] = -1.0;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, x0), FBF_OK);
+    EXPECT_REFUSED(fbf_body_step(b, 1), FBF_E_NOT_FINITE);
+    ck_assert(strlen(fbf_body_last_error(b)) > 0);
+    ck_assert_int_eq(fbf_body_get_positions(b, x1), FBF_OK);
+    ck_assert(memcmp(x0, x1, sizeof x0) == 0);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+    ck_assert(max_abs(f, 3 * 162) == 0.0);
+    /* without it the body steps again */
+    ck_assert_int_eq(fbf_body_remove_tool(b, id), FBF_OK);
+    step_ok(b, "after removing the NaN tool");
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * A moving probe.
+ */
+
+/* Pins a SPHERE probe (radius 0.2) rising under the sphere (cap fixed) to indent it by 0.1 in
+ * four steps and going back: no vertex inside the probe by more than 1e-9, the body pushing the
+ * probe down while it indents, and, once it has left, no contact and the rest shape again. */
+START_TEST(moving_sphere_probe)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    double x[3 * 162], u[3 * 162];
+    const double path[8] = {-1.4, -1.3, -1.2, -1.1, -1.2, -1.3, -1.4, -1.5};
+    int id = -1, k, i, touched = 0;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    b = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    td.shape = FBF_TOOL_SPHERE, td.radius = 0.2, td.position[2] = -1.5;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    for (k = 0; k < 8; k++) {
+        double closest = HUGE_VAL;
+        fbf_tool_contact c;
+        char what[64];
+        snprintf(what, sizeof what, "probe at z = %g", path[k]);
+        set_pose(b, id, 0.0, 0.0, path[k], identity_rot);
+        step_ok(b, what);
+        c = contact_of(b, id);
+        ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+        for (i = 0; i < 162; i++) {
+            const double v[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2] - path[k]};
+            closest = fmin(closest, norm3(v));
+        }
+        ck_assert_msg(closest >= 0.2 - 1e-9, "%s: a vertex %.3g inside the probe", what,
+                      0.2 - closest);
+        if (path[k] == -1.1) {
+            ck_assert_msg(c.active_vertices > 0, "%s: no contact", what);
+            ck_assert_msg(closest <= 0.2 + 1e-9, "%s: nothing touches the probe", what);
+        }
+        if (c.active_vertices > 0) {
+            touched++;
+            ck_assert_msg(c.force[2] < 0.0 && fabs(c.force[2]) >= norm3(c.force) * 0.99,
+                          "%s: force on the probe (%g %g %g)", what, c.force[0], c.force[1],
+                          c.force[2]);
+        }
+    }
+    ck_assert_int_gt(touched, 0);
+    ck_assert_int_eq(contact_of(b, id).active_vertices, 0);
+    ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+    ck_assert_msg(max_abs(u, 3 * 162) <= 1e-9, "|u| = %g after the probe left",
+                  max_abs(u, 3 * 162));
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+Suite *tools_suite(void)
+{
+    Suite *s = suite_create("tools");
+    TCase *plates = tcase_create("plates"), *single = tcase_create("single");
+    TCase *shapes = tcase_create("shapes"), *input = tcase_create("input");
+    tcase_add_test(plates, plates_squeeze_and_release);
+    tcase_add_test(plates, plates_squeeze_and_release_nonlinear);
+    tcase_add_test(plates, paper_volume_returns_exactly);
+    tcase_add_test(plates, contact_forces_balance);
+    tcase_add_test(plates, hull_paddle_equals_plane);
+    tcase_add_test(single, one_contact_equals_prescribed_displacement);
+    tcase_add_test(single, moving_sphere_probe);
+    tcase_add_test(shapes, shapes_box_closed_form);
+    tcase_add_test(shapes, shapes_hull_matches_box);
+    tcase_add_test(shapes, shapes_against_closed_forms);
+    tcase_add_test(input, bad_input);
+    tcase_set_timeout(plates, 300);
+    tcase_set_timeout(single, 120);
+    tcase_set_timeout(shapes, 60);
+    tcase_set_timeout(input, 60);
+    suite_add_tcase(s, plates);
+    suite_add_tcase(s, single);
+    suite_add_tcase(s, shapes);
+    suite_add_tcase(s, input);
+    return s;
+}
