@@ -28,10 +28,7 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int k, int n)
         c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
-        for (j = 0; j < 8; j++) c->col[j] = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         if (!c->u0 || !c->load || !c->pending || !c->w[2]) return FBF_E_NOMEM;
-        for (j = 0; j < 8; j++)
-            if (!c->col[j]) return FBF_E_NOMEM;
     }
     if (k <= c->capacity) return FBF_OK;
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
@@ -67,8 +64,11 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
     fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
+    if (c->cache)
+        for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
+    fbf__free(a, c->cache), fbf__free(a, c->stamp);
     for (j = 0; j < 3; j++) fbf__free(a, c->w[j]);
-    for (j = 0; j < 8; j++) fbf__free(a, c->col[j]);
+
     memset(c, 0, sizeof *c);
 }
 
@@ -166,28 +166,70 @@ static void gaps_from_u0(fbf_body *b, const double *u)
     }
 }
 
-/* W: column d is H of a unit push n_d at vertex d, read at every candidate along its normal. */
+/* H e_{v,x}, H e_{v,y}, H e_{v,z} (each n + 1 doubles, back to back) of the factor in use,
+ * solved on first use for this factor and kept. */
+static fbf_status columns(fbf_body *b, int v, const double **out)
+{
+    fbf__contact *c = &b->contact;
+    const size_t len = (size_t)b->p.n + 1;
+    double *col[3];
+    int d;
+    fbf_status st;
+    if (!c->cache) {
+        c->cache = fbf__calloc(&b->allocator, (size_t)b->N + 1, sizeof *c->cache);
+        c->stamp = fbf__calloc(&b->allocator, (size_t)b->N + 1, sizeof *c->stamp);
+        if (!c->cache || !c->stamp) {
+            fbf__free(&b->allocator, c->cache), fbf__free(&b->allocator, c->stamp);
+            c->cache = NULL, c->stamp = NULL;
+            return FBF_E_NOMEM;
+        }
+        c->vertices = b->N;
+    }
+    if (!c->cache[v] && !(c->cache[v] = fbf__calloc(&b->allocator, 3 * len, sizeof(double))))
+        return FBF_E_NOMEM;
+    *out = c->cache[v];
+    if (c->stamp[v] == b->sys.generation) return FBF_OK;
+    memset(c->cache[v], 0, 3 * len * sizeof(double));
+    for (d = 0; d < 3; d++) {
+        col[d] = c->cache[v] + d * len;
+        col[d][v + d * b->N] = 1.0;
+    }
+    if ((st = fbf__system_solve_many(&b->sys, col, 3)) != FBF_OK) return st;
+    c->stamp[v] = b->sys.generation;
+    return FBF_OK;
+}
+
+/* acc[1..n] += H f for the force f on vertex v (cached columns). */
+static fbf_status add_response(fbf_body *b, int v, const double f[3], double *acc)
+{
+    const size_t len = (size_t)b->p.n + 1;
+    const double *col;
+    fbf_status st = columns(b, v, &col);
+    size_t i;
+    if (st != FBF_OK) return st;
+    for (i = 1; i < len; i++) acc[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
+    return FBF_OK;
+}
+
+/* W_cd = n_c . (H n_d e_d) at vertex c, from the cached columns. */
 static fbf_status build_W(fbf_body *b)
 {
     fbf__contact *c = &b->contact;
-    int d0, g, i, j;
-    for (d0 = 0; d0 < c->k; d0 += 8) {
-        const int m = c->k - d0 < 8 ? c->k - d0 : 8;
-        fbf_status st;
-        for (g = 0; g < m; g++) {
-            double *col = c->col[g];
-            const int v = c->vertex[d0 + g];
-            memset(col, 0, ((size_t)b->p.n + 1) * sizeof *col);
-            for (i = 0; i < 3; i++) col[v + i * b->N] = c->normal[3 * (d0 + g) + i];
+    const size_t len = (size_t)b->p.n + 1;
+    int i, j, d, e;
+    for (j = 0; j < c->k; j++) {
+        const double *col, *nj = c->normal + 3 * j;
+        fbf_status st = columns(b, c->vertex[j], &col);
+        if (st != FBF_OK) return st;
+        for (i = 0; i < c->k; i++) {
+            const double *ni = c->normal + 3 * i;
+            const int v = c->vertex[i];
+            double w = 0.0;
+            for (d = 0; d < 3; d++)     /* the push's axis */
+                for (e = 0; e < 3; e++) /* the response's axis at v */
+                    w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * b->N)];
+            c->W[(size_t)i * c->k + j] = w;
         }
-        if ((st = fbf__system_solve_many(&b->sys, c->col, m)) != FBF_OK) return st;
-        for (g = 0; g < m; g++)
-            for (j = 0; j < c->k; j++) {
-                double a[3];
-                const double *n = c->normal + 3 * j;
-                vertex_of(b, c->col[g], c->vertex[j], a);
-                c->W[(size_t)j * c->k + d0 + g] = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
-            }
     }
     return FBF_OK;
 }
@@ -339,33 +381,59 @@ static fbf_status apply_forces(fbf_body *b, double *u)
 {
     fbf__contact *c = &b->contact;
     fbf_status st;
-    int j, d, i;
-    contact_load(b, c, c->lambda, c->load);
+    int j, d;
+    memcpy(u, c->u0, ((size_t)b->p.n + 1) * sizeof *u);
     memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
-    for (j = 0; j < c->k; j++)
-        for (d = 0; d < 3; d++)
-            c->pending[3 * (c->vertex[j] - 1) + d] = c->lambda[j] * c->normal[3 * j + d];
-    if ((st = respond(b, c->load)) != FBF_OK) return st;
-    for (i = 1; i <= b->p.n; i++) u[i] = c->u0[i] + c->load[i];
+    for (j = 0; j < c->k; j++) {
+        double f[3];
+        if (!(c->lambda[j] > 0.0)) continue;
+        for (d = 0; d < 3; d++) f[d] = c->lambda[j] * c->normal[3 * j + d];
+        memcpy(c->pending + 3 * (c->vertex[j] - 1), f, sizeof f);
+        if ((st = add_response(b, c->vertex[j], f, u)) != FBF_OK) return st;
+    }
     return FBF_OK;
 }
 
-/* u0 = u - H F: the old contact forces released into the load. */
+/* Whether every vertex with a force has its columns for this factor (linear mode: the rule). */
+static int forces_cached(const fbf_body *b)
+{
+    const fbf__contact *c = &b->contact;
+    int i;
+    for (i = 0; i < b->N; i++) {
+        const double *f = b->contact_force + 3 * i;
+        if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
+            (!c->cache || !c->cache[i + 1] || c->stamp[i + 1] != b->sys.generation))
+            return 0;
+    }
+    return 1;
+}
+
+/* u0 = u - H F: the old contact forces released into the load (from the cached columns, or
+ * one solve when the factor is new). */
 static fbf_status release_old_forces(fbf_body *b, const double *u)
 {
     fbf__contact *c = &b->contact;
-    int i, d, any = 0;
+    int i, d;
+    memcpy(c->u0, u, ((size_t)b->p.n + 1) * sizeof *u);
+    if (forces_cached(b)) {
+        for (i = 0; i < b->N; i++) {
+            double f[3];
+            fbf_status st;
+            for (d = 0; d < 3; d++) f[d] = -b->contact_force[3 * i + d];
+            if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
+                (st = add_response(b, i + 1, f, c->u0)) != FBF_OK)
+                return st;
+        }
+        return FBF_OK;
+    }
     memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof(double));
     for (i = 0; i < b->N; i++)
-        for (d = 0; d < 3; d++) {
-            c->load[i + 1 + d * b->N] = -b->contact_force[3 * i + d];
-            any |= b->contact_force[3 * i + d] != 0.0;
-        }
-    if (any) {
+        for (d = 0; d < 3; d++) c->load[i + 1 + d * b->N] = -b->contact_force[3 * i + d];
+    {
         fbf_status st = respond(b, c->load);
         if (st != FBF_OK) return st;
     }
-    for (i = 1; i <= b->p.n; i++) c->u0[i] = u[i] + (any ? c->load[i] : 0.0);
+    for (i = 1; i <= b->p.n; i++) c->u0[i] += c->load[i];
     return FBF_OK;
 }
 

@@ -29,8 +29,14 @@ typedef struct fbf__contact {
     double *mu;            /* [k] the volume Newton's contact response to a unit pressure */
     double *u0;            /* [n + 1] the increment's solution without new contact forces */
     double *load;          /* [n + 1] a load vector, solved in place */
-    double *col[8];        /* [n + 1] columns solved together */
+
     double *pending;       /* 0-based 3N: the contact forces at the end of the increment */
+    /* H e_{v,d} for d = x, y, z (3 (n + 1) doubles per vertex v, allocated on first use), valid
+     * while stamp[v] is the factor's generation: linear mode keeps them for the body's life, so
+     * a tool that keeps pressing costs only its new vertices. */
+    double **cache;        /* [1..N] */
+    int *stamp;            /* [1..N] */
+    int vertices;          /* N, once cache is allocated */
     double *w[3];          /* [1..N] the volume Newton's direction with contacts held */
     int iterations;        /* active-set iterations of the last solve */
     double zmu;            /* z . mu of the volume direction */

@@ -275,6 +275,7 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
     fbf_status st;
     double t0;
     s->timings = timings;
+    s->generation++;
     if ((st = prepare(s)) != FBF_OK) return st;
     s->distinct = distinct_blocks(s);
     snapshot(s);

@@ -58,6 +58,8 @@ struct fbf__system {
                                (every solver: the whole-system ones solve A u = e_n for it) */
     double SZ;              /* sum_d S_d . Z_d */
     double *unit;           /* [1..n] scratch of the whole-system solvers' e_n solve */
+    int generation;         /* counts the factorizations (what was solved with an older one is
+                               stale) */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
 };

@@ -363,29 +363,54 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
     ccdVec3Set(&dir, 0.0, 0.0, 0.0);
     rc = ccdGJKPenetration(ct, x, &ccd, &depth, &dir, &pos);
     if (rc == -2) return FBF_E_NOMEM;
-    if (!ct->bad && rc == -1) { /* GJK said inside, libccd says out: touching */
-        *phi = 0.0;
-        return FBF_OK;
-    }
-    if (!ct->bad && !usable(rc, depth, &dir)) /* EPA failed: MPR's depth along the centre line */
+    if (!ct->bad && rc == 0 && !usable(rc, depth, &dir)) /* EPA failed: MPR along the centre */
         rc = ccdMPRPenetration(ct, x, &ccd, &depth, &dir, &pos);
-    if (ct->bad || !usable(rc, depth, &dir)) return FBF_E_NOT_FINITE;
+    if (ct->bad || !usable(rc, depth, &dir)) return FBF_E_NOT_FINITE; /* (rc -1: touching) */
+    if (depth <= 1e-9 * ct->t->size) return FBF_E_NOT_FINITE; /* on the surface: dir is noise */
     len = sqrt(ccdVec3Len2(&dir));
     n[0] = ccdVec3X(&dir) / len, n[1] = ccdVec3Y(&dir) / len, n[2] = ccdVec3Z(&dir) / len;
     *phi = -depth;
     return FBF_OK;
 }
 
+/* The centre of the shape in body coordinates (tool_center's). */
+static void centre(ccd_tool *ct, double c[3])
+{
+    ccd_vec3_t v;
+    tool_center(ct, &v);
+    c[0] = ccdVec3X(&v), c[1] = ccdVec3Y(&v), c[2] = ccdVec3Z(&v);
+}
+
+/* A point on the surface (or where libccd gives no usable depth: EPA's NaN direction on a face,
+ * measured): its distance from just outside, x moved out from the centre by 1e-6 of the size. */
+static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi, double n[3])
+{
+    const double step = 1e-6 * ct->t->size; /* GJK resolves its normal to ~1e-16 size / step */
+    double c[3], r = 0.0, y[3];
+    int d, inside;
+    centre(ct, c);
+    for (d = 0; d < 3; d++) r += (x[d] - c[d]) * (x[d] - c[d]);
+    r = sqrt(r);
+    if (!(r > 0.0)) return FBF_E_NOT_FINITE;
+    for (d = 0; d < 3; d++) y[d] = x[d] + step * (x[d] - c[d]) / r;
+    *phi = gjk_distance(ct, y, n, &inside);
+    for (d = 0; d < 3; d++) *phi -= n[d] * (y[d] - x[d]); /* back to x along the normal */
+    return ct->bad || inside ? FBF_E_NOT_FINITE : FBF_OK;
+}
+
 static fbf_status by_support(const fbf__tool *t, const double x[3], double *phi, double n[3])
 {
     ccd_tool ct;
+    fbf_status st;
     int inside;
     ct.t = t;
     ct.bad = 0;
     n[0] = n[1] = 0.0, n[2] = 1.0;
     *phi = gjk_distance(&ct, x, n, &inside);
     if (ct.bad) return FBF_E_NOT_FINITE;
-    return inside ? penetration(&ct, x, phi, n) : FBF_OK;
+    if (!inside) return FBF_OK;
+    st = penetration(&ct, x, phi, n);
+    return st == FBF_E_NOT_FINITE && !ct.bad ? from_just_outside(&ct, x, phi, n) : st;
 }
 
 fbf_status fbf__tool_distance(const fbf__tool *t, const double x[3], double margin, double *phi,

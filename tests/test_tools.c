@@ -575,6 +575,34 @@ START_TEST(shapes_hull_matches_box)
 }
 END_TEST
 
+/* Pins the HULL at points exactly on its faces (where a contact solve leaves its active
+ * vertices): status OK, phi = 0 to 1e-12 and the face's normal, for the unrotated box hull. */
+START_TEST(shapes_hull_on_its_faces)
+{
+    static const double on[6][6] = { /* the point, then the face's outward normal */
+        {0.0, 0.0, 0.5, 0.0, 0.0, 1.0},   {0.3, -1.0, -0.5, 0.0, 0.0, -1.0},
+        {2.0, 0.1, 0.2, 1.0, 0.0, 0.0},   {-1.5, -2.0, 0.0, 0.0, -1.0, 0.0},
+        {0.0, 0.0, -0.5, 0.0, 0.0, -1.0}, {-2.0, 0.0, 0.0, -1.0, 0.0, 0.0}};
+    double corners[24];
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf__tool t;
+    int k, d;
+    for (k = 0; k < 8; k++)
+        for (d = 0; d < 3; d++) corners[3 * k + d] = (k >> d & 1) ? (d < 2 ? 2.0 : 0.5)
+                                                                  : (d < 2 ? -2.0 : -0.5);
+    td.shape = FBF_TOOL_HULL, td.points = corners, td.point_count = 8;
+    make_tool(&t, &td, corners, 4.0);
+    for (k = 0; k < 6; k++) {
+        double phi = NAN, n[3] = {NAN, NAN, NAN};
+        fbf_status st = fbf__tool_distance(&t, on[k], 0.0, &phi, n);
+        ck_assert_msg(st == FBF_OK && fabs(phi) <= 1e-12 && fabs(n[0] - on[k][3]) <= 1e-9 &&
+                      fabs(n[1] - on[k][4]) <= 1e-9 && fabs(n[2] - on[k][5]) <= 1e-9,
+                      "hull at (%g %g %g) on a face: %s, phi %g, n (%g %g %g)", on[k][0],
+                      on[k][1], on[k][2], fbf_status_string(st), phi, n[0], n[1], n[2]);
+    }
+}
+END_TEST
+
 /* Pins the SPHERE (phi = |x - c| - r, bit for bit), the CAPSULE (upright and along x), the
  * CYLINDER (side, cap, rim, inside) and a PLANE tilted 30 degrees about x, at points computed by
  * hand. */
@@ -761,47 +789,56 @@ END_TEST
  * A moving probe.
  */
 
-/* Pins a SPHERE probe (radius 0.2) rising under the sphere (cap fixed) to indent it by 0.1 in
- * four steps and going back: no vertex inside the probe by more than 1e-9, the body pushing the
- * probe down while it indents, and, once it has left, no contact and the rest shape again. */
-START_TEST(moving_sphere_probe)
+/* A SPHERE probe of radius r under the sphere (cap z >= 0.8 fixed, linear, exact volume) rising
+ * from z = -1 - r - 0.3 in steps of 0.1 until it indents the bottom by `indent` (a multiple of
+ * 0.1), then going back down as far: after every step no vertex inside the probe by more than
+ * 1e-9 and, while it touches, a force on the probe along -z; at the deepest at least min_active
+ * vertices touch; at the end no contact and the rest shape to 1e-9. */
+static void probe_case(double r, double indent, int min_active)
 {
     fbf_mesh m = {0};
     fbf_body_def def;
     fbf_body *b;
     fbf_tool_def td = fbf_default_tool_def();
-    double x[3 * 162], u[3 * 162];
-    const double path[8] = {-1.4, -1.3, -1.2, -1.1, -1.2, -1.3, -1.4, -1.5};
+    double x[3 * 162], u[3 * 162], V0;
+    const double start = -1.0 - r - 0.3;
+    const int rise = (int)floor((0.3 + indent) / 0.1 + 0.5);
     int id = -1, k, i, touched = 0;
     sphere_mesh(&m);
     def = test_sphere_def(&m, FBF_MODE_LINEAR);
     def.density = 0.0;
     b = create(&def);
+    V0 = fbf_body_rest_volume(b);
     ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
-    td.shape = FBF_TOOL_SPHERE, td.radius = 0.2, td.position[2] = -1.5;
+    td.shape = FBF_TOOL_SPHERE, td.radius = r, td.position[2] = start;
     ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
-    for (k = 0; k < 8; k++) {
+    for (k = 1; k <= 2 * rise; k++) {
+        const double z = start + 0.1 * (k <= rise ? k : 2 * rise - k);
         double closest = HUGE_VAL;
         fbf_tool_contact c;
-        char what[64];
-        snprintf(what, sizeof what, "probe at z = %g", path[k]);
-        set_pose(b, id, 0.0, 0.0, path[k], identity_rot);
+        char what[80];
+        snprintf(what, sizeof what, "probe r = %g at z = %g (step %d)", r, z, k);
+        set_pose(b, id, 0.0, 0.0, z, identity_rot);
         step_ok(b, what);
         c = contact_of(b, id);
         ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
         for (i = 0; i < 162; i++) {
-            const double v[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2] - path[k]};
+            const double v[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2] - z};
             closest = fmin(closest, norm3(v));
         }
-        ck_assert_msg(closest >= 0.2 - 1e-9, "%s: a vertex %.3g inside the probe", what,
-                      0.2 - closest);
-        if (path[k] == -1.1) {
-            ck_assert_msg(c.active_vertices > 0, "%s: no contact", what);
-            ck_assert_msg(closest <= 0.2 + 1e-9, "%s: nothing touches the probe", what);
+        ck_assert_msg(closest >= r - 1e-9, "%s: a vertex %.3g inside the probe", what,
+                      r - closest);
+        ck_assert_msg(fabs(fbf_body_volume(b) / V0 - 1.0) <= 1e-12, "%s: V/V0 - 1 = %g", what,
+                      fbf_body_volume(b) / V0 - 1.0);
+        if (k == rise) {
+            ck_assert_msg(c.active_vertices >= min_active, "%s: %d vertices touch, want >= %d",
+                          what, c.active_vertices, min_active);
+            ck_assert_msg(closest <= r + 1e-9, "%s: nothing touches the probe", what);
+            ck_assert_msg(c.force[2] < 0.0, "%s: force z %g", what, c.force[2]);
         }
         if (c.active_vertices > 0) {
             touched++;
-            ck_assert_msg(c.force[2] < 0.0 && fabs(c.force[2]) >= norm3(c.force) * 0.99,
+            ck_assert_msg(c.force[2] <= 0.0 && fabs(c.force[2]) >= norm3(c.force) * 0.99,
                           "%s: force on the probe (%g %g %g)", what, c.force[0], c.force[1],
                           c.force[2]);
         }
@@ -809,10 +846,20 @@ START_TEST(moving_sphere_probe)
     ck_assert_int_gt(touched, 0);
     ck_assert_int_eq(contact_of(b, id).active_vertices, 0);
     ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
-    ck_assert_msg(max_abs(u, 3 * 162) <= 1e-9, "|u| = %g after the probe left",
+    ck_assert_msg(max_abs(u, 3 * 162) <= 1e-9, "probe r = %g: |u| = %g after it left", r,
                   max_abs(u, 3 * 162));
     fbf_body_destroy(b);
     fbf_mesh_free(&m);
+}
+
+/* Pins the small probe of the brief (radius 0.2, from z = -1.5 to -1.1 and back: it indents the
+ * bottom by 0.1 and touches the lowest vertex alone) and a wide one (radius 1, indenting by
+ * 0.3) that holds the lowest vertex and its ring (7 vertices measured), so that the curved
+ * contact's relinearisation is exercised: no vertex inside, the exact volume, the body pushing the probe down, release. */
+START_TEST(moving_sphere_probe)
+{
+    probe_case(0.2, 0.1, 1);
+    probe_case(1.0, 0.3, 4);
 }
 END_TEST
 
@@ -830,6 +877,7 @@ Suite *tools_suite(void)
     tcase_add_test(single, moving_sphere_probe);
     tcase_add_test(shapes, shapes_box_closed_form);
     tcase_add_test(shapes, shapes_hull_matches_box);
+    tcase_add_test(shapes, shapes_hull_on_its_faces);
     tcase_add_test(shapes, shapes_against_closed_forms);
     tcase_add_test(input, bad_input);
     tcase_set_timeout(plates, 300);
