@@ -2,6 +2,7 @@
  * under gravity, with the fibers that leave the liver culled (NOTES.md, "Concave objects").
  * Usage: liver [output folder, default out] [mesh, default ../shared/meshes/liver2.obj].
  * Prints the kept-fiber fraction; writes liver_rest.obj, liver_deformed.obj and liver.svg. */
+#include "example_def.h"
 #include <fiberfluid.h>
 
 #include "svg.h"
@@ -36,7 +37,7 @@ static int fix_lowest(fbf_body *body, const fbf_mesh *m)
 static int run(const char *dir, fbf_mesh *m)
 {
     const double gravity[3] = {0.0, -10.0, 0.0};
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def = example_def(m, 30.0, 3.0, 1.0);
     fbf_body *body = NULL;
     fbf_mesh deformed = *m;
     fbf_timings t;
@@ -45,13 +46,6 @@ static int run(const char *dir, fbf_mesh *m)
     char error[256], path[1024];
     fbf_status st;
     int fixed;
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = 30.0;
-    def.surface_tension = 3.0;
-    def.density = 1.0;
     def.cull_concave = 1;
     if (!xyz) return fail("liver", FBF_E_NOMEM, NULL);
     if ((st = fbf_body_create_ex(&def, &body, error, sizeof error)) != FBF_OK) {

@@ -7,6 +7,7 @@
  * Usage: sphere [output folder, default out]. Writes there sphere_rest.obj, sphere_deformed.obj
  * (after the pull), sphere.svg (rest and after gravity, the paper's Fig. 4) and sphere_pulled.svg
  * (rest and after the pull). */
+#include "example_def.h"
 #include <fiberfluid.h>
 
 #include "svg.h"
@@ -156,17 +157,10 @@ static void print_header(const char *title)
 static fbf_status make_body(const fbf_mesh *m, fbf_mode mode, double tolerance,
                             fbf_body **out)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def = example_def(m, 3.0, 3.0, 1.0); /* kN/m^2, kN/m, t/m^3 */
     char error[256];
     fbf_status st;
     int i;
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = 3.0; /* kN/m^2 */
-    def.surface_tension = 3.0;                         /* kN/m */
-    def.density = 1.0;                                 /* t/m^3 */
     def.mode = mode;
     def.tolerance = tolerance;
     if ((st = fbf_body_create_ex(&def, out, error, sizeof error)) != FBF_OK) {

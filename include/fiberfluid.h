@@ -388,7 +388,8 @@ typedef enum fbf_tool_shape {
 
 typedef enum fbf_friction {
     FBF_FRICTION_NONE, /* frictionless: the tool pushes along its normal only */
-    FBF_FRICTION_STICK /* reserved: sticking friction is not implemented yet (FBF_E_UNSUPPORTED) */
+    FBF_FRICTION_STICK /* sticking: a vertex the tool pushes keeps its point of the tool (from the
+                          increment after it touched) until the push would pull */
 } fbf_friction;
 
 /* The point of the shape farthest along dir (tool frame); must be finite. */

@@ -64,6 +64,10 @@ struct fbf_body {
     double *backup_contact; /* contact_force at the start of a step */
     int *contact_tool;      /* [N] the slot of the tool pushing vertex i, -1: none */
     int *backup_contact_tool;
+    double *stick_point;    /* 0-based 3N: where vertex i holds on its sticking tool (tool frame) */
+    double *backup_stick_point;
+    int *stick_tool;        /* [N] the sticking tool vertex i holds on, -1: none */
+    int *backup_stick_tool;
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     double *reaction;       /* 0-based 3N: the force of each fixed axis on its support */
     double *backup_reaction;

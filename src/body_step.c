@@ -479,6 +479,8 @@ static void save_contact(fbf_body *b)
     if (!b->contact_force) return;
     memcpy(b->backup_contact, b->contact_force, 3 * (size_t)b->N * sizeof(double));
     memcpy(b->backup_contact_tool, b->contact_tool, (size_t)b->N * sizeof(int));
+    memcpy(b->backup_stick_point, b->stick_point, 3 * (size_t)b->N * sizeof(double));
+    memcpy(b->backup_stick_tool, b->stick_tool, (size_t)b->N * sizeof(int));
     for (t = 0; t < b->tool_slots; t++) {
         fbf__tool *tl = &b->tools[t];
         memcpy(tl->saved_pos, tl->applied_pos, sizeof tl->saved_pos);
@@ -493,6 +495,8 @@ static void restore_contact(fbf_body *b)
     if (!b->contact_force) return;
     memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
     memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
+    memcpy(b->stick_point, b->backup_stick_point, 3 * (size_t)b->N * sizeof(double));
+    memcpy(b->stick_tool, b->backup_stick_tool, (size_t)b->N * sizeof(int));
     for (t = 0; t < b->tool_slots; t++) {
         fbf__tool *tl = &b->tools[t];
         memcpy(tl->applied_pos, tl->saved_pos, sizeof tl->saved_pos);

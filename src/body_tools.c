@@ -31,6 +31,19 @@ fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version)
     return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
 }
 
+static void free_contact_arrays(fbf_body *b)
+{
+    double **d[4] = {&b->contact_force, &b->backup_contact, &b->stick_point,
+                     &b->backup_stick_point};
+    int **i[4] = {&b->contact_tool, &b->backup_contact_tool, &b->stick_tool,
+                  &b->backup_stick_tool};
+    int k;
+    for (k = 0; k < 4; k++) {
+        fbf__free(&b->allocator, *d[k]), *d[k] = NULL;
+        fbf__free(&b->allocator, *i[k]), *i[k] = NULL;
+    }
+}
+
 /* The body's contact arrays, on the first tool. */
 static fbf_status contact_arrays(fbf_body *b)
 {
@@ -41,14 +54,16 @@ static fbf_status contact_arrays(fbf_body *b)
     b->backup_contact = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
     b->contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
     b->backup_contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
-    if (!b->contact_force || !b->backup_contact || !b->contact_tool || !b->backup_contact_tool) {
-        fbf__free(&b->allocator, b->contact_force), b->contact_force = NULL;
-        fbf__free(&b->allocator, b->backup_contact), b->backup_contact = NULL;
-        fbf__free(&b->allocator, b->contact_tool), b->contact_tool = NULL;
-        fbf__free(&b->allocator, b->backup_contact_tool), b->backup_contact_tool = NULL;
+    b->stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    b->backup_stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    b->stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    b->backup_stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    if (!b->contact_force || !b->backup_contact || !b->contact_tool || !b->backup_contact_tool ||
+        !b->stick_point || !b->backup_stick_point || !b->stick_tool || !b->backup_stick_tool) {
+        free_contact_arrays(b);
         return FBF_E_NOMEM;
     }
-    for (i = 0; i < b->N; i++) b->contact_tool[i] = -1;
+    for (i = 0; i < b->N; i++) b->contact_tool[i] = b->stick_tool[i] = -1;
     return FBF_OK;
 }
 
@@ -170,8 +185,10 @@ fbf_status fbf_body_remove_tool(fbf_body *b, int id)
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     fbf__free(&b->allocator, t->points);
     memset(t, 0, sizeof *t);
-    for (i = 0; i < b->N; i++)
+    for (i = 0; i < b->N; i++) {
         if (b->contact_tool[i] == id) b->contact_tool[i] = -1; /* its forces go next step */
+        if (b->stick_tool[i] == id) b->stick_tool[i] = -1;
+    }
     b->tools_used--;
     b->error[0] = '\0';
     return FBF_OK;
@@ -197,11 +214,19 @@ void fbf__body_free_tools(fbf_body *b)
     int s;
     for (s = 0; s < b->tool_slots; s++) fbf__free(&b->allocator, b->tools[s].points);
     fbf__free(&b->allocator, b->tools);
-    fbf__free(&b->allocator, b->contact_force);
-    fbf__free(&b->allocator, b->backup_contact);
-    fbf__free(&b->allocator, b->contact_tool);
-    fbf__free(&b->allocator, b->backup_contact_tool);
+    free_contact_arrays(b);
     fbf__contact_free(&b->contact, &b->allocator);
+}
+
+/* Vertex v (1-based) sticks to the tool in slot at the point of the tool where it is now. */
+static void stick(fbf_body *b, int v, int slot)
+{
+    const fbf__tool *t = &b->tools[slot];
+    const double r[3] = {b->p.X[v] - t->pos[0], b->p.Y[v] - t->pos[1], b->p.Z[v] - t->pos[2]};
+    double *s = b->stick_point + 3 * (v - 1);
+    int i;
+    for (i = 0; i < 3; i++) s[i] = t->R[i] * r[0] + t->R[3 + i] * r[1] + t->R[6 + i] * r[2];
+    b->stick_tool[v - 1] = slot;
 }
 
 /* After an accepted increment: the tools' poses reached, the contact forces, each tool's sums. */
@@ -222,12 +247,16 @@ void fbf__body_commit_contact(fbf_body *b)
     for (j = 0; j < c->k; j++) {
         fbf__tool *t = &b->tools[c->tool[j]];
         const int v = c->vertex[j];
-        if (!(c->lambda[j] > 0.0)) continue;
+        if (c->kind[j] != 0 || !(c->lambda[j] > 0.0)) continue;
         b->contact_tool[v - 1] = c->tool[j];
+        if (t->def.friction == FBF_FRICTION_STICK && b->stick_tool[v - 1] != c->tool[j])
+            stick(b, v, c->tool[j]); /* it touched in this increment: it holds from now on */
         for (d = 0; d < 3; d++) t->contact.force[d] -= b->contact_force[3 * (v - 1) + d];
         t->contact.area += b->p.PerpendicularVertex[v];
         t->contact.active_vertices++;
     }
+    for (j = 0; j < b->N; j++) /* released vertices let go */
+        if (b->contact_tool[j] < 0) b->stick_tool[j] = -1;
     for (s = 0; s < b->tool_slots; s++) {
         fbf_tool_contact *tc = &b->tools[s].contact;
         const double f = sqrt(tc->force[0] * tc->force[0] + tc->force[1] * tc->force[1] +

@@ -20,39 +20,54 @@
 #define FBF__ACTIVE_SET_ITERATIONS 200
 #define FBF__PGS_SWEEPS 2000
 
-static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int k, int n)
+/* The vectors of the solve and its rows (up to 3 per vertex: a normal and, on a sticking tool,
+ * two tangents). */
+static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int n)
 {
-    int j;
     if (!c->u0) {
+        int j;
         c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
         if (!c->u0 || !c->load || !c->pending || !c->w[2]) return FBF_E_NOMEM;
     }
-    if (k <= c->capacity) return FBF_OK;
+    if (rows <= c->capacity) return FBF_OK;
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
     fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
-    fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
-    fbf__free(a, c->mu), fbf__free(a, c->block), fbf__free(a, c->index);
+    fbf__free(a, c->rhs), fbf__free(a, c->z), fbf__free(a, c->mu), fbf__free(a, c->index);
+    fbf__free(a, c->kind), fbf__free(a, c->owner);
     c->capacity = 0;
-    c->vertex = fbf__calloc(a, (size_t)k, sizeof(int));
-    c->tool = fbf__calloc(a, (size_t)k, sizeof(int));
-    c->active = fbf__calloc(a, (size_t)k, sizeof(int));
-    c->normal = fbf__calloc(a, 3 * (size_t)k, sizeof(double));
-    c->q = fbf__calloc(a, (size_t)k, sizeof(double));
-    c->lambda = fbf__calloc(a, (size_t)k, sizeof(double));
-    c->W = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
-    c->factor = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
-    c->rhs = fbf__calloc(a, (size_t)k, sizeof(double));
-    c->z = fbf__calloc(a, (size_t)k, sizeof(double));
-    c->mu = fbf__calloc(a, (size_t)k, sizeof(double));
-    c->block = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
-    c->index = fbf__calloc(a, (size_t)k, sizeof(int));
-    if (!c->block || !c->index || !c->vertex || !c->tool || !c->active || !c->normal || !c->q || !c->lambda || !c->W ||
-        !c->factor || !c->rhs || !c->z || !c->mu)
+    c->vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->tool = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->active = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->kind = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->owner = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->index = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->normal = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
+    c->q = fbf__calloc(a, (size_t)rows, sizeof(double));
+    c->lambda = fbf__calloc(a, (size_t)rows, sizeof(double));
+    c->rhs = fbf__calloc(a, (size_t)rows, sizeof(double));
+    c->z = fbf__calloc(a, (size_t)rows, sizeof(double));
+    c->mu = fbf__calloc(a, (size_t)rows, sizeof(double));
+    if (!c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
+        !c->normal || !c->q || !c->lambda || !c->rhs || !c->z || !c->mu)
         return FBF_E_NOMEM;
-    c->capacity = k;
+    c->capacity = rows;
+    return FBF_OK;
+}
+
+/* The k x k matrices for the rows found. */
+static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int k)
+{
+    if (k <= c->matrix_capacity) return FBF_OK;
+    fbf__free(a, c->W), fbf__free(a, c->block), fbf__free(a, c->factor);
+    c->matrix_capacity = 0;
+    c->W = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    c->block = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    c->factor = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
+    if (!c->W || !c->block || !c->factor) return FBF_E_NOMEM;
+    c->matrix_capacity = k;
     return FBF_OK;
 }
 
@@ -64,6 +79,7 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
     fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
+    fbf__free(a, c->kind), fbf__free(a, c->owner);
     if (c->cache)
         for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
     fbf__free(a, c->cache), fbf__free(a, c->stamp);
@@ -128,28 +144,70 @@ static fbf_status nearest_tool(const fbf_body *b, const double y[3], double marg
     return FBF_OK;
 }
 
-/* c's candidates and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
+/* Two unit tangents t1, t2 with (n, t1, t2) orthonormal. */
+static void tangents(const double n[3], double t1[3], double t2[3])
+{
+    const double a[3] = {fabs(n[0]) < 0.6 ? 1.0 : 0.0, fabs(n[0]) < 0.6 ? 0.0 : 1.0, 0.0};
+    double d = a[0] * n[0] + a[1] * n[1] + a[2] * n[2], len = 0.0;
+    int k;
+    for (k = 0; k < 3; k++) t1[k] = a[k] - d * n[k], len += t1[k] * t1[k];
+    len = sqrt(len);
+    for (k = 0; k < 3; k++) t1[k] /= len;
+    t2[0] = n[1] * t1[2] - n[2] * t1[1];
+    t2[1] = n[2] * t1[0] - n[0] * t1[2];
+    t2[2] = n[0] * t1[1] - n[1] * t1[0];
+}
+
+static void add_row(fbf__contact *c, int v, int slot, int kind, int owner, const double d[3],
+                    double q, int active)
+{
+    const int r = c->k++;
+    c->vertex[r] = v, c->tool[r] = slot, c->kind[r] = kind, c->owner[r] = owner;
+    memcpy(c->normal + 3 * r, d, 3 * sizeof *d);
+    c->q[r] = q;
+    c->active[r] = active;
+}
+
+/* A vertex stuck to a sticking tool keeps its point of the tool: two tangent rows whose gaps
+ * are the tangential distance from y to where the tool has carried that point. */
+static void stick_rows(fbf_body *b, int v, int slot, const double y[3], const double n[3],
+                       int owner)
+{
+    const fbf__tool *t = &b->tools[slot];
+    const double *s = b->stick_point + 3 * (v - 1);
+    double target[3], t1[3], t2[3], q1 = 0.0, q2 = 0.0;
+    int d;
+    for (d = 0; d < 3; d++)
+        target[d] = t->R[3 * d] * s[0] + t->R[3 * d + 1] * s[1] + t->R[3 * d + 2] * s[2] +
+                    t->pos[d];
+    tangents(n, t1, t2);
+    for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
+    add_row(&b->contact, v, slot, 1, owner, t1, q1, b->contact.active[owner]);
+    add_row(&b->contact, v, slot, 1, owner, t2, q2, b->contact.active[owner]);
+}
+
+/* c's rows and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
 static fbf_status find_candidates(fbf_body *b, const double *u, double margin)
 {
     fbf__contact *c = &b->contact;
     fbf_status st;
-    int v, k = 0;
-    if ((st = reserve(c, &b->allocator, b->N, b->p.n)) != FBF_OK) return st;
+    int v;
+    if ((st = reserve(c, &b->allocator, 3 * b->N, b->p.n)) != FBF_OK) return st;
+    c->k = 0;
     for (v = 1; v <= b->N; v++) {
         double y[3], phi, n[3];
-        int slot, d;
+        int slot, d, owner;
         if (!free_vertex(b, v)) continue; /* a fixed vertex wins over a tool */
         vertex_of(b, u, v, y);
         for (d = 0; d < 3; d++) y[d] += b->start[d][v];
         if ((st = nearest_tool(b, y, margin, &slot, &phi, n)) != FBF_OK) return st;
         if (slot < 0) continue;
-        c->vertex[k] = v, c->tool[k] = slot, c->q[k] = phi;
-        memcpy(c->normal + 3 * k, n, sizeof n);
-        c->active[k] = phi < 0.0 || b->contact_tool[v - 1] == slot;
-        k++;
+        owner = c->k;
+        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || b->contact_tool[v - 1] == slot);
+        if (b->tools[slot].def.friction == FBF_FRICTION_STICK && b->stick_tool[v - 1] == slot)
+            stick_rows(b, v, slot, y, n, owner);
     }
-    c->k = k;
-    return FBF_OK;
+    return reserve_matrices(c, &b->allocator, c->k);
 }
 
 /* q_c -= n_c . (u_c - u0_c): the gap as a function of the forces added to u0. */
@@ -297,14 +355,15 @@ static void pgs(fbf__contact *c, const double *W)
             double l;
             if (!(wii > 0.0)) continue;
             l = c->lambda[i] - gap(c, W, i) / wii;
-            l = l > 0.0 ? l : 0.0;
+            if (c->kind[i] == 0) l = l > 0.0 ? l : 0.0;      /* a push */
+            else if (!(c->lambda[c->owner[i]] > 0.0)) l = 0.0; /* no push, no grip */
             change = fmax(change, fabs(l - c->lambda[i]));
             size = fmax(size, fabs(l));
             c->lambda[i] = l;
         }
         if (change <= 1e-14 * size) break;
     }
-    for (i = 0; i < c->k; i++) c->active[i] = c->lambda[i] > 0.0;
+    for (i = 0; i < c->k; i++) c->active[i] = c->lambda[c->owner[i]] > 0.0;
 }
 
 /* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere. 0: W_AA is not
@@ -336,19 +395,22 @@ static void active_set(fbf_body *b, double tolerance)
             pgs(c, c->W);
             return;
         }
-        for (i = 0; i < c->k; i++)
-            if (c->active[i] && c->lambda[i] < most) most = c->lambda[i], worst = i;
-        if (worst >= 0) {
-            c->active[worst] = 0;
-            continue;
+        for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
+            if (c->kind[i] == 0 && c->active[i] && c->lambda[i] < most)
+                most = c->lambda[i], worst = i;
+        if (worst < 0) { /* else the deepest gap of a vertex not pushed */
+            most = -tolerance;
+            for (i = 0; i < c->k; i++) {
+                const double g = c->kind[i] || c->active[i] ? 0.0 : gap(c, c->W, i);
+                if (g < most) most = g, worst = i;
+            }
+            if (worst < 0) return;
         }
-        most = -tolerance;
-        for (i = 0; i < c->k; i++) {
-            const double g = c->active[i] ? 0.0 : gap(c, c->W, i);
-            if (g < most) most = g, worst = i;
+        {
+            const int on = !c->active[worst]; /* a normal row and its tangents together */
+            for (i = 0; i < c->k; i++)
+                if (c->owner[i] == worst) c->active[i] = on;
         }
-        if (worst < 0) return;
-        c->active[worst] = 1;
     }
     pgs(c, c->W); /* cycling */
 }
@@ -386,9 +448,11 @@ static fbf_status apply_forces(fbf_body *b, double *u)
     memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
     for (j = 0; j < c->k; j++) {
         double f[3];
-        if (!(c->lambda[j] > 0.0)) continue;
-        for (d = 0; d < 3; d++) f[d] = c->lambda[j] * c->normal[3 * j + d];
-        memcpy(c->pending + 3 * (c->vertex[j] - 1), f, sizeof f);
+        if (c->lambda[j] == 0.0) continue;
+        for (d = 0; d < 3; d++) {
+            f[d] = c->lambda[j] * c->normal[3 * j + d];
+            c->pending[3 * (c->vertex[j] - 1) + d] += f[d];
+        }
         if ((st = add_response(b, c->vertex[j], f, u)) != FBF_OK) return st;
     }
     return FBF_OK;
@@ -527,7 +591,7 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
         c->mu[j] = 0.0;
         c->z[j] = 0.0;
         for (d = 0; d < 3; d++) c->z[j] += n[d] * b->sys.Z[d][c->vertex[j]];
-        if (c->lambda[j] > 0.0) c->index[m] = j, c->rhs[m] = -c->z[j], m++;
+        if (c->lambda[c->owner[j]] > 0.0) c->index[m] = j, c->rhs[m] = -c->z[j], m++;
     }
     *w = b->sys.Z;
     if (m == 0) return FBF_OK;

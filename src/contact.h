@@ -16,7 +16,11 @@ typedef struct fbf__contact {
     int k, capacity;       /* candidates, and the room for them */
     int *vertex;           /* [k] 1-based vertex of candidate c */
     int *tool;             /* [k] its tool's slot */
-    int *active;           /* [k] the tool pushes it */
+    int *active;           /* [k] the row is in the active set */
+    int *kind;             /* [k] 0: the normal (a push, >= 0); 1: a tangent of a vertex stuck
+                              to a sticking tool (a grip, either sign) */
+    int *owner;            /* [k] the vertex's normal row */
+    int matrix_capacity;   /* rows W, block and factor hold */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
     double *q;             /* [k] the gap at lambda = 0 */
     double *lambda;        /* [k] the normal force (>= 0) */

@@ -527,11 +527,7 @@ fbf_status fbf__tool_check(const fbf_tool_def *d, char *err, size_t size)
                      d->rotation[0], d->rotation[1], d->rotation[2], d->rotation[3]);
         return FBF_E_INVALID_ARGUMENT;
     }
-    if (d->friction == FBF_FRICTION_STICK) {
-        fbf__message(err, size, "sticking friction is not implemented yet");
-        return FBF_E_UNSUPPORTED;
-    }
-    if (d->friction != FBF_FRICTION_NONE) {
+    if (d->friction != FBF_FRICTION_NONE && d->friction != FBF_FRICTION_STICK) {
         fbf__message(err, size, "friction %d is not an fbf_friction", (int)d->friction);
         return FBF_E_INVALID_ARGUMENT;
     }

@@ -441,6 +441,66 @@ START_TEST(one_contact_equals_prescribed_displacement)
 }
 END_TEST
 
+/* Pins sticking friction: the one-contact case, then the sticking plate slides 0.03 along x: its
+ * vertex goes with it, the same answer to 1e-12 as that vertex prescribed (0.03, 0, 0.05) in all
+ * axes; a frictionless plate slides under it (the vertex stays at x = 0 by symmetry to 1e-6). */
+static void slide(fbf_friction friction, double *u, int *low, double *sideways)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *a;
+    fbf_tool_def td = fbf_default_tool_def();
+    double zmin = HUGE_VAL;
+    int i, id = -1;
+    sphere_mesh(&m);
+    for (i = 0; i < m.vertex_count; i++)
+        if (m.positions[3 * i + 2] < zmin) zmin = m.positions[3 * i + 2], *low = i;
+    def = one_contact_def(&m);
+    a = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(a, &m, 0.8 - 1e-9), FBF_OK);
+    td.position[2] = zmin - 1e-3;
+    td.friction = friction;
+    ck_assert_int_eq(fbf_body_add_tool(a, &td, &id), FBF_OK);
+    set_pose(a, id, 0.0, 0.0, zmin + 0.05, identity_rot);
+    step_ok(a, "press");
+    set_pose(a, id, 0.03, 0.0, zmin + 0.05, identity_rot);
+    step_ok(a, "slide");
+    ck_assert_int_eq(contact_of(a, id).active_vertices, 1);
+    *sideways = contact_of(a, id).force[0];
+    ck_assert_int_eq(fbf_body_get_displacements(a, u), FBF_OK);
+    fbf_body_destroy(a);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(sticking_vertex_follows_the_tool)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *p;
+    double us[3 * 162], uf[3 * 162], up[3 * 162], fs, ff, diff = 0.0;
+    const double d3[3] = {0.03, 0.0, 0.05};
+    int low, i;
+    slide(FBF_FRICTION_STICK, us, &low, &fs);
+    slide(FBF_FRICTION_NONE, uf, &low, &ff);
+    sphere_mesh(&m);
+    def = one_contact_def(&m);
+    p = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(p, &m, 0.8 - 1e-9), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(p, low, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_displacement(p, low, d3), FBF_OK);
+    step_ok(p, "prescribed");
+    ck_assert_int_eq(fbf_body_get_displacements(p, up), FBF_OK);
+    for (i = 0; i < 3 * 162; i++) diff = fmax(diff, fabs(us[i] - up[i]));
+    ck_assert_msg(diff <= 1e-12 * max_abs(up, 3 * 162), "stick vs prescribed: %g", diff);
+    ck_assert_double_eq_tol(us[3 * low], 0.03, 1e-12);
+    ck_assert_msg(fs < 0.0, "the body holds the plate back: force x %g", fs);
+    ck_assert_double_le(fabs(uf[3 * low]), 1e-6);
+    ck_assert_double_le(fabs(ff), 1e-9);
+    fbf_body_destroy(p);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* ---------------------------------------------------------------------------------------------
  * Shapes (src/tool.h directly).
  */
@@ -726,8 +786,8 @@ START_TEST(bad_input)
     td.shape = (fbf_tool_shape)99;
     EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
     td = fbf_default_tool_def();
-    td.friction = FBF_FRICTION_STICK;
-    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_UNSUPPORTED);
+    td.friction = (fbf_friction)7;
+    EXPECT_REFUSED(fbf_body_add_tool(b, &td, &id), FBF_E_INVALID_ARGUMENT);
     ck_assert_int_eq(id, -1);
     td = fbf_default_tool_def();
     EXPECT_REFUSED(fbf_body_add_tool(NULL, &td, &id), FBF_E_INVALID_ARGUMENT);
@@ -874,6 +934,7 @@ Suite *tools_suite(void)
     tcase_add_test(plates, contact_forces_balance);
     tcase_add_test(plates, hull_paddle_equals_plane);
     tcase_add_test(single, one_contact_equals_prescribed_displacement);
+    tcase_add_test(single, sticking_vertex_follows_the_tool);
     tcase_add_test(single, moving_sphere_probe);
     tcase_add_test(shapes, shapes_box_closed_form);
     tcase_add_test(shapes, shapes_hull_matches_box);

@@ -1,3 +1,4 @@
+#include "example_def.h"
 #include "breast_study.h"
 
 #include <math.h>
@@ -20,16 +21,9 @@ breast_params breast_default_params(void)
 
 static fbf_status make_body(const breast_params *prm, const fbf_mesh *m, fbf_body **out)
 {
-    fbf_body_def def = fbf_default_body_def();
+    fbf_body_def def = example_def(m, prm->young, prm->surface_tension, prm->density);
     fbf_status st;
     int i;
-    def.vertex_count = m->vertex_count;
-    def.positions = m->positions;
-    def.triangle_count = m->triangle_count;
-    def.triangles = m->triangles;
-    def.young[0] = def.young[1] = def.young[2] = prm->young;
-    def.surface_tension = prm->surface_tension;
-    def.density = prm->density;
     if (prm->paper_scheme) {
         def.volume = FBF_VOLUME_PAPER;
         def.stepping = FBF_STEPPING_EULER;

@@ -181,3 +181,66 @@ int svg_write_pair(const char *path, const char *title, int vertex_count, const 
     free(faces);
     return fclose(out) == 0 ? 0 : -1;
 }
+
+/* Round ticks for [lo, hi]: a step of 1, 2 or 5 times a power of ten giving 4 to 10 intervals,
+ * lo and hi widened to multiples of it. */
+static double ticks(double *lo, double *hi)
+{
+    double span = *hi - *lo, p, step;
+    if (!(span > 0)) { /* one value: a unit (or its own size) around it */
+        span = fabs(*hi) > 0 ? fabs(*hi) : 1;
+        *lo -= span / 2, *hi += span / 2;
+    }
+    p = pow(10, floor(log10(span / 5)));
+    step = span / p < 10 ? p : span / p < 20 ? 2 * p : 5 * p;
+    *lo = step * floor(*lo / step + 1e-9);
+    *hi = step * ceil(*hi / step - 1e-9);
+    return step;
+}
+
+int svg_write_curve(const char *path, const char *title, const char *xlabel, const char *ylabel,
+                    int n, const double *x, const double *y)
+{
+    const double W = 640, H = 440, L = 75, R = W - 25, T = 45, B = H - 55;
+    double x0, x1, y0 = 0, y1 = 0, dx, dy, v;
+    FILE *out;
+    int i;
+    if (n < 1 || !(out = fopen(path, "w"))) return -1;
+    for (x0 = x1 = x[0], i = 0; i < n; i++) {
+        x0 = fmin(x0, x[i]), x1 = fmax(x1, x[i]);
+        y0 = fmin(y0, y[i]), y1 = fmax(y1, y[i]); /* the y axis starts at 0 */
+    }
+    dx = ticks(&x0, &x1);
+    dy = ticks(&y0, &y1);
+#define PX(a) (L + ((a) - x0) / (x1 - x0) * (R - L))
+#define PY(a) (B - ((a) - y0) / (y1 - y0) * (B - T))
+    fprintf(out, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\">\n"
+                 "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
+                 "<text x=\"10\" y=\"20\" font-size=\"14\">%s</text>\n", W, H, title);
+    for (i = 0; (v = x0 + i * dx) <= x1 + 1e-9 * dx; i++)
+        fprintf(out, "<line x1=\"%.2f\" y1=\"%.0f\" x2=\"%.2f\" y2=\"%.0f\" stroke=\"#ddd\"/>\n"
+                     "<text x=\"%.2f\" y=\"%.0f\" font-size=\"11\" "
+                     "text-anchor=\"middle\">%g</text>\n",
+                PX(v), T, PX(v), B + 5, PX(v), B + 18, v);
+    for (i = 0; (v = y0 + i * dy) <= y1 + 1e-9 * dy; i++)
+        fprintf(out, "<line x1=\"%.0f\" y1=\"%.2f\" x2=\"%.0f\" y2=\"%.2f\" stroke=\"#ddd\"/>\n"
+                     "<text x=\"%.0f\" y=\"%.2f\" font-size=\"11\" text-anchor=\"end\">%g</text>\n",
+                L - 5, PY(v), R, PY(v), L - 8, PY(v) + 4, v);
+    fprintf(out, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" "
+                 "stroke=\"black\"/>\n", L, T, R - L, B - T);
+    fprintf(out, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n",
+            0.5 * (L + R), H - 15, xlabel);
+    fprintf(out, "<text font-size=\"12\" text-anchor=\"middle\" transform=\"translate(20,%.0f) "
+                 "rotate(-90)\">%s</text>\n", 0.5 * (T + B), ylabel);
+    fprintf(out, "<polyline fill=\"none\" stroke=\"rgb(40,40,140)\" stroke-width=\"1.5\" "
+                 "points=\"");
+    for (i = 0; i < n; i++) fprintf(out, "%.2f,%.2f ", PX(x[i]), PY(y[i]));
+    fprintf(out, "\"/>\n");
+    for (i = 0; i < n; i++)
+        fprintf(out, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"3\" fill=\"rgb(30,160,150)\"/>\n",
+                PX(x[i]), PY(y[i]));
+#undef PX
+#undef PY
+    fprintf(out, "</svg>\n");
+    return fclose(out) == 0 ? 0 : -1;
+}
