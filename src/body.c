@@ -474,11 +474,16 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
         const int want = (axes >> d) & 1u;
-        if (*fixed != want) {
+        if ((*fixed == 1) != want) {
             hold_where_it_is(b, vertex, d, want);
             b->factored = 0; /* the matrix changes: refactor at the next step */
         }
-        *fixed = want;
+        if (want && b->pin[d]) { /* a host's fix holds the axis now: the pin goes */
+            b->p.Fixed[b->pin[d] + d * b->N] = 0;
+            b->pin[d] = 0;
+            b->factored = 0;
+        }
+        if (*fixed != FBF__PIN || want) *fixed = want;
     }
     b->error[0] = '\0';
     return FBF_OK;
@@ -534,7 +539,7 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
                     vertex, "xyz"[k], d[k]);
     for (k = 0; k < 3; k++)
-        if (d[k] != 0.0 && !b->p.Fixed[vertex + 1 + k * b->N])
+        if (d[k] != 0.0 && b->p.Fixed[vertex + 1 + k * b->N] != 1)
             return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "prescribed displacement in %c on vertex %d, "
                         "whose %c axis is not fixed", "xyz"[k], vertex, "xyz"[k]);
     memcpy(b->target_shift + 3 * vertex, d, 3 * sizeof *d);

@@ -13,6 +13,10 @@
  * increments took two hours on the 42-vertex sphere, with no way to stop them). */
 #define FBF__DEFAULT_MAX_INCREMENTS 1000000
 
+/* p.Fixed of a vertex pinned in the factor of an axis that only tools hold (the host's fixes
+ * are 1): the factor treats it as fixed, the contact as free (src/contact.c). */
+#define FBF__PIN 2
+
 struct fbf_body {
     fbf_allocator allocator;
     fbf_paper p;            /* current shape in p.X/Y/Z; p's geometry is always of that shape */
@@ -60,6 +64,7 @@ struct fbf_body {
     /* Rigid tools (src/tool.c, src/contact.c). */
     fbf__tool *tools;       /* tool_slots slots (removed ones unused), allocated tool_capacity */
     int tool_slots, tool_capacity, tools_used;
+    int pin[3];             /* per axis: the pinned vertex (1-based) of an axis no fix holds, 0 */
     double *contact_force;  /* 0-based 3N: the tools' forces on the vertices (NULL: no tool yet) */
     double *backup_contact; /* contact_force at the start of a step */
     int *contact_tool;      /* [N] the slot of the tool pushing vertex i, -1: none */

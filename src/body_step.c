@@ -35,15 +35,25 @@ static void swap_rest(fbf_body *b)
 
 /* K_d is a weighted graph Laplacian (every pair of vertices has a fiber, unless a cutoff leaves
  * some out) plus the fixed diagonals, so the system is singular when a direction has no fixed
- * vertex (NOTES.md, "Structure worth knowing"). Returns the first free axis, or -1. */
-static int unfixed_axis(const fbf_body *b)
+ * vertex (NOTES.md, "Structure worth knowing"). With tools, such an axis gets a pin: one vertex
+ * fixed in the factor only, whose axis the contact problem moves as a rigid translation
+ * (src/contact.c). Returns the first axis that no fix and no tool holds, or -1. */
+static int unfixed_axis(fbf_body *b)
 {
-    int d, i;
+    int d, i, free_axis = -1;
     for (d = 0; d < 3; d++) {
-        for (i = 1; i <= b->N && !b->p.Fixed[i + d * b->N]; i++) continue;
-        if (i > b->N) return d;
+        for (i = 1; i <= b->N && b->p.Fixed[i + d * b->N] != 1; i++) continue;
+        if (i <= b->N) continue; /* the host fixes it */
+        if (!b->tools_used) {
+            if (b->pin[d]) b->p.Fixed[b->pin[d] + d * b->N] = 0, b->pin[d] = 0, b->factored = 0;
+            if (free_axis < 0) free_axis = d;
+        } else if (!b->pin[d]) {
+            b->pin[d] = 1;
+            b->p.Fixed[1 + d * b->N] = FBF__PIN;
+            b->factored = 0;
+        }
     }
-    return -1;
+    return free_axis;
 }
 
 static fbf_status factor(fbf_body *b)
@@ -562,6 +572,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
 {
     saved_state saved;
     fbf_status st = FBF_OK;
+    int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (increments < 1 || increments > b->max_increments) {
         fbf__message(b->error, sizeof b->error, "increments = %d: must be in 1 .. %d "
@@ -570,10 +581,10 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     }
     memset(&b->timings, 0, sizeof b->timings);
     memset(&b->stats, 0, sizeof b->stats);
-    if (unfixed_axis(b) >= 0) {
-        fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c;"
-                     " fix at least one per axis (fbf_body_fix) to stop rigid motion",
-                     "xyz"[unfixed_axis(b)]);
+    if ((k = unfixed_axis(b)) >= 0) {
+        fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c "
+                     "and no tool holds the body; fix at least one per axis (fbf_body_fix) to "
+                     "stop rigid motion", "xyz"[k]);
         return FBF_E_SINGULAR;
     }
     save(b, &saved);

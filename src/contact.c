@@ -36,7 +36,7 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
     fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
     fbf__free(a, c->rhs), fbf__free(a, c->z), fbf__free(a, c->mu), fbf__free(a, c->index);
-    fbf__free(a, c->kind), fbf__free(a, c->owner);
+    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy);
     c->capacity = 0;
     c->vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->tool = fbf__calloc(a, (size_t)rows, sizeof(int));
@@ -50,7 +50,8 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     c->rhs = fbf__calloc(a, (size_t)rows, sizeof(double));
     c->z = fbf__calloc(a, (size_t)rows, sizeof(double));
     c->mu = fbf__calloc(a, (size_t)rows, sizeof(double));
-    if (!c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
+    c->gy = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
+    if (!c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
         !c->normal || !c->q || !c->lambda || !c->rhs || !c->z || !c->mu)
         return FBF_E_NOMEM;
     c->capacity = rows;
@@ -79,7 +80,7 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
     fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
-    fbf__free(a, c->kind), fbf__free(a, c->owner);
+    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy);
     if (c->cache)
         for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
     fbf__free(a, c->cache), fbf__free(a, c->stamp);
@@ -122,9 +123,13 @@ static fbf_status respond(fbf_body *b, double *load)
  * Candidates: every vertex free in all three axes within reach of a tool at y = x + u.
  */
 
+/* Not fixed by the host in any axis (a pin, FBF__PIN, is not a fix). */
 static int free_vertex(const fbf_body *b, int v)
 {
-    return !b->p.Fixed[v] && !b->p.Fixed[v + b->N] && !b->p.Fixed[v + 2 * b->N];
+    int d;
+    for (d = 0; d < 3; d++)
+        if (b->p.Fixed[v + d * b->N] == 1) return 0;
+    return 1;
 }
 
 /* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
@@ -306,8 +311,8 @@ static void gather(const fbf__contact *c, const int *idx, int m, double *M)
                                   c->W[(size_t)idx[j] * c->k + idx[i]]);
 }
 
-/* x = M^-1 r by Cholesky (L: m x m scratch); 0 when M is not positive definite to rounding. */
-static int spd_solve(const double *M, int m, const double *r, double *x, double *L)
+/* M = L L^T (L: m x m); 0 when M is not positive definite to rounding. */
+static int spd_factor(const double *M, int m, double *L)
 {
     double scale = 0.0;
     int i, j, k;
@@ -323,6 +328,13 @@ static int spd_solve(const double *M, int m, const double *r, double *x, double 
                 L[i * m + j] = s / L[j * m + j];
             }
         }
+    return 1;
+}
+
+/* x = (L L^T)^-1 r (x may be r). */
+static void spd_back(const double *L, int m, const double *r, double *x)
+{
+    int i, k;
     for (i = 0; i < m; i++) { /* L y = r, then L^T x = y */
         double s = r[i];
         for (k = 0; k < i; k++) s -= L[i * m + k] * x[k];
@@ -333,6 +345,70 @@ static int spd_solve(const double *M, int m, const double *r, double *x, double 
         for (k = i + 1; k < m; k++) s -= L[k * m + i] * x[k];
         x[i] = s / L[i * m + i];
     }
+}
+
+static int spd_solve(const double *M, int m, const double *r, double *x, double *L)
+{
+    if (!spd_factor(M, m, L)) return 0;
+    spd_back(L, m, r, x);
+    return 1;
+}
+
+/* alpha = S^-1 t for the f x f Schur complement. An axis the rows do not touch (its row and
+ * column of S zero) keeps alpha = 0 if nothing pushes the body along it (net 0: the body may
+ * sit anywhere along it, and stays); with a net load it is not held: 0. */
+static int schur_solve(const double *S, int f, const double *t, const int *pushed,
+                       double alpha[3], double *L)
+{
+    double Sr[9], tr[3], ar[3], big = 0.0;
+    int keep[3], r = 0, i, j;
+    for (j = 0; j < f; j++) big = fmax(big, S[j * f + j]);
+    for (j = 0; j < f; j++) {
+        alpha[j] = 0.0;
+        if (S[j * f + j] > 1e-12 * big) keep[r++] = j;
+        else if (pushed[j]) return 0;
+    }
+    for (i = 0; i < r; i++) {
+        tr[i] = t[keep[i]];
+        for (j = 0; j < r; j++) Sr[i * r + j] = S[keep[i] * f + keep[j]];
+    }
+    if (r && !spd_solve(Sr, r, tr, ar, L)) return 0;
+    for (i = 0; i < r; i++) alpha[keep[i]] = ar[i];
+    return 1;
+}
+
+/* The saddle point of the active rows idx (block M = c->block) with the floating axes' rigid
+ * translations alpha (a body that only tools hold, ../shared/design/contact.md):
+ *   M x + G alpha = rhs,  G^T x = -net,  G[i][j] = the row's direction along floating axis j,
+ * by the Schur complement G^T M^-1 G (f <= 3). 0 when M is not positive definite or the rows
+ * do not hold every floating axis. */
+static int kkt(fbf__contact *c, const int *idx, int m, const double *rhs, const double *net,
+               double *x, double alpha[3])
+{
+    const int f = c->floating;
+    double S[9] = {0.0}, t[3] = {0.0}, Ls[9];
+    int i, j, l;
+    if (!spd_factor(c->block, m, c->factor)) return 0;
+    spd_back(c->factor, m, rhs, x);
+    if (f == 0) return 1;
+    for (j = 0; j < f; j++) { /* Y_j = M^-1 G_j */
+        double *y = c->gy + (size_t)j * c->capacity;
+        for (i = 0; i < m; i++) y[i] = c->normal[3 * idx[i] + c->axis[j]];
+        spd_back(c->factor, m, y, y);
+    }
+    for (j = 0; j < f; j++) {
+        t[j] = net[j];
+        for (i = 0; i < m; i++) t[j] += c->normal[3 * idx[i] + c->axis[j]] * x[i];
+        for (l = 0; l < f; l++) {
+            S[j * f + l] = 0.0;
+            for (i = 0; i < m; i++)
+                S[j * f + l] += c->normal[3 * idx[i] + c->axis[j]] *
+                                c->gy[(size_t)l * c->capacity + i];
+        }
+    }
+    if (!schur_solve(S, f, t, c->pushed, alpha, Ls)) return 0;
+    for (j = 0; j < f; j++)
+        for (i = 0; i < m; i++) x[i] -= c->gy[(size_t)j * c->capacity + i] * alpha[j];
     return 1;
 }
 
@@ -341,6 +417,7 @@ static double gap(const fbf__contact *c, const double *W, int i)
     double g = c->q[i];
     int j;
     for (j = 0; j < c->k; j++) g += W[(size_t)i * c->k + j] * c->lambda[j];
+    for (j = 0; j < c->floating; j++) g += c->normal[3 * i + c->axis[j]] * c->alpha[j];
     return g;
 }
 
@@ -371,14 +448,28 @@ static void pgs(fbf__contact *c, const double *W)
 static int solve_active(fbf__contact *c, int *idx)
 {
     int m = 0, i;
+    c->alpha[0] = c->alpha[1] = c->alpha[2] = 0.0;
     for (i = 0; i < c->k; i++) {
         c->lambda[i] = 0.0;
         if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
     }
-    if (m == 0) return 1;
+    if (m == 0) return c->floating == 0; /* a floating body needs a contact */
     gather(c, idx, m, c->block);
-    if (!spd_solve(c->block, m, c->rhs, c->mu, c->factor)) return 0;
+    if (!kkt(c, idx, m, c->rhs, c->net, c->mu, c->alpha)) return 0;
     for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
+    return 1;
+}
+
+/* A floating body whose active rows cannot hold it: the inactive normal row with the smallest
+ * gap joins (its tangents with it); 0 when there is none. */
+static int hold_more(fbf__contact *c)
+{
+    int i, best = -1;
+    for (i = 0; i < c->k; i++)
+        if (c->kind[i] == 0 && !c->active[i] && (best < 0 || c->q[i] < c->q[best])) best = i;
+    if (best < 0) return 0;
+    for (i = 0; i < c->k; i++)
+        if (c->owner[i] == best) c->active[i] = 1;
     return 1;
 }
 
@@ -392,8 +483,15 @@ static void active_set(fbf_body *b, double tolerance)
         double most = 0.0;
         c->iterations = it + 1;
         if (!solve_active(c, idx)) {
-            pgs(c, c->W);
-            return;
+            if (c->floating == 0) {
+                pgs(c, c->W);
+                return;
+            }
+            if (!hold_more(c)) { /* nothing left to hold it */
+                c->unheld = 1;
+                return;
+            }
+            continue;
         }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
             if (c->kind[i] == 0 && c->active[i] && c->lambda[i] < most)
@@ -412,7 +510,8 @@ static void active_set(fbf_body *b, double tolerance)
                 if (c->owner[i] == worst) c->active[i] = on;
         }
     }
-    pgs(c, c->W); /* cycling */
+    if (c->floating == 0) pgs(c, c->W); /* cycling */
+    else c->unheld = 1;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -438,7 +537,17 @@ static fbf_status worst_penetration(fbf_body *b, const double *u, double *depth)
     return FBF_OK;
 }
 
-/* u = u0 + H (F_new), F_new from the active set; c->pending the forces. */
+/* u[1..3N] += the floating axes' rigid translations t (t[j] along c->axis[j]). */
+static void translate(const fbf_body *b, const double t[3], double *u)
+{
+    const fbf__contact *c = &b->contact;
+    int j, i;
+    for (j = 0; j < c->floating; j++)
+        for (i = 1; i <= b->N; i++) u[i + c->axis[j] * b->N] += t[j];
+}
+
+/* u = u0 + H (F_new) (+ the floating axes' translation), F_new from the active set; c->pending
+ * the forces. */
 static fbf_status apply_forces(fbf_body *b, double *u)
 {
     fbf__contact *c = &b->contact;
@@ -455,6 +564,7 @@ static fbf_status apply_forces(fbf_body *b, double *u)
         }
         if ((st = add_response(b, c->vertex[j], f, u)) != FBF_OK) return st;
     }
+    translate(b, c->alpha, u);
     return FBF_OK;
 }
 
@@ -513,6 +623,54 @@ static double largest_motion(const fbf_body *b, const double *u)
     return m;
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * Bodies that only tools hold (fiberfluid.h, fbf_body_step): an axis without a fixed vertex has
+ * one vertex pinned in the factor (b->pin, src/body_step.c) and its rigid translation is an
+ * unknown of the contact problem, with the equality that the contact forces balance the
+ * increment's net load along it (the pin then carries nothing; the FETI idea).
+ */
+
+/* The floating axes and the net free load along each: the increment's loads (b->rhs) less the
+ * contact forces released into them. */
+static void floating_axes(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    int d, i;
+    c->floating = 0;
+    for (d = 0; d < 3; d++) {
+        double net = 0.0, size = 0.0;
+        if (!b->pin[d]) continue;
+        for (i = 1; i <= b->N; i++) {
+            const double f = b->rhs[i + d * b->N] - b->contact_force[3 * (i - 1) + d];
+            net += f;
+            size += fabs(f);
+        }
+        c->axis[c->floating] = d;
+        c->pushed[c->floating] = fabs(net) > 1e-12 * size; /* beyond the loads' rounding */
+        c->net[c->floating++] = net;
+    }
+}
+
+/* No contact and a net load along a floating axis (beyond rounding of the loads). */
+static int unbalanced(const fbf_body *b)
+{
+    const fbf__contact *c = &b->contact;
+    int j;
+    for (j = 0; j < c->floating; j++)
+        if (c->pushed[j]) return 1;
+    return 0;
+}
+
+static fbf_status not_held(fbf_body *b)
+{
+    const fbf__contact *c = &b->contact;
+    int j;
+    char axes[4] = "";
+    for (j = 0; j < c->floating; j++) axes[j] = "xyz"[c->axis[j]], axes[j + 1] = '\0';
+    return fbf__body_fail(b, FBF_E_SINGULAR, "no vertex is fixed in %s and the tools do not hold "
+                          "the body there: fix a vertex, or move a tool against it", axes);
+}
+
 /* The passes from the guess u = p->B: candidates, W and the active set at y = x + u, until no
  * vertex is inside a tool. */
 static fbf_status settle(fbf_body *b)
@@ -525,17 +683,22 @@ static fbf_status settle(fbf_body *b)
     for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
         /* reach: the motion of the increment plus a tenth of the body (vertices that come close
          * are candidates, so that a curved tool's linearisation sees them) */
-        const double margin = largest_motion(b, u) + 0.1 * b->extent;
+        const double margin = largest_motion(b, u) + (c->floating ? 1.0 : 0.1) * b->extent;
         if ((st = find_candidates(b, u, margin)) != FBF_OK) return st;
         if (c->k == 0) break;
         gaps_from_u0(b, u);
         if ((st = build_W(b)) != FBF_OK) return st;
+        c->unheld = 0;
         active_set(b, tolerance);
+        if (c->unheld) return not_held(b);
         if ((st = apply_forces(b, u)) != FBF_OK) return st;
         if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
         if (depth <= tolerance) break;
     }
-    if (c->k == 0) memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+    if (c->k == 0) {
+        memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+        if (unbalanced(b)) return not_held(b);
+    }
     if (depth > tolerance)
         return fbf__body_fail(b, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
                               "linearisations of the contact: take more increments",
@@ -551,6 +714,7 @@ fbf_status fbf__contact_solve(fbf_body *b)
     if ((st = release_old_forces(b, b->p.B)) != FBF_OK) return st;
     memcpy(b->p.B, c->u0, ((size_t)b->p.n + 1) * sizeof(double));
     c->pressure_moved = 0.0;
+    floating_axes(b);
     return settle(b);
 }
 
@@ -598,13 +762,17 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
     gather(c, c->index, m, c->block); /* W_AA + z z^T / SZ: the volume row released */
     for (i = 0; i < m; i++)
         for (j = 0; j < m; j++) c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
-    if (!spd_solve(c->block, m, c->rhs, c->q, c->factor))
-        return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
-                              "volume cannot be kept: take more increments");
+    {
+        const double none[3] = {0.0, 0.0, 0.0}; /* a pressure has no net force */
+        if (!kkt(c, c->index, m, c->rhs, none, c->q, c->beta))
+            return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
+                                  "volume cannot be kept: take more increments");
+    }
     for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
     c->zmu = zmu;
     contact_load(b, c, c->mu, c->load);
     if ((st = respond(b, c->load)) != FBF_OK) return st;
+    translate(b, c->beta, c->load);
     for (d = 0; d < 3; d++)
         for (v = 1; v <= b->N; v++)
             c->w[d][v] = b->sys.Z[d][v] * (1.0 + zmu / SZ) + c->load[v + d * b->N];

@@ -21,6 +21,14 @@ typedef struct fbf__contact {
                               to a sticking tool (a grip, either sign) */
     int *owner;            /* [k] the vertex's normal row */
     int matrix_capacity;   /* rows W, block and factor hold */
+    int floating;          /* axes held by the tools alone (pinned: b->pin) */
+    int axis[3];           /* those axes */
+    double net[3];         /* the increment's net free load along each */
+    int pushed[3];         /* that load is more than rounding */
+    double alpha[3];       /* the rigid translation along each (an unknown of the contact) */
+    double beta[3];        /* the same for the volume Newton's direction */
+    double *gy;            /* [3 capacity] scratch of the Schur complement */
+    int unheld;            /* the active set found no rows that hold the floating axes */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
     double *q;             /* [k] the gap at lambda = 0 */
     double *lambda;        /* [k] the normal force (>= 0) */

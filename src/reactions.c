@@ -15,7 +15,7 @@ fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
         for (i = 1; i <= N; i++) {
             double r;
             fbf_status st;
-            if (!b->p.Fixed[i + d * N]) continue;
+            if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
             if ((st = fbf__system_matrix_row(&b->sys, i, d, b->row)) != FBF_OK) return st;
             r = b->rhs[i + d * N] + dP * b->sys.snap[4 + d][i];
             for (j = 1; j <= N; j++) r -= b->row[j] * du[j + d * N];
