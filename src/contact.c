@@ -18,6 +18,7 @@
 
 #define FBF__CONTACT_PASSES 10       /* relinearisations for curved tools */
 #define FBF__ACTIVE_SET_ITERATIONS 200
+#define FBF__BULK_ITERATIONS 20 /* then one change per iteration (bulk updates can cycle) */
 #define FBF__PGS_SWEEPS 2000
 
 /* The vectors of the solve and its rows (up to 3 per vertex: a normal and, on a sticking tool,
@@ -473,7 +474,30 @@ static int hold_more(fbf__contact *c)
     return 1;
 }
 
-/* Primal-dual active set: release the most pulling contact, else add the most violated gap. */
+/* A normal row and its tangents in or out of the active set together. */
+static void set_active(fbf__contact *c, int row, int on)
+{
+    int i;
+    for (i = 0; i < c->k; i++)
+        if (c->owner[i] == row) c->active[i] = on;
+}
+
+/* The primal-dual active set's bulk update (Hintermueller, Ito, Kunisch 2002): every push that
+ * pulls leaves, every vertex not pushed and inside joins. Returns the rows changed. */
+static int bulk_update(fbf__contact *c, double tolerance)
+{
+    int i, changed = 0;
+    for (i = 0; i < c->k; i++) {
+        if (c->kind[i] != 0) continue;
+        if (c->active[i] && c->lambda[i] < 0.0) set_active(c, i, 0), changed++;
+        else if (!c->active[i] && gap(c, c->W, i) < -tolerance) set_active(c, i, 1), changed++;
+    }
+    return changed;
+}
+
+/* Primal-dual active set: bulk updates first (a ring of vertices joins at once), then, should
+ * they cycle, one change at a time: release the most pulling contact, else add the most
+ * violated gap. */
 static void active_set(fbf_body *b, double tolerance)
 {
     fbf__contact *c = &b->contact;
@@ -493,6 +517,10 @@ static void active_set(fbf_body *b, double tolerance)
             }
             continue;
         }
+        if (it < FBF__BULK_ITERATIONS) {
+            if (bulk_update(c, tolerance) == 0) return;
+            continue;
+        }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
             if (c->kind[i] == 0 && c->active[i] && c->lambda[i] < most)
                 most = c->lambda[i], worst = i;
@@ -504,11 +532,7 @@ static void active_set(fbf_body *b, double tolerance)
             }
             if (worst < 0) return;
         }
-        {
-            const int on = !c->active[worst]; /* a normal row and its tangents together */
-            for (i = 0; i < c->k; i++)
-                if (c->owner[i] == worst) c->active[i] = on;
-        }
+        set_active(c, worst, !c->active[worst]);
     }
     if (c->floating == 0) pgs(c, c->W); /* cycling */
     else c->unheld = 1;
