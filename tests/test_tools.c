@@ -8,9 +8,12 @@
 
 #include "tool.h"
 
+#include <fiberfluid/paper.h>
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define PI 3.14159265358979323846
@@ -915,11 +918,375 @@ static void probe_case(double r, double indent, int min_active)
 /* Pins the small probe of the brief (radius 0.2, from z = -1.5 to -1.1 and back: it indents the
  * bottom by 0.1 and touches the lowest vertex alone) and a wide one (radius 1, indenting by
  * 0.3) that holds the lowest vertex and its ring (7 vertices measured), so that the curved
- * contact's relinearisation is exercised: no vertex inside, the exact volume, the body pushing the probe down, release. */
+ * contact's relinearisation is exercised: no vertex inside, the exact volume, the body pushing
+ * the probe down, release. */
 START_TEST(moving_sphere_probe)
 {
     probe_case(0.2, 0.1, 1);
     probe_case(1.0, 0.3, 4);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * Bodies held by tools alone (issue 12, item 4): an axis with no fixed vertex.
+ */
+
+/* sum_i rho a h_i S_i,z on the current shape of b (h_i = z_top - z_i): the z load of gravity a
+ * (pointing down) applied in one Euler increment with the paper's volume row. */
+static double hydrostatic_z(const fbf_body *b, double rho, double a)
+{
+    const int N = fbf_body_vertex_count(b);
+    double x[3 * 162], S[3 * 162], top = -HUGE_VAL, sum = 0.0;
+    int i;
+    ck_assert_int_le(N, 162);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_vertex_areas(b, S), FBF_OK);
+    for (i = 0; i < N; i++) top = fmax(top, x[3 * i + 2]);
+    for (i = 0; i < N; i++) sum += rho * a * (top - x[3 * i + 2]) * S[3 * i + 2];
+    return sum;
+}
+
+static void gravity(fbf_body *b, double gz)
+{
+    const double a[3] = {0.0, 0.0, gz};
+    ck_assert_int_eq(fbf_body_set_acceleration(b, a), FBF_OK);
+}
+
+/* The lowest z of the body's vertices. */
+static double lowest_z(const fbf_body *b)
+{
+    double x[3 * 162], low = HUGE_VAL;
+    int i;
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    for (i = 0; i < fbf_body_vertex_count(b); i++) low = fmin(low, x[3 * i + 2]);
+    return low;
+}
+
+/* The sum over the vertices of 3N forces, per axis. */
+static void sum_forces(const double *f, int N, double out[3])
+{
+    int i, d;
+    for (d = 0; d < 3; d++) out[d] = 0.0;
+    for (i = 0; i < N; i++)
+        for (d = 0; d < 3; d++) out[d] += f[3 * i + d];
+}
+
+/* Pins a body free in z resting on a plate (the 162 icosphere, its top vertex held in x and y
+ * only, a PLANE whose surface z = -1 touches its bottom): gravity 0 -> -10 in one Euler increment
+ * with the paper's volume row gives a plate force (on the tool) equal to the summed hydrostatic
+ * load sum rho 10 h_i S_i,z of the rest shape (negative, down) to 1e-9, nothing along x, y,
+ * no vertex below the plate, no reaction at all in z (the pin carries nothing); then, with the
+ * defaults (exact volume, midpoint, 10 increments), the exact volume, no penetration, several
+ * vertices on the plate and a force within 1 % of the first (measured 0.37 %). */
+START_TEST(resting_on_a_plate)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    double r[3 * 162], f[3 * 162], fs[3], load = 0.0, ztop = -HUGE_VAL, V0;
+    int top = -1, plate, i, pass;
+    sphere_mesh(&m);
+    for (i = 0; i < m.vertex_count; i++)
+        if (m.positions[3 * i + 2] > ztop) ztop = m.positions[3 * i + 2], top = i;
+    for (pass = 0; pass < 2; pass++) {
+        const char *what = pass == 0 ? "euler, paper volume" : "defaults, 10 increments";
+        fbf_tool_contact c;
+        double fz;
+        def = test_sphere_def(&m, FBF_MODE_LINEAR);
+        def.density = 1.0;
+        if (pass == 0) def.stepping = FBF_STEPPING_EULER, def.volume = FBF_VOLUME_PAPER;
+        b = create(&def);
+        V0 = fbf_body_rest_volume(b);
+        ck_assert_int_eq(fbf_body_fix(b, top, FBF_AXIS_X | FBF_AXIS_Y), FBF_OK);
+        plate = add_plane(b, -1.0, identity_rot);
+        if (pass == 0) load = hydrostatic_z(b, 1.0, 10.0);
+        ck_assert(load < 0.0);
+        gravity(b, -10.0);
+        ck_assert_msg(fbf_body_step(b, pass == 0 ? 1 : 10) == FBF_OK, "%s: step: %s", what,
+                      fbf_body_last_error(b));
+        c = contact_of(b, plate);
+        fz = c.force[2];
+        ck_assert_msg(lowest_z(b) >= -1.0 - 1e-9, "%s: a vertex at z = %.17g below the plate",
+                      what, lowest_z(b));
+        ck_assert_msg(fabs(c.force[0]) <= 1e-9 * fabs(fz) && fabs(c.force[1]) <= 1e-9 * fabs(fz),
+                      "%s: plate force (%g %g %g) not along z", what, c.force[0], c.force[1],
+                      fz);
+        ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+        for (i = 0; i < 162; i++)
+            ck_assert_msg(r[3 * i + 2] == 0.0, "%s: reaction z %g at vertex %d", what,
+                          r[3 * i + 2], i);
+        ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+        sum_forces(f, 162, fs);
+        ck_assert_msg(fabs(fs[2] + fz) <= 1e-9 * fabs(fz), "%s: contact forces sum %.17g, plate "
+                      "%.17g", what, fs[2], fz);
+        if (pass == 0) {
+            ck_assert_msg(fabs(fz - load) <= 1e-9 * fabs(load),
+                          "%s: plate force z %.17g, hydrostatic load %.17g (rel %.3g)", what, fz,
+                          load, fz / load - 1.0);
+        } else {
+            ck_assert_msg(fabs(fbf_body_volume(b) / V0 - 1.0) <= 1e-12, "%s: V/V0 - 1 = %g",
+                          what, fbf_body_volume(b) / V0 - 1.0);
+            ck_assert_msg(fabs(fz / load - 1.0) <= 0.01, "%s: plate force %.10g, Euler %.10g",
+                          what, fz, load);
+            ck_assert_msg(c.active_vertices > 1, "%s: %d vertices on the plate", what,
+                          c.active_vertices);
+        }
+        fbf_body_destroy(b);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* A body that nothing fixes, on a plate of the given friction (surface z = -1, touching its
+ * bottom): a tiny gravity step (-0.01, one increment) puts the bottom on the plate, then -10 in
+ * 10 increments: both steps OK, no vertex below the plate, the exact volume, no reaction
+ * anywhere, a plate force down and within 1 % of the rest shape's hydrostatic load (measured
+ * 0.4 %), nothing sideways, the contact forces summing to minus the plate force to 1e-9 on
+ * every axis. Then -12 in 2 increments: returns the largest tangential (x, y) motion of the
+ * vertices on the plate both before and after. */
+static double held_on_plate(fbf_friction friction)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf_tool_contact c;
+    double r[3 * 162], f[3 * 162], f1[3 * 162], x[3 * 162], x1[3 * 162], fs[3], load, V0, scale;
+    double slide = 0.0;
+    int plate = -1, d, i, kept = 0;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 1.0;
+    b = create(&def);
+    V0 = fbf_body_rest_volume(b);
+    load = hydrostatic_z(b, 1.0, 10.0);
+    td.position[2] = -1.0;
+    td.friction = friction;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &plate), FBF_OK);
+    gravity(b, -0.01);
+    step_ok(b, "tiny gravity");
+    ck_assert_int_ge(contact_of(b, plate).active_vertices, 1);
+    ck_assert_msg(lowest_z(b) >= -1.0 - 1e-9, "tiny: lowest z %.17g", lowest_z(b));
+    gravity(b, -10.0);
+    ck_assert_msg(fbf_body_step(b, 10) == FBF_OK, "gravity: %s", fbf_body_last_error(b));
+    c = contact_of(b, plate);
+    scale = norm3(c.force);
+    ck_assert(scale > 0.0);
+    ck_assert_msg(lowest_z(b) >= -1.0 - 1e-9, "lowest z %.17g", lowest_z(b));
+    ck_assert_msg(fabs(fbf_body_volume(b) / V0 - 1.0) <= 1e-12, "V/V0 - 1 = %g",
+                  fbf_body_volume(b) / V0 - 1.0);
+    ck_assert_msg(c.force[2] < 0.0 && fabs(c.force[2] / load - 1.0) <= 0.01,
+                  "plate force z %.10g, rest shape's load %.10g", c.force[2], load);
+    ck_assert_msg(fabs(c.force[0]) <= 1e-9 * scale && fabs(c.force[1]) <= 1e-9 * scale,
+                  "plate force (%g %g %g) not along z", c.force[0], c.force[1], c.force[2]);
+    ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+    ck_assert_msg(max_abs(r, 3 * 162) == 0.0, "a reaction %g with nothing fixed",
+                  max_abs(r, 3 * 162));
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+    sum_forces(f, 162, fs);
+    for (d = 0; d < 3; d++)
+        ck_assert_msg(fabs(fs[d] + c.force[d]) <= 1e-9 * scale, "axis %d: contact sum %.17g, "
+                      "plate %.17g", d, fs[d], c.force[d]);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    gravity(b, -12.0);
+    ck_assert_msg(fbf_body_step(b, 2) == FBF_OK, "more gravity: %s", fbf_body_last_error(b));
+    ck_assert_int_eq(fbf_body_get_positions(b, x1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f1), FBF_OK);
+    for (i = 0; i < 162; i++) {
+        if (f[3 * i + 2] == 0.0 || f1[3 * i + 2] == 0.0) continue;
+        slide = fmax(slide, hypot(x1[3 * i] - x[3 * i], x1[3 * i + 1] - x[3 * i + 1]));
+        kept++;
+    }
+    ck_assert_int_gt(kept, 4);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+    return slide;
+}
+
+/* Pins a body held by a plate alone, nothing fixed (held_on_plate's checks), with a sticking
+ * plate: the vertices on it keep their x, y to 1e-12 under more load; and, against it, that a
+ * frictionless plate lets them slide outward (by more than 1e-4). */
+START_TEST(held_by_a_sticking_plate_alone)
+{
+    const double stick = held_on_plate(FBF_FRICTION_STICK);
+    const double none = held_on_plate(FBF_FRICTION_NONE);
+    ck_assert_msg(stick <= 1e-12, "sticking plate: a vertex on it slid by %g", stick);
+    ck_assert_msg(none > 1e-4, "frictionless plate: the vertices on it slid by only %g", none);
+}
+END_TEST
+
+/* Pins that a body nothing fixes and no tool touches stays singular: with a SPHERE tool far
+ * away, gravity fails the step with FBF_E_SINGULAR, a message about tools or fixing, and the
+ * state unchanged; without any tool, FBF_E_SINGULAR with the message naming the axis (x). */
+START_TEST(floating_without_contact_is_singular)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    uint64_t hash;
+    fbf_status st;
+    int id = -1, with_tool;
+    const char *msg;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 1.0;
+    for (with_tool = 1; with_tool >= 0; with_tool--) {
+        b = create(&def);
+        if (with_tool) {
+            td.shape = FBF_TOOL_SPHERE, td.radius = 0.5;
+            td.position[0] = td.position[1] = td.position[2] = 10.0;
+            ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+        }
+        gravity(b, -10.0);
+        hash = fbf_body_state_hash(b);
+        st = fbf_body_step(b, 1);
+        msg = fbf_body_last_error(b);
+        ck_assert_msg(st == FBF_E_SINGULAR, "%s tool: %s (%s)", with_tool ? "far" : "no",
+                      fbf_status_string(st), msg);
+        ck_assert_msg(fbf_body_state_hash(b) == hash, "the failed step changed the body");
+        if (with_tool)
+            ck_assert_msg(strstr(msg, "tool") || strstr(msg, "fixed"), "message: %s", msg);
+        else
+            ck_assert_msg(strstr(msg, "fixed in x"), "message: %s", msg);
+        fbf_body_destroy(b);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Solves the dense m x m system a x = rhs (row-major, overwritten; x into rhs) by Gaussian
+ * elimination with partial pivoting; 0 when a pivot vanishes. */
+static int dense_solve(double *a, double *rhs, int m)
+{
+    int k, i, j, p;
+    for (k = 0; k < m; k++) {
+        p = k;
+        for (i = k + 1; i < m; i++)
+            if (fabs(a[i * m + k]) > fabs(a[p * m + k])) p = i;
+        if (a[p * m + k] == 0.0) return 0;
+        if (p != k) {
+            double t;
+            for (j = 0; j < m; j++) t = a[k * m + j], a[k * m + j] = a[p * m + j], a[p * m + j] = t;
+            t = rhs[k], rhs[k] = rhs[p], rhs[p] = t;
+        }
+        for (i = k + 1; i < m; i++) {
+            const double l = a[i * m + k] / a[k * m + k];
+            if (l == 0.0) continue;
+            for (j = k; j < m; j++) a[i * m + j] -= l * a[k * m + j];
+            rhs[i] -= l * rhs[k];
+        }
+    }
+    for (k = m - 1; k >= 0; k--) {
+        double s = rhs[k];
+        for (j = k + 1; j < m; j++) s -= a[k * m + j] * rhs[j];
+        rhs[k] = s / a[k * m + k];
+    }
+    return 1;
+}
+
+#define KKT_N 42
+#define KKT_PLANE (-0.7)
+
+/* Pins the active-set answer against a reference without contact code (design/contact.md, last
+ * section): the 42 icosphere (cap z >= 0.8 fixed, linear, paper volume row, Euler, ELIMINATE)
+ * pushed up by a PLANE from below z = -1 to z = -0.7 in one increment (at -0.9 only the lowest
+ * vertex would touch; at -0.7 three do, the nearest inactive one 1e-2 clear) is the QP
+ * min 1/2 u^T K u, S . u = 0, gaps >= 0; with the library's final active set A (the vertices
+ * with a contact force) it solves the KKT system [A_free -C^T; C 0] [u P; lambda] = [0; g]
+ * built here from the paper layer (its A with the fixed rows and columns removed, C picking
+ * u_z of the active vertices, g = -0.7 - z_rest). The displacements agree to 1e-9 relative, the
+ * contact forces (along +z, on the vertex) equal lambda to 1e-9 relative, every lambda > 0 and
+ * every inactive vertex is above the plane by 1e-6: the active set is the QP's. */
+START_TEST(active_set_equals_dense_kkt)
+{
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_paper p;
+    double ub[3 * KKT_N], fb[3 * KKT_N], *a, *x, umax, fmaxv = 0.0, du = 0.0, dl = 0.0;
+    int fixed[KKT_N], act[KKT_N], row[3 * KKT_N + 2], k = 0, nf = 0, mm, i, d, r, c, plate;
+    const int N = KKT_N, n = 3 * KKT_N + 1;
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    ck_assert_int_eq(m.vertex_count, N);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    def.volume = FBF_VOLUME_PAPER;
+    def.stepping = FBF_STEPPING_EULER;
+    def.bc = FBF_BC_ELIMINATE;
+    b = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    plate = add_plane(b, -1.001, identity_rot);
+    set_pose(b, plate, 0.0, 0.0, KKT_PLANE, identity_rot);
+    step_ok(b, "dense kkt");
+    ck_assert_int_eq(fbf_body_get_displacements(b, ub), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, fb), FBF_OK);
+    for (i = 0; i < N; i++) {
+        fixed[i] = m.positions[3 * i + 2] >= 0.8 - 1e-9;
+        if (fb[3 * i] != 0.0 || fb[3 * i + 1] != 0.0 || fb[3 * i + 2] != 0.0) act[k++] = i;
+    }
+    ck_assert_int_eq(k, contact_of(b, plate).active_vertices);
+    ck_assert_msg(k >= 2, "only %d vertices on the plate", k);
+
+    /* the paper's system of the rest shape */
+    ck_assert_int_eq(fbf_paper_init_mesh(&p, N, m.positions, m.triangle_count, m.triangles,
+                                         NULL), FBF_OK);
+    p.Yx = p.Yy = p.Yz = 3.0;
+    p.gamma = 3.0;
+    for (i = 0; i < N; i++)
+        for (d = 0; d < 3; d++) p.Fixed[i + 1 + d * N] = fixed[i];
+    ck_assert_int_eq(fbf_vector_A(&p), FBF_OK);
+    ck_assert_int_eq(fbf_neighborhoods(&p), FBF_OK);
+    ck_assert_int_eq(fbf_vector_S(&p), FBF_OK);
+    ck_assert_int_eq(fbf_matrix_A(&p), FBF_OK);
+    for (r = 1; r <= n; r++) /* the kept unknowns: free displacements and P */
+        if (r == n || !fixed[(r - 1) % N]) row[nf++] = r;
+    mm = nf + k;
+    a = calloc((size_t)mm * (size_t)mm, sizeof *a);
+    x = calloc((size_t)mm, sizeof *x);
+    ck_assert(a != NULL && x != NULL);
+    for (r = 0; r < nf; r++)
+        for (c = 0; c < nf; c++) a[r * mm + c] = p.A[row[r]][row[c]];
+    for (c = 0; c < k; c++) {
+        const int dof = act[c] + 1 + 2 * N; /* u_z of the active vertex */
+        for (r = 0; r < nf && row[r] != dof; r++) continue;
+        ck_assert_int_lt(r, nf);
+        a[r * mm + nf + c] = -1.0;      /* lambda, the force on the vertex, moved left */
+        a[(nf + c) * mm + r] = 1.0;     /* u_z = g */
+        x[nf + c] = KKT_PLANE - m.positions[3 * act[c] + 2];
+    }
+    ck_assert(dense_solve(a, x, mm));
+    umax = max_abs(ub, 3 * N);
+    for (c = 0; c < k; c++) fmaxv = fmax(fmaxv, fabs(fb[3 * act[c] + 2]));
+    ck_assert(umax > 0.0 && fmaxv > 0.0);
+    for (r = 0; r < nf - 1; r++) {
+        const int i0 = (row[r] - 1) % N, d0 = (row[r] - 1) / N;
+        du = fmax(du, fabs(x[r] - ub[3 * i0 + d0]));
+    }
+    for (i = 0; i < N; i++)
+        if (fixed[i]) du = fmax(du, max_abs(ub + 3 * i, 3));
+    ck_assert_msg(du <= 1e-9 * umax, "max |u_dense - u_body| = %g (|u| %g)", du, umax);
+    for (c = 0; c < k; c++) {
+        const double *fi = fb + 3 * act[c];
+        ck_assert_msg(x[nf + c] > 0.0, "lambda %d (vertex %d) = %g", c, act[c], x[nf + c]);
+        ck_assert_msg(fi[0] == 0.0 && fi[1] == 0.0, "vertex %d: force (%g %g %g)", act[c],
+                      fi[0], fi[1], fi[2]);
+        dl = fmax(dl, fabs(x[nf + c] - fi[2]));
+    }
+    ck_assert_msg(dl <= 1e-9 * fmaxv, "max |lambda - f_z| = %g (|f| %g)", dl, fmaxv);
+    for (i = 0; i < N; i++) {
+        double z = m.positions[3 * i + 2];
+        for (r = 0; r < nf - 1; r++)
+            if (row[r] == i + 1 + 2 * N) z += x[r];
+        if (fb[3 * i + 2] != 0.0) continue;
+        ck_assert_msg(z >= KKT_PLANE + 1e-6, "inactive vertex %d at z = %.17g, plane at %g", i,
+                      z, KKT_PLANE);
+    }
+    free(a);
+    free(x);
+    fbf_paper_free(&p);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
 }
 END_TEST
 
@@ -928,6 +1295,7 @@ Suite *tools_suite(void)
     Suite *s = suite_create("tools");
     TCase *plates = tcase_create("plates"), *single = tcase_create("single");
     TCase *shapes = tcase_create("shapes"), *input = tcase_create("input");
+    TCase *floating = tcase_create("floating");
     tcase_add_test(plates, plates_squeeze_and_release);
     tcase_add_test(plates, plates_squeeze_and_release_nonlinear);
     tcase_add_test(plates, paper_volume_returns_exactly);
@@ -941,13 +1309,19 @@ Suite *tools_suite(void)
     tcase_add_test(shapes, shapes_hull_on_its_faces);
     tcase_add_test(shapes, shapes_against_closed_forms);
     tcase_add_test(input, bad_input);
+    tcase_add_test(floating, resting_on_a_plate);
+    tcase_add_test(floating, held_by_a_sticking_plate_alone);
+    tcase_add_test(floating, floating_without_contact_is_singular);
+    tcase_add_test(floating, active_set_equals_dense_kkt);
     tcase_set_timeout(plates, 300);
     tcase_set_timeout(single, 120);
     tcase_set_timeout(shapes, 60);
     tcase_set_timeout(input, 60);
+    tcase_set_timeout(floating, 60);
     suite_add_tcase(s, plates);
     suite_add_tcase(s, single);
     suite_add_tcase(s, shapes);
     suite_add_tcase(s, input);
+    suite_add_tcase(s, floating);
     return s;
 }
