@@ -736,7 +736,8 @@ fbf_status fbf__contact_solve(fbf_body *b)
     fbf_status st;
     if ((st = reserve(c, &b->allocator, 1, b->p.n)) != FBF_OK) return st;
     if ((st = release_old_forces(b, b->p.B)) != FBF_OK) return st;
-    memcpy(b->p.B, c->u0, ((size_t)b->p.n + 1) * sizeof(double));
+    /* the first guess keeps the old forces (p->B): released, a vertex a curved tool pushed would
+     * fall back through it, past its axis, where the normal turns round */
     c->pressure_moved = 0.0;
     floating_axes(b);
     return settle(b);

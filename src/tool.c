@@ -398,6 +398,22 @@ static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi
     return ct->bad || inside ? FBF_E_NOT_FINITE : FBF_OK;
 }
 
+/* EPA and MPR fail on the line through the centre of a symmetric shape (libccd #25, #55:
+ * measured on a slab's axis): the depth of a point moved off it by 1e-7 of the size, carried
+ * back along the normal. */
+static fbf_status off_the_line(ccd_tool *ct, const double x[3], double *phi, double n[3])
+{
+    const double step = 1e-7 * ct->t->size;
+    static const double dir[3] = {0.5773502691896258, 0.5773502691896258, 0.5773502691896258};
+    double y[3];
+    fbf_status st;
+    int d;
+    for (d = 0; d < 3; d++) y[d] = x[d] + step * dir[d];
+    if ((st = penetration(ct, y, phi, n)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++) *phi -= n[d] * (y[d] - x[d]);
+    return FBF_OK;
+}
+
 static fbf_status by_support(const fbf__tool *t, const double x[3], double *phi, double n[3])
 {
     ccd_tool ct;
@@ -410,6 +426,7 @@ static fbf_status by_support(const fbf__tool *t, const double x[3], double *phi,
     if (ct.bad) return FBF_E_NOT_FINITE;
     if (!inside) return FBF_OK;
     st = penetration(&ct, x, phi, n);
+    if (st == FBF_E_NOT_FINITE && !ct.bad) st = off_the_line(&ct, x, phi, n);
     return st == FBF_E_NOT_FINITE && !ct.bad ? from_just_outside(&ct, x, phi, n) : st;
 }
 

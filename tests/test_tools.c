@@ -927,6 +927,89 @@ START_TEST(moving_sphere_probe)
 }
 END_TEST
 
+/* Pins a capsule instrument lying along x (rotated 90 degrees about y), radius 0.3, pressed up
+ * into the bottom of the hung sphere by 0.2 and withdrawn: no vertex within the capsule by more
+ * than 1e-9 (distance to its axis segment >= radius), several vertices pushed, the force on the
+ * instrument down, the volume exact; after it leaves, no contact and (linear) back to rest. */
+START_TEST(capsule_instrument)
+{
+    static const double about_y[4] = {0.0, 0.70710678118654752, 0.0, 0.70710678118654752};
+    const double r = 0.3, half = 0.5, start = -1.0 - 0.3 - 0.1;
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    double x[3 * 162], u[3 * 162];
+    int id = -1, k, i, most = 0;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    b = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    td.shape = FBF_TOOL_CAPSULE, td.radius = r, td.half_length = half, td.position[2] = start;
+    memcpy(td.rotation, about_y, sizeof about_y);
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    for (k = 1; k <= 12; k++) {
+        const double z = start + 0.05 * (k <= 6 ? k : 12 - k);
+        fbf_tool_contact c;
+        set_pose(b, id, 0.0, 0.0, z, about_y);
+        step_ok(b, "capsule");
+        c = contact_of(b, id);
+        most = c.active_vertices > most ? c.active_vertices : most;
+        ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+        for (i = 0; i < 162; i++) { /* distance to the segment |x| <= half on the line y = 0, z */
+            const double cx = fmax(-half, fmin(half, x[3 * i]));
+            const double v[3] = {x[3 * i] - cx, x[3 * i + 1], x[3 * i + 2] - z};
+            ck_assert_msg(norm3(v) >= r - 1e-9, "step %d: vertex %d %.3g inside the capsule", k,
+                          i, r - norm3(v));
+        }
+        ck_assert_double_le(fabs(fbf_body_volume(b) / fbf_body_rest_volume(b) - 1.0), 1e-12);
+        if (c.active_vertices > 0) ck_assert_double_lt(c.force[2], 0.0);
+    }
+    ck_assert_int_ge(most, 3);
+    ck_assert_int_eq(contact_of(b, id).active_vertices, 0);
+    ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+    ck_assert_double_le(max_abs(u, 3 * 162), 1e-9);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Pins the documented answer when a tool reaches fixed vertices: a plate pressed down onto the
+ * sphere's fixed cap (z >= 0.8) to z = 0.85: the fixed vertices stay where their fixes hold them
+ * (inside the plate), are not counted, carry no contact force; the step succeeds. */
+START_TEST(tool_on_fixed_vertices)
+{
+    static const double flip[4] = {1.0, 0.0, 0.0, 0.0};
+    fbf_mesh m = {0};
+    fbf_body_def def;
+    fbf_body *b;
+    fbf_tool_def td = fbf_default_tool_def();
+    double u[3 * 162], f[3 * 162];
+    int id = -1, i;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.density = 0.0;
+    b = create(&def);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    td.position[2] = 1.001;
+    memcpy(td.rotation, flip, sizeof flip); /* solid z >= h */
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    set_pose(b, id, 0.0, 0.0, 0.85, flip);
+    step_ok(b, "plate on the cap");
+    ck_assert_int_eq(contact_of(b, id).active_vertices, 0);
+    ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+    for (i = 0; i < 162; i++) {
+        if (m.positions[3 * i + 2] < 0.8 - 1e-9) continue;
+        ck_assert(u[3 * i] == 0.0 && u[3 * i + 1] == 0.0 && u[3 * i + 2] == 0.0);
+        ck_assert(f[3 * i] == 0.0 && f[3 * i + 1] == 0.0 && f[3 * i + 2] == 0.0);
+    }
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* ---------------------------------------------------------------------------------------------
  * Bodies held by tools alone (issue 12, item 4): an axis with no fixed vertex.
  */
@@ -1304,6 +1387,8 @@ Suite *tools_suite(void)
     tcase_add_test(single, one_contact_equals_prescribed_displacement);
     tcase_add_test(single, sticking_vertex_follows_the_tool);
     tcase_add_test(single, moving_sphere_probe);
+    tcase_add_test(single, capsule_instrument);
+    tcase_add_test(single, tool_on_fixed_vertices);
     tcase_add_test(shapes, shapes_box_closed_form);
     tcase_add_test(shapes, shapes_hull_matches_box);
     tcase_add_test(shapes, shapes_hull_on_its_faces);
