@@ -25,6 +25,7 @@
  * two tangents). */
 static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int n)
 {
+    c->allocator = a;
     if (!c->u0) {
         int j;
         c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
@@ -383,13 +384,68 @@ static int schur_solve(const double *S, int f, const double *t, const int *pushe
  *   M x + G alpha = rhs,  G^T x = -net,  G[i][j] = the row's direction along floating axis j,
  * by the Schur complement G^T M^-1 G (f <= 3). 0 when M is not positive definite or the rows
  * do not hold every floating axis. */
-static int kkt(fbf__contact *c, const int *idx, int m, const double *rhs, const double *net,
-               double *x, double alpha[3])
+/* Gaussian elimination with partial pivoting of the n x n system A z = b in place (z into b);
+ * 0 when singular to rounding. */
+static int dense_solve(double *A, int n, double *b)
+{
+    double scale = 0.0;
+    int i, j, k;
+    for (i = 0; i < n * n; i++) scale = fmax(scale, fabs(A[i]));
+    for (k = 0; k < n; k++) {
+        int p = k;
+        for (i = k + 1; i < n; i++)
+            if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+        if (!(fabs(A[p * n + k]) > 1e-13 * scale)) return 0;
+        if (p != k) {
+            double t = b[p];
+            b[p] = b[k], b[k] = t;
+            for (j = 0; j < n; j++) t = A[p * n + j], A[p * n + j] = A[k * n + j], A[k * n + j] = t;
+        }
+        for (i = k + 1; i < n; i++) {
+            const double l = A[i * n + k] / A[k * n + k];
+            for (j = k; j < n; j++) A[i * n + j] -= l * A[k * n + j];
+            b[i] -= l * b[k];
+        }
+    }
+    for (k = n - 1; k >= 0; k--) {
+        for (j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+        b[k] /= A[k * n + k];
+    }
+    return 1;
+}
+
+/* The saddle system whole, when M alone is singular (a row that only the translation moves: the
+ * pinned vertex pressed along its pinned axis): [M G; G^T 0] by dense elimination. */
+static int saddle(fbf__contact *c, const fbf_allocator *a, const int *idx, int m,
+                  const double *rhs, const double *net, double *x, double alpha[3])
+{
+    const int f = c->floating, n = m + f;
+    double *A = fbf__calloc(a, (size_t)n * (size_t)n + (size_t)n, sizeof(double)), *z;
+    int i, j, ok;
+    if (!A) return 0;
+    z = A + (size_t)n * (size_t)n;
+    for (i = 0; i < m; i++) {
+        for (j = 0; j < m; j++) A[i * n + j] = c->block[i * m + j];
+        for (j = 0; j < f; j++)
+            A[i * n + m + j] = A[(m + j) * n + i] = c->normal[3 * idx[i] + c->axis[j]];
+        z[i] = rhs[i];
+    }
+    for (j = 0; j < f; j++) z[m + j] = -net[j];
+    ok = dense_solve(A, n, z);
+    for (i = 0; ok && i < m; i++) x[i] = z[i];
+    for (j = 0; ok && j < f; j++) alpha[j] = z[m + j];
+    fbf__free(a, A);
+    return ok;
+}
+
+static int kkt(fbf__contact *c, const fbf_allocator *a, const int *idx, int m,
+               const double *rhs, const double *net, double *x, double alpha[3])
 {
     const int f = c->floating;
     double S[9] = {0.0}, t[3] = {0.0}, Ls[9];
     int i, j, l;
-    if (!spd_factor(c->block, m, c->factor)) return 0;
+    if (!spd_factor(c->block, m, c->factor))
+        return f > 0 && saddle(c, a, idx, m, rhs, net, x, alpha);
     spd_back(c->factor, m, rhs, x);
     if (f == 0) return 1;
     for (j = 0; j < f; j++) { /* Y_j = M^-1 G_j */
@@ -456,7 +512,7 @@ static int solve_active(fbf__contact *c, int *idx)
     }
     if (m == 0) return c->floating == 0; /* a floating body needs a contact */
     gather(c, idx, m, c->block);
-    if (!kkt(c, idx, m, c->rhs, c->net, c->mu, c->alpha)) return 0;
+    if (!kkt(c, c->allocator, idx, m, c->rhs, c->net, c->mu, c->alpha)) return 0;
     for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
     return 1;
 }
@@ -707,7 +763,7 @@ static fbf_status settle(fbf_body *b)
     for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
         /* reach: the motion of the increment plus a tenth of the body (vertices that come close
          * are candidates, so that a curved tool's linearisation sees them) */
-        const double margin = largest_motion(b, u) + (c->floating ? 1.0 : 0.1) * b->extent;
+        const double margin = largest_motion(b, u) + 0.1 * b->extent;
         if ((st = find_candidates(b, u, margin)) != FBF_OK) return st;
         if (c->k == 0) break;
         gaps_from_u0(b, u);
@@ -789,7 +845,7 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
         for (j = 0; j < m; j++) c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
     {
         const double none[3] = {0.0, 0.0, 0.0}; /* a pressure has no net force */
-        if (!kkt(c, c->index, m, c->rhs, none, c->q, c->beta))
+        if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta))
             return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
                                   "volume cannot be kept: take more increments");
     }

@@ -29,6 +29,7 @@ typedef struct fbf__contact {
     double beta[3];        /* the same for the volume Newton's direction */
     double *gy;            /* [3 capacity] scratch of the Schur complement */
     int unheld;            /* the active set found no rows that hold the floating axes */
+    const fbf_allocator *allocator; /* the body's, for the saddle system's scratch */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
     double *q;             /* [k] the gap at lambda = 0 */
     double *lambda;        /* [k] the normal force (>= 0) */
