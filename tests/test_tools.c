@@ -1120,6 +1120,64 @@ START_TEST(resting_on_a_plate)
 }
 END_TEST
 
+/* The plate force (z) of the resting sphere (Euler, the paper's row, one increment) on the mesh m
+ * whose top vertex is `top`; its displacements into u. */
+static double rest_on_plate(const fbf_mesh *m, int top, double *u)
+{
+    fbf_body_def def = test_sphere_def(m, FBF_MODE_LINEAR);
+    fbf_body *b;
+    double fz;
+    int plate;
+    def.stepping = FBF_STEPPING_EULER, def.volume = FBF_VOLUME_PAPER;
+    b = create(&def);
+    ck_assert_int_eq(fbf_body_fix(b, top, FBF_AXIS_X | FBF_AXIS_Y), FBF_OK);
+    plate = add_plane(b, -1.0, identity_rot);
+    gravity(b, -10.0);
+    ck_assert_msg(fbf_body_step(b, 1) == FBF_OK, "step: %s", fbf_body_last_error(b));
+    fz = contact_of(b, plate).force[2];
+    ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+    fbf_body_destroy(b);
+    return fz;
+}
+
+/* Pins the contact of the pinned vertex: an axis no fix holds is pinned at vertex 0 in the
+ * factor, whose row the contact then moves by the translation alone (a singular active block,
+ * solved as the whole saddle system). The resting sphere renumbered so that its bottom vertex,
+ * on the plate, is vertex 0 gives the same force and displacements as numbered before (1e-9). */
+START_TEST(pinned_vertex_on_the_plate)
+{
+    fbf_mesh m = {0}, swapped;
+    double u[3 * 162], us[3 * 162], pos[3 * 162], f, fs, worst = 0.0, scale = 0.0;
+    int tri[3 * 320], low = 0, top = 0, i, k;
+    sphere_mesh(&m);
+    for (i = 1; i < 162; i++) {
+        if (m.positions[3 * i + 2] < m.positions[3 * low + 2]) low = i;
+        if (m.positions[3 * i + 2] > m.positions[3 * top + 2]) top = i;
+    }
+    ck_assert_int_ne(low, 0);
+    memcpy(pos, m.positions, sizeof pos);
+    for (k = 0; k < 3; k++) pos[k] = m.positions[3 * low + k], pos[3 * low + k] = m.positions[k];
+    for (i = 0; i < 3 * 320; i++)
+        tri[i] = m.triangles[i] == 0 ? low : m.triangles[i] == low ? 0 : m.triangles[i];
+    swapped = m;
+    swapped.positions = pos;
+    swapped.triangles = tri;
+    f = rest_on_plate(&m, top, u);
+    fs = rest_on_plate(&swapped, top == 0 ? low : top, us);
+    ck_assert_double_le(fabs(fs - f), 1e-9 * fabs(f));
+    for (k = 0; k < 3; k++) { /* back to the first numbering */
+        const double t = us[k];
+        us[k] = us[3 * low + k], us[3 * low + k] = t;
+    }
+    for (i = 0; i < 3 * 162; i++) {
+        worst = fmax(worst, fabs(us[i] - u[i]));
+        scale = fmax(scale, fabs(u[i]));
+    }
+    ck_assert_msg(worst <= 1e-9 * scale, "renumbered: max |du| %g of %g", worst, scale);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* A body that nothing fixes, on a plate of the given friction (surface z = -1, touching its
  * bottom): a tiny gravity step (-0.01, one increment) puts the bottom on the plate, then -10 in
  * 10 increments: both steps OK, no vertex below the plate, the exact volume, no reaction
@@ -1395,6 +1453,7 @@ Suite *tools_suite(void)
     tcase_add_test(shapes, shapes_against_closed_forms);
     tcase_add_test(input, bad_input);
     tcase_add_test(floating, resting_on_a_plate);
+    tcase_add_test(floating, pinned_vertex_on_the_plate);
     tcase_add_test(floating, held_by_a_sticking_plate_alone);
     tcase_add_test(floating, floating_without_contact_is_singular);
     tcase_add_test(floating, active_set_equals_dense_kkt);
