@@ -9,7 +9,8 @@
  * (bench_solvers.c) runs the library's solvers on icospheres and real meshes against OpenBLAS on
  * the identical dense system and prints its own table, the culling table (bench_cull.c) follows,
  * then the step table (bench_steps.c: the cost of an increment by volume and stepping scheme),
- * then the targets (bench_targets.c), PASS or FAIL. --json writes them all. This file is the
+ * the contact table (bench_contact.c: increments of two plates pressing a sphere), then the
+ * targets (bench_targets.c), PASS or FAIL. --json writes them all. This file is the
  * driver: the options, the order of the sections and the JSON file.
  */
 #include "bench.h"
@@ -19,12 +20,13 @@
 #include <string.h>
 
 /* Everything the run measured: the kernel table ("rows"), the solver table ("solvers"), the
- * culling table, the step table and the targets. */
+ * culling table, the step table, the contact table and the targets. */
 typedef struct bench_results {
     bench_table kernels;
     solver_table solvers;
     cull_table culling;
     step_table steps;
+    contact_table contact;
     bench_target targets[MAX_TARGETS];
     int target_count;
 } bench_results;
@@ -45,6 +47,8 @@ static int results_write_json(const bench_results *res, const machine_info *m,
     fprintf(f, ",\n");
     step_table_json(&res->steps, f);
     fprintf(f, ",\n");
+    contact_table_json(&res->contact, f);
+    fprintf(f, ",\n");
     targets_json(res->targets, res->target_count, f);
     fprintf(f, "\n}\n");
     return fclose(f) == 0 ? 0 : -1;
@@ -57,12 +61,15 @@ static void usage(FILE *out)
 {
     fprintf(out, "usage: fbf-bench [--quick] [--repeats N] [--json FILE]\n"
                  "  --quick      only the small sizes: n = 487 and 642 kernels, icosphere-162 and\n"
-                 "               ball.obj solvers, icosphere-642 steps (CI)\n"
+                 "               ball.obj solvers, icosphere-642 steps, icosphere-642 contact at\n"
+                 "               100 active vertices (CI)\n"
                  "  --repeats N  timed runs per measurement, median reported (default 5; the\n"
                  "               solvers use at most 3 above N = 1200 and 1 above N = 3000)\n"
                  "  --json FILE  also write the tables and targets as JSON\n"
                  "environment: FBF_MESHES, the folder of the real meshes (default "
-                 "../shared/meshes)\n");
+                 "../shared/meshes);\n"
+                 "  FBF_BENCH_CONTACT_SECONDS, the contact section's budget per mesh (default "
+                 "8 and 22)\n");
 }
 
 static int parse_options(int argc, char **argv, bench_options *o, const char **json)
@@ -104,15 +111,18 @@ int main(int argc, char **argv)
     /* The solvers first: their children then inherit a parent that has not run OpenBLAS yet. */
     rc |= bench_solvers(&res.solvers, &o);
     rc |= bench_steps(&res.steps, &o); /* in this process, before OpenBLAS has threads here */
+    rc |= bench_contact(&res.contact, &o);
     rc |= bench_kernels(&res.kernels, &o);
     rc |= bench_cull(&res.culling, &o);
     table_print(&res.kernels, &o, stdout);
     solver_table_print(&res.solvers, stdout);
     cull_table_print(&res.culling, stdout);
     step_table_print(&res.steps, stdout);
+    contact_table_print(&res.contact, stdout);
     res.target_count = targets_evaluate(&res.kernels, &res.solvers, &o, res.targets);
     res.target_count = cull_targets(&res.culling, res.targets, res.target_count);
     res.target_count = step_targets(&res.steps, &o, res.targets, res.target_count);
+    res.target_count = contact_targets(&res.contact, &o, res.targets, res.target_count);
     targets_print(res.targets, res.target_count, stdout);
     if (json && results_write_json(&res, &m, &o, json) != 0) {
         fprintf(stderr, "fbf-bench: cannot write %s\n", json);

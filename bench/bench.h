@@ -5,6 +5,7 @@
  *   bench_solvers.c  the solver table: the library's solvers and OpenBLAS on whole cases
  *   bench_cull.c     the culling table
  *   bench_steps.c    the step table: one increment by volume and stepping scheme (issue 11)
+ *   bench_contact.c  the contact table: increments of two plates pressing a sphere (issue 12)
  *   bench_targets.c  the targets, PASS or FAIL */
 #ifndef FBF_BENCH_H
 #define FBF_BENCH_H
@@ -210,6 +211,49 @@ void step_table_json(const step_table *t, FILE *f);
  * and 2562); new count. */
 int step_targets(const step_table *t, const bench_options *o, struct bench_target *out,
                  int count);
+
+/* ---------------------------------------------------------------------------------------------
+ * The contact table (bench_contact.c): two plates squeezing an icosphere in linear mode, one row
+ * per level of active contact vertices; seconds per increment.
+ */
+typedef struct contact_row {
+    char mesh[24];
+    int N;
+    int level;          /* the active vertices aimed at (50, 100, 200, 400) */
+    double travel;      /* each plate's travel from touching, after the row's increments */
+    int active;         /* both plates' active vertices after the best pressing increment */
+    int iterations;     /* its active-set iterations (fbf_tool_contact.iterations) */
+    int runs;           /* pressing increments behind the best */
+    double plain;       /* seconds, best fbf_body_step(1) of the body without tools */
+    double pressing;    /* seconds, best pressing increment, columns known; < 0: not measured */
+    double solve;       /* its fbf_timings.solve */
+    double ratio;       /* pressing / plain */
+    double first;       /* seconds, the pressing increment with no column known (factor not
+                           counted) */
+    int first_active;   /* its active vertices */
+    double saves;       /* first / pressing */
+    double squeeze;     /* seconds of the squeeze increments that led to this level */
+    double touch;       /* seconds of the mesh's first squeeze increment (the plates touch: every
+                           candidate's columns are solved); 0: not run */
+    int touch_active;   /* its active vertices */
+    char note[160];
+} contact_row;
+
+enum { MAX_CONTACT_ROWS = 8 };
+
+typedef struct contact_table {
+    contact_row rows[MAX_CONTACT_ROWS];
+    int count;
+} contact_table;
+
+/* Runs both meshes (--quick: 642 at one level); returns nonzero when an increment failed. */
+int bench_contact(contact_table *t, const bench_options *o);
+void contact_table_print(const contact_table *t, FILE *out);
+void contact_table_json(const contact_table *t, FILE *f);
+/* Appends target g1 (a pressing paddle increment at N = 642 with ~100 contact vertices <= 5x a
+ * plain linear increment); new count. */
+int contact_targets(const contact_table *t, const bench_options *o, struct bench_target *out,
+                    int count);
 
 /* ---------------------------------------------------------------------------------------------
  * Targets (bench_targets.c): PASS / FAIL lines from both tables.

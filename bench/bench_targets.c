@@ -10,7 +10,8 @@
  *   (d) N = 10242: factor + 10 steps completes with BLOCK or SPARSE; its time and memory next to
  *       the dense LU's estimate.
  * A target whose rows this run did not measure (--quick, a skipped row) is "not measured".
- * Targets e1, e2 (culling) are bench_cull.c's, f1, f2 (exact volume per increment) bench_steps.c's.
+ * Targets e1, e2 (culling) are bench_cull.c's, f1, f2 (exact volume per increment) bench_steps.c's,
+ * g1 (a pressing paddle increment) bench_contact.c's.
  */
 #include "bench.h"
 

@@ -38,7 +38,8 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
     fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
     fbf__free(a, c->rhs), fbf__free(a, c->z), fbf__free(a, c->mu), fbf__free(a, c->index);
-    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy);
+    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
+    fbf__free(a, c->frows);
     c->capacity = 0;
     c->vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->tool = fbf__calloc(a, (size_t)rows, sizeof(int));
@@ -53,7 +54,9 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     c->z = fbf__calloc(a, (size_t)rows, sizeof(double));
     c->mu = fbf__calloc(a, (size_t)rows, sizeof(double));
     c->gy = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
-    if (!c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
+    c->wdone = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->frows = fbf__calloc(a, (size_t)rows, sizeof(int));
+    if (!c->frows || !c->wdone || !c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
         !c->normal || !c->q || !c->lambda || !c->rhs || !c->z || !c->mu)
         return FBF_E_NOMEM;
     c->capacity = rows;
@@ -82,7 +85,8 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
     fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
-    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy);
+    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
+    fbf__free(a, c->frows);
     if (c->cache)
         for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
     fbf__free(a, c->cache), fbf__free(a, c->stamp);
@@ -103,15 +107,6 @@ static const double *axis_of(const fbf_body *b, int d)
 static void vertex_of(const fbf_body *b, const double *u, int v, double out[3])
 {
     out[0] = u[v], out[1] = u[v + b->N], out[2] = u[v + 2 * b->N];
-}
-
-/* load = sum_c w_c n_c e_{v_c} (0-based 3N forces f too, when f is not NULL: + f). */
-static void contact_load(const fbf_body *b, const fbf__contact *c, const double *w, double *load)
-{
-    int j, d;
-    memset(load, 0, ((size_t)b->p.n + 1) * sizeof *load);
-    for (j = 0; j < c->k; j++)
-        for (d = 0; d < 3; d++) load[c->vertex[j] + d * b->N] += w[j] * c->normal[3 * j + d];
 }
 
 /* load = H load (the paper's system, B_n = 0, no prescribed displacement increment). */
@@ -277,25 +272,38 @@ static fbf_status add_response(fbf_body *b, int v, const double f[3], double *ac
 }
 
 /* W_cd = n_c . (H n_d e_d) at vertex c, from the cached columns. */
-static fbf_status build_W(fbf_body *b)
+/* Column j of W (the rows' gaps' response to a push of row j), on first need: the active set
+ * reads only the columns of active rows, so a candidate that never pushes costs no solve. */
+static fbf_status fill_column(fbf_body *b, int j)
 {
     fbf__contact *c = &b->contact;
     const size_t len = (size_t)b->p.n + 1;
-    int i, j, d, e;
-    for (j = 0; j < c->k; j++) {
-        const double *col, *nj = c->normal + 3 * j;
-        fbf_status st = columns(b, c->vertex[j], &col);
-        if (st != FBF_OK) return st;
-        for (i = 0; i < c->k; i++) {
-            const double *ni = c->normal + 3 * i;
-            const int v = c->vertex[i];
-            double w = 0.0;
-            for (d = 0; d < 3; d++)     /* the push's axis */
-                for (e = 0; e < 3; e++) /* the response's axis at v */
-                    w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * b->N)];
-            c->W[(size_t)i * c->k + j] = w;
-        }
+    const double *col, *nj = c->normal + 3 * j;
+    fbf_status st = columns(b, c->vertex[j], &col);
+    int i, d, e;
+    if (st != FBF_OK) return st;
+    for (i = 0; i < c->k; i++) {
+        const double *ni = c->normal + 3 * i;
+        const int v = c->vertex[i];
+        double w = 0.0;
+        for (d = 0; d < 3; d++)     /* the push's axis */
+            for (e = 0; e < 3; e++) /* the response's axis at v */
+                w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * b->N)];
+        c->W[(size_t)i * c->k + j] = w;
     }
+    c->wdone[j] = 1;
+    return FBF_OK;
+}
+
+/* The columns of the active rows (all rows: every = 1). */
+static fbf_status fill_columns(fbf_body *b, int every)
+{
+    fbf__contact *c = &b->contact;
+    fbf_status st;
+    int j;
+    for (j = 0; j < c->k; j++)
+        if ((every || c->active[j]) && !c->wdone[j] && (st = fill_column(b, j)) != FBF_OK)
+            return st;
     return FBF_OK;
 }
 
@@ -473,7 +481,8 @@ static double gap(const fbf__contact *c, const double *W, int i)
 {
     double g = c->q[i];
     int j;
-    for (j = 0; j < c->k; j++) g += W[(size_t)i * c->k + j] * c->lambda[j];
+    for (j = 0; j < c->k; j++)
+        if (c->lambda[j] != 0.0) g += W[(size_t)i * c->k + j] * c->lambda[j];
     for (j = 0; j < c->floating; j++) g += c->normal[3 * i + c->axis[j]] * c->alpha[j];
     return g;
 }
@@ -510,9 +519,14 @@ static int solve_active(fbf__contact *c, int *idx)
         c->lambda[i] = 0.0;
         if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
     }
+    c->factor_m = 0;
     if (m == 0) return c->floating == 0; /* a floating body needs a contact */
     gather(c, idx, m, c->block);
     if (!kkt(c, c->allocator, idx, m, c->rhs, c->net, c->mu, c->alpha)) return 0;
+    if (c->floating == 0) { /* c->factor is W_AA's Cholesky: the volume Newton may reuse it */
+        memcpy(c->frows, idx, (size_t)m * sizeof *idx);
+        c->factor_m = m;
+    }
     for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
     return 1;
 }
@@ -551,30 +565,38 @@ static int bulk_update(fbf__contact *c, double tolerance)
     return changed;
 }
 
+/* Projected Gauss-Seidel over every column of W. */
+static fbf_status pgs_all(fbf_body *b)
+{
+    fbf_status st = fill_columns(b, 1);
+    b->contact.factor_m = 0; /* the factor is not of the answer's active set */
+    if (st == FBF_OK) pgs(&b->contact, b->contact.W);
+    return st;
+}
+
 /* Primal-dual active set: bulk updates first (a ring of vertices joins at once), then, should
  * they cycle, one change at a time: release the most pulling contact, else add the most
  * violated gap. */
-static void active_set(fbf_body *b, double tolerance)
+static fbf_status active_set(fbf_body *b, double tolerance)
 {
     fbf__contact *c = &b->contact;
+    fbf_status st;
     int it, i, *idx = c->index;
     for (it = 0; it < FBF__ACTIVE_SET_ITERATIONS; it++) {
         int worst = -1;
         double most = 0.0;
         c->iterations = it + 1;
+        if ((st = fill_columns(b, 0)) != FBF_OK) return st;
         if (!solve_active(c, idx)) {
-            if (c->floating == 0) {
-                pgs(c, c->W);
-                return;
-            }
+            if (c->floating == 0) return pgs_all(b);
             if (!hold_more(c)) { /* nothing left to hold it */
                 c->unheld = 1;
-                return;
+                return FBF_OK;
             }
             continue;
         }
         if (it < FBF__BULK_ITERATIONS) {
-            if (bulk_update(c, tolerance) == 0) return;
+            if (bulk_update(c, tolerance) == 0) return FBF_OK;
             continue;
         }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
@@ -586,12 +608,13 @@ static void active_set(fbf_body *b, double tolerance)
                 const double g = c->kind[i] || c->active[i] ? 0.0 : gap(c, c->W, i);
                 if (g < most) most = g, worst = i;
             }
-            if (worst < 0) return;
+            if (worst < 0) return FBF_OK;
         }
         set_active(c, worst, !c->active[worst]);
     }
-    if (c->floating == 0) pgs(c, c->W); /* cycling */
-    else c->unheld = 1;
+    if (c->floating == 0) return pgs_all(b); /* cycling */
+    c->unheld = 1;
+    return FBF_OK;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -761,23 +784,26 @@ static fbf_status settle(fbf_body *b)
     fbf_status st;
     int pass;
     for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
-        /* reach: the motion of the increment plus a tenth of the body (vertices that come close
-         * are candidates, so that a curved tool's linearisation sees them) */
-        const double margin = largest_motion(b, u) + 0.1 * b->extent;
+        /* reach: twice the increment's motion and 1 % of the body (a vertex beyond it that
+         * enters a tool all the same is a candidate of the next pass) */
+        const double margin = 2.0 * largest_motion(b, u) + 0.01 * b->extent;
         if ((st = find_candidates(b, u, margin)) != FBF_OK) return st;
-        if (c->k == 0) break;
+        if (c->k == 0) { /* no tool near the guess: the old forces released, none new */
+            memcpy(u, c->u0, ((size_t)b->p.n + 1) * sizeof *u);
+            memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+            if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
+            if (depth > tolerance) continue; /* released, it springs into a tool: again there */
+            if (unbalanced(b)) return not_held(b);
+            break;
+        }
         gaps_from_u0(b, u);
-        if ((st = build_W(b)) != FBF_OK) return st;
+        memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
         c->unheld = 0;
-        active_set(b, tolerance);
+        if ((st = active_set(b, tolerance)) != FBF_OK) return st;
         if (c->unheld) return not_held(b);
         if ((st = apply_forces(b, u)) != FBF_OK) return st;
         if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
         if (depth <= tolerance) break;
-    }
-    if (c->k == 0) {
-        memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
-        if (unbalanced(b)) return not_held(b);
     }
     if (depth > tolerance)
         return fbf__body_fail(b, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
@@ -840,19 +866,34 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
     }
     *w = b->sys.Z;
     if (m == 0) return FBF_OK;
-    gather(c, c->index, m, c->block); /* W_AA + z z^T / SZ: the volume row released */
-    for (i = 0; i < m; i++)
-        for (j = 0; j < m; j++) c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
-    {
+    if (m == c->factor_m && !memcmp(c->index, c->frows, (size_t)m * sizeof *c->index)) {
+        /* the contact's own factor: (W_AA + z z^T / SZ)^-1 (-z) = -SZ / (SZ + z.y) y, y =
+         * W_AA^-1 z (Sherman-Morrison) */
+        double zy = 0.0;
+        for (i = 0; i < m; i++) c->q[i] = c->z[c->index[i]];
+        spd_back(c->factor, m, c->q, c->q);
+        for (i = 0; i < m; i++) zy += c->z[c->index[i]] * c->q[i];
+        for (i = 0; i < m; i++) c->q[i] *= -SZ / (SZ + zy);
+        c->beta[0] = c->beta[1] = c->beta[2] = 0.0;
+    } else {
         const double none[3] = {0.0, 0.0, 0.0}; /* a pressure has no net force */
+        gather(c, c->index, m, c->block); /* W_AA + z z^T / SZ: the volume row released */
+        for (i = 0; i < m; i++)
+            for (j = 0; j < m; j++)
+                c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
         if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta))
             return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
                                   "volume cannot be kept: take more increments");
     }
     for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
     c->zmu = zmu;
-    contact_load(b, c, c->mu, c->load);
-    if ((st = respond(b, c->load)) != FBF_OK) return st;
+    memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof *c->load); /* H (sum mu n e), cached */
+    for (j = 0; j < c->k; j++) {
+        double f[3];
+        if (c->mu[j] == 0.0) continue;
+        for (d = 0; d < 3; d++) f[d] = c->mu[j] * c->normal[3 * j + d];
+        if ((st = add_response(b, c->vertex[j], f, c->load)) != FBF_OK) return st;
+    }
     translate(b, c->beta, c->load);
     for (d = 0; d < 3; d++)
         for (v = 1; v <= b->N; v++)

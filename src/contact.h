@@ -28,6 +28,8 @@ typedef struct fbf__contact {
     double alpha[3];       /* the rigid translation along each (an unknown of the contact) */
     double beta[3];        /* the same for the volume Newton's direction */
     double *gy;            /* [3 capacity] scratch of the Schur complement */
+    int *wdone;            /* [k] column c of W is filled (src/contact.c, fill_column) */
+    int *frows, factor_m;  /* the active rows whose W block c->factor holds (0: none) */
     int unheld;            /* the active set found no rows that hold the floating axes */
     const fbf_allocator *allocator; /* the body's, for the saddle system's scratch */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
