@@ -26,13 +26,20 @@
 static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int n)
 {
     c->allocator = a;
-    if (!c->u0) {
-        int j;
+    if (!c->vectors_ready) { /* all or none: a failed allocation leaves nothing half made */
+        int j, ok;
         c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
-        if (!c->u0 || !c->load || !c->pending || !c->w[2]) return FBF_E_NOMEM;
+        ok = c->u0 && c->load && c->pending && c->w[0] && c->w[1] && c->w[2];
+        if (!ok) {
+            fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
+            c->u0 = c->load = c->pending = NULL;
+            for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
+            return FBF_E_NOMEM;
+        }
+        c->vectors_ready = 1;
     }
     if (rows <= c->capacity) return FBF_OK;
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
@@ -430,7 +437,10 @@ static int saddle(fbf__contact *c, const fbf_allocator *a, const int *idx, int m
     const int f = c->floating, n = m + f;
     double *A = fbf__calloc(a, (size_t)n * (size_t)n + (size_t)n, sizeof(double)), *z;
     int i, j, ok;
-    if (!A) return 0;
+    if (!A) {
+        c->nomem = 1; /* the caller says FBF_E_NOMEM, not that the tools do not hold it */
+        return 0;
+    }
     z = A + (size_t)n * (size_t)n;
     for (i = 0; i < m; i++) {
         for (j = 0; j < m; j++) A[i * n + j] = c->block[i * m + j];
@@ -798,8 +808,9 @@ static fbf_status settle(fbf_body *b)
         }
         gaps_from_u0(b, u);
         memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
-        c->unheld = 0;
+        c->unheld = c->nomem = 0;
         if ((st = active_set(b, tolerance)) != FBF_OK) return st;
+        if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
         if (c->unheld) return not_held(b);
         if ((st = apply_forces(b, u)) != FBF_OK) return st;
         if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
@@ -881,9 +892,12 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
         for (i = 0; i < m; i++)
             for (j = 0; j < m; j++)
                 c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
-        if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta))
+        c->nomem = 0;
+        if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta)) {
+            if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
             return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
                                   "volume cannot be kept: take more increments");
+        }
     }
     for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
     c->zmu = zmu;

@@ -31,6 +31,8 @@ typedef struct fbf__contact {
     int *wdone;            /* [k] column c of W is filled (src/contact.c, fill_column) */
     int *frows, factor_m;  /* the active rows whose W block c->factor holds (0: none) */
     int unheld;            /* the active set found no rows that hold the floating axes */
+    int vectors_ready;     /* u0, load, pending and w are allocated */
+    int nomem;             /* an allocation inside the active set failed */
     const fbf_allocator *allocator; /* the body's, for the saddle system's scratch */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
     double *q;             /* [k] the gap at lambda = 0 */
