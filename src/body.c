@@ -571,6 +571,7 @@ fbf_status fbf_body_reset(fbf_body *b)
     b->target_volume = b->applied_volume = b->rest_volume;
     if (b->contact_force) { /* the tools stay where they are; their forces go */
         memset(b->contact_force, 0, n3 * sizeof(double));
+        b->contact.held_valid = 0;
         for (i = 0; i < b->N; i++) b->contact_tool[i] = b->stick_tool[i] = -1;
     }
     b->error[0] = '\0';

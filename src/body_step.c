@@ -504,6 +504,7 @@ static void restore_contact(fbf_body *b)
     int t;
     if (!b->contact_force) return;
     memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
+    b->contact.held_valid = 0;
     memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
     memcpy(b->stick_point, b->backup_stick_point, 3 * (size_t)b->N * sizeof(double));
     memcpy(b->stick_tool, b->backup_stick_tool, (size_t)b->N * sizeof(int));

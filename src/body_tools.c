@@ -243,6 +243,7 @@ void fbf__body_commit_contact(fbf_body *b)
         t->contact.iterations = c->iterations;
     }
     memcpy(b->contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
+    b->contact.held_valid = 0; /* the old forces are new ones now */
     for (j = 0; j < b->N; j++) b->contact_tool[j] = -1;
     for (j = 0; j < c->k; j++) {
         fbf__tool *t = &b->tools[c->tool[j]];

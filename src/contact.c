@@ -30,12 +30,14 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         int j, ok;
         c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
+        c->held = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
-        ok = c->u0 && c->load && c->pending && c->w[0] && c->w[1] && c->w[2];
+        ok = c->u0 && c->load && c->held && c->pending && c->w[0] && c->w[1] && c->w[2];
         if (!ok) {
             fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
-            c->u0 = c->load = c->pending = NULL;
+            fbf__free(a, c->held);
+            c->u0 = c->load = c->pending = c->held = NULL;
             for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
             return FBF_E_NOMEM;
         }
@@ -90,7 +92,7 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
     fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
-    fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load);
+    fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
     fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
     fbf__free(a, c->frows);
@@ -702,15 +704,22 @@ static fbf_status release_old_forces(fbf_body *b, const double *u)
     fbf__contact *c = &b->contact;
     int i, d;
     memcpy(c->u0, u, ((size_t)b->p.n + 1) * sizeof *u);
-    if (forces_cached(b)) {
+    if (c->held_valid && c->held_generation == b->sys.generation) { /* the predictor's */
+        for (i = 1; i <= b->p.n; i++) c->u0[i] -= c->held[i];
+        return FBF_OK;
+    }
+    if (forces_cached(b)) { /* held = H F_old, kept for the corrector of this increment */
+        memset(c->held, 0, ((size_t)b->p.n + 1) * sizeof *c->held);
         for (i = 0; i < b->N; i++) {
-            double f[3];
+            const double *f = b->contact_force + 3 * i;
             fbf_status st;
-            for (d = 0; d < 3; d++) f[d] = -b->contact_force[3 * i + d];
             if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-                (st = add_response(b, i + 1, f, c->u0)) != FBF_OK)
+                (st = add_response(b, i + 1, f, c->held)) != FBF_OK)
                 return st;
         }
+        for (i = 1; i <= b->p.n; i++) c->u0[i] -= c->held[i];
+        c->held_valid = 1;
+        c->held_generation = b->sys.generation;
         return FBF_OK;
     }
     memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof(double));

@@ -31,7 +31,10 @@ typedef struct fbf__contact {
     int *wdone;            /* [k] column c of W is filled (src/contact.c, fill_column) */
     int *frows, factor_m;  /* the active rows whose W block c->factor holds (0: none) */
     int unheld;            /* the active set found no rows that hold the floating axes */
-    int vectors_ready;     /* u0, load, pending and w are allocated */
+    int vectors_ready;     /* u0, load, held, pending and w are allocated */
+    double *held;          /* [1..n] H F_old of the increment (the predictor's, for the
+                              corrector), valid while held_valid and the factor's generation */
+    int held_valid, held_generation;
     int nomem;             /* an allocation inside the active set failed */
     const fbf_allocator *allocator; /* the body's, for the saddle system's scratch */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
