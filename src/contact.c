@@ -48,7 +48,7 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
     fbf__free(a, c->rhs), fbf__free(a, c->z), fbf__free(a, c->mu), fbf__free(a, c->index);
     fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
-    fbf__free(a, c->frows);
+    fbf__free(a, c->frows), fbf__free(a, c->prev_vertex), fbf__free(a, c->prev_normal);
     c->capacity = 0;
     c->vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->tool = fbf__calloc(a, (size_t)rows, sizeof(int));
@@ -65,7 +65,10 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     c->gy = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
     c->wdone = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->frows = fbf__calloc(a, (size_t)rows, sizeof(int));
-    if (!c->frows || !c->wdone || !c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
+    c->prev_vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
+    c->prev_normal = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
+    c->prev_k = -1;
+    if (!c->prev_vertex || !c->prev_normal || !c->frows || !c->wdone || !c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
         !c->normal || !c->q || !c->lambda || !c->rhs || !c->z || !c->mu)
         return FBF_E_NOMEM;
     c->capacity = rows;
@@ -95,7 +98,7 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held);
     fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
     fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
-    fbf__free(a, c->frows);
+    fbf__free(a, c->frows), fbf__free(a, c->prev_vertex), fbf__free(a, c->prev_normal);
     if (c->cache)
         for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
     fbf__free(a, c->cache), fbf__free(a, c->stamp);
@@ -531,6 +534,12 @@ static int solve_active(fbf__contact *c, int *idx)
         c->lambda[i] = 0.0;
         if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
     }
+    if (c->floating == 0 && m > 0 && m == c->factor_m &&
+        !memcmp(idx, c->frows, (size_t)m * sizeof *idx)) { /* the same block as last time */
+        spd_back(c->factor, m, c->rhs, c->mu);
+        for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
+        return 1;
+    }
     c->factor_m = 0;
     if (m == 0) return c->floating == 0; /* a floating body needs a contact */
     gather(c, idx, m, c->block);
@@ -793,6 +802,22 @@ static fbf_status not_held(fbf_body *b)
                           "the body there: fix a vertex, or move a tool against it", axes);
 }
 
+/* Whether the rows found are those of the last solve with the same factor (their W and the
+ * active block's Cholesky stand: the corrector of a linear-mode increment, a tool that holds
+ * still), and remembers them for the next. */
+static int same_rows(fbf_body *b)
+{
+    fbf__contact *c = &b->contact;
+    const int same = c->k == c->prev_k && c->prev_generation == b->sys.generation &&
+                     !memcmp(c->vertex, c->prev_vertex, (size_t)c->k * sizeof *c->vertex) &&
+                     !memcmp(c->normal, c->prev_normal, 3 * (size_t)c->k * sizeof *c->normal);
+    memcpy(c->prev_vertex, c->vertex, (size_t)c->k * sizeof *c->vertex);
+    memcpy(c->prev_normal, c->normal, 3 * (size_t)c->k * sizeof *c->normal);
+    c->prev_k = c->k;
+    c->prev_generation = b->sys.generation;
+    return same;
+}
+
 /* The passes from the guess u = p->B: candidates, W and the active set at y = x + u, until no
  * vertex is inside a tool. */
 static fbf_status settle(fbf_body *b)
@@ -816,7 +841,10 @@ static fbf_status settle(fbf_body *b)
             break;
         }
         gaps_from_u0(b, u);
-        memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
+        if (!same_rows(b)) { /* W's columns and the factor are of other rows: start again */
+            memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
+            c->factor_m = 0;
+        }
         c->unheld = c->nomem = 0;
         if ((st = active_set(b, tolerance)) != FBF_OK) return st;
         if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
@@ -902,6 +930,7 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
             for (j = 0; j < m; j++)
                 c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
         c->nomem = 0;
+        c->factor_m = 0; /* c->factor becomes this block's */
         if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta)) {
             if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
             return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "

@@ -30,6 +30,8 @@ typedef struct fbf__contact {
     double *gy;            /* [3 capacity] scratch of the Schur complement */
     int *wdone;            /* [k] column c of W is filled (src/contact.c, fill_column) */
     int *frows, factor_m;  /* the active rows whose W block c->factor holds (0: none) */
+    int *prev_vertex, prev_k, prev_generation; /* the rows of the last solve (same_rows) */
+    double *prev_normal;
     int unheld;            /* the active set found no rows that hold the floating axes */
     int vectors_ready;     /* u0, load, held, pending and w are allocated */
     double *held;          /* [1..n] H F_old of the increment (the predictor's, for the
