@@ -572,6 +572,8 @@ fbf_status fbf_body_reset(fbf_body *b)
     if (b->contact_force) { /* the tools stay where they are; their forces go */
         memset(b->contact_force, 0, n3 * sizeof(double));
         b->contact.held_valid = 0;
+        for (i = 0; i < b->tool_slots; i++)
+            memset(&b->tools[i].contact, 0, sizeof b->tools[i].contact);
         for (i = 0; i < b->N; i++) b->contact_tool[i] = b->stick_tool[i] = -1;
     }
     b->error[0] = '\0';

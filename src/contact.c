@@ -865,6 +865,7 @@ fbf_status fbf__contact_solve(fbf_body *b)
     fbf__contact *c = &b->contact;
     fbf_status st;
     if ((st = reserve(c, &b->allocator, 1, b->p.n)) != FBF_OK) return st;
+    c->iterations = 0; /* an increment with no candidate does not run the active set */
     if ((st = release_old_forces(b, b->p.B)) != FBF_OK) return st;
     /* the first guess keeps the old forces (p->B): released, a vertex a curved tool pushed would
      * fall back through it, past its axis, where the normal turns round */

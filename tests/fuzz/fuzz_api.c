@@ -17,7 +17,14 @@
  *    agrees with the volume, and A's and B's stats agree; under FBF_VOLUME_EXACT the volume is
  *    the target (the last fbf_body_set_volume that succeeded, or the rest volume) to 1e-9, or to
  *    what the rounding of the coordinates allows; only fbf_body_step changes the stats;
- *  - fbf_body_rest_volume is the volume at create and never changes.
+ *  - fbf_body_rest_volume is the volume at create and never changes;
+ *  - with rigid tools (add_tool, set_tool_pose, remove_tool, their read-outs): the comparisons
+ *    above include the contact forces, the reactions and every live tool's contact; these are
+ *    finite after every successful call (area, mean pressure >= 0, 0 <= active <= N,
+ *    iterations >= 0, nothing without an active vertex); add_tool gives a fresh id >= 0, the
+ *    same on B; a vertex the host fixes carries no contact force after a step; a reset clears
+ *    the contact forces and reactions; the tools' forces balance the contact forces; a step with
+ *    an axis no vertex holds must fail (SINGULAR) only while no tool is alive.
  *
  * The decoding of the bytes (a reader past the end gives zeros) is described in README.md. */
 #include "fuzz_common.h"
@@ -30,6 +37,8 @@
 #define MAX_VERTICES 42
 #define MAX_OPS 64
 #define MAX_INCREMENTS 32 /* summed over the steps of one input (one run stays fast) */
+#define MAX_TOOLS 4       /* alive at once; an add_tool beyond them is skipped */
+#define MAX_TOOL_ADDS 16  /* add_tool calls made per input (failed ones too); more are skipped */
 
 /* ---------------------------------------------------------------------------------------------
  * Reading the bytes.
@@ -148,9 +157,14 @@ static unsigned axes(reader *r)
 typedef struct snapshot {
     double pos[3 * MAX_VERTICES], disp[3 * MAX_VERTICES], area[3 * MAX_VERTICES];
     double rest[3 * MAX_VERTICES];
+    double contact[3 * MAX_VERTICES], reaction[3 * MAX_VERTICES]; /* contact forces, reactions */
+    fbf_tool_contact tool[MAX_TOOLS]; /* of the live tools, in the order of live_tools[] */
     double pressure, volume;
     uint64_t hash; /* fbf_body_state_hash: positions, P and the applied loads */
 } snapshot;
+
+/* The tools alive on A (and B: the ids agree), in the order they were added. */
+static int live_tools[MAX_TOOLS], live_count;
 
 static void take(const fbf_body *b, int n, snapshot *s)
 {
@@ -159,10 +173,29 @@ static void take(const fbf_body *b, int n, snapshot *s)
     FUZZ_CHECK(fbf_body_get_displacements(b, s->disp) == FBF_OK, "get_displacements failed");
     FUZZ_CHECK(fbf_body_get_vertex_areas(b, s->area) == FBF_OK, "get_vertex_areas failed");
     FUZZ_CHECK(fbf_body_get_rest_positions(b, s->rest) == FBF_OK, "get_rest_positions failed");
+    FUZZ_CHECK(fbf_body_get_contact_forces(b, s->contact) == FBF_OK, "get_contact_forces failed");
+    FUZZ_CHECK(fbf_body_get_reactions(b, s->reaction) == FBF_OK, "get_reactions failed");
+    {
+        int t;
+        for (t = 0; t < live_count; t++)
+            FUZZ_CHECK(fbf_body_get_tool_contact(b, live_tools[t], &s->tool[t]) == FBF_OK,
+                       "get_tool_contact(%d) of a live tool failed", live_tools[t]);
+    }
     s->pressure = fbf_body_pressure(b);
     s->volume = fbf_body_volume(b);
     s->hash = fbf_body_state_hash(b);
     (void)n;
+}
+
+/* FBF_FUZZ_SKIP_TOOL_ITERATIONS in the environment: the comparisons leave out a tool contact's
+ * iterations, which an increment without candidates leaves at the count of an earlier solve,
+ * of a failed step too (corpus/api/crash-tool-iterations-after-failed-step.bin): to fuzz past
+ * that known fault until it is fixed. */
+static int skip_iterations(void)
+{
+    static int s = -1;
+    if (s < 0) s = getenv("FBF_FUZZ_SKIP_TOOL_ITERATIONS") != NULL;
+    return s;
 }
 
 /* Where two snapshots differ first ("" when they do not). */
@@ -191,7 +224,28 @@ static const char *difference(const snapshot *a, const snapshot *b, int n, char 
                      a->rest[i], b->rest[i]);
             return buf;
         }
+        if (!fuzz_same_bits(&a->contact[i], &b->contact[i], sizeof(double))) {
+            snprintf(buf, size, "contact force %lu: %.17g vs %.17g", (unsigned long)i,
+                     a->contact[i], b->contact[i]);
+            return buf;
+        }
+        if (!fuzz_same_bits(&a->reaction[i], &b->reaction[i], sizeof(double))) {
+            snprintf(buf, size, "reaction %lu: %.17g vs %.17g", (unsigned long)i, a->reaction[i],
+                     b->reaction[i]);
+            return buf;
+        }
     }
+    for (i = 0; i < (size_t)live_count; i++)
+        if (!fuzz_same_bits(&a->tool[i], &b->tool[i], offsetof(fbf_tool_contact, iterations)) ||
+            (a->tool[i].iterations != b->tool[i].iterations && !skip_iterations())) {
+            snprintf(buf, size, "tool %d's contact: force (%.17g %.17g %.17g) area %.17g, %d "
+                     "active, %d iterations vs (%.17g %.17g %.17g) %.17g, %d, %d", live_tools[i],
+                     a->tool[i].force[0], a->tool[i].force[1], a->tool[i].force[2],
+                     a->tool[i].area, a->tool[i].active_vertices, a->tool[i].iterations,
+                     b->tool[i].force[0], b->tool[i].force[1], b->tool[i].force[2],
+                     b->tool[i].area, b->tool[i].active_vertices, b->tool[i].iterations);
+            return buf;
+        }
     if (!fuzz_same_bits(&a->pressure, &b->pressure, sizeof(double))) {
         snprintf(buf, size, "pressure: %.17g vs %.17g", a->pressure, b->pressure);
         return buf;
@@ -239,6 +293,26 @@ static void check_finite(const snapshot *s, int n, const char *after)
     FUZZ_CHECK(k < 0, "after %s: vertex area %ld = %g", after, k, s->area[k]);
     FUZZ_CHECK(isfinite(s->pressure), "after %s: P = %g", after, s->pressure);
     FUZZ_CHECK(isfinite(s->volume), "after %s: volume = %g", after, s->volume);
+    k = fuzz_first_non_finite(s->contact, m);
+    FUZZ_CHECK(k < 0, "after %s: contact force %ld = %g", after, k, s->contact[k]);
+    k = fuzz_first_non_finite(s->reaction, m);
+    FUZZ_CHECK(k < 0, "after %s: reaction %ld = %g", after, k, s->reaction[k]);
+    for (k = 0; k < live_count; k++) {
+        const fbf_tool_contact *t = &s->tool[k];
+        FUZZ_CHECK(isfinite(t->force[0]) && isfinite(t->force[1]) && isfinite(t->force[2]) &&
+                       isfinite(t->area) && t->area >= 0.0 && isfinite(t->mean_pressure) &&
+                       t->mean_pressure >= 0.0 && t->active_vertices >= 0 &&
+                       t->active_vertices <= n && t->iterations >= 0,
+                   "after %s: tool %d's contact: force (%g %g %g), area %g, mean pressure %g, "
+                   "%d active vertices, %d iterations", after, live_tools[k], t->force[0],
+                   t->force[1], t->force[2], t->area, t->mean_pressure, t->active_vertices,
+                   t->iterations);
+        if (t->active_vertices == 0)
+            FUZZ_CHECK(t->area == 0.0 && t->force[0] == 0.0 && t->force[1] == 0.0 &&
+                           t->force[2] == 0.0 && t->mean_pressure == 0.0,
+                       "after %s: tool %d has no active vertex but force (%g %g %g), area %g",
+                       after, live_tools[k], t->force[0], t->force[1], t->force[2], t->area);
+    }
 }
 
 /* One call of the sequence. */
@@ -252,13 +326,17 @@ typedef enum call_kind {
     CALL_NULL_ACCELERATION,
     CALL_NULL_FORCE,
     CALL_NULL_DISPLACEMENT,
-    CALL_VOLUME
+    CALL_VOLUME,
+    CALL_ADD_TOOL,
+    CALL_TOOL_POSE,
+    CALL_REMOVE_TOOL
 } call_kind;
 
 static const char *const call_names[] = {"fix", "set_acceleration", "set_force",
                                          "set_displacement", "step", "reset",
                                          "set_acceleration(NULL)", "set_force(NULL)",
-                                         "set_displacement(NULL)", "set_volume"};
+                                         "set_displacement(NULL)", "set_volume", "add_tool",
+                                         "set_tool_pose", "remove_tool"};
 
 typedef struct call {
     call_kind kind;
@@ -266,7 +344,13 @@ typedef struct call {
     unsigned axes;
     double v[3];
     int increments;
+    fbf_tool_def tool; /* add_tool; its position and rotation also set_tool_pose's */
+    double points[3 * 12]; /* a hull's */
+    int tool_id;       /* set_tool_pose, remove_tool */
+    unsigned nulls;    /* add_tool: 1 def, 2 id NULL; set_tool_pose: 1 position, 2 rotation */
 } call;
+
+static int added_id; /* the id the last add_tool of apply() gave */
 
 static fbf_status apply(fbf_body *b, const call *c)
 {
@@ -281,6 +365,14 @@ static fbf_status apply(fbf_body *b, const call *c)
     case CALL_NULL_FORCE: return fbf_body_set_force(b, c->vertex, NULL);
     case CALL_NULL_DISPLACEMENT: return fbf_body_set_displacement(b, c->vertex, NULL);
     case CALL_VOLUME: return fbf_body_set_volume(b, c->v[0]);
+    case CALL_ADD_TOOL:
+        added_id = -12345;
+        return fbf_body_add_tool(b, c->nulls & 1u ? NULL : &c->tool,
+                                 c->nulls & 2u ? NULL : &added_id);
+    case CALL_TOOL_POSE:
+        return fbf_body_set_tool_pose(b, c->tool_id, c->nulls & 1u ? NULL : c->tool.position,
+                                      c->nulls & 2u ? NULL : c->tool.rotation);
+    case CALL_REMOVE_TOOL: return fbf_body_remove_tool(b, c->tool_id);
     }
     return FBF_E_INVALID_ARGUMENT;
 }
@@ -310,8 +402,37 @@ static int progress(int done, int total, void *user)
     return 0;
 }
 
+/* The harness's own support functions (FBF_TOOL_SUPPORT): a sphere of radius r or a box of
+ * half extents h, in the tool frame; nan: 0 never NaN, 1 NaN along directions with z < -0.5,
+ * 2 always NaN (the header asks for finite points: the library must refuse the step, cleanly). */
+typedef struct support_shape {
+    int box, nan;
+    double r, h[3];
+} support_shape;
+
+static void support_of(const double dir[3], double out[3], void *user)
+{
+    const support_shape *s = user;
+    const double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    int k;
+    if (s->nan == 2 || (s->nan == 1 && len > 0.0 && dir[2] < -0.5 * len)) {
+        out[0] = out[1] = out[2] = NAN;
+        return;
+    }
+    for (k = 0; k < 3; k++)
+        if (s->box) out[k] = dir[k] < 0.0 ? -s->h[k] : s->h[k];
+        else out[k] = len > 0.0 ? s->r * dir[k] / len : 0.0;
+}
+
 typedef struct world {
     fbf_body *a, *b; /* under test, and its twin */
+    double size, centre[3]; /* the mesh's size (positive() at make_mesh) and its box's centre */
+    support_shape supports[MAX_TOOL_ADDS]; /* the SUPPORT tools' users (outlive the bodies' use) */
+    int tool_adds;                /* add_tool calls made (of MAX_TOOL_ADDS) */
+    int tool_slots;               /* 1 + the largest id add_tool gave */
+    int removed_id;               /* the last tool removed (-2: none) */
+    int forces_stale;             /* remove_tool or reset since the last successful step: the
+                                     tools' forces and the contact forces need not balance */
     fuzz_alloc *alloc;
     progress_state *progress; /* A's callback (never called if struct_size leaves it out) */
     int max_increments;       /* the def's, or the default if struct_size leaves it out */
@@ -342,6 +463,55 @@ static int axis_unheld(const world *w)
     return 0;
 }
 
+static const char *const shape_names[] = {"PLANE", "BOX", "SPHERE", "CAPSULE", "CYLINDER",
+                                          "HULL", "SUPPORT"};
+
+static void trace_tool(const call *c)
+{
+    const fbf_tool_def *t = &c->tool;
+    int k;
+    if (c->nulls & 1u) {
+        fprintf(stderr, "(NULL def)");
+        return;
+    }
+    if ((unsigned)t->shape <= FBF_TOOL_SUPPORT) fprintf(stderr, "(%s", shape_names[t->shape]);
+    else fprintf(stderr, "(shape %d", (int)t->shape);
+    switch (t->shape) {
+    case FBF_TOOL_BOX:
+        fprintf(stderr, " half_extents %.17g %.17g %.17g", t->half_extents[0], t->half_extents[1],
+                t->half_extents[2]);
+        break;
+    case FBF_TOOL_SPHERE: fprintf(stderr, " radius %.17g", t->radius); break;
+    case FBF_TOOL_CAPSULE:
+    case FBF_TOOL_CYLINDER:
+        fprintf(stderr, " radius %.17g half_length %.17g", t->radius, t->half_length);
+        break;
+    case FBF_TOOL_HULL:
+        fprintf(stderr, " %d points", t->point_count);
+        for (k = 0; k < t->point_count; k++)
+            fprintf(stderr, " (%.17g %.17g %.17g)", t->points[3 * k], t->points[3 * k + 1],
+                    t->points[3 * k + 2]);
+        break;
+    case FBF_TOOL_SUPPORT:
+        if (!t->support) {
+            fprintf(stderr, " support NULL");
+        } else {
+            const support_shape *sp = t->support_user;
+            if (sp->box) fprintf(stderr, " support box %.17g %.17g %.17g", sp->h[0], sp->h[1],
+                                 sp->h[2]);
+            else fprintf(stderr, " support sphere %.17g", sp->r);
+            fprintf(stderr, " nan %d", sp->nan);
+        }
+        fprintf(stderr, " centre %.17g %.17g %.17g", t->center[0], t->center[1], t->center[2]);
+        break;
+    default: break;
+    }
+    fprintf(stderr, ", position %.17g %.17g %.17g, rotation %.17g %.17g %.17g %.17g, friction %d,"
+            " struct_size %lu%s)", t->position[0], t->position[1], t->position[2],
+            t->rotation[0], t->rotation[1], t->rotation[2], t->rotation[3], (int)t->friction,
+            (unsigned long)t->struct_size, c->nulls & 2u ? ", id NULL" : "");
+}
+
 /* FBF_FUZZ_TRACE set in the environment: print every call (to read a crash's input). */
 static int tracing(void)
 {
@@ -350,7 +520,8 @@ static int tracing(void)
     return t;
 }
 
-static void trace_call(const world *w, const call *c, fbf_status st)
+/* The call, printed before it runs (a crash inside it shows what it was), then its status. */
+static void trace_call(const world *w, const call *c)
 {
     fprintf(stderr, "  %2d %s", w->calls, call_names[c->kind]);
     switch (c->kind) {
@@ -362,10 +533,25 @@ static void trace_call(const world *w, const call *c, fbf_status st)
         break;
     case CALL_STEP: fprintf(stderr, "(%d)", c->increments); break;
     case CALL_VOLUME: fprintf(stderr, "(%.17g)", c->v[0]); break;
+    case CALL_ADD_TOOL: trace_tool(c); break;
+    case CALL_TOOL_POSE:
+        fprintf(stderr, "(%d, ", c->tool_id);
+        if (c->nulls & 1u) fprintf(stderr, "NULL, ");
+        else fprintf(stderr, "(%.17g, %.17g, %.17g), ", c->tool.position[0], c->tool.position[1],
+                     c->tool.position[2]);
+        if (c->nulls & 2u) fprintf(stderr, "NULL)");
+        else fprintf(stderr, "(%.17g, %.17g, %.17g, %.17g))", c->tool.rotation[0],
+                     c->tool.rotation[1], c->tool.rotation[2], c->tool.rotation[3]);
+        break;
+    case CALL_REMOVE_TOOL: fprintf(stderr, "(%d)", c->tool_id); break;
     case CALL_NULL_FORCE:
     case CALL_NULL_DISPLACEMENT: fprintf(stderr, " vertex %d", c->vertex); break;
     default: break;
     }
+}
+
+static void trace_status(const world *w, fbf_status st)
+{
     fprintf(stderr, " -> %s%s%s\n", fbf_status_string(st), st ? ": " : "",
             st ? fbf_body_last_error(w->a) : "");
 }
@@ -485,8 +671,9 @@ static void run(world *w, const call *c)
     char where[160];
     const char *name = call_names[c->kind];
     const int too_many = c->kind == CALL_STEP && c->increments > w->max_increments;
+    /* with tools an axis no vertex holds may be held by them (or the step fails, SINGULAR) */
     const int singular = c->kind == CALL_STEP && c->increments >= 1 && !too_many &&
-                         axis_unheld(w);
+                         live_count == 0 && axis_unheld(w);
     const int hit_before = w->alloc->hit;
     const int cancel_before = w->progress->hit;
     fbf_status st, st_b;
@@ -494,8 +681,18 @@ static void run(world *w, const call *c)
     take(w->a, w->n, &before);
     w->progress->last_done = 0;
     w->progress->total = c->increments;
+    if (tracing()) trace_call(w, c);
     st = apply(w->a, c);
-    if (tracing()) trace_call(w, c, st);
+    if (tracing()) trace_status(w, st);
+    if (c->kind == CALL_REMOVE_TOOL && st == FBF_OK) { /* before take(): the tool is gone */
+        int t;
+        for (t = 0; t < live_count && live_tools[t] != c->tool_id; t++) continue;
+        FUZZ_CHECK(t < live_count, "remove_tool(%d) of no live tool succeeded", c->tool_id);
+        for (; t + 1 < live_count; t++) live_tools[t] = live_tools[t + 1];
+        live_count--;
+        w->removed_id = c->tool_id;
+        w->forces_stale = 1;
+    }
     take(w->a, w->n, &after);
     FUZZ_CHECK(fuzz_known_status(st), "%s returned the unknown status %d", name, (int)st);
     if (c->kind == CALL_STEP) {
@@ -538,17 +735,52 @@ static void run(world *w, const call *c)
                fbf_body_last_error(w->a));
     check_finite(&after, w->n, name);
     if (c->kind == CALL_FIX) w->fixed[c->vertex] = c->axes;
+    if (c->kind == CALL_ADD_TOOL) {
+        int t;
+        FUZZ_CHECK(!(c->nulls & 3u), "add_tool with a NULL def or id succeeded");
+        FUZZ_CHECK(added_id >= 0, "add_tool gave the id %d", added_id);
+        for (t = 0; t < live_count; t++)
+            FUZZ_CHECK(live_tools[t] != added_id, "add_tool gave the id %d of a live tool",
+                       added_id);
+        live_tools[live_count++] = added_id;
+        if (added_id >= w->tool_slots) w->tool_slots = added_id + 1;
+        take(w->a, w->n, &after); /* with the new tool's contact (zero) */
+        for (t = 0; t < 3; t++)
+            FUZZ_CHECK(after.tool[live_count - 1].force[t] == 0.0, "a new tool has a force");
+        FUZZ_CHECK(after.tool[live_count - 1].active_vertices == 0, "a new tool is active");
+    }
+    if (c->kind == CALL_TOOL_POSE) {
+        int t;
+        for (t = 0; t < live_count && live_tools[t] != c->tool_id; t++) continue;
+        FUZZ_CHECK(t < live_count && !(c->nulls & 3u), "set_tool_pose(%d%s) succeeded",
+                   c->tool_id, c->nulls & 3u ? ", NULL" : "");
+    }
     if (c->kind == CALL_VOLUME) {
         FUZZ_CHECK(isfinite(c->v[0]) && c->v[0] > 0.0, "set_volume(%g) succeeded", c->v[0]);
         w->target_volume = c->v[0];
+    }
+    if (c->kind == CALL_STEP) { /* a vertex the host fixes in any axis is never a contact */
+        int i;
+        w->forces_stale = 0;
+        for (i = 0; i < w->n; i++)
+            FUZZ_CHECK(!w->fixed[i] || (after.contact[3 * i] == 0.0 &&
+                                        after.contact[3 * i + 1] == 0.0 &&
+                                        after.contact[3 * i + 2] == 0.0),
+                       "after a step vertex %d, fixed in %u, has the contact force %g %g %g", i,
+                       w->fixed[i], after.contact[3 * i], after.contact[3 * i + 1],
+                       after.contact[3 * i + 2]);
     }
     if (c->kind == CALL_RESET) {
         FUZZ_CHECK(fuzz_same_bits(after.pos, after.rest, 3 * (size_t)w->n * sizeof(double)),
                    "reset did not give the rest shape");
         FUZZ_CHECK(after.pressure == 0.0, "reset left P = %g", after.pressure);
+        FUZZ_CHECK(fuzz_all_zero(after.contact, 3 * (size_t)w->n * sizeof(double)) &&
+                       fuzz_all_zero(after.reaction, 3 * (size_t)w->n * sizeof(double)),
+                   "reset left contact forces or reactions");
         FUZZ_CHECK(fuzz_same_bits(&after.volume, &w->rest_volume, sizeof(double)),
                    "reset: volume %.17g, rest volume %.17g", after.volume, w->rest_volume);
         w->target_volume = w->applied_volume = w->rest_volume; /* and the target */
+        w->forces_stale = 1; /* the contact forces go, the tools' sums stay */
     }
     if (w->twin_lost) return;
     st_b = apply(w->b, c);
@@ -558,6 +790,9 @@ static void run(world *w, const call *c)
     }
     FUZZ_CHECK(st_b == FBF_OK, "%s succeeded on A but failed on its twin: %s (%s)", name,
                fbf_status_string(st_b), fbf_body_last_error(w->b));
+    if (c->kind == CALL_ADD_TOOL)
+        FUZZ_CHECK(added_id == live_tools[live_count - 1], "add_tool: id %d on A, %d on its twin",
+                   live_tools[live_count - 1], added_id);
     take(w->b, w->n, &twin);
     if (w->pivots_may_differ)
         FUZZ_CHECK(difference_beyond_rounding(&after, &twin, w->n, where, sizeof where)[0] == 0,
@@ -624,6 +859,66 @@ static void read_outs(world *w)
     take(w->a, w->n, &s1);
     FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
                "the read-outs changed the body: %s", where);
+}
+
+/* The tools' read-outs: const, consistent (each tool's force is minus the sum of the contact
+ * forces, one tool per vertex), the same on the twin, bad ids and NULL refused. */
+static void tool_read_outs(world *w)
+{
+    static snapshot s0, s1;
+    static double contact[3 * MAX_VERTICES];
+    const int bad_ids[4] = {-1, w->tool_slots, INT_MAX, INT_MIN};
+    fbf_tool_contact tc;
+    double sum[3] = {0.0, 0.0, 0.0}, scale = 0.0;
+    char where[160];
+    int i, k, active = 0;
+    take(w->a, w->n, &s0);
+    for (i = 0; i < w->n; i++)
+        for (k = 0; k < 3; k++) {
+            sum[k] += s0.contact[3 * i + k];
+            scale += fabs(s0.contact[3 * i + k]);
+        }
+    for (i = 0; i < live_count; i++) {
+        active += s0.tool[i].active_vertices;
+        for (k = 0; k < 3; k++) sum[k] += s0.tool[i].force[k];
+    }
+    if (tracing())
+        for (i = 0; i < live_count; i++)
+            fprintf(stderr, "     tool %d: force %g %g %g, area %g, mean pressure %g, %d active, "
+                    "%d iterations\n", live_tools[i], s0.tool[i].force[0], s0.tool[i].force[1],
+                    s0.tool[i].force[2], s0.tool[i].area, s0.tool[i].mean_pressure,
+                    s0.tool[i].active_vertices, s0.tool[i].iterations);
+    FUZZ_CHECK(active <= w->n, "%d active vertices of %d", active, w->n);
+    if (!w->forces_stale) /* after remove_tool or reset, until a step */
+        for (k = 0; k < 3; k++)
+            FUZZ_CHECK(fabs(sum[k]) <= 1e-9 * scale, "the tools' forces and the contact forces "
+                       "do not balance in %c: %g (of %g)", "xyz"[k], sum[k], scale);
+    for (i = 0; i < 4; i++) {
+        int t, live = 0;
+        for (t = 0; t < live_count; t++) live |= live_tools[t] == bad_ids[i];
+        if (!live)
+            FUZZ_CHECK(fbf_body_get_tool_contact(w->a, bad_ids[i], &tc) != FBF_OK,
+                       "get_tool_contact(%d) of no tool succeeded", bad_ids[i]);
+    }
+    if (live_count > 0) {
+        FUZZ_CHECK(fbf_body_get_tool_contact(w->a, live_tools[0], NULL) != FBF_OK,
+                   "get_tool_contact(NULL) succeeded");
+        FUZZ_CHECK(fbf_body_get_tool_contact(NULL, live_tools[0], &tc) != FBF_OK,
+                   "get_tool_contact(NULL body) succeeded");
+    }
+    FUZZ_CHECK(fbf_body_get_contact_forces(w->a, NULL) != FBF_OK, "get_contact_forces(NULL)");
+    FUZZ_CHECK(fbf_body_get_reactions(w->a, NULL) != FBF_OK, "get_reactions(NULL)");
+    FUZZ_CHECK(fbf_body_get_contact_forces(NULL, contact) != FBF_OK,
+               "get_contact_forces(NULL body)");
+    FUZZ_CHECK(fbf_body_get_reactions(NULL, contact) != FBF_OK, "get_reactions(NULL body)");
+    take(w->a, w->n, &s1);
+    FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
+               "the tool read-outs changed the body: %s", where);
+    if (!w->twin_lost && !w->pivots_may_differ) {
+        take(w->b, w->n, &s1);
+        FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
+                   "the tool read-outs differ on the twin: %s", where);
+    }
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -769,7 +1064,7 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_a
 }
 
 /* ---------------------------------------------------------------------------------------------
- * The sequence: op = byte % 13 (README.md).
+ * The sequence: op = byte % 17 (README.md; % 13 before the tools).
  */
 static void displacement_call(world *w, reader *r, call *c)
 {
@@ -850,11 +1145,182 @@ static double target_volume(const world *w, reader *r)
     }
 }
 
+/* A tool's length: t < 0xC0 the mesh size times (1 + t % 32) / 16 (1/16 .. 2); t < 0xF0 by
+ * t & 15: 0, -size, NaN, inf, 1e300, DBL_MIN, size 1e-9, size 1e6, -0, 1e-300, -inf,
+ * size 1e-3, size 10, size 100, DBL_MAX, the smallest subnormal; else value(). */
+static double tool_length(const world *w, reader *r)
+{
+    const unsigned t = u8(r);
+    const double size = w->size;
+    if (t < 0xC0) return size * (1.0 + (double)(t % 32u)) / 16.0;
+    if (t >= 0xF0) return value(r);
+    switch (t & 15u) {
+    case 0: return 0.0;
+    case 1: return -size;
+    case 2: return NAN;
+    case 3: return INFINITY;
+    case 4: return 1e300;
+    case 5: return DBL_MIN;
+    case 6: return size * 1e-9;
+    case 7: return size * 1e6;
+    case 8: return -0.0;
+    case 9: return 1e-300;
+    case 10: return -INFINITY;
+    case 11: return size * 1e-3;
+    case 12: return size * 10.0;
+    case 13: return size * 100.0;
+    case 14: return DBL_MAX;
+    default: return 4.9406564584124654e-324;
+    }
+}
+
+/* A pose near the body: per axis a byte b < 0xF0 gives the mesh's centre + (b / 239 * 2 - 1) *
+ * 1.5 size, else value(); then a rotation byte q: q < 0x40 the identity, q < 0x80 half a turn
+ * about x (1, 0, 0, 0), q < 0xE0 four (int8) bytes normalised (all zero: the identity),
+ * q < 0xF0 by q & 15: the identity * 1.01, * (1 + 5e-7) (unit to 1e-6), * (1 + 2e-6), zero, a NaN
+ * w, an inf x, (0, 0, 0, -1), half a turn about z, (0.6, 0, 0, 0.8), (1e-300, 0, 0, 0), w = -1.01,
+ * (0.5, 0.5, 0.5, 0.5), (1, 1, 0, 0), (DBL_MAX, 0, 0, 0), -0 w (zero), (0, 0, 0, 1 + 1e-7);
+ * else four value(). */
+static void tool_pose(const world *w, reader *r, double pos[3], double q[4])
+{
+    unsigned b;
+    int k;
+    for (k = 0; k < 3; k++) {
+        b = u8(r);
+        pos[k] = b < 0xF0 ? w->centre[k] + ((double)b / 239.0 * 2.0 - 1.0) * 1.5 * w->size
+                          : value(r);
+    }
+    q[0] = q[1] = q[2] = 0.0, q[3] = 1.0;
+    b = u8(r);
+    if (b < 0x40) return;
+    if (b < 0x80) {
+        q[0] = 1.0, q[3] = 0.0;
+    } else if (b < 0xE0) {
+        double n = 0.0;
+        for (k = 0; k < 4; k++) q[k] = (double)(int8_t)u8(r), n += q[k] * q[k];
+        if (n == 0.0) q[3] = 1.0, n = 1.0;
+        for (k = 0; k < 4; k++) q[k] /= sqrt(n);
+    } else if (b >= 0xF0) {
+        for (k = 0; k < 4; k++) q[k] = value(r);
+    } else {
+        switch (b & 15u) {
+        case 0: q[3] = 1.01; break;
+        case 1: q[3] = 1.0 + 5e-7; break;
+        case 2: q[3] = 1.0 + 2e-6; break;
+        case 3: q[3] = 0.0; break;
+        case 4: q[3] = NAN; break;
+        case 5: q[0] = INFINITY; break;
+        case 6: q[3] = -1.0; break;
+        case 7: q[2] = 1.0, q[3] = 0.0; break;
+        case 8: q[0] = 0.6, q[3] = 0.8; break;
+        case 9: q[0] = 1e-300, q[3] = 0.0; break;
+        case 10: q[3] = -1.01; break;
+        case 11: q[0] = q[1] = q[2] = q[3] = 0.5; break;
+        case 12: q[0] = q[1] = 1.0, q[3] = 0.0; break;
+        case 13: q[0] = DBL_MAX, q[3] = 0.0; break;
+        case 14: q[3] = -0.0; break;
+        default: q[3] = 1.0 + 1e-7; break;
+        }
+    }
+}
+
+/* add_tool: a flags byte f (f & 3 friction: NONE, STICK, NONE, the invalid 2 + (f >> 5);
+ * (f >> 2) & 3: 2 a bad struct_size (f & 16: sizeof + 8, else one field short), 3 a NULL def
+ * (f & 16: a NULL id instead)), a shape byte s (s % 8, 7: the invalid 7 or, s & 8, -1), the
+ * shape's sizes by tool_length(): BOX 3, SPHERE 1, CAPSULE and CYLINDER radius and half_length;
+ * HULL a byte h (4 + h % 9 points; (h >> 4) & 3: 2 all at z = 0, 3 the last one's z NaN), a
+ * scale, then 3 bytes a point, (int8) b / 128 * scale; SUPPORT a byte k (bit 0 a box, else a
+ * sphere; (k >> 1) & 3: 2 NaN along some directions, 3 always NaN; bit 3 a centre of 3 value();
+ * bits 4 and 5 both: no support function), then the sphere's radius or the box's 3 half
+ * extents; then the pose (tool_pose). */
+static void add_tool_call(world *w, reader *r, call *c)
+{
+    const unsigned f = u8(r), s = u8(r);
+    fbf_tool_def *t = &c->tool;
+    int k;
+    *t = fbf_default_tool_def();
+    c->kind = CALL_ADD_TOOL;
+    switch (f & 3u) {
+    case 1: t->friction = FBF_FRICTION_STICK; break;
+    case 3: t->friction = (fbf_friction)(2 + (int)(f >> 5)); break;
+    default: t->friction = FBF_FRICTION_NONE;
+    }
+    if (((f >> 2) & 3u) == 2u)
+        t->struct_size = f & 16u ? sizeof *t + 8 : offsetof(fbf_tool_def, friction);
+    if (((f >> 2) & 3u) == 3u) c->nulls = f & 16u ? 2u : 1u;
+    t->shape = (s & 7u) == 7u ? (fbf_tool_shape)(s & 8u ? -1 : 7) : (fbf_tool_shape)(s & 7u);
+    switch (s & 7u) {
+    case FBF_TOOL_BOX:
+        for (k = 0; k < 3; k++) t->half_extents[k] = tool_length(w, r);
+        break;
+    case FBF_TOOL_SPHERE: t->radius = tool_length(w, r); break;
+    case FBF_TOOL_CAPSULE:
+    case FBF_TOOL_CYLINDER:
+        t->radius = tool_length(w, r);
+        t->half_length = tool_length(w, r);
+        break;
+    case FBF_TOOL_HULL: {
+        const unsigned h = u8(r);
+        const double scale = tool_length(w, r);
+        t->point_count = 4 + (int)(h % 9u);
+        for (k = 0; k < 3 * t->point_count; k++)
+            c->points[k] = (double)(int8_t)u8(r) / 128.0 * scale;
+        if (((h >> 4) & 3u) == 2u)
+            for (k = 0; k < t->point_count; k++) c->points[3 * k + 2] = 0.0;
+        if (((h >> 4) & 3u) == 3u) c->points[3 * t->point_count - 1] = NAN;
+        t->points = c->points;
+        break;
+    }
+    case FBF_TOOL_SUPPORT: {
+        const unsigned b = u8(r);
+        static support_shape skipped; /* for an add_tool that will be skipped */
+        support_shape *sp = w->tool_adds < MAX_TOOL_ADDS ? &w->supports[w->tool_adds] : &skipped;
+        memset(sp, 0, sizeof *sp);
+        sp->box = (int)(b & 1u);
+        sp->nan = ((b >> 1) & 3u) < 2u ? 0 : (int)((b >> 1) & 3u) - 1;
+        if (b & 8u) vec3(r, t->center);
+        if (sp->box)
+            for (k = 0; k < 3; k++) sp->h[k] = tool_length(w, r);
+        else
+            sp->r = tool_length(w, r);
+        t->support = (b & 48u) == 48u ? NULL : support_of;
+        t->support_user = sp;
+        break;
+    }
+    default: break;
+    }
+    tool_pose(w, r, t->position, t->rotation);
+}
+
+/* A tool id: b < 0xF0 a live one (b % their count; b % 4 when there is none); b < 0xF8 by b & 7
+ * one of no tool: -1, INT_MIN, INT_MAX, 1 + the largest id so far, 64, the last one removed (-2
+ * when none was), -1000, 4 (maybe live); else the first live one (0 when none), and *nulls =
+ * (b & 3) or 1 (set_tool_pose: 1 a NULL position, 2 a NULL rotation). */
+static int tool_id(const world *w, reader *r, unsigned *nulls)
+{
+    const unsigned b = u8(r);
+    if (b < 0xF0) return live_count ? live_tools[b % (unsigned)live_count] : (int)(b % 4u);
+    if (b >= 0xF8) {
+        if (nulls) *nulls = (b & 3u) ? (b & 3u) : 1u;
+        return live_count ? live_tools[0] : 0;
+    }
+    switch (b & 7u) {
+    case 0: return -1;
+    case 1: return INT_MIN;
+    case 2: return INT_MAX;
+    case 3: return w->tool_slots;
+    case 4: return 64;
+    case 5: return w->removed_id;
+    case 6: return -1000;
+    default: return 4;
+    }
+}
+
 static void sequence(world *w, reader *r)
 {
     int ops;
     for (ops = 0; ops < MAX_OPS && !at_end(r); ops++) {
-        const unsigned op = u8(r) % 13u;
+        const unsigned op = u8(r) % 17u;
         call c;
         memset(&c, 0, sizeof c);
         switch (op) {
@@ -929,10 +1395,30 @@ static void sequence(world *w, reader *r)
             c.v[2] = -positive(r);
             run(w, &c);
             break;
-        default: /* 12 */
+        case 12:
             c.kind = CALL_VOLUME;
             c.v[0] = target_volume(w, r);
             run(w, &c);
+            break;
+        case 13: /* add_tool: skipped beyond MAX_TOOLS alive or MAX_TOOL_ADDS made */
+            add_tool_call(w, r, &c);
+            if (live_count >= MAX_TOOLS || w->tool_adds >= MAX_TOOL_ADDS) break;
+            w->tool_adds++;
+            run(w, &c);
+            break;
+        case 14:
+            c.kind = CALL_TOOL_POSE;
+            c.tool_id = tool_id(w, r, &c.nulls);
+            tool_pose(w, r, c.tool.position, c.tool.rotation);
+            run(w, &c);
+            break;
+        case 15:
+            c.kind = CALL_REMOVE_TOOL;
+            c.tool_id = tool_id(w, r, NULL);
+            run(w, &c);
+            break;
+        default: /* 16 */
+            tool_read_outs(w);
             break;
         }
     }
@@ -967,6 +1453,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     memset(&w, 0, sizeof w);
     w.n = m.vertex_count;
+    w.size = mesh_size;
+    w.removed_id = -2;
+    live_count = 0;
+    {
+        double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+        int i, k;
+        for (i = 0; i < m.vertex_count; i++)
+            for (k = 0; k < 3; k++) {
+                lo[k] = fmin(lo[k], m.positions[3 * i + k]);
+                hi[k] = fmax(hi[k], m.positions[3 * i + k]);
+            }
+        for (k = 0; k < 3; k++) w.centre[k] = 0.5 * (lo[k] + hi[k]);
+    }
     w.alloc = &alloc;
     w.progress = &prog;
     /* the library's default when the def's struct_size leaves the field out */

@@ -111,6 +111,84 @@ def gravity(g): return [11] + P(g)
 def set_volume(b, *rest): return [12, b] + [x for part in rest for x in part]
 
 
+# Tools (the ops 13-16, README.md): lengths relative to the mesh size, poses around its centre.
+def L(x):
+    """tool_length(): the byte for x mesh sizes, x in 1/16 .. 2 (steps of 1/16)."""
+    k = round(16 * x - 1)
+    assert 0 <= k < 32, x
+    return [k]
+
+
+L_ZERO, L_MINUS, L_NAN, L_INF = [0xC0], [0xC1], [0xC2], [0xC3]
+ROT_IDENTITY, ROT_FLIP_X = [0x00], [0x40]  # the identity; half a turn about x (a plane faces down)
+
+
+def ROT(x, y, z, w):
+    """A rotation from four int8 (normalised by the harness)."""
+    return [0x80] + [v & 0xFF for v in (x, y, z, w)]
+
+
+def ROT_SPECIAL(k):
+    """0: identity * 1.01, 1: * (1 + 5e-7) (unit to 1e-6), 2: * (1 + 2e-6), 3: zero, 4: NaN w,
+    5: inf x, 6: (0, 0, 0, -1), ... (README.md)."""
+    return [0xE0 | k]
+
+
+def pose(dx, dy, dz, rot=ROT_IDENTITY):
+    """The position: the mesh's centre + (dx, dy, dz) mesh sizes, each in -1.5 .. 1.5."""
+    out = []
+    for o in (dx, dy, dz):
+        b = round((o / 1.5 + 1) / 2 * 239)
+        assert 0 <= b < 0xF0, o
+        out.append(b)
+    return out + rot
+
+
+POS_NAN = [0xF0, 0xA0]  # an axis of the pose: value() NaN
+
+
+FRICTION_NONE, FRICTION_STICK, FRICTION_BAD = 0, 1, 3
+BAD_STRUCT_SIZE, NULL_DEF, NULL_ID = 2 << 2, 3 << 2, (3 << 2) | 16
+PLANE, BOX, SPHERE, CAPSULE, CYLINDER, HULL, SUPPORT, BAD_SHAPE = range(8)
+
+
+def add_tool(shape, sizes=(), where=None, flags=FRICTION_NONE):
+    """sizes: the shape's bytes (L(...) lists; a HULL's: see hull())."""
+    return [13, flags, shape] + [b for part in sizes for b in part] + (where or pose(0, 0, 0))
+
+
+def hull(points, scale=1.0, mode=0):
+    """A HULL's bytes: points in -1 .. 1 of the scale (mesh sizes); mode 2 all at z = 0, 3 the
+    last z NaN."""
+    n = len(points)
+    assert 4 <= n <= 12
+    h = (n - 4) + 9 * ((16 * mode + 8) // 9)  # h % 9 = n - 4, (h >> 4) & 3 = mode
+    while h % 9 != n - 4 or (h >> 4) & 3 != mode:
+        h += 1
+    return [[h], L(scale), [round(c * 127) & 0xFF for p in points for c in p]]
+
+
+def support_fn(box=0, nan=0, sizes=()):
+    """SUPPORT: a sphere (sizes: its radius) or a box (3 half extents); nan 0 never, 1 along
+    directions with z < -0.5, 2 always NaN."""
+    return [[box | ((nan + 1 if nan else 0) << 1)]] + list(sizes)
+
+
+def tool_pose(tool, where, nulls=0):
+    """tool: the index into the live tools (< 0xF0), or a raw byte (0xF0.. bad ids)."""
+    return [14, 0xF8 | nulls if nulls else tool] + where
+
+
+def remove_tool(tool): return [15, tool]
+def tool_reads(): return [16]
+
+
+BAD_ID_MINUS_1, BAD_ID_INT_MIN, BAD_ID_INT_MAX, BAD_ID_NEXT, BAD_ID_64, BAD_ID_REMOVED = \
+    range(0xF0, 0xF6)
+
+OCTAHEDRON = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+
+
 def near(ratio):
     """set_volume's byte for rest * ratio, ratio in 0.9375 .. 1.062 (steps of 1/1024)."""
     b = round((ratio - 1.0) * 1024) + 64
@@ -170,6 +248,40 @@ SEEDS = {
     + reads() + set_volume(VOLUME_NOW) + step(1) + set_volume(VOLUME_REST) + step(2) + reads(),
     "dome_paper_scheme_bad_fields": dome(segments=5, rings=2) + define(volume=1, stepping=1,
     tolerance=[0xA0], max_move=[0x60]) + support() + gravity(10) + step(2),
+    # tools (ops 13-16): a plate under the octahedron and a paddle pressing its top from above,
+    # moved down over the steps, read, then removed
+    "octahedron_plate_paddle": octahedron() + define() + support()
+    + add_tool(PLANE, where=pose(0, 0, -1.0)) + add_tool(PLANE, where=pose(0, 0, 0.95, ROT_FLIP_X))
+    + step(2) + tool_reads() + tool_pose(1, pose(0, 0, 0.8, ROT_FLIP_X)) + step(3) + tool_reads()
+    + reads() + remove_tool(1) + step(1) + tool_reads() + reset() + tool_reads() + step(1),
+    # every shape, and the calls that must fail: zero, NaN and infinite sizes, a flat hull, a NaN
+    # point, bad rotations and positions, friction, struct_size, NULL def and id, bad ids
+    "icosphere0_tool_shapes_bad_calls": icosphere(0) + define() + support(1)
+    + add_tool(BOX, [L_ZERO, L(0.5), L(0.5)]) + add_tool(SPHERE, [L_NAN])
+    + add_tool(CAPSULE, [L(0.3), L_INF]) + add_tool(HULL, hull(OCTAHEDRON, 0.5, mode=2))
+    + add_tool(HULL, hull(OCTAHEDRON, 0.5, mode=3)) + add_tool(BAD_SHAPE)
+    + add_tool(SPHERE, [L(0.5)], pose(0, 0, 0, ROT_SPECIAL(0)))
+    + add_tool(SPHERE, [L(0.5)], POS_NAN + pose(0, 0, 0)[1:])
+    + add_tool(PLANE, flags=FRICTION_BAD) + add_tool(PLANE, flags=BAD_STRUCT_SIZE)
+    + add_tool(PLANE, flags=NULL_DEF) + add_tool(PLANE, flags=NULL_ID)
+    + add_tool(HULL, hull(OCTAHEDRON, 1.0), pose(1.3, 0, 0))
+    + add_tool(CAPSULE, [L(0.25), L(0.5)], pose(-1.05, 0, 0), FRICTION_STICK)
+    + tool_pose(BAD_ID_MINUS_1, pose(0, 0, 0)) + tool_pose(BAD_ID_NEXT, pose(0, 0, 0))
+    + tool_pose(0, pose(1.2, 0, 0), nulls=1) + tool_pose(0, pose(1.2, 0, 0, ROT_SPECIAL(2)))
+    + tool_pose(0, pose(1.2, 0, 0, ROT_SPECIAL(1))) + remove_tool(BAD_ID_INT_MAX)
+    + step(2) + tool_reads() + add_tool(CYLINDER, [L(0.25), L(0.25)], pose(0, 1.1, 0))
+    + add_tool(BOX, [L(0.75), L(0.5), L(0.25)], pose(0, -1.1, 0, ROT(0, 0, 1, 127)))
+    + step(2) + tool_reads() + remove_tool(0) + remove_tool(BAD_ID_REMOVED) + step(1)
+    + tool_reads() + reads(),
+    # no vertex fixed: held by a sticking plate alone under gravity; a support function that
+    # answers NaN must fail the step, cleanly; removing the plate makes the step SINGULAR again
+    "icosphere1_held_by_tools_support_fn": icosphere(1) + define() + gravity(10) + step(1)
+    + add_tool(PLANE, where=pose(0, 0, -0.98), flags=FRICTION_STICK) + step(2) + tool_reads()
+    + add_tool(SUPPORT, support_fn(box=1, sizes=[L(0.25), L(0.25), L(0.25)]), pose(0, 0, 1.1))
+    + step(1) + tool_reads()
+    + add_tool(SUPPORT, support_fn(nan=2, sizes=[L(0.3)]), pose(1.1, 0, 0)) + step(1)
+    + remove_tool(2) + add_tool(SUPPORT, support_fn(nan=1, sizes=[L(0.3)]), pose(-1.1, 0, 0))
+    + step(1) + tool_reads() + remove_tool(0) + remove_tool(0) + remove_tool(0) + step(1),
 }
 
 if __name__ == "__main__":
