@@ -111,6 +111,9 @@ static void mirror_map(const fbf_mesh *m, int *mirror)
 
 /* The plates' sphere: Y = gamma = 3, no gravity, the equator (|z| < 1e-9) fixed in all axes,
  * the lower plate (solid z <= -1) and the upper one (rotated 180 degrees about x: solid z >= 1). */
+/* The boundary condition of the plates' bodies (a test may set it before it builds them). */
+static fbf_bc plates_bc = FBF_BC_ELIMINATE;
+
 static fbf_body *plates_body(const fbf_mesh *m, fbf_solver solver, fbf_mode mode,
                              fbf_volume volume, int *lower, int *upper)
 {
@@ -120,6 +123,7 @@ static fbf_body *plates_body(const fbf_mesh *m, fbf_solver solver, fbf_mode mode
     def.density = 0.0;
     def.solver = solver;
     def.volume = volume;
+    def.bc = plates_bc;
     b = create(&def);
     for (i = 0; i < m->vertex_count; i++)
         if (fabs(m->positions[3 * i + 2]) < 1e-9) {
@@ -257,6 +261,19 @@ START_TEST(plates_squeeze_and_release_nonlinear)
     for (s = 0; s < 4; s++)
         if (fbf_solver_available(all_solvers[s]))
             squeeze_and_release(all_solvers[s], FBF_MODE_NONLINEAR, FBF_VOLUME_EXACT, 0.0);
+}
+END_TEST
+
+/* Pins the same with the paper's penalty (FBF_BC_PENALTY) for the fixed equator, on every
+ * solver: the contact works through the penalised factor too. */
+START_TEST(plates_with_the_penalty)
+{
+    int s;
+    plates_bc = FBF_BC_PENALTY;
+    for (s = 0; s < 4; s++)
+        if (fbf_solver_available(all_solvers[s]))
+            squeeze_and_release(all_solvers[s], FBF_MODE_LINEAR, FBF_VOLUME_EXACT, 1e-9);
+    plates_bc = FBF_BC_ELIMINATE;
 }
 END_TEST
 
@@ -1438,6 +1455,7 @@ Suite *tools_suite(void)
     TCase *shapes = tcase_create("shapes"), *input = tcase_create("input");
     TCase *floating = tcase_create("floating");
     tcase_add_test(plates, plates_squeeze_and_release);
+    tcase_add_test(plates, plates_with_the_penalty);
     tcase_add_test(plates, plates_squeeze_and_release_nonlinear);
     tcase_add_test(plates, paper_volume_returns_exactly);
     tcase_add_test(plates, contact_forces_balance);
