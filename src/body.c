@@ -213,6 +213,9 @@ static fbf_status allocate_state(fbf_body *b)
     b->row = doubles(b, N + 1, &ok);
     b->reaction = doubles(b, 3 * N, &ok);
     b->backup_reaction = doubles(b, 3 * N, &ok);
+    b->reaction_loads = doubles(b, 3 * N, &ok);
+    b->backup_reaction_loads = doubles(b, 3 * N, &ok);
+    b->reaction_base = doubles(b, 3 * N, &ok);
     b->target_force = doubles(b, 3 * N, &ok);
     b->applied_force = doubles(b, 3 * N, &ok);
     b->target_shift = doubles(b, 3 * N, &ok);
@@ -424,6 +427,9 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->row);
     fbf__free(&a, b->reaction);
     fbf__free(&a, b->backup_reaction);
+    fbf__free(&a, b->reaction_loads);
+    fbf__free(&a, b->backup_reaction_loads);
+    fbf__free(&a, b->reaction_base);
     fbf__free(&a, b->face_neighbours);
     fbf__body_free_tools(b);
     fbf__free(&a, b->target_force);
@@ -471,6 +477,14 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
                     b->N - 1);
     if (axes & ~FBF_AXIS_ALL)
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is 7)", axes);
+    for (d = 0; d < 3; d++) {
+        const int want = (axes >> d) & 1u;
+        fbf_status st;
+        if ((b->p.Fixed[vertex + 1 + d * b->N] == 1) != want &&
+            (st = fbf__body_fold_reactions(b)) != FBF_OK) /* before the fixed set changes */
+            return fbf__body_fail(b, st, "%s while keeping the reactions",
+                                  fbf_status_string(st));
+    }
     for (d = 0; d < 3; d++) {
         int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
         const int want = (axes >> d) & 1u;
@@ -568,6 +582,10 @@ fbf_status fbf_body_reset(fbf_body *b)
      * delta, and the steps only skip those loops while nothing was ever set */
     b->pressure = 0.0;
     memset(b->reaction, 0, n3 * sizeof(double));
+    memset(b->reaction_loads, 0, n3 * sizeof(double));
+    memset(b->reaction_base, 0, n3 * sizeof(double));
+    b->reaction_base_pressure = 0.0;
+    b->reaction_moved = 0;
     b->target_volume = b->applied_volume = b->rest_volume;
     if (b->contact_force) { /* the tools stay where they are; their forces go */
         memset(b->contact_force, 0, n3 * sizeof(double));
@@ -700,6 +718,8 @@ const char *fbf_body_last_error(const fbf_body *b)
 fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
 {
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
+    if (b->mode == FBF_MODE_LINEAR) /* K u of the rest matrix, now (scratch only) */
+        return fbf__body_linear_reactions((fbf_body *)(void *)b, xyz);
     memcpy(xyz, b->reaction, 3 * (size_t)b->N * sizeof *xyz);
     return FBF_OK;
 }

@@ -74,8 +74,14 @@ struct fbf_body {
     int *stick_tool;        /* [N] the sticking tool vertex i holds on, -1: none */
     int *backup_stick_tool;
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
-    double *reaction;       /* 0-based 3N: the force of each fixed axis on its support */
+    double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear
+                               mode: up to the last change of the fixed set, src/reactions.c) */
     double *backup_reaction;
+    double *reaction_loads; /* linear: 0-based 3N, the loads' sum at the fixed axes since then */
+    double *backup_reaction_loads;
+    double *reaction_base;  /* linear: 0-based 3N, the displacement at that change */
+    double reaction_base_pressure, backup_base_pressure;
+    int reaction_moved, backup_moved; /* linear: a step since then */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
     char error[256];
@@ -97,6 +103,9 @@ void fbf__body_pose_tools(fbf_body *b, double f);
  * loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
  * (K du - dP S), K and S of the factored matrix (what the support takes). du: p->B layout. */
 fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP);
+/* Linear mode: the reactions now into out (3N); and, before the fixed set changes, folds them. */
+fbf_status fbf__body_linear_reactions(fbf_body *b, double *out);
+fbf_status fbf__body_fold_reactions(fbf_body *b);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

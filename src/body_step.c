@@ -524,6 +524,8 @@ static void save(fbf_body *b, saved_state *s)
     memcpy(b->backup_force, b->applied_force, n3);
     memcpy(b->backup_shift, b->applied_shift, n3);
     memcpy(b->backup_reaction, b->reaction, n3);
+    memcpy(b->backup_reaction_loads, b->reaction_loads, n3);
+    b->backup_moved = b->reaction_moved;
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
     s->pressure = b->pressure;
     s->volume = b->applied_volume;
@@ -542,6 +544,8 @@ static void restore(fbf_body *b, const saved_state *s)
     memcpy(b->applied_force, b->backup_force, n3);
     memcpy(b->applied_shift, b->backup_shift, n3);
     memcpy(b->reaction, b->backup_reaction, n3);
+    memcpy(b->reaction_loads, b->backup_reaction_loads, n3);
+    b->reaction_moved = b->backup_moved;
     memcpy(b->applied_accel, s->accel, sizeof s->accel);
     b->pressure = s->pressure;
     b->applied_volume = s->volume;

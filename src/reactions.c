@@ -2,26 +2,99 @@
  * fbf_body_get_reactions). At a fixed axis the increment's equation K du - dP S = dB + dF_c
  * does not hold: the support supplies the difference. Summed over the increments, and with the
  * contact forces, the applied forces and the hydrostatic loads, they balance: the rows of each
- * K_d sum to zero (a graph Laplacian) and so do the S_i of a closed surface. */
+ * K_d sum to zero (a graph Laplacian) and so do the S_i of a closed surface.
+ *
+ * Nonlinear mode sums them increment by increment (each has its matrix). Linear mode's matrix
+ * is the rest shape's for good, so the sum of K du is K of the sum: it keeps the loads' sum at
+ * the fixed axes (O(N) an increment) and takes K u once, when they are read or the fixed set
+ * changes (O(fixed axes x N)); an increment costs no stiffness row. */
 #include "body.h"
 
 #include "common.h"
 
+#include <string.h>
+
+/* The loads and contact-force change of the increment at the fixed axes. */
+static double load_at(const fbf_body *b, int i, int d)
+{
+    double r = b->rhs[i + d * b->N];
+    if (b->contact_force)
+        r += b->contact.pending[3 * (i - 1) + d] - b->contact_force[3 * (i - 1) + d];
+    return r;
+}
+
+/* - (K_d du)_i + dP S_d,i of the factored matrix's geometry. */
+static fbf_status elastic_at(fbf_body *b, int i, int d, const double *du, double dP, double *r)
+{
+    const int N = b->N;
+    fbf_status st = fbf__system_matrix_row(&b->sys, i, d, b->row);
+    int j;
+    if (st != FBF_OK) return st;
+    *r = dP * b->sys.snap[4 + d][i];
+    for (j = 1; j <= N; j++) *r -= b->row[j] * du[j + d * N];
+    return FBF_OK;
+}
+
 fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
 {
     const int N = b->N;
-    int i, d, j;
+    int i, d;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= N; i++) {
+            double r = 0.0;
+            fbf_status st;
+            if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
+            if (b->mode == FBF_MODE_LINEAR) { /* the elastic part when read (see above) */
+                b->reaction_loads[3 * (i - 1) + d] += load_at(b, i, d);
+                continue;
+            }
+            if ((st = elastic_at(b, i, d, du, dP, &r)) != FBF_OK) return st;
+            b->reaction[3 * (i - 1) + d] += r + load_at(b, i, d);
+        }
+    b->reaction_moved |= b->mode == FBF_MODE_LINEAR;
+    return FBF_OK;
+}
+
+/* Linear mode: out = reaction + loads - K (u - u_base) + (P - P_base) S at the fixed axes. */
+fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
+{
+    const int N = b->N;
+    double *du = b->predictor; /* free between steps */
+    int i, d;
+    memcpy(out, b->reaction, 3 * (size_t)N * sizeof *out);
+    if (!b->reaction_moved) return FBF_OK;
+    for (d = 0; d < 3; d++) {
+        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+        for (i = 1; i <= N; i++)
+            du[i + d * N] = s[i] - b->rest[d][i] - b->reaction_base[3 * (i - 1) + d];
+    }
     for (d = 0; d < 3; d++)
         for (i = 1; i <= N; i++) {
             double r;
             fbf_status st;
-            if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
-            if ((st = fbf__system_matrix_row(&b->sys, i, d, b->row)) != FBF_OK) return st;
-            r = b->rhs[i + d * N] + dP * b->sys.snap[4 + d][i];
-            for (j = 1; j <= N; j++) r -= b->row[j] * du[j + d * N];
-            if (b->contact_force)
-                r += b->contact.pending[3 * (i - 1) + d] - b->contact_force[3 * (i - 1) + d];
-            b->reaction[3 * (i - 1) + d] += r;
+            if (b->p.Fixed[i + d * N] != 1) continue;
+            st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure, &r);
+            if (st != FBF_OK) return st;
+            out[3 * (i - 1) + d] += r + b->reaction_loads[3 * (i - 1) + d];
         }
+    return FBF_OK;
+}
+
+/* Linear mode, before the fixed set changes: what the old set took is kept, and the sums start
+ * again from the current shape. */
+fbf_status fbf__body_fold_reactions(fbf_body *b)
+{
+    const int N = b->N;
+    fbf_status st;
+    int i, d;
+    if (b->mode != FBF_MODE_LINEAR || !b->reaction_moved) return FBF_OK;
+    if ((st = fbf__body_linear_reactions(b, b->reaction)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++) {
+        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+        for (i = 1; i <= N; i++) b->reaction_base[3 * (i - 1) + d] = s[i] - b->rest[d][i];
+    }
+    b->reaction_base_pressure = b->pressure;
+    memset(b->reaction_loads, 0, 3 * (size_t)N * sizeof(double));
+    b->reaction_moved = 0;
     return FBF_OK;
 }

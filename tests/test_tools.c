@@ -1137,6 +1137,49 @@ START_TEST(resting_on_a_plate)
 }
 END_TEST
 
+/* Pins the reactions without tools, in both modes: the sphere hung by its cap (z >= 0.8),
+ * gravity -10 in one Euler increment with the paper's row: the reactions sum to the hydrostatic
+ * load of the rest shape (1e-9); then a vertex more is fixed (linear mode folds what the old
+ * fixed set took) and gravity goes to -12: they sum to both increments' loads, the second's on
+ * the shape after the first. */
+START_TEST(reactions_carry_the_load)
+{
+    int mode;
+    for (mode = 0; mode < 2; mode++) {
+        fbf_mesh m = {0};
+        fbf_body_def def;
+        fbf_body *b;
+        double r[3 * 162], sum[3], load;
+        int low = 0, i;
+        sphere_mesh(&m);
+        def = test_sphere_def(&m, mode ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR);
+        def.stepping = FBF_STEPPING_EULER, def.volume = FBF_VOLUME_PAPER;
+        b = create(&def);
+        ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+        load = hydrostatic_z(b, 1.0, 10.0);
+        gravity(b, -10.0);
+        step_ok(b, "gravity 10");
+        ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+        sum_forces(r, 162, sum);
+        ck_assert_msg(fabs(sum[2] - load) <= 1e-9 * fabs(load), "mode %d: reactions %.17g, "
+                      "load %.17g", mode, sum[2], load);
+        for (i = 1; i < 162; i++)
+            if (m.positions[3 * i + 2] < m.positions[3 * low + 2]) low = i;
+        load += hydrostatic_z(b, 1.0, 2.0); /* the next increment's, on this shape */
+        ck_assert_int_eq(fbf_body_fix(b, low, FBF_AXIS_X), FBF_OK);
+        gravity(b, -12.0);
+        step_ok(b, "gravity 12");
+        ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+        sum_forces(r, 162, sum);
+        ck_assert_msg(fabs(sum[2] - load) <= 1e-9 * fabs(load), "mode %d after a new fix: "
+                      "reactions %.17g, load %.17g", mode, sum[2], load);
+        ck_assert_double_le(fabs(sum[0]), 1e-9 * fabs(load));
+        fbf_body_destroy(b);
+        fbf_mesh_free(&m);
+    }
+}
+END_TEST
+
 /* The plate force (z) of the resting sphere (Euler, the paper's row, one increment) on the mesh m
  * whose top vertex is `top`; its displacements into u. */
 static double rest_on_plate(const fbf_mesh *m, int top, double *u)
@@ -1471,6 +1514,7 @@ Suite *tools_suite(void)
     tcase_add_test(shapes, shapes_against_closed_forms);
     tcase_add_test(input, bad_input);
     tcase_add_test(floating, resting_on_a_plate);
+    tcase_add_test(floating, reactions_carry_the_load);
     tcase_add_test(floating, pinned_vertex_on_the_plate);
     tcase_add_test(floating, held_by_a_sticking_plate_alone);
     tcase_add_test(floating, floating_without_contact_is_singular);
