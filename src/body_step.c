@@ -240,7 +240,7 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
     fbf_status st;
     move_from_start(b, b->predictor, 0.5);
     if (b->volume != FBF_VOLUME_EXACT) return FBF_OK;
-    st = fbf__keep_volume(b, 0.5 * (b->applied_volume + inc->volume),
+    st = fbf__keep_volume(b, 0.5 * (b->applied_volume + inc->volume), 0,
                           &b->stats.volume_iterations);
     b->pressure = pressure;
     return st;
@@ -341,7 +341,7 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     int round;
     for (round = 0;; round++) {
         double depth;
-        fbf_status st = fbf__keep_volume(b, inc->volume, &b->stats.volume_iterations);
+        fbf_status st = fbf__keep_volume(b, inc->volume, 1, &b->stats.volume_iterations);
         if (st != FBF_OK || !b->contact_force) return st;
         if ((st = fbf__contact_penetration(b, &depth)) != FBF_OK) return st;
         if (depth <= 1e-9 * b->extent) return FBF_OK;

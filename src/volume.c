@@ -74,12 +74,13 @@ static double rounding_volume(const fbf_body *b, double area)
     return 4.0 * DBL_EPSILON * largest * area;
 }
 
-fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations)
+fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *iterations)
 {
     double **w = b->sys.Z;
     double error = 0.0;
     int it;
-    if (b->contact_force) { /* the tools hold their vertices while the pressure moves */
+    hold_contacts = hold_contacts && b->contact_force;
+    if (hold_contacts) { /* the tools hold their vertices while the pressure moves */
         fbf_status st = fbf__contact_volume_direction(b, &w);
         if (st != FBF_OK) return st;
     }
@@ -97,7 +98,7 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations)
                                   "folded); take more increments or set a tolerance",
                                   V / goal);
         move_along(b, w, -(V - goal) / slope);
-        if (b->contact_force) fbf__contact_volume_step(b, -(V - goal) / slope);
+        if (hold_contacts) fbf__contact_volume_step(b, -(V - goal) / slope);
         ++*iterations;
     }
     return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in %d "

@@ -18,7 +18,8 @@ double fbf__body_volume(const fbf_body *b);
  * g_i = 1/3 sum_{k at i} A_k the exact dV/ds_i, then s += c w and P += c. Adds its iterations to
  * *iterations. FBF_E_DIVERGED, with a message, when a pressure increase no longer increases the
  * volume or FBF__VOLUME_MAX_ITERATIONS do not reach the tolerance. p's geometry is stale after
- * it (the caller recomputes it). */
-fbf_status fbf__keep_volume(fbf_body *b, double goal, int *iterations);
+ * it (the caller recomputes it). hold_contacts: w holds the tools' pushed vertices
+ * (src/contact.c); 0 uses Z alone (the midpoint's half-way shape, which only gives S, h). */
+fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *iterations);
 
 #endif
