@@ -40,20 +40,19 @@ static void swap_rest(fbf_body *b)
  * (src/contact.c). Returns the first axis that no fix and no tool holds, or -1. */
 static int unfixed_axis(fbf_body *b)
 {
-    int d, i, free_axis = -1;
+    int d, i, unfixed[3];
     for (d = 0; d < 3; d++) {
         for (i = 1; i <= b->N && b->p.Fixed[i + d * b->N] != 1; i++) continue;
-        if (i <= b->N) continue; /* the host fixes it */
-        if (!b->tools_used) {
-            if (b->pin[d]) b->p.Fixed[b->pin[d] + d * b->N] = 0, b->pin[d] = 0, b->factored = 0;
-            if (free_axis < 0) free_axis = d;
-        } else if (!b->pin[d]) {
+        unfixed[d] = i > b->N;
+        if (unfixed[d] && !b->tools_used) return d; /* refused: the body stays as it was */
+    }
+    for (d = 0; d < 3; d++)
+        if (unfixed[d] && !b->pin[d]) {
             b->pin[d] = 1;
             b->p.Fixed[1 + d * b->N] = FBF__PIN;
             b->factored = 0;
         }
-    }
-    return free_axis;
+    return -1;
 }
 
 static fbf_status factor(fbf_body *b)
@@ -504,7 +503,7 @@ static void restore_contact(fbf_body *b)
     int t;
     if (!b->contact_force) return;
     memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
-    b->contact.held_valid = 0;
+    fbf__contact_forget(&b->contact);
     memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
     memcpy(b->stick_point, b->backup_stick_point, 3 * (size_t)b->N * sizeof(double));
     memcpy(b->stick_tool, b->backup_stick_tool, (size_t)b->N * sizeof(int));

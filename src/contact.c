@@ -89,6 +89,14 @@ static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int 
     return FBF_OK;
 }
 
+void fbf__contact_forget(fbf__contact *c)
+{
+    if (c->stamp) memset(c->stamp, 0, ((size_t)c->vertices + 1) * sizeof *c->stamp);
+    c->prev_k = -1;
+    c->factor_m = 0;
+    c->held_valid = 0;
+}
+
 void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
 {
     int j;
@@ -679,6 +687,8 @@ static fbf_status apply_forces(fbf_body *b, double *u)
     int j, d;
     memcpy(u, c->u0, ((size_t)b->p.n + 1) * sizeof *u);
     memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+    for (j = 0; j < c->k; j++) /* no push, no grip */
+        if (c->kind[j] && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
     for (j = 0; j < c->k; j++) {
         double f[3];
         if (c->lambda[j] == 0.0) continue;

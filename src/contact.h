@@ -87,6 +87,10 @@ fbf_status fbf__contact_volume_direction(struct fbf_body *b, double ***w);
 /* The contact forces move with the volume Newton's step: pending += step mu_c n_c. */
 void fbf__contact_volume_step(struct fbf_body *b, double step);
 
+/* After a failed step: what the contact solves kept (columns, rows, factor, H F_old) is
+ * forgotten, so that the next step computes as a body that never tried it. */
+void fbf__contact_forget(fbf__contact *c);
+
 void fbf__contact_free(fbf__contact *c, const fbf_allocator *a);
 
 #endif

@@ -201,8 +201,12 @@ static int skip_iterations(void)
 /* Where two snapshots differ first ("" when they do not). */
 static const char *difference(const snapshot *a, const snapshot *b, int n, char *buf, size_t size)
 {
+    /* reactions to 1e-12 of the largest: linear mode computes them from K u when read, and a
+     * failed step's rollback may leave their last bits (cancellation near 0) unlike the twin's */
     const size_t m = 3 * (size_t)n;
+    double reaction_scale = 0.0;
     size_t i;
+    for (i = 0; i < m; i++) reaction_scale = fmax(reaction_scale, fabs(a->reaction[i]));
     for (i = 0; i < m; i++) {
         if (!fuzz_same_bits(&a->pos[i], &b->pos[i], sizeof(double))) {
             snprintf(buf, size, "position %lu: %.17g vs %.17g", (unsigned long)i, a->pos[i],
@@ -229,7 +233,8 @@ static const char *difference(const snapshot *a, const snapshot *b, int n, char 
                      a->contact[i], b->contact[i]);
             return buf;
         }
-        if (!fuzz_same_bits(&a->reaction[i], &b->reaction[i], sizeof(double))) {
+        if (!(fabs(a->reaction[i] - b->reaction[i]) <= 1e-12 * reaction_scale) &&
+            !fuzz_same_bits(&a->reaction[i], &b->reaction[i], sizeof(double))) {
             snprintf(buf, size, "reaction %lu: %.17g vs %.17g", (unsigned long)i, a->reaction[i],
                      b->reaction[i]);
             return buf;
@@ -584,12 +589,16 @@ static void stats_of(const fbf_body *b, fbf_step_stats *out)
     FUZZ_CHECK(fbf_body_get_stats(b, out) == FBF_OK, "get_stats failed");
 }
 
+/* The stats of A and B. max_error to 1e-12 (an estimate, |corrector - predictor| / extent): after
+ * a failed step of A the contact solves of B reuse what they kept (W's columns, the active
+ * block's factor) where A's compute them again, and the predictor may differ in its last bits
+ * while the result agrees bit for bit (checked by the snapshots). */
 static int same_stats(const fbf_step_stats *a, const fbf_step_stats *b)
 {
     return a->increments == b->increments && a->rejected == b->rejected &&
            a->volume_iterations == b->volume_iterations &&
            a->refactorizations == b->refactorizations &&
-           fuzz_same_bits(&a->max_error, &b->max_error, sizeof a->max_error) &&
+           fabs(a->max_error - b->max_error) <= 1e-12 &&
            fuzz_same_bits(&a->volume_error, &b->volume_error, sizeof a->volume_error);
 }
 
@@ -723,6 +732,12 @@ static void run(world *w, const call *c)
          * then differ from A's in the last bits. FBF_FUZZ_STRICT_TWIN in the environment keeps
          * the bit-for-bit comparison anyway (corpus/api/crash-klu-pivots-after-failed-step.bin) */
         if (c->kind == CALL_STEP && w->sparse_lu && !getenv("FBF_FUZZ_STRICT_TWIN"))
+            w->pivots_may_differ = 1;
+        /* The same with tools: the contact solves of the twin reuse what they kept across its
+         * steps (W's columns, the active block's factor), A's compute them again after its
+         * rollback, and the results then agree to rounding (README, "Determinism";
+         * corpus/api/crash-reaction-bits-after-failed-step.bin) */
+        if (c->kind == CALL_STEP && live_count > 0 && !getenv("FBF_FUZZ_STRICT_TWIN"))
             w->pivots_may_differ = 1;
         FUZZ_CHECK(fbf_body_last_error(w->a)[0] != '\0', "%s failed (%s) without a message",
                    name, fbf_status_string(st));
