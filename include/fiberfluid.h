@@ -372,9 +372,12 @@ FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *o
 }
 
 /* ---------------------------------------------------------------------------------------------
- * Rigid tools (since 0.3.0; work in progress, see README "Rigid tools"): convex shapes with a
- * pose that the body may not enter and that may only push (unilateral, frictionless contact,
- * solved exactly per increment by an active set on the contact compliance W = C H C^T).
+ * Rigid tools (since 0.3.0; README "Rigid tools"): convex shapes with a pose that the body may
+ * not enter and that may only push (unilateral contact, frictionless or sticking, solved exactly
+ * per increment by an active set on the contact compliance W = C H C^T). An axis no fixed
+ * vertex holds is accepted while the body has tools: they must hold it (else FBF_E_SINGULAR).
+ * libccd (hulls, support functions) allocates with its own realloc, outside the body's
+ * allocator.
  */
 typedef enum fbf_tool_shape {
     FBF_TOOL_PLANE,    /* the solid half-space z <= 0 of the tool's frame */
