@@ -221,11 +221,8 @@ void fbf__body_free_tools(fbf_body *b)
 /* Vertex v (1-based) sticks to the tool in slot at the point of the tool where it is now. */
 static void stick(fbf_body *b, int v, int slot)
 {
-    const fbf__tool *t = &b->tools[slot];
-    const double r[3] = {b->p.X[v] - t->pos[0], b->p.Y[v] - t->pos[1], b->p.Z[v] - t->pos[2]};
-    double *s = b->stick_point + 3 * (v - 1);
-    int i;
-    for (i = 0; i < 3; i++) s[i] = t->R[i] * r[0] + t->R[3 + i] * r[1] + t->R[6 + i] * r[2];
+    const double x[3] = {b->p.X[v], b->p.Y[v], b->p.Z[v]};
+    fbf__tool_to_frame(&b->tools[slot], x, b->stick_point + 3 * (v - 1));
     b->stick_tool[v - 1] = slot;
 }
 

@@ -21,6 +21,23 @@
 #define FBF__BULK_ITERATIONS 20 /* then one change per iteration (bulk updates can cycle) */
 #define FBF__PGS_SWEEPS 2000
 
+/* The per-row arrays (the one list of them: reserve allocates, free_rows frees). */
+static void free_rows(fbf__contact *c, const fbf_allocator *a)
+{
+    int **ints[10];
+    double **doubles[9];
+    int k;
+    ints[0] = &c->vertex, ints[1] = &c->tool, ints[2] = &c->active, ints[3] = &c->kind;
+    ints[4] = &c->owner, ints[5] = &c->index, ints[6] = &c->wdone, ints[7] = &c->frows;
+    ints[8] = &c->prev_vertex, ints[9] = NULL;
+    doubles[0] = &c->normal, doubles[1] = &c->q, doubles[2] = &c->lambda, doubles[3] = &c->rhs;
+    doubles[4] = &c->z, doubles[5] = &c->mu, doubles[6] = &c->gy, doubles[7] = &c->prev_normal;
+    doubles[8] = NULL;
+    for (k = 0; ints[k]; k++) fbf__free(a, *ints[k]), *ints[k] = NULL;
+    for (k = 0; doubles[k]; k++) fbf__free(a, *doubles[k]), *doubles[k] = NULL;
+    c->capacity = 0;
+}
+
 /* The vectors of the solve and its rows (up to 3 per vertex: a normal and, on a sticking tool,
  * two tangents). */
 static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int n)
@@ -44,12 +61,7 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         c->vectors_ready = 1;
     }
     if (rows <= c->capacity) return FBF_OK;
-    fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
-    fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
-    fbf__free(a, c->rhs), fbf__free(a, c->z), fbf__free(a, c->mu), fbf__free(a, c->index);
-    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
-    fbf__free(a, c->frows), fbf__free(a, c->prev_vertex), fbf__free(a, c->prev_normal);
-    c->capacity = 0;
+    free_rows(c, a);
     c->vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->tool = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->active = fbf__calloc(a, (size_t)rows, sizeof(int));
@@ -68,9 +80,10 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     c->prev_vertex = fbf__calloc(a, (size_t)rows, sizeof(int));
     c->prev_normal = fbf__calloc(a, 3 * (size_t)rows, sizeof(double));
     c->prev_k = -1;
-    if (!c->prev_vertex || !c->prev_normal || !c->frows || !c->wdone || !c->gy || !c->vertex || !c->tool || !c->active || !c->kind || !c->owner || !c->index ||
-        !c->normal || !c->q || !c->lambda || !c->rhs || !c->z || !c->mu)
-        return FBF_E_NOMEM;
+    if (!c->prev_vertex || !c->prev_normal || !c->frows || !c->wdone || !c->gy || !c->vertex ||
+        !c->tool || !c->active || !c->kind || !c->owner || !c->index || !c->normal || !c->q ||
+        !c->lambda || !c->rhs || !c->z || !c->mu)
+        return FBF_E_NOMEM; /* capacity stays 0: the next call frees and tries again */
     c->capacity = rows;
     return FBF_OK;
 }
@@ -100,13 +113,9 @@ void fbf__contact_forget(fbf__contact *c)
 void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
 {
     int j;
-    fbf__free(a, c->vertex), fbf__free(a, c->tool), fbf__free(a, c->active);
-    fbf__free(a, c->normal), fbf__free(a, c->q), fbf__free(a, c->lambda);
-    fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->rhs), fbf__free(a, c->z);
-    fbf__free(a, c->mu), fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held);
-    fbf__free(a, c->block), fbf__free(a, c->index), fbf__free(a, c->pending);
-    fbf__free(a, c->kind), fbf__free(a, c->owner), fbf__free(a, c->gy), fbf__free(a, c->wdone);
-    fbf__free(a, c->frows), fbf__free(a, c->prev_vertex), fbf__free(a, c->prev_normal);
+    free_rows(c, a);
+    fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->block);
+    fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held), fbf__free(a, c->pending);
     if (c->cache)
         for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
     fbf__free(a, c->cache), fbf__free(a, c->stamp);
@@ -195,13 +204,9 @@ static void add_row(fbf__contact *c, int v, int slot, int kind, int owner, const
 static void stick_rows(fbf_body *b, int v, int slot, const double y[3], const double n[3],
                        int owner)
 {
-    const fbf__tool *t = &b->tools[slot];
-    const double *s = b->stick_point + 3 * (v - 1);
     double target[3], t1[3], t2[3], q1 = 0.0, q2 = 0.0;
     int d;
-    for (d = 0; d < 3; d++)
-        target[d] = t->R[3 * d] * s[0] + t->R[3 * d + 1] * s[1] + t->R[3 * d + 2] * s[2] +
-                    t->pos[d];
+    fbf__tool_from_frame(&b->tools[slot], b->stick_point + 3 * (v - 1), target);
     tangents(n, t1, t2);
     for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
     add_row(&b->contact, v, slot, 1, owner, t1, q1, b->contact.active[owner]);
@@ -287,11 +292,11 @@ static fbf_status add_response(fbf_body *b, int v, const double f[3], double *ac
     fbf_status st = columns(b, v, &col);
     size_t i;
     if (st != FBF_OK) return st;
-    for (i = 1; i < len; i++) acc[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
+    for (i = 1; i < len; i++)
+        acc[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
     return FBF_OK;
 }
 
-/* W_cd = n_c . (H n_d e_d) at vertex c, from the cached columns. */
 /* Column j of W (the rows' gaps' response to a push of row j), on first need: the active set
  * reads only the columns of active rows, so a candidate that never pushes costs no solve. */
 static fbf_status fill_column(fbf_body *b, int j)

@@ -1,8 +1,9 @@
-/* Unilateral frictionless contact of the body with its rigid tools (src/contact.c): per solve of
- * an increment, the linear complementarity problem on the contact compliance W = C H C^T over
- * the factor in use, by a primal-dual active set (projected Gauss-Seidel when W_AA is not
- * positive definite). H is the response of the paper's system to a load with the pressure
- * eliminated, so every solver serves: one solve of A per contact vertex gives W's column. */
+/* Unilateral contact (frictionless or sticking) of the body with its rigid tools (src/contact.c):
+ * per solve of an increment, the linear complementarity problem on the contact compliance
+ * W = C H C^T over the factor in use, by a primal-dual active set (projected Gauss-Seidel when
+ * W_AA is not positive definite). H is the response of the paper's system to a load with the
+ * pressure eliminated, so every solver serves: three solves of A per contact vertex (its x, y, z
+ * columns, kept per factorization) give W's columns. */
 #ifndef FBF_CONTACT_H
 #define FBF_CONTACT_H
 

@@ -56,19 +56,27 @@ void fbf__tool_pose_at(fbf__tool *t, double f)
     rotation_matrix(t->rot, t->R);
 }
 
-/* To the tool frame: q = R^T (x - pos); and a tool-frame vector back: R v. */
-static void to_tool(const fbf__tool *t, const double x[3], double q[3])
+void fbf__tool_to_frame(const fbf__tool *t, const double x[3], double q[3])
 {
     const double r[3] = {x[0] - t->pos[0], x[1] - t->pos[1], x[2] - t->pos[2]};
     int i;
     for (i = 0; i < 3; i++) q[i] = t->R[i] * r[0] + t->R[3 + i] * r[1] + t->R[6 + i] * r[2];
 }
 
+/* A tool-frame vector in body axes: R v. */
+
 static void to_body(const fbf__tool *t, const double v[3], double out[3])
 {
     int i;
     for (i = 0; i < 3; i++) out[i] = t->R[3 * i] * v[0] + t->R[3 * i + 1] * v[1] +
                                      t->R[3 * i + 2] * v[2];
+}
+
+void fbf__tool_from_frame(const fbf__tool *t, const double q[3], double x[3])
+{
+    int i;
+    to_body(t, q, x);
+    for (i = 0; i < 3; i++) x[i] += t->pos[i];
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -252,7 +260,8 @@ static int reduce(double W[4][3], int *n, double v[3])
             const int *q = face[f];
             double e1[3], e2[3], nrm[3], sd, so;
             int kk;
-            for (k = 0; k < 3; k++) e1[k] = W[q[1]][k] - W[q[0]][k], e2[k] = W[q[2]][k] - W[q[0]][k];
+            for (k = 0; k < 3; k++)
+                e1[k] = W[q[1]][k] - W[q[0]][k], e2[k] = W[q[2]][k] - W[q[0]][k];
             nrm[0] = e1[1] * e2[2] - e1[2] * e2[1], nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
             nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
             so = -dot(nrm, W[q[0]]);                    /* the origin's side of the face */
@@ -263,7 +272,8 @@ static int reduce(double W[4][3], int *n, double v[3])
             if (dot(cand, cand) < best) {
                 best = dot(cand, cand);
                 memcpy(v, cand, sizeof cand);
-                keep = (kk & 1 ? 1 << q[0] : 0) | (kk & 2 ? 1 << q[1] : 0) | (kk & 4 ? 1 << q[2] : 0);
+                keep = (kk & 1 ? 1 << q[0] : 0) | (kk & 2 ? 1 << q[1] : 0) |
+                       (kk & 4 ? 1 << q[2] : 0);
             }
         }
         if (best == HUGE_VAL) return 0;
@@ -437,7 +447,7 @@ fbf_status fbf__tool_distance(const fbf__tool *t, const double x[3], double marg
     (void)margin; /* every shape answers exactly at any distance */
     if (t->def.shape == FBF_TOOL_HULL || t->def.shape == FBF_TOOL_SUPPORT)
         return by_support(t, x, phi, n);
-    to_tool(t, x, q);
+    fbf__tool_to_frame(t, x, q);
     *phi = closed_form(t, q, nl);
     to_body(t, nl, n);
     return FBF_OK;

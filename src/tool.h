@@ -29,6 +29,10 @@ int fbf__quat_ok(const double q[4]);
 /* The tool's pose for an increment ending at fraction f of the way from the applied pose to the
  * target (positions interpolated, rotations by slerp); f = 1 is the target exactly. */
 void fbf__tool_pose_at(fbf__tool *t, double f);
+/* A point into the tool's frame at its current pose, q = R^T (x - pos), and back, x = R q + pos. */
+void fbf__tool_to_frame(const fbf__tool *t, const double x[3], double q[3]);
+void fbf__tool_from_frame(const fbf__tool *t, const double q[3], double x[3]);
+
 /* phi: the signed distance from x (body coordinates) to the tool's surface at its current pose
  * (> 0 outside), n: the outward unit normal of the tool at the nearest surface point. margin:
  * for the libccd shapes, distances above it are not computed (*phi = INFINITY). FBF_E_NOMEM
