@@ -23,7 +23,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 3
+#define FBF_VERSION_MINOR 4
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
@@ -210,6 +210,11 @@ typedef enum fbf_stepping {
  * fiber in the current shape; user: the def's young_law_user. Must return a finite value > 0. */
 typedef double (*fbf_young_law)(double young0, double strain, void *user);
 
+/* fbf_body_def.refactor_iterations by default (measured: bench section "krylov"). */
+#define FBF_DEFAULT_REFACTOR_ITERATIONS 30
+/* fbf_body_def.column_cache_bytes by default: 64 MiB (some 90 vertices at N = 10,242). */
+#define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
+
 typedef struct fbf_body_def {
     size_t struct_size;        /* sizeof(fbf_body_def) in the host's header: leave it alone */
     int header_version;        /* FBF_VERSION_NUMBER of the host's header: leave it alone */
@@ -256,6 +261,20 @@ typedef struct fbf_body_def {
     /* An increment that moves a vertex by more than this fraction of the rest shape's bounding-
      * box diagonal fails with FBF_E_DIVERGED (> 0, INFINITY for no limit); default 1. */
     double max_increment_displacement;
+    /* Since 0.4.0. */
+    /* Nonlinear mode: each increment's current-shape system is solved by conjugate gradients
+     * preconditioned by the factor in hand (to a relative residual of 1e-10 in the factor's
+     * norm), and refactored only when a solve needs more than this many iterations (or breaks
+     * down), or when the host calls fbf_body_refactor. 0: refactor every increment (0.3.0's
+     * way). Default FBF_DEFAULT_REFACTOR_ITERATIONS. With tools, and with the whole-system
+     * solvers (DENSE_LU, SPARSE_LU), every increment refactors. */
+    int refactor_iterations;
+    /* Linear mode: bytes the factor's response columns may hold (72 N bytes per vertex, least
+     * recently used evicted first; at least one vertex's are always kept). A step whose loads
+     * change on only a few vertices (a drag: forces, no change of acceleration, supports, tools
+     * or fixes) is the combination of those vertices' columns, O(N) instead of a solve; the
+     * tools' contact reads them too. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
+    size_t column_cache_bytes;
     /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
 
@@ -306,6 +325,39 @@ FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const d
 FBF_API fbf_status fbf_body_set_volume(fbf_body *body, double volume);
 /* The enclosed volume of the rest shape; NaN for NULL. */
 FBF_API double fbf_body_rest_volume(const fbf_body *body);
+/* Since 0.4.0: the material between steps, and batches of fixes and forces. A failed call
+ * changes nothing. The material setters take effect at the next fbf_body_step, which is
+ * incremental (it moves the shape by what the loads change): the shape reached so far stays,
+ * and the new constants act on the load changes that follow (a material that stiffens under a
+ * constant load keeps its shape). fbf_body_reset keeps the constants set. */
+/* Y_x, Y_y, Y_z of the bulk fibers (Eq. 6), each finite and > 0, as the def's young. Linear
+ * mode factors the rest shape's matrix again at the next step (one factorization; the reactions
+ * of the steps before keep the old matrix, as before a fix); nonlinear mode builds each
+ * increment's matrix anyway: no extra cost. Values equal to the current ones change nothing. */
+FBF_API fbf_status fbf_body_set_young(fbf_body *body, const double young[3]);
+/* gamma of the surface fibers (Eq. 7), finite and >= 0; costs what fbf_body_set_young does. */
+FBF_API fbf_status fbf_body_set_surface_tension(fbf_body *body, double gamma);
+/* rho of the fluid, finite and >= 0: a target like the loads, no factorization. The hydrostatic
+ * load is rho h(a) (Eq. 4); over the next step the applied density moves to this one along
+ * with the applied acceleration to its target (both in equal parts per increment), so that
+ * after the step the load is the new rho h(a). */
+FBF_API fbf_status fbf_body_set_density(fbf_body *body, double density);
+/* fbf_body_set_force(body, vertices[k], forces + 3k) for k in 0..count-1 (count >= 0; the arrays
+ * may be NULL when it is 0), in order: a vertex listed twice takes its last force. Every entry
+ * is checked first (its vertex in range, its force finite): on an error nothing changes and the
+ * message names the first bad entry and its vertex. */
+FBF_API fbf_status fbf_body_set_forces(fbf_body *body, int count, const int *vertices,
+                                       const double *forces);
+/* Every vertex's target force to 0: the applied forces are released over the next step. */
+FBF_API fbf_status fbf_body_clear_forces(fbf_body *body);
+/* fbf_body_fix(body, vertices[k], axes) for k in 0..count-1, every entry checked first as in
+ * fbf_body_set_forces; costs what one fix does (one factorization at the next step when the
+ * fixed set changes). */
+FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *vertices,
+                                     unsigned axes);
+/* The FBF_AXIS_* bits fbf_body_fix fixed on the vertex (an axis only tools hold, which the step
+ * pins on a vertex internally, is not one); 0 for NULL or a vertex out of range. */
+FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex);
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
  * (1 .. the def's max_increments; with a tolerance, the starting size), each one solved on the
  * current shape (NOTES.md, "Loading in steps") by the def's stepping and volume schemes. After
@@ -316,6 +368,11 @@ FBF_API double fbf_body_rest_volume(const fbf_body *body);
  * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a
  * tolerance; with one, the increment is halved first). */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
+/* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the
+ * current shape's (the next increments precondition with it), linear mode the rest shape's when
+ * a change is pending (else nothing). The body's state does not change; a failure leaves the
+ * factor the next step would have used. */
+FBF_API fbf_status fbf_body_refactor(fbf_body *body);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
 
@@ -361,6 +418,9 @@ typedef struct fbf_step_stats {
     double max_error;      /* the largest error estimate of an accepted increment (see
                               tolerance); 0 when none was computed (Euler, no tolerance) */
     double volume_error;   /* (V - V_target) / V_target after the step */
+    /* Since 0.4.0. */
+    int krylov_iterations; /* conjugate-gradient iterations (nonlinear mode, refactor_iterations) */
+    int column_solves;     /* solves done as combinations of cached columns (column_cache_bytes) */
 } fbf_step_stats;
 /* Writes min(size, sizeof the library's fbf_step_stats) bytes of the stats to out and zeroes the
  * rest of a larger size (fields a newer header has and this library lacks), as the timings. */

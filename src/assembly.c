@@ -162,6 +162,66 @@ fbf_status fbf__stiffness_row(const fbf_paper *p, int i, int d, double *row)
     return FBF_OK;
 }
 
+int fbf__plain_fibers(const fbf_paper *p)
+{
+    return p->Dim == 3 && !p->Kept && !(p->FiberCutoff > 0.0) && !p->YoungLaw && !p->Connections;
+}
+
+/* Row i of the lower triangle for j < i: w^d_ij of bulk_fibers_plain, each pair's weight
+ * computed once and added to both diagonals (sum[1..i-1] and the return value). */
+static double lower_row_plain(const fbf_paper *p, int i, double Y, double *restrict row,
+                              double *restrict sum)
+{
+    const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;
+    const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i], si = S[i];
+    double part[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int j = 1, t;
+    for (; j + 8 <= i; j += 8) /* blocks of 8 the compiler can vectorise */
+        for (t = 0; t < 8; t++) {
+            const double dx = X[j + t] - xi, dy = Yc[j + t] - yi, dz = Z[j + t] - zi;
+            const double w = c * (si + S[j + t]) / sqrt(dx * dx + dy * dy + dz * dz);
+            row[j + t] = -w;
+            sum[j + t] += w;
+            part[t] += w;
+        }
+    for (; j < i; j++) {
+        const double dx = X[j] - xi, dy = Yc[j] - yi, dz = Z[j] - zi;
+        const double w = c * (si + S[j]) / sqrt(dx * dx + dy * dy + dz * dz);
+        row[j] = -w;
+        sum[j] += w;
+        part[0] += w;
+    }
+    return fbf__sum8(part);
+}
+
+fbf_status fbf__lower_rows_plain(const fbf_paper *p, int d, double *const *L, double *sum)
+{
+    const double Yd[3] = {p->Yx, p->Yy, p->Yz};
+    const int N = p->NVertex;
+    int i, kk, c;
+    for (i = 1; i <= N; i++) sum[i] = 0.0;
+    for (i = 1; i <= N; i++) {
+        sum[i] += lower_row_plain(p, i, Yd[d], L[i], sum);
+        for (kk = 1; kk <= p->NFacesSharingVertex[i]; kk++) /* Eq. 7, each edge once */
+            for (c = 1; c <= 3; c++) {
+                const int face = p->Shared[i][kk], j = p->V[c][face];
+                double length, g;
+                if (j >= i || seen_before(p, i, kk, j)) continue;
+                length = distance(p, i, j);
+                g = p->gamma * (p->PerpendicularVertex[i] + p->PerpendicularVertex[j]) /
+                    (2.0 * length * length);
+                L[i][j] -= g;
+                sum[i] += g;
+                sum[j] += g;
+            }
+    }
+    for (i = 1; i <= N; i++) {
+        if (!(sum[i] > 0.0) || !fbf__is_finite(sum[i])) return FBF_E_BAD_MESH;
+        L[i][i] = sum[i];
+    }
+    return FBF_OK;
+}
+
 static void clear_matrix(fbf_paper *p)
 {
     int r, c;
@@ -215,6 +275,12 @@ static double depth(const fbf_paper *p, const double a[3], int i)
 void fbf__add_pressure_load(const fbf_paper *p, const double a[3], const double *a_old,
                             double rho, double *B)
 {
+    fbf__add_pressure_change(p, a, a_old, rho, rho, B);
+}
+
+void fbf__add_pressure_change(const fbf_paper *p, const double a[3], const double *a_old,
+                              double rho, double rho_old, double *B)
+{
     static const double none[3] = {0.0, 0.0, 0.0};
     const double *b = a_old ? a_old : none;
     const int N = p->NVertex;
@@ -229,8 +295,10 @@ void fbf__add_pressure_load(const fbf_paper *p, const double a[3], const double 
         top_b = hb < top_b ? hb : top_b;
     }
     for (i = 1; i <= N; i++) {
-        /* rho |a| h_i of Eq. 4, new minus old */
-        const double pressure = rho * ((depth(p, a, i) - top_a) - (depth(p, b, i) - top_b));
+        /* rho |a| h_i of Eq. 4, new minus old; with one density, rho times the difference of
+         * the depths (the bits of 0.3.0) */
+        const double h = depth(p, a, i) - top_a, h_old = depth(p, b, i) - top_b;
+        const double pressure = rho == rho_old ? rho * (h - h_old) : rho * h - rho_old * h_old;
         for (d = 0; d < p->Dim; d++) B[i + d * N] += pressure * S[d][i];
     }
 }

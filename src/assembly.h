@@ -13,11 +13,25 @@ struct fbf_paper;
  * included, not normalised), in one pass for both. */
 void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], const double *a_old,
                             double rho, double *B);
+/* The same from density rho_old at a_old to rho at a: B[i + d N] += (rho h_i(a) - rho_old
+ * h_i(a_old)) S_i,d (fbf_body_set_density: the hydrostatic load is the product of the two, and
+ * both move over a step). With rho == rho_old it is fbf__add_pressure_load to the bit. */
+void fbf__add_pressure_change(const struct fbf_paper *p, const double a[3], const double *a_old,
+                              double rho, double rho_old, double *B);
 
 /* Row i of the stiffness block K_d (d = 0, 1, 2 for x, y, z) without boundary conditions:
  * row[j] = -(w^d_ij + g_ij) for j != i (Eq. 6-7) and row[i] = the sum of the weights, for
  * j in 1..NVertex (every entry is written). FBF_E_BAD_MESH for two vertices at one place. */
 fbf_status fbf__stiffness_row(const struct fbf_paper *p, int i, int d, double *row);
+
+/* Every pair has a fiber of constant Y_d (3D, no cutoff, culling or strain law): the case
+ * fbf__lower_rows_plain assembles. */
+int fbf__plain_fibers(const struct fbf_paper *p);
+/* The lower triangle of K_d (rows L[1..N], columns 1..i) without boundary conditions in the
+ * plain case, each weight computed once (half the work of N fbf__stiffness_row calls, the same
+ * entries to rounding); sum[1..N] scratch. FBF_E_BAD_MESH for a row that is not positive
+ * (two vertices at one place give an infinite weight). */
+fbf_status fbf__lower_rows_plain(const struct fbf_paper *p, int d, double *const *L, double *sum);
 
 /* fbf_count_connections that names what failed in err (0-based vertex numbers, as the host
  * API's messages): the vertex left without bulk fibers by the cutoff or the culling. */

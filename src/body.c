@@ -38,6 +38,8 @@ static fbf_body_def library_defaults(void)
     def.volume = FBF_VOLUME_EXACT;
     def.stepping = FBF_STEPPING_MIDPOINT;
     def.max_increment_displacement = 1.0;
+    def.refactor_iterations = FBF_DEFAULT_REFACTOR_ITERATIONS;
+    def.column_cache_bytes = FBF_DEFAULT_COLUMN_CACHE_BYTES;
     return def;
 }
 
@@ -59,7 +61,9 @@ static size_t def_fields_end(int header_version)
 {
     if (header_version < 300) /* 0.2.0, the first def that records its size */
         return offsetof(fbf_body_def, progress_user) + sizeof(void *);
-    return offsetof(fbf_body_def, max_increment_displacement) + sizeof(double); /* 0.3.0 */
+    if (header_version < 400)
+        return offsetof(fbf_body_def, max_increment_displacement) + sizeof(double); /* 0.3.0 */
+    return offsetof(fbf_body_def, column_cache_bytes) + sizeof(size_t); /* 0.4.0 */
 }
 
 static void version_text(int v, char *buf, size_t size)
@@ -118,6 +122,11 @@ static fbf_status check_stepping(const fbf_body_def *def, char *err, size_t size
     if (!(def->tolerance >= 0.0) || !fbf__is_finite(def->tolerance)) {
         fbf__message(err, size, "tolerance = %g: must be finite and >= 0 (0: the increments "
                      "as asked)", def->tolerance);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->refactor_iterations < 0) {
+        fbf__message(err, size, "refactor_iterations = %d: must be >= 0 (0: refactor every "
+                     "increment)", def->refactor_iterations);
         return FBF_E_INVALID_ARGUMENT;
     }
     if (!(def->max_increment_displacement > 0.0)) {
@@ -383,11 +392,13 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
     b->allocator = a;
     b->N = def->vertex_count;
     b->mode = def->mode;
-    b->density = def->density;
+    b->density = b->applied_density = def->density;
     b->max_increments = def->max_increments;
     b->volume = def->volume;
     b->stepping = def->stepping;
     b->tolerance = def->tolerance;
+    b->refactor_iterations = b->sys.refactor_iterations = def->refactor_iterations;
+    b->columns.cap = def->column_cache_bytes;
     b->progress = def->progress;
     b->progress_user = def->progress_user;
     if ((st = build(def, b, error, error_size)) != FBF_OK) {
@@ -415,6 +426,8 @@ void fbf_body_destroy(fbf_body *b)
     if (!b) return;
     a = b->allocator;
     fbf__system_free(&b->sys);
+    fbf__columns_free(&b->columns, &a);
+    fbf__constraints_free(&b->constraints, &a);
     fbf_paper_free(&b->p);
     for (d = 0; d < 3; d++) {
         fbf__free(&a, b->rest[d]);
@@ -455,88 +468,14 @@ fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...)
     return st;
 }
 
-static int vertex_ok(const fbf_body *b, int v) { return v >= 0 && v < b->N; }
-
-/* Axis d of vertex v changes between fixed and free. Prescribed displacements count from the rest
- * position and move in increments from what was applied: a newly fixed axis holds the vertex where
- * it is now (applied = target = its displacement), a freed axis drops its prescription. */
-static void hold_where_it_is(fbf_body *b, int v, int d, int fixing)
-{
-    const double *now = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
-    const double u = fixing ? now[v + 1] - b->rest[d][v + 1] : 0.0;
-    b->applied_shift[3 * v + d] = b->target_shift[3 * v + d] = u;
-    if (u != 0.0) b->shifts_set = 1;
-}
-
-fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
-{
-    int d;
-    if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex))
-        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
-                    b->N - 1);
-    if (axes & ~FBF_AXIS_ALL)
-        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is 7)", axes);
-    for (d = 0; d < 3; d++) {
-        const int want = (axes >> d) & 1u;
-        fbf_status st;
-        if ((b->p.Fixed[vertex + 1 + d * b->N] == 1) != want &&
-            (st = fbf__body_fold_reactions(b)) != FBF_OK) /* before the fixed set changes */
-            return fbf__body_fail(b, st, "%s while keeping the reactions",
-                                  fbf_status_string(st));
-    }
-    for (d = 0; d < 3; d++) {
-        int *fixed = &b->p.Fixed[vertex + 1 + d * b->N];
-        const int want = (axes >> d) & 1u;
-        if ((*fixed == 1) != want) {
-            hold_where_it_is(b, vertex, d, want);
-            b->factored = 0; /* the matrix changes: refactor at the next step */
-        }
-        if (want && b->pin[d]) { /* a host's fix holds the axis now: the pin goes */
-            b->p.Fixed[b->pin[d] + d * b->N] = 0;
-            b->pin[d] = 0;
-            b->factored = 0;
-        }
-        if (*fixed != FBF__PIN || want) *fixed = want;
-    }
-    b->error[0] = '\0';
-    return FBF_OK;
-}
-
-/* The first component of v that is not finite, or -1. */
-static int non_finite_component(const double v[3])
-{
-    int k;
-    for (k = 0; k < 3; k++)
-        if (!fbf__is_finite(v[k])) return k;
-    return -1;
-}
-
 fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
-    if ((k = non_finite_component(a)) >= 0)
+    if ((k = fbf__non_finite_component(a)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
     memcpy(b->target_accel, a, sizeof b->target_accel);
-    b->error[0] = '\0';
-    return FBF_OK;
-}
-
-fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
-{
-    int k;
-    if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex))
-        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
-                    b->N - 1);
-    if (!f) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "force is NULL for vertex %d", vertex);
-    if ((k = non_finite_component(f)) >= 0)
-        return fbf__body_fail(b, FBF_E_NOT_FINITE, "force on vertex %d: %c = %g is not finite", vertex,
-                    "xyz"[k], f[k]);
-    memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
-    if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->forces_set = 1;
     b->error[0] = '\0';
     return FBF_OK;
 }
@@ -545,11 +484,11 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    if (!vertex_ok(b, vertex))
+    if (!fbf__body_vertex_ok(b, vertex))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
     if (!d) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex %d", vertex);
-    if ((k = non_finite_component(d)) >= 0)
+    if ((k = fbf__non_finite_component(d)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
                     vertex, "xyz"[k], d[k]);
     for (k = 0; k < 3; k++)
@@ -578,6 +517,7 @@ fbf_status fbf_body_reset(fbf_body *b)
     memset(b->applied_shift, 0, n3 * sizeof(double));
     memset(b->target_accel, 0, sizeof b->target_accel);
     memset(b->applied_accel, 0, sizeof b->applied_accel);
+    b->applied_density = b->density; /* no hydrostatic load applied: any density is exact */
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
     b->pressure = 0.0;

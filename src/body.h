@@ -2,7 +2,9 @@
 #ifndef FBF_BODY_H
 #define FBF_BODY_H
 
+#include "columns.h"
 #include "common.h"
+#include "constraints.h"
 #include "contact.h"
 #include "fiberfluid/paper.h"
 #include "solve.h"
@@ -23,10 +25,13 @@ struct fbf_body {
     int N;                  /* vertices */
     fbf_mode mode;
     double density;
+    double applied_density; /* the density of the hydrostatic load applied so far (it moves to
+                               density over a step like the loads: fbf_body_set_density) */
     int max_increments;     /* the def's: fbf_body_step refuses more */
     fbf_volume volume;      /* the def's volume scheme */
     fbf_stepping stepping;  /* the def's stepping scheme */
     double tolerance;       /* the def's: > 0 adaptive increments */
+    int refactor_iterations; /* the def's: nonlinear mode's CG bound (0: refactor always) */
     double max_move;        /* the def's max_increment_displacement times extent */
     double extent;          /* the rest shape's bounding-box diagonal */
     double rest_volume;     /* V of the rest shape */
@@ -57,7 +62,8 @@ struct fbf_body {
     int forces_set;         /* a force target was ever nonzero (else the force arrays stay 0) */
     int shifts_set;         /* a prescribed displacement was ever nonzero (else they stay 0) */
     double pressure;        /* accumulated P */
-    int factored;           /* linear mode: sys holds the factors of the rest-shape matrix */
+    int factored;           /* sys holds factors of the current fixed set: linear mode the rest
+                               shape's, nonlinear mode a preconditioner (src/body_step.c) */
     fbf__system sys;
     fbf_timings timings;
     fbf_step_stats stats;   /* of the last step */
@@ -74,6 +80,8 @@ struct fbf_body {
     int *stick_tool;        /* [N] the sticking tool vertex i holds on, -1: none */
     int *backup_stick_tool;
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
+    fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
+    fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear
                                mode: up to the last change of the fixed set, src/reactions.c) */
     double *backup_reaction;
@@ -90,6 +98,18 @@ struct fbf_body {
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
  * failure err says what failed (a vertex left without fibers). */
 fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size);
+
+/* Vertex v (0-based) is one of the body's. */
+static inline int fbf__body_vertex_ok(const fbf_body *b, int v) { return v >= 0 && v < b->N; }
+
+/* The first component of v that is not finite, or -1. */
+static inline int fbf__non_finite_component(const double v[3])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (!fbf__is_finite(v[k])) return k;
+    return -1;
+}
 
 /* Records the message (printf-like) of a failed call in b->error and returns st. */
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;

@@ -55,11 +55,118 @@ static int unfixed_axis(fbf_body *b)
     return -1;
 }
 
+/* FBF_E_SINGULAR (with the message) when an axis has no fix and no tool holds the body. */
+static fbf_status check_held(fbf_body *b)
+{
+    const int k = unfixed_axis(b);
+    if (k < 0) return FBF_OK;
+    fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c "
+                 "and no tool holds the body; fix at least one per axis (fbf_body_fix) to stop "
+                 "rigid motion", "xyz"[k]);
+    return FBF_E_SINGULAR;
+}
+
 static fbf_status factor(fbf_body *b)
 {
     fbf_status st = fbf__system_factor(&b->sys, &b->timings);
     if (st == FBF_OK) b->stats.refactorizations++;
+    b->factored = st == FBF_OK;
     return st;
+}
+
+/* Nonlinear mode: the current shape's matrix by conjugate gradients on the factor in hand
+ * (src/krylov.c) when there is one of the same fixed set and the solver factors the blocks;
+ * tools keep refactoring (their contact columns are solves of their own). */
+static int iterative(const fbf_body *b)
+{
+    return b->mode == FBF_MODE_NONLINEAR && b->refactor_iterations > 0 && b->factored &&
+           b->sys.solver->blocks && !b->tools_used;
+}
+
+/* The matrix of the shape now in p: factored, or for conjugate gradients (iterative). */
+static fbf_status matrix_of_shape(fbf_body *b)
+{
+    if (b->mode != FBF_MODE_NONLINEAR) return FBF_OK;
+    return iterative(b) ? fbf__system_update(&b->sys, &b->timings) : factor(b);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Drag frames (issue 13): in linear mode the solution of loads on k vertices is the combination
+ * of their response columns (src/columns.c), 3 k (n + 1) multiply-adds instead of a solve pair
+ * over the factor (N^2 per distinct block, twice). Worth it while k is small against N.
+ */
+enum { COLUMN_SHARE = 16 }; /* at most N / COLUMN_SHARE loaded vertices */
+
+/* The increment's load on vertex v (b->rhs, as the boundary conditions leave it: ELIMINATE
+ * replaces a fixed unknown's by its prescribed increment, zero here). Returns whether it is
+ * nonzero. */
+static int vertex_load(const fbf_body *b, int v, double f[3])
+{
+    int d;
+    for (d = 0; d < 3; d++)
+        f[d] = b->sys.bc == FBF_BC_ELIMINATE && fbf__system_fixed(&b->sys, v, d)
+                   ? 0.0
+                   : b->rhs[v + d * b->N];
+    return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
+}
+
+/* Whether this increment goes by columns: linear mode, no tools, no support moving, and few
+ * loaded vertices whose columns the cache can hold together. */
+static int by_columns(const fbf_body *b)
+{
+    const size_t bytes = fbf__columns_block_bytes(b->N);
+    double f[3];
+    int v, i, k = 0;
+    if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->columns.cap < bytes) return 0;
+    for (i = 1; b->shifts_set && i < b->p.n; i++)
+        if (b->delta[i] != 0.0) return 0;
+    for (v = 1; v <= b->N; v++)
+        if (vertex_load(b, v, f) && (++k > b->N / COLUMN_SHARE || (size_t)k * bytes > b->columns.cap))
+            return 0;
+    return 1;
+}
+
+/* p->B = sum over the loaded vertices of their load times their columns, plus the volume
+ * row's dV times the response to it (u = Z / SZ, P = 1 / SZ). */
+static fbf_status solve_by_columns(fbf_body *b)
+{
+    const int N = b->N, n = b->p.n;
+    const size_t len = (size_t)n + 1;
+    double *restrict u = b->p.B, f[3];
+    const double dV = b->rhs[n];
+    int v, d, i;
+    memset(u, 0, len * sizeof *u);
+    for (v = 1; v <= N; v++) {
+        const double *col;
+        fbf_status st;
+        if (!vertex_load(b, v, f)) continue;
+        if ((st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &col)) != FBF_OK)
+            return st;
+        for (i = 1; i <= n; i++) u[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
+    }
+    if (dV != 0.0) {
+        for (d = 0; d < 3; d++)
+            for (i = 1; i <= N; i++) u[i + d * N] += dV * b->sys.Z[d][i] / b->sys.SZ;
+        u[n] += dV / b->sys.SZ;
+    }
+    b->stats.column_solves++;
+    return FBF_OK;
+}
+
+/* fbf__system_solve of p->B, refactoring on the shape when conjugate gradients did not
+ * converge within refactor_iterations (p->B again from b->rhs, its loads). */
+static fbf_status system_solve(fbf_body *b)
+{
+    const double *delta = b->shifts_set ? b->delta : NULL;
+    fbf_status st;
+    if (by_columns(b)) st = solve_by_columns(b);
+    else st = fbf__system_solve(&b->sys, b->p.B, delta);
+    if (st == FBF_OK) return fbf__constraints_apply(b, b->p.B, delta);
+    if (!b->sys.krylov_failed) return st;
+    b->sys.krylov_failed = 0;
+    if ((st = factor(b)) != FBF_OK) return st;
+    memcpy(b->p.B, b->rhs, ((size_t)b->p.n + 1) * sizeof *b->p.B);
+    return fbf__system_solve(&b->sys, b->p.B, delta);
 }
 
 static fbf_status factor_rest_shape(fbf_body *b)
@@ -72,6 +179,23 @@ static fbf_status factor_rest_shape(fbf_body *b)
     if (st == FBF_OK) st = fbf__body_geometry(b); /* back to the current shape's S_i */
     if (st == FBF_OK) b->factored = 1;
     return st;
+}
+
+/* The factor a step starts with: linear mode's of the rest shape, made again when there is none
+ * or the fixes changed in a way constraints do not cover (src/constraints.c; always when
+ * `now`, with any new fix: fbf_body_refactor); nonlinear mode's is dropped when the fixes
+ * changed (the first increment factors). */
+static fbf_status prepare_factor(fbf_body *b, int now)
+{
+    int refactor = !b->factored;
+    fbf_status st;
+    if (!refactor && (st = fbf__constraints_prepare(b, &refactor)) != FBF_OK) return st;
+    if (now && b->constraints.m) refactor = 1;
+    if (!refactor) return FBF_OK;
+    b->constraints.m = 0;
+    if (b->mode == FBF_MODE_LINEAR) return factor_rest_shape(b);
+    b->factored = 0;
+    return FBF_OK;
 }
 
 /* B of one increment, fraction f of what remains of each load, on the current geometry:
@@ -115,7 +239,10 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
     p->gd = 0.0;
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
     for (d = 0; d < 3; d++) accel_new[d] = toward(b->applied_accel[d], b->target_accel[d], f);
-    fbf__add_pressure_load(p, accel_new, b->applied_accel, b->density, p->B);
+    /* the hydrostatic load rho h(a) moves as the pair: from the applied density and
+     * acceleration to where both are at the increment's end (fbf_body_set_density) */
+    fbf__add_pressure_change(p, accel_new, b->applied_accel,
+                             toward(b->applied_density, b->density, f), b->applied_density, p->B);
 }
 
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */
@@ -131,6 +258,7 @@ static void advance_loads(fbf_body *b, double f, const double accel_new[3])
     if (b->forces_set) move_toward(b->applied_force, b->target_force, f, 3 * (size_t)b->N);
     if (b->shifts_set) move_toward(b->applied_shift, b->target_shift, f, 3 * (size_t)b->N);
     memcpy(b->applied_accel, accel_new, sizeof b->applied_accel);
+    b->applied_density = toward(b->applied_density, b->density, f); /* as increment_rhs's */
 }
 
 /* The first of n doubles that is not finite, or -1. */
@@ -164,7 +292,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     fbf_status st;
     double t0;
     int i;
-    if (b->mode == FBF_MODE_NONLINEAR && (st = factor(b)) != FBF_OK) return st;
+    if ((st = matrix_of_shape(b)) != FBF_OK) return st;
     t0 = fbf__seconds();
     increment_rhs(b, inc->f, inc->accel);
     p->B[p->n] = inc->volume - b->applied_volume; /* the volume row asks for dV (Eq. 5) */
@@ -172,7 +300,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
     shift_increment(b, inc->f);
-    st = fbf__system_solve(&b->sys, p->B, b->shifts_set ? b->delta : NULL);
+    st = system_solve(b);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
     if (st == FBF_OK && b->contact_force) st = fbf__contact_solve(b); /* the tools push */
@@ -245,6 +373,17 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
     return st;
 }
 
+/* Linear mode without tools, the acceleration and the density not changing: the increment's
+ * right-hand side (forces, supports, the volume row) does not depend on the shape it is taken
+ * on, and the matrix is the rest shape's, so the corrector would repeat the predictor bit for
+ * bit (estimate 0). A drag frame skips it. */
+static int load_ignores_shape(const fbf_body *b, const increment *inc)
+{
+    return b->mode == FBF_MODE_LINEAR && !b->tools_used && b->applied_density == b->density &&
+           inc->accel[0] == b->applied_accel[0] && inc->accel[1] == b->applied_accel[1] &&
+           inc->accel[2] == b->applied_accel[2];
+}
+
 /* p->B = the increment's solution by the def's stepping scheme; inc->estimate set when the
  * corrector was computed (midpoint, or any scheme with a tolerance). */
 static fbf_status solve_by_scheme(fbf_body *b, increment *inc)
@@ -253,6 +392,7 @@ static fbf_status solve_by_scheme(fbf_body *b, increment *inc)
     fbf_status st = solve_on_shape(b, inc); /* the predictor: Euler on the current shape */
     inc->estimate = 0.0;
     if (st != FBF_OK || (b->stepping == FBF_STEPPING_EULER && b->tolerance == 0.0)) return st;
+    if (load_ignores_shape(b, inc)) return FBF_OK; /* the corrector would be the predictor */
     memcpy(b->predictor, b->p.B, bytes);
     if ((st = move_half_way(b, inc)) != FBF_OK || (st = fbf__body_geometry(b)) != FBF_OK ||
         (st = solve_on_shape(b, inc)) != FBF_OK)
@@ -479,6 +619,7 @@ typedef struct saved_state {
     double accel[3];
     double pressure;
     double volume; /* applied_volume */
+    double density; /* applied_density */
 } saved_state;
 
 /* The tools' applied poses and the contact state. */
@@ -504,6 +645,7 @@ static void restore_contact(fbf_body *b)
     if (!b->contact_force) return;
     memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
     fbf__contact_forget(&b->contact);
+    fbf__columns_forget(&b->columns);
     memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
     memcpy(b->stick_point, b->backup_stick_point, 3 * (size_t)b->N * sizeof(double));
     memcpy(b->stick_tool, b->backup_stick_tool, (size_t)b->N * sizeof(int));
@@ -528,6 +670,7 @@ static void save(fbf_body *b, saved_state *s)
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
     s->pressure = b->pressure;
     s->volume = b->applied_volume;
+    s->density = b->applied_density;
     save_contact(b);
     if (b->recull) {
         memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
@@ -548,6 +691,7 @@ static void restore(fbf_body *b, const saved_state *s)
     memcpy(b->applied_accel, s->accel, sizeof s->accel);
     b->pressure = s->pressure;
     b->applied_volume = s->volume;
+    b->applied_density = s->density;
     restore_contact(b);
     if (b->recull) {
         memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
@@ -576,7 +720,6 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
 {
     saved_state saved;
     fbf_status st = FBF_OK;
-    int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (increments < 1 || increments > b->max_increments) {
         fbf__message(b->error, sizeof b->error, "increments = %d: must be in 1 .. %d "
@@ -585,26 +728,44 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     }
     memset(&b->timings, 0, sizeof b->timings);
     memset(&b->stats, 0, sizeof b->stats);
-    if ((k = unfixed_axis(b)) >= 0) {
-        fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c "
-                     "and no tool holds the body; fix at least one per axis (fbf_body_fix) to "
-                     "stop rigid motion", "xyz"[k]);
-        return FBF_E_SINGULAR;
-    }
+    b->sys.krylov_iterations = 0;
+    if ((st = check_held(b)) != FBF_OK) return st;
     save(b, &saved);
     b->error[0] = '\0'; /* the place that fails may say what failed */
-    if (b->mode == FBF_MODE_LINEAR && !b->factored) st = factor_rest_shape(b);
+    st = prepare_factor(b, 0);
     if (st == FBF_OK)
         st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
                                 : fixed_increments(b, increments);
     if (st != FBF_OK) {
         /* Linear mode's factors stay valid: a failed factorization never set factored, and the
-         * increments only read them. */
+         * increments only read them. Nonlinear mode's preconditioner is whatever the failed step
+         * factored last: it is dropped, so that the next step factors at its start, as a body
+         * that never tried this one would on its first step (its later answers agree with
+         * such a body's to the CG tolerance, not to the bit). */
+        if (b->mode == FBF_MODE_NONLINEAR && b->stats.refactorizations > 0) b->factored = 0;
         restore(b, &saved);
         if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
     } else {
         b->error[0] = '\0';
     }
     b->stats.volume_error = (fbf__body_volume(b) - b->applied_volume) / b->applied_volume;
+    b->stats.krylov_iterations = (int)b->sys.krylov_iterations;
     return st;
+}
+
+fbf_status fbf_body_refactor(fbf_body *b)
+{
+    fbf_step_stats stats;
+    fbf_status st;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    stats = b->stats;
+    if ((st = check_held(b)) != FBF_OK) return st;
+    if (b->mode == FBF_MODE_LINEAR)
+        st = prepare_factor(b, 1);
+    else
+        st = factor(b); /* of the current shape (p's geometry is always of it) */
+    b->stats = stats;   /* the stats stay those of the last step */
+    if (st != FBF_OK) return fbf__body_fail(b, st, "refactoring: %s", step_message(st));
+    b->error[0] = '\0';
+    return FBF_OK;
 }

@@ -238,6 +238,19 @@ static int full_blocks_end(int i0) { return 1 + (i0 - 1) / 8 * 8; }
 
 /* Forward substitution on the rows [i0, i0 + nr) for g <= MB vectors x, solved before i0:
  * x[v][i] = (x[v][i] - L[i][1..i-1] . x[v]) / L_ii. */
+/* rows[q] = l[i0 + q] for q < nr, and acc the 8 partial sums of rows[q] . x[v] over the full
+ * blocks of 8 columns left of the tile (up to full_blocks_end(i0)). */
+static void tile_dots(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
+                      double *const *x, int g, const double **rows, double *acc)
+{
+    int q;
+    for (q = 0; q < nr; q++) {
+        rows[q] = l[i0 + q];
+        memset(acc + 8 * MB * q, 0, 8 * (size_t)g * sizeof(double));
+    }
+    fbf__dense_dots(k, rows, nr, x, 1, full_blocks_end(i0), g, acc);
+}
+
 static void forward_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
                          double *const *x, int g)
 {
@@ -246,11 +259,7 @@ static void forward_tile(const fbf__dense_kernels *k, double *const *l, int i0, 
     const int jf = full_blocks_end(i0);
     int q, v, j;
 
-    for (q = 0; q < nr; q++) {
-        rows[q] = l[i0 + q];
-        for (v = 0; v < g; v++) memset(acc + 8 * (MB * q + v), 0, 8 * sizeof(double));
-    }
-    fbf__dense_dots(k, rows, nr, x, 1, jf, g, acc);
+    tile_dots(k, l, i0, nr, x, g, rows, acc);
     for (q = 0; q < nr; q++) {
         const int i = i0 + q;
         for (v = 0; v < g; v++) {
@@ -283,6 +292,42 @@ static void backward_tile(const fbf__dense_kernels *k, double *const *l, int i0,
         }
     }
     fbf__dense_axpys(k, rows, nr, x, 1, jf, g, y);
+}
+
+/* y[v] += A x[v] on the rows [i0, i0 + nr) of the lower triangle of a symmetric A: the row's
+ * dot products for y[v][i], and the row scaled by x[v][i] into y[v][1..i-1] (A's upper part). */
+static void multiply_tile(const fbf__dense_kernels *k, double *const *l, int i0, int nr,
+                          double *const *x, double *const *y, int g)
+{
+    double acc[R_MAX * MB * 8], coef[R_MAX * MB];
+    const double *rows[R_MAX] = {NULL};
+    const int jf = full_blocks_end(i0);
+    int q, v, j;
+
+    tile_dots(k, l, i0, nr, x, g, rows, acc);
+    for (q = 0; q < nr; q++) {
+        const int i = i0 + q;
+        for (v = 0; v < g; v++) {
+            const double xi = x[v][i];
+            double dot = fbf__sum8(acc + 8 * (MB * q + v)) + rows[q][i] * xi;
+            for (j = jf; j < i; j++) {
+                dot += rows[q][j] * x[v][j];
+                y[v][j] += rows[q][j] * xi;
+            }
+            y[v][i] += dot;
+            coef[MB * q + v] = -xi;
+        }
+    }
+    fbf__dense_axpys(k, rows, nr, y, 1, jf, g, coef);
+}
+
+void fbf__lower_multiply(double *const *l, int n, double *const *x, double *const *y, int g)
+{
+    const fbf__dense_kernels *kern = fbf__dense_kernels_pick(0);
+    const int r = min_int(fbf__dense_solve_rows(kern), R_MAX);
+    int i, k;
+    for (k = 0; k < g; k++) memset(y[k] + 1, 0, (size_t)n * sizeof(double));
+    for (i = 1; i <= n; i += r) multiply_tile(kern, l, i, min_int(r, n + 1 - i), x, y, g);
 }
 
 /* Arguments of the solves: rows present, diagonal of L finite and > 0, finite right-hand

@@ -32,6 +32,10 @@ fbf_status fbf__cholesky_solve_many(double *const *l, int n, double *const *b, i
  * step: l must be a factor that fbf__cholesky_decompose returned FBF_OK for, the b[k] finite,
  * distinct and n, m >= 1. Still FBF_E_NOT_FINITE when a solution overflows. */
 fbf_status fbf__cholesky_solve_factored(double *const *l, int n, double *const *b, int m);
+/* y[v] = A x[v] for v < g <= FBF__SOLVE_G (8), A symmetric given by its lower triangle l (the
+ * layout of fbf__lower_alloc), vectors 1-based, the y[v] distinct from the x[v] and from l: the
+ * products of conjugate gradients (src/krylov.c), with the solves' kernels. */
+void fbf__lower_multiply(double *const *l, int n, double *const *x, double *const *y, int g);
 /* For the tests: the same with the kernel version `version` of fbf__dense_kernels_pick;
  * FBF_E_UNSUPPORTED when this build or CPU lacks it. */
 fbf_status fbf__cholesky_decompose_version(double **a, int n, int version);

@@ -104,7 +104,6 @@ static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int 
 
 void fbf__contact_forget(fbf__contact *c)
 {
-    if (c->stamp) memset(c->stamp, 0, ((size_t)c->vertices + 1) * sizeof *c->stamp);
     c->prev_k = -1;
     c->factor_m = 0;
     c->held_valid = 0;
@@ -116,9 +115,6 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
     free_rows(c, a);
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->block);
     fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held), fbf__free(a, c->pending);
-    if (c->cache)
-        for (j = 0; j <= c->vertices; j++) fbf__free(a, c->cache[j]);
-    fbf__free(a, c->cache), fbf__free(a, c->stamp);
     for (j = 0; j < 3; j++) fbf__free(a, c->w[j]);
 
     memset(c, 0, sizeof *c);
@@ -251,37 +247,11 @@ static void gaps_from_u0(fbf_body *b, const double *u)
     }
 }
 
-/* H e_{v,x}, H e_{v,y}, H e_{v,z} (each n + 1 doubles, back to back) of the factor in use,
- * solved on first use for this factor and kept. */
+/* H e_{v,x}, H e_{v,y}, H e_{v,z} (each n + 1 doubles, back to back) of the factor in use
+ * (src/columns.c: solved on first use for this factor and kept). */
 static fbf_status columns(fbf_body *b, int v, const double **out)
 {
-    fbf__contact *c = &b->contact;
-    const size_t len = (size_t)b->p.n + 1;
-    double *col[3];
-    int d;
-    fbf_status st;
-    if (!c->cache) {
-        c->cache = fbf__calloc(&b->allocator, (size_t)b->N + 1, sizeof *c->cache);
-        c->stamp = fbf__calloc(&b->allocator, (size_t)b->N + 1, sizeof *c->stamp);
-        if (!c->cache || !c->stamp) {
-            fbf__free(&b->allocator, c->cache), fbf__free(&b->allocator, c->stamp);
-            c->cache = NULL, c->stamp = NULL;
-            return FBF_E_NOMEM;
-        }
-        c->vertices = b->N;
-    }
-    if (!c->cache[v] && !(c->cache[v] = fbf__calloc(&b->allocator, 3 * len, sizeof(double))))
-        return FBF_E_NOMEM;
-    *out = c->cache[v];
-    if (c->stamp[v] == b->sys.generation) return FBF_OK;
-    memset(c->cache[v], 0, 3 * len * sizeof(double));
-    for (d = 0; d < 3; d++) {
-        col[d] = c->cache[v] + d * len;
-        col[d][v + d * b->N] = 1.0;
-    }
-    if ((st = fbf__system_solve_many(&b->sys, col, 3)) != FBF_OK) return st;
-    c->stamp[v] = b->sys.generation;
-    return FBF_OK;
+    return fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, out);
 }
 
 /* acc[1..n] += H f for the force f on vertex v (cached columns). */
@@ -710,12 +680,11 @@ static fbf_status apply_forces(fbf_body *b, double *u)
 /* Whether every vertex with a force has its columns for this factor (linear mode: the rule). */
 static int forces_cached(const fbf_body *b)
 {
-    const fbf__contact *c = &b->contact;
     int i;
     for (i = 0; i < b->N; i++) {
         const double *f = b->contact_force + 3 * i;
         if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-            (!c->cache || !c->cache[i + 1] || c->stamp[i + 1] != b->sys.generation))
+            !fbf__columns_ready(&b->columns, &b->sys, i + 1))
             return 0;
     }
     return 1;

@@ -3,7 +3,8 @@
  * W = C H C^T over the factor in use, by a primal-dual active set (projected Gauss-Seidel when
  * W_AA is not positive definite). H is the response of the paper's system to a load with the
  * pressure eliminated, so every solver serves: three solves of A per contact vertex (its x, y, z
- * columns, kept per factorization) give W's columns. */
+ * columns, kept per factorization by src/columns.c; linear mode keeps them for the body's life,
+ * so a tool that keeps pressing costs only its new vertices) give W's columns. */
 #ifndef FBF_CONTACT_H
 #define FBF_CONTACT_H
 
@@ -54,12 +55,6 @@ typedef struct fbf__contact {
     double *load;          /* [n + 1] a load vector, solved in place */
 
     double *pending;       /* 0-based 3N: the contact forces at the end of the increment */
-    /* H e_{v,d} for d = x, y, z (3 (n + 1) doubles per vertex v, allocated on first use), valid
-     * while stamp[v] is the factor's generation: linear mode keeps them for the body's life, so
-     * a tool that keeps pressing costs only its new vertices. */
-    double **cache;        /* [1..N] */
-    int *stamp;            /* [1..N] */
-    int vertices;          /* N, once cache is allocated */
     double *w[3];          /* [1..N] the volume Newton's direction with contacts held */
     int iterations;        /* active-set iterations of the last solve */
     double zmu;            /* z . mu of the volume direction */
@@ -88,7 +83,7 @@ fbf_status fbf__contact_volume_direction(struct fbf_body *b, double ***w);
 /* The contact forces move with the volume Newton's step: pending += step mu_c n_c. */
 void fbf__contact_volume_step(struct fbf_body *b, double step);
 
-/* After a failed step: what the contact solves kept (columns, rows, factor, H F_old) is
+/* After a failed step: what the contact solves kept (rows, factor, H F_old) is
  * forgotten, so that the next step computes as a body that never tried it. */
 void fbf__contact_forget(fbf__contact *c);
 

@@ -13,6 +13,7 @@
 
 #include "assembly.h"
 #include "common.h"
+#include "krylov.h"
 #include "timer.h"
 
 #include <string.h>
@@ -74,7 +75,7 @@ fbf_status fbf__solve_each(fbf__system *s, int d, double *const *x, int m)
 
 int fbf__system_fixed(const fbf__system *s, int i, int d)
 {
-    return s->p->Fixed[i + d * s->p->NVertex] != 0;
+    return s->fixed[i + d * s->p->NVertex] != 0;
 }
 
 /* The solver can hold p's vertices (its row's max_vertices). */
@@ -144,7 +145,15 @@ static fbf_status prepare(fbf__system *s)
         if (!vector(s, &s->S[d]) || !vector(s, &s->Z[d])) return FBF_E_NOMEM;
     for (k = 0; k < 7; k++)
         if (!vector(s, &s->snap[k])) return FBF_E_NOMEM;
+    if (!s->fixed && !(s->fixed = fbf__calloc(&s->allocator, (size_t)s->p->n, sizeof(int))))
+        return FBF_E_NOMEM;
     return vector(s, &s->row) ? FBF_OK : FBF_E_NOMEM;
+}
+
+/* The fixed set of the matrix about to be made. */
+static void take_fixed(fbf__system *s)
+{
+    memcpy(s->fixed, s->p->Fixed, (size_t)s->p->n * sizeof(int));
 }
 
 /* Records the geometry of the matrix and its S_d (zero where ELIMINATE removes the unknown). */
@@ -227,6 +236,7 @@ static fbf_status solve_blocks(fbf__system *s, double *const *y, int m)
     double *yd[BATCH];
     fbf_status st = FBF_OK;
     int d, k0, k;
+    if (!s->factor_current) return fbf__krylov_solve_blocks(s, y, m);
     if (s->distinct == 1) return s->solver->solve_many(s, 0, y, D * m);
     for (d = 0; d < D && st == FBF_OK; d++)
         for (k0 = 0; k0 < m && st == FBF_OK; k0 += BATCH) {
@@ -235,6 +245,16 @@ static fbf_status solve_blocks(fbf__system *s, double *const *y, int m)
             st = s->solver->solve_many(s, d, yd, g);
         }
     return st;
+}
+
+/* SZ = sum_d S_d . Z_d of the Z_d just solved for. */
+static fbf_status pressure_sum(fbf__system *s)
+{
+    int d;
+    s->SZ = 0.0;
+    for (d = 0; d < s->p->Dim; d++) s->SZ += fbf__dot(s->S[d], s->Z[d], 1, s->p->NVertex + 1);
+    s->z_pending = 0;
+    return s->SZ > 0.0 ? FBF_OK : FBF_E_SINGULAR; /* S = 0: no volume to keep */
 }
 
 /* Z_d = K_d^-1 S_d and their sum of S_d . Z_d: once per factorization. */
@@ -246,9 +266,7 @@ static fbf_status pressure_response(fbf__system *s)
     for (d = 0; d < s->p->Dim; d++)
         memcpy(s->Z[d], s->S[d], ((size_t)s->p->NVertex + 1) * sizeof(double));
     if ((st = solve_blocks(s, z, 1)) != FBF_OK) return st;
-    s->SZ = 0.0;
-    for (d = 0; d < s->p->Dim; d++) s->SZ += fbf__dot(s->S[d], s->Z[d], 1, s->p->NVertex + 1);
-    return s->SZ > 0.0 ? FBF_OK : FBF_E_SINGULAR; /* S = 0: no volume to keep */
+    return pressure_sum(s);
 }
 
 /* The whole-system solvers: A (u, P) = e_n gives u = Z / SZ and P = 1 / SZ (the volume row
@@ -277,13 +295,33 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
     s->timings = timings;
     s->generation++;
     if ((st = prepare(s)) != FBF_OK) return st;
+    take_fixed(s);
     s->distinct = distinct_blocks(s);
     snapshot(s);
+    s->factor_current = 0; /* until the factorization succeeds */
     if ((st = s->solver->factor(s)) != FBF_OK) return st;
+    s->factor_current = 1;
+    s->factor_distinct = s->distinct;
+    s->z_pending = 0;
     t0 = fbf__seconds();
     st = s->solver->blocks ? pressure_response(s) : pressure_response_whole(s);
     s->timings->factor += fbf__seconds() - t0;
     return st;
+}
+
+fbf_status fbf__system_update(fbf__system *s, fbf_timings *timings)
+{
+    fbf_status st;
+    if (!s->solver->blocks || !s->data || s->generation == 0) return FBF_E_UNSUPPORTED;
+    s->timings = timings;
+    s->generation++;
+    s->factor_current = 0;
+    take_fixed(s); /* the body refactors when its fixes changed: the factor's set */
+    s->distinct = distinct_blocks(s);
+    snapshot(s);
+    if ((st = fbf__krylov_assemble(s)) != FBF_OK) return st;
+    s->z_pending = 1;
+    return FBF_OK;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -358,15 +396,21 @@ static fbf_status solve_prepared(fbf__system *s, double *const *B, int m)
 {
     enum { BATCH = 8 };
     const int N = s->p->NVertex, D = s->p->Dim;
-    double *y[3 * BATCH]; /* 1-based views of the blocks of B */
+    double *y[3 * (BATCH + 1)]; /* 1-based views of the blocks of B (and of Z) */
     fbf_status st;
     int k0, k, d;
     if (!s->solver->blocks) return s->solver->solve_many(s, 0, B, m);
     for (k0 = 0; k0 < m; k0 += BATCH) {
         const int g = m - k0 < BATCH ? m - k0 : BATCH;
+        const int with_z = s->z_pending; /* Z of a new matrix iterates with the first batch */
         for (k = 0; k < g; k++)
             for (d = 0; d < D; d++) y[D * k + d] = B[k0 + k] + d * N;
-        if ((st = solve_blocks(s, y, g)) != FBF_OK) return st;
+        for (d = 0; d < D && with_z; d++) {
+            memcpy(s->Z[d], s->S[d], ((size_t)N + 1) * sizeof(double));
+            y[D * g + d] = s->Z[d];
+        }
+        if ((st = solve_blocks(s, y, g + with_z)) != FBF_OK) return st;
+        if (with_z && (st = pressure_sum(s)) != FBF_OK) return st;
         for (k = 0; k < g; k++) add_pressure_response(s, B[k0 + k]);
     }
     return FBF_OK;
@@ -394,6 +438,7 @@ void fbf__system_free(fbf__system *s)
 {
     int d, k;
     if (s->solver) s->solver->free(s);
+    fbf__krylov_free(s);
     for (d = 0; d < 3; d++) {
         fbf__free(&s->allocator, s->S[d]);
         fbf__free(&s->allocator, s->Z[d]);
@@ -401,6 +446,7 @@ void fbf__system_free(fbf__system *s)
     for (k = 0; k < 7; k++) fbf__free(&s->allocator, s->snap[k]);
     fbf__free(&s->allocator, s->row);
     fbf__free(&s->allocator, s->unit);
+    fbf__free(&s->allocator, s->fixed);
     memset(s, 0, sizeof *s);
 }
 

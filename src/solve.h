@@ -62,6 +62,17 @@ struct fbf__system {
                                stale) */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
+    int *fixed;             /* [1..n-1] p->Fixed when the matrix was made (fbf__system_fixed
+                               reads it: the body's fixes may change after) */
+    /* Between factorizations (fbf__system_update, src/krylov.c): the matrix (snap, S, Z) is of
+     * a newer shape than the factor, which only preconditions its conjugate gradients. */
+    int factor_current;     /* 1: the factor is of the matrix (direct solves) */
+    int factor_distinct;    /* the factor's distinct blocks */
+    int z_pending;          /* Z and SZ of the matrix come with its next solve */
+    int refactor_iterations; /* a CG solve needing more iterations fails (krylov_failed) */
+    int krylov_failed;      /* the last solve failed for that (or a breakdown): refactor */
+    long krylov_iterations; /* CG iterations, summed (the caller clears it) */
+    struct fbf__krylov *krylov;
 };
 
 /* Resolves AUTO, checks the choice (FBF_E_UNSUPPORTED without SuiteSparse), binds p. */
@@ -69,6 +80,11 @@ fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator 
                               fbf_solver asked, fbf_bc bc, char *err, size_t size);
 /* Factors the system of the shape now in p (its vector_S computed); adds to *timings. */
 fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings);
+/* Makes the matrix that of the shape now in p (its vector_S computed) without factoring it:
+ * the solves go by conjugate gradients preconditioned by the factor in hand (src/krylov.c).
+ * Only for the solvers that factor the blocks, after a factorization with the same fixed set
+ * (FBF_E_UNSUPPORTED otherwise). */
+fbf_status fbf__system_update(fbf__system *s, fbf_timings *timings);
 /* Solves B[1..n] in place (B becomes u, B[n] the pressure). delta[1..n-1]: increments of the
  * prescribed displacement of fixed unknowns (NULL: none), added to B under the penalty and
  * imposed exactly under ELIMINATE. */
@@ -79,7 +95,7 @@ fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m);
 void fbf__system_free(fbf__system *s);
 
 /* For the solvers (src/solver_*.c). */
-/* Fixed[i + d N]: vertex i (1-based) fixed in direction d. */
+/* Vertex i (1-based) fixed in direction d in the system's matrix (its copy of p->Fixed). */
 int fbf__system_fixed(const fbf__system *s, int i, int d);
 /* Row i of K_d of the factored matrix's geometry, without boundary conditions, into row[1..N]
  * (fbf__stiffness_row on the snapshot). */

@@ -25,30 +25,35 @@ double fbf__body_volume(const fbf_body *b)
     return fbf__surface_volume(&s, 1); /* from vertex 1 */
 }
 
-/* dV/dc of V(s + c w) at c = 0: sum_i g_i . w_i with g_i = 1/3 sum_{k at i} A_k (the gradient of
- * the divergence-theorem volume of a closed surface), summed face by face:
- * sum_k A_k . (w_a + w_b + w_c) / 3. *area gets sum_k |A_k| of the same shape. */
-static double volume_slope(const fbf_paper *p, double *const *w, double *area)
+/* V(s) and dV/dc of V(s + c w) at c = 0 in one pass over the faces: V = sum_k (a - o) . A_k / 3
+ * about vertex 1 (as fbf__body_volume), and sum_i g_i . w_i with g_i = 1/3 sum_{k at i} A_k
+ * (the gradient of the divergence-theorem volume of a closed surface), summed face by face:
+ * sum_k A_k . (w_a + w_b + w_c) / 3. *area gets sum_k |A_k|_1 of the same shape (at most
+ * sqrt 3 times the area: it only scales the rounding floor below). */
+static double volume_slope(const fbf_paper *p, double *const *w, double *volume, double *area)
 {
     const double *s[3] = {p->X, p->Y, p->Z};
-    double slope = 0.0, total = 0.0;
+    double slope = 0.0, total = 0.0, v = 0.0;
     int k, d;
     for (k = 1; k <= p->NFaces; k++) {
         const int a = p->V[1][k], bb = p->V[2][k], c = p->V[3][k];
-        double e1[3], e2[3], wsum[3], A[3];
+        double e1[3], e2[3], wsum[3], A[3], r[3];
         for (d = 0; d < 3; d++) {
             e1[d] = s[d][bb] - s[d][a];
             e2[d] = s[d][c] - s[d][a];
+            r[d] = s[d][a] - s[d][1];
             wsum[d] = w[d][a] + w[d][bb] + w[d][c];
         }
         A[0] = e1[1] * e2[2] - e1[2] * e2[1]; /* 2 A_k = e1 x e2 */
         A[1] = e1[2] * e2[0] - e1[0] * e2[2];
         A[2] = e1[0] * e2[1] - e1[1] * e2[0];
-        slope += (A[0] * wsum[0] + A[1] * wsum[1] + A[2] * wsum[2]) / 6.0;
-        total += 0.5 * sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2]);
+        slope += A[0] * wsum[0] + A[1] * wsum[1] + A[2] * wsum[2];
+        v += r[0] * A[0] + r[1] * A[1] + r[2] * A[2];
+        total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]); /* >= |2 A_k|, no root */
     }
-    *area = total;
-    return slope;
+    *volume = v / 6.0;
+    *area = 0.5 * total;
+    return slope / 6.0;
 }
 
 static void move_along(fbf_body *b, double *const *w, double c)
@@ -70,13 +75,16 @@ static double rounding_volume(const fbf_body *b, double area)
     double largest = 0.0;
     int i, d;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) largest = fmax(largest, fabs(s[d][i]));
+        for (i = 1; i <= b->N; i++) {
+            const double x = fabs(s[d][i]);
+            largest = x > largest ? x : largest;
+        }
     return 4.0 * DBL_EPSILON * largest * area;
 }
 
 fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *iterations)
 {
-    double **w = b->sys.Z;
+    double **w = fbf__constraints_direction(b); /* sys.Z, or with new fixes held */
     double error = 0.0;
     int it;
     hold_contacts = hold_contacts && b->contact_force;
@@ -85,9 +93,8 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
         if (st != FBF_OK) return st;
     }
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
-        const double V = fbf__body_volume(b);
-        double area;
-        const double slope = volume_slope(&b->p, w, &area);
+        double V, area;
+        const double slope = volume_slope(&b->p, w, &V, &area);
         error = (V - goal) / goal;
         if (fabs(V - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
             return FBF_OK;

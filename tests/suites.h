@@ -21,6 +21,8 @@ Suite *abi_suite(void);       /* test_abi.c: structs that grow, the version */
 Suite *hardening_suite(void); /* test_hardening.c: the audit's findings, determinism */
 Suite *steps_suite(void);     /* test_steps.c: exact volume, orders, divergence, stats (issue 11) */
 Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact (issue 12) */
+Suite *setters_suite(void);   /* test_setters.c: material and batch setters (issue 13) */
+Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations (issue 13) */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
 int test_print_state_hashes(void);

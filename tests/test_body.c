@@ -82,6 +82,7 @@ START_TEST(linear_mode_factors_once)
     fbf_mesh m;
     fbf_body *b = sphere_body(FBF_MODE_LINEAR, &m);
     fbf_timings t;
+    int v;
     gravity(b, -1.0);
     ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
     ck_assert_int_eq(fbf_body_get_timings(b, &t), FBF_OK);
@@ -91,7 +92,12 @@ START_TEST(linear_mode_factors_once)
     fbf_body_get_timings(b, &t);
     ck_assert_double_eq(t.factor, 0.0); /* back-substitution only */
     ck_assert_double_gt(t.solve, 0.0);
-    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X), FBF_OK); /* changes the matrix */
+    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X), FBF_OK); /* a constraint on the factor */
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_timings(b, &t);
+    ck_assert_double_eq(t.factor, 0.0);
+    for (v = 0; fbf_body_is_fixed(b, v) != FBF_AXIS_ALL; v++) continue;
+    ck_assert_int_eq(fbf_body_fix(b, v, 0), FBF_OK); /* a freed axis changes the matrix */
     ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
     fbf_body_get_timings(b, &t);
     ck_assert_double_gt(t.factor, 0.0);

@@ -931,7 +931,8 @@ START_TEST(stats_linear_euler)
 END_TEST
 
 /* Pins item 6 in nonlinear midpoint mode: predictor and corrector each factor (20 in 10
- * increments), an error estimate is computed, Newton runs every increment. */
+ * increments) when the step refactors every increment (refactor_iterations = 0), an error
+ * estimate is computed, Newton runs every increment. */
 START_TEST(stats_nonlinear_midpoint)
 {
     fbf_mesh m;
@@ -940,6 +941,7 @@ START_TEST(stats_nonlinear_midpoint)
     fbf_step_stats s;
     sphere_mesh(&m);
     def = sphere_def(&m, FBF_MODE_NONLINEAR);
+    def.refactor_iterations = 0;
     b = sphere_body(&m, &def);
     set_gravity(b, -10.0);
     step_ok(b, 10);

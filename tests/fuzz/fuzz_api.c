@@ -739,6 +739,11 @@ static void run(world *w, const call *c)
          * corpus/api/crash-reaction-bits-after-failed-step.bin) */
         if (c->kind == CALL_STEP && live_count > 0 && !getenv("FBF_FUZZ_STRICT_TWIN"))
             w->pivots_may_differ = 1;
+        /* Nonlinear mode's conjugate gradients precondition with the last factor, which a
+         * failed step may have replaced (or dropped): the answers then agree with the twin's to
+         * the CG tolerance (README, "Determinism") */
+        if (c->kind == CALL_STEP && !w->linear && !getenv("FBF_FUZZ_STRICT_TWIN"))
+            w->pivots_may_differ = 1;
         FUZZ_CHECK(fbf_body_last_error(w->a)[0] != '\0', "%s failed (%s) without a message",
                    name, fbf_status_string(st));
         FUZZ_CHECK(difference(&before, &after, w->n, where, sizeof where)[0] == '\0',

@@ -1,0 +1,87 @@
+/* The response columns of the factor in hand, cached under a memory cap (columns.h). */
+#include "columns.h"
+
+#include "common.h"
+
+#include <string.h>
+
+size_t fbf__columns_block_bytes(int N) { return 3 * ((size_t)3 * N + 2) * sizeof(double); }
+
+static fbf_status allocate(fbf__columns *c, const fbf_allocator *a, int N)
+{
+    if (c->block) return FBF_OK;
+    c->block = fbf__calloc(a, (size_t)N + 1, sizeof *c->block);
+    c->stamp = fbf__calloc(a, (size_t)N + 1, sizeof *c->stamp);
+    c->used = fbf__calloc(a, (size_t)N + 1, sizeof *c->used);
+    if (!c->block || !c->stamp || !c->used) {
+        fbf__free(a, c->block), fbf__free(a, c->stamp), fbf__free(a, c->used);
+        c->block = NULL, c->stamp = NULL, c->used = NULL;
+        return FBF_E_NOMEM;
+    }
+    c->vertices = N;
+    return FBF_OK;
+}
+
+/* Frees the least recently used block other than v's; 0 when there is none. */
+static int evict_one(fbf__columns *c, const fbf_allocator *a, int v, size_t bytes)
+{
+    int i, oldest = 0;
+    for (i = 1; i <= c->vertices; i++)
+        if (c->block[i] && i != v && (!oldest || c->used[i] < c->used[oldest])) oldest = i;
+    if (!oldest) return 0;
+    fbf__free(a, c->block[oldest]);
+    c->block[oldest] = NULL;
+    c->held -= bytes;
+    return 1;
+}
+
+fbf_status fbf__columns_get(fbf__columns *c, fbf__system *s, const fbf_allocator *a, int v,
+                            const double **out)
+{
+    const int N = s->p->NVertex;
+    const size_t len = (size_t)s->p->n + 1, bytes = fbf__columns_block_bytes(N);
+    double *col[3];
+    fbf_status st;
+    int d;
+    if ((st = allocate(c, a, N)) != FBF_OK) return st;
+    c->used[v] = ++c->clock;
+    if (c->block[v] && c->stamp[v] == s->generation) {
+        *out = c->block[v];
+        return FBF_OK;
+    }
+    if (!c->block[v]) {
+        while (c->held + bytes > c->cap && evict_one(c, a, v, bytes)) continue;
+        if (!(c->block[v] = fbf__calloc(a, 3 * len, sizeof(double)))) return FBF_E_NOMEM;
+        c->held += bytes;
+    }
+    memset(c->block[v], 0, 3 * len * sizeof(double));
+    for (d = 0; d < 3; d++) {
+        col[d] = c->block[v] + d * len;
+        col[d][v + d * N] = 1.0;
+    }
+    c->stamp[v] = 0;
+    if ((st = fbf__system_solve_many(s, col, 3)) != FBF_OK) return st;
+    c->stamp[v] = s->generation;
+    c->solves++;
+    *out = c->block[v];
+    return FBF_OK;
+}
+
+int fbf__columns_ready(const fbf__columns *c, const fbf__system *s, int v)
+{
+    return c->block && c->block[v] && c->stamp[v] == s->generation;
+}
+
+void fbf__columns_forget(fbf__columns *c)
+{
+    if (c->stamp) memset(c->stamp, 0, ((size_t)c->vertices + 1) * sizeof *c->stamp);
+}
+
+void fbf__columns_free(fbf__columns *c, const fbf_allocator *a)
+{
+    int i;
+    if (c->block)
+        for (i = 0; i <= c->vertices; i++) fbf__free(a, c->block[i]);
+    fbf__free(a, c->block), fbf__free(a, c->stamp), fbf__free(a, c->used);
+    memset(c, 0, sizeof *c);
+}

@@ -1,0 +1,178 @@
+/* New fixes as constraints on the factor in hand (constraints.h). */
+#include "constraints.h"
+
+#include "body.h"
+#include "common.h"
+
+#include <math.h>
+#include <string.h>
+
+static fbf_status reserve(fbf__constraints *c, const fbf_allocator *a, int m, int N)
+{
+    int d;
+    if (!c->w[0])
+        for (d = 0; d < 3; d++)
+            if (!(c->w[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double)))) return FBF_E_NOMEM;
+    if (m <= c->capacity) return FBF_OK;
+    fbf__free(a, c->unknown), fbf__free(a, c->W), fbf__free(a, c->rhs);
+    c->capacity = 0;
+    c->unknown = fbf__calloc(a, (size_t)m, sizeof(int));
+    c->W = fbf__calloc(a, (size_t)m * (size_t)m, sizeof(double));
+    c->rhs = fbf__calloc(a, (size_t)m, sizeof(double));
+    if (!c->unknown || !c->W || !c->rhs) return FBF_E_NOMEM;
+    c->capacity = m;
+    return FBF_OK;
+}
+
+/* The column of unknown r = v + d N (1-based) in its vertex's block. */
+static fbf_status column(fbf_body *b, int r, const double **col)
+{
+    const int v = (r - 1) % b->N + 1, d = (r - 1) / b->N;
+    const double *block;
+    fbf_status st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &block);
+    if (st == FBF_OK) *col = block + (size_t)d * ((size_t)b->p.n + 1);
+    return st;
+}
+
+/* In-place Cholesky of the m x m row-major W (lower triangle); 0 when not positive definite. */
+static int cholesky(double *W, int m)
+{
+    int i, j, k;
+    for (j = 0; j < m; j++) {
+        double djj = W[j * m + j];
+        for (k = 0; k < j; k++) djj -= W[j * m + k] * W[j * m + k];
+        if (!(djj > 0.0)) return 0;
+        W[j * m + j] = sqrt(djj);
+        for (i = j + 1; i < m; i++) {
+            double x = W[i * m + j];
+            for (k = 0; k < j; k++) x -= W[i * m + k] * W[j * m + k];
+            W[i * m + j] = x / W[j * m + j];
+        }
+    }
+    return 1;
+}
+
+/* x = W^-1 x with the factor of cholesky. */
+static void cholesky_solve(const double *L, int m, double *x)
+{
+    int i, k;
+    for (i = 0; i < m; i++) {
+        for (k = 0; k < i; k++) x[i] -= L[i * m + k] * x[k];
+        x[i] /= L[i * m + i];
+    }
+    for (i = m - 1; i >= 0; i--) {
+        for (k = i + 1; k < m; k++) x[i] -= L[k * m + i] * x[k];
+        x[i] /= L[i * m + i];
+    }
+}
+
+/* u[1..n] += sum_t x_t (column of unknown t). */
+static fbf_status add_columns(fbf_body *b, const double *x, double *u)
+{
+    const fbf__constraints *c = &b->constraints;
+    int t, i;
+    for (t = 0; t < c->m; t++) {
+        const double *col;
+        fbf_status st = column(b, c->unknown[t], &col);
+        if (st != FBF_OK) return st;
+        for (i = 1; i <= b->p.n; i++) u[i] += x[t] * col[i];
+    }
+    return FBF_OK;
+}
+
+/* w = (Z + H C^T mu) / (1 + P_mu), mu = -W^-1 C Z: a uniform pressure with the constraints
+ * held, scaled back to a unit pressure increment (keep_volume adds its step to P). */
+static fbf_status held_direction(fbf_body *b)
+{
+    fbf__constraints *c = &b->constraints;
+    const int N = b->N, n = b->p.n;
+    double *u = b->predictor; /* free at the start of a step */
+    int d, i, t;
+    fbf_status st;
+    memset(u, 0, ((size_t)n + 1) * sizeof *u);
+    for (d = 0; d < 3; d++) memcpy(u + 1 + d * N, b->sys.Z[d] + 1, (size_t)N * sizeof *u);
+    u[n] = 1.0;
+    for (t = 0; t < c->m; t++) c->rhs[t] = -u[c->unknown[t]];
+    cholesky_solve(c->W, c->m, c->rhs);
+    if ((st = add_columns(b, c->rhs, u)) != FBF_OK) return st;
+    if (!(u[n] > 0.0)) return FBF_E_SINGULAR;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= N; i++) c->w[d][i] = u[i + d * N] / u[n];
+    return FBF_OK;
+}
+
+/* W = C H C^T over the unknowns listed, factored, and the held pressure response. */
+static fbf_status build(fbf_body *b, int *refactor)
+{
+    fbf__constraints *c = &b->constraints;
+    int s, t;
+    fbf_status st;
+    for (t = 0; t < c->m; t++) {
+        const double *col;
+        if ((st = column(b, c->unknown[t], &col)) != FBF_OK) return st;
+        for (s = 0; s < c->m; s++) c->W[s * c->m + t] = col[c->unknown[s]];
+    }
+    for (s = 0; s < c->m; s++) /* symmetric to rounding: use its mean */
+        for (t = 0; t < s; t++)
+            c->W[s * c->m + t] = c->W[t * c->m + s] =
+                0.5 * (c->W[s * c->m + t] + c->W[t * c->m + s]);
+    if (!cholesky(c->W, c->m)) {
+        *refactor = 1;
+        return FBF_OK;
+    }
+    if ((st = held_direction(b)) == FBF_E_SINGULAR) {
+        *refactor = 1;
+        return FBF_OK;
+    }
+    c->generation = b->sys.generation;
+    return st;
+}
+
+fbf_status fbf__constraints_prepare(fbf_body *b, int *refactor)
+{
+    fbf__constraints *c = &b->constraints;
+    const int n = b->p.n;
+    int r, m = 0;
+    fbf_status st;
+    *refactor = 0;
+    c->m = 0;
+    for (r = 1; r < n; r++) {
+        const int had = b->sys.fixed[r], has = b->p.Fixed[r];
+        if (had == has) continue;
+        if (b->mode != FBF_MODE_LINEAR || b->tools_used || had != 0 || has != 1 ||
+            ++m > FBF__MAX_CONSTRAINTS) {
+            *refactor = 1;
+            return FBF_OK;
+        }
+    }
+    if (m == 0) return FBF_OK;
+    if ((st = reserve(c, &b->allocator, m, b->N)) != FBF_OK) return st;
+    for (r = 1; r < n; r++)
+        if (b->sys.fixed[r] != b->p.Fixed[r]) c->unknown[c->m++] = r;
+    st = build(b, refactor);
+    if (st != FBF_OK || *refactor) c->m = 0;
+    return st;
+}
+
+fbf_status fbf__constraints_apply(fbf_body *b, double *u, const double *delta)
+{
+    fbf__constraints *c = &b->constraints;
+    int t;
+    if (c->m == 0) return FBF_OK;
+    for (t = 0; t < c->m; t++) c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
+    cholesky_solve(c->W, c->m, c->rhs);
+    return add_columns(b, c->rhs, u);
+}
+
+double **fbf__constraints_direction(fbf_body *b)
+{
+    return b->constraints.m ? b->constraints.w : b->sys.Z;
+}
+
+void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a)
+{
+    int d;
+    fbf__free(a, c->unknown), fbf__free(a, c->W), fbf__free(a, c->rhs);
+    for (d = 0; d < 3; d++) fbf__free(a, c->w[d]);
+    memset(c, 0, sizeof *c);
+}

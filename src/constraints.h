@@ -1,0 +1,39 @@
+/* New fixes on the factor in hand (issue 13, src/constraints.c). Linear mode keeps the rest
+ * shape's factor of the fixed set it was made with; an axis the host fixed since is a
+ * constraint C u = delta on that factor's solution, through the response columns of its vertex
+ * (src/columns.c): with H the factor's response (pressure eliminated),
+ *     u = H (B + C^T lambda),  (C H C^T) lambda = delta - C H B,
+ * lambda the supports' forces on the new fixes. A freed axis, tools, nonlinear mode or more
+ * than FBF__MAX_CONSTRAINTS new axes refactor instead. */
+#ifndef FBF_CONSTRAINTS_H
+#define FBF_CONSTRAINTS_H
+
+#include "fiberfluid.h"
+
+struct fbf_body;
+
+/* New fixed axes held by constraints before a refactorization pays: each costs its vertex's
+ * columns once (a solve of three vectors) and m^2 / 2 of the Cholesky of C H C^T per step. */
+#define FBF__MAX_CONSTRAINTS 48
+
+typedef struct fbf__constraints {
+    int m, capacity;   /* constrained unknowns, and the room for them */
+    int *unknown;      /* [m] 1-based system index i + d N of each */
+    double *W;         /* [m m] C H C^T, then its Cholesky factor (lower, row-major) */
+    double *rhs;       /* [m] scratch: delta - C u, then lambda */
+    double *w[3];      /* [1..N] the pressure response with the constraints held (keep_volume) */
+    int generation;    /* sys.generation W was built for (0: not built) */
+} fbf__constraints;
+
+/* At the start of a step: compares the body's fixes with its factor's. *refactor = 1 when the
+ * factor must be made again (a freed axis, tools, nonlinear mode, too many new axes, or C H C^T
+ * not positive definite); else the new axes become the constraints (m may be 0). */
+fbf_status fbf__constraints_prepare(struct fbf_body *b, int *refactor);
+/* u[1..n] (a solution of the factor, p->B layout) gets the constraint forces that make the new
+ * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */
+fbf_status fbf__constraints_apply(struct fbf_body *b, double *u, const double *delta);
+/* The pressure response keep_volume follows: sys.Z, or w with the constraints held. */
+double **fbf__constraints_direction(struct fbf_body *b);
+void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a);
+
+#endif

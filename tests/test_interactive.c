@@ -1,0 +1,432 @@
+/* Issue 13, interactive rates: nonlinear increments by conjugate gradients on the factor in hand
+ * (equal to refactoring every increment to 1e-8 of |u|, on the sphere, liver2 and the culled
+ * torus, with both boundary conditions), the refactor bound and fbf_body_refactor. */
+#include "helpers.h"
+#include "suites.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+typedef enum shape { SPHERE, LIVER2, TORUS } shape;
+
+static void make_mesh(shape s, fbf_mesh *m)
+{
+    char path[1024], err[256] = "";
+    fbf_status st;
+    if (s == SPHERE) st = fbf_mesh_icosphere(2, 1.0, NULL, m);
+    else if (s == TORUS) st = fbf_mesh_torus(1.0, 0.3, 24, 8, NULL, m);
+    else st = fbf_mesh_load_obj(test_mesh_path("liver2.obj", path, sizeof path), NULL, m, err,
+                                sizeof err);
+    ck_assert_msg(st == FBF_OK, "mesh %d: %s (%s)", (int)s, fbf_status_string(st), err);
+}
+
+/* The highest rest z of m, and the lowest. */
+static void z_range(const fbf_mesh *m, double *lo, double *hi)
+{
+    int i;
+    *lo = HUGE_VAL;
+    *hi = -HUGE_VAL;
+    for (i = 0; i < m->vertex_count; i++) {
+        *lo = fmin(*lo, m->positions[3 * i + 2]);
+        *hi = fmax(*hi, m->positions[3 * i + 2]);
+    }
+}
+
+/* A body of shape s (the torus culled) in mode, its top tenth fixed. */
+static fbf_body *new_body(const fbf_mesh *m, shape s, fbf_bc bc, fbf_mode mode,
+                          int refactor_iterations, size_t cap)
+{
+    fbf_body_def def = test_def_for_mesh(m);
+    fbf_body *b = NULL;
+    char err[256] = "";
+    double lo, hi;
+    fbf_status st;
+    def.mode = mode;
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 1.0;
+    def.cull_concave = s == TORUS;
+    def.bc = bc;
+    def.refactor_iterations = refactor_iterations;
+    def.column_cache_bytes = cap;
+    st = fbf_body_create_ex(&def, &b, err, sizeof err);
+    ck_assert_msg(st == FBF_OK, "create: %s (%s)", fbf_status_string(st), err);
+    z_range(m, &lo, &hi);
+    ck_assert_int_eq(test_fix_z_at_least(b, m, hi - 0.1 * (hi - lo)), FBF_OK);
+    return b;
+}
+
+static fbf_body *nonlinear_body(const fbf_mesh *m, shape s, fbf_bc bc, int refactor_iterations)
+{
+    return new_body(m, s, bc, FBF_MODE_NONLINEAR, refactor_iterations,
+                    FBF_DEFAULT_COLUMN_CACHE_BYTES);
+}
+
+/* Linear mode with the column cache cap. */
+static fbf_body *linear_body(const fbf_mesh *m, shape s, fbf_bc bc, size_t cap)
+{
+    return new_body(m, s, bc, FBF_MODE_LINEAR, FBF_DEFAULT_REFACTOR_ITERATIONS, cap);
+}
+
+static void step_ok(fbf_body *b, int increments)
+{
+    fbf_status st = fbf_body_step(b, increments);
+    ck_assert_msg(st == FBF_OK, "step(%d): %s (%s)", increments, fbf_status_string(st),
+                  fbf_body_last_error(b));
+}
+
+/* A drag: gravity, and a force on the lowest vertex that grows frame by frame. */
+static void drag_frame(fbf_body *b, const fbf_mesh *m, int frame)
+{
+    const double a[3] = {0.0, 0.0, -0.5};
+    double lo, hi, f[3];
+    int i, v = 0;
+    z_range(m, &lo, &hi);
+    for (i = 1; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] < m->positions[3 * v + 2]) v = i;
+    f[0] = 0.02 * frame * (hi - lo);
+    f[1] = 0.0;
+    f[2] = -0.01 * frame * (hi - lo);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, a), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(b, v, f), FBF_OK);
+}
+
+static double *positions(const fbf_body *b)
+{
+    double *x = malloc(3 * (size_t)fbf_body_vertex_count(b) * sizeof *x);
+    ck_assert_ptr_nonnull(x);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    return x;
+}
+
+/* max |x_a - x_b| over max |x_a - rest|. */
+static double relative_difference(const fbf_body *a, const fbf_body *b, const fbf_mesh *m)
+{
+    double *xa = positions(a), *xb = positions(b), diff = 0.0, u = 0.0;
+    int k;
+    for (k = 0; k < 3 * m->vertex_count; k++) {
+        diff = fmax(diff, fabs(xa[k] - xb[k]));
+        u = fmax(u, fabs(xa[k] - m->positions[k]));
+    }
+    free(xa);
+    free(xb);
+    ck_assert(u > 0.0);
+    return diff / u;
+}
+
+static fbf_step_stats stats_of(const fbf_body *b)
+{
+    fbf_step_stats s;
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    return s;
+}
+
+/* Frames of a drag on the refactoring body and on the iterating one: the same shapes to 1e-8
+ * of |u|, with fewer factorizations and some CG iterations. */
+static void compare_drag(shape s, fbf_bc bc)
+{
+    fbf_mesh m;
+    fbf_body *ref, *cg;
+    int frame, factorizations[2] = {0, 0}, iterations = 0;
+    make_mesh(s, &m);
+    ref = nonlinear_body(&m, s, bc, 0);
+    cg = nonlinear_body(&m, s, bc, FBF_DEFAULT_REFACTOR_ITERATIONS);
+    for (frame = 1; frame <= 4; frame++) {
+        drag_frame(ref, &m, frame);
+        drag_frame(cg, &m, frame);
+        step_ok(ref, 2);
+        step_ok(cg, 2);
+        factorizations[0] += stats_of(ref).refactorizations;
+        factorizations[1] += stats_of(cg).refactorizations;
+        iterations += stats_of(cg).krylov_iterations;
+        ck_assert_int_eq(stats_of(ref).krylov_iterations, 0);
+        ck_assert_msg(relative_difference(ref, cg, &m) <= 1e-8,
+                      "shape %d bc %d frame %d: %.3g of |u| apart", (int)s, (int)bc, frame,
+                      relative_difference(ref, cg, &m));
+    }
+    ck_assert_int_eq(factorizations[0], 4 * 2 * 2); /* midpoint: two per increment */
+    ck_assert_msg(factorizations[1] <= 2, "%d factorizations", factorizations[1]);
+    ck_assert_msg(iterations > 0, "no CG iteration");
+    fbf_body_destroy(ref);
+    fbf_body_destroy(cg);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(cg_equals_refactoring)
+{
+    const shape shapes[3] = {SPHERE, LIVER2, TORUS};
+    const fbf_bc bcs[2] = {FBF_BC_ELIMINATE, FBF_BC_PENALTY};
+    compare_drag(shapes[_i / 2], bcs[_i % 2]);
+}
+END_TEST
+
+/* A bound of one iteration cannot be met: every solve falls back to a factorization of its
+ * shape, and the answers are those of refactoring. */
+START_TEST(cg_bound_refactors)
+{
+    fbf_mesh m;
+    fbf_body *ref, *cg;
+    int frame;
+    make_mesh(SPHERE, &m);
+    ref = nonlinear_body(&m, SPHERE, FBF_BC_ELIMINATE, 0);
+    cg = nonlinear_body(&m, SPHERE, FBF_BC_ELIMINATE, 1);
+    for (frame = 1; frame <= 2; frame++) {
+        drag_frame(ref, &m, frame);
+        drag_frame(cg, &m, frame);
+        step_ok(ref, 1);
+        step_ok(cg, 1);
+        ck_assert_int_eq(stats_of(cg).refactorizations, 2);
+        ck_assert_msg(relative_difference(ref, cg, &m) <= 1e-12, "%.3g",
+                      relative_difference(ref, cg, &m));
+    }
+    fbf_body_destroy(ref);
+    fbf_body_destroy(cg);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* fbf_body_refactor: the next step preconditions with the current shape's factor; it changes
+ * no state; a body no fix holds is refused with a message. */
+START_TEST(refactor_call)
+{
+    fbf_mesh m;
+    fbf_body *b, *loose, *bad = NULL;
+    fbf_body_def def;
+    unsigned long long before;
+    make_mesh(SPHERE, &m);
+    b = nonlinear_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_DEFAULT_REFACTOR_ITERATIONS);
+    drag_frame(b, &m, 3);
+    step_ok(b, 1);
+    before = fbf_body_state_hash(b);
+    ck_assert_int_eq(fbf_body_refactor(b), FBF_OK);
+    ck_assert(fbf_body_state_hash(b) == before);
+    drag_frame(b, &m, 4);
+    step_ok(b, 1);
+    ck_assert_int_eq(stats_of(b).refactorizations, 0);
+    ck_assert_int_gt(stats_of(b).krylov_iterations, 0);
+    ck_assert_int_eq(fbf_body_refactor(NULL), FBF_E_INVALID_ARGUMENT);
+    def = test_def_for_mesh(&m);
+    def.mode = FBF_MODE_NONLINEAR;
+    ck_assert_int_eq(fbf_body_create(&def, &loose), FBF_OK);
+    ck_assert_int_eq(fbf_body_refactor(loose), FBF_E_SINGULAR);
+    ck_assert_str_ne(fbf_body_last_error(loose), "");
+    def.refactor_iterations = -1;
+    ck_assert_int_eq(fbf_body_create(&def, &bad), FBF_E_INVALID_ARGUMENT);
+    ck_assert_ptr_null(bad);
+    fbf_body_destroy(loose);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * Drag frames from cached columns (linear mode).
+ */
+
+/* The vertex of m with the k-th lowest z (k from 0; ties by index). */
+static int low_vertex(const fbf_mesh *m, int k)
+{
+    int i, j;
+    for (i = 0; i < m->vertex_count; i++) {
+        const double zi = m->positions[3 * i + 2];
+        int below = 0;
+        for (j = 0; j < m->vertex_count; j++) {
+            const double zj = m->positions[3 * j + 2];
+            below += zj < zi || (zj == zi && j < i);
+        }
+        if (below == k) return i;
+    }
+    return -1;
+}
+
+static void pull(fbf_body *b, const fbf_mesh *m, int vertex, double size)
+{
+    double lo, hi, f[3];
+    z_range(m, &lo, &hi);
+    f[0] = 0.01 * size * (hi - lo);
+    f[1] = -0.005 * size * (hi - lo);
+    f[2] = -0.01 * size * (hi - lo);
+    ck_assert_int_eq(fbf_body_set_force(b, vertex, f), FBF_OK);
+}
+
+/* Frames of a drag (gravity first, then forces on the three lowest vertices in turn) on a body
+ * that solves and one that combines columns under cap: equal to 1e-10 of |u|. */
+static void compare_columns(shape s, fbf_bc bc, size_t cap, int expect_columns)
+{
+    const double g[3] = {0.0, 0.0, -0.5};
+    fbf_mesh m;
+    fbf_body *solve, *cols;
+    int frame, by_columns = 0;
+    make_mesh(s, &m);
+    solve = linear_body(&m, s, bc, 0);
+    cols = linear_body(&m, s, bc, cap);
+    ck_assert_int_eq(fbf_body_set_acceleration(solve, g), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(cols, g), FBF_OK);
+    for (frame = 0; frame < 8; frame++) {
+        if (frame > 0) { /* frame 0: gravity, every vertex loaded: the solve */
+            pull(solve, &m, low_vertex(&m, frame % 3), frame);
+            pull(cols, &m, low_vertex(&m, frame % 3), frame);
+        }
+        step_ok(solve, 1);
+        step_ok(cols, 1);
+        ck_assert_int_eq(stats_of(solve).column_solves, 0);
+        by_columns += stats_of(cols).column_solves;
+        ck_assert_msg(relative_difference(solve, cols, &m) <= 1e-10,
+                      "shape %d bc %d frame %d: %.3g of |u| apart", (int)s, (int)bc, frame,
+                      relative_difference(solve, cols, &m));
+    }
+    if (expect_columns) ck_assert_int_eq(by_columns, 7); /* every frame after the first */
+    else ck_assert_int_eq(by_columns, 0);
+    fbf_body_destroy(solve);
+    fbf_body_destroy(cols);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(columns_equal_solving)
+{
+    const shape shapes[3] = {SPHERE, LIVER2, TORUS};
+    const fbf_bc bcs[2] = {FBF_BC_ELIMINATE, FBF_BC_PENALTY};
+    compare_columns(shapes[_i / 2], bcs[_i % 2], FBF_DEFAULT_COLUMN_CACHE_BYTES, 1);
+}
+END_TEST
+
+/* Room for two vertices' columns while three take turns: each frame evicts the oldest, and the
+ * answers do not change; a cap below one vertex's columns solves. */
+START_TEST(columns_evicted)
+{
+    fbf_mesh m;
+    size_t one;
+    make_mesh(SPHERE, &m);
+    one = 3 * (3 * (size_t)m.vertex_count + 2) * sizeof(double);
+    fbf_mesh_free(&m);
+    compare_columns(SPHERE, FBF_BC_ELIMINATE, 2 * one, 1);
+    compare_columns(SPHERE, FBF_BC_ELIMINATE, one - 1, 0);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * New fixes as constraints on the factor (linear mode).
+ */
+
+static double *reactions(const fbf_body *b)
+{
+    double *r = malloc(3 * (size_t)fbf_body_vertex_count(b) * sizeof *r);
+    ck_assert_ptr_nonnull(r);
+    ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+    return r;
+}
+
+/* max |r_a - r_b| over max |r_a|. */
+static double reaction_difference(const fbf_body *a, const fbf_body *b)
+{
+    double *ra = reactions(a), *rb = reactions(b), diff = 0.0, size = 0.0;
+    int k;
+    for (k = 0; k < 3 * fbf_body_vertex_count(a); k++) {
+        diff = fmax(diff, fabs(ra[k] - rb[k]));
+        size = fmax(size, fabs(ra[k]));
+    }
+    free(ra);
+    free(rb);
+    return diff / size;
+}
+
+/* Under gravity, then `count` of the lowest vertices fixed where they are, one of them moved as
+ * a support and another pulled: the body that refactors (fbf_body_refactor after the fixes) and
+ * the one that holds them as constraints agree to tol of |u| and of the reactions. */
+static void compare_new_fixes(shape s, fbf_bc bc, int count, double tol)
+{
+    const double g[3] = {0.0, 0.0, -0.5};
+    fbf_mesh m;
+    fbf_body *body[2];
+    double lo, hi;
+    int k, i, frame;
+    make_mesh(s, &m);
+    z_range(&m, &lo, &hi);
+    for (k = 0; k < 2; k++) {
+        body[k] = linear_body(&m, s, bc, FBF_DEFAULT_COLUMN_CACHE_BYTES);
+        ck_assert_int_eq(fbf_body_set_acceleration(body[k], g), FBF_OK);
+        step_ok(body[k], 1);
+    }
+    for (frame = 1; frame <= 3; frame++) {
+        const int held = low_vertex(&m, 0);
+        double u[3];
+        for (k = 0; k < 2; k++) {
+            double *x = positions(body[k]);
+            for (i = 0; frame == 1 && i < count; i++)
+                ck_assert_int_eq(fbf_body_fix(body[k], low_vertex(&m, i), FBF_AXIS_ALL),
+                                 FBF_OK);
+            for (i = 0; i < 3; i++) u[i] = x[3 * held + i] - m.positions[3 * held + i];
+            u[0] += 0.002 * frame * (hi - lo); /* the support moves sideways */
+            ck_assert_int_eq(fbf_body_set_displacement(body[k], held, u), FBF_OK);
+            pull(body[k], &m, low_vertex(&m, count + 2), 0.2 * frame);
+            if (k == 0) ck_assert_int_eq(fbf_body_refactor(body[k]), FBF_OK);
+            step_ok(body[k], 1);
+            free(x);
+        }
+        ck_assert_int_eq(stats_of(body[0]).refactorizations, 0); /* done by fbf_body_refactor */
+        if (count <= 16) ck_assert_int_eq(stats_of(body[1]).refactorizations, 0);
+        else ck_assert_int_eq(stats_of(body[1]).refactorizations, frame == 1);
+        ck_assert_msg(relative_difference(body[0], body[1], &m) <= tol,
+                      "shape %d bc %d frame %d: %.3g of |u| apart", (int)s, (int)bc, frame,
+                      relative_difference(body[0], body[1], &m));
+        ck_assert_msg(reaction_difference(body[0], body[1]) <= tol, "reactions %.3g apart",
+                      reaction_difference(body[0], body[1]));
+    }
+    for (k = 0; k < 2; k++) fbf_body_destroy(body[k]);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(new_fixes_equal_refactoring)
+{
+    const shape shapes[3] = {SPHERE, LIVER2, TORUS};
+    const fbf_bc bcs[2] = {FBF_BC_ELIMINATE, FBF_BC_PENALTY};
+    const fbf_bc bc = bcs[_i % 2];
+    compare_new_fixes(shapes[_i / 2], bc, 1, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-7);
+    compare_new_fixes(shapes[_i / 2], bc, 4, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-7);
+}
+END_TEST
+
+/* More new axes than constraints hold (17 vertices: 51 > FBF__MAX_CONSTRAINTS) refactor once;
+ * a freed axis refactors. */
+START_TEST(many_fixes_refactor)
+{
+    fbf_mesh m;
+    fbf_body *b;
+    int v;
+    compare_new_fixes(SPHERE, FBF_BC_ELIMINATE, 17, 1e-12);
+    make_mesh(SPHERE, &m);
+    b = linear_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_DEFAULT_COLUMN_CACHE_BYTES);
+    pull(b, &m, low_vertex(&m, 0), 1.0);
+    step_ok(b, 1);
+    ck_assert_int_eq(fbf_body_fix(b, low_vertex(&m, 1), FBF_AXIS_Y), FBF_OK);
+    step_ok(b, 1);
+    ck_assert_int_eq(stats_of(b).refactorizations, 0);
+    for (v = 0; fbf_body_is_fixed(b, v) != FBF_AXIS_ALL; v++) continue;
+    ck_assert_int_eq(fbf_body_fix(b, v, FBF_AXIS_X), FBF_OK); /* frees y and z */
+    step_ok(b, 1);
+    ck_assert_int_eq(stats_of(b).refactorizations, 1);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+Suite *interactive_suite(void)
+{
+    Suite *s = suite_create("interactive");
+    TCase *t = tcase_create("krylov");
+    tcase_set_timeout(t, 120);
+    tcase_add_loop_test(t, cg_equals_refactoring, 0, 6);
+    tcase_add_test(t, cg_bound_refactors);
+    tcase_add_test(t, refactor_call);
+    suite_add_tcase(s, t);
+    t = tcase_create("columns");
+    tcase_set_timeout(t, 120);
+    tcase_add_loop_test(t, columns_equal_solving, 0, 6);
+    tcase_add_test(t, columns_evicted);
+    suite_add_tcase(s, t);
+    t = tcase_create("fixes");
+    tcase_set_timeout(t, 120);
+    tcase_add_loop_test(t, new_fixes_equal_refactoring, 0, 6);
+    tcase_add_test(t, many_fixes_refactor);
+    suite_add_tcase(s, t);
+    return s;
+}
