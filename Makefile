@@ -204,7 +204,7 @@ VALGRIND_FLAGS  ?= -q --error-exitcode=99 --leak-check=full --errors-for-leak-ki
 # under -Werror). halt_on_error: the first report ends the run with exit 66. tests/tsan.supp
 # suppresses libgomp and OpenBLAS only (the reasons are in the file); $TSAN_OPTIONS may add more.
 TSAN_BUILD      ?= build/tsan$(if $(NOSPARSE),-$(NOSPARSE))
-TSAN_SUITES     ?= embed
+TSAN_SUITES     ?= embed interactive:clone
 TSAN_OPTS       := suppressions=$(CURDIR)/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1
 
 .PHONY: valgrind tsan deps-valgrind
@@ -226,9 +226,10 @@ tsan: deps
 	    CFLAGS='-fsanitize=thread -fno-omit-frame-pointer $(CFLAGS)' LDFLAGS='-fsanitize=thread $(LDFLAGS)' \
 	    $(TSAN_BUILD)/tests/fbf-tests
 	@start=$$(date +%s); for s in $(TSAN_SUITES); do \
-	    echo "ThreadSanitizer: $(TSAN_BUILD)/tests/fbf-tests $$s"; \
-	    CK_FORK=no FBF_MESHES=$(FBF_MESHES) TSAN_OPTIONS="$(TSAN_OPTS):$$TSAN_OPTIONS" \
-	        $(TSAN_BUILD)/tests/fbf-tests $$s; \
+	    suite=$${s%%:*}; tcase=$${s#$$suite}; tcase=$${tcase#:}; \
+	    echo "ThreadSanitizer: $(TSAN_BUILD)/tests/fbf-tests $$suite $${tcase:+(test case $$tcase)}"; \
+	    env $${tcase:+CK_RUN_CASE=$$tcase} CK_FORK=no FBF_MESHES=$(FBF_MESHES) TSAN_OPTIONS="$(TSAN_OPTS):$$TSAN_OPTIONS" \
+	        $(TSAN_BUILD)/tests/fbf-tests $$suite; \
 	    rc=$$?; \
 	    if [ $$rc = 66 ]; then echo "tsan: FAILED, ThreadSanitizer report in suite $$s (above)"; exit 1; fi; \
 	    if [ $$rc != 0 ]; then echo "tsan: FAILED, suite $$s failed under ThreadSanitizer (exit $$rc)"; exit 1; fi; \

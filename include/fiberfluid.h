@@ -373,6 +373,17 @@ FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
  * a change is pending (else nothing). The body's state does not change; a failure leaves the
  * factor the next step would have used. */
 FBF_API fbf_status fbf_body_refactor(fbf_body *body);
+/* A second body of the same model (since 0.4.0): mesh, fibers (culling, cutoff), material as
+ * set now, def options and fixes, in the same state (shape, pressure, loads applied and their
+ * targets, reactions). With FBF_SOLVER_BLOCK (the dense default) it shares
+ * the factor in hand, read-only and reference-counted: ten copies of an organ hold one factor,
+ * copies may step on different threads, and a copy that must factor again (nonlinear mode, a
+ * freed fix) makes a factor of its own. The other solvers' copies factor at their first step.
+ * The response columns (column_cache_bytes) are each copy's own. A copy that shares the factor
+ * steps exactly (bit for bit) as its original would; one with a factor of its own agrees with
+ * it to the solver's rounding (and, in nonlinear mode, the CG tolerance). A body with tools is refused (FBF_E_UNSUPPORTED: remove them first). On
+ * failure *copy is NULL and the body is unchanged. */
+FBF_API fbf_status fbf_body_clone(fbf_body *body, fbf_body **copy);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
 

@@ -168,36 +168,59 @@ int fbf__plain_fibers(const fbf_paper *p)
 }
 
 /* Row i of the lower triangle for j < i: w^d_ij of bulk_fibers_plain, each pair's weight
- * computed once and added to both diagonals (sum[1..i-1] and the return value). */
-static double lower_row_plain(const fbf_paper *p, int i, double Y, double *restrict row,
-                              double *restrict sum)
-{
-    const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;
-    const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i], si = S[i];
-    double part[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    int j = 1, t;
-    for (; j + 8 <= i; j += 8) /* blocks of 8 the compiler can vectorise */
-        for (t = 0; t < 8; t++) {
-            const double dx = X[j + t] - xi, dy = Yc[j + t] - yi, dz = Z[j + t] - zi;
-            const double w = c * (si + S[j + t]) / sqrt(dx * dx + dy * dy + dz * dz);
-            row[j + t] = -w;
-            sum[j + t] += w;
-            part[t] += w;
-        }
-    for (; j < i; j++) {
-        const double dx = X[j] - xi, dy = Yc[j] - yi, dz = Z[j] - zi;
-        const double w = c * (si + S[j]) / sqrt(dx * dx + dy * dy + dz * dz);
-        row[j] = -w;
-        sum[j] += w;
-        part[0] += w;
+ * computed once and added to both diagonals (sum[1..i-1] and the return value). The blocks of 8
+ * are what the compiler vectorises; on x86 with GCC or Clang the loop is compiled a second time
+ * for AVX-512 (8 square roots and divisions at once), picked at run time. */
+#define LOWER_ROW_PLAIN(name, target)                                                            \
+    target static double name(const fbf_paper *p, int i, double Y, double *restrict row,        \
+                              double *restrict sum)                                              \
+    {                                                                                            \
+        const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;              \
+        const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i],         \
+                     si = S[i];                                                                  \
+        double part[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};                               \
+        int j = 1, t;                                                                            \
+        for (; j + 8 <= i; j += 8)                                                               \
+            for (t = 0; t < 8; t++) {                                                            \
+                const double dx = X[j + t] - xi, dy = Yc[j + t] - yi, dz = Z[j + t] - zi;        \
+                const double w = c * (si + S[j + t]) / sqrt(dx * dx + dy * dy + dz * dz);        \
+                row[j + t] = -w;                                                                 \
+                sum[j + t] += w;                                                                 \
+                part[t] += w;                                                                    \
+            }                                                                                    \
+        for (; j < i; j++) {                                                                     \
+            const double dx = X[j] - xi, dy = Yc[j] - yi, dz = Z[j] - zi;                        \
+            const double w = c * (si + S[j]) / sqrt(dx * dx + dy * dy + dz * dz);                \
+            row[j] = -w;                                                                         \
+            sum[j] += w;                                                                         \
+            part[0] += w;                                                                        \
+        }                                                                                        \
+        return fbf__sum8(part);                                                                  \
     }
-    return fbf__sum8(part);
+
+typedef double (*lower_row_fn)(const fbf_paper *p, int i, double Y, double *restrict row,
+                               double *restrict sum);
+
+LOWER_ROW_PLAIN(lower_row_plain_base, )
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__)) && \
+    !defined(FBF_LU_NO_DISPATCH)
+LOWER_ROW_PLAIN(lower_row_plain_avx512, __attribute__((target("avx512f,fma"))))
+static lower_row_fn pick_lower_row(void)
+{
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma")
+               ? lower_row_plain_avx512
+               : lower_row_plain_base;
 }
+#else
+static lower_row_fn pick_lower_row(void) { return lower_row_plain_base; }
+#endif
 
 fbf_status fbf__lower_rows_plain(const fbf_paper *p, int d, double *const *L, double *sum)
 {
     const double Yd[3] = {p->Yx, p->Yy, p->Yz};
     const int N = p->NVertex;
+    const lower_row_fn lower_row_plain = pick_lower_row();
     int i, kk, c;
     for (i = 1; i <= N; i++) sum[i] = 0.0;
     for (i = 1; i <= N; i++) {

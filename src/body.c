@@ -390,6 +390,9 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
         return FBF_E_NOMEM;
     }
     b->allocator = a;
+    b->def = *def;
+    b->def.positions = NULL; /* the host's: gone after create */
+    b->def.triangles = NULL;
     b->N = def->vertex_count;
     b->mode = def->mode;
     b->density = b->applied_density = def->density;

@@ -21,6 +21,7 @@
 
 struct fbf_body {
     fbf_allocator allocator;
+    fbf_body_def def;       /* as created (positions and triangles NULL): fbf_body_clone */
     fbf_paper p;            /* current shape in p.X/Y/Z; p's geometry is always of that shape */
     int N;                  /* vertices */
     fbf_mode mode;

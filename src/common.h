@@ -70,4 +70,16 @@ static inline size_t fbf__align64_shift(const double *block)
     return (15 - ((uintptr_t)block / sizeof(double)) % 8) % 8;
 }
 
+/* *count += delta, returning the new value: atomic with GCC and Clang (the reference counts of
+ * the factors that copies of a body share, fbf_body_clone); plain elsewhere, where copies
+ * sharing a factor must be made and destroyed on one thread. */
+static inline long fbf__refcount_add(long *count, long delta)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return __atomic_add_fetch(count, delta, __ATOMIC_ACQ_REL);
+#else
+    return *count += delta;
+#endif
+}
+
 #endif

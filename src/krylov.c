@@ -144,7 +144,46 @@ static double dot(const double *x, const double *y, int N) { return fbf__dot(x, 
 
 /* The g <= KRYLOV_BATCH vectors x[k] (right-hand sides in, solutions out) by CG on block d of
  * the matrix, preconditioned by block pd of the factor. */
-static fbf_status pcg(fbf__system *s, int d, int pd, double *const *x, int g)
+/* The start of CG: x[k] = guess[k] (or 0), r = b - K x, z = M^-1 r, p = z. ref[k] measures the
+ * right-hand side, b^T M^-1 b, or x^T K x of a guess when larger (about b^T K^-1 b). */
+static fbf_status start(fbf__system *s, int d, int pd, double *const *x, const double *const *guess,
+                        int g, double *rz, double *ref)
+{
+    fbf__krylov *kr = s->krylov;
+    const size_t bytes = (size_t)s->p->NVertex * sizeof(double);
+    double *gx[KRYLOV_BATCH], *gq[KRYLOV_BATCH];
+    int k, m = 0;
+    fbf_status st;
+    for (k = 0; k < g; k++) {
+        memcpy(kr->r[k] + 1, x[k] + 1, bytes);
+        ref[k] = 0.0;
+        if (guess && guess[k]) {
+            memcpy(x[k] + 1, guess[k] + 1, bytes);
+            gx[m] = x[k], gq[m++] = kr->q[k];
+        } else {
+            memset(x[k] + 1, 0, bytes);
+        }
+    }
+    if (m) multiply(kr, d, s->p->NVertex, gx, gq, m);
+    for (k = 0; k < g; k++) {
+        int i;
+        if (guess && guess[k]) {
+            for (i = 1; i <= s->p->NVertex; i++) kr->r[k][i] -= kr->q[k][i];
+            ref[k] = dot(x[k], kr->q[k], s->p->NVertex);
+        }
+        memcpy(kr->z[k] + 1, kr->r[k] + 1, bytes);
+    }
+    if ((st = s->solver->solve_many(s, pd, kr->z, g)) != FBF_OK) return st;
+    for (k = 0; k < g; k++) {
+        memcpy(kr->p[k] + 1, kr->z[k] + 1, bytes);
+        rz[k] = dot(kr->r[k], kr->z[k], s->p->NVertex);
+        if (rz[k] > ref[k]) ref[k] = rz[k];
+    }
+    return FBF_OK;
+}
+
+static fbf_status pcg(fbf__system *s, int d, int pd, double *const *x, const double *const *guess,
+                      int g)
 {
     fbf__krylov *kr = s->krylov;
     const int N = s->p->NVertex;
@@ -153,16 +192,7 @@ static fbf_status pcg(fbf__system *s, int d, int pd, double *const *x, int g)
     double *ap[KRYLOV_BATCH], *aq[KRYLOV_BATCH], *ar[KRYLOV_BATCH], *az[KRYLOV_BATCH];
     int live[KRYLOV_BATCH], a, k, it;
     fbf_status st;
-    for (k = 0; k < g; k++) {
-        memcpy(kr->r[k] + 1, x[k] + 1, (size_t)N * sizeof(double));
-        memcpy(kr->z[k] + 1, x[k] + 1, (size_t)N * sizeof(double));
-        memset(x[k] + 1, 0, (size_t)N * sizeof(double));
-    }
-    if ((st = s->solver->solve_many(s, pd, kr->z, g)) != FBF_OK) return st;
-    for (k = 0; k < g; k++) {
-        memcpy(kr->p[k] + 1, kr->z[k] + 1, (size_t)N * sizeof(double));
-        rz[k] = rz0[k] = dot(kr->r[k], kr->z[k], N);
-    }
+    if ((st = start(s, d, pd, x, guess, g, rz, rz0)) != FBF_OK) return st;
     for (it = 0;; it++) {
         for (a = 0, k = 0; k < g; k++) /* the vectors still iterating */
             if (rz[k] > tol2 * rz0[k]) {
@@ -202,17 +232,19 @@ static fbf_status pcg(fbf__system *s, int d, int pd, double *const *x, int g)
     return FBF_OK;
 }
 
-fbf_status fbf__krylov_solve_blocks(fbf__system *s, double *const *y, int m)
+fbf_status fbf__krylov_solve_blocks(fbf__system *s, double *const *y, const double *const *guess,
+                                    int m)
 {
     const int D = s->p->Dim;
     double *chunk[KRYLOV_BATCH];
+    const double *hint[KRYLOV_BATCH];
     fbf_status st = FBF_OK;
     int d, k, g;
     s->krylov_failed = 0;
     if (s->distinct == 1) { /* one matrix for every axis: all D m vectors together */
         for (k = 0; k < D * m && st == FBF_OK; k += KRYLOV_BATCH) {
             g = D * m - k < KRYLOV_BATCH ? D * m - k : KRYLOV_BATCH;
-            st = pcg(s, 0, 0, y + k, g);
+            st = pcg(s, 0, 0, y + k, guess ? guess + k : NULL, g);
         }
         return st;
     }
@@ -221,8 +253,11 @@ fbf_status fbf__krylov_solve_blocks(fbf__system *s, double *const *y, int m)
         for (k = 0; k < m && st == FBF_OK; k += g) {
             int t;
             g = m - k < KRYLOV_BATCH ? m - k : KRYLOV_BATCH;
-            for (t = 0; t < g; t++) chunk[t] = y[D * (k + t) + d];
-            st = pcg(s, d, pd, chunk, g);
+            for (t = 0; t < g; t++) {
+                chunk[t] = y[D * (k + t) + d];
+                hint[t] = guess ? guess[D * (k + t) + d] : NULL;
+            }
+            st = pcg(s, d, pd, chunk, hint, g);
         }
     }
     return st;

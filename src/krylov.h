@@ -16,9 +16,11 @@
  * products, with the fixed set the factor was made with; the factor stays as preconditioner. */
 fbf_status fbf__krylov_assemble(fbf__system *s);
 /* y[D k + d] = K_d^-1 y[D k + d] (1-based N-vectors) for k < m, by preconditioned CG to
- * FBF__KRYLOV_TOLERANCE. FBF_E_DIVERGED with s->krylov_failed = 1 when a vector needs more
- * than s->refactor_iterations iterations or the iteration breaks down (not positive). */
-fbf_status fbf__krylov_solve_blocks(fbf__system *s, double *const *y, int m);
+ * FBF__KRYLOV_TOLERANCE, from guess[D k + d] where guess and it are not NULL (else from 0).
+ * FBF_E_DIVERGED with s->krylov_failed = 1 when a vector needs more than
+ * s->refactor_iterations iterations or the iteration breaks down (not positive). */
+fbf_status fbf__krylov_solve_blocks(fbf__system *s, double *const *y, const double *const *guess,
+                                    int m);
 void fbf__krylov_free(fbf__system *s);
 
 #endif

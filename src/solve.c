@@ -142,7 +142,9 @@ static fbf_status prepare(fbf__system *s)
 {
     int d, k;
     for (d = 0; d < 3; d++) /* all three even in 2D: S_z = 0 keeps the sums right */
-        if (!vector(s, &s->S[d]) || !vector(s, &s->Z[d])) return FBF_E_NOMEM;
+        if (!vector(s, &s->S[d]) || !vector(s, &s->Z[d]) || !vector(s, &s->last_y[d]) ||
+            !vector(s, &s->last_z[d]))
+            return FBF_E_NOMEM;
     for (k = 0; k < 7; k++)
         if (!vector(s, &s->snap[k])) return FBF_E_NOMEM;
     if (!s->fixed && !(s->fixed = fbf__calloc(&s->allocator, (size_t)s->p->n, sizeof(int))))
@@ -229,14 +231,15 @@ void fbf__csc_free(fbf__csc *c, const fbf_allocator *a)
 
 /* y_d = K_d^-1 y_d for the Dim blocks y[d][1..N] of each of m right-hand sides, y[Dim k + d]:
  * all of them in one call when the blocks are equal (one pass over a shared factor). */
-static fbf_status solve_blocks(fbf__system *s, double *const *y, int m)
+static fbf_status solve_blocks(fbf__system *s, double *const *y, const double *const *guess,
+                               int m)
 {
     enum { BATCH = 8 };
     const int D = s->p->Dim;
     double *yd[BATCH];
     fbf_status st = FBF_OK;
     int d, k0, k;
-    if (!s->factor_current) return fbf__krylov_solve_blocks(s, y, m);
+    if (!s->factor_current) return fbf__krylov_solve_blocks(s, y, guess, m);
     if (s->distinct == 1) return s->solver->solve_many(s, 0, y, D * m);
     for (d = 0; d < D && st == FBF_OK; d++)
         for (k0 = 0; k0 < m && st == FBF_OK; k0 += BATCH) {
@@ -265,7 +268,7 @@ static fbf_status pressure_response(fbf__system *s)
     int d;
     for (d = 0; d < s->p->Dim; d++)
         memcpy(s->Z[d], s->S[d], ((size_t)s->p->NVertex + 1) * sizeof(double));
-    if ((st = solve_blocks(s, z, 1)) != FBF_OK) return st;
+    if ((st = solve_blocks(s, z, NULL, 1)) != FBF_OK) return st;
     return pressure_sum(s);
 }
 
@@ -403,14 +406,21 @@ static fbf_status solve_prepared(fbf__system *s, double *const *B, int m)
     for (k0 = 0; k0 < m; k0 += BATCH) {
         const int g = m - k0 < BATCH ? m - k0 : BATCH;
         const int with_z = s->z_pending; /* Z of a new matrix iterates with the first batch */
+        const double *guess[3 * (BATCH + 1)] = {NULL};
         for (k = 0; k < g; k++)
             for (d = 0; d < D; d++) y[D * k + d] = B[k0 + k] + d * N;
-        for (d = 0; d < D && with_z; d++) {
+        for (d = 0; d < D && m == 1 && s->last_valid; d++) guess[d] = s->last_y[d];
+        for (d = 0; d < D && with_z; d++) { /* the old Z, a close guess of the new */
+            memcpy(s->last_z[d], s->Z[d], ((size_t)N + 1) * sizeof(double));
             memcpy(s->Z[d], s->S[d], ((size_t)N + 1) * sizeof(double));
             y[D * g + d] = s->Z[d];
+            guess[D * g + d] = s->last_z[d];
         }
-        if ((st = solve_blocks(s, y, g + with_z)) != FBF_OK) return st;
+        if ((st = solve_blocks(s, y, guess, g + with_z)) != FBF_OK) return st;
         if (with_z && (st = pressure_sum(s)) != FBF_OK) return st;
+        for (d = 0; d < D && m == 1; d++) /* CG's next guess: y before the pressure joins */
+            memcpy(s->last_y[d] + 1, B[0] + 1 + d * N, (size_t)N * sizeof(double));
+        s->last_valid = m == 1 || s->last_valid;
         for (k = 0; k < g; k++) add_pressure_response(s, B[k0 + k]);
     }
     return FBF_OK;
@@ -434,6 +444,32 @@ fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m)
     return solve_prepared(s, B, m);
 }
 
+fbf_status fbf__system_share(fbf__system *dst, const fbf__system *src)
+{
+    const size_t len = (size_t)src->p->NVertex + 1;
+    fbf_status st;
+    int d, k;
+    if (!src->solver->share || src->generation == 0 || dst->data) return FBF_E_UNSUPPORTED;
+    if ((st = prepare(dst)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++) {
+        memcpy(dst->S[d], src->S[d], len * sizeof(double));
+        memcpy(dst->Z[d], src->Z[d], len * sizeof(double));
+        memcpy(dst->last_y[d], src->last_y[d], len * sizeof(double)); /* CG's guesses */
+        memcpy(dst->last_z[d], src->last_z[d], len * sizeof(double));
+    }
+    dst->last_valid = src->last_valid;
+    for (k = 0; k < 7; k++) memcpy(dst->snap[k], src->snap[k], len * sizeof(double));
+    memcpy(dst->fixed, src->fixed, (size_t)src->p->n * sizeof(int));
+    if ((st = src->solver->share(dst, src)) != FBF_OK) return st;
+    dst->SZ = src->SZ;
+    dst->distinct = src->distinct;
+    dst->factor_distinct = src->factor_distinct;
+    dst->factor_current = src->factor_current; /* 0: the next increment updates the matrix */
+    dst->z_pending = src->z_pending;
+    dst->generation = src->generation;
+    return FBF_OK;
+}
+
 void fbf__system_free(fbf__system *s)
 {
     int d, k;
@@ -442,6 +478,8 @@ void fbf__system_free(fbf__system *s)
     for (d = 0; d < 3; d++) {
         fbf__free(&s->allocator, s->S[d]);
         fbf__free(&s->allocator, s->Z[d]);
+        fbf__free(&s->allocator, s->last_y[d]);
+        fbf__free(&s->allocator, s->last_z[d]);
     }
     for (k = 0; k < 7; k++) fbf__free(&s->allocator, s->snap[k]);
     fbf__free(&s->allocator, s->row);

@@ -30,6 +30,9 @@ typedef struct fbf__solver_row {
     fbf_status (*solve_many)(fbf__system *s, int d, double *const *x, int m);
     /* Releases s->data (NULL is harmless). */
     void (*free)(fbf__system *s);
+    /* NULL, or gives dst (no data yet) src's factor to share, read-only, reference-counted: a
+     * factorization of either then makes a factor of its own (fbf_body_clone). */
+    fbf_status (*share)(fbf__system *dst, const fbf__system *src);
 } fbf__solver_row;
 
 /* The rows, in fbf_solver order: fbf__solver_row_at(i) for i in [0, fbf__solver_count()). */
@@ -72,6 +75,9 @@ struct fbf__system {
     int refactor_iterations; /* a CG solve needing more iterations fails (krylov_failed) */
     int krylov_failed;      /* the last solve failed for that (or a breakdown): refactor */
     long krylov_iterations; /* CG iterations, summed (the caller clears it) */
+    double *last_y[3];      /* [1..N] K_d^-1 B_d of the last single solve: CG's next guess */
+    double *last_z[3];      /* [1..N] the Z before the matrix changed: CG's guess for the new */
+    int last_valid;         /* last_y holds a solve */
     struct fbf__krylov *krylov;
 };
 
@@ -93,6 +99,11 @@ fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta);
  * bit for bit what fbf__system_solve gives it: one pass over a dense factor per 8 vectors. */
 fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m);
 void fbf__system_free(fbf__system *s);
+/* dst (chosen, with nothing factored) gets src's factor, shared when src's solver can share it
+ * (FBF_E_UNSUPPORTED otherwise: dst factors on its own), with src's matrix arrays (S, Z, the
+ * geometry, the fixes). Between factorizations (factor_current 0) dst's matrix must be made
+ * anew (fbf__system_update) before it solves, as src's. */
+fbf_status fbf__system_share(fbf__system *dst, const fbf__system *src);
 
 /* For the solvers (src/solver_*.c). */
 /* Vertex i (1-based) fixed in direction d in the system's matrix (its copy of p->Fixed). */

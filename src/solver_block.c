@@ -10,13 +10,44 @@
 
 #include <string.h>
 
+/* The Cholesky factors, lower triangles, with the count of the systems that read them (copies
+ * of a body share them, fbf_body_clone: read-only; a factorization of a shared one first makes
+ * a factor of its own). */
+typedef struct block_factor {
+    long refs;
+    double **K[3];
+} block_factor;
+
 typedef struct block_data {
-    double **K[3];                 /* Cholesky factors, lower triangles */
-    double *work[FBF__SOLVE_G];    /* [1..N], work[k] + 1 64-byte aligned */
+    block_factor *f;
+    double *work[FBF__SOLVE_G];    /* [1..N], work[k] + 1 64-byte aligned: this system's own */
     double *work_block;            /* the allocation behind work */
 } block_data;
 
 static block_data *data(fbf__system *s) { return s->data; }
+
+/* Drops this system's reference to its factor, freeing it with the last one. */
+static void drop_factor(fbf__system *s, block_data *b)
+{
+    int d;
+    if (!b->f || fbf__refcount_add(&b->f->refs, -1) > 0) {
+        b->f = NULL;
+        return;
+    }
+    for (d = 0; d < 3; d++) fbf_matrix_free(b->f->K[d], &s->allocator);
+    fbf__free(&s->allocator, b->f);
+    b->f = NULL;
+}
+
+/* A factor this system alone may write: its own, or a new one when it shared it. */
+static fbf_status own_factor(fbf__system *s, block_data *b)
+{
+    if (b->f && b->f->refs == 1) return FBF_OK; /* only this system holds it */
+    drop_factor(s, b);
+    if (!(b->f = fbf__calloc(&s->allocator, 1, sizeof *b->f))) return FBF_E_NOMEM;
+    b->f->refs = 1;
+    return FBF_OK;
+}
 
 /* The lower triangle of K_d with its boundary conditions, row by row (by symmetry, the
  * columns of fbf__system_block_column). */
@@ -40,14 +71,16 @@ static fbf_status factor(fbf__system *s)
     if (!s->data && !(s->data = fbf__calloc(&s->allocator, 1, sizeof(block_data))))
         return FBF_E_NOMEM;
     b = data(s);
+    if ((st = own_factor(s, b)) != FBF_OK) return st;
     for (d = 0; d < s->distinct && st == FBF_OK; d++) {
-        if (!b->K[d] && !(b->K[d] = fbf__lower_alloc(s->p->NVertex, &s->allocator)))
+        double **K = b->f->K[d];
+        if (!K && !(K = b->f->K[d] = fbf__lower_alloc(s->p->NVertex, &s->allocator)))
             return FBF_E_NOMEM;
         t0 = fbf__seconds();
-        st = assemble(s, d, b->K[d]);
+        st = assemble(s, d, K);
         s->timings->assembly += fbf__seconds() - t0;
         t0 = fbf__seconds();
-        if (st == FBF_OK) st = fbf__cholesky_decompose(b->K[d], s->p->NVertex);
+        if (st == FBF_OK) st = fbf__cholesky_decompose(K, s->p->NVertex);
         s->timings->factor += fbf__seconds() - t0;
     }
     return st;
@@ -81,7 +114,7 @@ static fbf_status solve_many(fbf__system *s, int d, double *const *x, int m)
     for (k0 = 0; k0 < m; k0 += FBF__SOLVE_G) {
         const int g = m - k0 < FBF__SOLVE_G ? m - k0 : FBF__SOLVE_G;
         for (k = 0; k < g; k++) memcpy(b->work[k] + 1, x[k0 + k] + 1, bytes);
-        st = fbf__cholesky_solve_factored(b->K[d], s->p->NVertex, b->work, g);
+        st = fbf__cholesky_solve_factored(b->f->K[d], s->p->NVertex, b->work, g);
         if (st != FBF_OK) return st;
         for (k = 0; k < g; k++) memcpy(x[k0 + k] + 1, b->work[k] + 1, bytes);
     }
@@ -93,13 +126,24 @@ static fbf_status solve(fbf__system *s, int d, double *x) { return solve_many(s,
 static void release(fbf__system *s)
 {
     block_data *b = data(s);
-    int d;
     if (!b) return;
-    for (d = 0; d < 3; d++) fbf_matrix_free(b->K[d], &s->allocator);
+    drop_factor(s, b);
     fbf__free(&s->allocator, b->work_block);
     fbf__free(&s->allocator, b);
     s->data = NULL;
 }
 
+/* dst reads src's factor (its own work vectors come with its first solve). */
+static fbf_status share(fbf__system *dst, const fbf__system *src)
+{
+    const block_data *from = src->data;
+    block_data *b;
+    if (!from || !from->f) return FBF_E_UNSUPPORTED;
+    if (!(b = dst->data = fbf__calloc(&dst->allocator, 1, sizeof(block_data)))) return FBF_E_NOMEM;
+    b->f = from->f;
+    fbf__refcount_add(&b->f->refs, 1);
+    return FBF_OK;
+}
+
 const fbf__solver_row fbf__solver_block = {FBF_SOLVER_BLOCK, "block", 0, 1, 0, factor, solve,
-                                           solve_many, release};
+                                           solve_many, release, share};

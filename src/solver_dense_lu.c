@@ -43,4 +43,4 @@ static fbf_status solve(fbf__system *s, int d, double *x)
 static void release(fbf__system *s) { (void)s; }
 
 const fbf__solver_row fbf__solver_dense_lu = {FBF_SOLVER_DENSE_LU, "dense_lu", 0, 0, 0, factor,
-                                              solve, fbf__solve_each, release};
+                                              solve, fbf__solve_each, release, NULL};

@@ -76,4 +76,4 @@ static void release(fbf__system *s)
 }
 
 const fbf__solver_row fbf__solver_sparse = {FBF_SOLVER_SPARSE, "sparse", 1, 1, MAX_VERTICES, factor, solve,
-                                            fbf__solve_each, release};
+                                            fbf__solve_each, release, NULL};

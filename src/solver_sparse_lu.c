@@ -84,4 +84,4 @@ static void release(fbf__system *s)
 }
 
 const fbf__solver_row fbf__solver_sparse_lu = {FBF_SOLVER_SPARSE_LU, "sparse_lu", 1, 0, MAX_VERTICES, factor,
-                                               solve, fbf__solve_each, release};
+                                               solve, fbf__solve_each, release, NULL};

@@ -5,7 +5,9 @@
 #include "suites.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef enum shape { SPHERE, LIVER2, TORUS } shape;
 
@@ -34,7 +36,7 @@ static void z_range(const fbf_mesh *m, double *lo, double *hi)
 
 /* A body of shape s (the torus culled) in mode, its top tenth fixed. */
 static fbf_body *new_body(const fbf_mesh *m, shape s, fbf_bc bc, fbf_mode mode,
-                          int refactor_iterations, size_t cap)
+                          int refactor_iterations, size_t cap, fbf_solver solver)
 {
     fbf_body_def def = test_def_for_mesh(m);
     fbf_body *b = NULL;
@@ -48,6 +50,7 @@ static fbf_body *new_body(const fbf_mesh *m, shape s, fbf_bc bc, fbf_mode mode,
     def.bc = bc;
     def.refactor_iterations = refactor_iterations;
     def.column_cache_bytes = cap;
+    def.solver = solver;
     st = fbf_body_create_ex(&def, &b, err, sizeof err);
     ck_assert_msg(st == FBF_OK, "create: %s (%s)", fbf_status_string(st), err);
     z_range(m, &lo, &hi);
@@ -58,13 +61,14 @@ static fbf_body *new_body(const fbf_mesh *m, shape s, fbf_bc bc, fbf_mode mode,
 static fbf_body *nonlinear_body(const fbf_mesh *m, shape s, fbf_bc bc, int refactor_iterations)
 {
     return new_body(m, s, bc, FBF_MODE_NONLINEAR, refactor_iterations,
-                    FBF_DEFAULT_COLUMN_CACHE_BYTES);
+                    FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_AUTO);
 }
 
 /* Linear mode with the column cache cap. */
 static fbf_body *linear_body(const fbf_mesh *m, shape s, fbf_bc bc, size_t cap)
 {
-    return new_body(m, s, bc, FBF_MODE_LINEAR, FBF_DEFAULT_REFACTOR_ITERATIONS, cap);
+    return new_body(m, s, bc, FBF_MODE_LINEAR, FBF_DEFAULT_REFACTOR_ITERATIONS, cap,
+                    FBF_SOLVER_AUTO);
 }
 
 static void step_ok(fbf_body *b, int increments)
@@ -409,6 +413,177 @@ START_TEST(many_fixes_refactor)
 }
 END_TEST
 
+/* ---------------------------------------------------------------------------------------------
+ * Copies that share the factor.
+ */
+
+static fbf_body *clone_of(fbf_body *b)
+{
+    fbf_body *c = NULL;
+    fbf_status st = fbf_body_clone(b, &c);
+    ck_assert_msg(st == FBF_OK, "clone: %s (%s)", fbf_status_string(st), fbf_body_last_error(b));
+    return c;
+}
+
+/* Frames 1..frames of a drag with a new fix at frame 2. */
+static void drag_frames(fbf_body *b, const fbf_mesh *m, int first, int last)
+{
+    int frame;
+    for (frame = first; frame <= last; frame++) {
+        drag_frame(b, m, frame);
+        if (frame == 2) ck_assert_int_eq(fbf_body_fix(b, low_vertex(m, 3), FBF_AXIS_Z), FBF_OK);
+        step_ok(b, 1);
+    }
+}
+
+/* A copy made after three frames steps as the original does, bit for bit, in both modes and
+ * with a solver that shares (BLOCK) and one that does not (SPARSE); and a body never copied
+ * steps as the original. */
+START_TEST(clone_steps_like_original)
+{
+    const fbf_mode mode = _i / 2 ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR;
+    const fbf_solver solver = _i % 2 ? FBF_SOLVER_SPARSE : FBF_SOLVER_BLOCK;
+    fbf_mesh m;
+    fbf_body *orig, *copy, *alone;
+    make_mesh(SPHERE, &m);
+    orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
+                    FBF_DEFAULT_COLUMN_CACHE_BYTES, solver);
+    alone = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
+                     FBF_DEFAULT_COLUMN_CACHE_BYTES, solver);
+    drag_frames(orig, &m, 1, 3);
+    drag_frames(alone, &m, 1, 3);
+    copy = clone_of(orig);
+    ck_assert(fbf_body_state_hash(copy) == fbf_body_state_hash(orig));
+    ck_assert_double_eq(fbf_body_volume(copy), fbf_body_volume(orig));
+    drag_frames(copy, &m, 4, 6);
+    drag_frames(orig, &m, 4, 6);
+    drag_frames(alone, &m, 4, 6);
+    ck_assert(fbf_body_state_hash(alone) == fbf_body_state_hash(orig));
+    if (solver == FBF_SOLVER_BLOCK) { /* the shared factor: the same operations */
+        ck_assert(fbf_body_state_hash(copy) == fbf_body_state_hash(orig));
+        ck_assert_double_le(reaction_difference(orig, copy), 0.0);
+    } else { /* a factor of its own, of the fixes (shape) now: agrees to the CG tolerance */
+        ck_assert_double_le(relative_difference(orig, copy, &m), 1e-8);
+        ck_assert_double_le(reaction_difference(orig, copy), 1e-8);
+    }
+    fbf_body_destroy(orig);
+    drag_frames(copy, &m, 7, 8); /* the shared factor outlives the original */
+    drag_frames(alone, &m, 7, 8);
+    if (solver == FBF_SOLVER_BLOCK)
+        ck_assert(fbf_body_state_hash(alone) == fbf_body_state_hash(copy));
+    fbf_body_destroy(copy);
+    fbf_body_destroy(alone);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Ten copies of a linear body (2,562 vertices) hold one factor: the ten add less than the
+ * factor's N^2 / 2 doubles, and step without factoring. */
+START_TEST(clones_share_the_factor)
+{
+    test_alloc state;
+    fbf_allocator a;
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *orig, *copy[10];
+    size_t before, factor_bytes;
+    int k;
+    memset(&state, 0, sizeof state);
+    a = test_allocator(&state);
+    ck_assert_int_eq(fbf_mesh_icosphere(4, 1.0, NULL, &m), FBF_OK);
+    def = test_def_for_mesh(&m);
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 1.0;
+    def.allocator = &a;
+    ck_assert_int_eq(fbf_body_create(&def, &orig), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(orig, &m, 0.8), FBF_OK);
+    pull(orig, &m, low_vertex(&m, 0), 0.1);
+    step_ok(orig, 1);
+    factor_bytes = (size_t)m.vertex_count * m.vertex_count / 2 * sizeof(double);
+    before = state.live_bytes;
+    for (k = 0; k < 10; k++) copy[k] = clone_of(orig);
+    ck_assert_msg(state.live_bytes - before < factor_bytes, "10 copies: %zu bytes, the factor "
+                  "%zu", state.live_bytes - before, factor_bytes);
+    for (k = 0; k < 10; k++) {
+        pull(copy[k], &m, low_vertex(&m, k), 0.1);
+        step_ok(copy[k], 1);
+        ck_assert_int_eq(stats_of(copy[k]).refactorizations, 0);
+    }
+    for (k = 0; k < 10; k++) fbf_body_destroy(copy[k]);
+    fbf_body_destroy(orig);
+    ck_assert_int_eq(state.live, 0);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+typedef struct frames_job {
+    fbf_body *b;
+    const fbf_mesh *m;
+} frames_job;
+
+static void *run_frames(void *arg)
+{
+    frames_job *job = arg;
+    int frame;
+    for (frame = 4; frame <= 9; frame++) {
+        drag_frame(job->b, job->m, frame);
+        if (fbf_body_step(job->b, 1) != FBF_OK) return job;
+    }
+    return NULL;
+}
+
+/* Copies sharing one factor step on two threads at once (nonlinear mode: the factor
+ * preconditions both) and end as a copy that stepped alone. */
+START_TEST(clones_on_threads)
+{
+    fbf_mesh m;
+    fbf_body *orig, *copy[2];
+    frames_job jobs[2];
+    pthread_t thread[2];
+    void *failed;
+    int k;
+    make_mesh(SPHERE, &m);
+    orig = nonlinear_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_DEFAULT_REFACTOR_ITERATIONS);
+    drag_frames(orig, &m, 1, 3);
+    for (k = 0; k < 2; k++) {
+        copy[k] = clone_of(orig);
+        jobs[k].b = copy[k];
+        jobs[k].m = &m;
+        ck_assert_int_eq(pthread_create(&thread[k], NULL, run_frames, &jobs[k]), 0);
+    }
+    ck_assert_ptr_null(run_frames(&(frames_job){orig, &m}));
+    for (k = 0; k < 2; k++) {
+        ck_assert_int_eq(pthread_join(thread[k], &failed), 0);
+        ck_assert_ptr_null(failed);
+        ck_assert(fbf_body_state_hash(copy[k]) == fbf_body_state_hash(orig));
+        fbf_body_destroy(copy[k]);
+    }
+    fbf_body_destroy(orig);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+START_TEST(clone_refused)
+{
+    fbf_mesh m;
+    fbf_body *b, *c = (fbf_body *)&m;
+    fbf_tool_def tool = fbf_default_tool_def();
+    int id;
+    make_mesh(SPHERE, &m);
+    b = linear_body(&m, SPHERE, FBF_BC_ELIMINATE, 0);
+    ck_assert_int_eq(fbf_body_clone(NULL, &c), FBF_E_INVALID_ARGUMENT);
+    ck_assert_ptr_null(c);
+    ck_assert_int_eq(fbf_body_clone(b, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_str_ne(fbf_body_last_error(b), "");
+    ck_assert_int_eq(fbf_body_add_tool(b, &tool, &id), FBF_OK);
+    ck_assert_int_eq(fbf_body_clone(b, &c), FBF_E_UNSUPPORTED);
+    ck_assert_ptr_null(c);
+    ck_assert_ptr_nonnull(strstr(fbf_body_last_error(b), "tools"));
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *interactive_suite(void)
 {
     Suite *s = suite_create("interactive");
@@ -427,6 +602,13 @@ Suite *interactive_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_loop_test(t, new_fixes_equal_refactoring, 0, 6);
     tcase_add_test(t, many_fixes_refactor);
+    suite_add_tcase(s, t);
+    t = tcase_create("clone");
+    tcase_set_timeout(t, 120);
+    tcase_add_loop_test(t, clone_steps_like_original, 0, 4);
+    tcase_add_test(t, clones_share_the_factor);
+    tcase_add_test(t, clones_on_threads);
+    tcase_add_test(t, clone_refused);
     suite_add_tcase(s, t);
     return s;
 }

@@ -1,0 +1,121 @@
+/* fbf_body_clone: a second body of the same model sharing the factor in hand (fiberfluid.h). It
+ * is created from the body's own def and mesh (so it validates and culls as the original did),
+ * then given the original's fixes and state, then its factor. */
+#include "body.h"
+
+#include "common.h"
+#include "cull.h"
+
+#include <string.h>
+
+/* The def of the original as it is now: its rest positions and triangles (0-based,
+ * interleaved, in scratch the caller frees) and its material after any setter. */
+static fbf_status current_def(const fbf_body *b, fbf_body_def *def, double **xyz, int **tri)
+{
+    const int N = b->N, F = b->p.NFaces;
+    int i, c;
+    *def = b->def;
+    *xyz = fbf__calloc(&b->allocator, 3 * (size_t)N, sizeof **xyz);
+    *tri = fbf__calloc(&b->allocator, 3 * (size_t)F, sizeof **tri);
+    if (!*xyz || !*tri) return FBF_E_NOMEM;
+    for (i = 0; i < N; i++)
+        for (c = 0; c < 3; c++) (*xyz)[3 * i + c] = b->rest[c][i + 1];
+    for (i = 0; i < F; i++)
+        for (c = 0; c < 3; c++) (*tri)[3 * i + c] = b->p.V[c + 1][i + 1] - 1;
+    def->positions = *xyz;
+    def->triangles = *tri;
+    def->young[0] = b->p.Yx;
+    def->young[1] = b->p.Yy;
+    def->young[2] = b->p.Yz;
+    def->surface_tension = b->p.gamma;
+    def->density = b->density;
+    return FBF_OK;
+}
+
+static void copy_doubles(double *to, const double *from, size_t n)
+{
+    memcpy(to, from, n * sizeof *to);
+}
+
+/* The fixes (not the tools' pins), the shape and every load and sum the steps carry. */
+static void copy_state(fbf_body *to, const fbf_body *from)
+{
+    const size_t N = (size_t)from->N, n3 = 3 * N;
+    double *const axes_to[3] = {to->p.X, to->p.Y, to->p.Z};
+    const double *const axes_from[3] = {from->p.X, from->p.Y, from->p.Z};
+    size_t r;
+    int d;
+    for (r = 1; r < (size_t)from->p.n; r++) to->p.Fixed[r] = from->p.Fixed[r] == 1;
+    for (d = 0; d < 3; d++) copy_doubles(axes_to[d] + 1, axes_from[d] + 1, N);
+    copy_doubles(to->target_force, from->target_force, n3);
+    copy_doubles(to->applied_force, from->applied_force, n3);
+    copy_doubles(to->target_shift, from->target_shift, n3);
+    copy_doubles(to->applied_shift, from->applied_shift, n3);
+    copy_doubles(to->reaction, from->reaction, n3);
+    copy_doubles(to->reaction_loads, from->reaction_loads, n3);
+    copy_doubles(to->reaction_base, from->reaction_base, n3);
+    memcpy(to->target_accel, from->target_accel, sizeof to->target_accel);
+    memcpy(to->applied_accel, from->applied_accel, sizeof to->applied_accel);
+    to->forces_set = from->forces_set;
+    to->shifts_set = from->shifts_set;
+    to->pressure = from->pressure;
+    to->target_volume = from->target_volume;
+    to->applied_volume = from->applied_volume;
+    to->applied_density = from->applied_density;
+    to->reaction_base_pressure = from->reaction_base_pressure;
+    to->reaction_moved = from->reaction_moved;
+    to->stats = from->stats;
+    if (from->recull) { /* the fibers of the current shape */
+        memcpy(to->kept, from->kept, fbf__cull_bitset_bytes(from->N));
+        to->kept_pairs = from->kept_pairs;
+    }
+}
+
+/* The factor in hand, shared when the solver can; else the copy factors at its first step. A
+ * pin (an axis only tools held) made the factor's fixed set differ from the copy's: not
+ * shared. Between factorizations (nonlinear mode) the next increment makes the copy's matrix
+ * anew, as the original's. */
+static fbf_status share_factor(fbf_body *to, const fbf_body *from)
+{
+    fbf_status st;
+    int d;
+    for (d = 0; d < 3; d++)
+        if (from->pin[d]) return FBF_OK;
+    if (!from->factored) return FBF_OK; /* new fixes stay constraints: sys keeps its set */
+    st = fbf__system_share(&to->sys, &from->sys);
+    if (st == FBF_E_UNSUPPORTED) return FBF_OK;
+    to->factored = st == FBF_OK;
+    return st;
+}
+
+fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
+{
+    fbf_body_def def;
+    fbf_body *c = NULL;
+    double *xyz = NULL;
+    int *tri = NULL;
+    fbf_status st;
+    if (copy) *copy = NULL;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    if (!copy) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "clone: copy is NULL");
+    if (b->tools_used)
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: the body has %d tools (a copy "
+                              "without them would not be in equilibrium): remove them first",
+                              b->tools_used);
+    st = current_def(b, &def, &xyz, &tri);
+    if (st == FBF_OK) st = fbf_body_create(&def, &c);
+    fbf__free(&b->allocator, xyz);
+    fbf__free(&b->allocator, tri);
+    if (st != FBF_OK) return fbf__body_fail(b, st, "clone: %s", fbf_status_string(st));
+    copy_state(c, b);
+    if (b->recull) st = fbf_count_connections(&c->p);
+    if (st == FBF_OK) st = fbf__body_geometry(c);
+    if (st == FBF_OK) st = share_factor(c, b);
+    if (st != FBF_OK) {
+        fbf_body_destroy(c);
+        return fbf__body_fail(b, st, "clone: %s", fbf_status_string(st));
+    }
+    *copy = c;
+    b->error[0] = '\0';
+    return FBF_OK;
+}
