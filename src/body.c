@@ -232,6 +232,7 @@ static fbf_status allocate_state(fbf_body *b)
     b->backup_force = doubles(b, 3 * N, &ok);
     b->backup_shift = doubles(b, 3 * N, &ok);
     b->delta = doubles(b, 3 * N + 2, &ok);
+    if (!(b->loaded = fbf__calloc(&b->allocator, N, sizeof *b->loaded))) ok = 0;
     return ok ? FBF_OK : FBF_E_NOMEM;
 }
 
@@ -439,6 +440,7 @@ void fbf_body_destroy(fbf_body *b)
         fbf__free(&a, b->start_normals[d]);
     }
     fbf__free(&a, b->predictor);
+    fbf__free(&a, b->loaded);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
     fbf__free(&a, b->reaction);

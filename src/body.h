@@ -82,6 +82,7 @@ struct fbf_body {
     int *backup_stick_tool;
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
+    int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear
                                mode: up to the last change of the fixed set, src/reactions.c) */

@@ -103,43 +103,46 @@ enum { COLUMN_SHARE = 16 }; /* at most N / COLUMN_SHARE loaded vertices */
 static int vertex_load(const fbf_body *b, int v, double f[3])
 {
     int d;
-    for (d = 0; d < 3; d++)
-        f[d] = b->sys.bc == FBF_BC_ELIMINATE && fbf__system_fixed(&b->sys, v, d)
-                   ? 0.0
-                   : b->rhs[v + d * b->N];
+    for (d = 0; d < 3; d++) /* the factor's fixes (sys.fixed), not new ones (constraints) */
+        f[d] = b->sys.bc == FBF_BC_ELIMINATE && b->sys.fixed[v + d * b->N] ? 0.0
+                                                                           : b->rhs[v + d * b->N];
     return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
 }
 
 /* Whether this increment goes by columns: linear mode, no tools, no support moving, and few
- * loaded vertices whose columns the cache can hold together. */
-static int by_columns(const fbf_body *b)
+ * loaded vertices whose columns the cache can hold together; they go to b->loaded[0..k-1]. */
+static int by_columns(fbf_body *b, int *k)
 {
     const size_t bytes = fbf__columns_block_bytes(b->N);
     double f[3];
-    int v, i, k = 0;
+    int v, i;
+    *k = 0;
     if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->columns.cap < bytes) return 0;
     for (i = 1; b->shifts_set && i < b->p.n; i++)
         if (b->delta[i] != 0.0) return 0;
-    for (v = 1; v <= b->N; v++)
-        if (vertex_load(b, v, f) && (++k > b->N / COLUMN_SHARE || (size_t)k * bytes > b->columns.cap))
-            return 0;
+    for (v = 1; v <= b->N; v++) {
+        if (!vertex_load(b, v, f)) continue;
+        if (*k >= b->N / COLUMN_SHARE || (size_t)(*k + 1) * bytes > b->columns.cap) return 0;
+        b->loaded[(*k)++] = v;
+    }
     return 1;
 }
 
 /* p->B = sum over the loaded vertices of their load times their columns, plus the volume
  * row's dV times the response to it (u = Z / SZ, P = 1 / SZ). */
-static fbf_status solve_by_columns(fbf_body *b)
+static fbf_status solve_by_columns(fbf_body *b, int k)
 {
     const int N = b->N, n = b->p.n;
     const size_t len = (size_t)n + 1;
     double *restrict u = b->p.B, f[3];
     const double dV = b->rhs[n];
-    int v, d, i;
+    int j, d, i;
     memset(u, 0, len * sizeof *u);
-    for (v = 1; v <= N; v++) {
+    for (j = 0; j < k; j++) {
+        const int v = b->loaded[j];
         const double *col;
         fbf_status st;
-        if (!vertex_load(b, v, f)) continue;
+        vertex_load(b, v, f);
         if ((st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &col)) != FBF_OK)
             return st;
         for (i = 1; i <= n; i++) u[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
@@ -159,7 +162,8 @@ static fbf_status system_solve(fbf_body *b)
 {
     const double *delta = b->shifts_set ? b->delta : NULL;
     fbf_status st;
-    if (by_columns(b)) st = solve_by_columns(b);
+    int loaded;
+    if (by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
     else st = fbf__system_solve(&b->sys, b->p.B, delta);
     if (st == FBF_OK) return fbf__constraints_apply(b, b->p.B, delta);
     if (!b->sys.krylov_failed) return st;
@@ -662,9 +666,11 @@ static void save(fbf_body *b, saved_state *s)
     const size_t n3 = 3 * (size_t)b->N * sizeof(double);
     int d;
     for (d = 0; d < 3; d++) memcpy(b->backup[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
-    memcpy(b->backup_force, b->applied_force, n3);
-    memcpy(b->backup_shift, b->applied_shift, n3);
-    memcpy(b->backup_reaction, b->reaction, n3);
+    /* what a step cannot change is not copied (a drag frame's bookkeeping is O(N) copies):
+     * loads never set stay 0, and linear mode's steps add to reaction_loads alone */
+    if (b->forces_set) memcpy(b->backup_force, b->applied_force, n3);
+    if (b->shifts_set) memcpy(b->backup_shift, b->applied_shift, n3);
+    if (b->mode != FBF_MODE_LINEAR) memcpy(b->backup_reaction, b->reaction, n3);
     memcpy(b->backup_reaction_loads, b->reaction_loads, n3);
     b->backup_moved = b->reaction_moved;
     memcpy(s->accel, b->applied_accel, sizeof s->accel);
@@ -683,9 +689,9 @@ static void restore(fbf_body *b, const saved_state *s)
     const size_t n3 = 3 * (size_t)b->N * sizeof(double);
     int d;
     for (d = 0; d < 3; d++) memcpy(axis(b, d), b->backup[d], ((size_t)b->N + 1) * sizeof(double));
-    memcpy(b->applied_force, b->backup_force, n3);
-    memcpy(b->applied_shift, b->backup_shift, n3);
-    memcpy(b->reaction, b->backup_reaction, n3);
+    if (b->forces_set) memcpy(b->applied_force, b->backup_force, n3);
+    if (b->shifts_set) memcpy(b->applied_shift, b->backup_shift, n3);
+    if (b->mode != FBF_MODE_LINEAR) memcpy(b->reaction, b->backup_reaction, n3);
     memcpy(b->reaction_loads, b->backup_reaction_loads, n3);
     b->reaction_moved = b->backup_moved;
     memcpy(b->applied_accel, s->accel, sizeof s->accel);

@@ -25,35 +25,90 @@ double fbf__body_volume(const fbf_body *b)
     return fbf__surface_volume(&s, 1); /* from vertex 1 */
 }
 
-/* V(s) and dV/dc of V(s + c w) at c = 0 in one pass over the faces: V = sum_k (a - o) . A_k / 3
- * about vertex 1 (as fbf__body_volume), and sum_i g_i . w_i with g_i = 1/3 sum_{k at i} A_k
- * (the gradient of the divergence-theorem volume of a closed surface), summed face by face:
- * sum_k A_k . (w_a + w_b + w_c) / 3. *area gets sum_k |A_k|_1 of the same shape (at most
- * sqrt 3 times the area: it only scales the rounding floor below). */
-static double volume_slope(const fbf_paper *p, double *const *w, double *volume, double *area)
+/* V(s + c w) = cf[0] + c cf[1] + c^2 cf[2] + c^3 cf[3]: the divergence-theorem volume of a
+ * closed surface, sum_k (a . (b x c)) / 6 over the faces with the corners about vertex 1, is
+ * cubic in c, so one pass over the faces gives the whole Newton line (cf[1] = sum_i g_i . w_i,
+ * g_i = 1/3 sum_{k at i} A_k, the slope). *area gets sum_k |A_k|_1 (at most sqrt 3 times the
+ * area: it only scales the rounding floor below). */
+static void cross(const double u[3], const double v[3], double out[3])
+{
+    out[0] = u[1] * v[2] - u[2] * v[1];
+    out[1] = u[2] * v[0] - u[0] * v[2];
+    out[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+static double dot3(const double u[3], const double v[3])
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], double mag[4],
+                         double *area)
 {
     const double *s[3] = {p->X, p->Y, p->Z};
-    double slope = 0.0, total = 0.0, v = 0.0;
-    int k, d;
+    double total = 0.0;
+    int k, d, q;
+    for (q = 0; q < 4; q++) cf[q] = mag[q] = 0.0;
     for (k = 1; k <= p->NFaces; k++) {
-        const int a = p->V[1][k], bb = p->V[2][k], c = p->V[3][k];
-        double e1[3], e2[3], wsum[3], A[3], r[3];
-        for (d = 0; d < 3; d++) {
-            e1[d] = s[d][bb] - s[d][a];
-            e2[d] = s[d][c] - s[d][a];
-            r[d] = s[d][a] - s[d][1];
-            wsum[d] = w[d][a] + w[d][bb] + w[d][c];
+        const int v[3] = {p->V[1][k], p->V[2][k], p->V[3][k]};
+        double x[3][3], u[3][3], bc[3], bu[3], ub[3], uu[3], e1[3], e2[3], A[3];
+        for (q = 0; q < 3; q++)
+            for (d = 0; d < 3; d++) {
+                x[q][d] = s[d][v[q]] - s[d][1];
+                u[q][d] = w[d][v[q]];
+            }
+        cross(x[1], x[2], bc); /* (b + c u_b) x (c + c u_c) = bc + c (bu + ub) + c^2 uu */
+        cross(x[1], u[2], bu);
+        cross(u[1], x[2], ub);
+        cross(u[1], u[2], uu);
+        for (d = 0; d < 3; d++) bu[d] += ub[d];
+        {
+            const double t[4] = {dot3(x[0], bc), dot3(x[0], bu) + dot3(u[0], bc),
+                                 dot3(x[0], uu) + dot3(u[0], bu), dot3(u[0], uu)};
+            for (q = 0; q < 4; q++) {
+                cf[q] += t[q];
+                mag[q] += fabs(t[q]);
+            }
         }
-        A[0] = e1[1] * e2[2] - e1[2] * e2[1]; /* 2 A_k = e1 x e2 */
-        A[1] = e1[2] * e2[0] - e1[0] * e2[2];
-        A[2] = e1[0] * e2[1] - e1[1] * e2[0];
-        slope += A[0] * wsum[0] + A[1] * wsum[1] + A[2] * wsum[2];
-        v += r[0] * A[0] + r[1] * A[1] + r[2] * A[2];
-        total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]); /* >= |2 A_k|, no root */
+        for (d = 0; d < 3; d++) {
+            e1[d] = x[1][d] - x[0][d];
+            e2[d] = x[2][d] - x[0][d];
+        }
+        cross(e1, e2, A); /* 2 A_k */
+        total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]);
     }
-    *volume = v / 6.0;
+    for (q = 0; q < 4; q++) {
+        cf[q] /= 6.0;
+        mag[q] /= 6.0;
+    }
     *area = 0.5 * total;
-    return slope / 6.0;
+}
+
+/* A bound on the rounding of the cubic's value at c: its sums' terms were mag (a shrink far
+ * below the shape's volume leaves the value to cancellation, and the pass must look). */
+static double cubic_rounding(const double mag[4], double c)
+{
+    const double a = fabs(c);
+    return 16.0 * DBL_EPSILON * (mag[0] + a * (mag[1] + a * (mag[2] + a * mag[3])));
+}
+
+/* The c nearest 0 with V(s + c w) = goal on the cubic, by Newton from 0 (the slope cf[1] > 0);
+ * *reached the cubic's value there. */
+static double cubic_step(const double cf[4], double goal, double *reached)
+{
+    double c = 0.0, f = cf[0] - goal;
+    int it;
+    for (it = 0; it < 50 && f != 0.0; it++) {
+        const double slope = cf[1] + c * (2.0 * cf[2] + 3.0 * c * cf[3]);
+        double next;
+        if (!(slope > 0.0)) break;
+        next = c - f / slope;
+        if (next == c) break;
+        c = next;
+        f = cf[0] + c * (cf[1] + c * (cf[2] + c * cf[3])) - goal;
+    }
+    *reached = f + goal;
+    return c;
 }
 
 static void move_along(fbf_body *b, double *const *w, double c)
@@ -93,20 +148,25 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
         if (st != FBF_OK) return st;
     }
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
-        double V, area;
-        const double slope = volume_slope(&b->p, w, &V, &area);
-        error = (V - goal) / goal;
-        if (fabs(V - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
+        double cf[4], mag[4], area, reached, c;
+        volume_cubic(&b->p, w, cf, mag, &area);
+        error = (cf[0] - goal) / goal;
+        if (fabs(cf[0] - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
             return FBF_OK;
-        if (it == FBF__VOLUME_MAX_ITERATIONS || !fbf__is_finite(V)) break;
-        if (!(slope > 0.0))
+        if (it == FBF__VOLUME_MAX_ITERATIONS || !fbf__is_finite(cf[0])) break;
+        if (!(cf[1] > 0.0))
             return fbf__body_fail(b, FBF_E_DIVERGED, "the volume is lost: at V/V_target = %.6g "
                                   "a pressure increase no longer increases it (the shape "
                                   "folded); take more increments or set a tolerance",
-                                  V / goal);
-        move_along(b, w, -(V - goal) / slope);
-        if (hold_contacts) fbf__contact_volume_step(b, -(V - goal) / slope);
+                                  cf[0] / goal);
+        c = cubic_step(cf, goal, &reached);
+        move_along(b, w, c);
+        if (hold_contacts) fbf__contact_volume_step(b, c);
         ++*iterations;
+        /* the cubic is V along w up to the rounding of its sums: when it reaches the goal by
+         * more than that, so does the shape, and no pass is needed to see it */
+        if (fabs(reached - goal) + cubic_rounding(mag, c) <= 0.25 * FBF__VOLUME_TOLERANCE * goal)
+            return FBF_OK;
     }
     return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in %d "
                           "iterations ((V - V_target)/V_target = %.3g); take more increments "

@@ -981,7 +981,8 @@ START_TEST(capsule_instrument)
                           i, r - norm3(v));
         }
         ck_assert_double_le(fabs(fbf_body_volume(b) / fbf_body_rest_volume(b) - 1.0), 1e-12);
-        if (c.active_vertices > 0) ck_assert_double_lt(c.force[2], 0.0);
+        if (c.active_vertices > 0) /* pushes down; a vertex just touching pushes ~0 */
+            ck_assert_msg(c.force[2] < 1e-12, "step %d: force z %g", k, c.force[2]);
     }
     ck_assert_int_ge(most, 3);
     ck_assert_int_eq(contact_of(b, id).active_vertices, 0);
