@@ -75,12 +75,14 @@ static fbf_status factor(fbf_body *b)
 }
 
 /* Nonlinear mode: the current shape's matrix by conjugate gradients on the factor in hand
- * (src/krylov.c) when there is one of the same fixed set and the solver factors the blocks;
- * tools keep refactoring (their contact columns are solves of their own). */
+ * (src/krylov.c) when there is one of the same fixed set and the solver is BLOCK; tools keep
+ * refactoring (their contact columns are solves of their own). SPARSE refactors too: measured
+ * on the culled liver2, CHOLMOD's factorization costs less than CG's iterations there, whose
+ * preconditioner solves go one vector at a time. */
 static int iterative(const fbf_body *b)
 {
     return b->mode == FBF_MODE_NONLINEAR && b->refactor_iterations > 0 && b->factored &&
-           b->sys.solver->blocks && !b->tools_used;
+           b->sys.solver->id == FBF_SOLVER_BLOCK && !b->tools_used;
 }
 
 /* The matrix of the shape now in p: factored, or for conjugate gradients (iterative). */

@@ -102,7 +102,9 @@ fbf_status fbf__krylov_assemble(fbf__system *s)
     double t0 = fbf__seconds();
     int d;
     if (!kr && !(kr = s->krylov = fbf__calloc(&s->allocator, 1, sizeof *kr))) return FBF_E_NOMEM;
-    kr->dense = !s->p->Kept && !(s->p->FiberCutoff > 0.0);
+    /* with the dense factor the matrix takes no more room stored whole (and its products run
+     * on the solves' kernels); else its nonzeros */
+    kr->dense = s->solver->id == FBF_SOLVER_BLOCK || (!s->p->Kept && !(s->p->FiberCutoff > 0.0));
     for (d = 0; d < s->distinct && st == FBF_OK; d++) st = assemble_block(s, kr, d);
     if (st == FBF_OK) st = vectors(s, kr);
     s->timings->assembly += fbf__seconds() - t0;

@@ -58,10 +58,12 @@ static fbf_body *new_body(const fbf_mesh *m, shape s, fbf_bc bc, fbf_mode mode,
     return b;
 }
 
+/* Nonlinear mode with BLOCK, the solver whose factor CG preconditions with (the culled torus
+ * too: AUTO would give it SPARSE, which refactors). */
 static fbf_body *nonlinear_body(const fbf_mesh *m, shape s, fbf_bc bc, int refactor_iterations)
 {
     return new_body(m, s, bc, FBF_MODE_NONLINEAR, refactor_iterations,
-                    FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_AUTO);
+                    FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_BLOCK);
 }
 
 /* Linear mode with the column cache cap. */
