@@ -447,6 +447,7 @@ START_TEST(clone_steps_like_original)
     const fbf_solver solver = _i % 2 ? FBF_SOLVER_SPARSE : FBF_SOLVER_BLOCK;
     fbf_mesh m;
     fbf_body *orig, *copy, *alone;
+    if (!fbf_solver_available(solver)) return; /* built without SuiteSparse */
     make_mesh(SPHERE, &m);
     orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
                     FBF_DEFAULT_COLUMN_CACHE_BYTES, solver);

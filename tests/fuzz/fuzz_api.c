@@ -39,6 +39,7 @@
 #define MAX_INCREMENTS 32 /* summed over the steps of one input (one run stays fast) */
 #define MAX_TOOLS 4       /* alive at once; an add_tool beyond them is skipped */
 #define MAX_TOOL_ADDS 16  /* add_tool calls made per input (failed ones too); more are skipped */
+#define MAX_BATCH 6       /* entries of a set_forces or fix_many */
 
 /* ---------------------------------------------------------------------------------------------
  * Reading the bytes.
@@ -334,14 +335,24 @@ typedef enum call_kind {
     CALL_VOLUME,
     CALL_ADD_TOOL,
     CALL_TOOL_POSE,
-    CALL_REMOVE_TOOL
+    CALL_REMOVE_TOOL,
+    CALL_REFACTOR, /* 0.4.0 from here */
+    CALL_YOUNG,
+    CALL_SURFACE_TENSION,
+    CALL_DENSITY,
+    CALL_FORCES,
+    CALL_CLEAR_FORCES,
+    CALL_FIX_MANY,
+    CALL_CLONE
 } call_kind;
 
 static const char *const call_names[] = {"fix", "set_acceleration", "set_force",
                                          "set_displacement", "step", "reset",
                                          "set_acceleration(NULL)", "set_force(NULL)",
                                          "set_displacement(NULL)", "set_volume", "add_tool",
-                                         "set_tool_pose", "remove_tool"};
+                                         "set_tool_pose", "remove_tool", "refactor", "set_young",
+                                         "set_surface_tension", "set_density", "set_forces",
+                                         "clear_forces", "fix_many", "clone"};
 
 typedef struct call {
     call_kind kind;
@@ -352,10 +363,18 @@ typedef struct call {
     fbf_tool_def tool; /* add_tool; its position and rotation also set_tool_pose's */
     double points[3 * 12]; /* a hull's */
     int tool_id;       /* set_tool_pose, remove_tool */
-    unsigned nulls;    /* add_tool: 1 def, 2 id NULL; set_tool_pose: 1 position, 2 rotation */
+    unsigned nulls;    /* add_tool: 1 def, 2 id NULL; set_tool_pose: 1 position, 2 rotation;
+                          set_young: 1 young; set_forces, fix_many: 1 vertices, 2 forces;
+                          clone: 1 copy NULL */
+    int count;                        /* set_forces, fix_many: the entries */
+    int vertices[MAX_BATCH];          /* their vertices (c->axes: fix_many's axes) */
+    double forces[3 * MAX_BATCH];     /* set_forces' forces */
+    int singles;       /* set_forces, fix_many, clear_forces: the twin gets the single calls */
+    int keep;          /* clone: the original of A stays, as A's sibling (see world) */
 } call;
 
 static int added_id; /* the id the last add_tool of apply() gave */
+static fbf_body *cloned; /* the copy the last clone of apply() made (NULL if it failed) */
 
 static fbf_status apply(fbf_body *b, const call *c)
 {
@@ -378,8 +397,46 @@ static fbf_status apply(fbf_body *b, const call *c)
         return fbf_body_set_tool_pose(b, c->tool_id, c->nulls & 1u ? NULL : c->tool.position,
                                       c->nulls & 2u ? NULL : c->tool.rotation);
     case CALL_REMOVE_TOOL: return fbf_body_remove_tool(b, c->tool_id);
+    case CALL_REFACTOR: return fbf_body_refactor(b);
+    case CALL_YOUNG: return fbf_body_set_young(b, c->nulls & 1u ? NULL : c->v);
+    case CALL_SURFACE_TENSION: return fbf_body_set_surface_tension(b, c->v[0]);
+    case CALL_DENSITY: return fbf_body_set_density(b, c->v[0]);
+    case CALL_FORCES:
+        return fbf_body_set_forces(b, c->count, c->nulls & 1u ? NULL : c->vertices,
+                                   c->nulls & 2u ? NULL : c->forces);
+    case CALL_CLEAR_FORCES: return fbf_body_clear_forces(b);
+    case CALL_FIX_MANY:
+        return fbf_body_fix_many(b, c->count, c->nulls & 1u ? NULL : c->vertices, c->axes);
+    case CALL_CLONE:
+        cloned = (fbf_body *)(void *)&cloned; /* not NULL: a failed clone must set it to NULL */
+        return fbf_body_clone(b, c->nulls & 1u ? NULL : &cloned);
     }
     return FBF_E_INVALID_ARGUMENT;
+}
+
+/* The twin's version of a batch (c->singles): the single calls it stands for, in order
+ * (fiberfluid.h: set_forces is set_force per entry, fix_many fix per entry, clear_forces a zero
+ * force on every vertex); any other call as apply(). */
+static fbf_status apply_singles(fbf_body *b, const call *c, int n)
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    fbf_status st = FBF_OK;
+    int k;
+    if (!c->singles) return apply(b, c);
+    switch (c->kind) {
+    case CALL_FORCES:
+        for (k = 0; k < c->count && st == FBF_OK; k++)
+            st = fbf_body_set_force(b, c->vertices[k], c->forces + 3 * k);
+        return st;
+    case CALL_FIX_MANY:
+        for (k = 0; k < c->count && st == FBF_OK; k++)
+            st = fbf_body_fix(b, c->vertices[k], c->axes);
+        return st;
+    case CALL_CLEAR_FORCES:
+        for (k = 0; k < n && st == FBF_OK; k++) st = fbf_body_set_force(b, k, zero);
+        return st;
+    default: return apply(b, c);
+    }
 }
 
 /* A's progress callback: counts its calls, checks its arguments, and returns nonzero at call
@@ -456,7 +513,87 @@ typedef struct world {
     double applied_volume;        /* the volume the last successful step reached for (to
                                      rounding), or the rest volume after create and reset */
     fbf_step_stats stats;         /* A's stats after its last step (only a step changes them) */
+    /* Since 0.4.0. */
+    int calls_0_4;                /* the def asked for the 0.4.0 fields: calls are read % 25 */
+    double young[3], gamma, density; /* the material in use: the def's, or the last setter's */
+    int refactor_iterations;      /* the def's (or the default) */
+    size_t column_cache_bytes;    /* the def's (or the default) */
+    int whole_system;             /* the solver is DENSE_LU or SPARSE_LU (they never use CG) */
+    int block;                    /* the solver is BLOCK (asked, or AUTO without fibers left out):
+                                     its copies share the factor and step bit for bit */
+    /* A clone whose byte asked for it keeps the original of A alive as A's sibling: it gets the
+     * calls B gets and shares A's factor (BLOCK), so that a copy that writes the factor they
+     * share shows as a difference from B, whose original is gone; without BLOCK the sibling
+     * factors on its own and agrees with A to rounding only. */
+    fbf_body *sibling;
+    int sibling_exact;            /* the sibling is compared bit for bit */
 } world;
+
+/* fbf_body_is_fixed of every vertex of body is what the harness recorded (w->fixed), and 0 out
+ * of range and for NULL. */
+static void check_fixed(const world *w, const fbf_body *body, const char *who)
+{
+    const int bad[5] = {-1, w->n, w->n + 1, INT_MIN, INT_MAX};
+    int i;
+    for (i = 0; i < w->n; i++)
+        FUZZ_CHECK(fbf_body_is_fixed(body, i) == (int)w->fixed[i], "%s: is_fixed(%d) = %d, "
+                   "the calls fixed %u", who, i, fbf_body_is_fixed(body, i), w->fixed[i]);
+    for (i = 0; i < 5; i++)
+        FUZZ_CHECK(fbf_body_is_fixed(body, bad[i]) == 0, "%s: is_fixed(%d) = %d", who, bad[i],
+                   fbf_body_is_fixed(body, bad[i]));
+    FUZZ_CHECK(fbf_body_is_fixed(NULL, 0) == 0, "is_fixed(NULL, 0) = %d",
+               fbf_body_is_fixed(NULL, 0));
+}
+
+/* The status a setter or batch of 0.4.0 must return (its input is checked whole first), or -1
+ * when more than one is right (set_young with a NaN and a negative modulus: NOT_FINITE or
+ * INVALID_ARGUMENT). *entry: the first bad entry of a batch (-1: none, or the count or arrays). */
+static int expected_status(const world *w, const call *c, int *entry)
+{
+    int k, non_finite = 0, not_positive = 0;
+    *entry = -1;
+    switch (c->kind) {
+    case CALL_YOUNG:
+        if (c->nulls & 1u) return FBF_E_INVALID_ARGUMENT;
+        for (k = 0; k < 3; k++) {
+            non_finite |= !isfinite(c->v[k]);
+            not_positive |= isfinite(c->v[k]) && !(c->v[k] > 0.0);
+        }
+        if (non_finite && not_positive) return -1;
+        return non_finite ? FBF_E_NOT_FINITE : not_positive ? FBF_E_INVALID_ARGUMENT : FBF_OK;
+    case CALL_SURFACE_TENSION:
+    case CALL_DENSITY:
+        if (!isfinite(c->v[0])) return FBF_E_NOT_FINITE;
+        return c->v[0] >= 0.0 ? FBF_OK : FBF_E_INVALID_ARGUMENT;
+    case CALL_FORCES:
+    case CALL_FIX_MANY:
+        if (c->count < 0 || (c->count > 0 && (c->nulls & 1u)) ||
+            (c->count > 0 && c->kind == CALL_FORCES && (c->nulls & 2u)))
+            return FBF_E_INVALID_ARGUMENT;
+        for (k = 0; k < c->count; k++) {
+            *entry = k;
+            if (c->vertices[k] < 0 || c->vertices[k] >= w->n) return FBF_E_INVALID_ARGUMENT;
+            if (c->kind == CALL_FORCES && (!isfinite(c->forces[3 * k]) ||
+                                           !isfinite(c->forces[3 * k + 1]) ||
+                                           !isfinite(c->forces[3 * k + 2])))
+                return FBF_E_NOT_FINITE;
+        }
+        *entry = -1;
+        if (c->kind == CALL_FIX_MANY && (c->axes & ~FBF_AXIS_ALL)) return FBF_E_INVALID_ARGUMENT;
+        return FBF_OK;
+    case CALL_CLEAR_FORCES: return FBF_OK;
+    default: return -1;
+    }
+}
+
+/* The calls that change nothing a snapshot sees when they succeed (the material and the loads'
+ * targets act at the next step; a refactor keeps the state; a clone leaves its original). */
+static int changes_nothing(call_kind kind)
+{
+    return kind == CALL_REFACTOR || kind == CALL_YOUNG || kind == CALL_SURFACE_TENSION ||
+           kind == CALL_DENSITY || kind == CALL_FORCES || kind == CALL_CLEAR_FORCES ||
+           kind == CALL_CLONE;
+}
 
 static int axis_unheld(const world *w)
 {
