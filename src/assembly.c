@@ -72,6 +72,78 @@ fbf_status fbf__count_connections(fbf_paper *p, char *err, size_t size)
 
 fbf_status fbf_count_connections(fbf_paper *p) { return fbf__count_connections(p, NULL, 0); }
 
+/* The bulk weights w_ij = c (S_i + S_j) / |s_i - s_j| of Eq. 6 for j in [j0, j1) about the
+ * point x = (xi, yi, zi) with S_i = si: row[j] = -w_ij, and with scatter sum[j] += w_ij (the
+ * other end's diagonal, when each pair is computed once); returns their sum (+inf when a vertex
+ * sits on x). Blocks of 8 the compiler vectorises; on x86 with GCC or Clang compiled a second
+ * time for AVX-512 (8 square roots and divisions at once), picked at run time. */
+typedef struct weight_args {
+    const double *X, *Y, *Z, *S;
+    double xi, yi, zi, si, c;
+} weight_args;
+
+#define FIBER_WEIGHTS(name, target, scatter)                                                     \
+    target static double name(const weight_args *a, int j0, int j1, double *restrict row,       \
+                              double *restrict sum)                                              \
+    {                                                                                            \
+        const double *X = a->X, *Yc = a->Y, *Z = a->Z, *S = a->S;                                \
+        const double xi = a->xi, yi = a->yi, zi = a->zi, si = a->si, c = a->c;                   \
+        double part[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};                               \
+        int j = j0, t;                                                                           \
+        for (; j + 8 <= j1; j += 8)                                                              \
+            for (t = 0; t < 8; t++) {                                                            \
+                const double dx = X[j + t] - xi, dy = Yc[j + t] - yi, dz = Z[j + t] - zi;        \
+                const double w = c * (si + S[j + t]) / sqrt(dx * dx + dy * dy + dz * dz);        \
+                row[j + t] = -w;                                                                 \
+                if (scatter) sum[j + t] += w;                                                    \
+                part[t] += w;                                                                    \
+            }                                                                                    \
+        for (; j < j1; j++) {                                                                    \
+            const double dx = X[j] - xi, dy = Yc[j] - yi, dz = Z[j] - zi;                        \
+            const double w = c * (si + S[j]) / sqrt(dx * dx + dy * dy + dz * dz);                \
+            row[j] = -w;                                                                         \
+            if (scatter) sum[j] += w;                                                            \
+            part[0] += w;                                                                        \
+        }                                                                                        \
+        return fbf__sum8(part);                                                                  \
+    }
+
+typedef double (*weights_fn)(const weight_args *a, int j0, int j1, double *restrict row,
+                             double *restrict sum);
+typedef struct weight_kernels {
+    weights_fn row, scatter;
+} weight_kernels;
+
+FIBER_WEIGHTS(weights_base, , 0)
+FIBER_WEIGHTS(weights_scatter_base, , 1)
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__)) && \
+    !defined(FBF_LU_NO_DISPATCH)
+FIBER_WEIGHTS(weights_avx512, __attribute__((target("avx512f,fma"))), 0)
+FIBER_WEIGHTS(weights_scatter_avx512, __attribute__((target("avx512f,fma"))), 1)
+static weight_kernels pick_weights(void)
+{
+    const weight_kernels base = {weights_base, weights_scatter_base},
+                         avx512 = {weights_avx512, weights_scatter_avx512};
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma") ? avx512 : base;
+}
+#else
+static weight_kernels pick_weights(void)
+{
+    const weight_kernels base = {weights_base, weights_scatter_base};
+    return base;
+}
+#endif
+
+static weight_args weights_about(const fbf_paper *p, int i, double Y)
+{
+    weight_args a;
+    a.X = p->X, a.Y = p->Y, a.Z = p->Z, a.S = p->PerpendicularVertex;
+    a.xi = p->X[i], a.yi = p->Y[i], a.zi = p->Z[i], a.si = p->PerpendicularVertex[i];
+    a.c = Y / (2.0 * (p->NVertex - 1));
+    return a;
+}
+
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
  * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle).
  * With Connections, 2 (N-1) becomes c_i + c_j (twice the fiber's mean connection count). */
@@ -80,6 +152,14 @@ fbf_status fbf_count_connections(fbf_paper *p) { return fbf__count_connections(p
 static fbf_status bulk_fibers_plain(const fbf_paper *p, int i, double Y, double *row)
 {
     const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;
+    if (p->Dim == 3) { /* the kernel, on both sides of i */
+        const weight_kernels k = pick_weights();
+        const weight_args a = weights_about(p, i, Y);
+        const double sum = k.row(&a, 1, i, row, NULL) + k.row(&a, i + 1, p->NVertex + 1, row, NULL);
+        if (!fbf__is_finite(sum)) return FBF_E_BAD_MESH; /* two vertices at one place */
+        row[i] = sum;
+        return FBF_OK;
+    }
     const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i], si = S[i];
     double sum = 0.0, shortest = HUGE_VAL;
     int j;
@@ -167,64 +247,16 @@ int fbf__plain_fibers(const fbf_paper *p)
     return p->Dim == 3 && !p->Kept && !(p->FiberCutoff > 0.0) && !p->YoungLaw && !p->Connections;
 }
 
-/* Row i of the lower triangle for j < i: w^d_ij of bulk_fibers_plain, each pair's weight
- * computed once and added to both diagonals (sum[1..i-1] and the return value). The blocks of 8
- * are what the compiler vectorises; on x86 with GCC or Clang the loop is compiled a second time
- * for AVX-512 (8 square roots and divisions at once), picked at run time. */
-#define LOWER_ROW_PLAIN(name, target)                                                            \
-    target static double name(const fbf_paper *p, int i, double Y, double *restrict row,        \
-                              double *restrict sum)                                              \
-    {                                                                                            \
-        const double *X = p->X, *Yc = p->Y, *Z = p->Z, *S = p->PerpendicularVertex;              \
-        const double c = Y / (2.0 * (p->NVertex - 1)), xi = X[i], yi = Yc[i], zi = Z[i],         \
-                     si = S[i];                                                                  \
-        double part[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};                               \
-        int j = 1, t;                                                                            \
-        for (; j + 8 <= i; j += 8)                                                               \
-            for (t = 0; t < 8; t++) {                                                            \
-                const double dx = X[j + t] - xi, dy = Yc[j + t] - yi, dz = Z[j + t] - zi;        \
-                const double w = c * (si + S[j + t]) / sqrt(dx * dx + dy * dy + dz * dz);        \
-                row[j + t] = -w;                                                                 \
-                sum[j + t] += w;                                                                 \
-                part[t] += w;                                                                    \
-            }                                                                                    \
-        for (; j < i; j++) {                                                                     \
-            const double dx = X[j] - xi, dy = Yc[j] - yi, dz = Z[j] - zi;                        \
-            const double w = c * (si + S[j]) / sqrt(dx * dx + dy * dy + dz * dz);                \
-            row[j] = -w;                                                                         \
-            sum[j] += w;                                                                         \
-            part[0] += w;                                                                        \
-        }                                                                                        \
-        return fbf__sum8(part);                                                                  \
-    }
-
-typedef double (*lower_row_fn)(const fbf_paper *p, int i, double Y, double *restrict row,
-                               double *restrict sum);
-
-LOWER_ROW_PLAIN(lower_row_plain_base, )
-#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__)) && \
-    !defined(FBF_LU_NO_DISPATCH)
-LOWER_ROW_PLAIN(lower_row_plain_avx512, __attribute__((target("avx512f,fma"))))
-static lower_row_fn pick_lower_row(void)
-{
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma")
-               ? lower_row_plain_avx512
-               : lower_row_plain_base;
-}
-#else
-static lower_row_fn pick_lower_row(void) { return lower_row_plain_base; }
-#endif
-
 fbf_status fbf__lower_rows_plain(const fbf_paper *p, int d, double *const *L, double *sum)
 {
     const double Yd[3] = {p->Yx, p->Yy, p->Yz};
     const int N = p->NVertex;
-    const lower_row_fn lower_row_plain = pick_lower_row();
+    const weight_kernels k = pick_weights();
     int i, kk, c;
     for (i = 1; i <= N; i++) sum[i] = 0.0;
     for (i = 1; i <= N; i++) {
-        sum[i] += lower_row_plain(p, i, Yd[d], L[i], sum);
+        const weight_args a = weights_about(p, i, Yd[d]);
+        sum[i] += k.scatter(&a, 1, i, L[i], sum); /* each pair once: both diagonals */
         for (kk = 1; kk <= p->NFacesSharingVertex[i]; kk++) /* Eq. 7, each edge once */
             for (c = 1; c <= 3; c++) {
                 const int face = p->Shared[i][kk], j = p->V[c][face];

@@ -53,13 +53,16 @@ static fbf_status vectors(fbf__system *s, fbf__krylov *kr)
 static void lower_boundary(fbf__system *s, int d, double *const *L)
 {
     const int N = s->p->NVertex;
+    int *fixed = s->fixed + d * N; /* fixed[i], 1-based */
     int i, j;
     for (i = 1; i <= N; i++) {
-        if (s->bc == FBF_BC_ELIMINATE)
-            for (j = 1; j < i; j++)
-                if (fbf__system_fixed(s, i, d) || fbf__system_fixed(s, j, d)) L[i][j] = 0.0;
-        if (fbf__system_fixed(s, i, d))
+        if (fixed[i]) {
+            if (s->bc == FBF_BC_ELIMINATE) memset(L[i] + 1, 0, (size_t)(i - 1) * sizeof(double));
             L[i][i] = s->bc == FBF_BC_ELIMINATE ? 1.0 : s->p->FixedDiagonal;
+            continue;
+        }
+        for (j = 1; j < i && s->bc == FBF_BC_ELIMINATE; j++) /* the fixed columns */
+            if (fixed[j]) L[i][j] = 0.0;
     }
 }
 
