@@ -23,11 +23,25 @@ static double load_at(const fbf_body *b, int i, int d)
     return r;
 }
 
+/* Row i of K_d of the factored matrix's geometry into b->row, kept for the next axis of the
+ * same vertex when the moduli agree (the rows differ only by Y_d: Eq. 6-7). *cached: the
+ * vertex of b->row (0: none). */
+static fbf_status stiffness_row(fbf_body *b, int i, int d, int *cached)
+{
+    const double Y[3] = {b->p.Yx, b->p.Yy, b->p.Yz};
+    fbf_status st;
+    if (*cached == i && d > 0 && Y[d] == Y[d - 1]) return FBF_OK;
+    *cached = 0;
+    if ((st = fbf__system_matrix_row(&b->sys, i, d, b->row)) == FBF_OK) *cached = i;
+    return st;
+}
+
 /* - (K_d du)_i + dP S_d,i of the factored matrix's geometry. */
-static fbf_status elastic_at(fbf_body *b, int i, int d, const double *du, double dP, double *r)
+static fbf_status elastic_at(fbf_body *b, int i, int d, const double *du, double dP, double *r,
+                             int *cached)
 {
     const int N = b->N;
-    fbf_status st = fbf__system_matrix_row(&b->sys, i, d, b->row);
+    fbf_status st = stiffness_row(b, i, d, cached);
     int j;
     if (st != FBF_OK) return st;
     *r = dP * b->sys.snap[4 + d][i];
@@ -38,9 +52,9 @@ static fbf_status elastic_at(fbf_body *b, int i, int d, const double *du, double
 fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
 {
     const int N = b->N;
-    int i, d;
-    for (d = 0; d < 3; d++)
-        for (i = 1; i <= N; i++) {
+    int i, d, cached = 0;
+    for (i = 1; i <= N; i++)
+        for (d = 0; d < 3; d++) {
             double r = 0.0;
             fbf_status st;
             if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
@@ -48,7 +62,7 @@ fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
                 b->reaction_loads[3 * (i - 1) + d] += load_at(b, i, d);
                 continue;
             }
-            if ((st = elastic_at(b, i, d, du, dP, &r)) != FBF_OK) return st;
+            if ((st = elastic_at(b, i, d, du, dP, &r, &cached)) != FBF_OK) return st;
             b->reaction[3 * (i - 1) + d] += r + load_at(b, i, d);
         }
     b->reaction_moved |= b->mode == FBF_MODE_LINEAR;
@@ -60,7 +74,7 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
 {
     const int N = b->N;
     double *du = b->predictor; /* free between steps */
-    int i, d;
+    int i, d, cached = 0;
     memcpy(out, b->reaction, 3 * (size_t)N * sizeof *out);
     if (!b->reaction_moved) return FBF_OK;
     for (d = 0; d < 3; d++) {
@@ -68,12 +82,12 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
         for (i = 1; i <= N; i++)
             du[i + d * N] = s[i] - b->rest[d][i] - b->reaction_base[3 * (i - 1) + d];
     }
-    for (d = 0; d < 3; d++)
-        for (i = 1; i <= N; i++) {
+    for (i = 1; i <= N; i++)
+        for (d = 0; d < 3; d++) {
             double r;
             fbf_status st;
             if (b->p.Fixed[i + d * N] != 1) continue;
-            st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure, &r);
+            st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure, &r, &cached);
             if (st != FBF_OK) return st;
             out[3 * (i - 1) + d] += r + b->reaction_loads[3 * (i - 1) + d];
         }
