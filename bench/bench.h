@@ -6,6 +6,8 @@
  *   bench_cull.c     the culling table
  *   bench_steps.c    the step table: one increment by volume and stepping scheme (issue 11)
  *   bench_contact.c  the contact table: increments of two plates pressing a sphere (issue 12)
+ *   bench_interactive.c  the interactive table: drag frames, new fixes and nonlinear increments
+ *                    against the paths they replace (issue 13)
  *   bench_targets.c  the targets, PASS or FAIL */
 #ifndef FBF_BENCH_H
 #define FBF_BENCH_H
@@ -24,6 +26,7 @@ typedef struct bench_options {
     int repeats;      /* timed runs per measurement (median reported) */
     int blas_threads; /* OpenBLAS's default thread count, read at start-up */
     const char *meshes; /* folder of the real meshes ($FBF_MESHES, else ../shared/meshes) */
+    const char *section; /* --section: only this section ("solvers", ...); NULL: every one */
 } bench_options;
 
 /* ---------------------------------------------------------------------------------------------
@@ -256,6 +259,62 @@ int contact_targets(const contact_table *t, const bench_options *o, struct bench
                     int count);
 
 /* ---------------------------------------------------------------------------------------------
+ * The interactive table (bench_interactive.c, issue 13): one path of a frame or an increment per
+ * row, against the path it replaces (or a target's reference) measured in the same run.
+ */
+typedef enum interactive_case {
+    IA_NONLINEAR_VS_REFACTOR, /* liver2 nonlinear drag frame: CG vs refactoring every increment */
+    IA_NONLINEAR_VS_LINEAR,   /* the same CG frame vs the linear frame (target h1) */
+    IA_MIDPOINT_VS_REFACTOR,  /* nonlinear increment at N = 2562, midpoint: CG vs refactoring */
+    IA_MIDPOINT_VS_FACTOR,    /* the same CG increment vs one factorization (target h2) */
+    IA_EULER_VS_REFACTOR,     /* the same with Euler stepping */
+    IA_EULER_VS_FACTOR,       /* (target h3) */
+    IA_FIX_VS_DRAG,           /* a drag frame with one new fix vs a plain drag frame (h4) */
+    IA_FIX_VS_REFACTOR,       /* the same frame vs fix + fbf_body_refactor + frame */
+    IA_FIX_VS_SOLVE,          /* the same frame vs a plain frame of the solve path */
+    IA_COLUMNS_LIVER,         /* linear drag frame from columns vs the solve path, liver-smooth
+                                 (--quick: liver2) (h5) */
+    IA_COLUMNS_SPHERE,        /* the same on the 10242 sphere, not in --quick (h6) */
+    IA_CASES
+} interactive_case;
+
+typedef struct interactive_row {
+    interactive_case kind;
+    char mesh[24];
+    int N;
+    char path[48];          /* what the row measures */
+    char against[48];       /* the path it replaces, or the target's reference */
+    int runs;               /* timed frames behind the medians */
+    double seconds;         /* median of the path, s; < 0: not measured (note says why) */
+    double reference;       /* median of `against`, s */
+    double ratio;           /* seconds / reference */
+    double diff;            /* max |x - x_against| / max |u_against| over the timed frames; < 0:
+                               not compared (different physics) */
+    double factorizations;  /* fbf_step_stats of the path, per frame */
+    double iterations;      /* krylov_iterations per frame */
+    double column_solves;   /* column_solves per frame */
+    double assembly, factor, solve; /* the path's fbf_timings per frame, s */
+    char note[200];
+} interactive_row;
+
+enum { MAX_INTERACTIVE_ROWS = 16 };
+
+typedef struct interactive_table {
+    interactive_row rows[MAX_INTERACTIVE_ROWS];
+    int count;
+} interactive_table;
+
+/* Runs every case (--quick: the small meshes); returns nonzero when a step failed. */
+int bench_interactive(interactive_table *t, const bench_options *o);
+void interactive_table_print(const interactive_table *t, FILE *out);
+void interactive_table_json(const interactive_table *t, FILE *f);
+/* Appends targets h1 .. h6 (issue 13: nonlinear frame <= 3x linear; CG increment <= 1/10 of a
+ * factorization, midpoint and Euler; a frame with a new fix <= 2x a plain one; drag frames
+ * <= 0.1 ms on liver-smooth and <= 1 ms at N = 10242); new count. */
+int interactive_targets(const interactive_table *t, const bench_options *o,
+                        struct bench_target *out, int count);
+
+/* ---------------------------------------------------------------------------------------------
  * Targets (bench_targets.c): PASS / FAIL lines from both tables.
  */
 typedef struct bench_target {
@@ -266,7 +325,7 @@ typedef struct bench_target {
     double limit;
 } bench_target;
 
-enum { MAX_TARGETS = 12 };
+enum { MAX_TARGETS = 20 };
 
 /* Fills out[0..] from both tables; returns the count. */
 int targets_evaluate(const bench_table *kernels, const solver_table *solvers,

@@ -130,17 +130,22 @@ static int rig_failed(rig *r, const char *what, fbf_status st)
 }
 
 /* The plain increments: the tiny force on the top vertex, grown by PLAIN_FORCE per step (the
- * first step, untimed, factors); the best of runs into *best; then back to rest. */
+ * first step, untimed, factors), and on every other vertex a tenth of it: more loaded vertices
+ * than a drag frame's columns take (0.4.0), so the increment is the solve it was when g1 was
+ * set; the best of runs into *best; then back to rest. */
 static int plain_increments(rig *r, int runs, double *best)
 {
     double f[3] = {0.0, 0.0, 0.0};
     fbf_status st = FBF_OK;
-    int k;
+    int k, i;
     *best = -1.0;
     for (k = 0; st == FBF_OK && k <= runs; k++) {
         double t0;
-        f[2] = -PLAIN_FORCE * (k + 1);
-        if ((st = fbf_body_set_force(r->b, r->top, f)) != FBF_OK) break;
+        for (i = 0; st == FBF_OK && i < fbf_body_vertex_count(r->b); i++) {
+            f[2] = -PLAIN_FORCE * (k + 1) * (i == r->top ? 1.0 : 0.1);
+            st = fbf_body_set_force(r->b, i, f);
+        }
+        if (st != FBF_OK) break;
         t0 = now();
         st = fbf_body_step(r->b, 1);
         t0 = now() - t0;

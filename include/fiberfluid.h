@@ -210,7 +210,9 @@ typedef enum fbf_stepping {
  * fiber in the current shape; user: the def's young_law_user. Must return a finite value > 0. */
 typedef double (*fbf_young_law)(double young0, double strain, void *user);
 
-/* fbf_body_def.refactor_iterations by default (measured: bench section "krylov"). */
+/* fbf_body_def.refactor_iterations by default: a factorization costs about 8 (N = 1,170) to 20
+ * (N = 2,562) CG iterations on a 2-core machine, and a drag's increments take 3 to 6 (bench
+ * section "interactive"). */
 #define FBF_DEFAULT_REFACTOR_ITERATIONS 30
 /* fbf_body_def.column_cache_bytes by default: 64 MiB (some 90 vertices at N = 10,242). */
 #define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
