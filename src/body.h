@@ -128,6 +128,12 @@ fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP);
 /* Linear mode: the reactions now into out (3N); and, before the fixed set changes, folds them. */
 fbf_status fbf__body_linear_reactions(fbf_body *b, double *out);
 fbf_status fbf__body_fold_reactions(fbf_body *b);
+/* Before fbf_body_fix(vertices[k], axes) for k < count changes which axes are fixed: each
+ * changing axis's reaction restarts (a new fix from 0 now, a freed axis keeping what it carries
+ * now), one stiffness row per changing axis; the other fixed axes go on as they were. A failure
+ * changes nothing. */
+fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertices,
+                                       unsigned axes);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

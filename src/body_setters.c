@@ -83,8 +83,8 @@ static void apply_fix(fbf_body *b, int vertex, unsigned axes)
 }
 
 /* fbf_body_fix on vertices[0..count-1] (a checked batch; batch: the messages name the entry):
- * the vertices and the axes checked first, the reactions folded once before the fixed set
- * changes, then each vertex in order. */
+ * the vertices and the axes checked first, the changing axes' reactions restarted, then each
+ * vertex in order. */
 static fbf_status fix_vertices(fbf_body *b, int count, const int *vertices, unsigned axes,
                                int batch)
 {
@@ -96,7 +96,7 @@ static fbf_status fix_vertices(fbf_body *b, int count, const int *vertices, unsi
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is "
                               "7)", axes);
     for (i = 0; i < count && !changes; i++) changes = fix_changes(b, vertices[i], axes);
-    if (changes && (st = fbf__body_fold_reactions(b)) != FBF_OK)
+    if (changes && (st = fbf__body_restart_reactions(b, count, vertices, axes)) != FBF_OK)
         return fbf__body_fail(b, st, "%s while keeping the reactions", fbf_status_string(st));
     for (i = 0; i < count; i++) apply_fix(b, vertices[i], axes);
     b->error[0] = '\0';

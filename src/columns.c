@@ -54,13 +54,9 @@ fbf_status fbf__columns_get(fbf__columns *c, fbf__system *s, const fbf_allocator
         if (!(c->block[v] = fbf__calloc(a, 3 * len, sizeof(double)))) return FBF_E_NOMEM;
         c->held += bytes;
     }
-    memset(c->block[v], 0, 3 * len * sizeof(double));
-    for (d = 0; d < 3; d++) {
-        col[d] = c->block[v] + d * len;
-        col[d][v + d * N] = 1.0;
-    }
+    for (d = 0; d < 3; d++) col[d] = c->block[v] + d * len;
     c->stamp[v] = 0;
-    if ((st = fbf__system_solve_many(s, col, 3)) != FBF_OK) return st;
+    if ((st = fbf__system_unit_responses(s, v, col)) != FBF_OK) return st;
     c->stamp[v] = s->generation;
     c->solves++;
     *out = c->block[v];

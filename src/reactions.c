@@ -69,6 +69,18 @@ fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
     return FBF_OK;
 }
 
+/* du[1..3N] = the displacement since the reactions' base (linear mode). */
+static void since_base(fbf_body *b, double *du)
+{
+    const int N = b->N;
+    int i, d;
+    for (d = 0; d < 3; d++) {
+        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+        for (i = 1; i <= N; i++)
+            du[i + d * N] = s[i] - b->rest[d][i] - b->reaction_base[3 * (i - 1) + d];
+    }
+}
+
 /* Linear mode: out = reaction + loads - K (u - u_base) + (P - P_base) S at the fixed axes. */
 fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
 {
@@ -77,11 +89,7 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
     int i, d, cached = 0;
     memcpy(out, b->reaction, 3 * (size_t)N * sizeof *out);
     if (!b->reaction_moved) return FBF_OK;
-    for (d = 0; d < 3; d++) {
-        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
-        for (i = 1; i <= N; i++)
-            du[i + d * N] = s[i] - b->rest[d][i] - b->reaction_base[3 * (i - 1) + d];
-    }
+    since_base(b, du);
     for (i = 1; i <= N; i++)
         for (d = 0; d < 3; d++) {
             double r;
@@ -94,8 +102,39 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
     return FBF_OK;
 }
 
-/* Linear mode, before the fixed set changes: what the old set took is kept, and the sums start
- * again from the current shape. */
+fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertices,
+                                       unsigned axes)
+{
+    const int N = b->N, moved = b->mode == FBF_MODE_LINEAR && b->reaction_moved;
+    double *du = b->predictor, *value = b->rhs; /* free between steps */
+    int k, d, cached = 0;
+    if (moved) since_base(b, du);
+    for (k = 0; k < count; k++) /* first the values: a failure changes nothing */
+        for (d = 0; d < 3; d++) {
+            const int i = vertices[k] + 1, q = 3 * (i - 1) + d, fixing = (axes >> d) & 1u;
+            double elastic = 0.0;
+            fbf_status st;
+            if ((b->p.Fixed[i + d * N] == 1) == fixing) continue;
+            if (moved && (st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure,
+                                          &elastic, &cached)) != FBF_OK)
+                return st;
+            /* a new fix has carried nothing yet (its sum is 0 now); a freed one keeps what it
+             * carries now */
+            value[1 + q] = fixing ? -elastic : b->reaction[q] + b->reaction_loads[q] + elastic;
+            if (b->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : b->reaction[q];
+        }
+    for (k = 0; k < count; k++)
+        for (d = 0; d < 3; d++) {
+            const int i = vertices[k] + 1, q = 3 * (i - 1) + d;
+            if ((b->p.Fixed[i + d * N] == 1) == (int)((axes >> d) & 1u)) continue;
+            b->reaction[q] = value[1 + q];
+            b->reaction_loads[q] = 0.0;
+        }
+    return FBF_OK;
+}
+
+/* Linear mode, before the stiffness changes: what the fixed axes took is kept, and the sums
+ * start again from the current shape. */
 fbf_status fbf__body_fold_reactions(fbf_body *b)
 {
     const int N = b->N;

@@ -470,6 +470,50 @@ fbf_status fbf__system_share(fbf__system *dst, const fbf__system *src)
     return FBF_OK;
 }
 
+/* col[d][i + d N] = K_d^-1 e_v (block d alone; the blocks of the other axes stay 0) and the
+ * pressure response of add_pressure_response: what solve_prepared gives the unit load, bit for
+ * bit (its zero blocks solve to 0 and add 0 to the sums), with one solve instead of D per load
+ * (and one for all three when the blocks are equal). */
+static fbf_status unit_responses_blocks(fbf__system *s, int v, double *const *col)
+{
+    const int N = s->p->NVertex, D = s->p->Dim, n = s->p->n;
+    double *raw = s->row; /* K^-1 e_v when the blocks are equal: solved once */
+    fbf_status st;
+    int d, e, i, have_raw = 0;
+    for (d = 0; d < D; d++) {
+        double *y = col[d] + d * N, P = 0.0;
+        memset(col[d], 0, ((size_t)n + 1) * sizeof(double));
+        if (s->bc == FBF_BC_ELIMINATE && fbf__system_fixed(s, v, d)) continue; /* B_r := 0 */
+        if (have_raw) {
+            memcpy(y + 1, raw + 1, (size_t)N * sizeof(double)); /* the same K */
+        } else {
+            y[v] = 1.0;
+            if ((st = s->solver->solve(s, s->distinct == 1 ? 0 : d, y)) != FBF_OK) return st;
+            if (s->distinct == 1) {
+                memcpy(raw + 1, y + 1, (size_t)N * sizeof(double));
+                have_raw = 1;
+            }
+        }
+        P = -fbf__dot(s->S[d], y, 1, N + 1) / s->SZ;
+        for (e = 0; e < D; e++)
+            for (i = 1; i <= N; i++) col[d][i + e * N] += P * s->Z[e][i];
+        col[d][n] = P;
+    }
+    return FBF_OK;
+}
+
+fbf_status fbf__system_unit_responses(fbf__system *s, int v, double *const *col)
+{
+    const int N = s->p->NVertex;
+    int d;
+    if (s->solver->blocks && s->factor_current) return unit_responses_blocks(s, v, col);
+    for (d = 0; d < 3; d++) {
+        memset(col[d], 0, ((size_t)s->p->n + 1) * sizeof(double));
+        if (d < s->p->Dim) col[d][v + d * N] = 1.0;
+    }
+    return fbf__system_solve_many(s, col, s->p->Dim);
+}
+
 void fbf__system_free(fbf__system *s)
 {
     int d, k;

@@ -98,6 +98,10 @@ fbf_status fbf__system_solve(fbf__system *s, double *B, const double *delta);
 /* fbf__system_solve (delta NULL) for m >= 1 distinct right-hand sides B[0..m-1] at once, each
  * bit for bit what fbf__system_solve gives it: one pass over a dense factor per 8 vectors. */
 fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m);
+/* col[d][1..n] = the solution for a unit load on axis d of vertex v (1-based), for d < 3 (zero
+ * for d >= Dim): what fbf__system_solve_many gives those loads, bit for bit, with the
+ * block solvers in one solve per distinct block instead of one per axis and block. */
+fbf_status fbf__system_unit_responses(fbf__system *s, int v, double *const *col);
 void fbf__system_free(fbf__system *s);
 /* dst (chosen, with nothing factored) gets src's factor, shared when src's solver can share it
  * (FBF_E_UNSUPPORTED otherwise: dst factors on its own), with src's matrix arrays (S, Z, the
