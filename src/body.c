@@ -322,7 +322,10 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *
     const size_t F = (size_t)b->p.NFaces;
     fbf_status st = fbf__face_neighbours(&b->p, &b->allocator, &b->face_neighbours);
     int ok = 1, d;
-    for (d = 0; d < 3; d++) b->start_normals[d] = doubles(b, F + 1, &ok);
+    for (d = 0; d < 3; d++) {
+        b->start_normals[d] = doubles(b, F + 1, &ok);
+        b->unit_normals[d] = doubles(b, F + 1, &ok);
+    }
     if (st == FBF_OK && !ok) st = FBF_E_NOMEM;
     if (st != FBF_OK) {
         fbf__message(err, size, "%s while finding the faces' neighbours", fbf_status_string(st));
@@ -438,9 +441,11 @@ void fbf_body_destroy(fbf_body *b)
         fbf__free(&a, b->backup[d]);
         fbf__free(&a, b->start[d]);
         fbf__free(&a, b->start_normals[d]);
+        fbf__free(&a, b->unit_normals[d]);
     }
     fbf__free(&a, b->predictor);
     fbf__free(&a, b->loaded);
+    for (d = 0; d < 3; d++) fbf__free(&a, b->wgrad[d]);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
     fbf__free(&a, b->reaction);

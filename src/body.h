@@ -47,6 +47,7 @@ struct fbf_body {
     /* One increment (src/body_step.c): where it started, to take it again or roll it back. */
     double *start[3];       /* positions [1..N] per axis at the start of the increment */
     double *start_normals[3]; /* face area vectors [1..NFaces] at the start of the increment */
+    double *unit_normals[3]; /* [1..NFaces] scratch of the fold check */
     double *predictor;      /* [1..n] the predictor's solution */
     int *face_neighbours;   /* 3 per face (0-based): the face across each edge (step_checks.h) */
     /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
@@ -83,6 +84,10 @@ struct fbf_body {
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
+    double *wgrad[3];       /* [1..N] dV/dx at x = sys.Z, and V(sys.Z): src/volume.c */
+    double wvolume;
+    double known_volume;    /* V of the shape now as keep_volume left it, NaN: not known */
+    int wgrad_generation;   /* sys.generation they are of (0: none) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear
                                mode: up to the last change of the fixed set, src/reactions.c) */

@@ -448,7 +448,8 @@ static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
         return fbf__body_fail(b, FBF_E_DIVERGED, "vertex %d moved %.3g (%.3g of the body's "
                               "extent) in one increment, more than max_increment_displacement "
                               "allows: %s", v - 1, moved, moved / b->extent, remedy(b));
-    if ((k = fbf__first_inverted_face(&b->p, b->face_neighbours, b->start_normals)) > 0)
+    if ((k = fbf__first_inverted_face(&b->p, b->face_neighbours, b->start_normals,
+                                      b->unit_normals)) > 0)
         return fbf__body_fail(b, FBF_E_DIVERGED, "triangle %d turned inside out (vertices %d "
                               "%d %d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
                               b->p.V[3][k] - 1, remedy(b));
@@ -508,6 +509,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     fbf_status st;
     double t0;
     int d;
+    b->known_volume = NAN; /* until this increment's volume Newton */
     for (d = 0; d < 3; d++) inc->accel[d] = toward(b->applied_accel[d], b->target_accel[d], inc->f);
     inc->volume = toward(b->applied_volume, b->target_volume, inc->f);
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
@@ -756,7 +758,13 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     } else {
         b->error[0] = '\0';
     }
-    b->stats.volume_error = (fbf__body_volume(b) - b->applied_volume) / b->applied_volume;
+    { /* the last increment's volume Newton knows V (one pass over the faces less) */
+        const double V = st == FBF_OK && b->volume == FBF_VOLUME_EXACT &&
+                                 fbf__is_finite(b->known_volume)
+                             ? b->known_volume
+                             : fbf__body_volume(b);
+        b->stats.volume_error = (V - b->applied_volume) / b->applied_volume;
+    }
     b->stats.krylov_iterations = (int)b->sys.krylov_iterations;
     return st;
 }

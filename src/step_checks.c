@@ -64,17 +64,34 @@ static int with_neighbours(double *const A[3], const double *length, const int *
     return dot3(own, sum) > 0.0;
 }
 
-int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3])
+/* own . sum of the three neighbours' unit normals (unit[d][j]) > 0: with_neighbours on
+ * normals made unit once per face. */
+static int with_unit_neighbours(double *const A[3], double *const unit[3], const int *nbr, int k)
+{
+    double own[3], sum[3] = {0.0, 0.0, 0.0};
+    int e, d;
+    area_vector(A, k, own);
+    for (e = 0; e < 3; e++) {
+        const int j = nbr[3 * (k - 1) + e] + 1;
+        for (d = 0; d < 3; d++) sum[d] += unit[d][j];
+    }
+    return dot3(own, sum) > 0.0;
+}
+
+int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3],
+                             double *const unit[3])
 {
     double *const now[3] = {p->PerpendicularFaceX, p->PerpendicularFaceY,
                             p->PerpendicularFaceZ};
-    int k;
+    int k, d;
+    for (d = 0; d < 3; d++) /* faces have area: checked before */
+        for (k = 1; k <= p->NFaces; k++) unit[d][k] = now[d][k] / p->PerpendicularFace[k];
     for (k = 1; k <= p->NFaces; k++) {
         double a[3], b[3];
         area_vector(now, k, a);
         area_vector(start, k, b);
         if (!(dot3(a, b) > 0.0)) return k; /* turned over within the increment */
-        if (!with_neighbours(now, p->PerpendicularFace, neighbours, k) &&
+        if (!with_unit_neighbours(now, unit, neighbours, k) &&
             with_neighbours(start, NULL, neighbours, k))
             return k; /* folded against its neighbours */
     }

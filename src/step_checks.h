@@ -15,7 +15,8 @@ fbf_status fbf__face_neighbours(const fbf_paper *p, const fbf_allocator *a, int 
  * when its normal turned by more than 90 degrees within the increment, or when it now points
  * against the sum of its three edge neighbours' unit normals and did not at the start (a fold;
  * a shape that already had such a face may keep it). */
-int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3]);
+int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3],
+                             double *const unit[3]); /* unit: scratch, 3 x [1..NFaces] */
 
 /* The vertex (1-based) that moved furthest from start[d][i] to p's positions, and the
  * distance in *moved. */

@@ -8,6 +8,8 @@
 #include "common.h"
 #include "validate.h"
 
+#include <string.h>
+
 #include <float.h>
 #include <math.h>
 
@@ -84,6 +86,78 @@ static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], dou
     *area = 0.5 * total;
 }
 
+/* The pressure response w = sys.Z as a shape of its own: g_i(w) = dV/dx_i at x = w (1/6 of the
+ * sum of (w_b - w_a) x (w_c - w_a) over the faces at i) and V(w) = sum_i w_i . g_i(w) / 3,
+ * kept for the factor's generation. The volume being a cubic form, V(x + c w) = V(x) +
+ * c g(x) . w + c^2 x . g(w) + c^3 V(w): with them, a Newton line along Z costs one light pass
+ * over the faces (their area vectors) and O(N) sums (linear mode: Z is the factor's for good). */
+static fbf_status response_shape(fbf_body *b)
+{
+    const fbf_paper *p = &b->p;
+    double *const *w = b->sys.Z;
+    int k, d, q, i;
+    if (b->wgrad[0] && b->wgrad_generation == b->sys.generation) return FBF_OK;
+    for (d = 0; d < 3; d++) {
+        if (!b->wgrad[d] && !(b->wgrad[d] = fbf__calloc(&b->allocator, (size_t)b->N + 1,
+                                                        sizeof(double))))
+            return FBF_E_NOMEM;
+        memset(b->wgrad[d], 0, ((size_t)b->N + 1) * sizeof(double));
+    }
+    for (k = 1; k <= p->NFaces; k++) {
+        const int v[3] = {p->V[1][k], p->V[2][k], p->V[3][k]};
+        double e1[3], e2[3], A[3];
+        for (d = 0; d < 3; d++) {
+            e1[d] = w[d][v[1]] - w[d][v[0]];
+            e2[d] = w[d][v[2]] - w[d][v[0]];
+        }
+        cross(e1, e2, A);
+        for (q = 0; q < 3; q++)
+            for (d = 0; d < 3; d++) b->wgrad[d][v[q]] += A[d] / 6.0;
+    }
+    b->wvolume = 0.0;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= b->N; i++) b->wvolume += w[d][i] * b->wgrad[d][i] / 3.0;
+    b->wgrad_generation = b->sys.generation;
+    return FBF_OK;
+}
+
+/* volume_cubic along sys.Z from its response shape: the faces give V(x) and g(x) . w (the
+ * corners about vertex 1, as volume_cubic), the vertices x . g(w). */
+static void volume_cubic_z(const fbf_body *b, double cf[4], double mag[4], double *area)
+{
+    const fbf_paper *p = &b->p;
+    double *const *w = b->sys.Z;
+    const double *s[3] = {p->X, p->Y, p->Z};
+    double total = 0.0;
+    int k, d, i;
+    for (d = 0; d < 4; d++) cf[d] = mag[d] = 0.0;
+    for (k = 1; k <= p->NFaces; k++) {
+        const int a = p->V[1][k], bb = p->V[2][k], c = p->V[3][k];
+        double e1[3], e2[3], A[3], r[3], ws[3], t0, t1;
+        for (d = 0; d < 3; d++) {
+            e1[d] = s[d][bb] - s[d][a];
+            e2[d] = s[d][c] - s[d][a];
+            r[d] = s[d][a] - s[d][1];
+            ws[d] = w[d][a] + w[d][bb] + w[d][c];
+        }
+        cross(e1, e2, A); /* 2 A_k */
+        t0 = dot3(r, A);
+        t1 = dot3(ws, A);
+        cf[0] += t0, mag[0] += fabs(t0);
+        cf[1] += t1, mag[1] += fabs(t1);
+        total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]);
+    }
+    for (d = 0; d < 2; d++) cf[d] /= 6.0, mag[d] /= 6.0;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= b->N; i++) {
+            const double t = (s[d][i] - s[d][1]) * b->wgrad[d][i];
+            cf[2] += t, mag[2] += fabs(t);
+        }
+    cf[3] = b->wvolume;
+    mag[3] = fabs(b->wvolume);
+    *area = 0.5 * total;
+}
+
 /* A bound on the rounding of the cubic's value at c: its sums' terms were mag (a shrink far
  * below the shape's volume leaves the value to cancellation, and the pass must look). */
 static double cubic_rounding(const double mag[4], double c)
@@ -142,15 +216,23 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
     double **w = fbf__constraints_direction(b); /* sys.Z, or with new fixes held */
     double error = 0.0;
     int it;
+    int along_z;
     hold_contacts = hold_contacts && b->contact_force;
     if (hold_contacts) { /* the tools hold their vertices while the pressure moves */
         fbf_status st = fbf__contact_volume_direction(b, &w);
         if (st != FBF_OK) return st;
     }
+    along_z = w == b->sys.Z;
+    if (along_z) {
+        fbf_status st = response_shape(b);
+        if (st != FBF_OK) return st;
+    }
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
         double cf[4], mag[4], area, reached, c;
-        volume_cubic(&b->p, w, cf, mag, &area);
+        if (along_z) volume_cubic_z(b, cf, mag, &area);
+        else volume_cubic(&b->p, w, cf, mag, &area);
         error = (cf[0] - goal) / goal;
+        b->known_volume = cf[0]; /* of the shape now */
         if (fabs(cf[0] - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
             return FBF_OK;
         if (it == FBF__VOLUME_MAX_ITERATIONS || !fbf__is_finite(cf[0])) break;
@@ -165,6 +247,7 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
         ++*iterations;
         /* the cubic is V along w up to the rounding of its sums: when it reaches the goal by
          * more than that, so does the shape, and no pass is needed to see it */
+        b->known_volume = NAN; /* the cubic's value is not V to the last bits */
         if (fabs(reached - goal) + cubic_rounding(mag, c) <= 0.25 * FBF__VOLUME_TOLERANCE * goal)
             return FBF_OK;
     }
