@@ -233,6 +233,8 @@ static fbf_status allocate_state(fbf_body *b)
     b->backup_shift = doubles(b, 3 * N, &ok);
     b->delta = doubles(b, 3 * N + 2, &ok);
     if (!(b->loaded = fbf__calloc(&b->allocator, N, sizeof *b->loaded))) ok = 0;
+    for (d = 0; d < 9 && b->mode == FBF_MODE_NONLINEAR; d++) /* CG's guesses, body_step.c */
+        b->backup_guess[d] = doubles(b, N + 1, &ok);
     return ok ? FBF_OK : FBF_E_NOMEM;
 }
 
@@ -446,6 +448,7 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->predictor);
     fbf__free(&a, b->loaded);
     for (d = 0; d < 3; d++) fbf__free(&a, b->wgrad[d]);
+    for (d = 0; d < 9; d++) fbf__free(&a, b->backup_guess[d]);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
     fbf__free(&a, b->reaction);

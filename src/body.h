@@ -87,6 +87,9 @@ struct fbf_body {
     double *wgrad[3];       /* [1..N] dV/dx at x = sys.Z, and V(sys.Z): src/volume.c */
     double wvolume;
     double known_volume;    /* V of the shape now as keep_volume left it, NaN: not known */
+    double *backup_guess[9]; /* nonlinear mode: CG's guesses at the start of a step */
+    int backup_guess_valid;
+    double backup_SZ;
     int wgrad_generation;   /* sys.generation they are of (0: none) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear

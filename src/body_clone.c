@@ -88,6 +88,26 @@ static fbf_status share_factor(fbf_body *to, const fbf_body *from)
     return st;
 }
 
+/* A copy without the factor has no matrix to take linear mode's reactions with until its
+ * first step: it gets them folded now, from the original's (the sums start again at the shape
+ * now). */
+static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
+{
+    const int N = from->N;
+    fbf_status st;
+    int i, d;
+    if (from->mode != FBF_MODE_LINEAR || !from->reaction_moved) return FBF_OK;
+    if ((st = fbf__body_linear_reactions(from, to->reaction)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= N; i++)
+            to->reaction_base[3 * (i - 1) + d] = (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -
+                                                 to->rest[d][i];
+    memset(to->reaction_loads, 0, 3 * (size_t)N * sizeof(double));
+    to->reaction_base_pressure = to->pressure;
+    to->reaction_moved = 0;
+    return FBF_OK;
+}
+
 fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
 {
     fbf_body_def def;
@@ -111,6 +131,7 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     if (b->recull) st = fbf_count_connections(&c->p);
     if (st == FBF_OK) st = fbf__body_geometry(c);
     if (st == FBF_OK) st = share_factor(c, b);
+    if (st == FBF_OK && !c->factored) st = fold_reactions_into(c, b);
     if (st != FBF_OK) {
         fbf_body_destroy(c);
         return fbf__body_fail(b, st, "clone: %s", fbf_status_string(st));

@@ -630,6 +630,27 @@ typedef struct saved_state {
     double density; /* applied_density */
 } saved_state;
 
+/* CG's starting guesses (solve.h: last_y, last_z, Z): a step's solves write them and the next
+ * step's CG starts from them, so a failed step puts them back (nonlinear mode, where CG runs). */
+static void guesses(fbf_body *b, int saving)
+{
+    const size_t bytes = ((size_t)b->N + 1) * sizeof(double);
+    double *const live[9] = {b->sys.last_y[0], b->sys.last_y[1], b->sys.last_y[2],
+                             b->sys.last_z[0], b->sys.last_z[1], b->sys.last_z[2],
+                             b->sys.Z[0],      b->sys.Z[1],      b->sys.Z[2]};
+    int k;
+    if (b->mode != FBF_MODE_NONLINEAR || !b->backup_guess[0]) return;
+    if (saving) b->backup_guess_valid = -1; /* -1: nothing saved */
+    if (!saving && b->backup_guess_valid < 0) return;
+    for (k = 0; k < 9; k++)
+        if (!live[k]) return; /* the system's arrays are not all there yet: nothing solved */
+    for (k = 0; k < 9; k++)
+        memcpy(saving ? b->backup_guess[k] : live[k], saving ? live[k] : b->backup_guess[k],
+               bytes);
+    if (saving) b->backup_guess_valid = b->sys.last_valid, b->backup_SZ = b->sys.SZ;
+    else b->sys.last_valid = b->backup_guess_valid, b->sys.SZ = b->backup_SZ;
+}
+
 /* The tools' applied poses and the contact state. */
 static void save_contact(fbf_body *b)
 {
@@ -681,6 +702,7 @@ static void save(fbf_body *b, saved_state *s)
     s->pressure = b->pressure;
     s->volume = b->applied_volume;
     s->density = b->applied_density;
+    guesses(b, 1);
     save_contact(b);
     if (b->recull) {
         memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
@@ -702,6 +724,7 @@ static void restore(fbf_body *b, const saved_state *s)
     b->pressure = s->pressure;
     b->applied_volume = s->volume;
     b->applied_density = s->density;
+    guesses(b, 0);
     restore_contact(b);
     if (b->recull) {
         memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
@@ -747,12 +770,12 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
                                 : fixed_increments(b, increments);
     if (st != FBF_OK) {
-        /* Linear mode's factors stay valid: a failed factorization never set factored, and the
-         * increments only read them. Nonlinear mode's preconditioner is whatever the failed step
-         * factored last: it is dropped, so that the next step factors at its start, as a body
-         * that never tried this one would on its first step (its later answers agree with
-         * such a body's to the CG tolerance, not to the bit). */
-        if (b->mode == FBF_MODE_NONLINEAR && b->stats.refactorizations > 0) b->factored = 0;
+        /* A factor the failed step made is dropped, so that the next step factors at its
+         * start as a body that never tried this one would: linear mode's would otherwise hold
+         * fixes made since as constraints where that body factors them (the same answers to
+         * rounding, not to the bit); nonlinear mode's is whatever the step factored last (a
+         * preconditioner). CG's starting guesses go back with the state (restore). */
+        if (b->stats.refactorizations > 0) b->factored = 0;
         restore(b, &saved);
         if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
     } else {

@@ -10,9 +10,9 @@
 static fbf_status reserve(fbf__constraints *c, const fbf_allocator *a, int m, int N)
 {
     int d;
-    if (!c->w[0])
-        for (d = 0; d < 3; d++)
-            if (!(c->w[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double)))) return FBF_E_NOMEM;
+    for (d = 0; d < 3; d++) /* each: a failed allocation leaves the others for the next call */
+        if (!c->w[d] && !(c->w[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double))))
+            return FBF_E_NOMEM;
     if (m <= c->capacity) return FBF_OK;
     fbf__free(a, c->unknown), fbf__free(a, c->W), fbf__free(a, c->rhs);
     c->capacity = 0;
