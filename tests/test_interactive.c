@@ -587,6 +587,118 @@ START_TEST(clone_refused)
 }
 END_TEST
 
+/* ---------------------------------------------------------------------------------------------
+ * The fuzzer's findings (tests/fuzz/corpus/api/crash-*.bin of 0.4.0).
+ */
+
+/* crash-clone-reactions-without-factor: a linear copy that does not share the factor (SPARSE)
+ * reads its reactions, changes a fix and its modulus before its first step; the reactions are
+ * the original's. */
+START_TEST(clone_without_factor_reactions)
+{
+    fbf_mesh m;
+    fbf_body *orig, *copy;
+    double young[3] = {4.0, 4.0, 4.0};
+    if (!fbf_solver_available(FBF_SOLVER_SPARSE)) return;
+    make_mesh(SPHERE, &m);
+    orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_MODE_LINEAR, 0,
+                    FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_SPARSE);
+    drag_frames(orig, &m, 1, 3);
+    copy = clone_of(orig);
+    ck_assert_double_le(reaction_difference(orig, copy), 1e-14);
+    ck_assert_int_eq(fbf_body_fix(copy, low_vertex(&m, 5), FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_young(copy, young), FBF_OK);
+    drag_frames(copy, &m, 4, 4);
+    fbf_body_destroy(orig);
+    fbf_body_destroy(copy);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* A step that fails (a load the body cannot carry) and then one that succeeds end as the
+ * success alone, bit for bit: a factor the failed step made is dropped and CG's guesses go back
+ * (crash-cg-guesses-after-failed-step), and in linear mode a fix made after the failure is
+ * factored as it would have been (crash-constraint-after-failed-step). */
+START_TEST(failed_step_forgotten)
+{
+    const fbf_mode mode = _i ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR;
+    fbf_mesh m;
+    fbf_body *a, *b;
+    double lo, hi, f[3];
+    make_mesh(SPHERE, &m);
+    z_range(&m, &lo, &hi);
+    a = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
+                 FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_BLOCK);
+    b = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
+                 FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_BLOCK);
+    if (mode == FBF_MODE_NONLINEAR) { /* a factor and guesses from good frames first */
+        drag_frames(a, &m, 1, 2);
+        drag_frames(b, &m, 1, 2);
+    }
+    f[0] = 0.0, f[1] = 0.0, f[2] = -1e3 * (hi - lo); /* tears the lowest vertex away */
+    ck_assert_int_eq(fbf_body_set_force(a, low_vertex(&m, 0), f), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(a, 1), FBF_E_DIVERGED);
+    ck_assert_int_eq(fbf_body_clear_forces(a), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(a, low_vertex(&m, 4), FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(b, low_vertex(&m, 4), FBF_AXIS_ALL), FBF_OK);
+    drag_frames(a, &m, 3, 4);
+    drag_frames(b, &m, 3, 4);
+    ck_assert(fbf_body_state_hash(a) == fbf_body_state_hash(b));
+    fbf_body_destroy(a);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+typedef struct fix_case {
+    const fbf_mesh *m;
+    int vertex;
+} fix_case;
+
+/* One attempt of constraints_allocations: a body, a step, a new fix and the step after it. */
+static fbf_status new_fix_step(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const fix_case *c = ctx;
+    fbf_body_def def = test_def_for_mesh(c->m);
+    fbf_body *b = NULL;
+    fbf_status st;
+    double lo, hi;
+    (void)state;
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.allocator = a;
+    if ((st = fbf_body_create(&def, &b)) != FBF_OK) return st;
+    z_range(c->m, &lo, &hi);
+    if ((st = test_fix_z_at_least(b, c->m, hi - 0.1 * (hi - lo))) == FBF_OK &&
+        (st = fbf_body_step(b, 1)) == FBF_OK &&
+        (st = fbf_body_fix(b, c->vertex, FBF_AXIS_ALL)) == FBF_OK) {
+        pull(b, c->m, low_vertex(c->m, 0), 0.1);
+        st = fbf_body_step(b, 1);
+        if (st == FBF_E_NOMEM) { /* the next try after a failed allocation must not crash */
+            fbf_status again = fbf_body_step(b, 1);
+            ck_assert_msg(again == FBF_OK || again == FBF_E_NOMEM, "%s",
+                          fbf_status_string(again));
+        }
+    }
+    fbf_body_destroy(b);
+    return st;
+}
+
+/* crash-constraints-reserve-null-w: every allocation of a step with a new fix may fail, and
+ * the body takes the next step. */
+START_TEST(constraints_allocations)
+{
+    fbf_mesh m;
+    fix_case c;
+    long runs;
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    c.m = &m;
+    c.vertex = low_vertex(&m, 2);
+    runs = for_each_failing_allocation(new_fix_step, &c, 400);
+    ck_assert_int_gt(runs, 10);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *interactive_suite(void)
 {
     Suite *s = suite_create("interactive");
@@ -612,6 +724,12 @@ Suite *interactive_suite(void)
     tcase_add_test(t, clones_share_the_factor);
     tcase_add_test(t, clones_on_threads);
     tcase_add_test(t, clone_refused);
+    suite_add_tcase(s, t);
+    t = tcase_create("findings");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, clone_without_factor_reactions);
+    tcase_add_loop_test(t, failed_step_forgotten, 0, 2);
+    tcase_add_test(t, constraints_allocations);
     suite_add_tcase(s, t);
     return s;
 }
