@@ -383,8 +383,9 @@ FBF_API fbf_status fbf_body_refactor(fbf_body *body);
  * freed fix) makes a factor of its own. The other solvers' copies factor at their first step.
  * The response columns (column_cache_bytes) are each copy's own. A copy that shares the factor
  * steps exactly (bit for bit) as its original would; one with a factor of its own agrees with
- * it to the solver's rounding (and, in nonlinear mode, the CG tolerance). A body with tools is refused (FBF_E_UNSUPPORTED: remove them first). On
- * failure *copy is NULL and the body is unchanged. */
+ * it to the solver's rounding (and, in nonlinear mode, the CG tolerance). A body with tools,
+ * or with a removed tool's contact forces still to be released by the next step, is refused
+ * (FBF_E_UNSUPPORTED: remove them, step). On failure *copy is NULL and the body is unchanged. */
 FBF_API fbf_status fbf_body_clone(fbf_body *body, fbf_body **copy);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);

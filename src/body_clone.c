@@ -108,6 +108,15 @@ static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
     return FBF_OK;
 }
 
+/* Contact forces a removed tool left, which the next step releases (the copy has no contact). */
+static int contact_left(const fbf_body *b)
+{
+    size_t k;
+    for (k = 0; b->contact_force && k < 3 * (size_t)b->N; k++)
+        if (b->contact_force[k] != 0.0) return 1;
+    return 0;
+}
+
 fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
 {
     fbf_body_def def;
@@ -122,6 +131,9 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
         return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: the body has %d tools (a copy "
                               "without them would not be in equilibrium): remove them first",
                               b->tools_used);
+    if (contact_left(b))
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: a removed tool's contact forces "
+                              "are still applied (the next step releases them): step first");
     st = current_def(b, &def, &xyz, &tri);
     if (st == FBF_OK) st = fbf_body_create(&def, &c);
     fbf__free(&b->allocator, xyz);

@@ -139,7 +139,10 @@ fbf_status fbf__constraints_prepare(fbf_body *b, int *refactor)
     for (r = 1; r < n; r++) {
         const int had = b->sys.fixed[r], has = b->p.Fixed[r];
         if (had == has) continue;
-        if (b->mode != FBF_MODE_LINEAR || b->tools_used || had != 0 || has != 1 ||
+        /* a body that had tools keeps their contact (forces still to release, src/contact.c):
+         * its volume direction holds contacts, not constraints, so new fixes refactor there */
+        if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->contact_force || had != 0 ||
+            has != 1 ||
             ++m > FBF__MAX_CONSTRAINTS) {
             *refactor = 1;
             return FBF_OK;

@@ -3,8 +3,8 @@
  * constraint C u = delta on that factor's solution, through the response columns of its vertex
  * (src/columns.c): with H the factor's response (pressure eliminated),
  *     u = H (B + C^T lambda),  (C H C^T) lambda = delta - C H B,
- * lambda the supports' forces on the new fixes. A freed axis, tools, nonlinear mode or more
- * than FBF__MAX_CONSTRAINTS new axes refactor instead. */
+ * lambda the supports' forces on the new fixes. A freed axis, tools (or a body that had them),
+ * nonlinear mode or more than FBF__MAX_CONSTRAINTS new axes refactor instead. */
 #ifndef FBF_CONSTRAINTS_H
 #define FBF_CONSTRAINTS_H
 

@@ -158,6 +158,22 @@ static void volume_cubic_z(const fbf_body *b, double cf[4], double mag[4], doubl
     *area = 0.5 * total;
 }
 
+/* Whether the cubic's coefficients hold all of V along w: its terms are products of three
+ * coordinates or components of w, so a w far from 1 (a stiffness of 10^300 gives |w| ~ 1e-300)
+ * underflows or overflows them, and the Newton must measure the shape instead of trusting the
+ * cubic (tests/fuzz/corpus/api/crash-volume-cubic-underflow.bin). */
+static int cubic_in_range(const fbf_body *b, double *const *w)
+{
+    double largest = 0.0;
+    int i, d;
+    for (d = 0; d < 3; d++)
+        for (i = 1; i <= b->N; i++) {
+            const double x = fabs(w[d][i]);
+            largest = x > largest ? x : largest;
+        }
+    return largest > 1e-90 && largest < 1e90;
+}
+
 /* A bound on the rounding of the cubic's value at c: its sums' terms were mag (a shrink far
  * below the shape's volume leaves the value to cancellation, and the pass must look). */
 static double cubic_rounding(const double mag[4], double c)
@@ -216,13 +232,14 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
     double **w = fbf__constraints_direction(b); /* sys.Z, or with new fixes held */
     double error = 0.0;
     int it;
-    int along_z;
+    int along_z, trust_cubic;
     hold_contacts = hold_contacts && b->contact_force;
     if (hold_contacts) { /* the tools hold their vertices while the pressure moves */
         fbf_status st = fbf__contact_volume_direction(b, &w);
         if (st != FBF_OK) return st;
     }
     along_z = w == b->sys.Z;
+    trust_cubic = cubic_in_range(b, w);
     if (along_z) {
         fbf_status st = response_shape(b);
         if (st != FBF_OK) return st;
@@ -248,7 +265,8 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
         /* the cubic is V along w up to the rounding of its sums: when it reaches the goal by
          * more than that, so does the shape, and no pass is needed to see it */
         b->known_volume = NAN; /* the cubic's value is not V to the last bits */
-        if (fabs(reached - goal) + cubic_rounding(mag, c) <= 0.25 * FBF__VOLUME_TOLERANCE * goal)
+        if (trust_cubic &&
+            fabs(reached - goal) + cubic_rounding(mag, c) <= 0.25 * FBF__VOLUME_TOLERANCE * goal)
             return FBF_OK;
     }
     return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in %d "
