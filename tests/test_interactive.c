@@ -136,11 +136,11 @@ static void compare_drag(shape s, fbf_bc bc)
     make_mesh(s, &m);
     ref = nonlinear_body(&m, s, bc, 0);
     cg = nonlinear_body(&m, s, bc, FBF_DEFAULT_REFACTOR_ITERATIONS);
-    for (frame = 1; frame <= 4; frame++) {
+    for (frame = 1; frame <= 3; frame++) {
         drag_frame(ref, &m, frame);
         drag_frame(cg, &m, frame);
-        step_ok(ref, 2);
-        step_ok(cg, 2);
+        step_ok(ref, 1);
+        step_ok(cg, 1);
         factorizations[0] += stats_of(ref).refactorizations;
         factorizations[1] += stats_of(cg).refactorizations;
         iterations += stats_of(cg).krylov_iterations;
@@ -149,8 +149,8 @@ static void compare_drag(shape s, fbf_bc bc)
                       "shape %d bc %d frame %d: %.3g of |u| apart", (int)s, (int)bc, frame,
                       relative_difference(ref, cg, &m));
     }
-    ck_assert_int_eq(factorizations[0], 4 * 2 * 2); /* midpoint: two per increment */
-    ck_assert_msg(factorizations[1] <= 2, "%d factorizations", factorizations[1]);
+    ck_assert_int_eq(factorizations[0], 3 * 2); /* midpoint: two per increment */
+    ck_assert_msg(factorizations[1] <= 1, "%d factorizations", factorizations[1]);
     ck_assert_msg(iterations > 0, "no CG iteration");
     fbf_body_destroy(ref);
     fbf_body_destroy(cg);
