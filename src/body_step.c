@@ -105,9 +105,14 @@ enum { COLUMN_SHARE = 16 }; /* at most N / COLUMN_SHARE loaded vertices */
 static int vertex_load(const fbf_body *b, int v, double f[3])
 {
     int d;
-    for (d = 0; d < 3; d++) /* the factor's fixes (sys.fixed), not new ones (constraints) */
-        f[d] = b->sys.bc == FBF_BC_ELIMINATE && b->sys.fixed[v + d * b->N] ? 0.0
-                                                                           : b->rhs[v + d * b->N];
+    for (d = 0; d < 3; d++) {
+        const int r = v + d * b->N, factored = b->sys.fixed[r] != 0;
+        /* a factored fix's as the solve treats it; a new one's (a constraint) goes to its
+         * support, as a factored fix's would (src/constraints.c) */
+        f[d] = (factored && b->sys.bc == FBF_BC_ELIMINATE) || (!factored && b->p.Fixed[r] == 1)
+                   ? 0.0
+                   : b->rhs[r];
+    }
     return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
 }
 
@@ -165,6 +170,7 @@ static fbf_status system_solve(fbf_body *b)
     const double *delta = b->shifts_set ? b->delta : NULL;
     fbf_status st;
     int loaded;
+    fbf__constraints_drop_loads(b, b->p.B);
     if (by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
     else st = fbf__system_solve(&b->sys, b->p.B, delta);
     if (st == FBF_OK) return fbf__constraints_apply(b, b->p.B, delta);

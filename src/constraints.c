@@ -167,6 +167,12 @@ fbf_status fbf__constraints_apply(fbf_body *b, double *u, const double *delta)
     return add_columns(b, c->rhs, u);
 }
 
+void fbf__constraints_drop_loads(fbf_body *b, double *B)
+{
+    int t;
+    for (t = 0; t < b->constraints.m; t++) B[b->constraints.unknown[t]] = 0.0;
+}
+
 double **fbf__constraints_direction(fbf_body *b)
 {
     return b->constraints.m ? b->constraints.w : b->sys.Z;

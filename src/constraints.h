@@ -32,6 +32,11 @@ fbf_status fbf__constraints_prepare(struct fbf_body *b, int *refactor);
 /* u[1..n] (a solution of the factor, p->B layout) gets the constraint forces that make the new
  * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */
 fbf_status fbf__constraints_apply(struct fbf_body *b, double *u, const double *delta);
+/* B[1..n] (the increment's loads) loses the loads on the constrained axes: their supports take
+ * them, as a factored fix's do (the reactions read the loads from b->rhs), and the constraint
+ * forces would cancel their response only to rounding
+ * (tests/fuzz/corpus/api/crash-constraint-load-on-new-fix.bin). */
+void fbf__constraints_drop_loads(struct fbf_body *b, double *B);
 /* The pressure response keep_volume follows: sys.Z, or w with the constraints held. */
 double **fbf__constraints_direction(struct fbf_body *b);
 void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a);
