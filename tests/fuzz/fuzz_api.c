@@ -24,7 +24,16 @@
  *    iterations >= 0, nothing without an active vertex); add_tool gives a fresh id >= 0, the
  *    same on B; a vertex the host fixes carries no contact force after a step; a reset clears
  *    the contact forces and reactions; the tools' forces balance the contact forces; a step with
- *    an axis no vertex holds must fail (SINGULAR) only while no tool is alive.
+ *    an axis no vertex holds must fail (SINGULAR) only while no tool is alive;
+ *  - with the calls of 0.4.0 (refactor, the material setters, set_forces, clear_forces,
+ *    fix_many, clone): fbf_body_is_fixed agrees with the fixes made, after every call; the
+ *    setters and batches return the status their input asks for, and change nothing a snapshot
+ *    sees; refactor of an unheld body is SINGULAR and keeps the state and the stats; the twin
+ *    may get a batch as its single calls and must agree anyway; a clone of a body with tools is
+ *    UNSUPPORTED, a copy equals its original at once and replaces it (A's and B's: the twin
+ *    comparison goes on between the copies), and an original kept alive beside A's copy (the
+ *    sibling) goes on agreeing with it, bit for bit while they share the factor; the step
+ *    stats' krylov_iterations and column_solves only where CG and the columns may run.
  *
  * The decoding of the bytes (a reader past the end gives zeros) is described in README.md. */
 #include "fuzz_common.h"
@@ -527,6 +536,20 @@ typedef struct world {
      * factors on its own and agrees with A to rounding only. */
     fbf_body *sibling;
     int sibling_exact;            /* the sibling is compared bit for bit */
+    /* Linear mode: a failed refactor of A may have dropped the factor B holds (a failed step
+     * drops the factor it made, so that the next step is a body's that never tried it, bit for
+     * bit: corpus/api/crash-constraint-after-failed-step.bin). A fix made before B factors too
+     * is then a refactorization for A and a constraint on B's factor (src/constraints.c: equal
+     * to 1e-10, not to the bit): such a fix makes the twin comparison one to rounding. */
+    int factor_ahead;
+    /* Nonlinear mode: a failed step or refactor of A may have left it without a factor (since
+     * its last successful step or refactor): a clone then does not share one, and it agrees
+     * with its original to the CG tolerance only (fiberfluid.h, fbf_body_clone). */
+    int may_lack_factor;
+    int eliminate;                /* the def's bc (or the default) is FBF_BC_ELIMINATE */
+    /* set_displacement succeeded on the vertex since the last successful step (or reset): its
+     * fixed axes may move in the next step */
+    unsigned char support_moves[MAX_VERTICES];
 } world;
 
 /* fbf_body_is_fixed of every vertex of body is what the harness recorded (w->fixed), and 0 out
@@ -686,6 +709,34 @@ static void trace_call(const world *w, const call *c)
                      c->tool.rotation[1], c->tool.rotation[2], c->tool.rotation[3]);
         break;
     case CALL_REMOVE_TOOL: fprintf(stderr, "(%d)", c->tool_id); break;
+    case CALL_YOUNG:
+        if (c->nulls & 1u) fprintf(stderr, "(NULL)");
+        else fprintf(stderr, "(%.17g, %.17g, %.17g)", c->v[0], c->v[1], c->v[2]);
+        break;
+    case CALL_SURFACE_TENSION:
+    case CALL_DENSITY: fprintf(stderr, "(%.17g)", c->v[0]); break;
+    case CALL_FORCES:
+    case CALL_FIX_MANY: {
+        int k;
+        fprintf(stderr, "(%d, ", c->count);
+        if (c->nulls & 1u || c->count <= 0) fprintf(stderr, c->nulls & 1u ? "NULL" : "{}");
+        for (k = 0; !(c->nulls & 1u) && k < c->count; k++) {
+            fprintf(stderr, "%s%d", k ? " " : "{", c->vertices[k]);
+            if (c->kind == CALL_FORCES)
+                fprintf(stderr, ": %g %g %g", c->forces[3 * k], c->forces[3 * k + 1],
+                        c->forces[3 * k + 2]);
+            if (k + 1 == c->count) fprintf(stderr, "}");
+        }
+        if (c->kind == CALL_FORCES) fprintf(stderr, "%s)", c->nulls & 2u ? ", NULL forces" : "");
+        else fprintf(stderr, ", %u)", c->axes);
+        if (c->singles) fprintf(stderr, " [twin: single calls]");
+        break;
+    }
+    case CALL_CLEAR_FORCES:
+        if (c->singles) fprintf(stderr, " [twin: single calls]");
+        break;
+    case CALL_CLONE: fprintf(stderr, "(%s)", c->nulls & 1u ? "NULL" : c->keep ? "keep" : "");
+        break;
     case CALL_NULL_FORCE:
     case CALL_NULL_DISPLACEMENT: fprintf(stderr, " vertex %d", c->vertex); break;
     default: break;
@@ -736,14 +787,17 @@ static int same_stats(const fbf_step_stats *a, const fbf_step_stats *b)
            a->volume_iterations == b->volume_iterations &&
            a->refactorizations == b->refactorizations &&
            fabs(a->max_error - b->max_error) <= 1e-12 &&
-           fuzz_same_bits(&a->volume_error, &b->volume_error, sizeof a->volume_error);
+           fuzz_same_bits(&a->volume_error, &b->volume_error, sizeof a->volume_error) &&
+           a->krylov_iterations == b->krylov_iterations && a->column_solves == b->column_solves;
 }
 
 static void trace_stats(const char *who, const fbf_step_stats *s)
 {
     fprintf(stderr, "     %s stats: %d increments, %d rejected, %d volume iterations, %d "
-            "refactorizations, max_error %g, volume_error %g\n", who, s->increments, s->rejected,
-            s->volume_iterations, s->refactorizations, s->max_error, s->volume_error);
+            "refactorizations, max_error %g, volume_error %g, %d krylov iterations, %d column "
+            "solves\n", who, s->increments, s->rejected, s->volume_iterations,
+            s->refactorizations, s->max_error, s->volume_error, s->krylov_iterations,
+            s->column_solves);
 }
 
 static double surface_area(const snapshot *s, int n) /* sum |S_i| = sum |A_k| (Eq. 2) */
@@ -765,7 +819,8 @@ static double surface_area(const snapshot *s, int n) /* sum |S_i| = sum |A_k| (E
 static void check_step(world *w, const call *c, fbf_status st, const snapshot *after)
 {
     fbf_step_stats s;
-    double V, largest = 0.0, area, bound, expected, t = w->target_volume;
+    double V, largest = 0.0, area = 0.0, bound, expected, t = w->target_volume;
+    const int ran = c->increments >= 1 && c->increments <= w->max_increments;
     int i;
     stats_of(w->a, &s);
     if (tracing()) trace_stats("A", &s);
@@ -773,6 +828,20 @@ static void check_step(world *w, const call *c, fbf_status st, const snapshot *a
                    s.refactorizations >= 0, "negative stats: %d %d %d %d", s.increments,
                s.rejected, s.volume_iterations, s.refactorizations);
     FUZZ_CHECK(s.max_error >= 0.0, "stats.max_error = %g", s.max_error);
+    FUZZ_CHECK(s.krylov_iterations >= 0 && s.column_solves >= 0, "negative stats: %d krylov "
+               "iterations, %d column solves", s.krylov_iterations, s.column_solves);
+    /* conjugate gradients: nonlinear mode, refactor_iterations > 0, no tools, BLOCK only;
+     * columns: linear mode, no tools, a cap of at least one vertex's columns (of a step that
+     * ran: one refused for its increments leaves the stats of the step before) */
+    FUZZ_CHECK(!ran || s.krylov_iterations == 0 || (!w->linear && w->refactor_iterations > 0 &&
+                                            live_count == 0 && w->block && !w->whole_system),
+               "%d krylov iterations (linear %d, refactor_iterations %d, %d tools, BLOCK %d)",
+               s.krylov_iterations, w->linear, w->refactor_iterations, live_count, w->block);
+    FUZZ_CHECK(!ran || s.column_solves == 0 || (w->linear && live_count == 0 &&
+                                        w->column_cache_bytes >=
+                                            3 * (3 * (size_t)w->n + 2) * sizeof(double)),
+               "%d column solves (linear %d, %d tools, column_cache_bytes %lu)", s.column_solves,
+               w->linear, live_count, (unsigned long)w->column_cache_bytes);
     FUZZ_CHECK(isfinite(s.volume_error), "after a step (%s) stats.volume_error = %g",
                    fbf_status_string(st), s.volume_error);
     w->stats = s;
@@ -794,6 +863,9 @@ static void check_step(world *w, const call *c, fbf_status st, const snapshot *a
     }
     if (w->linear) FUZZ_CHECK(s.refactorizations <= 1, "linear mode: %d refactorizations",
                               s.refactorizations);
+    /* a predictor and a corrector per attempt at most */
+    FUZZ_CHECK(s.column_solves <= 2 * (s.increments + s.rejected), "%d column solves in %d + %d "
+               "attempts", s.column_solves, s.increments, s.rejected);
     V = after->volume;
     w->applied_volume = t;
     if (w->volume_exact) {
@@ -805,9 +877,107 @@ static void check_step(world *w, const call *c, fbf_status st, const snapshot *a
                    "%g)", c->increments, V, t, (V - t) / t, bound / t, largest, area);
     }
     expected = (V - t) / t;
-    FUZZ_CHECK(fabs(s.volume_error - expected) <= 4.0 * DBL_EPSILON *
-                   (1.0 + fabs(V / t)), "stats.volume_error %.17g, (V - target)/target %.17g "
-               "(V %.17g, target %.17g)", s.volume_error, expected, V, t);
+    /* under FBF_VOLUME_EXACT the stats take V from the last volume Newton's pass (2c0f1e7), a
+     * sum over the faces of its own: to the rounding of a volume of this shape, as above
+     * (corpus/api/crash-volume-error-from-newton.bin: 13 ulps of V apart) */
+    FUZZ_CHECK(fabs(s.volume_error - expected) <= 4.0 * DBL_EPSILON * (1.0 + fabs(V / t)) +
+                   (w->volume_exact ? 256.0 * DBL_EPSILON * largest * area / t : 0.0),
+               "stats.volume_error %.17g, (V - target)/target %.17g (V %.17g, target %.17g)",
+               s.volume_error, expected, V, t);
+}
+
+/* A copy that clone just made of orig (A or B) is orig: the snapshot (the reactions to the bit),
+ * the state hash, the stats, the rest volume, the fibers, the fixes, and no message. */
+static void check_copy(const world *w, const fbf_body *orig, const fbf_body *copy,
+                       const char *who)
+{
+    static snapshot so, sc;
+    fbf_step_stats a, b;
+    char where[160];
+    double rest;
+    int i;
+    FUZZ_CHECK(copy != NULL && copy != (const fbf_body *)(const void *)&cloned,
+               "%s: a successful clone gave no copy", who);
+    take(orig, w->n, &so);
+    take(copy, w->n, &sc);
+    FUZZ_CHECK(difference(&so, &sc, w->n, where, sizeof where)[0] == '\0',
+               "%s: the clone differs from its original: %s", who, where);
+    for (i = 0; i < 3 * w->n; i++)
+        FUZZ_CHECK(fuzz_same_bits(&so.reaction[i], &sc.reaction[i], sizeof(double)),
+                   "%s: the clone's reaction %d is %.17g, its original's %.17g", who, i,
+                   sc.reaction[i], so.reaction[i]);
+    FUZZ_CHECK(fbf_body_state_hash(copy) == fbf_body_state_hash(orig),
+               "%s: the clone's state hash differs", who);
+    stats_of(orig, &a);
+    stats_of(copy, &b);
+    FUZZ_CHECK(same_stats(&a, &b), "%s: the clone's step stats differ from its original's", who);
+    rest = fbf_body_rest_volume(copy);
+    FUZZ_CHECK(fuzz_same_bits(&rest, &w->rest_volume, sizeof rest), "%s: the clone's rest "
+               "volume is %.17g, at create %.17g", who, rest, w->rest_volume);
+    FUZZ_CHECK(fbf_body_vertex_count(copy) == w->n, "%s: the clone has %d vertices", who,
+               fbf_body_vertex_count(copy));
+    FUZZ_CHECK(fbf_body_fiber_count(copy) == fbf_body_fiber_count(orig), "%s: the clone has "
+               "%lld fibers, its original %lld", who, (long long)fbf_body_fiber_count(copy),
+               (long long)fbf_body_fiber_count(orig));
+    FUZZ_CHECK(fbf_body_last_error(copy)[0] == '\0', "%s: the new clone's message is '%s'", who,
+               fbf_body_last_error(copy));
+    check_fixed(w, copy, who);
+}
+
+/* Repeats a call that succeeded on A on A's sibling (see world): with A's allocator and
+ * callback, which neither fail nor cancel for it (and its allocations do not move A's count).
+ * The sibling agrees with A bit for bit while it shares the factor and no failed call of A
+ * made their hidden states differ (w->sibling_exact), else to rounding (and it is dropped when
+ * a call fails on it alone). A clone is not repeated: it changes nothing of its original. */
+static void repeat_on_sibling(world *w, const call *c, const snapshot *after)
+{
+    static snapshot s;
+    char where[160];
+    const fuzz_alloc saved_alloc = *w->alloc;
+    const progress_state saved_progress = *w->progress;
+    fbf_status st;
+    long live;
+    if (c->kind == CALL_CLONE) return;
+    w->alloc->fail_at = 0;
+    w->progress->cancel_at = 0;
+    w->progress->last_done = 0;
+    w->progress->total = c->increments;
+    st = apply_singles(w->sibling, c, w->n);
+    live = w->alloc->live;
+    *w->alloc = saved_alloc;
+    w->alloc->live = live;
+    *w->progress = saved_progress;
+    if (tracing() && st != FBF_OK)
+        fprintf(stderr, "     the sibling: %s: %s\n", fbf_status_string(st),
+                fbf_body_last_error(w->sibling));
+    if (st != FBF_OK && !w->sibling_exact) { /* rounding decided a test: the sibling goes */
+        fbf_body_destroy(w->sibling);
+        w->sibling = NULL;
+        return;
+    }
+    FUZZ_CHECK(st == FBF_OK, "%s succeeded on A (a clone) but failed on its original: %s (%s)",
+               call_names[c->kind], fbf_status_string(st), fbf_body_last_error(w->sibling));
+    if (c->kind == CALL_ADD_TOOL)
+        FUZZ_CHECK(added_id == live_tools[live_count - 1], "add_tool: id %d on A, %d on its "
+                   "sibling", live_tools[live_count - 1], added_id);
+    take(w->sibling, w->n, &s);
+    if (w->sibling_exact)
+        FUZZ_CHECK(difference(after, &s, w->n, where, sizeof where)[0] == '\0',
+                   "after %s (call %d) A, a clone that shares its original's factor, differs "
+                   "from the original: %s", call_names[c->kind], w->calls, where);
+    else
+        FUZZ_CHECK(difference_beyond_rounding(after, &s, w->n, where, sizeof where)[0] == '\0',
+                   "after %s (call %d) A, a clone, differs from its original beyond rounding: %s",
+                   call_names[c->kind], w->calls, where);
+    check_fixed(w, w->sibling, "A's sibling");
+    if (c->kind == CALL_STEP && w->sibling_exact) {
+        fbf_step_stats ss, sa = w->stats;
+        stats_of(w->sibling, &ss);
+        if (w->linear && sa.refactorizations <= ss.refactorizations)
+            sa.refactorizations = ss.refactorizations;
+        FUZZ_CHECK(same_stats(&sa, &ss), "after step (call %d) A's stats differ from its "
+                   "sibling's", w->calls);
+    }
 }
 
 /* Runs c on A, checks the promises, repeats it on B when it succeeded. */
@@ -818,10 +988,12 @@ static void run(world *w, const call *c)
     const char *name = call_names[c->kind];
     const int too_many = c->kind == CALL_STEP && c->increments > w->max_increments;
     /* with tools an axis no vertex holds may be held by them (or the step fails, SINGULAR) */
-    const int singular = c->kind == CALL_STEP && c->increments >= 1 && !too_many &&
-                         live_count == 0 && axis_unheld(w);
+    const int singular = ((c->kind == CALL_STEP && c->increments >= 1 && !too_many) ||
+                          c->kind == CALL_REFACTOR) && live_count == 0 && axis_unheld(w);
     const int hit_before = w->alloc->hit;
     const int cancel_before = w->progress->hit;
+    const long live_before = w->alloc->live;
+    fbf_body *copy = NULL; /* a clone's */
     fbf_status st, st_b;
     w->calls++;
     take(w->a, w->n, &before);
@@ -829,6 +1001,7 @@ static void run(world *w, const call *c)
     w->progress->total = c->increments;
     if (tracing()) trace_call(w, c);
     st = apply(w->a, c);
+    if (c->kind == CALL_CLONE) copy = cloned;
     if (tracing()) trace_status(w, st);
     if (c->kind == CALL_REMOVE_TOOL && st == FBF_OK) { /* before take(): the tool is gone */
         int t;
@@ -850,7 +1023,7 @@ static void run(world *w, const call *c)
                    fbf_status_string(st));
     }
     if (singular)
-        FUZZ_CHECK(st == FBF_E_SINGULAR, "step with an axis no vertex holds returned %s",
+        FUZZ_CHECK(st == FBF_E_SINGULAR, "%s with an axis no vertex holds returned %s", name,
                    fbf_status_string(st));
     if (too_many)
         FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT, "step(%d) with max_increments %d returned %s",
@@ -863,7 +1036,45 @@ static void run(world *w, const call *c)
     if (w->alloc->hit && !hit_before && st != FBF_OK)
         FUZZ_CHECK(st == FBF_E_NOMEM, "%s met a failed allocation but returned %s (%s)", name,
                    fbf_status_string(st), fbf_body_last_error(w->a));
+    if (c->kind == CALL_CLONE) { /* refused with tools, or a removed tool's forces still on */
+        int i, contact_left = 0;
+        for (i = 0; i < 3 * w->n; i++) contact_left |= before.contact[i] != 0.0;
+        if (c->nulls & 1u)
+            FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT, "clone(body, NULL) returned %s",
+                       fbf_status_string(st));
+        else if (live_count > 0 || contact_left)
+            FUZZ_CHECK(st == FBF_E_UNSUPPORTED, "clone of a body with %d tools (contact forces "
+                       "left: %d) returned %s", live_count, contact_left, fbf_status_string(st));
+        if (st != FBF_OK && !(c->nulls & 1u))
+            FUZZ_CHECK(copy == NULL, "a failed clone (%s) left *copy set", fbf_status_string(st));
+        if (st != FBF_OK)
+            FUZZ_CHECK(w->alloc->live == live_before, "a failed clone (%s) leaked %ld blocks",
+                       fbf_status_string(st), w->alloc->live - live_before);
+    }
+    { /* the setters and batches of 0.4.0 check their whole input first */
+        int entry;
+        const int want = expected_status(w, c, &entry);
+        if (want >= 0 && !(st == FBF_E_NOMEM && w->alloc->hit && !hit_before))
+            FUZZ_CHECK((int)st == want, "%s returned %s, not %s (%s)", name, fbf_status_string(st),
+                       fbf_status_string((fbf_status)want), fbf_body_last_error(w->a));
+        if (want < 0 && c->kind == CALL_YOUNG) /* NaN and a modulus <= 0: either is right */
+            FUZZ_CHECK(st == FBF_E_NOT_FINITE || st == FBF_E_INVALID_ARGUMENT,
+                       "set_young(%g, %g, %g) returned %s", c->v[0], c->v[1], c->v[2],
+                       fbf_status_string(st));
+        if (entry >= 0 && st != FBF_OK && st != FBF_E_NOMEM) { /* it names the entry, vertex */
+            char num[16];
+            snprintf(num, sizeof num, "%d", entry);
+            FUZZ_CHECK(strstr(fbf_body_last_error(w->a), num) != NULL, "%s: the message '%s' "
+                       "does not name the bad entry %d", name, fbf_body_last_error(w->a), entry);
+            snprintf(num, sizeof num, "%d", c->vertices[entry]);
+            FUZZ_CHECK(strstr(fbf_body_last_error(w->a), num) != NULL, "%s: the message '%s' "
+                       "does not name the vertex %d of the bad entry %d", name,
+                       fbf_body_last_error(w->a), c->vertices[entry], entry);
+        }
+    }
     if (st != FBF_OK) {
+        const int differed = w->pivots_may_differ; /* (below: whether this failure makes them) */
+        w->pivots_may_differ = 0;
         /* KLU keeps the pivot sequence of its last klu_factor for klu_refactor (src/sparse.c):
          * after a failed step of A that one may be of a matrix B never saw, and B's later steps
          * then differ from A's in the last bits. FBF_FUZZ_STRICT_TWIN in the environment keeps
@@ -881,6 +1092,16 @@ static void run(world *w, const call *c)
          * the CG tolerance (README, "Determinism") */
         if (c->kind == CALL_STEP && !w->linear && !getenv("FBF_FUZZ_STRICT_TWIN"))
             w->pivots_may_differ = 1;
+        /* So does a failed refactor in nonlinear mode: it replaced (or dropped) the factor the
+         * twin still preconditions with */
+        if (c->kind == CALL_REFACTOR && !w->linear && !getenv("FBF_FUZZ_STRICT_TWIN"))
+            w->pivots_may_differ = 1;
+        if (c->kind == CALL_REFACTOR && w->linear && st != FBF_E_SINGULAR) w->factor_ahead = 1;
+        if ((c->kind == CALL_STEP || c->kind == CALL_REFACTOR) && !w->linear)
+            w->may_lack_factor = 1;
+        if (w->pivots_may_differ) w->sibling_exact = 0; /* the sibling did not see it either */
+        w->pivots_may_differ |= differed;
+        check_fixed(w, w->a, "A");
         FUZZ_CHECK(fbf_body_last_error(w->a)[0] != '\0', "%s failed (%s) without a message",
                    name, fbf_status_string(st));
         FUZZ_CHECK(difference(&before, &after, w->n, where, sizeof where)[0] == '\0',
@@ -892,6 +1113,35 @@ static void run(world *w, const call *c)
                fbf_body_last_error(w->a));
     check_finite(&after, w->n, name);
     if (c->kind == CALL_FIX) w->fixed[c->vertex] = c->axes;
+    if (c->kind == CALL_FIX_MANY) {
+        int k;
+        for (k = 0; k < c->count; k++) w->fixed[c->vertices[k]] = c->axes;
+    }
+    if ((c->kind == CALL_FIX || c->kind == CALL_FIX_MANY) && w->factor_ahead &&
+        !getenv("FBF_FUZZ_STRICT_TWIN")) /* see world.factor_ahead */
+        w->pivots_may_differ = 1, w->sibling_exact = 0;
+    if (c->kind == CALL_REFACTOR) w->factor_ahead = 0; /* both hold one of the fixes now */
+    if (c->kind == CALL_STEP || c->kind == CALL_REFACTOR) w->may_lack_factor = 0;
+    if (c->kind == CALL_YOUNG) memcpy(w->young, c->v, sizeof w->young);
+    if (c->kind == CALL_SURFACE_TENSION) w->gamma = c->v[0];
+    if (c->kind == CALL_DENSITY) w->density = c->v[0];
+    check_fixed(w, w->a, "A");
+    if (changes_nothing(c->kind))
+        FUZZ_CHECK(difference(&before, &after, w->n, where, sizeof where)[0] == '\0',
+                   "%s succeeded but changed the body: %s", name, where);
+    if (c->kind == CALL_CLONE) { /* A's clone becomes A (its original, the sibling or gone) */
+        FUZZ_CHECK(live_count == 0, "clone of a body with %d tools succeeded", live_count);
+        check_copy(w, w->a, copy, "A");
+        if (c->keep) {
+            fbf_body_destroy(w->sibling);
+            w->sibling = w->a;
+            w->sibling_exact = w->block && !w->may_lack_factor;
+        } else {
+            fbf_body_destroy(w->a);
+        }
+        w->a = copy;
+        take(w->a, w->n, &after);
+    }
     if (c->kind == CALL_ADD_TOOL) {
         int t;
         FUZZ_CHECK(!(c->nulls & 3u), "add_tool with a NULL def or id succeeded");
@@ -916,6 +1166,21 @@ static void run(world *w, const call *c)
         FUZZ_CHECK(isfinite(c->v[0]) && c->v[0] > 0.0, "set_volume(%g) succeeded", c->v[0]);
         w->target_volume = c->v[0];
     }
+    if (c->kind == CALL_DISPLACEMENT) w->support_moves[c->vertex] = 1;
+    if (c->kind == CALL_STEP && w->eliminate) { /* a fixed axis stays where it is held: exactly
+        when refactored, to rounding as a constraint on the factor (src/constraints.c) */
+        double scale = 0.0;
+        int i, d;
+        for (i = 0; i < 3 * w->n; i++) scale = fmax(scale, fabs(after.pos[i]));
+        for (i = 0; i < w->n; i++)
+            for (d = 0; d < 3 && !w->support_moves[i]; d++)
+                FUZZ_CHECK(!(w->fixed[i] & (1u << d)) ||
+                               fabs(after.pos[3 * i + d] - before.pos[3 * i + d]) <= 1e-9 * scale,
+                           "ELIMINATE: vertex %d, fixed in %c, moved from %.17g to %.17g in a step",
+                           i, "xyz"[d], before.pos[3 * i + d], after.pos[3 * i + d]);
+        memset(w->support_moves, 0, sizeof w->support_moves);
+    }
+    if (c->kind == CALL_RESET) memset(w->support_moves, 0, sizeof w->support_moves);
     if (c->kind == CALL_STEP) { /* a vertex the host fixes in any axis is never a contact */
         int i;
         w->forces_stale = 0;
@@ -939,14 +1204,22 @@ static void run(world *w, const call *c)
         w->target_volume = w->applied_volume = w->rest_volume; /* and the target */
         w->forces_stale = 1; /* the contact forces go, the tools' sums stay */
     }
+    if (w->sibling) repeat_on_sibling(w, c, &after);
     if (w->twin_lost) return;
-    st_b = apply(w->b, c);
+    st_b = apply_singles(w->b, c, w->n);
     if (st_b != FBF_OK && w->pivots_may_differ) { /* rounding decided a singularity test */
         w->twin_lost = 1;
         return;
     }
-    FUZZ_CHECK(st_b == FBF_OK, "%s succeeded on A but failed on its twin: %s (%s)", name,
-               fbf_status_string(st_b), fbf_body_last_error(w->b));
+    FUZZ_CHECK(st_b == FBF_OK, "%s succeeded on A but failed on its twin%s: %s (%s)", name,
+               c->singles ? " (as single calls)" : "", fbf_status_string(st_b),
+               fbf_body_last_error(w->b));
+    if (c->kind == CALL_CLONE) { /* B's clone becomes B */
+        check_copy(w, w->b, cloned, "B");
+        fbf_body_destroy(w->b);
+        w->b = cloned;
+    }
+    check_fixed(w, w->b, "B");
     if (c->kind == CALL_ADD_TOOL)
         FUZZ_CHECK(added_id == live_tools[live_count - 1], "add_tool: id %d on A, %d on its twin",
                    live_tools[live_count - 1], added_id);
@@ -954,15 +1227,16 @@ static void run(world *w, const call *c)
     if (w->pivots_may_differ)
         FUZZ_CHECK(difference_beyond_rounding(&after, &twin, w->n, where, sizeof where)[0] == 0,
                    "after %s (call %d) the body that saw the failed calls differs from its twin "
-                   "(SPARSE_LU, a failed step before): %s", name, w->calls, where);
+                   "(compared to rounding since a failed call of A): %s", name, w->calls, where);
     else
         FUZZ_CHECK(difference(&after, &twin, w->n, where, sizeof where)[0] == '\0',
-                   "after %s (call %d) the body that saw the failed calls differs from its twin: "
-                   "%s", name, w->calls, where);
+                   "after %s (call %d) the body that saw the failed calls differs from its twin%s: "
+                   "%s", name, w->calls, c->singles ? " (which got the single calls)" : "", where);
     if (c->kind == CALL_STEP && !w->pivots_may_differ) {
         fbf_step_stats sb, sa = w->stats;
         stats_of(w->b, &sb);
         if (tracing()) trace_stats("B", &sb);
+        if (sb.refactorizations > 0) w->factor_ahead = 0; /* B factored the same fixes */
         /* linear mode: A may have kept the rest factor of a failed step B never took */
         if (w->linear && sa.refactorizations <= sb.refactorizations)
             sa.refactorizations = sb.refactorizations;
@@ -1013,6 +1287,29 @@ static void read_outs(world *w)
                "create %.17g", rest, w->rest_volume);
     FUZZ_CHECK(isnan(fbf_body_rest_volume(NULL)), "fbf_body_rest_volume(NULL) is not NaN");
     FUZZ_CHECK(fbf_body_set_volume(NULL, 1.0) != FBF_OK, "set_volume(NULL body) succeeded");
+    { /* the calls of 0.4.0 on no body */
+        static const double young[3] = {1.0, 1.0, 1.0}, f[3] = {0.0, 0.0, 0.0};
+        const int v = 0;
+        fbf_body *copy = w->a;
+        FUZZ_CHECK(fbf_body_refactor(NULL) == FBF_E_INVALID_ARGUMENT, "refactor(NULL)");
+        FUZZ_CHECK(fbf_body_set_young(NULL, young) == FBF_E_INVALID_ARGUMENT, "set_young(NULL)");
+        FUZZ_CHECK(fbf_body_set_surface_tension(NULL, 0.0) == FBF_E_INVALID_ARGUMENT,
+                   "set_surface_tension(NULL)");
+        FUZZ_CHECK(fbf_body_set_density(NULL, 1.0) == FBF_E_INVALID_ARGUMENT,
+                   "set_density(NULL)");
+        FUZZ_CHECK(fbf_body_set_forces(NULL, 1, &v, f) == FBF_E_INVALID_ARGUMENT,
+                   "set_forces(NULL)");
+        FUZZ_CHECK(fbf_body_clear_forces(NULL) == FBF_E_INVALID_ARGUMENT, "clear_forces(NULL)");
+        FUZZ_CHECK(fbf_body_fix_many(NULL, 1, &v, FBF_AXIS_ALL) == FBF_E_INVALID_ARGUMENT,
+                   "fix_many(NULL)");
+        FUZZ_CHECK(fbf_body_clone(NULL, &copy) == FBF_E_INVALID_ARGUMENT && copy == NULL,
+                   "clone(NULL, &copy) returned a copy or not INVALID_ARGUMENT");
+        FUZZ_CHECK(fbf_body_is_fixed(NULL, 0) == 0, "is_fixed(NULL)");
+        if (w->sibling && w->sibling_exact)
+            FUZZ_CHECK(fibers == (long long)fbf_body_fiber_count(w->sibling),
+                       "fiber_count %lld, A's sibling %lld", fibers,
+                       (long long)fbf_body_fiber_count(w->sibling));
+    }
     take(w->a, w->n, &s1);
     FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
                "the read-outs changed the body: %s", where);
@@ -1151,12 +1448,47 @@ static void make_def_0_3(reader *r, fbf_body_def *def)
     }
 }
 
+/* The fields of 0.4.0 (issue 13), read when the mode byte's bits 2-3 are 01: refactor_iterations
+ * (a byte b: below 0xF0 by b % 4 0, 1, 2 + (b >> 2) % 7, the default; from 0xF0 by b & 3 -1,
+ * INT_MIN, INT_MAX, 1000) and column_cache_bytes (a byte by % 8: 0, 1, one vertex's columns less
+ * a byte, one vertex's, two, three and 7 bytes, the default, SIZE_MAX; a vertex's columns are
+ * 3 (3N + 2) doubles, src/columns.c). */
+static void make_def_0_4(reader *r, fbf_body_def *def, int n)
+{
+    const size_t block = 3 * (3 * (size_t)n + 2) * sizeof(double);
+    unsigned b = u8(r);
+    if (b >= 0xF0) {
+        const int bad[4] = {-1, INT_MIN, INT_MAX, 1000};
+        def->refactor_iterations = bad[b & 3u];
+    } else {
+        switch (b % 4u) {
+        case 0: def->refactor_iterations = 0; break;
+        case 1: def->refactor_iterations = 1; break;
+        case 2: def->refactor_iterations = 2 + (int)((b >> 2) % 7u); break;
+        default: break; /* FBF_DEFAULT_REFACTOR_ITERATIONS */
+        }
+    }
+    switch (u8(r) % 8u) {
+    case 0: def->column_cache_bytes = 0; break;
+    case 1: def->column_cache_bytes = 1; break;
+    case 2: def->column_cache_bytes = block - 1; break;
+    case 3: def->column_cache_bytes = block; break;
+    case 4: def->column_cache_bytes = 2 * block; break;
+    case 5: def->column_cache_bytes = 3 * block + 7; break;
+    case 6: break; /* FBF_DEFAULT_COLUMN_CACHE_BYTES */
+    default: def->column_cache_bytes = (size_t)-1;
+    }
+}
+
 /* The def's fields in this order (see README.md): flags byte (bit 0 isotropic young, 1
  * cull_concave, 2 recull_each_step, 3 fixed_stiffness given, 4 young_law exponential, 5 an
  * allocation of A's create fails, 6 struct_size from a table, 7 max_increments), young x (y, z),
- * surface_tension, density, mode (bit 1: the 0.3.0 fields follow at the end), solver, bc,
- * fiber_cutoff, then the optional fields the flags asked for, then the 0.3.0 fields. */
-static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_at)
+ * surface_tension, density, mode (bit 1: the 0.3.0 fields follow at the end; bits 2-3 = 01: the
+ * 0.4.0 fields after them, and the calls are read % 25), solver, bc, fiber_cutoff, then the
+ * optional fields the flags asked for, then the 0.3.0 fields, then the 0.4.0 ones. n: the mesh's
+ * vertices. *fields_0_4: whether the 0.4.0 fields were read. */
+static unsigned make_def(reader *r, fbf_body_def *def, double size, int n, long *fail_at,
+                         int *fields_0_4)
 {
     static fbf_solver available[5];
     int count = 0, s;
@@ -1182,6 +1514,9 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_a
                   bit 1: the 0.3.0 fields follow at the end of the def */
     def->mode = (fbf_mode)(b >= 0xF0 ? (int)b - 0xF0 + 2 : (int)(b & 1u));
     fields_0_3 = b < 0xF0 && (b & 2u);
+    /* bits 2-3 = 01, not bit 2 alone: corpus/api/crash-contact-reserve-nomem.bin, written
+       before 0.4.0, has the mode byte 0x3D */
+    *fields_0_4 = b < 0xF0 && ((b >> 2) & 3u) == 1u;
     b = u8(r); /* solver: one of those this build has, or (int)b - 0xF3 (-3 .. 12) */
     def->solver = b >= 0xF0 ? (fbf_solver)((int)b - 0xF3) : available[b % (unsigned)count];
     b = u8(r); /* bc: b & 1, or (int)b - 0xF3 */
@@ -1217,6 +1552,7 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, long *fail_a
         /* adaptive steps make up to max_increments attempts: bound the default 10^6 */
         if (!(flags & 128u) && def->tolerance > 0.0) def->max_increments = 64;
     }
+    if (*fields_0_4) make_def_0_4(r, def, n);
     return flags;
 }
 
@@ -1299,6 +1635,73 @@ static double target_volume(const world *w, reader *r)
     case 13: return rest * 1e3;
     case 14: return rest * 1e-3;
     default: return DBL_MAX;
+    }
+}
+
+/* A batch (set_forces, fix_many): a byte b below 0xF0 gives b % 6 entries (0 .. 5) and, with
+ * (b / 6) & 1, the twin gets the single calls instead (set_force, fix per entry); from 0xF0 by
+ * b & 7: the count -1, INT_MIN, 2 with NULL vertices, 2 with NULL forces (fix_many: NULL
+ * vertices), 0 with both NULL (valid), 1 with both NULL, 6 entries, 1 entry as single calls.
+ * Then, unless an array is NULL, each entry: a vertex() and, for set_forces, 3 value() (NaN,
+ * inf: refused); then fix_many's axes(). */
+static void batch_call(world *w, reader *r, call *c, call_kind kind)
+{
+    const unsigned b = u8(r);
+    int k, entries = 1;
+    c->kind = kind;
+    if (b < 0xF0) {
+        c->count = (int)(b % 6u);
+        c->singles = (int)((b / 6u) & 1u);
+    } else {
+        switch (b & 7u) {
+        case 0: c->count = -1; break;
+        case 1: c->count = INT_MIN; break;
+        case 2: c->count = 2, c->nulls = 1u; break;
+        case 3: c->count = 2, c->nulls = kind == CALL_FORCES ? 2u : 1u; break;
+        case 4: c->count = 0, c->nulls = 3u; break;
+        case 5: c->count = 1, c->nulls = 3u; break;
+        case 6: c->count = MAX_BATCH; break;
+        default: c->count = 1, c->singles = 1; break;
+        }
+    }
+    if (c->count <= 0 || c->nulls) entries = 0; /* (a NULL array: vertex 0, zero forces) */
+    for (k = 0; entries && k < c->count; k++) {
+        c->vertices[k] = vertex(r, w->n);
+        if (kind == CALL_FORCES) vec3(r, c->forces + 3 * k);
+    }
+    if (kind == CALL_FIX_MANY) c->axes = axes(r);
+}
+
+/* set_young: a byte s, from 0xF0 a NULL young; else by s % 4 the moduli in use, one positive()
+ * for the three, three positive(), three value() (0, negative, NaN, inf: refused). */
+static void young_call(const world *w, reader *r, call *c)
+{
+    const unsigned s = u8(r);
+    int k;
+    c->kind = CALL_YOUNG;
+    if (s >= 0xF0) {
+        c->nulls = 1u;
+        return;
+    }
+    switch (s % 4u) {
+    case 0: memcpy(c->v, w->young, sizeof c->v); break;
+    case 1: c->v[0] = c->v[1] = c->v[2] = positive(r); break;
+    case 2:
+        for (k = 0; k < 3; k++) c->v[k] = positive(r);
+        break;
+    default: vec3(r, c->v);
+    }
+}
+
+/* set_surface_tension, set_density: a byte by % 4: 0, the value in use, positive(), value(). */
+static void constant_call(const world *w, reader *r, call *c, call_kind kind)
+{
+    c->kind = kind;
+    switch (u8(r) % 4u) {
+    case 0: c->v[0] = 0.0; break;
+    case 1: c->v[0] = kind == CALL_DENSITY ? w->density : w->gamma; break;
+    case 2: c->v[0] = positive(r); break;
+    default: c->v[0] = value(r);
     }
 }
 
@@ -1477,7 +1880,7 @@ static void sequence(world *w, reader *r)
 {
     int ops;
     for (ops = 0; ops < MAX_OPS && !at_end(r); ops++) {
-        const unsigned op = u8(r) % 17u;
+        const unsigned op = u8(r) % (w->calls_0_4 ? 25u : 17u);
         call c;
         memset(&c, 0, sizeof c);
         switch (op) {
@@ -1574,9 +1977,40 @@ static void sequence(world *w, reader *r)
             c.tool_id = tool_id(w, r, NULL);
             run(w, &c);
             break;
-        default: /* 16 */
+        case 16:
             tool_read_outs(w);
             break;
+        case 17:
+            c.kind = CALL_REFACTOR;
+            run(w, &c);
+            break;
+        case 18:
+            young_call(w, r, &c);
+            run(w, &c);
+            break;
+        case 19:
+        case 20:
+            constant_call(w, r, &c, op == 19 ? CALL_SURFACE_TENSION : CALL_DENSITY);
+            run(w, &c);
+            break;
+        case 21:
+        case 23:
+            batch_call(w, r, &c, op == 21 ? CALL_FORCES : CALL_FIX_MANY);
+            run(w, &c);
+            break;
+        case 22: /* clear_forces: a byte, bit 0: the twin gets a zero set_force per vertex */
+            c.kind = CALL_CLEAR_FORCES;
+            c.singles = (int)(u8(r) & 1u);
+            run(w, &c);
+            break;
+        default: { /* 24 clone: a byte b, from 0xF0 a NULL copy; else b & 1: keep A's original */
+            const unsigned b = u8(r);
+            c.kind = CALL_CLONE;
+            if (b >= 0xF0) c.nulls = 1u;
+            else c.keep = (int)(b & 1u);
+            run(w, &c);
+            break;
+        }
         }
     }
 }
@@ -1593,6 +2027,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char err[256], err_b[256];
     double mesh_size;
     long fail_at;
+    int fields_0_4;
     fbf_status st, st_b;
     r.data = data;
     r.size = size;
@@ -1602,7 +2037,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     al = fuzz_allocator(&alloc);
     memset(&m, 0x5a, sizeof m);
     if (make_mesh(&r, &m, &mesh_size) != FBF_OK) return 0;
-    make_def(&r, &def, mesh_size, &fail_at);
+    make_def(&r, &def, mesh_size, m.vertex_count, &fail_at, &fields_0_4);
     def.vertex_count = m.vertex_count;
     def.positions = m.positions;
     def.triangle_count = m.triangle_count;
@@ -1640,6 +2075,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         w.volume_exact = (has_0_3 ? def.volume : d.volume) == FBF_VOLUME_EXACT;
         w.adaptive = (has_0_3 ? def.tolerance : d.tolerance) > 0.0;
         prog.adaptive = w.adaptive;
+        { /* 0.4.0: the calls of 0.4.0, and what the library takes of the def */
+#define HAS(field) (def.struct_size >= offsetof(fbf_body_def, field) + sizeof def.field)
+            const fbf_solver solver = HAS(solver) ? def.solver : d.solver;
+            const double cutoff = HAS(fiber_cutoff) ? def.fiber_cutoff : d.fiber_cutoff;
+            const int cull = HAS(cull_concave) ? def.cull_concave : d.cull_concave;
+            w.eliminate = (HAS(bc) ? def.bc : d.bc) == FBF_BC_ELIMINATE;
+            w.calls_0_4 = fields_0_4;
+            memcpy(w.young, HAS(young) ? def.young : d.young, sizeof w.young);
+            w.gamma = HAS(surface_tension) ? def.surface_tension : d.surface_tension;
+            w.density = HAS(density) ? def.density : d.density;
+            w.refactor_iterations =
+                HAS(refactor_iterations) ? def.refactor_iterations : d.refactor_iterations;
+            w.column_cache_bytes =
+                HAS(column_cache_bytes) ? def.column_cache_bytes : d.column_cache_bytes;
+            w.whole_system = solver == FBF_SOLVER_DENSE_LU || solver == FBF_SOLVER_SPARSE_LU;
+            /* AUTO: SPARSE when fibers are left out and the build has it (fbf_solver) */
+            w.block = solver == FBF_SOLVER_BLOCK ||
+                      (solver == FBF_SOLVER_AUTO &&
+                       (!(cutoff > 0.0 || cull) || !fbf_solver_available(FBF_SOLVER_SPARSE)));
+#undef HAS
+        }
     }
     def.allocator = NULL;
     st_b = fbf_body_create_ex(&def, &w.b, err_b, sizeof err_b);
@@ -1652,13 +2108,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fprintf(stderr, "create: %d vertices, young %g %g %g, gamma %g, density %g, mode %d, "
                 "solver %d, bc %d, cutoff %g, cull %d/%d, stiffness %g, law %s, "
                 "max_increments %d, volume %d, stepping %d, tolerance %g, "
-                "max_increment_displacement %g, struct_size %lu, failing allocation %ld -> "
-                "%s%s%s\n", w.n,
+                "max_increment_displacement %g, refactor_iterations %d, column_cache_bytes %lu, "
+                "calls of 0.4.0 %d, struct_size %lu, failing allocation %ld -> %s%s%s\n", w.n,
                 def.young[0], def.young[1], def.young[2], def.surface_tension, def.density,
                 (int)def.mode, (int)def.solver, (int)def.bc, def.fiber_cutoff, def.cull_concave,
                 def.recull_each_step, def.fixed_stiffness,
                 def.young_law ? "exponential" : "none", def.max_increments, (int)def.volume,
                 (int)def.stepping, def.tolerance, def.max_increment_displacement,
+                def.refactor_iterations, (unsigned long)def.column_cache_bytes, w.calls_0_4,
                 (unsigned long)def.struct_size, fail_at, fbf_status_string(st), st ? ": " : "",
                 err);
     FUZZ_CHECK(fuzz_known_status(st), "create returned the unknown status %d", (int)st);
@@ -1706,9 +2163,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                        "create: the step stats are not zero");
         }
     }
+    check_fixed(&w, w.a, "A");
     sequence(&w, &r);
     fbf_body_destroy(w.a);
     fbf_body_destroy(w.b);
+    fbf_body_destroy(w.sibling);
     FUZZ_CHECK(alloc.live == 0, "fbf_body_destroy left %ld blocks of its allocator", alloc.live);
     return 0;
 }
