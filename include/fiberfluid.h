@@ -268,8 +268,10 @@ typedef struct fbf_body_def {
      * preconditioned by the factor in hand (to a relative residual of 1e-10 in the factor's
      * norm), and refactored only when a solve needs more than this many iterations (or breaks
      * down), or when the host calls fbf_body_refactor. 0: refactor every increment (0.3.0's
-     * way). Default FBF_DEFAULT_REFACTOR_ITERATIONS. With tools, and with the whole-system
-     * solvers (DENSE_LU, SPARSE_LU), every increment refactors. */
+     * way). Default FBF_DEFAULT_REFACTOR_ITERATIONS. Only with FBF_SOLVER_BLOCK: with tools,
+     * SPARSE and the whole-system solvers (DENSE_LU, SPARSE_LU) every increment refactors. In
+     * linear mode, fixes made since the factorization are constraints on it (no factorization;
+     * a freed fix, more than 48 new axes, or a body that has or had tools refactor). */
     int refactor_iterations;
     /* Linear mode: bytes the factor's response columns may hold (72 N bytes per vertex, least
      * recently used evicted first; at least one vertex's are always kept). A step whose loads
@@ -372,8 +374,9 @@ FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex);
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 /* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the
  * current shape's (the next increments precondition with it), linear mode the rest shape's when
- * a change is pending (else nothing). The body's state does not change; a failure leaves the
- * factor the next step would have used. */
+ * a change is pending (a new modulus, fixes held as constraints or freed; else nothing). The
+ * body's state does not change; after a failure the next step factors. FBF_E_SINGULAR (with a
+ * message) for a body no fix or tool holds. */
 FBF_API fbf_status fbf_body_refactor(fbf_body *body);
 /* A second body of the same model (since 0.4.0): mesh, fibers (culling, cutoff), material as
  * set now, def options and fixes, in the same state (shape, pressure, loads applied and their
