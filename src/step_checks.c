@@ -47,18 +47,16 @@ static double dot3(const double a[3], const double b[3])
 
 /* A_k . sum over the edge neighbours j of A_j / |A_j| (1-based k, 0-based neighbours) > 0: the
  * face points with its neighbours on the whole. <= 0 is a fold: the face lies flipped over
- * toward its neighbours (a kink against one neighbour, as at a clamped edge, is not). length:
- * the |A_j| (the geometry's PerpendicularFace), NULL to compute them. */
-static int with_neighbours(double *const A[3], const double *length, const int *nbr, int k)
+ * toward its neighbours (a kink against one neighbour, as at a clamped edge, is not). */
+static int with_neighbours(double *const A[3], const int *nbr, int k)
 {
     double own[3], sum[3] = {0.0, 0.0, 0.0};
     int e, d;
     area_vector(A, k, own);
     for (e = 0; e < 3; e++) {
-        const int j = nbr[3 * (k - 1) + e] + 1;
         double n[3], len;
-        area_vector(A, j, n);
-        len = length ? length[j] : sqrt(dot3(n, n));
+        area_vector(A, nbr[3 * (k - 1) + e] + 1, n);
+        len = sqrt(dot3(n, n));
         for (d = 0; d < 3; d++) sum[d] += n[d] / len; /* faces have area: checked before */
     }
     return dot3(own, sum) > 0.0;
@@ -92,7 +90,7 @@ int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *
         area_vector(start, k, b);
         if (!(dot3(a, b) > 0.0)) return k; /* turned over within the increment */
         if (!with_unit_neighbours(now, unit, neighbours, k) &&
-            with_neighbours(start, NULL, neighbours, k))
+            with_neighbours(start, neighbours, k))
             return k; /* folded against its neighbours */
     }
     return 0;
