@@ -85,9 +85,27 @@ static int free_slot(fbf_body *b)
     return b->tool_slots++;
 }
 
+/* A support function's extent: the largest width of the shape along the frame's axes (1 when
+ * the function gives no finite width: the step then refuses its points). It sets libccd's
+ * tolerances, so a small shape is measured as finely as a large one. */
+static double support_size(const fbf_tool_def *d)
+{
+    double size = 0.0, hi[3], lo[3], e[3];
+    int a, k;
+    for (a = 0; a < 3; a++) {
+        for (k = 0; k < 3; k++) e[k] = k == a ? 1.0 : 0.0;
+        d->support(e, hi, d->support_user);
+        e[a] = -1.0;
+        d->support(e, lo, d->support_user);
+        size = fmax(size, hi[a] - lo[a]); /* fmax drops a NaN width */
+    }
+    return size > 0.0 && fbf__is_finite(size) ? size : 1.0;
+}
+
 static double shape_size(const fbf_tool_def *d)
 {
     switch (d->shape) {
+    case FBF_TOOL_SUPPORT: return support_size(d);
     case FBF_TOOL_BOX: return 2.0 * fmax(d->half_extents[0], fmax(d->half_extents[1],
                                                                    d->half_extents[2]));
     case FBF_TOOL_SPHERE: return 2.0 * d->radius;

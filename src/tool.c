@@ -159,7 +159,16 @@ static double closed_form(const fbf__tool *t, const double q[3], double nl[3])
 typedef struct ccd_tool {
     const fbf__tool *t;
     int bad; /* the support function returned a value that is not finite */
+    /* libccd's EPA loop has no iteration bound (danfis/libccd#7; measured: it never returns on a
+     * 1.2e-4 sphere's vertices in a support-function box): a query gets SUPPORT_BUDGET calls of
+     * the support, after which tool_support answers the query point itself, which ends EPA's
+     * loop (no farther point). */
+    const double *query; /* the point penetration() asks about */
+    int supports_left;   /* of its support calls */
+    int spent;           /* it used them all: its answer is not taken */
 } ccd_tool;
+
+enum { SUPPORT_BUDGET = 2000 };
 
 /* The shape's farthest point along the body-frame direction d, in body coordinates. */
 static void support_point(ccd_tool *ct, const double d[3], double out[3])
@@ -314,50 +323,76 @@ static double gjk_distance(ccd_tool *ct, const double x[3], double n[3], int *in
     }
 }
 
+/* The shape's centre in body coordinates (the hull's mean point, the support's def.center). */
+static void centre(const ccd_tool *ct, double c[3])
+{
+    const fbf__tool *t = ct->t;
+    double cl[3] = {0.0, 0.0, 0.0};
+    int k, d;
+    if (t->def.shape == FBF_TOOL_SUPPORT) {
+        memcpy(cl, t->def.center, sizeof cl);
+    } else {
+        for (k = 0; k < t->def.point_count; k++)
+            for (d = 0; d < 3; d++) cl[d] += t->points[3 * k + d] / t->def.point_count;
+    }
+    to_body(t, cl, c);
+    for (d = 0; d < 3; d++) c[d] += t->pos[d];
+}
+
+/* libccd's queries run in the query point's frame, (y - x) / size: its tolerances and its
+ * CCD_EPS are absolute, so a shape of 1e-4 would be measured 1e4 times more coarsely than one of
+ * 1 (measured: contact on a 1.2e-4 sphere did not converge). The point is the origin. */
+static void to_query_frame(const ccd_tool *ct, const double y[3], ccd_vec3_t *out)
+{
+    const double inv = 1.0 / ct->t->size;
+    ccdVec3Set(out, (y[0] - ct->query[0]) * inv, (y[1] - ct->query[1]) * inv,
+               (y[2] - ct->query[2]) * inv);
+}
+
 static void tool_support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
 {
     const double d[3] = {ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir)};
+    ccd_tool *ct = (ccd_tool *)(void *)obj; /* libccd passes our object back as const */
     double p[3];
-    support_point((ccd_tool *)(void *)obj, d, p); /* libccd passes our object back as const */
-    ccdVec3Set(out, p[0], p[1], p[2]);
+    if (ct->supports_left-- <= 0) { /* spent: the point itself, which stops EPA's loop */
+        ct->spent = 1;
+        ccdVec3Set(out, 0.0, 0.0, 0.0);
+        return;
+    }
+    support_point(ct, d, p);
+    to_query_frame(ct, p, out);
 }
 
 static void tool_center(const void *obj, ccd_vec3_t *out)
 {
-    const fbf__tool *t = ((const ccd_tool *)obj)->t;
-    double c[3] = {0.0, 0.0, 0.0}, cb[3];
-    int k, d;
-    if (t->def.shape == FBF_TOOL_SUPPORT) {
-        memcpy(c, t->def.center, sizeof c);
-    } else {
-        for (k = 0; k < t->def.point_count; k++)
-            for (d = 0; d < 3; d++) c[d] += t->points[3 * k + d] / t->def.point_count;
-    }
-    to_body(t, c, cb);
-    ccdVec3Set(out, cb[0] + t->pos[0], cb[1] + t->pos[1], cb[2] + t->pos[2]);
+    const ccd_tool *ct = obj;
+    double c[3];
+    centre(ct, c);
+    to_query_frame(ct, c, out);
 }
 
-static void point_support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
+static void point_at_origin(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
 {
-    const double *x = obj;
-    (void)dir;
-    ccdVec3Set(out, x[0], x[1], x[2]);
+    (void)obj, (void)dir;
+    ccdVec3Set(out, 0.0, 0.0, 0.0);
 }
 
-static void point_center(const void *obj, ccd_vec3_t *out)
+static void origin(const void *obj, ccd_vec3_t *out)
 {
-    const double *x = obj;
-    ccdVec3Set(out, x[0], x[1], x[2]);
+    (void)obj;
+    ccdVec3Set(out, 0.0, 0.0, 0.0);
 }
 
-/* An answer of libccd worth taking: status 0, finite, depth >= 0, a direction. */
-static int usable(int rc, double depth, const ccd_vec3_t *dir)
+/* An answer of libccd worth taking: status 0 within the budget, finite, depth >= 0, a direction. */
+static int usable(const ccd_tool *ct, int rc, double depth, const ccd_vec3_t *dir)
 {
     const double n2 = ccdVec3Len2(dir);
-    return rc == 0 && fbf__is_finite(depth) && depth >= 0.0 && fbf__is_finite(n2) && n2 > 0.0;
+    return rc == 0 && !ct->spent && fbf__is_finite(depth) && depth >= 0.0 &&
+           fbf__is_finite(n2) && n2 > 0.0;
 }
 
-/* How deep x is inside the shape (libccd EPA, MPR as the fallback). */
+/* How deep x is inside the shape (libccd EPA, MPR as the fallback), each query with a fresh
+ * budget of support calls. */
 static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, double n[3])
 {
     ccd_t ccd;
@@ -366,29 +401,24 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
     double len;
     int rc;
     CCD_INIT(&ccd);
-    ccd.support1 = tool_support, ccd.support2 = point_support;
-    ccd.center1 = tool_center, ccd.center2 = point_center;
+    ccd.support1 = tool_support, ccd.support2 = point_at_origin;
+    ccd.center1 = tool_center, ccd.center2 = origin;
     ccd.max_iterations = 500;
-    ccd.epa_tolerance = ccd.mpr_tolerance = ccd.dist_tolerance = 1e-10 * ct->t->size;
+    ccd.epa_tolerance = ccd.mpr_tolerance = ccd.dist_tolerance = 1e-10; /* of the size */
     ccdVec3Set(&dir, 0.0, 0.0, 0.0);
-    rc = ccdGJKPenetration(ct, x, &ccd, &depth, &dir, &pos);
+    ct->query = x, ct->supports_left = SUPPORT_BUDGET, ct->spent = 0;
+    rc = ccdGJKPenetration(ct, ct, &ccd, &depth, &dir, &pos);
     if (rc == -2) return FBF_E_NOMEM;
-    if (!ct->bad && rc == 0 && !usable(rc, depth, &dir)) /* EPA failed: MPR along the centre */
-        rc = ccdMPRPenetration(ct, x, &ccd, &depth, &dir, &pos);
-    if (ct->bad || !usable(rc, depth, &dir)) return FBF_E_NOT_FINITE; /* (rc -1: touching) */
-    if (depth <= 1e-9 * ct->t->size) return FBF_E_NOT_FINITE; /* on the surface: dir is noise */
+    if (!ct->bad && rc == 0 && !usable(ct, rc, depth, &dir)) { /* EPA failed: MPR */
+        ct->supports_left = SUPPORT_BUDGET, ct->spent = 0;
+        rc = ccdMPRPenetration(ct, ct, &ccd, &depth, &dir, &pos);
+    }
+    if (ct->bad || !usable(ct, rc, depth, &dir)) return FBF_E_NOT_FINITE; /* (rc -1: touching) */
+    if (depth <= 1e-9) return FBF_E_NOT_FINITE; /* on the surface: dir is noise */
     len = sqrt(ccdVec3Len2(&dir));
     n[0] = ccdVec3X(&dir) / len, n[1] = ccdVec3Y(&dir) / len, n[2] = ccdVec3Z(&dir) / len;
-    *phi = -depth;
+    *phi = -depth * ct->t->size;
     return FBF_OK;
-}
-
-/* The centre of the shape in body coordinates (tool_center's). */
-static void centre(ccd_tool *ct, double c[3])
-{
-    ccd_vec3_t v;
-    tool_center(ct, &v);
-    c[0] = ccdVec3X(&v), c[1] = ccdVec3Y(&v), c[2] = ccdVec3Z(&v);
 }
 
 /* A point on the surface (or where libccd gives no usable depth: EPA's NaN direction on a face,
@@ -431,6 +461,8 @@ static fbf_status by_support(const fbf__tool *t, const double x[3], double *phi,
     int inside;
     ct.t = t;
     ct.bad = 0;
+    ct.query = x;
+    ct.spent = ct.supports_left = 0;
     n[0] = n[1] = 0.0, n[2] = 1.0;
     *phi = gjk_distance(&ct, x, n, &inside);
     if (ct.bad) return FBF_E_NOT_FINITE;

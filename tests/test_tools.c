@@ -744,6 +744,83 @@ START_TEST(shapes_against_closed_forms)
 }
 END_TEST
 
+/* A support function's box: half extents h (tool frame). */
+static void box_support(const double dir[3], double out[3], void *user)
+{
+    const double *h = user;
+    int k;
+    for (k = 0; k < 3; k++) out[k] = dir[k] < 0.0 ? -h[k] : h[k];
+}
+
+/* One step of an icosphere of radius r (top vertex fixed) against a box of half extent hr * r at
+ * pose (p * r, q): by the closed-form BOX or by a support function (libccd), the tool's force. */
+static fbf_tool_contact box_push(int support, int subdivisions, double r, double hr,
+                                 const double p[3], const double q[4])
+{
+    fbf_mesh m;
+    fbf_body_def def = fbf_default_body_def();
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf_tool_contact c;
+    fbf_body *b;
+    double h[3];
+    int id, i, top = 0, k;
+    ck_assert_int_eq(fbf_mesh_icosphere(subdivisions, r, NULL, &m), FBF_OK);
+    def.vertex_count = m.vertex_count, def.positions = m.positions;
+    def.triangle_count = m.triangle_count, def.triangles = m.triangles;
+    b = create(&def);
+    for (i = 0; i < m.vertex_count; i++)
+        if (m.positions[3 * i + 2] > m.positions[3 * top + 2]) top = i;
+    ck_assert_int_eq(fbf_body_fix(b, top, FBF_AXIS_ALL), FBF_OK);
+    for (k = 0; k < 3; k++) h[k] = hr * r, td.position[k] = p[k] * r;
+    memcpy(td.rotation, q, sizeof td.rotation);
+    if (support) {
+        td.shape = FBF_TOOL_SUPPORT, td.support = box_support, td.support_user = h;
+    } else {
+        td.shape = FBF_TOOL_BOX;
+        memcpy(td.half_extents, h, sizeof h);
+    }
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    step_ok(b, support ? "support box" : "box");
+    c = contact_of(b, id);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+    return c;
+}
+
+/* A support function's box pushes as the closed-form BOX does, at sizes from 1.2e-4 to 1e4:
+ * libccd's tolerances and CCD_EPS are absolute, so its queries run in a frame of the tool's
+ * size. Both poses made libccd's EPA loop for ever (danfis/libccd#7) at r = 1.2e-4 before its
+ * support calls were bounded, and its depths missed the contact (a vertex stayed inside). */
+START_TEST(support_box_at_any_scale)
+{
+    static const double p742[3] = {0.0224879, 0.756859, 0.0}, id_rot[4] = {0, 0, 0, 1};
+    static const double p738[3] = {0.0, 0.0, -0.927333};
+    static const double q738[4] = {-0.675173, 0.078376, 0.663619, -0.312423};
+    static const double scales[3] = {1.2e-4, 1.0, 1e4};
+    int s, k;
+    double q[4], qn = 0.0;
+    for (k = 0; k < 4; k++) qn += q738[k] * q738[k];
+    for (k = 0; k < 4; k++) q[k] = q738[k] / sqrt(qn);
+    for (s = 0; s < 3; s++) {
+        const double r = scales[s];
+        const fbf_tool_contact a = box_push(0, 2, r, 0.308698, p742, id_rot);
+        const fbf_tool_contact b = box_push(1, 2, r, 0.308698, p742, id_rot);
+        const fbf_tool_contact c = box_push(0, 1, r, 0.468981, p738, q);
+        const fbf_tool_contact d = box_push(1, 1, r, 0.468981, p738, q);
+        ck_assert_int_gt(a.active_vertices, 0);
+        ck_assert_int_gt(c.active_vertices, 0);
+        ck_assert_int_eq(a.active_vertices, b.active_vertices);
+        ck_assert_int_eq(c.active_vertices, d.active_vertices);
+        for (k = 0; k < 3; k++) {
+            ck_assert_msg(fabs(a.force[k] - b.force[k]) <= 1e-6 * norm3(a.force),
+                          "r %g: support %g, box %g", r, b.force[k], a.force[k]);
+            ck_assert_msg(fabs(c.force[k] - d.force[k]) <= 1e-6 * norm3(c.force),
+                          "r %g rotated: support %g, box %g", r, d.force[k], c.force[k]);
+        }
+    }
+}
+END_TEST
+
 /* ---------------------------------------------------------------------------------------------
  * Bad input.
  */
@@ -1513,6 +1590,7 @@ Suite *tools_suite(void)
     tcase_add_test(shapes, shapes_hull_matches_box);
     tcase_add_test(shapes, shapes_hull_on_its_faces);
     tcase_add_test(shapes, shapes_against_closed_forms);
+    tcase_add_test(shapes, support_box_at_any_scale);
     tcase_add_test(input, bad_input);
     tcase_add_test(floating, resting_on_a_plate);
     tcase_add_test(floating, reactions_carry_the_load);
