@@ -23,7 +23,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 4
+#define FBF_VERSION_MINOR 5
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
@@ -91,6 +91,13 @@ typedef enum fbf_status {
 
 /* Run-time version: FBF_VERSION_NUMBER of the library actually linked. */
 FBF_API int fbf_version(void);
+/* The same as text, "major.minor.patch" of the library actually linked (since 0.5.0). */
+FBF_API const char *fbf_version_string(void);
+/* Every message fiberfluid writes (fbf_body_last_error, the error buffers of fbf_body_create_ex
+ * and fbf_mesh_load_obj) is at most FBF_ERROR_SIZE - 1 bytes: a buffer of FBF_ERROR_SIZE bytes
+ * never truncates. A smaller buffer receives the message's first error_size - 1 bytes and a
+ * terminating NUL (error_size 0: nothing is written). */
+#define FBF_ERROR_SIZE 256
 /* A fixed English sentence for a status; never NULL. */
 FBF_API const char *fbf_status_string(fbf_status status);
 
@@ -410,6 +417,17 @@ FBF_API double fbf_body_pressure(const fbf_body *body); /* accumulated P; NaN fo
 FBF_API double fbf_body_volume(const fbf_body *body);   /* enclosed volume now; NaN for NULL */
 /* Message about the last failed call on this body ("" after a success). Never NULL. */
 FBF_API const char *fbf_body_last_error(const fbf_body *body);
+/* Since 0.5.0. */
+FBF_API int fbf_body_triangle_count(const fbf_body *body); /* 0 for NULL */
+/* 3*F ints: the triangles given at create (0-based, counter-clockwise from outside). */
+FBF_API fbf_status fbf_body_get_triangles(const fbf_body *body, int *tri);
+/* N entries: the FBF_AXIS_* bits each vertex has fixed (0: free). */
+FBF_API fbf_status fbf_body_get_fixed(const fbf_body *body, unsigned *axes);
+/* The current shape as a new mesh (positions now, the body's triangles), so a deformed body can
+ * be saved with fbf_mesh_save_obj; release it with fbf_mesh_free. allocator: NULL for
+ * malloc/free. On failure *out is left zeroed. */
+FBF_API fbf_status fbf_body_to_mesh(const fbf_body *body, const fbf_allocator *allocator,
+                                    fbf_mesh *out);
 
 /* Wall-clock seconds spent in the last fbf_body_step, summed over its increments. */
 typedef struct fbf_timings {

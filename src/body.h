@@ -102,7 +102,7 @@ struct fbf_body {
     int reaction_moved, backup_moved; /* linear: a step since then */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
-    char error[256];
+    char error[FBF_ERROR_SIZE];
 };
 
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on

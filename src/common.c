@@ -10,6 +10,7 @@
 #include <string.h>
 
 int fbf_version(void) { return FBF_VERSION_NUMBER; }
+const char *fbf_version_string(void) { return FBF_VERSION_STRING; }
 
 const char *fbf_status_string(fbf_status status)
 {
@@ -78,4 +79,20 @@ void fbf__message(char *buf, size_t size, const char *format, ...)
     va_start(ap, format);
     fbf__vmessage(buf, size, format, ap);
     va_end(ap);
+}
+
+fbf_status fbf__mesh_alloc(const fbf_allocator *al, int nv, int nt, fbf_mesh *out)
+{
+    out->positions = fbf__calloc(al, 3 * (size_t)nv, sizeof(double));
+    out->triangles = fbf__calloc(al, 3 * (size_t)nt, sizeof(int));
+    if (!out->positions || !out->triangles) {
+        fbf__free(al, out->positions);
+        fbf__free(al, out->triangles);
+        memset(out, 0, sizeof *out);
+        return FBF_E_NOMEM;
+    }
+    out->vertex_count = nv;
+    out->triangle_count = nt;
+    out->allocator = *al;
+    return FBF_OK;
 }

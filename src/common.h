@@ -18,6 +18,8 @@ fbf_allocator fbf__allocator_or_default(const fbf_allocator *a);
 /* size bytes from a, NULL on failure or when count*size overflows. Zeroed memory. */
 void *fbf__calloc(const fbf_allocator *a, size_t count, size_t size);
 void fbf__free(const fbf_allocator *a, void *ptr);
+/* out's arrays for nv vertices and nt triangles from al (zeroed); on failure *out is zeroed. */
+fbf_status fbf__mesh_alloc(const fbf_allocator *al, int nv, int nt, fbf_mesh *out);
 
 /* snprintf into buf[0..size-1] when buf is not NULL (size 0 is allowed). */
 #if defined(__GNUC__)

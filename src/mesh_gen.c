@@ -39,23 +39,6 @@ static fbf_status check_args(double radius, fbf_mesh *out)
     return FBF_OK;
 }
 
-/* Allocates out's arrays for nv vertices and nt triangles (zeroed); on failure nothing is kept. */
-static fbf_status alloc_mesh(const fbf_allocator *al, int nv, int nt, fbf_mesh *out)
-{
-    out->positions = fbf__calloc(al, 3 * (size_t)nv, sizeof(double));
-    out->triangles = fbf__calloc(al, 3 * (size_t)nt, sizeof(int));
-    if (!out->positions || !out->triangles) {
-        fbf__free(al, out->positions);
-        fbf__free(al, out->triangles);
-        memset(out, 0, sizeof *out);
-        return FBF_E_NOMEM;
-    }
-    out->vertex_count = nv;
-    out->triangle_count = nt;
-    out->allocator = *al;
-    return FBF_OK;
-}
-
 /* dst = src scaled to length len. */
 static void set_length(double *dst, const double *src, double len)
 {
@@ -74,7 +57,7 @@ static fbf_status from_tables(const double (*v)[3], int nv, const int (*f)[3], i
     int i;
     if (st != FBF_OK) return st;
     al = fbf__allocator_or_default(allocator);
-    if ((st = alloc_mesh(&al, nv, nt, out)) != FBF_OK) return st;
+    if ((st = fbf__mesh_alloc(&al, nv, nt, out)) != FBF_OK) return st;
     for (i = 0; i < nv; i++) set_length(out->positions + 3 * i, v[i], 1.0);
     for (i = 0; i < 3 * nv; i++) out->positions[i] *= radius; /* as fbf_mesh_icosphere does */
     memcpy(out->triangles, f, 3 * (size_t)nt * sizeof(int));
@@ -151,7 +134,7 @@ fbf_status fbf_mesh_icosphere(int subdivisions, double radius, const fbf_allocat
     if (st != FBF_OK) return st;
     if (subdivisions < 0 || subdivisions > MAX_SUBDIVISIONS) return FBF_E_INVALID_ARGUMENT;
     al = fbf__allocator_or_default(allocator);
-    st = alloc_mesh(&al, vertices_at(subdivisions), triangles_at(subdivisions), out);
+    st = fbf__mesh_alloc(&al, vertices_at(subdivisions), triangles_at(subdivisions), out);
     if (st != FBF_OK) return st;
     if (subdivisions > 0) {
         /* The level before the last has the most triangles to copy and edges to split. */

@@ -4,6 +4,7 @@
 #include "suites.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -392,6 +393,116 @@ START_TEST(version_query)
 }
 END_TEST
 
+/* fbf_version_string is the library's own major.minor.patch, the one fbf_version() counts. */
+START_TEST(version_string_matches_number)
+{
+    char expect[32];
+    const int v = fbf_version();
+    snprintf(expect, sizeof expect, "%d.%d.%d", v / 10000, v / 100 % 100, v % 100);
+    ck_assert_str_eq(fbf_version_string(), expect);
+    ck_assert_str_eq(fbf_version_string(), FBF_VERSION_STRING);
+}
+END_TEST
+
+/* A message cut to a small buffer is its first error_size - 1 bytes; FBF_ERROR_SIZE holds it. */
+START_TEST(error_buffers_truncate_as_documented)
+{
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b = NULL;
+    char full[FBF_ERROR_SIZE], cut[8], none[1] = {'x'};
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    def = test_def_for_mesh(&m);
+    m.triangles[4] = m.triangles[3]; /* triangle 1 repeats a vertex */
+    ck_assert_int_ne(fbf_body_create_ex(&def, &b, full, sizeof full), FBF_OK);
+    ck_assert(b == NULL);
+    ck_assert_uint_gt(strlen(full), sizeof cut);
+    ck_assert_uint_lt(strlen(full), FBF_ERROR_SIZE);
+    ck_assert_int_ne(fbf_body_create_ex(&def, &b, cut, sizeof cut), FBF_OK);
+    ck_assert_uint_eq(strlen(cut), sizeof cut - 1);
+    ck_assert(strncmp(cut, full, sizeof cut - 1) == 0);
+    ck_assert_int_ne(fbf_body_create_ex(&def, &b, none, 0), FBF_OK);
+    ck_assert_int_eq(none[0], 'x'); /* size 0: nothing written */
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+typedef struct to_mesh_case {
+    const fbf_body *b;
+    const double *x; /* the body's positions */
+} to_mesh_case;
+
+static fbf_status to_mesh_attempt(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const to_mesh_case *c = ctx;
+    fbf_mesh m;
+    fbf_status st = fbf_body_to_mesh(c->b, a, &m);
+    (void)state;
+    if (st != FBF_OK) {
+        ck_assert(m.positions == NULL && m.triangles == NULL && m.vertex_count == 0);
+        return st;
+    }
+    ck_assert(memcmp(m.positions, c->x, 3 * (size_t)m.vertex_count * sizeof(double)) == 0);
+    fbf_mesh_free(&m);
+    return FBF_OK;
+}
+
+/* The body's triangles, fixed axes and deformed shape read back: a deformed body saved as a mesh
+ * is its positions and the triangles given at create (bit for bit), and a failed allocation
+ * leaves the output zeroed. */
+START_TEST(body_reads_back_as_a_mesh)
+{
+    fbf_mesh m, out;
+    fbf_body_def def;
+    fbf_body *b;
+    to_mesh_case c;
+    double *x;
+    unsigned *axes;
+    int i, tri[3 * 80];
+    const double g[3] = {0.0, 0.0, -1.0};
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    ck_assert_int_eq(m.triangle_count, 80);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X | FBF_AXIS_Z), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
+    ck_assert_int_eq(fbf_body_triangle_count(b), 80);
+    ck_assert_int_eq(fbf_body_triangle_count(NULL), 0);
+    ck_assert_int_eq(fbf_body_get_triangles(b, tri), FBF_OK);
+    ck_assert(memcmp(tri, m.triangles, sizeof tri) == 0);
+    axes = calloc((size_t)m.vertex_count, sizeof *axes);
+    x = calloc(3 * (size_t)m.vertex_count, sizeof *x);
+    ck_assert(axes && x);
+    ck_assert_int_eq(fbf_body_get_fixed(b, axes), FBF_OK);
+    for (i = 0; i < m.vertex_count; i++) {
+        const unsigned want = i == 0 ? FBF_AXIS_X | FBF_AXIS_Z
+                                     : m.positions[3 * i + 2] >= 0.8 ? FBF_AXIS_ALL : 0u;
+        ck_assert_uint_eq(axes[i], want);
+    }
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    ck_assert_int_eq(fbf_body_to_mesh(b, NULL, &out), FBF_OK);
+    ck_assert_int_eq(out.vertex_count, m.vertex_count);
+    ck_assert(memcmp(out.triangles, m.triangles, sizeof tri) == 0);
+    ck_assert(memcmp(out.positions, x, 3 * (size_t)m.vertex_count * sizeof *x) == 0);
+    ck_assert(memcmp(out.positions, m.positions, 3 * (size_t)m.vertex_count * sizeof *x) != 0);
+    fbf_mesh_free(&out);
+    c.b = b, c.x = x;
+    ck_assert_int_eq(for_each_failing_allocation(to_mesh_attempt, &c, 2), 2);
+    ck_assert_int_eq(fbf_body_get_triangles(NULL, tri), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_body_get_triangles(b, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_body_get_fixed(b, NULL), FBF_E_INVALID_ARGUMENT);
+    ck_assert_int_eq(fbf_body_to_mesh(NULL, NULL, &out), FBF_E_INVALID_ARGUMENT);
+    ck_assert(out.positions == NULL);
+    ck_assert_int_eq(fbf_body_to_mesh(b, NULL, NULL), FBF_E_INVALID_ARGUMENT);
+    free(axes);
+    free(x);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *body_suite(void)
 {
     Suite *s = suite_create("body");
@@ -409,6 +520,9 @@ Suite *body_suite(void)
     tcase_add_test(t, reset_and_read_outs);
     tcase_add_test(t, failed_step_keeps_linear_factors);
     tcase_add_test(t, version_query);
+    tcase_add_test(t, version_string_matches_number);
+    tcase_add_test(t, error_buffers_truncate_as_documented);
+    tcase_add_test(t, body_reads_back_as_a_mesh);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);
     return s;
