@@ -546,6 +546,11 @@ typedef struct world {
      * its last successful step or refactor): a clone then does not share one, and it agrees
      * with its original to the CG tolerance only (fiberfluid.h, fbf_body_clone). */
     int may_lack_factor;
+    /* A failed step of A factored (and, failing, dropped that factor, see factor_ahead): A's next
+     * step factors again where its twin may still hold a factor of the same fixes, so A may
+     * count more refactorizations, with the same bits (a fix freed and made again between a
+     * failed step and the next: corpus/api/crash-refactor-count-after-failed-step.bin). */
+    int dropped_factor;
     int eliminate;                /* the def's bc (or the default) is FBF_BC_ELIMINATE */
     /* set_displacement succeeded on the vertex since the last successful step (or reset): its
      * fixed axes may move in the next step */
@@ -1099,6 +1104,7 @@ static void run(world *w, const call *c)
         if (c->kind == CALL_REFACTOR && w->linear && st != FBF_E_SINGULAR) w->factor_ahead = 1;
         if ((c->kind == CALL_STEP || c->kind == CALL_REFACTOR) && !w->linear)
             w->may_lack_factor = 1;
+        if (c->kind == CALL_STEP && w->stats.refactorizations > 0) w->dropped_factor = 1;
         if (w->pivots_may_differ) w->sibling_exact = 0; /* the sibling did not see it either */
         w->pivots_may_differ |= differed;
         check_fixed(w, w->a, "A");
@@ -1240,6 +1246,9 @@ static void run(world *w, const call *c)
         /* linear mode: A may have kept the rest factor of a failed step B never took */
         if (w->linear && sa.refactorizations <= sb.refactorizations)
             sa.refactorizations = sb.refactorizations;
+        if (w->dropped_factor && sa.refactorizations >= sb.refactorizations)
+            sa.refactorizations = sb.refactorizations; /* see world.dropped_factor */
+        w->dropped_factor = 0;
         FUZZ_CHECK(same_stats(&sa, &sb), "after step (call %d) A's stats (%d %d %d %d %.17g "
                    "%.17g) differ from its twin's (%d %d %d %d %.17g %.17g)", w->calls,
                    w->stats.increments, w->stats.rejected, w->stats.volume_iterations,
