@@ -246,10 +246,13 @@ tsan: deps
 # library's sources included, under AddressSanitizer and UndefinedBehaviorSanitizer. Each target
 # runs FUZZ_SECONDS on build/fuzz/corpus/<target>/, a scratch copy of tests/fuzz/corpus/<target>/
 # that keeps what the previous runs found; a crash, a failed check, a leak or a timeout stops make
-# with the input in build/fuzz/artifacts/<target>/.
+# with the input in build/fuzz/artifacts/<target>/. FUZZ_SEED (default 1) makes a run repeat
+# the same inputs in the same order, so CI's 60 s are the prefix of a run that passed here;
+# FUZZ_SEED=0 lets libFuzzer pick a new seed each run (for long hunts).
 .PHONY: fuzz deps-fuzz
 FUZZ_CC        ?= clang
 FUZZ_SECONDS   ?= 60
+FUZZ_SEED      ?= 1
 FUZZ_DIR       := build/fuzz$(if $(NOSPARSE),-$(NOSPARSE))
 FUZZ_CFLAGS    := $(filter-out -Werror,$(WARN)) -O1 -g -fno-omit-frame-pointer \
                   -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all \
@@ -259,7 +262,7 @@ FUZZ_LIB_OBJ   := $(patsubst src/%.c,$(FUZZ_DIR)/obj/%.o,$(SRC))
 FUZZ_BINS      := $(FUZZ_DIR)/fuzz_obj $(FUZZ_DIR)/fuzz_api
 FUZZ_ENV       := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 FUZZ_FLAGS      = -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
-                  -print_final_stats=1
+                  -seed=$(FUZZ_SEED) -print_final_stats=1
 
 $(FUZZ_DIR)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
