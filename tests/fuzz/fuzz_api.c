@@ -44,6 +44,7 @@
 #include <stdint.h>
 
 #define MAX_VERTICES 42
+#define MAX_TRIANGLES (2 * MAX_VERTICES) /* closed, genus 0 or 1: F = 2 (N - 2 + 2 g) */
 #define MAX_OPS 64
 #define MAX_INCREMENTS 32 /* summed over the steps of one input (one run stays fast) */
 #define MAX_TOOLS 4       /* alive at once; an add_tool beyond them is skipped */
@@ -1258,6 +1259,34 @@ static void run(world *w, const call *c)
     }
 }
 
+/* The calls of 0.5.0: fixed axes as the calls made them, the body as a mesh of its positions
+ * and triangles (a failing allocator leaves the mesh zeroed), NULLs refused. */
+static void mesh_read_outs(world *w, const snapshot *s0)
+{
+    static unsigned axes[MAX_VERTICES];
+    static int tri[3 * MAX_TRIANGLES];
+    const int f = fbf_body_triangle_count(w->a);
+    fbf_mesh m;
+    int i;
+    FUZZ_CHECK(f >= 4 && f <= MAX_TRIANGLES, "triangle_count %d", f);
+    FUZZ_CHECK(fbf_body_get_fixed(w->a, axes) == FBF_OK, "get_fixed failed");
+    for (i = 0; i < w->n; i++)
+        FUZZ_CHECK(axes[i] == w->fixed[i], "get_fixed[%d] = %u, the calls fixed %u", i, axes[i],
+                   w->fixed[i]);
+    FUZZ_CHECK(fbf_body_get_triangles(w->a, tri) == FBF_OK, "get_triangles failed");
+    FUZZ_CHECK(fbf_body_to_mesh(w->a, NULL, &m) == FBF_OK, "to_mesh failed");
+    FUZZ_CHECK(m.vertex_count == w->n && m.triangle_count == f &&
+                   fuzz_same_bits(m.positions, s0->pos, 3 * (size_t)w->n * sizeof(double)) &&
+                   memcmp(m.triangles, tri, 3 * (size_t)f * sizeof(int)) == 0,
+               "to_mesh differs from the positions and triangles");
+    fbf_mesh_free(&m);
+    FUZZ_CHECK(fbf_body_get_triangles(NULL, tri) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_get_fixed(w->a, NULL) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_to_mesh(w->a, NULL, NULL) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_triangle_count(NULL) == 0,
+               "a NULL given to the calls of 0.5.0 was not refused");
+}
+
 /* The read-outs: const, consistent, finite. */
 static void read_outs(world *w)
 {
@@ -1319,6 +1348,7 @@ static void read_outs(world *w)
                        "fiber_count %lld, A's sibling %lld", fibers,
                        (long long)fbf_body_fiber_count(w->sibling));
     }
+    mesh_read_outs(w, &s0);
     take(w->a, w->n, &s1);
     FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
                "the read-outs changed the body: %s", where);
