@@ -1,5 +1,5 @@
 # fiberfluid: plain GNU Makefile.
-#   make                 build/libfiberfluid.a and build/libfiberfluid.so (soname libfiberfluid.so.0.2)
+#   make                 build/libfiberfluid.a and build/libfiberfluid.so (soname libfiberfluid.so.0.MINOR)
 #   make test            build and run the Check suites (installs the dependencies that are missing)
 #   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
 #   make examples demo bench install PREFIX=...
