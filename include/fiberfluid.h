@@ -490,7 +490,9 @@ typedef enum fbf_friction {
                           increment after it touched) until the push would pull */
 } fbf_friction;
 
-/* The point of the shape farthest along dir (tool frame); must be finite. */
+/* The point of the shape farthest along dir (tool frame); must be finite. Called by the steps,
+ * and six times by fbf_body_add_tool (along +-x, +-y, +-z) to measure the shape's size, which
+ * scales the tolerances of libccd's queries (since 0.5.0). dir need not be a unit vector. */
 typedef void (*fbf_support_fn)(const double dir[3], double out[3], void *user);
 
 typedef struct fbf_tool_def {
