@@ -156,6 +156,56 @@ FBF_API fbf_status fbf_mesh_torus(double major_radius, double minor_radius, int 
 FBF_API fbf_status fbf_mesh_dome(int segments, int rings, double radius, double height,
                                  const fbf_allocator *allocator, fbf_mesh *out);
 
+/* Mesh check and repair (since 0.5.0). fbf_mesh_report is frozen like fbf_mesh: it changes only
+ * with the soname (new fields appended). */
+typedef struct fbf_mesh_report {
+    int vertex_count, triangle_count;
+    int nonfinite_vertices;         /* a coordinate NaN or infinite */
+    int bad_indices;                /* triangles naming a vertex outside 0..N-1 */
+    int repeated_vertex_triangles;  /* triangles naming one vertex twice */
+    int degenerate_triangles;       /* zero area (at most 1e-12 of the bounding box diagonal
+                                       squared; triangles with a non-finite corner are not) */
+    int duplicate_triangles;        /* the same three vertices as an earlier triangle (any order) */
+    int unused_vertices;            /* no triangle names them */
+    int coincident_vertices;        /* used vertices within merge_tolerance of an earlier used
+                                       vertex, joined transitively: what merging them removes */
+    int boundary_edges;             /* edges of one triangle: the surface has holes */
+    int nonmanifold_edges;          /* edges of more than two triangles */
+    int misoriented_edges;          /* edges whose two triangles traverse them the same way */
+    int components;                 /* connected pieces (by shared edges) */
+    double volume;                  /* signed enclosed volume (divergence theorem); < 0: inward
+                                       (of an open surface: from the first triangle's vertex) */
+    int first_problem_triangle, first_problem_vertex; /* -1 if none, for messages */
+    char message[FBF_ERROR_SIZE];   /* the first problem as a sentence; "" for FBF_OK. Also what
+                                       fbf_body_create refuses beyond the counts: fewer than 4
+                                       vertices or triangles, vertices closer than 1e-10 of the
+                                       extent, an extent outside 1e-50..1e50, volume <= 0 */
+} fbf_mesh_report;
+/* Every problem of the mesh, counted (not only the first). The edge counts, duplicates,
+ * components and volume are over the triangles naming three distinct vertices in range, each
+ * set of three vertices once; the volume leaves out triangles with a non-finite corner.
+ * merge_tolerance: finite, >= 0, the distance at or under which two vertices count as
+ * coincident (0: exactly equal). Returns FBF_OK when nothing is counted and fbf_body_create
+ * accepts the mesh, else FBF_E_BAD_MESH (the report says why); FBF_E_INVALID_ARGUMENT for NULLs,
+ * negative counts, counts above INT_MAX / 3, NULL arrays with a nonzero count or a bad tolerance
+ * and FBF_E_NOMEM (for these two the report, if not NULL, is zeroed but for the counts, with
+ * first problems -1 and a message). Scratch memory comes from mesh->allocator (malloc/free when
+ * it is unset). O(F log F + N log N). */
+FBF_API fbf_status fbf_mesh_check(const fbf_mesh *mesh, double merge_tolerance,
+                                  fbf_mesh_report *report);
+/* A repaired copy: triangles with an index out of range dropped, vertices within
+ * merge_tolerance merged (transitively, into the lowest-numbered one, which keeps its
+ * position; triangles that then repeat a vertex or another's vertices dropped), unused vertices
+ * dropped (the others keep their order), faces oriented consistently per component (across the
+ * edges of exactly two triangles) and outward (a component of negative volume flipped whole;
+ * a cavity shell comes out outward too). *after (NULL: not wanted): the check of the result
+ * (what could not be repaired, such as holes, non-manifold edges, NaN, degenerate triangles).
+ * allocator NULL: malloc/free. Returns the status of the check of the result; *out is valid
+ * (free with fbf_mesh_free) whenever the status is FBF_OK or FBF_E_BAD_MESH, zeroed otherwise. */
+FBF_API fbf_status fbf_mesh_repair(const fbf_mesh *mesh, double merge_tolerance,
+                                   const fbf_allocator *allocator, fbf_mesh *out,
+                                   fbf_mesh_report *after);
+
 /* ---------------------------------------------------------------------------------------------
  * Bodies.
  */

@@ -23,6 +23,7 @@ Suite *steps_suite(void);     /* test_steps.c: exact volume, orders, divergence,
 Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact (issue 12) */
 Suite *setters_suite(void);   /* test_setters.c: material and batch setters (issue 13) */
 Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations (issue 13) */
+Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair (issue 14) */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
 int test_print_state_hashes(void);
