@@ -183,6 +183,41 @@ static void step_once(fbf_body *b, int n)
     free(after);
 }
 
+/* fbf_mesh_check and fbf_mesh_repair on a loaded mesh: a message exactly when the check fails;
+ * the repaired copy has no unused, coincident, repeated or duplicate entries left, its own check
+ * is the status repair gave, and repairing it again changes nothing; no block left live. */
+static void check_and_repair(const fbf_mesh *m, fuzz_alloc *a)
+{
+    fbf_allocator al = fuzz_allocator(a);
+    const long live = a->live; /* the mesh's own blocks */
+    fbf_mesh_report r, after, again;
+    fbf_mesh out, twice;
+    fbf_status st = fbf_mesh_check(m, 0.0, &r), rs, rs2;
+    FUZZ_CHECK(st == FBF_OK || st == FBF_E_BAD_MESH, "check: %s", fbf_status_string(st));
+    FUZZ_CHECK((st == FBF_OK) == (r.message[0] == '\0'), "check %s with message '%.60s'",
+               fbf_status_string(st), r.message);
+    rs = fbf_mesh_repair(m, 0.0, &al, &out, &after);
+    FUZZ_CHECK(rs == FBF_OK || rs == FBF_E_BAD_MESH, "repair: %s", fbf_status_string(rs));
+    FUZZ_CHECK(after.unused_vertices == 0 && after.coincident_vertices == 0 &&
+                   after.repeated_vertex_triangles == 0 && after.duplicate_triangles == 0 &&
+                   after.bad_indices == 0,
+               "repair left %d unused, %d coincident, %d repeated, %d duplicate, %d bad",
+               after.unused_vertices, after.coincident_vertices,
+               after.repeated_vertex_triangles, after.duplicate_triangles, after.bad_indices);
+    FUZZ_CHECK(fbf_mesh_check(&out, 0.0, &again) == rs, "the repaired mesh checks otherwise");
+    rs2 = fbf_mesh_repair(&out, 0.0, &al, &twice, NULL);
+    FUZZ_CHECK(rs2 == rs && twice.vertex_count == out.vertex_count &&
+                   twice.triangle_count == out.triangle_count,
+               "repairing twice changed the mesh (%d %d -> %d %d)", out.vertex_count,
+               out.triangle_count, twice.vertex_count, twice.triangle_count);
+    if (st == FBF_OK)
+        FUZZ_CHECK(out.vertex_count == m->vertex_count && out.triangle_count == m->triangle_count,
+                   "repair changed a valid mesh");
+    fbf_mesh_free(&twice);
+    fbf_mesh_free(&out);
+    FUZZ_CHECK(a->live == live, "check and repair left %ld blocks", a->live - live);
+}
+
 static void make_body(const fbf_mesh *m, int cull)
 {
     fbf_body_def def = fbf_default_body_def();
@@ -236,6 +271,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(a.count > 0, "a load without any allocation");
     load_with_failing_allocation(1 + (long)(hash(data, size) % (uint32_t)a.count));
     round_trip(&m);
+    check_and_repair(&m, &a);
     make_body(&m, 0);
     if (m.vertex_count <= CULL_MAX_VERTICES) make_body(&m, 1);
     fbf_mesh_free(&m);
