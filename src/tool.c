@@ -404,7 +404,12 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
     ccd.support1 = tool_support, ccd.support2 = point_at_origin;
     ccd.center1 = tool_center, ccd.center2 = origin;
     ccd.max_iterations = 500;
-    ccd.epa_tolerance = ccd.mpr_tolerance = ccd.dist_tolerance = 1e-10; /* of the size */
+    ccd.mpr_tolerance = ccd.dist_tolerance = 1e-10; /* of the size */
+    /* EPA's tolerance bounds squared lengths: a new support point within sqrt(1e-14) of the
+     * polytope ends it. Measured on a sphere as a support function pressing the 162 sphere:
+     * 1e-10 (MPR's) left depths 4e-6 off and the contact force 4e-7 from the closed form's,
+     * 1e-14 1.4e-9; 1e-16 is exact to 1e-10 but some 20 times slower on support boxes. */
+    ccd.epa_tolerance = 1e-14;
     ccdVec3Set(&dir, 0.0, 0.0, 0.0);
     ct->query = x, ct->supports_left = SUPPORT_BUDGET, ct->spent = 0;
     rc = ccdGJKPenetration(ct, ct, &ccd, &depth, &dir, &pos);
@@ -425,17 +430,22 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
  * measured): its distance from just outside, x moved out from the centre by 1e-6 of the size. */
 static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi, double n[3])
 {
-    const double step = 1e-6 * ct->t->size; /* GJK resolves its normal to ~1e-16 size / step */
-    double c[3], r = 0.0, y[3];
-    int d, inside;
+    double c[3], r = 0.0, y[3], step;
+    int d, inside = 1;
     centre(ct, c);
     for (d = 0; d < 3; d++) r += (x[d] - c[d]) * (x[d] - c[d]);
     r = sqrt(r);
     if (!(r > 0.0)) return FBF_E_NOT_FINITE;
-    for (d = 0; d < 3; d++) y[d] = x[d] + step * (x[d] - c[d]) / r;
-    *phi = gjk_distance(ct, y, n, &inside);
+    /* 1e-6 of the size first (GJK resolves its normal to ~1e-16 size / step); a point deeper
+     * than that but shallower than EPA resolves (a smooth support's EPA stops some 1e-9 of the
+     * size short: measured on a sphere) needs a longer step, up to 1e-3 */
+    for (step = 1e-6 * ct->t->size; inside && step <= 1e-3 * ct->t->size; step *= 10.0) {
+        for (d = 0; d < 3; d++) y[d] = x[d] + step * (x[d] - c[d]) / r;
+        *phi = gjk_distance(ct, y, n, &inside);
+        if (ct->bad) return FBF_E_NOT_FINITE;
+    }
     for (d = 0; d < 3; d++) *phi -= n[d] * (y[d] - x[d]); /* back to x along the normal */
-    return ct->bad || inside ? FBF_E_NOT_FINITE : FBF_OK;
+    return inside ? FBF_E_NOT_FINITE : FBF_OK;
 }
 
 /* EPA and MPR fail on the line through the centre of a symmetric shape (libccd #25, #55:

@@ -821,6 +821,63 @@ START_TEST(support_box_at_any_scale)
 }
 END_TEST
 
+/* A support function's sphere of radius *user (tool frame). */
+static void sphere_support(const double dir[3], double out[3], void *user)
+{
+    const double r = *(const double *)user, len = norm3(dir);
+    int k;
+    for (k = 0; k < 3; k++) out[k] = r * dir[k] / len;
+}
+
+/* The sphere (equator fixed) pressed at its top by a ball of radius 0.5 lowered from z = 1.51 to
+ * z1 over two increments, closed form or support function: the tool's force. */
+static double ball_press(int support, double z1)
+{
+    static double radius = 0.5;
+    const double target[3] = {0.0, 0.0, z1}, identity[4] = {0.0, 0.0, 0.0, 1.0};
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf_body *b;
+    double f;
+    int id, i;
+    sphere_mesh(&m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    b = create(&def);
+    for (i = 0; i < m.vertex_count; i++)
+        if (fabs(m.positions[3 * i + 2]) < 0.05)
+            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    if (support) {
+        td.shape = FBF_TOOL_SUPPORT, td.support = sphere_support, td.support_user = &radius;
+    } else {
+        td.shape = FBF_TOOL_SPHERE, td.radius = radius;
+    }
+    td.position[2] = 1.51;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, &id), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_tool_pose(b, id, target, identity), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 2), FBF_OK);
+    f = contact_of(b, id).force[2];
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+    return f;
+}
+
+/* A smooth support function (a ball) pushes as the closed-form SPHERE does, to 1e-6: EPA stopped
+ * 1e-5 of the size short on it, and the pushed vertex, left at a depth EPA could not resolve nor
+ * a step of 1e-6 leave, failed the step with FBF_E_NOT_FINITE (found through the Python tests). */
+START_TEST(support_ball_presses_as_the_closed_form)
+{
+    static const double depths[2] = {1.46, 1.3};
+    int k;
+    for (k = 0; k < 2; k++) {
+        const double closed = ball_press(0, depths[k]), smooth = ball_press(1, depths[k]);
+        ck_assert_double_gt(closed, 0.0);
+        ck_assert_msg(fabs(smooth - closed) <= 1e-6 * closed, "ball at %g: support %.12g, "
+                      "closed form %.12g", depths[k], smooth, closed);
+    }
+}
+END_TEST
+
 /* ---------------------------------------------------------------------------------------------
  * Bad input.
  */
@@ -1591,6 +1648,7 @@ Suite *tools_suite(void)
     tcase_add_test(shapes, shapes_hull_on_its_faces);
     tcase_add_test(shapes, shapes_against_closed_forms);
     tcase_add_test(shapes, support_box_at_any_scale);
+    tcase_add_test(shapes, support_ball_presses_as_the_closed_form);
     tcase_add_test(input, bad_input);
     tcase_add_test(floating, resting_on_a_plate);
     tcase_add_test(floating, reactions_carry_the_load);
