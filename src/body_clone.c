@@ -15,6 +15,12 @@ static fbf_status current_def(const fbf_body *b, fbf_body_def *def, double **xyz
     const int N = b->N, F = b->p.NFaces;
     int i, c;
     *def = b->def;
+    /* b->def is whole (create gave the fields past the host's struct_size and header_version
+     * their defaults) but keeps the host's size and version: the copy's create must read every
+     * field, or it drops the moduli, surface tension and density set below (a def cut at young
+     * gave the copy Y = 1 beside the shared factor of set_young's moduli: other reactions) */
+    def->struct_size = sizeof *def;
+    def->header_version = FBF_VERSION_NUMBER;
     *xyz = fbf__calloc(&b->allocator, 3 * (size_t)N, sizeof **xyz);
     *tri = fbf__calloc(&b->allocator, 3 * (size_t)F, sizeof **tri);
     if (!*xyz || !*tri) return FBF_E_NOMEM;

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -615,6 +616,45 @@ START_TEST(clone_without_factor_reactions)
 }
 END_TEST
 
+/* crash-clone-reactions-short-def: a body made of a def cut at young (struct_size: every field
+ * from young on takes its default) gets its material from the setters; its copy has the same
+ * reactions at once and, each refactoring, steps as the original, bit for bit (the copy used to
+ * be made of the host's struct_size again: Y = 1, gamma 0 and density 1 under a factor of
+ * Y = 4). */
+START_TEST(clone_short_def_material)
+{
+    const double young[3] = {4.0, 4.0, 4.0}, g[3] = {0.0, 0.0, -0.5};
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *orig, *copy;
+    double lo, hi;
+    make_mesh(SPHERE, &m);
+    def = test_def_for_mesh(&m);
+    def.struct_size = offsetof(fbf_body_def, young);
+    ck_assert_int_eq(fbf_body_create(&def, &orig), FBF_OK);
+    z_range(&m, &lo, &hi);
+    ck_assert_int_eq(test_fix_z_at_least(orig, &m, hi - 0.1 * (hi - lo)), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_young(orig, young), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_surface_tension(orig, 0.5), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_density(orig, 2.0), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(orig, g), FBF_OK);
+    step_ok(orig, 2);
+    copy = clone_of(orig);
+    ck_assert_double_le(reaction_difference(orig, copy), 0.0);
+    ck_assert_int_eq(fbf_body_refactor(orig), FBF_OK);
+    ck_assert_int_eq(fbf_body_refactor(copy), FBF_OK);
+    pull(orig, &m, low_vertex(&m, 0), 1.0);
+    pull(copy, &m, low_vertex(&m, 0), 1.0);
+    step_ok(orig, 1);
+    step_ok(copy, 1);
+    ck_assert(fbf_body_state_hash(copy) == fbf_body_state_hash(orig));
+    ck_assert_double_le(reaction_difference(orig, copy), 0.0);
+    fbf_body_destroy(orig);
+    fbf_body_destroy(copy);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* A step that fails (a load the body cannot carry) and then one that succeeds end as the
  * success alone, bit for bit: a factor the failed step made is dropped and CG's guesses go back
  * (crash-cg-guesses-after-failed-step), and in linear mode a fix made after the failure is
@@ -728,6 +768,7 @@ Suite *interactive_suite(void)
     t = tcase_create("findings");
     tcase_set_timeout(t, 120);
     tcase_add_test(t, clone_without_factor_reactions);
+    tcase_add_test(t, clone_short_def_material);
     tcase_add_loop_test(t, failed_step_forgotten, 0, 2);
     tcase_add_test(t, constraints_allocations);
     suite_add_tcase(s, t);
