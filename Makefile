@@ -126,6 +126,9 @@ test check: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
 	FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
+	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cpp
+	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cli
+	$(if $(PYTHON_TESTS),@$(MAKE) --no-print-directory test-python)
 
 # Examples use only the public headers (no -Isrc) plus the helpers in examples/common/.
 EX_CFLAGS  := $(WARN) $(OPT) $(GCC_FIX) -Iinclude -Iexamples/common $(DEPFLAGS) $(CFLAGS)
@@ -158,20 +161,76 @@ bench: deps-bench
 	@$(MAKE) --no-print-directory $(BENCH_BIN)
 	FBF_MESHES=$(FBF_MESHES) $(BENCH_BIN)
 
-$(BUILD)/fiberfluid.pc: Makefile include/fiberfluid.h
-	@mkdir -p $(dir $@)
-	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fiberfluid\nDescription: soft tissue as elastic fibers filled with fluid (Costa method)\nVersion: %s\nLibs: -L$${libdir} -lfiberfluid\nLibs.private: %s\nCflags: -I$${includedir}\n' \
-	    '$(PREFIX)' '$(VERSION)' '$(LIBS)' > $@
+# --- install and uninstall ---
+# make install [DESTDIR=...] [PREFIX=/usr/local] [LIBDIR=$(PREFIX)/lib] [INCLUDEDIR=...] [BINDIR=...]
+#   the headers (fiberfluid.h, fiberfluid.hpp, fiberfluid/*.h) into INCLUDEDIR, both libraries,
+#   fiberfluid.pc (LIBDIR/pkgconfig) and the CMake package (LIBDIR/cmake/fiberfluid/, made from
+#   cmake/*.cmake.in) into LIBDIR, and the command-line program $(CLI_BIN) into BINDIR when the
+#   Makefile defines CLI_BIN. make uninstall, with the same variables, removes exactly those
+#   files (and the two folders of fiberfluid's own, when empty).
+LIBDIR     ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+BINDIR     ?= $(PREFIX)/bin
+FBF_SUBHDR := $(notdir $(wildcard include/fiberfluid/*.h))
+FBF_EMPTY  :=
+FBF_SPACE  := $(FBF_EMPTY) $(FBF_EMPTY)
+# fbf_rel DIR: DIR relative to PREFIX when it is below it ("lib"), else DIR (absolute).
+fbf_rel     = $(patsubst $(PREFIX)/%,%,$(1))
+# The .pc file's folders: $${prefix}/lib, or absolute when not below PREFIX.
+fbf_pcdir   = $(if $(filter /%,$(call fbf_rel,$(1))),$(1),$${prefix}/$(call fbf_rel,$(1)))
+# The CMake package finds its prefix from its own folder, <libdir>/cmake/fiberfluid: LIBDIR's
+# depth below PREFIX as ../.. (empty when LIBDIR is not below PREFIX; the include folder is then
+# written absolute, as it is when it is not below PREFIX itself).
+FBF_LIB_TO_PREFIX = $(if $(filter /%,$(call fbf_rel,$(LIBDIR))),,$(subst $(FBF_SPACE),/,$(strip \
+                    $(foreach c,$(subst /, ,$(call fbf_rel,$(LIBDIR))),..))))
+FBF_CMAKE_INCDIR = $(if $(and $(FBF_LIB_TO_PREFIX),$(filter-out /%,$(call fbf_rel,$(INCLUDEDIR)))),$(strip \
+                   $(call fbf_rel,$(INCLUDEDIR))),$(INCLUDEDIR))
+FBF_SIZEOF_VOID_P = $(shell echo __SIZEOF_POINTER__ | $(CC) -E -P -x c - 2>/dev/null | tr -d ' ')
+FBF_CMAKE_FILES := $(BUILD)/cmake/fiberfluid-config.cmake $(BUILD)/cmake/fiberfluid-config-version.cmake
 
-install: lib $(BUILD)/fiberfluid.pc
-	install -d $(DESTDIR)$(PREFIX)/include/fiberfluid $(DESTDIR)$(PREFIX)/lib/pkgconfig
-	install -m 644 include/fiberfluid.h $(DESTDIR)$(PREFIX)/include/
-	install -m 644 include/fiberfluid/*.h $(DESTDIR)$(PREFIX)/include/fiberfluid/
-	install -m 644 $(STATIC) $(DESTDIR)$(PREFIX)/lib/
-	install -m 755 $(SHARED) $(DESTDIR)$(PREFIX)/lib/
-	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libfiberfluid.so.$(SOMAJOR)
-	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libfiberfluid.so
-	install -m 644 $(BUILD)/fiberfluid.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+# Made again at every install (fbf-always): they hold PREFIX and LIBDIR, which may differ from
+# the last time.
+.PHONY: fbf-always uninstall
+$(BUILD)/fiberfluid.pc: fbf-always
+	@mkdir -p $(dir $@)
+	printf 'prefix=%s\nlibdir=%s\nincludedir=%s\n\nName: fiberfluid\nDescription: soft tissue as elastic fibers filled with fluid (Costa method)\nVersion: %s\nLibs: -L$${libdir} -lfiberfluid\nLibs.private: %s\nCflags: -I$${includedir}\n' \
+	    '$(PREFIX)' '$(call fbf_pcdir,$(LIBDIR))' '$(call fbf_pcdir,$(INCLUDEDIR))' '$(VERSION)' '$(LIBS)' > $@
+
+$(FBF_CMAKE_FILES): $(BUILD)/cmake/%.cmake: cmake/%.cmake.in fbf-always
+	@mkdir -p $(dir $@)
+	sed -e 's|@FBF_VERSION@|$(VERSION)|g' -e 's|@FBF_SOMAJOR@|$(SOMAJOR)|g' \
+	    -e 's|@FBF_LIB_TO_PREFIX@|$(FBF_LIB_TO_PREFIX)|g' -e 's|@FBF_CMAKE_INCLUDEDIR@|$(FBF_CMAKE_INCDIR)|g' \
+	    -e 's|@FBF_STATIC_LIBS@|$(subst $(FBF_SPACE),;,$(patsubst -l%,%,$(LIBS)))|g' \
+	    -e 's|@FBF_SIZEOF_VOID_P@|$(FBF_SIZEOF_VOID_P)|g' $< > $@
+
+# CLI_BIN may be defined further down the Makefile than this rule, where a prerequisite would
+# already have been expanded (empty): the recipe, expanded when it runs, builds it in that case.
+install: lib $(BUILD)/fiberfluid.pc $(FBF_CMAKE_FILES) $(if $(CLI_BIN),$(CLI_BIN))
+	$(if $(CLI_BIN),@$(MAKE) --no-print-directory $(CLI_BIN))
+	install -d $(DESTDIR)$(INCLUDEDIR)/fiberfluid $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(LIBDIR)/cmake/fiberfluid
+	install -m 644 include/fiberfluid.h include/fiberfluid.hpp $(DESTDIR)$(INCLUDEDIR)/
+	install -m 644 $(addprefix include/fiberfluid/,$(FBF_SUBHDR)) $(DESTDIR)$(INCLUDEDIR)/fiberfluid/
+	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
+	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
+	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libfiberfluid.so.$(SOMAJOR)
+	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libfiberfluid.so
+	install -m 644 $(BUILD)/fiberfluid.pc $(DESTDIR)$(LIBDIR)/pkgconfig/
+	install -m 644 $(FBF_CMAKE_FILES) $(DESTDIR)$(LIBDIR)/cmake/fiberfluid/
+	$(if $(CLI_BIN),install -d $(DESTDIR)$(BINDIR))
+	$(if $(CLI_BIN),install -m 755 $(CLI_BIN) $(DESTDIR)$(BINDIR)/)
+
+uninstall:
+	rm -f $(DESTDIR)$(INCLUDEDIR)/fiberfluid.h $(DESTDIR)$(INCLUDEDIR)/fiberfluid.hpp
+	rm -f $(addprefix $(DESTDIR)$(INCLUDEDIR)/fiberfluid/,$(FBF_SUBHDR))
+	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,libfiberfluid.a libfiberfluid.so.$(VERSION) \
+	    libfiberfluid.so.$(SOMAJOR) libfiberfluid.so)
+	rm -f $(DESTDIR)$(LIBDIR)/pkgconfig/fiberfluid.pc
+	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/cmake/fiberfluid/,$(notdir $(FBF_CMAKE_FILES)))
+	$(if $(CLI_BIN),rm -f $(DESTDIR)$(BINDIR)/$(notdir $(CLI_BIN)))
+	for d in $(DESTDIR)$(INCLUDEDIR)/fiberfluid $(DESTDIR)$(LIBDIR)/cmake/fiberfluid; do \
+	    if [ -d "$$d" ]; then rmdir "$$d" 2>/dev/null || echo "uninstall: kept $$d (not empty)"; fi; \
+	done
+# --- end of install and uninstall ---
 
 clean:
 	rm -rf build
@@ -293,3 +352,103 @@ fuzz: deps deps-fuzz
 
 -include $(wildcard $(FUZZ_DIR)/obj/*.d $(FUZZ_DIR)/*.d)
 # --- end of fuzzing ---
+
+# --- C++ (include/fiberfluid.hpp) ---
+# make test-cpp  builds examples/cpp/liver_drag and tests/cpp/test_hpp with $(CXX) -std=c++17
+#                (every warning an error), tests/cpp/test_hpp_noexcept also with -fno-exceptions,
+#                all against $(STATIC) with the build's $(OPT) and $(LDSAN) (so `make test
+#                SANITIZE=1` runs them under the sanitizers, in build/san/), and runs them; then
+#                checks that the header compiles alone as C++17 and C++20 and with
+#                -DFBF_NO_EXCEPTIONS, and that a throwing call does not compile without
+#                exceptions.
+CXX_WARN    := -std=c++17 -Wall -Wextra -Wpedantic -Werror
+CXX_FLAGS_ALL := $(CXX_WARN) $(OPT) -Iinclude $(DEPFLAGS) $(CXXFLAGS)
+CPP_EXAMPLES := $(BUILD)/examples/cpp/liver_drag
+CPP_TESTS   := $(BUILD)/tests/cpp/test_hpp
+CPP_NOEXC   := $(BUILD)/tests/cpp/test_hpp_noexcept
+
+$(CPP_EXAMPLES): $(BUILD)/examples/cpp/%: examples/cpp/%.cpp $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXX_FLAGS_ALL) $(LDSAN) $(LDFLAGS) -o $@ $< $(STATIC) $(LIBS)
+
+$(CPP_TESTS): $(BUILD)/tests/cpp/%: tests/cpp/%.cpp $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXX_FLAGS_ALL) $(LDSAN) $(LDFLAGS) -o $@ $< $(STATIC) $(LIBS)
+
+$(CPP_NOEXC): $(BUILD)/tests/cpp/%: tests/cpp/%.cpp $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXX_FLAGS_ALL) -fno-exceptions $(LDSAN) $(LDFLAGS) -o $@ $< $(STATIC) $(LIBS)
+
+.PHONY: examples-cpp test-cpp
+examples-cpp: $(CPP_EXAMPLES)
+
+test-cpp: $(CPP_EXAMPLES) $(CPP_TESTS) $(CPP_NOEXC)
+	FBF_MESHES=$(FBF_MESHES) $(BUILD)/tests/cpp/test_hpp
+	$(BUILD)/tests/cpp/test_hpp_noexcept
+	$(BUILD)/examples/cpp/liver_drag $(BUILD)/examples/cpp/out $(FBF_MESHES)/liver2.obj
+	@for std in c++17 c++20; do \
+	    printf '#include <fiberfluid.hpp>\n' | $(CXX) $(CXX_WARN) -std=$$std -Iinclude -fsyntax-only -x c++ - || \
+	        { echo "test-cpp: FAILED, include/fiberfluid.hpp does not compile alone as $$std"; exit 1; }; \
+	done
+	$(CXX) $(CXX_WARN) -DFBF_NO_EXCEPTIONS -Iinclude -fsyntax-only tests/cpp/test_hpp_noexcept.cpp
+	@if $(CXX) $(CXX_WARN) -fno-exceptions -DFBF_TEST_USE_THROWING -Iinclude -fsyntax-only \
+	        tests/cpp/test_hpp_noexcept.cpp 2>/dev/null; then \
+	    echo "test-cpp: FAILED, a throwing form is declared under -fno-exceptions"; exit 1; fi
+	@echo "test-cpp: passed (bit-identical to the C API, errors, -fno-exceptions)"
+
+-include $(wildcard $(BUILD)/examples/cpp/*.d $(BUILD)/tests/cpp/*.d)
+# --- end of C++ ---
+
+# --- command line (cli/) ---
+# make (all) also builds $(CLI_BIN), the program `fiberfluid` (run, check, repair): cli/*.c and
+# the SVG writer of the examples (examples/common/svg*.c, compiled here, not copied), public
+# headers only, linked with the static library. make test-cli runs tests/cli/run.sh, which
+# drives the program and tests/cli/vtk_check (the VTK it wrote against the same case through
+# the API). `make test` calls it. CLI_BIN is defined here so that install can pick it up.
+CLI_BIN     := $(BUILD)/fiberfluid
+CLI_OBJ     := $(patsubst cli/%.c,$(BUILD)/cli/%.o,$(wildcard cli/*.c))
+CLI_SVG_OBJ := $(patsubst examples/common/%.c,$(BUILD)/cli/common/%.o,$(wildcard examples/common/svg*.c))
+CLI_CHECK   := $(BUILD)/tests/cli/vtk_check
+.PHONY: test-cli
+all: $(CLI_BIN)
+
+$(CLI_OBJ): $(BUILD)/cli/%.o: cli/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(EX_CFLAGS) -Icli -c $< -o $@
+
+$(CLI_SVG_OBJ): $(BUILD)/cli/common/%.o: examples/common/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(EX_CFLAGS) -c $< -o $@
+
+$(CLI_BIN): $(CLI_OBJ) $(CLI_SVG_OBJ) $(STATIC)
+	$(CC) $(LDSAN) $(LDFLAGS) -o $@ $(CLI_OBJ) $(CLI_SVG_OBJ) $(STATIC) $(LIBS)
+
+$(CLI_CHECK): tests/cli/vtk_check.c $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CC) $(EX_CFLAGS) $(LDSAN) $(LDFLAGS) -o $@ $< $(STATIC) $(LIBS)
+
+test-cli: $(CLI_BIN) $(CLI_CHECK)
+	sh tests/cli/run.sh $(BUILD) $(FBF_MESHES)
+
+-include $(wildcard $(BUILD)/cli/*.d $(BUILD)/cli/common/*.d $(BUILD)/tests/cli/*.d)
+# --- end of command line ---
+
+# --- Python package (python/) ---
+# make test-python: a virtual environment in $(BUILD)/venv (python3 -m venv; numpy and pytest from
+# PyPI), the package installed into it from ./python (its build hook runs make BUILD=$(BUILD) lib
+# and bundles $(BUILD)/libfiberfluid.so in the package), then pytest on python/tests (which
+# builds a C reference driver against include/ and the library, so it needs the compiler).
+# make test runs it last when BUILD is the default build/, SANITIZE=0 and SUITESPARSE=1: python
+# cannot load a sanitizer build. PYTHON: the interpreter the venv is made from.
+PYTHON       ?= python3
+PY_VENV      := $(abspath $(BUILD)/venv)
+PYTHON_TESTS := $(if $(and $(filter build,$(BUILD)),$(filter 0,$(SANITIZE)),$(filter 1,$(SUITESPARSE))),1)
+.PHONY: test-python
+test-python: $(BUILD)/libfiberfluid.so
+	@test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
+	$(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check numpy pytest
+	FIBERFLUID_BUILD=$(BUILD) $(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check \
+	    --force-reinstall --no-deps ./python
+	cd python && env -u FIBERFLUID_LIBRARY FIBERFLUID_REPO=$(CURDIR) FBF_MESHES=$(FBF_MESHES) \
+	    $(PY_VENV)/bin/python -m pytest -q -p no:cacheprovider tests
+# --- end of Python package ---

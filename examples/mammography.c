@@ -29,7 +29,7 @@
  * fbf_body_get_tool_contact counts only the free vertices it pushes (their forces and areas).
  *
  * Usage: mammography [output folder, default out]. Writes there mammography_force.svg (the
- * force-thickness curve), mammography.svg (rest and compressed) and mammography.obj
+ * force-thickness curves of both modes), mammography.svg (rest and compressed) and mammography.obj
  * (compressed). */
 #include "example_def.h"
 #include <fiberfluid.h>
@@ -136,26 +136,69 @@ done:
     return bad;
 }
 
+/* Rest and compressed, the chest wall's fixed vertices marked, the paddle at its first and last
+ * heights, P and V/V0 of the last step; lengths in m. */
+static int write_picture(const char *path, const fbf_mesh *m, const row *rows,
+                         const double *compressed, const double view[3], const double up[3])
+{
+    unsigned *wall = calloc((size_t)m->vertex_count, sizeof *wall);
+    svg_tool paddle;
+    svg_scene s;
+    int i, rc;
+    if (!wall) return -1;
+    for (i = 0; i < m->vertex_count; i++)
+        wall[i] = m->positions[3 * i + 2] == 0.0 ? FBF_AXIS_ALL : 0;
+    memset(&paddle, 0, sizeof paddle);
+    paddle.shape = SVG_TOOL_PLANE;
+    paddle.normal[2] = -1; /* solid above, toward the breast below */
+    paddle.rest_center[2] = rows[0].thickness, paddle.center[2] = rows[STEPS].thickness;
+    svg_scene_init(&s);
+    s.title = "fiberfluid: breast compressed by a paddle to 50 % of its height";
+    s.length_unit = "m", s.pressure_unit = "Pa", s.deformed_label = "compressed (nonlinear)";
+    s.vertex_count = m->vertex_count, s.rest = m->positions, s.deformed = compressed;
+    s.triangle_count = m->triangle_count, s.triangles = m->triangles;
+    memcpy(s.view, view, sizeof s.view);
+    memcpy(s.up, up, sizeof s.up);
+    s.fixed = wall;
+    s.tool_count = 1, s.tools = &paddle;
+    s.pressure = rows[STEPS].fluid_pressure, s.volume_ratio = 1 + rows[STEPS].volume_change;
+    rc = svg_write_scene(path, &s);
+    free(wall);
+    return rc;
+}
+
+/* The force-thickness curves of both modes. */
+static int write_force(const char *path, const row *rows, const row *linear)
+{
+    double thickness[STEPS + 1], force[STEPS + 1], force_linear[STEPS + 1];
+    svg_plot p;
+    int k;
+    for (k = 0; k <= STEPS; k++)
+        thickness[k] = 1000 * rows[k].thickness, force[k] = rows[k].force,
+        force_linear[k] = linear[k].force;
+    svg_plot_init(&p);
+    p.title = "fiberfluid: paddle force against breast thickness";
+    p.xlabel = "thickness: paddle height above the chest wall (mm)";
+    p.ylabel = "paddle force (N)";
+    p.series_count = 2;
+    p.series[0].n = p.series[1].n = STEPS + 1;
+    p.series[0].x = p.series[1].x = thickness;
+    p.series[0].y = force, p.series[0].label = "nonlinear (current shape's matrix)";
+    p.series[1].y = force_linear, p.series[1].label = "linear (rest shape's matrix)";
+    return svg_write_plot(path, &p);
+}
+
 static int write_outputs(const char *dir, const fbf_mesh *m, const row *rows,
-                         const double *compressed)
+                         const row *linear, const double *compressed)
 {
     const double view[3] = {1, 2, -0.6}, up[3] = {0, 0, 1};
-    double thickness[STEPS + 1], force[STEPS + 1];
     fbf_mesh out = *m;
     char path[1024];
-    int k;
     make_folder(dir);
-    for (k = 0; k <= STEPS; k++) thickness[k] = 1000 * rows[k].thickness, force[k] = rows[k].force;
     snprintf(path, sizeof path, "%s/mammography_force.svg", dir);
-    if (svg_write_curve(path, "fiberfluid: paddle force against breast thickness",
-                        "thickness (paddle height above the chest wall), mm",
-                        "paddle force, N", STEPS + 1, thickness, force) != 0)
-        goto fail;
+    if (write_force(path, rows, linear) != 0) goto fail;
     snprintf(path, sizeof path, "%s/mammography.svg", dir);
-    if (svg_write_pair(path, "fiberfluid: breast compressed by a paddle to 50 % of its height",
-                       m->vertex_count, m->positions, compressed, m->triangle_count,
-                       m->triangles, view, up) != 0)
-        goto fail;
+    if (write_picture(path, m, rows, compressed, view, up) != 0) goto fail;
     out.positions = (double *)compressed;
     snprintf(path, sizeof path, "%s/mammography.obj", dir);
     if (fbf_mesh_save_obj(path, &out) != FBF_OK) goto fail;
@@ -195,7 +238,7 @@ int main(int argc, char **argv)
     }
     printf("linear mode (the rest shape's matrix): %.5f N at 25 %%, %.5f N at 50 %%\n",
            linear[STEPS / 2].force, linear[STEPS].force);
-    status = write_outputs(dir, &m, rows, compressed);
+    status = write_outputs(dir, &m, rows, linear, compressed);
 done:
     free(compressed);
     fbf_mesh_free(&m);

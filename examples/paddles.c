@@ -28,7 +28,8 @@
  *
  * Usage: paddles [output folder, default out] [mesh, default ../shared/meshes/liver2.obj].
  * Writes there paddles_force.svg (the upper paddle's force against its displacement),
- * paddles.svg (rest and pressed, the paddles drawn as slabs) and paddles.obj (pressed liver). */
+ * paddles.svg (rest and pressed, the paddles, the held vertex and the paddles' forces) and
+ * paddles.obj (pressed liver). */
 #include "example_def.h"
 #include <fiberfluid.h>
 
@@ -133,85 +134,47 @@ static int step(fbf_body *body, int n, int lower_id, int upper_id, double y_lo, 
     return 0;
 }
 
-/* A slab |x - cx| <= hx, |z - cz| <= hz, y0 <= y <= y1 as quads split into triangles, its big
- * faces on a g x g grid (so the painter's algorithm sorts them with the liver's triangles),
- * counter-clockwise from outside. Appends to xyz (vertices from *nv) and tri (from *nt). */
-static void slab(double cx, double cz, double hx, double hz, double y0, double y1, double *xyz,
-                 int *nv, int *tri, int *nt)
+/* rest and pressed liver with the two paddles (planes) at their rest and final heights, the
+ * held vertex, the contact forces, P and V/V0. */
+static int write_picture(const char *path, fbf_body *body, const fbf_mesh *m,
+                         const double *pressed, int fixed, double y_lo, double y_up0,
+                         double y_up1)
 {
-    enum { G = 24 };
-    int face, i, j;
-    for (face = 0; face < 6; face++) {
-        const int base = *nv, g = face < 2 ? G : 1;
-        for (i = 0; i <= g; i++)
-            for (j = 0; j <= g; j++) {
-                const double s = -1 + 2.0 * i / g, t = -1 + 2.0 * j / g;
-                double *p = xyz + 3 * (*nv)++, x, y, z;
-                switch (face) {
-                case 0: x = s, y = 1, z = t; break;   /* top, normal +y */
-                case 1: x = t, y = -1, z = s; break;  /* bottom, -y */
-                case 2: x = 1, y = t, z = s; break;   /* +x */
-                case 3: x = -1, y = s, z = t; break;  /* -x */
-                case 4: x = t, y = s, z = 1; break;   /* +z */
-                default: x = s, y = t, z = -1; break; /* -z */
-                }
-                p[0] = cx + hx * x, p[2] = cz + hz * z;
-                p[1] = 0.5 * (y0 + y1) + 0.5 * (y1 - y0) * y;
-            }
-        for (i = 0; i < g; i++)
-            for (j = 0; j < g; j++) {
-                const int a = base + i * (g + 1) + j, b = a + (g + 1), c = b + 1, d = a + 1;
-                int *q = tri + 3 * *nt;
-                /* (s, t) -> (s + ds, t) -> (s + ds, t + dt): counter-clockwise about s x t */
-                q[0] = a, q[1] = d, q[2] = c, q[3] = a, q[4] = c, q[5] = b;
-                *nt += 2;
-            }
+    const int n = m->vertex_count;
+    double *contact = malloc(sizeof *contact * 3 * (size_t)n);
+    unsigned *marks = calloc((size_t)n, sizeof *marks);
+    svg_tool paddle[2];
+    svg_scene s;
+    int k, status = -1;
+    if (!contact || !marks || fbf_body_get_contact_forces(body, contact) != FBF_OK) goto done;
+    marks[fixed] = FIX_AXES;
+    memset(paddle, 0, sizeof paddle);
+    for (k = 0; k < 2; k++) {
+        paddle[k].shape = SVG_TOOL_PLANE;
+        paddle[k].normal[1] = k ? -1 : 1; /* out of the solid, toward the liver */
+        paddle[k].rest_center[1] = k ? y_up0 : y_lo;
+        paddle[k].center[1] = k ? y_up1 : y_lo;
     }
-}
-
-#define SLAB_VERTICES (2 * 25 * 25 + 4 * 4)
-#define SLAB_TRIANGLES (2 * 2 * 24 * 24 + 4 * 2)
-
-/* rest and pressed liver with the two paddles as slabs at their rest and final heights. */
-static int write_picture(const char *path, const fbf_mesh *m, const double *pressed,
-                         double y_lo, double y_up0, double y_up1)
-{
-    const int n = m->vertex_count, nv = n + 2 * SLAB_VERTICES,
-              ntri = m->triangle_count + 2 * SLAB_TRIANGLES;
-    double *a = malloc(sizeof *a * 3 * (size_t)nv), *b = malloc(sizeof *b * 3 * (size_t)nv);
-    int *tri = malloc(sizeof *tri * 3 * (size_t)ntri), status = -1;
-    double lo[3], hi[3], cx, cz, hx, hz, thick;
-    int i, k, va, vb, ta, tb;
-    if (!a || !b || !tri) goto done;
-    for (k = 0; k < 3; k++) lo[k] = hi[k] = m->positions[k];
-    for (i = 0; i < n; i++)
-        for (k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], fmin(m->positions[3 * i + k], pressed[3 * i + k]));
-            hi[k] = fmax(hi[k], fmax(m->positions[3 * i + k], pressed[3 * i + k]));
-        }
-    cx = 0.5 * (lo[0] + hi[0]), cz = 0.5 * (lo[2] + hi[2]);
-    hx = 0.55 * (hi[0] - lo[0]), hz = 0.55 * (hi[2] - lo[2]);
-    thick = 0.06 * (hi[1] - lo[1]);
-    memcpy(a, m->positions, sizeof *a * 3 * (size_t)n);
-    memcpy(b, pressed, sizeof *b * 3 * (size_t)n);
-    memcpy(tri, m->triangles, sizeof *tri * 3 * (size_t)m->triangle_count);
-    va = vb = n, ta = tb = m->triangle_count;
-    slab(cx, cz, hx, hz, y_lo - thick, y_lo, a, &va, tri, &ta);
-    slab(cx, cz, hx, hz, y_lo - thick, y_lo, b, &vb, tri, &tb);
-    slab(cx, cz, hx, hz, y_up0, y_up0 + thick, a, &va, tri, &ta);
-    slab(cx, cz, hx, hz, y_up1, y_up1 + thick, b, &vb, tri, &tb);
-    /* the slabs of a are triangles ta..; those of b were written over them with the same
-     * connectivity (same vertex numbers), so one triangle list serves both panels */
+    svg_scene_init(&s);
+    s.title = "fiberfluid: liver2 on a paddle under gravity, pressed by another lowered by "
+              "30 % of its height";
+    s.deformed_label = "pressed";
+    s.vertex_count = n, s.rest = m->positions, s.deformed = pressed;
+    s.triangle_count = m->triangle_count, s.triangles = m->triangles;
     {
-        const double view[3] = {VIEW}, up[3] = {0, 1, 0};
-        status = svg_write_pair(path, "fiberfluid: liver2 on a paddle under gravity, pressed by "
-                                "another lowered by 30 % of its height", nv, a, b, ta, tri,
-                                view, up);
+        const double view[3] = {VIEW};
+        for (k = 0; k < 3; k++) s.view[k] = view[k], s.up[k] = k == 1;
     }
+    s.fixed = marks;
+    s.arrows[1].vectors = contact, s.arrows[1].label = "paddle force on the liver";
+    s.arrows[1].to_vertex = 1;
+    s.tool_count = 2, s.tools = paddle;
+    s.pressure = fbf_body_pressure(body);
+    s.volume_ratio = fbf_body_volume(body) / fbf_body_rest_volume(body);
+    status = svg_write_scene(path, &s);
 done:
-    free(a);
-    free(b);
-    free(tri);
+    free(contact);
+    free(marks);
     return status;
 }
 
@@ -324,7 +287,7 @@ static int run(const char *dir, const fbf_mesh *m)
                         "upper paddle force", STEPS + 1, travel, force) != 0)
         goto io;
     snprintf(path, sizeof path, "%s/paddles.svg", dir);
-    if (write_picture(path, m, xyz, lo, hi + GAP * height, y_hi) != 0) goto io;
+    if (write_picture(path, body, m, xyz, fixed, lo, hi + GAP * height, y_hi) != 0) goto io;
     out.positions = xyz;
     snprintf(path, sizeof path, "%s/paddles.obj", dir);
     if (fbf_mesh_save_obj(path, &out) != FBF_OK) goto io;

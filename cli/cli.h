@@ -1,0 +1,168 @@
+/* The command line `fiberfluid`: what its files share. Only the public header is used. */
+#ifndef FBF_CLI_H
+#define FBF_CLI_H
+
+#include <fiberfluid.h>
+
+#include <stdio.h>
+
+/* Exit codes. */
+#define CLI_OK 0
+#define CLI_REFUSED 1 /* the library refused (a status and its message are printed) */
+#define CLI_USAGE 2   /* the command line is wrong (the usage is printed) */
+
+#define CLI_MAX_ITEMS 32 /* --fix, --force, --tool each at most this often */
+#define CLI_MAX_TERMS 4  /* terms joined by & in one selection */
+#define CLI_MESSAGE 512
+
+/* ---- selections (select.c) ------------------------------------------------------------------ */
+typedef enum cli_term_kind {
+    TERM_LESS,    /* axis < value */
+    TERM_GREATER, /* axis > value */
+    TERM_TOP,     /* within fraction `value` of the extent below the highest vertex (up axis) */
+    TERM_BOTTOM,  /* the same above the lowest */
+    TERM_INDEX,   /* the 0-based vertex numbers and ranges a-b in `list` */
+    TERM_NEAREST, /* the one vertex nearest `point` */
+    TERM_ALL
+} cli_term_kind;
+
+typedef struct cli_term {
+    cli_term_kind kind;
+    int axis;
+    double value, point[3];
+    const char *list; /* TERM_INDEX: into the spec, up to list_end */
+    const char *list_end;
+} cli_term;
+
+typedef struct cli_selection {
+    const char *spec; /* as given */
+    int term_count;
+    cli_term terms[CLI_MAX_TERMS]; /* all must hold */
+    unsigned axes;                 /* FBF_AXIS_* from a ":xyz" suffix; FBF_AXIS_ALL without */
+} cli_selection;
+
+/* Parses SEL[:AXES] (SEL: TERM[&TERM...]); allow_axes 0 refuses the suffix. 0 on success,
+ * else -1 with a message in error. */
+int cli_selection_parse(const char *spec, int allow_axes, cli_selection *out, char *error);
+/* Marks (mark[i] = 1) the vertices the selection takes; returns how many, or -1 with a
+ * message (an index out of range). up_axis: 0, 1, 2 for top and bottom. */
+int cli_selection_apply(const cli_selection *sel, int n, const double *xyz, int up_axis,
+                        unsigned char *mark, char *error);
+
+/* ---- tools (tools.c) ------------------------------------------------------------------------ */
+typedef struct cli_tool {
+    const char *spec;
+    fbf_tool_shape shape;    /* PLANE, BOX, SPHERE */
+    double point[3];         /* PLANE: a point on it; BOX, SPHERE: the centre */
+    double normal[3];        /* PLANE: out of the solid, toward the body */
+    double half[3], radius;  /* BOX, SPHERE */
+    double move[3];          /* the translation over the whole run */
+    int anchor_axis;         /* PLANE given as x=min... : the axis, else -1 */
+    int anchor_side;         /* -1 min, +1 max */
+    double anchor_offset;    /* added to the mesh's min or max */
+    int has_normal, has_point;
+    fbf_friction friction;
+} cli_tool;
+
+int cli_tool_parse(const char *spec, cli_tool *out, char *error);
+/* Resolves min/max anchors on the rest mesh; fills the tool def at the pose of step s of
+ * steps. */
+void cli_tool_resolve(cli_tool *tool, int n, const double *xyz);
+void cli_tool_pose(const cli_tool *tool, int s, int steps, double position[3],
+                   double rotation[4]);
+fbf_tool_def cli_tool_def(const cli_tool *tool);
+const char *cli_tool_shape_name(fbf_tool_shape shape);
+
+/* ---- parsing helpers (parse.c) -------------------------------------------------------------- */
+/* A finite number taking the whole string. 0 on success. */
+int cli_number(const char *s, double *out);
+/* count comma-separated finite numbers taking the whole string. 0 on success. */
+int cli_numbers(const char *s, int count, double *out);
+int cli_integer(const char *s, long lo, long hi, int *out);
+
+/* ---- run (run.c, run_options.c) ------------------------------------------------------------- */
+typedef struct cli_force {
+    char text[256];        /* the selection, before '=' */
+    cli_selection where;
+    double f[3]; /* on each selected vertex, at the end of the run */
+} cli_force;
+
+typedef struct cli_run_options {
+    const char *mesh, *out_dir, *name, *length_unit, *force_unit, *pressure_unit;
+    fbf_body_def def; /* material, mode, solver, ... (mesh filled in at run) */
+    int fix_count, force_count, tool_count;
+    cli_selection fixes[CLI_MAX_ITEMS];
+    cli_force forces[CLI_MAX_ITEMS];
+    cli_tool tools[CLI_MAX_ITEMS];
+    double gravity[3];
+    int steps, increments, every, up_axis;
+    int quiet, json, write_obj, write_vtk, write_svg;
+    double view[3];
+} cli_run_options;
+
+/* Fills the options from argv (after "run"); CLI_OK, or CLI_USAGE with the message printed. A
+ * --help prints the usage and sets *done. */
+int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done);
+int cli_run(cli_run_options *o); /* resolves the tools' anchors on the mesh */
+void cli_usage(FILE *out);
+
+/* ---- check and repair (mesh_cmd.c) ---------------------------------------------------------- */
+int cli_check(int argc, char **argv);
+int cli_repair(int argc, char **argv);
+
+/* ---- pictures (picture.c), with examples/common/svg.h ------------------------------------ */
+typedef struct cli_picture {
+    const char *path, *title, *note;
+    const cli_run_options *o; /* units, view, up axis, tools */
+    int vertex_count, triangle_count;
+    const double *rest, *deformed, *applied, *contact;
+    const int *triangles;
+    const unsigned *fixed;
+    double pressure, volume_ratio;
+} cli_picture;
+
+/* The rest/deformed figure; 0 on success. */
+int cli_write_picture(const cli_picture *p);
+
+/* What the run measured after each step s = 0..steps (index s). */
+typedef struct cli_history {
+    int steps, tool_count;
+    const double *pressure;     /* steps + 1 */
+    const double *volume_error; /* V/V0 - 1, steps + 1 */
+    const double *tool_force;   /* (steps + 1) * tool_count: the push along the plane's
+                                   normal, |F| for the other shapes */
+} cli_history;
+
+/* Writes <base>_pressure.svg, <base>_volume.svg and, with tools, <base>_force.svg; calls
+ * wrote(path, user) for each file written. 0 on success. */
+int cli_write_plots(const char *base, const cli_run_options *o, const cli_history *h,
+                    void (*wrote)(const char *path, void *user), void *user);
+
+/* ---- output (vtk.c, json.c) ----------------------------------------------------------------- */
+typedef struct cli_frame {
+    int step, steps;
+    int vertex_count, triangle_count;
+    const double *positions, *displacement, *contact, *reaction, *applied;
+    const int *triangles;
+    const unsigned *fixed;
+    double pressure, volume, rest_volume;
+} cli_frame;
+
+/* VTK legacy ASCII POLYDATA, every number %.17g. 0 on success. */
+int cli_write_vtk(const char *path, const cli_frame *frame);
+
+/* A small JSON writer on a FILE: values separated by commas as they come. */
+typedef struct cli_json {
+    FILE *out;
+    int depth, first[16];
+} cli_json;
+
+void json_open(cli_json *j, FILE *out, char bracket);
+void json_close(cli_json *j, char bracket);
+void json_key(cli_json *j, const char *key); /* in an object: "key": before the value */
+void json_number(cli_json *j, double v);     /* %.17g; NaN and infinities as null */
+void json_int(cli_json *j, long long v);
+void json_string(cli_json *j, const char *s);
+void json_vector(cli_json *j, const double v[3]);
+
+#endif

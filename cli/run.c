@@ -1,0 +1,422 @@
+/* `fiberfluid run`: the mesh, the body, the loads in steps, the files. */
+#define _POSIX_C_SOURCE 200809L /* isatty, mkdir, clock_gettime */
+#include "cli.h"
+#include "run_state.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+/* ---- failures and files ---------------------------------------------------------------------- */
+
+static int refused(run_state *s, const char *what, fbf_status st, const char *message)
+{
+    snprintf(s->what, sizeof s->what, "%.500s", what);
+    snprintf(s->message, sizeof s->message, "%s", message ? message : "");
+    s->status = st;
+    return s->exit_code = CLI_REFUSED;
+}
+
+static int usage(run_state *s, const char *what)
+{
+    snprintf(s->what, sizeof s->what, "%.500s", what);
+    s->message[0] = '\0';
+    s->status = FBF_E_INVALID_ARGUMENT;
+    return s->exit_code = CLI_USAGE;
+}
+
+static int body_refused(run_state *s, const char *what, fbf_status st)
+{
+    return refused(s, what, st, fbf_body_last_error(s->body));
+}
+
+static void wrote(const char *path, void *user)
+{
+    run_state *s = user;
+    const size_t len = strlen(path) + 1;
+    if (s->file_count < MAX_FILES && (s->files[s->file_count] = malloc(len)))
+        memcpy(s->files[s->file_count++], path, len);
+}
+
+static int make_folders(const char *dir)
+{
+    char path[1024];
+    size_t k, len = strlen(dir);
+    if (len >= sizeof path) return -1;
+    memcpy(path, dir, len + 1);
+    for (k = 1; k <= len; k++)
+        if (path[k] == '/' || path[k] == '\0') {
+            const char c = path[k];
+            path[k] = '\0';
+            if (mkdir(path, 0777) != 0 && errno != EEXIST) return -1;
+            path[k] = c;
+        }
+    return 0;
+}
+
+static void mesh_name(run_state *s)
+{
+    const char *base = strrchr(s->o->mesh, '/'), *dot;
+    size_t len;
+    base = base ? base + 1 : s->o->mesh;
+    if (s->o->name) base = s->o->name;
+    dot = strrchr(base, '.');
+    len = dot && !s->o->name && dot != base ? (size_t)(dot - base) : strlen(base);
+    if (len >= sizeof s->name) len = sizeof s->name - 1;
+    memcpy(s->name, base, len);
+    s->name[len] = '\0';
+}
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* ---- set-up ---------------------------------------------------------------------------------- */
+
+static int allocate(run_state *s)
+{
+    const size_t n = (size_t)s->n, steps = (size_t)s->o->steps + 1;
+    double **v[] = {&s->disp, &s->contact, &s->reaction, &s->target, &s->applied, &s->xyz};
+    size_t k;
+    for (k = 0; k < sizeof v / sizeof *v; k++)
+        if (!(*v[k] = calloc(3 * n, sizeof **v[k]))) return -1;
+    s->pressure = calloc(steps, sizeof *s->pressure);
+    s->volume_error = calloc(steps, sizeof *s->volume_error);
+    s->tool_force = calloc(steps * (size_t)(s->o->tool_count + 1), sizeof *s->tool_force);
+    s->fixed = calloc(n, sizeof *s->fixed);
+    s->force_vertices = calloc(n, sizeof *s->force_vertices);
+    return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices
+               ? 0 : -1;
+}
+
+static int progress(int done, int total, void *user)
+{
+    const run_state *s = user;
+    fprintf(stderr, "\rstep %d/%d  increment %d/%d   ", s->step, s->o->steps, done, total);
+    fflush(stderr);
+    return 0;
+}
+
+static int load(run_state *s)
+{
+    char error[FBF_ERROR_SIZE];
+    fbf_status st = fbf_mesh_load_obj(s->o->mesh, NULL, &s->mesh, error, sizeof error);
+    char what[CLI_MESSAGE];
+    if (st != FBF_OK) {
+        snprintf(what, sizeof what, "cannot load %s", s->o->mesh);
+        return refused(s, what, st, error);
+    }
+    s->n = s->mesh.vertex_count, s->nt = s->mesh.triangle_count;
+    return allocate(s) ? refused(s, "out of memory", FBF_E_NOMEM, NULL) : 0;
+}
+
+static int create(run_state *s)
+{
+    fbf_body_def def = s->o->def;
+    char error[FBF_ERROR_SIZE];
+    fbf_status st;
+    def.vertex_count = s->n, def.positions = s->mesh.positions;
+    def.triangle_count = s->nt, def.triangles = s->mesh.triangles;
+    if (s->tty) def.progress = progress, def.progress_user = s;
+    st = fbf_body_create_ex(&def, &s->body, error, sizeof error);
+    return st != FBF_OK ? refused(s, "the body was refused", st, error) : 0;
+}
+
+/* Marks the selection's vertices; a selection that takes none is a usage error. */
+static int select_vertices(run_state *s, const cli_selection *sel, const char *option,
+                           unsigned char *mark)
+{
+    char error[CLI_MESSAGE], what[CLI_MESSAGE + 64];
+    int count = cli_selection_apply(sel, s->n, s->mesh.positions, s->o->up_axis, mark, error);
+    if (count < 0) {
+        snprintf(what, sizeof what, "%s '%s': %s", option, sel->spec, error);
+        return usage(s, what);
+    }
+    if (count == 0) {
+        snprintf(what, sizeof what, "%s '%s' selects no vertex", option, sel->spec);
+        return usage(s, what);
+    }
+    return 0;
+}
+
+static int fix(run_state *s)
+{
+    unsigned char *mark = malloc((size_t)s->n);
+    int f, i, rc = 0;
+    fbf_status st;
+    if (!mark) return refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    for (f = 0; f < s->o->fix_count && !rc; f++) {
+        memset(mark, 0, (size_t)s->n);
+        rc = select_vertices(s, s->o->fixes + f, "--fix", mark);
+        for (i = 0; i < s->n && !rc; i++)
+            if (mark[i]) s->fixed[i] |= s->o->fixes[f].axes;
+    }
+    for (i = 0; i < s->n && !rc; i++)
+        if (s->fixed[i] && (st = fbf_body_fix(s->body, i, s->fixed[i])) != FBF_OK)
+            rc = body_refused(s, "fix", st);
+    for (i = 0; i < s->n; i++) s->fixed_count += s->fixed[i] != 0;
+    free(mark);
+    return rc;
+}
+
+/* The target force of every vertex: the sum of the --force entries that select it. */
+static int forces(run_state *s)
+{
+    unsigned char *mark = calloc((size_t)s->n, 1), *any = calloc((size_t)s->n, 1);
+    int f, i, k, rc = 0;
+    if (!mark || !any) rc = refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    for (f = 0; f < s->o->force_count && !rc; f++) {
+        memset(mark, 0, (size_t)s->n);
+        rc = select_vertices(s, &s->o->forces[f].where, "--force", mark);
+        for (i = 0; i < s->n && !rc; i++)
+            for (k = 0; k < 3 && mark[i]; k++)
+                s->target[3 * i + k] += s->o->forces[f].f[k], any[i] = 1;
+    }
+    for (i = 0; i < s->n && !rc; i++)
+        if (any[i]) s->force_vertices[s->force_count++] = i;
+    free(mark);
+    free(any);
+    return rc;
+}
+
+/* Adds the tools at their first poses; the min/max anchors are resolved here, on the rest
+ * mesh (o is s->o, writable). */
+static int tools(run_state *s, cli_run_options *o)
+{
+    int t;
+    for (t = 0; t < o->tool_count; t++) {
+        fbf_tool_def def;
+        fbf_status st;
+        cli_tool_resolve(o->tools + t, s->n, s->mesh.positions);
+        def = cli_tool_def(o->tools + t);
+        if ((st = fbf_body_add_tool(s->body, &def, s->tool_ids + t)) != FBF_OK)
+            return body_refused(s, "tool", st);
+    }
+    return 0;
+}
+
+/* ---- the steps ------------------------------------------------------------------------------- */
+
+/* Step s's targets: s/steps of each load, computed as value * s / steps. */
+static int targets(run_state *s, int step)
+{
+    const int steps = s->o->steps;
+    double a[3], *f = s->applied;
+    fbf_status st;
+    int i, k, t;
+    for (k = 0; k < 3; k++) a[k] = s->o->gravity[k] * step / steps;
+    if ((st = fbf_body_set_acceleration(s->body, a)) != FBF_OK)
+        return body_refused(s, "gravity", st);
+    for (i = 0; i < 3 * s->n; i++) f[i] = s->target[i] * step / steps;
+    for (i = 0; i < s->force_count; i++) { /* packed in place for set_forces, then unpacked */
+        const int v = s->force_vertices[i];
+        for (k = 0; k < 3; k++) s->xyz[3 * i + k] = f[3 * v + k];
+    }
+    if (s->force_count &&
+        (st = fbf_body_set_forces(s->body, s->force_count, s->force_vertices, s->xyz)) != FBF_OK)
+        return body_refused(s, "force", st);
+    for (t = 0; t < s->o->tool_count; t++) {
+        double p[3], q[4];
+        cli_tool_pose(s->o->tools + t, step, steps, p, q);
+        if ((st = fbf_body_set_tool_pose(s->body, s->tool_ids[t], p, q)) != FBF_OK)
+            return body_refused(s, "tool pose", st);
+    }
+    return 0;
+}
+
+static double push(const cli_tool *t, const fbf_tool_contact *c)
+{
+    const double *n = t->normal, len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (t->shape == FBF_TOOL_PLANE) /* the body pushes the plane into its solid: along -n */
+        return -(c->force[0] * n[0] + c->force[1] * n[1] + c->force[2] * n[2]) / len;
+    return sqrt(c->force[0] * c->force[0] + c->force[1] * c->force[1] + c->force[2] * c->force[2]);
+}
+
+static int measure(run_state *s, int step)
+{
+    fbf_tool_contact c;
+    int t;
+    s->pressure[step] = fbf_body_pressure(s->body);
+    s->volume_error[step] = fbf_body_volume(s->body) / fbf_body_rest_volume(s->body) - 1;
+    for (t = 0; t < s->o->tool_count; t++) {
+        if (fbf_body_get_tool_contact(s->body, s->tool_ids[t], &c) != FBF_OK)
+            return body_refused(s, "tool contact", FBF_E_INVALID_ARGUMENT);
+        s->tool_force[step * s->o->tool_count + t] = push(s->o->tools + t, &c);
+    }
+    if (fbf_body_get_displacements(s->body, s->disp) != FBF_OK ||
+        fbf_body_get_contact_forces(s->body, s->contact) != FBF_OK ||
+        fbf_body_get_reactions(s->body, s->reaction) != FBF_OK ||
+        fbf_body_get_positions(s->body, s->xyz) != FBF_OK ||
+        fbf_body_get_fixed(s->body, s->fixed) != FBF_OK)
+        return body_refused(s, "read-out", FBF_E_INVALID_ARGUMENT);
+    return 0;
+}
+
+double run_max_displacement(const run_state *s, int *vertex)
+{
+    double best = 0;
+    int i;
+    *vertex = 0;
+    for (i = 0; i < s->n; i++) {
+        const double *u = s->disp + 3 * i, m = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        if (m > best) best = m, *vertex = i;
+    }
+    return best;
+}
+
+static void tally(run_state *s, double seconds)
+{
+    fbf_step_stats stats;
+    fbf_timings t;
+    s->seconds += seconds;
+    if (fbf_body_get_stats(s->body, &stats) == FBF_OK)
+        s->increments += stats.increments, s->rejected += stats.rejected;
+    if (fbf_body_get_timings(s->body, &t) == FBF_OK)
+        s->timings.assembly += t.assembly, s->timings.factor += t.factor,
+        s->timings.solve += t.solve;
+}
+
+static void report_step(const run_state *s, int step, double seconds)
+{
+    int v;
+    const double m = run_max_displacement(s, &v);
+    fprintf(stderr, "\rstep %d/%d: P = %.6g, V/V0 - 1 = %.2e, max |u| = %.6g (vertex %d), "
+                    "%.2f s\n", step, s->o->steps, s->pressure[step], s->volume_error[step], m, v,
+            seconds);
+}
+
+/* ---- files ----------------------------------------------------------------------------------- */
+
+static int write_frame(run_state *s, int step)
+{
+    char path[1200];
+    cli_frame f;
+    fbf_mesh m;
+    fbf_status st;
+    f.step = step, f.steps = s->o->steps, f.vertex_count = s->n, f.triangle_count = s->nt;
+    f.positions = s->xyz, f.displacement = s->disp, f.contact = s->contact;
+    f.reaction = s->reaction, f.applied = s->applied, f.triangles = s->mesh.triangles;
+    f.fixed = s->fixed, f.pressure = fbf_body_pressure(s->body);
+    f.volume = fbf_body_volume(s->body), f.rest_volume = fbf_body_rest_volume(s->body);
+    if (s->o->write_obj) {
+        snprintf(path, sizeof path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step);
+        if ((st = fbf_body_to_mesh(s->body, NULL, &m)) != FBF_OK)
+            return body_refused(s, "mesh", st);
+        st = fbf_mesh_save_obj(path, &m);
+        fbf_mesh_free(&m);
+        if (st != FBF_OK) return refused(s, path, st, "cannot write the file");
+        wrote(path, s);
+    }
+    if (s->o->write_vtk) {
+        snprintf(path, sizeof path, "%s/%s_%03d.vtk", s->o->out_dir, s->name, step);
+        if (cli_write_vtk(path, &f)) return refused(s, path, FBF_E_IO, "cannot write the file");
+        wrote(path, s);
+    }
+    return 0;
+}
+
+static int due(const run_state *s, int step)
+{
+    return step == s->o->steps || (s->o->every > 0 && step % s->o->every == 0);
+}
+
+static int pictures(run_state *s)
+{
+    char path[1200], title[512];
+    cli_picture p;
+    cli_history h;
+    memset(&p, 0, sizeof p);
+    snprintf(path, sizeof path, "%s/%s.svg", s->o->out_dir, s->name);
+    snprintf(title, sizeof title, "fiberfluid %s: %s, %d vert%s fixed, %d tool%s, %d load step%s",
+             fbf_version_string(), s->name, s->fixed_count, s->fixed_count == 1 ? "ex" : "ices",
+             s->o->tool_count, s->o->tool_count == 1 ? "" : "s", s->o->steps,
+             s->o->steps == 1 ? "" : "s");
+    p.path = path, p.title = title, p.o = s->o;
+    p.vertex_count = s->n, p.triangle_count = s->nt, p.rest = s->mesh.positions;
+    p.deformed = s->xyz, p.triangles = s->mesh.triangles, p.fixed = s->fixed;
+    p.applied = s->force_count ? s->applied : NULL;
+    p.contact = s->o->tool_count ? s->contact : NULL;
+    p.pressure = s->pressure[s->o->steps], p.volume_ratio = 1 + s->volume_error[s->o->steps];
+    if (cli_write_picture(&p)) return refused(s, path, FBF_E_IO, "cannot write the file");
+    wrote(path, s);
+    h.steps = s->o->steps, h.tool_count = s->o->tool_count, h.pressure = s->pressure;
+    h.volume_error = s->volume_error, h.tool_force = s->tool_force;
+    snprintf(path, sizeof path, "%s/%s", s->o->out_dir, s->name);
+    if (cli_write_plots(path, s->o, &h, wrote, s))
+        return refused(s, path, FBF_E_IO, "cannot write the plots");
+    return 0;
+}
+
+/* ---- the run --------------------------------------------------------------------------------- */
+
+static int steps(run_state *s)
+{
+    fbf_status st;
+    int step;
+    if (measure(s, 0) || (s->o->every > 0 && write_frame(s, 0))) return s->exit_code;
+    for (step = 1; step <= s->o->steps; step++) {
+        const double t0 = now();
+        s->step = step;
+        if (targets(s, step)) return s->exit_code;
+        if ((st = fbf_body_step(s->body, s->o->increments)) != FBF_OK) {
+            char what[64];
+            if (s->tty) fputc('\n', stderr);
+            snprintf(what, sizeof what, "step %d of %d", step, s->o->steps);
+            return body_refused(s, what, st);
+        }
+        tally(s, now() - t0);
+        if (measure(s, step)) return s->exit_code;
+        if (s->tty) report_step(s, step, now() - t0);
+        if (due(s, step) && write_frame(s, step)) return s->exit_code;
+    }
+    return s->o->write_svg ? pictures(s) : 0;
+}
+
+static void summary_text(const run_state *s)
+{
+    int v;
+    const double m = run_max_displacement(s, &v);
+    printf("%s: %d vertices, %d fixed, %d steps (%d increments): P = %.6g, V/V0 = %.12f, "
+           "max |u| = %.6g at vertex %d, %.2f s; %d files in %s\n", s->name, s->n,
+           s->fixed_count, s->step, s->increments, s->pressure[s->step],
+           1 + s->volume_error[s->step], m, v, s->seconds, s->file_count, s->o->out_dir);
+}
+
+int cli_run(cli_run_options *o)
+{
+    run_state s;
+    int rc, i;
+    memset(&s, 0, sizeof s);
+    s.o = o;
+    s.tty = !o->quiet && isatty(STDERR_FILENO);
+    mesh_name(&s);
+    rc = load(&s);
+    if (!rc && make_folders(o->out_dir)) rc = refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
+    if (!rc) rc = create(&s);
+    if (!rc) rc = fix(&s);
+    if (!rc) rc = forces(&s);
+    if (!rc) rc = tools(&s, o);
+    if (!rc) rc = steps(&s);
+    if (rc) {
+        fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
+                s.message[0] ? ": " : "", s.message);
+        if (rc == CLI_USAGE) fprintf(stderr, "(fiberfluid --help for the syntax)\n");
+    }
+    if (o->json) run_summary_json(&s);
+    else if (!rc && !o->quiet) summary_text(&s);
+    fbf_body_destroy(s.body);
+    fbf_mesh_free(&s.mesh);
+    free(s.disp), free(s.contact), free(s.reaction), free(s.target), free(s.applied);
+    free(s.xyz), free(s.pressure), free(s.volume_error), free(s.tool_force), free(s.fixed);
+    free(s.force_vertices);
+    for (i = 0; i < s.file_count; i++) free(s.files[i]);
+    return rc;
+}

@@ -1,0 +1,286 @@
+/* `fiberfluid run`: the options, one handler each (cli_usage lists them). */
+#include "cli.h"
+
+#include <stdio.h>
+#include <string.h>
+
+typedef int (*handler)(cli_run_options *o, const char *value, char *error);
+
+typedef struct option {
+    const char *name;
+    int takes_value;
+    handler set;
+} option;
+
+static int bad_value(const char *name, const char *value, const char *want, char *error)
+{
+    snprintf(error, CLI_MESSAGE, "--%s '%s': %s", name, value, want);
+    return -1;
+}
+
+/* The options that store their value (or a flag) as given. */
+#define STORE(fn, field)                                                                          \
+    static int fn(cli_run_options *o, const char *v, char *e)                                     \
+    {                                                                                             \
+        (void)e;                                                                                  \
+        o->field = v;                                                                             \
+        return 0;                                                                                 \
+    }
+#define FLAG(fn, field, value)                                                                    \
+    static int fn(cli_run_options *o, const char *v, char *e)                                     \
+    {                                                                                             \
+        (void)v, (void)e;                                                                         \
+        o->field = value;                                                                         \
+        return 0;                                                                                 \
+    }
+STORE(opt_mesh, mesh)
+STORE(opt_out, out_dir)
+STORE(opt_name, name)
+STORE(opt_units, length_unit)
+STORE(opt_force_unit, force_unit)
+STORE(opt_pressure_unit, pressure_unit)
+FLAG(opt_quiet, quiet, 1)
+FLAG(opt_json, json, 1)
+FLAG(opt_no_obj, write_obj, 0)
+FLAG(opt_no_vtk, write_vtk, 0)
+FLAG(opt_no_svg, write_svg, 0)
+FLAG(opt_cull, def.cull_concave, 1)
+
+static int opt_fix(cli_run_options *o, const char *v, char *e)
+{
+    if (o->fix_count == CLI_MAX_ITEMS) return bad_value("fix", v, "too many --fix", e);
+    return cli_selection_parse(v, 1, o->fixes + o->fix_count++, e);
+}
+
+static int opt_force(cli_run_options *o, const char *v, char *e)
+{
+    const char *eq = strrchr(v, '=');
+    cli_force *f = o->forces + o->force_count;
+    if (o->force_count == CLI_MAX_ITEMS) return bad_value("force", v, "too many --force", e);
+    if (!eq || (size_t)(eq - v) >= sizeof f->text || cli_numbers(eq + 1, 3, f->f))
+        return bad_value("force", v, "SELECTION=FX,FY,FZ", e);
+    memcpy(f->text, v, (size_t)(eq - v)); /* the selection's terms point into its text */
+    f->text[eq - v] = '\0';
+    if (cli_selection_parse(f->text, 0, &f->where, e)) return -1;
+    o->force_count++;
+    return 0;
+}
+
+static int opt_tool(cli_run_options *o, const char *v, char *e)
+{
+    if (o->tool_count == CLI_MAX_ITEMS) return bad_value("tool", v, "too many --tool", e);
+    return cli_tool_parse(v, o->tools + o->tool_count++, e);
+}
+
+static int opt_tool_move(cli_run_options *o, const char *v, char *e)
+{
+    if (o->tool_count == 0) return bad_value("tool-move", v, "comes after a --tool", e);
+    if (cli_numbers(v, 3, o->tools[o->tool_count - 1].move))
+        return bad_value("tool-move", v, "DX,DY,DZ", e);
+    return 0;
+}
+
+static int opt_gravity(cli_run_options *o, const char *v, char *e)
+{
+    return cli_numbers(v, 3, o->gravity) ? bad_value("gravity", v, "AX,AY,AZ", e) : 0;
+}
+
+static int opt_young(cli_run_options *o, const char *v, char *e)
+{
+    double y[3];
+    if (cli_numbers(v, 3, y) == 0 || (cli_number(v, y) == 0 && (y[1] = y[2] = y[0], 1))) {
+        if (y[0] > 0 && y[1] > 0 && y[2] > 0) return memcpy(o->def.young, y, sizeof y), 0;
+    }
+    return bad_value("young", v, "Y or YX,YY,YZ, each > 0", e);
+}
+
+static int positive_or_zero(const char *name, const char *v, double *out, char *e)
+{
+    if (cli_number(v, out) || !(*out >= 0)) return bad_value(name, v, "a number >= 0", e);
+    return 0;
+}
+
+static int opt_gamma(cli_run_options *o, const char *v, char *e)
+{
+    return positive_or_zero("surface-tension", v, &o->def.surface_tension, e);
+}
+
+static int opt_density(cli_run_options *o, const char *v, char *e)
+{
+    return positive_or_zero("density", v, &o->def.density, e);
+}
+
+static int opt_tolerance(cli_run_options *o, const char *v, char *e)
+{
+    return positive_or_zero("tolerance", v, &o->def.tolerance, e);
+}
+
+static int opt_cutoff(cli_run_options *o, const char *v, char *e)
+{
+    return positive_or_zero("fiber-cutoff", v, &o->def.fiber_cutoff, e);
+}
+
+static int opt_steps(cli_run_options *o, const char *v, char *e)
+{
+    return cli_integer(v, 1, 100000, &o->steps) ? bad_value("steps", v, "1 .. 100000", e) : 0;
+}
+
+static int opt_increments(cli_run_options *o, const char *v, char *e)
+{
+    return cli_integer(v, 1, 1000000, &o->increments)
+               ? bad_value("increments", v, "1 .. 1000000", e) : 0;
+}
+
+static int opt_every(cli_run_options *o, const char *v, char *e)
+{
+    return cli_integer(v, 0, 100000, &o->every) ? bad_value("every", v, "0 .. 100000", e) : 0;
+}
+
+/* value among names[0..count-1] -> its index, else -1 */
+static int pick(const char *v, const char *const *names, int count)
+{
+    int k;
+    for (k = 0; k < count; k++)
+        if (strcmp(v, names[k]) == 0) return k;
+    return -1;
+}
+
+static int opt_mode(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"linear", "nonlinear"};
+    const int k = pick(v, names, 2);
+    if (k < 0) return bad_value("mode", v, "linear or nonlinear", e);
+    o->def.mode = k ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR;
+    return 0;
+}
+
+static int opt_solver(cli_run_options *o, const char *v, char *e)
+{
+    int k;
+    for (k = 0; fbf_solver_name((fbf_solver)k); k++)
+        if (strcmp(v, fbf_solver_name((fbf_solver)k)) == 0)
+            return o->def.solver = (fbf_solver)k, 0;
+    return bad_value("solver", v, "auto, dense_lu, block, sparse or sparse_lu", e);
+}
+
+static int opt_stepping(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"midpoint", "euler"};
+    const int k = pick(v, names, 2);
+    if (k < 0) return bad_value("stepping", v, "midpoint or euler", e);
+    o->def.stepping = k ? FBF_STEPPING_EULER : FBF_STEPPING_MIDPOINT;
+    return 0;
+}
+
+static int opt_volume(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"exact", "paper"};
+    const int k = pick(v, names, 2);
+    if (k < 0) return bad_value("volume", v, "exact or paper", e);
+    o->def.volume = k ? FBF_VOLUME_PAPER : FBF_VOLUME_EXACT;
+    return 0;
+}
+
+static int opt_bc(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"eliminate", "penalty"};
+    const int k = pick(v, names, 2);
+    if (k < 0) return bad_value("bc", v, "eliminate or penalty", e);
+    o->def.bc = k ? FBF_BC_PENALTY : FBF_BC_ELIMINATE;
+    return 0;
+}
+
+static int opt_up(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"x", "y", "z"};
+    const int k = pick(v, names, 3);
+    if (k < 0) return bad_value("up", v, "x, y or z", e);
+    o->up_axis = k;
+    return 0;
+}
+
+static int opt_view(cli_run_options *o, const char *v, char *e)
+{
+    if (cli_numbers(v, 3, o->view) ||
+        !(o->view[0] != 0 || o->view[1] != 0 || o->view[2] != 0))
+        return bad_value("view", v, "VX,VY,VZ, not all 0", e);
+    return 0;
+}
+
+static const option options[] = {
+    {"mesh", 1, opt_mesh}, {"out", 1, opt_out}, {"name", 1, opt_name},
+    {"fix", 1, opt_fix}, {"force", 1, opt_force}, {"gravity", 1, opt_gravity},
+    {"young", 1, opt_young}, {"surface-tension", 1, opt_gamma}, {"density", 1, opt_density},
+    {"tool", 1, opt_tool}, {"tool-move", 1, opt_tool_move}, {"steps", 1, opt_steps},
+    {"increments", 1, opt_increments}, {"every", 1, opt_every}, {"mode", 1, opt_mode},
+    {"solver", 1, opt_solver}, {"stepping", 1, opt_stepping}, {"volume", 1, opt_volume},
+    {"bc", 1, opt_bc}, {"tolerance", 1, opt_tolerance}, {"fiber-cutoff", 1, opt_cutoff},
+    {"cull-concave", 0, opt_cull}, {"up", 1, opt_up}, {"view", 1, opt_view},
+    {"units", 1, opt_units}, {"force-unit", 1, opt_force_unit},
+    {"pressure-unit", 1, opt_pressure_unit}, {"no-obj", 0, opt_no_obj},
+    {"no-vtk", 0, opt_no_vtk}, {"no-svg", 0, opt_no_svg}, {"quiet", 0, opt_quiet},
+    {"json", 0, opt_json},
+};
+
+static const option *find(const char *name, size_t len)
+{
+    size_t k;
+    for (k = 0; k < sizeof options / sizeof *options; k++)
+        if (strlen(options[k].name) == len && strncmp(options[k].name, name, len) == 0)
+            return options + k;
+    return NULL;
+}
+
+static void defaults(cli_run_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->def = fbf_default_body_def();
+    o->out_dir = "out";
+    o->steps = o->increments = 1;
+    o->up_axis = 2;
+    o->write_obj = o->write_vtk = o->write_svg = 1;
+    o->view[0] = 0.35, o->view[1] = 1, o->view[2] = -0.25;
+}
+
+/* One argument (and its value, from "=" or the next argument); returns how many it used. */
+static int one(cli_run_options *o, int argc, char **argv, int i, char *e)
+{
+    const char *arg = argv[i], *eq = strchr(arg, '=');
+    const option *opt;
+    if (strncmp(arg, "--", 2) != 0) {
+        if (o->mesh) return snprintf(e, CLI_MESSAGE, "unexpected argument '%s'", arg), -1;
+        o->mesh = arg;
+        return 1;
+    }
+    opt = find(arg + 2, eq ? (size_t)(eq - arg - 2) : strlen(arg + 2));
+    if (!opt) return snprintf(e, CLI_MESSAGE, "unknown option '%s'", arg), -1;
+    if (!opt->takes_value) {
+        if (eq) return snprintf(e, CLI_MESSAGE, "%s takes no value", opt->name), -1;
+        return opt->set(o, NULL, e) ? -1 : 1;
+    }
+    if (eq) return opt->set(o, eq + 1, e) ? -1 : 1;
+    if (i + 1 >= argc) return snprintf(e, CLI_MESSAGE, "--%s needs a value", opt->name), -1;
+    return opt->set(o, argv[i + 1], e) ? -1 : 2;
+}
+
+int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done)
+{
+    char error[CLI_MESSAGE];
+    int i, used;
+    defaults(o);
+    *done = 0;
+    for (i = 0; i < argc; i += used) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            cli_usage(stdout);
+            *done = 1;
+            return CLI_OK;
+        }
+        if ((used = one(o, argc, argv, i, error)) < 0) goto usage;
+    }
+    if (o->mesh) return CLI_OK;
+    snprintf(error, sizeof error, "run needs --mesh FILE");
+usage:
+    fprintf(stderr, "fiberfluid run: %s\n\n", error);
+    cli_usage(stderr);
+    return CLI_USAGE;
+}

@@ -1,0 +1,697 @@
+"""fiberfluid.Body and fiberfluid.Tool: an fbf_body and its rigid tools."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import numbers
+import threading
+import weakref
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _lib
+from ._convert import dptr, integer, iptr, real, real_array, vec3, vertex_indices
+from ._mesh import Mesh, _take
+from ._types import (
+    BC,
+    Axis,
+    Error,
+    Friction,
+    Mode,
+    Solver,
+    Status,
+    StepStats,
+    Stepping,
+    Timings,
+    ToolContact,
+    ToolShape,
+    Volume,
+    make_error,
+)
+
+ArrayLike = Any
+AxesLike = Union[str, int, Axis]
+
+_AXIS_LETTERS = {"x": 1, "y": 2, "z": 4}
+
+
+def parse_axes(axes: AxesLike) -> int:
+    """``"xyz"``-style letters (any subset, any order; ``""``, ``"none"``: free; ``"all"``) or
+    ``FBF_AXIS_*`` bits (0..7, :class:`Axis`) as bits."""
+    if isinstance(axes, str):
+        s = axes.strip().lower()
+        if s == "all":
+            return 7
+        if s == "none":
+            return 0
+        bits = 0
+        for ch in s:
+            if ch not in _AXIS_LETTERS:
+                raise ValueError(f"axes: {axes!r} must be letters of 'xyz' (or 'all', 'none')")
+            bits |= _AXIS_LETTERS[ch]
+        return bits
+    if isinstance(axes, (bool, np.bool_)) or not isinstance(axes, numbers.Integral):
+        raise TypeError(f"axes must be a string of x, y, z or FBF_AXIS_* bits, not {type(axes).__name__}")
+    if not 0 <= int(axes) <= 7:
+        raise ValueError(f"axes: {int(axes)} is not a combination of the bits X=1, Y=2, Z=4")
+    return int(axes)
+
+
+class _Callbacks:
+    """The ctypes callbacks of a body's def (progress, young law), shared by its clones (the C
+    clone copies the function pointers), and the exception a callback raised in this thread."""
+
+    def __init__(self) -> None:
+        self.keep: List[Any] = []
+        self.local = threading.local()
+
+    def store(self, exc: BaseException) -> None:
+        if getattr(self.local, "exc", None) is None:
+            self.local.exc = exc
+
+    def pop(self) -> Optional[BaseException]:
+        exc = getattr(self.local, "exc", None)
+        self.local.exc = None
+        return exc
+
+
+def _progress_trampoline(fn: Callable[[int, int], Any], cbs: _Callbacks) -> Any:
+    def progress(done: int, total: int, user: Any) -> int:
+        try:
+            return 1 if fn(done, total) else 0
+        except BaseException as e:  # noqa: B902 - also KeyboardInterrupt: cancel the step
+            cbs.store(e)
+            return 1
+
+    return _lib.ProgressFn(progress)
+
+
+def _young_law_trampoline(fn: Callable[[float, float], float], cbs: _Callbacks) -> Any:
+    def law(young0: float, strain: float, user: Any) -> float:
+        try:
+            return float(fn(young0, strain))
+        except BaseException as e:  # noqa: B902
+            cbs.store(e)
+            return math.nan
+
+    return _lib.YoungLawFn(law)
+
+
+# Body def fields a caller may set by name, and their conversions.
+def _bool_int(v: Any, what: str) -> int:
+    if isinstance(v, (bool, np.bool_, numbers.Integral)):
+        return 1 if v else 0
+    raise TypeError(f"{what} must be a bool, not {type(v).__name__}")
+
+
+def _size(v: Any, what: str) -> int:
+    n = integer(v, what)
+    if n < 0:
+        raise ValueError(f"{what} must be >= 0")
+    return n
+
+
+_DEF_FIELDS: Dict[str, Callable[[Any, str], Any]] = {
+    "mode": lambda v, w: int(Mode.coerce(v, w)),
+    "solver": lambda v, w: int(Solver.coerce(v, w)),
+    "bc": lambda v, w: int(BC.coerce(v, w)),
+    "volume": lambda v, w: int(Volume.coerce(v, w)),
+    "stepping": lambda v, w: int(Stepping.coerce(v, w)),
+    "fixed_stiffness": real,
+    "fiber_cutoff": real,
+    "cull_concave": _bool_int,
+    "recull_each_step": _bool_int,
+    "max_increments": integer,
+    "tolerance": real,
+    "max_increment_displacement": real,
+    "refactor_iterations": integer,
+    "column_cache_bytes": _size,
+}
+# Fields the package sets itself.
+_RESERVED = {
+    "struct_size", "header_version", "vertex_count", "positions", "triangle_count", "triangles",
+    "allocator", "progress_user",
+}
+
+
+def _young3(young: Any) -> np.ndarray:
+    if isinstance(young, (numbers.Real, np.floating, np.integer)) and not isinstance(young, (bool, np.bool_)):
+        return np.full(3, float(young))
+    return vec3(young, "young")
+
+
+def _error_of(lib: _lib.Library, handle: int, status: int) -> Error:
+    msg = lib.fbf_body_last_error(handle).decode(errors="replace")
+    return make_error(status, msg or lib.fbf_status_string(status).decode())
+
+
+class Body:
+    """A soft body: a closed surface of elastic fibers filled with incompressible fluid.
+
+    ``Body(mesh, young=3.0, surface_tension=3.0, density=1.0, **fields)`` makes an
+    ``fbf_body`` at rest. ``mesh`` is a :class:`Mesh`, a ``(positions, triangles)`` pair or a
+    ``trimesh.Trimesh``. ``young`` is Y (Eq. 6) for all three directions or ``(Yx, Yy, Yz)``.
+    Every other ``fbf_body_def`` field may be given by name: ``mode``, ``solver``, ``bc``,
+    ``volume``, ``stepping`` (enum members, their names as strings: ``mode="nonlinear"``, or their
+    values), ``fixed_stiffness``, ``fiber_cutoff``, ``cull_concave``, ``recull_each_step``,
+    ``max_increments``, ``tolerance``, ``max_increment_displacement``, ``refactor_iterations``,
+    ``column_cache_bytes``, ``young_law`` (``None``, ``"exponential"`` with
+    ``young_law_user=alpha``, or a Python callable ``(young0, strain) -> young``) and
+    ``progress`` (a callable ``(done, total) -> bool`` called after each increment of a step; a
+    true return cancels the step, which rolls back and raises :class:`fiberfluid.CancelledError`).
+    An exception raised in a callback cancels the step (progress) or makes it fail with
+    ``Status.NOT_FINITE`` (young law) and is raised again from :meth:`step`, its ``__cause__``
+    the :class:`fiberfluid.Error` of the step; the body is unchanged.
+
+    Units are the caller's, but consistent (m, kN, kPa and t/m³; or SI with kg/m³). A failed call
+    raises :class:`fiberfluid.Error` and leaves the body as it was. The handle is freed by
+    :meth:`close`, by leaving a ``with`` block, or by the garbage collector. One body must not be
+    used by two threads at once; distinct bodies may (the GIL is released during C calls).
+    """
+
+    def __init__(
+        self,
+        mesh: Any,
+        young: Union[float, Sequence[float]] = 3.0,
+        surface_tension: float = 3.0,
+        density: float = 1.0,
+        **fields: Any,
+    ) -> None:
+        lib = _lib.load()
+        self._lib = lib
+        self._handle: Optional[int] = None
+        self._tools: Dict[int, Tool] = {}
+        self._cbs = _Callbacks()
+        mesh = Mesh.coerce(mesh)
+        d = _lib.new_body_def(lib)
+        pos, tri = mesh.positions, mesh.triangles
+        d.vertex_count = mesh.vertex_count
+        d.positions = dptr(pos)
+        d.triangle_count = mesh.triangle_count
+        d.triangles = iptr(tri)
+        d.young[:] = list(_young3(young))
+        d.surface_tension = real(surface_tension, "surface_tension")
+        d.density = real(density, "density")
+        law = fields.pop("young_law", None)
+        law_user = fields.pop("young_law_user", None)
+        progress = fields.pop("progress", None)
+        for name, value in fields.items():
+            if name in _RESERVED:
+                raise TypeError(f"Body(): {name!r} is set by the package (from the mesh) and cannot be given")
+            conv = _DEF_FIELDS.get(name)
+            if conv is None:
+                raise TypeError(f"Body() got an unexpected keyword argument {name!r}")
+            setattr(d, name, conv(value, name))
+        if law is not None:
+            if isinstance(law, str) and law.lower() == "exponential":
+                alpha = ctypes.c_double(real(law_user if law_user is not None else 0.0, "young_law_user"))
+                self._cbs.keep.append(alpha)
+                d.young_law = ctypes.cast(lib.cdll.fbf_young_exponential, _lib.YoungLawFn)
+                d.young_law_user = ctypes.cast(ctypes.pointer(alpha), ctypes.c_void_p)
+            elif callable(law):
+                if law_user is not None:
+                    raise TypeError("young_law_user is for young_law='exponential' (alpha); a "
+                                    "Python young_law carries its own state")
+                cb = _young_law_trampoline(law, self._cbs)
+                self._cbs.keep.append(cb)
+                d.young_law = cb
+            else:
+                raise TypeError("young_law must be None, 'exponential' or a callable (young0, strain) -> young")
+        elif law_user is not None:
+            raise TypeError("young_law_user without young_law")
+        if progress is not None:
+            if not callable(progress):
+                raise TypeError("progress must be a callable (done, total) -> bool")
+            cb = _progress_trampoline(progress, self._cbs)
+            self._cbs.keep.append(cb)
+            d.progress = cb
+        handle = ctypes.c_void_p()
+        buf = ctypes.create_string_buffer(_lib.ERROR_SIZE)
+        st = lib.fbf_body_create_ex(ctypes.byref(d), ctypes.byref(handle), buf, _lib.ERROR_SIZE)
+        exc = self._cbs.pop()
+        if st != 0:
+            err = make_error(st, buf.value.decode(errors="replace") or lib.fbf_status_string(st).decode())
+            if exc is not None:
+                raise exc from err
+            raise err
+        self._adopt(handle.value)
+        if exc is not None:
+            raise exc
+
+    def _adopt(self, handle: Optional[int]) -> None:
+        self._handle = handle
+        self._finalizer = weakref.finalize(self, self._lib.fbf_body_destroy, handle)
+
+    # ---- lifetime ---------------------------------------------------------------------------
+    def close(self) -> None:
+        """Destroys the C body now (idempotent). Any use afterwards raises ValueError."""
+        if self._handle is not None:
+            self._handle = None
+            self._finalizer()
+            for t in self._tools.values():
+                t._id = None
+            self._tools.clear()
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self._handle is None
+
+    def __enter__(self) -> "Body":
+        self._h
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    @property
+    def _h(self) -> int:
+        h = self._handle
+        if h is None:
+            raise ValueError("operation on a closed fiberfluid.Body")
+        return h
+
+    def _call(self, fn: Any, *args: Any) -> None:
+        st = fn(self._h, *args)
+        if st != 0:
+            raise _error_of(self._lib, self._h, st)
+
+    def __reduce__(self) -> Any:
+        raise TypeError("a fiberfluid.Body holds a C handle and cannot be pickled or copied: "
+                        "use body.clone() for a copy, or send the parameters to a worker process "
+                        "and make the body there")
+
+    def __repr__(self) -> str:
+        if self._handle is None:
+            return "<fiberfluid.Body (closed)>"
+        return (f"<fiberfluid.Body {self.vertex_count} vertices, {self.fiber_count} fibers, "
+                f"P={self.pressure:.6g}, V={self.volume:.6g}>")
+
+    # ---- fixes ------------------------------------------------------------------------------
+    def fix(self, vertices: ArrayLike, axes: AxesLike = "xyz") -> None:
+        """Fixes ``axes`` of ``vertices`` (one index, an array of them or a boolean mask of length
+        N); ``axes``: letters of ``"xyz"`` or :class:`Axis` bits; ``0`` / ``""`` frees. A newly
+        fixed axis holds the vertex where it is now. All entries are checked first."""
+        bits = parse_axes(axes)
+        if isinstance(vertices, numbers.Integral) and not isinstance(vertices, (bool, np.bool_)):
+            self._call(self._lib.fbf_body_fix, int(vertices), bits)
+            return
+        idx = vertex_indices(vertices, self.vertex_count)
+        self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), bits)
+
+    def fix_many(self, vertices: ArrayLike, axes: AxesLike = "xyz") -> None:
+        """``fbf_body_fix_many``: as :meth:`fix` with an array (one factorization at the next
+        step when the fixed set changes)."""
+        idx = vertex_indices(vertices, self.vertex_count)
+        self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), parse_axes(axes))
+
+    def free(self, vertices: ArrayLike, axes: AxesLike = "xyz") -> None:
+        """Frees ``axes`` of ``vertices`` (keeping the others fixed); a freed axis drops its
+        prescribed displacement."""
+        bits = parse_axes(axes)
+        idx = vertex_indices(vertices, self.vertex_count)
+        if bits == 7:
+            self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), 0)
+            return
+        self._check_vertices(idx)
+        keep = self.fixed[idx] & ~np.uint32(bits)
+        for k in np.unique(keep):
+            sel = np.ascontiguousarray(idx[keep == k])
+            self._call(self._lib.fbf_body_fix_many, int(sel.size), iptr(sel), int(k))
+
+    unfix = free
+
+    def _check_vertices(self, idx: np.ndarray) -> None:
+        n = self.vertex_count
+        bad = idx[(idx < 0) | (idx >= n)]
+        if bad.size:
+            raise make_error(Status.INVALID_ARGUMENT, f"vertex {int(bad[0])} is out of range (0..{n - 1})")
+
+    def is_fixed(self, vertex: int) -> Axis:
+        """The :class:`Axis` bits :meth:`fix` fixed on ``vertex`` (``Axis.NONE``: free)."""
+        v = integer(vertex, "vertex")
+        if not 0 <= v < self.vertex_count:
+            raise make_error(Status.INVALID_ARGUMENT, f"vertex {v} is out of range (0..{self.vertex_count - 1})")
+        return Axis(self._lib.fbf_body_is_fixed(self._h, v))
+
+    @property
+    def fixed(self) -> np.ndarray:
+        """N uint32: the FBF_AXIS_* bits each vertex has fixed (0: free)."""
+        out = np.zeros(self.vertex_count, np.uint32)
+        self._call(self._lib.fbf_body_get_fixed, out.ctypes.data_as(ctypes.POINTER(ctypes.c_uint)))
+        return out
+
+    # ---- loads ------------------------------------------------------------------------------
+    def set_acceleration(self, a: ArrayLike) -> None:
+        """Target acceleration of the fluid (gravity), reached over the next step."""
+        a = vec3(a, "acceleration")
+        self._call(self._lib.fbf_body_set_acceleration, dptr(a))
+
+    def set_force(self, vertex: int, f: ArrayLike) -> None:
+        """Target force on one vertex, reached over the next step."""
+        f = vec3(f, "force")
+        self._call(self._lib.fbf_body_set_force, integer(vertex, "vertex"), dptr(f))
+
+    def set_forces(self, vertices: ArrayLike, forces: ArrayLike) -> None:
+        """Target forces on many vertices (``forces``: K×3, or one 3-vector for all), in order
+        (a vertex listed twice takes its last force); all checked first."""
+        idx = vertex_indices(vertices, self.vertex_count)
+        f = np.asarray(forces)
+        if f.ndim == 1 and f.shape == (3,):
+            f = np.broadcast_to(f, (idx.size, 3))
+        f = real_array(f, "forces", (idx.size, 3))
+        self._call(self._lib.fbf_body_set_forces, int(idx.size), iptr(idx), dptr(f))
+
+    def clear_forces(self) -> None:
+        """Every vertex's target force to 0 (released over the next step)."""
+        self._call(self._lib.fbf_body_clear_forces)
+
+    def set_displacement(self, vertex: int, d: ArrayLike) -> None:
+        """Target displacement (from the rest position) of a vertex's fixed axes: a moving
+        support, reached over the next step. Components on free axes must be 0."""
+        d = vec3(d, "displacement")
+        self._call(self._lib.fbf_body_set_displacement, integer(vertex, "vertex"), dptr(d))
+
+    def set_volume(self, volume: float) -> None:
+        """Target enclosed volume (> 0), reached over the next step."""
+        self._call(self._lib.fbf_body_set_volume, real(volume, "volume"))
+
+    # ---- material ---------------------------------------------------------------------------
+    def set_young(self, young: Union[float, Sequence[float]]) -> None:
+        """Y (one number) or (Yx, Yy, Yz) of the bulk fibers, from the next step on."""
+        y = _young3(young)
+        self._call(self._lib.fbf_body_set_young, dptr(y))
+
+    def set_surface_tension(self, gamma: float) -> None:
+        """gamma of the surface fibers (>= 0), from the next step on."""
+        self._call(self._lib.fbf_body_set_surface_tension, real(gamma, "surface_tension"))
+
+    def set_density(self, density: float) -> None:
+        """rho of the fluid (>= 0), reached over the next step like a load."""
+        self._call(self._lib.fbf_body_set_density, real(density, "density"))
+
+    # ---- stepping ---------------------------------------------------------------------------
+    def step(self, increments: int = 1) -> StepStats:
+        """Moves the loads to their targets in ``increments`` increments (``fbf_body_step``) and
+        returns :attr:`stats`. A failed or cancelled step leaves the body as it was and raises
+        :class:`fiberfluid.Error`; an exception from a callback (progress, young law, a support
+        function) is raised again here."""
+        n = integer(increments, "increments")
+        h = self._h
+        st = self._lib.fbf_body_step(h, n)
+        exc = self._cbs.pop()
+        for t in list(self._tools.values()):
+            e = t._pop_exception()
+            if exc is None:
+                exc = e
+        err = _error_of(self._lib, h, st) if st != 0 else None
+        if exc is not None:
+            if err is not None:
+                raise exc from err
+            raise exc
+        if err is not None:
+            raise err
+        return self.stats
+
+    def refactor(self) -> None:
+        """Factors the matrix now (``fbf_body_refactor``); the state does not change."""
+        self._call(self._lib.fbf_body_refactor)
+
+    def reset(self) -> None:
+        """Back to the rest shape with no load applied and no targets (fixes are kept)."""
+        self._call(self._lib.fbf_body_reset)
+
+    def clone(self) -> "Body":
+        """A second body of the same model in the same state (``fbf_body_clone``); refused
+        (``UnsupportedError``) for a body with tools."""
+        h = self._h
+        out = ctypes.c_void_p()
+        st = self._lib.fbf_body_clone(h, ctypes.byref(out))
+        if st != 0:
+            raise _error_of(self._lib, h, st)
+        b = Body.__new__(Body)
+        b._lib = self._lib
+        b._tools = {}
+        b._cbs = self._cbs  # the C clone calls the same callbacks
+        b._adopt(out.value)
+        return b
+
+    # ---- read-outs --------------------------------------------------------------------------
+    def _vec_n3(self, fn: Any) -> np.ndarray:
+        out = np.empty((self.vertex_count, 3), np.float64)
+        self._call(fn, dptr(out))
+        return out
+
+    @property
+    def vertex_count(self) -> int:
+        """N."""
+        return int(self._lib.fbf_body_vertex_count(self._h))
+
+    @property
+    def triangle_count(self) -> int:
+        """F."""
+        return int(self._lib.fbf_body_triangle_count(self._h))
+
+    @property
+    def fiber_count(self) -> int:
+        """Bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff."""
+        return int(self._lib.fbf_body_fiber_count(self._h))
+
+    @property
+    def state_hash(self) -> int:
+        """64-bit FNV-1a hash of the positions, pressure and applied loads."""
+        return int(self._lib.fbf_body_state_hash(self._h))
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Current positions, N×3 float64 (a new array)."""
+        return self._vec_n3(self._lib.fbf_body_get_positions)
+
+    def positions_f32(self) -> np.ndarray:
+        """Current positions, N×3 float32 (``fbf_body_get_positions_f``, for rendering)."""
+        out = np.empty((self.vertex_count, 3), np.float32)
+        self._call(self._lib.fbf_body_get_positions_f, out.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
+        return out
+
+    @property
+    def rest_positions(self) -> np.ndarray:
+        """Rest positions, N×3 float64."""
+        return self._vec_n3(self._lib.fbf_body_get_rest_positions)
+
+    @property
+    def displacements(self) -> np.ndarray:
+        """positions - rest_positions, N×3 float64."""
+        return self._vec_n3(self._lib.fbf_body_get_displacements)
+
+    @property
+    def vertex_areas(self) -> np.ndarray:
+        """S_i of the current shape (Eq. 1-2), N×3 float64."""
+        return self._vec_n3(self._lib.fbf_body_get_vertex_areas)
+
+    @property
+    def reactions(self) -> np.ndarray:
+        """The force each fixed axis exerts on its support (0 on free axes), N×3."""
+        return self._vec_n3(self._lib.fbf_body_get_reactions)
+
+    @property
+    def contact_forces(self) -> np.ndarray:
+        """The tools' force on each vertex, N×3."""
+        return self._vec_n3(self._lib.fbf_body_get_contact_forces)
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """The triangles given at create, F×3 int32."""
+        out = np.empty((self.triangle_count, 3), np.intc)
+        self._call(self._lib.fbf_body_get_triangles, iptr(out))
+        return out
+
+    @property
+    def pressure(self) -> float:
+        """The accumulated fluid pressure P."""
+        return float(self._lib.fbf_body_pressure(self._h))
+
+    @property
+    def volume(self) -> float:
+        """The enclosed volume now."""
+        return float(self._lib.fbf_body_volume(self._h))
+
+    @property
+    def rest_volume(self) -> float:
+        """The enclosed volume of the rest shape."""
+        return float(self._lib.fbf_body_rest_volume(self._h))
+
+    @property
+    def last_error(self) -> str:
+        """``fbf_body_last_error``: the message of the last failed call ("" after a success)."""
+        return self._lib.fbf_body_last_error(self._h).decode(errors="replace")
+
+    @property
+    def stats(self) -> StepStats:
+        """What the last step did (:class:`StepStats`)."""
+        s = _lib.StepStatsStruct()
+        self._call(self._lib.fbf_body_get_stats_sized, ctypes.byref(s), ctypes.sizeof(s))
+        return StepStats(**{f[0]: getattr(s, f[0]) for f in _lib.StepStatsStruct._fields_})
+
+    @property
+    def timings(self) -> Timings:
+        """Wall-clock seconds of the last step (:class:`Timings`)."""
+        t = _lib.Timings()
+        self._call(self._lib.fbf_body_get_timings_sized, ctypes.byref(t), ctypes.sizeof(t))
+        return Timings(t.assembly, t.factor, t.solve)
+
+    def to_mesh(self) -> Mesh:
+        """The current shape as a :class:`Mesh` (``fbf_body_to_mesh``)."""
+        m = _lib.MeshStruct()
+        self._call(self._lib.fbf_body_to_mesh, None, ctypes.byref(m))
+        return _take(self._lib, m)
+
+    # ---- tools ------------------------------------------------------------------------------
+    @property
+    def tools(self) -> List["Tool"]:
+        """The tools added and not removed."""
+        return list(self._tools.values())
+
+    def add_tool(self, shape: Union[str, ToolShape], **fields: Any) -> "Tool":
+        """Adds a rigid convex tool, acting from the next step (``fbf_body_add_tool``).
+
+        ``shape``: ``"plane"`` (the solid half-space z <= 0 of its frame), ``"box"``
+        (``half_extents``), ``"sphere"`` (``radius``), ``"capsule"`` and ``"cylinder"``
+        (``radius``, ``half_length``), ``"hull"`` (``points``, K×3, K >= 4) or ``"support"``
+        (``support``, a callable dir -> farthest point, both 3-vectors in the tool frame, and
+        ``center``, a point inside). Pose: ``position`` (3) and ``rotation`` (unit quaternion
+        x, y, z, w; default 0 0 0 1); ``friction``: ``"none"`` or ``"stick"``.
+        """
+        return Tool(self, shape, **fields)
+
+
+class Tool:
+    """A rigid tool of a :class:`Body` (made by :meth:`Body.add_tool`)."""
+
+    def __init__(self, body: Body, shape: Union[str, ToolShape], **fields: Any) -> None:
+        lib = body._lib
+        d = _lib.new_tool_def(lib)
+        self.body = body
+        self.shape = ToolShape.coerce(shape, "shape")
+        self._keep: List[Any] = []
+        self._exc: Optional[BaseException] = None
+        d.shape = int(self.shape)
+        for name, value in fields.items():
+            if name in ("half_extents", "center", "position"):
+                getattr(d, name)[:] = list(vec3(value, name))
+            elif name == "rotation":
+                d.rotation[:] = list(real_array(value, "rotation", (4,)))
+            elif name in ("radius", "half_length"):
+                setattr(d, name, real(value, name))
+            elif name == "friction":
+                d.friction = int(Friction.coerce(value, "friction"))
+            elif name == "points":
+                pts = real_array(value, "points", (-1, 3))
+                self._keep.append(pts)
+                d.points = dptr(pts)
+                d.point_count = pts.shape[0]
+            elif name == "support":
+                if not callable(value):
+                    raise TypeError("support must be a callable dir -> point")
+                cb = self._support_trampoline(value)
+                self._keep.append(cb)
+                d.support = cb
+            else:
+                raise TypeError(f"add_tool() got an unexpected keyword argument {name!r}")
+        if self.shape == ToolShape.HULL and "points" not in fields:
+            raise TypeError("add_tool('hull') needs points (K×3)")
+        if self.shape == ToolShape.SUPPORT and "support" not in fields:
+            raise TypeError("add_tool('support') needs support (a callable dir -> point)")
+        self._rotation = np.array(d.rotation[:])
+        self._position = np.array(d.position[:])
+        tid = ctypes.c_int(-1)
+        h = body._h
+        st = lib.fbf_body_add_tool(h, ctypes.byref(d), ctypes.byref(tid))
+        exc = self._pop_exception()
+        if st != 0:
+            err = _error_of(lib, h, st)
+            if exc is not None:
+                raise exc from err
+            raise err
+        if exc is not None:  # the C side took the tool, but the callback failed: undo
+            lib.fbf_body_remove_tool(h, tid.value)
+            body._cbs.keep.extend(self._keep)
+            raise exc
+        self._id: Optional[int] = tid.value
+        body._tools[tid.value] = self
+
+    def _support_trampoline(self, fn: Callable[[np.ndarray], Any]) -> Any:
+        ref = weakref.ref(self)
+
+        def support(direction: Any, out: Any, user: Any) -> None:
+            try:
+                p = np.asarray(fn(np.array([direction[0], direction[1], direction[2]])), dtype=np.float64)
+                if p.shape != (3,):
+                    raise ValueError(f"support function returned shape {p.shape}, not (3,)")
+                out[0], out[1], out[2] = float(p[0]), float(p[1]), float(p[2])
+            except BaseException as e:  # noqa: B902
+                out[0] = out[1] = out[2] = math.nan
+                t = ref()
+                if t is not None and t._exc is None:
+                    t._exc = e
+
+        return _lib.SupportFn(support)
+
+    def _pop_exception(self) -> Optional[BaseException]:
+        e, self._exc = self._exc, None
+        return e
+
+    @property
+    def id(self) -> int:
+        """The tool's number in its body."""
+        if self._id is None:
+            raise ValueError("operation on a removed fiberfluid.Tool")
+        return self._id
+
+    @property
+    def removed(self) -> bool:
+        """Whether the tool was removed (or its body closed)."""
+        return self._id is None
+
+    @property
+    def position(self) -> np.ndarray:
+        """The target position last set."""
+        return self._position.copy()
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """The target rotation last set (quaternion x, y, z, w)."""
+        return self._rotation.copy()
+
+    def set_pose(self, position: ArrayLike, rotation: Optional[ArrayLike] = None) -> None:
+        """Target pose, reached over the next step (positions interpolated, rotations by slerp);
+        ``rotation`` None keeps the current target rotation."""
+        p = vec3(position, "position")
+        q = self._rotation if rotation is None else real_array(rotation, "rotation", (4,))
+        q = np.ascontiguousarray(q, np.float64)
+        self.body._call(self.body._lib.fbf_body_set_tool_pose, self.id, dptr(p), dptr(q))
+        self._position, self._rotation = p.copy(), q.copy()
+
+    def remove(self) -> None:
+        """Removes the tool; its contact forces are released over the next step. Idempotent."""
+        if self._id is None:
+            return
+        self.body._call(self.body._lib.fbf_body_remove_tool, self._id)
+        del self.body._tools[self._id]
+        self.body._cbs.keep.extend(self._keep)  # the C side may hold them until the body dies
+        self._id = None
+
+    @property
+    def contact(self) -> ToolContact:
+        """What the tool does to the body after the last step (:class:`ToolContact`)."""
+        c = _lib.ToolContactStruct()
+        self.body._call(self.body._lib.fbf_body_get_tool_contact, self.id, ctypes.byref(c))
+        return ToolContact(np.array(c.force[:]), c.area, c.mean_pressure, c.active_vertices, c.iterations)
+
+    def __reduce__(self) -> Any:
+        raise TypeError("a fiberfluid.Tool belongs to its Body and cannot be pickled or copied")
+
+    def __repr__(self) -> str:
+        state = "removed" if self._id is None else f"id {self._id}"
+        return f"<fiberfluid.Tool {self.shape.name.lower()} ({state})>"

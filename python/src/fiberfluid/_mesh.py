@@ -1,0 +1,262 @@
+"""fiberfluid.Mesh: a closed triangle surface held in numpy arrays."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from typing import Any, Union
+
+import numpy as np
+
+from . import _lib
+from ._convert import dptr, int_array, integer, iptr, real, real_array
+from ._types import MeshReport, Status, make_error
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _check(lib: _lib.Library, status: int, message: str = "") -> None:
+    if status != 0:
+        if not message:
+            message = lib.fbf_status_string(status).decode()
+        raise make_error(status, message)
+
+
+def _take(lib: _lib.Library, m: _lib.MeshStruct) -> "Mesh":
+    """Copies a C fbf_mesh into a new Mesh and frees the C one."""
+    try:
+        n, f = m.vertex_count, m.triangle_count
+        pos = np.ctypeslib.as_array(m.positions, shape=(n, 3)).copy() if n else np.zeros((0, 3))
+        tri = (
+            np.ctypeslib.as_array(m.triangles, shape=(f, 3)).astype(np.intc, copy=True)
+            if f
+            else np.zeros((0, 3), np.intc)
+        )
+    finally:
+        lib.fbf_mesh_free(ctypes.byref(m))
+    return Mesh._from_owned(pos, tri)
+
+
+class Mesh:
+    """A triangle mesh: ``positions`` (N×3 float64) and ``triangles`` (F×3 int32, 0-based,
+    counter-clockwise seen from outside).
+
+    ``Mesh(positions, triangles)`` copies its inputs: positions of any real dtype, triangles of
+    any integer dtype (or floats holding whole numbers), any memory order. The arrays it exposes
+    are read-only; make a new Mesh to change them. Whether the mesh is a valid closed surface is
+    checked where it matters, by :class:`fiberfluid.Body` (and :meth:`check` where available).
+
+    ``trimesh.Trimesh(mesh.positions, mesh.triangles)`` and
+    ``Mesh(tm.vertices, tm.faces)`` convert to and from trimesh; :meth:`to_pyvista` makes a
+    ``pyvista.PolyData``.
+    """
+
+    __slots__ = ("_positions", "_triangles")
+
+    def __init__(self, positions: Any, triangles: Any) -> None:
+        pos = real_array(positions, "positions", (-1, 3)).copy()
+        tri = int_array(triangles, "triangles", (-1, 3)).copy()
+        self._init(pos, tri)
+
+    def _init(self, pos: np.ndarray, tri: np.ndarray) -> None:
+        pos.setflags(write=False)
+        tri.setflags(write=False)
+        self._positions = pos
+        self._triangles = tri
+
+    @classmethod
+    def _from_owned(cls, pos: np.ndarray, tri: np.ndarray) -> "Mesh":
+        m = cls.__new__(cls)
+        m._init(np.ascontiguousarray(pos, np.float64), np.ascontiguousarray(tri, np.intc))
+        return m
+
+    @staticmethod
+    def coerce(mesh: Any) -> "Mesh":
+        """``mesh`` as a Mesh: a Mesh, a ``(positions, triangles)`` pair, or an object with
+        ``vertices`` and ``faces`` (a ``trimesh.Trimesh``)."""
+        if isinstance(mesh, Mesh):
+            return mesh
+        if isinstance(mesh, tuple) and len(mesh) == 2:
+            return Mesh(*mesh)
+        if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):
+            return Mesh(mesh.vertices, mesh.faces)
+        raise TypeError(
+            "expected a fiberfluid.Mesh, a (positions, triangles) pair or a trimesh.Trimesh, "
+            f"not {type(mesh).__name__}"
+        )
+
+    # ---- properties -------------------------------------------------------------------------
+    @property
+    def positions(self) -> np.ndarray:
+        """Vertex positions, N×3 float64 (read-only)."""
+        return self._positions
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """Triangles, F×3 int32 (C ``int``; read-only), 0-based, counter-clockwise from outside."""
+        return self._triangles
+
+    @property
+    def vertex_count(self) -> int:
+        """N, the number of vertices."""
+        return int(self._positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        """F, the number of triangles."""
+        return int(self._triangles.shape[0])
+
+    def __repr__(self) -> str:
+        return f"fiberfluid.Mesh({self.vertex_count} vertices, {self.triangle_count} triangles)"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mesh):
+            return NotImplemented
+        return np.array_equal(self._positions, other._positions) and np.array_equal(
+            self._triangles, other._triangles
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def copy(self) -> "Mesh":
+        """A copy (the arrays are copied too)."""
+        return Mesh._from_owned(self._positions.copy(), self._triangles.copy())
+
+    def _struct(self) -> _lib.MeshStruct:
+        """An fbf_mesh that borrows this mesh's arrays (never pass it to fbf_mesh_free)."""
+        m = _lib.MeshStruct()
+        m.vertex_count = self.vertex_count
+        m.positions = dptr(self._positions)
+        m.triangle_count = self.triangle_count
+        m.triangles = iptr(self._triangles)
+        return m
+
+    # ---- files ------------------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: PathLike) -> "Mesh":
+        """Reads a Wavefront OBJ file (``fbf_mesh_load_obj``: ``v`` and ``f`` lines, polygons
+        fanned into triangles). Raises :class:`fiberfluid.Error` (``Status.IO``) naming the line of
+        a parse error."""
+        lib = _lib.load()
+        m = _lib.MeshStruct()
+        buf = ctypes.create_string_buffer(_lib.ERROR_SIZE)
+        st = lib.fbf_mesh_load_obj(os.fsencode(path), None, ctypes.byref(m), buf, _lib.ERROR_SIZE)
+        if st != 0:
+            msg = buf.value.decode(errors="replace") or f"{os.fspath(path)}: " + lib.fbf_status_string(st).decode()
+            raise make_error(st, msg)
+        return _take(lib, m)
+
+    def save(self, path: PathLike) -> None:
+        """Writes the mesh as OBJ (``v`` and 1-based ``f`` lines; ``fbf_mesh_save_obj``)."""
+        lib = _lib.load()
+        m = self._struct()
+        st = lib.fbf_mesh_save_obj(os.fsencode(path), ctypes.byref(m))
+        _check(lib, st, f"cannot write {os.fspath(path)!r}" if st == Status.IO else "")
+
+    # ---- generators -------------------------------------------------------------------------
+    @staticmethod
+    def _generate(fn_name: str, *args: Any) -> "Mesh":
+        lib = _lib.load()
+        m = _lib.MeshStruct()
+        st = getattr(lib, fn_name)(*args, None, ctypes.byref(m))
+        if st != 0:
+            lib.fbf_mesh_free(ctypes.byref(m))
+            _check(lib, st, f"{fn_name}{args}: " + lib.fbf_status_string(st).decode())
+        return _take(lib, m)
+
+    @classmethod
+    def icosphere(cls, subdivisions: int = 2, radius: float = 1.0) -> "Mesh":
+        """The icosahedron subdivided ``subdivisions`` times, vertices on the sphere of ``radius``
+        about the origin: 0 → 12 vertices, 1 → 42, 2 → 162, 3 → 642, 4 → 2562, 5 → 10242."""
+        return cls._generate(
+            "fbf_mesh_icosphere", integer(subdivisions, "subdivisions"), real(radius, "radius")
+        )
+
+    @classmethod
+    def octahedron(cls, radius: float = 1.0) -> "Mesh":
+        """The octahedron (6 vertices) on the sphere of ``radius``."""
+        return cls._generate("fbf_mesh_octahedron", real(radius, "radius"))
+
+    @classmethod
+    def icosahedron(cls, radius: float = 1.0) -> "Mesh":
+        """The icosahedron (12 vertices) on the sphere of ``radius``."""
+        return cls._generate("fbf_mesh_icosahedron", real(radius, "radius"))
+
+    @classmethod
+    def torus(
+        cls, major_radius: float = 1.0, minor_radius: float = 0.4, segments: int = 24, rings: int = 12
+    ) -> "Mesh":
+        """A torus about the z axis (genus 1; 0 < minor_radius < major_radius, segments and
+        rings >= 3): segments*rings vertices."""
+        return cls._generate(
+            "fbf_mesh_torus",
+            real(major_radius, "major_radius"),
+            real(minor_radius, "minor_radius"),
+            integer(segments, "segments"),
+            integer(rings, "rings"),
+        )
+
+    @classmethod
+    def dome(
+        cls, segments: int = 18, rings: int = 6, radius: float = 0.07, height: float = 0.07
+    ) -> "Mesh":
+        """A dome on the flat base z = 0 (a breast on the chest wall): segments*(2 rings - 1) + 2
+        vertices (the defaults, 18 and 6, give the paper's breast: 200 vertices, 7 cm). Base
+        vertices are those with z == 0."""
+        return cls._generate(
+            "fbf_mesh_dome",
+            integer(segments, "segments"),
+            integer(rings, "rings"),
+            real(radius, "radius"),
+            real(height, "height"),
+        )
+
+    # ---- check and repair -------------------------------------------------------------------
+    @staticmethod
+    def _report(r: _lib.MeshReportStruct, status: int) -> MeshReport:
+        vals = {f[0]: getattr(r, f[0]) for f in _lib.MeshReportStruct._fields_ if f[0] != "message"}
+        return MeshReport(status=Status(status), message=r.message.decode(errors="replace"), **vals)
+
+    def check(self, merge_tolerance: float = 0.0) -> MeshReport:
+        """Every problem of the mesh, counted (``fbf_mesh_check``): holes, non-manifold and
+        misoriented edges, degenerate, repeated and duplicate triangles, bad indices, unused,
+        coincident (within ``merge_tolerance``) and non-finite vertices, components, volume.
+        Returns a :class:`MeshReport` (``report.ok``: a Body accepts the mesh); raises
+        :class:`fiberfluid.Error` only for a bad ``merge_tolerance``."""
+        lib = _lib.load()
+        r = _lib.MeshReportStruct()
+        m = self._struct()
+        st = lib.fbf_mesh_check(ctypes.byref(m), real(merge_tolerance, "merge_tolerance"), ctypes.byref(r))
+        if st not in (Status.OK, Status.BAD_MESH):
+            _check(lib, st, r.message.decode(errors="replace"))
+        return self._report(r, st)
+
+    def repair(self, merge_tolerance: float = 0.0) -> "Mesh":
+        """A repaired copy (``fbf_mesh_repair``): out-of-range triangles dropped, vertices
+        within ``merge_tolerance`` merged, repeated and duplicate triangles and unused vertices
+        dropped, faces oriented consistently and outward. What cannot be repaired (holes,
+        non-manifold edges, NaN, degenerate triangles) remains: ``repaired.check()`` says."""
+        lib = _lib.load()
+        out = _lib.MeshStruct()
+        after = _lib.MeshReportStruct()
+        m = self._struct()
+        st = lib.fbf_mesh_repair(ctypes.byref(m), real(merge_tolerance, "merge_tolerance"), None,
+                                 ctypes.byref(out), ctypes.byref(after))
+        if st not in (Status.OK, Status.BAD_MESH):
+            lib.fbf_mesh_free(ctypes.byref(out))
+            _check(lib, st, after.message.decode(errors="replace"))
+        return _take(lib, out)
+
+    # ---- other libraries --------------------------------------------------------------------
+    def to_pyvista(self) -> Any:
+        """A ``pyvista.PolyData`` of the mesh (pyvista must be installed)."""
+        import pyvista  # type: ignore[import-not-found]
+
+        faces = np.hstack([np.full((self.triangle_count, 1), 3, np.int64), self._triangles])
+        return pyvista.PolyData(np.array(self._positions), faces.reshape(-1))
+
+    def to_trimesh(self) -> Any:
+        """A ``trimesh.Trimesh`` of the mesh (trimesh must be installed; not processed)."""
+        import trimesh  # type: ignore[import-not-found]
+
+        return trimesh.Trimesh(np.array(self._positions), np.array(self._triangles), process=False)

@@ -1,0 +1,253 @@
+/* Reads back the .vtk that `fiberfluid run` wrote (a minimal legacy-VTK reader) and compares it
+ * with the same case run here through the API: the same library, so the displacements, fixes,
+ * positions, pressure and volume must be equal bit for bit (the file has %.17g).
+ *
+ * The case (tests/cli/run.sh runs the command line on it):
+ *   fiberfluid run --mesh MESH --fix 'z>15.6' --young 30 --surface-tension 3 \
+ *       --gravity 0,0,-10 --steps 10
+ * that is: the vertices with z > 15.6 fixed in all axes, and for s = 1..10 the acceleration
+ * (0, 0, -10) * s / 10 reached in one increment each.
+ *
+ * Usage: vtk_check FILE.vtk MESH.obj. Exit 0 when everything agrees, 1 otherwise. */
+#include <fiberfluid.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define STEPS 10
+#define FIX_Z 15.6
+
+typedef struct vtk {
+    int n, nt, steps_field;
+    double pressure, volume, cell_pressure;
+    double *points, *displacement, *contact, *reaction;
+    int *fixed;
+} vtk;
+
+/* ---- the reader ------------------------------------------------------------------------------ */
+
+static int token(FILE *in, char *buf)
+{
+    return fscanf(in, "%255s", buf) == 1;
+}
+
+static int read_doubles(FILE *in, int count, double *out)
+{
+    int i;
+    for (i = 0; i < count; i++)
+        if (fscanf(in, "%lf", out + i) != 1) return -1;
+    return 0;
+}
+
+/* FIELD FieldData k, then k arrays "name components tuples type" and their values. */
+static int read_field(FILE *in, vtk *v)
+{
+    char name[256], type[256];
+    int k, arrays, comps, tuples;
+    if (fscanf(in, "%255s %d", name, &arrays) != 2) return -1;
+    for (k = 0; k < arrays; k++) {
+        double value;
+        if (fscanf(in, "%255s %d %d %255s", name, &comps, &tuples, type) != 4) return -1;
+        if (comps != 1 || tuples != 1 || read_doubles(in, 1, &value)) return -1;
+        if (!strcmp(name, "pressure")) v->pressure = value;
+        else if (!strcmp(name, "volume")) v->volume = value;
+        else if (!strcmp(name, "steps")) v->steps_field = (int)value;
+    }
+    return 0;
+}
+
+static double *vectors_named(vtk *v, const char *name)
+{
+    return !strcmp(name, "displacement") ? v->displacement
+         : !strcmp(name, "contact_force") ? v->contact
+         : !strcmp(name, "reaction") ? v->reaction : NULL;
+}
+
+static int read_vectors(FILE *in, vtk *v)
+{
+    char name[256], type[256];
+    double *into, *skip;
+    int rc;
+    if (fscanf(in, "%255s %255s", name, type) != 2 || v->n <= 0) return -1;
+    if ((into = vectors_named(v, name))) return read_doubles(in, 3 * v->n, into);
+    if (!(skip = malloc(sizeof *skip * 3 * (size_t)v->n))) return -1;
+    rc = read_doubles(in, 3 * v->n, skip);
+    free(skip);
+    return rc;
+}
+
+/* SCALARS name type 1, LOOKUP_TABLE default, then count values. */
+static int read_scalars(FILE *in, vtk *v, int cells)
+{
+    char name[256], type[256], table[256], def[256];
+    int i, comps;
+    if (fscanf(in, "%255s %255s %d %255s %255s", name, type, &comps, table, def) != 5) return -1;
+    for (i = 0; i < (cells ? v->nt : v->n); i++) {
+        double x;
+        if (read_doubles(in, 1, &x)) return -1;
+        if (!cells && !strcmp(name, "fixed")) v->fixed[i] = (int)x;
+        if (cells && !strcmp(name, "pressure") && i == 0) v->cell_pressure = x;
+    }
+    return 0;
+}
+
+static int allocate(vtk *v)
+{
+    const size_t n = 3 * (size_t)v->n;
+    v->points = malloc(sizeof *v->points * n);
+    v->displacement = malloc(sizeof *v->displacement * n);
+    v->contact = malloc(sizeof *v->contact * n);
+    v->reaction = malloc(sizeof *v->reaction * n);
+    v->fixed = malloc(sizeof *v->fixed * (size_t)v->n);
+    return v->points && v->displacement && v->contact && v->reaction && v->fixed ? 0 : -1;
+}
+
+static int read_body(FILE *in, vtk *v)
+{
+    char t[256], type[256];
+    int cells = 0, size, i, x;
+    while (token(in, t)) {
+        if (!strcmp(t, "FIELD")) {
+            if (read_field(in, v)) return -1;
+        } else if (!strcmp(t, "POINTS")) {
+            if (fscanf(in, "%d %255s", &v->n, type) != 2 || v->n <= 0 || allocate(v) ||
+                read_doubles(in, 3 * v->n, v->points))
+                return -1;
+        } else if (!strcmp(t, "POLYGONS")) {
+            if (fscanf(in, "%d %d", &v->nt, &size) != 2) return -1;
+            for (i = 0; i < size; i++)
+                if (fscanf(in, "%d", &x) != 1) return -1;
+        } else if (!strcmp(t, "POINT_DATA") || !strcmp(t, "CELL_DATA")) {
+            cells = t[0] == 'C';
+            if (fscanf(in, "%d", &x) != 1 || x != (cells ? v->nt : v->n)) return -1;
+        } else if (!strcmp(t, "VECTORS")) {
+            if (read_vectors(in, v)) return -1;
+        } else if (!strcmp(t, "SCALARS")) {
+            if (read_scalars(in, v, cells)) return -1;
+        } else {
+            fprintf(stderr, "vtk_check: unexpected '%s'\n", t);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int read_vtk(const char *path, vtk *v)
+{
+    char line[512];
+    FILE *in = fopen(path, "r");
+    int rc = -1;
+    memset(v, 0, sizeof *v);
+    v->pressure = v->volume = v->cell_pressure = NAN;
+    if (!in) return -1;
+    if (fgets(line, sizeof line, in) && !strncmp(line, "# vtk DataFile Version", 22) &&
+        fgets(line, sizeof line, in) && fgets(line, sizeof line, in) &&
+        !strncmp(line, "ASCII", 5) && fgets(line, sizeof line, in) &&
+        !strncmp(line, "DATASET POLYDATA", 16))
+        rc = read_body(in, v);
+    fclose(in);
+    return rc;
+}
+
+/* ---- the same case through the API ----------------------------------------------------------- */
+
+static fbf_body *run_case(const fbf_mesh *m)
+{
+    fbf_body_def def = fbf_default_body_def();
+    fbf_body *b = NULL;
+    int i, s;
+    def.vertex_count = m->vertex_count, def.positions = m->positions;
+    def.triangle_count = m->triangle_count, def.triangles = m->triangles;
+    def.young[0] = def.young[1] = def.young[2] = 30;
+    def.surface_tension = 3;
+    if (fbf_body_create(&def, &b) != FBF_OK) return NULL;
+    for (i = 0; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] > FIX_Z && fbf_body_fix(b, i, FBF_AXIS_ALL) != FBF_OK)
+            goto fail;
+    for (s = 1; s <= STEPS; s++) {
+        const double g[3] = {0, 0, -10}, a[3] = {g[0] * s / STEPS, g[1] * s / STEPS,
+                                                 g[2] * s / STEPS};
+        if (fbf_body_set_acceleration(b, a) != FBF_OK || fbf_body_step(b, 1) != FBF_OK)
+            goto fail;
+    }
+    return b;
+fail:
+    fprintf(stderr, "vtk_check: the API run failed: %s\n", fbf_body_last_error(b));
+    fbf_body_destroy(b);
+    return NULL;
+}
+
+/* Counts the entries of a and b that differ (as doubles: -0 equals 0). */
+static int differ(const char *what, int count, const double *a, const double *b)
+{
+    int i, bad = 0;
+    for (i = 0; i < count; i++)
+        if (!(a[i] == b[i])) {
+            if (!bad) fprintf(stderr, "vtk_check: %s[%d]: file %.17g, API %.17g\n", what, i,
+                              a[i], b[i]);
+            bad++;
+        }
+    if (bad) fprintf(stderr, "vtk_check: %s: %d of %d values differ\n", what, bad, count);
+    return bad;
+}
+
+static int compare(const vtk *v, fbf_body *b)
+{
+    const int n = fbf_body_vertex_count(b);
+    double *u = malloc(sizeof *u * 6 * (size_t)n), *x = u ? u + 3 * n : NULL;
+    unsigned *fixed = malloc(sizeof *fixed * (size_t)n);
+    int i, bad = 0, fixed_count = 0;
+    const double P = fbf_body_pressure(b), V = fbf_body_volume(b);
+    if (!u || !fixed || v->n != n || fbf_body_get_displacements(b, u) != FBF_OK ||
+        fbf_body_get_positions(b, x) != FBF_OK || fbf_body_get_fixed(b, fixed) != FBF_OK) {
+        fprintf(stderr, "vtk_check: %d vertices in the file, %d in the body\n", v->n, n);
+        bad = 1;
+    } else {
+        bad += differ("displacement", 3 * n, v->displacement, u);
+        bad += differ("position", 3 * n, v->points, x);
+        bad += differ("pressure", 1, &v->pressure, &P);
+        bad += differ("cell pressure", 1, &v->cell_pressure, &P);
+        bad += differ("volume", 1, &v->volume, &V);
+        for (i = 0; i < n; i++) {
+            fixed_count += fixed[i] != 0;
+            if ((unsigned)v->fixed[i] != fixed[i] && !bad++)
+                fprintf(stderr, "vtk_check: fixed[%d]: file %d, API %u\n", i, v->fixed[i],
+                        fixed[i]);
+        }
+    }
+    if (!bad)
+        printf("vtk_check: %d vertices (%d fixed), displacements, positions, fixes, P = %.17g "
+               "and V = %.17g equal to the API's bit for bit\n", n, fixed_count, P, V);
+    free(u);
+    free(fixed);
+    return bad != 0;
+}
+
+int main(int argc, char **argv)
+{
+    char error[FBF_ERROR_SIZE];
+    fbf_mesh m;
+    fbf_body *b;
+    vtk v;
+    int rc = 1;
+    if (argc != 3) {
+        fprintf(stderr, "usage: vtk_check FILE.vtk MESH.obj\n");
+        return 2;
+    }
+    if (read_vtk(argv[1], &v) != 0) {
+        fprintf(stderr, "vtk_check: cannot read %s as legacy VTK POLYDATA\n", argv[1]);
+    } else if (v.steps_field != STEPS) {
+        fprintf(stderr, "vtk_check: %s is of a run of %d steps, not %d\n", argv[1],
+                v.steps_field, STEPS);
+    } else if (fbf_mesh_load_obj(argv[2], NULL, &m, error, sizeof error) != FBF_OK) {
+        fprintf(stderr, "vtk_check: %s: %s\n", argv[2], error);
+    } else {
+        if ((b = run_case(&m))) rc = compare(&v, b);
+        fbf_body_destroy(b);
+        fbf_mesh_free(&m);
+    }
+    free(v.points), free(v.displacement), free(v.contact), free(v.reaction), free(v.fixed);
+    return rc;
+}
