@@ -84,6 +84,7 @@ typedef struct svg_plot {
     const char *xlabel, *ylabel; /* with the units: "thickness (mm)" */
     int series_count;            /* 1 .. SVG_MAX_SERIES */
     svg_series series[SVG_MAX_SERIES];
+    int log_x;       /* nonzero: logarithmic x axis, ticks at the powers of ten */
     int log_y;       /* nonzero: logarithmic y axis, ticks at the powers of ten */
     int y_from_zero; /* linear y: the axis includes 0 (svg_plot_init sets it) */
 } svg_plot;

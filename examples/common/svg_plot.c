@@ -14,8 +14,8 @@
 #define B (H - 58.0)
 
 typedef struct axes {
-    double x0, x1, dx, y0, y1, dy; /* ranges and tick steps (log y: exponents, step 1) */
-    int log_y;
+    double x0, x1, dx, y0, y1, dy; /* ranges and tick steps (a log axis: exponents) */
+    int log_x, log_y;
 } axes;
 
 static const char *series_colour[SVG_MAX_SERIES] = {"#1f4e9c", "#d95f02"};
@@ -23,7 +23,12 @@ static const char *series_colour[SVG_MAX_SERIES] = {"#1f4e9c", "#d95f02"};
 static int usable(const svg_plot *p, int s, int i)
 {
     const double x = p->series[s].x[i], y = p->series[s].y[i];
-    return isfinite(x) && isfinite(y) && (!p->log_y || y > 0);
+    return isfinite(x) && isfinite(y) && (!p->log_x || x > 0) && (!p->log_y || y > 0);
+}
+
+static double tx(const axes *a, double x)
+{
+    return a->log_x ? log10(x) : x;
 }
 
 static double ty(const axes *a, double y)
@@ -33,7 +38,15 @@ static double ty(const axes *a, double y)
 
 static double px(const axes *a, double x)
 {
-    return L + (x - a->x0) / (a->x1 - a->x0) * (R - L);
+    return L + (tx(a, x) - a->x0) / (a->x1 - a->x0) * (R - L);
+}
+
+/* A log axis's range: whole decades, ticks at most 8 apart; *lo, *hi exponents. */
+static double decades(double *lo, double *hi)
+{
+    *lo = floor(*lo), *hi = ceil(*hi);
+    if (*hi <= *lo) *hi = *lo + 1;
+    return ceil((*hi - *lo) / 8);
 }
 
 static double py(const axes *a, double y)
@@ -45,26 +58,20 @@ static double py(const axes *a, double y)
 static int ranges(const svg_plot *p, axes *a)
 {
     int s, i, any = 0;
-    a->log_y = p->log_y;
+    a->log_x = p->log_x, a->log_y = p->log_y;
     for (s = 0; s < p->series_count; s++)
         for (i = 0; i < p->series[s].n; i++) {
             double x, y;
             if (!usable(p, s, i)) continue;
-            x = p->series[s].x[i], y = ty(a, p->series[s].y[i]);
+            x = tx(a, p->series[s].x[i]), y = ty(a, p->series[s].y[i]);
             if (!any) a->x0 = a->x1 = x, a->y0 = a->y1 = y, any = 1;
             a->x0 = fmin(a->x0, x), a->x1 = fmax(a->x1, x);
             a->y0 = fmin(a->y0, y), a->y1 = fmax(a->y1, y);
         }
     if (!any) return 0;
     if (!p->log_y && p->y_from_zero) a->y0 = fmin(a->y0, 0), a->y1 = fmax(a->y1, 0);
-    a->dx = svg_ticks(&a->x0, &a->x1);
-    if (p->log_y) {
-        a->y0 = floor(a->y0), a->y1 = ceil(a->y1);
-        if (a->y1 <= a->y0) a->y1 = a->y0 + 1;
-        a->dy = ceil((a->y1 - a->y0) / 8);
-    } else {
-        a->dy = svg_ticks(&a->y0, &a->y1);
-    }
+    a->dx = p->log_x ? decades(&a->x0, &a->x1) : svg_ticks(&a->x0, &a->x1);
+    a->dy = p->log_y ? decades(&a->y0, &a->y1) : svg_ticks(&a->y0, &a->y1);
     return 1;
 }
 
@@ -74,16 +81,32 @@ static void number(FILE *out, double v, double step)
     fprintf(out, "%g", fabs(v) < 1e-9 * step ? 0.0 : v);
 }
 
+/* 10 to the whole exponent e in Unicode superscripts (renderers place a raised tspan in
+ * different places: measured, cairosvg drew it over the tick). */
+static void power_of_ten(FILE *out, double e) /* UTF-8 bytes */
+{
+    static const char *const digit[10] = {"\xe2\x81\xb0", "\xc2\xb9", "\xc2\xb2", "\xc2\xb3", "\xe2\x81\xb4",
+                                          "\xe2\x81\xb5", "\xe2\x81\xb6", "\xe2\x81\xb7", "\xe2\x81\xb8", "\xe2\x81\xb9"};
+    char text[16];
+    int i;
+    fprintf(out, "10");
+    snprintf(text, sizeof text, "%d", (int)e);
+    for (i = 0; text[i]; i++)
+        fprintf(out, "%s", text[i] == '-' ? "\xe2\x81\xbb" : digit[text[i] - '0']);
+}
+
 static void grid(FILE *out, const axes *a)
 {
     double v;
     int i;
     for (i = 0; (v = a->x0 + i * a->dx) <= a->x1 + 1e-9 * a->dx; i++) {
+        const double x = L + (v - a->x0) / (a->x1 - a->x0) * (R - L);
         fprintf(out, "<line x1=\"%.2f\" y1=\"%.0f\" x2=\"%.2f\" y2=\"%.0f\" stroke=\"#e3e3e3\"/>\n"
                      "<line x1=\"%.2f\" y1=\"%.0f\" x2=\"%.2f\" y2=\"%.0f\" stroke=\"black\"/>\n"
                      "<text x=\"%.2f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\">",
-                px(a, v), T, px(a, v), B, px(a, v), B, px(a, v), B + 5, px(a, v), B + 19);
-        number(out, v, a->dx);
+                x, T, x, B, x, B, x, B + 5, x, B + 19);
+        if (a->log_x) power_of_ten(out, v);
+        else number(out, v, a->dx);
         fprintf(out, "</text>\n");
     }
     for (i = 0; (v = a->y0 + i * a->dy) <= a->y1 + 1e-9 * a->dy; i++) {
@@ -92,7 +115,7 @@ static void grid(FILE *out, const axes *a)
                      "<line x1=\"%.0f\" y1=\"%.2f\" x2=\"%.0f\" y2=\"%.2f\" stroke=\"black\"/>\n"
                      "<text x=\"%.0f\" y=\"%.2f\" font-size=\"12\" text-anchor=\"end\">",
                 L, y, R, y, L - 5, y, L, y, L - 8, y + 4);
-        if (a->log_y) fprintf(out, "10<tspan dy=\"-6\" font-size=\"9\">%g</tspan>", v);
+        if (a->log_y) power_of_ten(out, v);
         else number(out, v, a->dy);
         fprintf(out, "</text>\n");
     }
@@ -147,15 +170,26 @@ static void series(FILE *out, const svg_plot *p, const axes *a, int s)
 }
 
 /* How many points fall in the box x0..x0+w, y0..y0+h (pixels). */
+static int inside_box(double x, double y, double x0, double y0, double w, double h)
+{
+    return x >= x0 - 6 && x <= x0 + w + 6 && y >= y0 - 6 && y <= y0 + h + 6;
+}
+
+/* How much of the series a box at (x0, y0) would hide: its points, and 16 samples of each
+ * line between two of them. */
 static int covered(const svg_plot *p, const axes *a, double x0, double y0, double w, double h)
 {
-    int s, i, n = 0;
+    int s, i, k, n = 0;
     for (s = 0; s < p->series_count; s++)
         for (i = 0; i < p->series[s].n; i++) {
-            double x, y;
+            double x, y, xn, yn;
             if (!usable(p, s, i)) continue;
             x = px(a, p->series[s].x[i]), y = py(a, p->series[s].y[i]);
-            n += x >= x0 - 6 && x <= x0 + w + 6 && y >= y0 - 6 && y <= y0 + h + 6;
+            n += 16 * inside_box(x, y, x0, y0, w, h);
+            if (i + 1 == p->series[s].n || !usable(p, s, i + 1)) continue;
+            xn = px(a, p->series[s].x[i + 1]), yn = py(a, p->series[s].y[i + 1]);
+            for (k = 1; k < 16; k++)
+                n += inside_box(x + (xn - x) * k / 16.0, y + (yn - y) * k / 16.0, x0, y0, w, h);
         }
     return n;
 }
