@@ -750,6 +750,9 @@ static const char *step_message(fbf_status st)
     case FBF_E_BAD_MESH: return "the deformed shape is degenerate (a zero-area triangle or two "
                                 "vertices at one place)";
     case FBF_E_CANCELLED: return "the step was cancelled by the progress callback";
+    case FBF_E_INVALID_ARGUMENT: /* after validation, only fiber_young() gives it (assembly.c) */
+        return "def.young_law returned a modulus <= 0 for a fiber of the current shape (it must "
+               "return a finite value > 0)";
     case FBF_E_DIVERGED: return "the step diverged: take more increments or set a tolerance";
     default: return fbf_status_string(st);
     }

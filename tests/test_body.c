@@ -393,6 +393,37 @@ START_TEST(version_query)
 }
 END_TEST
 
+static double negative_law(double young0, double strain, void *user)
+{
+    (void)young0, (void)strain, (void)user;
+    return -1.0;
+}
+
+/* A strain law that returns a modulus <= 0 fails the step with a message naming the law, and the
+ * body stays as it was. */
+START_TEST(bad_young_law_is_named)
+{
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b;
+    const double g[3] = {0.0, 0.0, -1.0};
+    uint64_t hash;
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    def = test_sphere_def(&m, FBF_MODE_NONLINEAR);
+    def.young_law = negative_law;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
+    hash = fbf_body_state_hash(b);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_E_INVALID_ARGUMENT);
+    ck_assert_msg(strstr(fbf_body_last_error(b), "young_law") != NULL, "message: %s",
+                  fbf_body_last_error(b));
+    ck_assert(fbf_body_state_hash(b) == hash);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* fbf_version_string is the library's own major.minor.patch, the one fbf_version() counts. */
 START_TEST(version_string_matches_number)
 {
@@ -521,6 +552,7 @@ Suite *body_suite(void)
     tcase_add_test(t, failed_step_keeps_linear_factors);
     tcase_add_test(t, version_query);
     tcase_add_test(t, version_string_matches_number);
+    tcase_add_test(t, bad_young_law_is_named);
     tcase_add_test(t, error_buffers_truncate_as_documented);
     tcase_add_test(t, body_reads_back_as_a_mesh);
     tcase_set_timeout(t, 120);
