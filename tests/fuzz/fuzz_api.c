@@ -537,9 +537,10 @@ typedef struct world {
      * factors on its own and agrees with A to rounding only. */
     fbf_body *sibling;
     int sibling_exact;            /* the sibling is compared bit for bit */
-    /* Linear mode: a failed refactor of A may have dropped the factor B holds (a failed step
-     * drops the factor it made, so that the next step is a body's that never tried it, bit for
-     * bit: corpus/api/crash-constraint-after-failed-step.bin). A fix made before B factors too
+    /* Linear mode: a failed refactor, or a failed step that factored, may have dropped the
+     * factor B holds (a failed step drops the factor it made, so that the next step is a body's
+     * that never tried it, bit for bit: corpus/api/crash-constraint-after-failed-step.bin; the
+     * factor it replaced is gone too). A fix made before B factors too
      * is then a refactorization for A and a constraint on B's factor (src/constraints.c: equal
      * to 1e-10, not to the bit): such a fix makes the twin comparison one to rounding. */
     int factor_ahead;
@@ -1106,6 +1107,11 @@ static void run(world *w, const call *c)
         if ((c->kind == CALL_STEP || c->kind == CALL_REFACTOR) && !w->linear)
             w->may_lack_factor = 1;
         if (c->kind == CALL_STEP && w->stats.refactorizations > 0) w->dropped_factor = 1;
+        /* a failed linear step that factored dropped that factor and the one before it: B may
+         * still hold the one before (see world.factor_ahead;
+         * corpus/api/crash-constraint-vs-refactor-after-failed-step.bin) */
+        if (c->kind == CALL_STEP && w->linear && w->stats.refactorizations > 0)
+            w->factor_ahead = 1;
         if (w->pivots_may_differ) w->sibling_exact = 0; /* the sibling did not see it either */
         w->pivots_may_differ |= differed;
         check_fixed(w, w->a, "A");
