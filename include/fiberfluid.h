@@ -328,7 +328,8 @@ typedef struct fbf_body_def {
      * way). Default FBF_DEFAULT_REFACTOR_ITERATIONS. Only with FBF_SOLVER_BLOCK: with tools,
      * SPARSE and the whole-system solvers (DENSE_LU, SPARSE_LU) every increment refactors. In
      * linear mode, fixes made since the factorization are constraints on it (no factorization;
-     * a freed fix, more than 48 new axes, or a body that has or had tools refactor). */
+     * a freed fix, more than 48 new axes, FBF_BC_PENALTY, or a body that has or had tools
+     * refactor). */
     int refactor_iterations;
     /* Linear mode: bytes the factor's response columns may hold (72 N bytes per vertex, least
      * recently used evicted first; at least one vertex's are always kept). A step whose loads

@@ -140,9 +140,12 @@ fbf_status fbf__constraints_prepare(fbf_body *b, int *refactor)
         const int had = b->sys.fixed[r], has = b->p.Fixed[r];
         if (had == has) continue;
         /* a body that had tools keeps their contact (forces still to release, src/contact.c):
-         * its volume direction holds contacts, not constraints, so new fixes refactor there */
+         * its volume direction holds contacts, not constraints, so new fixes refactor there.
+         * Under FBF_BC_PENALTY a factored fix gives way by its load / fixed_stiffness, which a
+         * constraint (held exactly) does not: they refactor, so that a body and its clone (which
+         * factors its fixes) agree (fuzzer: 1250 on a new fix, 1.25e-6 apart) */
         if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->contact_force || had != 0 ||
-            has != 1 ||
+            has != 1 || b->sys.bc != FBF_BC_ELIMINATE ||
             ++m > FBF__MAX_CONSTRAINTS) {
             *refactor = 1;
             return FBF_OK;

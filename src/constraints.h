@@ -4,7 +4,7 @@
  * (src/columns.c): with H the factor's response (pressure eliminated),
  *     u = H (B + C^T lambda),  (C H C^T) lambda = delta - C H B,
  * lambda the supports' forces on the new fixes. A freed axis, tools (or a body that had them),
- * nonlinear mode or more than FBF__MAX_CONSTRAINTS new axes refactor instead. */
+ * nonlinear mode, FBF_BC_PENALTY or more than FBF__MAX_CONSTRAINTS new axes refactor instead. */
 #ifndef FBF_CONSTRAINTS_H
 #define FBF_CONSTRAINTS_H
 

@@ -370,8 +370,10 @@ static void compare_new_fixes(shape s, fbf_bc bc, int count, double tol)
             free(x);
         }
         ck_assert_int_eq(stats_of(body[0]).refactorizations, 0); /* done by fbf_body_refactor */
-        if (count <= 16) ck_assert_int_eq(stats_of(body[1]).refactorizations, 0);
-        else ck_assert_int_eq(stats_of(body[1]).refactorizations, frame == 1);
+        if (count <= 16 && bc == FBF_BC_ELIMINATE)
+            ck_assert_int_eq(stats_of(body[1]).refactorizations, 0);
+        else /* more than the constraints hold, or the penalty's fixes: refactored */
+            ck_assert_int_eq(stats_of(body[1]).refactorizations, frame == 1);
         ck_assert_msg(relative_difference(body[0], body[1], &m) <= tol,
                       "shape %d bc %d frame %d: %.3g of |u| apart", (int)s, (int)bc, frame,
                       relative_difference(body[0], body[1], &m));
@@ -387,8 +389,8 @@ START_TEST(new_fixes_equal_refactoring)
     const shape shapes[3] = {SPHERE, LIVER2, TORUS};
     const fbf_bc bcs[2] = {FBF_BC_ELIMINATE, FBF_BC_PENALTY};
     const fbf_bc bc = bcs[_i % 2];
-    compare_new_fixes(shapes[_i / 2], bc, 1, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-7);
-    compare_new_fixes(shapes[_i / 2], bc, 4, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-7);
+    compare_new_fixes(shapes[_i / 2], bc, 1, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-12);
+    compare_new_fixes(shapes[_i / 2], bc, 4, bc == FBF_BC_ELIMINATE ? 1e-10 : 1e-12);
 }
 END_TEST
 
