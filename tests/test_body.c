@@ -93,7 +93,12 @@ START_TEST(linear_mode_factors_once)
     fbf_body_get_timings(b, &t);
     ck_assert_double_eq(t.factor, 0.0); /* back-substitution only */
     ck_assert_double_gt(t.solve, 0.0);
-    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X), FBF_OK); /* a constraint on the factor */
+    /* under the paper's penalty a new fix refactors once (since 0.5.0; a constraint on the
+     * factor under ELIMINATE: suite interactive), then the steps back-substitute again */
+    ck_assert_int_eq(fbf_body_fix(b, 0, FBF_AXIS_X), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    fbf_body_get_timings(b, &t);
+    ck_assert_double_gt(t.factor, 0.0);
     ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
     fbf_body_get_timings(b, &t);
     ck_assert_double_eq(t.factor, 0.0);
