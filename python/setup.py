@@ -69,10 +69,42 @@ class BuildPyWithLibrary(build_py):
 
 
 class BinaryDistribution(Distribution):
-    """A wheel with a bundled library is platform-specific."""
+    """With a bundled library the package is platform-specific: it is built into the platform
+    library folder (platlib), so that a wheel holds it at its root (Root-Is-Purelib: false)."""
 
     def has_ext_modules(self):
         return _bundle()
 
 
-setup(cmdclass={"build_py": BuildPyWithLibrary}, distclass=BinaryDistribution)
+try:  # setuptools >= 70.1 has its own; before, the wheel package provides it
+    from setuptools.command.bdist_wheel import bdist_wheel
+except ImportError:  # pragma: no cover - older setuptools
+    try:
+        from wheel.bdist_wheel import bdist_wheel
+    except ImportError:  # no wheel package: no wheels to tag
+        bdist_wheel = None
+
+
+CMDCLASS = {"build_py": BuildPyWithLibrary}
+
+if bdist_wheel is not None:
+
+    class BdistWheelPlatform(bdist_wheel):
+        """A wheel with a bundled library is platform-specific but not tied to a Python: the
+        .so is loaded by ctypes, not imported as an extension module, so one wheel serves every
+        Python 3 (py3-none-<platform>). Without a bundled library the wheel is py3-none-any."""
+
+        def finalize_options(self):
+            super().finalize_options()
+            self.root_is_pure = not _bundle()
+
+        def get_tag(self):
+            python, abi, plat = super().get_tag()
+            if _bundle():
+                return "py3", "none", plat
+            return python, abi, plat
+
+    CMDCLASS["bdist_wheel"] = BdistWheelPlatform
+
+
+setup(cmdclass=CMDCLASS, distclass=BinaryDistribution)

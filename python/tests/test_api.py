@@ -114,9 +114,13 @@ def test_def_fields(sphere):
         ff.Body(sphere, young="soft")
     with pytest.raises(ff.InvalidArgumentError):
         ff.Body(sphere, max_increments=0)
-    with pytest.raises(ff.Error) as e:
+    with pytest.raises(ff.InvalidArgumentError) as e:
         ff.Body(sphere, young=-1)
-    assert "young" in e.value.message.lower() or e.value.message
+    # the library names the offending field, its value and the rule ("young[0] = -1: must be > 0")
+    assert e.value.status == ff.Status.INVALID_ARGUMENT
+    msg = e.value.message
+    assert "young" in msg and "-1" in msg and "> 0" in msg, msg
+    assert msg in str(e.value)
     # a cutoff leaves fibers out
     with ff.Body(sphere, fiber_cutoff=1.0) as b:
         assert 0 < b.fiber_count < 162 * 161 // 2

@@ -132,3 +132,41 @@ def test_trimesh_roundtrip():
     assert np.array_equal(hung(tm), REFERENCE)
     back = ff.Mesh(tm.vertices, tm.faces)
     assert back == SPHERE
+
+
+def test_to_pyvista_arrays(monkeypatch):
+    """to_pyvista() with a stand-in pyvista module (the real one pulls in VTK): PolyData gets a
+    copy of the points (N x 3 float64) and the faces in VTK's cell layout [3, a, b, c, 3, ...]."""
+    import sys
+    import types
+
+    calls = []
+
+    class PolyData:
+        def __init__(self, points, faces):
+            calls.append((points, faces))
+
+    monkeypatch.setitem(sys.modules, "pyvista", types.SimpleNamespace(PolyData=PolyData))
+    poly = SPHERE.to_pyvista()
+    assert isinstance(poly, PolyData) and len(calls) == 1
+    points, faces = calls[0]
+    assert isinstance(points, np.ndarray) and points.dtype == np.float64
+    assert np.array_equal(points, SPHERE.positions)
+    assert not np.shares_memory(points, SPHERE.positions)
+    assert points.flags.writeable  # pyvista may write to its points
+    nt = SPHERE.triangle_count
+    assert isinstance(faces, np.ndarray) and faces.ndim == 1 and faces.shape == (4 * nt,)
+    assert np.issubdtype(faces.dtype, np.integer)
+    cells = faces.reshape(nt, 4)
+    assert (cells[:, 0] == 3).all()
+    assert np.array_equal(cells[:, 1:], SPHERE.triangles)
+    # the first cell spelled out: [3, a, b, c]
+    assert faces[:4].tolist() == [3, *SPHERE.triangles[0].tolist()]
+
+
+def test_to_pyvista_without_pyvista(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pyvista", None)  # import pyvista raises ImportError
+    with pytest.raises(ImportError):
+        SPHERE.to_pyvista()

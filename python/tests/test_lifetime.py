@@ -66,18 +66,66 @@ def test_clone_outlives_original():
     b.step(2)
     c = b.clone()
     expected = b.positions
+    # the clone is the same state, bit for bit
+    assert np.array_equal(c.positions, expected)
+    assert c.state_hash == b.state_hash
+    assert np.array_equal(c.fixed, b.fixed)
+    # what one more step under a new load gives for a clone made while the original lives
+    new_load = [0, -1, -12]
+    with b.clone() as fresh:
+        fresh.set_acceleration(new_load)
+        fresh.step(1)
+        expected_step = fresh.positions
+        expected_hash = fresh.state_hash
+    assert not np.array_equal(expected_step, expected)  # the step moves the body
     b.close()
     del b
     gc.collect()
+    assert np.array_equal(c.positions, expected)  # untouched by the original's destruction
+    c.set_acceleration(new_load)
     c.step(1)  # the shared factor is reference-counted in C
-    assert c.positions.shape == expected.shape
+    assert np.array_equal(c.positions, expected_step)
+    assert c.state_hash == expected_hash
     c.close()
 
 
-def test_many_bodies_no_leak_of_handles():
-    for _ in range(50):
-        ff.Body(MESH)
+def test_many_bodies_no_leak_of_handles(monkeypatch):
+    """Every handle the package gets from C (create, clone) is destroyed exactly once when its
+    Body goes away: dropped (reference counting), collected in a cycle (a tool's support
+    callback refers back to its body) or closed (and then not destroyed again)."""
+    lib = ff._lib.load()
+    destroy = lib.fbf_body_destroy
+    destroyed = []
+
+    def counting_destroy(handle):
+        destroyed.append(handle)
+        destroy(handle)
+
+    # Body._adopt binds lib.fbf_body_destroy into the finalizer of each new handle
+    monkeypatch.setattr(lib, "fbf_body_destroy", counting_destroy)
+    created = []
+    finalizers = []
+    for i in range(60):
+        b = ff.Body(MESH)
+        created.append(b._handle)
+        finalizers.append(b._finalizer)
+        kind = i % 4
+        if kind == 1:  # a clone: a second handle
+            c = b.clone()
+            created.append(c._handle)
+            finalizers.append(c._finalizer)
+            del c
+        elif kind == 2:  # a reference cycle through a tool
+            b.add_tool("support", support=lambda d, b=b: np.sign(d), position=[0, 0, -3])
+        elif kind == 3:  # closed explicitly, then dropped
+            b.close()
+            b.close()
+        del b
     gc.collect()
+    assert all(created)
+    assert not any(f.alive for f in finalizers)
+    # compared as multisets: malloc may give a freed body's address to a later one
+    assert sorted(destroyed) == sorted(created), (len(destroyed), len(created))
 
 
 def test_mesh_owns_numpy_arrays():
