@@ -434,7 +434,7 @@ test-cli: $(CLI_BIN) $(CLI_CHECK)
 # --- end of command line ---
 
 # --- Python package (python/) ---
-# make test-python: a virtual environment in $(BUILD)/venv (python3 -m venv; numpy and pytest from
+# make test-python: a virtual environment in $(BUILD)/venv (python3 -m venv; numpy, pytest and trimesh from
 # PyPI), the package installed into it from ./python (its build hook runs make BUILD=$(BUILD) lib
 # and bundles $(BUILD)/libfiberfluid.so in the package), then pytest on python/tests (which
 # builds a C reference driver against include/ and the library, so it needs the compiler).
@@ -446,7 +446,7 @@ PYTHON_TESTS := $(if $(and $(filter build,$(BUILD)),$(filter 0,$(SANITIZE)),$(fi
 .PHONY: test-python
 test-python: $(BUILD)/libfiberfluid.so
 	@test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
-	$(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check numpy pytest
+	$(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check numpy pytest trimesh
 	FIBERFLUID_BUILD=$(BUILD) $(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check \
 	    --force-reinstall --no-deps ./python
 	cd python && env -u FIBERFLUID_LIBRARY FIBERFLUID_REPO=$(CURDIR) FBF_MESHES=$(FBF_MESHES) \
