@@ -9,7 +9,13 @@
 /* Exit codes. */
 #define CLI_OK 0
 #define CLI_REFUSED 1 /* the library refused (a status and its message are printed) */
-#define CLI_USAGE 2   /* the command line is wrong (the usage is printed) */
+#define CLI_USAGE 2   /* the command line is wrong (one line and "see fiberfluid --help") */
+
+/* The material of `fiberfluid run` unless given: the Python package's (and the paper's sphere's),
+ * not the library's fbf_default_body_def (Y = 1, gamma = 0). */
+#define CLI_DEFAULT_YOUNG 3.0
+#define CLI_DEFAULT_SURFACE_TENSION 3.0
+#define CLI_DEFAULT_DENSITY 1.0
 
 #define CLI_MAX_ITEMS 32 /* --fix, --force, --tool each at most this often */
 #define CLI_MAX_TERMS 4  /* terms joined by & in one selection */
@@ -105,8 +111,24 @@ typedef struct cli_run_options {
 int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done);
 int cli_run(cli_run_options *o); /* resolves the tools' anchors on the mesh */
 void cli_usage(FILE *out);
+/* Prints "fiberfluid CMD: message" (or "fiberfluid: message" for a NULL cmd) and
+ * "see fiberfluid --help" on stderr; returns CLI_USAGE. */
+int cli_usage_error(const char *cmd, const char *message);
 
-/* ---- check and repair (mesh_cmd.c) ---------------------------------------------------------- */
+/* ---- check and repair (mesh_cmd.c, obj_lenient.c) ------------------------------------------- */
+/* What the lenient reader saw beyond the mesh. */
+typedef struct cli_lenient_info {
+    int short_faces; /* f lines of fewer than 3 corners (not in the mesh) */
+    int zero_indices; /* face corners 0 (kept as the out-of-range index -1) */
+} cli_lenient_info;
+/* Reads `v` and `f` lines (a, a/b, a//c, a/b/c; negative indices; polygons fanned (v0, vi, vi+1)
+ * as fbf_mesh_load_obj does) without validating them: NaN coordinates, indices out of range (kept
+ * as they are; 0 becomes -1) and faces of fewer than 3 corners (skipped, counted) are let through
+ * for fbf_mesh_check to count. The arrays are malloc'ed (the mesh's allocator unset:
+ * fbf_mesh_free frees them). 0 on success; -1 with a message when the file cannot be read as
+ * OBJ at all (missing, a NUL byte, a `v` or `f` line that does not parse, no `v` line). */
+int cli_obj_lenient(const char *path, fbf_mesh *out, cli_lenient_info *info, char *error,
+                    size_t error_size);
 int cli_check(int argc, char **argv);
 int cli_repair(int argc, char **argv);
 

@@ -19,9 +19,10 @@ void cli_usage(FILE *out)
 "  --fix SEL[:AXES]      fix the selected vertices (repeatable); AXES: x, y, z, xy, ... (all)\n"
 "  --force SEL=FX,FY,FZ  force on each selected vertex (repeatable)\n"
 "  --gravity AX,AY,AZ    acceleration of the fluid (Eq. 4 with --density)\n"
-"  --young Y|YX,YY,YZ    Young's modulus of the bulk fibers (Eq. 6)          [1]\n"
-"  --surface-tension G   gamma of the surface fibers (Eq. 7)                 [0]\n"
+"  --young Y|YX,YY,YZ    Young's modulus of the bulk fibers (Eq. 6)          [3]\n"
+"  --surface-tension G   gamma of the surface fibers (Eq. 7)                 [3]\n"
 "  --density RHO         fluid density                                       [1]\n"
+"                        (the defaults are the Python package's, not the library's Y = 1, G = 0)\n"
 "  --tool SPEC           rigid tool (repeatable), SPEC one of\n"
 "                          plane:z=V,normal=NX,NY,NZ   normal out of the solid, toward the body\n"
 "                          plane:z=min[-D] | plane:z=max[+D]   at the mesh's lowest/highest z\n"
@@ -43,7 +44,11 @@ void cli_usage(FILE *out)
 "Files: NAME_NNN.obj, NAME_NNN.vtk (step NNN; point data displacement, contact_force,\n"
 "reaction, applied_force, fixed; field data pressure, volume), NAME.svg (rest and deformed),\n"
 "NAME_pressure.svg, NAME_volume.svg, NAME_force.svg (with tools).\n"
-"Exit: 0 ok, 1 the library refused (status and message printed), 2 usage error.\n", out);
+"check: a file the library's OBJ loader refuses (NaN, index out of range or 0, a face of < 3\n"
+"corners) is read leniently and every problem counted. repair: such a file is repaired from\n"
+"the lenient reading too (out-of-range triangles dropped; NaN vertices must be fixed by hand).\n"
+"Exit: 0 ok, 1 the library refused or the mesh has problems (status and message printed),\n"
+"2 usage error (one line, then see fiberfluid --help).\n", out);
 }
 
 static int version(void)
@@ -52,11 +57,17 @@ static int version(void)
     return CLI_OK;
 }
 
+int cli_usage_error(const char *cmd, const char *message)
+{
+    if (cmd) fprintf(stderr, "fiberfluid %s: %s\n", cmd, message);
+    else fprintf(stderr, "fiberfluid: %s\n", message);
+    fputs("see fiberfluid --help\n", stderr);
+    return CLI_USAGE;
+}
+
 static int usage_error(const char *message)
 {
-    fprintf(stderr, "fiberfluid: %s\n\n", message);
-    cli_usage(stderr);
-    return CLI_USAGE;
+    return cli_usage_error(NULL, message);
 }
 
 static int run(int argc, char **argv)

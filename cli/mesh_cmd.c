@@ -1,8 +1,12 @@
 /* `fiberfluid check FILE.obj` and `fiberfluid repair IN.obj OUT.obj` (fbf_mesh_check and
- * fbf_mesh_repair): every problem with its count. */
+ * fbf_mesh_repair): every problem with its count, every triangle a repair drops by kind. A file
+ * fbf_mesh_load_obj refuses is read by the lenient reader (obj_lenient.c) and checked or repaired
+ * as it stands; one neither can read is an error (exit 1). */
 #include "cli.h"
 
+#include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct problem {
@@ -44,9 +48,7 @@ typedef struct mesh_args {
 
 static int usage(const char *cmd, const char *message)
 {
-    fprintf(stderr, "fiberfluid %s: %s\n\n", cmd, message);
-    cli_usage(stderr);
-    return CLI_USAGE;
+    return cli_usage_error(cmd, message);
 }
 
 /* FILE [OUT] [--tolerance T] [--json]; files: how many file names are wanted. */
@@ -58,7 +60,9 @@ static int parse(const char *cmd, int argc, char **argv, int files, mesh_args *a
         const char *arg = argv[i];
         if (!strcmp(arg, "--help") || !strcmp(arg, "-h")) return cli_usage(stdout), -1;
         if (!strcmp(arg, "--json")) a->json = 1;
-        else if (!strcmp(arg, "--tolerance") && i + 1 < argc) {
+        else if (!strcmp(arg, "--tolerance") && i + 1 == argc)
+            return usage(cmd, "--tolerance needs a value");
+        else if (!strcmp(arg, "--tolerance")) {
             if (cli_number(argv[++i], &a->tolerance) || a->tolerance < 0)
                 return usage(cmd, "--tolerance needs a number >= 0");
         } else if (!strncmp(arg, "--", 2)) {
@@ -74,14 +78,37 @@ static int parse(const char *cmd, int argc, char **argv, int files, mesh_args *a
     return got == files ? 0 : usage(cmd, files == 1 ? "needs FILE.obj" : "needs IN.obj OUT.obj");
 }
 
-static int load(const char *cmd, const char *path, fbf_mesh *m)
+/* The library's loader; when it refuses, the lenient reader (obj_lenient.c), with what the
+ * loader said in *refusal (0 when the loader took the file). -1 when neither can read it. */
+static int load(const char *cmd, const char *path, fbf_mesh *m, cli_lenient_info *info,
+                char *refusal, size_t size)
 {
-    char error[FBF_ERROR_SIZE];
+    char error[FBF_ERROR_SIZE], lenient_error[CLI_MESSAGE];
     fbf_status st = fbf_mesh_load_obj(path, NULL, m, error, sizeof error);
+    memset(info, 0, sizeof *info);
+    refusal[0] = '\0';
     if (st == FBF_OK) return 0;
+    if (st != FBF_E_NOMEM && cli_obj_lenient(path, m, info, lenient_error,
+                                             sizeof lenient_error) == 0) {
+        snprintf(refusal, size, "%s: %s", fbf_status_string(st), error);
+        return 0;
+    }
     fprintf(stderr, "fiberfluid %s: cannot load %s: %s: %s\n", cmd, path, fbf_status_string(st),
             error);
     return -1;
+}
+
+/* What only the lenient reader saw (faces it could not keep). */
+static int print_lenient(FILE *out, const cli_lenient_info *info)
+{
+    int found = 0;
+    if (info->short_faces)
+        fprintf(out, "  %d face%s of fewer than 3 corners (left out)\n", info->short_faces,
+                info->short_faces == 1 ? "" : "s"), found++;
+    if (info->zero_indices)
+        fprintf(out, "  %d face corner%s with index 0 (OBJ counts from 1)\n", info->zero_indices,
+                info->zero_indices == 1 ? "" : "s"), found++;
+    return found;
 }
 
 /* The counts as lines "  42 unused vertices"; returns how many problems. */
@@ -106,13 +133,17 @@ static void print_summary(FILE *out, const char *path, const fbf_mesh_report *r)
             r->volume);
 }
 
-static void print_json(const char *path, fbf_status st, const fbf_mesh_report *r)
+static void print_json(const char *path, fbf_status st, const fbf_mesh_report *r,
+                       const cli_lenient_info *info, const char *refusal)
 {
     cli_json j;
     int k;
     json_open(&j, stdout, '{');
     json_key(&j, "file"), json_string(&j, path);
-    json_key(&j, "valid"), json_int(&j, st == FBF_OK);
+    json_key(&j, "valid"), json_int(&j, st == FBF_OK && !refusal[0]);
+    json_key(&j, "loader"), json_string(&j, refusal[0] ? refusal : "ok");
+    json_key(&j, "short_faces"), json_int(&j, info->short_faces);
+    json_key(&j, "zero_indices"), json_int(&j, info->zero_indices);
     json_key(&j, "vertices"), json_int(&j, r->vertex_count);
     json_key(&j, "triangles"), json_int(&j, r->triangle_count);
     for (k = 0; k < PROBLEMS; k++) {
@@ -125,19 +156,22 @@ static void print_json(const char *path, fbf_status st, const fbf_mesh_report *r
 }
 
 /* The report of a check; 0 valid, 1 problems (listed), as the exit code. */
-static int report(const char *path, fbf_status st, const fbf_mesh_report *r, int json)
+static int report(const char *path, fbf_status st, const fbf_mesh_report *r, int json,
+                  const cli_lenient_info *info, const char *refusal)
 {
     FILE *out = json ? stderr : stdout;
     int found;
-    if (json) print_json(path, st, r);
+    if (json) print_json(path, st, r, info, refusal);
     print_summary(out, path, r);
-    if (st == FBF_OK) {
+    if (refusal[0])
+        fprintf(out, "the OBJ loader refuses the file (%s); read leniently:\n", refusal);
+    if (st == FBF_OK && !refusal[0]) {
         fprintf(out, "valid: no problems\n");
         return CLI_OK;
     }
     fprintf(out, "problems:\n");
-    found = print_problems(out, r);
-    if (!found) fprintf(out, "  %s\n", r->message);           /* what only the body refuses */
+    found = print_problems(out, r) + print_lenient(out, info);
+    if (!found) fprintf(out, "  %s\n", r->message[0] ? r->message : refusal);
     else if (found > 1 && r->message[0]) fprintf(out, "first: %s\n", r->message);
     return CLI_REFUSED;
 }
@@ -148,28 +182,92 @@ int cli_check(int argc, char **argv)
     fbf_mesh m;
     fbf_mesh_report r;
     fbf_status st;
+    cli_lenient_info info;
+    char refusal[FBF_ERROR_SIZE + 64];
     int rc = parse("check", argc, argv, 1, &a);
     if (rc) return rc < 0 ? CLI_OK : rc;
-    if (load("check", a.in, &m)) return CLI_REFUSED;
+    if (load("check", a.in, &m, &info, refusal, sizeof refusal)) return CLI_REFUSED;
     st = fbf_mesh_check(&m, a.tolerance, &r);
     fbf_mesh_free(&m);
     if (st != FBF_OK && st != FBF_E_BAD_MESH) {
         fprintf(stderr, "fiberfluid check: %s: %s\n", fbf_status_string(st), r.message);
         return CLI_REFUSED;
     }
-    return report(a.in, st, &r, a.json);
+    return report(a.in, st, &r, a.json, &info, refusal);
 }
 
-/* What the repair changed: the differences of the counts. */
-static void print_changes(const fbf_mesh_report *before, const fbf_mesh_report *after)
+/* The input's triangles a repair drops, by kind (each counted once, in this order). */
+typedef struct drops {
+    int out_of_range, repeated, duplicate;
+} drops;
+
+static int compare_triples(const void *a, const void *b)
 {
+    const int *x = a, *y = b;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (x[k] != y[k]) return x[k] < y[k] ? -1 : 1;
+    return 0;
+}
+
+static void sort3(const int *t, int *out)
+{
+    int a = t[0], b = t[1], c = t[2], x;
+    if (a > b) x = a, a = b, b = x;
+    if (b > c) x = b, b = c, c = x;
+    if (a > b) x = a, a = b, b = x;
+    out[0] = a, out[1] = b, out[2] = c;
+}
+
+/* Counts them on the input (before merging coincident vertices); -1 out of memory. */
+static int count_drops(const fbf_mesh *m, drops *d)
+{
+    int *keys = malloc(sizeof *keys * 3 * (size_t)(m->triangle_count + 1));
+    int i, k, kept = 0;
+    memset(d, 0, sizeof *d);
+    if (!keys) return -1;
+    for (i = 0; i < m->triangle_count; i++) {
+        const int *t = m->triangles + 3 * i;
+        int bad = 0;
+        for (k = 0; k < 3; k++) bad |= t[k] < 0 || t[k] >= m->vertex_count;
+        if (bad) d->out_of_range++;
+        else if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) d->repeated++;
+        else sort3(t, keys + 3 * kept++);
+    }
+    qsort(keys, (size_t)kept, 3 * sizeof *keys, compare_triples);
+    for (i = 1; i < kept; i++) d->duplicate += !compare_triples(keys + 3 * (i - 1), keys + 3 * i);
+    free(keys);
+    return 0;
+}
+
+/* "; 1 unused vertex dropped" / "; 2 unused vertices dropped" */
+static void change(int count, const char *one, const char *many, const char *done)
+{
+    if (count) printf("; %d %s %s", count, count == 1 ? one : many, done);
+}
+
+/* What the repair changed: the triangles dropped by kind, the vertices dropped or merged. */
+static void print_changes(const fbf_mesh_report *before, const fbf_mesh_report *after,
+                          const drops *d)
+{
+    const int dropped = before->triangle_count - after->triangle_count;
+    const int merged = dropped - d->out_of_range - d->repeated - d->duplicate;
     printf("repaired: %d -> %d vertices, %d -> %d triangles", before->vertex_count,
            after->vertex_count, before->triangle_count, after->triangle_count);
-    if (before->unused_vertices) printf("; %d unused vertices dropped", before->unused_vertices);
-    if (before->coincident_vertices)
-        printf("; %d coincident vertices merged", before->coincident_vertices);
+    change(d->out_of_range, "triangle naming a vertex out of range",
+           "triangles naming a vertex out of range", "dropped");
+    change(d->repeated, "triangle naming one vertex twice", "triangles naming one vertex twice",
+           "dropped");
+    change(d->duplicate, "duplicate triangle", "duplicate triangles", "dropped");
+    change(merged > 0 ? merged : 0, "triangle collapsed by merging coincident vertices",
+           "triangles collapsed by merging coincident vertices", "dropped");
+    change(before->unused_vertices, "unused vertex", "unused vertices", "dropped");
+    change(before->coincident_vertices, "coincident vertex", "coincident vertices", "merged");
     if (before->misoriented_edges && !after->misoriented_edges) printf("; faces reoriented");
     if (before->volume < 0 && after->volume > 0) printf("; turned outward");
+    if (!dropped && before->vertex_count == after->vertex_count &&
+        !before->misoriented_edges && !(before->volume < 0))
+        printf("; nothing to change");
     printf("\n");
 }
 
@@ -179,10 +277,24 @@ int cli_repair(int argc, char **argv)
     fbf_mesh m, out;
     fbf_mesh_report before, after;
     fbf_status st;
+    cli_lenient_info info;
+    char refusal[FBF_ERROR_SIZE + 64];
+    drops d;
     int rc = parse("repair", argc, argv, 2, &a);
     if (rc) return rc < 0 ? CLI_OK : rc;
-    if (load("repair", a.in, &m)) return CLI_REFUSED;
+    if (load("repair", a.in, &m, &info, refusal, sizeof refusal)) return CLI_REFUSED;
+    if (refusal[0]) {
+        printf("the OBJ loader refuses %s (%s); repairing its lenient reading\n", a.in, refusal);
+        if (info.short_faces)
+            printf("  %d face%s of fewer than 3 corners left out\n", info.short_faces,
+                   info.short_faces == 1 ? "" : "s");
+    }
     (void)fbf_mesh_check(&m, a.tolerance, &before);
+    if (count_drops(&m, &d)) {
+        fprintf(stderr, "fiberfluid repair: out of memory\n");
+        fbf_mesh_free(&m);
+        return CLI_REFUSED;
+    }
     st = fbf_mesh_repair(&m, a.tolerance, NULL, &out, &after);
     fbf_mesh_free(&m);
     if (st != FBF_OK && st != FBF_E_BAD_MESH) {
@@ -195,7 +307,7 @@ int cli_repair(int argc, char **argv)
         return CLI_REFUSED;
     }
     fbf_mesh_free(&out);
-    print_changes(&before, &after);
+    print_changes(&before, &after, &d);
     printf("wrote %s\n", a.out);
     if (st == FBF_OK) return CLI_OK;
     printf("could not repair:\n");

@@ -162,7 +162,8 @@ int cli_write_plots(const char *base, const cli_run_options *o, const cli_histor
     p.title = "incompressibility: volume error per load step";
     p.ylabel = "|V/V0 - 1|", p.log_y = 1, p.series[0].y = err;
     snprintf(path, sizeof path, "%s_volume.svg", base);
-    if (svg_write_plot(path, &p) == 0) wrote(path, user); /* none when every error is 0 */
+    if (svg_write_plot(path, &p)) goto done; /* errors exactly 0 drawn at the axis, noted */
+    wrote(path, user);
     if (h->tool_count > 0) {
         by_thickness = thickness(o, h->steps, gap);
         snprintf(path, sizeof path, "%s_force.svg", base);

@@ -370,6 +370,10 @@ static int steps(run_state *s)
             char what[64];
             if (s->tty) fputc('\n', stderr);
             snprintf(what, sizeof what, "step %d of %d", step, s->o->steps);
+            if (st == FBF_E_DIVERGED)
+                s->hint = "try more --increments, an adaptive --tolerance (e.g. 1e-3), "
+                          "--mode nonlinear, a stiffer --young or a larger --surface-tension, "
+                          "or more --steps";
             return body_refused(s, what, st);
         }
         tally(s, now() - t0);
@@ -406,9 +410,11 @@ int cli_run(cli_run_options *o)
     if (!rc) rc = tools(&s, o);
     if (!rc) rc = steps(&s);
     if (rc) {
-        fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
-                s.message[0] ? ": " : "", s.message);
-        if (rc == CLI_USAGE) fprintf(stderr, "(fiberfluid --help for the syntax)\n");
+        if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);
+        else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
+                     s.message[0] ? ": " : "", s.message);
+        if (s.hint) fprintf(stderr, "fiberfluid run: hint: %s\n", s.hint);
+        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid --help\n");
     }
     if (o->json) run_summary_json(&s);
     else if (!rc && !o->quiet) summary_text(&s);

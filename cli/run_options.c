@@ -14,7 +14,7 @@ typedef struct option {
 
 static int bad_value(const char *name, const char *value, const char *want, char *error)
 {
-    snprintf(error, CLI_MESSAGE, "--%s '%s': %s", name, value, want);
+    snprintf(error, CLI_MESSAGE, "--%s: '%s' %s", name, value, want);
     return -1;
 }
 
@@ -48,7 +48,8 @@ FLAG(opt_cull, def.cull_concave, 1)
 
 static int opt_fix(cli_run_options *o, const char *v, char *e)
 {
-    if (o->fix_count == CLI_MAX_ITEMS) return bad_value("fix", v, "too many --fix", e);
+    if (o->fix_count == CLI_MAX_ITEMS)
+        return bad_value("fix", v, "is one too many (at most 32 --fix)", e);
     return cli_selection_parse(v, 1, o->fixes + o->fix_count++, e);
 }
 
@@ -56,9 +57,10 @@ static int opt_force(cli_run_options *o, const char *v, char *e)
 {
     const char *eq = strrchr(v, '=');
     cli_force *f = o->forces + o->force_count;
-    if (o->force_count == CLI_MAX_ITEMS) return bad_value("force", v, "too many --force", e);
+    if (o->force_count == CLI_MAX_ITEMS)
+        return bad_value("force", v, "is one too many (at most 32 --force)", e);
     if (!eq || (size_t)(eq - v) >= sizeof f->text || cli_numbers(eq + 1, 3, f->f))
-        return bad_value("force", v, "SELECTION=FX,FY,FZ", e);
+        return bad_value("force", v, "is not SELECTION=FX,FY,FZ", e);
     memcpy(f->text, v, (size_t)(eq - v)); /* the selection's terms point into its text */
     f->text[eq - v] = '\0';
     if (cli_selection_parse(f->text, 0, &f->where, e)) return -1;
@@ -68,21 +70,23 @@ static int opt_force(cli_run_options *o, const char *v, char *e)
 
 static int opt_tool(cli_run_options *o, const char *v, char *e)
 {
-    if (o->tool_count == CLI_MAX_ITEMS) return bad_value("tool", v, "too many --tool", e);
+    if (o->tool_count == CLI_MAX_ITEMS)
+        return bad_value("tool", v, "is one too many (at most 32 --tool)", e);
     return cli_tool_parse(v, o->tools + o->tool_count++, e);
 }
 
 static int opt_tool_move(cli_run_options *o, const char *v, char *e)
 {
-    if (o->tool_count == 0) return bad_value("tool-move", v, "comes after a --tool", e);
+    if (o->tool_count == 0) return bad_value("tool-move", v, "must come after a --tool", e);
     if (cli_numbers(v, 3, o->tools[o->tool_count - 1].move))
-        return bad_value("tool-move", v, "DX,DY,DZ", e);
+        return bad_value("tool-move", v, "is not DX,DY,DZ (three numbers)", e);
     return 0;
 }
 
 static int opt_gravity(cli_run_options *o, const char *v, char *e)
 {
-    return cli_numbers(v, 3, o->gravity) ? bad_value("gravity", v, "AX,AY,AZ", e) : 0;
+    return cli_numbers(v, 3, o->gravity)
+               ? bad_value("gravity", v, "is not AX,AY,AZ (three numbers)", e) : 0;
 }
 
 static int opt_young(cli_run_options *o, const char *v, char *e)
@@ -91,12 +95,12 @@ static int opt_young(cli_run_options *o, const char *v, char *e)
     if (cli_numbers(v, 3, y) == 0 || (cli_number(v, y) == 0 && (y[1] = y[2] = y[0], 1))) {
         if (y[0] > 0 && y[1] > 0 && y[2] > 0) return memcpy(o->def.young, y, sizeof y), 0;
     }
-    return bad_value("young", v, "Y or YX,YY,YZ, each > 0", e);
+    return bad_value("young", v, "is not a number > 0 (Y or YX,YY,YZ)", e);
 }
 
 static int positive_or_zero(const char *name, const char *v, double *out, char *e)
 {
-    if (cli_number(v, out) || !(*out >= 0)) return bad_value(name, v, "a number >= 0", e);
+    if (cli_number(v, out) || !(*out >= 0)) return bad_value(name, v, "is not a number >= 0", e);
     return 0;
 }
 
@@ -122,18 +126,20 @@ static int opt_cutoff(cli_run_options *o, const char *v, char *e)
 
 static int opt_steps(cli_run_options *o, const char *v, char *e)
 {
-    return cli_integer(v, 1, 100000, &o->steps) ? bad_value("steps", v, "1 .. 100000", e) : 0;
+    return cli_integer(v, 1, 100000, &o->steps)
+               ? bad_value("steps", v, "is not an integer 1 .. 100000", e) : 0;
 }
 
 static int opt_increments(cli_run_options *o, const char *v, char *e)
 {
     return cli_integer(v, 1, 1000000, &o->increments)
-               ? bad_value("increments", v, "1 .. 1000000", e) : 0;
+               ? bad_value("increments", v, "is not an integer 1 .. 1000000", e) : 0;
 }
 
 static int opt_every(cli_run_options *o, const char *v, char *e)
 {
-    return cli_integer(v, 0, 100000, &o->every) ? bad_value("every", v, "0 .. 100000", e) : 0;
+    return cli_integer(v, 0, 100000, &o->every)
+               ? bad_value("every", v, "is not an integer 0 .. 100000", e) : 0;
 }
 
 /* value among names[0..count-1] -> its index, else -1 */
@@ -149,7 +155,7 @@ static int opt_mode(cli_run_options *o, const char *v, char *e)
 {
     static const char *const names[] = {"linear", "nonlinear"};
     const int k = pick(v, names, 2);
-    if (k < 0) return bad_value("mode", v, "linear or nonlinear", e);
+    if (k < 0) return bad_value("mode", v, "is not linear or nonlinear", e);
     o->def.mode = k ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR;
     return 0;
 }
@@ -160,14 +166,14 @@ static int opt_solver(cli_run_options *o, const char *v, char *e)
     for (k = 0; fbf_solver_name((fbf_solver)k); k++)
         if (strcmp(v, fbf_solver_name((fbf_solver)k)) == 0)
             return o->def.solver = (fbf_solver)k, 0;
-    return bad_value("solver", v, "auto, dense_lu, block, sparse or sparse_lu", e);
+    return bad_value("solver", v, "is not auto, dense_lu, block, sparse or sparse_lu", e);
 }
 
 static int opt_stepping(cli_run_options *o, const char *v, char *e)
 {
     static const char *const names[] = {"midpoint", "euler"};
     const int k = pick(v, names, 2);
-    if (k < 0) return bad_value("stepping", v, "midpoint or euler", e);
+    if (k < 0) return bad_value("stepping", v, "is not midpoint or euler", e);
     o->def.stepping = k ? FBF_STEPPING_EULER : FBF_STEPPING_MIDPOINT;
     return 0;
 }
@@ -176,7 +182,7 @@ static int opt_volume(cli_run_options *o, const char *v, char *e)
 {
     static const char *const names[] = {"exact", "paper"};
     const int k = pick(v, names, 2);
-    if (k < 0) return bad_value("volume", v, "exact or paper", e);
+    if (k < 0) return bad_value("volume", v, "is not exact or paper", e);
     o->def.volume = k ? FBF_VOLUME_PAPER : FBF_VOLUME_EXACT;
     return 0;
 }
@@ -185,7 +191,7 @@ static int opt_bc(cli_run_options *o, const char *v, char *e)
 {
     static const char *const names[] = {"eliminate", "penalty"};
     const int k = pick(v, names, 2);
-    if (k < 0) return bad_value("bc", v, "eliminate or penalty", e);
+    if (k < 0) return bad_value("bc", v, "is not eliminate or penalty", e);
     o->def.bc = k ? FBF_BC_PENALTY : FBF_BC_ELIMINATE;
     return 0;
 }
@@ -194,7 +200,7 @@ static int opt_up(cli_run_options *o, const char *v, char *e)
 {
     static const char *const names[] = {"x", "y", "z"};
     const int k = pick(v, names, 3);
-    if (k < 0) return bad_value("up", v, "x, y or z", e);
+    if (k < 0) return bad_value("up", v, "is not x, y or z", e);
     o->up_axis = k;
     return 0;
 }
@@ -203,7 +209,7 @@ static int opt_view(cli_run_options *o, const char *v, char *e)
 {
     if (cli_numbers(v, 3, o->view) ||
         !(o->view[0] != 0 || o->view[1] != 0 || o->view[2] != 0))
-        return bad_value("view", v, "VX,VY,VZ, not all 0", e);
+        return bad_value("view", v, "is not VX,VY,VZ (three numbers, not all 0)", e);
     return 0;
 }
 
@@ -235,6 +241,11 @@ static void defaults(cli_run_options *o)
 {
     memset(o, 0, sizeof *o);
     o->def = fbf_default_body_def();
+    /* the material of the Python package and of the paper's sphere, not the library's Y = 1,
+     * gamma = 0 (under which a mesh in millimetres hung under gravity diverges) */
+    o->def.young[0] = o->def.young[1] = o->def.young[2] = CLI_DEFAULT_YOUNG;
+    o->def.surface_tension = CLI_DEFAULT_SURFACE_TENSION;
+    o->def.density = CLI_DEFAULT_DENSITY;
     o->out_dir = "out";
     o->steps = o->increments = 1;
     o->up_axis = 2;
@@ -243,7 +254,24 @@ static void defaults(cli_run_options *o)
 }
 
 /* One argument (and its value, from "=" or the next argument); returns how many it used. */
+static int one_(cli_run_options *o, int argc, char **argv, int i, char *e);
+
+/* one_ with "--name: " before a message that does not name its option yet (a selection's). */
 static int one(cli_run_options *o, int argc, char **argv, int i, char *e)
+{
+    const int used = one_(o, argc, argv, i, e);
+    const char *eq = strchr(argv[i], '=');
+    if (used < 0 && strncmp(e, "--", 2) != 0 && strncmp(argv[i], "--", 2) == 0 &&
+        strncmp(e, "unknown option", 14) != 0) {
+        char inner[CLI_MESSAGE];
+        const int len = eq ? (int)(eq - argv[i]) : (int)strlen(argv[i]);
+        snprintf(inner, sizeof inner, "%s", e);
+        snprintf(e, CLI_MESSAGE, "%.*s: %.400s", len > 64 ? 64 : len, argv[i], inner);
+    }
+    return used;
+}
+
+static int one_(cli_run_options *o, int argc, char **argv, int i, char *e)
 {
     const char *arg = argv[i], *eq = strchr(arg, '=');
     const option *opt;
@@ -255,7 +283,7 @@ static int one(cli_run_options *o, int argc, char **argv, int i, char *e)
     opt = find(arg + 2, eq ? (size_t)(eq - arg - 2) : strlen(arg + 2));
     if (!opt) return snprintf(e, CLI_MESSAGE, "unknown option '%s'", arg), -1;
     if (!opt->takes_value) {
-        if (eq) return snprintf(e, CLI_MESSAGE, "%s takes no value", opt->name), -1;
+        if (eq) return snprintf(e, CLI_MESSAGE, "--%s takes no value", opt->name), -1;
         return opt->set(o, NULL, e) ? -1 : 1;
     }
     if (eq) return opt->set(o, eq + 1, e) ? -1 : 1;
@@ -280,7 +308,5 @@ int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done)
     if (o->mesh) return CLI_OK;
     snprintf(error, sizeof error, "run needs --mesh FILE");
 usage:
-    fprintf(stderr, "fiberfluid run: %s\n\n", error);
-    cli_usage(stderr);
-    return CLI_USAGE;
+    return cli_usage_error("run", error);
 }

@@ -23,6 +23,7 @@ typedef struct run_state {
     fbf_status status;
     int exit_code;
     char what[CLI_MESSAGE], message[FBF_ERROR_SIZE];
+    const char *hint; /* NULL, or what to try, in the command line's terms */
 } run_state;
 
 /* The largest |u| of the last read-out and its vertex. */

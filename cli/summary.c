@@ -65,6 +65,7 @@ void run_summary_json(const run_state *s)
         json_key(&j, "status_code"), json_int(&j, (long long)s->status);
         json_key(&j, "status_text"), json_string(&j, fbf_status_string(s->status));
         json_key(&j, "message"), json_string(&j, s->message);
+        if (s->hint) json_key(&j, "hint"), json_string(&j, s->hint);
     }
     json_key(&j, "mesh"), json_string(&j, s->o->mesh);
     json_key(&j, "vertices"), json_int(&j, s->n);

@@ -17,7 +17,9 @@ typedef struct camera {
     double cx, cy, scale; /* the screen centre of the shapes, pixels per length unit */
 } camera;
 
-/* One thing drawn in depth order: a mesh triangle, a fixed-vertex mark, an arrow, a tool quad. */
+/* One thing drawn in depth order: a mesh triangle, a fixed-vertex mark, an arrow, a tool quad.
+ * The triangles and quads are drawn first (farthest first), the marks and arrows after all of
+ * them and after the tools' outlines (in their own depth order): no face hides a force. */
 typedef enum item_kind { ITEM_TRIANGLE, ITEM_MARK, ITEM_ARROW, ITEM_QUAD } item_kind;
 typedef struct item {
     double depth;
@@ -519,15 +521,20 @@ static void draw_panel(FILE *out, const figure *fg, panel *p, int clip)
 {
     int i;
     fprintf(out, "<g clip-path=\"url(#panel%d)\">\n", clip);
-    for (i = 0; i < p->item_count; i++) {
+    for (i = 0; i < p->item_count; i++) { /* the surfaces, farthest first */
         const item *it = p->items + i;
         if (it->kind == ITEM_TRIANGLE) draw_triangle(out, fg, p, it->index);
-        else if (it->kind == ITEM_MARK) draw_mark(out, fg, p, it->index);
-        else if (it->kind == ITEM_ARROW) draw_arrow(out, fg, p, it->index, it->set);
-        else draw_quad(out, fg, p, it->index);
+        else if (it->kind == ITEM_QUAD) draw_quad(out, fg, p, it->index);
     }
     for (i = 0; i < fg->s->tool_count; i++) draw_outline(out, fg, p, fg->s->tools + i);
     if (p->deformed && fg->s->rest_outline) rest_outline(out, fg, p->dx);
+    fprintf(out, "<g class=\"marks-and-forces\">\n"); /* on top of every face */
+    for (i = 0; i < p->item_count; i++) {
+        const item *it = p->items + i;
+        if (it->kind == ITEM_MARK) draw_mark(out, fg, p, it->index);
+        else if (it->kind == ITEM_ARROW) draw_arrow(out, fg, p, it->index, it->set);
+    }
+    fprintf(out, "</g>\n");
     fprintf(out, "</g>\n");
 }
 

@@ -75,7 +75,9 @@ int svg_write_pair(const char *path, const char *title, int vertex_count, const 
 typedef struct svg_series {
     int n;
     const double *x, *y; /* n points joined in order; non-finite ones (and, on a log axis,
-                            non-positive ones) are left out and break the line */
+                            non-positive ones) are left out and break the line, but for y
+                            exactly 0 on a log y axis: an open triangle at the axis's bottom,
+                            explained by a note over the plot */
     const char *label;   /* legend text; NULL: no legend entry */
 } svg_series;
 

@@ -26,6 +26,21 @@ static int usable(const svg_plot *p, int s, int i)
     return isfinite(x) && isfinite(y) && (!p->log_x || x > 0) && (!p->log_y || y > 0);
 }
 
+/* y exactly 0 on a log y axis (x usable): drawn at the bottom of the axis, not left out. */
+static int zero_on_log(const svg_plot *p, int s, int i)
+{
+    const double x = p->series[s].x[i], y = p->series[s].y[i];
+    return p->log_y && y == 0 && isfinite(x) && (!p->log_x || x > 0);
+}
+
+static int zeros_on_log(const svg_plot *p)
+{
+    int s, i, n = 0;
+    for (s = 0; s < p->series_count; s++)
+        for (i = 0; i < p->series[s].n; i++) n += zero_on_log(p, s, i);
+    return n;
+}
+
 static double tx(const axes *a, double x)
 {
     return a->log_x ? log10(x) : x;
@@ -68,7 +83,16 @@ static int ranges(const svg_plot *p, axes *a)
             a->x0 = fmin(a->x0, x), a->x1 = fmax(a->x1, x);
             a->y0 = fmin(a->y0, y), a->y1 = fmax(a->y1, y);
         }
+    for (s = 0; s < p->series_count; s++) /* zeros on a log y axis: their x counts */
+        for (i = 0; i < p->series[s].n; i++) {
+            double x;
+            if (!zero_on_log(p, s, i)) continue;
+            x = tx(a, p->series[s].x[i]);
+            if (!any) a->x0 = a->x1 = x, a->y0 = -16, a->y1 = -15, any = 1; /* all zero */
+            a->x0 = fmin(a->x0, x), a->x1 = fmax(a->x1, x);
+        }
     if (!any) return 0;
+    if (a->x1 == a->x0) a->x0 -= 0.5, a->x1 += 0.5;
     if (!p->log_y && p->y_from_zero) a->y0 = fmin(a->y0, 0), a->y1 = fmax(a->y1, 0);
     a->dx = p->log_x ? decades(&a->x0, &a->x1) : svg_ticks(&a->x0, &a->x1);
     a->dy = p->log_y ? decades(&a->y0, &a->y1) : svg_ticks(&a->y0, &a->y1);
@@ -147,6 +171,14 @@ static void marker(FILE *out, int s, double x, double y)
                      "stroke=\"%s\" stroke-width=\"1.4\"/>\n", x - 4, y - 4, series_colour[s]);
 }
 
+/* A value exactly 0 on a log axis: an open triangle pointing down, its tip on the axis. */
+static void zero_marker(FILE *out, int s, double x, double y)
+{
+    fprintf(out, "<polygon class=\"zero\" fill=\"white\" stroke=\"%s\" stroke-width=\"1.4\" "
+                 "points=\"%.2f,%.2f %.2f,%.2f %.2f,%.2f\"/>\n", series_colour[s], x, y, x - 5,
+            y - 9, x + 5, y - 9);
+}
+
 static const char *dash[SVG_MAX_SERIES] = {"", " stroke-dasharray=\"6 3\""};
 
 static void series(FILE *out, const svg_plot *p, const axes *a, int s)
@@ -167,6 +199,20 @@ static void series(FILE *out, const svg_plot *p, const axes *a, int s)
     if (open) fprintf(out, "\"/>\n");
     for (i = 0; i < p->series[s].n; i++)
         if (usable(p, s, i)) marker(out, s, px(a, p->series[s].x[i]), py(a, p->series[s].y[i]));
+    for (i = 0; i < p->series[s].n; i++)
+        if (zero_on_log(p, s, i)) zero_marker(out, s, px(a, p->series[s].x[i]), B);
+}
+
+/* Over the plot, right-aligned: what the zero markers mean. */
+static void zero_note(FILE *out, const svg_plot *p)
+{
+    const int n = zeros_on_log(p);
+    if (!n) return;
+    fprintf(out, "<g class=\"zero-note\">");
+    zero_marker(out, 0, R - 6, T - 10);
+    fprintf(out, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">"
+                 "%d value%s exactly 0: drawn at the bottom of the log axis</text></g>\n",
+            R - 14, T - 6, n, n == 1 ? "" : "s");
 }
 
 /* How many points fall in the box x0..x0+w, y0..y0+h (pixels). */
@@ -244,6 +290,7 @@ int svg_write_plot(const char *path, const svg_plot *p)
     labels(out, p);
     for (s = 0; s < p->series_count; s++) series(out, p, &a, s);
     legend(out, p, &a);
+    zero_note(out, p);
     fprintf(out, "</svg>\n");
     s = ferror(out);
     return fclose(out) == 0 && !s ? 0 : -1;

@@ -66,32 +66,74 @@ for f in ("liver2_000.vtk", "liver2_003.vtk", "liver2_006.vtk", "liver2_force.sv
     assert f in names, (f, names)
 EOF
 then pass "plates: both plates push, files every 3 steps"; else fail "plates: JSON"; fi
+expect 0 "vtk_check plates: contact forces and reactions equal the API's" \
+    "$build/tests/cli/vtk_check" "$out/plates/liver2_006.vtk" "$meshes/liver2.obj" plates
+cat "$out/last.out"
+
+# --- pictures: the marks and force arrows after every face of a panel (none hidden) ---
+if python3 - "$out/plates/liver2.svg" <<'EOF'
+import sys
+panels = open(sys.argv[1]).read().split("<g clip-path")[1:]
+assert len(panels) == 2, len(panels)
+for k, panel in enumerate(panels):
+    lines = panel.split("\n")
+    faces = [i for i, l in enumerate(lines) if l.startswith('<polygon fill="rgb(')]
+    marks = [i for i, l in enumerate(lines)
+             if '"#e7298a"' in l or '"#d62728"' in l or ('<rect' in l and 'fill="black"' in l)]
+    assert faces and marks, (k, len(faces), len(marks))
+    assert max(faces) < min(marks), ("panel", k, "a face drawn over a mark or arrow")
+EOF
+then pass "picture: marks and arrows drawn over all faces"; else fail "picture: arrows hidden"; fi
+# the volume error is exactly 0 at step 0: drawn at the bottom of the log axis, with a note
+grep -q 'class="zero"' "$out/plates/liver2_volume.svg" &&
+    grep -q 'exactly 0: drawn at the bottom of the log axis' "$out/plates/liver2_volume.svg" &&
+    pass "volume plot: zeros drawn at the axis and noted" || fail "volume plot: zeros vanish"
+
+# --- the defaults (Y = 3, gamma = 3, rho = 1: the Python package's): the issue's command ---
+expect 0 "the issue's command with the default material" "$bin" run --mesh "$meshes/liver2.obj" \
+    --fix 'z>15.6' --gravity 0,0,-10 --steps 10 --out "$out/issue/"
+"$bin" --help | grep -q "^  --young .*\[3\]$" && "$bin" --help |
+    grep -q "^  --surface-tension .*\[3\]$" && "$bin" --help | grep -q "^  --density .*\[1\]$" &&
+    pass "--help shows the defaults 3, 3, 1" || fail "--help: defaults not shown"
 
 # --- the library refuses: exit 1 with the status and the message ---
 expect 1 "a bad mesh path" "$bin" run --mesh "$out/no-such.obj" --fix all
 grep -q "cannot load" "$out/last.err" && grep -q "could not be read\|no-such" "$out/last.err" &&
     pass "a bad mesh path: the message names it" || fail "a bad mesh path: message"
-expect 1 "a soft liver diverges (Y = 1)" "$bin" run --mesh "$meshes/liver2.obj" \
-    --fix 'z>15.6' --gravity 0,0,-10 --steps 1 --out "$out/soft"
+expect 1 "a soft liver diverges (Y = 1, gamma = 0)" "$bin" run --mesh "$meshes/liver2.obj" \
+    --fix 'z>15.6' --gravity 0,0,-10 --steps 1 --young 1 --surface-tension 0 --out "$out/soft"
 grep -q "diverged" "$out/last.err" && pass "diverged: status and message printed" ||
     fail "diverged: no message"
+grep -q "^fiberfluid run: hint: try more --increments, .*--tolerance.*--mode nonlinear.*--young" \
+    "$out/last.err" && pass "diverged: a hint in the command line's terms" ||
+    fail "diverged: no hint: $(cat "$out/last.err")"
 expect 1 "a body nothing holds" "$bin" run --mesh "$meshes/ball.obj" --gravity 0,0,-1 \
     --out "$out/free" --json
 python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["status"]=="error" and s["exit_code"]==1 and s["message"], s' \
     "$out/last.out" && pass "refusal: JSON status error" || fail "refusal: JSON"
 
-# --- usage errors: exit 2 with the usage ---
+# --- usage errors: exit 2, one line and "see fiberfluid --help" ---
 expect 2 "no command" "$bin"
 expect 2 "unknown command" "$bin" fly
 expect 2 "run without a mesh" "$bin" run --fix all
 expect 2 "unknown option" "$bin" run --mesh "$meshes/liver2.obj" --flux 3
 expect 2 "bad selection" "$bin" run --mesh "$meshes/liver2.obj" --fix 'w>3'
-grep -q "usage:" "$out/last.err" && pass "usage printed" || fail "no usage printed"
+grep -q "^fiberfluid run: --fix: bad selection term 'w>3'" "$out/last.err" &&
+    pass "bad selection: the option named" || fail "bad selection: $(cat "$out/last.err")"
+expect 2 "a bad number" "$bin" run --mesh "$meshes/liver2.obj" --young abc
+if [ "$(cat "$out/last.err")" = "fiberfluid run: --young: 'abc' is not a number > 0 (Y or YX,YY,YZ)
+see fiberfluid --help" ]; then pass "usage error: one line and see --help"
+else fail "usage error: not one line: $(head -5 "$out/last.err")"; fi
 expect 2 "a selection of no vertex" "$bin" run --mesh "$meshes/liver2.obj" --fix 'z>99' \
     --out "$out/none"
+[ "$(cat "$out/last.err")" = "fiberfluid run: --fix 'z>99' selects no vertex
+see fiberfluid --help" ] && pass "a selection of no vertex: one line" ||
+    fail "a selection of no vertex: $(cat "$out/last.err")"
 expect 2 "bad vector" "$bin" run --mesh "$meshes/liver2.obj" --gravity 0,0
 expect 2 "bad tool" "$bin" run --mesh "$meshes/liver2.obj" --tool 'plane:z=1'
 expect 2 "check without a file" "$bin" check
+[ "$(wc -l <"$out/last.err")" = 2 ] && ! grep -q "usage:" "$out/last.err" &&
+    pass "check usage error: two lines, no help text" || fail "check usage: $(cat "$out/last.err")"
 expect 0 "--help" "$bin" --help
 expect 0 "--version" "$bin" --version
 grep -q "^fiberfluid [0-9]*\.[0-9]*\.[0-9]*$" "$out/last.out" && pass "version line" ||
@@ -105,13 +147,48 @@ grep -q "42 unused vertices" "$out/last.out" && pass "check: 42 unused vertices"
     fail "check: more problems listed than the unused vertices"
 expect 0 "check liver2.obj (valid)" "$bin" check "$meshes/liver2.obj"
 expect 0 "repair liver.obj" "$bin" repair "$meshes/liver.obj" "$out/liver-repaired.obj"
-grep -q "181 -> 139 vertices" "$out/last.out" && pass "repair: 42 vertices dropped" ||
-    fail "repair: $(cat "$out/last.out")"
+grep -q "181 -> 139 vertices" "$out/last.out" && grep -q "42 unused vertices dropped" \
+    "$out/last.out" && pass "repair: 42 vertices dropped" || fail "repair: $(cat "$out/last.out")"
 expect 0 "check the repaired liver" "$bin" check "$out/liver-repaired.obj"
 expect 1 "repair an open mesh says what is left" "$bin" repair "$meshes/stanford-bunny.obj" \
     "$out/bunny.obj"
 grep -q "could not repair" "$out/last.out" && grep -q "boundary edges" "$out/last.out" &&
     pass "repair: holes reported" || fail "repair bunny: $(cat "$out/last.out")"
+
+# --- check on a file the OBJ loader refuses: read leniently, every problem counted ---
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 nan\nf 1 2 3\nf 1 2 9\nf 1 1 2\n' >"$out/bad.obj"
+expect 1 "check a file the loader refuses (NaN, index 9, 1 1 2)" "$bin" check "$out/bad.obj"
+for line in "1 vertex with a non-finite coordinate" "1 triangle naming a vertex out of range" \
+    "1 triangle naming one vertex twice" "1 unused vertex$" "the OBJ loader refuses"; do
+    grep -q "$line" "$out/last.out" && pass "check lenient: '$line'" ||
+        fail "check lenient: no '$line' in: $(cat "$out/last.out")"
+done
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 2 4 3\nf 1 2\nf 0 1 2\nf -4 -2 -3\n' \
+    >"$out/faces.obj"
+expect 1 "check short faces and index 0" "$bin" check --json "$out/faces.obj"
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["valid"] == 0 and s["short_faces"] == 1 and s["zero_indices"] == 1 and s["bad_indices"] == 1 and s["duplicate_triangles"] == 2 and s["loader"] != "ok", s' \
+    "$out/last.out" && pass "check --json: short face, index 0, duplicates" ||
+    fail "check --json lenient: $(cat "$out/last.out")"
+expect 1 "check a missing file" "$bin" check "$out/no-such.obj"
+grep -q "cannot load .*no-such.obj" "$out/last.err" && pass "missing file: message" ||
+    fail "missing file: $(cat "$out/last.err")"
+printf 'v 0 0 0\n\000\001\002 garbage\nf 1 2 3\n' >"$out/garbage.obj"
+expect 1 "check a binary file" "$bin" check "$out/garbage.obj"
+grep -q "cannot load" "$out/last.err" && [ ! -s "$out/last.out" ] &&
+    pass "binary file: an error, no report" || fail "binary file: $(cat "$out/last.err")"
+# --- repair reports every triangle it drops, in good grammar ---
+expect 1 "repair the refused file (its NaN vertex unused: dropped)" "$bin" repair "$out/bad.obj" \
+    "$out/bad-repaired.obj"
+for line in "1 triangle naming a vertex out of range dropped" \
+    "1 triangle naming one vertex twice dropped" "1 unused vertex dropped" "could not repair"; do
+    grep -q "$line" "$out/last.out" && pass "repair: '$line'" ||
+        fail "repair: no '$line' in: $(cat "$out/last.out")"
+done
+expect 0 "repair duplicates, index 0 (a valid tetrahedron left)" "$bin" repair \
+    "$out/faces.obj" "$out/faces-repaired.obj"
+grep -q "7 -> 4 triangles; 1 triangle naming a vertex out of range dropped; 2 duplicate triangles dropped" \
+    "$out/last.out" && pass "repair: 1 out of range, 2 duplicates dropped" ||
+    fail "repair duplicates: $(cat "$out/last.out")"
 
 if [ "$failures" = 0 ]; then echo "test-cli: passed"; exit 0; fi
 echo "test-cli: $failures FAILED"

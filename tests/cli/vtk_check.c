@@ -1,14 +1,22 @@
 /* Reads back the .vtk that `fiberfluid run` wrote (a minimal legacy-VTK reader) and compares it
  * with the same case run here through the API: the same library, so the displacements, fixes,
- * positions, pressure and volume must be equal bit for bit (the file has %.17g).
+ * positions, contact forces, reactions, pressure and volume must be equal bit for bit (the file
+ * has %.17g).
  *
- * The case (tests/cli/run.sh runs the command line on it):
- *   fiberfluid run --mesh MESH --fix 'z>15.6' --young 30 --surface-tension 3 \
- *       --gravity 0,0,-10 --steps 10
- * that is: the vertices with z > 15.6 fixed in all axes, and for s = 1..10 the acceleration
- * (0, 0, -10) * s / 10 reached in one increment each.
+ * The cases (tests/cli/run.sh runs the command line on them):
+ *   hang:   fiberfluid run --mesh MESH --fix 'z>15.6' --young 30 --surface-tension 3 \
+ *               --gravity 0,0,-10 --steps 10
+ *           the vertices with z > 15.6 fixed in all axes, and for s = 1..10 the acceleration
+ *           (0, 0, -10) * s / 10 reached in one increment each;
+ *   plates: fiberfluid run MESH --young 30 --surface-tension 3 --fix 'nearest:0,0,15:xy' \
+ *               --tool 'plane:z=min' --tool 'plane:z=max+0.01' --tool-move 0,0,-0.3 --steps 6
+ *           the vertex nearest (0, 0, 15) fixed in x and y, a plate under the mesh (normal +z,
+ *           at its lowest z) and one over it (normal -z, 0.01 above its highest z) moved by
+ *           (0, 0, -0.3) * s / 6 before step s = 1..6, one increment each: the contact forces
+ *           and the reactions are not zero.
  *
- * Usage: vtk_check FILE.vtk MESH.obj. Exit 0 when everything agrees, 1 otherwise. */
+ * Usage: vtk_check FILE.vtk MESH.obj [hang|plates] (hang). Exit 0 when everything agrees, 1
+ * otherwise. */
 #include <fiberfluid.h>
 
 #include <math.h>
@@ -16,8 +24,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define STEPS 10
 #define FIX_Z 15.6
+#define PLATE_STEPS 6
+#define HANG_STEPS 10
 
 typedef struct vtk {
     int n, nt, steps_field;
@@ -101,7 +110,11 @@ static int allocate(vtk *v)
     v->contact = malloc(sizeof *v->contact * n);
     v->reaction = malloc(sizeof *v->reaction * n);
     v->fixed = malloc(sizeof *v->fixed * (size_t)v->n);
-    return v->points && v->displacement && v->contact && v->reaction && v->fixed ? 0 : -1;
+    size_t i;
+    if (!(v->points && v->displacement && v->contact && v->reaction && v->fixed)) return -1;
+    for (i = 0; i < n; i++) /* a column the file lacks then differs from anything */
+        v->displacement[i] = v->contact[i] = v->reaction[i] = NAN;
+    return 0;
 }
 
 static int read_body(FILE *in, vtk *v)
@@ -153,30 +166,95 @@ static int read_vtk(const char *path, vtk *v)
 
 /* ---- the same case through the API ----------------------------------------------------------- */
 
-static fbf_body *run_case(const fbf_mesh *m)
+static fbf_body *create(const fbf_mesh *m)
 {
     fbf_body_def def = fbf_default_body_def();
     fbf_body *b = NULL;
-    int i, s;
     def.vertex_count = m->vertex_count, def.positions = m->positions;
     def.triangle_count = m->triangle_count, def.triangles = m->triangles;
     def.young[0] = def.young[1] = def.young[2] = 30;
     def.surface_tension = 3;
-    if (fbf_body_create(&def, &b) != FBF_OK) return NULL;
-    for (i = 0; i < m->vertex_count; i++)
-        if (m->positions[3 * i + 2] > FIX_Z && fbf_body_fix(b, i, FBF_AXIS_ALL) != FBF_OK)
-            goto fail;
-    for (s = 1; s <= STEPS; s++) {
-        const double g[3] = {0, 0, -10}, a[3] = {g[0] * s / STEPS, g[1] * s / STEPS,
-                                                 g[2] * s / STEPS};
-        if (fbf_body_set_acceleration(b, a) != FBF_OK || fbf_body_step(b, 1) != FBF_OK)
-            goto fail;
-    }
-    return b;
-fail:
+    def.density = 1;
+    return fbf_body_create(&def, &b) == FBF_OK ? b : NULL;
+}
+
+static fbf_body *fail(fbf_body *b)
+{
     fprintf(stderr, "vtk_check: the API run failed: %s\n", fbf_body_last_error(b));
     fbf_body_destroy(b);
     return NULL;
+}
+
+static fbf_body *run_hang(const fbf_mesh *m)
+{
+    fbf_body *b = create(m);
+    int i, s;
+    if (!b) return fail(b);
+    for (i = 0; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] > FIX_Z && fbf_body_fix(b, i, FBF_AXIS_ALL) != FBF_OK)
+            return fail(b);
+    for (s = 1; s <= HANG_STEPS; s++) {
+        const double g[3] = {0, 0, -10}, a[3] = {g[0] * s / HANG_STEPS, g[1] * s / HANG_STEPS,
+                                                 g[2] * s / HANG_STEPS};
+        if (fbf_body_set_acceleration(b, a) != FBF_OK || fbf_body_step(b, 1) != FBF_OK)
+            return fail(b);
+    }
+    return b;
+}
+
+/* The rotation taking +z to the unit normal, as the command line computes it (cli/tools.c). */
+static void rotation_to(const double normal[3], double q[4])
+{
+    const double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    const double n[3] = {normal[0] / len, normal[1] / len, normal[2] / len};
+    double w = 1 + n[2], s;
+    if (w < 1e-12) {
+        q[0] = 1, q[1] = q[2] = q[3] = 0;
+        return;
+    }
+    q[0] = -n[1], q[1] = n[0], q[2] = 0, q[3] = w;
+    s = sqrt(q[0] * q[0] + q[1] * q[1] + q[3] * q[3]);
+    q[0] /= s, q[1] /= s, q[3] /= s;
+}
+
+static fbf_body *run_plates(const fbf_mesh *m)
+{
+    const double target[3] = {0, 0, 15}, zero[3] = {0, 0, 0};
+    const double normal[2][3] = {{0, 0, 1}, {0, 0, -1}}, move[2][3] = {{0, 0, 0}, {0, 0, -0.3}};
+    double lo = m->positions[2], hi = m->positions[2], point[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    double best = INFINITY;
+    fbf_body *b = create(m);
+    int i, k, s, t, nearest = 0, id[2];
+    if (!b) return fail(b);
+    for (i = 0; i < m->vertex_count; i++) {
+        double d = 0;
+        for (k = 0; k < 3; k++)
+            d += (m->positions[3 * i + k] - target[k]) * (m->positions[3 * i + k] - target[k]);
+        if (d < best) best = d, nearest = i;
+        lo = fmin(lo, m->positions[3 * i + 2]), hi = fmax(hi, m->positions[3 * i + 2]);
+    }
+    point[0][2] = lo, point[1][2] = hi + 0.01;
+    if (fbf_body_fix(b, nearest, FBF_AXIS_X | FBF_AXIS_Y) != FBF_OK) return fail(b);
+    for (t = 0; t < 2; t++) {
+        fbf_tool_def def = fbf_default_tool_def();
+        def.shape = FBF_TOOL_PLANE;
+        def.friction = FBF_FRICTION_NONE;
+        def.radius = 0;
+        for (k = 0; k < 3; k++) def.half_extents[k] = 0, def.position[k] = point[t][k];
+        rotation_to(normal[t], def.rotation);
+        if (fbf_body_add_tool(b, &def, id + t) != FBF_OK) return fail(b);
+    }
+    for (s = 1; s <= PLATE_STEPS; s++) {
+        if (fbf_body_set_acceleration(b, zero) != FBF_OK) return fail(b);
+        for (t = 0; t < 2; t++) {
+            double p[3], q[4];
+            for (k = 0; k < 3; k++) p[k] = point[t][k] + move[t][k] * s / PLATE_STEPS;
+            rotation_to(normal[t], q);
+            if (fbf_body_set_tool_pose(b, id[t], p, q) != FBF_OK) return fail(b);
+        }
+        if (fbf_body_step(b, 1) != FBF_OK) return fail(b);
+    }
+    return b;
 }
 
 /* Counts the entries of a and b that differ (as doubles: -0 equals 0). */
@@ -196,17 +274,23 @@ static int differ(const char *what, int count, const double *a, const double *b)
 static int compare(const vtk *v, fbf_body *b)
 {
     const int n = fbf_body_vertex_count(b);
-    double *u = malloc(sizeof *u * 6 * (size_t)n), *x = u ? u + 3 * n : NULL;
+    double *u = malloc(sizeof *u * 12 * (size_t)n), *x = u ? u + 3 * n : NULL;
+    double *c = u ? u + 6 * n : NULL, *r = u ? u + 9 * n : NULL, c_max = 0, r_max = 0;
     unsigned *fixed = malloc(sizeof *fixed * (size_t)n);
     int i, bad = 0, fixed_count = 0;
     const double P = fbf_body_pressure(b), V = fbf_body_volume(b);
     if (!u || !fixed || v->n != n || fbf_body_get_displacements(b, u) != FBF_OK ||
-        fbf_body_get_positions(b, x) != FBF_OK || fbf_body_get_fixed(b, fixed) != FBF_OK) {
+        fbf_body_get_positions(b, x) != FBF_OK || fbf_body_get_fixed(b, fixed) != FBF_OK ||
+        fbf_body_get_contact_forces(b, c) != FBF_OK || fbf_body_get_reactions(b, r) != FBF_OK) {
         fprintf(stderr, "vtk_check: %d vertices in the file, %d in the body\n", v->n, n);
         bad = 1;
     } else {
         bad += differ("displacement", 3 * n, v->displacement, u);
         bad += differ("position", 3 * n, v->points, x);
+        bad += differ("contact_force", 3 * n, v->contact, c);
+        bad += differ("reaction", 3 * n, v->reaction, r);
+        for (i = 0; i < 3 * n; i++)
+            c_max = fmax(c_max, fabs(c[i])), r_max = fmax(r_max, fabs(r[i]));
         bad += differ("pressure", 1, &v->pressure, &P);
         bad += differ("cell pressure", 1, &v->cell_pressure, &P);
         bad += differ("volume", 1, &v->volume, &V);
@@ -218,8 +302,9 @@ static int compare(const vtk *v, fbf_body *b)
         }
     }
     if (!bad)
-        printf("vtk_check: %d vertices (%d fixed), displacements, positions, fixes, P = %.17g "
-               "and V = %.17g equal to the API's bit for bit\n", n, fixed_count, P, V);
+        printf("vtk_check: %d vertices (%d fixed), displacements, positions, fixes, contact "
+               "forces (largest component %.3g), reactions (%.3g), P = %.17g and V = %.17g "
+               "equal to the API's bit for bit\n", n, fixed_count, c_max, r_max, P, V);
     free(u);
     free(fixed);
     return bad != 0;
@@ -231,20 +316,23 @@ int main(int argc, char **argv)
     fbf_mesh m;
     fbf_body *b;
     vtk v;
-    int rc = 1;
-    if (argc != 3) {
-        fprintf(stderr, "usage: vtk_check FILE.vtk MESH.obj\n");
+    int rc = 1, plates, steps;
+    if (argc < 3 || argc > 4 ||
+        (argc == 4 && strcmp(argv[3], "hang") != 0 && strcmp(argv[3], "plates") != 0)) {
+        fprintf(stderr, "usage: vtk_check FILE.vtk MESH.obj [hang|plates]\n");
         return 2;
     }
+    plates = argc == 4 && !strcmp(argv[3], "plates");
+    steps = plates ? PLATE_STEPS : HANG_STEPS;
     if (read_vtk(argv[1], &v) != 0) {
         fprintf(stderr, "vtk_check: cannot read %s as legacy VTK POLYDATA\n", argv[1]);
-    } else if (v.steps_field != STEPS) {
+    } else if (v.steps_field != steps) {
         fprintf(stderr, "vtk_check: %s is of a run of %d steps, not %d\n", argv[1],
-                v.steps_field, STEPS);
+                v.steps_field, steps);
     } else if (fbf_mesh_load_obj(argv[2], NULL, &m, error, sizeof error) != FBF_OK) {
         fprintf(stderr, "vtk_check: %s: %s\n", argv[2], error);
     } else {
-        if ((b = run_case(&m))) rc = compare(&v, b);
+        if ((b = plates ? run_plates(&m) : run_hang(&m))) rc = compare(&v, b);
         fbf_body_destroy(b);
         fbf_mesh_free(&m);
     }
