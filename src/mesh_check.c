@@ -562,29 +562,37 @@ static int counted_problems(const fbf_mesh_report *r)
            r->misoriented_edges;
 }
 
-/* The first counted problem, in words, into r->message. */
+/* The first counted problem, in words, into r->message (the lowest-numbered triangle and
+ * vertex with any problem, which need not be of that kind). */
 static void describe(fbf_mesh_report *r)
 {
-    static const char *const what[] = {
-        "non-finite vertices", "triangles with an index out of range",
-        "triangles naming a vertex twice", "degenerate (zero-area) triangles",
-        "duplicate triangles", "unused vertices", "coincident vertices",
-        "boundary edges (the surface has holes)", "non-manifold edges",
-        "misoriented edges (inconsistent orientation)"};
+    static const char *const what[][2] = {
+        {"non-finite vertex", "non-finite vertices"},
+        {"triangle with an index out of range", "triangles with an index out of range"},
+        {"triangle naming a vertex twice", "triangles naming a vertex twice"},
+        {"degenerate (zero-area) triangle", "degenerate (zero-area) triangles"},
+        {"duplicate triangle", "duplicate triangles"},
+        {"unused vertex", "unused vertices"},
+        {"coincident vertex", "coincident vertices"},
+        {"boundary edge (the surface has holes)", "boundary edges (the surface has holes)"},
+        {"non-manifold edge", "non-manifold edges"},
+        {"misoriented edge (inconsistent orientation)", "misoriented edges (inconsistent "
+                                                        "orientation)"}};
     const int counts[] = {r->nonfinite_vertices,   r->bad_indices,
                           r->repeated_vertex_triangles, r->degenerate_triangles,
                           r->duplicate_triangles,  r->unused_vertices,
                           r->coincident_vertices,  r->boundary_edges,
                           r->nonmanifold_edges,    r->misoriented_edges};
-    char t[48] = "", v[48] = "";
+    char t[64] = "", v[64] = "";
     size_t k;
     if (r->first_problem_triangle >= 0)
-        fbf__message(t, sizeof t, ", first problem triangle %d", r->first_problem_triangle);
+        fbf__message(t, sizeof t, "; first triangle with a problem %d", r->first_problem_triangle);
     if (r->first_problem_vertex >= 0)
-        fbf__message(v, sizeof v, ", first problem vertex %d", r->first_problem_vertex);
+        fbf__message(v, sizeof v, "; first vertex with a problem %d", r->first_problem_vertex);
     for (k = 0; k < sizeof counts / sizeof counts[0]; k++)
         if (counts[k]) {
-            fbf__message(r->message, sizeof r->message, "%d %s%s%s", counts[k], what[k], t, v);
+            fbf__message(r->message, sizeof r->message, "%d %s%s%s", counts[k],
+                         what[k][counts[k] != 1], t, v);
             return;
         }
 }

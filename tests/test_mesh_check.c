@@ -640,6 +640,8 @@ START_TEST(test_repeated_vertex)
     ck_assert_int_eq(r.degenerate_triangles, 0); /* counted once, as repeated */
     ck_assert_int_eq(r.boundary_edges, 3);       /* it takes no part in the edges */
     ck_assert_int_eq(r.first_problem_triangle, first);
+    ck_assert_msg(strncmp(r.message, "1 triangle naming a vertex twice; first triangle with a "
+                                     "problem", 62) == 0, "message: %s", r.message);
     ck_assert_int_eq(repair(&m, 0.0, &out, &after), FBF_E_BAD_MESH);
     ck_assert_int_eq(after.repeated_vertex_triangles, 0);
     ck_assert_int_eq(after.boundary_edges, 3);
