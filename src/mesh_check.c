@@ -38,10 +38,6 @@ typedef struct edge_use {
     int forward;  /* 1 when the triangle runs lo -> hi */
 } edge_use;
 
-typedef struct triple {
-    int v[3]; /* sorted vertex numbers */
-    int tri;
-} triple;
 
 typedef struct cell_point {
     long long k[3]; /* grid cell */
@@ -94,14 +90,6 @@ static void note_triangle(fbf_mesh_report *r, int t)
 static void note_vertex(fbf_mesh_report *r, int v)
 {
     if (r->first_problem_vertex < 0 || v < r->first_problem_vertex) r->first_problem_vertex = v;
-}
-
-static void sort3(int v[3])
-{
-    int t;
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
 }
 
 /* Union-find with the lowest index as the root of each set (path halving). */
@@ -412,34 +400,19 @@ static void classify_triangles(const fbf__mesh_view *m, double diag, unsigned ch
     }
 }
 
-static int compare_triples(const void *a, const void *b)
-{
-    const triple *s = a, *t = b;
-    int c;
-    for (c = 0; c < 3; c++)
-        if (s->v[c] != t->v[c]) return s->v[c] < t->v[c] ? -1 : 1;
-    return s->tri < t->tri ? -1 : s->tri > t->tri;
-}
-
 /* Marks TRI_DUPLICATE each TRI_OK triangle with the vertices of an earlier TRI_OK one; returns
  * how many through *count. */
 static fbf_status mark_duplicates(const int *tri, int nt, unsigned char *kind,
                                   const fbf_allocator *a, int *count)
 {
-    triple *s = fbf__calloc(a, (size_t)nt, sizeof *s);
-    int t, n = 0, c;
+    fbf__triple *s;
+    int t, n;
+    fbf_status st = fbf__sorted_triples(tri, nt, kind, a, &s, &n); /* the TRI_OK (0) ones */
     *count = 0;
-    if (!s) return FBF_E_NOMEM;
-    for (t = 0; t < nt; t++) {
-        if (kind[t] != TRI_OK) continue;
-        for (c = 0; c < 3; c++) s[n].v[c] = tri[3 * (size_t)t + c];
-        sort3(s[n].v);
-        s[n++].tri = t;
-    }
-    qsort(s, (size_t)n, sizeof *s, compare_triples);
+    if (st != FBF_OK) return st;
     for (t = 1; t < n; t++)
         if (memcmp(s[t].v, s[t - 1].v, sizeof s[t].v) == 0) {
-            kind[s[t].tri] = TRI_DUPLICATE;
+            kind[s[t].triangle] = TRI_DUPLICATE;
             (*count)++;
         }
     fbf__free(a, s);

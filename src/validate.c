@@ -14,10 +14,6 @@ typedef struct edge {
     int forward;  /* 1 when that triangle runs lo -> hi */
 } edge;
 
-typedef struct triple {
-    int v[3]; /* sorted vertex numbers */
-    int triangle;
-} triple;
 
 typedef struct point {
     double x, y, z;
@@ -34,7 +30,7 @@ static int compare_edges(const void *a, const void *b)
 
 static int compare_triples(const void *a, const void *b)
 {
-    const triple *s = a, *t = b;
+    const fbf__triple *s = a, *t = b;
     int c;
     for (c = 0; c < 3; c++)
         if (s->v[c] != t->v[c]) return s->v[c] < t->v[c] ? -1 : 1;
@@ -132,20 +128,32 @@ static void sort3(int v[3])
     if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
 }
 
+fbf_status fbf__sorted_triples(const int *tri, int triangle_count, const unsigned char *skip,
+                               const fbf_allocator *a, fbf__triple **out, int *count)
+{
+    fbf__triple *t = fbf__calloc(a, (size_t)triangle_count, sizeof *t);
+    int k, c, n = 0;
+    *out = t, *count = 0;
+    if (!t && triangle_count > 0) return FBF_E_NOMEM;
+    for (k = 0; k < triangle_count; k++) {
+        if (skip && skip[k]) continue;
+        for (c = 0; c < 3; c++) t[n].v[c] = tri[3 * (size_t)k + c];
+        sort3(t[n].v);
+        t[n++].triangle = k;
+    }
+    qsort(t, (size_t)n, sizeof *t, compare_triples);
+    *count = n;
+    return FBF_OK;
+}
+
 static fbf_status check_repeated_triangles(const fbf__mesh_view *m, const fbf_allocator *a,
                                            char *err, size_t size)
 {
-    triple *t = fbf__calloc(a, (size_t)m->triangle_count, sizeof *t);
-    fbf_status st = FBF_OK;
-    int k, c;
-    if (!t) return FBF_E_NOMEM;
-    for (k = 0; k < m->triangle_count; k++) {
-        for (c = 0; c < 3; c++) t[k].v[c] = m->triangles[3 * k + c];
-        sort3(t[k].v);
-        t[k].triangle = k;
-    }
-    qsort(t, (size_t)m->triangle_count, sizeof *t, compare_triples);
-    for (k = 1; k < m->triangle_count && st == FBF_OK; k++)
+    fbf__triple *t;
+    int k, n;
+    fbf_status st = fbf__sorted_triples(m->triangles, m->triangle_count, NULL, a, &t, &n);
+    if (st != FBF_OK) return st;
+    for (k = 1; k < n && st == FBF_OK; k++)
         if (t[k].v[0] == t[k - 1].v[0] && t[k].v[1] == t[k - 1].v[1] &&
             t[k].v[2] == t[k - 1].v[2]) {
             fbf__message(err, size, "triangles %d and %d: the same three vertices",

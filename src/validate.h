@@ -18,6 +18,17 @@ typedef struct fbf__mesh_view {
  * non-positive enclosed volume. Needs triangle indices checked before positions are read. */
 fbf_status fbf__validate_mesh(const fbf__mesh_view *m, const fbf_allocator *a, char *err,
                               size_t size);
+
+/* A triangle's vertex numbers in increasing order, and which triangle it is. */
+typedef struct fbf__triple {
+    int v[3];
+    int triangle;
+} fbf__triple;
+/* The triples of the triangles tri[3 t ..] (those with skip[t] == 0; skip NULL: all), sorted by
+ * vertices then triangle, so that triangles with the same three vertices are neighbours.
+ * *out (count entries) is the caller's to free with fbf__free; FBF_E_NOMEM leaves it NULL. */
+fbf_status fbf__sorted_triples(const int *tri, int triangle_count, const unsigned char *skip,
+                               const fbf_allocator *a, fbf__triple **out, int *count);
 /* A triangle surface in either layout, read through strides: coordinate d (0 x, 1 y, 2 z) of
  * vertex i is coord[d][i * vertex_stride], corner c (0, 1, 2) of triangle t (0 <= t <
  * triangle_count) is corner[c][t * triangle_stride], a vertex index into coord. The host mesh
