@@ -427,7 +427,8 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
 }
 
 /* A point on the surface (or where libccd gives no usable depth: EPA's NaN direction on a face,
- * measured): its distance from just outside, x moved out from the centre by 1e-6 of the size. */
+ * measured): its distance from just outside, x moved out from the centre by 1e-6 (up to 1e-3)
+ * of the size. */
 static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi, double n[3])
 {
     double c[3], r = 0.0, y[3], step;
@@ -437,8 +438,8 @@ static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi
     r = sqrt(r);
     if (!(r > 0.0)) return FBF_E_NOT_FINITE;
     /* 1e-6 of the size first (GJK resolves its normal to ~1e-16 size / step); a point deeper
-     * than that but shallower than EPA resolves (a smooth support's EPA stops some 1e-9 of the
-     * size short: measured on a sphere) needs a longer step, up to 1e-3 */
+     * than that but shallower than EPA resolves (a smooth support's EPA stops some 1e-7 of the
+     * size short at its tolerance below: measured on a sphere) needs a longer step, up to 1e-3 */
     for (step = 1e-6 * ct->t->size; inside && step <= 1e-3 * ct->t->size; step *= 10.0) {
         for (d = 0; d < 3; d++) y[d] = x[d] + step * (x[d] - c[d]) / r;
         *phi = gjk_distance(ct, y, n, &inside);
