@@ -183,12 +183,13 @@ static fbf_status system_solve(fbf_body *b)
 
 static fbf_status factor_rest_shape(fbf_body *b)
 {
-    fbf_status st;
+    fbf_status st, back;
     swap_rest(b);
     st = fbf__body_geometry(b);
     if (st == FBF_OK) st = factor(b);
     swap_rest(b);
-    if (st == FBF_OK) st = fbf__body_geometry(b); /* back to the current shape's S_i */
+    back = fbf__body_geometry(b); /* the current shape's S_i again, after a failure too */
+    if (st == FBF_OK) st = back;
     if (st == FBF_OK) b->factored = 1;
     return st;
 }

@@ -275,8 +275,8 @@ void fbf__body_commit_contact(fbf_body *b)
         if (b->contact_tool[j] < 0) b->stick_tool[j] = -1;
     for (s = 0; s < b->tool_slots; s++) {
         fbf_tool_contact *tc = &b->tools[s].contact;
-        const double f = sqrt(tc->force[0] * tc->force[0] + tc->force[1] * tc->force[1] +
-                              tc->force[2] * tc->force[2]);
+        /* hypot: |f| without overflow (the fuzzer: a force of 2e298 gave an infinite mean) */
+        const double f = hypot(hypot(tc->force[0], tc->force[1]), tc->force[2]);
         tc->mean_pressure = tc->area > 0.0 ? f / tc->area : 0.0;
     }
 }

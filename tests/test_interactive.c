@@ -657,6 +657,57 @@ START_TEST(clone_short_def_material)
 }
 END_TEST
 
+/* A refactorization of linear mode that runs out of memory leaves the body as it was: it
+ * factors the rest shape's geometry and used to keep it on failure (the vertex areas of the
+ * rest shape on a deformed body; fuzzer). Every allocation of fbf_body_refactor fails once, on
+ * a body whose factor a copy shares (so that refactoring allocates one). */
+START_TEST(failed_refactor_keeps_geometry)
+{
+    const fbf_bc bc = _i ? FBF_BC_PENALTY : FBF_BC_ELIMINATE;
+    const double g[3] = {0.0, 0.0, -0.5};
+    test_alloc state;
+    fbf_allocator al;
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b, *copy;
+    double lo, hi, *before, *after;
+    fbf_status st = FBF_E_NOMEM;
+    long k;
+    memset(&state, 0, sizeof state);
+    al = test_allocator(&state);
+    make_mesh(SPHERE, &m);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.bc = bc;
+    def.allocator = &al;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    z_range(&m, &lo, &hi);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, hi - 0.1 * (hi - lo)), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
+    step_ok(b, 2);
+    copy = clone_of(b); /* the factor is shared: refactoring allocates a factor of its own */
+    ck_assert_int_eq(fbf_body_fix(b, low_vertex(&m, 0), FBF_AXIS_ALL), FBF_OK);
+    before = calloc(3 * (size_t)m.vertex_count, sizeof *before);
+    after = calloc(3 * (size_t)m.vertex_count, sizeof *after);
+    ck_assert(before && after);
+    ck_assert_int_eq(fbf_body_get_vertex_areas(b, before), FBF_OK);
+    for (k = 1; st == FBF_E_NOMEM && k < 1000; k++) {
+        state.fail_at = state.calls + k;
+        st = fbf_body_refactor(b);
+        ck_assert_int_eq(fbf_body_get_vertex_areas(b, after), FBF_OK);
+        ck_assert_msg(memcmp(before, after, 3 * (size_t)m.vertex_count * sizeof *after) == 0,
+                      "allocation %ld failing changed the vertex areas", k);
+    }
+    ck_assert_int_eq(st, FBF_OK);
+    ck_assert_int_gt(k, 2); /* some allocation did fail */
+    state.fail_at = 0;
+    free(before);
+    free(after);
+    fbf_body_destroy(copy);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* A step that fails (a load the body cannot carry) and then one that succeeds end as the
  * success alone, bit for bit: a factor the failed step made is dropped and CG's guesses go back
  * (crash-cg-guesses-after-failed-step), and in linear mode a fix made after the failure is
@@ -771,6 +822,7 @@ Suite *interactive_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_test(t, clone_without_factor_reactions);
     tcase_add_test(t, clone_short_def_material);
+    tcase_add_loop_test(t, failed_refactor_keeps_geometry, 0, 2);
     tcase_add_loop_test(t, failed_step_forgotten, 0, 2);
     tcase_add_test(t, constraints_allocations);
     suite_add_tcase(s, t);
