@@ -214,27 +214,20 @@ static fbf_status allocate_state(fbf_body *b)
     int ok = 1, d;
     for (d = 0; d < 3; d++) {
         b->rest[d] = doubles(b, N + 1, &ok);
-        b->backup[d] = doubles(b, N + 1, &ok);
         b->start[d] = doubles(b, N + 1, &ok);
     }
     b->predictor = doubles(b, 3 * N + 2, &ok);
     b->rhs = doubles(b, 3 * N + 2, &ok);
     b->row = doubles(b, N + 1, &ok);
-    b->reaction = doubles(b, 3 * N, &ok);
-    b->backup_reaction = doubles(b, 3 * N, &ok);
-    b->reaction_loads = doubles(b, 3 * N, &ok);
-    b->backup_reaction_loads = doubles(b, 3 * N, &ok);
-    b->reaction_base = doubles(b, 3 * N, &ok);
-    b->target_force = doubles(b, 3 * N, &ok);
-    b->applied_force = doubles(b, 3 * N, &ok);
-    b->target_shift = doubles(b, 3 * N, &ok);
-    b->applied_shift = doubles(b, 3 * N, &ok);
-    b->backup_force = doubles(b, 3 * N, &ok);
-    b->backup_shift = doubles(b, 3 * N, &ok);
+    b->now.reaction = doubles(b, 3 * N, &ok);
+    b->now.reaction_loads = doubles(b, 3 * N, &ok);
+    b->now.reaction_base = doubles(b, 3 * N, &ok);
+    b->now.force.target = doubles(b, 3 * N, &ok);
+    b->now.force.applied = doubles(b, 3 * N, &ok);
+    b->now.shift.target = doubles(b, 3 * N, &ok);
+    b->now.shift.applied = doubles(b, 3 * N, &ok);
     b->delta = doubles(b, 3 * N + 2, &ok);
     if (!(b->loaded = fbf__calloc(&b->allocator, N, sizeof *b->loaded))) ok = 0;
-    for (d = 0; d < 9 && b->mode == FBF_MODE_NONLINEAR; d++) /* CG's guesses, body_step.c */
-        b->backup_guess[d] = doubles(b, N + 1, &ok);
     return ok ? FBF_OK : FBF_E_NOMEM;
 }
 
@@ -274,7 +267,7 @@ fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size)
         b->xyz[3 * i + 2] = b->p.Z[i + 1];
     }
     st = fbf__cull_fibers(b->N, b->xyz, b->p.NFaces, b->triangles, &b->allocator, 0, b->kept,
-                          &b->kept_pairs);
+                          &b->now.kept_pairs);
     if (st != FBF_OK) {
         fbf__message(err, size, "%s while culling the fibers that leave the surface",
                      fbf_status_string(st));
@@ -291,13 +284,12 @@ static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b, char *err,
     b->kept = fbf__calloc(&b->allocator, bytes, 1);
     b->triangles = fbf__calloc(&b->allocator, 3 * (size_t)def->triangle_count, sizeof(int));
     b->xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof(double));
-    if (b->recull) b->backup_kept = fbf__calloc(&b->allocator, bytes, 1);
-    if (!b->kept || !b->triangles || !b->xyz || (b->recull && !b->backup_kept)) {
+    if (!b->kept || !b->triangles || !b->xyz) {
         fbf__message(err, size, "out of memory for the culling's fiber set");
         return FBF_E_NOMEM;
     }
     memcpy(b->triangles, def->triangles, 3 * (size_t)def->triangle_count * sizeof(int));
-    b->p.Kept = b->kept;
+    b->p.Kept = b->now.kept = b->kept;
     return fbf__body_cull(b, err, size);
 }
 
@@ -335,7 +327,7 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *
     }
     b->extent = rest_extent(b);
     b->max_move = def->max_increment_displacement * b->extent; /* INFINITY stays INFINITY */
-    b->rest_volume = b->target_volume = b->applied_volume = fbf__body_volume(b);
+    b->rest_volume = b->now.volume.target = b->now.volume.applied = fbf__body_volume(b);
     return FBF_OK;
 }
 
@@ -357,12 +349,19 @@ static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t 
         b->rest[1][i] = b->p.Y[i];
         b->rest[2][i] = b->p.Z[i];
     }
+    b->now.shape[0] = b->p.X; /* the live state's shape is the paper's (state.h) */
+    b->now.shape[1] = b->p.Y;
+    b->now.shape[2] = b->p.Z;
     set_paper_constants(b, def);
     if (def->fiber_cutoff > 0.0 && (st = fbf__count_connections(&b->p, err, size)) != FBF_OK)
         return st;
     if (def->cull_concave && (st = setup_culling(def, b, err, size)) != FBF_OK) return st;
     if ((st = fbf__rest_geometry(&b->p, err, size)) != FBF_OK) return st;
-    return setup_step_checks(b, def, err, size);
+    if ((st = setup_step_checks(b, def, err, size)) != FBF_OK) return st;
+    b->now.recull = b->recull;
+    if ((st = fbf__state_reserve_like(&b->saved, &b->now, &b->allocator)) != FBF_OK)
+        fbf__message(err, size, "out of memory for the step's snapshot");
+    return st;
 }
 
 fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char *error,
@@ -399,9 +398,10 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
     b->def = *def;
     b->def.positions = NULL; /* the host's: gone after create */
     b->def.triangles = NULL;
-    b->N = def->vertex_count;
+    b->N = b->now.N = def->vertex_count;
     b->mode = def->mode;
-    b->density = b->applied_density = def->density;
+    b->now.nonlinear = def->mode == FBF_MODE_NONLINEAR;
+    b->now.density.target = b->now.density.applied = def->density;
     b->max_increments = def->max_increments;
     b->volume = def->volume;
     b->stepping = def->stepping;
@@ -440,7 +440,6 @@ void fbf_body_destroy(fbf_body *b)
     fbf_paper_free(&b->p);
     for (d = 0; d < 3; d++) {
         fbf__free(&a, b->rest[d]);
-        fbf__free(&a, b->backup[d]);
         fbf__free(&a, b->start[d]);
         fbf__free(&a, b->start_normals[d]);
         fbf__free(&a, b->unit_normals[d]);
@@ -448,25 +447,14 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->predictor);
     fbf__free(&a, b->loaded);
     for (d = 0; d < 3; d++) fbf__free(&a, b->wgrad[d]);
-    for (d = 0; d < 9; d++) fbf__free(&a, b->backup_guess[d]);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
-    fbf__free(&a, b->reaction);
-    fbf__free(&a, b->backup_reaction);
-    fbf__free(&a, b->reaction_loads);
-    fbf__free(&a, b->backup_reaction_loads);
-    fbf__free(&a, b->reaction_base);
     fbf__free(&a, b->face_neighbours);
     fbf__body_free_tools(b);
-    fbf__free(&a, b->target_force);
-    fbf__free(&a, b->applied_force);
-    fbf__free(&a, b->target_shift);
-    fbf__free(&a, b->applied_shift);
-    fbf__free(&a, b->backup_force);
-    fbf__free(&a, b->backup_shift);
+    fbf__state_free(&b->now, &a);
+    fbf__state_free(&b->saved, &a);
     fbf__free(&a, b->delta);
     fbf__free(&a, b->kept);
-    fbf__free(&a, b->backup_kept);
     fbf__free(&a, b->triangles);
     fbf__free(&a, b->xyz);
     fbf__free(&a, b);
@@ -488,7 +476,7 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
     if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
     if ((k = fbf__non_finite_component(a)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
-    memcpy(b->target_accel, a, sizeof b->target_accel);
+    memcpy(b->now.accel.target, a, sizeof b->now.accel.target);
     b->error[0] = '\0';
     return FBF_OK;
 }
@@ -508,15 +496,14 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
         if (d[k] != 0.0 && b->p.Fixed[vertex + 1 + k * b->N] != 1)
             return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "prescribed displacement in %c on vertex %d, "
                         "whose %c axis is not fixed", "xyz"[k], vertex, "xyz"[k]);
-    memcpy(b->target_shift + 3 * vertex, d, 3 * sizeof *d);
-    if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) b->shifts_set = 1;
+    memcpy(b->now.shift.target + 3 * vertex, d, 3 * sizeof *d);
+    if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) b->now.shifts_set = 1;
     b->error[0] = '\0';
     return FBF_OK;
 }
 
 fbf_status fbf_body_reset(fbf_body *b)
 {
-    const size_t n3 = 3 * (size_t)(b ? b->N : 0);
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     for (i = 1; i <= b->N; i++) {
@@ -524,28 +511,15 @@ fbf_status fbf_body_reset(fbf_body *b)
         b->p.Y[i] = b->rest[1][i];
         b->p.Z[i] = b->rest[2][i];
     }
-    memset(b->target_force, 0, n3 * sizeof(double));
-    memset(b->applied_force, 0, n3 * sizeof(double));
-    memset(b->target_shift, 0, n3 * sizeof(double));
-    memset(b->applied_shift, 0, n3 * sizeof(double));
-    memset(b->target_accel, 0, sizeof b->target_accel);
-    memset(b->applied_accel, 0, sizeof b->applied_accel);
-    b->applied_density = b->density; /* no hydrostatic load applied: any density is exact */
+    fbf__state_reset(&b->now); /* loads, targets, reactions, contact forces */
+    b->now.density.applied = b->now.density.target; /* no hydrostatic load: any density is exact */
+    b->now.volume.target = b->now.volume.applied = b->rest_volume;
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
-    b->pressure = 0.0;
-    memset(b->reaction, 0, n3 * sizeof(double));
-    memset(b->reaction_loads, 0, n3 * sizeof(double));
-    memset(b->reaction_base, 0, n3 * sizeof(double));
-    b->reaction_base_pressure = 0.0;
-    b->reaction_moved = 0;
-    b->target_volume = b->applied_volume = b->rest_volume;
-    if (b->contact_force) { /* the tools stay where they are; their forces go */
-        memset(b->contact_force, 0, n3 * sizeof(double));
+    if (b->now.contact_force) { /* the tools stay where they are; their forces go */
         b->contact.held_valid = 0;
         for (i = 0; i < b->tool_slots; i++)
-            memset(&b->tools[i].contact, 0, sizeof b->tools[i].contact);
-        for (i = 0; i < b->N; i++) b->contact_tool[i] = b->stick_tool[i] = -1;
+            memset(&b->now.tool[i].contact, 0, sizeof b->now.tool[i].contact);
     }
     b->error[0] = '\0';
     return fbf__body_geometry(b); /* the rest shape passed it at create */
@@ -558,35 +532,13 @@ long long fbf_body_fiber_count(const fbf_body *b)
     long long twice = 0;
     int i;
     if (!b) return 0;
-    if (b->kept) return b->kept_pairs;
+    if (b->kept) return b->now.kept_pairs;
     if (!b->p.Connections) return (long long)b->N * (b->N - 1) / 2;
     for (i = 1; i <= b->N; i++) twice += b->p.Connections[i];
     return twice / 2;
 }
 
-/* FNV-1a over the bytes of n doubles. */
-static uint64_t hash_doubles(uint64_t h, const double *x, size_t n)
-{
-    const unsigned char *c = (const unsigned char *)x;
-    size_t k;
-    for (k = 0; k < n * sizeof *x; k++) h = (h ^ c[k]) * 1099511628211u;
-    return h;
-}
-
-uint64_t fbf_body_state_hash(const fbf_body *b)
-{
-    const size_t N = b ? (size_t)b->N : 0, n3 = 3 * N;
-    uint64_t h = 14695981039346656037u;
-    if (!b) return 0;
-    h = hash_doubles(h, b->p.X + 1, N);
-    h = hash_doubles(h, b->p.Y + 1, N);
-    h = hash_doubles(h, b->p.Z + 1, N);
-    h = hash_doubles(h, &b->pressure, 1);
-    h = hash_doubles(h, &b->applied_volume, 1);
-    h = hash_doubles(h, b->applied_accel, 3);
-    h = hash_doubles(h, b->applied_force, n3);
-    return hash_doubles(h, b->applied_shift, n3);
-}
+uint64_t fbf_body_state_hash(const fbf_body *b) { return b ? fbf__state_hash(&b->now) : 0; }
 
 /* Copies 1-based per-axis arrays into 0-based interleaved xyz. */
 static void interleave(const fbf_body *b, double *const axes[3], double *xyz)
@@ -645,7 +597,7 @@ fbf_status fbf_body_get_vertex_areas(const fbf_body *b, double *xyz)
     return FBF_OK;
 }
 
-double fbf_body_pressure(const fbf_body *b) { return b ? b->pressure : NAN; }
+double fbf_body_pressure(const fbf_body *b) { return b ? b->now.pressure : NAN; }
 
 double fbf_body_volume(const fbf_body *b) { return b ? fbf__body_volume(b) : NAN; }
 
@@ -658,7 +610,7 @@ fbf_status fbf_body_set_volume(fbf_body *b, double volume)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "volume = %g is not finite", volume);
     if (!(volume > 0.0))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "volume = %g: must be > 0", volume);
-    b->target_volume = volume;
+    b->now.volume.target = volume;
     b->error[0] = '\0';
     return FBF_OK;
 }
@@ -673,7 +625,7 @@ fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
     if (b->mode == FBF_MODE_LINEAR) /* K u of the rest matrix, now (scratch only) */
         return fbf__body_linear_reactions((fbf_body *)(void *)b, xyz);
-    memcpy(xyz, b->reaction, 3 * (size_t)b->N * sizeof *xyz);
+    memcpy(xyz, b->now.reaction, 3 * (size_t)b->N * sizeof *xyz);
     return FBF_OK;
 }
 

@@ -8,6 +8,7 @@
 #include "contact.h"
 #include "fiberfluid/paper.h"
 #include "solve.h"
+#include "state.h"
 #include "tool.h"
 
 /* fbf_body_def.max_increments by default: that many increments take about 3 s on a 42-vertex
@@ -21,13 +22,12 @@
 
 struct fbf_body {
     fbf_allocator allocator;
+    fbf__state now;         /* what a step may change (src/state.h); the read-outs see it */
+    fbf__state saved;       /* the snapshot of `now` a step takes at its start (its rollback) */
     fbf_body_def def;       /* as created (positions and triangles NULL): fbf_body_clone */
     fbf_paper p;            /* current shape in p.X/Y/Z; p's geometry is always of that shape */
     int N;                  /* vertices */
     fbf_mode mode;
-    double density;
-    double applied_density; /* the density of the hydrostatic load applied so far (it moves to
-                               density over a step like the loads: fbf_body_set_density) */
     int max_increments;     /* the def's: fbf_body_step refuses more */
     fbf_volume volume;      /* the def's volume scheme */
     fbf_stepping stepping;  /* the def's stepping scheme */
@@ -36,13 +36,9 @@ struct fbf_body {
     double max_move;        /* the def's max_increment_displacement times extent */
     double extent;          /* the rest shape's bounding-box diagonal */
     double rest_volume;     /* V of the rest shape */
-    double target_volume, applied_volume; /* the volume to reach and the one applied so far */
     int (*progress)(int done, int total, void *user); /* the def's, NULL: none */
     void *progress_user;
     double *rest[3];        /* rest positions, 1-based [1..N] per axis (also the strain law's X0) */
-    double *backup[3];      /* positions at the start of a step, for rolling back a failure */
-    double *backup_force;   /* applied_force at the start of a step */
-    double *backup_shift;   /* applied_shift at the start of a step */
     double *delta;          /* [1..n] prescribed-displacement increment per unknown */
     /* One increment (src/body_step.c): where it started, to take it again or roll it back. */
     double *start[3];       /* positions [1..N] per axis at the start of the increment */
@@ -51,19 +47,10 @@ struct fbf_body {
     double *predictor;      /* [1..n] the predictor's solution */
     int *face_neighbours;   /* 3 per face (0-based): the face across each edge (step_checks.h) */
     /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
-    unsigned char *kept, *backup_kept;
-    long kept_pairs, backup_pairs;
+    unsigned char *kept;    /* the live state's kept (now.kept points to it) */
     int recull;             /* nonlinear mode: cull again every increment */
     int *triangles;         /* 0-based copy of the triangles, for re-culling */
     double *xyz;            /* 0-based scratch of the current positions, for re-culling */
-    double *target_force;   /* 0-based 3N: forces to reach at the end of the next step */
-    double *applied_force;  /* 0-based 3N: forces applied so far */
-    double *target_shift;   /* 0-based 3N: prescribed displacement of fixed axes to reach */
-    double *applied_shift;  /* 0-based 3N: prescribed displacement applied so far */
-    double target_accel[3], applied_accel[3];
-    int forces_set;         /* a force target was ever nonzero (else the force arrays stay 0) */
-    int shifts_set;         /* a prescribed displacement was ever nonzero (else they stay 0) */
-    double pressure;        /* accumulated P */
     int factored;           /* sys holds factors of the current fixed set: linear mode the rest
                                shape's, nonlinear mode a preconditioner (src/body_step.c) */
     fbf__system sys;
@@ -73,33 +60,14 @@ struct fbf_body {
     fbf__tool *tools;       /* tool_slots slots (removed ones unused), allocated tool_capacity */
     int tool_slots, tool_capacity, tools_used;
     int pin[3];             /* per axis: the pinned vertex (1-based) of an axis no fix holds, 0 */
-    double *contact_force;  /* 0-based 3N: the tools' forces on the vertices (NULL: no tool yet) */
-    double *backup_contact; /* contact_force at the start of a step */
-    int *contact_tool;      /* [N] the slot of the tool pushing vertex i, -1: none */
-    int *backup_contact_tool;
-    double *stick_point;    /* 0-based 3N: where vertex i holds on its sticking tool (tool frame) */
-    double *backup_stick_point;
-    int *stick_tool;        /* [N] the sticking tool vertex i holds on, -1: none */
-    int *backup_stick_tool;
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
     double *wgrad[3];       /* [1..N] dV/dx at x = sys.Z, and V(sys.Z): src/volume.c */
     double wvolume;
     double known_volume;    /* V of the shape now as keep_volume left it, NaN: not known */
-    double *backup_guess[9]; /* nonlinear mode: CG's guesses at the start of a step */
-    int backup_guess_valid;
-    double backup_SZ;
     int wgrad_generation;   /* sys.generation they are of (0: none) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
-    double *reaction;       /* 0-based 3N: the force of each fixed axis on its support (linear
-                               mode: up to the last change of the fixed set, src/reactions.c) */
-    double *backup_reaction;
-    double *reaction_loads; /* linear: 0-based 3N, the loads' sum at the fixed axes since then */
-    double *backup_reaction_loads;
-    double *reaction_base;  /* linear: 0-based 3N, the displacement at that change */
-    double reaction_base_pressure, backup_base_pressure;
-    int reaction_moved, backup_moved; /* linear: a step since then */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
     char error[FBF_ERROR_SIZE];

@@ -34,47 +34,18 @@ static fbf_status current_def(const fbf_body *b, fbf_body_def *def, double **xyz
     def->young[1] = b->p.Yy;
     def->young[2] = b->p.Yz;
     def->surface_tension = b->p.gamma;
-    def->density = b->density;
+    def->density = b->now.density.target;
     return FBF_OK;
 }
 
-static void copy_doubles(double *to, const double *from, size_t n)
-{
-    memcpy(to, from, n * sizeof *to);
-}
-
-/* The fixes (not the tools' pins), the shape and every load and sum the steps carry. */
+/* The fixes (not the tools' pins), the state (src/state.h: shape, loads and their targets,
+ * reactions) and the last step's stats. */
 static void copy_state(fbf_body *to, const fbf_body *from)
 {
-    const size_t N = (size_t)from->N, n3 = 3 * N;
-    double *const axes_to[3] = {to->p.X, to->p.Y, to->p.Z};
-    const double *const axes_from[3] = {from->p.X, from->p.Y, from->p.Z};
-    size_t r;
-    int d;
-    for (r = 1; r < (size_t)from->p.n; r++) to->p.Fixed[r] = from->p.Fixed[r] == 1;
-    for (d = 0; d < 3; d++) copy_doubles(axes_to[d] + 1, axes_from[d] + 1, N);
-    copy_doubles(to->target_force, from->target_force, n3);
-    copy_doubles(to->applied_force, from->applied_force, n3);
-    copy_doubles(to->target_shift, from->target_shift, n3);
-    copy_doubles(to->applied_shift, from->applied_shift, n3);
-    copy_doubles(to->reaction, from->reaction, n3);
-    copy_doubles(to->reaction_loads, from->reaction_loads, n3);
-    copy_doubles(to->reaction_base, from->reaction_base, n3);
-    memcpy(to->target_accel, from->target_accel, sizeof to->target_accel);
-    memcpy(to->applied_accel, from->applied_accel, sizeof to->applied_accel);
-    to->forces_set = from->forces_set;
-    to->shifts_set = from->shifts_set;
-    to->pressure = from->pressure;
-    to->target_volume = from->target_volume;
-    to->applied_volume = from->applied_volume;
-    to->applied_density = from->applied_density;
-    to->reaction_base_pressure = from->reaction_base_pressure;
-    to->reaction_moved = from->reaction_moved;
+    int r;
+    for (r = 1; r < from->p.n; r++) to->p.Fixed[r] = from->p.Fixed[r] == 1;
+    fbf__state_copy(&to->now, &from->now);
     to->stats = from->stats;
-    if (from->recull) { /* the fibers of the current shape */
-        memcpy(to->kept, from->kept, fbf__cull_bitset_bytes(from->N));
-        to->kept_pairs = from->kept_pairs;
-    }
 }
 
 /* The factor in hand, shared when the solver can; else the copy factors at its first step. A
@@ -102,15 +73,15 @@ static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
     const int N = from->N;
     fbf_status st;
     int i, d;
-    if (from->mode != FBF_MODE_LINEAR || !from->reaction_moved) return FBF_OK;
-    if ((st = fbf__body_linear_reactions(from, to->reaction)) != FBF_OK) return st;
+    if (from->mode != FBF_MODE_LINEAR || !from->now.reaction_moved) return FBF_OK;
+    if ((st = fbf__body_linear_reactions(from, to->now.reaction)) != FBF_OK) return st;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= N; i++)
-            to->reaction_base[3 * (i - 1) + d] = (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -
+            to->now.reaction_base[3 * (i - 1) + d] = (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -
                                                  to->rest[d][i];
-    memset(to->reaction_loads, 0, 3 * (size_t)N * sizeof(double));
-    to->reaction_base_pressure = to->pressure;
-    to->reaction_moved = 0;
+    memset(to->now.reaction_loads, 0, 3 * (size_t)N * sizeof(double));
+    to->now.reaction_base_pressure = to->now.pressure;
+    to->now.reaction_moved = 0;
     return FBF_OK;
 }
 
@@ -118,8 +89,8 @@ static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
 static int contact_left(const fbf_body *b)
 {
     size_t k;
-    for (k = 0; b->contact_force && k < 3 * (size_t)b->N; k++)
-        if (b->contact_force[k] != 0.0) return 1;
+    for (k = 0; b->now.contact_force && k < 3 * (size_t)b->N; k++)
+        if (b->now.contact_force[k] != 0.0) return 1;
     return 0;
 }
 

@@ -50,8 +50,8 @@ static void hold_where_it_is(fbf_body *b, int v, int d, int fixing)
 {
     const double *now = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
     const double u = fixing ? now[v + 1] - b->rest[d][v + 1] : 0.0;
-    b->applied_shift[3 * v + d] = b->target_shift[3 * v + d] = u;
-    if (u != 0.0) b->shifts_set = 1;
+    b->now.shift.applied[3 * v + d] = b->now.shift.target[3 * v + d] = u;
+    if (u != 0.0) b->now.shifts_set = 1;
 }
 
 /* Fixing `axes` of vertex v changes which of its axes the host fixes (the reactions fold). */
@@ -148,8 +148,8 @@ static fbf_status check_force(fbf_body *b, int entry, int vertex, const double *
 
 static void store_force(fbf_body *b, int vertex, const double f[3])
 {
-    memcpy(b->target_force + 3 * vertex, f, 3 * sizeof *f);
-    if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->forces_set = 1;
+    memcpy(b->now.force.target + 3 * vertex, f, 3 * sizeof *f);
+    if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->now.forces_set = 1;
 }
 
 fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
@@ -179,7 +179,7 @@ fbf_status fbf_body_clear_forces(fbf_body *b)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
     /* forces_set stays: the applied forces go to 0 over the next step */
-    memset(b->target_force, 0, 3 * (size_t)b->N * sizeof *b->target_force);
+    memset(b->now.force.target, 0, 3 * (size_t)b->N * sizeof *b->now.force.target);
     b->error[0] = '\0';
     return FBF_OK;
 }
@@ -250,7 +250,7 @@ fbf_status fbf_body_set_density(fbf_body *b, double density)
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if ((st = check_non_negative(b, "density", density)) != FBF_OK) return st;
-    b->density = density; /* the target: applied_density moves to it over the next step */
+    b->now.density.target = density; /* the target: applied_density moves to it over the next step */
     b->error[0] = '\0';
     return FBF_OK;
 }

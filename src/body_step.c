@@ -125,7 +125,7 @@ static int by_columns(fbf_body *b, int *k)
     int v, i;
     *k = 0;
     if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->columns.cap < bytes) return 0;
-    for (i = 1; b->shifts_set && i < b->p.n; i++)
+    for (i = 1; b->now.shifts_set && i < b->p.n; i++)
         if (b->delta[i] != 0.0) return 0;
     for (v = 1; v <= b->N; v++) {
         if (!vertex_load(b, v, f)) continue;
@@ -167,7 +167,7 @@ static fbf_status solve_by_columns(fbf_body *b, int k)
  * converge within refactor_iterations (p->B again from b->rhs, its loads). */
 static fbf_status system_solve(fbf_body *b)
 {
-    const double *delta = b->shifts_set ? b->delta : NULL;
+    const double *delta = b->now.shifts_set ? b->delta : NULL;
     fbf_status st;
     int loaded;
     fbf__constraints_drop_loads(b, b->p.B);
@@ -247,31 +247,31 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
     const int N = b->N;
     double *force[3] = {p->ForceX, p->ForceY, p->ForceZ};
     int d;
-    for (d = 0; d < 3 && b->forces_set; d++)
-        gap(force[d] + 1, b->target_force + d, b->applied_force + d, f, N);
+    for (d = 0; d < 3 && b->now.forces_set; d++)
+        gap(force[d] + 1, b->now.force.target + d, b->now.force.applied + d, f, N);
     p->gd = 0.0;
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
-    for (d = 0; d < 3; d++) accel_new[d] = toward(b->applied_accel[d], b->target_accel[d], f);
+    for (d = 0; d < 3; d++) accel_new[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], f);
     /* the hydrostatic load rho h(a) moves as the pair: from the applied density and
      * acceleration to where both are at the increment's end (fbf_body_set_density) */
-    fbf__add_pressure_change(p, accel_new, b->applied_accel,
-                             toward(b->applied_density, b->density, f), b->applied_density, p->B);
+    fbf__add_pressure_change(p, accel_new, b->now.accel.applied,
+                             toward(b->now.density.applied, b->now.density.target, f), b->now.density.applied, p->B);
 }
 
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */
 static void shift_increment(fbf_body *b, double f)
 {
     int d;
-    for (d = 0; d < 3 && b->shifts_set; d++)
-        gap(b->delta + 1 + d * b->N, b->target_shift + d, b->applied_shift + d, f, b->N);
+    for (d = 0; d < 3 && b->now.shifts_set; d++)
+        gap(b->delta + 1 + d * b->N, b->now.shift.target + d, b->now.shift.applied + d, f, b->N);
 }
 
 static void advance_loads(fbf_body *b, double f, const double accel_new[3])
 {
-    if (b->forces_set) move_toward(b->applied_force, b->target_force, f, 3 * (size_t)b->N);
-    if (b->shifts_set) move_toward(b->applied_shift, b->target_shift, f, 3 * (size_t)b->N);
-    memcpy(b->applied_accel, accel_new, sizeof b->applied_accel);
-    b->applied_density = toward(b->applied_density, b->density, f); /* as increment_rhs's */
+    if (b->now.forces_set) move_toward(b->now.force.applied, b->now.force.target, f, 3 * (size_t)b->N);
+    if (b->now.shifts_set) move_toward(b->now.shift.applied, b->now.shift.target, f, 3 * (size_t)b->N);
+    memcpy(b->now.accel.applied, accel_new, sizeof b->now.accel.applied);
+    b->now.density.applied = toward(b->now.density.applied, b->now.density.target, f); /* as increment_rhs's */
 }
 
 /* The first of n doubles that is not finite, or -1. */
@@ -308,7 +308,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     if ((st = matrix_of_shape(b)) != FBF_OK) return st;
     t0 = fbf__seconds();
     increment_rhs(b, inc->f, inc->accel);
-    p->B[p->n] = inc->volume - b->applied_volume; /* the volume row asks for dV (Eq. 5) */
+    p->B[p->n] = inc->volume - b->now.volume.applied; /* the volume row asks for dV (Eq. 5) */
     memcpy(b->rhs, p->B, ((size_t)p->n + 1) * sizeof *p->B); /* for the reactions */
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
@@ -316,7 +316,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     st = system_solve(b);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
-    if (st == FBF_OK && b->contact_force) st = fbf__contact_solve(b); /* the tools push */
+    if (st == FBF_OK && b->now.contact_force) st = fbf__contact_solve(b); /* the tools push */
     b->timings.solve += fbf__seconds() - t0;
     return st;
 }
@@ -340,7 +340,7 @@ static void remember_start(fbf_body *b, increment *inc)
         memcpy(b->start[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
         memcpy(b->start_normals[d], normals[d], F * sizeof(double));
     }
-    inc->pressure0 = b->pressure;
+    inc->pressure0 = b->now.pressure;
 }
 
 /* Back to the increment's start (its shape passed the geometry before). */
@@ -348,7 +348,7 @@ static void undo_increment(fbf_body *b, const increment *inc)
 {
     int d;
     for (d = 0; d < 3; d++) memcpy(axis(b, d), b->start[d], ((size_t)b->N + 1) * sizeof(double));
-    b->pressure = inc->pressure0;
+    b->now.pressure = inc->pressure0;
     fbf__body_geometry(b);
 }
 
@@ -376,13 +376,13 @@ static double error_estimate(const fbf_body *b)
  * kept (the half-way shape only gives the corrector its S, h and matrix). */
 static fbf_status move_half_way(fbf_body *b, const increment *inc)
 {
-    const double pressure = b->pressure;
+    const double pressure = b->now.pressure;
     fbf_status st;
     move_from_start(b, b->predictor, 0.5);
     if (b->volume != FBF_VOLUME_EXACT) return FBF_OK;
-    st = fbf__keep_volume(b, 0.5 * (b->applied_volume + inc->volume), 0,
+    st = fbf__keep_volume(b, 0.5 * (b->now.volume.applied + inc->volume), 0,
                           &b->stats.volume_iterations);
-    b->pressure = pressure;
+    b->now.pressure = pressure;
     return st;
 }
 
@@ -392,9 +392,9 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
  * bit (estimate 0). A drag frame skips it. */
 static int load_ignores_shape(const fbf_body *b, const increment *inc)
 {
-    return b->mode == FBF_MODE_LINEAR && !b->tools_used && b->applied_density == b->density &&
-           inc->accel[0] == b->applied_accel[0] && inc->accel[1] == b->applied_accel[1] &&
-           inc->accel[2] == b->applied_accel[2];
+    return b->mode == FBF_MODE_LINEAR && !b->tools_used && b->now.density.applied == b->now.density.target &&
+           inc->accel[0] == b->now.accel.applied[0] && inc->accel[1] == b->now.accel.applied[1] &&
+           inc->accel[2] == b->now.accel.applied[2];
 }
 
 /* p->B = the increment's solution by the def's stepping scheme; inc->estimate set when the
@@ -421,9 +421,9 @@ static fbf_status check_finite_state(fbf_body *b)
     const double *axes[3] = {b->p.X + 1, b->p.Y + 1, b->p.Z + 1};
     long k;
     int d;
-    if (!fbf__is_finite(b->pressure))
+    if (!fbf__is_finite(b->now.pressure))
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the accumulated pressure is %g",
-                              b->pressure);
+                              b->now.pressure);
     for (d = 0; d < 3; d++)
         if ((k = first_non_finite(axes[d], (size_t)b->N)) >= 0)
             return fbf__body_fail(b, FBF_E_NOT_FINITE, "vertex %ld's %c position is %g", k,
@@ -483,8 +483,8 @@ static void measure_move(fbf_body *b, const increment *inc, double *moved)
             moved[i + d * N] = now - b->p.B[i + d * N];
             b->p.B[i + d * N] = now;
         }
-    moved[b->p.n] = b->pressure - inc->pressure0 - b->p.B[b->p.n];
-    b->p.B[b->p.n] = b->pressure - inc->pressure0;
+    moved[b->p.n] = b->now.pressure - inc->pressure0 - b->p.B[b->p.n];
+    b->p.B[b->p.n] = b->now.pressure - inc->pressure0;
 }
 
 /* The exact volume; with tools, alternated with the contact until the volume Newton (which
@@ -495,7 +495,7 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     for (round = 0;; round++) {
         double depth;
         fbf_status st = fbf__keep_volume(b, inc->volume, 1, &b->stats.volume_iterations);
-        if (st != FBF_OK || !b->contact_force) return st;
+        if (st != FBF_OK || !b->now.contact_force) return st;
         if ((st = fbf__contact_penetration(b, &depth)) != FBF_OK) return st;
         if (depth <= 1e-9 * b->extent) return FBF_OK;
         if (round == 10)
@@ -505,7 +505,7 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
         measure_move(b, inc, b->predictor);
         if ((st = fbf__contact_resolve(b)) != FBF_OK) return st;
         move_from_start(b, b->p.B, 1.0);
-        b->pressure = inc->pressure0 + b->p.B[b->p.n];
+        b->now.pressure = inc->pressure0 + b->p.B[b->p.n];
     }
 }
 
@@ -517,8 +517,8 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     double t0;
     int d;
     b->known_volume = NAN; /* until this increment's volume Newton */
-    for (d = 0; d < 3; d++) inc->accel[d] = toward(b->applied_accel[d], b->target_accel[d], inc->f);
-    inc->volume = toward(b->applied_volume, b->target_volume, inc->f);
+    for (d = 0; d < 3; d++) inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
+    inc->volume = toward(b->now.volume.applied, b->now.volume.target, inc->f);
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
     if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
         return st; /* folds drop fibers; the state is untouched */
@@ -527,7 +527,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     t0 = fbf__seconds();
     if (st == FBF_OK) {
         move_from_start(b, b->p.B, 1.0);
-        b->pressure = inc->pressure0 + b->p.B[b->p.n];
+        b->now.pressure = inc->pressure0 + b->p.B[b->p.n];
         st = check_finite_state(b);
     }
     if (st == FBF_OK && b->volume == FBF_VOLUME_EXACT) st = keep_volume(b, inc);
@@ -547,20 +547,20 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     int i, d;
     for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
         for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
-    if ((st = fbf__body_add_reactions(b, b->predictor, b->pressure - inc->pressure0)) != FBF_OK)
+    if ((st = fbf__body_add_reactions(b, b->predictor, b->now.pressure - inc->pressure0)) != FBF_OK)
         return st;
     advance_loads(b, inc->f, inc->accel);
-    b->applied_volume = inc->volume;
-    if (b->contact_force) fbf__body_commit_contact(b);
+    b->now.volume.applied = inc->volume;
+    if (b->now.contact_force) fbf__body_commit_contact(b);
     b->stats.increments++;
     if (inc->estimate > b->stats.max_error) b->stats.max_error = inc->estimate;
-    if ((k = first_non_finite(b->applied_accel, 3)) >= 0)
+    if ((k = first_non_finite(b->now.accel.applied, 3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied acceleration's %c is %g",
-                              "xyz"[k], b->applied_accel[k]);
-    if (b->forces_set && (k = first_non_finite(b->applied_force, n3)) >= 0)
+                              "xyz"[k], b->now.accel.applied[k]);
+    if (b->now.forces_set && (k = first_non_finite(b->now.force.applied, n3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied force on vertex %ld is not "
                               "finite", k / 3);
-    if (b->shifts_set && (k = first_non_finite(b->applied_shift, n3)) >= 0)
+    if (b->now.shifts_set && (k = first_non_finite(b->now.shift.applied, n3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the prescribed displacement of vertex "
                               "%ld is not finite", k / 3);
     return FBF_OK;
@@ -629,115 +629,42 @@ static fbf_status adaptive_increments(fbf_body *b, int increments)
     return FBF_OK;
 }
 
-/* The whole step either happens or leaves the body as it was: what it changes is saved first. */
-typedef struct saved_state {
-    double accel[3];
-    double pressure;
-    double volume; /* applied_volume */
-    double density; /* applied_density */
-} saved_state;
-
-/* CG's starting guesses (solve.h: last_y, last_z, Z): a step's solves write them and the next
- * step's CG starts from them, so a failed step puts them back (nonlinear mode, where CG runs). */
-static void guesses(fbf_body *b, int saving)
+/* The whole step either happens or leaves the body as it was: its state is saved first
+ * (src/state.h). The live state points to the system's CG guesses, which the system allocates at
+ * its first solve. */
+static fbf_status save(fbf_body *b)
 {
-    const size_t bytes = ((size_t)b->N + 1) * sizeof(double);
-    double *const live[9] = {b->sys.last_y[0], b->sys.last_y[1], b->sys.last_y[2],
-                             b->sys.last_z[0], b->sys.last_z[1], b->sys.last_z[2],
-                             b->sys.Z[0],      b->sys.Z[1],      b->sys.Z[2]};
     int k;
-    if (b->mode != FBF_MODE_NONLINEAR || !b->backup_guess[0]) return;
-    if (saving) b->backup_guess_valid = -1; /* -1: nothing saved */
-    if (!saving && b->backup_guess_valid < 0) return;
-    for (k = 0; k < 9; k++)
-        if (!live[k]) return; /* the system's arrays are not all there yet: nothing solved */
-    for (k = 0; k < 9; k++)
-        memcpy(saving ? b->backup_guess[k] : live[k], saving ? live[k] : b->backup_guess[k],
-               bytes);
-    if (saving) b->backup_guess_valid = b->sys.last_valid, b->backup_SZ = b->sys.SZ;
-    else b->sys.last_valid = b->backup_guess_valid, b->sys.SZ = b->backup_SZ;
+    for (k = 0; k < 3; k++) {
+        b->now.guess[k] = b->sys.last_y[k];
+        b->now.guess[3 + k] = b->sys.last_z[k];
+        b->now.guess[6 + k] = b->sys.Z[k];
+    }
+    b->now.guess_valid = b->sys.last_valid;
+    b->now.guess_SZ = b->sys.SZ;
+    if (fbf__state_reserve_like(&b->saved, &b->now, &b->allocator) != FBF_OK)
+        return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for the step's snapshot");
+    fbf__state_save(&b->saved, &b->now);
+    return FBF_OK;
 }
 
-/* The tools' applied poses and the contact state. */
-static void save_contact(fbf_body *b)
+/* Back to the snapshot; what the contact solves kept of the failed step is forgotten. */
+static void restore(fbf_body *b)
 {
-    int t;
-    if (!b->contact_force) return;
-    memcpy(b->backup_contact, b->contact_force, 3 * (size_t)b->N * sizeof(double));
-    memcpy(b->backup_contact_tool, b->contact_tool, (size_t)b->N * sizeof(int));
-    memcpy(b->backup_stick_point, b->stick_point, 3 * (size_t)b->N * sizeof(double));
-    memcpy(b->backup_stick_tool, b->stick_tool, (size_t)b->N * sizeof(int));
-    for (t = 0; t < b->tool_slots; t++) {
-        fbf__tool *tl = &b->tools[t];
-        memcpy(tl->saved_pos, tl->applied_pos, sizeof tl->saved_pos);
-        memcpy(tl->saved_rot, tl->applied_rot, sizeof tl->saved_rot);
-        tl->saved_contact = tl->contact;
+    int k;
+    for (k = 0; k < 3; k++) { /* the system's arrays, allocated by now if the step solved */
+        b->now.guess[k] = b->sys.last_y[k];
+        b->now.guess[3 + k] = b->sys.last_z[k];
+        b->now.guess[6 + k] = b->sys.Z[k];
     }
-}
-
-static void restore_contact(fbf_body *b)
-{
-    int t;
-    if (!b->contact_force) return;
-    memcpy(b->contact_force, b->backup_contact, 3 * (size_t)b->N * sizeof(double));
-    fbf__contact_forget(&b->contact);
-    fbf__columns_forget(&b->columns);
-    memcpy(b->contact_tool, b->backup_contact_tool, (size_t)b->N * sizeof(int));
-    memcpy(b->stick_point, b->backup_stick_point, 3 * (size_t)b->N * sizeof(double));
-    memcpy(b->stick_tool, b->backup_stick_tool, (size_t)b->N * sizeof(int));
-    for (t = 0; t < b->tool_slots; t++) {
-        fbf__tool *tl = &b->tools[t];
-        memcpy(tl->applied_pos, tl->saved_pos, sizeof tl->saved_pos);
-        memcpy(tl->applied_rot, tl->saved_rot, sizeof tl->saved_rot);
-        tl->contact = tl->saved_contact;
+    fbf__state_restore(&b->now, &b->saved);
+    if (b->now.nonlinear) b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;
+    if (b->now.contact_force) {
+        fbf__contact_forget(&b->contact);
+        fbf__columns_forget(&b->columns);
     }
-}
-
-static void save(fbf_body *b, saved_state *s)
-{
-    const size_t n3 = 3 * (size_t)b->N * sizeof(double);
-    int d;
-    for (d = 0; d < 3; d++) memcpy(b->backup[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
-    /* what a step cannot change is not copied (a drag frame's bookkeeping is O(N) copies):
-     * loads never set stay 0, and linear mode's steps add to reaction_loads alone */
-    if (b->forces_set) memcpy(b->backup_force, b->applied_force, n3);
-    if (b->shifts_set) memcpy(b->backup_shift, b->applied_shift, n3);
-    if (b->mode != FBF_MODE_LINEAR) memcpy(b->backup_reaction, b->reaction, n3);
-    memcpy(b->backup_reaction_loads, b->reaction_loads, n3);
-    b->backup_moved = b->reaction_moved;
-    memcpy(s->accel, b->applied_accel, sizeof s->accel);
-    s->pressure = b->pressure;
-    s->volume = b->applied_volume;
-    s->density = b->applied_density;
-    guesses(b, 1);
-    save_contact(b);
-    if (b->recull) {
-        memcpy(b->backup_kept, b->kept, fbf__cull_bitset_bytes(b->N));
-        b->backup_pairs = b->kept_pairs;
-    }
-}
-
-static void restore(fbf_body *b, const saved_state *s)
-{
-    const size_t n3 = 3 * (size_t)b->N * sizeof(double);
-    int d;
-    for (d = 0; d < 3; d++) memcpy(axis(b, d), b->backup[d], ((size_t)b->N + 1) * sizeof(double));
-    if (b->forces_set) memcpy(b->applied_force, b->backup_force, n3);
-    if (b->shifts_set) memcpy(b->applied_shift, b->backup_shift, n3);
-    if (b->mode != FBF_MODE_LINEAR) memcpy(b->reaction, b->backup_reaction, n3);
-    memcpy(b->reaction_loads, b->backup_reaction_loads, n3);
-    b->reaction_moved = b->backup_moved;
-    memcpy(b->applied_accel, s->accel, sizeof s->accel);
-    b->pressure = s->pressure;
-    b->applied_volume = s->volume;
-    b->applied_density = s->density;
-    guesses(b, 0);
-    restore_contact(b);
-    if (b->recull) {
-        memcpy(b->kept, b->backup_kept, fbf__cull_bitset_bytes(b->N));
-        b->kept_pairs = b->backup_pairs;
-        fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that passed */
-    }
+    if (b->recull) fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that
+                                                    passed */
     fbf__body_geometry(b); /* of a shape that passed it before */
 }
 
@@ -761,7 +688,6 @@ static const char *step_message(fbf_status st)
 
 fbf_status fbf_body_step(fbf_body *b, int increments)
 {
-    saved_state saved;
     fbf_status st = FBF_OK;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (increments < 1 || increments > b->max_increments) {
@@ -772,8 +698,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     memset(&b->timings, 0, sizeof b->timings);
     memset(&b->stats, 0, sizeof b->stats);
     b->sys.krylov_iterations = 0;
-    if ((st = check_held(b)) != FBF_OK) return st;
-    save(b, &saved);
+    if ((st = check_held(b)) != FBF_OK || (st = save(b)) != FBF_OK) return st;
     b->error[0] = '\0'; /* the place that fails may say what failed */
     st = prepare_factor(b, 0);
     if (st == FBF_OK)
@@ -786,7 +711,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
          * rounding, not to the bit); nonlinear mode's is whatever the step factored last (a
          * preconditioner). CG's starting guesses go back with the state (restore). */
         if (b->stats.refactorizations > 0) b->factored = 0;
-        restore(b, &saved);
+        restore(b);
         if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
     } else {
         b->error[0] = '\0';
@@ -796,7 +721,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
                                  fbf__is_finite(b->known_volume)
                              ? b->known_volume
                              : fbf__body_volume(b);
-        b->stats.volume_error = (V - b->applied_volume) / b->applied_volume;
+        b->stats.volume_error = (V - b->now.volume.applied) / b->now.volume.applied;
     }
     b->stats.krylov_iterations = (int)b->sys.krylov_iterations;
     return st;

@@ -31,57 +31,58 @@ fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version)
     return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
 }
 
-static void free_contact_arrays(fbf_body *b)
-{
-    double **d[4] = {&b->contact_force, &b->backup_contact, &b->stick_point,
-                     &b->backup_stick_point};
-    int **i[4] = {&b->contact_tool, &b->backup_contact_tool, &b->stick_tool,
-                  &b->backup_stick_tool};
-    int k;
-    for (k = 0; k < 4; k++) {
-        fbf__free(&b->allocator, *d[k]), *d[k] = NULL;
-        fbf__free(&b->allocator, *i[k]), *i[k] = NULL;
-    }
-}
-
-/* The body's contact arrays, on the first tool. */
+/* The state's contact arrays, on the first tool. */
 static fbf_status contact_arrays(fbf_body *b)
 {
     const size_t N = (size_t)b->N;
-    int i;
-    if (b->contact_force) return FBF_OK;
-    b->contact_force = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
-    b->backup_contact = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
-    b->contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
-    b->backup_contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
-    b->stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
-    b->backup_stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
-    b->stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
-    b->backup_stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
-    if (!b->contact_force || !b->backup_contact || !b->contact_tool || !b->backup_contact_tool ||
-        !b->stick_point || !b->backup_stick_point || !b->stick_tool || !b->backup_stick_tool) {
-        free_contact_arrays(b);
+    fbf__state *s = &b->now;
+    if (s->contact_force) return FBF_OK;
+    s->contact_force = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    s->contact_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    s->stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
+    s->stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
+    if (!s->contact_force || !s->contact_tool || !s->stick_point || !s->stick_tool) {
+        fbf__free(&b->allocator, s->contact_force), s->contact_force = NULL;
+        fbf__free(&b->allocator, s->contact_tool), s->contact_tool = NULL;
+        fbf__free(&b->allocator, s->stick_point), s->stick_point = NULL;
+        fbf__free(&b->allocator, s->stick_tool), s->stick_tool = NULL;
         return FBF_E_NOMEM;
     }
-    for (i = 0; i < b->N; i++) b->contact_tool[i] = b->stick_tool[i] = -1;
+    memset(s->contact_tool, 0xff, N * sizeof(int)); /* -1: no tool */
+    memset(s->stick_tool, 0xff, N * sizeof(int));
+    return FBF_OK;
+}
+
+/* Room for cap tool slots in b->tools and in the state's tool states. */
+static fbf_status grow_tools(fbf_body *b, int cap)
+{
+    fbf__tool *grown = fbf__calloc(&b->allocator, (size_t)cap, sizeof *grown);
+    fbf__tool_state *states = fbf__calloc(&b->allocator, (size_t)cap, sizeof *states);
+    if (!grown || !states) {
+        fbf__free(&b->allocator, grown);
+        fbf__free(&b->allocator, states);
+        return FBF_E_NOMEM;
+    }
+    if (b->tools) memcpy(grown, b->tools, (size_t)b->tool_slots * sizeof *grown);
+    if (b->now.tool) memcpy(states, b->now.tool, (size_t)b->tool_slots * sizeof *states);
+    fbf__free(&b->allocator, b->tools);
+    fbf__free(&b->allocator, b->now.tool);
+    b->tools = grown;
+    b->now.tool = states;
+    b->tool_capacity = b->now.tool_capacity = cap;
     return FBF_OK;
 }
 
 /* A free slot (growing the array), or -1 out of memory. */
 static int free_slot(fbf_body *b)
 {
-    fbf__tool *grown;
     int s;
     for (s = 0; s < b->tool_slots; s++)
         if (!b->tools[s].used) return s;
-    if (b->tool_slots == b->tool_capacity) {
-        const int cap = b->tool_capacity ? 2 * b->tool_capacity : 4;
-        if (!(grown = fbf__calloc(&b->allocator, (size_t)cap, sizeof *grown))) return -1;
-        if (b->tools) memcpy(grown, b->tools, (size_t)b->tool_slots * sizeof *grown);
-        fbf__free(&b->allocator, b->tools);
-        b->tools = grown;
-        b->tool_capacity = cap;
-    }
+    if (b->tool_slots == b->tool_capacity &&
+        grow_tools(b, b->tool_capacity ? 2 * b->tool_capacity : 4) != FBF_OK)
+        return -1;
+    b->now.tool_slots = b->tool_slots + 1;
     return b->tool_slots++;
 }
 
@@ -117,7 +118,9 @@ static double shape_size(const fbf_tool_def *d)
 static fbf_status place(fbf_body *b, int slot, const fbf_tool_def *def)
 {
     fbf__tool *t = &b->tools[slot];
+    fbf__tool_state *ts = &b->now.tool[slot];
     memset(t, 0, sizeof *t);
+    memset(ts, 0, sizeof *ts);
     t->def = *def;
     if (def->shape == FBF_TOOL_HULL) {
         const size_t n = 3 * (size_t)def->point_count;
@@ -131,11 +134,11 @@ static fbf_status place(fbf_body *b, int slot, const fbf_tool_def *def)
         t->size = shape_size(def);
     }
     t->def.points = t->points;
-    memcpy(t->applied_pos, def->position, sizeof t->applied_pos);
+    memcpy(ts->pos, def->position, sizeof ts->pos);
     memcpy(t->target_pos, def->position, sizeof t->target_pos);
-    memcpy(t->applied_rot, def->rotation, sizeof t->applied_rot);
+    memcpy(ts->rot, def->rotation, sizeof ts->rot);
     memcpy(t->target_rot, def->rotation, sizeof t->target_rot);
-    fbf__tool_pose_at(t, 1.0);
+    fbf__tool_pose_at(t, ts->pos, ts->rot, 1.0);
     t->used = 1;
     return FBF_OK;
 }
@@ -156,7 +159,7 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
     if ((st = contact_arrays(b)) != FBF_OK || (slot = free_slot(b)) < 0)
         return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for a tool");
     if ((st = place(b, slot, &known)) != FBF_OK) {
-        if (slot == b->tool_slots - 1) b->tool_slots--;
+        if (slot == b->tool_slots - 1) b->now.tool_slots = --b->tool_slots;
         return fbf__body_fail(b, st, "out of memory for the hull's points");
     }
     b->tools_used++;
@@ -203,9 +206,10 @@ fbf_status fbf_body_remove_tool(fbf_body *b, int id)
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     fbf__free(&b->allocator, t->points);
     memset(t, 0, sizeof *t);
+    memset(&b->now.tool[id], 0, sizeof b->now.tool[id]);
     for (i = 0; i < b->N; i++) {
-        if (b->contact_tool[i] == id) b->contact_tool[i] = -1; /* its forces go next step */
-        if (b->stick_tool[i] == id) b->stick_tool[i] = -1;
+        if (b->now.contact_tool[i] == id) b->now.contact_tool[i] = -1; /* its forces go next step */
+        if (b->now.stick_tool[i] == id) b->now.stick_tool[i] = -1;
     }
     b->tools_used--;
     b->error[0] = '\0';
@@ -215,14 +219,14 @@ fbf_status fbf_body_remove_tool(fbf_body *b, int id)
 fbf_status fbf_body_get_tool_contact(const fbf_body *b, int id, fbf_tool_contact *out)
 {
     if (!b || !out || !tool_of((fbf_body *)(void *)b, id)) return FBF_E_INVALID_ARGUMENT;
-    *out = b->tools[id].contact;
+    *out = b->now.tool[id].contact;
     return FBF_OK;
 }
 
 fbf_status fbf_body_get_contact_forces(const fbf_body *b, double *xyz)
 {
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
-    if (b->contact_force) memcpy(xyz, b->contact_force, 3 * (size_t)b->N * sizeof *xyz);
+    if (b->now.contact_force) memcpy(xyz, b->now.contact_force, 3 * (size_t)b->N * sizeof *xyz);
     else memset(xyz, 0, 3 * (size_t)b->N * sizeof *xyz);
     return FBF_OK;
 }
@@ -232,7 +236,6 @@ void fbf__body_free_tools(fbf_body *b)
     int s;
     for (s = 0; s < b->tool_slots; s++) fbf__free(&b->allocator, b->tools[s].points);
     fbf__free(&b->allocator, b->tools);
-    free_contact_arrays(b);
     fbf__contact_free(&b->contact, &b->allocator);
 }
 
@@ -240,8 +243,8 @@ void fbf__body_free_tools(fbf_body *b)
 static void stick(fbf_body *b, int v, int slot)
 {
     const double x[3] = {b->p.X[v], b->p.Y[v], b->p.Z[v]};
-    fbf__tool_to_frame(&b->tools[slot], x, b->stick_point + 3 * (v - 1));
-    b->stick_tool[v - 1] = slot;
+    fbf__tool_to_frame(&b->tools[slot], x, b->now.stick_point + 3 * (v - 1));
+    b->now.stick_tool[v - 1] = slot;
 }
 
 /* After an accepted increment: the tools' poses reached, the contact forces, each tool's sums. */
@@ -250,31 +253,33 @@ void fbf__body_commit_contact(fbf_body *b)
     const fbf__contact *c = &b->contact;
     int s, j, d;
     for (s = 0; s < b->tool_slots; s++) {
-        fbf__tool *t = &b->tools[s];
+        const fbf__tool *t = &b->tools[s];
+        fbf__tool_state *ts = &b->now.tool[s];
         if (!t->used) continue;
-        memcpy(t->applied_pos, t->pos, sizeof t->pos);
-        memcpy(t->applied_rot, t->rot, sizeof t->rot);
-        memset(&t->contact, 0, sizeof t->contact);
-        t->contact.iterations = c->iterations;
+        memcpy(ts->pos, t->pos, sizeof t->pos);
+        memcpy(ts->rot, t->rot, sizeof t->rot);
+        memset(&ts->contact, 0, sizeof ts->contact);
+        ts->contact.iterations = c->iterations;
     }
-    memcpy(b->contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
+    memcpy(b->now.contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
     b->contact.held_valid = 0; /* the old forces are new ones now */
-    for (j = 0; j < b->N; j++) b->contact_tool[j] = -1;
+    for (j = 0; j < b->N; j++) b->now.contact_tool[j] = -1;
     for (j = 0; j < c->k; j++) {
-        fbf__tool *t = &b->tools[c->tool[j]];
+        const fbf__tool *t = &b->tools[c->tool[j]];
+        fbf_tool_contact *tc = &b->now.tool[c->tool[j]].contact;
         const int v = c->vertex[j];
         if (c->kind[j] != 0 || !(c->lambda[j] > 0.0)) continue;
-        b->contact_tool[v - 1] = c->tool[j];
-        if (t->def.friction == FBF_FRICTION_STICK && b->stick_tool[v - 1] != c->tool[j])
+        b->now.contact_tool[v - 1] = c->tool[j];
+        if (t->def.friction == FBF_FRICTION_STICK && b->now.stick_tool[v - 1] != c->tool[j])
             stick(b, v, c->tool[j]); /* it touched in this increment: it holds from now on */
-        for (d = 0; d < 3; d++) t->contact.force[d] -= b->contact_force[3 * (v - 1) + d];
-        t->contact.area += b->p.PerpendicularVertex[v];
-        t->contact.active_vertices++;
+        for (d = 0; d < 3; d++) tc->force[d] -= b->now.contact_force[3 * (v - 1) + d];
+        tc->area += b->p.PerpendicularVertex[v];
+        tc->active_vertices++;
     }
     for (j = 0; j < b->N; j++) /* released vertices let go */
-        if (b->contact_tool[j] < 0) b->stick_tool[j] = -1;
+        if (b->now.contact_tool[j] < 0) b->now.stick_tool[j] = -1;
     for (s = 0; s < b->tool_slots; s++) {
-        fbf_tool_contact *tc = &b->tools[s].contact;
+        fbf_tool_contact *tc = &b->now.tool[s].contact;
         /* hypot: |f| without overflow (the fuzzer: a force of 2e298 gave an infinite mean) */
         const double f = hypot(hypot(tc->force[0], tc->force[1]), tc->force[2]);
         tc->mean_pressure = tc->area > 0.0 ? f / tc->area : 0.0;
@@ -286,5 +291,6 @@ void fbf__body_pose_tools(fbf_body *b, double f)
 {
     int s;
     for (s = 0; s < b->tool_slots; s++)
-        if (b->tools[s].used) fbf__tool_pose_at(&b->tools[s], f);
+        if (b->tools[s].used)
+            fbf__tool_pose_at(&b->tools[s], b->now.tool[s].pos, b->now.tool[s].rot, f);
 }

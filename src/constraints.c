@@ -3,6 +3,7 @@
 
 #include "body.h"
 #include "common.h"
+#include "dense_small.h"
 
 #include <math.h>
 #include <string.h>
@@ -34,38 +35,6 @@ static fbf_status column(fbf_body *b, int r, const double **col)
     return st;
 }
 
-/* In-place Cholesky of the m x m row-major W (lower triangle); 0 when not positive definite. */
-static int cholesky(double *W, int m)
-{
-    int i, j, k;
-    for (j = 0; j < m; j++) {
-        double djj = W[j * m + j];
-        for (k = 0; k < j; k++) djj -= W[j * m + k] * W[j * m + k];
-        if (!(djj > 0.0)) return 0;
-        W[j * m + j] = sqrt(djj);
-        for (i = j + 1; i < m; i++) {
-            double x = W[i * m + j];
-            for (k = 0; k < j; k++) x -= W[i * m + k] * W[j * m + k];
-            W[i * m + j] = x / W[j * m + j];
-        }
-    }
-    return 1;
-}
-
-/* x = W^-1 x with the factor of cholesky. */
-static void cholesky_solve(const double *L, int m, double *x)
-{
-    int i, k;
-    for (i = 0; i < m; i++) {
-        for (k = 0; k < i; k++) x[i] -= L[i * m + k] * x[k];
-        x[i] /= L[i * m + i];
-    }
-    for (i = m - 1; i >= 0; i--) {
-        for (k = i + 1; k < m; k++) x[i] -= L[k * m + i] * x[k];
-        x[i] /= L[i * m + i];
-    }
-}
-
 /* u[1..n] += sum_t x_t (column of unknown t). */
 static fbf_status add_columns(fbf_body *b, const double *x, double *u)
 {
@@ -93,7 +62,7 @@ static fbf_status held_direction(fbf_body *b)
     for (d = 0; d < 3; d++) memcpy(u + 1 + d * N, b->sys.Z[d] + 1, (size_t)N * sizeof *u);
     u[n] = 1.0;
     for (t = 0; t < c->m; t++) c->rhs[t] = -u[c->unknown[t]];
-    cholesky_solve(c->W, c->m, c->rhs);
+    fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
     if ((st = add_columns(b, c->rhs, u)) != FBF_OK) return st;
     if (!(u[n] > 0.0)) return FBF_E_SINGULAR;
     for (d = 0; d < 3; d++)
@@ -116,7 +85,7 @@ static fbf_status build(fbf_body *b, int *refactor)
         for (t = 0; t < s; t++)
             c->W[s * c->m + t] = c->W[t * c->m + s] =
                 0.5 * (c->W[s * c->m + t] + c->W[t * c->m + s]);
-    if (!cholesky(c->W, c->m)) {
+    if (!fbf__spd_factor(c->W, c->m, c->W, 0.0)) { /* in place */
         *refactor = 1;
         return FBF_OK;
     }
@@ -144,7 +113,7 @@ fbf_status fbf__constraints_prepare(fbf_body *b, int *refactor)
          * Under FBF_BC_PENALTY a factored fix gives way by its load / fixed_stiffness, which a
          * constraint (held exactly) does not: they refactor, so that a body and its clone (which
          * factors its fixes) agree (fuzzer: 1250 on a new fix, 1.25e-6 apart) */
-        if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->contact_force || had != 0 ||
+        if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->now.contact_force || had != 0 ||
             has != 1 || b->sys.bc != FBF_BC_ELIMINATE ||
             ++m > FBF__MAX_CONSTRAINTS) {
             *refactor = 1;
@@ -166,7 +135,7 @@ fbf_status fbf__constraints_apply(fbf_body *b, double *u, const double *delta)
     int t;
     if (c->m == 0) return FBF_OK;
     for (t = 0; t < c->m; t++) c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
-    cholesky_solve(c->W, c->m, c->rhs);
+    fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
     return add_columns(b, c->rhs, u);
 }
 

@@ -11,6 +11,7 @@
 
 #include "body.h"
 #include "common.h"
+#include "dense_small.h"
 #include "tool.h"
 
 #include <math.h>
@@ -202,7 +203,7 @@ static void stick_rows(fbf_body *b, int v, int slot, const double y[3], const do
 {
     double target[3], t1[3], t2[3], q1 = 0.0, q2 = 0.0;
     int d;
-    fbf__tool_from_frame(&b->tools[slot], b->stick_point + 3 * (v - 1), target);
+    fbf__tool_from_frame(&b->tools[slot], b->now.stick_point + 3 * (v - 1), target);
     tangents(n, t1, t2);
     for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
     add_row(&b->contact, v, slot, 1, owner, t1, q1, b->contact.active[owner]);
@@ -226,8 +227,8 @@ static fbf_status find_candidates(fbf_body *b, const double *u, double margin)
         if ((st = nearest_tool(b, y, margin, &slot, &phi, n)) != FBF_OK) return st;
         if (slot < 0) continue;
         owner = c->k;
-        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || b->contact_tool[v - 1] == slot);
-        if (b->tools[slot].def.friction == FBF_FRICTION_STICK && b->stick_tool[v - 1] == slot)
+        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || b->now.contact_tool[v - 1] == slot);
+        if (b->tools[slot].def.friction == FBF_FRICTION_STICK && b->now.stick_tool[v - 1] == slot)
             stick_rows(b, v, slot, y, n, owner);
     }
     return reserve_matrices(c, &b->allocator, c->k);
@@ -316,46 +317,14 @@ static void gather(const fbf__contact *c, const int *idx, int m, double *M)
                                   c->W[(size_t)idx[j] * c->k + idx[i]]);
 }
 
-/* M = L L^T (L: m x m); 0 when M is not positive definite to rounding. */
-static int spd_factor(const double *M, int m, double *L)
-{
-    double scale = 0.0;
-    int i, j, k;
-    for (i = 0; i < m; i++) scale = fmax(scale, fabs(M[i * m + i]));
-    for (i = 0; i < m; i++)
-        for (j = 0; j <= i; j++) {
-            double s = M[i * m + j];
-            for (k = 0; k < j; k++) s -= L[i * m + k] * L[j * m + k];
-            if (i == j) {
-                if (!(s > 1e-12 * scale)) return 0;
-                L[i * m + i] = sqrt(s);
-            } else {
-                L[i * m + j] = s / L[j * m + j];
-            }
-        }
-    return 1;
-}
-
-/* x = (L L^T)^-1 r (x may be r). */
-static void spd_back(const double *L, int m, const double *r, double *x)
-{
-    int i, k;
-    for (i = 0; i < m; i++) { /* L y = r, then L^T x = y */
-        double s = r[i];
-        for (k = 0; k < i; k++) s -= L[i * m + k] * x[k];
-        x[i] = s / L[i * m + i];
-    }
-    for (i = m - 1; i >= 0; i--) {
-        double s = x[i];
-        for (k = i + 1; k < m; k++) s -= L[k * m + i] * x[k];
-        x[i] = s / L[i * m + i];
-    }
-}
+/* The contact's blocks are positive definite to 1e-12 of their scale, else semidefinite (a whole
+ * surface in contact: PGS). */
+#define FBF__CONTACT_PIVOT_FLOOR 1e-12
 
 static int spd_solve(const double *M, int m, const double *r, double *x, double *L)
 {
-    if (!spd_factor(M, m, L)) return 0;
-    spd_back(L, m, r, x);
+    if (!fbf__spd_factor(M, m, L, FBF__CONTACT_PIVOT_FLOOR)) return 0;
+    fbf__spd_solve(L, m, r, x);
     return 1;
 }
 
@@ -382,41 +351,6 @@ static int schur_solve(const double *S, int f, const double *t, const int *pushe
     return 1;
 }
 
-/* The saddle point of the active rows idx (block M = c->block) with the floating axes' rigid
- * translations alpha (a body that only tools hold, ../shared/design/contact.md):
- *   M x + G alpha = rhs,  G^T x = -net,  G[i][j] = the row's direction along floating axis j,
- * by the Schur complement G^T M^-1 G (f <= 3). 0 when M is not positive definite or the rows
- * do not hold every floating axis. */
-/* Gaussian elimination with partial pivoting of the n x n system A z = b in place (z into b);
- * 0 when singular to rounding. */
-static int dense_solve(double *A, int n, double *b)
-{
-    double scale = 0.0;
-    int i, j, k;
-    for (i = 0; i < n * n; i++) scale = fmax(scale, fabs(A[i]));
-    for (k = 0; k < n; k++) {
-        int p = k;
-        for (i = k + 1; i < n; i++)
-            if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
-        if (!(fabs(A[p * n + k]) > 1e-13 * scale)) return 0;
-        if (p != k) {
-            double t = b[p];
-            b[p] = b[k], b[k] = t;
-            for (j = 0; j < n; j++) t = A[p * n + j], A[p * n + j] = A[k * n + j], A[k * n + j] = t;
-        }
-        for (i = k + 1; i < n; i++) {
-            const double l = A[i * n + k] / A[k * n + k];
-            for (j = k; j < n; j++) A[i * n + j] -= l * A[k * n + j];
-            b[i] -= l * b[k];
-        }
-    }
-    for (k = n - 1; k >= 0; k--) {
-        for (j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
-        b[k] /= A[k * n + k];
-    }
-    return 1;
-}
-
 /* The saddle system whole, when M alone is singular (a row that only the translation moves: the
  * pinned vertex pressed along its pinned axis): [M G; G^T 0] by dense elimination. */
 static int saddle(fbf__contact *c, const fbf_allocator *a, const int *idx, int m,
@@ -437,27 +371,32 @@ static int saddle(fbf__contact *c, const fbf_allocator *a, const int *idx, int m
         z[i] = rhs[i];
     }
     for (j = 0; j < f; j++) z[m + j] = -net[j];
-    ok = dense_solve(A, n, z);
+    ok = fbf__dense_solve(A, n, z);
     for (i = 0; ok && i < m; i++) x[i] = z[i];
     for (j = 0; ok && j < f; j++) alpha[j] = z[m + j];
     fbf__free(a, A);
     return ok;
 }
 
+/* The saddle point of the active rows idx (block M = c->block) with the floating axes' rigid
+ * translations alpha (a body that only tools hold, ../shared/design/contact.md):
+ *   M x + G alpha = rhs,  G^T x = -net,  G[i][j] = the row's direction along floating axis j,
+ * by the Schur complement G^T M^-1 G (f <= 3). 0 when M is not positive definite or the rows
+ * do not hold every floating axis. */
 static int kkt(fbf__contact *c, const fbf_allocator *a, const int *idx, int m,
                const double *rhs, const double *net, double *x, double alpha[3])
 {
     const int f = c->floating;
     double S[9] = {0.0}, t[3] = {0.0}, Ls[9];
     int i, j, l;
-    if (!spd_factor(c->block, m, c->factor))
+    if (!fbf__spd_factor(c->block, m, c->factor, FBF__CONTACT_PIVOT_FLOOR))
         return f > 0 && saddle(c, a, idx, m, rhs, net, x, alpha);
-    spd_back(c->factor, m, rhs, x);
+    fbf__spd_solve(c->factor, m, rhs, x);
     if (f == 0) return 1;
     for (j = 0; j < f; j++) { /* Y_j = M^-1 G_j */
         double *y = c->gy + (size_t)j * c->capacity;
         for (i = 0; i < m; i++) y[i] = c->normal[3 * idx[i] + c->axis[j]];
-        spd_back(c->factor, m, y, y);
+        fbf__spd_solve(c->factor, m, y, y);
     }
     for (j = 0; j < f; j++) {
         t[j] = net[j];
@@ -519,7 +458,7 @@ static int solve_active(fbf__contact *c, int *idx)
     }
     if (c->floating == 0 && m > 0 && m == c->factor_m &&
         !memcmp(idx, c->frows, (size_t)m * sizeof *idx)) { /* the same block as last time */
-        spd_back(c->factor, m, c->rhs, c->mu);
+        fbf__spd_solve(c->factor, m, c->rhs, c->mu);
         for (i = 0; i < m; i++) c->lambda[idx[i]] = c->mu[i];
         return 1;
     }
@@ -682,7 +621,7 @@ static int forces_cached(const fbf_body *b)
 {
     int i;
     for (i = 0; i < b->N; i++) {
-        const double *f = b->contact_force + 3 * i;
+        const double *f = b->now.contact_force + 3 * i;
         if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
             !fbf__columns_ready(&b->columns, &b->sys, i + 1))
             return 0;
@@ -704,7 +643,7 @@ static fbf_status release_old_forces(fbf_body *b, const double *u)
     if (forces_cached(b)) { /* held = H F_old, kept for the corrector of this increment */
         memset(c->held, 0, ((size_t)b->p.n + 1) * sizeof *c->held);
         for (i = 0; i < b->N; i++) {
-            const double *f = b->contact_force + 3 * i;
+            const double *f = b->now.contact_force + 3 * i;
             fbf_status st;
             if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
                 (st = add_response(b, i + 1, f, c->held)) != FBF_OK)
@@ -717,7 +656,7 @@ static fbf_status release_old_forces(fbf_body *b, const double *u)
     }
     memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof(double));
     for (i = 0; i < b->N; i++)
-        for (d = 0; d < 3; d++) c->load[i + 1 + d * b->N] = -b->contact_force[3 * i + d];
+        for (d = 0; d < 3; d++) c->load[i + 1 + d * b->N] = -b->now.contact_force[3 * i + d];
     {
         fbf_status st = respond(b, c->load);
         if (st != FBF_OK) return st;
@@ -756,7 +695,7 @@ static void floating_axes(fbf_body *b)
         double net = 0.0, size = 0.0;
         if (!b->pin[d]) continue;
         for (i = 1; i <= b->N; i++) {
-            const double f = b->rhs[i + d * b->N] - b->contact_force[3 * (i - 1) + d];
+            const double f = b->rhs[i + d * b->N] - b->now.contact_force[3 * (i - 1) + d];
             net += f;
             size += fabs(f);
         }
@@ -904,7 +843,7 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
          * W_AA^-1 z (Sherman-Morrison) */
         double zy = 0.0;
         for (i = 0; i < m; i++) c->q[i] = c->z[c->index[i]];
-        spd_back(c->factor, m, c->q, c->q);
+        fbf__spd_solve(c->factor, m, c->q, c->q);
         for (i = 0; i < m; i++) zy += c->z[c->index[i]] * c->q[i];
         for (i = 0; i < m; i++) c->q[i] *= -SZ / (SZ + zy);
         c->beta[0] = c->beta[1] = c->beta[2] = 0.0;

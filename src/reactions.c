@@ -18,8 +18,8 @@
 static double load_at(const fbf_body *b, int i, int d)
 {
     double r = b->rhs[i + d * b->N];
-    if (b->contact_force)
-        r += b->contact.pending[3 * (i - 1) + d] - b->contact_force[3 * (i - 1) + d];
+    if (b->now.contact_force)
+        r += b->contact.pending[3 * (i - 1) + d] - b->now.contact_force[3 * (i - 1) + d];
     return r;
 }
 
@@ -59,13 +59,13 @@ fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
             fbf_status st;
             if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
             if (b->mode == FBF_MODE_LINEAR) { /* the elastic part when read (see above) */
-                b->reaction_loads[3 * (i - 1) + d] += load_at(b, i, d);
+                b->now.reaction_loads[3 * (i - 1) + d] += load_at(b, i, d);
                 continue;
             }
             if ((st = elastic_at(b, i, d, du, dP, &r, &cached)) != FBF_OK) return st;
-            b->reaction[3 * (i - 1) + d] += r + load_at(b, i, d);
+            b->now.reaction[3 * (i - 1) + d] += r + load_at(b, i, d);
         }
-    b->reaction_moved |= b->mode == FBF_MODE_LINEAR;
+    b->now.reaction_moved |= b->mode == FBF_MODE_LINEAR;
     return FBF_OK;
 }
 
@@ -77,7 +77,7 @@ static void since_base(fbf_body *b, double *du)
     for (d = 0; d < 3; d++) {
         const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
         for (i = 1; i <= N; i++)
-            du[i + d * N] = s[i] - b->rest[d][i] - b->reaction_base[3 * (i - 1) + d];
+            du[i + d * N] = s[i] - b->rest[d][i] - b->now.reaction_base[3 * (i - 1) + d];
     }
 }
 
@@ -87,17 +87,17 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
     const int N = b->N;
     double *du = b->predictor; /* free between steps */
     int i, d, cached = 0;
-    memcpy(out, b->reaction, 3 * (size_t)N * sizeof *out);
-    if (!b->reaction_moved) return FBF_OK;
+    memcpy(out, b->now.reaction, 3 * (size_t)N * sizeof *out);
+    if (!b->now.reaction_moved) return FBF_OK;
     since_base(b, du);
     for (i = 1; i <= N; i++)
         for (d = 0; d < 3; d++) {
             double r;
             fbf_status st;
             if (b->p.Fixed[i + d * N] != 1) continue;
-            st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure, &r, &cached);
+            st = elastic_at(b, i, d, du, b->now.pressure - b->now.reaction_base_pressure, &r, &cached);
             if (st != FBF_OK) return st;
-            out[3 * (i - 1) + d] += r + b->reaction_loads[3 * (i - 1) + d];
+            out[3 * (i - 1) + d] += r + b->now.reaction_loads[3 * (i - 1) + d];
         }
     return FBF_OK;
 }
@@ -105,7 +105,7 @@ fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
 fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertices,
                                        unsigned axes)
 {
-    const int N = b->N, moved = b->mode == FBF_MODE_LINEAR && b->reaction_moved;
+    const int N = b->N, moved = b->mode == FBF_MODE_LINEAR && b->now.reaction_moved;
     double *du = b->predictor, *value = b->rhs; /* free between steps */
     int k, d, cached = 0;
     if (moved) since_base(b, du);
@@ -115,20 +115,20 @@ fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertic
             double elastic = 0.0;
             fbf_status st;
             if ((b->p.Fixed[i + d * N] == 1) == fixing) continue;
-            if (moved && (st = elastic_at(b, i, d, du, b->pressure - b->reaction_base_pressure,
+            if (moved && (st = elastic_at(b, i, d, du, b->now.pressure - b->now.reaction_base_pressure,
                                           &elastic, &cached)) != FBF_OK)
                 return st;
             /* a new fix has carried nothing yet (its sum is 0 now); a freed one keeps what it
              * carries now */
-            value[1 + q] = fixing ? -elastic : b->reaction[q] + b->reaction_loads[q] + elastic;
-            if (b->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : b->reaction[q];
+            value[1 + q] = fixing ? -elastic : b->now.reaction[q] + b->now.reaction_loads[q] + elastic;
+            if (b->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : b->now.reaction[q];
         }
     for (k = 0; k < count; k++)
         for (d = 0; d < 3; d++) {
             const int i = vertices[k] + 1, q = 3 * (i - 1) + d;
             if ((b->p.Fixed[i + d * N] == 1) == (int)((axes >> d) & 1u)) continue;
-            b->reaction[q] = value[1 + q];
-            b->reaction_loads[q] = 0.0;
+            b->now.reaction[q] = value[1 + q];
+            b->now.reaction_loads[q] = 0.0;
         }
     return FBF_OK;
 }
@@ -140,14 +140,14 @@ fbf_status fbf__body_fold_reactions(fbf_body *b)
     const int N = b->N;
     fbf_status st;
     int i, d;
-    if (b->mode != FBF_MODE_LINEAR || !b->reaction_moved) return FBF_OK;
-    if ((st = fbf__body_linear_reactions(b, b->reaction)) != FBF_OK) return st;
+    if (b->mode != FBF_MODE_LINEAR || !b->now.reaction_moved) return FBF_OK;
+    if ((st = fbf__body_linear_reactions(b, b->now.reaction)) != FBF_OK) return st;
     for (d = 0; d < 3; d++) {
         const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
-        for (i = 1; i <= N; i++) b->reaction_base[3 * (i - 1) + d] = s[i] - b->rest[d][i];
+        for (i = 1; i <= N; i++) b->now.reaction_base[3 * (i - 1) + d] = s[i] - b->rest[d][i];
     }
-    b->reaction_base_pressure = b->pressure;
-    memset(b->reaction_loads, 0, 3 * (size_t)N * sizeof(double));
-    b->reaction_moved = 0;
+    b->now.reaction_base_pressure = b->now.pressure;
+    memset(b->now.reaction_loads, 0, 3 * (size_t)N * sizeof(double));
+    b->now.reaction_moved = 0;
     return FBF_OK;
 }

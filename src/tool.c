@@ -42,16 +42,17 @@ static void slerp(const double a[4], const double b[4], double f, double out[4])
     for (k = 0; k < 4; k++) out[k] = wa * a[k] + s * wb * b[k];
 }
 
-void fbf__tool_pose_at(fbf__tool *t, double f)
+void fbf__tool_pose_at(fbf__tool *t, const double applied_pos[3], const double applied_rot[4],
+                       double f)
 {
     int d;
     if (f == 1.0) {
         memcpy(t->pos, t->target_pos, sizeof t->pos);
         memcpy(t->rot, t->target_rot, sizeof t->rot);
     } else {
-        for (d = 0; d < 3; d++) t->pos[d] = t->applied_pos[d] + f * (t->target_pos[d] -
-                                                                     t->applied_pos[d]);
-        slerp(t->applied_rot, t->target_rot, f, t->rot);
+        for (d = 0; d < 3; d++) t->pos[d] = applied_pos[d] + f * (t->target_pos[d] -
+                                                                  applied_pos[d]);
+        slerp(applied_rot, t->target_rot, f, t->rot);
     }
     rotation_matrix(t->rot, t->R);
 }

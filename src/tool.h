@@ -14,12 +14,10 @@ typedef struct fbf__tool {
     fbf_tool_def def;           /* points -> the copy below */
     double *points;             /* HULL: 3 * point_count, owned */
     double size;                /* a length of the shape (its largest extent; 1 for a plane) */
-    double applied_pos[3], applied_rot[4]; /* the pose reached by the last step */
     double target_pos[3], target_rot[4];   /* the pose to reach over the next step */
     double pos[3], rot[4], R[9];           /* the pose of the increment being solved */
-    fbf_tool_contact contact;   /* after the last step */
-    double saved_pos[3], saved_rot[4];  /* the applied pose at the start of a step */
-    fbf_tool_contact saved_contact;
+    /* the pose the last step reached and what it did there are the body's state
+     * (fbf__tool_state, src/state.h) */
 } fbf__tool;
 
 /* FBF_OK, or what is wrong with def (message in err). */
@@ -28,7 +26,8 @@ fbf_status fbf__tool_check(const fbf_tool_def *def, char *err, size_t size);
 int fbf__quat_ok(const double q[4]);
 /* The tool's pose for an increment ending at fraction f of the way from the applied pose to the
  * target (positions interpolated, rotations by slerp); f = 1 is the target exactly. */
-void fbf__tool_pose_at(fbf__tool *t, double f);
+void fbf__tool_pose_at(fbf__tool *t, const double applied_pos[3], const double applied_rot[4],
+                       double f);
 /* A point into the tool's frame at its current pose, q = R^T (x - pos), and back, x = R q + pos. */
 void fbf__tool_to_frame(const fbf__tool *t, const double x[3], double q[3]);
 void fbf__tool_from_frame(const fbf__tool *t, const double q[3], double x[3]);

@@ -207,7 +207,7 @@ static void move_along(fbf_body *b, double *const *w, double c)
     int i, d;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= b->N; i++) s[d][i] += c * w[d][i];
-    b->pressure += c; /* w is the response to a unit pressure increment */
+    b->now.pressure += c; /* w is the response to a unit pressure increment */
 }
 
 /* The volume that the rounding of the coordinates alone can change: a few units in the last
@@ -233,7 +233,7 @@ fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *it
     double error = 0.0;
     int it;
     int along_z, trust_cubic;
-    hold_contacts = hold_contacts && b->contact_force;
+    hold_contacts = hold_contacts && b->now.contact_force;
     if (hold_contacts) { /* the tools hold their vertices while the pressure moves */
         fbf_status st = fbf__contact_volume_direction(b, &w);
         if (st != FBF_OK) return st;

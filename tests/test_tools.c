@@ -534,11 +534,9 @@ static void make_tool(fbf__tool *t, const fbf_tool_def *def, double *points, dou
     t->points = points;
     t->def.points = points;
     t->size = size;
-    memcpy(t->applied_pos, def->position, sizeof t->applied_pos);
     memcpy(t->target_pos, def->position, sizeof t->target_pos);
-    memcpy(t->applied_rot, def->rotation, sizeof t->applied_rot);
     memcpy(t->target_rot, def->rotation, sizeof t->target_rot);
-    fbf__tool_pose_at(t, 1.0);
+    fbf__tool_pose_at(t, def->position, def->rotation, 1.0);
     t->used = 1;
 }
 
