@@ -32,7 +32,7 @@ static int usage(run_state *s, const char *what)
 
 static int body_refused(run_state *s, const char *what, fbf_status st)
 {
-    return refused(s, what, st, fbf_body_last_error(s->body));
+    return refused(s, what, st, fbf_body_get_last_error(s->body));
 }
 
 static void wrote(const char *path, void *user)
@@ -244,8 +244,8 @@ static int measure(run_state *s, int step)
 {
     fbf_tool_contact c;
     int t;
-    s->pressure[step] = fbf_body_pressure(s->body);
-    s->volume_error[step] = fbf_body_volume(s->body) / fbf_body_rest_volume(s->body) - 1;
+    s->pressure[step] = fbf_body_get_pressure(s->body);
+    s->volume_error[step] = fbf_body_get_volume(s->body) / fbf_body_get_rest_volume(s->body) - 1;
     for (t = 0; t < s->o->tool_count; t++) {
         if (fbf_body_get_tool_contact(s->body, s->tool_ids[t], &c) != FBF_OK)
             return body_refused(s, "tool contact", FBF_E_INVALID_ARGUMENT);
@@ -304,8 +304,8 @@ static int write_frame(run_state *s, int step)
     f.step = step, f.steps = s->o->steps, f.vertex_count = s->n, f.triangle_count = s->nt;
     f.positions = s->xyz, f.displacement = s->disp, f.contact = s->contact;
     f.reaction = s->reaction, f.applied = s->applied, f.triangles = s->mesh.triangles;
-    f.fixed = s->fixed, f.pressure = fbf_body_pressure(s->body);
-    f.volume = fbf_body_volume(s->body), f.rest_volume = fbf_body_rest_volume(s->body);
+    f.fixed = s->fixed, f.pressure = fbf_body_get_pressure(s->body);
+    f.volume = fbf_body_get_volume(s->body), f.rest_volume = fbf_body_get_rest_volume(s->body);
     if (s->o->write_obj) {
         snprintf(path, sizeof path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step);
         if ((st = fbf_body_to_mesh(s->body, NULL, &m)) != FBF_OK)

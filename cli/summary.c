@@ -34,15 +34,15 @@ static void json_state(cli_json *j, const run_state *s)
     double total[3] = {0, 0, 0};
     int i, k, v;
     const double m = run_max_displacement(s, &v);
-    const double V0 = fbf_body_rest_volume(s->body), V = fbf_body_volume(s->body);
+    const double V0 = fbf_body_get_rest_volume(s->body), V = fbf_body_get_volume(s->body);
     for (i = 0; i < s->n; i++)
         for (k = 0; k < 3; k++) total[k] += s->reaction[3 * i + k];
     json_key(j, "fixed_vertices"), json_int(j, s->fixed_count);
-    json_key(j, "fibers"), json_int(j, fbf_body_fiber_count(s->body));
+    json_key(j, "fibers"), json_int(j, fbf_body_get_fiber_count(s->body));
     json_key(j, "steps_done"), json_int(j, s->step);
     json_key(j, "increments"), json_int(j, s->increments);
     json_key(j, "rejected_increments"), json_int(j, s->rejected);
-    json_key(j, "pressure"), json_number(j, fbf_body_pressure(s->body));
+    json_key(j, "pressure"), json_number(j, fbf_body_get_pressure(s->body));
     json_key(j, "volume"), json_number(j, V);
     json_key(j, "rest_volume"), json_number(j, V0);
     json_key(j, "volume_ratio"), json_number(j, V / V0);

@@ -8,7 +8,7 @@
  * - Units are the caller's, but consistent: with lengths in m, forces in kN and Young's modulus in
  *   kPa, the density is in t/m^3 (the paper's sphere uses 1 for water).
  * - Every call that can fail returns an fbf_status. On failure the body is exactly as it was
- *   before the call, and fbf_body_last_error() names what was wrong.
+ *   before the call, and fbf_body_get_last_error() names what was wrong.
  * - fiberfluid has no global mutable state: distinct bodies may be used from distinct threads at
  *   the same time; one body must not be used by two threads at once.
  * - Memory: every allocation that fiberfluid itself makes for a body goes through the body's
@@ -20,6 +20,22 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+/* Contents, by concern:
+ *   1. Versions, status, allocator
+ *   2. Meshes: load, save, generators, check, repair
+ *   3. Bodies: the def, create, clone, destroy, errors
+ *   4. Boundary conditions and loads: fixes, forces, accelerations, displacements, setters
+ *   5. Stepping
+ *   6. Rigid tools
+ *   7. Read-outs (fbf_body_get_*)
+ *   8. Advanced: solvers, refactoring, the state hash, timings, step statistics
+ *   9. Old names (aliases, kept until 1.0)
+ * The paper's routines, on its 1-based arrays: <fiberfluid/paper.h>. */
+
+/* =============================================================================================
+ * 1. Versions, status, allocator.
+ */
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
@@ -35,18 +51,24 @@
 
 /* ABI rules.
  * - The shared library's soname carries the major version, and while the major version is 0 the
- *   minor one too (libfiberfluid.so.0.3): a change of it may break binary compatibility.
- * - Structs that grow within one soname: fbf_body_def, fbf_timings and fbf_step_stats. New
- *   fields are only appended. fbf_body_def records the size and version of the header its host
- *   was compiled with (fbf_default_body_def, inline below, fills them in): a newer library gives
- *   the fields an older host does not know their defaults, and an older library refuses a def larger than it
- *   knows (FBF_E_INVALID_ARGUMENT, naming both versions). fbf_body_get_timings and
- *   fbf_body_get_stats (inline) pass the host's sizeof, and the library writes no more than that.
- * - Frozen structs: fbf_mesh and fbf_allocator change only with the soname.
+ *   minor one too (libfiberfluid.so.0.5 for every 0.5.x): a change of it may break binary
+ *   compatibility.
+ * - Sized structs grow within one soname; new fields are only appended:
+ *   - fbf_body_def and fbf_tool_def carry the size and version of the header their host was
+ *     compiled with (struct_size, header_version; fbf_default_body_def and fbf_default_tool_def,
+ *     inline below, fill them in through fbf_body_def_init and fbf_tool_def_init): a newer
+ *     library gives the fields an older host does not know their defaults, and an older library
+ *     refuses a def larger than it knows (FBF_E_INVALID_ARGUMENT; fbf_body_create names both
+ *     versions, fbf_body_add_tool the struct_size).
+ *   - fbf_timings and fbf_step_stats: fbf_body_get_timings and fbf_body_get_stats (inline) pass
+ *     the host's sizeof, and the library writes no more than that.
+ * - Frozen structs: fbf_mesh, fbf_allocator, fbf_mesh_report and fbf_tool_contact (no size
+ *   travels with them) change only with the soname.
  * - <fiberfluid/paper.h>'s fbf_paper follows the minor version: its layout may change with it.
- * - Bindings through an FFI call the exported fbf_body_def_init and fbf_body_get_timings_sized
- *   (and fbf_body_get_stats_sized) with their own struct sizes; the inline functions are
- *   conveniences for C and C++. */
+ * - Bindings through an FFI call the exported fbf_body_def_init, fbf_tool_def_init and
+ *   fbf_body_get_timings_sized (and fbf_body_get_stats_sized) with their own struct sizes; the
+ *   inline functions are conveniences for C and C++.
+ * - Renamed functions keep their old names as aliases until 1.0 ("Old names" at the end). */
 #if defined(__cplusplus) || (defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L)
 #define FBF_INLINE static inline
 #elif defined(__GNUC__)
@@ -93,10 +115,10 @@ typedef enum fbf_status {
 FBF_API int fbf_version(void);
 /* The same as text, "major.minor.patch" of the library actually linked (since 0.5.0). */
 FBF_API const char *fbf_version_string(void);
-/* Every message fiberfluid writes (fbf_body_last_error, the error buffers of fbf_body_create_ex
- * and fbf_mesh_load_obj) is at most FBF_ERROR_SIZE - 1 bytes: a buffer of FBF_ERROR_SIZE bytes
- * never truncates. A smaller buffer receives the message's first error_size - 1 bytes and a
- * terminating NUL (error_size 0: nothing is written). */
+/* Every message fiberfluid writes (fbf_body_get_last_error, the error buffers of
+ * fbf_body_create_ex and fbf_mesh_load_obj) is at most FBF_ERROR_SIZE - 1 bytes: a buffer of
+ * FBF_ERROR_SIZE bytes never truncates. A smaller buffer receives the message's first
+ * error_size - 1 bytes and a terminating NUL (error_size 0: nothing is written). */
 #define FBF_ERROR_SIZE 256
 /* A fixed English sentence for a status; never NULL. */
 FBF_API const char *fbf_status_string(fbf_status status);
@@ -108,8 +130,9 @@ typedef struct fbf_allocator {
     void *user;
 } fbf_allocator;
 
-/* ---------------------------------------------------------------------------------------------
- * Meshes (0-based). An fbf_mesh owns its arrays; release it with fbf_mesh_free().
+/* =============================================================================================
+ * 2. Meshes (0-based): load, save, generators, check, repair. An fbf_mesh owns its arrays;
+ * release it with fbf_mesh_free().
  */
 typedef struct fbf_mesh {
     int vertex_count;
@@ -206,8 +229,8 @@ FBF_API fbf_status fbf_mesh_repair(const fbf_mesh *mesh, double merge_tolerance,
                                    const fbf_allocator *allocator, fbf_mesh *out,
                                    fbf_mesh_report *after);
 
-/* ---------------------------------------------------------------------------------------------
- * Bodies.
+/* =============================================================================================
+ * 3. Bodies: the def (and the enums and laws it names), create, clone, destroy, errors.
  */
 typedef struct fbf_body fbf_body; /* opaque */
 
@@ -225,11 +248,6 @@ typedef enum fbf_solver {
     FBF_SOLVER_SPARSE,   /* P eliminated: CHOLMOD supernodal Cholesky of each K_d */
     FBF_SOLVER_SPARSE_LU /* the paper's system in sparse form, KLU */
 } fbf_solver;
-
-/* The solver's name ("auto", "dense_lu", "block", "sparse", "sparse_lu"; NULL for a value that is
- * not an fbf_solver) and whether this build has it (SPARSE and SPARSE_LU need SuiteSparse). */
-FBF_API const char *fbf_solver_name(fbf_solver solver);
-FBF_API int fbf_solver_available(fbf_solver solver);
 
 /* How a fixed degree of freedom is imposed. */
 typedef enum fbf_bc {
@@ -255,12 +273,6 @@ typedef enum fbf_stepping {
                                   half-way along the predictor */
     FBF_STEPPING_EULER         /* the paper's: one solve on the current shape (first order) */
 } fbf_stepping;
-
-/* Axis bits for fbf_body_fix. */
-#define FBF_AXIS_X 1u
-#define FBF_AXIS_Y 2u
-#define FBF_AXIS_Z 4u
-#define FBF_AXIS_ALL 7u
 
 /* Young's modulus of one fiber as a function of its strain (nonlinear mode).
  * young0: the def's Y_d for the direction being assembled; strain: (length - rest) / rest of the
@@ -367,6 +379,32 @@ FBF_API fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, c
 /* NULL is a no-op. */
 FBF_API void fbf_body_destroy(fbf_body *body);
 
+/* A second body of the same model (since 0.4.0): mesh, fibers (culling, cutoff), material as
+ * set now, def options and fixes, in the same state (shape, pressure, loads applied and their
+ * targets, reactions). With FBF_SOLVER_BLOCK (the dense default) it shares
+ * the factor in hand, read-only and reference-counted: ten copies of an organ hold one factor,
+ * copies may step on different threads, and a copy that must factor again (nonlinear mode, a
+ * freed fix) makes a factor of its own. The other solvers' copies factor at their first step.
+ * The response columns (column_cache_bytes) are each copy's own. A copy that shares the factor
+ * steps exactly (bit for bit) as its original would; one with a factor of its own agrees with
+ * it to the solver's rounding (and, in nonlinear mode, the CG tolerance). A body with tools,
+ * or with a removed tool's contact forces still to be released by the next step, is refused
+ * (FBF_E_UNSUPPORTED: remove them, step). On failure *copy is NULL and the body is unchanged. */
+FBF_API fbf_status fbf_body_clone(fbf_body *body, fbf_body **copy);
+/* Message about the last failed call on this body ("" after a success). Never NULL. */
+FBF_API const char *fbf_body_get_last_error(const fbf_body *body);
+
+/* =============================================================================================
+ * 4. Boundary conditions and loads: fixes, forces, accelerations, displacements, the
+ * target volume, the material between steps. The loads are targets, reached over the
+ * next fbf_body_step.
+ */
+/* Axis bits for fbf_body_fix. */
+#define FBF_AXIS_X 1u
+#define FBF_AXIS_Y 2u
+#define FBF_AXIS_Z 4u
+#define FBF_AXIS_ALL 7u
+
 /* Fixes (axes bits set) or frees (axes = 0) each direction of a vertex. Refactors at next step.
  * A newly fixed axis holds the vertex where it is now; a freed axis drops its prescribed
  * displacement (fbf_body_set_displacement). */
@@ -385,8 +423,6 @@ FBF_API fbf_status fbf_body_set_displacement(fbf_body *body, int vertex, const d
  * toward it (S . u = dV), so it is reached to first order. fbf_body_reset returns the target to
  * the rest volume. */
 FBF_API fbf_status fbf_body_set_volume(fbf_body *body, double volume);
-/* The enclosed volume of the rest shape; NaN for NULL. */
-FBF_API double fbf_body_rest_volume(const fbf_body *body);
 /* Since 0.4.0: the material between steps, and batches of fixes and forces. A failed call
  * changes nothing. The material setters take effect at the next fbf_body_step, which is
  * incremental (it moves the shape by what the loads change): the shape reached so far stays,
@@ -417,9 +453,10 @@ FBF_API fbf_status fbf_body_clear_forces(fbf_body *body);
  * fixed set changes). */
 FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *vertices,
                                      unsigned axes);
-/* The FBF_AXIS_* bits fbf_body_fix fixed on the vertex (an axis only tools hold, which the step
- * pins on a vertex internally, is not one); 0 for NULL or a vertex out of range. */
-FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex);
+
+/* =============================================================================================
+ * 5. Stepping.
+ */
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
  * (1 .. the def's max_increments; with a tolerance, the starting size), each one solved on the
  * current shape (NOTES.md, "Loading in steps") by the def's stepping and volume schemes. After
@@ -430,95 +467,11 @@ FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex);
  * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a
  * tolerance; with one, the increment is halved first). */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
-/* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the
- * current shape's (the next increments precondition with it), linear mode the rest shape's when
- * a change is pending (a new modulus, fixes held as constraints or freed; else nothing). The
- * body's state does not change; after a failure the next step factors. FBF_E_SINGULAR (with a
- * message) for a body no fix or tool holds. */
-FBF_API fbf_status fbf_body_refactor(fbf_body *body);
-/* A second body of the same model (since 0.4.0): mesh, fibers (culling, cutoff), material as
- * set now, def options and fixes, in the same state (shape, pressure, loads applied and their
- * targets, reactions). With FBF_SOLVER_BLOCK (the dense default) it shares
- * the factor in hand, read-only and reference-counted: ten copies of an organ hold one factor,
- * copies may step on different threads, and a copy that must factor again (nonlinear mode, a
- * freed fix) makes a factor of its own. The other solvers' copies factor at their first step.
- * The response columns (column_cache_bytes) are each copy's own. A copy that shares the factor
- * steps exactly (bit for bit) as its original would; one with a factor of its own agrees with
- * it to the solver's rounding (and, in nonlinear mode, the CG tolerance). A body with tools,
- * or with a removed tool's contact forces still to be released by the next step, is refused
- * (FBF_E_UNSUPPORTED: remove them, step). On failure *copy is NULL and the body is unchanged. */
-FBF_API fbf_status fbf_body_clone(fbf_body *body, fbf_body **copy);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);
 
-FBF_API int fbf_body_vertex_count(const fbf_body *body);
-/* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. 0 for NULL. */
-FBF_API long long fbf_body_fiber_count(const fbf_body *body);
-/* A 64-bit hash (FNV-1a) of the bits of the current positions, the accumulated pressure and the
- * applied loads (acceleration, forces, prescribed displacements): equal on two runs with the same
- * inputs, library and thread settings (README, "Determinism"). 0 for NULL. */
-FBF_API uint64_t fbf_body_state_hash(const fbf_body *body);
-FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
-FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
-FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
-FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
-/* S_i of the current shape (Eq. 1-2), 3*N doubles. */
-FBF_API fbf_status fbf_body_get_vertex_areas(const fbf_body *body, double *xyz);
-FBF_API double fbf_body_pressure(const fbf_body *body); /* accumulated P; NaN for NULL */
-FBF_API double fbf_body_volume(const fbf_body *body);   /* enclosed volume now; NaN for NULL */
-/* Message about the last failed call on this body ("" after a success). Never NULL. */
-FBF_API const char *fbf_body_last_error(const fbf_body *body);
-/* Since 0.5.0. */
-FBF_API int fbf_body_triangle_count(const fbf_body *body); /* 0 for NULL */
-/* 3*F ints: the triangles given at create (0-based, counter-clockwise from outside). */
-FBF_API fbf_status fbf_body_get_triangles(const fbf_body *body, int *tri);
-/* N entries: the FBF_AXIS_* bits each vertex has fixed (0: free). */
-FBF_API fbf_status fbf_body_get_fixed(const fbf_body *body, unsigned *axes);
-/* The current shape as a new mesh (positions now, the body's triangles), so a deformed body can
- * be saved with fbf_mesh_save_obj; release it with fbf_mesh_free. allocator: NULL for
- * malloc/free. On failure *out is left zeroed. */
-FBF_API fbf_status fbf_body_to_mesh(const fbf_body *body, const fbf_allocator *allocator,
-                                    fbf_mesh *out);
-
-/* Wall-clock seconds spent in the last fbf_body_step, summed over its increments. */
-typedef struct fbf_timings {
-    double assembly; /* building the matrix and right-hand sides */
-    double factor;   /* factorizations */
-    double solve;    /* back-substitutions and updates */
-} fbf_timings;
-/* Writes min(size, sizeof the library's fbf_timings) bytes of the timings to out: size is the
- * caller's sizeof(fbf_timings) (fields a newer header has and this library lacks are zeroed). */
-FBF_API fbf_status fbf_body_get_timings_sized(const fbf_body *body, fbf_timings *out, size_t size);
-FBF_INLINE fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out)
-{
-    return fbf_body_get_timings_sized(body, out, sizeof *out);
-}
-
-/* What the last fbf_body_step did (since 0.3.0); of a failed step, what it did before failing. */
-typedef struct fbf_step_stats {
-    int increments;        /* increments accepted */
-    int rejected;          /* increments taken again at half the size (tolerance > 0) */
-    int volume_iterations; /* Newton iterations on the volume, summed over the increments */
-    int refactorizations;  /* matrix factorizations (linear mode: 1 when the rest shape's matrix
-                              was factored in this step, else 0) */
-    double max_error;      /* the largest error estimate of an accepted increment (see
-                              tolerance); 0 when none was computed (Euler, no tolerance) */
-    double volume_error;   /* (V - V_target) / V_target after the step */
-    /* Since 0.4.0. */
-    int krylov_iterations; /* conjugate-gradient iterations (nonlinear mode, refactor_iterations) */
-    int column_solves;     /* solves done as combinations of cached columns (column_cache_bytes) */
-} fbf_step_stats;
-/* Writes min(size, sizeof the library's fbf_step_stats) bytes of the stats to out and zeroes the
- * rest of a larger size (fields a newer header has and this library lacks), as the timings. */
-FBF_API fbf_status fbf_body_get_stats_sized(const fbf_body *body, fbf_step_stats *out,
-                                            size_t size);
-FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *out)
-{
-    return fbf_body_get_stats_sized(body, out, sizeof *out);
-}
-
-/* ---------------------------------------------------------------------------------------------
- * Rigid tools (since 0.3.0; README "Rigid tools"): convex shapes with a pose that the body may
+/* =============================================================================================
+ * 6. Rigid tools (since 0.3.0; README "Rigid tools"): convex shapes with a pose that the body may
  * not enter and that may only push (unilateral contact, frictionless or sticking, solved exactly
  * per increment by an active set on the contact compliance W = C H C^T). An axis no fixed
  * vertex holds is accepted while the body has tools: they must hold it (else FBF_E_SINGULAR).
@@ -591,11 +544,116 @@ FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
 /* 3N: the force of the tools on each vertex (0 where none pushes). */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
+
+/* =============================================================================================
+ * 7. Read-outs: values of the body now (the getters of values return 0 or NaN for NULL;
+ * those that fill arrays return an fbf_status).
+ */
+FBF_API int fbf_body_get_vertex_count(const fbf_body *body); /* N; 0 for NULL */
+/* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. 0 for NULL. */
+FBF_API long long fbf_body_get_fiber_count(const fbf_body *body);
+FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
+FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
+FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
+FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
+/* S_i of the current shape (Eq. 1-2), 3*N doubles. */
+FBF_API fbf_status fbf_body_get_vertex_areas(const fbf_body *body, double *xyz);
+FBF_API double fbf_body_get_pressure(const fbf_body *body); /* accumulated P; NaN for NULL */
+FBF_API double fbf_body_get_volume(const fbf_body *body);   /* enclosed volume now; NaN for NULL */
+/* The enclosed volume of the rest shape; NaN for NULL. */
+FBF_API double fbf_body_get_rest_volume(const fbf_body *body);
+/* The FBF_AXIS_* bits fbf_body_fix fixed on the vertex (an axis only tools hold, which the step
+ * pins on a vertex internally, is not one); 0 for NULL or a vertex out of range. Since 0.4.0;
+ * fbf_body_get_fixed gives every vertex's. */
+FBF_API int fbf_body_get_fixed_axes(const fbf_body *body, int vertex);
+/* Since 0.5.0. */
+FBF_API int fbf_body_get_triangle_count(const fbf_body *body); /* 0 for NULL */
+/* 3*F ints: the triangles given at create (0-based, counter-clockwise from outside). */
+FBF_API fbf_status fbf_body_get_triangles(const fbf_body *body, int *tri);
+/* N entries: the FBF_AXIS_* bits each vertex has fixed (0: free). */
+FBF_API fbf_status fbf_body_get_fixed(const fbf_body *body, unsigned *axes);
+/* The current shape as a new mesh (positions now, the body's triangles), so a deformed body can
+ * be saved with fbf_mesh_save_obj; release it with fbf_mesh_free. allocator: NULL for
+ * malloc/free. On failure *out is left zeroed. */
+FBF_API fbf_status fbf_body_to_mesh(const fbf_body *body, const fbf_allocator *allocator,
+                                    fbf_mesh *out);
 /* 3N: the force each fixed axis of a vertex exerts on its support (0 on free axes), summed over
  * the increments since create or reset: the haptic answer to a drag (a prescribed
  * displacement), also without tools. They balance the loads: the sum over the vertices of the
  * reactions equals that of the contact forces, the applied forces and the hydrostatic loads
  * the increments applied. */
 FBF_API fbf_status fbf_body_get_reactions(const fbf_body *body, double *xyz);
+
+/* =============================================================================================
+ * 8. Advanced: the solvers of this build, factoring at a chosen moment, the state hash,
+ * timings and step statistics. The paper's routines, on its 1-based arrays, are in
+ * <fiberfluid/paper.h>.
+ */
+/* The solver's name ("auto", "dense_lu", "block", "sparse", "sparse_lu"; NULL for a value that is
+ * not an fbf_solver) and whether this build has it (SPARSE and SPARSE_LU need SuiteSparse). */
+FBF_API const char *fbf_solver_name(fbf_solver solver);
+FBF_API int fbf_solver_available(fbf_solver solver);
+/* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the
+ * current shape's (the next increments precondition with it), linear mode the rest shape's when
+ * a change is pending (a new modulus, fixes held as constraints or freed; else nothing). The
+ * body's state does not change; after a failure the next step factors. FBF_E_SINGULAR (with a
+ * message) for a body no fix or tool holds. */
+FBF_API fbf_status fbf_body_refactor(fbf_body *body);
+/* A 64-bit hash (FNV-1a) of the bits of the current positions, the accumulated pressure and the
+ * applied loads (acceleration, forces, prescribed displacements): equal on two runs with the same
+ * inputs, library and thread settings (README, "Determinism"). 0 for NULL. */
+FBF_API uint64_t fbf_body_get_state_hash(const fbf_body *body);
+
+/* Wall-clock seconds spent in the last fbf_body_step, summed over its increments. */
+typedef struct fbf_timings {
+    double assembly; /* building the matrix and right-hand sides */
+    double factor;   /* factorizations */
+    double solve;    /* back-substitutions and updates */
+} fbf_timings;
+/* Writes min(size, sizeof the library's fbf_timings) bytes of the timings to out: size is the
+ * caller's sizeof(fbf_timings) (fields a newer header has and this library lacks are zeroed). */
+FBF_API fbf_status fbf_body_get_timings_sized(const fbf_body *body, fbf_timings *out, size_t size);
+FBF_INLINE fbf_status fbf_body_get_timings(const fbf_body *body, fbf_timings *out)
+{
+    return fbf_body_get_timings_sized(body, out, sizeof *out);
+}
+
+/* What the last fbf_body_step did (since 0.3.0); of a failed step, what it did before failing. */
+typedef struct fbf_step_stats {
+    int increments;        /* increments accepted */
+    int rejected;          /* increments taken again at half the size (tolerance > 0) */
+    int volume_iterations; /* Newton iterations on the volume, summed over the increments */
+    int refactorizations;  /* matrix factorizations (linear mode: 1 when the rest shape's matrix
+                              was factored in this step, else 0) */
+    double max_error;      /* the largest error estimate of an accepted increment (see
+                              tolerance); 0 when none was computed (Euler, no tolerance) */
+    double volume_error;   /* (V - V_target) / V_target after the step */
+    /* Since 0.4.0. */
+    int krylov_iterations; /* conjugate-gradient iterations (nonlinear mode, refactor_iterations) */
+    int column_solves;     /* solves done as combinations of cached columns (column_cache_bytes) */
+} fbf_step_stats;
+/* Writes min(size, sizeof the library's fbf_step_stats) bytes of the stats to out and zeroes the
+ * rest of a larger size (fields a newer header has and this library lacks), as the timings. */
+FBF_API fbf_status fbf_body_get_stats_sized(const fbf_body *body, fbf_step_stats *out,
+                                            size_t size);
+FBF_INLINE fbf_status fbf_body_get_stats(const fbf_body *body, fbf_step_stats *out)
+{
+    return fbf_body_get_stats_sized(body, out, sizeof *out);
+}
+
+/* =============================================================================================
+ * 9. Old names (aliases, kept until 1.0). Each is the same function as its get_ name above
+ * (the same result for every argument, NULL included); new code should use the get_ names,
+ * which are new after 0.5.0 (CHANGELOG, "Unreleased").
+ */
+FBF_API int fbf_body_vertex_count(const fbf_body *body);         /* fbf_body_get_vertex_count */
+FBF_API int fbf_body_triangle_count(const fbf_body *body);       /* fbf_body_get_triangle_count */
+FBF_API long long fbf_body_fiber_count(const fbf_body *body);    /* fbf_body_get_fiber_count */
+FBF_API double fbf_body_pressure(const fbf_body *body);          /* fbf_body_get_pressure */
+FBF_API double fbf_body_volume(const fbf_body *body);            /* fbf_body_get_volume */
+FBF_API double fbf_body_rest_volume(const fbf_body *body);       /* fbf_body_get_rest_volume */
+FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex); /* fbf_body_get_fixed_axes */
+FBF_API const char *fbf_body_last_error(const fbf_body *body);   /* fbf_body_get_last_error */
+FBF_API uint64_t fbf_body_state_hash(const fbf_body *body);      /* fbf_body_get_state_hash */
 
 #endif /* FIBERFLUID_H */

@@ -19,7 +19,7 @@
  *     fbf_status st = body.try_step(10);      // never throws: the status, message in
  *                                             // body.last_error()
  *   fbf::Error derives from std::runtime_error; status() is the fbf_status and what() the
- *   library's message (fbf_body_last_error, or the error buffer of FBF_ERROR_SIZE bytes of
+ *   library's message (fbf_body_get_last_error, or the error buffer of FBF_ERROR_SIZE bytes of
  *   fbf_body_create_ex / fbf_mesh_load_obj; fbf_status_string when the library gave none, or
  *   the wrapper's own sentence for the checks it makes). Every try_ form is noexcept and
  *   [[nodiscard]], returns an fbf_status and passes its results through references
@@ -801,24 +801,24 @@ public:
     }
 
     /* ---- values that cannot fail (0 / NaN for an empty Body) ---- */
-    int vertex_count() const noexcept { return fbf_body_vertex_count(b_); }
-    int triangle_count() const noexcept { return fbf_body_triangle_count(b_); }
-    long long fiber_count() const noexcept { return fbf_body_fiber_count(b_); }
-    std::uint64_t state_hash() const noexcept { return fbf_body_state_hash(b_); }
-    double pressure() const noexcept { return fbf_body_pressure(b_); }
-    double volume() const noexcept { return fbf_body_volume(b_); }
-    double rest_volume() const noexcept { return fbf_body_rest_volume(b_); }
+    int vertex_count() const noexcept { return fbf_body_get_vertex_count(b_); }
+    int triangle_count() const noexcept { return fbf_body_get_triangle_count(b_); }
+    long long fiber_count() const noexcept { return fbf_body_get_fiber_count(b_); }
+    std::uint64_t state_hash() const noexcept { return fbf_body_get_state_hash(b_); }
+    double pressure() const noexcept { return fbf_body_get_pressure(b_); }
+    double volume() const noexcept { return fbf_body_get_volume(b_); }
+    double rest_volume() const noexcept { return fbf_body_get_rest_volume(b_); }
     /* The FBF_AXIS_* bits fixed on a vertex (0: free, or out of range). */
     unsigned is_fixed(int vertex) const noexcept
     {
-        return static_cast<unsigned>(fbf_body_is_fixed(b_, vertex));
+        return static_cast<unsigned>(fbf_body_get_fixed_axes(b_, vertex));
     }
     /* The message of the last failed call through this Body ("" after a success). Never NULL. */
     const char *last_error() const noexcept
     {
         if (local_error_) return local_error_;
         if (!b_) return "fbf::Body: empty (default-constructed, moved from or released)";
-        return fbf_body_last_error(b_);
+        return fbf_body_get_last_error(b_);
     }
 
 #if FBF_HPP_EXCEPTIONS

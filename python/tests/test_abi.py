@@ -80,9 +80,8 @@ def test_larger_def_refused_by_library():
     assert st == ff.Status.INVALID_ARGUMENT
 
 
-def test_every_function_of_the_header_is_wrapped():
-    """Each FBF_API function in include/fiberfluid.h has a prototype here (and the library has
-    it): a function added to the header fails this test until the package wraps it."""
+def _header_functions():
+    """(every FBF_API function of include/fiberfluid.h, those of its "Old names" block)."""
     import re
 
     from conftest import INCLUDE
@@ -90,8 +89,65 @@ def test_every_function_of_the_header_is_wrapped():
     header = (INCLUDE / "fiberfluid.h")
     if not header.is_file():
         pytest.skip("no header")
-    text = re.sub(r"/\*.*?\*/", "", header.read_text(), flags=re.S)
-    declared = set(re.findall(r"FBF_API\s+[^;{]*?\b(fbf_\w+)\s*\(", text))
+    raw = header.read_text()
+    # The block's heading: a rule of '=' and "N. Old names (aliases, kept until 1.0)".
+    heading = re.compile(r"/\* =+\n \* \d+\. Old names \(aliases, kept until 1\.0\)")
+    found = heading.findall(raw)
+    assert len(found) == 1, f"no single 'Old names' section in {header}"
+    old = raw.partition(found[0])[2].partition("*/")[2]  # after the heading comment
+    decl = re.compile(r"FBF_API\s+[^;{]*?\b(fbf_\w+)\s*\(")
+
+    def functions(text):
+        return set(decl.findall(re.sub(r"/\*.*?\*/", "", text, flags=re.S)))
+
+    return functions(raw), functions(old)
+
+
+def test_every_function_of_the_header_is_wrapped():
+    """Each FBF_API function in include/fiberfluid.h has a prototype here (and the library has
+    it), or is an old name listed in _lib.ALIASES: a function added to the header fails this
+    test until the package wraps it."""
+    declared, old_names = _header_functions()
     assert declared, "no FBF_API declaration found"
-    assert declared - set(_lib.PROTOTYPES) == set()
+    assert declared - set(_lib.PROTOTYPES) - set(_lib.ALIASES) == set()
     assert _lib.load().missing == []
+
+
+def test_old_names_are_aliases():
+    """The header's "Old names" block is exactly _lib.ALIASES; each old name's new name is
+    declared and wrapped (the package calls the new names only), and the library exports both."""
+    declared, old_names = _header_functions()
+    assert old_names == set(_lib.ALIASES)
+    assert set(_lib.ALIASES.values()) <= declared & set(_lib.PROTOTYPES)
+    assert not set(_lib.ALIASES) & set(_lib.PROTOTYPES)
+    lib = _lib.load()
+    for old, new in _lib.ALIASES.items():
+        assert hasattr(lib.cdll, old) and hasattr(lib.cdll, new), (old, new)
+
+
+def test_old_names_answer_as_the_new_ones():
+    """On a loaded body, each old name returns what its new name does (same prototype)."""
+    lib = _lib.load()
+    mesh = ff.Mesh.icosphere(1, 1.0)
+    body = ff.Body(mesh, young=3.0)
+    body.fix(mesh.positions[:, 2] >= 0.8)
+    body.set_acceleration([0.0, 0.0, -1.0])
+    body.step(1)
+    for old, new in _lib.ALIASES.items():
+        restype, argtypes = _lib.PROTOTYPES[new]
+        fn = getattr(lib.cdll, old)
+        fn.restype, fn.argtypes = restype, argtypes
+        extra = [3] if len(argtypes) == 2 else []
+        for handle in (body._h, None):
+            a, b = fn(handle, *extra), getattr(lib, new)(handle, *extra)
+            assert a == b or (a != a and b != b), (old, a, b)  # NaN for NULL
+
+
+def test_library_without_the_new_names(monkeypatch):
+    """A library built before a rename has only the old name: it is bound under the new one."""
+    proto = (ctypes.c_double, [ctypes.c_void_p])
+    monkeypatch.setitem(_lib.PROTOTYPES, "fbf_body_get_not_exported", proto)
+    monkeypatch.setitem(_lib.ALIASES, "fbf_body_pressure", "fbf_body_get_not_exported")
+    lib = _lib.Library(_lib.load().path, "test")
+    assert "fbf_body_get_not_exported" not in lib.missing
+    assert lib.fbf_body_get_not_exported(None) != lib.fbf_body_get_not_exported(None)  # NaN

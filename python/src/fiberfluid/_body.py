@@ -143,7 +143,7 @@ def _young3(young: Any) -> np.ndarray:
 
 
 def _error_of(lib: _lib.Library, handle: int, status: int) -> Error:
-    msg = lib.fbf_body_last_error(handle).decode(errors="replace")
+    msg = lib.fbf_body_get_last_error(handle).decode(errors="replace")
     return make_error(status, msg or lib.fbf_status_string(status).decode())
 
 
@@ -334,7 +334,7 @@ class Body:
         v = integer(vertex, "vertex")
         if not 0 <= v < self.vertex_count:
             raise make_error(Status.INVALID_ARGUMENT, f"vertex {v} is out of range (0..{self.vertex_count - 1})")
-        return Axis(self._lib.fbf_body_is_fixed(self._h, v))
+        return Axis(self._lib.fbf_body_get_fixed_axes(self._h, v))
 
     @property
     def fixed(self) -> np.ndarray:
@@ -447,22 +447,22 @@ class Body:
     @property
     def vertex_count(self) -> int:
         """N."""
-        return int(self._lib.fbf_body_vertex_count(self._h))
+        return int(self._lib.fbf_body_get_vertex_count(self._h))
 
     @property
     def triangle_count(self) -> int:
         """F."""
-        return int(self._lib.fbf_body_triangle_count(self._h))
+        return int(self._lib.fbf_body_get_triangle_count(self._h))
 
     @property
     def fiber_count(self) -> int:
         """Bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff."""
-        return int(self._lib.fbf_body_fiber_count(self._h))
+        return int(self._lib.fbf_body_get_fiber_count(self._h))
 
     @property
     def state_hash(self) -> int:
         """64-bit FNV-1a hash of the positions, pressure and applied loads."""
-        return int(self._lib.fbf_body_state_hash(self._h))
+        return int(self._lib.fbf_body_get_state_hash(self._h))
 
     @property
     def positions(self) -> np.ndarray:
@@ -510,22 +510,22 @@ class Body:
     @property
     def pressure(self) -> float:
         """The accumulated fluid pressure P."""
-        return float(self._lib.fbf_body_pressure(self._h))
+        return float(self._lib.fbf_body_get_pressure(self._h))
 
     @property
     def volume(self) -> float:
         """The enclosed volume now."""
-        return float(self._lib.fbf_body_volume(self._h))
+        return float(self._lib.fbf_body_get_volume(self._h))
 
     @property
     def rest_volume(self) -> float:
         """The enclosed volume of the rest shape."""
-        return float(self._lib.fbf_body_rest_volume(self._h))
+        return float(self._lib.fbf_body_get_rest_volume(self._h))
 
     @property
     def last_error(self) -> str:
-        """``fbf_body_last_error``: the message of the last failed call ("" after a success)."""
-        return self._lib.fbf_body_last_error(self._h).decode(errors="replace")
+        """``fbf_body_get_last_error``: the message of the last failed call ("" after a success)."""
+        return self._lib.fbf_body_get_last_error(self._h).decode(errors="replace")
 
     @property
     def stats(self) -> StepStats:

@@ -229,30 +229,30 @@ PROTOTYPES = {
     "fbf_body_set_force": (_st, [_body_p, c_int, _dp]),
     "fbf_body_set_displacement": (_st, [_body_p, c_int, _dp]),
     "fbf_body_set_volume": (_st, [_body_p, c_double]),
-    "fbf_body_rest_volume": (c_double, [_body_p]),
+    "fbf_body_get_rest_volume": (c_double, [_body_p]),
     "fbf_body_set_young": (_st, [_body_p, _dp]),
     "fbf_body_set_surface_tension": (_st, [_body_p, c_double]),
     "fbf_body_set_density": (_st, [_body_p, c_double]),
     "fbf_body_set_forces": (_st, [_body_p, c_int, _ip, _dp]),
     "fbf_body_clear_forces": (_st, [_body_p]),
     "fbf_body_fix_many": (_st, [_body_p, c_int, _ip, c_uint]),
-    "fbf_body_is_fixed": (c_int, [_body_p, c_int]),
+    "fbf_body_get_fixed_axes": (c_int, [_body_p, c_int]),
     "fbf_body_step": (_st, [_body_p, c_int]),
     "fbf_body_refactor": (_st, [_body_p]),
     "fbf_body_clone": (_st, [_body_p, POINTER(_body_p)]),
     "fbf_body_reset": (_st, [_body_p]),
-    "fbf_body_vertex_count": (c_int, [_body_p]),
-    "fbf_body_fiber_count": (c_longlong, [_body_p]),
-    "fbf_body_state_hash": (c_uint64, [_body_p]),
+    "fbf_body_get_vertex_count": (c_int, [_body_p]),
+    "fbf_body_get_fiber_count": (c_longlong, [_body_p]),
+    "fbf_body_get_state_hash": (c_uint64, [_body_p]),
     "fbf_body_get_positions": (_st, [_body_p, _dp]),
     "fbf_body_get_positions_f": (_st, [_body_p, POINTER(c_float)]),
     "fbf_body_get_rest_positions": (_st, [_body_p, _dp]),
     "fbf_body_get_displacements": (_st, [_body_p, _dp]),
     "fbf_body_get_vertex_areas": (_st, [_body_p, _dp]),
-    "fbf_body_pressure": (c_double, [_body_p]),
-    "fbf_body_volume": (c_double, [_body_p]),
-    "fbf_body_last_error": (c_char_p, [_body_p]),
-    "fbf_body_triangle_count": (c_int, [_body_p]),
+    "fbf_body_get_pressure": (c_double, [_body_p]),
+    "fbf_body_get_volume": (c_double, [_body_p]),
+    "fbf_body_get_last_error": (c_char_p, [_body_p]),
+    "fbf_body_get_triangle_count": (c_int, [_body_p]),
     "fbf_body_get_triangles": (_st, [_body_p, _ip]),
     "fbf_body_get_fixed": (_st, [_body_p, _up]),
     "fbf_body_to_mesh": (_st, [_body_p, POINTER(Allocator), POINTER(MeshStruct)]),
@@ -266,6 +266,23 @@ PROTOTYPES = {
     "fbf_body_get_contact_forces": (_st, [_body_p, _dp]),
     "fbf_body_get_reactions": (_st, [_body_p, _dp]),
 }
+
+# The old names of renamed functions (include/fiberfluid.h, "Old names (aliases, kept until
+# 1.0)"): old name -> the name the package calls, which has the same prototype. The package
+# does not call the old names; a library built before the rename has only them, and they are
+# bound under the new names then (see Library.__init__).
+ALIASES = {
+    "fbf_body_vertex_count": "fbf_body_get_vertex_count",
+    "fbf_body_triangle_count": "fbf_body_get_triangle_count",
+    "fbf_body_fiber_count": "fbf_body_get_fiber_count",
+    "fbf_body_state_hash": "fbf_body_get_state_hash",
+    "fbf_body_pressure": "fbf_body_get_pressure",
+    "fbf_body_volume": "fbf_body_get_volume",
+    "fbf_body_rest_volume": "fbf_body_get_rest_volume",
+    "fbf_body_is_fixed": "fbf_body_get_fixed_axes",
+    "fbf_body_last_error": "fbf_body_get_last_error",
+}
+
 
 class LibraryNotFoundError(ImportError):
     """No libfiberfluid shared library was found (see the message for where it was looked for)."""
@@ -283,12 +300,15 @@ class Library:
         self.how = how
         self.cdll = ctypes.CDLL(path)
         self.missing: List[str] = []
+        old_names = {new: old for old, new in ALIASES.items()}
         for name, (restype, argtypes) in PROTOTYPES.items():
             try:
                 fn = getattr(self.cdll, name)
             except AttributeError:
-                self.missing.append(name)
-                continue
+                fn = getattr(self.cdll, old_names.get(name, name), None)  # before the rename
+                if fn is None:
+                    self.missing.append(name)
+                    continue
             fn.restype = restype
             fn.argtypes = argtypes
             setattr(self, name, fn)

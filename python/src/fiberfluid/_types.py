@@ -122,8 +122,9 @@ class Error(Exception):
     """A fiberfluid call failed.
 
     ``status`` is the :class:`Status`, ``message`` the library's message
-    (``fbf_body_last_error``, or the error buffer of a create or a load; the status's sentence when
-    the library gave none). On failure the body is exactly as it was before the call.
+    (``fbf_body_get_last_error``, or the error buffer of a create or a load; the status's
+    sentence when the library gave none). On failure the body is exactly as it was before the
+    call.
     """
 
     status: Status
