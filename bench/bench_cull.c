@@ -99,7 +99,7 @@ int bench_cull(cull_table *t, const bench_options *o)
 void cull_table_print(const cull_table *t, FILE *out)
 {
     int k;
-    fprintf(out, "\nculling (fibers leaving the object, NOTES.md): BVH vs brute force\n");
+    fprintf(out, "\nculling (fibers leaving the object, docs/method.md): BVH vs brute force\n");
     fprintf(out, "%-18s %6s %7s %8s %10s %10s %8s %5s\n", "mesh", "N", "N'", "kept", "BVH [s]",
             "brute [s]", "speed-up", "same");
     for (k = 0; k < t->count; k++) {

@@ -1,5 +1,5 @@
 /* A concave organ: SOFA's liver2.obj (1170 vertices) resting on its lowest vertices, sagging
- * under gravity, with the fibers that leave the liver culled (NOTES.md, "Concave objects").
+ * under gravity, with the fibers that leave the liver culled (docs/method.md, "Concave objects").
  * Usage: liver [output folder, default out] [mesh, default ../shared/meshes/liver2.obj].
  * Prints the kept-fiber fraction; writes liver_rest.obj, liver_deformed.obj and liver.svg. */
 #include "example_def.h"

@@ -1,4 +1,4 @@
-/* The paper's sphere (NOTES.md): radius 1, 162 vertices, the cap z >= 0.8 fixed, Y = gamma = 3,
+/* The paper's sphere (docs/method.md): radius 1, 162 vertices, cap z >= 0.8 fixed, Y = gamma = 3,
  * rho = 1. First the paper's loads in linear mode: gravity grows to 10 in 10 steps (one
  * factorization, then back-substitutions), then the paper's force -300 (1, 1, 1) on the free
  * vertex nearest (-1, -1, -1)/sqrt(3) in one increment, which fiberfluid refuses (the membrane

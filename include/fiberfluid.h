@@ -144,7 +144,7 @@ FBF_API fbf_status fbf_mesh_icosphere(int subdivisions, double radius,
 /* A torus about the z axis: the circle of radius major_radius in the plane z = 0 swept by a tube
  * of radius minor_radius (0 < minor_radius < major_radius); segments (>= 3) around the main
  * circle times rings (>= 3) around the tube: segments*rings vertices, 2 segments*rings triangles,
- * closed, outward, genus 1. A concave test object (NOTES.md, "Concave objects"). */
+ * closed, outward, genus 1. A concave test object (docs/method.md, "Concave objects"). */
 FBF_API fbf_status fbf_mesh_torus(double major_radius, double minor_radius, int segments,
                                   int rings, const fbf_allocator *allocator, fbf_mesh *out);
 
@@ -267,9 +267,9 @@ typedef enum fbf_stepping {
  * fiber in the current shape; user: the def's young_law_user. Must return a finite value > 0. */
 typedef double (*fbf_young_law)(double young0, double strain, void *user);
 
-/* fbf_body_def.refactor_iterations by default: a factorization costs about 8 (N = 1,170) to 20
- * (N = 2,562) CG iterations on a 2-core machine, and a drag's increments take 3 to 6 (bench
- * section "interactive"). */
+/* fbf_body_def.refactor_iterations by default: above what a factorization of an organ-sized
+ * mesh costs in CG iterations, and well above the few a drag's increment needs (README,
+ * "Interactive rates"; `make bench`, section "interactive"). */
 #define FBF_DEFAULT_REFACTOR_ITERATIONS 30
 /* fbf_body_def.column_cache_bytes by default: 64 MiB (some 90 vertices at N = 10,242). */
 #define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
@@ -294,8 +294,9 @@ typedef struct fbf_body_def {
     fbf_bc bc;                 /* default FBF_BC_ELIMINATE (since 0.3.0; before, PENALTY) */
     double fiber_cutoff;       /* > 0: bulk fibers longer than this at rest are left out and Eq. 6's
                                   N-1 becomes each fiber's mean connection count; 0 (default): none */
-    int cull_concave;          /* nonzero: drop the fibers that leave a concave object (segment-
-                                  triangle test, NOTES.md); 0 (default): every fiber (convex) */
+    int cull_concave;          /* nonzero: drop the fibers that leave a concave object (an
+                                  outward test and a segment-triangle test: docs/method.md,
+                                  "Concave objects"); 0 (default): every fiber (convex) */
     int recull_each_step;      /* nonlinear mode with cull_concave: cull again from the current
                                   shape every increment, so a fold that closes drops its fibers */
     /* Since 0.2.0. */
@@ -422,8 +423,8 @@ FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *verti
 FBF_API int fbf_body_is_fixed(const fbf_body *body, int vertex);
 /* Moves the loads from what has been applied to the targets in `increments` equal increments
  * (1 .. the def's max_increments; with a tolerance, the starting size), each one solved on the
- * current shape (NOTES.md, "Loading in steps") by the def's stepping and volume schemes. After
- * each increment the def's progress callback, if any, may cancel the step. A failed or
+ * current shape (docs/method.md, "Loading in steps") by the def's stepping and volume schemes.
+ * After each increment the def's progress callback, if any, may cancel the step. A failed or
  * cancelled step leaves the body as it was; an accumulated quantity that is no longer finite
  * (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE; an increment that inverts
  * a triangle, collapses the volume, moves a vertex further than max_increment_displacement

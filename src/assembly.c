@@ -145,7 +145,8 @@ static weight_args weights_about(const fbf_paper *p, int i, double Y)
 }
 
 /* Eq. 6: w^d_ij = Y_d (|S_i| + |S_j|) / (2 (N-1) |s_i - s_j|) for every pair i != j. The fiber's
- * area is the mean of the two magnitudes (NOTES.md: that reading gives the paper's rectangle).
+ * area is the mean of the two magnitudes (docs/method.md, Eq. 6: that reading gives the paper's
+ * rectangle).
  * With Connections, 2 (N-1) becomes c_i + c_j (twice the fiber's mean connection count). */
 /* bulk_fibers for the paper's plain case (every fiber, constant Y_d): one loop the compiler can
  * vectorise, since row assembly is the O(N^2) part of a factorization. */
@@ -310,7 +311,7 @@ fbf_status fbf_matrix_A(fbf_paper *p)
         const double S[3] = {p->PerpendicularVertexX[i], p->PerpendicularVertexY[i],
                              p->PerpendicularVertexZ[i]};
         for (d = 0; d < p->Dim; d++) {
-            /* Row i + dN, columns dN + 1 .. dN + N: the K_d block (NOTES.md, structure). */
+            /* Row i + dN, columns dN + 1 .. dN + N: the K_d block (docs/method.md, Eq. 11). */
             if ((st = fbf__stiffness_row(p, i, d, p->A[i + d * N] + d * N)) != FBF_OK) return st;
             p->A[i + d * N][p->n] = -S[d]; /* Eq. 3-4: the fluid pushes with P S_i */
             p->A[p->n][i + d * N] = S[d];  /* Eq. 5: sum S_i . u_i = 0 */

@@ -1,5 +1,6 @@
 /* Bounding-volume hierarchy over a triangle mesh, for the segment queries of fiber culling
- * (NOTES.md, "Concave objects", rule 2: does fiber s_i s_j cross a triangle not touching i or j).
+ * (docs/method.md, "Concave objects", rule 2: does fiber s_i s_j cross a triangle not touching i
+ * or j).
  *
  * - Axis-aligned boxes in one flat node array, root at 0; an inner node's children are adjacent
  *   (left at `first`, right at `first + 1`) and always after their parent.
@@ -7,8 +8,8 @@
  *   area(left) * count(left) + area(right) * count(right) over the triangles' boxes), down to
  *   leaves of at most FBF__BVH_LEAF triangles. Where SAH finds no split (all centroids in one bin)
  *   or from depth 32 on, the exact median along the longest centroid axis, which halves: the
- *   depth stays at most 32 + 29 < FBF__BVH_MAX_DEPTH whatever the mesh. On the test meshes SAH
- *   trees answer the culling's queries 20-30 % faster than median trees.
+ *   depth stays at most 32 + 29 < FBF__BVH_MAX_DEPTH whatever the mesh. SAH rather than the
+ *   median throughout because its trees answer the culling's queries faster (CHANGELOG.md).
  * - The triangles are stored in leaf order with their corners and prepared segtri data, so a
  *   leaf's triangles sit together in memory.
  * - Each leaf box is the union of its triangles' fbf__segtri_box (the tolerance region R(T) of

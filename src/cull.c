@@ -1,4 +1,5 @@
-/* Fiber culling for concave objects (NOTES.md, "Concave objects"); the rules are in cull.h. */
+/* Fiber culling for concave objects (docs/method.md, "Concave objects"); the rules are in
+ * cull.h. */
 #include "cull.h"
 
 #include "bvh.h"
@@ -15,7 +16,7 @@ typedef struct cull_ctx {
     const int *tri;
     const fbf_allocator *al;
     int *vstart;      /* n + 1 offsets into vfaces */
-    int *vfaces;      /* faces touching each vertex (NOTES.md: Shared[i][kk]), by face index */
+    int *vfaces;      /* faces touching each vertex (the paper's Shared[i][kk]), by face index */
     double *normal;   /* unit A_k / |A_k| per face; 0 for a face of zero area */
     fbf__segtri *prep; /* brute force: prepared triangles in input order */
     fbf__bvh bvh;     /* otherwise, with scratch for the fans of one vertex's fibers */
@@ -55,7 +56,8 @@ static fbf_status check_args(int nv, const double *xyz, int nt, const int *tri,
     return FBF_OK;
 }
 
-/* NOTES.md "neighborhoods": the faces touching each vertex, as offsets vstart and list vfaces. */
+/* The paper's neighborhoods (docs/method.md, "Geometry"): the faces touching each vertex, as
+ * offsets vstart and list vfaces. */
 static void build_incidence(cull_ctx *c)
 {
     int i, f;
@@ -71,7 +73,8 @@ static void build_incidence(cull_ctx *c)
     c->vstart[0] = 0;
 }
 
-/* Unit direction of the face area vector A_k = 1/2 (s_b - s_a) x (s_c - s_a) (NOTES.md). */
+/* Unit direction of the face area vector A_k = 1/2 (s_b - s_a) x (s_c - s_a) (docs/method.md,
+ * Eq. 10). */
 static void face_normals(cull_ctx *c)
 {
     int f;
@@ -132,7 +135,7 @@ static int share_face(const cull_ctx *c, int i, int j)
     return 0;
 }
 
-/* Rule (1) at i (NOTES.md, "Concave objects"): some face k touching i has
+/* Rule (1) at i (docs/method.md, "Concave objects"): some face k touching i has
  * A_k . (s_j - s_i) > eps |A_k| |s_j - s_i| (eps: cull.h). */
 static int leaves_outward(const cull_ctx *c, int i, int j)
 {
@@ -148,8 +151,8 @@ static int leaves_outward(const cull_ctx *c, int i, int j)
     return 0;
 }
 
-/* Rule (2) by brute force (NOTES.md, "Concave objects"): s_i s_j hits a triangle touching neither
- * i nor j. */
+/* Rule (2) by brute force (docs/method.md, "Concave objects"): s_i s_j hits a triangle touching
+ * neither i nor j. */
 static int crosses_brute(const cull_ctx *c, int i, int j)
 {
     const double *p = c->xyz + 3 * i, *q = c->xyz + 3 * j;

@@ -1,5 +1,5 @@
-/* Fiber culling for concave objects (NOTES.md, "Concave objects"): which bulk fibers (every pair
- * of vertices, Eq. 6) stay inside the object.
+/* Fiber culling for concave objects (docs/method.md, "Concave objects"): which bulk fibers
+ * (every pair of vertices, Eq. 6) stay inside the object.
  *
  * A fiber i-j (i != j) is kept when i and j are corners of one face (this includes every mesh
  * edge): such fibers lie on the surface and are kept without testing. Otherwise it is dropped when
@@ -11,14 +11,14 @@
  * The cheap rule (1) runs first; it rejects most fibers outside a concave object, and only the
  * survivors are tested against the triangles (all fibers of one vertex in one BVH fan).
  *
- * eps. NOTES.md writes rule (1) as A_k . (s_j - s_i) > 0. Rounding in double alone would need an
- * eps of about 1e-12, but meshes come from files with 6 or 7 significant digits: ball.obj (a UV
- * sphere written with 6 decimals) has about half of its quads folded inward by up to 4.3e-6 rad,
- * and with eps = 1e-9 rule (1) drops 116 of its 29161 fibers (the second diagonals of those
- * quads, which leave the surface by less than 2e-6 of their length). eps = 1e-5 (a cosine: 6e-4
- * degrees) treats that as flat; on liver2, liver-smooth, malleus and spot it keeps 2, 17, 153 and
- * 3 more fibers than 1e-9 would (of 0.55, 1.37, 0.55 and 1.77 million). Fibers along a face's
- * plane (across a planar quad split in two, say) are then judged by rule (2) alone.
+ * eps. The paper's rule (1) is A_k . (s_j - s_i) > 0. Rounding in double alone would need an eps
+ * of about 1e-12, but meshes come from files with 6 or 7 significant digits, whose quads may be
+ * folded by microradians where they are flat in intent: with a tiny eps rule (1) would drop the
+ * diagonals of such quads, which leave the surface by a few millionths of their length. eps =
+ * 1e-5 (a cosine: 6e-4 degrees) treats them as flat, and on organ meshes keeps a few to a few
+ * hundred more fibers (of about a million) than 1e-9 would (the counts: docs/method.md, "Concave
+ * objects"). Fibers along a face's plane (across a planar quad split in two, say) are then judged
+ * by rule (2) alone.
  *
  * Rule (1) is the exact interior test at a convex vertex; at a saddle or concave vertex it is
  * stricter than "the fiber starts into the solid" (it asks for the fiber to lie below every face

@@ -34,10 +34,10 @@
 #define X86_DISPATCH 1
 #endif
 
-/* Tuning (measured on a Xeon with AVX-512 at n = 1927). MR_MAX x NR_MAX: the largest register
- * tile of any version. KC: depth of one packed strip (KC*NR doubles, 32 KB for NR = 16: L1).
- * MC: rows of L21 swept per packed strip (MC*KC doubles, 512 KB: L2). PANEL: width of the
- * column-by-column panels and of the triangles solved directly.
+/* Tuning (chosen by timing; the machine and the size: CHANGELOG.md). MR_MAX x NR_MAX: the
+ * largest register tile of any version. KC: depth of one packed strip (KC*NR doubles, 32 KB for
+ * NR = 16: L1). MC: rows of L21 swept per packed strip (MC*KC doubles, 512 KB: L2). PANEL: width
+ * of the column-by-column panels and of the triangles solved directly.
  * The stack holds at most one strip and two tiles (about 34 KB). */
 enum { MR_MAX = 8, NR_MAX = 16, KC = 256, MC = 256, PANEL = FBF__DENSE_PANEL };
 

@@ -1,8 +1,8 @@
-/* Nonlinear mode between factorizations (src/krylov.c): the stiffness blocks of the current
- * shape solved by conjugate gradients, preconditioned by the factor in hand (issue 13). The
- * factor is of an older shape; K_old^-1 K_new is close to the identity while the shape has not
- * moved far, so a few iterations reach the tolerance, each one pass over K_new and one solve
- * pair with the factor. */
+/* Nonlinear mode between factorizations (src/krylov.c; docs/method.md, "Loading in steps"): the
+ * stiffness blocks of the current shape solved by conjugate gradients, preconditioned by the
+ * factor in hand instead of factoring every increment. The factor is of an older shape;
+ * K_old^-1 K_new is close to the identity while the shape has not moved far, so a few
+ * iterations reach the tolerance, each one pass over K_new and one solve pair with the factor. */
 #ifndef FBF_KRYLOV_H
 #define FBF_KRYLOV_H
 

@@ -1,5 +1,5 @@
 /* The torus generator (declared in fiberfluid.h): a closed genus-1 surface, the simplest
- * concave test object for fiber culling (NOTES.md, "Concave objects"). */
+ * concave test object for fiber culling (docs/method.md, "Concave objects"). */
 #include "fiberfluid.h"
 
 #include "common.h"

@@ -1,5 +1,5 @@
-/* Segment-triangle intersection for fiber culling (NOTES.md, "Concave objects", rule 2: a fiber
- * s_i s_j is dropped when it crosses a triangle not touching i or j).
+/* Segment-triangle intersection for fiber culling (docs/method.md, "Concave objects", rule 2: a
+ * fiber s_i s_j is dropped when it crosses a triangle not touching i or j).
  *
  * Method: a plane-first test in the manner of Chirkov (2005): the two end points are classified
  * against the triangle's plane first (two dot products reject almost every segment of the culling

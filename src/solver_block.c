@@ -87,8 +87,8 @@ static fbf_status factor(fbf__system *s)
 }
 
 /* FBF__SOLVE_G work vectors whose element 1 is 64-byte aligned, like the rows of
- * fbf_matrix_alloc: the dense solves run about 1.5x faster on aligned vectors than on B's
- * 8-byte offset blocks. */
+ * fbf_matrix_alloc: the dense solves run faster on aligned vectors than on B's 8-byte offset
+ * blocks (CHANGELOG.md has the measurement). */
 static fbf_status work_vectors(fbf__system *s, block_data *b)
 {
     const size_t stride = ((size_t)s->p->NVertex + 1 + 7) / 8 * 8;

@@ -2,6 +2,7 @@
 #include "step_checks.h"
 
 #include "common.h"
+#include "vec3.h"
 
 #include <math.h>
 
@@ -40,11 +41,6 @@ static void area_vector(double *const A[3], int k, double out[3])
     out[2] = A[2][k];
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /* A_k . sum over the edge neighbours j of A_j / |A_j| (1-based k, 0-based neighbours) > 0: the
  * face points with its neighbours on the whole. <= 0 is a fold: the face lies flipped over
  * toward its neighbours (a kink against one neighbour, as at a clamped edge, is not). */
@@ -56,10 +52,10 @@ static int with_neighbours(double *const A[3], const int *nbr, int k)
     for (e = 0; e < 3; e++) {
         double n[3], len;
         area_vector(A, nbr[3 * (k - 1) + e] + 1, n);
-        len = sqrt(dot3(n, n));
+        len = fbf__vec3_norm(n);
         for (d = 0; d < 3; d++) sum[d] += n[d] / len; /* faces have area: checked before */
     }
-    return dot3(own, sum) > 0.0;
+    return fbf__vec3_dot(own, sum) > 0.0;
 }
 
 /* own . sum of the three neighbours' unit normals (unit[d][j]) > 0: with_neighbours on
@@ -73,7 +69,7 @@ static int with_unit_neighbours(double *const A[3], double *const unit[3], const
         const int j = nbr[3 * (k - 1) + e] + 1;
         for (d = 0; d < 3; d++) sum[d] += unit[d][j];
     }
-    return dot3(own, sum) > 0.0;
+    return fbf__vec3_dot(own, sum) > 0.0;
 }
 
 int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3],
@@ -88,7 +84,7 @@ int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *
         double a[3], b[3];
         area_vector(now, k, a);
         area_vector(start, k, b);
-        if (!(dot3(a, b) > 0.0)) return k; /* turned over within the increment */
+        if (!(fbf__vec3_dot(a, b) > 0.0)) return k; /* turned over within the increment */
         if (!with_unit_neighbours(now, unit, neighbours, k) &&
             with_neighbours(start, neighbours, k))
             return k; /* folded against its neighbours */

@@ -1,5 +1,6 @@
-/* What makes an increment's result no longer a body (issue 11): inverted triangles and runaway
- * vertices. The step fails such an increment with FBF_E_DIVERGED (src/body_step.c). */
+/* What makes an increment's result no longer a body (docs/method.md, "Stepping schemes"):
+ * inverted triangles and runaway vertices. The step fails such an increment with FBF_E_DIVERGED
+ * (src/body_step.c). */
 #ifndef FBF_STEP_CHECKS_H
 #define FBF_STEP_CHECKS_H
 

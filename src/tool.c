@@ -2,6 +2,7 @@
 #include "tool.h"
 
 #include "common.h"
+#include "vec3.h"
 
 #include <ccd/ccd.h>
 #include <float.h>
@@ -68,8 +69,7 @@ void fbf__tool_to_frame(const fbf__tool *t, const double x[3], double q[3])
 static void to_body(const fbf__tool *t, const double v[3], double out[3])
 {
     int i;
-    for (i = 0; i < 3; i++) out[i] = t->R[3 * i] * v[0] + t->R[3 * i + 1] * v[1] +
-                                     t->R[3 * i + 2] * v[2];
+    for (i = 0; i < 3; i++) out[i] = fbf__vec3_dot(t->R + 3 * i, v); /* row i of R */
 }
 
 void fbf__tool_from_frame(const fbf__tool *t, const double q[3], double x[3])
@@ -107,7 +107,7 @@ static double box_distance(const double h[3], const double q[3], double nl[3])
 static double ball_distance(const double q[3], const double c[3], double radius, double nl[3])
 {
     const double v[3] = {q[0] - c[0], q[1] - c[1], q[2] - c[2]};
-    const double r = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double r = fbf__vec3_norm(v);
     int d;
     if (r > 0.0)
         for (d = 0; d < 3; d++) nl[d] = v[d] / r;
@@ -153,16 +153,15 @@ static double closed_form(const fbf__tool *t, const double q[3], double nl[3])
 /* ---------------------------------------------------------------------------------------------
  * Hulls and support functions. Outside: GJK's distance from the point to the shape (exact for a
  * hull; libccd has no distance query). Inside: libccd's GJK + EPA of the point, checked, with
- * MPR as the fallback (../shared/design/contact.md).
+ * MPR as the fallback (docs/contact.md, "Distance queries").
  */
 
 typedef struct ccd_tool {
     const fbf__tool *t;
     int bad; /* the support function returned a value that is not finite */
-    /* libccd's EPA loop has no iteration bound (danfis/libccd#7; measured: it never returns on a
-     * 1.2e-4 sphere's vertices in a support-function box): a query gets SUPPORT_BUDGET calls of
-     * the support, after which tool_support answers the query point itself, which ends EPA's
-     * loop (no farther point). */
+    /* libccd's EPA loop has no iteration bound (danfis/libccd#7; docs/contact.md, "Distance
+     * queries"): a query gets SUPPORT_BUDGET calls of the support, after which tool_support
+     * answers the query point itself, which ends EPA's loop (no farther point). */
     const double *query; /* the point penetration() asks about */
     int supports_left;   /* of its support calls */
     int spent;           /* it used them all: its answer is not taken */
@@ -182,7 +181,7 @@ static void support_point(ccd_tool *ct, const double d[3], double out[3])
     } else { /* HULL: the farthest point */
         double best = -HUGE_VAL;
         for (k = 0; k < t->def.point_count; k++) {
-            const double *q = t->points + 3 * k, s = q[0] * dl[0] + q[1] * dl[1] + q[2] * dl[2];
+            const double *q = t->points + 3 * k, s = fbf__vec3_dot(q, dl);
             if (s > best) best = s, memcpy(p, q, sizeof p);
         }
     }
@@ -194,18 +193,13 @@ static void support_point(ccd_tool *ct, const double d[3], double out[3])
     for (i = 0; i < 3; i++) out[i] = pb[i] + t->pos[i];
 }
 
-static double dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /* The point of segment a b nearest the origin; *keep: 1 a, 2 b, 3 both. */
 static void nearest_on_segment(const double a[3], const double b[3], double v[3], int *keep)
 {
     double ab[3], t;
     int d;
     for (d = 0; d < 3; d++) ab[d] = b[d] - a[d];
-    t = -dot(a, ab) / dot(ab, ab);
+    t = -fbf__vec3_dot(a, ab) / fbf__vec3_dot(ab, ab);
     if (!(t > 0.0)) t = 0.0, *keep = 1;
     else if (t >= 1.0) t = 1.0, *keep = 2;
     else *keep = 3;
@@ -220,9 +214,9 @@ static void nearest_on_triangle(const double a[3], const double b[3], const doub
     double ab[3], ac[3], bc[3], d1, d2, d3, d4, d5, d6, va, vb, vc, den, sv, tw;
     int k;
     for (k = 0; k < 3; k++) ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], bc[k] = c[k] - b[k];
-    d1 = -dot(ab, a), d2 = -dot(ac, a);
+    d1 = -fbf__vec3_dot(ab, a), d2 = -fbf__vec3_dot(ac, a);
     if (d1 <= 0.0 && d2 <= 0.0) { memcpy(v, a, 3 * sizeof *v); *keep = 1; return; }
-    d3 = -dot(ab, b), d4 = -dot(ac, b);
+    d3 = -fbf__vec3_dot(ab, b), d4 = -fbf__vec3_dot(ac, b);
     if (d3 >= 0.0 && d4 <= d3) { memcpy(v, b, 3 * sizeof *v); *keep = 2; return; }
     vc = d1 * d4 - d3 * d2;
     if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
@@ -231,7 +225,7 @@ static void nearest_on_triangle(const double a[3], const double b[3], const doub
         *keep = 3;
         return;
     }
-    d5 = -dot(ab, c), d6 = -dot(ac, c);
+    d5 = -fbf__vec3_dot(ab, c), d6 = -fbf__vec3_dot(ac, c);
     if (d6 >= 0.0 && d5 <= d6) { memcpy(v, c, 3 * sizeof *v); *keep = 4; return; }
     vb = d5 * d2 - d1 * d6;
     if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
@@ -259,7 +253,7 @@ static int reduce(double W[4][3], int *n, double v[3])
 {
     double keepv[4][3], best = HUGE_VAL, cand[3], scale = 0.0;
     int keep = 0, k, f, m = 0, flat;
-    for (k = 0; k < *n; k++) scale = fmax(scale, sqrt(dot(W[k], W[k])));
+    for (k = 0; k < *n; k++) scale = fmax(scale, fbf__vec3_norm(W[k]));
     if (*n == 1) { memcpy(v, W[0], sizeof W[0]); return 1; }
     if (*n == 2) nearest_on_segment(W[0], W[1], v, &keep);
     if (*n == 3) nearest_on_triangle(W[0], W[1], W[2], v, &keep);
@@ -267,19 +261,17 @@ static int reduce(double W[4][3], int *n, double v[3])
         static const int face[4][4] = {{0, 1, 2, 3}, {0, 1, 3, 2}, {0, 2, 3, 1}, {1, 2, 3, 0}};
         for (f = 0; f < 4; f++) {
             const int *q = face[f];
-            double e1[3], e2[3], nrm[3], sd, so;
+            double nrm[3], sd, so;
             int kk;
-            for (k = 0; k < 3; k++)
-                e1[k] = W[q[1]][k] - W[q[0]][k], e2[k] = W[q[2]][k] - W[q[0]][k];
-            nrm[0] = e1[1] * e2[2] - e1[2] * e2[1], nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
-            nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
-            so = -dot(nrm, W[q[0]]);                    /* the origin's side of the face */
-            sd = dot(nrm, W[q[3]]) - dot(nrm, W[q[0]]); /* the fourth vertex's */
-            flat = fabs(sd) <= 1e-12 * sqrt(dot(nrm, nrm)) * scale;
-            if (!flat && so * sd >= 0.0) continue;      /* on the inner side of this face */
+            fbf__triangle_normal(W[q[0]], W[q[1]], W[q[2]], nrm);
+            /* the origin's side of the face (so), and the fourth vertex's (sd) */
+            so = -fbf__vec3_dot(nrm, W[q[0]]);
+            sd = fbf__vec3_dot(nrm, W[q[3]]) - fbf__vec3_dot(nrm, W[q[0]]);
+            flat = fabs(sd) <= 1e-12 * fbf__vec3_norm(nrm) * scale;
+            if (!flat && so * sd >= 0.0) continue; /* on the inner side of this face */
             nearest_on_triangle(W[q[0]], W[q[1]], W[q[2]], cand, &kk);
-            if (dot(cand, cand) < best) {
-                best = dot(cand, cand);
+            if (fbf__vec3_dot(cand, cand) < best) {
+                best = fbf__vec3_dot(cand, cand);
                 memcpy(v, cand, sizeof cand);
                 keep = (kk & 1 ? 1 << q[0] : 0) | (kk & 2 ? 1 << q[1] : 0) |
                        (kk & 4 ? 1 << q[2] : 0);
@@ -305,19 +297,21 @@ static double gjk_distance(ccd_tool *ct, const double x[3], double n[3], int *in
     support_point(ct, d, w);
     for (k = 0; k < 3; k++) W[0][k] = v[k] = w[k] - x[k];
     for (it = 0; it < 64; it++) {
-        double vv = dot(v, v);
+        double vv = fbf__vec3_dot(v, v);
         if (vv <= tol * tol) break; /* on the surface (or inside) */
         for (k = 0; k < 3; k++) d[k] = -v[k];
         support_point(ct, d, w);
         for (k = 0; k < 3; k++) w[k] -= x[k];
-        if (vv - dot(v, w) <= 1e-12 * vv) break; /* no point closer along -v: converged */
+        /* no point closer along -v: converged */
+        if (vv - fbf__vec3_dot(v, w) <= 1e-12 * vv) break;
         memcpy(W[count++], w, sizeof w);
         if (!reduce(W, &count, v)) { *inside = 1; return 0.0; }
-        if (dot(v, v) >= vv) break; /* no progress (rounding): v is as near as it gets */
+        /* no progress (rounding): v is as near as it gets */
+        if (fbf__vec3_dot(v, v) >= vv) break;
     }
-    if (dot(v, v) <= tol * tol) { *inside = 1; return 0.0; }
+    if (fbf__vec3_dot(v, v) <= tol * tol) { *inside = 1; return 0.0; }
     {
-        const double r = sqrt(dot(v, v));
+        const double r = fbf__vec3_norm(v);
         for (k = 0; k < 3; k++) n[k] = -v[k] / r;
         return r;
     }
@@ -340,8 +334,9 @@ static void centre(const ccd_tool *ct, double c[3])
 }
 
 /* libccd's queries run in the query point's frame, (y - x) / size: its tolerances and its
- * CCD_EPS are absolute, so a shape of 1e-4 would be measured 1e4 times more coarsely than one of
- * 1 (measured: contact on a 1.2e-4 sphere did not converge). The point is the origin. */
+ * CCD_EPS are absolute, so a shape of 1e-4 would be resolved 1e4 times more coarsely than one of
+ * 1, too coarsely for its contact to converge (docs/contact.md, "Distance queries"). The point
+ * is the origin. */
 static void to_query_frame(const ccd_tool *ct, const double y[3], ccd_vec3_t *out)
 {
     const double inv = 1.0 / ct->t->size;
@@ -406,9 +401,9 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
     ccd.max_iterations = 500;
     ccd.mpr_tolerance = ccd.dist_tolerance = 1e-10; /* of the size */
     /* EPA's tolerance bounds squared lengths: a new support point within sqrt(1e-14) of the
-     * polytope ends it. Measured on a sphere as a support function pressing the 162 sphere:
-     * 1e-10 (MPR's) left depths 4e-6 off and the contact force 4e-7 from the closed form's,
-     * 1e-14 1.4e-9; 1e-16 is exact to 1e-10 but some 20 times slower on support boxes. */
+     * polytope ends it. On smooth support shapes MPR's 1e-10 leaves the depths, and the contact
+     * forces, far from the closed forms'; 1e-14 brings them close, and a tighter one costs much
+     * more on support boxes for little (docs/contact.md, "Distance queries"). */
     ccd.epa_tolerance = 1e-14;
     ccdVec3Set(&dir, 0.0, 0.0, 0.0);
     ct->query = x, ct->supports_left = SUPPORT_BUDGET, ct->spent = 0;
@@ -426,9 +421,9 @@ static fbf_status penetration(ccd_tool *ct, const double x[3], double *phi, doub
     return FBF_OK;
 }
 
-/* A point on the surface (or where libccd gives no usable depth: EPA's NaN direction on a face,
- * measured): its distance from just outside, x moved out from the centre by 1e-6 (up to 1e-3)
- * of the size. */
+/* A point on the surface (or where libccd gives no usable depth: on a face EPA's direction is
+ * NaN, docs/contact.md): its distance from just outside, x moved out from the centre by 1e-6
+ * (up to 1e-3) of the size. */
 static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi, double n[3])
 {
     double c[3], r = 0.0, y[3], step;
@@ -439,7 +434,7 @@ static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi
     if (!(r > 0.0)) return FBF_E_NOT_FINITE;
     /* 1e-6 of the size first (GJK resolves its normal to ~1e-16 size / step); a point deeper
      * than that but shallower than EPA resolves (a smooth support's EPA stops some 1e-7 of the
-     * size short at its tolerance below: measured on a sphere) needs a longer step, up to 1e-3 */
+     * size short at its tolerance below) needs a longer step, up to 1e-3 */
     for (step = 1e-6 * ct->t->size; inside && step <= 1e-3 * ct->t->size; step *= 10.0) {
         for (d = 0; d < 3; d++) y[d] = x[d] + step * (x[d] - c[d]) / r;
         *phi = gjk_distance(ct, y, n, &inside);
@@ -449,9 +444,9 @@ static fbf_status from_just_outside(ccd_tool *ct, const double x[3], double *phi
     return inside ? FBF_E_NOT_FINITE : FBF_OK;
 }
 
-/* EPA and MPR fail on the line through the centre of a symmetric shape (libccd #25, #55:
- * measured on a slab's axis): the depth of a point moved off it by 1e-7 of the size, carried
- * back along the normal. */
+/* EPA and MPR fail on the line through the centre of a symmetric shape (danfis/libccd#25, #55;
+ * docs/contact.md): the depth of a point moved off it by 1e-7 of the size, carried back along
+ * the normal. */
 static fbf_status off_the_line(ccd_tool *ct, const double x[3], double *phi, double n[3])
 {
     const double step = 1e-7 * ct->t->size;
@@ -524,15 +519,13 @@ static int spans_3d(const double *p, int count)
     for (k = 1; k < count; k++) {
         double c[3], c2;
         for (d = 0; d < 3; d++) e2[d] = p[3 * k + d] - p[d];
-        c[0] = e1[1] * e2[2] - e1[2] * e2[1], c[1] = e1[2] * e2[0] - e1[0] * e2[2];
-        c[2] = e1[0] * e2[1] - e1[1] * e2[0];
-        c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+        fbf__vec3_cross(e1, e2, c);
+        c2 = fbf__vec3_dot(c, c);
         if (c2 > best) best = c2, third = k;
     }
     if (!(sqrt(best) > 1e-9 * extent * extent)) return 0; /* all on one line */
     for (d = 0; d < 3; d++) e2[d] = p[3 * third + d] - p[d];
-    nrm[0] = e1[1] * e2[2] - e1[2] * e2[1], nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    fbf__vec3_cross(e1, e2, nrm);
     for (k = 1; k < count; k++) {
         double h = 0.0;
         for (d = 0; d < 3; d++) h += nrm[d] * (p[3 * k + d] - p[d]);

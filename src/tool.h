@@ -1,7 +1,7 @@
 /* Rigid tools (fiberfluid.h, "Rigid tools"): shapes, poses and the signed distance of a point to
  * a tool. Closed forms for the analytic shapes; libccd GJK + EPA for hulls and host support
- * functions, every libccd answer checked with a fallback (../shared/design/contact.md: MPR's
- * depth is not the minimum, EPA fails on some curved cases). */
+ * functions, every libccd answer checked with a fallback (docs/contact.md, "Distance queries":
+ * MPR's depth is not the minimum, EPA fails on some curved cases). */
 #ifndef FBF_TOOL_H
 #define FBF_TOOL_H
 

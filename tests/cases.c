@@ -48,7 +48,7 @@ void run_paper_sphere(int gravity_steps, sphere_run *out)
     p.gd = 1.0; /* each step adds rho * 1 m/s^2 */
     for (step = 1; step <= gravity_steps; step++) {
         double dot = 0.0, scale = 0.0;
-        if (step > 1) geometry(&p); /* S_i and h_i of the current shape (NOTES: loading in steps) */
+        if (step > 1) geometry(&p); /* S_i, h_i of the current shape (docs/method.md) */
         ck_assert_int_eq(fbf_vector_B(&p), FBF_OK);
         ck_assert_int_eq(fbf_lu_backsubstitute(p.A, p.n, p.indx, p.B), FBF_OK);
         for (i = 1; i <= N; i++) {
@@ -72,7 +72,7 @@ void run_paper_sphere(int gravity_steps, sphere_run *out)
     fbf_paper_free(&p);
 }
 
-/* Rectangle of NOTES.md: corners 1 (-15,-20), 2 (15,-20), 3 (15,20), 4 (-15,20), CCW edges. */
+/* The paper's rectangle: corners 1 (-15,-20), 2 (15,-20), 3 (15,20), 4 (-15,20), CCW edges. */
 void paper_rectangle(fbf_paper *p)
 {
     static const double x[] = {0, -15, 15, 15, -15}, y[] = {0, -20, -20, 20, 20};

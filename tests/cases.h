@@ -4,8 +4,9 @@
 
 #include "fiberfluid/paper.h"
 
-/* The sphere of NOTES.md: icosphere(2), cap z >= 0.8 fixed, Y = gamma = 3, rho = 1, gravity -z
- * raised by 1 per step for `gravity_steps` steps, linear mode (LU once). */
+/* The paper's sphere (docs/method.md, "The paper's numbers"): icosphere(2), cap z >= 0.8 fixed,
+ * Y = gamma = 3, rho = 1, gravity -z raised by 1 per step for `gravity_steps` steps, linear mode
+ * (LU once). */
 typedef struct sphere_run {
     int N;
     double positions[3 * 162];   /* 0-based x y z after the steps */
@@ -17,7 +18,7 @@ typedef struct sphere_run {
 
 void run_paper_sphere(int gravity_steps, sphere_run *out);
 
-/* The rectangle of NOTES.md (2D, 1-based): corners 1 (-15,-20), 2 (15,-20), 3 (15,20),
+/* The paper's rectangle (docs/method.md; 2D, 1-based): corners 1 (-15,-20), 2 (15,-20), 3 (15,20),
  * 4 (-15,20), counter-clockwise edges, Y = 360, lower left fixed in x and y, lower right in y,
  * 1680 up on both upper corners. Initialises *p (free with fbf_paper_free). */
 void paper_rectangle(fbf_paper *p);

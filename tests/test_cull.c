@@ -1,4 +1,4 @@
-/* Fiber culling for concave objects (NOTES.md, "Concave objects"): the segment-triangle test
+/* Fiber culling for concave objects (docs/method.md, "Concave objects"): the segment-triangle test
  * (src/segtri.c), the BVH (src/bvh.c), the culling itself (src/cull.c) and the torus generator
  * (src/mesh_torus.c). FBF_LONG_TESTS=1 adds the brute-force comparisons on malleus.obj and
  * spot.obj (about 20 s and 110 s at -O2). */

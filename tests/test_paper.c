@@ -44,7 +44,7 @@ START_TEST(rectangle_result)
     int i;
     paper_rectangle(&p);
     solve(&p);
-    /* Right corners end at x = 11, upper corners at y = 25.333..., P = -32 (NOTES.md). */
+    /* Right corners end at x = 11, upper corners at y = 25.333..., P = -32 (docs/method.md). */
     ck_assert_double_eq_tol(p.X[2] + p.B[2], 11.0, 1e-5);
     ck_assert_double_eq_tol(p.X[3] + p.B[3], 11.0, 1e-5);
     ck_assert_double_eq_tol(p.Y[3] + p.B[3 + 4], 20.0 + 16.0 / 3.0, 1e-5);

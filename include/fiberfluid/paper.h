@@ -66,7 +66,7 @@ typedef struct fbf_paper {
      * fills it. */
     double FiberCutoff;
     int *Connections;
-    /* Optional kept-fiber set of a concave object (NOTES.md, "Concave objects"): a bitset of
+    /* Optional kept-fiber set of a concave object (docs/method.md, "Concave objects"): a bitset of
      * NVertex^2 bits, fiber i-j kept when bit (i-1)*NVertex + (j-1) is set (least significant bit
      * first in each byte; both orders set). NULL keeps every fiber (the convex case). */
     const unsigned char *Kept;
