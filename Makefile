@@ -4,6 +4,8 @@
 #   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
 #   make examples demo bench install PREFIX=...
 #   make SUITESPARSE=0   build without SuiteSparse (build/nosparse/, build/san-nosparse/)
+#   make bitwise         every case of tests/bitwise/ as hex floats into build/bitwise/now.txt;
+#                        make bitwise-base REV=<rev> compares it bit for bit with <rev>'s library
 
 PREFIX     ?= /usr/local
 CC         ?= cc
@@ -452,3 +454,34 @@ test-python: $(BUILD)/libfiberfluid.so
 	cd python && env -u FIBERFLUID_LIBRARY FIBERFLUID_REPO=$(CURDIR) FBF_MESHES=$(FBF_MESHES) \
 	    $(PY_VENV)/bin/python -m pytest -q -p no:cacheprovider tests
 # --- end of Python package ---
+
+# --- bit-for-bit regression harness (tests/bitwise/) ---
+# make bitwise              builds $(BITWISE_BIN) (tests/bitwise/bitwise.c, public header only,
+#                           against the static library) and runs it into $(BUILD)/bitwise/now.txt:
+#                           every case's results as hex floats, for diff.
+# make bitwise-base REV=r   scripts/bitwise.sh r: the same harness against revision r's library
+#                           (a temporary git worktree), compared with this tree's output;
+#                           "bitwise: N cases identical" or the first differing lines (exit 1).
+# BITWISE_SRC, BITWISE_INC and BITWISE_LIB let the script build the harness with these flags
+# against another tree's header and library (it calls the bitwise-bin target).
+BITWISE_SRC ?= tests/bitwise/bitwise.c
+BITWISE_INC ?= include
+BITWISE_LIB ?= $(STATIC)
+BITWISE_BIN ?= $(BUILD)/bitwise/fbf-bitwise
+BITWISE_ENV := FBF_MESHES=$(FBF_MESHES) OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
+.PHONY: bitwise bitwise-bin bitwise-base
+$(BITWISE_BIN): $(BITWISE_SRC) $(BITWISE_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(WARN) $(OPT) $(GCC_FIX) -I$(BITWISE_INC) $(CFLAGS) $(LDSAN) $(LDFLAGS) -o $@ \
+	    $(BITWISE_SRC) $(BITWISE_LIB) $(LIBS)
+
+bitwise-bin: $(BITWISE_BIN)
+
+bitwise: $(BITWISE_BIN)
+	$(BITWISE_ENV) $(BITWISE_BIN) > $(BUILD)/bitwise/now.txt
+	@echo "bitwise: $$(grep -c '^=== case ' $(BUILD)/bitwise/now.txt) cases in $(BUILD)/bitwise/now.txt"
+
+bitwise-base:
+	@test -n "$(REV)" || { echo "usage: make bitwise-base REV=<git revision>"; exit 2; }
+	sh scripts/bitwise.sh $(REV)
+# --- end of bit-for-bit regression harness ---
