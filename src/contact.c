@@ -616,21 +616,11 @@ static fbf_status apply_forces(fbf_body *b, double *u)
     return FBF_OK;
 }
 
-/* Whether every vertex with a force has its columns for this factor (linear mode: the rule). */
-static int forces_cached(const fbf_body *b)
-{
-    int i;
-    for (i = 0; i < b->N; i++) {
-        const double *f = b->now.contact_force + 3 * i;
-        if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-            !fbf__columns_ready(&b->columns, &b->sys, i + 1))
-            return 0;
-    }
-    return 1;
-}
-
-/* u0 = u - H F: the old contact forces released into the load (from the cached columns, or
- * one solve when the factor is new). */
+/* u0 = u - H F: the old contact forces released into the load. Linear mode keeps its factor, so
+ * H F comes from the forced vertices' columns (solved when not held: the active set reads them
+ * too); nonlinear mode's factor is new every increment, so one solve. Which way never depends
+ * on what the column cache happens to hold, so a body that failed a step and its twin that
+ * never tried it compute the same bits. */
 static fbf_status release_old_forces(fbf_body *b, const double *u)
 {
     fbf__contact *c = &b->contact;
@@ -640,7 +630,7 @@ static fbf_status release_old_forces(fbf_body *b, const double *u)
         for (i = 1; i <= b->p.n; i++) c->u0[i] -= c->held[i];
         return FBF_OK;
     }
-    if (forces_cached(b)) { /* held = H F_old, kept for the corrector of this increment */
+    if (b->mode == FBF_MODE_LINEAR) { /* held = H F_old, kept for the corrector */
         memset(c->held, 0, ((size_t)b->p.n + 1) * sizeof *c->held);
         for (i = 0; i < b->N; i++) {
             const double *f = b->now.contact_force + 3 * i;
