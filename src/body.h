@@ -54,6 +54,12 @@ struct fbf_body {
     int factored;           /* sys holds factors of the current fixed set: linear mode the rest
                                shape's, nonlinear mode a preconditioner (src/body_step.c) */
     fbf__system sys;
+    /* A step or refactor that factors holds the factor it started with until it ends (src/
+     * body_step.c): put back if it fails, dropped if it succeeds. */
+    fbf__system held;
+    int holding;            /* held holds it (a factorization happened since the start) */
+    int in_transaction;     /* a step or refactor is under way: its first factorization holds */
+    int factored_at_start;
     fbf_timings timings;
     fbf_step_stats stats;   /* of the last step */
     /* Rigid tools (src/tool.c, src/contact.c). */

@@ -66,9 +66,39 @@ static fbf_status check_held(fbf_body *b)
     return FBF_E_SINGULAR;
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * The factor a step or refactor starts with is put back when it fails (so that the body then
+ * computes as one that never tried it, bit for bit): its first factorization moves the factor
+ * in hand aside (fbf__system_hold) and makes a new one beside it. Twice the factor's memory
+ * while such a call runs.
+ */
+
+static void begin_transaction(fbf_body *b)
+{
+    b->in_transaction = 1;
+    b->factored_at_start = b->factored;
+}
+
+static void end_transaction(fbf_body *b, fbf_status st)
+{
+    if (b->holding && st != FBF_OK) {
+        fbf__system_take_back(&b->sys, &b->held);
+        b->factored = b->factored_at_start;
+        fbf__columns_forget(&b->columns);
+    } else if (b->holding) {
+        fbf__system_drop(&b->held);
+    }
+    b->holding = b->in_transaction = 0;
+}
+
 static fbf_status factor(fbf_body *b)
 {
-    fbf_status st = fbf__system_factor(&b->sys, &b->timings);
+    fbf_status st;
+    if (b->in_transaction && !b->holding) {
+        fbf__system_hold(&b->sys, &b->held);
+        b->holding = 1;
+    }
+    st = fbf__system_factor(&b->sys, &b->timings);
     if (st == FBF_OK) b->stats.refactorizations++;
     b->factored = st == FBF_OK;
     return st;
@@ -699,18 +729,14 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     memset(&b->stats, 0, sizeof b->stats);
     b->sys.krylov_iterations = 0;
     if ((st = check_held(b)) != FBF_OK || (st = save(b)) != FBF_OK) return st;
+    begin_transaction(b);
     b->error[0] = '\0'; /* the place that fails may say what failed */
     st = prepare_factor(b, 0);
     if (st == FBF_OK)
         st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
                                 : fixed_increments(b, increments);
+    end_transaction(b, st); /* the factor in hand goes back with the state */
     if (st != FBF_OK) {
-        /* A factor the failed step made is dropped, so that the next step factors at its
-         * start as a body that never tried this one would: linear mode's would otherwise hold
-         * fixes made since as constraints where that body factors them (the same answers to
-         * rounding, not to the bit); nonlinear mode's is whatever the step factored last (a
-         * preconditioner). CG's starting guesses go back with the state (restore). */
-        if (b->stats.refactorizations > 0) b->factored = 0;
         restore(b);
         if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
     } else {
@@ -734,10 +760,12 @@ fbf_status fbf_body_refactor(fbf_body *b)
     if (!b) return FBF_E_INVALID_ARGUMENT;
     stats = b->stats;
     if ((st = check_held(b)) != FBF_OK) return st;
+    begin_transaction(b);
     if (b->mode == FBF_MODE_LINEAR)
         st = prepare_factor(b, 1);
     else
         st = factor(b); /* of the current shape (p's geometry is always of it) */
+    end_transaction(b, st);
     b->stats = stats;   /* the stats stay those of the last step */
     if (st != FBF_OK) return fbf__body_fail(b, st, "refactoring: %s", step_message(st));
     b->error[0] = '\0';

@@ -296,7 +296,7 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
     fbf_status st;
     double t0;
     s->timings = timings;
-    s->generation++;
+    s->generation = ++s->generations;
     if ((st = prepare(s)) != FBF_OK) return st;
     take_fixed(s);
     s->distinct = distinct_blocks(s);
@@ -317,7 +317,7 @@ fbf_status fbf__system_update(fbf__system *s, fbf_timings *timings)
     fbf_status st;
     if (!s->solver->blocks || !s->data || s->generation == 0) return FBF_E_UNSUPPORTED;
     s->timings = timings;
-    s->generation++;
+    s->generation = ++s->generations;
     s->factor_current = 0;
     take_fixed(s); /* the body refactors when its fixes changed: the factor's set */
     s->distinct = distinct_blocks(s);
@@ -466,7 +466,7 @@ fbf_status fbf__system_share(fbf__system *dst, const fbf__system *src)
     dst->factor_distinct = src->factor_distinct;
     dst->factor_current = src->factor_current; /* 0: the next increment updates the matrix */
     dst->z_pending = src->z_pending;
-    dst->generation = src->generation;
+    dst->generation = dst->generations = src->generation;
     return FBF_OK;
 }
 
@@ -530,6 +530,49 @@ void fbf__system_free(fbf__system *s)
     fbf__free(&s->allocator, s->unit);
     fbf__free(&s->allocator, s->fixed);
     memset(s, 0, sizeof *s);
+}
+
+void fbf__system_hold(fbf__system *s, fbf__system *held)
+{
+    int d, k;
+    *held = *s;
+    s->data = NULL;
+    s->krylov = NULL;
+    s->unit = s->row = NULL;
+    s->fixed = NULL;
+    for (d = 0; d < 3; d++) {
+        s->S[d] = s->Z[d] = NULL;
+        held->last_y[d] = held->last_z[d] = NULL; /* CG's guesses stay: they are the body's */
+    }
+    for (k = 0; k < 7; k++) s->snap[k] = NULL;
+    s->factor_current = s->z_pending = 0;
+    s->SZ = 0.0;
+}
+
+void fbf__system_take_back(fbf__system *s, fbf__system *held)
+{
+    const int generations = s->generations, valid = s->last_valid;
+    const long iterations = s->krylov_iterations; /* the step's, for its stats */
+    double *guesses[6];
+    int d;
+    for (d = 0; d < 3; d++) { /* the guesses stay (the body's snapshot restores them) */
+        guesses[d] = s->last_y[d], guesses[3 + d] = s->last_z[d];
+        s->last_y[d] = s->last_z[d] = NULL;
+    }
+    fbf__system_free(s);
+    *s = *held;
+    for (d = 0; d < 3; d++) s->last_y[d] = guesses[d], s->last_z[d] = guesses[3 + d];
+    s->last_valid = valid;
+    s->generations = generations;
+    s->krylov_iterations = iterations;
+    s->krylov_failed = 0;
+    memset(held, 0, sizeof *held);
+}
+
+void fbf__system_drop(fbf__system *held)
+{
+    if (held->solver) fbf__system_free(held);
+    memset(held, 0, sizeof *held);
 }
 
 fbf_status fbf_paper_solve(fbf_paper *p, fbf_solver solver, fbf_bc bc)

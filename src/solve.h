@@ -61,8 +61,10 @@ struct fbf__system {
                                (every solver: the whole-system ones solve A u = e_n for it) */
     double SZ;              /* sum_d S_d . Z_d */
     double *unit;           /* [1..n] scratch of the whole-system solvers' e_n solve */
-    int generation;         /* counts the factorizations (what was solved with an older one is
-                               stale) */
+    int generation;         /* the matrix's: each factorization or update gets a new one (what
+                               was solved with an older one is stale) */
+    int generations;        /* the last one given out (a held system put back keeps its own,
+                               and the next matrix still gets a new one) */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */
     int *fixed;             /* [1..n-1] p->Fixed when the matrix was made (fbf__system_fixed
@@ -103,6 +105,14 @@ fbf_status fbf__system_solve_many(fbf__system *s, double *const *B, int m);
  * block solvers in one solve per distinct block instead of one per axis and block. */
 fbf_status fbf__system_unit_responses(fbf__system *s, int v, double *const *col);
 void fbf__system_free(fbf__system *s);
+/* A step's rollback of the factor (the rule of src/body_step.c: a failed step leaves the factor it
+ * started with). hold moves the factor and the matrix's arrays into *held and leaves s chosen
+ * with CG's guesses (the body's state), so that the next factorization makes a new factor beside
+ * it; take_back frees what s made since and puts *held back (the guesses stay for the body to
+ * restore); drop frees *held. */
+void fbf__system_hold(fbf__system *s, fbf__system *held);
+void fbf__system_take_back(fbf__system *s, fbf__system *held);
+void fbf__system_drop(fbf__system *held);
 /* dst (chosen, with nothing factored) gets src's factor, shared when src's solver can share it
  * (FBF_E_UNSUPPORTED otherwise: dst factors on its own), with src's matrix arrays (S, Z, the
  * geometry, the fixes). Between factorizations (factor_current 0) dst's matrix must be made
