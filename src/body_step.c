@@ -95,7 +95,7 @@ static fbf_status factor(fbf_body *b)
 {
     fbf_status st;
     if (b->in_transaction && !b->holding) {
-        fbf__system_hold(&b->sys, &b->held);
+        if ((st = fbf__system_hold(&b->sys, &b->held)) != FBF_OK) return st;
         b->holding = 1;
     }
     st = fbf__system_factor(&b->sys, &b->timings);
@@ -112,7 +112,7 @@ static fbf_status factor(fbf_body *b)
 static int iterative(const fbf_body *b)
 {
     return b->mode == FBF_MODE_NONLINEAR && b->refactor_iterations > 0 && b->factored &&
-           b->sys.solver->id == FBF_SOLVER_BLOCK && !b->tools_used;
+           b->sys.solver->preconditions && !b->tools_used;
 }
 
 /* The matrix of the shape now in p: factored, or for conjugate gradients (iterative). */

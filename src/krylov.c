@@ -107,7 +107,7 @@ fbf_status fbf__krylov_assemble(fbf__system *s)
     if (!kr && !(kr = s->krylov = fbf__calloc(&s->allocator, 1, sizeof *kr))) return FBF_E_NOMEM;
     /* with the dense factor the matrix takes no more room stored whole (and its products run
      * on the solves' kernels); else its nonzeros */
-    kr->dense = s->solver->id == FBF_SOLVER_BLOCK || (!s->p->Kept && !(s->p->FiberCutoff > 0.0));
+    kr->dense = s->solver->dense || (!s->p->Kept && !(s->p->FiberCutoff > 0.0));
     for (d = 0; d < s->distinct && st == FBF_OK; d++) st = assemble_block(s, kr, d);
     if (st == FBF_OK) st = vectors(s, kr);
     s->timings->assembly += fbf__seconds() - t0;

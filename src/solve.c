@@ -85,6 +85,21 @@ static int fits(fbf_solver id, const fbf_paper *p)
     return r && (r->max_vertices == 0 || p->NVertex <= r->max_vertices);
 }
 
+/* FBF_SOLVER_AUTO: the available row of highest rank for p's matrix that holds p (solve.h). */
+static fbf_solver automatic(const fbf_paper *p)
+{
+    const int sparse = p->FiberCutoff > 0.0 || p->Kept != NULL;
+    const fbf__solver_row *best = NULL;
+    int i;
+    for (i = 0; i < fbf__solver_count(); i++) {
+        const fbf__solver_row *r = fbf__solver_row_at(i);
+        if (r->auto_rank[sparse] > 0 && fbf_solver_available(r->id) && fits(r->id, p) &&
+            (!best || r->auto_rank[sparse] > best->auto_rank[sparse]))
+            best = r;
+    }
+    return best ? best->id : FBF_SOLVER_BLOCK;
+}
+
 fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator *a,
                               fbf_solver asked, fbf_bc bc, char *err, size_t size)
 {
@@ -93,10 +108,7 @@ fbf_status fbf__system_choose(fbf__system *s, fbf_paper *p, const fbf_allocator 
         fbf__message(err, size, "bc %d is not an fbf_bc", (int)bc);
         return FBF_E_INVALID_ARGUMENT;
     }
-    if (asked == FBF_SOLVER_AUTO)
-        asked = HAVE_SPARSE && (p->FiberCutoff > 0.0 || p->Kept) && fits(FBF_SOLVER_SPARSE, p)
-                    ? FBF_SOLVER_SPARSE
-                    : FBF_SOLVER_BLOCK;
+    if (asked == FBF_SOLVER_AUTO) asked = automatic(p);
     if (!(row = fbf__solver_find(asked))) {
         fbf__message(err, size, "solver %d is not an fbf_solver", (int)asked);
         return FBF_E_INVALID_ARGUMENT;
@@ -532,10 +544,16 @@ void fbf__system_free(fbf__system *s)
     memset(s, 0, sizeof *s);
 }
 
-void fbf__system_hold(fbf__system *s, fbf__system *held)
+fbf_status fbf__system_hold(fbf__system *s, fbf__system *held)
 {
+    void *stash = NULL;
     int d, k;
+    if (s->solver->stash && s->generation > 0) {
+        fbf_status st = s->solver->stash(s, &stash);
+        if (st != FBF_OK) return st;
+    }
     *held = *s;
+    held->stash = stash;
     s->data = NULL;
     s->krylov = NULL;
     s->unit = s->row = NULL;
@@ -547,6 +565,7 @@ void fbf__system_hold(fbf__system *s, fbf__system *held)
     for (k = 0; k < 7; k++) s->snap[k] = NULL;
     s->factor_current = s->z_pending = 0;
     s->SZ = 0.0;
+    return FBF_OK;
 }
 
 void fbf__system_take_back(fbf__system *s, fbf__system *held)
@@ -559,8 +578,10 @@ void fbf__system_take_back(fbf__system *s, fbf__system *held)
         guesses[d] = s->last_y[d], guesses[3 + d] = s->last_z[d];
         s->last_y[d] = s->last_z[d] = NULL;
     }
+    if (held->stash) s->solver->unstash(s, held->stash);
     fbf__system_free(s);
     *s = *held;
+    s->stash = NULL;
     for (d = 0; d < 3; d++) s->last_y[d] = guesses[d], s->last_z[d] = guesses[3 + d];
     s->last_valid = valid;
     s->generations = generations;
@@ -571,6 +592,7 @@ void fbf__system_take_back(fbf__system *s, fbf__system *held)
 
 void fbf__system_drop(fbf__system *held)
 {
+    if (held->stash) held->solver->drop_stash(held, held->stash);
     if (held->solver) fbf__system_free(held);
     memset(held, 0, sizeof *held);
 }

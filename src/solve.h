@@ -20,6 +20,14 @@ typedef struct fbf__solver_row {
     int needs_sparse;  /* 1: exists only in builds with SuiteSparse */
     int blocks;        /* 1: factors the K_d (x are N-vectors); 0: the whole A (n-vectors) */
     int max_vertices;  /* the most vertices it can hold (0: no limit but memory) */
+    /* Capabilities, read instead of solver ids. */
+    int preconditions; /* nonlinear increments between factorizations may go by CG
+                          preconditioned with its factor (src/krylov.c): worth it where a
+                          factorization costs more than the iterations */
+    int dense;         /* its factor is dense: CG's products go by the dense matrix too */
+    int auto_rank[2];  /* FBF_SOLVER_AUTO takes the available row of highest rank that fits,
+                          [0] for a matrix with every fiber, [1] with fibers left out (sparse);
+                          0: never */
     /* Factors the system of the shape in s->p (its vector_S computed, s->S and s->distinct set),
      * adding its seconds to s->timings->assembly and ->factor. Called again for a new shape. */
     fbf_status (*factor)(fbf__system *s);
@@ -33,6 +41,13 @@ typedef struct fbf__solver_row {
     /* NULL, or gives dst (no data yet) src's factor to share, read-only, reference-counted: a
      * factorization of either then makes a factor of its own (fbf_body_clone). */
     fbf_status (*share)(fbf__system *dst, const fbf__system *src);
+    /* NULL, or for a solver whose factor lives in the paper's arrays (s->data NULL): moves them
+     * into *stash and gives the paper new ones, so that a factorization leaves the old factor
+     * whole (fbf__system_hold); unstash frees the paper's and puts the stash's back,
+     * drop_stash frees the stash. */
+    fbf_status (*stash)(fbf__system *s, void **stash);
+    void (*unstash)(fbf__system *s, void *stash);
+    void (*drop_stash)(fbf__system *s, void *stash);
 } fbf__solver_row;
 
 /* The rows, in fbf_solver order: fbf__solver_row_at(i) for i in [0, fbf__solver_count()). */
@@ -81,6 +96,7 @@ struct fbf__system {
     double *last_z[3];      /* [1..N] the Z before the matrix changed: CG's guess for the new */
     int last_valid;         /* last_y holds a solve */
     struct fbf__krylov *krylov;
+    void *stash;            /* a held system's: the paper's arrays of its factor (row->stash) */
 };
 
 /* Resolves AUTO, checks the choice (FBF_E_UNSUPPORTED without SuiteSparse), binds p. */
@@ -110,7 +126,7 @@ void fbf__system_free(fbf__system *s);
  * with CG's guesses (the body's state), so that the next factorization makes a new factor beside
  * it; take_back frees what s made since and puts *held back (the guesses stay for the body to
  * restore); drop frees *held. */
-void fbf__system_hold(fbf__system *s, fbf__system *held);
+fbf_status fbf__system_hold(fbf__system *s, fbf__system *held);
 void fbf__system_take_back(fbf__system *s, fbf__system *held);
 void fbf__system_drop(fbf__system *held);
 /* dst (chosen, with nothing factored) gets src's factor, shared when src's solver can share it

@@ -145,5 +145,6 @@ static fbf_status share(fbf__system *dst, const fbf__system *src)
     return FBF_OK;
 }
 
-const fbf__solver_row fbf__solver_block = {FBF_SOLVER_BLOCK, "block", 0, 1, 0, factor, solve,
-                                           solve_many, release, share};
+const fbf__solver_row fbf__solver_block = {FBF_SOLVER_BLOCK, "block", 0, 1, 0, 1, 1, {1, 1},
+                                           factor, solve, solve_many, release, share,
+                                           NULL, NULL, NULL};

@@ -42,5 +42,51 @@ static fbf_status solve(fbf__system *s, int d, double *x)
 
 static void release(fbf__system *s) { (void)s; }
 
-const fbf__solver_row fbf__solver_dense_lu = {FBF_SOLVER_DENSE_LU, "dense_lu", 0, 0, 0, factor,
-                                              solve, fbf__solve_each, release, NULL};
+/* The factor in p->A and p->indx, set aside: fbf_matrix_A allocates a new A on its next call. */
+typedef struct paper_factor {
+    double **A;
+    int *indx;
+} paper_factor;
+
+static fbf_status stash(fbf__system *s, void **out)
+{
+    paper_factor *f = fbf__calloc(&s->allocator, 1, sizeof *f);
+    int *indx = fbf__calloc(&s->p->allocator, (size_t)s->p->n + 1, sizeof *indx);
+    if (!f || !indx) {
+        fbf__free(&s->allocator, f);
+        fbf__free(&s->p->allocator, indx);
+        return FBF_E_NOMEM;
+    }
+    f->A = s->p->A;
+    f->indx = s->p->indx;
+    s->p->A = NULL;
+    s->p->indx = indx;
+    *out = f;
+    return FBF_OK;
+}
+
+static void drop_stash(fbf__system *s, void *stashed)
+{
+    paper_factor *f = stashed;
+    if (!f) return;
+    fbf_matrix_free(f->A, &s->p->allocator);
+    fbf__free(&s->p->allocator, f->indx);
+    fbf__free(&s->allocator, f);
+}
+
+static void unstash(fbf__system *s, void *stashed)
+{
+    paper_factor *f = stashed;
+    double **A = s->p->A;
+    int *indx = s->p->indx;
+    if (!f) return;
+    s->p->A = f->A; /* the stash's arrays back; the paper's newer ones go with the stash */
+    s->p->indx = f->indx;
+    f->A = A;
+    f->indx = indx;
+    drop_stash(s, f);
+}
+
+const fbf__solver_row fbf__solver_dense_lu = {FBF_SOLVER_DENSE_LU, "dense_lu", 0, 0, 0, 0, 1,
+                                              {0, 0}, factor, solve, fbf__solve_each, release,
+                                              NULL, stash, unstash, drop_stash};

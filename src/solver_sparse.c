@@ -75,5 +75,6 @@ static void release(fbf__system *s)
     s->data = NULL;
 }
 
-const fbf__solver_row fbf__solver_sparse = {FBF_SOLVER_SPARSE, "sparse", 1, 1, MAX_VERTICES, factor, solve,
-                                            fbf__solve_each, release, NULL};
+const fbf__solver_row fbf__solver_sparse = {FBF_SOLVER_SPARSE, "sparse", 1, 1, MAX_VERTICES,
+                                            0, 0, {0, 2}, factor, solve, fbf__solve_each,
+                                            release, NULL, NULL, NULL, NULL};

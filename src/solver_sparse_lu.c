@@ -83,5 +83,7 @@ static void release(fbf__system *s)
     s->data = NULL;
 }
 
-const fbf__solver_row fbf__solver_sparse_lu = {FBF_SOLVER_SPARSE_LU, "sparse_lu", 1, 0, MAX_VERTICES, factor,
-                                               solve, fbf__solve_each, release, NULL};
+const fbf__solver_row fbf__solver_sparse_lu = {FBF_SOLVER_SPARSE_LU, "sparse_lu", 1, 0,
+                                               MAX_VERTICES, 0, 0, {0, 0}, factor, solve,
+                                               fbf__solve_each, release, NULL, NULL, NULL,
+                                               NULL};

@@ -46,7 +46,21 @@ typedef struct world {
     int tool_ids[2];
     int n;
     double force[3];      /* the pull on vertex 3 now */
+    int equator;          /* a free vertex on the equator, away from the tools */
 } world;
+
+/* The vertex nearest (-1, 0, 0). */
+static int equator_vertex(const fbf_mesh *m)
+{
+    int i, best = 0;
+    double d2 = HUGE_VAL;
+    for (i = 0; i < m->vertex_count; i++) {
+        const double *x = m->positions + 3 * i;
+        const double e = (x[0] + 1.0) * (x[0] + 1.0) + x[1] * x[1] + x[2] * x[2];
+        if (e < d2) d2 = e, best = i;
+    }
+    return best;
+}
 
 static void read_body(const fbf_body *b, int tools, const int *ids, reading *r)
 {
@@ -187,6 +201,40 @@ static void compare(world *w, const twin_case *c, const char *when)
                   c->tools ? " with tools" : "", when, where);
 }
 
+/* A step that factors and fails, and a refactor that runs out of memory: a puts its factor back,
+ * so that the fixes made next are held on that factor as on the twin's (linear mode: as
+ * constraints), bit for bit. */
+static void factor_then_fail(world *w, const twin_case *c)
+{
+    const unsigned xyz = FBF_AXIS_X | FBF_AXIS_Y | FBF_AXIS_Z;
+    const double pull[3] = {0.1, 0.05, -0.08};
+    long k;
+    BOTH(w, fbf_body_fix(w->a, 11, 0), fbf_body_fix(w->b, 11, 0)); /* a freed axis: refactor */
+    w->cancel.at = 1;
+    ck_assert_int_eq(fbf_body_step(w->a, 2), FBF_E_CANCELLED);
+    w->cancel.at = 0;
+    for (k = 1; k <= 200; k++) {
+        fbf_status st;
+        w->alloc.fail_at = w->alloc.calls + k;
+        st = fbf_body_refactor(w->a);
+        w->alloc.fail_at = 0;
+        if (st == FBF_OK) break;
+        ck_assert_int_eq(st, FBF_E_NOMEM);
+    }
+    ck_assert_int_eq(fbf_body_refactor(w->b), FBF_OK);
+    compare(w, c, "after a failed refactor");
+    BOTH(w, fbf_body_step(w->a, 1), fbf_body_step(w->b, 1));
+    w->cancel.at = 1;
+    BOTH(w, fbf_body_fix(w->a, 13, 0), fbf_body_fix(w->b, 13, 0));
+    ck_assert_int_eq(fbf_body_step(w->a, 2), FBF_E_CANCELLED); /* factored, then failed */
+    w->cancel.at = 0;
+    BOTH(w, fbf_body_fix(w->a, 13, xyz), fbf_body_fix(w->b, 13, xyz)); /* the set as before */
+    BOTH(w, fbf_body_fix(w->a, w->equator, xyz), fbf_body_fix(w->b, w->equator, xyz)); /* new */
+    BOTH(w, fbf_body_set_force(w->a, 3, pull), fbf_body_set_force(w->b, 3, pull));
+    BOTH(w, fbf_body_step(w->a, 2), fbf_body_step(w->b, 2));
+    compare(w, c, "a new fix after a failed step that factored");
+}
+
 static void run_twins(const twin_case *c)
 {
     world w;
@@ -196,6 +244,7 @@ static void run_twins(const twin_case *c)
     w.allocator = test_allocator(&w.alloc);
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &w.m), FBF_OK);
     w.n = w.m.vertex_count;
+    w.equator = equator_vertex(&w.m);
     w.a = make_body(&w, c, 1);
     w.b = make_body(&w, c, 0);
     if (c->tools) {
@@ -212,6 +261,7 @@ static void run_twins(const twin_case *c)
         BOTH(&w, fbf_body_step(w.a, 2), fbf_body_step(w.b, 2));
         compare(&w, c, "a step after a new fix");
     }
+    factor_then_fail(&w, c);
     fbf_body_destroy(w.a);
     fbf_body_destroy(w.b);
     fbf_mesh_free(&w.m);
