@@ -3,6 +3,7 @@
 
 #include "assembly.h"
 #include "common.h"
+#include "reactions.h"
 #include "cull.h"
 #include "geometry.h"
 #include "step_checks.h"
@@ -327,7 +328,7 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *
     }
     b->extent = rest_extent(b);
     b->max_move = def->max_increment_displacement * b->extent; /* INFINITY stays INFINITY */
-    b->rest_volume = b->now.volume.target = b->now.volume.applied = fbf__body_volume(b);
+    b->rest_volume = b->now.volume.target = b->now.volume.applied = fbf__paper_volume(&b->p);
     return FBF_OK;
 }
 
@@ -362,6 +363,31 @@ static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t 
     if ((st = fbf__state_reserve_like(&b->saved, &b->now, &b->allocator)) != FBF_OK)
         fbf__message(err, size, "out of memory for the step's snapshot");
     return st;
+}
+
+/* The step's units' view of the body (step_ctx.h): pointers into it, made once. */
+static void bind_ctx(fbf_body *b)
+{
+    fbf__step_ctx *c = &b->ctx;
+    c->N = b->N;
+    c->mode = b->mode;
+    c->extent = b->extent;
+    c->p = &b->p;
+    c->sys = &b->sys;
+    c->columns = &b->columns;
+    c->constraints = &b->constraints;
+    c->contact = &b->contact;
+    c->vol = &b->vol;
+    c->now = &b->now;
+    c->allocator = &b->allocator;
+    c->pin = b->pin;
+    c->start = b->start;
+    c->rest = b->rest;
+    c->rhs = b->rhs;
+    c->predictor = b->predictor;
+    c->row = b->row;
+    c->error = b->error;
+    c->error_size = sizeof b->error;
 }
 
 fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char *error,
@@ -414,6 +440,7 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
         fbf_body_destroy(b);
         return st;
     }
+    bind_ctx(b);
     if ((st = fbf__system_choose(&b->sys, &b->p, &b->allocator, def->solver, def->bc,
                                  error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
@@ -446,7 +473,7 @@ void fbf_body_destroy(fbf_body *b)
     }
     fbf__free(&a, b->predictor);
     fbf__free(&a, b->loaded);
-    for (d = 0; d < 3; d++) fbf__free(&a, b->wgrad[d]);
+    for (d = 0; d < 3; d++) fbf__free(&a, b->vol.wgrad[d]);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
     fbf__free(&a, b->face_neighbours);
@@ -599,7 +626,7 @@ fbf_status fbf_body_get_vertex_areas(const fbf_body *b, double *xyz)
 
 double fbf_body_pressure(const fbf_body *b) { return b ? b->now.pressure : NAN; }
 
-double fbf_body_volume(const fbf_body *b) { return b ? fbf__body_volume(b) : NAN; }
+double fbf_body_volume(const fbf_body *b) { return b ? fbf__paper_volume(&b->p) : NAN; }
 
 double fbf_body_rest_volume(const fbf_body *b) { return b ? b->rest_volume : NAN; }
 
@@ -624,7 +651,7 @@ fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
 {
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
     if (b->mode == FBF_MODE_LINEAR) /* K u of the rest matrix, now (scratch only) */
-        return fbf__body_linear_reactions((fbf_body *)(void *)b, xyz);
+        return fbf__reactions_linear(fbf__body_ctx((fbf_body *)(void *)b), xyz);
     memcpy(xyz, b->now.reaction, 3 * (size_t)b->N * sizeof *xyz);
     return FBF_OK;
 }

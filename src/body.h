@@ -9,6 +9,7 @@
 #include "fiberfluid/paper.h"
 #include "solve.h"
 #include "state.h"
+#include "step_ctx.h"
 #include "tool.h"
 
 /* fbf_body_def.max_increments by default: that many increments take about 3 s on a 42-vertex
@@ -69,15 +70,22 @@ struct fbf_body {
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
-    double *wgrad[3];       /* [1..N] dV/dx at x = sys.Z, and V(sys.Z): src/volume.c */
-    double wvolume;
-    double known_volume;    /* V of the shape now as keep_volume left it, NaN: not known */
-    int wgrad_generation;   /* sys.generation they are of (0: none) */
+    fbf__volume_cache vol;  /* the exact volume's (src/volume.c) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
+    fbf__step_ctx ctx;      /* the step's units' view of this body (fbf__body_ctx) */
     char error[FBF_ERROR_SIZE];
 };
+
+/* The view of b for the units of a step (src/step_ctx.h), its tool fields made current. */
+static inline fbf__step_ctx *fbf__body_ctx(fbf_body *b)
+{
+    b->ctx.tools = b->tools;
+    b->ctx.tool_slots = b->tool_slots;
+    b->ctx.tools_used = b->tools_used;
+    return &b->ctx;
+}
 
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
  * failure err says what failed (a vertex left without fibers). */
@@ -102,20 +110,6 @@ fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) F
 void fbf__body_free_tools(fbf_body *b);
 void fbf__body_commit_contact(fbf_body *b);
 void fbf__body_pose_tools(fbf_body *b, double f);
-
-/* The increment's reactions (src/reactions.c): adds to b->reaction, at every fixed axis, the
- * loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
- * (K du - dP S), K and S of the factored matrix (what the support takes). du: p->B layout. */
-fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP);
-/* Linear mode: the reactions now into out (3N); and, before the fixed set changes, folds them. */
-fbf_status fbf__body_linear_reactions(fbf_body *b, double *out);
-fbf_status fbf__body_fold_reactions(fbf_body *b);
-/* Before fbf_body_fix(vertices[k], axes) for k < count changes which axes are fixed: each
- * changing axis's reaction restarts (a new fix from 0 now, a freed axis keeping what it carries
- * now), one stiffness row per changing axis; the other fixed axes go on as they were. A failure
- * changes nothing. */
-fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertices,
-                                       unsigned axes);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);

@@ -4,6 +4,7 @@
 #include "body.h"
 
 #include "common.h"
+#include "reactions.h"
 #include "cull.h"
 
 #include <string.h>
@@ -74,7 +75,7 @@ static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
     fbf_status st;
     int i, d;
     if (from->mode != FBF_MODE_LINEAR || !from->now.reaction_moved) return FBF_OK;
-    if ((st = fbf__body_linear_reactions(from, to->now.reaction)) != FBF_OK) return st;
+    if ((st = fbf__reactions_linear(fbf__body_ctx(from), to->now.reaction)) != FBF_OK) return st;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= N; i++)
             to->now.reaction_base[3 * (i - 1) + d] = (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -

@@ -4,6 +4,7 @@
 #include "body.h"
 
 #include "common.h"
+#include "reactions.h"
 
 #include <stddef.h>
 #include <string.h>
@@ -96,7 +97,7 @@ static fbf_status fix_vertices(fbf_body *b, int count, const int *vertices, unsi
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is "
                               "7)", axes);
     for (i = 0; i < count && !changes; i++) changes = fix_changes(b, vertices[i], axes);
-    if (changes && (st = fbf__body_restart_reactions(b, count, vertices, axes)) != FBF_OK)
+    if (changes && (st = fbf__reactions_restart(fbf__body_ctx(b), count, vertices, axes)) != FBF_OK)
         return fbf__body_fail(b, st, "%s while keeping the reactions", fbf_status_string(st));
     for (i = 0; i < count; i++) apply_fix(b, vertices[i], axes);
     b->error[0] = '\0';
@@ -205,7 +206,7 @@ static fbf_status check_non_negative(fbf_body *b, const char *name, double value
  * increment's matrix from the constants anyway (and sums its reactions as it goes). */
 static fbf_status stiffness_changes(fbf_body *b)
 {
-    fbf_status st = fbf__body_fold_reactions(b);
+    fbf_status st = fbf__reactions_fold(fbf__body_ctx(b));
     if (st != FBF_OK)
         return fbf__body_fail(b, st, "%s while keeping the reactions", fbf_status_string(st));
     if (b->mode == FBF_MODE_LINEAR) b->factored = 0;

@@ -5,6 +5,7 @@
 
 #include "assembly.h"
 #include "common.h"
+#include "reactions.h"
 #include "cull.h"
 #include "step_checks.h"
 #include "timer.h"
@@ -200,10 +201,10 @@ static fbf_status system_solve(fbf_body *b)
     const double *delta = b->now.shifts_set ? b->delta : NULL;
     fbf_status st;
     int loaded;
-    fbf__constraints_drop_loads(b, b->p.B);
+    fbf__constraints_drop_loads(fbf__body_ctx(b), b->p.B);
     if (by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
     else st = fbf__system_solve(&b->sys, b->p.B, delta);
-    if (st == FBF_OK) return fbf__constraints_apply(b, b->p.B, delta);
+    if (st == FBF_OK) return fbf__constraints_apply(fbf__body_ctx(b), b->p.B, delta);
     if (!b->sys.krylov_failed) return st;
     b->sys.krylov_failed = 0;
     if ((st = factor(b)) != FBF_OK) return st;
@@ -232,7 +233,7 @@ static fbf_status prepare_factor(fbf_body *b, int now)
 {
     int refactor = !b->factored;
     fbf_status st;
-    if (!refactor && (st = fbf__constraints_prepare(b, &refactor)) != FBF_OK) return st;
+    if (!refactor && (st = fbf__constraints_prepare(fbf__body_ctx(b), &refactor)) != FBF_OK) return st;
     if (now && b->constraints.m) refactor = 1;
     if (!refactor) return FBF_OK;
     b->constraints.m = 0;
@@ -346,7 +347,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     st = system_solve(b);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
-    if (st == FBF_OK && b->now.contact_force) st = fbf__contact_solve(b); /* the tools push */
+    if (st == FBF_OK && b->now.contact_force) st = fbf__contact_solve(fbf__body_ctx(b)); /* the tools push */
     b->timings.solve += fbf__seconds() - t0;
     return st;
 }
@@ -410,7 +411,7 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
     fbf_status st;
     move_from_start(b, b->predictor, 0.5);
     if (b->volume != FBF_VOLUME_EXACT) return FBF_OK;
-    st = fbf__keep_volume(b, 0.5 * (b->now.volume.applied + inc->volume), 0,
+    st = fbf__keep_volume(fbf__body_ctx(b), 0.5 * (b->now.volume.applied + inc->volume), 0,
                           &b->stats.volume_iterations);
     b->now.pressure = pressure;
     return st;
@@ -491,7 +492,7 @@ static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
                               "%d %d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
                               b->p.V[3][k] - 1, remedy(b));
     if (b->volume == FBF_VOLUME_PAPER) {
-        const double ratio = fbf__body_volume(b) / inc->volume;
+        const double ratio = fbf__paper_volume(&b->p) / inc->volume;
         if (!(ratio >= 1.0 / FBF__PAPER_VOLUME_BAND && ratio <= FBF__PAPER_VOLUME_BAND))
             return fbf__body_fail(b, FBF_E_DIVERGED, "the volume is %.3g times its target under"
                                   " the paper's linearised volume row: use FBF_VOLUME_EXACT",
@@ -524,16 +525,16 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     int round;
     for (round = 0;; round++) {
         double depth;
-        fbf_status st = fbf__keep_volume(b, inc->volume, 1, &b->stats.volume_iterations);
+        fbf_status st = fbf__keep_volume(fbf__body_ctx(b), inc->volume, 1, &b->stats.volume_iterations);
         if (st != FBF_OK || !b->now.contact_force) return st;
-        if ((st = fbf__contact_penetration(b, &depth)) != FBF_OK) return st;
+        if ((st = fbf__contact_penetration(fbf__body_ctx(b), &depth)) != FBF_OK) return st;
         if (depth <= 1e-9 * b->extent) return FBF_OK;
         if (round == 10)
             return fbf__body_fail(b, FBF_E_DIVERGED, "the volume and the tools do not agree: "
                                   "a vertex stays %.3g inside a tool; take more increments",
                                   depth);
         measure_move(b, inc, b->predictor);
-        if ((st = fbf__contact_resolve(b)) != FBF_OK) return st;
+        if ((st = fbf__contact_resolve(fbf__body_ctx(b))) != FBF_OK) return st;
         move_from_start(b, b->p.B, 1.0);
         b->now.pressure = inc->pressure0 + b->p.B[b->p.n];
     }
@@ -546,7 +547,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     fbf_status st;
     double t0;
     int d;
-    b->known_volume = NAN; /* until this increment's volume Newton */
+    b->vol.known = NAN; /* until this increment's volume Newton */
     for (d = 0; d < 3; d++) inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
     inc->volume = toward(b->now.volume.applied, b->now.volume.target, inc->f);
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
@@ -577,7 +578,7 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     int i, d;
     for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
         for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
-    if ((st = fbf__body_add_reactions(b, b->predictor, b->now.pressure - inc->pressure0)) != FBF_OK)
+    if ((st = fbf__reactions_add(fbf__body_ctx(b), b->predictor, b->now.pressure - inc->pressure0)) != FBF_OK)
         return st;
     advance_loads(b, inc->f, inc->accel);
     b->now.volume.applied = inc->volume;
@@ -744,9 +745,9 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     }
     { /* the last increment's volume Newton knows V (one pass over the faces less) */
         const double V = st == FBF_OK && b->volume == FBF_VOLUME_EXACT &&
-                                 fbf__is_finite(b->known_volume)
-                             ? b->known_volume
-                             : fbf__body_volume(b);
+                                 fbf__is_finite(b->vol.known)
+                             ? b->vol.known
+                             : fbf__paper_volume(&b->p);
         b->stats.volume_error = (V - b->now.volume.applied) / b->now.volume.applied;
     }
     b->stats.krylov_iterations = (int)b->sys.krylov_iterations;

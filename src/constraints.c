@@ -1,7 +1,7 @@
 /* New fixes as constraints on the factor in hand (constraints.h). */
 #include "constraints.h"
 
-#include "body.h"
+#include "step_ctx.h"
 #include "common.h"
 #include "dense_small.h"
 
@@ -26,44 +26,44 @@ static fbf_status reserve(fbf__constraints *c, const fbf_allocator *a, int m, in
 }
 
 /* The column of unknown r = v + d N (1-based) in its vertex's block. */
-static fbf_status column(fbf_body *b, int r, const double **col)
+static fbf_status column(fbf__step_ctx *ctx, int r, const double **col)
 {
-    const int v = (r - 1) % b->N + 1, d = (r - 1) / b->N;
+    const int v = (r - 1) % ctx->N + 1, d = (r - 1) / ctx->N;
     const double *block;
-    fbf_status st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &block);
-    if (st == FBF_OK) *col = block + (size_t)d * ((size_t)b->p.n + 1);
+    fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &block);
+    if (st == FBF_OK) *col = block + (size_t)d * ((size_t)ctx->p->n + 1);
     return st;
 }
 
 /* u[1..n] += sum_t x_t (column of unknown t). */
-static fbf_status add_columns(fbf_body *b, const double *x, double *u)
+static fbf_status add_columns(fbf__step_ctx *ctx, const double *x, double *u)
 {
-    const fbf__constraints *c = &b->constraints;
+    const fbf__constraints *c = ctx->constraints;
     int t, i;
     for (t = 0; t < c->m; t++) {
         const double *col;
-        fbf_status st = column(b, c->unknown[t], &col);
+        fbf_status st = column(ctx, c->unknown[t], &col);
         if (st != FBF_OK) return st;
-        for (i = 1; i <= b->p.n; i++) u[i] += x[t] * col[i];
+        for (i = 1; i <= ctx->p->n; i++) u[i] += x[t] * col[i];
     }
     return FBF_OK;
 }
 
 /* w = (Z + H C^T mu) / (1 + P_mu), mu = -W^-1 C Z: a uniform pressure with the constraints
  * held, scaled back to a unit pressure increment (keep_volume adds its step to P). */
-static fbf_status held_direction(fbf_body *b)
+static fbf_status held_direction(fbf__step_ctx *ctx)
 {
-    fbf__constraints *c = &b->constraints;
-    const int N = b->N, n = b->p.n;
-    double *u = b->predictor; /* free at the start of a step */
+    fbf__constraints *c = ctx->constraints;
+    const int N = ctx->N, n = ctx->p->n;
+    double *u = ctx->predictor; /* free at the start of a step */
     int d, i, t;
     fbf_status st;
     memset(u, 0, ((size_t)n + 1) * sizeof *u);
-    for (d = 0; d < 3; d++) memcpy(u + 1 + d * N, b->sys.Z[d] + 1, (size_t)N * sizeof *u);
+    for (d = 0; d < 3; d++) memcpy(u + 1 + d * N, ctx->sys->Z[d] + 1, (size_t)N * sizeof *u);
     u[n] = 1.0;
     for (t = 0; t < c->m; t++) c->rhs[t] = -u[c->unknown[t]];
     fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
-    if ((st = add_columns(b, c->rhs, u)) != FBF_OK) return st;
+    if ((st = add_columns(ctx, c->rhs, u)) != FBF_OK) return st;
     if (!(u[n] > 0.0)) return FBF_E_SINGULAR;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= N; i++) c->w[d][i] = u[i + d * N] / u[n];
@@ -71,14 +71,14 @@ static fbf_status held_direction(fbf_body *b)
 }
 
 /* W = C H C^T over the unknowns listed, factored, and the held pressure response. */
-static fbf_status build(fbf_body *b, int *refactor)
+static fbf_status build(fbf__step_ctx *ctx, int *refactor)
 {
-    fbf__constraints *c = &b->constraints;
+    fbf__constraints *c = ctx->constraints;
     int s, t;
     fbf_status st;
     for (t = 0; t < c->m; t++) {
         const double *col;
-        if ((st = column(b, c->unknown[t], &col)) != FBF_OK) return st;
+        if ((st = column(ctx, c->unknown[t], &col)) != FBF_OK) return st;
         for (s = 0; s < c->m; s++) c->W[s * c->m + t] = col[c->unknown[s]];
     }
     for (s = 0; s < c->m; s++) /* symmetric to rounding: use its mean */
@@ -89,65 +89,65 @@ static fbf_status build(fbf_body *b, int *refactor)
         *refactor = 1;
         return FBF_OK;
     }
-    if ((st = held_direction(b)) == FBF_E_SINGULAR) {
+    if ((st = held_direction(ctx)) == FBF_E_SINGULAR) {
         *refactor = 1;
         return FBF_OK;
     }
-    c->generation = b->sys.generation;
+    c->generation = ctx->sys->generation;
     return st;
 }
 
-fbf_status fbf__constraints_prepare(fbf_body *b, int *refactor)
+fbf_status fbf__constraints_prepare(fbf__step_ctx *ctx, int *refactor)
 {
-    fbf__constraints *c = &b->constraints;
-    const int n = b->p.n;
+    fbf__constraints *c = ctx->constraints;
+    const int n = ctx->p->n;
     int r, m = 0;
     fbf_status st;
     *refactor = 0;
     c->m = 0;
     for (r = 1; r < n; r++) {
-        const int had = b->sys.fixed[r], has = b->p.Fixed[r];
+        const int had = ctx->sys->fixed[r], has = ctx->p->Fixed[r];
         if (had == has) continue;
         /* a body that had tools keeps their contact (forces still to release, src/contact.c):
          * its volume direction holds contacts, not constraints, so new fixes refactor there.
          * Under FBF_BC_PENALTY a factored fix gives way by its load / fixed_stiffness, which a
          * constraint (held exactly) does not: they refactor, so that a body and its clone (which
          * factors its fixes) agree (fuzzer: 1250 on a new fix, 1.25e-6 apart) */
-        if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->now.contact_force || had != 0 ||
-            has != 1 || b->sys.bc != FBF_BC_ELIMINATE ||
+        if (ctx->mode != FBF_MODE_LINEAR || ctx->tools_used || ctx->now->contact_force || had != 0 ||
+            has != 1 || ctx->sys->bc != FBF_BC_ELIMINATE ||
             ++m > FBF__MAX_CONSTRAINTS) {
             *refactor = 1;
             return FBF_OK;
         }
     }
     if (m == 0) return FBF_OK;
-    if ((st = reserve(c, &b->allocator, m, b->N)) != FBF_OK) return st;
+    if ((st = reserve(c, ctx->allocator, m, ctx->N)) != FBF_OK) return st;
     for (r = 1; r < n; r++)
-        if (b->sys.fixed[r] != b->p.Fixed[r]) c->unknown[c->m++] = r;
-    st = build(b, refactor);
+        if (ctx->sys->fixed[r] != ctx->p->Fixed[r]) c->unknown[c->m++] = r;
+    st = build(ctx, refactor);
     if (st != FBF_OK || *refactor) c->m = 0;
     return st;
 }
 
-fbf_status fbf__constraints_apply(fbf_body *b, double *u, const double *delta)
+fbf_status fbf__constraints_apply(fbf__step_ctx *ctx, double *u, const double *delta)
 {
-    fbf__constraints *c = &b->constraints;
+    fbf__constraints *c = ctx->constraints;
     int t;
     if (c->m == 0) return FBF_OK;
     for (t = 0; t < c->m; t++) c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
     fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
-    return add_columns(b, c->rhs, u);
+    return add_columns(ctx, c->rhs, u);
 }
 
-void fbf__constraints_drop_loads(fbf_body *b, double *B)
+void fbf__constraints_drop_loads(fbf__step_ctx *ctx, double *B)
 {
     int t;
-    for (t = 0; t < b->constraints.m; t++) B[b->constraints.unknown[t]] = 0.0;
+    for (t = 0; t < ctx->constraints->m; t++) B[ctx->constraints->unknown[t]] = 0.0;
 }
 
-double **fbf__constraints_direction(fbf_body *b)
+double **fbf__constraints_direction(fbf__step_ctx *ctx)
 {
-    return b->constraints.m ? b->constraints.w : b->sys.Z;
+    return ctx->constraints->m ? ctx->constraints->w : ctx->sys->Z;
 }
 
 void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a)

@@ -10,7 +10,7 @@
 
 #include "fiberfluid.h"
 
-struct fbf_body;
+struct fbf__step_ctx;
 
 /* New fixed axes held by constraints before a refactorization pays: each costs its vertex's
  * columns once (a solve of three vectors) and m^2 / 2 of the Cholesky of C H C^T per step. */
@@ -28,17 +28,17 @@ typedef struct fbf__constraints {
 /* At the start of a step: compares the body's fixes with its factor's. *refactor = 1 when the
  * factor must be made again (a freed axis, tools, nonlinear mode, too many new axes, or C H C^T
  * not positive definite); else the new axes become the constraints (m may be 0). */
-fbf_status fbf__constraints_prepare(struct fbf_body *b, int *refactor);
+fbf_status fbf__constraints_prepare(struct fbf__step_ctx *ctx, int *refactor);
 /* u[1..n] (a solution of the factor, p->B layout) gets the constraint forces that make the new
  * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */
-fbf_status fbf__constraints_apply(struct fbf_body *b, double *u, const double *delta);
+fbf_status fbf__constraints_apply(struct fbf__step_ctx *ctx, double *u, const double *delta);
 /* B[1..n] (the increment's loads) loses the loads on the constrained axes: their supports take
  * them, as a factored fix's do (the reactions read the loads from b->rhs), and the constraint
  * forces would cancel their response only to rounding
  * (tests/fuzz/corpus/api/crash-constraint-load-on-new-fix.bin). */
-void fbf__constraints_drop_loads(struct fbf_body *b, double *B);
+void fbf__constraints_drop_loads(struct fbf__step_ctx *ctx, double *B);
 /* The pressure response keep_volume follows: sys.Z, or w with the constraints held. */
-double **fbf__constraints_direction(struct fbf_body *b);
+double **fbf__constraints_direction(struct fbf__step_ctx *ctx);
 void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a);
 
 #endif

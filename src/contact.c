@@ -9,7 +9,7 @@
  * pass). H f is one solve of the paper's system with the load f and B_n = 0. */
 #include "contact.h"
 
-#include "body.h"
+#include "step_ctx.h"
 #include "common.h"
 #include "dense_small.h"
 #include "tool.h"
@@ -125,21 +125,21 @@ void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
  * Vectors of the system (1-based, x blocks of N then the pressure at n).
  */
 
-static const double *axis_of(const fbf_body *b, int d)
+static const double *axis_of(const fbf__step_ctx *ctx, int d)
 {
-    return d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+    return d == 0 ? ctx->p->X : d == 1 ? ctx->p->Y : ctx->p->Z;
 }
 
-static void vertex_of(const fbf_body *b, const double *u, int v, double out[3])
+static void vertex_of(const fbf__step_ctx *ctx, const double *u, int v, double out[3])
 {
-    out[0] = u[v], out[1] = u[v + b->N], out[2] = u[v + 2 * b->N];
+    out[0] = u[v], out[1] = u[v + ctx->N], out[2] = u[v + 2 * ctx->N];
 }
 
 /* load = H load (the paper's system, B_n = 0, no prescribed displacement increment). */
-static fbf_status respond(fbf_body *b, double *load)
+static fbf_status respond(fbf__step_ctx *ctx, double *load)
 {
-    load[b->p.n] = 0.0;
-    return fbf__system_solve(&b->sys, load, NULL);
+    load[ctx->p->n] = 0.0;
+    return fbf__system_solve(ctx->sys, load, NULL);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -147,26 +147,26 @@ static fbf_status respond(fbf_body *b, double *load)
  */
 
 /* Not fixed by the host in any axis (a pin, FBF__PIN, is not a fix). */
-static int free_vertex(const fbf_body *b, int v)
+static int free_vertex(const fbf__step_ctx *ctx, int v)
 {
     int d;
     for (d = 0; d < 3; d++)
-        if (b->p.Fixed[v + d * b->N] == 1) return 0;
+        if (ctx->p->Fixed[v + d * ctx->N] == 1) return 0;
     return 1;
 }
 
 /* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
-static fbf_status nearest_tool(const fbf_body *b, const double y[3], double margin, int *slot,
+static fbf_status nearest_tool(const fbf__step_ctx *ctx, const double y[3], double margin, int *slot,
                                double *phi, double n[3])
 {
     int t;
     *slot = -1;
     *phi = HUGE_VAL;
-    for (t = 0; t < b->tool_slots; t++) {
+    for (t = 0; t < ctx->tool_slots; t++) {
         double f, m[3];
         fbf_status st;
-        if (!b->tools[t].used) continue;
-        if ((st = fbf__tool_distance(&b->tools[t], y, margin, &f, m)) != FBF_OK) return st;
+        if (!ctx->tools[t].used) continue;
+        if ((st = fbf__tool_distance(&ctx->tools[t], y, margin, &f, m)) != FBF_OK) return st;
         if (f < *phi && f < margin) *slot = t, *phi = f, memcpy(n, m, sizeof m);
     }
     return FBF_OK;
@@ -198,69 +198,69 @@ static void add_row(fbf__contact *c, int v, int slot, int kind, int owner, const
 
 /* A vertex stuck to a sticking tool keeps its point of the tool: two tangent rows whose gaps
  * are the tangential distance from y to where the tool has carried that point. */
-static void stick_rows(fbf_body *b, int v, int slot, const double y[3], const double n[3],
+static void stick_rows(fbf__step_ctx *ctx, int v, int slot, const double y[3], const double n[3],
                        int owner)
 {
     double target[3], t1[3], t2[3], q1 = 0.0, q2 = 0.0;
     int d;
-    fbf__tool_from_frame(&b->tools[slot], b->now.stick_point + 3 * (v - 1), target);
+    fbf__tool_from_frame(&ctx->tools[slot], ctx->now->stick_point + 3 * (v - 1), target);
     tangents(n, t1, t2);
     for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
-    add_row(&b->contact, v, slot, 1, owner, t1, q1, b->contact.active[owner]);
-    add_row(&b->contact, v, slot, 1, owner, t2, q2, b->contact.active[owner]);
+    add_row(ctx->contact, v, slot, 1, owner, t1, q1, ctx->contact->active[owner]);
+    add_row(ctx->contact, v, slot, 1, owner, t2, q2, ctx->contact->active[owner]);
 }
 
 /* c's rows and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
-static fbf_status find_candidates(fbf_body *b, const double *u, double margin)
+static fbf_status find_candidates(fbf__step_ctx *ctx, const double *u, double margin)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     fbf_status st;
     int v;
-    if ((st = reserve(c, &b->allocator, 3 * b->N, b->p.n)) != FBF_OK) return st;
+    if ((st = reserve(c, ctx->allocator, 3 * ctx->N, ctx->p->n)) != FBF_OK) return st;
     c->k = 0;
-    for (v = 1; v <= b->N; v++) {
+    for (v = 1; v <= ctx->N; v++) {
         double y[3], phi, n[3];
         int slot, d, owner;
-        if (!free_vertex(b, v)) continue; /* a fixed vertex wins over a tool */
-        vertex_of(b, u, v, y);
-        for (d = 0; d < 3; d++) y[d] += b->start[d][v];
-        if ((st = nearest_tool(b, y, margin, &slot, &phi, n)) != FBF_OK) return st;
+        if (!free_vertex(ctx, v)) continue; /* a fixed vertex wins over a tool */
+        vertex_of(ctx, u, v, y);
+        for (d = 0; d < 3; d++) y[d] += ctx->start[d][v];
+        if ((st = nearest_tool(ctx, y, margin, &slot, &phi, n)) != FBF_OK) return st;
         if (slot < 0) continue;
         owner = c->k;
-        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || b->now.contact_tool[v - 1] == slot);
-        if (b->tools[slot].def.friction == FBF_FRICTION_STICK && b->now.stick_tool[v - 1] == slot)
-            stick_rows(b, v, slot, y, n, owner);
+        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || ctx->now->contact_tool[v - 1] == slot);
+        if (ctx->tools[slot].def.friction == FBF_FRICTION_STICK && ctx->now->stick_tool[v - 1] == slot)
+            stick_rows(ctx, v, slot, y, n, owner);
     }
-    return reserve_matrices(c, &b->allocator, c->k);
+    return reserve_matrices(c, ctx->allocator, c->k);
 }
 
 /* q_c -= n_c . (u_c - u0_c): the gap as a function of the forces added to u0. */
-static void gaps_from_u0(fbf_body *b, const double *u)
+static void gaps_from_u0(fbf__step_ctx *ctx, const double *u)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     int j;
     for (j = 0; j < c->k; j++) {
         double a[3], a0[3];
         const double *n = c->normal + 3 * j;
-        vertex_of(b, u, c->vertex[j], a);
-        vertex_of(b, c->u0, c->vertex[j], a0);
+        vertex_of(ctx, u, c->vertex[j], a);
+        vertex_of(ctx, c->u0, c->vertex[j], a0);
         c->q[j] -= n[0] * (a[0] - a0[0]) + n[1] * (a[1] - a0[1]) + n[2] * (a[2] - a0[2]);
     }
 }
 
 /* H e_{v,x}, H e_{v,y}, H e_{v,z} (each n + 1 doubles, back to back) of the factor in use
  * (src/columns.c: solved on first use for this factor and kept). */
-static fbf_status columns(fbf_body *b, int v, const double **out)
+static fbf_status columns(fbf__step_ctx *ctx, int v, const double **out)
 {
-    return fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, out);
+    return fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, out);
 }
 
 /* acc[1..n] += H f for the force f on vertex v (cached columns). */
-static fbf_status add_response(fbf_body *b, int v, const double f[3], double *acc)
+static fbf_status add_response(fbf__step_ctx *ctx, int v, const double f[3], double *acc)
 {
-    const size_t len = (size_t)b->p.n + 1;
+    const size_t len = (size_t)ctx->p->n + 1;
     const double *col;
-    fbf_status st = columns(b, v, &col);
+    fbf_status st = columns(ctx, v, &col);
     size_t i;
     if (st != FBF_OK) return st;
     for (i = 1; i < len; i++)
@@ -270,12 +270,12 @@ static fbf_status add_response(fbf_body *b, int v, const double f[3], double *ac
 
 /* Column j of W (the rows' gaps' response to a push of row j), on first need: the active set
  * reads only the columns of active rows, so a candidate that never pushes costs no solve. */
-static fbf_status fill_column(fbf_body *b, int j)
+static fbf_status fill_column(fbf__step_ctx *ctx, int j)
 {
-    fbf__contact *c = &b->contact;
-    const size_t len = (size_t)b->p.n + 1;
+    fbf__contact *c = ctx->contact;
+    const size_t len = (size_t)ctx->p->n + 1;
     const double *col, *nj = c->normal + 3 * j;
-    fbf_status st = columns(b, c->vertex[j], &col);
+    fbf_status st = columns(ctx, c->vertex[j], &col);
     int i, d, e;
     if (st != FBF_OK) return st;
     for (i = 0; i < c->k; i++) {
@@ -284,7 +284,7 @@ static fbf_status fill_column(fbf_body *b, int j)
         double w = 0.0;
         for (d = 0; d < 3; d++)     /* the push's axis */
             for (e = 0; e < 3; e++) /* the response's axis at v */
-                w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * b->N)];
+                w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * ctx->N)];
         c->W[(size_t)i * c->k + j] = w;
     }
     c->wdone[j] = 1;
@@ -292,13 +292,13 @@ static fbf_status fill_column(fbf_body *b, int j)
 }
 
 /* The columns of the active rows (all rows: every = 1). */
-static fbf_status fill_columns(fbf_body *b, int every)
+static fbf_status fill_columns(fbf__step_ctx *ctx, int every)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     fbf_status st;
     int j;
     for (j = 0; j < c->k; j++)
-        if ((every || c->active[j]) && !c->wdone[j] && (st = fill_column(b, j)) != FBF_OK)
+        if ((every || c->active[j]) && !c->wdone[j] && (st = fill_column(ctx, j)) != FBF_OK)
             return st;
     return FBF_OK;
 }
@@ -509,29 +509,29 @@ static int bulk_update(fbf__contact *c, double tolerance)
 }
 
 /* Projected Gauss-Seidel over every column of W. */
-static fbf_status pgs_all(fbf_body *b)
+static fbf_status pgs_all(fbf__step_ctx *ctx)
 {
-    fbf_status st = fill_columns(b, 1);
-    b->contact.factor_m = 0; /* the factor is not of the answer's active set */
-    if (st == FBF_OK) pgs(&b->contact, b->contact.W);
+    fbf_status st = fill_columns(ctx, 1);
+    ctx->contact->factor_m = 0; /* the factor is not of the answer's active set */
+    if (st == FBF_OK) pgs(ctx->contact, ctx->contact->W);
     return st;
 }
 
 /* Primal-dual active set: bulk updates first (a ring of vertices joins at once), then, should
  * they cycle, one change at a time: release the most pulling contact, else add the most
  * violated gap. */
-static fbf_status active_set(fbf_body *b, double tolerance)
+static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     fbf_status st;
     int it, i, *idx = c->index;
     for (it = 0; it < FBF__ACTIVE_SET_ITERATIONS; it++) {
         int worst = -1;
         double most = 0.0;
         c->iterations = it + 1;
-        if ((st = fill_columns(b, 0)) != FBF_OK) return st;
+        if ((st = fill_columns(ctx, 0)) != FBF_OK) return st;
         if (!solve_active(c, idx)) {
-            if (c->floating == 0) return pgs_all(b);
+            if (c->floating == 0) return pgs_all(ctx);
             if (!hold_more(c)) { /* nothing left to hold it */
                 c->unheld = 1;
                 return FBF_OK;
@@ -555,7 +555,7 @@ static fbf_status active_set(fbf_body *b, double tolerance)
         }
         set_active(c, worst, !c->active[worst]);
     }
-    if (c->floating == 0) return pgs_all(b); /* cycling */
+    if (c->floating == 0) return pgs_all(ctx); /* cycling */
     c->unheld = 1;
     return FBF_OK;
 }
@@ -566,41 +566,41 @@ static fbf_status active_set(fbf_body *b, double tolerance)
 
 /* The largest penetration of a candidate at the solution u, and whether any vertex that is not
  * a candidate came within reach (both measured exactly, at the tools' poses). */
-static fbf_status worst_penetration(fbf_body *b, const double *u, double *depth)
+static fbf_status worst_penetration(fbf__step_ctx *ctx, const double *u, double *depth)
 {
     fbf_status st;
     int v;
     *depth = 0.0;
-    for (v = 1; v <= b->N; v++) {
+    for (v = 1; v <= ctx->N; v++) {
         double y[3], phi, n[3];
         int slot, d;
-        if (!free_vertex(b, v)) continue;
-        vertex_of(b, u, v, y);
-        for (d = 0; d < 3; d++) y[d] += b->start[d][v];
-        if ((st = nearest_tool(b, y, 0.0, &slot, &phi, n)) != FBF_OK) return st;
+        if (!free_vertex(ctx, v)) continue;
+        vertex_of(ctx, u, v, y);
+        for (d = 0; d < 3; d++) y[d] += ctx->start[d][v];
+        if ((st = nearest_tool(ctx, y, 0.0, &slot, &phi, n)) != FBF_OK) return st;
         if (slot >= 0 && -phi > *depth) *depth = -phi;
     }
     return FBF_OK;
 }
 
 /* u[1..3N] += the floating axes' rigid translations t (t[j] along c->axis[j]). */
-static void translate(const fbf_body *b, const double t[3], double *u)
+static void translate(const fbf__step_ctx *ctx, const double t[3], double *u)
 {
-    const fbf__contact *c = &b->contact;
+    const fbf__contact *c = ctx->contact;
     int j, i;
     for (j = 0; j < c->floating; j++)
-        for (i = 1; i <= b->N; i++) u[i + c->axis[j] * b->N] += t[j];
+        for (i = 1; i <= ctx->N; i++) u[i + c->axis[j] * ctx->N] += t[j];
 }
 
 /* u = u0 + H (F_new) (+ the floating axes' translation), F_new from the active set; c->pending
  * the forces. */
-static fbf_status apply_forces(fbf_body *b, double *u)
+static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     fbf_status st;
     int j, d;
-    memcpy(u, c->u0, ((size_t)b->p.n + 1) * sizeof *u);
-    memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
+    memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
+    memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
     for (j = 0; j < c->k; j++) /* no push, no grip */
         if (c->kind[j] && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
     for (j = 0; j < c->k; j++) {
@@ -610,9 +610,9 @@ static fbf_status apply_forces(fbf_body *b, double *u)
             f[d] = c->lambda[j] * c->normal[3 * j + d];
             c->pending[3 * (c->vertex[j] - 1) + d] += f[d];
         }
-        if ((st = add_response(b, c->vertex[j], f, u)) != FBF_OK) return st;
+        if ((st = add_response(ctx, c->vertex[j], f, u)) != FBF_OK) return st;
     }
-    translate(b, c->alpha, u);
+    translate(ctx, c->alpha, u);
     return FBF_OK;
 }
 
@@ -621,47 +621,47 @@ static fbf_status apply_forces(fbf_body *b, double *u)
  * too); nonlinear mode's factor is new every increment, so one solve. Which way never depends
  * on what the column cache happens to hold, so a body that failed a step and its twin that
  * never tried it compute the same bits. */
-static fbf_status release_old_forces(fbf_body *b, const double *u)
+static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     int i, d;
-    memcpy(c->u0, u, ((size_t)b->p.n + 1) * sizeof *u);
-    if (c->held_valid && c->held_generation == b->sys.generation) { /* the predictor's */
-        for (i = 1; i <= b->p.n; i++) c->u0[i] -= c->held[i];
+    memcpy(c->u0, u, ((size_t)ctx->p->n + 1) * sizeof *u);
+    if (c->held_valid && c->held_generation == ctx->sys->generation) { /* the predictor's */
+        for (i = 1; i <= ctx->p->n; i++) c->u0[i] -= c->held[i];
         return FBF_OK;
     }
-    if (b->mode == FBF_MODE_LINEAR) { /* held = H F_old, kept for the corrector */
-        memset(c->held, 0, ((size_t)b->p.n + 1) * sizeof *c->held);
-        for (i = 0; i < b->N; i++) {
-            const double *f = b->now.contact_force + 3 * i;
+    if (ctx->mode == FBF_MODE_LINEAR) { /* held = H F_old, kept for the corrector */
+        memset(c->held, 0, ((size_t)ctx->p->n + 1) * sizeof *c->held);
+        for (i = 0; i < ctx->N; i++) {
+            const double *f = ctx->now->contact_force + 3 * i;
             fbf_status st;
             if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-                (st = add_response(b, i + 1, f, c->held)) != FBF_OK)
+                (st = add_response(ctx, i + 1, f, c->held)) != FBF_OK)
                 return st;
         }
-        for (i = 1; i <= b->p.n; i++) c->u0[i] -= c->held[i];
+        for (i = 1; i <= ctx->p->n; i++) c->u0[i] -= c->held[i];
         c->held_valid = 1;
-        c->held_generation = b->sys.generation;
+        c->held_generation = ctx->sys->generation;
         return FBF_OK;
     }
-    memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof(double));
-    for (i = 0; i < b->N; i++)
-        for (d = 0; d < 3; d++) c->load[i + 1 + d * b->N] = -b->now.contact_force[3 * i + d];
+    memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof(double));
+    for (i = 0; i < ctx->N; i++)
+        for (d = 0; d < 3; d++) c->load[i + 1 + d * ctx->N] = -ctx->now->contact_force[3 * i + d];
     {
-        fbf_status st = respond(b, c->load);
+        fbf_status st = respond(ctx, c->load);
         if (st != FBF_OK) return st;
     }
-    for (i = 1; i <= b->p.n; i++) c->u0[i] += c->load[i];
+    for (i = 1; i <= ctx->p->n; i++) c->u0[i] += c->load[i];
     return FBF_OK;
 }
 
-static double largest_motion(const fbf_body *b, const double *u)
+static double largest_motion(const fbf__step_ctx *ctx, const double *u)
 {
     double m = 0.0;
     int v;
-    for (v = 1; v <= b->N; v++) {
+    for (v = 1; v <= ctx->N; v++) {
         double a[3];
-        vertex_of(b, u, v, a);
+        vertex_of(ctx, u, v, a);
         m = fmax(m, sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
     }
     return m;
@@ -669,23 +669,23 @@ static double largest_motion(const fbf_body *b, const double *u)
 
 /* ---------------------------------------------------------------------------------------------
  * Bodies that only tools hold (fiberfluid.h, fbf_body_step): an axis without a fixed vertex has
- * one vertex pinned in the factor (b->pin, src/body_step.c) and its rigid translation is an
+ * one vertex pinned in the factor (ctx->pin, src/body_step.c) and its rigid translation is an
  * unknown of the contact problem, with the equality that the contact forces balance the
  * increment's net load along it (the pin then carries nothing; the FETI idea).
  */
 
-/* The floating axes and the net free load along each: the increment's loads (b->rhs) less the
+/* The floating axes and the net free load along each: the increment's loads (ctx->rhs) less the
  * contact forces released into them. */
-static void floating_axes(fbf_body *b)
+static void floating_axes(fbf__step_ctx *ctx)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     int d, i;
     c->floating = 0;
     for (d = 0; d < 3; d++) {
         double net = 0.0, size = 0.0;
-        if (!b->pin[d]) continue;
-        for (i = 1; i <= b->N; i++) {
-            const double f = b->rhs[i + d * b->N] - b->now.contact_force[3 * (i - 1) + d];
+        if (!ctx->pin[d]) continue;
+        for (i = 1; i <= ctx->N; i++) {
+            const double f = ctx->rhs[i + d * ctx->N] - ctx->now->contact_force[3 * (i - 1) + d];
             net += f;
             size += fabs(f);
         }
@@ -696,125 +696,125 @@ static void floating_axes(fbf_body *b)
 }
 
 /* No contact and a net load along a floating axis (beyond rounding of the loads). */
-static int unbalanced(const fbf_body *b)
+static int unbalanced(const fbf__step_ctx *ctx)
 {
-    const fbf__contact *c = &b->contact;
+    const fbf__contact *c = ctx->contact;
     int j;
     for (j = 0; j < c->floating; j++)
         if (c->pushed[j]) return 1;
     return 0;
 }
 
-static fbf_status not_held(fbf_body *b)
+static fbf_status not_held(fbf__step_ctx *ctx)
 {
-    const fbf__contact *c = &b->contact;
+    const fbf__contact *c = ctx->contact;
     int j;
     char axes[4] = "";
     for (j = 0; j < c->floating; j++) axes[j] = "xyz"[c->axis[j]], axes[j + 1] = '\0';
-    return fbf__body_fail(b, FBF_E_SINGULAR, "no vertex is fixed in %s and the tools do not hold "
+    return fbf__step_fail(ctx, FBF_E_SINGULAR, "no vertex is fixed in %s and the tools do not hold "
                           "the body there: fix a vertex, or move a tool against it", axes);
 }
 
 /* Whether the rows found are those of the last solve with the same factor (their W and the
  * active block's Cholesky stand: the corrector of a linear-mode increment, a tool that holds
  * still), and remembers them for the next. */
-static int same_rows(fbf_body *b)
+static int same_rows(fbf__step_ctx *ctx)
 {
-    fbf__contact *c = &b->contact;
-    const int same = c->k == c->prev_k && c->prev_generation == b->sys.generation &&
+    fbf__contact *c = ctx->contact;
+    const int same = c->k == c->prev_k && c->prev_generation == ctx->sys->generation &&
                      !memcmp(c->vertex, c->prev_vertex, (size_t)c->k * sizeof *c->vertex) &&
                      !memcmp(c->normal, c->prev_normal, 3 * (size_t)c->k * sizeof *c->normal);
     memcpy(c->prev_vertex, c->vertex, (size_t)c->k * sizeof *c->vertex);
     memcpy(c->prev_normal, c->normal, 3 * (size_t)c->k * sizeof *c->normal);
     c->prev_k = c->k;
-    c->prev_generation = b->sys.generation;
+    c->prev_generation = ctx->sys->generation;
     return same;
 }
 
 /* The passes from the guess u = p->B: candidates, W and the active set at y = x + u, until no
  * vertex is inside a tool. */
-static fbf_status settle(fbf_body *b)
+static fbf_status settle(fbf__step_ctx *ctx)
 {
-    fbf__contact *c = &b->contact;
-    double *u = b->p.B, depth = 0.0;
-    const double tolerance = 1e-9 * b->extent;
+    fbf__contact *c = ctx->contact;
+    double *u = ctx->p->B, depth = 0.0;
+    const double tolerance = 1e-9 * ctx->extent;
     fbf_status st;
     int pass;
     for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
         /* reach: twice the increment's motion and 1 % of the body (a vertex beyond it that
          * enters a tool all the same is a candidate of the next pass) */
-        const double margin = 2.0 * largest_motion(b, u) + 0.01 * b->extent;
-        if ((st = find_candidates(b, u, margin)) != FBF_OK) return st;
+        const double margin = 2.0 * largest_motion(ctx, u) + 0.01 * ctx->extent;
+        if ((st = find_candidates(ctx, u, margin)) != FBF_OK) return st;
         if (c->k == 0) { /* no tool near the guess: the old forces released, none new */
-            memcpy(u, c->u0, ((size_t)b->p.n + 1) * sizeof *u);
-            memset(c->pending, 0, 3 * (size_t)b->N * sizeof(double));
-            if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
+            memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
+            memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
+            if ((st = worst_penetration(ctx, u, &depth)) != FBF_OK) return st;
             if (depth > tolerance) continue; /* released, it springs into a tool: again there */
-            if (unbalanced(b)) return not_held(b);
+            if (unbalanced(ctx)) return not_held(ctx);
             break;
         }
-        gaps_from_u0(b, u);
-        if (!same_rows(b)) { /* W's columns and the factor are of other rows: start again */
+        gaps_from_u0(ctx, u);
+        if (!same_rows(ctx)) { /* W's columns and the factor are of other rows: start again */
             memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
             c->factor_m = 0;
         }
         c->unheld = c->nomem = 0;
-        if ((st = active_set(b, tolerance)) != FBF_OK) return st;
-        if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
-        if (c->unheld) return not_held(b);
-        if ((st = apply_forces(b, u)) != FBF_OK) return st;
-        if ((st = worst_penetration(b, u, &depth)) != FBF_OK) return st;
+        if ((st = active_set(ctx, tolerance)) != FBF_OK) return st;
+        if (c->nomem) return fbf__step_fail(ctx, FBF_E_NOMEM, "out of memory in the contact");
+        if (c->unheld) return not_held(ctx);
+        if ((st = apply_forces(ctx, u)) != FBF_OK) return st;
+        if ((st = worst_penetration(ctx, u, &depth)) != FBF_OK) return st;
         if (depth <= tolerance) break;
     }
     if (depth > tolerance)
-        return fbf__body_fail(b, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
+        return fbf__step_fail(ctx, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
                               "linearisations of the contact: take more increments",
                               depth, FBF__CONTACT_PASSES);
     return FBF_OK;
 }
 
-fbf_status fbf__contact_solve(fbf_body *b)
+fbf_status fbf__contact_solve(fbf__step_ctx *ctx)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     fbf_status st;
-    if ((st = reserve(c, &b->allocator, 1, b->p.n)) != FBF_OK) return st;
+    if ((st = reserve(c, ctx->allocator, 1, ctx->p->n)) != FBF_OK) return st;
     c->iterations = 0; /* an increment with no candidate does not run the active set */
-    if ((st = release_old_forces(b, b->p.B)) != FBF_OK) return st;
+    if ((st = release_old_forces(ctx, ctx->p->B)) != FBF_OK) return st;
     /* the first guess keeps the old forces (p->B): released, a vertex a curved tool pushed would
      * fall back through it, past its axis, where the normal turns round */
     c->pressure_moved = 0.0;
-    floating_axes(b);
-    return settle(b);
+    floating_axes(ctx);
+    return settle(ctx);
 }
 
-fbf_status fbf__contact_resolve(fbf_body *b)
+fbf_status fbf__contact_resolve(fbf__step_ctx *ctx)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     int i, d;
     for (d = 0; d < 3; d++) /* the Newton's pressure response joins the free solution */
-        for (i = 1; i <= b->N; i++) c->u0[i + d * b->N] += c->pressure_moved * b->sys.Z[d][i];
-    c->u0[b->p.n] += c->pressure_moved;
+        for (i = 1; i <= ctx->N; i++) c->u0[i + d * ctx->N] += c->pressure_moved * ctx->sys->Z[d][i];
+    c->u0[ctx->p->n] += c->pressure_moved;
     c->pressure_moved = 0.0;
-    return settle(b);
+    return settle(ctx);
 }
 
-fbf_status fbf__contact_penetration(fbf_body *b, double *depth)
+fbf_status fbf__contact_penetration(fbf__step_ctx *ctx, double *depth)
 {
-    double *u = b->contact.load;
+    double *u = ctx->contact->load;
     int v, d;
     for (d = 0; d < 3; d++)
-        for (v = 1; v <= b->N; v++) u[v + d * b->N] = axis_of(b, d)[v] - b->start[d][v];
-    return worst_penetration(b, u, depth);
+        for (v = 1; v <= ctx->N; v++) u[v + d * ctx->N] = axis_of(ctx, d)[v] - ctx->start[d][v];
+    return worst_penetration(ctx, u, depth);
 }
 
 /* ---------------------------------------------------------------------------------------------
  * The volume Newton with the active contacts held.
  */
 
-fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
+fbf_status fbf__contact_volume_direction(fbf__step_ctx *ctx, double ***w)
 {
-    fbf__contact *c = &b->contact;
-    const double SZ = b->sys.SZ;
+    fbf__contact *c = ctx->contact;
+    const double SZ = ctx->sys->SZ;
     double zmu = 0.0;
     int j, m = 0, d, i, v;
     fbf_status st;
@@ -823,10 +823,10 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
         const double *n = c->normal + 3 * j;
         c->mu[j] = 0.0;
         c->z[j] = 0.0;
-        for (d = 0; d < 3; d++) c->z[j] += n[d] * b->sys.Z[d][c->vertex[j]];
+        for (d = 0; d < 3; d++) c->z[j] += n[d] * ctx->sys->Z[d][c->vertex[j]];
         if (c->lambda[c->owner[j]] > 0.0) c->index[m] = j, c->rhs[m] = -c->z[j], m++;
     }
-    *w = b->sys.Z;
+    *w = ctx->sys->Z;
     if (m == 0) return FBF_OK;
     if (m == c->factor_m && !memcmp(c->index, c->frows, (size_t)m * sizeof *c->index)) {
         /* the contact's own factor: (W_AA + z z^T / SZ)^-1 (-z) = -SZ / (SZ + z.y) y, y =
@@ -845,34 +845,34 @@ fbf_status fbf__contact_volume_direction(fbf_body *b, double ***w)
                 c->block[i * m + j] += c->z[c->index[i]] * c->z[c->index[j]] / SZ;
         c->nomem = 0;
         c->factor_m = 0; /* c->factor becomes this block's */
-        if (!kkt(c, &b->allocator, c->index, m, c->rhs, none, c->q, c->beta)) {
-            if (c->nomem) return fbf__body_fail(b, FBF_E_NOMEM, "out of memory in the contact");
-            return fbf__body_fail(b, FBF_E_DIVERGED, "the tools hold the surface so that the "
+        if (!kkt(c, ctx->allocator, c->index, m, c->rhs, none, c->q, c->beta)) {
+            if (c->nomem) return fbf__step_fail(ctx, FBF_E_NOMEM, "out of memory in the contact");
+            return fbf__step_fail(ctx, FBF_E_DIVERGED, "the tools hold the surface so that the "
                                   "volume cannot be kept: take more increments");
         }
     }
     for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
     c->zmu = zmu;
-    memset(c->load, 0, ((size_t)b->p.n + 1) * sizeof *c->load); /* H (sum mu n e), cached */
+    memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof *c->load); /* H (sum mu n e), cached */
     for (j = 0; j < c->k; j++) {
         double f[3];
         if (c->mu[j] == 0.0) continue;
         for (d = 0; d < 3; d++) f[d] = c->mu[j] * c->normal[3 * j + d];
-        if ((st = add_response(b, c->vertex[j], f, c->load)) != FBF_OK) return st;
+        if ((st = add_response(ctx, c->vertex[j], f, c->load)) != FBF_OK) return st;
     }
-    translate(b, c->beta, c->load);
+    translate(ctx, c->beta, c->load);
     for (d = 0; d < 3; d++)
-        for (v = 1; v <= b->N; v++)
-            c->w[d][v] = b->sys.Z[d][v] * (1.0 + zmu / SZ) + c->load[v + d * b->N];
+        for (v = 1; v <= ctx->N; v++)
+            c->w[d][v] = ctx->sys->Z[d][v] * (1.0 + zmu / SZ) + c->load[v + d * ctx->N];
     *w = c->w;
     return FBF_OK;
 }
 
-void fbf__contact_volume_step(fbf_body *b, double step)
+void fbf__contact_volume_step(fbf__step_ctx *ctx, double step)
 {
-    fbf__contact *c = &b->contact;
+    fbf__contact *c = ctx->contact;
     int j, d;
-    c->pressure_moved += step * (1.0 + c->zmu / b->sys.SZ); /* w's part along Z */
+    c->pressure_moved += step * (1.0 + c->zmu / ctx->sys->SZ); /* w's part along Z */
     for (j = 0; j < c->k; j++)
         for (d = 0; d < 3; d++)
             c->pending[3 * (c->vertex[j] - 1) + d] += step * c->mu[j] * c->normal[3 * j + d];

@@ -12,7 +12,7 @@
 
 #include <stddef.h>
 
-struct fbf_body;
+struct fbf__step_ctx;
 
 typedef struct fbf__contact {
     int k, capacity;       /* candidates, and the room for them */
@@ -64,24 +64,24 @@ typedef struct fbf__contact {
 /* p->B holds the increment's solution u (from the increment's start, b->start). Replaces it by
  * the solution with the tools' contact forces: no vertex inside a tool at its end-of-increment
  * pose, every force a push. The forces go to c->pending (committed with the increment). */
-fbf_status fbf__contact_solve(struct fbf_body *b);
+fbf_status fbf__contact_solve(struct fbf__step_ctx *ctx);
 
 /* After the volume Newton moved the shape (p->B: the shape and pressure now, from the
  * increment's start): the part of its move that a pressure change makes (along Z) joins the
  * increment's free solution, its contact forces become unknowns again, and the contact is
  * solved anew from p->B (a vertex the Newton pushed into a tool). */
-fbf_status fbf__contact_resolve(struct fbf_body *b);
+fbf_status fbf__contact_resolve(struct fbf__step_ctx *ctx);
 /* The deepest a free vertex of the current shape is inside a tool (0 for none). */
-fbf_status fbf__contact_penetration(struct fbf_body *b, double *depth);
+fbf_status fbf__contact_penetration(struct fbf__step_ctx *ctx, double *depth);
 
 /* The volume Newton's direction with the active contacts held (their normal motion zero):
  * w = Z (1 + z . mu / SZ) + H (sum mu_c n_c e_c), z_c = n_c . Z at vertex c, with
  * (W + z z^T / SZ) mu = -z on the pushing contacts; *w points to it (to sys.Z when none
  * pushes). c->mu: the contact force per unit pressure. */
-fbf_status fbf__contact_volume_direction(struct fbf_body *b, double ***w);
+fbf_status fbf__contact_volume_direction(struct fbf__step_ctx *ctx, double ***w);
 
 /* The contact forces move with the volume Newton's step: pending += step mu_c n_c. */
-void fbf__contact_volume_step(struct fbf_body *b, double step);
+void fbf__contact_volume_step(struct fbf__step_ctx *ctx, double step);
 
 /* After a failed step: what the contact solves kept (rows, factor, H F_old) is
  * forgotten, so that the next step computes as a body that never tried it. */

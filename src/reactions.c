@@ -8,146 +8,146 @@
  * is the rest shape's for good, so the sum of K du is K of the sum: it keeps the loads' sum at
  * the fixed axes (O(N) an increment) and takes K u once, when they are read or the fixed set
  * changes (O(fixed axes x N)); an increment costs no stiffness row. */
-#include "body.h"
+#include "reactions.h"
 
 #include "common.h"
 
 #include <string.h>
 
 /* The loads and contact-force change of the increment at the fixed axes. */
-static double load_at(const fbf_body *b, int i, int d)
+static double load_at(const fbf__step_ctx *ctx, int i, int d)
 {
-    double r = b->rhs[i + d * b->N];
-    if (b->now.contact_force)
-        r += b->contact.pending[3 * (i - 1) + d] - b->now.contact_force[3 * (i - 1) + d];
+    double r = ctx->rhs[i + d * ctx->N];
+    if (ctx->now->contact_force)
+        r += ctx->contact->pending[3 * (i - 1) + d] - ctx->now->contact_force[3 * (i - 1) + d];
     return r;
 }
 
-/* Row i of K_d of the factored matrix's geometry into b->row, kept for the next axis of the
+/* Row i of K_d of the factored matrix's geometry into ctx->row, kept for the next axis of the
  * same vertex when the moduli agree (the rows differ only by Y_d: Eq. 6-7). *cached: the
- * vertex of b->row (0: none). */
-static fbf_status stiffness_row(fbf_body *b, int i, int d, int *cached)
+ * vertex of ctx->row (0: none). */
+static fbf_status stiffness_row(fbf__step_ctx *ctx, int i, int d, int *cached)
 {
-    const double Y[3] = {b->p.Yx, b->p.Yy, b->p.Yz};
+    const double Y[3] = {ctx->p->Yx, ctx->p->Yy, ctx->p->Yz};
     fbf_status st;
     if (*cached == i && d > 0 && Y[d] == Y[d - 1]) return FBF_OK;
     *cached = 0;
-    if ((st = fbf__system_matrix_row(&b->sys, i, d, b->row)) == FBF_OK) *cached = i;
+    if ((st = fbf__system_matrix_row(ctx->sys, i, d, ctx->row)) == FBF_OK) *cached = i;
     return st;
 }
 
 /* - (K_d du)_i + dP S_d,i of the factored matrix's geometry. */
-static fbf_status elastic_at(fbf_body *b, int i, int d, const double *du, double dP, double *r,
+static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du, double dP, double *r,
                              int *cached)
 {
-    const int N = b->N;
-    fbf_status st = stiffness_row(b, i, d, cached);
+    const int N = ctx->N;
+    fbf_status st = stiffness_row(ctx, i, d, cached);
     int j;
     if (st != FBF_OK) return st;
-    *r = dP * b->sys.snap[4 + d][i];
-    for (j = 1; j <= N; j++) *r -= b->row[j] * du[j + d * N];
+    *r = dP * ctx->sys->snap[4 + d][i];
+    for (j = 1; j <= N; j++) *r -= ctx->row[j] * du[j + d * N];
     return FBF_OK;
 }
 
-fbf_status fbf__body_add_reactions(fbf_body *b, const double *du, double dP)
+fbf_status fbf__reactions_add(fbf__step_ctx *ctx, const double *du, double dP)
 {
-    const int N = b->N;
+    const int N = ctx->N;
     int i, d, cached = 0;
     for (i = 1; i <= N; i++)
         for (d = 0; d < 3; d++) {
             double r = 0.0;
             fbf_status st;
-            if (b->p.Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
-            if (b->mode == FBF_MODE_LINEAR) { /* the elastic part when read (see above) */
-                b->now.reaction_loads[3 * (i - 1) + d] += load_at(b, i, d);
+            if (ctx->p->Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
+            if (ctx->mode == FBF_MODE_LINEAR) { /* the elastic part when read (see above) */
+                ctx->now->reaction_loads[3 * (i - 1) + d] += load_at(ctx, i, d);
                 continue;
             }
-            if ((st = elastic_at(b, i, d, du, dP, &r, &cached)) != FBF_OK) return st;
-            b->now.reaction[3 * (i - 1) + d] += r + load_at(b, i, d);
+            if ((st = elastic_at(ctx, i, d, du, dP, &r, &cached)) != FBF_OK) return st;
+            ctx->now->reaction[3 * (i - 1) + d] += r + load_at(ctx, i, d);
         }
-    b->now.reaction_moved |= b->mode == FBF_MODE_LINEAR;
+    ctx->now->reaction_moved |= ctx->mode == FBF_MODE_LINEAR;
     return FBF_OK;
 }
 
 /* du[1..3N] = the displacement since the reactions' base (linear mode). */
-static void since_base(fbf_body *b, double *du)
+static void since_base(fbf__step_ctx *ctx, double *du)
 {
-    const int N = b->N;
+    const int N = ctx->N;
     int i, d;
     for (d = 0; d < 3; d++) {
-        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+        const double *s = d == 0 ? ctx->p->X : d == 1 ? ctx->p->Y : ctx->p->Z;
         for (i = 1; i <= N; i++)
-            du[i + d * N] = s[i] - b->rest[d][i] - b->now.reaction_base[3 * (i - 1) + d];
+            du[i + d * N] = s[i] - ctx->rest[d][i] - ctx->now->reaction_base[3 * (i - 1) + d];
     }
 }
 
 /* Linear mode: out = reaction + loads - K (u - u_base) + (P - P_base) S at the fixed axes. */
-fbf_status fbf__body_linear_reactions(fbf_body *b, double *out)
+fbf_status fbf__reactions_linear(fbf__step_ctx *ctx, double *out)
 {
-    const int N = b->N;
-    double *du = b->predictor; /* free between steps */
+    const int N = ctx->N;
+    double *du = ctx->predictor; /* free between steps */
     int i, d, cached = 0;
-    memcpy(out, b->now.reaction, 3 * (size_t)N * sizeof *out);
-    if (!b->now.reaction_moved) return FBF_OK;
-    since_base(b, du);
+    memcpy(out, ctx->now->reaction, 3 * (size_t)N * sizeof *out);
+    if (!ctx->now->reaction_moved) return FBF_OK;
+    since_base(ctx, du);
     for (i = 1; i <= N; i++)
         for (d = 0; d < 3; d++) {
             double r;
             fbf_status st;
-            if (b->p.Fixed[i + d * N] != 1) continue;
-            st = elastic_at(b, i, d, du, b->now.pressure - b->now.reaction_base_pressure, &r, &cached);
+            if (ctx->p->Fixed[i + d * N] != 1) continue;
+            st = elastic_at(ctx, i, d, du, ctx->now->pressure - ctx->now->reaction_base_pressure, &r, &cached);
             if (st != FBF_OK) return st;
-            out[3 * (i - 1) + d] += r + b->now.reaction_loads[3 * (i - 1) + d];
+            out[3 * (i - 1) + d] += r + ctx->now->reaction_loads[3 * (i - 1) + d];
         }
     return FBF_OK;
 }
 
-fbf_status fbf__body_restart_reactions(fbf_body *b, int count, const int *vertices,
+fbf_status fbf__reactions_restart(fbf__step_ctx *ctx, int count, const int *vertices,
                                        unsigned axes)
 {
-    const int N = b->N, moved = b->mode == FBF_MODE_LINEAR && b->now.reaction_moved;
-    double *du = b->predictor, *value = b->rhs; /* free between steps */
+    const int N = ctx->N, moved = ctx->mode == FBF_MODE_LINEAR && ctx->now->reaction_moved;
+    double *du = ctx->predictor, *value = ctx->rhs; /* free between steps */
     int k, d, cached = 0;
-    if (moved) since_base(b, du);
+    if (moved) since_base(ctx, du);
     for (k = 0; k < count; k++) /* first the values: a failure changes nothing */
         for (d = 0; d < 3; d++) {
             const int i = vertices[k] + 1, q = 3 * (i - 1) + d, fixing = (axes >> d) & 1u;
             double elastic = 0.0;
             fbf_status st;
-            if ((b->p.Fixed[i + d * N] == 1) == fixing) continue;
-            if (moved && (st = elastic_at(b, i, d, du, b->now.pressure - b->now.reaction_base_pressure,
+            if ((ctx->p->Fixed[i + d * N] == 1) == fixing) continue;
+            if (moved && (st = elastic_at(ctx, i, d, du, ctx->now->pressure - ctx->now->reaction_base_pressure,
                                           &elastic, &cached)) != FBF_OK)
                 return st;
             /* a new fix has carried nothing yet (its sum is 0 now); a freed one keeps what it
              * carries now */
-            value[1 + q] = fixing ? -elastic : b->now.reaction[q] + b->now.reaction_loads[q] + elastic;
-            if (b->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : b->now.reaction[q];
+            value[1 + q] = fixing ? -elastic : ctx->now->reaction[q] + ctx->now->reaction_loads[q] + elastic;
+            if (ctx->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : ctx->now->reaction[q];
         }
     for (k = 0; k < count; k++)
         for (d = 0; d < 3; d++) {
             const int i = vertices[k] + 1, q = 3 * (i - 1) + d;
-            if ((b->p.Fixed[i + d * N] == 1) == (int)((axes >> d) & 1u)) continue;
-            b->now.reaction[q] = value[1 + q];
-            b->now.reaction_loads[q] = 0.0;
+            if ((ctx->p->Fixed[i + d * N] == 1) == (int)((axes >> d) & 1u)) continue;
+            ctx->now->reaction[q] = value[1 + q];
+            ctx->now->reaction_loads[q] = 0.0;
         }
     return FBF_OK;
 }
 
 /* Linear mode, before the stiffness changes: what the fixed axes took is kept, and the sums
  * start again from the current shape. */
-fbf_status fbf__body_fold_reactions(fbf_body *b)
+fbf_status fbf__reactions_fold(fbf__step_ctx *ctx)
 {
-    const int N = b->N;
+    const int N = ctx->N;
     fbf_status st;
     int i, d;
-    if (b->mode != FBF_MODE_LINEAR || !b->now.reaction_moved) return FBF_OK;
-    if ((st = fbf__body_linear_reactions(b, b->now.reaction)) != FBF_OK) return st;
+    if (ctx->mode != FBF_MODE_LINEAR || !ctx->now->reaction_moved) return FBF_OK;
+    if ((st = fbf__reactions_linear(ctx, ctx->now->reaction)) != FBF_OK) return st;
     for (d = 0; d < 3; d++) {
-        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
-        for (i = 1; i <= N; i++) b->now.reaction_base[3 * (i - 1) + d] = s[i] - b->rest[d][i];
+        const double *s = d == 0 ? ctx->p->X : d == 1 ? ctx->p->Y : ctx->p->Z;
+        for (i = 1; i <= N; i++) ctx->now->reaction_base[3 * (i - 1) + d] = s[i] - ctx->rest[d][i];
     }
-    b->now.reaction_base_pressure = b->now.pressure;
-    memset(b->now.reaction_loads, 0, 3 * (size_t)N * sizeof(double));
-    b->now.reaction_moved = 0;
+    ctx->now->reaction_base_pressure = ctx->now->pressure;
+    memset(ctx->now->reaction_loads, 0, 3 * (size_t)N * sizeof(double));
+    ctx->now->reaction_moved = 0;
     return FBF_OK;
 }

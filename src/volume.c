@@ -13,17 +13,17 @@
 #include <float.h>
 #include <math.h>
 
-double fbf__body_volume(const fbf_body *b)
+double fbf__paper_volume(const fbf_paper *p)
 {
     fbf__surface s;
     int c;
-    s.coord[0] = b->p.X; /* the paper's arrays: 1-based, per axis (validate.h) */
-    s.coord[1] = b->p.Y;
-    s.coord[2] = b->p.Z;
-    for (c = 0; c < 3; c++) s.corner[c] = b->p.V[c + 1] + 1;
+    s.coord[0] = p->X; /* the paper's arrays: 1-based, per axis (validate.h) */
+    s.coord[1] = p->Y;
+    s.coord[2] = p->Z;
+    for (c = 0; c < 3; c++) s.corner[c] = p->V[c + 1] + 1;
     s.vertex_stride = 1;
     s.triangle_stride = 1;
-    s.triangle_count = b->p.NFaces;
+    s.triangle_count = p->NFaces;
     return fbf__surface_volume(&s, 1); /* from vertex 1 */
 }
 
@@ -91,17 +91,17 @@ static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], dou
  * kept for the factor's generation. The volume being a cubic form, V(x + c w) = V(x) +
  * c g(x) . w + c^2 x . g(w) + c^3 V(w): with them, a Newton line along Z costs one light pass
  * over the faces (their area vectors) and O(N) sums (linear mode: Z is the factor's for good). */
-static fbf_status response_shape(fbf_body *b)
+static fbf_status response_shape(fbf__step_ctx *ctx)
 {
-    const fbf_paper *p = &b->p;
-    double *const *w = b->sys.Z;
+    const fbf_paper *p = ctx->p;
+    double *const *w = ctx->sys->Z;
     int k, d, q, i;
-    if (b->wgrad[0] && b->wgrad_generation == b->sys.generation) return FBF_OK;
+    if (ctx->vol->wgrad[0] && ctx->vol->generation == ctx->sys->generation) return FBF_OK;
     for (d = 0; d < 3; d++) {
-        if (!b->wgrad[d] && !(b->wgrad[d] = fbf__calloc(&b->allocator, (size_t)b->N + 1,
+        if (!ctx->vol->wgrad[d] && !(ctx->vol->wgrad[d] = fbf__calloc(ctx->allocator, (size_t)ctx->N + 1,
                                                         sizeof(double))))
             return FBF_E_NOMEM;
-        memset(b->wgrad[d], 0, ((size_t)b->N + 1) * sizeof(double));
+        memset(ctx->vol->wgrad[d], 0, ((size_t)ctx->N + 1) * sizeof(double));
     }
     for (k = 1; k <= p->NFaces; k++) {
         const int v[3] = {p->V[1][k], p->V[2][k], p->V[3][k]};
@@ -112,21 +112,21 @@ static fbf_status response_shape(fbf_body *b)
         }
         cross(e1, e2, A);
         for (q = 0; q < 3; q++)
-            for (d = 0; d < 3; d++) b->wgrad[d][v[q]] += A[d] / 6.0;
+            for (d = 0; d < 3; d++) ctx->vol->wgrad[d][v[q]] += A[d] / 6.0;
     }
-    b->wvolume = 0.0;
+    ctx->vol->volume = 0.0;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) b->wvolume += w[d][i] * b->wgrad[d][i] / 3.0;
-    b->wgrad_generation = b->sys.generation;
+        for (i = 1; i <= ctx->N; i++) ctx->vol->volume += w[d][i] * ctx->vol->wgrad[d][i] / 3.0;
+    ctx->vol->generation = ctx->sys->generation;
     return FBF_OK;
 }
 
 /* volume_cubic along sys.Z from its response shape: the faces give V(x) and g(x) . w (the
  * corners about vertex 1, as volume_cubic), the vertices x . g(w). */
-static void volume_cubic_z(const fbf_body *b, double cf[4], double mag[4], double *area)
+static void volume_cubic_z(const fbf__step_ctx *ctx, double cf[4], double mag[4], double *area)
 {
-    const fbf_paper *p = &b->p;
-    double *const *w = b->sys.Z;
+    const fbf_paper *p = ctx->p;
+    double *const *w = ctx->sys->Z;
     const double *s[3] = {p->X, p->Y, p->Z};
     double total = 0.0;
     int k, d, i;
@@ -149,12 +149,12 @@ static void volume_cubic_z(const fbf_body *b, double cf[4], double mag[4], doubl
     }
     for (d = 0; d < 2; d++) cf[d] /= 6.0, mag[d] /= 6.0;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) {
-            const double t = (s[d][i] - s[d][1]) * b->wgrad[d][i];
+        for (i = 1; i <= ctx->N; i++) {
+            const double t = (s[d][i] - s[d][1]) * ctx->vol->wgrad[d][i];
             cf[2] += t, mag[2] += fabs(t);
         }
-    cf[3] = b->wvolume;
-    mag[3] = fabs(b->wvolume);
+    cf[3] = ctx->vol->volume;
+    mag[3] = fabs(ctx->vol->volume);
     *area = 0.5 * total;
 }
 
@@ -162,12 +162,12 @@ static void volume_cubic_z(const fbf_body *b, double cf[4], double mag[4], doubl
  * coordinates or components of w, so a w far from 1 (a stiffness of 10^300 gives |w| ~ 1e-300)
  * underflows or overflows them, and the Newton must measure the shape instead of trusting the
  * cubic (tests/fuzz/corpus/api/crash-volume-cubic-underflow.bin). */
-static int cubic_in_range(const fbf_body *b, double *const *w)
+static int cubic_in_range(const fbf__step_ctx *ctx, double *const *w)
 {
     double largest = 0.0;
     int i, d;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) {
+        for (i = 1; i <= ctx->N; i++) {
             const double x = fabs(w[d][i]);
             largest = x > largest ? x : largest;
         }
@@ -201,75 +201,75 @@ static double cubic_step(const double cf[4], double goal, double *reached)
     return c;
 }
 
-static void move_along(fbf_body *b, double *const *w, double c)
+static void move_along(fbf__step_ctx *ctx, double *const *w, double c)
 {
-    double *s[3] = {b->p.X, b->p.Y, b->p.Z};
+    double *s[3] = {ctx->p->X, ctx->p->Y, ctx->p->Z};
     int i, d;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) s[d][i] += c * w[d][i];
-    b->now.pressure += c; /* w is the response to a unit pressure increment */
+        for (i = 1; i <= ctx->N; i++) s[d][i] += c * w[d][i];
+    ctx->now->pressure += c; /* w is the response to a unit pressure increment */
 }
 
 /* The volume that the rounding of the coordinates alone can change: a few units in the last
  * place of the largest coordinate times the surface area (of the shape now: a large shrink
  * changes it). Far from the origin (world coordinates of 10^6 for a body of size 1) it is above
  * 1e-12 V, and no shape with those coordinates is closer. */
-static double rounding_volume(const fbf_body *b, double area)
+static double rounding_volume(const fbf__step_ctx *ctx, double area)
 {
-    const double *s[3] = {b->p.X, b->p.Y, b->p.Z};
+    const double *s[3] = {ctx->p->X, ctx->p->Y, ctx->p->Z};
     double largest = 0.0;
     int i, d;
     for (d = 0; d < 3; d++)
-        for (i = 1; i <= b->N; i++) {
+        for (i = 1; i <= ctx->N; i++) {
             const double x = fabs(s[d][i]);
             largest = x > largest ? x : largest;
         }
     return 4.0 * DBL_EPSILON * largest * area;
 }
 
-fbf_status fbf__keep_volume(fbf_body *b, double goal, int hold_contacts, int *iterations)
+fbf_status fbf__keep_volume(fbf__step_ctx *ctx, double goal, int hold_contacts, int *iterations)
 {
-    double **w = fbf__constraints_direction(b); /* sys.Z, or with new fixes held */
+    double **w = fbf__constraints_direction(ctx); /* sys.Z, or with new fixes held */
     double error = 0.0;
     int it;
     int along_z, trust_cubic;
-    hold_contacts = hold_contacts && b->now.contact_force;
+    hold_contacts = hold_contacts && ctx->now->contact_force;
     if (hold_contacts) { /* the tools hold their vertices while the pressure moves */
-        fbf_status st = fbf__contact_volume_direction(b, &w);
+        fbf_status st = fbf__contact_volume_direction(ctx, &w);
         if (st != FBF_OK) return st;
     }
-    along_z = w == b->sys.Z;
-    trust_cubic = cubic_in_range(b, w);
+    along_z = w == ctx->sys->Z;
+    trust_cubic = cubic_in_range(ctx, w);
     if (along_z) {
-        fbf_status st = response_shape(b);
+        fbf_status st = response_shape(ctx);
         if (st != FBF_OK) return st;
     }
     for (it = 0; it <= FBF__VOLUME_MAX_ITERATIONS; it++) {
         double cf[4], mag[4], area, reached, c;
-        if (along_z) volume_cubic_z(b, cf, mag, &area);
-        else volume_cubic(&b->p, w, cf, mag, &area);
+        if (along_z) volume_cubic_z(ctx, cf, mag, &area);
+        else volume_cubic(ctx->p, w, cf, mag, &area);
         error = (cf[0] - goal) / goal;
-        b->known_volume = cf[0]; /* of the shape now */
-        if (fabs(cf[0] - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(b, area)))
+        ctx->vol->known = cf[0]; /* of the shape now */
+        if (fabs(cf[0] - goal) <= fmax(FBF__VOLUME_TOLERANCE * goal, rounding_volume(ctx, area)))
             return FBF_OK;
         if (it == FBF__VOLUME_MAX_ITERATIONS || !fbf__is_finite(cf[0])) break;
         if (!(cf[1] > 0.0))
-            return fbf__body_fail(b, FBF_E_DIVERGED, "the volume is lost: at V/V_target = %.6g "
+            return fbf__step_fail(ctx, FBF_E_DIVERGED, "the volume is lost: at V/V_target = %.6g "
                                   "a pressure increase no longer increases it (the shape "
                                   "folded); take more increments or set a tolerance",
                                   cf[0] / goal);
         c = cubic_step(cf, goal, &reached);
-        move_along(b, w, c);
-        if (hold_contacts) fbf__contact_volume_step(b, c);
+        move_along(ctx, w, c);
+        if (hold_contacts) fbf__contact_volume_step(ctx, c);
         ++*iterations;
         /* the cubic is V along w up to the rounding of its sums: when it reaches the goal by
          * more than that, so does the shape, and no pass is needed to see it */
-        b->known_volume = NAN; /* the cubic's value is not V to the last bits */
+        ctx->vol->known = NAN; /* the cubic's value is not V to the last bits */
         if (trust_cubic &&
             fabs(reached - goal) + cubic_rounding(mag, c) <= 0.25 * FBF__VOLUME_TOLERANCE * goal)
             return FBF_OK;
     }
-    return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in %d "
+    return fbf__step_fail(ctx, FBF_E_DIVERGED, "the volume Newton did not converge in %d "
                           "iterations ((V - V_target)/V_target = %.3g); take more increments "
                           "or set a tolerance", FBF__VOLUME_MAX_ITERATIONS, error);
 }

@@ -1,0 +1,21 @@
+/* The supports' reactions (src/reactions.c): what each fixed axis carries, kept in the state. */
+#ifndef FBF_REACTIONS_H
+#define FBF_REACTIONS_H
+
+#include "step_ctx.h"
+
+/* The increment's reactions (src/reactions.c): adds to the state's reaction, at every fixed axis, the
+ * loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
+ * (K du - dP S), K and S of the factored matrix (what the support takes). du: p->B layout. */
+fbf_status fbf__reactions_add(fbf__step_ctx *ctx, const double *du, double dP);
+/* Linear mode: the reactions now into out (3N); and, before the fixed set changes, folds them. */
+fbf_status fbf__reactions_linear(fbf__step_ctx *ctx, double *out);
+fbf_status fbf__reactions_fold(fbf__step_ctx *ctx);
+/* Before fbf_body_fix(vertices[k], axes) for k < count changes which axes are fixed: each
+ * changing axis's reaction restarts (a new fix from 0 now, a freed axis keeping what it carries
+ * now), one stiffness row per changing axis; the other fixed axes go on as they were. A failure
+ * changes nothing. */
+fbf_status fbf__reactions_restart(fbf__step_ctx *ctx, int count, const int *vertices,
+                                       unsigned axes);
+
+#endif
