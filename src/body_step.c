@@ -84,8 +84,8 @@ static void end_transaction(fbf_body *b, fbf_status st)
 {
     if (b->holding && st != FBF_OK) {
         fbf__system_take_back(&b->sys, &b->held);
-        b->factored = b->factored_at_start;
-        fbf__columns_forget(&b->columns);
+        b->factored = b->factored_at_start; /* the columns of the factor back are its own (each
+                                               matrix has its generation): they stay */
     } else if (b->holding) {
         fbf__system_drop(&b->held);
     }
@@ -679,7 +679,9 @@ static fbf_status save(fbf_body *b)
     return FBF_OK;
 }
 
-/* Back to the snapshot; what the contact solves kept of the failed step is forgotten. */
+/* Back to the snapshot. The work a step keeps follows two rules: what depends on the factor only
+ * (response columns, W's entries) is keyed by the factor's generation and stays; what depends
+ * on the state (the contact's H F_old, its last rows and their factor) goes with it. */
 static void restore(fbf_body *b)
 {
     int k;
@@ -690,10 +692,7 @@ static void restore(fbf_body *b)
     }
     fbf__state_restore(&b->now, &b->saved);
     if (b->now.nonlinear) b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;
-    if (b->now.contact_force) {
-        fbf__contact_forget(&b->contact);
-        fbf__columns_forget(&b->columns);
-    }
+    if (b->now.contact_force) fbf__contact_forget(&b->contact);
     if (b->recull) fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that
                                                     passed */
     fbf__body_geometry(b); /* of a shape that passed it before */
