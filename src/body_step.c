@@ -105,22 +105,91 @@ static fbf_status factor(fbf_body *b)
     return st;
 }
 
-/* Nonlinear mode: the current shape's matrix by conjugate gradients on the factor in hand
- * (src/krylov.c) when there is one of the same fixed set and the solver is BLOCK; tools keep
- * refactoring (their contact columns are solves of their own). SPARSE refactors too: measured
- * on the culled liver2, CHOLMOD's factorization costs less than CG's iterations there, whose
- * preconditioner solves go one vector at a time. */
-static int iterative(const fbf_body *b)
+/* ---------------------------------------------------------------------------------------------
+ * The planner: how a step and each of its increments are solved (which matrix, whether by the
+ * response columns, which fixes are rows on the factor, whether a corrector is taken) is decided
+ * here and nowhere else; the rest of the file carries the plan out.
+ */
+
+typedef enum matrix_path {
+    MATRIX_IN_HAND, /* linear mode: the rest shape's factor for good */
+    MATRIX_FACTOR,  /* nonlinear mode: factor the shape's matrix */
+    MATRIX_ITERATE  /* nonlinear mode: the shape's matrix by CG on the factor in hand */
+} matrix_path;
+
+typedef struct plan {
+    matrix_path predictor, corrector; /* the matrix of each of the increment's solves */
+    int columns;        /* its solves may go by the loaded vertices' response columns (a drag
+                           frame: which vertices, and whether few enough, is the solve's) */
+    int take_corrector; /* the scheme (or the tolerance) takes a corrector that would not merely
+                           repeat the predictor */
+} plan;
+
+/* Nonlinear mode: CG on the factor in hand (src/krylov.c) where the solver's factor is worth
+ * preconditioning with (its row's capability; the sparse factorizations cost less than CG's
+ * iterations, whose preconditioner solves go one vector at a time), one of the fixed set is
+ * there, and no tool needs columns of the shape's own matrix. */
+static matrix_path matrix_path_of(const fbf_body *b, int factored)
 {
-    return b->mode == FBF_MODE_NONLINEAR && b->refactor_iterations > 0 && b->factored &&
-           b->sys.solver->preconditions && !b->tools_used;
+    if (b->mode != FBF_MODE_NONLINEAR) return MATRIX_IN_HAND;
+    return b->refactor_iterations > 0 && factored && b->sys.solver->preconditions &&
+                   !b->tools_used
+               ? MATRIX_ITERATE
+               : MATRIX_FACTOR;
 }
 
-/* The matrix of the shape now in p: factored, or for conjugate gradients (iterative). */
-static fbf_status matrix_of_shape(fbf_body *b)
+/* Linear mode without tools, the acceleration and the density not changing: the increment's
+ * right-hand side (forces, supports, the volume row) does not depend on the shape it is taken
+ * on, and the matrix is the rest shape's, so the corrector would repeat the predictor bit for
+ * bit (estimate 0). A drag frame skips it. */
+static int load_ignores_shape(const fbf_body *b, const double accel[3])
 {
-    if (b->mode != FBF_MODE_NONLINEAR) return FBF_OK;
-    return iterative(b) ? fbf__system_update(&b->sys, &b->timings) : factor(b);
+    return b->mode == FBF_MODE_LINEAR && !b->tools_used &&
+           b->now.density.applied == b->now.density.target &&
+           accel[0] == b->now.accel.applied[0] && accel[1] == b->now.accel.applied[1] &&
+           accel[2] == b->now.accel.applied[2];
+}
+
+/* The increment's plan, accel its acceleration at its end. The corrector's matrix is of the
+ * factor the predictor leaves (it factors when it does not iterate). */
+static plan plan_increment(const fbf_body *b, const double accel[3])
+{
+    plan pl;
+    pl.predictor = matrix_path_of(b, b->factored);
+    pl.corrector = matrix_path_of(b, b->factored || pl.predictor == MATRIX_FACTOR);
+    pl.columns = b->mode == FBF_MODE_LINEAR && !b->tools_used &&
+                 b->columns.cap >= fbf__columns_block_bytes(b->N);
+    pl.take_corrector = (b->stepping != FBF_STEPPING_EULER || b->tolerance > 0.0) &&
+                        !load_ignores_shape(b, accel);
+    return pl;
+}
+
+/* At a step's start, with a factor in hand: whether the fixes changed since it was made can be
+ * held as rows on it (linear mode's new fixes, src/constraints.c), *m of them; else the step
+ * refactors. A freed axis, a changed pin, nonlinear mode, tools (or a removed tool's contact
+ * forces still to release: the volume direction then holds contacts, not rows), more than
+ * FBF__MAX_CONSTRAINTS axes, or FBF_BC_PENALTY (where a factored fix gives way by its load /
+ * fixed_stiffness and a row would hold it exactly: a body and its clone, which factors its
+ * fixes, would differ) refactor. */
+static int plan_fixes(const fbf_body *b, int *m)
+{
+    int r;
+    *m = 0;
+    for (r = 1; r < b->p.n; r++) {
+        const int had = b->sys.fixed[r], has = b->p.Fixed[r];
+        if (had == has) continue;
+        if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->now.contact_force || had != 0 ||
+            has != 1 || b->sys.bc != FBF_BC_ELIMINATE || ++*m > FBF__MAX_CONSTRAINTS)
+            return 0;
+    }
+    return 1;
+}
+
+/* The matrix of the shape now in p for a solve of the plan's path. */
+static fbf_status matrix_of_shape(fbf_body *b, matrix_path path)
+{
+    if (path == MATRIX_IN_HAND) return FBF_OK;
+    return path == MATRIX_ITERATE ? fbf__system_update(&b->sys, &b->timings) : factor(b);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -147,15 +216,14 @@ static int vertex_load(const fbf_body *b, int v, double f[3])
     return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
 }
 
-/* Whether this increment goes by columns: linear mode, no tools, no support moving, and few
- * loaded vertices whose columns the cache can hold together; they go to b->loaded[0..k-1]. */
+/* Whether a solve the plan lets go by columns does: no support moving, and few loaded vertices
+ * whose columns the cache can hold together; they go to b->loaded[0..k-1]. */
 static int by_columns(fbf_body *b, int *k)
 {
     const size_t bytes = fbf__columns_block_bytes(b->N);
     double f[3];
     int v, i;
     *k = 0;
-    if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->columns.cap < bytes) return 0;
     for (i = 1; b->now.shifts_set && i < b->p.n; i++)
         if (b->delta[i] != 0.0) return 0;
     for (v = 1; v <= b->N; v++) {
@@ -196,13 +264,13 @@ static fbf_status solve_by_columns(fbf_body *b, int k)
 
 /* fbf__system_solve of p->B, refactoring on the shape when conjugate gradients did not
  * converge within refactor_iterations (p->B again from b->rhs, its loads). */
-static fbf_status system_solve(fbf_body *b)
+static fbf_status system_solve(fbf_body *b, const plan *pl)
 {
     const double *delta = b->now.shifts_set ? b->delta : NULL;
     fbf_status st;
     int loaded;
     fbf__constraints_drop_loads(fbf__body_ctx(b), b->p.B);
-    if (by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
+    if (pl->columns && by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
     else st = fbf__system_solve(&b->sys, b->p.B, delta);
     if (st == FBF_OK) return fbf__constraints_apply(fbf__body_ctx(b), b->p.B, delta);
     if (!b->sys.krylov_failed) return st;
@@ -231,9 +299,12 @@ static fbf_status factor_rest_shape(fbf_body *b)
  * changed (the first increment factors). */
 static fbf_status prepare_factor(fbf_body *b, int now)
 {
-    int refactor = !b->factored;
+    int refactor = !b->factored, m = 0;
     fbf_status st;
-    if (!refactor && (st = fbf__constraints_prepare(fbf__body_ctx(b), &refactor)) != FBF_OK) return st;
+    b->constraints.m = 0;
+    if (!refactor) refactor = !plan_fixes(b, &m);
+    if (!refactor && (st = fbf__constraints_hold(fbf__body_ctx(b), m, &refactor)) != FBF_OK)
+        return st;
     if (now && b->constraints.m) refactor = 1;
     if (!refactor) return FBF_OK;
     b->constraints.m = 0;
@@ -326,17 +397,18 @@ typedef struct increment {
     double volume;    /* the target volume at its end */
     double pressure0; /* the pressure at its start */
     double estimate;  /* max |corrector - predictor| / extent; 0 when not computed */
+    plan plan;        /* how it is solved (plan_increment) */
 } increment;
 
 /* p->B becomes the increment's solution (u, dP) on the shape now in p (its geometry current):
  * nonlinear mode factors this shape's matrix first. */
-static fbf_status solve_on_shape(fbf_body *b, increment *inc)
+static fbf_status solve_on_shape(fbf_body *b, increment *inc, matrix_path path)
 {
     fbf_paper *p = &b->p;
     fbf_status st;
     double t0;
     int i;
-    if ((st = matrix_of_shape(b)) != FBF_OK) return st;
+    if ((st = matrix_of_shape(b, path)) != FBF_OK) return st;
     t0 = fbf__seconds();
     increment_rhs(b, inc->f, inc->accel);
     p->B[p->n] = inc->volume - b->now.volume.applied; /* the volume row asks for dV (Eq. 5) */
@@ -344,7 +416,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc)
     b->timings.assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();
     shift_increment(b, inc->f);
-    st = system_solve(b);
+    st = system_solve(b, &inc->plan);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
     if (st == FBF_OK && b->now.contact_force) st = fbf__contact_solve(fbf__body_ctx(b)); /* the tools push */
@@ -417,29 +489,17 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
     return st;
 }
 
-/* Linear mode without tools, the acceleration and the density not changing: the increment's
- * right-hand side (forces, supports, the volume row) does not depend on the shape it is taken
- * on, and the matrix is the rest shape's, so the corrector would repeat the predictor bit for
- * bit (estimate 0). A drag frame skips it. */
-static int load_ignores_shape(const fbf_body *b, const increment *inc)
-{
-    return b->mode == FBF_MODE_LINEAR && !b->tools_used && b->now.density.applied == b->now.density.target &&
-           inc->accel[0] == b->now.accel.applied[0] && inc->accel[1] == b->now.accel.applied[1] &&
-           inc->accel[2] == b->now.accel.applied[2];
-}
-
 /* p->B = the increment's solution by the def's stepping scheme; inc->estimate set when the
  * corrector was computed (midpoint, or any scheme with a tolerance). */
 static fbf_status solve_by_scheme(fbf_body *b, increment *inc)
 {
     const size_t bytes = ((size_t)b->p.n + 1) * sizeof(double);
-    fbf_status st = solve_on_shape(b, inc); /* the predictor: Euler on the current shape */
+    fbf_status st = solve_on_shape(b, inc, inc->plan.predictor); /* Euler on the shape now */
     inc->estimate = 0.0;
-    if (st != FBF_OK || (b->stepping == FBF_STEPPING_EULER && b->tolerance == 0.0)) return st;
-    if (load_ignores_shape(b, inc)) return FBF_OK; /* the corrector would be the predictor */
+    if (st != FBF_OK || !inc->plan.take_corrector) return st;
     memcpy(b->predictor, b->p.B, bytes);
     if ((st = move_half_way(b, inc)) != FBF_OK || (st = fbf__body_geometry(b)) != FBF_OK ||
-        (st = solve_on_shape(b, inc)) != FBF_OK)
+        (st = solve_on_shape(b, inc, inc->plan.corrector)) != FBF_OK)
         return st;
     inc->estimate = error_estimate(b);
     if (b->stepping == FBF_STEPPING_EULER) memcpy(b->p.B, b->predictor, bytes);
@@ -550,6 +610,7 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     b->vol.known = NAN; /* until this increment's volume Newton */
     for (d = 0; d < 3; d++) inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
     inc->volume = toward(b->now.volume.applied, b->now.volume.target, inc->f);
+    inc->plan = plan_increment(b, inc->accel);
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
     if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
         return st; /* folds drop fibers; the state is untouched */

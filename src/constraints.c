@@ -97,32 +97,17 @@ static fbf_status build(fbf__step_ctx *ctx, int *refactor)
     return st;
 }
 
-fbf_status fbf__constraints_prepare(fbf__step_ctx *ctx, int *refactor)
+fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
 {
     fbf__constraints *c = ctx->constraints;
     const int n = ctx->p->n;
-    int r, m = 0;
+    int r;
     fbf_status st;
     *refactor = 0;
     c->m = 0;
-    for (r = 1; r < n; r++) {
-        const int had = ctx->sys->fixed[r], has = ctx->p->Fixed[r];
-        if (had == has) continue;
-        /* a body that had tools keeps their contact (forces still to release, src/contact.c):
-         * its volume direction holds contacts, not constraints, so new fixes refactor there.
-         * Under FBF_BC_PENALTY a factored fix gives way by its load / fixed_stiffness, which a
-         * constraint (held exactly) does not: they refactor, so that a body and its clone (which
-         * factors its fixes) agree (fuzzer: 1250 on a new fix, 1.25e-6 apart) */
-        if (ctx->mode != FBF_MODE_LINEAR || ctx->tools_used || ctx->now->contact_force || had != 0 ||
-            has != 1 || ctx->sys->bc != FBF_BC_ELIMINATE ||
-            ++m > FBF__MAX_CONSTRAINTS) {
-            *refactor = 1;
-            return FBF_OK;
-        }
-    }
     if (m == 0) return FBF_OK;
     if ((st = reserve(c, ctx->allocator, m, ctx->N)) != FBF_OK) return st;
-    for (r = 1; r < n; r++)
+    for (r = 1; r < n && c->m < m; r++)
         if (ctx->sys->fixed[r] != ctx->p->Fixed[r]) c->unknown[c->m++] = r;
     st = build(ctx, refactor);
     if (st != FBF_OK || *refactor) c->m = 0;

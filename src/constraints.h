@@ -3,8 +3,8 @@
  * constraint C u = delta on that factor's solution, through the response columns of its vertex
  * (src/columns.c): with H the factor's response (pressure eliminated),
  *     u = H (B + C^T lambda),  (C H C^T) lambda = delta - C H B,
- * lambda the supports' forces on the new fixes. A freed axis, tools (or a body that had them),
- * nonlinear mode, FBF_BC_PENALTY or more than FBF__MAX_CONSTRAINTS new axes refactor instead. */
+ * lambda the supports' forces on the new fixes. Which fixes become rows is the planner's
+ * (src/body_step.c, plan_fixes). */
 #ifndef FBF_CONSTRAINTS_H
 #define FBF_CONSTRAINTS_H
 
@@ -25,10 +25,10 @@ typedef struct fbf__constraints {
     int generation;    /* sys.generation W was built for (0: not built) */
 } fbf__constraints;
 
-/* At the start of a step: compares the body's fixes with its factor's. *refactor = 1 when the
- * factor must be made again (a freed axis, tools, nonlinear mode, too many new axes, or C H C^T
- * not positive definite); else the new axes become the constraints (m may be 0). */
-fbf_status fbf__constraints_prepare(struct fbf__step_ctx *ctx, int *refactor);
+/* At the start of a step whose planner (src/body_step.c, plan_fixes) found m new fixed axes that
+ * rows can hold: they become the constraints, C H C^T built and factored. *refactor = 1 when it
+ * is not positive definite (or the held pressure response is singular): refactor instead. */
+fbf_status fbf__constraints_hold(struct fbf__step_ctx *ctx, int m, int *refactor);
 /* u[1..n] (a solution of the factor, p->B layout) gets the constraint forces that make the new
  * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */
 fbf_status fbf__constraints_apply(struct fbf__step_ctx *ctx, double *u, const double *delta);
