@@ -4,6 +4,7 @@
 #   make test SANITIZE=1 the same under AddressSanitizer + UndefinedBehaviorSanitizer (build/san/)
 #   make examples demo bench install PREFIX=...
 #   make SUITESPARSE=0   build without SuiteSparse (build/nosparse/, build/san-nosparse/)
+#   make coverage        the Check suite under gcov, and the line coverage of src/ (gcovr)
 
 PREFIX     ?= /usr/local
 CC         ?= cc
@@ -452,3 +453,30 @@ test-python: $(BUILD)/libfiberfluid.so
 	cd python && env -u FIBERFLUID_LIBRARY FIBERFLUID_REPO=$(CURDIR) FBF_MESHES=$(FBF_MESHES) \
 	    $(PY_VENV)/bin/python -m pytest -q -p no:cacheprovider tests
 # --- end of Python package ---
+
+# --- coverage ---
+# make coverage  the Check suite built with gcc's --coverage (gcov) in build/coverage/, run once,
+#                then gcovr's line and branch figures for src/ (the per-file table in
+#                build/coverage/coverage.txt). The .gcda files of an earlier run are removed
+#                first: the figures are of this run alone. deps-coverage installs gcovr
+#                (scripts/deps.sh --coverage) when it is missing.
+# COVERAGE_OPT: -O2 as the normal build (the run takes some 4 minutes here; at -O0, 9);
+# -fprofile-update=atomic because the embed suite steps bodies in two threads at once (plain
+# counters race, and gcovr refuses the negative counts that result). -Wno-maybe-uninitialized:
+# with the instrumentation GCC 12 warns a false one in src/mesh_obj.c (as it does at -O1 and
+# under ThreadSanitizer, see tsan above); the normal build keeps the warning.
+COVERAGE_BUILD ?= build/coverage$(if $(NOSPARSE),-$(NOSPARSE))
+COVERAGE_OPT   ?= -O2 -fprofile-update=atomic
+.PHONY: coverage deps-coverage
+deps-coverage:
+	@command -v gcovr >/dev/null 2>&1 || { echo "missing: gcovr"; sh scripts/deps.sh --coverage; }
+
+coverage: deps deps-coverage
+	@$(MAKE) --no-print-directory BUILD=$(COVERAGE_BUILD) SANITIZE=0 \
+	    CFLAGS='--coverage $(COVERAGE_OPT) -Wno-maybe-uninitialized $(CFLAGS)' \
+	    LDFLAGS='--coverage $(LDFLAGS)' $(COVERAGE_BUILD)/tests/fbf-tests
+	find $(COVERAGE_BUILD) -name '*.gcda' -delete
+	FBF_MESHES=$(FBF_MESHES) $(COVERAGE_BUILD)/tests/fbf-tests
+	gcovr --root . --filter 'src/' --print-summary -o $(COVERAGE_BUILD)/coverage.txt $(COVERAGE_BUILD)
+	@echo "coverage: the per-file table is in $(COVERAGE_BUILD)/coverage.txt"
+# --- end of coverage ---

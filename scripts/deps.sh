@@ -4,6 +4,7 @@
 #   scripts/deps.sh --bench  also the benchmark-only references (OpenBLAS, LAPACKE)
 #   scripts/deps.sh --valgrind  also valgrind (make valgrind)
 #   scripts/deps.sh --fuzz   also clang, whose libFuzzer the fuzz targets use (make fuzz)
+#   scripts/deps.sh --coverage  also gcovr (make coverage)
 # As root (or with sudo available) it runs apt-get; otherwise it prints the exact command.
 set -eu
 
@@ -12,6 +13,7 @@ case "${1:-}" in
 --bench) packages="$packages libopenblas-dev liblapacke-dev" ;;
 --fuzz) packages="$packages clang" ;;
 --valgrind) packages="$packages valgrind" ;;
+--coverage) packages="$packages gcovr" ;;
 esac
 
 missing=""

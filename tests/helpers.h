@@ -79,4 +79,22 @@ double test_relative_residual(double *const *a, int n, const double *x, const do
 double **test_new_separate_rows(int n);
 void test_free_rows(double **s, int n);
 
+/* Skipped tests (tests/skips.c): a test that cannot run, in whole or in part, in this build (one
+ * without SuiteSparse) says so with test_skip, and fbf-tests prints how many tests skipped what
+ * after the run, so that a skip is not counted as a pass. The records go to a temporary file that
+ * the forked test processes share with the runner (CK_FORK=no works the same). */
+/* The runner: opens the record before the run (0 when it cannot: skips are then not counted). */
+int test_skips_open(void);
+/* The runner: prints "fbf-tests: N test(s) skipped in whole or in part", then each test with what
+ * it skipped, one line a test; returns N. */
+int test_skips_report(void);
+/* In a test: records the running test (tcase_name) as skipping `what`. */
+void test_skip(const char *what);
+/* fbf_solver_available(id), recording "solver NAME" as skipped when it is 0 (the loops over
+ * solvers call it for each solver instead of fbf_solver_available). */
+int test_solver_or_skip(fbf_solver id);
+/* Records every solver of the library's table that this build lacks as skipped (for the tests
+ * that loop over the solvers the build has). */
+void test_skip_missing_solvers(void);
+
 #endif

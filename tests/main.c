@@ -1,6 +1,8 @@
 /* The test runner: `fbf-tests` runs every suite, `fbf-tests NAME` only the suite NAME.
- * Exits non-zero when any test fails. `fbf-tests --state-hashes` prints the state hashes of one
- * run per solver (the hardening suite compares two processes' lines). */
+ * Exits non-zero when any test fails; then prints how many tests skipped what this build lacks
+ * (tests/skips.c). `fbf-tests --state-hashes` prints the state hashes of one run per solver (the
+ * hardening suite compares two processes' lines). */
+#include "helpers.h"
 #include "suites.h"
 
 #include <stdlib.h>
@@ -15,13 +17,15 @@ int main(int argc, char **argv)
                                       sparse_suite,   cholesky_suite,   solvers_suite,
                                       cull_suite,     concave_suite,    abi_suite,
                                       hardening_suite, steps_suite, tools_suite,
-                                      interactive_suite, setters_suite, mesh_check_suite};
+                                      interactive_suite, setters_suite, mesh_check_suite,
+                                      units_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;
     int failed;
 
     if (only && strcmp(only, "--state-hashes") == 0) return test_print_state_hashes();
+    test_skips_open();
     for (i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         Suite *s = suites[i]();
         if (!runner) runner = srunner_create(s);
@@ -30,5 +34,6 @@ int main(int argc, char **argv)
     srunner_run(runner, only, NULL, CK_NORMAL);
     failed = srunner_ntests_failed(runner);
     srunner_free(runner);
+    test_skips_report();
     return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
 }

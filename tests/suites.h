@@ -24,6 +24,7 @@ Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact
 Suite *setters_suite(void);   /* test_setters.c: material and batch setters (issue 13) */
 Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations (issue 13) */
 Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair (issue 14) */
+Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LCP, volume by hand */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
 int test_print_state_hashes(void);

@@ -72,6 +72,7 @@ START_TEST(torus_culled_all_solvers_agree)
     ck_assert_int_eq(fbf_mesh_torus(1.0, 0.3, 24, 8, NULL, &m), FBF_OK);
     ref = calloc(3 * (size_t)m.vertex_count, sizeof *ref);
     u = calloc(3 * (size_t)m.vertex_count, sizeof *u);
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++) {
         fbf_body *b = make(&m, solvers[s], FBF_MODE_LINEAR, 0);
         if (s == 0) count = fbf_body_fiber_count(b);

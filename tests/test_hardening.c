@@ -77,7 +77,7 @@ static void infinite_pressure(fbf_solver solver)
 START_TEST(infinite_accumulated_pressure_fails_the_step)
 {
     infinite_pressure(FBF_SOLVER_DENSE_LU);
-    if (fbf_solver_available(FBF_SOLVER_SPARSE_LU)) infinite_pressure(FBF_SOLVER_SPARSE_LU);
+    if (test_solver_or_skip(FBF_SOLVER_SPARSE_LU)) infinite_pressure(FBF_SOLVER_SPARSE_LU);
 }
 END_TEST
 
@@ -192,6 +192,8 @@ START_TEST(fiber_count_past_int)
     ck_assert_int_eq(fbf_body_create_ex(&def, &b, err, sizeof err), FBF_E_UNSUPPORTED);
     ck_assert_msg(strstr(err, "at most 65535 vertices") && strstr(err, "65792"), "%s", err);
     ck_assert_ptr_null(b);
+#else
+    test_skip("solver sparse's refusal of 65792 vertices");
 #endif
     fbf_mesh_free(&m);
 }
@@ -398,7 +400,7 @@ static void failed_step_then_twin(fbf_solver solver, double tolerance)
 START_TEST(failed_step_leaves_no_trace)
 {
     failed_step_then_twin(FBF_SOLVER_DENSE_LU, 0.0);
-    if (fbf_solver_available(FBF_SOLVER_SPARSE_LU))
+    if (test_solver_or_skip(FBF_SOLVER_SPARSE_LU))
         failed_step_then_twin(FBF_SOLVER_SPARSE_LU, 1e-13);
 }
 END_TEST

@@ -450,7 +450,7 @@ START_TEST(clone_steps_like_original)
     const fbf_solver solver = _i % 2 ? FBF_SOLVER_SPARSE : FBF_SOLVER_BLOCK;
     fbf_mesh m;
     fbf_body *orig, *copy, *alone;
-    if (!fbf_solver_available(solver)) return; /* built without SuiteSparse */
+    if (!test_solver_or_skip(solver)) return; /* built without SuiteSparse */
     make_mesh(SPHERE, &m);
     orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, mode, FBF_DEFAULT_REFACTOR_ITERATIONS,
                     FBF_DEFAULT_COLUMN_CACHE_BYTES, solver);
@@ -602,7 +602,7 @@ START_TEST(clone_without_factor_reactions)
     fbf_mesh m;
     fbf_body *orig, *copy;
     double young[3] = {4.0, 4.0, 4.0};
-    if (!fbf_solver_available(FBF_SOLVER_SPARSE)) return;
+    if (!test_solver_or_skip(FBF_SOLVER_SPARSE)) return;
     make_mesh(SPHERE, &m);
     orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_MODE_LINEAR, 0,
                     FBF_DEFAULT_COLUMN_CACHE_BYTES, FBF_SOLVER_SPARSE);

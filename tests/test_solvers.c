@@ -81,6 +81,7 @@ START_TEST(rectangle_all_solvers)
     rectangle(FBF_SOLVER_DENSE_LU, FBF_BC_PENALTY, ref);
     ck_assert_double_eq_tol(ref[1], -4.0, 1e-5); /* right corners to x = 11 */
     ck_assert_double_eq_tol(ref[8], -32.0, 1e-5);
+    test_skip_missing_solvers();
     for (s = 1; s < SOLVERS; s++) {
         rectangle(solvers[s], FBF_BC_PENALTY, u);
         ck_assert_double_le(max_diff(u, ref, 8), 1e-9 * max_abs(ref, 8));
@@ -94,6 +95,7 @@ START_TEST(rectangle_rejects_non_finite_B)
 {
     static const double bad[2] = {NAN, INFINITY};
     int s, k;
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++)
         for (k = 0; k < 2; k++) {
             fbf_paper p;
@@ -111,6 +113,7 @@ START_TEST(rectangle_eliminate_is_exact)
     int s;
     rectangle(FBF_SOLVER_DENSE_LU, FBF_BC_PENALTY, pen);
     ck_assert_double_gt(fabs(pen[4]) + fabs(pen[5]), 1e-9); /* the penalty leaves B / 10^9 */
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++) {
         rectangle(solvers[s], FBF_BC_ELIMINATE, u);
         ck_assert(u[0] == 0.0 && u[4] == 0.0 && u[5] == 0.0); /* exactly zero */
@@ -175,6 +178,7 @@ static void all_solvers_agree(const sphere_case *c)
     int s;
     ck_assert_int_eq(sphere(c, FBF_SOLVER_DENSE_LU, ref, &Pref), FBF_OK);
     ck_assert_double_gt(max_abs(ref, 3 * 162), 1e-3);
+    test_skip_missing_solvers();
     for (s = 1; s < SOLVERS; s++) {
         ck_assert_int_eq(sphere(c, solvers[s], u, &P), FBF_OK);
         ck_assert_double_le(max_diff(u, ref, 3 * 162), 1e-9 * max_abs(ref, 3 * 162));
@@ -228,6 +232,7 @@ START_TEST(eliminate_fixes_exactly_and_moves_supports_exactly)
     u = malloc(3 * sizeof *u * (size_t)m.vertex_count);
     for (i = 1; i < m.vertex_count; i++)
         if (m.positions[3 * i + 2] > m.positions[3 * top + 2]) top = i;
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++) {
         def = test_def_for_mesh(&m);
         def.young[0] = def.young[1] = def.young[2] = 3.0;
@@ -264,6 +269,7 @@ START_TEST(real_mesh_all_solvers)
                                        NULL, 0), FBF_OK);
     ck_assert_int_eq(m.vertex_count, 242);
     for (i = 0; i < m.vertex_count; i++) zmax = fmax(zmax, m.positions[3 * i + 2]);
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++) {
         fbf_body_def def = test_def_for_mesh(&m);
         fbf_body *b = NULL;
@@ -389,6 +395,7 @@ START_TEST(solve_many_equals_solve)
 {
     static const int counts[3] = {1, 3, 11}; /* 11: more than one batch of 8 */
     int s, c, bc;
+    test_skip_missing_solvers();
     for (s = 0; s < SOLVERS; s++)
         for (bc = 0; bc < 2; bc++)
             for (c = 0; c < 3; c++) {

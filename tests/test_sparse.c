@@ -892,6 +892,7 @@ START_TEST(test_unsupported)
     ck_assert_int_eq(fbf__sparse_lu_analyses(NULL), 0);
     fbf__sparse_chol_destroy(NULL);
     fbf__sparse_lu_destroy(NULL);
+    test_skip("the CHOLMOD and KLU wrapper tests");
 }
 END_TEST
 

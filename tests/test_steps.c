@@ -322,7 +322,7 @@ static void volume_held_everywhere(const char *name, const fbf_mesh *m, fbf_body
     for (i = 0; i < 2; i++)
         for (s = 0; s < 4; s++)
             for (c = 0; c < 2; c++) {
-                if (!fbf_solver_available(all_solvers[s])) continue;
+                if (!test_solver_or_skip(all_solvers[s])) continue;
                 if (skip && skip(modes[i], all_solvers[s], bcs[c])) continue;
                 def.mode = modes[i];
                 def.solver = all_solvers[s];

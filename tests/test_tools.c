@@ -248,7 +248,7 @@ START_TEST(plates_squeeze_and_release)
 {
     int s;
     for (s = 0; s < 4; s++)
-        if (fbf_solver_available(all_solvers[s]))
+        if (test_solver_or_skip(all_solvers[s]))
             squeeze_and_release(all_solvers[s], FBF_MODE_LINEAR, FBF_VOLUME_EXACT, 1e-9);
 }
 END_TEST
@@ -259,7 +259,7 @@ START_TEST(plates_squeeze_and_release_nonlinear)
 {
     int s;
     for (s = 0; s < 4; s++)
-        if (fbf_solver_available(all_solvers[s]))
+        if (test_solver_or_skip(all_solvers[s]))
             squeeze_and_release(all_solvers[s], FBF_MODE_NONLINEAR, FBF_VOLUME_EXACT, 0.0);
 }
 END_TEST
@@ -271,7 +271,7 @@ START_TEST(plates_with_the_penalty)
     int s;
     plates_bc = FBF_BC_PENALTY;
     for (s = 0; s < 4; s++)
-        if (fbf_solver_available(all_solvers[s]))
+        if (test_solver_or_skip(all_solvers[s]))
             squeeze_and_release(all_solvers[s], FBF_MODE_LINEAR, FBF_VOLUME_EXACT, 1e-9);
     plates_bc = FBF_BC_ELIMINATE;
 }
