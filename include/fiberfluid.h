@@ -462,7 +462,9 @@ FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *verti
  * (1 .. the def's max_increments; with a tolerance, the starting size), each one solved on the
  * current shape (docs/method.md, "Loading in steps") by the def's stepping and volume schemes.
  * After each increment the def's progress callback, if any, may cancel the step. A failed or
- * cancelled step leaves the body as it was; an accumulated quantity that is no longer finite
+ * cancelled step leaves the body as it was, bit for bit, its factor included: the steps after
+ * it are those of a body that never tried it (a step that factors holds the factor it started
+ * with until it ends: two factors at its peak); an accumulated quantity that is no longer finite
  * (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE; an increment that inverts
  * a triangle, collapses the volume, moves a vertex further than max_increment_displacement
  * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a

@@ -513,8 +513,6 @@ typedef struct world {
     int calls;
     int increments_left;          /* of MAX_INCREMENTS; a step asking for more is skipped */
     int sparse_lu;                /* the def asked for FBF_SOLVER_SPARSE_LU */
-    int pivots_may_differ;        /* a step of A failed with SPARSE_LU (see run()) */
-    int twin_lost;                /* since then a call failed on B only: B is left alone */
     int volume_exact;             /* the def's volume (or the default) is FBF_VOLUME_EXACT */
     int adaptive;                 /* the def's tolerance (or the default) is > 0 */
     int linear;                   /* the def's mode is FBF_MODE_LINEAR */
@@ -537,22 +535,6 @@ typedef struct world {
      * factors on its own and agrees with A to rounding only. */
     fbf_body *sibling;
     int sibling_exact;            /* the sibling is compared bit for bit */
-    /* Linear mode: a failed refactor, or a failed step that factored, may have dropped the
-     * factor B holds (a failed step drops the factor it made, so that the next step is a body's
-     * that never tried it, bit for bit: corpus/api/crash-constraint-after-failed-step.bin; the
-     * factor it replaced is gone too). A fix made before B factors too
-     * is then a refactorization for A and a constraint on B's factor (src/constraints.c: equal
-     * to 1e-10, not to the bit): such a fix makes the twin comparison one to rounding. */
-    int factor_ahead;
-    /* Nonlinear mode: a failed step or refactor of A may have left it without a factor (since
-     * its last successful step or refactor): a clone then does not share one, and it agrees
-     * with its original to the CG tolerance only (fiberfluid.h, fbf_body_clone). */
-    int may_lack_factor;
-    /* A failed step of A factored (and, failing, dropped that factor, see factor_ahead): A's next
-     * step factors again where its twin may still hold a factor of the same fixes, so A may
-     * count more refactorizations, with the same bits (a fix freed and made again between a
-     * failed step and the next: corpus/api/crash-refactor-count-after-failed-step.bin). */
-    int dropped_factor;
     int eliminate;                /* the def's bc (or the default) is FBF_BC_ELIMINATE */
     /* set_displacement succeeded on the vertex since the last successful step (or reset): its
      * fixed axes may move in the next step */
@@ -1080,40 +1062,9 @@ static void run(world *w, const call *c)
         }
     }
     if (st != FBF_OK) {
-        const int differed = w->pivots_may_differ; /* (below: whether this failure makes them) */
-        w->pivots_may_differ = 0;
-        /* KLU keeps the pivot sequence of its last klu_factor for klu_refactor (src/sparse.c):
-         * after a failed step of A that one may be of a matrix B never saw, and B's later steps
-         * then differ from A's in the last bits. FBF_FUZZ_STRICT_TWIN in the environment keeps
-         * the bit-for-bit comparison anyway (corpus/api/crash-klu-pivots-after-failed-step.bin) */
-        if (c->kind == CALL_STEP && w->sparse_lu && !getenv("FBF_FUZZ_STRICT_TWIN"))
-            w->pivots_may_differ = 1;
-        /* The same with tools: the contact solves of the twin reuse what they kept across its
-         * steps (W's columns, the active block's factor), A's compute them again after its
-         * rollback, and the results then agree to rounding (README, "Determinism";
-         * corpus/api/crash-reaction-bits-after-failed-step.bin) */
-        if (c->kind == CALL_STEP && live_count > 0 && !getenv("FBF_FUZZ_STRICT_TWIN"))
-            w->pivots_may_differ = 1;
-        /* Nonlinear mode's conjugate gradients precondition with the last factor, which a
-         * failed step may have replaced (or dropped): the answers then agree with the twin's to
-         * the CG tolerance (README, "Determinism") */
-        if (c->kind == CALL_STEP && !w->linear && !getenv("FBF_FUZZ_STRICT_TWIN"))
-            w->pivots_may_differ = 1;
-        /* So does a failed refactor in nonlinear mode: it replaced (or dropped) the factor the
-         * twin still preconditions with */
-        if (c->kind == CALL_REFACTOR && !w->linear && !getenv("FBF_FUZZ_STRICT_TWIN"))
-            w->pivots_may_differ = 1;
-        if (c->kind == CALL_REFACTOR && w->linear && st != FBF_E_SINGULAR) w->factor_ahead = 1;
-        if ((c->kind == CALL_STEP || c->kind == CALL_REFACTOR) && !w->linear)
-            w->may_lack_factor = 1;
-        if (c->kind == CALL_STEP && w->stats.refactorizations > 0) w->dropped_factor = 1;
-        /* a failed linear step that factored dropped that factor and the one before it: B may
-         * still hold the one before (see world.factor_ahead;
-         * corpus/api/crash-constraint-vs-refactor-after-failed-step.bin) */
-        if (c->kind == CALL_STEP && w->linear && w->stats.refactorizations > 0)
-            w->factor_ahead = 1;
-        if (w->pivots_may_differ) w->sibling_exact = 0; /* the sibling did not see it either */
-        w->pivots_may_differ |= differed;
+        /* A failed call leaves A bit for bit as it was, its factor included (src/body_step.c:
+         * a failed step or refactor puts back the factor it started with), so A and its twin
+         * stay equal bit for bit in every solver and mode, with or without tools */
         check_fixed(w, w->a, "A");
         FUZZ_CHECK(fbf_body_last_error(w->a)[0] != '\0', "%s failed (%s) without a message",
                    name, fbf_status_string(st));
@@ -1130,11 +1081,6 @@ static void run(world *w, const call *c)
         int k;
         for (k = 0; k < c->count; k++) w->fixed[c->vertices[k]] = c->axes;
     }
-    if ((c->kind == CALL_FIX || c->kind == CALL_FIX_MANY) && w->factor_ahead &&
-        !getenv("FBF_FUZZ_STRICT_TWIN")) /* see world.factor_ahead */
-        w->pivots_may_differ = 1, w->sibling_exact = 0;
-    if (c->kind == CALL_REFACTOR) w->factor_ahead = 0; /* both hold one of the fixes now */
-    if (c->kind == CALL_STEP || c->kind == CALL_REFACTOR) w->may_lack_factor = 0;
     if (c->kind == CALL_YOUNG) memcpy(w->young, c->v, sizeof w->young);
     if (c->kind == CALL_SURFACE_TENSION) w->gamma = c->v[0];
     if (c->kind == CALL_DENSITY) w->density = c->v[0];
@@ -1148,7 +1094,7 @@ static void run(world *w, const call *c)
         if (c->keep) {
             fbf_body_destroy(w->sibling);
             w->sibling = w->a;
-            w->sibling_exact = w->block && !w->may_lack_factor;
+            w->sibling_exact = w->block;
         } else {
             fbf_body_destroy(w->a);
         }
@@ -1218,12 +1164,7 @@ static void run(world *w, const call *c)
         w->forces_stale = 1; /* the contact forces go, the tools' sums stay */
     }
     if (w->sibling) repeat_on_sibling(w, c, &after);
-    if (w->twin_lost) return;
     st_b = apply_singles(w->b, c, w->n);
-    if (st_b != FBF_OK && w->pivots_may_differ) { /* rounding decided a singularity test */
-        w->twin_lost = 1;
-        return;
-    }
     FUZZ_CHECK(st_b == FBF_OK, "%s succeeded on A but failed on its twin%s: %s (%s)", name,
                c->singles ? " (as single calls)" : "", fbf_status_string(st_b),
                fbf_body_last_error(w->b));
@@ -1237,25 +1178,13 @@ static void run(world *w, const call *c)
         FUZZ_CHECK(added_id == live_tools[live_count - 1], "add_tool: id %d on A, %d on its twin",
                    live_tools[live_count - 1], added_id);
     take(w->b, w->n, &twin);
-    if (w->pivots_may_differ)
-        FUZZ_CHECK(difference_beyond_rounding(&after, &twin, w->n, where, sizeof where)[0] == 0,
-                   "after %s (call %d) the body that saw the failed calls differs from its twin "
-                   "(compared to rounding since a failed call of A): %s", name, w->calls, where);
-    else
-        FUZZ_CHECK(difference(&after, &twin, w->n, where, sizeof where)[0] == '\0',
+    FUZZ_CHECK(difference(&after, &twin, w->n, where, sizeof where)[0] == '\0',
                    "after %s (call %d) the body that saw the failed calls differs from its twin%s: "
                    "%s", name, w->calls, c->singles ? " (which got the single calls)" : "", where);
-    if (c->kind == CALL_STEP && !w->pivots_may_differ) {
+    if (c->kind == CALL_STEP) {
         fbf_step_stats sb, sa = w->stats;
         stats_of(w->b, &sb);
         if (tracing()) trace_stats("B", &sb);
-        if (sb.refactorizations > 0) w->factor_ahead = 0; /* B factored the same fixes */
-        /* linear mode: A may have kept the rest factor of a failed step B never took */
-        if (w->linear && sa.refactorizations <= sb.refactorizations)
-            sa.refactorizations = sb.refactorizations;
-        if (w->dropped_factor && sa.refactorizations >= sb.refactorizations)
-            sa.refactorizations = sb.refactorizations; /* see world.dropped_factor */
-        w->dropped_factor = 0;
         FUZZ_CHECK(same_stats(&sa, &sb), "after step (call %d) A's stats (%d %d %d %d %.17g "
                    "%.17g) differ from its twin's (%d %d %d %d %.17g %.17g)", w->calls,
                    w->stats.increments, w->stats.rejected, w->stats.volume_iterations,
@@ -1316,9 +1245,8 @@ static void read_outs(world *w)
     fibers = (long long)fbf_body_fiber_count(w->a);
     FUZZ_CHECK(fibers >= 0 && fibers <= n * (n - 1) / 2, "fiber_count %lld of %lld vertices",
                fibers, n);
-    if (!w->pivots_may_differ) /* else re-culling may differ where a fiber grazes a face */
-        FUZZ_CHECK(fibers == (long long)fbf_body_fiber_count(w->b),
-                   "fiber_count %lld, twin %lld", fibers, (long long)fbf_body_fiber_count(w->b));
+    FUZZ_CHECK(fibers == (long long)fbf_body_fiber_count(w->b),
+               "fiber_count %lld, twin %lld", fibers, (long long)fbf_body_fiber_count(w->b));
     FUZZ_CHECK(fbf_body_get_positions(w->a, NULL) != FBF_OK, "get_positions(NULL) succeeded");
     FUZZ_CHECK(fbf_body_get_displacements(w->a, NULL) != FBF_OK, "get_displacements(NULL)");
     FUZZ_CHECK(fbf_body_get_vertex_areas(w->a, NULL) != FBF_OK, "get_vertex_areas(NULL)");
@@ -1413,11 +1341,9 @@ static void tool_read_outs(world *w)
     take(w->a, w->n, &s1);
     FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
                "the tool read-outs changed the body: %s", where);
-    if (!w->twin_lost && !w->pivots_may_differ) {
-        take(w->b, w->n, &s1);
-        FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
-                   "the tool read-outs differ on the twin: %s", where);
-    }
+    take(w->b, w->n, &s1);
+    FUZZ_CHECK(difference(&s0, &s1, w->n, where, sizeof where)[0] == '\0',
+               "the tool read-outs differ on the twin: %s", where);
 }
 
 /* ---------------------------------------------------------------------------------------------
