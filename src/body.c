@@ -213,10 +213,7 @@ static fbf_status allocate_state(fbf_body *b)
 {
     const size_t N = (size_t)b->N;
     int ok = 1, d;
-    for (d = 0; d < 3; d++) {
-        b->rest[d] = doubles(b, N + 1, &ok);
-        b->start[d] = doubles(b, N + 1, &ok);
-    }
+    for (d = 0; d < 3; d++) b->start[d] = doubles(b, N + 1, &ok);
     b->predictor = doubles(b, 3 * N + 2, &ok);
     b->rhs = doubles(b, 3 * N + 2, &ok);
     b->row = doubles(b, N + 1, &ok);
@@ -267,8 +264,8 @@ fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size)
         b->xyz[3 * i + 1] = b->p.Y[i + 1];
         b->xyz[3 * i + 2] = b->p.Z[i + 1];
     }
-    st = fbf__cull_fibers(b->N, b->xyz, b->p.NFaces, b->triangles, &b->allocator, 0, b->kept,
-                          &b->now.kept_pairs);
+    st = fbf__cull_fibers(b->N, b->xyz, b->p.NFaces, b->model->triangles, &b->allocator, 0,
+                          b->kept, &b->now.kept_pairs);
     if (st != FBF_OK) {
         fbf__message(err, size, "%s while culling the fibers that leave the surface",
                      fbf_status_string(st));
@@ -277,33 +274,51 @@ fbf_status fbf__body_cull(fbf_body *b, char *err, size_t size)
     return fbf__count_connections(&b->p, err, size);
 }
 
-/* Culling state: the bitset (and its backup when re-culling), triangles and scratch. */
-static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b, char *err, size_t size)
+/* Culling: the rest shape's kept fibers are the model's (culled here when the model is new);
+ * a body that culls again every increment keeps its own set, the state's. */
+static fbf_status setup_culling(const fbf_body_def *def, fbf_body *b, int new_model, char *err,
+                                size_t size)
 {
+    fbf__model *m = b->model;
     const size_t bytes = fbf__cull_bitset_bytes(b->N);
+    fbf_status st;
     b->recull = def->recull_each_step && def->mode == FBF_MODE_NONLINEAR;
-    b->kept = fbf__calloc(&b->allocator, bytes, 1);
-    b->triangles = fbf__calloc(&b->allocator, 3 * (size_t)def->triangle_count, sizeof(int));
-    b->xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof(double));
-    if (!b->kept || !b->triangles || !b->xyz) {
+    if ((new_model && !(m->kept = fbf__calloc(&b->allocator, bytes, 1))) ||
+        ((new_model || b->recull) &&
+         !(b->xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof(double)))) ||
+        (b->recull && !(b->kept = fbf__calloc(&b->allocator, bytes, 1)))) {
         fbf__message(err, size, "out of memory for the culling's fiber set");
         return FBF_E_NOMEM;
     }
-    memcpy(b->triangles, def->triangles, 3 * (size_t)def->triangle_count * sizeof(int));
+    if (new_model) { /* fbf__body_cull culls the shape now, the rest shape, into b->kept */
+        unsigned char *own = b->kept;
+        b->kept = m->kept;
+        b->p.Kept = m->kept;
+        st = fbf__body_cull(b, err, size);
+        m->kept_pairs = b->now.kept_pairs;
+        b->kept = own;
+        if (st != FBF_OK) return st;
+    }
+    b->now.kept_pairs = m->kept_pairs;
+    if (!b->recull) {
+        b->p.Kept = m->kept;
+        return new_model ? FBF_OK : fbf__count_connections(&b->p, err, size);
+    }
+    memcpy(b->kept, m->kept, bytes); /* only a re-culled set changes in a step: the state's */
     b->p.Kept = b->now.kept = b->kept;
-    return fbf__body_cull(b, err, size);
+    return fbf__count_connections(&b->p, err, size);
 }
 
 /* The bounding-box diagonal of the rest shape: the length scale of the step's limits. */
-static double rest_extent(const fbf_body *b)
+static double rest_extent(const fbf__model *m)
 {
     double lo[3], hi[3], e2 = 0.0;
     int i, d;
-    for (d = 0; d < 3; d++) lo[d] = hi[d] = b->rest[d][1];
+    for (d = 0; d < 3; d++) lo[d] = hi[d] = m->rest[d][1];
     for (d = 0; d < 3; d++)
-        for (i = 2; i <= b->N; i++) {
-            if (b->rest[d][i] < lo[d]) lo[d] = b->rest[d][i];
-            if (b->rest[d][i] > hi[d]) hi[d] = b->rest[d][i];
+        for (i = 2; i <= m->N; i++) {
+            if (m->rest[d][i] < lo[d]) lo[d] = m->rest[d][i];
+            if (m->rest[d][i] > hi[d]) hi[d] = m->rest[d][i];
         }
     for (d = 0; d < 3; d++) e2 += (hi[d] - lo[d]) * (hi[d] - lo[d]);
     return sqrt(e2);
@@ -311,11 +326,13 @@ static double rest_extent(const fbf_body *b)
 
 /* What the step checks an increment against (issue 11): the face neighbours, the start-of-
  * increment normals, the extent, the rest volume. */
-static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *err,
-                                    size_t size)
+static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, int new_model,
+                                    char *err, size_t size)
 {
     const size_t F = (size_t)b->p.NFaces;
-    fbf_status st = fbf__face_neighbours(&b->p, &b->allocator, &b->face_neighbours);
+    fbf__model *m = b->model;
+    fbf_status st = new_model ? fbf__face_neighbours(&b->p, &b->allocator, &m->face_neighbours)
+                              : FBF_OK;
     int ok = 1, d;
     for (d = 0; d < 3; d++) {
         b->start_normals[d] = doubles(b, F + 1, &ok);
@@ -326,39 +343,62 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, char *
         fbf__message(err, size, "%s while finding the faces' neighbours", fbf_status_string(st));
         return st;
     }
-    b->extent = rest_extent(b);
+    if (new_model) {
+        m->extent = rest_extent(m);
+        m->volume = fbf__paper_volume(&b->p); /* of the rest shape, in p now */
+    }
+    b->extent = m->extent;
     b->max_move = def->max_increment_displacement * b->extent; /* INFINITY stays INFINITY */
-    b->rest_volume = b->now.volume.target = b->now.volume.applied = fbf__paper_volume(&b->p);
+    b->now.volume.target = b->now.volume.applied = m->volume;
     return FBF_OK;
 }
 
-/* The body's state and the paper's arrays for the rest shape. The step that fails writes what
- * failed into err. */
-static fbf_status build(const fbf_body_def *def, fbf_body *b, char *err, size_t size)
+/* The paper's arrays of the model's rest shape and triangles. */
+static fbf_status paper_of_model(fbf_body *b)
 {
+    const fbf__model *m = b->model;
+    fbf_status st = fbf_paper_init(&b->p, 3, m->N, m->F, &b->allocator);
+    int i, c;
+    if (st != FBF_OK) return st;
+    for (i = 1; i <= m->N; i++) {
+        b->p.X[i] = m->rest[0][i];
+        b->p.Y[i] = m->rest[1][i];
+        b->p.Z[i] = m->rest[2][i];
+    }
+    for (i = 0; i < m->F; i++)
+        for (c = 0; c < 3; c++) b->p.V[c + 1][i + 1] = m->triangles[3 * i + c] + 1;
+    return FBF_OK;
+}
+
+/* The body's state and the paper's arrays for the rest shape, of the model `shared` (a copy's,
+ * made from the original's: nothing of it is made again) or of a new one made of def (which
+ * then holds the positions and triangles). The step that fails writes what failed into err. */
+static fbf_status build(const fbf_body_def *def, fbf__model *shared, fbf_body *b, char *err,
+                        size_t size)
+{
+    const int new_model = shared == NULL;
     fbf_status st;
-    int i;
+    int d;
     if ((st = allocate_state(b)) == FBF_OK)
-        st = fbf_paper_init_mesh(&b->p, def->vertex_count, def->positions, def->triangle_count,
-                                 def->triangles, &b->allocator);
+        st = shared ? FBF_OK : fbf__model_new(def, &b->allocator, &b->model);
+    if (st == FBF_OK && shared) b->model = fbf__model_share(shared);
+    if (st == FBF_OK) st = paper_of_model(b);
     if (st != FBF_OK) {
         fbf__message(err, size, "%s while allocating the body's arrays", fbf_status_string(st));
         return st;
     }
-    for (i = 1; i <= b->N; i++) {
-        b->rest[0][i] = b->p.X[i];
-        b->rest[1][i] = b->p.Y[i];
-        b->rest[2][i] = b->p.Z[i];
-    }
+    for (d = 0; d < 3; d++) b->rest[d] = b->model->rest[d]; /* read-only (swap_rest moves the
+                                                                pointers only) */
     b->now.shape[0] = b->p.X; /* the live state's shape is the paper's (state.h) */
     b->now.shape[1] = b->p.Y;
     b->now.shape[2] = b->p.Z;
     set_paper_constants(b, def);
     if (def->fiber_cutoff > 0.0 && (st = fbf__count_connections(&b->p, err, size)) != FBF_OK)
         return st;
-    if (def->cull_concave && (st = setup_culling(def, b, err, size)) != FBF_OK) return st;
+    if (def->cull_concave && (st = setup_culling(def, b, new_model, err, size)) != FBF_OK)
+        return st;
     if ((st = fbf__rest_geometry(&b->p, err, size)) != FBF_OK) return st;
-    if ((st = setup_step_checks(b, def, err, size)) != FBF_OK) return st;
+    if ((st = setup_step_checks(b, def, new_model, err, size)) != FBF_OK) return st;
     b->now.recull = b->recull;
     if ((st = fbf__state_reserve_like(&b->saved, &b->now, &b->allocator)) != FBF_OK)
         fbf__message(err, size, "out of memory for the step's snapshot");
@@ -395,8 +435,6 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
 {
     fbf_body_def known;
     const fbf_body_def *def = &known;
-    fbf_allocator a;
-    fbf_body *b;
     fbf_status st;
     fbf__message(error, error_size, "%s", "");
     if (!out) {
@@ -414,16 +452,21 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
             fbf__message(error, error_size, "out of memory while validating the mesh");
         return st;
     }
-    a = fbf__allocator_or_default(def->allocator);
-    b = fbf__calloc(&a, 1, sizeof *b);
+    return fbf__body_new(def, NULL, out, error, error_size);
+}
+
+fbf_status fbf__body_new(const fbf_body_def *def, fbf__model *shared, fbf_body **out,
+                         char *error, size_t error_size)
+{
+    fbf_allocator a = fbf__allocator_or_default(def->allocator);
+    fbf_body *b = fbf__calloc(&a, 1, sizeof *b);
+    fbf_status st;
+    *out = NULL;
     if (!b) {
         fbf__message(error, error_size, "out of memory for the body");
         return FBF_E_NOMEM;
     }
     b->allocator = a;
-    b->def = *def;
-    b->def.positions = NULL; /* the host's: gone after create */
-    b->def.triangles = NULL;
     b->N = b->now.N = def->vertex_count;
     b->mode = def->mode;
     b->now.nonlinear = def->mode == FBF_MODE_NONLINEAR;
@@ -436,7 +479,7 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
     b->columns.cap = def->column_cache_bytes;
     b->progress = def->progress;
     b->progress_user = def->progress_user;
-    if ((st = build(def, b, error, error_size)) != FBF_OK) {
+    if ((st = build(def, shared, b, error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
         return st;
     }
@@ -466,7 +509,6 @@ void fbf_body_destroy(fbf_body *b)
     fbf__constraints_free(&b->constraints, &a);
     fbf_paper_free(&b->p);
     for (d = 0; d < 3; d++) {
-        fbf__free(&a, b->rest[d]);
         fbf__free(&a, b->start[d]);
         fbf__free(&a, b->start_normals[d]);
         fbf__free(&a, b->unit_normals[d]);
@@ -476,13 +518,12 @@ void fbf_body_destroy(fbf_body *b)
     for (d = 0; d < 3; d++) fbf__free(&a, b->vol.wgrad[d]);
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
-    fbf__free(&a, b->face_neighbours);
     fbf__body_free_tools(b);
     fbf__state_free(&b->now, &a);
     fbf__state_free(&b->saved, &a);
     fbf__free(&a, b->delta);
     fbf__free(&a, b->kept);
-    fbf__free(&a, b->triangles);
+    fbf__model_release(b->model);
     fbf__free(&a, b->xyz);
     fbf__free(&a, b);
 }
@@ -540,7 +581,7 @@ fbf_status fbf_body_reset(fbf_body *b)
     }
     fbf__state_reset(&b->now); /* loads, targets, reactions, contact forces */
     b->now.density.applied = b->now.density.target; /* no hydrostatic load: any density is exact */
-    b->now.volume.target = b->now.volume.applied = b->rest_volume;
+    b->now.volume.target = b->now.volume.applied = b->model->volume;
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
     if (b->now.contact_force) { /* the tools stay where they are; their forces go */
@@ -559,7 +600,7 @@ long long fbf_body_fiber_count(const fbf_body *b)
     long long twice = 0;
     int i;
     if (!b) return 0;
-    if (b->kept) return b->now.kept_pairs;
+    if (b->p.Kept) return b->now.kept_pairs;
     if (!b->p.Connections) return (long long)b->N * (b->N - 1) / 2;
     for (i = 1; i <= b->N; i++) twice += b->p.Connections[i];
     return twice / 2;
@@ -628,7 +669,7 @@ double fbf_body_pressure(const fbf_body *b) { return b ? b->now.pressure : NAN; 
 
 double fbf_body_volume(const fbf_body *b) { return b ? fbf__paper_volume(&b->p) : NAN; }
 
-double fbf_body_rest_volume(const fbf_body *b) { return b ? b->rest_volume : NAN; }
+double fbf_body_rest_volume(const fbf_body *b) { return b ? b->model->volume : NAN; }
 
 fbf_status fbf_body_set_volume(fbf_body *b, double volume)
 {

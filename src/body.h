@@ -3,6 +3,7 @@
 #define FBF_BODY_H
 
 #include "columns.h"
+#include "model.h"
 #include "common.h"
 #include "constraints.h"
 #include "contact.h"
@@ -25,7 +26,7 @@ struct fbf_body {
     fbf_allocator allocator;
     fbf__state now;         /* what a step may change (src/state.h); the read-outs see it */
     fbf__state saved;       /* the snapshot of `now` a step takes at its start (its rollback) */
-    fbf_body_def def;       /* as created (positions and triangles NULL): fbf_body_clone */
+    fbf__model *model;      /* what never changes after create, shared with copies */
     fbf_paper p;            /* current shape in p.X/Y/Z; p's geometry is always of that shape */
     int N;                  /* vertices */
     fbf_mode mode;
@@ -36,21 +37,20 @@ struct fbf_body {
     int refactor_iterations; /* the def's: nonlinear mode's CG bound (0: refactor always) */
     double max_move;        /* the def's max_increment_displacement times extent */
     double extent;          /* the rest shape's bounding-box diagonal */
-    double rest_volume;     /* V of the rest shape */
     int (*progress)(int done, int total, void *user); /* the def's, NULL: none */
     void *progress_user;
-    double *rest[3];        /* rest positions, 1-based [1..N] per axis (also the strain law's X0) */
+    double *rest[3];        /* the model's rest positions [1..N] per axis (also the strain law's
+                               X0), read-only: swap_rest moves these pointers, never the data */
     double *delta;          /* [1..n] prescribed-displacement increment per unknown */
     /* One increment (src/body_step.c): where it started, to take it again or roll it back. */
     double *start[3];       /* positions [1..N] per axis at the start of the increment */
     double *start_normals[3]; /* face area vectors [1..NFaces] at the start of the increment */
     double *unit_normals[3]; /* [1..NFaces] scratch of the fold check */
     double *predictor;      /* [1..n] the predictor's solution */
-    int *face_neighbours;   /* 3 per face (0-based): the face across each edge (step_checks.h) */
     /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
-    unsigned char *kept;    /* the live state's kept (now.kept points to it) */
+    unsigned char *kept;    /* re-culling: the kept fibers of the shape now (the state's; the
+                               rest shape's are the model's) */
     int recull;             /* nonlinear mode: cull again every increment */
-    int *triangles;         /* 0-based copy of the triangles, for re-culling */
     double *xyz;            /* 0-based scratch of the current positions, for re-culling */
     int factored;           /* sys holds factors of the current fixed set: linear mode the rest
                                shape's, nonlinear mode a preconditioner (src/body_step.c) */
@@ -86,6 +86,11 @@ static inline fbf__step_ctx *fbf__body_ctx(fbf_body *b)
     b->ctx.tools_used = b->tools_used;
     return &b->ctx;
 }
+
+/* A new body of def (known and validated: fbf_body_create_ex) or, when shared is not NULL, of
+ * that model (a copy: def is the original's as it is now, its positions and triangles unread). */
+fbf_status fbf__body_new(const fbf_body_def *def, fbf__model *shared, fbf_body **out,
+                         char *error, size_t error_size);
 
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
  * failure err says what failed (a vertex left without fibers). */

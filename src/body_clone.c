@@ -1,5 +1,6 @@
 /* fbf_body_clone: a second body of the same model sharing the factor in hand (fiberfluid.h). It
- * is created from the body's own def and mesh (so it validates and culls as the original did),
+ * is made of the original's model (src/model.h: the rest shape, triangles, kept fibers and face
+ * neighbours shared, not validated or culled again) and its def and material as they are now,
  * then given the original's fixes and state, then its factor. */
 #include "body.h"
 
@@ -9,34 +10,16 @@
 
 #include <string.h>
 
-/* The def of the original as it is now: its rest positions and triangles (0-based,
- * interleaved, in scratch the caller frees) and its material after any setter. */
-static fbf_status current_def(const fbf_body *b, fbf_body_def *def, double **xyz, int **tri)
+/* The def of the original as it is now: as created, with its material after any setter. */
+static fbf_body_def current_def(const fbf_body *b)
 {
-    const int N = b->N, F = b->p.NFaces;
-    int i, c;
-    *def = b->def;
-    /* b->def is whole (create gave the fields past the host's struct_size and header_version
-     * their defaults) but keeps the host's size and version: the copy's create must read every
-     * field, or it drops the moduli, surface tension and density set below (a def cut at young
-     * gave the copy Y = 1 beside the shared factor of set_young's moduli: other reactions) */
-    def->struct_size = sizeof *def;
-    def->header_version = FBF_VERSION_NUMBER;
-    *xyz = fbf__calloc(&b->allocator, 3 * (size_t)N, sizeof **xyz);
-    *tri = fbf__calloc(&b->allocator, 3 * (size_t)F, sizeof **tri);
-    if (!*xyz || !*tri) return FBF_E_NOMEM;
-    for (i = 0; i < N; i++)
-        for (c = 0; c < 3; c++) (*xyz)[3 * i + c] = b->rest[c][i + 1];
-    for (i = 0; i < F; i++)
-        for (c = 0; c < 3; c++) (*tri)[3 * i + c] = b->p.V[c + 1][i + 1] - 1;
-    def->positions = *xyz;
-    def->triangles = *tri;
-    def->young[0] = b->p.Yx;
-    def->young[1] = b->p.Yy;
-    def->young[2] = b->p.Yz;
-    def->surface_tension = b->p.gamma;
-    def->density = b->now.density.target;
-    return FBF_OK;
+    fbf_body_def def = b->model->def;
+    def.young[0] = b->p.Yx;
+    def.young[1] = b->p.Yy;
+    def.young[2] = b->p.Yz;
+    def.surface_tension = b->p.gamma;
+    def.density = b->now.density.target;
+    return def;
 }
 
 /* The fixes (not the tools' pins), the state (src/state.h: shape, loads and their targets,
@@ -99,8 +82,6 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
 {
     fbf_body_def def;
     fbf_body *c = NULL;
-    double *xyz = NULL;
-    int *tri = NULL;
     fbf_status st;
     if (copy) *copy = NULL;
     if (!b) return FBF_E_INVALID_ARGUMENT;
@@ -112,10 +93,8 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     if (contact_left(b))
         return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: a removed tool's contact forces "
                               "are still applied (the next step releases them): step first");
-    st = current_def(b, &def, &xyz, &tri);
-    if (st == FBF_OK) st = fbf_body_create(&def, &c);
-    fbf__free(&b->allocator, xyz);
-    fbf__free(&b->allocator, tri);
+    def = current_def(b);
+    st = fbf__body_new(&def, b->model, &c, NULL, 0); /* the model shared: nothing made again */
     if (st != FBF_OK) return fbf__body_fail(b, st, "clone: %s", fbf_status_string(st));
     copy_state(c, b);
     if (b->recull) st = fbf_count_connections(&c->p);
