@@ -35,7 +35,7 @@ static fbf_body_def library_defaults(void)
     def.mode = FBF_MODE_LINEAR;
     def.fixed_stiffness = FBF_PAPER_FIXED_DIAGONAL;
     def.max_increments = FBF__DEFAULT_MAX_INCREMENTS;
-    def.bc = FBF_BC_ELIMINATE; /* exact in any units (issue 11); the paper's PENALTY on request */
+    def.bc = FBF_BC_ELIMINATE; /* exact in any units; the paper's PENALTY on request */
     def.volume = FBF_VOLUME_EXACT;
     def.stepping = FBF_STEPPING_MIDPOINT;
     def.max_increment_displacement = 1.0;
@@ -109,7 +109,8 @@ double fbf_young_exponential(double young0, double strain, void *user)
     return young0 * exp(alpha * strain);
 }
 
-/* The fields of issue 11: volume and stepping schemes, tolerance, displacement limit. */
+/* The step's scheme fields (docs/method.md, "Exact volume", "Stepping schemes"): volume and
+ * stepping schemes, tolerance, displacement limit. */
 static fbf_status check_stepping(const fbf_body_def *def, char *err, size_t size)
 {
     if (def->volume != FBF_VOLUME_EXACT && def->volume != FBF_VOLUME_PAPER) {
@@ -324,8 +325,8 @@ static double rest_extent(const fbf__model *m)
     return sqrt(e2);
 }
 
-/* What the step checks an increment against (issue 11): the face neighbours, the start-of-
- * increment normals, the extent, the rest volume. */
+/* What the step checks an increment against (docs/method.md, "Stepping schemes"): the face
+ * neighbours, the start-of-increment normals, the extent, the rest volume. */
 static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, int new_model,
                                     char *err, size_t size)
 {
@@ -543,7 +544,8 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
     if ((k = fbf__non_finite_component(a)) >= 0)
-        return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite", "xyz"[k], a[k]);
+        return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite",
+                              "xyz"[k], a[k]);
     memcpy(b->now.accel.target, a, sizeof b->now.accel.target);
     b->error[0] = '\0';
     return FBF_OK;

@@ -13,9 +13,9 @@
 #include "step_ctx.h"
 #include "tool.h"
 
-/* fbf_body_def.max_increments by default: that many increments take about 3 s on a 42-vertex
- * sphere and minutes on an organ mesh; a larger request is more likely a host's bug (INT_MAX
- * increments took two hours on the 42-vertex sphere, with no way to stop them). */
+/* fbf_body_def.max_increments by default: that many increments take seconds on a small mesh and
+ * minutes on an organ mesh; a larger request is more likely a host's bug, and INT_MAX of them
+ * would run for hours with no way to stop them (the timings: CHANGELOG.md). */
 #define FBF__DEFAULT_MAX_INCREMENTS 1000000
 
 /* p.Fixed of a vertex pinned in the factor of an axis that only tools hold (the host's fixes

@@ -61,7 +61,8 @@ static fbf_status fold_reactions_into(fbf_body *to, fbf_body *from)
     if ((st = fbf__reactions_linear(fbf__body_ctx(from), to->now.reaction)) != FBF_OK) return st;
     for (d = 0; d < 3; d++)
         for (i = 1; i <= N; i++)
-            to->now.reaction_base[3 * (i - 1) + d] = (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -
+            to->now.reaction_base[3 * (i - 1) + d] =
+                (d == 0 ? to->p.X : d == 1 ? to->p.Y : to->p.Z)[i] -
                                                  to->rest[d][i];
     memset(to->now.reaction_loads, 0, 3 * (size_t)N * sizeof(double));
     to->now.reaction_base_pressure = to->now.pressure;

@@ -251,7 +251,8 @@ fbf_status fbf_body_set_density(fbf_body *b, double density)
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if ((st = check_non_negative(b, "density", density)) != FBF_OK) return st;
-    b->now.density.target = density; /* the target: applied_density moves to it over the next step */
+    b->now.density.target = density; /* the target: the applied density moves to it over the
+                                        next step */
     b->error[0] = '\0';
     return FBF_OK;
 }

@@ -1,5 +1,5 @@
-/* fbf_body_step: loads applied in increments (NOTES.md, "Loading in steps"), each solved with the
- * paper's routines. Linear mode factors the rest-shape matrix once; nonlinear mode rebuilds and
+/* fbf_body_step: loads applied in increments (docs/method.md, "Loading in steps"), each solved with
+ * the paper's routines. Linear mode factors the rest-shape matrix once; nonlinear mode rebuilds and
  * refactors it from the current shape every increment. A failure rolls the body back. */
 #include "body.h"
 
@@ -36,8 +36,8 @@ static void swap_rest(fbf_body *b)
 
 /* K_d is a weighted graph Laplacian (every pair of vertices has a fiber, unless a cutoff leaves
  * some out) plus the fixed diagonals, so the system is singular when a direction has no fixed
- * vertex (NOTES.md, "Structure worth knowing"). With tools, such an axis gets a pin: one vertex
- * fixed in the factor only, whose axis the contact problem moves as a rigid translation
+ * vertex (docs/method.md, "Structure worth knowing"). With tools, such an axis gets a pin: one
+ * vertex fixed in the factor only, whose axis the contact problem moves as a rigid translation
  * (src/contact.c). Returns the first axis that no fix and no tool holds, or -1. */
 static int unfixed_axis(fbf_body *b)
 {
@@ -69,9 +69,9 @@ static fbf_status check_held(fbf_body *b)
 
 /* ---------------------------------------------------------------------------------------------
  * The factor a step or refactor starts with is put back when it fails (so that the body then
- * computes as one that never tried it, bit for bit): its first factorization moves the factor
- * in hand aside (fbf__system_hold) and makes a new one beside it. Twice the factor's memory
- * while such a call runs.
+ * computes as one that never tried it, bit for bit): its first factorization moves the factor in
+ * hand aside (fbf__system_hold) and makes a new one beside it. Twice the factor's memory while such
+ * a call runs.
  */
 
 static void begin_transaction(fbf_body *b)
@@ -193,9 +193,10 @@ static fbf_status matrix_of_shape(fbf_body *b, matrix_path path)
 }
 
 /* ---------------------------------------------------------------------------------------------
- * Drag frames (issue 13): in linear mode the solution of loads on k vertices is the combination
- * of their response columns (src/columns.c), 3 k (n + 1) multiply-adds instead of a solve pair
- * over the factor (N^2 per distinct block, twice). Worth it while k is small against N.
+ * Drag frames (docs/method.md, Eq. 13): in linear mode the solution of loads on k vertices is
+ * the combination of their response columns (src/columns.c), 3 k (n + 1) multiply-adds instead
+ * of a solve pair over the factor (N^2 per distinct block, twice). Worth it while k is small
+ * against N.
  */
 enum { COLUMN_SHARE = 16 }; /* at most N / COLUMN_SHARE loaded vertices */
 
@@ -353,11 +354,13 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
         gap(force[d] + 1, b->now.force.target + d, b->now.force.applied + d, f, N);
     p->gd = 0.0;
     fbf_vector_B(p); /* forces only: cannot fail on finite targets */
-    for (d = 0; d < 3; d++) accel_new[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], f);
+    for (d = 0; d < 3; d++)
+        accel_new[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], f);
     /* the hydrostatic load rho h(a) moves as the pair: from the applied density and
      * acceleration to where both are at the increment's end (fbf_body_set_density) */
     fbf__add_pressure_change(p, accel_new, b->now.accel.applied,
-                             toward(b->now.density.applied, b->now.density.target, f), b->now.density.applied, p->B);
+                             toward(b->now.density.applied, b->now.density.target, f),
+                             b->now.density.applied, p->B);
 }
 
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */
@@ -370,10 +373,12 @@ static void shift_increment(fbf_body *b, double f)
 
 static void advance_loads(fbf_body *b, double f, const double accel_new[3])
 {
-    if (b->now.forces_set) move_toward(b->now.force.applied, b->now.force.target, f, 3 * (size_t)b->N);
-    if (b->now.shifts_set) move_toward(b->now.shift.applied, b->now.shift.target, f, 3 * (size_t)b->N);
+    const size_t n3 = 3 * (size_t)b->N;
+    if (b->now.forces_set) move_toward(b->now.force.applied, b->now.force.target, f, n3);
+    if (b->now.shifts_set) move_toward(b->now.shift.applied, b->now.shift.target, f, n3);
     memcpy(b->now.accel.applied, accel_new, sizeof b->now.accel.applied);
-    b->now.density.applied = toward(b->now.density.applied, b->now.density.target, f); /* as increment_rhs's */
+    /* as increment_rhs's */
+    b->now.density.applied = toward(b->now.density.applied, b->now.density.target, f);
 }
 
 /* The first of n doubles that is not finite, or -1. */
@@ -386,9 +391,10 @@ static long first_non_finite(const double *x, size_t n)
 }
 
 /* ---------------------------------------------------------------------------------------------
- * One increment (issue 11): the paper's solve on the current shape (Euler in the load), or a
- * predictor and a corrector from the shape half-way along it (the midpoint rule, second order);
- * then the exact volume, and the checks that the result is still a body.
+ * One increment (docs/method.md, "Stepping schemes"): the paper's solve on the current shape
+ * (Euler in the load), or a predictor and a corrector from the shape half-way along it (the
+ * midpoint rule, second order); then the exact volume, and the checks that the result is still
+ * a body.
  */
 
 typedef struct increment {
@@ -419,7 +425,8 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc, matrix_path path)
     st = system_solve(b, &inc->plan);
     for (i = 1; st == FBF_OK && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
-    if (st == FBF_OK && b->now.contact_force) st = fbf__contact_solve(fbf__body_ctx(b)); /* the tools push */
+    if (st == FBF_OK && b->now.contact_force) /* the tools push */
+        st = fbf__contact_solve(fbf__body_ctx(b));
     b->timings.solve += fbf__seconds() - t0;
     return st;
 }
@@ -585,7 +592,8 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     int round;
     for (round = 0;; round++) {
         double depth;
-        fbf_status st = fbf__keep_volume(fbf__body_ctx(b), inc->volume, 1, &b->stats.volume_iterations);
+        fbf_status st = fbf__keep_volume(fbf__body_ctx(b), inc->volume, 1,
+                                         &b->stats.volume_iterations);
         if (st != FBF_OK || !b->now.contact_force) return st;
         if ((st = fbf__contact_penetration(fbf__body_ctx(b), &depth)) != FBF_OK) return st;
         if (depth <= 1e-9 * b->extent) return FBF_OK;
@@ -608,7 +616,8 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     double t0;
     int d;
     b->vol.known = NAN; /* until this increment's volume Newton */
-    for (d = 0; d < 3; d++) inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
+    for (d = 0; d < 3; d++)
+        inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
     inc->volume = toward(b->now.volume.applied, b->now.volume.target, inc->f);
     inc->plan = plan_increment(b, inc->accel);
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
@@ -639,7 +648,8 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     int i, d;
     for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
         for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
-    if ((st = fbf__reactions_add(fbf__body_ctx(b), b->predictor, b->now.pressure - inc->pressure0)) != FBF_OK)
+    st = fbf__reactions_add(fbf__body_ctx(b), b->predictor, b->now.pressure - inc->pressure0);
+    if (st != FBF_OK)
         return st;
     advance_loads(b, inc->f, inc->accel);
     b->now.volume.applied = inc->volume;

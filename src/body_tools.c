@@ -280,7 +280,7 @@ void fbf__body_commit_contact(fbf_body *b)
         if (b->now.contact_tool[j] < 0) b->now.stick_tool[j] = -1;
     for (s = 0; s < b->tool_slots; s++) {
         fbf_tool_contact *tc = &b->now.tool[s].contact;
-        /* hypot: |f| without overflow (the fuzzer: a force of 2e298 gave an infinite mean) */
+        /* hypot: |f| without overflow, for forces near the largest double */
         const double f = hypot(hypot(tc->force[0], tc->force[1]), tc->force[2]);
         tc->mean_pressure = tc->area > 0.0 ? f / tc->area : 0.0;
     }

@@ -1,4 +1,4 @@
-/* New fixes on the factor in hand (issue 13, src/constraints.c). Linear mode keeps the rest
+/* New fixes on the factor in hand (src/constraints.c). Linear mode keeps the rest
  * shape's factor of the fixed set it was made with; an axis the host fixed since is a
  * constraint C u = delta on that factor's solution, through the response columns of its vertex
  * (src/columns.c): with H the factor's response (pressure eliminated),
@@ -33,9 +33,8 @@ fbf_status fbf__constraints_hold(struct fbf__step_ctx *ctx, int m, int *refactor
  * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */
 fbf_status fbf__constraints_apply(struct fbf__step_ctx *ctx, double *u, const double *delta);
 /* B[1..n] (the increment's loads) loses the loads on the constrained axes: their supports take
- * them, as a factored fix's do (the reactions read the loads from b->rhs), and the constraint
- * forces would cancel their response only to rounding
- * (tests/fuzz/corpus/api/crash-constraint-load-on-new-fix.bin). */
+ * them, as a factored fix's do (the reactions read the loads from the increment's rhs), and the
+ * constraint forces would cancel their response only to rounding. */
 void fbf__constraints_drop_loads(struct fbf__step_ctx *ctx, double *B);
 /* The pressure response keep_volume follows: sys.Z, or w with the constraints held. */
 double **fbf__constraints_direction(struct fbf__step_ctx *ctx);

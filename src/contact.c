@@ -1,7 +1,6 @@
-/* Unilateral frictionless contact with the rigid tools (contact.h; the method:
- * ../shared/design/contact.md). Per solve of an increment, with u0 the increment's solution
- * under the loads alone and F the contact forces of the last increments (total, on the
- * vertices):
+/* Unilateral frictionless contact with the rigid tools (contact.h; the method: docs/contact.md,
+ * "One contact solve"). Per solve of an increment, with u0 the increment's solution under the
+ * loads alone and F the contact forces of the last increments (total, on the vertices):
  *   u = u0 + H (F_new - F),  F_new = sum_c lambda_c n_c e_c,  lambda >= 0,
  *   gap_c = phi_c(y) + n_c . (u_c - y_c + x_c) >= 0,  lambda_c gap_c = 0,
  * linearised at y = x + u (the start plus the current guess) and repeated from the new y until
@@ -156,7 +155,8 @@ static int free_vertex(const fbf__step_ctx *ctx, int v)
 }
 
 /* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
-static fbf_status nearest_tool(const fbf__step_ctx *ctx, const double y[3], double margin, int *slot,
+static fbf_status nearest_tool(const fbf__step_ctx *ctx, const double y[3], double margin,
+                               int *slot,
                                double *phi, double n[3])
 {
     int t;
@@ -228,7 +228,8 @@ static fbf_status find_candidates(fbf__step_ctx *ctx, const double *u, double ma
         if (slot < 0) continue;
         owner = c->k;
         add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || ctx->now->contact_tool[v - 1] == slot);
-        if (ctx->tools[slot].def.friction == FBF_FRICTION_STICK && ctx->now->stick_tool[v - 1] == slot)
+        if (ctx->tools[slot].def.friction == FBF_FRICTION_STICK &&
+            ctx->now->stick_tool[v - 1] == slot)
             stick_rows(ctx, v, slot, y, n, owner);
     }
     return reserve_matrices(c, ctx->allocator, c->k);
@@ -379,7 +380,7 @@ static int saddle(fbf__contact *c, const fbf_allocator *a, const int *idx, int m
 }
 
 /* The saddle point of the active rows idx (block M = c->block) with the floating axes' rigid
- * translations alpha (a body that only tools hold, ../shared/design/contact.md):
+ * translations alpha (a body that only tools hold, docs/contact.md, Eq. C4):
  *   M x + G alpha = rhs,  G^T x = -net,  G[i][j] = the row's direction along floating axis j,
  * by the Schur complement G^T M^-1 G (f <= 3). 0 when M is not positive definite or the rows
  * do not hold every floating axis. */
@@ -792,7 +793,8 @@ fbf_status fbf__contact_resolve(fbf__step_ctx *ctx)
     fbf__contact *c = ctx->contact;
     int i, d;
     for (d = 0; d < 3; d++) /* the Newton's pressure response joins the free solution */
-        for (i = 1; i <= ctx->N; i++) c->u0[i + d * ctx->N] += c->pressure_moved * ctx->sys->Z[d][i];
+        for (i = 1; i <= ctx->N; i++)
+            c->u0[i + d * ctx->N] += c->pressure_moved * ctx->sys->Z[d][i];
     c->u0[ctx->p->n] += c->pressure_moved;
     c->pressure_moved = 0.0;
     return settle(ctx);

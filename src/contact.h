@@ -23,7 +23,7 @@ typedef struct fbf__contact {
                               to a sticking tool (a grip, either sign) */
     int *owner;            /* [k] the vertex's normal row */
     int matrix_capacity;   /* rows W, block and factor hold */
-    int floating;          /* axes held by the tools alone (pinned: b->pin) */
+    int floating;          /* axes held by the tools alone (pinned: ctx->pin) */
     int axis[3];           /* those axes */
     double net[3];         /* the increment's net free load along each */
     int pushed[3];         /* that load is more than rounding */
@@ -61,7 +61,7 @@ typedef struct fbf__contact {
     double pressure_moved; /* the volume Newton's steps along Z since the last contact solve */
 } fbf__contact;
 
-/* p->B holds the increment's solution u (from the increment's start, b->start). Replaces it by
+/* p->B holds the increment's solution u (from the increment's start, ctx->start). Replaces it by
  * the solution with the tools' contact forces: no vertex inside a tool at its end-of-increment
  * pose, every force a push. The forces go to c->pending (committed with the increment). */
 fbf_status fbf__contact_solve(struct fbf__step_ctx *ctx);

@@ -37,7 +37,8 @@ static fbf_status stiffness_row(fbf__step_ctx *ctx, int i, int d, int *cached)
 }
 
 /* - (K_d du)_i + dP S_d,i of the factored matrix's geometry. */
-static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du, double dP, double *r,
+static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du, double dP,
+                             double *r,
                              int *cached)
 {
     const int N = ctx->N;
@@ -95,7 +96,8 @@ fbf_status fbf__reactions_linear(fbf__step_ctx *ctx, double *out)
             double r;
             fbf_status st;
             if (ctx->p->Fixed[i + d * N] != 1) continue;
-            st = elastic_at(ctx, i, d, du, ctx->now->pressure - ctx->now->reaction_base_pressure, &r, &cached);
+            st = elastic_at(ctx, i, d, du, ctx->now->pressure - ctx->now->reaction_base_pressure,
+                            &r, &cached);
             if (st != FBF_OK) return st;
             out[3 * (i - 1) + d] += r + ctx->now->reaction_loads[3 * (i - 1) + d];
         }
@@ -120,7 +122,8 @@ fbf_status fbf__reactions_restart(fbf__step_ctx *ctx, int count, const int *vert
                 return st;
             /* a new fix has carried nothing yet (its sum is 0 now); a freed one keeps what it
              * carries now */
-            value[1 + q] = fixing ? -elastic : ctx->now->reaction[q] + ctx->now->reaction_loads[q] + elastic;
+            value[1 + q] = fixing ? -elastic
+                                  : ctx->now->reaction[q] + ctx->now->reaction_loads[q] + elastic;
             if (ctx->mode != FBF_MODE_LINEAR) value[1 + q] = fixing ? 0.0 : ctx->now->reaction[q];
         }
     for (k = 0; k < count; k++)

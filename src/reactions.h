@@ -4,8 +4,8 @@
 
 #include "step_ctx.h"
 
-/* The increment's reactions (src/reactions.c): adds to the state's reaction, at every fixed axis, the
- * loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
+/* The increment's reactions (src/reactions.c): adds to the state's reaction, at every fixed
+ * axis, the loads minus the elastic and pressure forces of the increment's displacement: B + dF_c -
  * (K du - dP S), K and S of the factored matrix (what the support takes). du: p->B layout. */
 fbf_status fbf__reactions_add(fbf__step_ctx *ctx, const double *du, double dP);
 /* Linear mode: the reactions now into out (3N); and, before the fixed set changes, folds them. */

@@ -4,7 +4,7 @@
  *   A = [K_x 0 0 -S_x; 0 K_y 0 -S_y; 0 0 K_z -S_z; S_x^T S_y^T S_z^T 0]
  *
  * Each solver is a row of the table below and a file (solve.h). The rows that factor the blocks
- * K_d alone leave P to this file (NOTES.md, "Structure worth knowing"): with y_d = K_d^-1 B_d and
+ * K_d alone leave P to this file (docs/method.md, Eq. 12): with y_d = K_d^-1 B_d and
  * Z_d = K_d^-1 S_d, P = (B_n - sum_d S_d . y_d) / sum_d S_d . Z_d and u_d = y_d + P Z_d. Z_d is
  * computed once per factorization, so a linear-mode step is one triangular solve pair per
  * direction. Boundary conditions are the paper's penalty (A_rr = 10^9) or exact elimination

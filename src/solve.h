@@ -3,7 +3,7 @@
  * Every solver is one row of the table and one file (src/solver_*.c). A row factors either the
  * paper's whole system A u = B of Eq. 4-7 (blocks = 0: DENSE_LU, SPARSE_LU) or the stiffness
  * blocks K_d alone (blocks = 1: BLOCK, SPARSE), in which case solve.c eliminates the pressure
- * (NOTES.md, "Structure worth knowing"). A new solver is a new fbf_solver value, a row and a file;
+ * (docs/method.md, Eq. 12). A new solver is a new fbf_solver value, a row and a file;
  * the range check, the bench and the agreement tests read the table. */
 #ifndef FBF_SOLVE_H
 #define FBF_SOLVE_H

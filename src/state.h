@@ -80,8 +80,9 @@ typedef struct fbf__state {
     long kept_pairs;
 } fbf__state;
 
-/* The snapshot's arrays of a step's fields for what src holds now (allocating only those it lacks or that grew:
- * called again after the first tool or more tool slots). FBF_E_NOMEM leaves what it had. */
+/* The snapshot's arrays of a step's fields for what src holds now (allocating only those it
+ * lacks or that grew: called again after the first tool or more tool slots). FBF_E_NOMEM leaves
+ * what it had. */
 fbf_status fbf__state_reserve_like(fbf__state *snapshot, const fbf__state *src,
                                    const fbf_allocator *a);
 /* A step's fields of the live state into the snapshot (reserved like it), at the step's start;

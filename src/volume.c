@@ -7,6 +7,7 @@
 
 #include "common.h"
 #include "validate.h"
+#include "vec3.h"
 
 #include <string.h>
 
@@ -32,18 +33,6 @@ double fbf__paper_volume(const fbf_paper *p)
  * cubic in c, so one pass over the faces gives the whole Newton line (cf[1] = sum_i g_i . w_i,
  * g_i = 1/3 sum_{k at i} A_k, the slope). *area gets sum_k |A_k|_1 (at most sqrt 3 times the
  * area: it only scales the rounding floor below). */
-static void cross(const double u[3], const double v[3], double out[3])
-{
-    out[0] = u[1] * v[2] - u[2] * v[1];
-    out[1] = u[2] * v[0] - u[0] * v[2];
-    out[2] = u[0] * v[1] - u[1] * v[0];
-}
-
-static double dot3(const double u[3], const double v[3])
-{
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-}
-
 static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], double mag[4],
                          double *area)
 {
@@ -59,14 +48,16 @@ static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], dou
                 x[q][d] = s[d][v[q]] - s[d][1];
                 u[q][d] = w[d][v[q]];
             }
-        cross(x[1], x[2], bc); /* (b + c u_b) x (c + c u_c) = bc + c (bu + ub) + c^2 uu */
-        cross(x[1], u[2], bu);
-        cross(u[1], x[2], ub);
-        cross(u[1], u[2], uu);
+        fbf__vec3_cross(x[1], x[2], bc); /* (b + c u_b) x (c + c u_c) = bc + c (bu + ub) + c^2 uu */
+        fbf__vec3_cross(x[1], u[2], bu);
+        fbf__vec3_cross(u[1], x[2], ub);
+        fbf__vec3_cross(u[1], u[2], uu);
         for (d = 0; d < 3; d++) bu[d] += ub[d];
         {
-            const double t[4] = {dot3(x[0], bc), dot3(x[0], bu) + dot3(u[0], bc),
-                                 dot3(x[0], uu) + dot3(u[0], bu), dot3(u[0], uu)};
+            const double t[4] = {fbf__vec3_dot(x[0], bc),
+                                 fbf__vec3_dot(x[0], bu) + fbf__vec3_dot(u[0], bc),
+                                 fbf__vec3_dot(x[0], uu) + fbf__vec3_dot(u[0], bu),
+                                 fbf__vec3_dot(u[0], uu)};
             for (q = 0; q < 4; q++) {
                 cf[q] += t[q];
                 mag[q] += fabs(t[q]);
@@ -76,7 +67,7 @@ static void volume_cubic(const fbf_paper *p, double *const *w, double cf[4], dou
             e1[d] = x[1][d] - x[0][d];
             e2[d] = x[2][d] - x[0][d];
         }
-        cross(e1, e2, A); /* 2 A_k */
+        fbf__vec3_cross(e1, e2, A); /* 2 A_k */
         total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]);
     }
     for (q = 0; q < 4; q++) {
@@ -98,7 +89,8 @@ static fbf_status response_shape(fbf__step_ctx *ctx)
     int k, d, q, i;
     if (ctx->vol->wgrad[0] && ctx->vol->generation == ctx->sys->generation) return FBF_OK;
     for (d = 0; d < 3; d++) {
-        if (!ctx->vol->wgrad[d] && !(ctx->vol->wgrad[d] = fbf__calloc(ctx->allocator, (size_t)ctx->N + 1,
+        if (!ctx->vol->wgrad[d] &&
+            !(ctx->vol->wgrad[d] = fbf__calloc(ctx->allocator, (size_t)ctx->N + 1,
                                                         sizeof(double))))
             return FBF_E_NOMEM;
         memset(ctx->vol->wgrad[d], 0, ((size_t)ctx->N + 1) * sizeof(double));
@@ -110,7 +102,7 @@ static fbf_status response_shape(fbf__step_ctx *ctx)
             e1[d] = w[d][v[1]] - w[d][v[0]];
             e2[d] = w[d][v[2]] - w[d][v[0]];
         }
-        cross(e1, e2, A);
+        fbf__vec3_cross(e1, e2, A);
         for (q = 0; q < 3; q++)
             for (d = 0; d < 3; d++) ctx->vol->wgrad[d][v[q]] += A[d] / 6.0;
     }
@@ -140,9 +132,9 @@ static void volume_cubic_z(const fbf__step_ctx *ctx, double cf[4], double mag[4]
             r[d] = s[d][a] - s[d][1];
             ws[d] = w[d][a] + w[d][bb] + w[d][c];
         }
-        cross(e1, e2, A); /* 2 A_k */
-        t0 = dot3(r, A);
-        t1 = dot3(ws, A);
+        fbf__vec3_cross(e1, e2, A); /* 2 A_k */
+        t0 = fbf__vec3_dot(r, A);
+        t1 = fbf__vec3_dot(ws, A);
         cf[0] += t0, mag[0] += fabs(t0);
         cf[1] += t1, mag[1] += fabs(t1);
         total += fabs(A[0]) + fabs(A[1]) + fabs(A[2]);
@@ -161,7 +153,7 @@ static void volume_cubic_z(const fbf__step_ctx *ctx, double cf[4], double mag[4]
 /* Whether the cubic's coefficients hold all of V along w: its terms are products of three
  * coordinates or components of w, so a w far from 1 (a stiffness of 10^300 gives |w| ~ 1e-300)
  * underflows or overflows them, and the Newton must measure the shape instead of trusting the
- * cubic (tests/fuzz/corpus/api/crash-volume-cubic-underflow.bin). */
+ * cubic. */
 static int cubic_in_range(const fbf__step_ctx *ctx, double *const *w)
 {
     double largest = 0.0;

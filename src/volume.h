@@ -1,4 +1,5 @@
-/* Exact incompressibility (issue 11): Newton on the true enclosed volume after an increment. */
+/* Exact incompressibility (docs/method.md, "Exact volume"): Newton on the true enclosed volume
+ * after an increment. */
 #ifndef FBF_VOLUME_H
 #define FBF_VOLUME_H
 
@@ -14,7 +15,7 @@
 double fbf__paper_volume(const fbf_paper *p);
 
 /* Newton on V(s + c w) = goal along w = K^-1 S, the displacement a unit pressure increment
- * causes (b->sys.Z, of the factor in use): each iteration c = -(V - goal) / (g . w) with
+ * causes (sys->Z, of the factor in use): each iteration c = -(V - goal) / (g . w) with
  * g_i = 1/3 sum_{k at i} A_k the exact dV/ds_i, then s += c w and P += c. Adds its iterations to
  * *iterations. FBF_E_DIVERGED, with a message, when a pressure increase no longer increases the
  * volume or FBF__VOLUME_MAX_ITERATIONS do not reach the tolerance. p's geometry is stale after

@@ -26,6 +26,7 @@ Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations
 Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair (issue 14) */
 Suite *snapshot_suite(void);  /* test_snapshot.c: a failed step leaves no trace (twins) */
 Suite *readout_names_suite(void); /* test_readout_names.c: the get_ names equal the old names */
+Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state table, the planner */
 Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LCP, volume by hand */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */

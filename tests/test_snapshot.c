@@ -240,7 +240,7 @@ static void run_twins(const twin_case *c)
     world w;
     int round;
     memset(&w, 0, sizeof w);
-    if (!fbf_solver_available(c->solver)) return;
+    if (!test_solver_or_skip(c->solver)) return;
     w.allocator = test_allocator(&w.alloc);
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &w.m), FBF_OK);
     w.n = w.m.vertex_count;
