@@ -702,8 +702,8 @@ fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
 fbf_status fbf_body_get_stats_sized(const fbf_body *b, fbf_step_stats *out, size_t size)
 {
     if (!b || !out || size == 0) return FBF_E_INVALID_ARGUMENT;
-    if (size > sizeof b->stats) memset((char *)out + sizeof b->stats, 0, size - sizeof b->stats);
-    memcpy(out, &b->stats, size < sizeof b->stats ? size : sizeof b->stats);
+    if (size > sizeof b->now.stats) memset((char *)out + sizeof b->now.stats, 0, size - sizeof b->now.stats);
+    memcpy(out, &b->now.stats, size < sizeof b->now.stats ? size : sizeof b->now.stats);
     return FBF_OK;
 }
 

@@ -62,7 +62,6 @@ struct fbf_body {
     int in_transaction;     /* a step or refactor is under way: its first factorization holds */
     int factored_at_start;
     fbf_timings timings;
-    fbf_step_stats stats;   /* of the last step */
     /* Rigid tools (src/tool.c, src/contact.c). */
     fbf__tool *tools;       /* tool_slots slots (removed ones unused), allocated tool_capacity */
     int tool_slots, tool_capacity, tools_used;

@@ -23,13 +23,12 @@ static fbf_body_def current_def(const fbf_body *b)
 }
 
 /* The fixes (not the tools' pins), the state (src/state.h: shape, loads and their targets,
- * reactions) and the last step's stats. */
+ * reactions, the last step's stats). */
 static void copy_state(fbf_body *to, const fbf_body *from)
 {
     int r;
     for (r = 1; r < from->p.n; r++) to->p.Fixed[r] = from->p.Fixed[r] == 1;
     fbf__state_copy(&to->now, &from->now);
-    to->stats = from->stats;
 }
 
 /* The factor in hand, shared when the solver can; else the copy factors at its first step. A

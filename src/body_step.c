@@ -100,7 +100,7 @@ static fbf_status factor(fbf_body *b)
         b->holding = 1;
     }
     st = fbf__system_factor(&b->sys, &b->timings);
-    if (st == FBF_OK) b->stats.refactorizations++;
+    if (st == FBF_OK) b->now.stats.refactorizations++;
     b->factored = st == FBF_OK;
     return st;
 }
@@ -259,7 +259,7 @@ static fbf_status solve_by_columns(fbf_body *b, int k)
             for (i = 1; i <= N; i++) u[i + d * N] += dV * b->sys.Z[d][i] / b->sys.SZ;
         u[n] += dV / b->sys.SZ;
     }
-    b->stats.column_solves++;
+    b->now.stats.column_solves++;
     return FBF_OK;
 }
 
@@ -491,7 +491,7 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
     move_from_start(b, b->predictor, 0.5);
     if (b->volume != FBF_VOLUME_EXACT) return FBF_OK;
     st = fbf__keep_volume(fbf__body_ctx(b), 0.5 * (b->now.volume.applied + inc->volume), 0,
-                          &b->stats.volume_iterations);
+                          &b->now.stats.volume_iterations);
     b->now.pressure = pressure;
     return st;
 }
@@ -593,7 +593,7 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     for (round = 0;; round++) {
         double depth;
         fbf_status st = fbf__keep_volume(fbf__body_ctx(b), inc->volume, 1,
-                                         &b->stats.volume_iterations);
+                                         &b->now.stats.volume_iterations);
         if (st != FBF_OK || !b->now.contact_force) return st;
         if ((st = fbf__contact_penetration(fbf__body_ctx(b), &depth)) != FBF_OK) return st;
         if (depth <= 1e-9 * b->extent) return FBF_OK;
@@ -654,8 +654,8 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     advance_loads(b, inc->f, inc->accel);
     b->now.volume.applied = inc->volume;
     if (b->now.contact_force) fbf__body_commit_contact(b);
-    b->stats.increments++;
-    if (inc->estimate > b->stats.max_error) b->stats.max_error = inc->estimate;
+    b->now.stats.increments++;
+    if (inc->estimate > b->now.stats.max_error) b->now.stats.max_error = inc->estimate;
     if ((k = first_non_finite(b->now.accel.applied, 3)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "the applied acceleration's %c is %g",
                               "xyz"[k], b->now.accel.applied[k]);
@@ -710,12 +710,12 @@ static fbf_status adaptive_increments(fbf_body *b, int increments)
             return fbf__body_fail(b, FBF_E_DIVERGED, "the tolerance %g was not met within "
                                   "max_increments = %d attempts (%d accepted, at %.3g of the "
                                   "step): raise the tolerance or max_increments", b->tolerance,
-                                  b->max_increments, b->stats.increments, 1.0 - remaining);
+                                  b->max_increments, b->now.stats.increments, 1.0 - remaining);
         inc.f = last ? 1.0 : h / remaining;
         st = try_increment(b, &inc);
         if (st == FBF_OK && inc.estimate > b->tolerance) undo_increment(b, &inc);
         if ((st == FBF_OK && inc.estimate > b->tolerance) || halvable(st)) {
-            b->stats.rejected++;
+            b->now.stats.rejected++;
             if ((h *= 0.5) < h_min) return st != FBF_OK ? st : fbf__body_fail(b,
                 FBF_E_DIVERGED, "the tolerance %g needs increments below 1/max_increments "
                 "= 1/%d of the step", b->tolerance, b->max_increments);
@@ -724,8 +724,8 @@ static fbf_status adaptive_increments(fbf_body *b, int increments)
         if (st != FBF_OK || (st = commit_increment(b, &inc)) != FBF_OK) return st;
         remaining = last ? 0.0 : remaining - h;
         if (inc.estimate <= 0.25 * b->tolerance && 2.0 * h <= h0) h *= 2.0;
-        st = report_progress(b, b->stats.increments,
-                             b->stats.increments + (remaining > 0.0 ? (int)ceil(remaining / h) : 0));
+        st = report_progress(b, b->now.stats.increments,
+                             b->now.stats.increments + (remaining > 0.0 ? (int)ceil(remaining / h) : 0));
         if (st != FBF_OK) return st;
     }
     return FBF_OK;
@@ -797,7 +797,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
         return FBF_E_INVALID_ARGUMENT;
     }
     memset(&b->timings, 0, sizeof b->timings);
-    memset(&b->stats, 0, sizeof b->stats);
+    memset(&b->now.stats, 0, sizeof b->now.stats);
     b->sys.krylov_iterations = 0;
     if ((st = check_held(b)) != FBF_OK || (st = save(b)) != FBF_OK) return st;
     begin_transaction(b);
@@ -818,9 +818,9 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
                                  fbf__is_finite(b->vol.known)
                              ? b->vol.known
                              : fbf__paper_volume(&b->p);
-        b->stats.volume_error = (V - b->now.volume.applied) / b->now.volume.applied;
+        b->now.stats.volume_error = (V - b->now.volume.applied) / b->now.volume.applied;
     }
-    b->stats.krylov_iterations = (int)b->sys.krylov_iterations;
+    b->now.stats.krylov_iterations = (int)b->sys.krylov_iterations;
     return st;
 }
 
@@ -829,7 +829,7 @@ fbf_status fbf_body_refactor(fbf_body *b)
     fbf_step_stats stats;
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    stats = b->stats;
+    stats = b->now.stats;
     if ((st = check_held(b)) != FBF_OK) return st;
     begin_transaction(b);
     if (b->mode == FBF_MODE_LINEAR)
@@ -837,7 +837,7 @@ fbf_status fbf_body_refactor(fbf_body *b)
     else
         st = factor(b); /* of the current shape (p's geometry is always of it) */
     end_transaction(b, st);
-    b->stats = stats;   /* the stats stay those of the last step */
+    b->now.stats = stats;   /* the stats stay those of the last step */
     if (st != FBF_OK) return fbf__body_fail(b, st, "refactoring: %s", step_message(st));
     b->error[0] = '\0';
     return FBF_OK;

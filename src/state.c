@@ -76,6 +76,7 @@ static const field fields[] = {
     {SCALAR(guess_SZ), STEP, nonlinear},
     {AT(kept), KEPT_BITS, 0, 0, STEP | COPY | BORROWED, reculls},
     {SCALAR(kept_pairs), STEP | COPY, reculls},
+    {SCALAR(stats), COPY, NULL},
 };
 enum { FIELDS = sizeof fields / sizeof fields[0] };
 

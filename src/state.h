@@ -75,6 +75,7 @@ typedef struct fbf__state {
     double *guess[FBF__GUESSES]; /* [1..N] each */
     int guess_valid;
     double guess_SZ;
+    fbf_step_stats stats;        /* of the last step (a failed one's too: not restored) */
     /* Re-culling (recull): the kept-fiber bitset of the current shape. */
     unsigned char *kept;
     long kept_pairs;
