@@ -11,6 +11,7 @@
 #include "step_ctx.h"
 #include "common.h"
 #include "dense_small.h"
+#include "rows.h"
 #include "tool.h"
 
 #include <math.h>
@@ -249,24 +250,15 @@ static void gaps_from_u0(fbf__step_ctx *ctx, const double *u)
     }
 }
 
-/* H e_{v,x}, H e_{v,y}, H e_{v,z} (each n + 1 doubles, back to back) of the factor in use
- * (src/columns.c: solved on first use for this factor and kept). */
-static fbf_status columns(fbf__step_ctx *ctx, int v, const double **out)
+/* The candidates as rows on the factor (src/rows.h): a push or a grip along its direction. */
+static fbf__rows rows_of(const fbf__contact *c)
 {
-    return fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, out);
-}
-
-/* acc[1..n] += H f for the force f on vertex v (cached columns). */
-static fbf_status add_response(fbf__step_ctx *ctx, int v, const double f[3], double *acc)
-{
-    const size_t len = (size_t)ctx->p->n + 1;
-    const double *col;
-    fbf_status st = columns(ctx, v, &col);
-    size_t i;
-    if (st != FBF_OK) return st;
-    for (i = 1; i < len; i++)
-        acc[i] += f[0] * col[i] + f[1] * col[len + i] + f[2] * col[2 * len + i];
-    return FBF_OK;
+    fbf__rows r;
+    r.k = c->k;
+    r.vertex = c->vertex;
+    r.dir = c->normal;
+    r.axis = NULL;
+    return r;
 }
 
 /* Column j of W (the rows' gaps' response to a push of row j), on first need: the active set
@@ -274,22 +266,10 @@ static fbf_status add_response(fbf__step_ctx *ctx, int v, const double f[3], dou
 static fbf_status fill_column(fbf__step_ctx *ctx, int j)
 {
     fbf__contact *c = ctx->contact;
-    const size_t len = (size_t)ctx->p->n + 1;
-    const double *col, *nj = c->normal + 3 * j;
-    fbf_status st = columns(ctx, c->vertex[j], &col);
-    int i, d, e;
-    if (st != FBF_OK) return st;
-    for (i = 0; i < c->k; i++) {
-        const double *ni = c->normal + 3 * i;
-        const int v = c->vertex[i];
-        double w = 0.0;
-        for (d = 0; d < 3; d++)     /* the push's axis */
-            for (e = 0; e < 3; e++) /* the response's axis at v */
-                w += ni[e] * nj[d] * col[d * len + (size_t)(v + e * ctx->N)];
-        c->W[(size_t)i * c->k + j] = w;
-    }
-    c->wdone[j] = 1;
-    return FBF_OK;
+    const fbf__rows rows = rows_of(c);
+    fbf_status st = fbf__rows_w_column(ctx, &rows, j, c->W);
+    if (st == FBF_OK) c->wdone[j] = 1;
+    return st;
 }
 
 /* The columns of the active rows (all rows: every = 1). */
@@ -611,7 +591,7 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
             f[d] = c->lambda[j] * c->normal[3 * j + d];
             c->pending[3 * (c->vertex[j] - 1) + d] += f[d];
         }
-        if ((st = add_response(ctx, c->vertex[j], f, u)) != FBF_OK) return st;
+        if ((st = fbf__rows_add_force(ctx, c->vertex[j], f, u)) != FBF_OK) return st;
     }
     translate(ctx, c->alpha, u);
     return FBF_OK;
@@ -637,7 +617,7 @@ static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
             const double *f = ctx->now->contact_force + 3 * i;
             fbf_status st;
             if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-                (st = add_response(ctx, i + 1, f, c->held)) != FBF_OK)
+                (st = fbf__rows_add_force(ctx, i + 1, f, c->held)) != FBF_OK)
                 return st;
         }
         for (i = 1; i <= ctx->p->n; i++) c->u0[i] -= c->held[i];
@@ -816,16 +796,15 @@ fbf_status fbf__contact_penetration(fbf__step_ctx *ctx, double *depth)
 fbf_status fbf__contact_volume_direction(fbf__step_ctx *ctx, double ***w)
 {
     fbf__contact *c = ctx->contact;
+    const fbf__rows rows = rows_of(c);
     const double SZ = ctx->sys->SZ;
     double zmu = 0.0;
-    int j, m = 0, d, i, v;
+    int j, m = 0, i;
     fbf_status st;
     c->zmu = 0.0;
+    fbf__rows_pressure(ctx, &rows, c->z);
     for (j = 0; j < c->k; j++) {
-        const double *n = c->normal + 3 * j;
         c->mu[j] = 0.0;
-        c->z[j] = 0.0;
-        for (d = 0; d < 3; d++) c->z[j] += n[d] * ctx->sys->Z[d][c->vertex[j]];
         if (c->lambda[c->owner[j]] > 0.0) c->index[m] = j, c->rhs[m] = -c->z[j], m++;
     }
     *w = ctx->sys->Z;
@@ -833,11 +812,10 @@ fbf_status fbf__contact_volume_direction(fbf__step_ctx *ctx, double ***w)
     if (m == c->factor_m && !memcmp(c->index, c->frows, (size_t)m * sizeof *c->index)) {
         /* the contact's own factor: (W_AA + z z^T / SZ)^-1 (-z) = -SZ / (SZ + z.y) y, y =
          * W_AA^-1 z (Sherman-Morrison) */
-        double zy = 0.0;
-        for (i = 0; i < m; i++) c->q[i] = c->z[c->index[i]];
-        fbf__spd_solve(c->factor, m, c->q, c->q);
-        for (i = 0; i < m; i++) zy += c->z[c->index[i]] * c->q[i];
-        for (i = 0; i < m; i++) c->q[i] *= -SZ / (SZ + zy);
+        for (i = 0; i < m; i++) c->rhs[i] = c->z[c->index[i]];
+        if (!fbf__is_finite(fbf__rows_volume_forces(c->factor, m, c->rhs, SZ, c->q)))
+            return fbf__step_fail(ctx, FBF_E_DIVERGED, "the tools hold the surface so that the "
+                                  "volume cannot be kept: take more increments");
         c->beta[0] = c->beta[1] = c->beta[2] = 0.0;
     } else {
         const double none[3] = {0.0, 0.0, 0.0}; /* a pressure has no net force */
@@ -856,16 +834,9 @@ fbf_status fbf__contact_volume_direction(fbf__step_ctx *ctx, double ***w)
     for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
     c->zmu = zmu;
     memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof *c->load); /* H (sum mu n e), cached */
-    for (j = 0; j < c->k; j++) {
-        double f[3];
-        if (c->mu[j] == 0.0) continue;
-        for (d = 0; d < 3; d++) f[d] = c->mu[j] * c->normal[3 * j + d];
-        if ((st = add_response(ctx, c->vertex[j], f, c->load)) != FBF_OK) return st;
-    }
+    if ((st = fbf__rows_add(ctx, &rows, c->mu, c->load)) != FBF_OK) return st;
     translate(ctx, c->beta, c->load);
-    for (d = 0; d < 3; d++)
-        for (v = 1; v <= ctx->N; v++)
-            c->w[d][v] = ctx->sys->Z[d][v] * (1.0 + zmu / SZ) + c->load[v + d * ctx->N];
+    fbf__rows_direction(ctx, zmu, c->load, c->w);
     *w = c->w;
     return FBF_OK;
 }
