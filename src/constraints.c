@@ -4,9 +4,21 @@
 #include "step_ctx.h"
 #include "common.h"
 #include "dense_small.h"
+#include "rows.h"
 
 #include <math.h>
 #include <string.h>
+
+/* The per-row arrays (capacity 0 after). */
+static void free_rows(fbf__constraints *c, const fbf_allocator *a)
+{
+    fbf__free(a, c->unknown), fbf__free(a, c->vertex), fbf__free(a, c->axis);
+    fbf__free(a, c->dir), fbf__free(a, c->W), fbf__free(a, c->rhs);
+    fbf__free(a, c->z), fbf__free(a, c->mu);
+    c->unknown = c->vertex = c->axis = NULL;
+    c->dir = c->W = c->rhs = c->z = c->mu = NULL;
+    c->capacity = 0;
+}
 
 static fbf_status reserve(fbf__constraints *c, const fbf_allocator *a, int m, int N)
 {
@@ -15,58 +27,45 @@ static fbf_status reserve(fbf__constraints *c, const fbf_allocator *a, int m, in
         if (!c->w[d] && !(c->w[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double))))
             return FBF_E_NOMEM;
     if (m <= c->capacity) return FBF_OK;
-    fbf__free(a, c->unknown), fbf__free(a, c->W), fbf__free(a, c->rhs);
-    c->capacity = 0;
+    free_rows(c, a);
     c->unknown = fbf__calloc(a, (size_t)m, sizeof(int));
+    c->vertex = fbf__calloc(a, (size_t)m, sizeof(int));
+    c->axis = fbf__calloc(a, (size_t)m, sizeof(int));
+    c->dir = fbf__calloc(a, 3 * (size_t)m, sizeof(double));
     c->W = fbf__calloc(a, (size_t)m * (size_t)m, sizeof(double));
     c->rhs = fbf__calloc(a, (size_t)m, sizeof(double));
-    if (!c->unknown || !c->W || !c->rhs) return FBF_E_NOMEM;
+    c->z = fbf__calloc(a, (size_t)m, sizeof(double));
+    c->mu = fbf__calloc(a, (size_t)m, sizeof(double));
+    if (!c->unknown || !c->vertex || !c->axis || !c->dir || !c->W || !c->rhs || !c->z || !c->mu)
+        return FBF_E_NOMEM;
     c->capacity = m;
     return FBF_OK;
 }
 
-/* The column of unknown r = v + d N (1-based) in its vertex's block. */
-static fbf_status column(fbf__step_ctx *ctx, int r, const double **col)
+/* The constraints as FIX rows on the factor (src/rows.h). */
+static fbf__rows rows_of(const fbf__constraints *c)
 {
-    const int v = (r - 1) % ctx->N + 1, d = (r - 1) / ctx->N;
-    const double *block;
-    fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &block);
-    if (st == FBF_OK) *col = block + (size_t)d * ((size_t)ctx->p->n + 1);
-    return st;
+    fbf__rows r;
+    r.k = c->m;
+    r.vertex = c->vertex;
+    r.dir = c->dir;
+    r.axis = c->axis;
+    return r;
 }
 
-/* u[1..n] += sum_t x_t (column of unknown t). */
-static fbf_status add_columns(fbf__step_ctx *ctx, const double *x, double *u)
-{
-    const fbf__constraints *c = ctx->constraints;
-    int t, i;
-    for (t = 0; t < c->m; t++) {
-        const double *col;
-        fbf_status st = column(ctx, c->unknown[t], &col);
-        if (st != FBF_OK) return st;
-        for (i = 1; i <= ctx->p->n; i++) u[i] += x[t] * col[i];
-    }
-    return FBF_OK;
-}
-
-/* w = (Z + H C^T mu) / (1 + P_mu), mu = -W^-1 C Z: a uniform pressure with the constraints
- * held, scaled back to a unit pressure increment (keep_volume adds its step to P). */
+/* The pressure response with the constraints held (keep_volume's direction), from the rows. */
 static fbf_status held_direction(fbf__step_ctx *ctx)
 {
     fbf__constraints *c = ctx->constraints;
-    const int N = ctx->N, n = ctx->p->n;
-    double *u = ctx->predictor; /* free at the start of a step */
-    int d, i, t;
+    const fbf__rows rows = rows_of(c);
+    double *load = ctx->predictor, zmu; /* free at the start of a step */
     fbf_status st;
-    memset(u, 0, ((size_t)n + 1) * sizeof *u);
-    for (d = 0; d < 3; d++) memcpy(u + 1 + d * N, ctx->sys->Z[d] + 1, (size_t)N * sizeof *u);
-    u[n] = 1.0;
-    for (t = 0; t < c->m; t++) c->rhs[t] = -u[c->unknown[t]];
-    fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
-    if ((st = add_columns(ctx, c->rhs, u)) != FBF_OK) return st;
-    if (!(u[n] > 0.0)) return FBF_E_SINGULAR;
-    for (d = 0; d < 3; d++)
-        for (i = 1; i <= N; i++) c->w[d][i] = u[i + d * N] / u[n];
+    fbf__rows_pressure(ctx, &rows, c->z);
+    zmu = fbf__rows_volume_forces(c->W, c->m, c->z, ctx->sys->SZ, c->mu);
+    if (!fbf__is_finite(zmu)) return FBF_E_SINGULAR;
+    memset(load, 0, ((size_t)ctx->p->n + 1) * sizeof *load);
+    if ((st = fbf__rows_add(ctx, &rows, c->mu, load)) != FBF_OK) return st;
+    fbf__rows_direction(ctx, zmu, load, c->w);
     return FBF_OK;
 }
 
@@ -74,13 +73,11 @@ static fbf_status held_direction(fbf__step_ctx *ctx)
 static fbf_status build(fbf__step_ctx *ctx, int *refactor)
 {
     fbf__constraints *c = ctx->constraints;
+    const fbf__rows rows = rows_of(c);
     int s, t;
     fbf_status st;
-    for (t = 0; t < c->m; t++) {
-        const double *col;
-        if ((st = column(ctx, c->unknown[t], &col)) != FBF_OK) return st;
-        for (s = 0; s < c->m; s++) c->W[s * c->m + t] = col[c->unknown[s]];
-    }
+    for (t = 0; t < c->m; t++)
+        if ((st = fbf__rows_w_column(ctx, &rows, t, c->W)) != FBF_OK) return st;
     for (s = 0; s < c->m; s++) /* symmetric to rounding: use its mean */
         for (t = 0; t < s; t++)
             c->W[s * c->m + t] = c->W[t * c->m + s] =
@@ -107,8 +104,15 @@ fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
     c->m = 0;
     if (m == 0) return FBF_OK;
     if ((st = reserve(c, ctx->allocator, m, ctx->N)) != FBF_OK) return st;
-    for (r = 1; r < n && c->m < m; r++)
-        if (ctx->sys->fixed[r] != ctx->p->Fixed[r]) c->unknown[c->m++] = r;
+    for (r = 1; r < n && c->m < m; r++) {
+        int *axis = c->axis + c->m;
+        if (ctx->sys->fixed[r] == ctx->p->Fixed[r]) continue;
+        c->vertex[c->m] = (r - 1) % ctx->N + 1;
+        *axis = (r - 1) / ctx->N;
+        c->dir[3 * c->m] = c->dir[3 * c->m + 1] = c->dir[3 * c->m + 2] = 0.0;
+        c->dir[3 * c->m + *axis] = 1.0;
+        c->unknown[c->m++] = r;
+    }
     st = build(ctx, refactor);
     if (st != FBF_OK || *refactor) c->m = 0;
     return st;
@@ -117,11 +121,12 @@ fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
 fbf_status fbf__constraints_apply(fbf__step_ctx *ctx, double *u, const double *delta)
 {
     fbf__constraints *c = ctx->constraints;
+    const fbf__rows rows = rows_of(c);
     int t;
     if (c->m == 0) return FBF_OK;
     for (t = 0; t < c->m; t++) c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
     fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
-    return add_columns(ctx, c->rhs, u);
+    return fbf__rows_add(ctx, &rows, c->rhs, u);
 }
 
 void fbf__constraints_drop_loads(fbf__step_ctx *ctx, double *B)
@@ -138,7 +143,7 @@ double **fbf__constraints_direction(fbf__step_ctx *ctx)
 void fbf__constraints_free(fbf__constraints *c, const fbf_allocator *a)
 {
     int d;
-    fbf__free(a, c->unknown), fbf__free(a, c->W), fbf__free(a, c->rhs);
+    free_rows(c, a);
     for (d = 0; d < 3; d++) fbf__free(a, c->w[d]);
     memset(c, 0, sizeof *c);
 }

@@ -19,8 +19,11 @@ struct fbf__step_ctx;
 typedef struct fbf__constraints {
     int m, capacity;   /* constrained unknowns, and the room for them */
     int *unknown;      /* [m] 1-based system index i + d N of each */
+    int *vertex, *axis; /* [m] each as a FIX row (src/rows.h): its vertex (1-based) and axis */
+    double *dir;       /* [3 m] its direction, the axis */
     double *W;         /* [m m] C H C^T, then its Cholesky factor (lower, row-major) */
     double *rhs;       /* [m] scratch: delta - C u, then lambda */
+    double *z, *mu;    /* [m] scratch of the volume direction */
     double *w[3];      /* [1..N] the pressure response with the constraints held (keep_volume) */
     int generation;    /* sys.generation W was built for (0: not built) */
 } fbf__constraints;
