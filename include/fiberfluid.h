@@ -382,7 +382,9 @@ FBF_API void fbf_body_destroy(fbf_body *body);
 
 /* A second body of the same model (since 0.4.0): mesh, fibers (culling, cutoff), material as
  * set now, def options and fixes, in the same state (shape, pressure, loads applied and their
- * targets, reactions). With FBF_SOLVER_BLOCK (the dense default) it shares
+ * targets, reactions). It shares the original's model (the rest shape, triangles, kept fibers
+ * and what is derived from them: read-only, reference-counted), so it neither validates the
+ * mesh nor culls again. With FBF_SOLVER_BLOCK (the dense default) it shares
  * the factor in hand, read-only and reference-counted: ten copies of an organ hold one factor,
  * copies may step on different threads, and a copy that must factor again (nonlinear mode, a
  * freed fix) makes a factor of its own. The other solvers' copies factor at their first step.

@@ -731,22 +731,31 @@ static fbf_status adaptive_increments(fbf_body *b, int increments)
     return FBF_OK;
 }
 
-/* The whole step either happens or leaves the body as it was: its state is saved first
- * (src/state.h). The live state points to the system's CG guesses, which the system allocates at
- * its first solve. */
-static fbf_status save(fbf_body *b)
+/* The live state's CG guesses are the system's arrays (allocated at its first solve, moved by a
+ * hold): bound for a save or a restore, NULL otherwise, so that no stale pointer is left. */
+static void bind_guesses(fbf_body *b, int bind)
 {
     int k;
     for (k = 0; k < 3; k++) {
-        b->now.guess[k] = b->sys.last_y[k];
-        b->now.guess[3 + k] = b->sys.last_z[k];
-        b->now.guess[6 + k] = b->sys.Z[k];
+        b->now.guess[k] = bind ? b->sys.last_y[k] : NULL;
+        b->now.guess[3 + k] = bind ? b->sys.last_z[k] : NULL;
+        b->now.guess[6 + k] = bind ? b->sys.Z[k] : NULL;
     }
+}
+
+/* The whole step either happens or leaves the body as it was: its state is saved first
+ * (src/state.h). */
+static fbf_status save(fbf_body *b)
+{
+    fbf_status st;
+    bind_guesses(b, 1);
     b->now.guess_valid = b->sys.last_valid;
     b->now.guess_SZ = b->sys.SZ;
-    if (fbf__state_reserve_like(&b->saved, &b->now, &b->allocator) != FBF_OK)
+    st = fbf__state_reserve_like(&b->saved, &b->now, &b->allocator);
+    if (st == FBF_OK) fbf__state_save(&b->saved, &b->now);
+    bind_guesses(b, 0);
+    if (st != FBF_OK)
         return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for the step's snapshot");
-    fbf__state_save(&b->saved, &b->now);
     return FBF_OK;
 }
 
@@ -755,14 +764,15 @@ static fbf_status save(fbf_body *b)
  * on the state (the contact's H F_old, its last rows and their factor) goes with it. */
 static void restore(fbf_body *b)
 {
-    int k;
-    for (k = 0; k < 3; k++) { /* the system's arrays, allocated by now if the step solved */
-        b->now.guess[k] = b->sys.last_y[k];
-        b->now.guess[3 + k] = b->sys.last_z[k];
-        b->now.guess[6 + k] = b->sys.Z[k];
-    }
+    bind_guesses(b, 1); /* the system's arrays, allocated by now if the step solved */
     fbf__state_restore(&b->now, &b->saved);
-    if (b->now.nonlinear) b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;
+    bind_guesses(b, 0);
+    if (b->now.nonlinear) {
+        b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;
+        /* Z is back, but under the failed step's matrix generation (a CG update makes one):
+         * a new one, so that nothing solved with that matrix passes for this one */
+        if (b->sys.generation > 0) b->sys.generation = ++b->sys.last_generation;
+    }
     if (b->now.contact_force) fbf__contact_forget(&b->contact);
     if (b->recull) fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that
                                                     passed */

@@ -3,6 +3,7 @@
 #include "body.h"
 
 #include "common.h"
+#include "rows.h"
 #include "tool.h"
 
 #include <math.h>
@@ -31,6 +32,16 @@ fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version)
     return size <= sizeof d ? FBF_OK : FBF_E_INVALID_ARGUMENT;
 }
 
+/* The state's contact arrays (none: the body never had a tool). */
+static void free_contact_arrays(fbf_body *b)
+{
+    fbf__state *s = &b->now;
+    fbf__free(&b->allocator, s->contact_force), s->contact_force = NULL;
+    fbf__free(&b->allocator, s->contact_tool), s->contact_tool = NULL;
+    fbf__free(&b->allocator, s->stick_point), s->stick_point = NULL;
+    fbf__free(&b->allocator, s->stick_tool), s->stick_tool = NULL;
+}
+
 /* The state's contact arrays, on the first tool. */
 static fbf_status contact_arrays(fbf_body *b)
 {
@@ -42,10 +53,7 @@ static fbf_status contact_arrays(fbf_body *b)
     s->stick_point = fbf__calloc(&b->allocator, 3 * N, sizeof(double));
     s->stick_tool = fbf__calloc(&b->allocator, N, sizeof(int));
     if (!s->contact_force || !s->contact_tool || !s->stick_point || !s->stick_tool) {
-        fbf__free(&b->allocator, s->contact_force), s->contact_force = NULL;
-        fbf__free(&b->allocator, s->contact_tool), s->contact_tool = NULL;
-        fbf__free(&b->allocator, s->stick_point), s->stick_point = NULL;
-        fbf__free(&b->allocator, s->stick_tool), s->stick_tool = NULL;
+        free_contact_arrays(b);
         return FBF_E_NOMEM;
     }
     memset(s->contact_tool, 0xff, N * sizeof(int)); /* -1: no tool */
@@ -147,7 +155,7 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
 {
     fbf_tool_def known;
     fbf_status st;
-    int slot;
+    int slot, first;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     if (!def || !id) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "def or id is NULL");
     if (def->struct_size < offsetof(fbf_tool_def, friction) + sizeof(int) ||
@@ -156,10 +164,14 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
                               "from fbf_default_tool_def()", (unsigned long)def->struct_size);
     known = *def;
     if ((st = fbf__tool_check(&known, b->error, sizeof b->error)) != FBF_OK) return st;
-    if ((st = contact_arrays(b)) != FBF_OK || (slot = free_slot(b)) < 0)
+    first = b->now.contact_force == NULL;
+    if ((st = contact_arrays(b)) != FBF_OK || (slot = free_slot(b)) < 0) {
+        if (first) free_contact_arrays(b); /* a body that never had a tool has none */
         return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for a tool");
+    }
     if ((st = place(b, slot, &known)) != FBF_OK) {
         if (slot == b->tool_slots - 1) b->now.tool_slots = --b->tool_slots;
+        if (first) free_contact_arrays(b);
         return fbf__body_fail(b, st, "out of memory for the hull's points");
     }
     b->tools_used++;
@@ -268,7 +280,7 @@ void fbf__body_commit_contact(fbf_body *b)
         const fbf__tool *t = &b->tools[c->tool[j]];
         fbf_tool_contact *tc = &b->now.tool[c->tool[j]].contact;
         const int v = c->vertex[j];
-        if (c->kind[j] != 0 || !(c->lambda[j] > 0.0)) continue;
+        if (c->kind[j] != FBF__ROW_PUSH || !(c->lambda[j] > 0.0)) continue;
         b->now.contact_tool[v - 1] = c->tool[j];
         if (t->def.friction == FBF_FRICTION_STICK && b->now.stick_tool[v - 1] != c->tool[j])
             stick(b, v, c->tool[j]); /* it touched in this increment: it holds from now on */

@@ -73,14 +73,24 @@ static inline size_t fbf__align64_shift(const double *block)
 }
 
 /* *count += delta, returning the new value: atomic with GCC and Clang (the reference counts of
- * the factors that copies of a body share, fbf_body_clone); plain elsewhere, where copies
- * sharing a factor must be made and destroyed on one thread. */
+ * what copies of a body share: the model, src/model.h, and BLOCK's factor, fbf_body_clone);
+ * plain elsewhere, where a body and its copies must be made and destroyed on one thread. */
 static inline long fbf__refcount_add(long *count, long delta)
 {
 #if defined(__GNUC__) || defined(__clang__)
     return __atomic_add_fetch(count, delta, __ATOMIC_ACQ_REL);
 #else
     return *count += delta;
+#endif
+}
+
+/* *count, read atomically where fbf__refcount_add is atomic. */
+static inline long fbf__refcount_get(const long *count)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return __atomic_load_n(count, __ATOMIC_ACQUIRE);
+#else
+    return *count;
 #endif
 }
 

@@ -90,7 +90,6 @@ static fbf_status build(fbf__step_ctx *ctx, int *refactor)
         *refactor = 1;
         return FBF_OK;
     }
-    c->generation = ctx->sys->generation;
     return st;
 }
 

@@ -25,7 +25,6 @@ typedef struct fbf__constraints {
     double *rhs;       /* [m] scratch: delta - C u, then lambda */
     double *z, *mu;    /* [m] scratch of the volume direction */
     double *w[3];      /* [1..N] the pressure response with the constraints held (keep_volume) */
-    int generation;    /* sys.generation W was built for (0: not built) */
 } fbf__constraints;
 
 /* At the start of a step whose planner (src/body_step.c, plan_fixes) found m new fixed axes that

@@ -207,8 +207,8 @@ static void stick_rows(fbf__step_ctx *ctx, int v, int slot, const double y[3], c
     fbf__tool_from_frame(&ctx->tools[slot], ctx->now->stick_point + 3 * (v - 1), target);
     tangents(n, t1, t2);
     for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
-    add_row(ctx->contact, v, slot, 1, owner, t1, q1, ctx->contact->active[owner]);
-    add_row(ctx->contact, v, slot, 1, owner, t2, q2, ctx->contact->active[owner]);
+    add_row(ctx->contact, v, slot, FBF__ROW_STICK, owner, t1, q1, ctx->contact->active[owner]);
+    add_row(ctx->contact, v, slot, FBF__ROW_STICK, owner, t2, q2, ctx->contact->active[owner]);
 }
 
 /* c's rows and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
@@ -228,7 +228,8 @@ static fbf_status find_candidates(fbf__step_ctx *ctx, const double *u, double ma
         if ((st = nearest_tool(ctx, y, margin, &slot, &phi, n)) != FBF_OK) return st;
         if (slot < 0) continue;
         owner = c->k;
-        add_row(c, v, slot, 0, owner, n, phi, phi < 0.0 || ctx->now->contact_tool[v - 1] == slot);
+        add_row(c, v, slot, FBF__ROW_PUSH, owner, n, phi,
+                phi < 0.0 || ctx->now->contact_tool[v - 1] == slot);
         if (ctx->tools[slot].def.friction == FBF_FRICTION_STICK &&
             ctx->now->stick_tool[v - 1] == slot)
             stick_rows(ctx, v, slot, y, n, owner);
@@ -416,7 +417,7 @@ static void pgs(fbf__contact *c, const double *W)
             double l;
             if (!(wii > 0.0)) continue;
             l = c->lambda[i] - gap(c, W, i) / wii;
-            if (c->kind[i] == 0) l = l > 0.0 ? l : 0.0;      /* a push */
+            if (c->kind[i] == FBF__ROW_PUSH) l = l > 0.0 ? l : 0.0; /* a push */
             else if (!(c->lambda[c->owner[i]] > 0.0)) l = 0.0; /* no push, no grip */
             change = fmax(change, fabs(l - c->lambda[i]));
             size = fmax(size, fabs(l));
@@ -461,7 +462,8 @@ static int hold_more(fbf__contact *c)
 {
     int i, best = -1;
     for (i = 0; i < c->k; i++)
-        if (c->kind[i] == 0 && !c->active[i] && (best < 0 || c->q[i] < c->q[best])) best = i;
+        if (c->kind[i] == FBF__ROW_PUSH && !c->active[i] && (best < 0 || c->q[i] < c->q[best]))
+            best = i;
     if (best < 0) return 0;
     for (i = 0; i < c->k; i++)
         if (c->owner[i] == best) c->active[i] = 1;
@@ -482,7 +484,7 @@ static int bulk_update(fbf__contact *c, double tolerance)
 {
     int i, changed = 0;
     for (i = 0; i < c->k; i++) {
-        if (c->kind[i] != 0) continue;
+        if (c->kind[i] != FBF__ROW_PUSH) continue;
         if (c->active[i] && c->lambda[i] < 0.0) set_active(c, i, 0), changed++;
         else if (!c->active[i] && gap(c, c->W, i) < -tolerance) set_active(c, i, 1), changed++;
     }
@@ -524,12 +526,13 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
             continue;
         }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
-            if (c->kind[i] == 0 && c->active[i] && c->lambda[i] < most)
+            if (c->kind[i] == FBF__ROW_PUSH && c->active[i] && c->lambda[i] < most)
                 most = c->lambda[i], worst = i;
         if (worst < 0) { /* else the deepest gap of a vertex not pushed */
             most = -tolerance;
             for (i = 0; i < c->k; i++) {
-                const double g = c->kind[i] || c->active[i] ? 0.0 : gap(c, c->W, i);
+                const double g =
+                    c->kind[i] != FBF__ROW_PUSH || c->active[i] ? 0.0 : gap(c, c->W, i);
                 if (g < most) most = g, worst = i;
             }
             if (worst < 0) return FBF_OK;
@@ -583,7 +586,7 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
     memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
     memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
     for (j = 0; j < c->k; j++) /* no push, no grip */
-        if (c->kind[j] && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
+        if (c->kind[j] != FBF__ROW_PUSH && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
     for (j = 0; j < c->k; j++) {
         double f[3];
         if (c->lambda[j] == 0.0) continue;

@@ -19,8 +19,9 @@ typedef struct fbf__contact {
     int *vertex;           /* [k] 1-based vertex of candidate c */
     int *tool;             /* [k] its tool's slot */
     int *active;           /* [k] the row is in the active set */
-    int *kind;             /* [k] 0: the normal (a push, >= 0); 1: a tangent of a vertex stuck
-                              to a sticking tool (a grip, either sign) */
+    int *kind;             /* [k] FBF__ROW_PUSH: the normal (a push, >= 0); FBF__ROW_STICK: a
+                              tangent of a vertex stuck to a sticking tool (a grip, either sign;
+                              src/rows.h) */
     int *owner;            /* [k] the vertex's normal row */
     int matrix_capacity;   /* rows W, block and factor hold */
     int floating;          /* axes held by the tools alone (pinned: ctx->pin) */

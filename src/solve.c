@@ -308,7 +308,7 @@ fbf_status fbf__system_factor(fbf__system *s, fbf_timings *timings)
     fbf_status st;
     double t0;
     s->timings = timings;
-    s->generation = ++s->generations;
+    s->generation = ++s->last_generation;
     if ((st = prepare(s)) != FBF_OK) return st;
     take_fixed(s);
     s->distinct = distinct_blocks(s);
@@ -329,7 +329,7 @@ fbf_status fbf__system_update(fbf__system *s, fbf_timings *timings)
     fbf_status st;
     if (!s->solver->blocks || !s->data || s->generation == 0) return FBF_E_UNSUPPORTED;
     s->timings = timings;
-    s->generation = ++s->generations;
+    s->generation = ++s->last_generation;
     s->factor_current = 0;
     take_fixed(s); /* the body refactors when its fixes changed: the factor's set */
     s->distinct = distinct_blocks(s);
@@ -478,7 +478,7 @@ fbf_status fbf__system_share(fbf__system *dst, const fbf__system *src)
     dst->factor_distinct = src->factor_distinct;
     dst->factor_current = src->factor_current; /* 0: the next increment updates the matrix */
     dst->z_pending = src->z_pending;
-    dst->generation = dst->generations = src->generation;
+    dst->generation = dst->last_generation = src->generation;
     return FBF_OK;
 }
 
@@ -570,7 +570,7 @@ fbf_status fbf__system_hold(fbf__system *s, fbf__system *held)
 
 void fbf__system_take_back(fbf__system *s, fbf__system *held)
 {
-    const int generations = s->generations, valid = s->last_valid;
+    const int last_generation = s->last_generation, valid = s->last_valid;
     const long iterations = s->krylov_iterations; /* the step's, for its stats */
     double *guesses[6];
     int d;
@@ -584,7 +584,7 @@ void fbf__system_take_back(fbf__system *s, fbf__system *held)
     s->stash = NULL;
     for (d = 0; d < 3; d++) s->last_y[d] = guesses[d], s->last_z[d] = guesses[3 + d];
     s->last_valid = valid;
-    s->generations = generations;
+    s->last_generation = last_generation;
     s->krylov_iterations = iterations;
     s->krylov_failed = 0;
     memset(held, 0, sizeof *held);

@@ -78,7 +78,7 @@ struct fbf__system {
     double *unit;           /* [1..n] scratch of the whole-system solvers' e_n solve */
     int generation;         /* the matrix's: each factorization or update gets a new one (what
                                was solved with an older one is stale) */
-    int generations;        /* the last one given out (a held system put back keeps its own,
+    int last_generation;    /* the last one given out (a held system put back keeps its own,
                                and the next matrix still gets a new one) */
     double *row;            /* [1..N] scratch row */
     double *snap[7];        /* the matrix's geometry: X, Y, Z, |S|, S_x, S_y, S_z [1..N] */

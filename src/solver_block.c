@@ -42,7 +42,7 @@ static void drop_factor(fbf__system *s, block_data *b)
 /* A factor this system alone may write: its own, or a new one when it shared it. */
 static fbf_status own_factor(fbf__system *s, block_data *b)
 {
-    if (b->f && b->f->refs == 1) return FBF_OK; /* only this system holds it */
+    if (b->f && fbf__refcount_get(&b->f->refs) == 1) return FBF_OK; /* only this system holds it */
     drop_factor(s, b);
     if (!(b->f = fbf__calloc(&s->allocator, 1, sizeof *b->f))) return FBF_E_NOMEM;
     b->f->refs = 1;

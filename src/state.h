@@ -8,9 +8,10 @@
  * Each load is a ramp {target, applied}: the host sets the target, a step moves the applied
  * value to it over its increments.
  *
- * Two of the live state's arrays belong to others and are only pointed to: the shape is the
- * paper's p.X/Y/Z (the paper's routines read it there), the conjugate gradients' guesses are the
- * system's (src/solve.h). A snapshot owns copies of everything. */
+ * Three of the live state's arrays belong to others and are only pointed to (BORROWED in the
+ * table): the shape is the paper's p.X/Y/Z (the paper's routines read it there), the conjugate
+ * gradients' guesses are the system's (src/solve.h; bound only while a step saves or restores),
+ * the re-culled fibers are the body's. A snapshot owns copies of everything. */
 #ifndef FBF_STATE_H
 #define FBF_STATE_H
 
@@ -98,6 +99,6 @@ uint64_t fbf__state_hash(const fbf__state *s);
 /* No load applied and no target, no reaction, no contact (the shape, volume, density, tool
  * poses and the guesses are the caller's to set). */
 void fbf__state_reset(fbf__state *s);
-/* The arrays a state owns (a snapshot all; the live one all but the shape and guesses). */
+/* The arrays a state owns (a snapshot all; the live one all but the borrowed ones). */
 void fbf__state_free(fbf__state *s, const fbf_allocator *a);
 #endif

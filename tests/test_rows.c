@@ -286,10 +286,7 @@ START_TEST(plan_fixes_as_rows_or_refactor)
     ck_assert_int_eq(step_stats(w.b, 1).refactorizations, 1);
     for (i = 0; i < w.m.vertex_count && fixed < (_i == 3 ? 49 : 1); i++) {
         const double *x = w.m.positions + 3 * i;
-        if (x[2] >= 0.8 - 1e-9 || i == 100) continue; /* fixed, or loaded */
-        if (_i == 1) { /* free a fixed one instead */
-            continue;
-        }
+        if (_i == 1 || x[2] >= 0.8 - 1e-9 || i == 100) continue; /* (1: frees one instead) */
         ck_assert_int_eq(fbf_body_fix(w.b, i, FBF_AXIS_ALL), FBF_OK);
         fixed++;
     }

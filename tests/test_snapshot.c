@@ -182,6 +182,7 @@ static void fail_each_way(world *w, const twin_case *c)
         if (st == FBF_OK) break; /* the step allocates fewer: it took it; so does the twin */
         failed_step_changes_nothing(w, c, st, &before, "out of memory");
     }
+    ck_assert_int_le(k, 400); /* the step succeeded in the end */
     ck_assert_int_eq(fbf_body_step(w->b, 3), FBF_OK);
     read_body(w->a, c->tools ? 2 : 0, w->tool_ids, &before);
     ck_assert_int_eq(fbf_body_set_force(w->a, 3, huge), FBF_OK); /* runs away */
@@ -221,6 +222,7 @@ static void factor_then_fail(world *w, const twin_case *c)
         if (st == FBF_OK) break;
         ck_assert_int_eq(st, FBF_E_NOMEM);
     }
+    ck_assert_int_le(k, 200); /* the refactor succeeded in the end */
     ck_assert_int_eq(fbf_body_refactor(w->b), FBF_OK);
     compare(w, c, "after a failed refactor");
     BOTH(w, fbf_body_step(w->a, 1), fbf_body_step(w->b, 1));
@@ -267,6 +269,51 @@ static void run_twins(const twin_case *c)
     fbf_mesh_free(&w.m);
 }
 
+/* A failed fbf_body_add_tool (each of its allocations in turn) leaves no trace: the twin's
+ * next fix is a row on the factor for both (a body that had a tool would refactor). */
+START_TEST(failed_add_tool_leaves_no_trace)
+{
+    const twin_case c = {FBF_SOLVER_BLOCK, FBF_MODE_LINEAR, 0};
+    const double g[3] = {0.1, 0.0, -3.0}, f[3] = {0.1, 0.2, -0.3};
+    fbf_tool_def plane = fbf_default_tool_def();
+    world w;
+    long k;
+    int id, failures = 0;
+    memset(&w, 0, sizeof w);
+    w.allocator = test_allocator(&w.alloc);
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &w.m), FBF_OK);
+    w.n = w.m.vertex_count;
+    w.a = make_body(&w, &c, 1);
+    w.b = make_body(&w, &c, 0);
+    BOTH(&w, fbf_body_set_acceleration(w.a, g), fbf_body_set_acceleration(w.b, g));
+    BOTH(&w, fbf_body_step(w.a, 2), fbf_body_step(w.b, 2));
+    plane.position[2] = -5.0;
+    for (k = 1; k <= 50; k++) {
+        fbf_status st;
+        fbf_step_stats sa, sb;
+        w.alloc.fail_at = w.alloc.calls + k;
+        st = fbf_body_add_tool(w.a, &plane, &id);
+        w.alloc.fail_at = 0;
+        if (st == FBF_OK) break;
+        ck_assert_int_eq(st, FBF_E_NOMEM);
+        failures++;
+        BOTH(&w, fbf_body_fix(w.a, 20 + (int)k, FBF_AXIS_ALL),
+             fbf_body_fix(w.b, 20 + (int)k, FBF_AXIS_ALL));
+        BOTH(&w, fbf_body_set_force(w.a, 5, f), fbf_body_set_force(w.b, 5, f));
+        BOTH(&w, fbf_body_step(w.a, 1), fbf_body_step(w.b, 1));
+        ck_assert_int_eq(fbf_body_get_stats(w.a, &sa), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_stats(w.b, &sb), FBF_OK);
+        ck_assert_int_eq(sa.refactorizations, sb.refactorizations);
+        compare(&w, &c, "after a failed add_tool");
+    }
+    ck_assert_int_gt(failures, 0);
+    ck_assert_int_lt(k, 50); /* it succeeded in the end */
+    fbf_body_destroy(w.a);
+    fbf_body_destroy(w.b);
+    fbf_mesh_free(&w.m);
+}
+END_TEST
+
 static const fbf_solver solvers[] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK, FBF_SOLVER_SPARSE,
                                      FBF_SOLVER_SPARSE_LU};
 
@@ -292,6 +339,7 @@ Suite *snapshot_suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_loop_test(tc, failed_steps_leave_no_trace, 0, 8);
     tcase_add_loop_test(tc, failed_steps_leave_no_trace_with_tools, 0, 8);
+    tcase_add_test(tc, failed_add_tool_leaves_no_trace);
     suite_add_tcase(s, tc);
     return s;
 }
