@@ -19,11 +19,11 @@ Suite *embed_suite(void);     /* test_embed.c: allocator, threads, determinism *
 Suite *breast_suite(void);    /* test_breast.c: the Eq. 9 compression study */
 Suite *abi_suite(void);       /* test_abi.c: structs that grow, the version */
 Suite *hardening_suite(void); /* test_hardening.c: the audit's findings, determinism */
-Suite *steps_suite(void);     /* test_steps.c: exact volume, orders, divergence, stats (issue 11) */
-Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact (issue 12) */
-Suite *setters_suite(void);   /* test_setters.c: material and batch setters (issue 13) */
-Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations (issue 13) */
-Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair (issue 14) */
+Suite *steps_suite(void);     /* test_steps.c: exact volume, orders, divergence, stats */
+Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact */
+Suite *setters_suite(void);   /* test_setters.c: material and batch setters */
+Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations */
+Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair */
 Suite *snapshot_suite(void);  /* test_snapshot.c: a failed step leaves no trace (twins) */
 Suite *readout_names_suite(void); /* test_readout_names.c: the get_ names equal the old names */
 Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state table, the planner */

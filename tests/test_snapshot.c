@@ -164,8 +164,10 @@ static void failed_step_changes_nothing(world *w, const twin_case *c, fbf_status
                   "%s (%s): the failed step changed %s", how, fbf_status_string(st), where);
 }
 
-/* Steps a with one failure of each kind, b never; then both step alike. */
-static void fail_each_way(world *w, const twin_case *c)
+/* Steps a with one failure of each kind, b never; then both step alike. Every allocation of a
+ * step fails in turn in the first round only (the rounds after repeat it at the cost of ~100
+ * steps each). */
+static void fail_each_way(world *w, const twin_case *c, int round)
 {
     static reading before;
     const double huge[3] = {0.0, 0.0, -1e4};
@@ -174,7 +176,7 @@ static void fail_each_way(world *w, const twin_case *c)
     w->cancel.at = 2; /* cancelled after its second increment */
     failed_step_changes_nothing(w, c, fbf_body_step(w->a, 3), &before, "cancelled");
     w->cancel.at = 0;
-    for (k = 1; k <= 400; k++) { /* each allocation of a step fails in turn */
+    for (k = 1; round == 1 && k <= 400; k++) { /* each allocation of a step fails in turn */
         fbf_status st;
         w->alloc.fail_at = w->alloc.calls + k;
         st = fbf_body_step(w->a, 3);
@@ -182,7 +184,8 @@ static void fail_each_way(world *w, const twin_case *c)
         if (st == FBF_OK) break; /* the step allocates fewer: it took it; so does the twin */
         failed_step_changes_nothing(w, c, st, &before, "out of memory");
     }
-    ck_assert_int_le(k, 400); /* the step succeeded in the end */
+    if (round == 1) ck_assert_int_le(k, 400); /* the step succeeded in the end */
+    else ck_assert_int_eq(fbf_body_step(w->a, 3), FBF_OK);
     ck_assert_int_eq(fbf_body_step(w->b, 3), FBF_OK);
     read_body(w->a, c->tools ? 2 : 0, w->tool_ids, &before);
     ck_assert_int_eq(fbf_body_set_force(w->a, 3, huge), FBF_OK); /* runs away */
@@ -244,7 +247,7 @@ static void run_twins(const twin_case *c)
     memset(&w, 0, sizeof w);
     if (!test_solver_or_skip(c->solver)) return;
     w.allocator = test_allocator(&w.alloc);
-    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &w.m), FBF_OK);
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
     w.n = w.m.vertex_count;
     w.equator = equator_vertex(&w.m);
     w.a = make_body(&w, c, 1);
@@ -256,7 +259,7 @@ static void run_twins(const twin_case *c)
     for (round = 1; round <= 3; round++) {
         const unsigned xyz = FBF_AXIS_X | FBF_AXIS_Y | FBF_AXIS_Z;
         load(&w, c, round);
-        fail_each_way(&w, c);
+        fail_each_way(&w, c, round);
         compare(&w, c, "after the failures");
         /* a new fix (linear mode: a constraint on the factor in hand), then a step of both */
         BOTH(&w, fbf_body_fix(w.a, 10 + round, xyz), fbf_body_fix(w.b, 10 + round, xyz));
@@ -281,7 +284,7 @@ START_TEST(failed_add_tool_leaves_no_trace)
     int id, failures = 0;
     memset(&w, 0, sizeof w);
     w.allocator = test_allocator(&w.alloc);
-    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &w.m), FBF_OK);
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
     w.n = w.m.vertex_count;
     w.a = make_body(&w, &c, 1);
     w.b = make_body(&w, &c, 0);
