@@ -67,6 +67,35 @@ static size_t def_fields_end(int header_version)
     return offsetof(fbf_body_def, column_cache_bytes) + sizeof(size_t); /* 0.4.0 */
 }
 
+/* The fields of fbf_body_def, where each starts and how long it is: a host's struct_size may end
+ * between two fields (its header had fewer, or padding) but never inside one (half a pointer). */
+#define DEF_FIELD(f) {#f, offsetof(fbf_body_def, f), sizeof(((fbf_body_def *)0)->f)}
+static const struct def_field {
+    const char *name;
+    size_t offset, size;
+} def_fields[] = {
+    DEF_FIELD(struct_size),     DEF_FIELD(header_version),   DEF_FIELD(vertex_count),
+    DEF_FIELD(positions),       DEF_FIELD(triangle_count),   DEF_FIELD(triangles),
+    DEF_FIELD(young),           DEF_FIELD(surface_tension),  DEF_FIELD(density),
+    DEF_FIELD(mode),            DEF_FIELD(allocator),        DEF_FIELD(young_law),
+    DEF_FIELD(young_law_user),  DEF_FIELD(fixed_stiffness),  DEF_FIELD(solver),
+    DEF_FIELD(bc),              DEF_FIELD(fiber_cutoff),     DEF_FIELD(cull_concave),
+    DEF_FIELD(recull_each_step), DEF_FIELD(max_increments),  DEF_FIELD(progress),
+    DEF_FIELD(progress_user),   DEF_FIELD(volume),           DEF_FIELD(stepping),
+    DEF_FIELD(tolerance),       DEF_FIELD(max_increment_displacement),
+    DEF_FIELD(refactor_iterations), DEF_FIELD(column_cache_bytes),
+};
+
+/* The field a def of `size` bytes would end inside, or NULL. */
+static const char *field_cut_by(size_t size)
+{
+    size_t k;
+    for (k = 0; k < sizeof def_fields / sizeof def_fields[0]; k++)
+        if (def_fields[k].offset < size && size < def_fields[k].offset + def_fields[k].size)
+            return def_fields[k].name;
+    return NULL;
+}
+
 static void version_text(int v, char *buf, size_t size)
 {
     fbf__message(buf, size, "%d.%d.%d", v / 10000, v / 100 % 100, v % 100);
@@ -84,6 +113,12 @@ static fbf_status def_as_known(const fbf_body_def *def, fbf_body_def *out, char 
     if (def->struct_size < DEF_MIN_SIZE || def->struct_size > ((size_t)1 << 20)) {
         fbf__message(err, size, "def.struct_size = %lu: start from fbf_default_body_def()",
                      (unsigned long)def->struct_size);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (field_cut_by(def->struct_size)) {
+        fbf__message(err, size, "def.struct_size = %lu ends inside the field %s: start from "
+                     "fbf_default_body_def()", (unsigned long)def->struct_size,
+                     field_cut_by(def->struct_size));
         return FBF_E_INVALID_ARGUMENT;
     }
     if (def->header_version <= FBF_VERSION_NUMBER && take > def_fields_end(def->header_version))

@@ -180,6 +180,32 @@ START_TEST(unset_size_is_refused)
 }
 END_TEST
 
+/* A size that ends inside a field (half of the positions pointer) is refused, naming it: the
+ * library would copy half a pointer. */
+START_TEST(size_inside_a_field_is_refused)
+{
+    const size_t cuts[3] = {offsetof(fbf_body_def, positions) + 4,
+                            offsetof(fbf_body_def, young) + 12,
+                            offsetof(fbf_body_def, progress) + 2};
+    const char *names[3] = {"positions", "young", "progress"};
+    old_host_def host;
+    fbf_mesh m;
+    fbf_body_def full;
+    fbf_body *b = NULL;
+    char err[256];
+    int k;
+    octahedron_def(&m, &full);
+    for (k = 0; k < 3; k++) {
+        ck_assert_int_eq(fbf_body_create_ex(truncated_def(&host, &full, cuts[k]), &b, err,
+                                            sizeof err),
+                         FBF_E_INVALID_ARGUMENT);
+        ck_assert_ptr_null(b);
+        ck_assert_msg(strstr(err, names[k]) != NULL, "message '%s' names no %s", err, names[k]);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* Timings: an older host's smaller struct gets only its bytes, a newer one's extra fields 0. */
 START_TEST(timings_written_up_to_the_hosts_size)
 {
@@ -229,6 +255,7 @@ Suite *abi_suite(void)
     tcase_add_test(t, larger_def_is_refused_with_both_versions);
     tcase_add_test(t, newer_header_with_the_same_fields);
     tcase_add_test(t, unset_size_is_refused);
+    tcase_add_test(t, size_inside_a_field_is_refused);
     tcase_add_test(t, timings_written_up_to_the_hosts_size);
     tcase_add_test(t, one_version);
     suite_add_tcase(s, t);
