@@ -34,8 +34,23 @@ static int bad_value(const char *name, const char *value, const char *want, char
         return 0;                                                                                 \
     }
 STORE(opt_mesh, mesh)
-STORE(opt_out, out_dir)
-STORE(opt_name, name)
+/* --out: a folder; "" would write into the root (the files' paths start with "/"). */
+static int opt_out(cli_run_options *o, const char *v, char *e)
+{
+    if (!v[0]) return snprintf(e, CLI_MESSAGE, "--out needs a folder (\"\" is none)"), -1;
+    o->out_dir = v;
+    return 0;
+}
+
+/* --name: the files' base name, inside --out: no path separator, not "." or "..". */
+static int opt_name(cli_run_options *o, const char *v, char *e)
+{
+    if (!v[0] || strchr(v, '/') || strchr(v, '\\') || !strcmp(v, ".") || !strcmp(v, ".."))
+        return snprintf(e, CLI_MESSAGE, "--name '%s': a file name without '/', '\\', '.' or "
+                        "'..' (the files go into --out)", v), -1;
+    o->name = v;
+    return 0;
+}
 STORE(opt_units, length_unit)
 STORE(opt_force_unit, force_unit)
 STORE(opt_pressure_unit, pressure_unit)

@@ -129,6 +129,14 @@ expect 2 "a selection of no vertex" "$bin" run --mesh "$meshes/liver2.obj" --fix
 [ "$(cat "$out/last.err")" = "fiberfluid run: --fix 'z>99' selects no vertex
 see fiberfluid --help" ] && pass "a selection of no vertex: one line" ||
     fail "a selection of no vertex: $(cat "$out/last.err")"
+expect 2 "--out \"\" (it would write into /)" "$bin" run --mesh "$meshes/ball.obj" --out ""
+expect 2 "--name with .. (outside --out)" "$bin" run --mesh "$meshes/ball.obj" --name ../x \
+    --out "$out/name"
+grep -q "without '/'" "$out/last.err" && pass "--name: the message says why" \
+    || fail "--name message: $(cat "$out/last.err")"
+expect 2 "--name with a separator" "$bin" run --mesh "$meshes/ball.obj" --name a/b --out "$out/name"
+[ ! -e "$out/x_000.obj" ] && [ ! -e "$out/name" ] && pass "--name refused: nothing written" \
+    || fail "--name refused but files were written"
 expect 2 "bad vector" "$bin" run --mesh "$meshes/liver2.obj" --gravity 0,0
 expect 2 "bad tool" "$bin" run --mesh "$meshes/liver2.obj" --tool 'plane:z=1'
 expect 2 "check without a file" "$bin" check
