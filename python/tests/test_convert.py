@@ -170,3 +170,35 @@ def test_to_pyvista_without_pyvista(monkeypatch):
     monkeypatch.setitem(sys.modules, "pyvista", None)  # import pyvista raises ImportError
     with pytest.raises(ImportError):
         SPHERE.to_pyvista()
+
+
+# Integers that do not fit their C type are refused (ctypes would keep their low bits: a
+# force on vertex 2**32 + 5 went to vertex 5, step(2**32 + 3) took 3 increments).
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda b: b.set_force(2**32 + 5, [0, 0, 1]),
+        lambda b: b.set_force(-(2**31) - 1, [0, 0, 1]),
+        lambda b: b.set_displacement(2**40, [0, 0, 0]),
+        lambda b: b.fix(2**32, "xyz"),
+        lambda b: b.step(2**32 + 3),
+    ],
+    ids=["force-vertex", "force-negative", "displacement-vertex", "fix-vertex", "step"],
+)
+def test_integers_beyond_c_are_refused(call):
+    with ff.Body(SPHERE) as b:
+        b.fix(b.rest_positions[:, 2] >= 0.8)
+        before = b.positions.copy()
+        with pytest.raises(OverflowError):
+            call(b)
+        b.step(1)  # nothing was applied: no load, the body stays at rest
+        assert np.array_equal(b.positions, before)
+
+
+def test_size_beyond_size_t_is_refused():
+    with pytest.raises(OverflowError):
+        ff.Body(SPHERE, column_cache_bytes=2**64)
+    with pytest.raises(ValueError):
+        ff.Body(SPHERE, column_cache_bytes=-1)
+    with ff.Body(SPHERE, column_cache_bytes=2**64 - 1):
+        pass

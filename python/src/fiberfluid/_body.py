@@ -12,7 +12,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _lib
-from ._convert import dptr, integer, iptr, real, real_array, vec3, vertex_indices
+from ._convert import SIZE_MAX, dptr, integer, iptr, real, real_array, vec3, vertex_indices
 from ._mesh import Mesh, _take
 from ._types import (
     BC,
@@ -107,9 +107,11 @@ def _bool_int(v: Any, what: str) -> int:
 
 
 def _size(v: Any, what: str) -> int:
-    n = integer(v, what)
+    n = integer(v, what, lo=-(2**63), hi=2**64 - 1)
     if n < 0:
         raise ValueError(f"{what} must be >= 0")
+    if n > SIZE_MAX:
+        raise OverflowError(f"{what} = {n} does not fit a C size_t (0 .. {SIZE_MAX})")
     return n
 
 
@@ -296,7 +298,7 @@ class Body:
         fixed axis holds the vertex where it is now. All entries are checked first."""
         bits = parse_axes(axes)
         if isinstance(vertices, numbers.Integral) and not isinstance(vertices, (bool, np.bool_)):
-            self._call(self._lib.fbf_body_fix, int(vertices), bits)
+            self._call(self._lib.fbf_body_fix, integer(vertices, "vertex"), bits)
             return
         idx = vertex_indices(vertices, self.vertex_count)
         self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), bits)

@@ -9,6 +9,7 @@ from typing import Any, Tuple
 import numpy as np
 
 INT_MIN, INT_MAX = -(2**31), 2**31 - 1
+SIZE_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_size_t)) - 1
 
 
 def _as_array(value: Any, what: str) -> np.ndarray:
@@ -73,7 +74,7 @@ def vertex_indices(value: Any, vertex_count: int, what: str = "vertices") -> np.
     if isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{what} must be a vertex index, an array of them or a boolean mask")
     if isinstance(value, numbers.Integral):
-        return np.array([int(value)], dtype=np.intc)
+        return np.array([integer(value, what)], dtype=np.intc)
     arr = _as_array(value, what)
     if arr.dtype.kind == "b":
         if arr.shape != (vertex_count,):
@@ -97,11 +98,18 @@ def real(value: Any, what: str) -> float:
     return float(value)
 
 
-def integer(value: Any, what: str) -> int:
-    """An integer (not bool, not float) as a Python int."""
+def integer(value: Any, what: str, lo: int = INT_MIN, hi: int = INT_MAX) -> int:
+    """An integer (not bool, not float) as a Python int that fits [lo, hi] (default: a C int).
+
+    ctypes would cut a larger one to its low bits without a word (2**32 + 5 would be 5), so it
+    raises OverflowError instead.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{what} must be an integer, not {type(value).__name__}")
-    return int(value)
+    n = int(value)
+    if not lo <= n <= hi:
+        raise OverflowError(f"{what} = {n} does not fit its C type ({lo} .. {hi})")
+    return n
 
 
 def dptr(arr: np.ndarray) -> "ctypes._Pointer[ctypes.c_double]":
