@@ -144,9 +144,12 @@ typedef struct fbf_mesh {
 
 /* Reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
  * negative (relative) indices, polygons fanned into triangles (v0, vi, vi+1); other lines
- * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept.
+ * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept. A line longer
+ * than FBF_OBJ_MAX_LINE bytes fails with FBF_E_IO naming it (so that a file that is not an OBJ,
+ * such as /dev/zero, is refused in bounded memory and time).
  * allocator: NULL for malloc/free. error: NULL or a buffer of error_size bytes that receives a
  * message naming the line of a parse error. On failure *out is left zeroed. */
+#define FBF_OBJ_MAX_LINE (1L << 20)
 FBF_API fbf_status fbf_mesh_load_obj(const char *path, const fbf_allocator *allocator,
                                      fbf_mesh *out, char *error, size_t error_size);
 /* Writes `v` and `f` lines (1-based, as OBJ wants). */

@@ -1,7 +1,7 @@
 /* Wavefront OBJ reading and writing (fbf_mesh_load_obj, fbf_mesh_save_obj, fbf_mesh_free).
  *
  * The reader is a single pass over the file, one line at a time, into a line buffer that grows as
- * needed (so a line of any length is read whole). `v` lines append a vertex, `f` lines append the
+ * needed up to FBF_OBJ_MAX_LINE bytes (a longer line is no OBJ: refused, in bounded memory). `v` lines append a vertex, `f` lines append the
  * fan triangles of their polygon; every other statement is skipped. Negative indices are resolved
  * against the vertices read so far; positive ones may point forward and are checked against the
  * final vertex count at the end. Every allocation goes through the caller's allocator, and arrays
@@ -80,6 +80,11 @@ static fbf_status read_line(obj_reader *r, int *got)
             if (c != '\n' && c != EOF) ungetc(c, r->file);
             c = '\n';
             break;
+        }
+        if (len >= (size_t)FBF_OBJ_MAX_LINE) {
+            fbf__message(r->error, r->error_size, "'%s': line %lu is longer than %ld bytes (not "
+                         "an OBJ file?)", r->path, r->line_no + 1, (long)FBF_OBJ_MAX_LINE);
+            return FBF_E_IO;
         }
         if (len + 2 > r->line_cap) {
             st = grow(&r->al, (void **)&r->line, &r->line_cap, len, len + 2, 1, LINE_CAP0);

@@ -411,6 +411,35 @@ START_TEST(test_forward_reference)
 }
 END_TEST
 
+/* A line longer than FBF_OBJ_MAX_LINE is refused, naming it, in bounded memory; so is a file
+ * of NUL bytes without an end (/dev/zero). */
+START_TEST(test_line_too_long)
+{
+    const size_t len = (size_t)FBF_OBJ_MAX_LINE + 100;
+    char *text = malloc(len + 16);
+    FILE *zero;
+    test_alloc state;
+    fbf_allocator a;
+    fbf_mesh m;
+    char err[256];
+    ck_assert_ptr_nonnull(text);
+    memcpy(text, "v 0 0 0\n#", 10);
+    memset(text + 10, 'x', len - 10);
+    memset(&state, 0, sizeof state);
+    a = test_allocator(&state);
+    ck_assert_int_eq(load_bytes_with(text, len, &a, &m, err, sizeof err), FBF_E_IO);
+    ck_assert_msg(strstr(err, "line 2 is longer than") != NULL, "message: %s", err);
+    ck_assert_uint_le(state.peak_bytes, 4 * (size_t)FBF_OBJ_MAX_LINE);
+    ck_assert_int_eq(state.live, 0);
+    free(text);
+    if ((zero = fopen("/dev/zero", "rb")) != NULL) {
+        fclose(zero);
+        ck_assert_int_eq(fbf_mesh_load_obj("/dev/zero", NULL, &m, err, sizeof err), FBF_E_IO);
+        ck_assert_msg(strstr(err, "line 1 is longer than") != NULL, "message: %s", err);
+    }
+}
+END_TEST
+
 /* Lines far longer than any buffer: a padded vertex, a long comment, a 5000-gon. */
 START_TEST(test_long_lines)
 {
@@ -949,6 +978,7 @@ Suite *mesh_suite(void)
     tcase_add_test(obj, test_unused_vertices_kept);
     tcase_add_test(obj, test_forward_reference);
     tcase_add_test(obj, test_long_lines);
+    tcase_add_test(obj, test_line_too_long);
     tcase_add_test(obj, test_round_trip);
     tcase_add_test(obj, test_save_errors);
     tcase_add_test(obj, test_free);

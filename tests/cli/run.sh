@@ -129,6 +129,11 @@ expect 2 "a selection of no vertex" "$bin" run --mesh "$meshes/liver2.obj" --fix
 [ "$(cat "$out/last.err")" = "fiberfluid run: --fix 'z>99' selects no vertex
 see fiberfluid --help" ] && pass "a selection of no vertex: one line" ||
     fail "a selection of no vertex: $(cat "$out/last.err")"
+for cmd in check run repair; do
+    if [ "$cmd" = repair ]; then set -- /dev/zero "$out/zero.obj"; else set -- /dev/zero; fi
+    [ "$cmd" = run ] && set -- --mesh /dev/zero --fix all
+    expect 1 "$cmd /dev/zero ends (a line past FBF_OBJ_MAX_LINE)" timeout 20 "$bin" "$cmd" "$@"
+done
 expect 2 "--out \"\" (it would write into /)" "$bin" run --mesh "$meshes/ball.obj" --out ""
 expect 2 "--name with .. (outside --out)" "$bin" run --mesh "$meshes/ball.obj" --name ../x \
     --out "$out/name"
