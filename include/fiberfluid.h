@@ -11,6 +11,10 @@
  *   before the call, and fbf_body_get_last_error() names what was wrong.
  * - fiberfluid has no global mutable state: distinct bodies may be used from distinct threads at
  *   the same time; one body must not be used by two threads at once.
+ * - Callbacks (progress, support functions, the strain law) must not call back into the body that
+ *   runs them: such a call is refused with FBF_E_INVALID_ARGUMENT and a message, and changes
+ *   nothing (fbf_body_destroy from a callback does nothing); the call that runs the callback goes
+ *   on. Read-outs are allowed, except fbf_body_get_reactions (it needs the step's scratch).
  * - Memory: every allocation that fiberfluid itself makes for a body goes through the body's
  *   allocator. SuiteSparse and libccd, where used, keep their own process-wide allocators.
  * - Nothing in the library prints, exits or aborts.

@@ -539,6 +539,10 @@ void fbf_body_destroy(fbf_body *b)
     fbf_allocator a;
     int d;
     if (!b) return;
+    if (b->busy) { /* from one of its callbacks: the call that runs them uses it (no effect) */
+        (void)fbf__body_refuse_busy(b, "fbf_body_destroy");
+        return;
+    }
     a = b->allocator;
     fbf__system_free(&b->sys);
     fbf__columns_free(&b->columns, &a);
@@ -564,6 +568,14 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b);
 }
 
+fbf_status fbf__body_refuse_busy(fbf_body *b, const char *call)
+{
+    return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "%s called from inside one of the body's "
+                          "callbacks (progress, a support function, the strain law): it would "
+                          "change the body under the call that runs them; call it after that "
+                          "call returns", call);
+}
+
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...)
 {
     va_list ap;
@@ -577,6 +589,7 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_acceleration");
     if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
     if ((k = fbf__non_finite_component(a)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite",
@@ -590,6 +603,7 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_displacement");
     if (!fbf__body_vertex_ok(b, vertex))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
@@ -611,6 +625,7 @@ fbf_status fbf_body_reset(fbf_body *b)
 {
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_reset");
     for (i = 1; i <= b->N; i++) {
         b->p.X[i] = b->rest[0][i];
         b->p.Y[i] = b->rest[1][i];
@@ -711,6 +726,7 @@ double fbf_body_rest_volume(const fbf_body *b) { return b ? b->model->volume : N
 fbf_status fbf_body_set_volume(fbf_body *b, double volume)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_volume");
     if (!fbf__is_finite(volume))
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "volume = %g is not finite", volume);
     if (!(volume > 0.0))
@@ -728,6 +744,8 @@ const char *fbf_body_last_error(const fbf_body *b)
 fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
 {
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
+    if (b->busy) /* linear mode's reactions use the step's scratch */
+        return fbf__body_refuse_busy((fbf_body *)(void *)b, "fbf_body_get_reactions");
     if (b->mode == FBF_MODE_LINEAR) /* K u of the rest matrix, now (scratch only) */
         return fbf__reactions_linear(fbf__body_ctx((fbf_body *)(void *)b), xyz);
     memcpy(xyz, b->now.reaction, 3 * (size_t)b->N * sizeof *xyz);

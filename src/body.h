@@ -74,6 +74,9 @@ struct fbf_body {
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
     fbf__step_ctx ctx;      /* the step's units' view of this body (fbf__body_ctx) */
+    int busy;               /* a call that runs the host's callbacks (progress, support
+                               functions, the strain law) is under way: calls on the body from
+                               them are refused (FBF__REFUSE_IF_BUSY) */
     char error[FBF_ERROR_SIZE];
 };
 
@@ -106,6 +109,15 @@ static inline int fbf__non_finite_component(const double v[3])
         if (!fbf__is_finite(v[k])) return k;
     return -1;
 }
+
+/* FBF_E_INVALID_ARGUMENT, with a message naming `call`: the body is busy in a call that runs one of
+ * its callbacks, and a call from there would change it under that call (free what it uses, nest
+ * a step in a step). */
+fbf_status fbf__body_refuse_busy(fbf_body *b, const char *call);
+#define FBF__REFUSE_IF_BUSY(b, call)                                                             \
+    do {                                                                                         \
+        if ((b)->busy) return fbf__body_refuse_busy((b), (call));                                \
+    } while (0)
 
 /* Records the message (printf-like) of a failed call in b->error and returns st. */
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;

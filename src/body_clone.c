@@ -85,6 +85,7 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     fbf_status st;
     if (copy) *copy = NULL;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_clone");
     if (!copy) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "clone: copy is NULL");
     if (b->tools_used)
         return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: the body has %d tools (a copy "

@@ -797,10 +797,22 @@ static const char *step_message(fbf_status st)
     }
 }
 
+static fbf_status step(fbf_body *b, int increments);
+
 fbf_status fbf_body_step(fbf_body *b, int increments)
 {
-    fbf_status st = FBF_OK;
+    fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_step");
+    b->busy = 1; /* the progress callback, support functions and the strain law run in it */
+    st = step(b, increments);
+    b->busy = 0;
+    return st;
+}
+
+static fbf_status step(fbf_body *b, int increments)
+{
+    fbf_status st = FBF_OK;
     if (increments < 1 || increments > b->max_increments) {
         fbf__message(b->error, sizeof b->error, "increments = %d: must be in 1 .. %d "
                      "(fbf_body_def.max_increments)", increments, b->max_increments);
@@ -834,11 +846,23 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
     return st;
 }
 
+static fbf_status refactor(fbf_body *b);
+
 fbf_status fbf_body_refactor(fbf_body *b)
+{
+    fbf_status st;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_refactor");
+    b->busy = 1; /* the strain law runs in it */
+    st = refactor(b);
+    b->busy = 0;
+    return st;
+}
+
+static fbf_status refactor(fbf_body *b)
 {
     fbf_step_stats stats;
     fbf_status st;
-    if (!b) return FBF_E_INVALID_ARGUMENT;
     stats = b->now.stats;
     if ((st = check_held(b)) != FBF_OK) return st;
     begin_transaction(b);

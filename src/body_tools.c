@@ -157,6 +157,7 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
     fbf_status st;
     int slot, first;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_add_tool");
     if (!def || !id) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "def or id is NULL");
     if (def->struct_size < offsetof(fbf_tool_def, friction) + sizeof(int) ||
         def->struct_size > sizeof known)
@@ -169,7 +170,10 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
         if (first) free_contact_arrays(b); /* a body that never had a tool has none */
         return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for a tool");
     }
-    if ((st = place(b, slot, &known)) != FBF_OK) {
+    b->busy = 1; /* a support function is called to measure the shape */
+    st = place(b, slot, &known);
+    b->busy = 0;
+    if (st != FBF_OK) {
         if (slot == b->tool_slots - 1) b->now.tool_slots = --b->tool_slots;
         if (first) free_contact_arrays(b);
         return fbf__body_fail(b, st, "out of memory for the hull's points");
@@ -191,6 +195,7 @@ fbf_status fbf_body_set_tool_pose(fbf_body *b, int id, const double position[3],
     fbf__tool *t;
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_tool_pose");
     if (!(t = tool_of(b, id)))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     if (!position || !rotation)
@@ -214,6 +219,7 @@ fbf_status fbf_body_remove_tool(fbf_body *b, int id)
     fbf__tool *t;
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_remove_tool");
     if (!(t = tool_of(b, id)))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     fbf__free(&b->allocator, t->points);

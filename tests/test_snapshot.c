@@ -317,6 +317,147 @@ START_TEST(failed_add_tool_leaves_no_trace)
 }
 END_TEST
 
+/* ---------------------------------------------------------------------------------------------
+ * Calls on a body from inside its own callbacks are refused and change nothing (the audit of
+ * 0.5.0: a support function that added a tool freed the tools under the step, a nested step
+ * overwrote the outer one's snapshot).
+ */
+
+typedef struct reentry {
+    fbf_body *b;
+    int tool;          /* the tool whose support function this is */
+    int calls, refused; /* calls made from the callback, and how many were refused as they must */
+    int destroyed;     /* fbf_body_destroy was called from the callback (no effect) */
+} reentry;
+
+/* Every kind of call a host might make on the body from a callback; each must be refused. */
+static void call_back_into(reentry *r)
+{
+    const double f[3] = {0.0, 0.0, -1.0}, q[4] = {0.0, 0.0, 0.0, 1.0};
+    fbf_tool_def plane = fbf_default_tool_def();
+    double out[3 * 42];
+    fbf_body *copy = NULL;
+    int id;
+    const fbf_status st[] = {
+        fbf_body_step(r->b, 1),
+        fbf_body_refactor(r->b),
+        fbf_body_set_force(r->b, 3, f),
+        fbf_body_fix(r->b, 5, FBF_AXIS_ALL),
+        fbf_body_set_acceleration(r->b, f),
+        fbf_body_reset(r->b),
+        fbf_body_add_tool(r->b, &plane, &id),
+        fbf_body_remove_tool(r->b, r->tool),
+        fbf_body_set_tool_pose(r->b, r->tool, f, q),
+        fbf_body_clone(r->b, &copy),
+        fbf_body_get_reactions(r->b, out),
+    };
+    int k;
+    for (k = 0; k < (int)(sizeof st / sizeof st[0]); k++) {
+        r->calls++;
+        r->refused += st[k] == FBF_E_INVALID_ARGUMENT &&
+                      strstr(fbf_body_get_last_error(r->b), "from inside one of the body's") != NULL;
+    }
+    ck_assert_ptr_null(copy);
+    fbf_body_destroy(r->b); /* no effect: the step runs on */
+    r->destroyed = 1;
+}
+
+static int progress_calling_back(int done, int total, void *user)
+{
+    (void)done, (void)total;
+    call_back_into(user);
+    return 0;
+}
+
+/* A ball of radius 0.5 as a support function that calls back into its body once. */
+static void ball_calling_back(const double dir[3], double out[3], void *user)
+{
+    reentry *r = user;
+    const double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    int k;
+    for (k = 0; k < 3; k++) out[k] = len > 0.0 ? 0.5 * dir[k] / len : 0.0;
+    if (r->b && r->calls == 0) call_back_into(r);
+}
+
+START_TEST(callbacks_cannot_call_back)
+{
+    const twin_case c = {FBF_SOLVER_BLOCK, FBF_MODE_LINEAR, 0};
+    const double g[3] = {0.0, 0.0, -2.0}, below[3] = {0.0, 0.0, -1.2};
+    const double q[4] = {0.0, 0.0, 0.0, 1.0};
+    fbf_tool_def ball = fbf_default_tool_def();
+    reentry support;
+    world w;
+    int id_a, id_b;
+    memset(&w, 0, sizeof w);
+    memset(&support, 0, sizeof support);
+    w.allocator = test_allocator(&w.alloc);
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
+    w.n = w.m.vertex_count;
+    w.a = make_body(&w, &c, 1);
+    w.b = make_body(&w, &c, 0);
+    /* a support-function ball just below the sphere: it presses when the body sags */
+    ball.shape = FBF_TOOL_SUPPORT;
+    ball.support = ball_calling_back;
+    ball.support_user = &support;
+    memcpy(ball.position, below, sizeof below);
+    ck_assert_int_eq(fbf_body_add_tool(w.a, &ball, &id_a), FBF_OK); /* support.b NULL yet */
+    {
+        reentry quiet;
+        fbf_tool_def same = ball;
+        memset(&quiet, 0, sizeof quiet);
+        same.support_user = &quiet; /* the twin's: never calls back */
+        ck_assert_int_eq(fbf_body_add_tool(w.b, &same, &id_b), FBF_OK);
+    }
+    support.b = w.a, support.tool = id_a;
+    BOTH(&w, fbf_body_set_acceleration(w.a, g), fbf_body_set_acceleration(w.b, g));
+    BOTH(&w, fbf_body_set_tool_pose(w.a, id_a, below, q), fbf_body_set_tool_pose(w.b, id_b, below, q));
+    ck_assert_int_eq(fbf_body_step(w.a, 2), FBF_OK); /* its support function calls back */
+    ck_assert_int_eq(fbf_body_step(w.b, 2), FBF_OK);
+    ck_assert_int_gt(support.calls, 0);
+    ck_assert_int_eq(support.refused, support.calls);
+    compare(&w, &c, "a step whose support function called back");
+    fbf_body_destroy(w.a);
+    w.a = NULL;
+    fbf_body_destroy(w.b);
+    fbf_mesh_free(&w.m);
+}
+END_TEST
+
+/* The progress callback calls back after each increment: refused, and the step goes on. */
+START_TEST(progress_cannot_call_back)
+{
+    const double g[3] = {0.0, 0.0, -2.0};
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *a = NULL, *b = NULL;
+    reentry r;
+    double xa[3 * 42], xb[3 * 42];
+    memset(&r, 0, sizeof r);
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    def = test_sphere_def(&m, FBF_MODE_NONLINEAR);
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    def.progress = progress_calling_back;
+    def.progress_user = &r;
+    ck_assert_int_eq(fbf_body_create(&def, &a), FBF_OK);
+    r.b = a, r.tool = 0;
+    ck_assert_int_eq(test_fix_z_at_least(a, &m, 0.8), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(a, g), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(a, 3), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 3), FBF_OK);
+    ck_assert_int_eq(r.calls, 3 * 11);
+    ck_assert_int_eq(r.refused, r.calls);
+    ck_assert_int_eq(fbf_body_get_positions(a, xa), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, xb), FBF_OK);
+    ck_assert(memcmp(xa, xb, sizeof xa) == 0);
+    ck_assert(fbf_body_get_state_hash(a) == fbf_body_get_state_hash(b));
+    fbf_body_destroy(a); /* now it goes */
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 static const fbf_solver solvers[] = {FBF_SOLVER_DENSE_LU, FBF_SOLVER_BLOCK, FBF_SOLVER_SPARSE,
                                      FBF_SOLVER_SPARSE_LU};
 
@@ -343,6 +484,8 @@ Suite *snapshot_suite(void)
     tcase_add_loop_test(tc, failed_steps_leave_no_trace, 0, 8);
     tcase_add_loop_test(tc, failed_steps_leave_no_trace_with_tools, 0, 8);
     tcase_add_test(tc, failed_add_tool_leaves_no_trace);
+    tcase_add_test(tc, callbacks_cannot_call_back);
+    tcase_add_test(tc, progress_cannot_call_back);
     suite_add_tcase(s, tc);
     return s;
 }

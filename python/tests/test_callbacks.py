@@ -180,3 +180,46 @@ def test_support_sphere_like_closed_form():
     support = press(shape="support",
                     support=lambda d: 0.5 * d / math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
     assert support == pytest.approx(closed, rel=1e-6)
+
+
+def test_callbacks_cannot_call_back_into_their_body():
+    """A call on the body from its own progress callback or support function is refused (an
+    Error naming why) and changes nothing: the step goes on as a body without it would."""
+    refused = []
+    holder = {}
+
+    def try_everything(b):
+        for call in (lambda: b.step(1), lambda: b.set_force(3, [0, 0, 1]),
+                     lambda: b.fix(5, "xyz"), lambda: b.reset(), lambda: b.clone()):
+            try:
+                call()
+            except ff.Error as e:
+                refused.append("from inside one of the body's callbacks" in e.message)
+
+    def progress(done, total):
+        try_everything(holder["body"])
+        return False
+
+    with held_body(progress=progress) as a, held_body() as b:
+        holder["body"] = a
+        for x in (a, b):
+            x.set_acceleration([0, 0, -10])
+            x.step(3)
+        assert len(refused) == 15 and all(refused)
+        assert np.array_equal(a.positions, b.positions) and a.state_hash == b.state_hash
+
+    refused.clear()
+
+    def support(d):
+        if "body" in holder and not refused:
+            try_everything(holder["body"])
+        return [0.5 * v / max(np.linalg.norm(d), 1e-300) for v in d]
+
+    with held_body() as a:
+        holder.pop("body")
+        tool = a.add_tool("support", support=support, position=[0, 0, -1.45])
+        holder["body"] = a
+        a.set_acceleration([0, 0, -10])
+        a.step(2)
+        assert refused and all(refused)
+        tool.close() if hasattr(tool, "close") else None
