@@ -569,6 +569,41 @@ START_TEST(clones_on_threads)
 }
 END_TEST
 
+/* Copies sharing the original's model and factor step on two threads while the main thread
+ * destroys the original and a third copy: the shared reference counts are atomic (make tsan
+ * runs this case). */
+START_TEST(clones_step_while_the_original_goes)
+{
+    fbf_mesh m;
+    fbf_body *orig, *copy[3];
+    frames_job jobs[2];
+    pthread_t thread[2];
+    void *failed;
+    int k;
+    make_mesh(SPHERE, &m);
+    orig = new_body(&m, SPHERE, FBF_BC_ELIMINATE, FBF_MODE_LINEAR,
+                    FBF_DEFAULT_REFACTOR_ITERATIONS, FBF_DEFAULT_COLUMN_CACHE_BYTES,
+                    FBF_SOLVER_BLOCK);
+    drag_frames(orig, &m, 1, 3);
+    for (k = 0; k < 3; k++) copy[k] = clone_of(orig);
+    for (k = 0; k < 2; k++) {
+        jobs[k].b = copy[k];
+        jobs[k].m = &m;
+        ck_assert_int_eq(pthread_create(&thread[k], NULL, run_frames, &jobs[k]), 0);
+    }
+    fbf_body_destroy(orig); /* while the copies step */
+    fbf_body_destroy(copy[2]);
+    for (k = 0; k < 2; k++) {
+        ck_assert_int_eq(pthread_join(thread[k], &failed), 0);
+        ck_assert_ptr_null(failed);
+    }
+    ck_assert(fbf_body_get_state_hash(copy[0]) == fbf_body_get_state_hash(copy[1]));
+    fbf_body_destroy(copy[0]);
+    fbf_body_destroy(copy[1]);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 START_TEST(clone_refused)
 {
     fbf_mesh m;
@@ -816,6 +851,7 @@ Suite *interactive_suite(void)
     tcase_add_loop_test(t, clone_steps_like_original, 0, 4);
     tcase_add_test(t, clones_share_the_factor);
     tcase_add_test(t, clones_on_threads);
+    tcase_add_test(t, clones_step_while_the_original_goes);
     tcase_add_test(t, clone_refused);
     suite_add_tcase(s, t);
     t = tcase_create("findings");
