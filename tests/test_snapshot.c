@@ -384,12 +384,13 @@ START_TEST(callbacks_cannot_call_back)
     const twin_case c = {FBF_SOLVER_BLOCK, FBF_MODE_LINEAR, 0};
     const double g[3] = {0.0, 0.0, -2.0}, below[3] = {0.0, 0.0, -1.2};
     const double q[4] = {0.0, 0.0, 0.0, 1.0};
-    fbf_tool_def ball = fbf_default_tool_def();
-    reentry support;
+    fbf_tool_def ball = fbf_default_tool_def(), same;
+    reentry support, quiet; /* a's support function calls back, the twin's (quiet) never */
     world w;
     int id_a, id_b;
     memset(&w, 0, sizeof w);
     memset(&support, 0, sizeof support);
+    memset(&quiet, 0, sizeof quiet);
     w.allocator = test_allocator(&w.alloc);
     ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
     w.n = w.m.vertex_count;
@@ -401,13 +402,9 @@ START_TEST(callbacks_cannot_call_back)
     ball.support_user = &support;
     memcpy(ball.position, below, sizeof below);
     ck_assert_int_eq(fbf_body_add_tool(w.a, &ball, &id_a), FBF_OK); /* support.b NULL yet */
-    {
-        reentry quiet;
-        fbf_tool_def same = ball;
-        memset(&quiet, 0, sizeof quiet);
-        same.support_user = &quiet; /* the twin's: never calls back */
-        ck_assert_int_eq(fbf_body_add_tool(w.b, &same, &id_b), FBF_OK);
-    }
+    same = ball;
+    same.support_user = &quiet;
+    ck_assert_int_eq(fbf_body_add_tool(w.b, &same, &id_b), FBF_OK);
     support.b = w.a, support.tool = id_a;
     BOTH(&w, fbf_body_set_acceleration(w.a, g), fbf_body_set_acceleration(w.b, g));
     BOTH(&w, fbf_body_set_tool_pose(w.a, id_a, below, q), fbf_body_set_tool_pose(w.b, id_b, below, q));
