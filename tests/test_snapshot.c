@@ -240,18 +240,31 @@ static void factor_then_fail(world *w, const twin_case *c)
     compare(w, c, "a new fix after a failed step that factored");
 }
 
+/* Twins on the 42-vertex sphere fixed at the top: a (failing now and then) and b. */
+static void open_world(world *w, const twin_case *c)
+{
+    memset(w, 0, sizeof *w);
+    w->allocator = test_allocator(&w->alloc);
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w->m), FBF_OK);
+    w->n = w->m.vertex_count;
+    w->equator = equator_vertex(&w->m);
+    w->a = make_body(w, c, 1);
+    w->b = make_body(w, c, 0);
+}
+
+static void close_world(world *w)
+{
+    fbf_body_destroy(w->a);
+    fbf_body_destroy(w->b);
+    fbf_mesh_free(&w->m);
+}
+
 static void run_twins(const twin_case *c)
 {
     world w;
     int round;
-    memset(&w, 0, sizeof w);
     if (!test_solver_or_skip(c->solver)) return;
-    w.allocator = test_allocator(&w.alloc);
-    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
-    w.n = w.m.vertex_count;
-    w.equator = equator_vertex(&w.m);
-    w.a = make_body(&w, c, 1);
-    w.b = make_body(&w, c, 0);
+    open_world(&w, c);
     if (c->tools) {
         add_tools(w.a, w.tool_ids);
         add_tools(w.b, w.tool_ids);
@@ -267,9 +280,7 @@ static void run_twins(const twin_case *c)
         compare(&w, c, "a step after a new fix");
     }
     factor_then_fail(&w, c);
-    fbf_body_destroy(w.a);
-    fbf_body_destroy(w.b);
-    fbf_mesh_free(&w.m);
+    close_world(&w);
 }
 
 /* A failed fbf_body_add_tool (each of its allocations in turn) leaves no trace: the twin's
@@ -282,12 +293,7 @@ START_TEST(failed_add_tool_leaves_no_trace)
     world w;
     long k;
     int id, failures = 0;
-    memset(&w, 0, sizeof w);
-    w.allocator = test_allocator(&w.alloc);
-    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
-    w.n = w.m.vertex_count;
-    w.a = make_body(&w, &c, 1);
-    w.b = make_body(&w, &c, 0);
+    open_world(&w, &c);
     BOTH(&w, fbf_body_set_acceleration(w.a, g), fbf_body_set_acceleration(w.b, g));
     BOTH(&w, fbf_body_step(w.a, 2), fbf_body_step(w.b, 2));
     plane.position[2] = -5.0;
@@ -311,9 +317,7 @@ START_TEST(failed_add_tool_leaves_no_trace)
     }
     ck_assert_int_gt(failures, 0);
     ck_assert_int_lt(k, 50); /* it succeeded in the end */
-    fbf_body_destroy(w.a);
-    fbf_body_destroy(w.b);
-    fbf_mesh_free(&w.m);
+    close_world(&w);
 }
 END_TEST
 
@@ -388,14 +392,9 @@ START_TEST(callbacks_cannot_call_back)
     reentry support, quiet; /* a's support function calls back, the twin's (quiet) never */
     world w;
     int id_a, id_b;
-    memset(&w, 0, sizeof w);
     memset(&support, 0, sizeof support);
     memset(&quiet, 0, sizeof quiet);
-    w.allocator = test_allocator(&w.alloc);
-    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &w.m), FBF_OK);
-    w.n = w.m.vertex_count;
-    w.a = make_body(&w, &c, 1);
-    w.b = make_body(&w, &c, 0);
+    open_world(&w, &c);
     /* a support-function ball just below the sphere: it presses when the body sags */
     ball.shape = FBF_TOOL_SUPPORT;
     ball.support = ball_calling_back;
@@ -413,10 +412,7 @@ START_TEST(callbacks_cannot_call_back)
     ck_assert_int_gt(support.calls, 0);
     ck_assert_int_eq(support.refused, support.calls);
     compare(&w, &c, "a step whose support function called back");
-    fbf_body_destroy(w.a);
-    w.a = NULL;
-    fbf_body_destroy(w.b);
-    fbf_mesh_free(&w.m);
+    close_world(&w);
 }
 END_TEST
 
