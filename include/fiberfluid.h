@@ -477,7 +477,13 @@ FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *verti
  * (pressure, positions, applied loads) fails it with FBF_E_NOT_FINITE; an increment that inverts
  * a triangle, collapses the volume, moves a vertex further than max_increment_displacement
  * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a
- * tolerance; with one, the increment is halved first). */
+ * tolerance; with one, the increment is halved first). A triangle is inverted
+ * when its normal turned by 90 degrees or more within the increment, unless it was a sliver at
+ * rest (height under 5 % of its longest edge), or when it and a neighbour folded through each
+ * other (their bending angle, tracked since rest, past 180 degrees by more than the angle at
+ * which the lower rest height reaches 5 % of the shared edge past the other's plane: ~3 degrees
+ * for fair triangles); creases and slivers near-folded at rest are not folds
+ * (docs/method.md, "What ends a step"). */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */
 FBF_API fbf_status fbf_body_reset(fbf_body *body);

@@ -370,10 +370,11 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, int ne
     fbf_status st = new_model ? fbf__face_neighbours(&b->p, &b->allocator, &m->face_neighbours)
                               : FBF_OK;
     int ok = 1, d;
-    for (d = 0; d < 3; d++) {
-        b->start_normals[d] = doubles(b, F + 1, &ok);
-        b->unit_normals[d] = doubles(b, F + 1, &ok);
-    }
+    for (d = 0; d < 3; d++) b->start_normals[d] = doubles(b, F + 1, &ok);
+    b->now.F = (int)F;
+    b->now.winding = fbf__calloc(&b->allocator, 3 * F, 1);
+    b->next_winding = fbf__calloc(&b->allocator, 3 * F, 1);
+    if (!b->now.winding || !b->next_winding) ok = 0;
     if (st == FBF_OK && !ok) st = FBF_E_NOMEM;
     if (st != FBF_OK) {
         fbf__message(err, size, "%s while finding the faces' neighbours", fbf_status_string(st));
@@ -551,8 +552,8 @@ void fbf_body_destroy(fbf_body *b)
     for (d = 0; d < 3; d++) {
         fbf__free(&a, b->start[d]);
         fbf__free(&a, b->start_normals[d]);
-        fbf__free(&a, b->unit_normals[d]);
     }
+    fbf__free(&a, b->next_winding);
     fbf__free(&a, b->predictor);
     fbf__free(&a, b->loaded);
     for (d = 0; d < 3; d++) fbf__free(&a, b->vol.wgrad[d]);

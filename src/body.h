@@ -45,7 +45,7 @@ struct fbf_body {
     /* One increment (src/body_step.c): where it started, to take it again or roll it back. */
     double *start[3];       /* positions [1..N] per axis at the start of the increment */
     double *start_normals[3]; /* face area vectors [1..NFaces] at the start of the increment */
-    double *unit_normals[3]; /* [1..NFaces] scratch of the fold check */
+    signed char *next_winding; /* 3 F: now.winding after the increment (step_checks.h) */
     double *predictor;      /* [1..n] the predictor's solution */
     /* Concave culling (src/cull.c): the kept-fiber bitset (p.Kept points to it). */
     unsigned char *kept;    /* re-culling: the kept fibers of the shape now (the state's; the

@@ -553,8 +553,9 @@ static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
         return fbf__body_fail(b, FBF_E_DIVERGED, "vertex %d moved %.3g (%.3g of the body's "
                               "extent) in one increment, more than max_increment_displacement "
                               "allows: %s", v - 1, moved, moved / b->extent, remedy(b));
-    if ((k = fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->start_normals,
-                                      b->unit_normals)) > 0)
+    if ((k = fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->rest,
+                                      b->start_normals, b->start, b->now.winding,
+                                      b->next_winding)) > 0)
         return fbf__body_fail(b, FBF_E_DIVERGED, "triangle %d turned inside out (vertices %d "
                               "%d %d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
                               b->p.V[3][k] - 1, remedy(b));
@@ -652,6 +653,7 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     if (st != FBF_OK)
         return st;
     advance_loads(b, inc->f, inc->accel);
+    memcpy(b->now.winding, b->next_winding, 3 * (size_t)b->p.NFaces);
     b->now.volume.applied = inc->volume;
     if (b->now.contact_force) fbf__body_commit_contact(b);
     b->now.stats.increments++;

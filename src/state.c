@@ -13,6 +13,7 @@ typedef enum length {
     PER_AXIS3, /* a pointer to 3N doubles, 0-based */
     PER_VERTEX, /* a pointer to N ints, 0-based */
     KEPT_BITS, /* a pointer to the kept-fiber bitset */
+    PER_FACE_EDGE, /* a pointer to 3 F signed chars */
     TOOL_SLOTS /* a pointer to tool_slots fbf__tool_state (room for tool_capacity) */
 } length;
 
@@ -77,6 +78,7 @@ static const field fields[] = {
     {AT(kept), KEPT_BITS, 0, 0, STEP | COPY | BORROWED, reculls},
     {SCALAR(kept_pairs), STEP | COPY, reculls},
     {SCALAR(stats), COPY, NULL},
+    {AT(winding), PER_FACE_EDGE, 0, 0, STEP | COPY | RESET, NULL},
 };
 enum { FIELDS = sizeof fields / sizeof fields[0] };
 
@@ -95,6 +97,7 @@ static size_t array_bytes(const fbf__state *s, const field *f, int capacity)
     case PER_AXIS3: return 3 * N * sizeof(double);
     case PER_VERTEX: return N * sizeof(int);
     case KEPT_BITS: return fbf__cull_bitset_bytes(s->N);
+    case PER_FACE_EDGE: return 3 * (size_t)s->F;
     case TOOL_SLOTS:
         return (size_t)(capacity ? s->tool_capacity : s->tool_slots) * sizeof(fbf__tool_state);
     }
@@ -222,6 +225,7 @@ fbf_status fbf__state_reserve_like(fbf__state *s, const fbf__state *src, const f
 {
     int i, k;
     s->N = src->N;
+    s->F = src->F;
     s->nonlinear = src->nonlinear;
     s->recull = src->recull;
     s->owns_all = 1;

@@ -47,6 +47,7 @@ typedef struct fbf__state {
     int nonlinear;               /* the guesses are saved (nonlinear mode's CG reads them) */
     int recull;                  /* the kept fibers are saved (nonlinear mode's re-culling) */
     int owns_all;                /* 1: a snapshot, every array its own; 0: the live state */
+    int F;                       /* triangles */
     /* Shape and pressure. */
     double *shape[3];            /* [1..N] per axis (live: the paper's p.X, p.Y, p.Z) */
     double pressure;             /* accumulated P */
@@ -80,6 +81,8 @@ typedef struct fbf__state {
     /* Re-culling (recull): the kept-fiber bitset of the current shape. */
     unsigned char *kept;
     long kept_pairs;
+    /* 3 F, per face edge: how often its two faces passed through each other (src/step_checks.c). */
+    signed char *winding;
 } fbf__state;
 
 /* The snapshot's arrays of a step's fields for what src holds now (allocating only those it

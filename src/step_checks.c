@@ -6,6 +6,8 @@
 
 #include <math.h>
 
+#define FBF__PI 3.14159265358979323846
+
 /* The face other than k whose edge runs b -> a (the partner of edge a -> b of k), or -1. */
 static int partner(const fbf_paper *p, int k, int a, int b)
 {
@@ -41,54 +43,150 @@ static void area_vector(double *const A[3], int k, double out[3])
     out[2] = A[2][k];
 }
 
-/* A_k . sum over the edge neighbours j of A_j / |A_j| (1-based k, 0-based neighbours) > 0: the
- * face points with its neighbours on the whole. <= 0 is a fold: the face lies flipped over
- * toward its neighbours (a kink against one neighbour, as at a clamped edge, is not). */
-static int with_neighbours(double *const A[3], const int *nbr, int k)
+/* The bending angle across the edge a -> b between faces of area vectors ak and aj:
+ * atan2(e . (ak x aj) / |e|, ak . aj), e = b - a. 0: the faces are flat; +-pi: they lie on
+ * each other. y, x: its sine and cosine up to the positive factor |ak| |aj|. */
+static void bending(const double ak[3], const double aj[3], const double e[3], double *y,
+                    double *x)
 {
-    double own[3], sum[3] = {0.0, 0.0, 0.0};
-    int e, d;
-    area_vector(A, k, own);
-    for (e = 0; e < 3; e++) {
-        double n[3], len;
-        area_vector(A, nbr[3 * (k - 1) + e] + 1, n);
-        len = fbf__vec3_norm(n);
-        for (d = 0; d < 3; d++) sum[d] += n[d] / len; /* faces have area: checked before */
-    }
-    return fbf__vec3_dot(own, sum) > 0.0;
+    double c[3];
+    fbf__vec3_cross(ak, aj, c);
+    *y = fbf__vec3_dot(c, e) / fbf__vec3_norm(e);
+    *x = fbf__vec3_dot(ak, aj);
 }
 
-/* own . sum of the three neighbours' unit normals (unit[d][j]) > 0: with_neighbours on
- * normals made unit once per face. */
-static int with_unit_neighbours(double *const A[3], double *const unit[3], const int *nbr, int k)
+static void edge_at(double *const pos[3], int a, int b, double e[3])
 {
-    double own[3], sum[3] = {0.0, 0.0, 0.0};
-    int e, d;
-    area_vector(A, k, own);
-    for (e = 0; e < 3; e++) {
-        const int j = nbr[3 * (k - 1) + e] + 1;
-        for (d = 0; d < 3; d++) sum[d] += unit[d][j];
-    }
-    return fbf__vec3_dot(own, sum) > 0.0;
+    int d;
+    for (d = 0; d < 3; d++) e[d] = pos[d][b] - pos[d][a];
 }
 
-int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3],
-                             double *const unit[3])
+static void corner(double *const pos[3], int i, double out[3])
+{
+    out[0] = pos[0][i];
+    out[1] = pos[1][i];
+    out[2] = pos[2][i];
+}
+
+/* Face k's area at rest, and its longest edge's squared length. */
+static double rest_area(const fbf_paper *p, double *const rest[3], int k, double *longest2)
+{
+    double c[3][3], A[3];
+    int i;
+    *longest2 = 0.0;
+    for (i = 0; i < 3; i++) corner(rest, p->V[i + 1][k], c[i]);
+    for (i = 0; i < 3; i++) {
+        double e[3];
+        edge_at(rest, p->V[i + 1][k], p->V[(i + 1) % 3 + 1][k], e);
+        if (fbf__vec3_dot(e, e) > *longest2) *longest2 = fbf__vec3_dot(e, e);
+    }
+    fbf__triangle_area_vector(c[0], c[1], c[2], A);
+    return fbf__vec3_norm(A);
+}
+
+/* Face k (1-based) was a sliver at rest: its height over its longest edge under
+ * FBF__SLIVER of that edge. */
+#define FBF__SLIVER 0.05
+static int sliver_at_rest(const fbf_paper *p, double *const rest[3], int k)
+{
+    double longest2;
+    const double area = rest_area(p, rest, k, &longest2);
+    return 2.0 * area < FBF__SLIVER * longest2; /* height = 2 area / edge */
+}
+
+/* Face k (1-based) turned over within the increment (its normal by 90 degrees or more) and was
+ * no sliver at rest. */
+static int flipped(const fbf_paper *p, double *const now[3], double *const start[3],
+                   double *const rest[3], int k)
+{
+    double a[3], b[3];
+    area_vector(now, k, a);
+    area_vector(start, k, b);
+    return !(fbf__vec3_dot(a, b) > 0.0) && !sliver_at_rest(p, rest, k);
+}
+
+/* One shared edge a -> b of faces k and j (1-based): the sine and cosine of its bending angle
+ * at the increment's start (y0, x0) and now (y, x), up to positive factors. */
+typedef struct hinge {
+    int k, j, a, b;
+    double y0, x0, y, x;
+} hinge;
+
+static void bend_hinge(hinge *h, double *const area[3], double *const pos[3], double *y,
+                       double *x)
+{
+    double ak[3], aj[3], e[3];
+    area_vector(area, h->k, ak);
+    area_vector(area, h->j, aj);
+    edge_at(pos, h->a, h->b, e);
+    bending(ak, aj, e, y, x);
+}
+
+static double wrap(double t)
+{
+    if (t > FBF__PI) return t - 2.0 * FBF__PI;
+    if (t < -FBF__PI) return t + 2.0 * FBF__PI;
+    return t;
+}
+
+/* The winding after the increment: `winding` counts how often the bending angle has crossed
+ * +-pi (where the two faces lie on each other) since rest, signed. The angle is taken to change
+ * by less than pi within an increment, so it can cross +-pi only where its sine changes sign.
+ * *past: how far the angle is past the fold now (0 for winding 0). */
+static int wind(const hinge *h, int winding, double *past)
+{
+    double t0, t;
+    *past = 0.0;
+    if ((h->y0 > 0.0) == (h->y > 0.0) && winding == 0) return 0; /* the common case */
+    t0 = atan2(h->y0, h->x0);
+    t = atan2(h->y, h->x);
+    if (t0 + wrap(t - t0) > FBF__PI) winding++;
+    if (t0 + wrap(t - t0) < -FBF__PI) winding--;
+    if (winding != 0) *past = fabs(t + 2.0 * FBF__PI * winding) - FBF__PI;
+    return winding;
+}
+
+/* The hinge's faces are folded through each other beyond the margin: the lower of their rest
+ * heights over the edge, turned `past` beyond the other's plane, reaches more than FBF__SLIVER
+ * of the edge's rest length past it (all of that height once past by 90 degrees or more: a
+ * sliver at rest never does), or they wound through each other more than once. */
+static int folded(const fbf_paper *p, double *const rest[3], const hinge *h, int winding,
+                  double past)
+{
+    double lk, lj, e[3];
+    const double ak = rest_area(p, rest, h->k, &lk), aj = rest_area(p, rest, h->j, &lj);
+    const double reach = past < 0.5 * FBF__PI ? sin(past) : 1.0;
+    if (winding == 0) return 0;
+    if (winding > 1 || winding < -1) return 1;
+    edge_at(rest, h->a, h->b, e);
+    return !(2.0 * (ak < aj ? ak : aj) * reach <= FBF__SLIVER * fbf__vec3_dot(e, e));
+}
+
+int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const rest[3],
+                             double *const start[3], double *const start_pos[3],
+                             const signed char *winding, signed char *next)
 {
     double *const now[3] = {p->PerpendicularFaceX, p->PerpendicularFaceY,
                             p->PerpendicularFaceZ};
-    int k, d;
-    for (d = 0; d < 3; d++) /* faces have area: checked before */
-        for (k = 1; k <= p->NFaces; k++) unit[d][k] = now[d][k] / p->PerpendicularFace[k];
-    for (k = 1; k <= p->NFaces; k++) {
-        double a[3], b[3];
-        area_vector(now, k, a);
-        area_vector(start, k, b);
-        if (!(fbf__vec3_dot(a, b) > 0.0)) return k; /* turned over within the increment */
-        if (!with_unit_neighbours(now, unit, neighbours, k) &&
-            with_neighbours(start, neighbours, k))
-            return k; /* folded against its neighbours */
-    }
+    double *const pos[3] = {p->X, p->Y, p->Z};
+    int k, e;
+    for (k = 1; k <= p->NFaces; k++)
+        if (flipped(p, now, start, rest, k)) return k;
+    for (k = 1; k <= p->NFaces; k++)
+        for (e = 0; e < 3; e++) {
+            const int at = 3 * (k - 1) + e;
+            hinge h;
+            double past;
+            h.k = k;
+            h.j = neighbours[at] + 1;
+            if (h.j < k) continue; /* each edge once, from its lower face */
+            h.a = p->V[e + 1][k];
+            h.b = p->V[(e + 1) % 3 + 1][k];
+            bend_hinge(&h, start, start_pos, &h.y0, &h.x0);
+            bend_hinge(&h, now, pos, &h.y, &h.x);
+            next[at] = (signed char)wind(&h, winding[at], &past);
+            if (folded(p, rest, &h, next[at], past)) return k; /* folded through face j */
+        }
     return 0;
 }
 

@@ -11,13 +11,28 @@
  * opposite ways). Allocated with a; FBF_E_NOMEM, FBF_E_BAD_MESH for an edge without a partner. */
 fbf_status fbf__face_neighbours(const fbf_paper *p, const fbf_allocator *a, int **out);
 
-/* The first face (1-based) that the increment inverted, or 0. start[d][k] are the face area
- * vectors at the start of the increment, p's PerpendicularFace* those now. A face is inverted
- * when its normal turned by more than 90 degrees within the increment, or when it now points
- * against the sum of its three edge neighbours' unit normals and did not at the start (a fold;
- * a shape that already had such a face may keep it). */
-int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const start[3],
-                             double *const unit[3]); /* unit: scratch, 3 x [1..NFaces] */
+/* The first face (1-based) that the increment inverted, or 0. rest[d][i] are the rest
+ * positions, start[d][k] the face area vectors and start_pos[d][i] the positions at the start
+ * of the increment, p's PerpendicularFace* and X, Y, Z those now. A face is inverted when
+ *   - it turned over within the increment: its normal turned by 90 degrees or more against its
+ *     own last accepted orientation, unless it was a sliver at rest (height over its longest
+ *     edge under 5 % of that edge: turning over in place, it moves the surface by less than
+ *     5 % of that edge), or
+ *   - it and a face across one of its edges are folded through each other: their bending angle
+ *     (between the two normals, signed about the edge, tracked since rest in winding[3k + e],
+ *     face k 0-based, edge e) has gone past 180 degrees, where the two faces lie on each
+ *     other, so far that the lower of their rest heights over the edge, turned that far past
+ *     the other's plane, reaches more than 5 % of the edge's rest length beyond it (all of
+ *     the height once past by 90 degrees). Between faces of fair shape that is ~3 degrees
+ *     past the fold; a sliver at rest may fold over its neighbour.
+ * A crease or a sliver that is sharp or near-folded at rest is thus no fold until it folds
+ * through by that margin; a face pointing against the sum of its neighbours' normals is not,
+ * by itself, a fold (0.3.0-0.5.0 refused that). next[3k + e]: the windings after the increment
+ * (each edge from its lower-numbered face; the caller keeps them when it takes the increment).
+ * The bending angle is taken to change by less than 180 degrees per increment. */
+int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *const rest[3],
+                             double *const start[3], double *const start_pos[3],
+                             const signed char *winding, signed char *next);
 
 /* The vertex (1-based) that moved furthest from start[d][i] to p's positions, and the
  * distance in *moved. */

@@ -78,6 +78,13 @@ static void fix_top(fbf_body *b, const fbf_mesh *m)
     ck_assert_int_eq(test_fix_z_at_least(b, m, hi - 0.1 * (hi - lo)), FBF_OK);
 }
 
+/* culled_def's material, linear: a body of a real (concave) mesh. */
+static fbf_body *create_culled_linear(const fbf_mesh *m)
+{
+    const fbf_body_def def = culled_def(m, FBF_MODE_LINEAR);
+    return create(&def);
+}
+
 /* The paper's sphere from def, its cap fixed. */
 static fbf_body *sphere_body(const fbf_mesh *m, const fbf_body_def *def)
 {
@@ -274,6 +281,82 @@ static void assert_valid_body(const fbf_body *b, const fbf_mesh *m, const char *
     assert_volume(b, m, fbf_body_rest_volume(b), what);
     ck_assert_msg(t < 0, "%s: triangle %d inverted (status OK)", what, t);
     free(x);
+}
+
+#define PI 3.14159265358979323846
+
+/* Triangle t's height over its longest edge, as a fraction of that edge (equilateral: 0.87). */
+static double triangle_quality(const double *x, const int *tri)
+{
+    double longest = 0.0, n[3], len;
+    const double *a = x + 3 * tri[0], *b = x + 3 * tri[1], *c = x + 3 * tri[2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double w[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
+    longest = fmax(fmax(u[0] * u[0] + u[1] * u[1] + u[2] * u[2],
+                        v[0] * v[0] + v[1] * v[1] + v[2] * v[2]),
+                   w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]); /* twice the area */
+    return len / longest;
+}
+
+/* The bending angle across the edge (a, b) from unit normal nt to nj. */
+static double bending_angle(const double *x, int a, int b, const double *nt, const double *nj)
+{
+    const double e[3] = {x[3 * b] - x[3 * a], x[3 * b + 1] - x[3 * a + 1],
+                         x[3 * b + 2] - x[3 * a + 2]};
+    const double c[3] = {nt[1] * nj[2] - nt[2] * nj[1], nt[2] * nj[0] - nt[0] * nj[2],
+                         nt[0] * nj[1] - nt[1] * nj[0]};
+    return atan2((c[0] * e[0] + c[1] * e[1] + c[2] * e[2]) /
+                     sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]),
+                 nt[0] * nj[0] + nt[1] * nj[1] + nt[2] * nj[2]);
+}
+
+/* Against the rest shape x0, for a shape x one increment from it (step_checks.h, by this file's
+ * own geometry): no triangle of fair rest shape (quality >= 0.05) turned over, and no two
+ * neighbours of fair shape (quality >= 0.25) folded through each other (their bending angle,
+ * taken the short way from rest, past 180 degrees). How many slivers turned over: *slivers. */
+static void assert_no_fold_from_rest(const double *x0, const double *x, const fbf_mesh *m,
+                                     int *slivers, const char *what)
+{
+    const int T = m->triangle_count;
+    int *nb = edge_neighbours(m);
+    double *n0 = new_xyz(T), *n = new_xyz(T);
+    int t, c;
+    *slivers = 0;
+    for (t = 0; t < T; t++) {
+        unit_normal(x0, m->triangles + 3 * t, n0 + 3 * t);
+        unit_normal(x, m->triangles + 3 * t, n + 3 * t);
+    }
+    for (t = 0; t < T; t++) {
+        const int *tri = m->triangles + 3 * t;
+        const double q = triangle_quality(x0, tri);
+        const double turn = n[3 * t] * n0[3 * t] + n[3 * t + 1] * n0[3 * t + 1] +
+                            n[3 * t + 2] * n0[3 * t + 2];
+        if (!(turn > 0.0)) {
+            ck_assert_msg(q < 0.05, "%s: triangle %d (quality %.3g at rest) turned over", what,
+                          t, q);
+            ++*slivers;
+        }
+        for (c = 0; c < 3; c++) {
+            const int j = nb[3 * t + c], a = tri[c], b = tri[(c + 1) % 3];
+            double b0, b1, d;
+            if (j < t || q < 0.25 || triangle_quality(x0, m->triangles + 3 * j) < 0.25) continue;
+            b0 = bending_angle(x0, a, b, n0 + 3 * t, n0 + 3 * j);
+            b1 = bending_angle(x, a, b, n + 3 * t, n + 3 * j);
+            d = b1 - b0;
+            d = d > PI ? d - 2 * PI : d < -PI ? d + 2 * PI : d;
+            ck_assert_msg(fabs(b0 + d) < PI, "%s: triangles %d and %d folded through each "
+                          "other (%.1f degrees at rest, %.1f now)", what, t, j, b0 * 180 / PI,
+                          (b0 + d) * 180 / PI);
+        }
+    }
+    free(nb);
+    free(n0);
+    free(n);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -1134,6 +1217,60 @@ START_TEST(adaptive_beats_one_increment)
 }
 END_TEST
 
+/* Issue 20: real meshes with slivers on creases take a linear increment whose largest
+ * displacement is 1 % and 3 % of the bounding-box diagonal (0.3.0-0.5.0: DIVERGED at 1 % on
+ * triangle 1957 of liver-smooth, 5462 of cow, both near-folded at rest). Top 10 % fixed,
+ * gravity -z scaled from a tiny load (linear: the displacement is linear in it). The result
+ * is a body: volume kept, no fair triangle turned over, no fair neighbours folded through; at
+ * 3 % liver-smooth's sliver 1957 does turn over in place, which the check lets it. */
+static void takes_fractions_of_its_size(const char *name, int expect_sliver_flip)
+{
+    static const double fractions[2] = {0.01, 0.03};
+    fbf_mesh m;
+    fbf_body *b;
+    double lo[3], hi[3], diag = 0.0, unit, *x0, *x;
+    char what[96];
+    int i, d, k, slivers = 0;
+    load_mesh(name, &m);
+    b = create_culled_linear(&m);
+    for (d = 0; d < 3; d++) lo[d] = hi[d] = m.positions[d];
+    for (i = 0; i < 3 * m.vertex_count; i++) {
+        lo[i % 3] = fmin(lo[i % 3], m.positions[i]);
+        hi[i % 3] = fmax(hi[i % 3], m.positions[i]);
+    }
+    for (d = 0; d < 3; d++) diag += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+    diag = sqrt(diag);
+    fix_top(b, &m);
+    set_gravity(b, -1e-4);
+    step_ok(b, 1);
+    unit = max_displacement(b, &m) / 1e-4; /* displacement per unit of gravity */
+    x0 = new_xyz(m.vertex_count);
+    ck_assert_int_eq(fbf_body_get_rest_positions(b, x0), FBF_OK);
+    for (k = 0; k < 2; k++) {
+        ck_assert_int_eq(fbf_body_reset(b), FBF_OK);
+        set_gravity(b, -fractions[k] * diag / unit);
+        snprintf(what, sizeof what, "%s at %g %%", name, 100 * fractions[k]);
+        step_ok(b, 1);
+        ck_assert_msg(fabs(max_displacement(b, &m) / diag - fractions[k]) < 0.1 * fractions[k],
+                      "%s: |u| max %g of the diagonal", what, max_displacement(b, &m) / diag);
+        assert_volume(b, &m, fbf_body_rest_volume(b), what);
+        x = positions_of(b);
+        assert_no_fold_from_rest(x0, x, &m, &slivers, what);
+        free(x);
+    }
+    if (expect_sliver_flip) ck_assert_int_ge(slivers, 1);
+    free(x0);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+
+START_TEST(real_meshes_take_one_and_three_percent)
+{
+    takes_fractions_of_its_size("liver-smooth.obj", 1);
+    takes_fractions_of_its_size("cow.obj", 0);
+}
+END_TEST
+
 Suite *steps_suite(void)
 {
     Suite *s = suite_create("steps");
@@ -1151,6 +1288,7 @@ Suite *steps_suite(void)
     tcase_add_test(diverged, ball_diverges_or_stays_valid);
     tcase_add_test(diverged, liver_drag_diverges_or_stays_valid);
     tcase_add_test(diverged, held_loads_succeed_with_a_tolerance);
+    tcase_add_test(diverged, real_meshes_take_one_and_three_percent);
     tcase_add_test(api, set_volume_reaches_target_and_back);
     tcase_add_test(api, set_volume_reset_and_null);
     tcase_add_test(api, set_volume_far_below);
