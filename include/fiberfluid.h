@@ -277,8 +277,13 @@ typedef enum fbf_volume {
 typedef enum fbf_stepping {
     FBF_STEPPING_MIDPOINT = 0, /* second order: a predictor on the current shape, then the
                                   corrector with S, h (and, nonlinear, the matrix) of the shape
-                                  half-way along the predictor */
-    FBF_STEPPING_EULER         /* the paper's: one solve on the current shape (first order) */
+                                  half-way along the predictor. Linear mode (since issue 20):
+                                  the loads' S, h are the rest shape's, as the stiffness is, so
+                                  the shape at a load does not depend on the path or the
+                                  increments and removing every load gives back the rest shape
+                                  (docs/method.md, "Linear mode is reversible") */
+    FBF_STEPPING_EULER         /* the paper's: one solve on the current shape (first order);
+                                  linear mode's loads on the current shape: path dependent */
 } fbf_stepping;
 
 /* Young's modulus of one fiber as a function of its strain (nonlinear mode).

@@ -323,9 +323,9 @@ fbf_status fbf_matrix_A(fbf_paper *p)
     return FBF_OK;
 }
 
-static double depth(const fbf_paper *p, const double a[3], int i)
+static double depth(const fbf_paper *p, double *const x[3], const double a[3], int i)
 {
-    return a[0] * p->X[i] + a[1] * p->Y[i] + (p->Dim == 3 ? a[2] * p->Z[i] : 0.0);
+    return a[0] * x[0][i] + a[1] * x[1][i] + (p->Dim == 3 ? a[2] * x[2][i] : 0.0);
 }
 
 void fbf__add_pressure_load(const fbf_paper *p, const double a[3], const double *a_old,
@@ -337,23 +337,31 @@ void fbf__add_pressure_load(const fbf_paper *p, const double a[3], const double 
 void fbf__add_pressure_change(const fbf_paper *p, const double a[3], const double *a_old,
                               double rho, double rho_old, double *B)
 {
+    double *const x[3] = {p->X, p->Y, p->Z};
+    double *const S[3] = {p->PerpendicularVertexX, p->PerpendicularVertexY,
+                          p->PerpendicularVertexZ};
+    fbf__add_pressure_change_of(p, x, S, a, a_old, rho, rho_old, B);
+}
+
+void fbf__add_pressure_change_of(const fbf_paper *p, double *const x[3], double *const S[3],
+                                 const double a[3], const double *a_old, double rho,
+                                 double rho_old, double *B)
+{
     static const double none[3] = {0.0, 0.0, 0.0};
     const double *b = a_old ? a_old : none;
     const int N = p->NVertex;
-    const double *S[3] = {p->PerpendicularVertexX, p->PerpendicularVertexY,
-                          p->PerpendicularVertexZ};
     double top_a = HUGE_VAL, top_b = HUGE_VAL;
     int i, d;
     /* The top vertex is the one with the smallest s . a (a points down the depth). */
     for (i = 1; i <= N; i++) {
-        const double ha = depth(p, a, i), hb = depth(p, b, i);
+        const double ha = depth(p, x, a, i), hb = depth(p, x, b, i);
         top_a = ha < top_a ? ha : top_a;
         top_b = hb < top_b ? hb : top_b;
     }
     for (i = 1; i <= N; i++) {
         /* rho |a| h_i of Eq. 4, new minus old; with one density, rho times the difference of
          * the depths (the bits of 0.3.0) */
-        const double h = depth(p, a, i) - top_a, h_old = depth(p, b, i) - top_b;
+        const double h = depth(p, x, a, i) - top_a, h_old = depth(p, x, b, i) - top_b;
         const double pressure = rho == rho_old ? rho * (h - h_old) : rho * h - rho_old * h_old;
         for (d = 0; d < p->Dim; d++) B[i + d * N] += pressure * S[d][i];
     }

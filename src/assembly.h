@@ -18,6 +18,11 @@ void fbf__add_pressure_load(const struct fbf_paper *p, const double a[3], const 
  * both move over a step). With rho == rho_old it is fbf__add_pressure_load to the bit. */
 void fbf__add_pressure_change(const struct fbf_paper *p, const double a[3], const double *a_old,
                               double rho, double rho_old, double *B);
+/* The same with the depths and S_i of the shape x[d][1..N], S[d][1..N] (linear mode's rest
+ * shape) instead of p's current ones. */
+void fbf__add_pressure_change_of(const struct fbf_paper *p, double *const x[3],
+                                 double *const S[3], const double a[3], const double *a_old,
+                                 double rho, double rho_old, double *B);
 
 /* Row i of the stiffness block K_d (d = 0, 1, 2 for x, y, z) without boundary conditions:
  * row[j] = -(w^d_ij + g_ij) for j != i (Eq. 6-7) and row[i] = the sum of the weights, for

@@ -382,7 +382,11 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, int ne
     }
     if (new_model) {
         m->extent = rest_extent(m);
+        const double *S[3] = {b->p.PerpendicularVertexX, b->p.PerpendicularVertexY,
+                              b->p.PerpendicularVertexZ};
         m->volume = fbf__paper_volume(&b->p); /* of the rest shape, in p now */
+        for (d = 0; d < 3; d++)
+            memcpy(m->rest_S[d], S[d], ((size_t)m->N + 1) * sizeof(double));
     }
     b->extent = m->extent;
     b->max_move = def->max_increment_displacement * b->extent; /* INFINITY stays INFINITY */

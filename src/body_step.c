@@ -138,16 +138,29 @@ static matrix_path matrix_path_of(const fbf_body *b, int factored)
                : MATRIX_FACTOR;
 }
 
-/* Linear mode without tools, the acceleration and the density not changing: the increment's
+/* Linear mode's loads are the rest shape's, as its stiffness is (docs/method.md, "Linear mode is
+ * reversible"): the hydrostatic load's depths h_i and S_i (Eq. 4) are the rest shape's, so each
+ * increment's right-hand side is the change of one fixed linear function of the loads, and the
+ * shape at any load is one point whatever the path (removing every load gives back the rest
+ * shape). Under FBF_STEPPING_EULER, the paper's scheme, they are the current shape's (each
+ * increment's load on the shape it starts from, as the paper steps: path dependent). */
+static int rest_loads(const fbf_body *b)
+{
+    return b->mode == FBF_MODE_LINEAR && b->stepping != FBF_STEPPING_EULER;
+}
+
+/* Linear mode without tools, the acceleration and the density not changing (or on the rest
+ * shape, rest_loads): the increment's
  * right-hand side (forces, supports, the volume row) does not depend on the shape it is taken
  * on, and the matrix is the rest shape's, so the corrector would repeat the predictor bit for
  * bit (estimate 0). A drag frame skips it. */
 static int load_ignores_shape(const fbf_body *b, const double accel[3])
 {
     return b->mode == FBF_MODE_LINEAR && !b->tools_used &&
-           b->now.density.applied == b->now.density.target &&
-           accel[0] == b->now.accel.applied[0] && accel[1] == b->now.accel.applied[1] &&
-           accel[2] == b->now.accel.applied[2];
+           (rest_loads(b) || (b->now.density.applied == b->now.density.target &&
+                              accel[0] == b->now.accel.applied[0] &&
+                              accel[1] == b->now.accel.applied[1] &&
+                              accel[2] == b->now.accel.applied[2]));
 }
 
 /* The increment's plan, accel its acceleration at its end. The corrector's matrix is of the
@@ -358,9 +371,15 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
         accel_new[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], f);
     /* the hydrostatic load rho h(a) moves as the pair: from the applied density and
      * acceleration to where both are at the increment's end (fbf_body_set_density) */
-    fbf__add_pressure_change(p, accel_new, b->now.accel.applied,
-                             toward(b->now.density.applied, b->now.density.target, f),
-                             b->now.density.applied, p->B);
+    if (rest_loads(b))
+        fbf__add_pressure_change_of(p, b->model->rest, b->model->rest_S, accel_new,
+                                    b->now.accel.applied,
+                                    toward(b->now.density.applied, b->now.density.target, f),
+                                    b->now.density.applied, p->B);
+    else
+        fbf__add_pressure_change(p, accel_new, b->now.accel.applied,
+                                 toward(b->now.density.applied, b->now.density.target, f),
+                                 b->now.density.applied, p->B);
 }
 
 /* delta[i + dN] = the increment of the prescribed displacement of vertex i, axis d. */

@@ -10,6 +10,7 @@ static void free_arrays(fbf__model *m)
     const fbf_allocator *a = &m->allocator;
     int d;
     for (d = 0; d < 3; d++) fbf__free(a, m->rest[d]);
+    for (d = 0; d < 3; d++) fbf__free(a, m->rest_S[d]);
     fbf__free(a, m->triangles);
     fbf__free(a, m->face_neighbours);
     fbf__free(a, m->kept);
@@ -30,8 +31,10 @@ fbf_status fbf__model_new(const fbf_body_def *def, const fbf_allocator *a, fbf__
     m->N = N;
     m->F = F;
     for (d = 0; d < 3; d++) m->rest[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double));
+    for (d = 0; d < 3; d++) m->rest_S[d] = fbf__calloc(a, (size_t)N + 1, sizeof(double));
     m->triangles = fbf__calloc(a, 3 * (size_t)F, sizeof(int));
     ok = m->rest[0] && m->rest[1] && m->rest[2] && m->triangles;
+    for (d = 0; d < 3; d++) ok = ok && m->rest_S[d];
     if (!ok) {
         free_arrays(m);
         fbf__free(a, m);

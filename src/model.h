@@ -14,6 +14,8 @@ typedef struct fbf__model {
     fbf_body_def def;          /* as created, positions and triangles NULL */
     int N, F;                  /* vertices, triangles */
     double *rest[3];           /* [1..N] per axis: the rest shape */
+    double *rest_S[3];         /* [1..N] per axis: the rest shape's S_i (Eq. 3), for linear
+                                  mode's hydrostatic load (body_step.c, rest_loads) */
     int *triangles;            /* 3 F, 0-based */
     int *face_neighbours;      /* 3 F, 0-based: the face across each edge (step_checks.h) */
     double extent;             /* the rest shape's bounding-box diagonal */

@@ -1,8 +1,10 @@
 /* The paper's breast study (Eq. 9) on a generated dome: with the paper's scheme the residual of
  * compressing and releasing in n steps falls at least 5x per tenfold n, and n = 1 gives 1 % to
- * 10 %; with fiberfluid's it falls at least 100x per tenfold n. */
+ * 10 %; with fiberfluid's (linear mode's loads on the rest shape) it is rounding for every n. */
 #include "breast_study.h"
 #include "suites.h"
+
+#include <math.h>
 
 START_TEST(dome_is_a_valid_breast_mesh)
 {
@@ -36,18 +38,23 @@ START_TEST(eq9_residual_converges_first_order)
 }
 END_TEST
 
-/* fiberfluid's scheme (exact volume, midpoint steps): the loop closes at least to second order
- * (measured: 2.9 %, 2.2e-3 %, 2.1e-6 %: the h^2 terms of the way there and back cancel). */
-START_TEST(eq9_residual_converges_second_order)
+/* fiberfluid's scheme (exact volume, midpoint steps; linear mode's loads on the rest shape,
+ * issue 20): compressing and releasing returns to rest for every n (measured 9.2e-17, 2.7e-17,
+ * 8.2e-17 of the diagonal; 0.5.0, whose loads followed the shape: 2.9 %, 2.2e-3 %, 2.1e-6 %),
+ * and the compressed shape does not depend on n (largest displacement 36.4 mm for n = 1 and
+ * 10; the paper's scheme: 35.4 mm at n = 1, 26.2 mm at n = 10 and 100). */
+START_TEST(eq9_residual_is_rounding_in_linear_mode)
 {
     const breast_params prm = breast_default_params();
-    double r1, r10, r100, largest;
-    ck_assert_int_eq(breast_study(&prm, 1, &r1, NULL, NULL, NULL), FBF_OK);
-    ck_assert_int_eq(breast_study(&prm, 10, &r10, NULL, NULL, &largest), FBF_OK);
+    double r1, r10, r100, largest1, largest10;
+    ck_assert_int_eq(breast_study(&prm, 1, &r1, NULL, NULL, &largest1), FBF_OK);
+    ck_assert_int_eq(breast_study(&prm, 10, &r10, NULL, NULL, &largest10), FBF_OK);
     ck_assert_int_eq(breast_study(&prm, 100, &r100, NULL, NULL, NULL), FBF_OK);
-    ck_assert_double_ge(r1 / r10, 100.0);
-    ck_assert_double_ge(r10 / r100, 100.0);
-    ck_assert_double_gt(largest, 0.005);
+    ck_assert_double_le(r1, 1e-14);
+    ck_assert_double_le(r10, 1e-14);
+    ck_assert_double_le(r100, 1e-14);
+    ck_assert_double_gt(largest10, 0.005);
+    ck_assert_double_le(fabs(largest1 - largest10), 1e-12 * largest10);
 }
 END_TEST
 
@@ -57,7 +64,7 @@ Suite *breast_suite(void)
     TCase *t = tcase_create("breast");
     tcase_add_test(t, dome_is_a_valid_breast_mesh);
     tcase_add_test(t, eq9_residual_converges_first_order);
-    tcase_add_test(t, eq9_residual_converges_second_order);
+    tcase_add_test(t, eq9_residual_is_rounding_in_linear_mode);
     tcase_set_timeout(t, 120);
     suite_add_tcase(s, t);
     return s;

@@ -405,24 +405,26 @@ START_TEST(failed_step_leaves_no_trace)
 }
 END_TEST
 
-/* ---------------------------------------------------------------------------------------------
- * Linear mode cycled 0 -> 10 g -> 0 ten times. The paper's scheme drifted from rest (0.49 of the
- * radius after 10 cycles, growing with the cycles, every step OK). The load path is reversible,
- * so what is left is the stepping's error: with exact volume and midpoint steps (the defaults)
- * it is below 1 % of the radius at 10 increments per half cycle and falls about 4x when the
- * increments double (second order: the loop closes as the increments grow).
- */
-static double drift_after_cycles(fbf_mesh *m, int increments)
+/* The sphere's largest distance from rest after `cycles` cycles of g 0 -> -10 z -> 0, each half
+ * a step of `increments` increments, under `stepping`; every step must succeed and keep the
+ * volume. */
+static double drift_after_cycles(fbf_mesh *m, fbf_stepping stepping, int cycles, int increments)
 {
     const double g[3] = {0, 0, -10}, zero[3] = {0, 0, 0};
     double x[3 * 162], drift = 0.0;
-    fbf_body *b = sphere_with_progress(m, NULL);
+    fbf_body_def def = test_sphere_def(m, FBF_MODE_LINEAR);
+    fbf_body *b = NULL;
     int c, i;
-    for (c = 0; c < 10; c++) {
+    def.stepping = stepping;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, m, 0.8 - 1e-9), FBF_OK);
+    for (c = 0; c < cycles; c++) {
         ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
-        ck_assert_int_eq(fbf_body_step(b, increments), FBF_OK);
+        ck_assert_msg(fbf_body_step(b, increments) == FBF_OK, "cycle %d: %s", c,
+                      fbf_body_last_error(b));
         ck_assert_int_eq(fbf_body_set_acceleration(b, zero), FBF_OK);
-        ck_assert_int_eq(fbf_body_step(b, increments), FBF_OK);
+        ck_assert_msg(fbf_body_step(b, increments) == FBF_OK, "cycle %d: %s", c,
+                      fbf_body_last_error(b));
     }
     fbf_body_get_displacements(b, x);
     for (i = 0; i < 3 * m->vertex_count; i++) drift = fmax(drift, fabs(x[i]));
@@ -431,15 +433,22 @@ static double drift_after_cycles(fbf_mesh *m, int increments)
     return drift;
 }
 
+/* Issue 20: linear mode is reversible. Its loads are the rest shape's, as its stiffness is, so
+ * removing every load brings the body back: 10,000 cycles 0 -> g 10 -> 0 with 10 increments per
+ * half cycle end within 1e-9 of the radius (measured 2.5e-12: rounding) and never fail (0.5.0:
+ * 2.9e-4 per cycle, DIVERGED from cycle 262). The paper's scheme (Euler, the load on the
+ * current shape each increment) is kept, and is path dependent: after 10 cycles the sphere is
+ * more than 1e-3 of its radius from rest (measured 0.07 per cycle). */
 START_TEST(linear_cycles_come_back_to_rest)
 {
     fbf_mesh m;
-    double d10, d20;
+    double reversible, paper;
     ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
-    d10 = drift_after_cycles(&m, 10);
-    d20 = drift_after_cycles(&m, 20);
-    ck_assert_msg(d10 < 0.01, "drift %g of the radius after 10 cycles", d10);
-    ck_assert_msg(d10 / d20 >= 3.2, "drift %g at 10 increments, %g at 20", d10, d20);
+    ck_assert_int_eq(m.vertex_count, 162);
+    reversible = drift_after_cycles(&m, FBF_STEPPING_MIDPOINT, 10000, 10);
+    ck_assert_msg(reversible <= 1e-9, "drift %g of the radius after 10,000 cycles", reversible);
+    paper = drift_after_cycles(&m, FBF_STEPPING_EULER, 10, 10);
+    ck_assert_msg(paper > 1e-3, "the paper's scheme: drift %g after 10 cycles", paper);
     fbf_mesh_free(&m);
 }
 END_TEST

@@ -303,18 +303,26 @@ END_TEST
 
 static void euler(fbf_body_def *def) { def->stepping = FBF_STEPPING_EULER; }
 
-/* A corrector is taken for the midpoint rule when the load depends on the shape (a changing
- * acceleration), not when it would repeat the predictor, nor under Euler without a tolerance:
- * max_error is its estimate. */
+static void euler_estimated(fbf_body_def *def)
+{
+    def->stepping = FBF_STEPPING_EULER;
+    def->tolerance = 1.0; /* an estimate, never a halving */
+}
+
+/* A corrector is taken when the load depends on the shape (a changing acceleration under the
+ * paper's Euler loads on the current shape, with a tolerance to estimate against), not when it
+ * would repeat the predictor (a force; linear midpoint's loads, the rest shape's), nor under
+ * Euler without a tolerance: max_error is its estimate. _i: midpoint, Euler, Euler estimated. */
 START_TEST(plan_corrector_only_where_it_differs)
 {
     const double g[3] = {0.0, 0.0, -2.0};
+    void (*const adjust[3])(fbf_body_def *) = {NULL, euler, euler_estimated};
     planned w;
-    plan_body(&w, FBF_MODE_LINEAR, FBF_SOLVER_BLOCK, _i == 1 ? euler : NULL);
+    plan_body(&w, FBF_MODE_LINEAR, FBF_SOLVER_BLOCK, adjust[_i]);
     pull(w.b, 100, -0.05);
     ck_assert_double_eq(step_stats(w.b, 1).max_error, 0.0); /* a force only: no corrector */
     ck_assert_int_eq(fbf_body_set_acceleration(w.b, g), FBF_OK);
-    if (_i == 0) ck_assert_double_gt(step_stats(w.b, 1).max_error, 0.0);
+    if (_i == 2) ck_assert_double_gt(step_stats(w.b, 1).max_error, 0.0);
     else ck_assert_double_eq(step_stats(w.b, 1).max_error, 0.0);
     done(&w);
 }
@@ -336,7 +344,7 @@ Suite *rows_suite(void)
     tcase_add_test(plan, plan_no_columns_without_room);
     tcase_add_loop_test(plan, plan_nonlinear_iterates_where_the_solver_preconditions, 0, 2);
     tcase_add_loop_test(plan, plan_fixes_as_rows_or_refactor, 0, 4);
-    tcase_add_loop_test(plan, plan_corrector_only_where_it_differs, 0, 2);
+    tcase_add_loop_test(plan, plan_corrector_only_where_it_differs, 0, 3);
     suite_add_tcase(s, dense);
     suite_add_tcase(s, state);
     suite_add_tcase(s, plan);

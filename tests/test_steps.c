@@ -573,18 +573,34 @@ static void assert_order(const fbf_mesh *m, fbf_mode mode, fbf_stepping stepping
     free(x);
 }
 
-/* Pins item 3: against one step of 1024 midpoint increments, Euler's error falls by >= 1.7 and
- * midpoint's by >= 3.2 per doubling of the increments (first and second order). */
+/* Pins item 3: against one step of 1024 increments of the same scheme, Euler's error falls by
+ * >= 1.7 and midpoint's by >= 3.2 per doubling of the increments (first and second order).
+ * Linear mode's midpoint scheme takes its loads on the rest shape (issue 20): its result does
+ * not depend on the increments at all (within 1e-13 of the radius from 8 to 1024). */
 static void orders(fbf_mode mode)
 {
+    static const fbf_stepping schemes[2] = {FBF_STEPPING_EULER, FBF_STEPPING_MIDPOINT};
     fbf_mesh m;
-    double *ref;
+    double *ref, *x;
+    int k, n;
     sphere_mesh(&m);
     ref = new_xyz(m.vertex_count);
-    sphere_run(&m, mode, FBF_STEPPING_MIDPOINT, 1024, ref);
-    assert_order(&m, mode, FBF_STEPPING_EULER, ref, 1.7);
-    assert_order(&m, mode, FBF_STEPPING_MIDPOINT, ref, 3.2);
+    x = new_xyz(m.vertex_count);
+    for (k = 0; k < 2; k++) {
+        sphere_run(&m, mode, schemes[k], 1024, ref);
+        if (mode == FBF_MODE_NONLINEAR || schemes[k] == FBF_STEPPING_EULER) {
+            assert_order(&m, mode, schemes[k], ref, k == 0 ? 1.7 : 3.2);
+            continue;
+        }
+        for (n = 1; n <= 64; n *= 4) {
+            sphere_run(&m, mode, schemes[k], n, x);
+            ck_assert_msg(max_vertex_distance(x, ref, m.vertex_count) <= 1e-13,
+                          "linear midpoint: %d increments %g from 1024", n,
+                          max_vertex_distance(x, ref, m.vertex_count));
+        }
+    }
     free(ref);
+    free(x);
     fbf_mesh_free(&m);
 }
 
@@ -1051,6 +1067,7 @@ START_TEST(stats_count_rejected_increments)
     fbf_step_stats s;
     sphere_mesh(&m);
     def = sphere_def(&m, FBF_MODE_LINEAR);
+    def.stepping = FBF_STEPPING_EULER; /* the paper's loads on the current shape */
     def.tolerance = 1e-6;
     b = sphere_body(&m, &def);
     set_gravity(b, -10.0);
@@ -1197,9 +1214,10 @@ START_TEST(adaptive_beats_one_increment)
     sphere_mesh(&m);
     ref = new_xyz(m.vertex_count);
     plain = new_xyz(m.vertex_count);
-    sphere_run(&m, FBF_MODE_LINEAR, FBF_STEPPING_MIDPOINT, 1024, ref);
-    sphere_run(&m, FBF_MODE_LINEAR, FBF_STEPPING_MIDPOINT, 1, plain);
+    sphere_run(&m, FBF_MODE_LINEAR, FBF_STEPPING_EULER, 1024, ref);
+    sphere_run(&m, FBF_MODE_LINEAR, FBF_STEPPING_EULER, 1, plain);
     def = sphere_def(&m, FBF_MODE_LINEAR);
+    def.stepping = FBF_STEPPING_EULER; /* midpoint's linear mode is exact in one increment */
     def.tolerance = 1e-4;
     b = sphere_body(&m, &def);
     set_gravity(b, -10.0);
