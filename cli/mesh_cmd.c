@@ -1,13 +1,17 @@
 /* `fiberfluid check FILE.obj` and `fiberfluid repair IN.obj OUT.obj` (fbf_mesh_check and
- * fbf_mesh_repair): every problem with its count, every triangle a repair drops by kind. A file
- * fbf_mesh_load_obj refuses is read by the lenient reader (obj_lenient.c) and checked or repaired
- * as it stands; one neither can read is an error (exit 1). */
+ * fbf_mesh_repair): every problem with its count, every triangle a repair drops by kind. A
+ * regular file fbf_mesh_load_obj refuses is read again by the lenient reader (obj_lenient.c) and
+ * checked or repaired as it stands; one neither can read, and any other file the loader refuses
+ * (a FIFO, a device: they cannot be read twice), is an error (exit 1). */
+#define _POSIX_C_SOURCE 200809L /* stat */
+
 #include "cli.h"
 
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct problem {
     size_t offset; /* of the int count in fbf_mesh_report */
@@ -78,8 +82,17 @@ static int parse(const char *cmd, int argc, char **argv, int files, mesh_args *a
     return got == files ? 0 : usage(cmd, files == 1 ? "needs FILE.obj" : "needs IN.obj OUT.obj");
 }
 
-/* The library's loader; when it refuses, the lenient reader (obj_lenient.c), with what the
- * loader said in *refusal (0 when the loader took the file). -1 when neither can read it. */
+/* 1 when path is a regular file: one that can be read a second time (not a FIFO, a socket or a
+ * device such as /dev/zero, whose second reading would wait for a writer or never end). */
+static int regular_file(const char *path)
+{
+    struct stat s;
+    return stat(path, &s) == 0 && S_ISREG(s.st_mode);
+}
+
+/* The library's loader; when it refuses a regular file, the lenient reader (obj_lenient.c),
+ * with what the loader said in *refusal (0 when the loader took the file). -1 when neither can
+ * read it. */
 static int load(const char *cmd, const char *path, fbf_mesh *m, cli_lenient_info *info,
                 char *refusal, size_t size)
 {
@@ -88,8 +101,8 @@ static int load(const char *cmd, const char *path, fbf_mesh *m, cli_lenient_info
     memset(info, 0, sizeof *info);
     refusal[0] = '\0';
     if (st == FBF_OK) return 0;
-    if (st != FBF_E_NOMEM && cli_obj_lenient(path, m, info, lenient_error,
-                                             sizeof lenient_error) == 0) {
+    if (st != FBF_E_NOMEM && regular_file(path) &&
+        cli_obj_lenient(path, m, info, lenient_error, sizeof lenient_error) == 0) {
         snprintf(refusal, size, "%s: %s", fbf_status_string(st), error);
         return 0;
     }

@@ -1,7 +1,9 @@
 /* A lenient OBJ reader for `fiberfluid check` (and `repair`) when fbf_mesh_load_obj refuses a
  * file: the same `v` and `f` lines, the same corner forms and fans, but no validation beyond
  * parsing, so that fbf_mesh_check can count every problem (non-finite vertices, indices out of
- * range) instead of only the loader's first. */
+ * range) instead of only the loader's first. It keeps the loader's limits (FBF_OBJ_MAX_LINE,
+ * _VERTICES, _TRIANGLES, _BYTES), so that a file the loader refused for one is refused again
+ * in bounded memory. */
 #include "cli.h"
 
 #include <limits.h>
@@ -79,6 +81,7 @@ static int index_of(long raw, size_t nv)
 static int add_triangle(lenient *m, int a, int b, int c)
 {
     int *t;
+    if (m->nt >= (size_t)FBF_OBJ_MAX_TRIANGLES) return -1;
     if (grow((void **)&m->tri, &m->tri_cap, m->nt, 3 * sizeof(int))) return -1;
     t = m->tri + 3 * m->nt++;
     t[0] = a, t[1] = b, t[2] = c;
@@ -99,6 +102,8 @@ static int parse_line(lenient *m, char *line, cli_lenient_info *info, const char
             xyz[k] = strtod(tok, &end); /* nan and inf parse: fbf_mesh_check counts them */
             if (end == tok || *end) return *why = "bad vertex coordinate", -1;
         }
+        if (m->nv >= (size_t)FBF_OBJ_MAX_VERTICES)
+            return *why = "more vertices than FBF_OBJ_MAX_VERTICES", -1;
         if (grow((void **)&m->pos, &m->pos_cap, m->nv, 3 * sizeof(double)))
             return *why = "out of memory", -1;
         memcpy(m->pos + 3 * m->nv++, xyz, sizeof xyz);
@@ -111,7 +116,10 @@ static int parse_line(lenient *m, char *line, cli_lenient_info *info, const char
             cur = index_of(raw, m->nv);
             if (corners == 0) first = cur;
             if (corners >= 2 && add_triangle(m, first, prev, cur))
-                return *why = "out of memory", -1;
+                return *why = m->nt >= (size_t)FBF_OBJ_MAX_TRIANGLES
+                                  ? "more triangles than FBF_OBJ_MAX_TRIANGLES"
+                                  : "out of memory",
+                       -1;
             prev = cur;
             corners++;
         }
@@ -120,44 +128,53 @@ static int parse_line(lenient *m, char *line, cli_lenient_info *info, const char
     return 0;
 }
 
+/* The next line into *line (NUL-terminated, *cap bytes, realloc'ed), *bytes counting the bytes
+ * read: 1 a line, 0 the end of the file, -1 with *why (NUL byte, out of memory, a limit). */
+static int read_line(FILE *in, char **line, size_t *cap, long long *bytes, const char **why)
+{
+    size_t len = 0;
+    int c;
+    while ((c = fgetc(in)) != EOF) {
+        if (++*bytes > FBF_OBJ_MAX_BYTES)
+            return *why = "the file is longer than FBF_OBJ_MAX_BYTES", -1;
+        if (c == '\n') break;
+        if (c == '\0') return *why = "NUL byte in the line (not a text file)", -1;
+        if ((long long)len >= FBF_OBJ_MAX_LINE)
+            return *why = "the line is longer than FBF_OBJ_MAX_LINE", -1;
+        if (len + 1 >= *cap) {
+            char *bigger = realloc(*line, *cap ? 2 * *cap : 256);
+            if (!bigger) return *why = "out of memory", -1;
+            *line = bigger, *cap = *cap ? 2 * *cap : 256;
+        }
+        (*line)[len++] = (char)c;
+    }
+    if (len == 0 && c == EOF) return 0;
+    if (!*line && !(*line = malloc(*cap = 256))) return *why = "out of memory", -1;
+    (*line)[len] = '\0';
+    return 1;
+}
+
 int cli_obj_lenient(const char *path, fbf_mesh *out, cli_lenient_info *info, char *error,
                     size_t error_size)
 {
     lenient m;
     FILE *in = fopen(path, "rb");
     char *line = NULL;
-    size_t cap = 0, len;
-    unsigned long line_no = 0;
+    size_t cap = 0;
+    unsigned long long line_no = 0;
+    long long bytes = 0;
     const char *why = NULL;
-    int c, rc = 0;
+    int got, rc = 0;
     memset(out, 0, sizeof *out);
     memset(info, 0, sizeof *info);
     memset(&m, 0, sizeof m);
     if (!in) return snprintf(error, error_size, "cannot open '%s' for reading", path), -1;
-    for (c = 0; c != EOF && !rc;) {
-        len = 0, line_no++;
-        while ((c = fgetc(in)) != EOF && c != '\n') {
-            if (c == '\0') {
-                why = "NUL byte in the line (not a text file)", rc = -1;
-                break;
-            }
-            if (len + 1 >= cap) {
-                char *bigger = realloc(line, cap ? 2 * cap : 256);
-                if (!bigger) {
-                    why = "out of memory", rc = -1;
-                    break;
-                }
-                line = bigger, cap = cap ? 2 * cap : 256;
-            }
-            line[len++] = (char)c;
-        }
-        if (rc) break;
-        if (len == 0 && c == EOF) break;
-        if (!line && !(line = malloc(cap = 256))) {
-            why = "out of memory", rc = -1;
+    while (!rc) {
+        line_no++;
+        if ((got = read_line(in, &line, &cap, &bytes, &why)) <= 0) {
+            rc = got;
             break;
         }
-        line[len] = '\0';
         rc = parse_line(&m, line, info, &why);
     }
     if (!rc && ferror(in)) why = "read error", rc = -1;
@@ -165,7 +182,7 @@ int cli_obj_lenient(const char *path, fbf_mesh *out, cli_lenient_info *info, cha
     fclose(in);
     free(line);
     if (rc) {
-        if (line_no) snprintf(error, error_size, "'%s' line %lu: %s", path, line_no, why);
+        if (line_no) snprintf(error, error_size, "'%s' line %llu: %s", path, line_no, why);
         else snprintf(error, error_size, "'%s': %s", path, why);
         free(m.pos), free(m.tri);
         return -1;

@@ -148,12 +148,26 @@ typedef struct fbf_mesh {
 
 /* Reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
  * negative (relative) indices, polygons fanned into triangles (v0, vi, vi+1); other lines
- * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept. A line longer
- * than FBF_OBJ_MAX_LINE bytes fails with FBF_E_IO naming it (so that a file that is not an OBJ,
- * such as /dev/zero, is refused in bounded memory and time).
+ * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept.
+ * Limits: a file that is not an OBJ or never ends (/dev/zero, a FIFO or socket that keeps
+ * sending lines, valid ones included) is refused in bounded memory and time: a line longer than
+ * FBF_OBJ_MAX_LINE bytes, more than FBF_OBJ_MAX_VERTICES `v` lines, more than
+ * FBF_OBJ_MAX_TRIANGLES triangles (after fanning) or more than FBF_OBJ_MAX_BYTES bytes in all
+ * fail with FBF_E_IO and a message naming the limit and the line (the last three are new after
+ * 0.5.0). At the limits the arrays hold 768 MiB (960 MiB while the last one grows), and a file
+ * at the limits is read in some 30 s (one core of a 2020s x86-64: 0.1 GB/s of `v` and `f` lines,
+ * 0.7 GB/s of comments and other lines).
  * allocator: NULL for malloc/free. error: NULL or a buffer of error_size bytes that receives a
  * message naming the line of a parse error. On failure *out is left zeroed. */
-#define FBF_OBJ_MAX_LINE (1L << 20)
+#define FBF_OBJ_MAX_LINE (1L << 20) /* 1 MiB: a polygon of tens of thousands of corners */
+/* 2^24 = 16,777,216 vertices and 2^25 = 33,554,432 triangles (a closed surface has about twice
+ * as many triangles as vertices): the largest scans in common use load (Stanford's Lucy, 14.0
+ * million vertices and 28.1 million triangles), in 384 MiB of positions and 384 of triangles. */
+#define FBF_OBJ_MAX_VERTICES (1L << 24)
+#define FBF_OBJ_MAX_TRIANGLES (1L << 25)
+/* 8 GiB: a file at both count limits with `%.17g` coordinates, normals, texture coordinates and
+ * a/b/c faces is some 6 GB; comments and blank lines beyond that are no mesh. */
+#define FBF_OBJ_MAX_BYTES ((long long)1 << 33)
 FBF_API fbf_status fbf_mesh_load_obj(const char *path, const fbf_allocator *allocator,
                                      fbf_mesh *out, char *error, size_t error_size);
 /* Writes `v` and `f` lines (1-based, as OBJ wants). */

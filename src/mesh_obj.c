@@ -1,11 +1,16 @@
 /* Wavefront OBJ reading and writing (fbf_mesh_load_obj, fbf_mesh_save_obj, fbf_mesh_free).
  *
- * The reader is a single pass over the file, one line at a time, into a line buffer that grows as
- * needed up to FBF_OBJ_MAX_LINE bytes (a longer line is no OBJ: refused, in bounded memory). `v` lines append a vertex, `f` lines append the
+ * The reader is a single pass over the file, read in blocks of READ_BLOCK bytes, one line at a
+ * time, into a line buffer that grows as needed. `v` lines append a vertex, `f` lines append the
  * fan triangles of their polygon; every other statement is skipped. Negative indices are resolved
  * against the vertices read so far; positive ones may point forward and are checked against the
  * final vertex count at the end. Every allocation goes through the caller's allocator, and arrays
- * grow by allocating a larger block, copying and freeing the old one (there is no realloc). */
+ * grow by allocating a larger block, copying and freeing the old one (there is no realloc).
+ * The limits (fbf__obj_limits: the line's length, the vertices, the triangles, the bytes read)
+ * bound the memory and the time of a file that never ends: each is checked before what it
+ * limits grows. */
+#include "mesh_obj.h"
+
 #include "common.h"
 
 #include <limits.h>
@@ -17,14 +22,19 @@
 #define LINE_CAP0 256
 #define VERTEX_CAP0 64
 #define TRIANGLE_CAP0 64
+#define READ_BLOCK 65536 /* bytes read from the file at a time */
 
 typedef struct obj_reader {
     fbf_allocator al;
+    fbf__obj_limits limits;
     FILE *file;
     const char *path;
+    unsigned char *block; /* READ_BLOCK bytes: block[at..end) not yet taken */
+    size_t at, end;
+    long long bytes;     /* bytes taken from the file so far */
     char *line;          /* current line, NUL-terminated, without its line ending */
     size_t line_cap;
-    unsigned long line_no; /* 1-based number of the current line */
+    unsigned long long line_no; /* 1-based number of the current line */
     int has_nul;         /* the current line holds a NUL byte */
 
     double *pos;
@@ -35,7 +45,7 @@ typedef struct obj_reader {
     int nt;
 
     long max_index;      /* largest 0-based vertex index used by a face, -1 for none */
-    unsigned long max_index_line; /* first line that used it */
+    unsigned long long max_index_line; /* first line that used it */
 
     char *error;
     size_t error_size;
@@ -62,44 +72,82 @@ static fbf_status grow(const fbf_allocator *al, void **data, size_t *cap, size_t
     return FBF_OK;
 }
 
+/* *n: how many bytes of the block may be taken now, refilling it when it is empty; 0 at the end
+ * of the file or on a read error (ferror tells which). A byte past max_bytes: FBF_E_IO. */
+static fbf_status available(obj_reader *r, size_t *n)
+{
+    if (r->at == r->end) {
+        r->at = 0;
+        r->end = fread(r->block, 1, READ_BLOCK, r->file);
+    }
+    *n = r->end - r->at;
+    if (*n == 0) return FBF_OK;
+    if (r->bytes >= r->limits.max_bytes) {
+        fbf__message(r->error, r->error_size, "'%s': line %llu: the file is longer than %lld "
+                     "bytes (FBF_OBJ_MAX_BYTES; one that never ends?)", r->path, r->line_no + 1,
+                     r->limits.max_bytes);
+        return FBF_E_IO;
+    }
+    if ((long long)*n > r->limits.max_bytes - r->bytes)
+        *n = (size_t)(r->limits.max_bytes - r->bytes);
+    return FBF_OK;
+}
+
+static void take(obj_reader *r, size_t n)
+{
+    r->at += n;
+    r->bytes += (long long)n;
+}
+
+/* Appends the n bytes at p to the current line of len bytes (within max_line). */
+static fbf_status append(obj_reader *r, const unsigned char *p, size_t n, size_t *len)
+{
+    fbf_status st;
+    if ((long long)n > r->limits.max_line - (long long)*len) {
+        fbf__message(r->error, r->error_size, "'%s': line %llu is longer than %lld bytes "
+                     "(FBF_OBJ_MAX_LINE; not an OBJ file?)", r->path, r->line_no + 1,
+                     r->limits.max_line);
+        return FBF_E_IO;
+    }
+    st = grow(&r->al, (void **)&r->line, &r->line_cap, *len, *len + n + 1, 1, LINE_CAP0);
+    if (st != FBF_OK) return st;
+    if (memchr(p, '\0', n)) r->has_nul = 1;
+    memcpy(r->line + *len, p, n);
+    *len += n;
+    return FBF_OK;
+}
+
 /* Reads the next line into r->line. *got is 0 at the end of the file. A line ends at "\n",
- * "\r\n", a lone "\r" or the end of the file. */
+ * "\r\n", a lone "\r" or the end of the file. The bytes up to the line's end are copied a run
+ * at a time. */
 static fbf_status read_line(obj_reader *r, int *got)
 {
-    size_t len = 0;
-    int c;
+    size_t len = 0, n, k;
+    int ended = 0;
     fbf_status st;
     *got = 0;
     r->has_nul = 0;
     st = grow(&r->al, (void **)&r->line, &r->line_cap, 0, 1, 1, LINE_CAP0);
-    if (st != FBF_OK) return st;
-    while ((c = getc(r->file)) != EOF) {
-        if (c == '\n') break;
-        if (c == '\r') {
-            c = getc(r->file);
-            if (c != '\n' && c != EOF) ungetc(c, r->file);
-            c = '\n';
-            break;
-        }
-        if (len >= (size_t)FBF_OBJ_MAX_LINE) {
-            fbf__message(r->error, r->error_size, "'%s': line %lu is longer than %ld bytes (not "
-                         "an OBJ file?)", r->path, r->line_no + 1, (long)FBF_OBJ_MAX_LINE);
-            return FBF_E_IO;
-        }
-        if (len + 2 > r->line_cap) {
-            st = grow(&r->al, (void **)&r->line, &r->line_cap, len, len + 2, 1, LINE_CAP0);
-            if (st != FBF_OK) return st;
-        }
-        if (c == '\0') r->has_nul = 1;
-        r->line[len++] = (char)c;
+    while (st == FBF_OK && !ended && (st = available(r, &n)) == FBF_OK && n > 0) {
+        const unsigned char *p = r->block + r->at;
+        for (k = 0; k < n && p[k] != '\n' && p[k] != '\r'; k++) continue;
+        if ((st = append(r, p, k, &len)) != FBF_OK) break;
+        take(r, k);
+        if (k == n) continue;
+        ended = 1;
+        take(r, 1);
+        if (p[k] == '\r' && (st = available(r, &n)) == FBF_OK && n > 0 &&
+            r->block[r->at] == '\n')
+            take(r, 1);
     }
+    if (st != FBF_OK) return st;
     if (ferror(r->file)) {
-        fbf__message(r->error, r->error_size, "'%s': read error at line %lu", r->path,
+        fbf__message(r->error, r->error_size, "'%s': read error at line %llu", r->path,
                      r->line_no + 1);
         return FBF_E_IO;
     }
     r->line[len] = '\0';
-    if (c == EOF && len == 0) return FBF_OK; /* nothing after the last line ending */
+    if (!ended && len == 0) return FBF_OK; /* nothing after the last line ending */
     r->line_no++;
     *got = 1;
     return FBF_OK;
@@ -128,9 +176,9 @@ static char *next_token(char **s)
 static fbf_status fail(obj_reader *r, fbf_status st, const char *what, const char *token)
 {
     if (token)
-        fbf__message(r->error, r->error_size, "line %lu: %s '%.40s'", r->line_no, what, token);
+        fbf__message(r->error, r->error_size, "line %llu: %s '%.40s'", r->line_no, what, token);
     else
-        fbf__message(r->error, r->error_size, "line %lu: %s", r->line_no, what);
+        fbf__message(r->error, r->error_size, "line %llu: %s", r->line_no, what);
     return st;
 }
 
@@ -148,6 +196,11 @@ static fbf_status parse_vertex(obj_reader *r, char *rest)
             return fail(r, FBF_E_NOT_FINITE, "vertex coordinate is not finite", tok);
     }
     /* Anything after z (w, or the colors some exporters add) is ignored. */
+    if (r->nv >= r->limits.max_vertices) {
+        fbf__message(r->error, r->error_size, "'%s': line %llu: more than %lld vertices "
+                     "(FBF_OBJ_MAX_VERTICES)", r->path, r->line_no, r->limits.max_vertices);
+        return FBF_E_IO;
+    }
     if (r->nv >= INT_MAX / 3) /* 3 nv coordinates are indexed by int */
         return fail(r, FBF_E_INVALID_ARGUMENT, "more vertices than an int can index", NULL);
     st = grow(&r->al, (void **)&r->pos, &r->pos_cap, (size_t)r->nv, (size_t)r->nv + 1,
@@ -199,7 +252,7 @@ static fbf_status parse_corner(obj_reader *r, const char *tok, int *index)
     idx = raw > 0 ? raw - 1 : r->nv + raw;
     if (idx < 0 || idx >= INT_MAX) { /* the index as written (strtol saturates past long) */
         fbf__message(r->error, r->error_size,
-                     "line %lu: face vertex index %.*s is out of range (%d vertices so far)",
+                     "line %llu: face vertex index %.*s is out of range (%d vertices so far)",
                      r->line_no, (int)(p - tok), tok, r->nv);
         return FBF_E_BAD_MESH;
     }
@@ -215,6 +268,11 @@ static fbf_status add_triangle(obj_reader *r, int a, int b, int c)
 {
     fbf_status st;
     int *t;
+    if (r->nt >= r->limits.max_triangles) {
+        fbf__message(r->error, r->error_size, "'%s': line %llu: more than %lld triangles "
+                     "(FBF_OBJ_MAX_TRIANGLES)", r->path, r->line_no, r->limits.max_triangles);
+        return FBF_E_IO;
+    }
     if (r->nt >= INT_MAX / 3) /* 3 nt indices are indexed by int */
         return fail(r, FBF_E_INVALID_ARGUMENT, "more triangles than an int can index", NULL);
     st = grow(&r->al, (void **)&r->tri, &r->tri_cap, (size_t)r->nt, (size_t)r->nt + 1,
@@ -270,37 +328,64 @@ static fbf_status parse_file(obj_reader *r)
     }
     if (r->max_index >= r->nv) {
         fbf__message(r->error, r->error_size,
-                     "line %lu: face vertex index %ld is out of range (the file has %d vertices)",
+                     "line %llu: face vertex index %ld is out of range (the file has %d vertices)",
                      r->max_index_line, r->max_index + 1, r->nv);
         return FBF_E_BAD_MESH;
     }
     return FBF_OK;
 }
 
+fbf__obj_limits fbf__obj_default_limits(void)
+{
+    fbf__obj_limits l;
+    l.max_line = FBF_OBJ_MAX_LINE;
+    l.max_vertices = FBF_OBJ_MAX_VERTICES;
+    l.max_triangles = FBF_OBJ_MAX_TRIANGLES;
+    l.max_bytes = FBF_OBJ_MAX_BYTES;
+    return l;
+}
+
 fbf_status fbf_mesh_load_obj(const char *path, const fbf_allocator *allocator, fbf_mesh *out,
                              char *error, size_t error_size)
+{
+    const fbf__obj_limits limits = fbf__obj_default_limits();
+    return fbf__mesh_load_obj_limited(path, allocator, &limits, out, error, error_size);
+}
+
+fbf_status fbf__mesh_load_obj_limited(const char *path, const fbf_allocator *allocator,
+                                      const fbf__obj_limits *limits, fbf_mesh *out, char *error,
+                                      size_t error_size)
 {
     obj_reader r;
     fbf_status st;
     if (error && error_size) error[0] = '\0';
     if (out) memset(out, 0, sizeof *out);
-    if (!path || !out) {
-        fbf__message(error, error_size, "fbf_mesh_load_obj: %s is NULL", path ? "out" : "path");
+    if (!path || !out || !limits) {
+        fbf__message(error, error_size, "fbf_mesh_load_obj: %s is NULL",
+                     !path ? "path" : !out ? "out" : "limits");
         return FBF_E_INVALID_ARGUMENT;
     }
     memset(&r, 0, sizeof r);
     r.al = fbf__allocator_or_default(allocator);
+    r.limits = *limits;
     r.max_index = -1;
     r.error = error;
     r.error_size = error_size;
     r.path = path;
+    r.block = fbf__calloc(&r.al, READ_BLOCK, 1);
+    if (!r.block) {
+        fbf__message(error, error_size, "'%s': out of memory", path);
+        return FBF_E_NOMEM;
+    }
     r.file = fopen(path, "rb");
     if (!r.file) {
+        fbf__free(&r.al, r.block);
         fbf__message(error, error_size, "cannot open '%s' for reading", path);
         return FBF_E_IO;
     }
     st = parse_file(&r);
     fclose(r.file);
+    fbf__free(&r.al, r.block);
     fbf__free(&r.al, r.line);
     if (st == FBF_E_NOMEM) fbf__message(error, error_size, "'%s': out of memory", path);
     if (st != FBF_OK) {

@@ -3,12 +3,20 @@
 
 #include "fiberfluid.h"
 #include "helpers.h"
+#include "mesh_obj.h"
 #include "suites.h"
 
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #define PI 3.14159265358979323846
@@ -33,17 +41,26 @@ static void write_bytes(const char *path, const char *data, size_t len)
     ck_assert_int_eq(fclose(f), 0);
 }
 
-/* Writes len bytes to a temporary file, loads it with allocator a (NULL: malloc), removes it. */
-static fbf_status load_bytes_with(const char *data, size_t len, const fbf_allocator *a,
-                                  fbf_mesh *m, char *err, size_t err_size)
+/* Writes len bytes to a temporary file, loads it with allocator a (NULL: malloc) under the given
+ * limits (NULL: fbf_mesh_load_obj, the header's), removes it. */
+static fbf_status load_limited(const char *data, size_t len, const fbf_allocator *a,
+                               const fbf__obj_limits *limits, fbf_mesh *m, char *err,
+                               size_t err_size)
 {
     char path[64];
     fbf_status st;
     temp_path(path);
     write_bytes(path, data, len);
-    st = fbf_mesh_load_obj(path, a, m, err, err_size);
+    st = limits ? fbf__mesh_load_obj_limited(path, a, limits, m, err, err_size)
+                : fbf_mesh_load_obj(path, a, m, err, err_size);
     remove(path);
     return st;
+}
+
+static fbf_status load_bytes_with(const char *data, size_t len, const fbf_allocator *a,
+                                  fbf_mesh *m, char *err, size_t err_size)
+{
+    return load_limited(data, len, a, NULL, m, err, err_size);
 }
 
 static fbf_status load_text(const char *text, fbf_mesh *m, char *err, size_t err_size)
@@ -437,6 +454,173 @@ START_TEST(test_line_too_long)
         ck_assert_int_eq(fbf_mesh_load_obj("/dev/zero", NULL, &m, err, sizeof err), FBF_E_IO);
         ck_assert_msg(strstr(err, "line 1 is longer than") != NULL, "message: %s", err);
     }
+}
+END_TEST
+
+/* ---- limits: a file that never ends ----------------------------------------------------------- */
+
+/* The limits the tests give the loader: small counts and bytes, so that an endless stream is
+ * refused in a moment. */
+static fbf__obj_limits small_limits(void)
+{
+    fbf__obj_limits l = fbf__obj_default_limits();
+    l.max_vertices = 1000;
+    l.max_triangles = 2000;
+    l.max_bytes = 1 << 20;
+    return l;
+}
+
+/* The public loader's limits are the header's, and the header's are the documented numbers. */
+START_TEST(test_obj_limits_are_the_headers)
+{
+    const fbf__obj_limits l = fbf__obj_default_limits();
+    ck_assert(l.max_line == FBF_OBJ_MAX_LINE && FBF_OBJ_MAX_LINE == 1048576L);
+    ck_assert(l.max_vertices == FBF_OBJ_MAX_VERTICES && FBF_OBJ_MAX_VERTICES == 16777216L);
+    ck_assert(l.max_triangles == FBF_OBJ_MAX_TRIANGLES && FBF_OBJ_MAX_TRIANGLES == 33554432L);
+    ck_assert(l.max_bytes == FBF_OBJ_MAX_BYTES && FBF_OBJ_MAX_BYTES == 8589934592LL);
+    /* 3 indices or coordinates an element stay within int at the limits */
+    ck_assert(FBF_OBJ_MAX_TRIANGLES <= INT_MAX / 3 && FBF_OBJ_MAX_VERTICES <= INT_MAX / 3);
+}
+END_TEST
+
+/* Each limit holds at its value and refuses one more, naming the limit and the line. */
+START_TEST(test_obj_limits_exact)
+{
+    const fbf__obj_limits small = small_limits();
+    fbf__obj_limits l = small;
+    char *text = malloc(64 * 1024);
+    size_t len = 0;
+    fbf_mesh m;
+    char err[FBF_ERROR_SIZE];
+    int i;
+    ck_assert_ptr_nonnull(text);
+    for (i = 0; i < 1000; i++) len += (size_t)sprintf(text + len, "v %d 0 0\n", i);
+    ck_assert_int_eq(load_limited(text, len, NULL, &l, &m, err, sizeof err), FBF_OK);
+    ck_assert_int_eq(m.vertex_count, 1000);
+    fbf_mesh_free(&m);
+    len += (size_t)sprintf(text + len, "v 0 0 0\n");
+    dirty(&m);
+    ck_assert_int_eq(load_limited(text, len, NULL, &l, &m, err, sizeof err), FBF_E_IO);
+    ck_assert(is_zeroed(&m));
+    ck_assert_msg(strstr(err, "line 1001: more than 1000 vertices (FBF_OBJ_MAX_VERTICES)") != NULL,
+                  "message: %s", err);
+    /* 2000 triangles (1000 quads) load, the quad that makes 2002 is refused at its line */
+    len = (size_t)sprintf(text, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n");
+    for (i = 0; i < 1000; i++) len += (size_t)sprintf(text + len, "f 1 2 3 4\n");
+    ck_assert_int_eq(load_limited(text, len, NULL, &l, &m, err, sizeof err), FBF_OK);
+    ck_assert_int_eq(m.triangle_count, 2000);
+    fbf_mesh_free(&m);
+    len += (size_t)sprintf(text + len, "f 1 2 3 4\n");
+    ck_assert_int_eq(load_limited(text, len, NULL, &l, &m, err, sizeof err), FBF_E_IO);
+    ck_assert_msg(strstr(err, "line 1005: more than 2000 triangles (FBF_OBJ_MAX_TRIANGLES)") != NULL,
+                  "message: %s", err);
+    /* a file of exactly max_bytes loads; one byte more is refused (the byte is on line 1004) */
+    l.max_bytes = (long long)len;
+    ck_assert_int_eq(load_limited(text, len - 10, NULL, &l, &m, err, sizeof err), FBF_OK);
+    fbf_mesh_free(&m);
+    l.max_bytes = (long long)len - 11;
+    ck_assert_int_eq(load_limited(text, len - 10, NULL, &l, &m, err, sizeof err), FBF_E_IO);
+    ck_assert_msg(strstr(err, "line 1004: the file is longer than") != NULL &&
+                      strstr(err, "(FBF_OBJ_MAX_BYTES") != NULL, "message: %s", err);
+    /* and a line of exactly max_line bytes loads, one byte more is refused */
+    l = small;
+    l.max_line = 7;
+    strcpy(text, "v 1 2 3\r\nv 1 2 3");
+    ck_assert_int_eq(load_limited(text, strlen(text), NULL, &l, &m, err, sizeof err), FBF_OK);
+    ck_assert_int_eq(m.vertex_count, 2);
+    fbf_mesh_free(&m);
+    strcpy(text, "v 1 2 3\nv 1 2 3 ");
+    ck_assert_int_eq(load_limited(text, strlen(text), NULL, &l, &m, err, sizeof err), FBF_E_IO);
+    ck_assert_msg(strstr(err, "line 2 is longer than 7 bytes (FBF_OBJ_MAX_LINE") != NULL,
+                  "message: %s", err);
+    free(text);
+}
+END_TEST
+
+/* A child process that writes `line` into the FIFO at path forever: until the reader closes it
+ * (SIGPIPE) or 15 s pass (alarm; a loader without limits then sees an end and succeeds, and
+ * the test fails on the status). SIGALRM gets its default action back: the test runner's
+ * handler, inherited, would kill the whole process group. */
+static pid_t endless_writer(const char *path, const char *line)
+{
+    const pid_t pid = fork();
+    ck_assert_int_ge(pid, 0);
+    if (pid == 0) {
+        char block[4096];
+        const size_t n = strlen(line);
+        size_t k = 0;
+        int fd;
+        signal(SIGPIPE, SIG_DFL);
+        signal(SIGALRM, SIG_DFL);
+        alarm(15);
+        while (k + n <= sizeof block) memcpy(block + k, line, n), k += n;
+        fd = open(path, O_WRONLY);
+        while (fd >= 0 && write(fd, block, k) > 0) continue;
+        _exit(0);
+    }
+    return pid;
+}
+
+static double seconds_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+typedef struct endless_case {
+    const char *line;           /* sent forever, each a valid OBJ line */
+    const char *limit;          /* what the message must name */
+    unsigned long long line_no; /* the line it must name; 0: the line of byte max_bytes + 1 */
+} endless_case;
+
+static const endless_case endless[] = {
+    {"v 0 0 0\n", "more than 1000 vertices (FBF_OBJ_MAX_VERTICES)", 1001},
+    {"f 1 2 3 4\n", "more than 2000 triangles (FBF_OBJ_MAX_TRIANGLES)", 1001},
+    {"# a comment\n", "the file is longer than 1048576 bytes (FBF_OBJ_MAX_BYTES", 0},
+    {"\n", "the file is longer than 1048576 bytes (FBF_OBJ_MAX_BYTES", 0},
+    {"vn 0 0 1\r\n", "the file is longer than 1048576 bytes (FBF_OBJ_MAX_BYTES", 0},
+};
+
+/* A FIFO fed valid lines forever is refused with FBF_E_IO naming the limit and its line, in
+ * bounded time and in less memory than the stream it read (the bytes limit: 1 MiB). */
+START_TEST(test_endless_fifo)
+{
+    const endless_case *c = &endless[_i];
+    const fbf__obj_limits l = small_limits();
+    const unsigned long long n = strlen(c->line);
+    const unsigned long long line = c->line_no ? c->line_no : (unsigned long long)l.max_bytes / n + 1;
+    char dir[] = "/tmp/fbf-fifo-XXXXXX", path[64], err[FBF_ERROR_SIZE], expected[64];
+    test_alloc state;
+    fbf_allocator a;
+    fbf_mesh m;
+    fbf_status st;
+    double t0, elapsed;
+    pid_t writer;
+    int status;
+    ck_assert_ptr_nonnull(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/endless.obj", dir);
+    ck_assert_int_eq(mkfifo(path, 0600), 0);
+    writer = endless_writer(path, c->line);
+    memset(&state, 0, sizeof state);
+    a = test_allocator(&state);
+    t0 = seconds_now();
+    st = fbf__mesh_load_obj_limited(path, &a, &l, &m, err, sizeof err);
+    elapsed = seconds_now() - t0;
+    kill(writer, SIGKILL);
+    ck_assert_int_eq(waitpid(writer, &status, 0), writer);
+    unlink(path);
+    rmdir(dir);
+    ck_assert_msg(st == FBF_E_IO, "status %d (%s) after %g s for endless '%s'", st, err, elapsed,
+                  c->line);
+    ck_assert_msg(strstr(err, c->limit) != NULL, "message: %s", err);
+    snprintf(expected, sizeof expected, "line %llu", line);
+    ck_assert_msg(strstr(err, expected) != NULL, "message: %s (not %s)", err, expected);
+    ck_assert(is_zeroed(&m));
+    ck_assert_int_eq(state.live, 0);
+    /* the read block (64 KiB), a line, 1024 positions and 2048 triangles while they grow */
+    ck_assert_msg(state.peak_bytes < 256 * 1024, "peak %zu bytes", state.peak_bytes);
+    ck_assert_msg(elapsed < 10.0, "took %g s", elapsed);
 }
 END_TEST
 
@@ -961,6 +1145,7 @@ Suite *mesh_suite(void)
     TCase *files = tcase_create("public meshes");
     TCase *obj = tcase_create("obj");
     TCase *errors = tcase_create("errors");
+    TCase *endless_files = tcase_create("endless files");
     TCase *gen = tcase_create("generators");
     TCase *nomem = tcase_create("allocation failures");
 
@@ -979,6 +1164,8 @@ Suite *mesh_suite(void)
     tcase_add_test(obj, test_forward_reference);
     tcase_add_test(obj, test_long_lines);
     tcase_add_test(obj, test_line_too_long);
+    tcase_add_test(obj, test_obj_limits_are_the_headers);
+    tcase_add_test(obj, test_obj_limits_exact);
     tcase_add_test(obj, test_round_trip);
     tcase_add_test(obj, test_save_errors);
     tcase_add_test(obj, test_free);
@@ -992,6 +1179,11 @@ Suite *mesh_suite(void)
     tcase_add_test(errors, test_not_finite);
     tcase_add_test(errors, test_nul_byte);
     suite_add_tcase(s, errors);
+
+    tcase_add_loop_test(endless_files, test_endless_fifo, 0,
+                        (int)(sizeof endless / sizeof endless[0]));
+    tcase_set_timeout(endless_files, 60);
+    suite_add_tcase(s, endless_files);
 
     tcase_add_test(gen, test_icosphere_counts);
     tcase_add_test(gen, test_icosphere_radius);

@@ -134,6 +134,26 @@ for cmd in check run repair; do
     [ "$cmd" = run ] && set -- --mesh /dev/zero --fix all
     expect 1 "$cmd /dev/zero ends (a line past FBF_OBJ_MAX_LINE)" timeout 20 "$bin" "$cmd" "$@"
 done
+# a FIFO fed valid lines forever: each command ends with the loader's error (the vertex limit),
+# reading it once (a second, lenient reading would wait for a writer that is gone)
+fifo=$out/endless.obj
+if mkfifo "$fifo"; then
+    for cmd in check run repair; do
+        if [ "$cmd" = repair ]; then set -- "$fifo" "$out/endless-repaired.obj"; else set -- "$fifo"; fi
+        [ "$cmd" = run ] && set -- --mesh "$fifo" --fix all --out "$out/endless"
+        yes 'v 0 0 0' >"$fifo" 2>/dev/null &
+        writer=$!
+        expect 1 "$cmd on a FIFO of endless 'v 0 0 0' lines ends" timeout 60 "$bin" "$cmd" "$@"
+        kill "$writer" 2>/dev/null
+        wait "$writer" 2>/dev/null
+        grep -q "line 16777217: more than 16777216 vertices (FBF_OBJ_MAX_VERTICES)" "$out/last.err" &&
+            pass "$cmd on an endless FIFO: the limit and the line named" ||
+            fail "$cmd on an endless FIFO: $(cat "$out/last.err")"
+    done
+    rm -f "$fifo"
+else
+    fail "mkfifo $fifo"
+fi
 expect 2 "--out \"\" (it would write into /)" "$bin" run --mesh "$meshes/ball.obj" --out ""
 expect 2 "--name with .. (outside --out)" "$bin" run --mesh "$meshes/ball.obj" --name ../x \
     --out "$out/name"
