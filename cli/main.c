@@ -47,6 +47,8 @@ void cli_usage(FILE *out)
 "check: a file the library's OBJ loader refuses (NaN, index out of range or 0, a face of < 3\n"
 "corners) is read leniently and every problem counted. repair: such a file is repaired from\n"
 "the lenient reading too (out-of-range triangles dropped; NaN vertices must be fixed by hand).\n"
+"Both warn of slivers (radius ratio 2r/R < 0.1), creases (normals > 60 degrees apart) and\n"
+"fold-backs (> 120) with the worst triangle and edge: warnings, not problems (repair leaves them).\n"
 "Exit: 0 ok, 1 the library refused or the mesh has problems (status and message printed),\n"
 "2 usage error (one line, then see fiberfluid --help).\n", out);
 }

@@ -139,6 +139,67 @@ static int print_problems(FILE *out, const fbf_mesh_report *r)
     return found;
 }
 
+/* The warnings of fbf_mesh_quality as lines "  10 sliver triangles ..."; returns how many. */
+static int print_warnings(FILE *out, const fbf_mesh_quality_report *q)
+{
+    int found = 0;
+    if (q->slivers)
+        fprintf(out, "  %d sliver triangle%s (radius ratio 2r/R below %g); the worst: triangle %d, "
+                "radius ratio %.3g, area %.3g (median %.3g)\n", q->slivers,
+                q->slivers == 1 ? "" : "s", FBF_SLIVER_RADIUS_RATIO, q->worst_triangle,
+                q->worst_radius_ratio, q->worst_triangle_area, q->median_area), found++;
+    if (q->creases)
+        fprintf(out, "  %d crease edge%s (normals more than %g degrees apart); the worst: edge "
+                "%d-%d (triangles %d and %d), %.1f degrees\n", q->creases,
+                q->creases == 1 ? "" : "s", FBF_CREASE_ANGLE, q->worst_edge[0], q->worst_edge[1],
+                q->worst_edge_triangles[0], q->worst_edge_triangles[1], q->worst_edge_angle),
+            found++;
+    if (q->fold_backs)
+        fprintf(out, "  %d fold-back%s (normals more than %g degrees apart: near-folded at rest; "
+                "counted in the creases)\n", q->fold_backs, q->fold_backs == 1 ? "" : "s",
+                FBF_FOLD_BACK_ANGLE), found++;
+    return found;
+}
+
+/* The mesh's quality into *q; 0, or -1 (the message printed, *q without warnings). */
+static int measure(const char *cmd, const fbf_mesh *m, fbf_mesh_quality_report *q)
+{
+    const fbf_status st = fbf_mesh_quality(m, q);
+    if (st == FBF_OK) return 0;
+    fprintf(stderr, "fiberfluid %s: no warnings: %s: %s\n", cmd, fbf_status_string(st),
+            q->message);
+    q->slivers = q->creases = q->fold_backs = 0;
+    return -1;
+}
+
+static void json_pair(cli_json *j, const char *key, const int v[2])
+{
+    json_key(j, key);
+    json_open(j, NULL, '[');
+    json_int(j, v[0]), json_int(j, v[1]);
+    json_close(j, ']');
+}
+
+static void json_warnings(cli_json *j, const fbf_mesh_quality_report *q)
+{
+    json_key(j, "warnings");
+    json_open(j, NULL, '{');
+    json_key(j, "measured_triangles"), json_int(j, q->measured_triangles);
+    json_key(j, "slivers"), json_int(j, q->slivers);
+    json_key(j, "worst_triangle"), json_int(j, q->worst_triangle);
+    json_key(j, "worst_radius_ratio"), json_number(j, q->worst_radius_ratio);
+    json_key(j, "worst_triangle_area"), json_number(j, q->worst_triangle_area);
+    json_key(j, "median_area"), json_number(j, q->median_area);
+    json_key(j, "measured_edges"), json_int(j, q->measured_edges);
+    json_key(j, "creases"), json_int(j, q->creases);
+    json_key(j, "fold_backs"), json_int(j, q->fold_backs);
+    json_pair(j, "worst_edge", q->worst_edge);
+    json_pair(j, "worst_edge_triangles", q->worst_edge_triangles);
+    json_key(j, "worst_edge_angle"), json_number(j, q->worst_edge_angle);
+    json_key(j, "message"), json_string(j, q->message);
+    json_close(j, '}');
+}
+
 static void print_summary(FILE *out, const char *path, const fbf_mesh_report *r)
 {
     fprintf(out, "%s: %d vertices, %d triangles, %d component%s, volume %.6g\n", path,
@@ -147,7 +208,8 @@ static void print_summary(FILE *out, const char *path, const fbf_mesh_report *r)
 }
 
 static void print_json(const char *path, fbf_status st, const fbf_mesh_report *r,
-                       const cli_lenient_info *info, const char *refusal)
+                       const fbf_mesh_quality_report *q, const cli_lenient_info *info,
+                       const char *refusal)
 {
     cli_json j;
     int k;
@@ -165,27 +227,44 @@ static void print_json(const char *path, fbf_status st, const fbf_mesh_report *r
     json_key(&j, "components"), json_int(&j, r->components);
     json_key(&j, "volume"), json_number(&j, r->volume);
     json_key(&j, "message"), json_string(&j, r->message);
+    json_warnings(&j, q);
     json_close(&j, '}');
 }
 
-/* The report of a check; 0 valid, 1 problems (listed), as the exit code. */
-static int report(const char *path, fbf_status st, const fbf_mesh_report *r, int json,
-                  const cli_lenient_info *info, const char *refusal)
+/* "warnings ...:" and the warnings, when there are any. */
+static void report_warnings(FILE *out, const fbf_mesh_quality_report *q, const char *heading)
+{
+    if (q->slivers || q->creases) {
+        fprintf(out, "%s\n", heading);
+        print_warnings(out, q);
+    }
+}
+
+#define CHECK_WARNINGS                                                                            \
+    "warnings (0-based indices; not problems: a body accepts them, a step may find them hard):"
+
+/* The report of a check; 0 valid, 1 problems (listed), as the exit code. The warnings do not
+ * change it. */
+static int report(const char *path, fbf_status st, const fbf_mesh_report *r,
+                  const fbf_mesh_quality_report *q, int json, const cli_lenient_info *info,
+                  const char *refusal)
 {
     FILE *out = json ? stderr : stdout;
     int found;
-    if (json) print_json(path, st, r, info, refusal);
+    if (json) print_json(path, st, r, q, info, refusal);
     print_summary(out, path, r);
     if (refusal[0])
         fprintf(out, "the OBJ loader refuses the file (%s); read leniently:\n", refusal);
     if (st == FBF_OK && !refusal[0]) {
         fprintf(out, "valid: no problems\n");
+        report_warnings(out, q, CHECK_WARNINGS);
         return CLI_OK;
     }
     fprintf(out, "problems:\n");
     found = print_problems(out, r) + print_lenient(out, info);
     if (!found) fprintf(out, "  %s\n", r->message[0] ? r->message : refusal);
     else if (found > 1 && r->message[0]) fprintf(out, "first: %s\n", r->message);
+    report_warnings(out, q, CHECK_WARNINGS);
     return CLI_REFUSED;
 }
 
@@ -194,6 +273,7 @@ int cli_check(int argc, char **argv)
     mesh_args a;
     fbf_mesh m;
     fbf_mesh_report r;
+    fbf_mesh_quality_report q;
     fbf_status st;
     cli_lenient_info info;
     char refusal[FBF_ERROR_SIZE + 64];
@@ -201,12 +281,13 @@ int cli_check(int argc, char **argv)
     if (rc) return rc < 0 ? CLI_OK : rc;
     if (load("check", a.in, &m, &info, refusal, sizeof refusal)) return CLI_REFUSED;
     st = fbf_mesh_check(&m, a.tolerance, &r);
+    (void)measure("check", &m, &q);
     fbf_mesh_free(&m);
     if (st != FBF_OK && st != FBF_E_BAD_MESH) {
         fprintf(stderr, "fiberfluid check: %s: %s\n", fbf_status_string(st), r.message);
         return CLI_REFUSED;
     }
-    return report(a.in, st, &r, a.json, &info, refusal);
+    return report(a.in, st, &r, &q, a.json, &info, refusal);
 }
 
 /* The input's triangles a repair drops, by kind (each counted once, in this order). */
@@ -289,6 +370,7 @@ int cli_repair(int argc, char **argv)
     mesh_args a;
     fbf_mesh m, out;
     fbf_mesh_report before, after;
+    fbf_mesh_quality_report q;
     fbf_status st;
     cli_lenient_info info;
     char refusal[FBF_ERROR_SIZE + 64];
@@ -319,9 +401,12 @@ int cli_repair(int argc, char **argv)
         fbf_mesh_free(&out);
         return CLI_REFUSED;
     }
+    (void)measure("repair", &out, &q);
     fbf_mesh_free(&out);
     print_changes(&before, &after, &d);
     printf("wrote %s\n", a.out);
+    report_warnings(stdout, &q, "left as they are (warnings, not problems: a repair does not "
+                                "change them):");
     if (st == FBF_OK) return CLI_OK;
     printf("could not repair:\n");
     if (!print_problems(stdout, &after)) printf("  %s\n", after.message);

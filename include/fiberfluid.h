@@ -64,14 +64,15 @@
  *     library gives the fields an older host does not know their defaults, and an older library
  *     refuses a def larger than it knows (FBF_E_INVALID_ARGUMENT; fbf_body_create names both
  *     versions, fbf_body_add_tool the struct_size).
- *   - fbf_timings and fbf_step_stats: fbf_body_get_timings and fbf_body_get_stats (inline) pass
- *     the host's sizeof, and the library writes no more than that.
+ *   - fbf_timings, fbf_step_stats and fbf_mesh_quality_report: fbf_body_get_timings,
+ *     fbf_body_get_stats and fbf_mesh_quality (inline) pass the host's sizeof, and the library
+ *     writes no more than that.
  * - Frozen structs: fbf_mesh, fbf_allocator, fbf_mesh_report and fbf_tool_contact (no size
  *   travels with them) change only with the soname.
  * - <fiberfluid/paper.h>'s fbf_paper follows the minor version: its layout may change with it.
  * - Bindings through an FFI call the exported fbf_body_def_init, fbf_tool_def_init and
- *   fbf_body_get_timings_sized (and fbf_body_get_stats_sized) with their own struct sizes; the
- *   inline functions are conveniences for C and C++.
+ *   fbf_body_get_timings_sized (and fbf_body_get_stats_sized, fbf_mesh_quality_sized) with their
+ *   own struct sizes; the inline functions are conveniences for C and C++.
  * - Renamed functions keep their old names as aliases until 1.0 ("Old names" at the end). */
 #if defined(__cplusplus) || (defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L)
 #define FBF_INLINE static inline
@@ -249,6 +250,58 @@ FBF_API fbf_status fbf_mesh_check(const fbf_mesh *mesh, double merge_tolerance,
 FBF_API fbf_status fbf_mesh_repair(const fbf_mesh *mesh, double merge_tolerance,
                                    const fbf_allocator *allocator, fbf_mesh *out,
                                    fbf_mesh_report *after);
+
+/* Mesh quality (new after 0.5.0): what fbf_body_create accepts but a step may find hard, as
+ * warnings. fbf_mesh_check and fbf_mesh_repair neither count nor change them: a mesh with
+ * slivers and creases checks FBF_OK, and a repair leaves them as they are.
+ * Measured: the sound triangles, those fbf_mesh_check counts nothing against (three distinct
+ * vertices in range, finite corners, area above its degenerate limit, the first of duplicates),
+ * and the edges of exactly two sound triangles that run it opposite ways.
+ * - A sliver is a triangle whose radius ratio rho = 2 r / R (r the inscribed, R the
+ *   circumscribed circle's radius; 4 |2A|^2 / ((a + b + c) a b c) for sides a, b, c and area A;
+ *   1 for the equilateral triangle, 0 for a degenerate one) is below FBF_SLIVER_RADIUS_RATIO:
+ *   a needle of apex angle t has rho ~ 2 t (0.1: t < 2.9 degrees), a cap of two angles p has
+ *   rho ~ 2 p^2 (0.1: p < 12.8 degrees, its third angle above 154 degrees).
+ * - A crease is an edge whose two triangles' unit normals make more than FBF_CREASE_ANGLE
+ *   degrees (60: the surface turns through more than 60 degrees across it);
+ * - a fold-back is a crease of more than FBF_FOLD_BACK_ANGLE degrees (normals' dot below -0.5):
+ *   the surface is near-folded onto itself at rest. Fold-backs are counted in creases too. */
+#define FBF_SLIVER_RADIUS_RATIO 0.1
+#define FBF_CREASE_ANGLE 60.0
+#define FBF_FOLD_BACK_ANGLE 120.0
+typedef struct fbf_mesh_quality_report {
+    int measured_triangles;     /* sound triangles */
+    int slivers;                /* of those, radius ratio below FBF_SLIVER_RADIUS_RATIO */
+    int worst_triangle;         /* the one of the lowest radius ratio (the lowest index of
+                                   equals); -1 when none is measured */
+    double worst_radius_ratio;  /* its radius ratio; 1 when none */
+    double worst_triangle_area; /* its area; 0 when none */
+    double median_area;         /* of the measured triangles (the mean of the two middle ones for
+                                   an even count): the scale of a sliver's area; 0 when none */
+    int measured_edges;         /* edges of two sound triangles that run it opposite ways */
+    int creases;                /* of those, normals more than FBF_CREASE_ANGLE degrees apart */
+    int fold_backs;             /* of those, more than FBF_FOLD_BACK_ANGLE degrees apart */
+    int worst_edge[2];          /* the measured edge of the largest angle (the first of equals,
+                                   by vertices), its vertices lower first; -1 -1 when none */
+    int worst_edge_triangles[2]; /* its two triangles, lower first; -1 -1 when none */
+    double worst_edge_angle;    /* its angle between the normals, degrees (0..180); 0 when none */
+    char message[FBF_ERROR_SIZE]; /* the warnings as a sentence ("" when there are none), or
+                                     what was wrong with the call */
+    /* New fields go here, at the end (written only up to the caller's size). */
+} fbf_mesh_quality_report;
+/* The quality of the mesh into out: writes min(size, sizeof the library's report) bytes and
+ * zeroes the rest of a larger size (fields a newer header has and this library lacks), as the
+ * timings; size is the caller's sizeof(fbf_mesh_quality_report). Returns FBF_OK whatever the
+ * warnings (they are not errors); FBF_E_INVALID_ARGUMENT for a NULL out or size 0 (nothing
+ * written) and for the mesh arguments fbf_mesh_check refuses, FBF_E_NOMEM (both with the counts
+ * zeroed, worst indices -1 and a message). Scratch memory from mesh->allocator (malloc/free when
+ * unset). O(F log F + N). */
+FBF_API fbf_status fbf_mesh_quality_sized(const fbf_mesh *mesh, fbf_mesh_quality_report *out,
+                                          size_t size);
+FBF_INLINE fbf_status fbf_mesh_quality(const fbf_mesh *mesh, fbf_mesh_quality_report *out)
+{
+    return fbf_mesh_quality_sized(mesh, out, sizeof *out);
+}
 
 /* =============================================================================================
  * 3. Bodies: the def (and the enums and laws it names), create, clone, destroy, errors.

@@ -11,8 +11,9 @@
  * negative is flipped whole. Scratch memory comes from the mesh's
  * allocator (the check) or the caller's (the repair). fbf_body_create's own validation
  * (fbf__validate_mesh) has the last word on a mesh with nothing counted. */
+#include "mesh_check.h"
+
 #include "common.h"
-#include "validate.h"
 #include "vec3.h"
 
 #include <limits.h>
@@ -28,15 +29,11 @@
  * within +-2^40, exact in a long long and far from overflow. */
 #define CELL_RESOLUTION 9.094947017729282e-13 /* 2^-40 */
 
-/* What the triangle-level passes decided about each triangle. */
-enum { TRI_OK = 0, TRI_BAD_INDEX, TRI_REPEATED, TRI_DUPLICATE };
+/* What the triangle-level passes decided about each triangle (TRI_UNSOUND: only for
+ * fbf__mesh_sound_triangles, a non-finite corner or a degenerate triangle). */
+enum { TRI_OK = 0, TRI_BAD_INDEX, TRI_REPEATED, TRI_DUPLICATE, TRI_UNSOUND };
 
-typedef struct edge_use {
-    int lo, hi;   /* vertex numbers, lo < hi */
-    int tri;      /* the triangle that uses the edge */
-    int corner;   /* the edge runs from the triangle's corner `corner` to the next one */
-    int forward;  /* 1 when the triangle runs lo -> hi */
-} edge_use;
+typedef fbf__edge_use edge_use;
 
 
 typedef struct cell_point {
@@ -46,7 +43,7 @@ typedef struct cell_point {
 
 /* ---- small helpers --------------------------------------------------------------------------- */
 
-static fbf__mesh_view view_of(const fbf_mesh *m)
+fbf__mesh_view fbf__mesh_view_of(const fbf_mesh *m)
 {
     fbf__mesh_view v;
     v.vertex_count = m->vertex_count;
@@ -129,9 +126,8 @@ static void report_reset(fbf_mesh_report *r, const fbf_mesh *m)
     }
 }
 
-/* FBF_OK when the mesh can be read and the tolerance used; else a message in the report. */
-static fbf_status check_arguments(const char *fn, const fbf_mesh *m, double tol,
-                                  fbf_mesh_report *r)
+fbf_status fbf__mesh_arguments(const char *fn, const fbf_mesh *m, double tol, char *message,
+                               size_t size)
 {
     const char *what = NULL;
     if (!m) what = "mesh is NULL";
@@ -144,7 +140,7 @@ static fbf_status check_arguments(const char *fn, const fbf_mesh *m, double tol,
     else if (!(tol >= 0.0) || !fbf__is_finite(tol))
         what = "merge_tolerance must be finite and >= 0";
     if (!what) return FBF_OK;
-    if (r) fbf__message(r->message, sizeof r->message, "%s: %s", fn, what);
+    fbf__message(message, size, "%s: %s", fn, what);
     return FBF_E_INVALID_ARGUMENT;
 }
 
@@ -428,9 +424,8 @@ static int compare_edge_uses(const void *a, const void *b)
     return e->corner < f->corner ? -1 : e->corner > f->corner;
 }
 
-/* The edge uses of the TRI_OK triangles (kind NULL: all), sorted by edge. */
-static fbf_status sorted_edge_uses(const int *tri, int nt, const unsigned char *kind,
-                                   const fbf_allocator *a, edge_use **out, int *count)
+fbf_status fbf__sorted_edge_uses(const int *tri, int nt, const unsigned char *kind,
+                                 const fbf_allocator *a, edge_use **out, int *count)
 {
     edge_use *e = fbf__calloc(a, 3 * (size_t)nt, sizeof *e);
     int t, c, n = 0;
@@ -454,8 +449,7 @@ static fbf_status sorted_edge_uses(const int *tri, int nt, const unsigned char *
     return FBF_OK;
 }
 
-/* The end of the run of uses of edge e[start]. */
-static int run_end(const edge_use *e, int n, int start)
+int fbf__edge_run_end(const edge_use *e, int n, int start)
 {
     int end = start + 1;
     while (end < n && e[end].lo == e[start].lo && e[end].hi == e[start].hi) end++;
@@ -482,7 +476,8 @@ static fbf_status count_edges(const fbf__mesh_view *m, const unsigned char *kind
     int *parent = fbf__calloc(a, (size_t)m->triangle_count, sizeof *parent);
     edge_use *e = NULL;
     int n = 0, start, end, k, t;
-    fbf_status st = parent ? sorted_edge_uses(m->triangles, m->triangle_count, kind, a, &e, &n)
+    fbf_status st = parent ? fbf__sorted_edge_uses(m->triangles, m->triangle_count, kind, a, &e,
+                                                   &n)
                            : FBF_E_NOMEM;
     if (st != FBF_OK) {
         fbf__free(a, parent);
@@ -490,7 +485,7 @@ static fbf_status count_edges(const fbf__mesh_view *m, const unsigned char *kind
     }
     identity(parent, m->triangle_count);
     for (start = 0; start < n; start = end) {
-        end = run_end(e, n, start);
+        end = fbf__edge_run_end(e, n, start);
         count_edge(e + start, end - start, r);
         for (k = start + 1; k < end; k++) join(parent, e[start].tri, e[k].tri);
     }
@@ -523,6 +518,23 @@ static double enclosed_volume(const fbf__mesh_view *m, const unsigned char *kind
         v += volume_term(m, t, o);
     }
     return v / 3.0;
+}
+
+fbf_status fbf__mesh_sound_triangles(const fbf__mesh_view *m, const fbf_allocator *a,
+                                     unsigned char *sound, double *diag)
+{
+    fbf_mesh_report scratch;
+    fbf_status st;
+    int t, duplicates;
+    report_reset(&scratch, NULL);
+    memset(sound, 0, (size_t)m->triangle_count);
+    *diag = count_vertices(m, &scratch);
+    classify_triangles(m, *diag, sound, &scratch);
+    st = mark_duplicates(m->triangles, m->triangle_count, sound, a, &duplicates);
+    for (t = 0; t < m->triangle_count; t++)
+        if (sound[t] == TRI_OK && (!triangle_finite(m, t) || degenerate(m, t, *diag)))
+            sound[t] = TRI_UNSOUND;
+    return st;
 }
 
 /* ---- the check ------------------------------------------------------------------------------- */
@@ -621,9 +633,10 @@ fbf_status fbf_mesh_check(const fbf_mesh *mesh, double merge_tolerance, fbf_mesh
     fbf_status st;
     if (!report) return FBF_E_INVALID_ARGUMENT;
     report_reset(report, mesh);
-    if ((st = check_arguments("fbf_mesh_check", mesh, merge_tolerance, report)) != FBF_OK)
-        return st;
-    m = view_of(mesh);
+    st = fbf__mesh_arguments("fbf_mesh_check", mesh, merge_tolerance, report->message,
+                             sizeof report->message);
+    if (st != FBF_OK) return st;
+    m = fbf__mesh_view_of(mesh);
     a = fbf__allocator_or_default(&mesh->allocator);
     st = check_view(&m, merge_tolerance, &a, report);
     if (st == FBF_E_NOMEM) {
@@ -704,12 +717,12 @@ static fbf_status neighbours(const fbf__mesh_view *m, const fbf_allocator *a, in
     edge_use *e = NULL;
     int n = 0, start, end;
     size_t k;
-    fbf_status st = sorted_edge_uses(m->triangles, m->triangle_count, NULL, a, &e, &n);
+    fbf_status st = fbf__sorted_edge_uses(m->triangles, m->triangle_count, NULL, a, &e, &n);
     if (st != FBF_OK) return st;
     for (k = 0; k < 3 * (size_t)m->triangle_count; k++) nb[k] = -1;
     for (start = 0; start < n; start = end) {
         const edge_use *u = e + start;
-        end = run_end(e, n, start);
+        end = fbf__edge_run_end(e, n, start);
         if (end - start != 2) continue;
         nb[3 * (size_t)u[0].tri + u[0].corner] = u[1].tri;
         nb[3 * (size_t)u[1].tri + u[1].corner] = u[0].tri;
@@ -811,7 +824,7 @@ static fbf_status build_repaired(const fbf__mesh_view *m, double tol, const fbf_
                 memcpy(out->positions + 3 * (size_t)w.number[v], vertex_at(m, v),
                        3 * sizeof(double));
         memcpy(out->triangles, w.tri, 3 * (size_t)w.nt * sizeof(int));
-        r = view_of(out);
+        r = fbf__mesh_view_of(out);
         st = orient(&r, out->triangles, a);
         if (st != FBF_OK) fbf_mesh_free(out);
     }
@@ -833,13 +846,15 @@ fbf_status fbf_mesh_repair(const fbf_mesh *mesh, double merge_tolerance,
         fbf__message(r->message, sizeof r->message, "fbf_mesh_repair: out is NULL");
         return FBF_E_INVALID_ARGUMENT;
     }
-    if ((st = check_arguments("fbf_mesh_repair", mesh, merge_tolerance, r)) != FBF_OK) return st;
-    m = view_of(mesh);
+    st = fbf__mesh_arguments("fbf_mesh_repair", mesh, merge_tolerance, r->message,
+                             sizeof r->message);
+    if (st != FBF_OK) return st;
+    m = fbf__mesh_view_of(mesh);
     a = fbf__allocator_or_default(allocator);
     st = build_repaired(&m, merge_tolerance, &a, out);
     if (st == FBF_OK) {
         report_reset(r, out);
-        result = view_of(out);
+        result = fbf__mesh_view_of(out);
         st = check_view(&result, merge_tolerance, &a, r);
     }
     if (st == FBF_E_NOMEM) {

@@ -93,6 +93,16 @@ const char *test_mesh_path(const char *name, char *buf, size_t size)
     return buf;
 }
 
+fbf_mesh test_load_mesh(const char *name)
+{
+    char path[512], err[FBF_ERROR_SIZE];
+    fbf_mesh m;
+    const fbf_status st = fbf_mesh_load_obj(test_mesh_path(name, path, sizeof path), NULL, &m, err,
+                                            sizeof err);
+    ck_assert_msg(st == FBF_OK, "%s: %s", path, err);
+    return m;
+}
+
 fbf_body_def test_def_for_mesh(const fbf_mesh *m)
 {
     fbf_body_def def = fbf_default_body_def();

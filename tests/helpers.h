@@ -43,6 +43,10 @@ fbf_status test_matrix_alloc_case(const fbf_allocator *a, test_alloc *state, voi
  * written into buf; returns buf. */
 const char *test_mesh_path(const char *name, char *buf, size_t size);
 
+/* The public mesh file `name` (test_mesh_path) loaded with malloc/free; the test fails, naming
+ * the file and the loader's message, when it does not load. */
+fbf_mesh test_load_mesh(const char *name);
+
 /* fbf_default_body_def() with m's vertices and triangles filled in. */
 fbf_body_def test_def_for_mesh(const fbf_mesh *m);
 

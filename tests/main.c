@@ -18,6 +18,7 @@ int main(int argc, char **argv)
                                       cull_suite,     concave_suite,    abi_suite,
                                       hardening_suite, steps_suite, tools_suite,
                                       interactive_suite, setters_suite, mesh_check_suite,
+                                      mesh_quality_suite,
                                       readout_names_suite, snapshot_suite, units_suite,
                                       rows_suite};
     const char *only = argc > 1 ? argv[1] : NULL;

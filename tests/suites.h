@@ -24,6 +24,7 @@ Suite *tools_suite(void);     /* test_tools.c: rigid tools, frictionless contact
 Suite *setters_suite(void);   /* test_setters.c: material and batch setters */
 Suite *interactive_suite(void); /* test_interactive.c: CG between factorizations */
 Suite *mesh_check_suite(void); /* test_mesh_check.c: fbf_mesh_check and fbf_mesh_repair */
+Suite *mesh_quality_suite(void); /* test_mesh_quality.c: slivers, creases and fold-backs */
 Suite *snapshot_suite(void);  /* test_snapshot.c: a failed step leaves no trace (twins) */
 Suite *readout_names_suite(void); /* test_readout_names.c: the get_ names equal the old names */
 Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state table, the planner */

@@ -38,16 +38,6 @@ static fbf_mesh sphere(int subdivisions, int extra_v, int extra_t)
     return m;
 }
 
-static fbf_mesh load(const char *name)
-{
-    char path[512], err[FBF_ERROR_SIZE];
-    fbf_mesh m;
-    const fbf_status st = fbf_mesh_load_obj(test_mesh_path(name, path, sizeof path), NULL, &m, err,
-                                            sizeof err);
-    ck_assert_msg(st == FBF_OK, "%s: %s", path, err);
-    return m;
-}
-
 static void flip(fbf_mesh *m, int t)
 {
     int *v = m->triangles + 3 * t, k = v[1];
@@ -349,7 +339,7 @@ static int body_accepts(const fbf_mesh *m)
 
 START_TEST(test_liver_check)
 {
-    fbf_mesh m = load("liver.obj");
+    fbf_mesh m = test_load_mesh("liver.obj");
     fbf_mesh_report r;
     ck_assert_int_eq(m.vertex_count, 181); /* the loader keeps the unused vertices */
     ck_assert_int_eq(m.triangle_count, 274);
@@ -372,7 +362,7 @@ END_TEST
 
 START_TEST(test_liver_repair)
 {
-    fbf_mesh m = load("liver.obj"), out;
+    fbf_mesh m = test_load_mesh("liver.obj"), out;
     fbf_mesh_report before, after;
     fbf_body_def def;
     fbf_body *b = NULL;
@@ -405,7 +395,7 @@ START_TEST(test_public_meshes)
                                          "ball.obj", "spot.obj", "fandisk.obj"};
     size_t k;
     for (k = 0; k < sizeof meshes / sizeof meshes[0]; k++) {
-        fbf_mesh m = load(meshes[k]);
+        fbf_mesh m = test_load_mesh(meshes[k]);
         fbf_mesh_report r;
         const fbf_status st = fbf_mesh_check(&m, 0.0, &r);
         ck_assert_msg(st == FBF_OK, "%s: %s", meshes[k], r.message);
@@ -418,7 +408,7 @@ END_TEST
 
 START_TEST(test_bunny_and_cow)
 {
-    fbf_mesh bunny = load("stanford-bunny.obj"), cow = load("cow.obj"), out;
+    fbf_mesh bunny = test_load_mesh("stanford-bunny.obj"), cow = test_load_mesh("cow.obj"), out;
     fbf_mesh_report r;
     ck_assert_int_eq(fbf_mesh_check(&bunny, 0.0, &r), FBF_E_BAD_MESH);
     ck_assert_int_eq(r.boundary_edges, 223); /* meshes/README.md */
@@ -1000,7 +990,7 @@ static void fail_each(const fbf_mesh *m, double tol, int repair_it)
 
 START_TEST(test_allocation_failures)
 {
-    fbf_mesh liver = load("liver.obj"), s = split_vertex(0.0), clean = sphere(1, 0, 0);
+    fbf_mesh liver = test_load_mesh("liver.obj"), s = split_vertex(0.0), clean = sphere(1, 0, 0);
     flip(&s, 50);
     fail_each(&liver, 0.0, 0);
     fail_each(&liver, 0.0, 1);

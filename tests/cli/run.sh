@@ -176,8 +176,13 @@ grep -q "^fiberfluid [0-9]*\.[0-9]*\.[0-9]*$" "$out/last.out" && pass "version l
 expect 1 "check liver.obj" "$bin" check "$meshes/liver.obj"
 grep -q "42 unused vertices" "$out/last.out" && pass "check: 42 unused vertices" ||
     fail "check: $(cat "$out/last.out")"
-[ "$(grep -c '^  [0-9]' "$out/last.out")" = 1 ] && pass "check: exactly one problem listed" ||
-    fail "check: more problems listed than the unused vertices"
+[ "$(sed -n '/^problems:/,/^warnings/p' "$out/last.out" | grep -c '^  [0-9]')" = 1 ] &&
+    pass "check: exactly one problem listed" ||
+    fail "check: more problems listed than the unused vertices: $(cat "$out/last.out")"
+grep -q "^warnings (0-based indices; not problems" "$out/last.out" &&
+    grep -q "^  2 sliver triangles (radius ratio 2r/R below 0.1); the worst: triangle 270," \
+        "$out/last.out" && pass "check liver.obj: its slivers are warnings, after the problem" ||
+    fail "check liver.obj warnings: $(cat "$out/last.out")"
 expect 0 "check liver2.obj (valid)" "$bin" check "$meshes/liver2.obj"
 expect 0 "repair liver.obj" "$bin" repair "$meshes/liver.obj" "$out/liver-repaired.obj"
 grep -q "181 -> 139 vertices" "$out/last.out" && grep -q "42 unused vertices dropped" \
@@ -187,6 +192,40 @@ expect 1 "repair an open mesh says what is left" "$bin" repair "$meshes/stanford
     "$out/bunny.obj"
 grep -q "could not repair" "$out/last.out" && grep -q "boundary edges" "$out/last.out" &&
     pass "repair: holes reported" || fail "repair bunny: $(cat "$out/last.out")"
+
+# --- slivers, creases and fold-backs: warnings, with the worst triangle and edge (0-based) ---
+expect 0 "check liver-smooth.obj: valid, with warnings" "$bin" check \
+    "$meshes/liver-smooth.obj"
+for line in "valid: no problems" \
+    "warnings (0-based indices; not problems: a body accepts them, a step may find them hard):" \
+    "  10 sliver triangles (radius ratio 2r/R below 0.1); the worst: triangle 1957, radius ratio 0.00293, area 0.0015 (median 0.0158)" \
+    "  27 crease edges (normals more than 60 degrees apart); the worst: edge 59-1535 (triangles 94 and 1957), 152.1 degrees" \
+    "  3 fold-backs (normals more than 120 degrees apart: near-folded at rest; counted in the creases)"; do
+    grep -qxF "$line" "$out/last.out" && pass "check liver-smooth: '$line'" ||
+        fail "check liver-smooth: no line '$line' in: $(cat "$out/last.out")"
+done
+expect 0 "check --json liver-smooth.obj" "$bin" check --json "$meshes/liver-smooth.obj"
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); w=s["warnings"]; assert s["valid"] == 1 and w["slivers"] == 10 and w["worst_triangle"] == 1957 and 0.0029 < w["worst_radius_ratio"] < 0.003 and w["creases"] == 27 and w["fold_backs"] == 3 and w["worst_edge"] == [59, 1535] and w["worst_edge_triangles"] == [94, 1957] and 152 < w["worst_edge_angle"] < 152.2 and w["measured_triangles"] == 4384 and "1957" in w["message"], s' \
+    "$out/last.out" && pass "check --json: the warnings object" ||
+    fail "check --json warnings: $(cat "$out/last.out")"
+expect 0 "check ball.obj: no warnings" "$bin" check "$meshes/ball.obj"
+[ "$(cat "$out/last.out")" = "$meshes/ball.obj: 242 vertices, 480 triangles, 1 component, volume 4.04274
+valid: no problems" ] && pass "check ball.obj: two lines, no warning" ||
+    fail "check ball.obj: $(cat "$out/last.out")"
+expect 0 "check --json ball.obj" "$bin" check --json "$meshes/ball.obj"
+python3 -c 'import json,sys; w=json.load(open(sys.argv[1]))["warnings"]; assert w["slivers"] == w["creases"] == w["fold_backs"] == 0 and w["message"] == "" and w["worst_radius_ratio"] > 0.5, w' \
+    "$out/last.out" && pass "check --json ball.obj: no warnings" || fail "ball.obj JSON: $(cat "$out/last.out")"
+expect 0 "check fandisk.obj: a CAD part's creases, no sliver" "$bin" check "$meshes/fandisk.obj"
+grep -q "^  700 crease edges" "$out/last.out" && ! grep -q "sliver\|fold-back" "$out/last.out" &&
+    pass "check fandisk: 700 creases only" || fail "check fandisk: $(cat "$out/last.out")"
+expect 0 "repair liver-smooth.obj leaves the slivers and creases" "$bin" repair \
+    "$meshes/liver-smooth.obj" "$out/liver-smooth-repaired.obj"
+grep -q "4384 -> 4384 triangles; nothing to change" "$out/last.out" &&
+    grep -qxF "left as they are (warnings, not problems: a repair does not change them):" \
+        "$out/last.out" && grep -q "^  10 sliver triangles .* triangle 1957," "$out/last.out" &&
+    grep -q "^  27 crease edges .* edge 59-1535" "$out/last.out" &&
+    pass "repair liver-smooth: nothing dropped, the warnings said to be left" ||
+    fail "repair liver-smooth: $(cat "$out/last.out")"
 
 # --- check on a file the OBJ loader refuses: read leniently, every problem counted ---
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 nan\nf 1 2 3\nf 1 2 9\nf 1 1 2\n' >"$out/bad.obj"

@@ -35,6 +35,7 @@ from ._types import (
     FileError,
     Friction,
     InvalidArgumentError,
+    MeshQuality,
     MeshReport,
     Mode,
     NoMemoryError,
@@ -50,6 +51,7 @@ from ._types import (
     UnsupportedError,
     Volume,
 )
+from ._types import CREASE_ANGLE, FOLD_BACK_ANGLE, SLIVER_RADIUS_RATIO
 
 #: The package's version: that of the C header it wraps.
 __version__ = _lib.HEADER_VERSION_STRING
@@ -60,10 +62,11 @@ ERROR_SIZE = _lib.ERROR_SIZE
 __all__ = [
     "Axis", "BC", "BadMeshError", "Body", "CancelledError", "DivergedError", "Error",
     "FileError", "Friction", "InvalidArgumentError", "LibraryNotFoundError",
-    "LibraryVersionError", "Mesh", "MeshReport", "Mode", "NoMemoryError", "NotFiniteError", "SingularError",
+    "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "NoMemoryError", "NotFiniteError", "SingularError",
     "Solver", "Status", "StepStats", "Stepping", "Timings", "Tool", "ToolContact", "ToolShape",
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",
     "library_version", "solver_available", "solver_name", "status_string", "parse_axes",
+    "SLIVER_RADIUS_RATIO", "CREASE_ANGLE", "FOLD_BACK_ANGLE",
 ]
 
 

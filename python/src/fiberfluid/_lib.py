@@ -85,6 +85,26 @@ class MeshReportStruct(Structure):
     ]
 
 
+class MeshQualityStruct(Structure):
+    """``fbf_mesh_quality_report`` (sized: ``fbf_mesh_quality_sized`` is given its size)."""
+
+    _fields_ = [
+        ("measured_triangles", c_int),
+        ("slivers", c_int),
+        ("worst_triangle", c_int),
+        ("worst_radius_ratio", c_double),
+        ("worst_triangle_area", c_double),
+        ("median_area", c_double),
+        ("measured_edges", c_int),
+        ("creases", c_int),
+        ("fold_backs", c_int),
+        ("worst_edge", c_int * 2),
+        ("worst_edge_triangles", c_int * 2),
+        ("worst_edge_angle", c_double),
+        ("message", ctypes.c_char * ERROR_SIZE),
+    ]
+
+
 YoungLawFn = CFUNCTYPE(c_double, c_double, c_double, c_void_p)
 ProgressFn = CFUNCTYPE(c_int, c_int, c_int, c_void_p)
 SupportFn = CFUNCTYPE(None, POINTER(c_double), POINTER(c_double), c_void_p)
@@ -187,6 +207,7 @@ STRUCTS = {
     "fbf_allocator": Allocator,
     "fbf_mesh": MeshStruct,
     "fbf_mesh_report": MeshReportStruct,
+    "fbf_mesh_quality_report": MeshQualityStruct,
     "fbf_body_def": BodyDef,
     "fbf_timings": Timings,
     "fbf_step_stats": StepStatsStruct,
@@ -217,6 +238,7 @@ PROTOTYPES = {
     "fbf_mesh_check": (_st, [POINTER(MeshStruct), c_double, POINTER(MeshReportStruct)]),
     "fbf_mesh_repair": (_st, [POINTER(MeshStruct), c_double, POINTER(Allocator), POINTER(MeshStruct),
                               POINTER(MeshReportStruct)]),
+    "fbf_mesh_quality_sized": (_st, [POINTER(MeshStruct), POINTER(MeshQualityStruct), c_size_t]),
     "fbf_solver_name": (c_char_p, [c_enum]),
     "fbf_solver_available": (c_int, [c_enum]),
     "fbf_young_exponential": (c_double, [c_double, c_double, c_void_p]),

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _lib
 from ._convert import dptr, int_array, integer, iptr, real, real_array
-from ._types import MeshReport, Status, make_error
+from ._types import MeshQuality, MeshReport, Status, make_error
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -213,29 +213,48 @@ class Mesh:
 
     # ---- check and repair -------------------------------------------------------------------
     @staticmethod
-    def _report(r: _lib.MeshReportStruct, status: int) -> MeshReport:
+    def _report(r: _lib.MeshReportStruct, status: int, quality: MeshQuality) -> MeshReport:
         vals = {f[0]: getattr(r, f[0]) for f in _lib.MeshReportStruct._fields_ if f[0] != "message"}
-        return MeshReport(status=Status(status), message=r.message.decode(errors="replace"), **vals)
+        return MeshReport(status=Status(status), message=r.message.decode(errors="replace"),
+                          quality=quality, **vals)
 
     def check(self, merge_tolerance: float = 0.0) -> MeshReport:
         """Every problem of the mesh, counted (``fbf_mesh_check``): holes, non-manifold and
         misoriented edges, degenerate, repeated and duplicate triangles, bad indices, unused,
         coincident (within ``merge_tolerance``) and non-finite vertices, components, volume.
-        Returns a :class:`MeshReport` (``report.ok``: a Body accepts the mesh); raises
-        :class:`fiberfluid.Error` only for a bad ``merge_tolerance``."""
+        Returns a :class:`MeshReport` (``report.ok``: a Body accepts the mesh) whose
+        ``quality`` holds the warnings (:meth:`quality`: slivers, creases, fold-backs), which
+        do not change ``ok``; raises :class:`fiberfluid.Error` only for a bad
+        ``merge_tolerance``."""
         lib = _lib.load()
         r = _lib.MeshReportStruct()
         m = self._struct()
         st = lib.fbf_mesh_check(ctypes.byref(m), real(merge_tolerance, "merge_tolerance"), ctypes.byref(r))
         if st not in (Status.OK, Status.BAD_MESH):
             _check(lib, st, r.message.decode(errors="replace"))
-        return self._report(r, st)
+        return self._report(r, st, self.quality())
+
+    def quality(self) -> MeshQuality:
+        """Slivers, creases and fold-backs, with the worst triangle and edge
+        (``fbf_mesh_quality_sized``): warnings of a mesh a Body accepts but a step may find
+        hard (see :class:`MeshQuality` for the definitions). Measures what it can of a mesh
+        with problems (the sound triangles)."""
+        lib = _lib.load()
+        q = _lib.MeshQualityStruct()
+        m = self._struct()
+        st = lib.fbf_mesh_quality_sized(ctypes.byref(m), ctypes.byref(q), ctypes.sizeof(q))
+        _check(lib, st, q.message.decode(errors="replace"))
+        vals = {f[0]: getattr(q, f[0]) for f in _lib.MeshQualityStruct._fields_ if f[0] != "message"}
+        vals["worst_edge"] = tuple(q.worst_edge)
+        vals["worst_edge_triangles"] = tuple(q.worst_edge_triangles)
+        return MeshQuality(message=q.message.decode(errors="replace"), **vals)
 
     def repair(self, merge_tolerance: float = 0.0) -> "Mesh":
         """A repaired copy (``fbf_mesh_repair``): out-of-range triangles dropped, vertices
         within ``merge_tolerance`` merged, repeated and duplicate triangles and unused vertices
         dropped, faces oriented consistently and outward. What cannot be repaired (holes,
-        non-manifold edges, NaN, degenerate triangles) remains: ``repaired.check()`` says."""
+        non-manifold edges, NaN, degenerate triangles) remains: ``repaired.check()`` says.
+        Slivers and creases (warnings, :meth:`quality`) are left as they are."""
         lib = _lib.load()
         out = _lib.MeshStruct()
         after = _lib.MeshReportStruct()

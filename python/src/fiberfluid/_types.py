@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import Dict, Type, Union
+from typing import Dict, Optional, Tuple, Type, Union
 
 import numpy as np
 
@@ -237,6 +237,44 @@ class ToolContact:
     iterations: int = 0  #: active-set iterations of the last increment
 
 
+#: ``FBF_SLIVER_RADIUS_RATIO``, ``FBF_CREASE_ANGLE``, ``FBF_FOLD_BACK_ANGLE`` (degrees).
+SLIVER_RADIUS_RATIO = 0.1
+CREASE_ANGLE = 60.0
+FOLD_BACK_ANGLE = 120.0
+
+
+@dataclass(frozen=True)
+class MeshQuality:
+    """``fbf_mesh_quality_report``: slivers, creases and fold-backs (:meth:`Mesh.quality`).
+
+    Warnings, not problems: a Body accepts such a mesh, but a step may find it hard. A sliver is
+    a triangle of radius ratio 2r/R below ``SLIVER_RADIUS_RATIO`` (0.1; 1 is equilateral), a
+    crease an edge whose two triangles' normals make more than ``CREASE_ANGLE`` (60) degrees, a
+    fold-back one of more than ``FOLD_BACK_ANGLE`` (120: near-folded at rest; counted in the
+    creases too). Only the sound triangles and the edges of two of them, run opposite ways, are
+    measured. Indices are 0-based; a worst index is -1 when nothing was measured.
+    """
+
+    measured_triangles: int  #: sound triangles
+    slivers: int  #: of those, radius ratio below SLIVER_RADIUS_RATIO
+    worst_triangle: int  #: the one of the lowest radius ratio (-1: none)
+    worst_radius_ratio: float  #: its radius ratio (1 when none)
+    worst_triangle_area: float  #: its area
+    median_area: float  #: of the measured triangles
+    measured_edges: int  #: edges of two sound triangles that run it opposite ways
+    creases: int  #: of those, normals more than CREASE_ANGLE degrees apart
+    fold_backs: int  #: of those, more than FOLD_BACK_ANGLE degrees apart
+    worst_edge: Tuple[int, int]  #: the edge of the largest angle (vertices, lower first)
+    worst_edge_triangles: Tuple[int, int]  #: its two triangles
+    worst_edge_angle: float  #: degrees
+    message: str  #: the warnings as a sentence ("" when there are none)
+
+    @property
+    def warnings(self) -> bool:
+        """Whether there is a sliver or a crease (a fold-back is a crease)."""
+        return bool(self.slivers or self.creases)
+
+
 @dataclass(frozen=True)
 class MeshReport:
     """``fbf_mesh_report``: every problem of a mesh, counted (:meth:`Mesh.check`).
@@ -263,6 +301,8 @@ class MeshReport:
     first_problem_triangle: int  #: -1 if none
     first_problem_vertex: int  #: -1 if none
     message: str  #: the first problem as a sentence
+    #: slivers, creases and fold-backs (:meth:`Mesh.quality`): warnings that do not change ``ok``
+    quality: Optional[MeshQuality] = None
 
     @property
     def ok(self) -> bool:
