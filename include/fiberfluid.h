@@ -29,7 +29,8 @@
  *   1. Versions, status, allocator
  *   2. Meshes: load, save, generators, check, repair
  *   3. Bodies: the def, create, clone, destroy, errors
- *   4. Boundary conditions and loads: fixes, forces, accelerations, displacements, setters
+ *   4. Boundary conditions and loads: fixes, forces, accelerations, displacements, setters,
+ *      grabs
  *   5. Stepping
  *   6. Rigid tools
  *   7. Read-outs (fbf_body_get_*)
@@ -463,6 +464,66 @@ FBF_API fbf_status fbf_body_clear_forces(fbf_body *body);
  * fixed set changes). */
 FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *vertices,
                                      unsigned axes);
+
+/* Grabs (new after 0.5.0; README "Grabbing a patch"): a patch of the surface held and moved, as
+ * a grasper or a mouse holds tissue (a point load on a membrane is singular: a drag by one
+ * vertex folds its neighbourhood). A grab holds on all three axes every vertex within `radius`
+ * of `point` (the Euclidean distance from the vertices' positions now: a radius beyond the
+ * body's thickness takes the far side too) except those already fixed on some axis
+ * (fbf_body_fix) or held by another grab, which stay as they are held; each with a weight w of
+ * its distance r:
+ *   FBF_GRAB_SMOOTH  w = (1 - (r/radius)^2)^2, 1 at the point and falling smoothly to 0 at the
+ *                    radius. Every vertex with r < radius is held, so those near the rim (w near
+ *                    0) stay nearly where they were: the patch stretches between its centre and
+ *                    its rim (by up to 1.54 |d| / radius, w's steepest slope), and a displacement
+ *                    beyond about 0.65 radius turns its own triangles over (the step refuses it
+ *                    with FBF_E_DIVERGED: on liver2, at 0.75 radius; take a radius of at least
+ *                    1.5 |d|).
+ *   FBF_GRAB_RIGID   w = 1: the patch moves as one piece, as forceps hold it; no such limit.
+ * Vertex i is prescribed its position at the grab plus w_i times the grab's displacement d
+ * (fbf_body_move_grab; 0 until then), a target reached over the next fbf_body_step as
+ * fbf_body_set_displacement's. The vertices are fixed while held (fbf_body_get_fixed_axes gives
+ * FBF_AXIS_ALL; their reactions count from the grab): fbf_body_fix, fbf_body_fix_many and
+ * fbf_body_set_displacement refuse them. Cost: in linear mode the grabs' vertices are rows on
+ * the factor in hand (up to 128 vertices over all grabs, besides the 48 axes of the host's new
+ * fixes: README "Interactive rates"): no factorization at the grab, its moves or its release;
+ * the step after the grab solves each vertex's response columns once (one solve of the factor
+ * each), and a frame whose loads change only by the grabs' motion and forces on a few vertices
+ * is a combination of columns. With more vertices, tools, FBF_BC_PENALTY, or in nonlinear
+ * mode, the grab and its release change the fixed set as fixes do (a factorization at the next
+ * step). fbf_body_clone copies the grabs (with their ids); fbf_body_reset keeps them, holding
+ * their vertices at their rest positions with d = 0. */
+typedef enum fbf_grab_falloff {
+    FBF_GRAB_SMOOTH = 0, /* w = (1 - (r/radius)^2)^2 */
+    FBF_GRAB_RIGID       /* w = 1 */
+} fbf_grab_falloff;
+/* A grab at point (3 finite doubles, body coordinates) of radius (finite, > 0) with the smooth
+ * falloff: fbf_body_grab_ex(body, point, radius, FBF_GRAB_SMOOTH, id). *id receives its number
+ * (>= 0), valid until its release (a later grab may reuse it). No vertex within the radius
+ * that it may hold: FBF_E_INVALID_ARGUMENT with a message naming the nearest vertex. */
+FBF_API fbf_status fbf_body_grab(fbf_body *body, const double point[3], double radius, int *id);
+FBF_API fbf_status fbf_body_grab_ex(fbf_body *body, const double point[3], double radius,
+                                    fbf_grab_falloff falloff, int *id);
+/* The grab's target displacement d (3 finite doubles, from where the patch was at the grab),
+ * reached over the next fbf_body_step; the last call before a step counts. */
+FBF_API fbf_status fbf_body_move_grab(fbf_body *body, int id, const double displacement[3]);
+/* Frees the grab's vertices, and the force it exerts is released over the next step, as a
+ * removed tool's: each vertex's support force becomes an applied force that the next
+ * fbf_body_step takes to the host's target force, so the body springs back (in linear mode to
+ * where it was before the grab, to rounding). (fbf_body_fix(v, 0) on a vertex keeps what its
+ * axes carried, and the body stays where it is.) The id is free after. */
+FBF_API fbf_status fbf_body_release_grab(fbf_body *body, int id);
+/* force[3]: the force the grab exerts on the body now, counted from the grab: minus the sum of
+ * its vertices' reactions (fbf_body_get_reactions), along d for a drag. O(N) in linear mode (the
+ * sum of the patch's stiffness rows, made on the first call after each factorization: O(patch
+ * N)), O(patch) in nonlinear mode. Refused from the body's callbacks, as
+ * fbf_body_get_reactions. */
+FBF_API fbf_status fbf_body_get_grab_force(const fbf_body *body, int id, double force[3]);
+/* The vertices the grab holds (0-based, ascending) and their weights: *count receives how many,
+ * and the first min(count, capacity) go to vertices and weights (either may be NULL; capacity 0
+ * asks for the count only). */
+FBF_API fbf_status fbf_body_get_grab_vertices(const fbf_body *body, int id, int capacity,
+                                              int *vertices, double *weights, int *count);
 
 /* =============================================================================================
  * 5. Stepping.

@@ -559,6 +559,7 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->rhs);
     fbf__free(&a, b->row);
     fbf__body_free_tools(b);
+    fbf__body_free_grabs(b);
     fbf__state_free(&b->now, &a);
     fbf__state_free(&b->saved, &a);
     fbf__free(&a, b->delta);
@@ -608,6 +609,8 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
     if (!d) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "displacement is NULL for vertex %d", vertex);
+    if (fbf__body_refuse_grabbed(b, vertex, -1, "set_displacement") != FBF_OK)
+        return FBF_E_INVALID_ARGUMENT;
     if ((k = fbf__non_finite_component(d)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "displacement of vertex %d: %c = %g is not finite",
                     vertex, "xyz"[k], d[k]);

@@ -22,6 +22,13 @@
  * are 1): the factor treats it as fixed, the contact as free (src/contact.c). */
 #define FBF__PIN 2
 
+/* Work of a grab slot (src/body_grab.c), not state: linear mode's sum over the grab's vertices
+ * of the rows of each K_d of the factored matrix, its force's O(N) part (fbf__reactions_sum). */
+typedef struct fbf__grab_rows {
+    double *sum[3];         /* [1..N] per axis, NULL for a free slot */
+    int generation;         /* the sys.generation they are of (0: none) */
+} fbf__grab_rows;
+
 struct fbf_body {
     fbf_allocator allocator;
     fbf__state now;         /* what a step may change (src/state.h); the read-outs see it */
@@ -68,6 +75,7 @@ struct fbf_body {
     int pin[3];             /* per axis: the pinned vertex (1-based) of an axis no fix holds, 0 */
     fbf__contact contact;   /* the contact solve's scratch and its last answer */
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
+    fbf__grab_rows *grab_rows; /* [now.grab_capacity] per grab slot (src/body_grab.c) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
     fbf__volume_cache vol;  /* the exact volume's (src/volume.c) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
@@ -121,6 +129,18 @@ fbf_status fbf__body_refuse_busy(fbf_body *b, const char *call);
 
 /* Records the message (printf-like) of a failed call in b->error and returns st. */
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;
+
+/* fbf_body_fix of vertices[0..count-1] (0-based) with axes, checked whole first (batch: the
+ * messages name the entry): refuses a vertex a grab holds unless by_grab (src/body_setters.c). */
+fbf_status fbf__body_fix_vertices(fbf_body *b, int count, const int *vertices, unsigned axes,
+                                  int batch, int by_grab);
+/* FBF_E_INVALID_ARGUMENT with a message when a grab holds vertex v (entry >= 0: of a batch),
+ * for the calls that would change its fix or prescription (call); else FBF_OK. */
+fbf_status fbf__body_refuse_grabbed(fbf_body *b, int v, int entry, const char *call);
+/* Grabs (src/body_grab.c): the work of a copy's grabs (to has from's state layout; its state's
+ * grab arrays are made for fbf__state_copy to fill), and freeing. */
+fbf_status fbf__body_copy_grabs(fbf_body *to, const fbf_body *from);
+void fbf__body_free_grabs(fbf_body *b);
 
 /* Tools (src/body_tools.c): freeing, committing an increment's contact, posing for one. */
 void fbf__body_free_tools(fbf_body *b);

@@ -23,7 +23,7 @@ static fbf_body_def current_def(const fbf_body *b)
 }
 
 /* The fixes (not the tools' pins), the state (src/state.h: shape, loads and their targets,
- * reactions, the last step's stats). */
+ * reactions, the grabs, the last step's stats). */
 static void copy_state(fbf_body *to, const fbf_body *from)
 {
     int r;
@@ -97,8 +97,8 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     def = current_def(b);
     st = fbf__body_new(&def, b->model, &c, NULL, 0); /* the model shared: nothing made again */
     if (st != FBF_OK) return fbf__body_fail(b, st, "clone: %s", fbf_status_string(st));
-    copy_state(c, b);
-    if (b->recull) st = fbf_count_connections(&c->p);
+    if ((st = fbf__body_copy_grabs(c, b)) == FBF_OK) copy_state(c, b); /* grabs' room first */
+    if (st == FBF_OK && b->recull) st = fbf_count_connections(&c->p);
     if (st == FBF_OK) st = fbf__body_geometry(c);
     if (st == FBF_OK) st = share_factor(c, b);
     if (st == FBF_OK && !c->factored) st = fold_reactions_into(c, b);

@@ -83,16 +83,29 @@ static void apply_fix(fbf_body *b, int vertex, unsigned axes)
     }
 }
 
+fbf_status fbf__body_refuse_grabbed(fbf_body *b, int v, int entry, const char *call)
+{
+    char at[32];
+    if (!b->now.grab_of || b->now.grab_of[v] < 0) return FBF_OK;
+    entry_text(at, sizeof at, entry);
+    return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "%s%s: vertex %d is held by grab %d "
+                          "(fbf_body_move_grab moves it; fbf_body_release_grab frees it)", at,
+                          call, v, b->now.grab_of[v]);
+}
+
 /* fbf_body_fix on vertices[0..count-1] (a checked batch; batch: the messages name the entry):
  * the vertices and the axes checked first, the changing axes' reactions restarted, then each
  * vertex in order. */
-static fbf_status fix_vertices(fbf_body *b, int count, const int *vertices, unsigned axes,
-                               int batch)
+fbf_status fbf__body_fix_vertices(fbf_body *b, int count, const int *vertices, unsigned axes,
+                                  int batch, int by_grab)
 {
     int i, changes = 0;
     fbf_status st;
     for (i = 0; i < count; i++)
-        if ((st = check_vertex(b, batch ? i : -1, vertices[i])) != FBF_OK) return st;
+        if ((st = check_vertex(b, batch ? i : -1, vertices[i])) != FBF_OK ||
+            (!by_grab && (st = fbf__body_refuse_grabbed(b, vertices[i], batch ? i : -1,
+                                                        "fix")) != FBF_OK))
+            return st;
     if (axes & ~FBF_AXIS_ALL)
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "unknown axis bits %u (FBF_AXIS_ALL is "
                               "7)", axes);
@@ -108,7 +121,7 @@ fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
     FBF__REFUSE_IF_BUSY(b, "fbf_body_fix");
-    return fix_vertices(b, 1, &vertex, axes, 0);
+    return fbf__body_fix_vertices(b, 1, &vertex, axes, 0, 0);
 }
 
 fbf_status fbf_body_fix_many(fbf_body *b, int count, const int *vertices, unsigned axes)
@@ -117,7 +130,7 @@ fbf_status fbf_body_fix_many(fbf_body *b, int count, const int *vertices, unsign
     if (!b) return FBF_E_INVALID_ARGUMENT;
     FBF__REFUSE_IF_BUSY(b, "fbf_body_fix_many");
     if ((st = check_batch(b, count, vertices, NULL, NULL)) != FBF_OK) return st;
-    return fix_vertices(b, count, vertices, axes, 1);
+    return fbf__body_fix_vertices(b, count, vertices, axes, 1, 0);
 }
 
 int fbf_body_is_fixed(const fbf_body *b, int vertex)

@@ -168,19 +168,23 @@ static plan plan_increment(const fbf_body *b, const double accel[3])
  * held as rows on it (linear mode's new fixes, src/constraints.c), *m of them; else the step
  * refactors. A freed axis, a changed pin, nonlinear mode, tools (or a removed tool's contact
  * forces still to release: the volume direction then holds contacts, not rows), more than
- * FBF__MAX_CONSTRAINTS axes, or FBF_BC_PENALTY (where a factored fix gives way by its load /
- * fixed_stiffness and a row would hold it exactly: a body and its clone, which factors its
- * fixes, would differ) refactor. */
+ * FBF__MAX_CONSTRAINTS axes of the host's fixes or FBF__MAX_GRAB_CONSTRAINTS of grabs, or
+ * FBF_BC_PENALTY (where a factored fix gives way by its load / fixed_stiffness and a row would
+ * hold it exactly: a body and its clone, which factors its fixes, would differ) refactor. */
 static int plan_fixes(const fbf_body *b, int *m)
 {
-    int r;
+    int r, grabbed = 0;
     *m = 0;
     for (r = 1; r < b->p.n; r++) {
         const int had = b->sys.fixed[r], has = b->p.Fixed[r];
+        const int grab = b->now.grab_of && b->now.grab_of[(r - 1) % b->N] >= 0;
         if (had == has) continue;
         if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->now.contact_force || had != 0 ||
-            has != 1 || b->sys.bc != FBF_BC_ELIMINATE || ++*m > FBF__MAX_CONSTRAINTS)
+            has != 1 || b->sys.bc != FBF_BC_ELIMINATE)
             return 0;
+        if (grab ? ++grabbed > FBF__MAX_GRAB_CONSTRAINTS : *m - grabbed >= FBF__MAX_CONSTRAINTS)
+            return 0;
+        ++*m;
     }
     return 1;
 }
@@ -217,8 +221,9 @@ static int vertex_load(const fbf_body *b, int v, double f[3])
     return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
 }
 
-/* Whether a solve the plan lets go by columns does: no support moving, and few loaded vertices
- * whose columns the cache can hold together; they go to b->loaded[0..k-1]. */
+/* Whether a solve the plan lets go by columns does: no factored support moving (a moving row,
+ * such as a grab's, moves by the rows after the solve: src/constraints.c), and few loaded
+ * vertices whose columns the cache can hold together; they go to b->loaded[0..k-1]. */
 static int by_columns(fbf_body *b, int *k)
 {
     const size_t bytes = fbf__columns_block_bytes(b->N);
@@ -226,7 +231,7 @@ static int by_columns(fbf_body *b, int *k)
     int v, i;
     *k = 0;
     for (i = 1; b->now.shifts_set && i < b->p.n; i++)
-        if (b->delta[i] != 0.0) return 0;
+        if (b->delta[i] != 0.0 && b->sys.fixed[i] != 0) return 0;
     for (v = 1; v <= b->N; v++) {
         if (!vertex_load(b, v, f)) continue;
         if (*k >= b->N / COLUMN_SHARE || (size_t)(*k + 1) * bytes > b->columns.cap) return 0;

@@ -93,6 +93,19 @@ static fbf_status build(fbf__step_ctx *ctx, int *refactor)
     return st;
 }
 
+/* The m new fixed axes are those W and w were made for, on this factor. */
+static int built_for(const fbf__step_ctx *ctx, int m)
+{
+    const fbf__constraints *c = ctx->constraints;
+    int r, t = 0;
+    if (c->built_generation == 0 || c->built_generation != ctx->sys->generation ||
+        c->built_m != m)
+        return 0;
+    for (r = 1; r < ctx->p->n && t < m; r++)
+        if (ctx->sys->fixed[r] != ctx->p->Fixed[r] && c->unknown[t++] != r) return 0;
+    return t == m;
+}
+
 fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
 {
     fbf__constraints *c = ctx->constraints;
@@ -102,6 +115,11 @@ fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
     *refactor = 0;
     c->m = 0;
     if (m == 0) return FBF_OK;
+    if (built_for(ctx, m)) {
+        c->m = m;
+        return FBF_OK;
+    }
+    c->built_generation = 0;
     if ((st = reserve(c, ctx->allocator, m, ctx->N)) != FBF_OK) return st;
     for (r = 1; r < n && c->m < m; r++) {
         int *axis = c->axis + c->m;
@@ -114,6 +132,7 @@ fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
     }
     st = build(ctx, refactor);
     if (st != FBF_OK || *refactor) c->m = 0;
+    else c->built_m = m, c->built_generation = ctx->sys->generation;
     return st;
 }
 

@@ -13,8 +13,17 @@
 struct fbf__step_ctx;
 
 /* New fixed axes held by constraints before a refactorization pays: each costs its vertex's
- * columns once (a solve of three vectors) and m^2 / 2 of the Cholesky of C H C^T per step. */
+ * columns once (a solve of three vectors) and its share of C H C^T's Cholesky (m^3 / 6) and of
+ * the rows' responses (m (n + 1)) per step. The host's new fixes stay until a factorization
+ * takes them in, so they may take FBF__MAX_CONSTRAINTS axes. A grab's axes come and go with
+ * the grab (src/body_grab.c) and each grab held as rows saves two factorizations (its grab and
+ * its release), so grabs may hold FBF__MAX_GRAB_CONSTRAINTS more (a patch of 128 vertices;
+ * measured on liver2, N = 1,170: a frame of a 125-vertex grab 3.4 ms as rows, 5.3 ms with
+ * them factored, and 80 ms for each of the two factorizations rows save). W's factor and w
+ * are kept while the rows and the factor stay (built_for): a grab's frames do not make them
+ * again (before: 25 ms a frame at 125 vertices). */
 #define FBF__MAX_CONSTRAINTS 48
+#define FBF__MAX_GRAB_CONSTRAINTS (3 * 128)
 
 typedef struct fbf__constraints {
     int m, capacity;   /* constrained unknowns, and the room for them */
@@ -25,11 +34,15 @@ typedef struct fbf__constraints {
     double *rhs;       /* [m] scratch: delta - C u, then lambda */
     double *z, *mu;    /* [m] scratch of the volume direction */
     double *w[3];      /* [1..N] the pressure response with the constraints held (keep_volume) */
+    /* The rows W and w were made for (work kept by the factor's generation): a step with the
+     * same new fixes on the same factor (a grab's frames) takes them as they are. */
+    int built_m, built_generation; /* 0: none */
 } fbf__constraints;
 
 /* At the start of a step whose planner (src/body_step.c, plan_fixes) found m new fixed axes that
- * rows can hold: they become the constraints, C H C^T built and factored. *refactor = 1 when it
- * is not positive definite (or the held pressure response is singular): refactor instead. */
+ * rows can hold: they become the constraints, C H C^T built and factored (or kept from the last
+ * step when its rows and factor were these). *refactor = 1 when it is not positive definite (or
+ * the held pressure response is singular): refactor instead. */
 fbf_status fbf__constraints_hold(struct fbf__step_ctx *ctx, int m, int *refactor);
 /* u[1..n] (a solution of the factor, p->B layout) gets the constraint forces that make the new
  * axes move by delta (delta[1..n-1], NULL: not at all). No-op when m = 0. */

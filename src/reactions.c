@@ -154,3 +154,45 @@ fbf_status fbf__reactions_fold(fbf__step_ctx *ctx)
     ctx->now->reaction_moved = 0;
     return FBF_OK;
 }
+
+int fbf__reactions_need_rows(const fbf__step_ctx *ctx)
+{
+    return ctx->mode == FBF_MODE_LINEAR && ctx->now->reaction_moved;
+}
+
+fbf_status fbf__reactions_sum_rows(fbf__step_ctx *ctx, int first, const int *next,
+                                   double *const sum[3])
+{
+    const int N = ctx->N;
+    int v, d, j, cached = 0;
+    for (d = 0; d < 3; d++) memset(sum[d], 0, ((size_t)N + 1) * sizeof(double));
+    for (v = first; v >= 0; v = next[v])
+        for (d = 0; d < 3; d++) {
+            fbf_status st = stiffness_row(ctx, v + 1, d, &cached);
+            if (st != FBF_OK) return st;
+            for (j = 1; j <= N; j++) sum[d][j] += ctx->row[j];
+        }
+    return FBF_OK;
+}
+
+void fbf__reactions_sum(const fbf__step_ctx *ctx, int first, const int *next,
+                        double *const sum[3], double out[3])
+{
+    const int N = ctx->N;
+    const fbf__state *now = ctx->now;
+    int v, d, j;
+    out[0] = out[1] = out[2] = 0.0;
+    for (v = first; v >= 0; v = next[v])
+        for (d = 0; d < 3; d++) out[d] += now->reaction[3 * v + d];
+    if (!fbf__reactions_need_rows(ctx)) return;
+    for (d = 0; d < 3; d++) { /* as fbf__reactions_linear, summed over the list */
+        const double *s = d == 0 ? ctx->p->X : d == 1 ? ctx->p->Y : ctx->p->Z;
+        const double dP = now->pressure - now->reaction_base_pressure;
+        double elastic = 0.0;
+        for (j = 1; j <= N; j++)
+            elastic += sum[d][j] * (s[j] - ctx->rest[d][j] - now->reaction_base[3 * (j - 1) + d]);
+        out[d] -= elastic;
+        for (v = first; v >= 0; v = next[v])
+            out[d] += now->reaction_loads[3 * v + d] + dP * ctx->sys->snap[4 + d][v + 1];
+    }
+}

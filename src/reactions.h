@@ -17,5 +17,17 @@ fbf_status fbf__reactions_fold(fbf__step_ctx *ctx);
  * changes nothing. */
 fbf_status fbf__reactions_restart(fbf__step_ctx *ctx, int count, const int *vertices,
                                        unsigned axes);
+/* The reactions summed over a list of vertices (0-based: first, next[first], ... until -1;
+ * every axis of each fixed), into out[3] (a grab's, src/body_grab.c). Nonlinear mode sums the
+ * state's, O(list); linear mode also takes - K (u - u_base) + (P - P_base) S at them, its K
+ * part through sum[d][1..N], the sum of the list's rows of each K_d of the factored matrix
+ * (fbf__reactions_sum_rows): O(list + N). */
+void fbf__reactions_sum(const fbf__step_ctx *ctx, int first, const int *next,
+                        double *const sum[3], double out[3]);
+/* Linear mode: sum[d][1..N] = the sum over the list of row i of K_d of the factored matrix. */
+fbf_status fbf__reactions_sum_rows(fbf__step_ctx *ctx, int first, const int *next,
+                                   double *const sum[3]);
+/* Whether fbf__reactions_sum reads the rows' sum (linear mode, a step since the last fold). */
+int fbf__reactions_need_rows(const fbf__step_ctx *ctx);
 
 #endif

@@ -12,8 +12,10 @@ typedef enum length {
     AXES,      /* `arrays` pointers to [1..N] doubles (index 0 unused, not copied) */
     PER_AXIS3, /* a pointer to 3N doubles, 0-based */
     PER_VERTEX, /* a pointer to N ints, 0-based */
+    PER_VERTEX_DOUBLE, /* a pointer to N doubles, 0-based */
     KEPT_BITS, /* a pointer to the kept-fiber bitset */
-    TOOL_SLOTS /* a pointer to tool_slots fbf__tool_state (room for tool_capacity) */
+    TOOL_SLOTS, /* a pointer to tool_slots fbf__tool_state (room for tool_capacity) */
+    GRAB_SLOTS  /* a pointer to grab_slots fbf__grab (room for grab_capacity) */
 } length;
 
 enum {
@@ -77,6 +79,13 @@ static const field fields[] = {
     {AT(kept), KEPT_BITS, 0, 0, STEP | COPY | BORROWED, reculls},
     {SCALAR(kept_pairs), STEP | COPY, reculls},
     {SCALAR(stats), COPY, NULL},
+    /* grabs: boundary conditions the host sets, which a step leaves alone; reset holds their
+     * vertices at rest (the bases go to 0 with the prescribed displacements) */
+    {AT(grab), GRAB_SLOTS, 0, 0, COPY | HASH, NULL},
+    {AT(grab_of), PER_VERTEX, 0, 0, COPY | HASH, NULL},
+    {AT(grab_next), PER_VERTEX, 0, 0, COPY | HASH, NULL},
+    {AT(grab_weight), PER_VERTEX_DOUBLE, 0, 0, COPY | HASH, NULL},
+    {AT(grab_base), PER_AXIS3, 0, 0, COPY | HASH | RESET, NULL},
 };
 enum { FIELDS = sizeof fields / sizeof fields[0] };
 
@@ -94,9 +103,12 @@ static size_t array_bytes(const fbf__state *s, const field *f, int capacity)
     case AXES: return N * sizeof(double); /* from index 1 */
     case PER_AXIS3: return 3 * N * sizeof(double);
     case PER_VERTEX: return N * sizeof(int);
+    case PER_VERTEX_DOUBLE: return N * sizeof(double);
     case KEPT_BITS: return fbf__cull_bitset_bytes(s->N);
     case TOOL_SLOTS:
         return (size_t)(capacity ? s->tool_capacity : s->tool_slots) * sizeof(fbf__tool_state);
+    case GRAB_SLOTS:
+        return (size_t)(capacity ? s->grab_capacity : s->grab_slots) * sizeof(fbf__grab);
     }
     return 0;
 }
@@ -121,6 +133,7 @@ static void copy_field(fbf__state *to, const fbf__state *from, const field *f)
     const size_t bytes = array_bytes(from, f, 0);
     int k;
     if (f->length == TOOL_SLOTS) to->tool_slots = from->tool_slots;
+    if (f->length == GRAB_SLOTS) to->grab_slots = from->grab_slots; /* to has the room */
     for (k = 0; k < arrays_of(f); k++) {
         char *dst = array_start(to, f, k);
         const char *src = array_start(from, f, k);

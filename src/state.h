@@ -37,6 +37,12 @@ typedef struct fbf__tool_state { /* one tool slot: where the last step left it *
     fbf_tool_contact contact;    /* what it did in the last step */
 } fbf__tool_state;
 
+typedef struct fbf__grab {       /* one grab slot (src/body_grab.c); no padding: it is hashed */
+    double point[3], radius;     /* as given to fbf_body_grab */
+    int first;                   /* its lowest vertex (0-based), -1: a free slot */
+    int count;                   /* the vertices it holds, 0: a free slot */
+} fbf__grab;
+
 /* The conjugate gradients' starting guesses of nonlinear mode (solve.h: last_y, last_z, Z and
  * what goes with them): a step's solves write them, the next step starts from them. */
 enum { FBF__GUESSES = 9 };
@@ -65,6 +71,14 @@ typedef struct fbf__state {
     int *stick_tool;             /* [N] the sticking tool vertex i holds on, -1: none */
     fbf__tool_state *tool;       /* [tool_capacity] per tool slot */
     int tool_slots, tool_capacity;
+    /* Grabs (src/body_grab.c; NULL until the first grab). A grab's vertices are fixed on every
+     * axis and prescribed grab_base + weight times its displacement in shift.target. */
+    fbf__grab *grab;             /* [grab_capacity] per grab slot */
+    int grab_slots, grab_capacity;
+    int *grab_of;                /* [N] the slot holding vertex i, -1: none */
+    int *grab_next;              /* [N] the next vertex (0-based, ascending) of its slot, -1 */
+    double *grab_weight;         /* [N] its weight w (0 when not held) */
+    double *grab_base;           /* 0-based 3N: its displacement when grabbed (0 after reset) */
     /* The supports' reactions (src/reactions.c). */
     double *reaction;            /* 0-based 3N: each fixed axis's force on its support */
     double *reaction_loads;      /* linear: 0-based 3N, the loads at the fixed axes since the
