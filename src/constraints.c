@@ -132,7 +132,7 @@ fbf_status fbf__constraints_hold(fbf__step_ctx *ctx, int m, int *refactor)
     }
     st = build(ctx, refactor);
     if (st != FBF_OK || *refactor) c->m = 0;
-    else c->built_m = m, c->built_generation = ctx->sys->generation;
+    else c->built_m = m, c->built_generation = ctx->sys->generation, c->builds++;
     return st;
 }
 

@@ -37,6 +37,7 @@ typedef struct fbf__constraints {
     /* The rows W and w were made for (work kept by the factor's generation): a step with the
      * same new fixes on the same factor (a grab's frames) takes them as they are. */
     int built_m, built_generation; /* 0: none */
+    long builds;       /* W and w made, summed (for the tests) */
 } fbf__constraints;
 
 /* At the start of a step whose planner (src/body_step.c, plan_fixes) found m new fixed axes that

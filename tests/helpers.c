@@ -128,6 +128,22 @@ fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin)
     return st;
 }
 
+double *test_positions(const fbf_body *b)
+{
+    double *x = malloc(3 * (size_t)fbf_body_get_vertex_count(b) * sizeof *x);
+    ck_assert_ptr_nonnull(x);
+    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+    return x;
+}
+
+double test_max_diff(const double *x, const double *y, int n)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < n; i++) m = fmax(m, fabs(x[i] - y[i]));
+    return m;
+}
+
 double test_uniform(unsigned long long *s)
 {
     *s ^= *s << 13;

@@ -57,6 +57,12 @@ void test_paper_scheme(fbf_body_def *def);
 /* Fixes all axes of each vertex with z >= zmin; the first failing status, else FBF_OK. */
 fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin);
 
+/* The body's positions, 3N doubles malloc'ed (asserted); the caller frees them. */
+double *test_positions(const fbf_body *b);
+
+/* max |x[k] - y[k]| over k < n. */
+double test_max_diff(const double *x, const double *y, int n);
+
 /* Deterministic uniform numbers in [-1, 1) (xorshift64). */
 double test_uniform(unsigned long long *s);
 

@@ -97,18 +97,11 @@ static void drag_frame(fbf_body *b, const fbf_mesh *m, int frame)
     ck_assert_int_eq(fbf_body_set_force(b, v, f), FBF_OK);
 }
 
-static double *positions(const fbf_body *b)
-{
-    double *x = malloc(3 * (size_t)fbf_body_vertex_count(b) * sizeof *x);
-    ck_assert_ptr_nonnull(x);
-    ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
-    return x;
-}
 
 /* max |x_a - x_b| over max |x_a - rest|. */
 static double relative_difference(const fbf_body *a, const fbf_body *b, const fbf_mesh *m)
 {
-    double *xa = positions(a), *xb = positions(b), diff = 0.0, u = 0.0;
+    double *xa = test_positions(a), *xb = test_positions(b), diff = 0.0, u = 0.0;
     int k;
     for (k = 0; k < 3 * m->vertex_count; k++) {
         diff = fmax(diff, fabs(xa[k] - xb[k]));
@@ -357,7 +350,7 @@ static void compare_new_fixes(shape s, fbf_bc bc, int count, double tol)
         const int held = low_vertex(&m, 0);
         double u[3];
         for (k = 0; k < 2; k++) {
-            double *x = positions(body[k]);
+            double *x = test_positions(body[k]);
             for (i = 0; frame == 1 && i < count; i++)
                 ck_assert_int_eq(fbf_body_fix(body[k], low_vertex(&m, i), FBF_AXIS_ALL),
                                  FBF_OK);

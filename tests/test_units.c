@@ -60,13 +60,6 @@ static double max_abs(const double *x, int n)
     return m;
 }
 
-static double max_diff(const double *x, const double *y, int n)
-{
-    double m = 0.0;
-    int i;
-    for (i = 0; i < n; i++) m = fmax(m, fabs(x[i] - y[i]));
-    return m;
-}
 
 /* out[0..k-1]: the 0-based indices of the k lowest of z[0], z[stride], ..., z[(count-1) stride],
  * lowest first. */
@@ -206,7 +199,7 @@ static double solution_error(double y[3][BIPYRAMID_N + 1], double xs[3][BIPYRAMI
     double e = 0.0;
     int d;
     for (d = 0; d < 3; d++)
-        e = fmax(e, max_diff(y[d] + 1, xs[d], BIPYRAMID_N) / max_abs(xs[d], BIPYRAMID_N));
+        e = fmax(e, test_max_diff(y[d] + 1, xs[d], BIPYRAMID_N) / max_abs(xs[d], BIPYRAMID_N));
     return e;
 }
 
@@ -229,7 +222,7 @@ START_TEST(pcg_plain_on_bipyramid)
     memcpy(A, K, sizeof A);
     for (i = 0; i < BIPYRAMID_N; i++) ref[i] = y[0][i + 1];
     ck_assert(dense_solve(A, ref, BIPYRAMID_N));
-    ck_assert_double_le(max_diff(ref, xs[0], BIPYRAMID_N), 1e-12 * max_abs(xs[0], BIPYRAMID_N));
+    ck_assert_double_le(test_max_diff(ref, xs[0], BIPYRAMID_N), 1e-12 * max_abs(xs[0], BIPYRAMID_N));
 
     ck_assert_int_eq(cg(&s, y, NULL, 100), FBF_OK);
     it = (int)s.krylov_iterations;
@@ -879,8 +872,8 @@ static void assert_displacements(const fbf_mesh *m, const double *ub, const int 
     }
     umax = max_abs(u, 3 * LCP_N);
     ck_assert_double_gt(umax, 0.1);
-    ck_assert_msg(max_diff(u, ub, 3 * LCP_N) <= 1e-9 * umax, "max |u_lcp - u_body| = %g",
-                  max_diff(u, ub, 3 * LCP_N));
+    ck_assert_msg(test_max_diff(u, ub, 3 * LCP_N) <= 1e-9 * umax, "max |u_lcp - u_body| = %g",
+                  test_max_diff(u, ub, 3 * LCP_N));
     for (i = 0; i < LCP_N; i++)
         if (!is_candidate(cand, i))
             ck_assert_double_ge(m->positions[3 * i + 2] + u[3 * i + 2], LCP_PLANE + 1e-6);
