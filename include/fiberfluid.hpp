@@ -46,6 +46,8 @@
  *   (two pointers in each Tool, no allocation). Like the body, none of this is thread-safe: a
  *   Body and its Tools are used from one thread at a time. Do not remove a Tool's id through
  *   the C API behind its back (ids are reused: its destructor would remove the new tool).
+ * - Grabs are ids on the Body (grab(), move_grab(), release_grab(), grab_force()), not objects:
+ *   a grab is a boundary condition, like a fix, and stays until released or the body goes.
  * - Meshes and defs. fbf_body_def is the C struct: fbf::BodyDef is a builder over it
  *   (fbf::BodyDef(mesh).young(3).surface_tension(1).build()), and Body(mesh, def) takes a C def
  *   and fills in the mesh's arrays. The positions and triangles are copied at create: the mesh
@@ -741,6 +743,41 @@ public:
         return st;
     }
 
+    /* ---- grabs (fbf_body_grab: a patch held and moved; its id, until release_grab) ---- */
+    [[nodiscard]] fbf_status try_grab(const Vec3 &point, double radius, int &id,
+                                      fbf_grab_falloff falloff = FBF_GRAB_SMOOTH) noexcept
+    {
+        return begin(fbf_body_grab_ex(b_, point.data(), radius, falloff, &id));
+    }
+    [[nodiscard]] fbf_status try_move_grab(int id, const Vec3 &displacement) noexcept
+    {
+        return begin(fbf_body_move_grab(b_, id, displacement.data()));
+    }
+    [[nodiscard]] fbf_status try_release_grab(int id) noexcept
+    {
+        return begin(fbf_body_release_grab(b_, id));
+    }
+    /* The force the grab exerts on the body (minus its vertices' reactions). */
+    [[nodiscard]] fbf_status try_get_grab_force(int id, Vec3 &force) const noexcept
+    {
+        return begin(fbf_body_get_grab_force(b_, id, force.data()));
+    }
+    /* count: the grab's vertices; the first min(count, size) go to each non-empty span (both
+     * non-empty: the shorter one's size counts for both). */
+    [[nodiscard]] fbf_status try_get_grab_vertices(int id, span<int> vertices,
+                                                   span<double> weights, int &count) const
+        noexcept
+    {
+        std::size_t capacity = vertices.size() ? vertices.size() : weights.size();
+        if (weights.size() && weights.size() < capacity) capacity = weights.size();
+        const int cap = detail::to_int(capacity);
+        if (cap < 0) return local(FBF_E_INVALID_ARGUMENT, "fbf::Body: too large a grab buffer");
+        return begin(fbf_body_get_grab_vertices(b_, id, cap,
+                                                vertices.size() ? vertices.data() : nullptr,
+                                                weights.size() ? weights.data() : nullptr,
+                                                &count));
+    }
+
     /* ---- read-outs into the caller's buffers (3N doubles or floats, N or 3F ints) ---- */
     [[nodiscard]] fbf_status try_get_positions(span<double> xyz) const noexcept
     {
@@ -848,6 +885,32 @@ public:
         Tool t;
         check(try_add_tool(def, t));
         return t;
+    }
+
+    int grab(const Vec3 &point, double radius, fbf_grab_falloff falloff = FBF_GRAB_SMOOTH)
+    {
+        int id = -1;
+        check(try_grab(point, radius, id, falloff));
+        return id;
+    }
+    void move_grab(int id, const Vec3 &displacement) { check(try_move_grab(id, displacement)); }
+    void release_grab(int id) { check(try_release_grab(id)); }
+    Vec3 grab_force(int id) const
+    {
+        Vec3 f{{0.0, 0.0, 0.0}};
+        check(try_get_grab_force(id, f));
+        return f;
+    }
+    /* The grab's vertices (ascending) and, into *weights when given, their weights. */
+    std::vector<int> grab_vertices(int id, std::vector<double> *weights = nullptr) const
+    {
+        int count = 0;
+        check(try_get_grab_vertices(id, span<int>(), span<double>(), count));
+        std::vector<int> v(static_cast<std::size_t>(count));
+        std::vector<double> w(weights ? v.size() : 0);
+        check(try_get_grab_vertices(id, v, w, count));
+        if (weights) *weights = std::move(w);
+        return v;
     }
 
     void get_positions(span<double> xyz) const { check(try_get_positions(xyz)); }

@@ -59,6 +59,8 @@ fbf_status caught_status = FBF_OK;
         }                                                                                      \
     } while (0)
 
+fbf::span<double> span_none() { return fbf::span<double>(); }
+
 template <class T> bool same_bits(const std::vector<T> &a, const std::vector<T> &b)
 {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
@@ -526,6 +528,57 @@ void test_tools()
     CHECK(caught_what == fbf_body_last_error(b.get()));
 }
 
+// Grabs: the wrapper's calls give the C API's bits (a C body and a C++ one grabbed, moved,
+// stepped and released alike), its errors throw with the library's message.
+void test_grabs()
+{
+    const fbf::Mesh mesh = fbf::Mesh::icosphere(2);
+    fbf::Body b = sphere_body(mesh), c = sphere_body(mesh);
+    const fbf::Vec3 side{{1.0, 0.0, 0.0}}, d{{0.05, 0.05, 0.0}};
+    b.step(1);
+    c.step(1);
+    const int id = b.grab(side, 0.4, FBF_GRAB_RIGID);
+    int cid = -1;
+    CHECK(fbf_body_grab_ex(c.get(), side.data(), 0.4, FBF_GRAB_RIGID, &cid) == FBF_OK &&
+          cid == id);
+    b.move_grab(id, d);
+    CHECK(fbf_body_move_grab(c.get(), cid, d.data()) == FBF_OK);
+    b.step(2);
+    c.step(2);
+    CHECK(same_bits(b.positions(), c.positions()));
+    const fbf::Vec3 f = b.grab_force(id);
+    double cf[3];
+    CHECK(fbf_body_get_grab_force(c.get(), cid, cf) == FBF_OK &&
+          std::memcmp(f.data(), cf, sizeof cf) == 0 && f[0] > 0.0);
+    std::vector<double> w;
+    const std::vector<int> v = b.grab_vertices(id, &w);
+    int count = 0;
+    CHECK(fbf_body_get_grab_vertices(c.get(), cid, 0, nullptr, nullptr, &count) == FBF_OK);
+    std::vector<int> cv(static_cast<std::size_t>(count));
+    CHECK(fbf_body_get_grab_vertices(c.get(), cid, count, cv.data(), nullptr, &count) == FBF_OK);
+    CHECK(v == cv && w.size() == v.size() && !v.empty() && w[0] == 1.0);
+    CHECK(b.is_fixed(v[0]) == FBF_AXIS_ALL);
+    CHECK(b.grab_vertices(id).size() == v.size());
+    int shorter[1];
+    CHECK(b.try_get_grab_vertices(id, shorter, span_none(), count) == FBF_OK &&
+          count == static_cast<int>(v.size()) && shorter[0] == v[0]);
+    b.release_grab(id);
+    CHECK(fbf_body_release_grab(c.get(), cid) == FBF_OK);
+    b.step(1);
+    c.step(1);
+    CHECK(same_bits(b.positions(), c.positions()) && b.state_hash() == c.state_hash());
+    // Errors: the library's statuses and messages.
+    CHECK_THROWS(b.move_grab(id, d), FBF_E_INVALID_ARGUMENT);
+    CHECK(caught_what == fbf_body_get_last_error(b.get()));
+    CHECK_THROWS(b.grab({5.0, 0.0, 0.0}, 0.1), FBF_E_INVALID_ARGUMENT);
+    CHECK(caught_what.find("no vertex within radius") != std::string::npos);
+    CHECK_THROWS(b.grab(side, -1.0), FBF_E_INVALID_ARGUMENT);
+    CHECK_THROWS(b.grab_force(id), FBF_E_INVALID_ARGUMENT);
+    fbf::Vec3 none{{0.0, 0.0, 0.0}};
+    CHECK(b.try_get_grab_force(id, none) == FBF_E_INVALID_ARGUMENT);
+    CHECK(b.try_release_grab(id) == FBF_E_INVALID_ARGUMENT);
+}
+
 } // namespace
 
 int main()
@@ -538,6 +591,7 @@ int main()
     test_meshes();
     test_bodies();
     test_tools();
+    test_grabs();
     std::printf("test_hpp: %d checks, %d failed\n", checks, failures);
     return failures == 0 ? 0 : 1;
 }

@@ -88,6 +88,15 @@ int main()
     CHECK(body.try_clone(copy) == FBF_OK && copy.state_hash() == body.state_hash());
     fbf::Mesh deformed;
     CHECK(body.try_to_mesh(deformed) == FBF_OK && deformed.vertex_count() == 162);
+    // A grab: its id, a move, its force, its release.
+    int id = -1, count = 0;
+    fbf::Vec3 force{{0.0, 0.0, 0.0}};
+    CHECK(copy.try_grab({1.0, 0.0, 0.0}, 0.4, id) == FBF_OK && id >= 0);
+    CHECK(copy.try_move_grab(id, {0.05, 0.0, 0.0}) == FBF_OK && copy.try_step(1) == FBF_OK);
+    CHECK(copy.try_get_grab_force(id, force) == FBF_OK && force[0] > 0.0);
+    CHECK(copy.try_get_grab_vertices(id, {}, {}, count) == FBF_OK && count > 0);
+    CHECK(copy.try_release_grab(id) == FBF_OK);
+    CHECK(copy.try_release_grab(id) == FBF_E_INVALID_ARGUMENT && copy.last_error()[0] != '\0');
 #ifdef FBF_TEST_USE_THROWING
     body.step(1); // not declared without exceptions: must not compile
 #endif
