@@ -92,6 +92,24 @@ static fbf_body *create(const fbf_body_def *def)
     return body;
 }
 
+/* The paper's sphere (162 vertices, Y = gamma = 3) hung by its cap under gravity -10 z, stepped
+ * in `increments` (README, "A host program"). */
+static fbf_body *hung_sphere(fbf_mesh *m, int increments)
+{
+    const double g[3] = {0, 0, -10};
+    fbf_body_def def;
+    fbf_body *body;
+    int i;
+    CHECK(fbf_mesh_icosphere(2, 1.0, NULL, m));
+    def = def_of(m, 3.0, 3.0, 1.0);
+    body = create(&def);
+    for (i = 0; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] >= 0.8) CHECK(fbf_body_fix(body, i, FBF_AXIS_ALL));
+    CHECK(fbf_body_set_acceleration(body, g));
+    CHECK(fbf_body_step(body, increments));
+    return body;
+}
+
 /* A box's support function: |x|, |y| <= 2, 0 <= z <= 1 (the hull case's box). */
 static void box_support(const double dir[3], double out[3], void *user)
 {
@@ -112,16 +130,9 @@ int main(int argc, char **argv)
     int i;
 
     if (!strcmp(name, "sphere") || !strcmp(name, "clone")) {
-        /* The paper's sphere hung by its cap under gravity (README, "A host program"). */
-        const double g[3] = {0, 0, -10}, g2[3] = {0, 0, -12};
-        fbf_body_def def;
-        CHECK(fbf_mesh_icosphere(2, 1.0, NULL, &m));
-        def = def_of(&m, 3.0, 3.0, 1.0);
-        body = create(&def);
-        for (i = 0; i < m.vertex_count; i++)
-            if (m.positions[3 * i + 2] >= 0.8) CHECK(fbf_body_fix(body, i, FBF_AXIS_ALL));
-        CHECK(fbf_body_set_acceleration(body, g));
-        CHECK(fbf_body_step(body, 10));
+        /* The paper's sphere hung by its cap under gravity. */
+        const double g2[3] = {0, 0, -12};
+        body = hung_sphere(&m, 10);
         print_state("", body);
         if (!strcmp(name, "clone")) {
             fbf_body *copy = NULL, *orig = body;
@@ -219,8 +230,35 @@ int main(int argc, char **argv)
         CHECK(fbf_body_set_surface_tension(body, 1.2));
         CHECK(fbf_body_step(body, 4));
         print_state("second_", body);
+    } else if (!strcmp(name, "grab")) {
+        /* The 162 sphere hung by its cap under gravity, grabbed on its side (smooth), dragged in
+         * two steps, a second (rigid) grab on the other side; then the first released. */
+        const double side[3] = {1, 0, 0}, other[3] = {-1, 0, 0};
+        const double d1[3] = {0.05, 0, 0}, d2[3] = {0.1, 0.02, 0}, d3[3] = {-0.05, 0, 0.01};
+        double f[3], w[162];
+        int id, id2, v[162], count;
+        body = hung_sphere(&m, 4);
+        CHECK(fbf_body_grab(body, side, 0.5, &id));
+        CHECK(fbf_body_move_grab(body, id, d1));
+        CHECK(fbf_body_step(body, 1));
+        CHECK(fbf_body_move_grab(body, id, d2));
+        CHECK(fbf_body_grab_ex(body, other, 0.4, FBF_GRAB_RIGID, &id2));
+        CHECK(fbf_body_move_grab(body, id2, d3));
+        CHECK(fbf_body_step(body, 2));
+        print_state("", body);
+        CHECK(fbf_body_get_grab_force(body, id, f));
+        print_doubles("force", 3, f);
+        CHECK(fbf_body_get_grab_force(body, id2, f));
+        print_doubles("force2", 3, f);
+        CHECK(fbf_body_get_grab_vertices(body, id, 162, v, w, &count));
+        print_doubles("weights", count, w);
+        for (i = 0; i < count; i++) w[i] = v[i];
+        print_doubles("vertices", count, w);
+        CHECK(fbf_body_release_grab(body, id));
+        CHECK(fbf_body_step(body, 2));
+        print_state("second_", body);
     } else {
-        fprintf(stderr, "usage: ref_driver sphere|clone|liver2|plate|hull|support|nonlinear [mesh dir]\n");
+        fprintf(stderr, "usage: ref_driver sphere|clone|liver2|plate|hull|support|nonlinear|grab [mesh dir]\n");
         return 2;
     }
     fbf_body_destroy(body);

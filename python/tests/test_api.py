@@ -280,3 +280,54 @@ def test_bodies_in_threads(sphere):
     with ThreadPoolExecutor(2) as pool:
         threaded = list(pool.map(run, gs))
     assert all(np.array_equal(a, b) for a, b in zip(serial, threaded))
+
+
+def test_grab(sphere):
+    """A grab through the package: its patch and weights, its force against the reactions, the
+    release, and the refusals (typed in Python, the library's message otherwise)."""
+    with ff.Body(sphere, young=3.0, surface_tension=3.0) as body:
+        body.fix(sphere.positions[:, 2] >= 0.8)
+        body.step(1)
+        g = body.grab([1.0, 0.0, 0.0], 0.5)
+        vertices, weights = body.grab_vertices(g)
+        r = np.linalg.norm(sphere.positions[vertices] - [1.0, 0.0, 0.0], axis=1)
+        assert vertices.dtype == np.int32 and np.all(np.diff(vertices) > 0)
+        assert np.allclose(weights, (1 - (r / 0.5) ** 2) ** 2, rtol=0, atol=1e-15)
+        inside = np.linalg.norm(sphere.positions - [1.0, 0.0, 0.0], axis=1) < 0.5
+        assert set(vertices) == set(np.flatnonzero(inside))
+        assert np.all(body.fixed[vertices] == ff.Axis.ALL)
+        body.move_grab(g, [0.1, 0.0, 0.0])
+        body.step(1)
+        assert body.stats.refactorizations == 0
+        f = body.grab_force(g)
+        assert f.shape == (3,) and f[0] > 0
+        assert np.allclose(f, -body.reactions[vertices].sum(axis=0), rtol=0, atol=1e-10 * abs(f).sum())
+        moved = body.positions[vertices] - sphere.positions[vertices]
+        assert np.allclose(moved, weights[:, None] * [0.1, 0.0, 0.0], rtol=0, atol=1e-13)
+        rigid = body.grab((-1, 0, 0), 0.4, falloff=ff.GrabFalloff.RIGID)
+        assert np.all(body.grab_vertices(rigid)[1] == 1.0)
+        with pytest.raises(ff.InvalidArgumentError) as e:
+            body.fix(int(vertices[0]))
+        assert "held by grab" in e.value.message
+        with pytest.raises(ff.InvalidArgumentError) as e:
+            body.grab([5.0, 0.0, 0.0], 0.1)
+        assert "no vertex within radius" in e.value.message
+        with pytest.raises(ff.InvalidArgumentError):
+            body.grab([1.0, 0.0, 0.0], -0.1)
+        with pytest.raises(ff.NotFiniteError):
+            body.grab([1.0, 0.0, 0.0], float("nan"))
+        with pytest.raises(ff.NotFiniteError):
+            body.move_grab(g, [np.inf, 0, 0])
+        with pytest.raises(ValueError):
+            body.grab([1.0, 0.0, 0.0], 0.5, falloff="soft")
+        with pytest.raises(TypeError):
+            body.move_grab(1.0, [0, 0, 0])
+        with pytest.raises(OverflowError):
+            body.release_grab(2**32 + g)
+        body.release_grab(g)
+        with pytest.raises(ff.InvalidArgumentError):
+            body.grab_force(g)
+        body.release_grab(rigid)
+        body.step(2)
+        assert body.stats.refactorizations == 0
+        assert np.allclose(body.positions, sphere.positions, rtol=0, atol=1e-12)

@@ -127,6 +127,31 @@ def test_nonlinear(run_case):
     assert_identical(out, run_case("nonlinear"))
 
 
+def test_grab(run_case):
+    mesh = ff.Mesh.icosphere(2, 1.0)
+    with ff.Body(mesh, young=3.0, surface_tension=3.0, density=1.0) as body:
+        body.fix(mesh.positions[:, 2] >= 0.8)
+        body.set_acceleration([0, 0, -10])
+        body.step(4)
+        g = body.grab([1, 0, 0], 0.5)
+        body.move_grab(g, [0.05, 0, 0])
+        body.step(1)
+        body.move_grab(g, np.array([0.1, 0.02, 0]))
+        g2 = body.grab((-1, 0, 0), 0.4, falloff="rigid")
+        body.move_grab(g2, [-0.05, 0, 0.01])
+        body.step(2)
+        out = state(body)
+        out["force"] = body.grab_force(g)
+        out["force2"] = body.grab_force(g2)
+        vertices, weights = body.grab_vertices(g)
+        out["weights"] = weights
+        out["vertices"] = vertices.astype(float)
+        body.release_grab(g)
+        body.step(2)
+        out.update(state(body, "second_"))
+    assert_identical(out, run_case("grab"))
+
+
 def test_python_young_law_equals_builtin():
     """A Python young law computing the exponential law gives the built-in one's doubles."""
     import math

@@ -34,6 +34,7 @@ from ._types import (
     Error,
     FileError,
     Friction,
+    GrabFalloff,
     InvalidArgumentError,
     MeshReport,
     Mode,
@@ -59,7 +60,7 @@ ERROR_SIZE = _lib.ERROR_SIZE
 
 __all__ = [
     "Axis", "BC", "BadMeshError", "Body", "CancelledError", "DivergedError", "Error",
-    "FileError", "Friction", "InvalidArgumentError", "LibraryNotFoundError",
+    "FileError", "Friction", "GrabFalloff", "InvalidArgumentError", "LibraryNotFoundError",
     "LibraryVersionError", "Mesh", "MeshReport", "Mode", "NoMemoryError", "NotFiniteError", "SingularError",
     "Solver", "Status", "StepStats", "Stepping", "Timings", "Tool", "ToolContact", "ToolShape",
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",

@@ -19,6 +19,7 @@ from ._types import (
     Axis,
     Error,
     Friction,
+    GrabFalloff,
     Mode,
     Solver,
     Status,
@@ -379,6 +380,50 @@ class Body:
     def set_volume(self, volume: float) -> None:
         """Target enclosed volume (> 0), reached over the next step."""
         self._call(self._lib.fbf_body_set_volume, real(volume, "volume"))
+
+    # ---- grabs (fbf_body_grab: a patch held and moved) --------------------------------------
+    def grab(self, point: ArrayLike, radius: float,
+             falloff: Union[str, int, GrabFalloff] = "smooth") -> int:
+        """Holds every vertex within ``radius`` of ``point`` (those not already fixed or held by
+        another grab) on all three axes, each with its weight (``falloff``: ``"smooth"``
+        ``(1 - (r/radius)^2)^2`` or ``"rigid"`` 1, :class:`GrabFalloff`), and returns the grab's
+        id, valid until :meth:`release_grab`. No vertex within the radius: ``InvalidArgumentError``."""
+        p = vec3(point, "point")
+        fo = GrabFalloff.coerce(falloff, "falloff")
+        out = ctypes.c_int(-1)
+        self._call(self._lib.fbf_body_grab_ex, dptr(p), real(radius, "radius"), int(fo),
+                   ctypes.byref(out))
+        return out.value
+
+    def move_grab(self, grab: int, displacement: ArrayLike) -> None:
+        """The grab's target displacement (from where the patch was at the grab): each held
+        vertex is prescribed its position then plus its weight times it, reached over the next
+        step."""
+        d = vec3(displacement, "displacement")
+        self._call(self._lib.fbf_body_move_grab, integer(grab, "grab"), dptr(d))
+
+    def release_grab(self, grab: int) -> None:
+        """Frees the grab's vertices; its force is released over the next step (the body springs
+        back)."""
+        self._call(self._lib.fbf_body_release_grab, integer(grab, "grab"))
+
+    def grab_force(self, grab: int) -> np.ndarray:
+        """The force (3,) the grab exerts on the body: minus the sum of its vertices' reactions,
+        along the drag."""
+        out = np.zeros(3, np.float64)
+        self._call(self._lib.fbf_body_get_grab_force, integer(grab, "grab"), dptr(out))
+        return out
+
+    def grab_vertices(self, grab: int) -> "tuple[np.ndarray, np.ndarray]":
+        """The grab's vertices (int32, ascending) and their weights (float64)."""
+        g = integer(grab, "grab")
+        count = ctypes.c_int(0)
+        self._call(self._lib.fbf_body_get_grab_vertices, g, 0, None, None, ctypes.byref(count))
+        v = np.zeros(count.value, np.int32)
+        w = np.zeros(count.value, np.float64)
+        self._call(self._lib.fbf_body_get_grab_vertices, g, count.value, iptr(v), dptr(w),
+                   ctypes.byref(count))
+        return v, w
 
     # ---- material ---------------------------------------------------------------------------
     def set_young(self, young: Union[float, Sequence[float]]) -> None:

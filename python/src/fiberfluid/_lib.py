@@ -265,6 +265,12 @@ PROTOTYPES = {
     "fbf_body_get_tool_contact": (_st, [_body_p, c_int, POINTER(ToolContactStruct)]),
     "fbf_body_get_contact_forces": (_st, [_body_p, _dp]),
     "fbf_body_get_reactions": (_st, [_body_p, _dp]),
+    "fbf_body_grab": (_st, [_body_p, _dp, c_double, _ip]),
+    "fbf_body_grab_ex": (_st, [_body_p, _dp, c_double, c_enum, _ip]),
+    "fbf_body_move_grab": (_st, [_body_p, c_int, _dp]),
+    "fbf_body_release_grab": (_st, [_body_p, c_int]),
+    "fbf_body_get_grab_force": (_st, [_body_p, c_int, _dp]),
+    "fbf_body_get_grab_vertices": (_st, [_body_p, c_int, c_int, _ip, _dp, _ip]),
 }
 
 # The old names of renamed functions (include/fiberfluid.h, "Old names (aliases, kept until

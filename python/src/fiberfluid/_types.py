@@ -108,6 +108,14 @@ class Friction(_Choice):
     STICK = 1
 
 
+class GrabFalloff(_Choice):
+    """``fbf_grab_falloff``: the weights of a grab's vertices (``Body.grab``): SMOOTH
+    ``(1 - (r/R)^2)^2``, RIGID 1."""
+
+    SMOOTH = 0
+    RIGID = 1
+
+
 class Axis(enum.IntFlag):
     """``FBF_AXIS_*`` bits of a fix."""
 
