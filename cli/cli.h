@@ -17,7 +17,7 @@
 #define CLI_DEFAULT_SURFACE_TENSION 3.0
 #define CLI_DEFAULT_DENSITY 1.0
 
-#define CLI_MAX_ITEMS 32 /* --fix, --force, --tool each at most this often */
+#define CLI_MAX_ITEMS 32 /* --fix, --force, --tool, --grab each at most this often */
 #define CLI_MAX_TERMS 4  /* terms joined by & in one selection */
 #define CLI_MESSAGE 512
 
@@ -93,13 +93,24 @@ typedef struct cli_force {
     double f[3]; /* on each selected vertex, at the end of the run */
 } cli_force;
 
+typedef struct cli_grab {
+    double point[3], radius; /* the vertices within radius of point held (fbf_body_grab_ex) */
+    fbf_grab_falloff falloff;
+    double move[3];          /* the grab's displacement at the end of the run */
+} cli_grab;
+
+/* The displacement of a grab at step s of steps: s/steps of its move, computed as move * s /
+ * steps (as the loads). */
+void cli_grab_displacement(const cli_grab *grab, int s, int steps, double d[3]);
+
 typedef struct cli_run_options {
     const char *mesh, *out_dir, *name, *length_unit, *force_unit, *pressure_unit;
     fbf_body_def def; /* material, mode, solver, ... (mesh filled in at run) */
-    int fix_count, force_count, tool_count;
+    int fix_count, force_count, tool_count, grab_count;
     cli_selection fixes[CLI_MAX_ITEMS];
     cli_force forces[CLI_MAX_ITEMS];
     cli_tool tools[CLI_MAX_ITEMS];
+    cli_grab grabs[CLI_MAX_ITEMS];
     double gravity[3];
     int steps, increments, every, up_axis;
     int quiet, json, write_obj, write_vtk, write_svg;

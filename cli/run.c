@@ -203,6 +203,19 @@ static int tools(run_state *s, cli_run_options *o)
     return 0;
 }
 
+/* Grabs the patches, where the body is at the start (the rest shape). */
+static int grabs(run_state *s)
+{
+    int g;
+    for (g = 0; g < s->o->grab_count; g++) {
+        const cli_grab *grab = s->o->grabs + g;
+        fbf_status st = fbf_body_grab_ex(s->body, grab->point, grab->radius, grab->falloff,
+                                         s->grab_ids + g);
+        if (st != FBF_OK) return body_refused(s, "grab", st);
+    }
+    return 0;
+}
+
 /* ---- the steps ------------------------------------------------------------------------------- */
 
 /* Step s's targets: s/steps of each load, computed as value * s / steps. */
@@ -228,6 +241,12 @@ static int targets(run_state *s, int step)
         cli_tool_pose(s->o->tools + t, step, steps, p, q);
         if ((st = fbf_body_set_tool_pose(s->body, s->tool_ids[t], p, q)) != FBF_OK)
             return body_refused(s, "tool pose", st);
+    }
+    for (t = 0; t < s->o->grab_count; t++) {
+        double d[3];
+        cli_grab_displacement(s->o->grabs + t, step, steps, d);
+        if ((st = fbf_body_move_grab(s->body, s->grab_ids[t], d)) != FBF_OK)
+            return body_refused(s, "grab move", st);
     }
     return 0;
 }
@@ -408,6 +427,7 @@ int cli_run(cli_run_options *o)
     if (!rc) rc = fix(&s);
     if (!rc) rc = forces(&s);
     if (!rc) rc = tools(&s, o);
+    if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
     if (rc) {
         if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);

@@ -98,6 +98,41 @@ static int opt_tool_move(cli_run_options *o, const char *v, char *e)
     return 0;
 }
 
+/* --grab X,Y,Z,R[,smooth|rigid]: the falloff last, smooth when not given. */
+static int opt_grab(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const want = "is not X,Y,Z,R[,smooth|rigid] (a point, a radius > 0)";
+    cli_grab *g = o->grabs + o->grab_count;
+    const char *comma = strrchr(v, ',');
+    char numbers[256];
+    double x[4];
+    size_t len = strlen(v);
+    if (o->grab_count == CLI_MAX_ITEMS)
+        return bad_value("grab", v, "is one too many (at most 32 --grab)", e);
+    memset(g, 0, sizeof *g);
+    g->falloff = FBF_GRAB_SMOOTH;
+    if (comma && (!strcmp(comma + 1, "smooth") || !strcmp(comma + 1, "rigid"))) {
+        g->falloff = !strcmp(comma + 1, "rigid") ? FBF_GRAB_RIGID : FBF_GRAB_SMOOTH;
+        len = (size_t)(comma - v);
+    }
+    if (len >= sizeof numbers) return bad_value("grab", v, want, e);
+    memcpy(numbers, v, len);
+    numbers[len] = '\0';
+    if (cli_numbers(numbers, 4, x) || !(x[3] > 0)) return bad_value("grab", v, want, e);
+    memcpy(g->point, x, sizeof g->point);
+    g->radius = x[3];
+    o->grab_count++;
+    return 0;
+}
+
+static int opt_grab_move(cli_run_options *o, const char *v, char *e)
+{
+    if (o->grab_count == 0) return bad_value("grab-move", v, "must come after a --grab", e);
+    if (cli_numbers(v, 3, o->grabs[o->grab_count - 1].move))
+        return bad_value("grab-move", v, "is not DX,DY,DZ (three numbers)", e);
+    return 0;
+}
+
 static int opt_gravity(cli_run_options *o, const char *v, char *e)
 {
     return cli_numbers(v, 3, o->gravity)
@@ -232,7 +267,8 @@ static const option options[] = {
     {"mesh", 1, opt_mesh}, {"out", 1, opt_out}, {"name", 1, opt_name},
     {"fix", 1, opt_fix}, {"force", 1, opt_force}, {"gravity", 1, opt_gravity},
     {"young", 1, opt_young}, {"surface-tension", 1, opt_gamma}, {"density", 1, opt_density},
-    {"tool", 1, opt_tool}, {"tool-move", 1, opt_tool_move}, {"steps", 1, opt_steps},
+    {"tool", 1, opt_tool}, {"tool-move", 1, opt_tool_move}, {"grab", 1, opt_grab},
+    {"grab-move", 1, opt_grab_move}, {"steps", 1, opt_steps},
     {"increments", 1, opt_increments}, {"every", 1, opt_every}, {"mode", 1, opt_mode},
     {"solver", 1, opt_solver}, {"stepping", 1, opt_stepping}, {"volume", 1, opt_volume},
     {"bc", 1, opt_bc}, {"tolerance", 1, opt_tolerance}, {"fiber-cutoff", 1, opt_cutoff},

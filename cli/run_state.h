@@ -10,7 +10,7 @@ typedef struct run_state {
     const cli_run_options *o;
     fbf_mesh mesh;
     fbf_body *body;
-    int n, nt, tty, step, fixed_count, tool_ids[CLI_MAX_ITEMS];
+    int n, nt, tty, step, fixed_count, tool_ids[CLI_MAX_ITEMS], grab_ids[CLI_MAX_ITEMS];
     double *disp, *contact, *reaction, *target, *applied, *xyz; /* 3N each */
     double *pressure, *volume_error, *tool_force;                /* per step */
     unsigned *fixed;

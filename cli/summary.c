@@ -29,6 +29,32 @@ static void json_tools(cli_json *j, const run_state *s)
     json_close(j, ']');
 }
 
+static void json_grabs(cli_json *j, const run_state *s)
+{
+    int g;
+    json_key(j, "grabs");
+    json_open(j, NULL, '[');
+    for (g = 0; g < s->o->grab_count; g++) {
+        const cli_grab *grab = s->o->grabs + g;
+        double f[3] = {0, 0, 0}, d[3];
+        int count = 0;
+        (void)fbf_body_get_grab_force(s->body, s->grab_ids[g], f);
+        (void)fbf_body_get_grab_vertices(s->body, s->grab_ids[g], 0, NULL, NULL, &count);
+        cli_grab_displacement(grab, s->step, s->o->steps, d);
+        json_open(j, NULL, '{');
+        json_key(j, "id"), json_int(j, g);
+        json_key(j, "point"), json_vector(j, grab->point);
+        json_key(j, "radius"), json_number(j, grab->radius);
+        json_key(j, "falloff"), json_string(j, grab->falloff == FBF_GRAB_RIGID ? "rigid"
+                                                                                : "smooth");
+        json_key(j, "vertices"), json_int(j, count);
+        json_key(j, "displacement"), json_vector(j, d);
+        json_key(j, "force"), json_vector(j, f);
+        json_close(j, '}');
+    }
+    json_close(j, ']');
+}
+
 static void json_state(cli_json *j, const run_state *s)
 {
     double total[3] = {0, 0, 0};
@@ -50,6 +76,7 @@ static void json_state(cli_json *j, const run_state *s)
     json_key(j, "max_displacement_vertex"), json_int(j, v);
     json_key(j, "reaction_total"), json_vector(j, total);
     json_tools(j, s);
+    json_grabs(j, s);
 }
 
 void run_summary_json(const run_state *s)

@@ -159,3 +159,9 @@ fbf_tool_def cli_tool_def(const cli_tool *t)
     cli_tool_pose(t, 0, 1, def.position, def.rotation);
     return def;
 }
+
+void cli_grab_displacement(const cli_grab *grab, int s, int steps, double d[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) d[k] = grab->move[k] * s / steps;
+}

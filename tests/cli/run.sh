@@ -70,6 +70,55 @@ expect 0 "vtk_check plates: contact forces and reactions equal the API's" \
     "$build/tests/cli/vtk_check" "$out/plates/liver2_006.vtk" "$meshes/liver2.obj" plates
 cat "$out/last.out"
 
+# --- the issue's drag (fbf_body_grab): liver2 (y up, its lowest 5 % fixed) grabbed at its top
+# vertex by a patch of two mean edge lengths, dragged sideways by 9 % of its height over 200
+# steps while gravity comes on ---
+set -- $(python3 - "$meshes/liver2.obj" <<'EOF'
+import math, sys
+V, F = [], []
+for line in open(sys.argv[1]):
+    s = line.split()
+    if s and s[0] == "v": V.append([float(t) for t in s[1:4]])
+    if s and s[0] == "f": F.append([int(t.split("/")[0]) - 1 for t in s[1:]])
+top = max(range(len(V)), key=lambda i: V[i][1])
+edges = [math.dist(V[f[i]], V[f[(i + 1) % 3]]) for f in F for i in range(3)]
+height = max(v[1] for v in V) - min(v[1] for v in V)
+print("%r,%r,%r,%r" % (*V[top], 2 * sum(edges) / len(edges)), "%r" % (0.09 * height), top)
+EOF
+)
+grab=$1 drag=$2 top=$3
+expect 0 "run liver2 dragged by a grab, 200 steps" "$bin" run --mesh "$meshes/liver2.obj" \
+    --up y --fix bottom --young 30 --surface-tension 3 --gravity 0,-10,0 --cull-concave \
+    --solver block --grab "$grab" --grab-move "$drag,0,0" --steps 200 --json --out "$out/grab"
+if python3 - "$out/last.out" "$out/grab/liver2_200.vtk" "$drag" "$top" <<'EOF'
+import json, sys
+s = json.load(open(sys.argv[1]))
+drag, top = float(sys.argv[3]), int(sys.argv[4])
+assert s["status"] == "ok" and s["steps_done"] == 200, s
+(g,) = s["grabs"]
+assert g["falloff"] == "smooth" and g["vertices"] > 1 and g["displacement"] == [drag, 0, 0], g
+assert g["force"][0] > 0, g                    # the grab pulls the body along the drag
+lines = open(sys.argv[2]).read().split("\n")
+at = lines.index("VECTORS displacement double") + 1
+u = [float(v) for v in lines[at + top].split()]
+at = lines.index("SCALARS fixed int 1") + 2
+fixed = int(lines[at + top])
+assert abs(u[0] - drag) < 1e-12 and abs(u[1]) < 1e-12 and abs(u[2]) < 1e-12, u  # weight 1
+assert fixed == 7, fixed
+EOF
+then pass "grab: the top where prescribed, the grab's force in the JSON"; else fail "grab: JSON"; fi
+expect 2 "--grab without a radius" "$bin" run --mesh "$meshes/liver2.obj" --grab 0,0,15
+grep -q -- "--grab: '0,0,15' is not X,Y,Z,R" "$out/last.err" && pass "--grab: the message" ||
+    fail "--grab: the message"
+expect 2 "--grab with a radius <= 0" "$bin" run --mesh "$meshes/liver2.obj" --grab 0,0,15,-1
+expect 2 "--grab with an unknown falloff" "$bin" run --mesh "$meshes/liver2.obj" \
+    --grab 0,0,15,1,soft
+expect 2 "--grab-move before a --grab" "$bin" run --mesh "$meshes/liver2.obj" --grab-move 1,0,0
+expect 1 "a grab of no vertex" "$bin" run --mesh "$meshes/liver2.obj" --fix 'z>15.6' \
+    --grab 9,9,9,0.1,rigid --out "$out/nograb"
+grep -q "no vertex within radius" "$out/last.err" && pass "a grab of no vertex: the library's message" ||
+    fail "a grab of no vertex: no message"
+
 # --- pictures: the marks and force arrows after every face of a panel (none hidden) ---
 if python3 - "$out/plates/liver2.svg" <<'EOF'
 import sys
