@@ -7,7 +7,9 @@
  *               on the factor, no factorization);
  *   nonlinear   each frame's current-shape system by CG on the factor in hand;
  *   refactor    nonlinear, refactoring every increment (refactor_iterations = 0, 0.3.0's way).
- * Then four copies of the linear body (fbf_body_clone) share its factor.
+ * Then four copies of the linear body (fbf_body_clone) share its factor, and a fourth body is
+ * dragged by a patch instead of a point (fbf_body_grab: the top's vertices within two mean
+ * edge lengths, moved sideways to 9 % of the height; linear mode, rows on the factor).
  * Usage: drag [output folder, default out] [mesh, default ../shared/meshes/liver2.obj].
  * Prints the median frame time of each body and the gap between the nonlinear two; writes
  * drag.svg (rest and dragged, nonlinear) and drag_frames.svg (the frame times). */
@@ -55,19 +57,27 @@ static double median(const double *t, int n)
 /* The mesh's vertical range (y is up in SOFA's files), its lowest 5 % fixed by the caller. */
 typedef struct scene {
     const fbf_mesh *m;
-    double lo, hi;
+    double lo, hi, edge; /* the vertical range, the mean edge length */
     int top, grab; /* the dragged vertex (highest) and the one grabbed half-way */
 } scene;
 
 static scene make_scene(const fbf_mesh *m)
 {
-    scene s = {m, m->positions[1], m->positions[1], 0, 0};
-    int i;
+    scene s = {m, m->positions[1], m->positions[1], 0.0, 0, 0};
+    int i, c, k;
     for (i = 0; i < m->vertex_count; i++) {
         const double y = m->positions[3 * i + 1];
         if (y < s.lo) s.lo = y;
         if (y > s.hi) s.hi = y, s.top = i;
     }
+    for (i = 0; i < m->triangle_count; i++) /* each edge twice */
+        for (c = 0; c < 3; c++) {
+            const int a = m->triangles[3 * i + c], b = m->triangles[3 * i + (c + 1) % 3];
+            double e2 = 0.0;
+            for (k = 0; k < 3; k++)
+                e2 += pow(m->positions[3 * a + k] - m->positions[3 * b + k], 2);
+            s.edge += sqrt(e2) / (3.0 * m->triangle_count);
+        }
     s.grab = (s.top + m->vertex_count / 2) % m->vertex_count;
     return s;
 }
@@ -115,6 +125,36 @@ static int drag(fbf_body *b, const scene *s, int grab, float *xyz, double *t, co
     return 0;
 }
 
+/* The top's patch (two mean edge lengths) grabbed where the settled body has it and dragged
+ * sideways to 9 % of the height over FRAMES frames; t[k] the frame times. */
+static int grab_drag(fbf_body *b, const scene *s, float *xyz, double *t)
+{
+    double *x = malloc(3 * sizeof *x * (size_t)s->m->vertex_count), d[3] = {0.0, 0.0, 0.0}, f[3];
+    int id = -1, k, count = 0, refactored = 0;
+    fbf_step_stats stats;
+    fbf_status st = x ? fbf_body_get_positions(b, x) : FBF_E_NOMEM;
+    if (st == FBF_OK) st = fbf_body_grab(b, x + 3 * s->top, 2.0 * s->edge, &id);
+    free(x);
+    if (st != FBF_OK ||
+        (st = fbf_body_get_grab_vertices(b, id, 0, NULL, NULL, &count)) != FBF_OK)
+        return fail("grab", st, fbf_body_get_last_error(b));
+    for (k = 0; k < FRAMES; k++) {
+        const double t0 = now();
+        d[0] = 0.09 * (s->hi - s->lo) * (k + 1) / FRAMES;
+        if ((st = fbf_body_move_grab(b, id, d)) != FBF_OK || (st = fbf_body_step(b, 1)) != FBF_OK ||
+            (st = fbf_body_get_grab_force(b, id, f)) != FBF_OK ||
+            (st = fbf_body_get_positions_f(b, xyz)) != FBF_OK)
+            return fail("grab", st, fbf_body_get_last_error(b));
+        t[k] = now() - t0;
+        fbf_body_get_stats(b, &stats);
+        refactored += stats.refactorizations;
+    }
+    printf("a patch of %d vertices dragged to %.3g (9 %% of the height): median frame %.3f ms "
+           "(the first, its columns, %.3f ms), %d factorizations, its force (%.4g, %.3g, %.3g)\n",
+           count, d[0], 1e3 * median(t, FRAMES), 1e3 * t[0], refactored, f[0], f[1], f[2]);
+    return 0;
+}
+
 static double largest_gap(const fbf_body *a, const fbf_body *b, int n, double *u_max)
 {
     double *xa = malloc(6 * sizeof *xa * (size_t)n), *xb = xa + 3 * n, *rest, gap = 0.0;
@@ -158,7 +198,7 @@ static int pictures(const char *dir, const scene *s, fbf_body *b, const double *
 static int run(const char *dir, const fbf_mesh *m)
 {
     const scene s = make_scene(m);
-    fbf_body *body[3] = {NULL, NULL, NULL}, *copy[4] = {NULL};
+    fbf_body *body[3] = {NULL, NULL, NULL}, *copy[4] = {NULL}, *grabbed = NULL;
     double t[3][FRAMES], gap, u_max;
     float *xyz = malloc(3 * sizeof *xyz * (size_t)m->vertex_count);
     const char *names[3] = {"linear", "nonlinear", "refactor"};
@@ -187,9 +227,14 @@ static int run(const char *dir, const fbf_mesh *m)
                 rc = fail("copy", st, fbf_body_last_error(copy[k]));
         if (rc == 0) printf("4 copies of the linear body share its factor and step on\n");
     }
+    if (rc == 0 && (st = make_body(&s, FBF_MODE_LINEAR, 30, &grabbed, error, sizeof error)) !=
+                       FBF_OK)
+        rc = fail("grab", st, grabbed ? fbf_body_get_last_error(grabbed) : error);
+    if (rc == 0) rc = grab_drag(grabbed, &s, xyz, t[0]);
     if (rc == 0 && pictures(dir, &s, body[1], t[1]) != 0) rc = fail("svg", FBF_E_IO, dir);
     for (k = 0; k < 4; k++) fbf_body_destroy(copy[k]);
     for (k = 0; k < 3; k++) fbf_body_destroy(body[k]);
+    fbf_body_destroy(grabbed);
     free(xyz);
     return rc;
 }
