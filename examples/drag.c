@@ -141,7 +141,8 @@ static int grab_drag(fbf_body *b, const scene *s, float *xyz, double *t)
     for (k = 0; k < FRAMES; k++) {
         const double t0 = now();
         d[0] = 0.09 * (s->hi - s->lo) * (k + 1) / FRAMES;
-        if ((st = fbf_body_move_grab(b, id, d)) != FBF_OK || (st = fbf_body_step(b, 1)) != FBF_OK ||
+        if ((st = fbf_body_move_grab(b, id, d)) != FBF_OK ||
+            (st = fbf_body_step(b, 1)) != FBF_OK ||
             (st = fbf_body_get_grab_force(b, id, f)) != FBF_OK ||
             (st = fbf_body_get_positions_f(b, xyz)) != FBF_OK)
             return fail("grab", st, fbf_body_get_last_error(b));

@@ -466,12 +466,11 @@ FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *verti
                                      unsigned axes);
 
 /* Grabs (new after 0.5.0; README "Grabbing a patch"): a patch of the surface held and moved, as
- * a grasper or a mouse holds tissue (a point load on a membrane is singular: a drag by one
- * vertex folds its neighbourhood). A grab holds on all three axes every vertex within `radius`
- * of `point` (the Euclidean distance from the vertices' positions now: a radius beyond the
- * body's thickness takes the far side too) except those already fixed on some axis
- * (fbf_body_fix) or held by another grab, which stay as they are held; each with a weight w of
- * its distance r:
+ * a grasper or a mouse holds tissue (a point load on a membrane is singular). A grab holds on
+ * all three axes every vertex within `radius` of `point` (the Euclidean distance from the
+ * vertices' positions now: a radius beyond the body's thickness takes the far side too) except
+ * those already fixed on some axis (fbf_body_fix) or held by another grab, which stay as they
+ * are held; each with a weight w of its distance r:
  *   FBF_GRAB_SMOOTH  w = (1 - (r/radius)^2)^2, 1 at the point and falling smoothly to 0 at the
  *                    radius. Every vertex with r < radius is held, so those near the rim (w near
  *                    0) stay nearly where they were: the patch stretches between its centre and
@@ -489,10 +488,11 @@ FBF_API fbf_status fbf_body_fix_many(fbf_body *body, int count, const int *verti
  * fixes: README "Interactive rates"): no factorization at the grab, its moves or its release;
  * the step after the grab solves each vertex's response columns once (one solve of the factor
  * each), and a frame whose loads change only by the grabs' motion and forces on a few vertices
- * is a combination of columns. With more vertices, tools, FBF_BC_PENALTY, or in nonlinear
- * mode, the grab and its release change the fixed set as fixes do (a factorization at the next
- * step). fbf_body_clone copies the grabs (with their ids); fbf_body_reset keeps them, holding
- * their vertices at their rest positions with d = 0. */
+ * is a combination of columns. With more vertices, tools, FBF_BC_PENALTY, in nonlinear mode,
+ * or before the body's first factorization (the first step then factors them in with the
+ * fixes), the grab and its release change the fixed set as fixes do (a factorization at the
+ * next step). fbf_body_clone copies the grabs (with their ids); fbf_body_reset keeps them,
+ * holding their vertices at their rest positions with d = 0; a failed step leaves them. */
 typedef enum fbf_grab_falloff {
     FBF_GRAB_SMOOTH = 0, /* w = (1 - (r/radius)^2)^2 */
     FBF_GRAB_RIGID       /* w = 1 */

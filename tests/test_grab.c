@@ -485,7 +485,8 @@ START_TEST(release_goes_back_to_rest)
         step_ok(b, 4, "release");
         if (!mode) ck_assert_int_eq(refactorizations(b), 0);
         x = test_positions(b);
-        ck_assert_double_le(test_max_diff(x, m.positions, 3 * m.vertex_count), mode ? 2e-3 : 1e-12);
+        ck_assert_double_le(test_max_diff(x, m.positions, 3 * m.vertex_count),
+                            mode ? 2e-3 : 1e-12);
         free(x);
         fbf_body_destroy(b);
         fbf_mesh_free(&m);

@@ -222,7 +222,8 @@ START_TEST(pcg_plain_on_bipyramid)
     memcpy(A, K, sizeof A);
     for (i = 0; i < BIPYRAMID_N; i++) ref[i] = y[0][i + 1];
     ck_assert(dense_solve(A, ref, BIPYRAMID_N));
-    ck_assert_double_le(test_max_diff(ref, xs[0], BIPYRAMID_N), 1e-12 * max_abs(xs[0], BIPYRAMID_N));
+    ck_assert_double_le(test_max_diff(ref, xs[0], BIPYRAMID_N),
+                        1e-12 * max_abs(xs[0], BIPYRAMID_N));
 
     ck_assert_int_eq(cg(&s, y, NULL, 100), FBF_OK);
     it = (int)s.krylov_iterations;
