@@ -355,8 +355,9 @@ typedef struct fbf_body_def {
     /* Linear mode: bytes the factor's response columns may hold (72 N bytes per vertex, least
      * recently used evicted first; at least one vertex's are always kept). A step whose loads
      * change on only a few vertices (a drag: forces, no change of acceleration, supports, tools
-     * or fixes) is the combination of those vertices' columns, O(N) instead of a solve; the
-     * tools' contact reads them too. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
+     * or fixes; the prescribed motion of fixes held as rows, such as grabs', may change) is the
+     * combination of those vertices' columns, O(N) instead of a solve; the tools' contact reads
+     * them too. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
     size_t column_cache_bytes;
     /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
