@@ -78,6 +78,9 @@ typedef struct hand_state {
     double contact[3 * N2], stick[3 * N2], reaction[3 * N2], loads[3 * N2], base[3 * N2];
     int contact_tool[N2], stick_tool[N2];
     fbf__tool_state tool[2];
+    fbf__grab grab[2];
+    int grab_of[N2], grab_next[N2];
+    double grab_weight[N2], grab_base[3 * N2];
 } hand_state;
 
 static void make_state(hand_state *h, double seed)
@@ -106,6 +109,14 @@ static void make_state(hand_state *h, double seed)
     h->s.accel.applied[2] = -seed, h->s.accel.target[2] = -2 * seed;
     h->s.volume.applied = 1 + seed, h->s.volume.target = 2 + seed;
     h->s.density.applied = seed, h->s.density.target = 3 * seed;
+    /* grab 1 holds vertex 1 (slot 0 free) */
+    h->s.grab = h->grab, h->s.grab_slots = 2, h->s.grab_capacity = 2;
+    h->grab[0].first = -1, h->grab[1].first = 1, h->grab[1].count = 1, h->grab[1].radius = seed;
+    h->s.grab_of = h->grab_of, h->s.grab_next = h->grab_next;
+    h->s.grab_weight = h->grab_weight, h->s.grab_base = h->grab_base;
+    h->grab_of[0] = h->grab_next[0] = h->grab_next[1] = -1, h->grab_of[1] = 1;
+    h->grab_weight[1] = 0.5;
+    for (i = 0; i < 3 * N2; i++) h->grab_base[i] = i >= 3 ? seed * i : 0.0;
 }
 
 START_TEST(state_save_restore_by_hand)
@@ -177,6 +188,41 @@ START_TEST(state_hash_copy_reset_by_hand)
     ck_assert_int_eq(one.stick_tool[1], -1);
     ck_assert_double_eq(one.shape[0][1], 1.75);  /* the shape is the caller's */
     ck_assert_double_eq(one.tool[1].pos[0], 1.5); /* the tools' poses stay */
+    ck_assert_double_eq(one.grab_base[4], 0.0);   /* the grabs stay, their patch at rest */
+    ck_assert_int_eq(one.grab_of[1], 1);
+    ck_assert_double_eq(one.grab_weight[1], 0.5);
+    ck_assert_double_eq(one.grab[1].radius, 1.5);
+}
+END_TEST
+
+/* The grabs are the state's identity (a boundary condition the host set) and a copy's. */
+START_TEST(state_grabs_by_hand)
+{
+    static hand_state one, two;
+    make_state(&one, 1.5);
+    make_state(&two, 1.5);
+    ck_assert(fbf__state_hash(&one.s) == fbf__state_hash(&two.s));
+    two.grab_weight[1] = 0.25;
+    ck_assert(fbf__state_hash(&one.s) != fbf__state_hash(&two.s));
+    make_state(&two, 1.5);
+    two.grab_of[0] = 1, two.grab_next[1] = 0;
+    ck_assert(fbf__state_hash(&one.s) != fbf__state_hash(&two.s));
+    make_state(&two, 1.5);
+    two.grab[1].radius = 2.0;
+    ck_assert(fbf__state_hash(&one.s) != fbf__state_hash(&two.s));
+    make_state(&two, 1.5);
+    two.s.grab = NULL, two.s.grab_of = two.s.grab_next = NULL; /* a body that never grabbed */
+    two.s.grab_weight = two.s.grab_base = NULL, two.s.grab_slots = 0;
+    ck_assert(fbf__state_hash(&one.s) != fbf__state_hash(&two.s));
+    make_state(&two, 2.5);
+    two.grab_weight[1] = 0.0, two.grab[1].radius = 0.0, two.s.grab_slots = 1;
+    two.s.tool = NULL, two.s.tool_slots = 0;
+    fbf__state_copy(&two.s, &one.s);
+    ck_assert_int_eq(two.s.grab_slots, 2);
+    ck_assert_double_eq(two.grab_weight[1], 0.5);
+    ck_assert_double_eq(two.grab[1].radius, 1.5);
+    ck_assert_double_eq(two.grab_base[4], one.grab_base[4]);
+    ck_assert(fbf__state_hash(&one.s) == fbf__state_hash(&two.s));
 }
 END_TEST
 
@@ -331,6 +377,7 @@ Suite *rows_suite(void)
     tcase_add_test(dense, dense_solve_pivots_by_hand);
     tcase_add_test(state, state_save_restore_by_hand);
     tcase_add_test(state, state_hash_copy_reset_by_hand);
+    tcase_add_test(state, state_grabs_by_hand);
     tcase_set_timeout(plan, 60);
     tcase_add_test(plan, plan_drag_frame_by_columns_unless_a_tool);
     tcase_add_test(plan, plan_no_columns_without_room);

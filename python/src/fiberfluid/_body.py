@@ -7,7 +7,7 @@ import math
 import numbers
 import threading
 import weakref
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -414,7 +414,7 @@ class Body:
         self._call(self._lib.fbf_body_get_grab_force, integer(grab, "grab"), dptr(out))
         return out
 
-    def grab_vertices(self, grab: int) -> "tuple[np.ndarray, np.ndarray]":
+    def grab_vertices(self, grab: int) -> Tuple[np.ndarray, np.ndarray]:
         """The grab's vertices (int32, ascending) and their weights (float64)."""
         g = integer(grab, "grab")
         count = ctypes.c_int(0)
