@@ -34,6 +34,7 @@ from ._types import (
     Error,
     FileError,
     Friction,
+    GrabFalloff,
     InvalidArgumentError,
     MeshQuality,
     MeshReport,
@@ -61,8 +62,9 @@ ERROR_SIZE = _lib.ERROR_SIZE
 
 __all__ = [
     "Axis", "BC", "BadMeshError", "Body", "CancelledError", "DivergedError", "Error",
-    "FileError", "Friction", "InvalidArgumentError", "LibraryNotFoundError",
-    "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "NoMemoryError", "NotFiniteError", "SingularError",
+    "FileError", "Friction", "GrabFalloff", "InvalidArgumentError", "LibraryNotFoundError",
+    "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "NoMemoryError",
+    "NotFiniteError", "SingularError",
     "Solver", "Status", "StepStats", "Stepping", "Timings", "Tool", "ToolContact", "ToolShape",
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",
     "library_version", "solver_available", "solver_name", "status_string", "parse_axes",
