@@ -242,7 +242,7 @@ int main(int argc, char **argv)
         CHECK(fbf_body_move_grab(body, id, d1));
         CHECK(fbf_body_step(body, 1));
         CHECK(fbf_body_move_grab(body, id, d2));
-        CHECK(fbf_body_grab_ex(body, other, 0.4, FBF_GRAB_RIGID, &id2));
+        CHECK(fbf_body_grab_ex(body, other, 0.45, FBF_GRAB_RIGID, &id2));
         CHECK(fbf_body_move_grab(body, id2, d3));
         CHECK(fbf_body_step(body, 2));
         print_state("", body);

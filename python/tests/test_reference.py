@@ -137,7 +137,7 @@ def test_grab(run_case):
         body.move_grab(g, [0.05, 0, 0])
         body.step(1)
         body.move_grab(g, np.array([0.1, 0.02, 0]))
-        g2 = body.grab((-1, 0, 0), 0.4, falloff="rigid")
+        g2 = body.grab((-1, 0, 0), 0.45, falloff="rigid")
         body.move_grab(g2, [-0.05, 0, 0.01])
         body.step(2)
         out = state(body)
