@@ -19,7 +19,7 @@ int main(int argc, char **argv)
                                       hardening_suite, steps_suite, tools_suite,
                                       interactive_suite, setters_suite, mesh_check_suite,
                                       readout_names_suite, snapshot_suite, units_suite,
-                                      rows_suite};
+                                      rows_suite,     corpus_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;

@@ -28,6 +28,7 @@ Suite *snapshot_suite(void);  /* test_snapshot.c: a failed step leaves no trace 
 Suite *readout_names_suite(void); /* test_readout_names.c: the get_ names equal the old names */
 Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state table, the planner */
 Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LCP, volume by hand */
+Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
 int test_print_state_hashes(void);
