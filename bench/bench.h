@@ -21,6 +21,13 @@ void openblas_set_num_threads(int num_threads);
 int openblas_get_num_threads(void);
 char *openblas_get_config(void);
 
+/* liver-smooth's loads, in the solvers' and the interactive sections: the sphere case's gravity
+ * (and drag forces) times this. Its triangle 1957 (vertices 1535 1537 59) is a sliver (edges
+ * 0.08 + 0.37 = 0.45) that turns inside out in the first linear increment under gravity 0.025
+ * already (in the file's units; 0.25 in total, reached in any number of increments, scaled to
+ * the solvers' side of 2); what the rows time does not depend on the loads' size. */
+#define LIVER_SMOOTH_LOAD 0.02
+
 typedef struct bench_options {
     int quick;        /* only the small sizes */
     int repeats;      /* timed runs per measurement (median reported) */

@@ -32,7 +32,7 @@
  *               caches the dragged vertex's columns again;
  *   columns     linear drag frames from cached columns against the solve path
  *               (column_cache_bytes = 0): liver-smooth (--quick: liver2; target h5: <= 0.1 ms;
- *               its gravity and forces times LIVER_SMOOTH_LOAD, see there) and the 10242 sphere
+ *               its gravity and forces times LIVER_SMOOTH_LOAD, bench.h) and the 10242 sphere
  *               (not in --quick; target h6: <= 1 ms); one factorization per body, two bodies per
  *               mesh.
  * The targets count the answers as target a does: CG equal to refactoring to CG_SAME of |u|, the
@@ -59,10 +59,6 @@
 #define FIX_LIMIT 2.0     /* h4: frame with a new fix / plain frame */
 #define LIVER_LIMIT 1e-4  /* h5: seconds */
 #define SPHERE_LIMIT 1e-3 /* h6: seconds */
-/* liver-smooth's loads: its triangle 1957 (vertices 1535 1537 59) is a sliver (edges 0.08 +
- * 0.37 = 0.45) that turns inside out in the first linear increment under gravity 0.025 already;
- * the frames' cost does not depend on the loads' size. */
-#define LIVER_SMOOTH_LOAD 0.02
 
 enum { WARM_FRAMES = 2, MAX_FRAMES = 64, REFACTOR_RUNS = 3 };
 

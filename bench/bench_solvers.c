@@ -6,6 +6,9 @@
  * mode, gravity -z growing by 1 per step to 10 in 10 steps; the icospheres have radius 1 and the
  * cap z >= 0.8 fixed; a real mesh is centred and scaled uniformly so that its largest bounding-box
  * side is 2 (the sphere's diameter), and the vertices in the top 10% of its z range are fixed.
+ * liver-smooth takes the sphere case's loads times LIVER_SMOOTH_LOAD (bench.h), as the
+ * interactive section does: under the sphere's own its sliver triangle 1957 turns inside out
+ * in step 1 and the step fails (the times do not depend on the loads' size in linear mode).
  *
  * Every (mesh, method) runs in a forked child, so that its peak resident memory (wait4's
  * ru_maxrss, which also counts CHOLMOD's and OpenBLAS's own allocations) is its own, and so that
@@ -14,8 +17,9 @@
  *   fiberfluid rows: fbf_body_get_timings of step 1 (assembly, factor), the wall clock of step 1
  *     (factor + first solve) and of steps 2..10 (linear mode: back-substitution only), and
  *     fiberfluid's own peak bytes through a counting allocator (def.allocator);
- *   OpenBLAS rows: the paper layer builds A and B (fbf_matrix_A, fbf_vector_B with gd = rho * 1,
- *     the load of step 1), then LAPACKE_dgetrf and ten LAPACKE_dgetrs_work on it in place.
+ *   OpenBLAS rows: the paper layer builds A and B (fbf_matrix_A, fbf_vector_B with gd = rho times
+ *     the gravity of step 1), then LAPACKE_dgetrf and ten LAPACKE_dgetrs_work on it in place,
+ *     with the rows' stride fbf_matrix_alloc gives them (n + 1 rounded up to a multiple of 8).
  * Displacements after step 1 are compared with the DENSE_LU body's (the reference answer).
  * fiberfluid rows run with OpenBLAS at 1 thread (only CHOLMOD calls it; fiberfluid's own kernels
  * are single-threaded).
@@ -39,6 +43,7 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
@@ -111,18 +116,20 @@ typedef struct bench_case {
     fbf_mesh mesh;
     int *fixed; /* [N]: 1 when the vertex is fixed in x, y and z */
     int fixed_count;
+    double load; /* the gravity of step k is k times this */
 } bench_case;
 
 typedef struct case_spec {
     int subdivisions; /* icosphere, or -1 for a file */
     const char *file;
     int quick;        /* part of --quick */
+    double load;      /* the sphere case's loads times this */
 } case_spec;
 
 static const case_spec CASES[] = {
-    {2, NULL, 1},  {3, NULL, 0},  {4, NULL, 0}, {5, NULL, 0},
-    {-1, "ball.obj", 1}, {-1, "liver2.obj", 0}, {-1, "malleus.obj", 0},
-    {-1, "liver-smooth.obj", 0}, {-1, "spot.obj", 0},
+    {2, NULL, 1, 1.0},  {3, NULL, 0, 1.0},  {4, NULL, 0, 1.0}, {5, NULL, 0, 1.0},
+    {-1, "ball.obj", 1, 1.0}, {-1, "liver2.obj", 0, 1.0}, {-1, "malleus.obj", 0, 1.0},
+    {-1, "liver-smooth.obj", 0, LIVER_SMOOTH_LOAD}, {-1, "spot.obj", 0, 1.0},
 };
 
 static void bounds(const fbf_mesh *m, double lo[3], double hi[3])
@@ -170,6 +177,7 @@ static int case_make(bench_case *c, const case_spec *s, const bench_options *o, 
     double lo[3], hi[3];
     fbf_status st;
     memset(c, 0, sizeof *c);
+    c->load = s->load;
     if (s->subdivisions >= 0) {
         st = fbf_mesh_icosphere(s->subdivisions, 1.0, NULL, &c->mesh);
         snprintf(c->name, sizeof c->name, "icosphere-%d", st == FBF_OK ? c->mesh.vertex_count : 0);
@@ -299,14 +307,15 @@ static fbf_status body_make(const bench_case *c, fbf_solver solver, const fbf_al
     return st;
 }
 
-/* Steps 1..10 with gravity k at step k; u (NULL: not wanted) gets the displacements of step 1. */
-static fbf_status body_steps(fbf_body *b, run_times *t, double *u)
+/* Steps 1..10 with gravity k * load at step k; u (NULL: not wanted) gets the displacements of
+ * step 1. */
+static fbf_status body_steps(fbf_body *b, double load, run_times *t, double *u)
 {
     fbf_timings tm;
     fbf_status st = FBF_OK;
     int k;
     for (k = 1; k <= STEPS && st == FBF_OK; k++) {
-        const double a[3] = {0.0, 0.0, -(double)k};
+        const double a[3] = {0.0, 0.0, -load * k};
         double t0;
         if ((st = fbf_body_set_acceleration(b, a)) != FBF_OK) break;
         t0 = now();
@@ -336,7 +345,7 @@ static int body_child(const bench_case *c, fbf_solver solver, int runs, child_re
     openblas_set_num_threads(1); /* CHOLMOD's BLAS */
     for (k = 0; k < runs && st == FBF_OK; k++) {
         st = body_make(c, solver, &a, &b, r->message, sizeof r->message);
-        if (st == FBF_OK) st = body_steps(b, &t[k], k == 0 ? r->u : NULL);
+        if (st == FBF_OK) st = body_steps(b, c->load, &t[k], k == 0 ? r->u : NULL);
         if (st != FBF_OK && b)
             snprintf(r->message, sizeof r->message, "%s: %s", fbf_status_string(st),
                      fbf_body_last_error(b));
@@ -370,12 +379,25 @@ static fbf_status paper_make(const bench_case *c, fbf_paper *p)
     return fbf_vector_S(p);
 }
 
-/* dgetrf, then dgetrs ten times (the factor and ten steps). fbf_matrix_alloc's rows are one
- * block with a stride of n + 1, so &A[1][1] with lda = n + 1 is A^T in column-major order: dgetrf
- * factors A^T in place and dgetrs with 'T' solves A x = B. x[0..n-1] gets the solution. */
-static int lapack_steps(fbf_paper *p, double *x, run_times *t)
+/* The stride of the rows of A (fbf_matrix_alloc's: n + 1 rounded up to a multiple of 8 doubles),
+ * or 0 when they are not one block of equal strides of at least n. */
+static lapack_int row_stride(const fbf_paper *p)
 {
-    const lapack_int n = p->n, lda = p->n + 1;
+    const ptrdiff_t stride = p->n > 1 ? p->A[2] - p->A[1] : p->n;
+    int i;
+    if (stride < p->n) return 0;
+    for (i = 2; i <= p->n; i++)
+        if (p->A[i] != p->A[1] + (ptrdiff_t)(i - 1) * stride) return 0;
+    return (lapack_int)stride;
+}
+
+/* dgetrf, then dgetrs ten times (the factor and ten steps). fbf_matrix_alloc's rows are one
+ * block with a stride lda >= n, so &A[1][1] with that lda is A^T in column-major order (the
+ * padding at the end of each row is skipped): dgetrf factors A^T in place and dgetrs with 'T'
+ * solves A x = B. x[0..n-1] gets the solution. */
+static int lapack_steps(fbf_paper *p, lapack_int lda, double *x, run_times *t)
+{
+    const lapack_int n = p->n;
     lapack_int *ipiv = malloc((size_t)n * sizeof *ipiv);
     double t0;
     int k, ok;
@@ -403,20 +425,22 @@ static int blas_once(const bench_case *c, run_times *t, double *u, char *err, si
     fbf_status st;
     double *x = NULL, t0;
     int i, d, rc = -1;
+    lapack_int lda = 0;
     memset(&p, 0, sizeof p);
     st = paper_make(c, &p);
     t0 = now();
     if (st == FBF_OK) st = fbf_matrix_A(&p);
-    p.gd = RHO * 1.0; /* step 1: gravity 1, direction -z (the default) */
+    p.gd = RHO * c->load; /* step 1's gravity, direction -z (the default) */
     if (st == FBF_OK) st = fbf_vector_B(&p);
     t->assembly = now() - t0;
+    if (st == FBF_OK) lda = row_stride(&p);
     if (st != FBF_OK) {
         snprintf(err, size, "paper layer: %s", fbf_status_string(st));
-    } else if (p.A[p.n] != p.A[1] + (size_t)(p.n - 1) * (size_t)(p.n + 1)) {
-        snprintf(err, size, "A is not one block with stride n + 1");
+    } else if (lda == 0) {
+        snprintf(err, size, "A is not one block of rows of equal stride");
     } else if (!(x = malloc((size_t)p.n * sizeof *x))) {
         snprintf(err, size, "out of memory");
-    } else if (lapack_steps(&p, x, t) != 0) {
+    } else if (lapack_steps(&p, lda, x, t) != 0) {
         snprintf(err, size, "dgetrf or dgetrs failed");
     } else {
         for (i = 0; u && i < N; i++)
@@ -803,8 +827,10 @@ void solver_table_print(const solver_table *t, FILE *out)
             "of it is what fork hands\n  an empty child); fbf: fiberfluid's own peak through a "
             "counting allocator.\n"
             "max diff: max |u - u_dense_lu| / max |u_dense_lu| over the displacements after "
-            "step 1.\n",
-            t->baseline_rss_mb);
+            "step 1.\n"
+            "liver-smooth: gravity %g k at step k (the others k): its sliver triangle 1957 turns "
+            "inside out under gravity 0.25.\n",
+            t->baseline_rss_mb, LIVER_SMOOTH_LOAD);
 }
 
 static const char *status_name(row_status s)
