@@ -21,6 +21,12 @@ void openblas_set_num_threads(int num_threads);
 int openblas_get_num_threads(void);
 char *openblas_get_config(void);
 
+/* liver-smooth's loads, in the solvers' and the interactive sections: the sphere case's gravity
+ * (and drag forces) times this. 1 since issue 20: before, the step's fold test refused the
+ * sphere's loads on its triangle 1957 (vertices 1535 1537 59, a sliver on a crease folded back
+ * at rest), and the rows ran at 0.02 of them. */
+#define LIVER_SMOOTH_LOAD 1.0
+
 typedef struct bench_options {
     int quick;        /* only the small sizes */
     int repeats;      /* timed runs per measurement (median reported) */

@@ -613,10 +613,11 @@ FBF_API fbf_status fbf_body_get_grab_vertices(const fbf_body *body, int id, int 
  * allows, or whose volume Newton does not converge fails it with FBF_E_DIVERGED (without a
  * tolerance; with one, the increment is halved first). A triangle is inverted
  * when its normal turned by 90 degrees or more within the increment, unless it was a sliver at
- * rest (height under 5 % of its longest edge), or when it and a neighbour folded through each
- * other (their bending angle, tracked since rest, past 180 degrees by more than the angle at
- * which the lower rest height reaches 5 % of the shared edge past the other's plane: ~3 degrees
- * for fair triangles); creases and slivers near-folded at rest are not folds
+ * rest (height under 5 % of its longest edge), or when it and a neighbour, neither a sliver at
+ * rest, folded through each other (their bending angle, tracked since rest, past 180 degrees by
+ * more than the angle at which the lower rest height reaches 5 % of the shared edge past the
+ * other's plane: ~3 degrees for equilateral triangles); creases and slivers near-folded at rest
+ * are not folds
  * (docs/method.md, "What ends a step"). */
 FBF_API fbf_status fbf_body_step(fbf_body *body, int increments);
 /* Back to the rest shape with no load applied and no targets (fixes are kept). */

@@ -146,17 +146,22 @@ static int wind(const hinge *h, int winding, double *past)
     return winding;
 }
 
-/* The hinge's faces are folded through each other beyond the margin: the lower of their rest
- * heights over the edge, turned `past` beyond the other's plane, reaches more than FBF__SLIVER
- * of the edge's rest length past it (all of that height once past by 90 degrees or more: a
- * sliver at rest never does), or they wound through each other more than once. */
+/* The hinge's faces, both of fair shape at rest, are folded through each other beyond the
+ * margin: the lower of their rest heights over the edge, turned `past` beyond the other's
+ * plane, reaches more than FBF__SLIVER of the edge's rest length past it (all of that height
+ * once past by 90 degrees or more), or they wound through each other more than once. A sliver's
+ * normal is no measure of its place (a move of its apex by its height, under FBF__SLIVER of its
+ * longest edge, turns it over), so hinges with a sliver at rest are not tested: its vertices are
+ * its fair neighbours', which are. */
 static int folded(const fbf_paper *p, double *const rest[3], const hinge *h, int winding,
                   double past)
 {
-    double lk, lj, e[3];
-    const double ak = rest_area(p, rest, h->k, &lk), aj = rest_area(p, rest, h->j, &lj);
+    double lk, lj, e[3], ak, aj;
     const double reach = past < 0.5 * FBF__PI ? sin(past) : 1.0;
-    if (winding == 0) return 0;
+    if (winding == 0 || sliver_at_rest(p, rest, h->k) || sliver_at_rest(p, rest, h->j))
+        return 0;
+    ak = rest_area(p, rest, h->k, &lk);
+    aj = rest_area(p, rest, h->j, &lj);
     if (winding > 1 || winding < -1) return 1;
     edge_at(rest, h->a, h->b, e);
     return !(2.0 * (ak < aj ? ak : aj) * reach <= FBF__SLIVER * fbf__vec3_dot(e, e));

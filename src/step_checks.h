@@ -18,13 +18,15 @@ fbf_status fbf__face_neighbours(const fbf_paper *p, const fbf_allocator *a, int 
  *     own last accepted orientation, unless it was a sliver at rest (height over its longest
  *     edge under 5 % of that edge: turning over in place, it moves the surface by less than
  *     5 % of that edge), or
- *   - it and a face across one of its edges are folded through each other: their bending angle
- *     (between the two normals, signed about the edge, tracked since rest in winding[3k + e],
- *     face k 0-based, edge e) has gone past 180 degrees, where the two faces lie on each
- *     other, so far that the lower of their rest heights over the edge, turned that far past
- *     the other's plane, reaches more than 5 % of the edge's rest length beyond it (all of
- *     the height once past by 90 degrees). Between faces of fair shape that is ~3 degrees
- *     past the fold; a sliver at rest may fold over its neighbour.
+ *   - it and a face across one of its edges, both of fair shape at rest (no sliver), are folded
+ *     through each other: their bending angle (between the two normals, signed about the
+ *     edge, tracked since rest in winding[3k + e], face k 0-based, edge e) has gone past 180
+ *     degrees, where the two faces lie on each other, so far that the lower of their rest
+ *     heights over the edge, turned that far past the other's plane, reaches more than 5 % of
+ *     the edge's rest length beyond it (all of the height once past by 90 degrees): between
+ *     equilateral faces ~3 degrees past the fold. A sliver's normal is no measure of where it
+ *     lies (its apex moved by its height turns it over), so a sliver at rest is tested through
+ *     its vertices' fair faces only.
  * A crease or a sliver that is sharp or near-folded at rest is thus no fold until it folds
  * through by that margin; a face pointing against the sum of its neighbours' normals is not,
  * by itself, a fold (0.3.0-0.5.0 refused that). next[3k + e]: the windings after the increment

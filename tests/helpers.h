@@ -107,4 +107,17 @@ int test_solver_or_skip(fbf_solver id);
  * that loop over the solvers the build has). */
 void test_skip_missing_solvers(void);
 
+/* 1 in a build under AddressSanitizer (GCC's macro, Clang's feature), else 0: for tests that
+ * run a lighter case there (and report it with test_skip). */
+#if defined(__SANITIZE_ADDRESS__)
+#define TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TEST_UNDER_ASAN 1
+#endif
+#endif
+#ifndef TEST_UNDER_ASAN
+#define TEST_UNDER_ASAN 0
+#endif
+
 #endif

@@ -20,7 +20,8 @@ int main(int argc, char **argv)
                                       interactive_suite, setters_suite, mesh_check_suite,
                                       mesh_quality_suite,
                                       readout_names_suite, snapshot_suite, units_suite,
-                                      rows_suite, grab_suite};
+                                      rows_suite,     grab_suite,
+                                      corpus_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;
