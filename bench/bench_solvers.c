@@ -6,9 +6,8 @@
  * mode, gravity -z growing by 1 per step to 10 in 10 steps; the icospheres have radius 1 and the
  * cap z >= 0.8 fixed; a real mesh is centred and scaled uniformly so that its largest bounding-box
  * side is 2 (the sphere's diameter), and the vertices in the top 10% of its z range are fixed.
- * liver-smooth takes the sphere case's loads times LIVER_SMOOTH_LOAD (bench.h), as the
- * interactive section does: under the sphere's own its sliver triangle 1957 turns inside out
- * in step 1 and the step fails (the times do not depend on the loads' size in linear mode).
+ * liver-smooth takes the sphere case's loads times LIVER_SMOOTH_LOAD (bench.h, 1 since issue 20;
+ * until then the step's fold test refused them on its sliver triangle 1957).
  *
  * Every (mesh, method) runs in a forked child, so that its peak resident memory (wait4's
  * ru_maxrss, which also counts CHOLMOD's and OpenBLAS's own allocations) is its own, and so that
@@ -828,8 +827,7 @@ void solver_table_print(const solver_table *t, FILE *out)
             "counting allocator.\n"
             "max diff: max |u - u_dense_lu| / max |u_dense_lu| over the displacements after "
             "step 1.\n"
-            "liver-smooth: gravity %g k at step k (the others k): its sliver triangle 1957 turns "
-            "inside out under gravity 0.25.\n",
+            "liver-smooth: gravity %g k at step k (the others k).\n",
             t->baseline_rss_mb, LIVER_SMOOTH_LOAD);
 }
 
