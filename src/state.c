@@ -80,6 +80,8 @@ static const field fields[] = {
     {AT(kept), KEPT_BITS, 0, 0, STEP | COPY | BORROWED, reculls},
     {SCALAR(kept_pairs), STEP | COPY, reculls},
     {SCALAR(stats), COPY, NULL},
+    /* the fold test's windings (step_checks.h): how the shape came about, not what it is, so
+     * not hashed (0.5.0's hash of a shape stays its hash) */
     {AT(winding), PER_FACE_EDGE, 0, 0, STEP | COPY | RESET, NULL},
     /* grabs: boundary conditions the host sets, which a step leaves alone; reset holds their
      * vertices at rest (the bases go to 0 with the prescribed displacements) */
