@@ -44,7 +44,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 5
+#define FBF_VERSION_MINOR 6
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
@@ -324,6 +324,16 @@ typedef enum fbf_solver {
     FBF_SOLVER_SPARSE_LU /* the paper's system in sparse form, KLU */
 } fbf_solver;
 
+/* What the body is made of (since 0.6.0; README "Two models", docs/method.md "The elastic
+ * model"). */
+typedef enum fbf_model {
+    FBF_MODEL_FIBERS = 0, /* the paper's: elastic fibers between every pair of vertices around an
+                             incompressible fluid (Eq. 1-7); young[] and surface_tension */
+    FBF_MODEL_ELASTIC = 1 /* a homogeneous, isotropic, linearly elastic solid by boundary
+                             elements on the same surface: elastic_modulus and poisson_ratio,
+                             surface_tension as a membrane on it */
+} fbf_model;
+
 /* How a fixed degree of freedom is imposed. */
 typedef enum fbf_bc {
     FBF_BC_PENALTY = 0, /* the paper: its diagonal becomes fixed_stiffness (10^9, absolute, so a
@@ -431,6 +441,15 @@ typedef struct fbf_body_def {
      * combination of those vertices' columns, O(N) instead of a solve; the tools' contact reads
      * them too. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
     size_t column_cache_bytes;
+    /* Since 0.6.0. */
+    fbf_model model;           /* default FBF_MODEL_FIBERS */
+    /* FBF_MODEL_ELASTIC: Young's modulus E of the solid (> 0, in the units of young[]); default
+     * 1. young[] is not read. */
+    double elastic_modulus;
+    /* FBF_MODEL_ELASTIC: Poisson's ratio; default 0.5, the only value accepted: soft tissue is
+     * nearly incompressible, and at 0.5 gravity is exactly the hydrostatic surface pressure the
+     * library applies and the volume is kept as in the fiber model (docs/method.md). */
+    double poisson_ratio;
     /* New fields go here, at the end (see "ABI rules" above). */
 } fbf_body_def;
 

@@ -41,6 +41,9 @@ static fbf_body_def library_defaults(void)
     def.max_increment_displacement = 1.0;
     def.refactor_iterations = FBF_DEFAULT_REFACTOR_ITERATIONS;
     def.column_cache_bytes = FBF_DEFAULT_COLUMN_CACHE_BYTES;
+    def.model = FBF_MODEL_FIBERS;
+    def.elastic_modulus = 1.0;
+    def.poisson_ratio = 0.5;
     return def;
 }
 
@@ -64,7 +67,9 @@ static size_t def_fields_end(int header_version)
         return offsetof(fbf_body_def, progress_user) + sizeof(void *);
     if (header_version < 400)
         return offsetof(fbf_body_def, max_increment_displacement) + sizeof(double); /* 0.3.0 */
-    return offsetof(fbf_body_def, column_cache_bytes) + sizeof(size_t); /* 0.4.0 */
+    if (header_version < 600)
+        return offsetof(fbf_body_def, column_cache_bytes) + sizeof(size_t); /* 0.4.0 */
+    return offsetof(fbf_body_def, poisson_ratio) + sizeof(double); /* 0.6.0 */
 }
 
 /* The fields of fbf_body_def, where each starts and how long it is: a host's struct_size may end
@@ -83,7 +88,8 @@ static const struct def_field {
     DEF_FIELD(recull_each_step), DEF_FIELD(max_increments),  DEF_FIELD(progress),
     DEF_FIELD(progress_user),   DEF_FIELD(volume),           DEF_FIELD(stepping),
     DEF_FIELD(tolerance),       DEF_FIELD(max_increment_displacement),
-    DEF_FIELD(refactor_iterations), DEF_FIELD(column_cache_bytes),
+    DEF_FIELD(refactor_iterations), DEF_FIELD(column_cache_bytes), DEF_FIELD(model),
+    DEF_FIELD(elastic_modulus), DEF_FIELD(poisson_ratio),
 };
 
 /* The field a def of `size` bytes would end inside, or NULL. */
@@ -215,6 +221,49 @@ static fbf_status check_material(const fbf_body_def *def, char *err, size_t size
     return check_stepping(def, err, size);
 }
 
+/* The model and what it reads (fiberfluid.h, fbf_model). The elastic model is linear
+ * elasticity on the rest shape: linear mode, one dense system (docs/method.md, "The elastic
+ * model"). */
+static fbf_status check_model(const fbf_body_def *def, char *err, size_t size)
+{
+    if (def->model != FBF_MODEL_FIBERS && def->model != FBF_MODEL_ELASTIC) {
+        fbf__message(err, size, "model %d is not an fbf_model", (int)def->model);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->model == FBF_MODEL_FIBERS) return FBF_OK;
+    if (!fbf__is_finite(def->elastic_modulus) || !fbf__is_finite(def->poisson_ratio)) {
+        fbf__message(err, size, "elastic_modulus or poisson_ratio is not finite");
+        return FBF_E_NOT_FINITE;
+    }
+    if (!(def->elastic_modulus > 0.0)) {
+        fbf__message(err, size, "elastic_modulus = %g: must be > 0", def->elastic_modulus);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    if (def->poisson_ratio != 0.5) {
+        fbf__message(err, size, "poisson_ratio = %g: the elastic model takes 0.5 only (an "
+                     "incompressible solid, where gravity is the hydrostatic pressure)",
+                     def->poisson_ratio);
+        return FBF_E_UNSUPPORTED;
+    }
+    if (def->mode != FBF_MODE_LINEAR || def->young_law) {
+        fbf__message(err, size, "the elastic model is linear elasticity: FBF_MODE_LINEAR, no "
+                     "young_law");
+        return FBF_E_UNSUPPORTED;
+    }
+    if (def->solver != FBF_SOLVER_AUTO && def->solver != FBF_SOLVER_DENSE_LU) {
+        fbf__message(err, size, "the elastic model's matrix is dense and couples the axes: "
+                     "FBF_SOLVER_AUTO or FBF_SOLVER_DENSE_LU");
+        return FBF_E_UNSUPPORTED;
+    }
+    if (def->fiber_cutoff != 0.0) {
+        fbf__message(err, size, "fiber_cutoff is the fiber model's (the elastic model has no "
+                     "fibers)");
+        return FBF_E_UNSUPPORTED;
+    }
+    fbf__message(err, size, "the elastic model is not in this build yet"); /* TEMPORARY */
+    return FBF_E_UNSUPPORTED;
+}
+
 static fbf_status check_def(const fbf_body_def *def, char *err, size_t size)
 {
     fbf__mesh_view m;
@@ -233,6 +282,7 @@ static fbf_status check_def(const fbf_body_def *def, char *err, size_t size)
     m.triangles = def->triangles;
     {
         fbf_status st = check_material(def, err, size);
+        if (st == FBF_OK) st = check_model(def, err, size);
         if (st != FBF_OK) return st;
         return fbf__validate_mesh(&m, def->allocator, err, size);
     }

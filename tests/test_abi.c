@@ -137,7 +137,7 @@ END_TEST
  * this library's tail padding (32-bit ARM: 124 bytes of fields, sizeof 128). */
 START_TEST(newer_header_with_the_same_fields)
 {
-    const size_t fields_end = offsetof(fbf_body_def, column_cache_bytes) + sizeof(size_t);
+    const size_t fields_end = offsetof(fbf_body_def, poisson_ratio) + sizeof(double);
     old_host_def host;
     fbf_body_def full, *newer = (fbf_body_def *)(void *)host.bytes;
     fbf_mesh m;

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, List, Optional
 
 #: The header this package mirrors (``FBF_VERSION_*`` of ``include/fiberfluid.h``).
-HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 5, 0
+HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 6, 0
 HEADER_VERSION_NUMBER = HEADER_MAJOR * 10000 + HEADER_MINOR * 100 + HEADER_PATCH
 HEADER_VERSION_STRING = f"{HEADER_MAJOR}.{HEADER_MINOR}.{HEADER_PATCH}"
 #: ``FBF_ERROR_SIZE``: every message fits a buffer of this many bytes.
@@ -111,7 +111,7 @@ SupportFn = CFUNCTYPE(None, POINTER(c_double), POINTER(c_double), c_void_p)
 
 
 class BodyDef(Structure):
-    """``fbf_body_def`` of the 0.5.0 header (grows at its end within a soname)."""
+    """``fbf_body_def`` of the 0.6.0 header (grows at its end within a soname)."""
 
     _fields_ = [
         ("struct_size", c_size_t),
@@ -145,6 +145,10 @@ class BodyDef(Structure):
         # Since 0.4.0.
         ("refactor_iterations", c_int),
         ("column_cache_bytes", c_size_t),
+        # Since 0.6.0.
+        ("model", c_enum),
+        ("elastic_modulus", c_double),
+        ("poisson_ratio", c_double),
     ]
 
 
