@@ -243,6 +243,39 @@ fbf_status fbf__stiffness_row(const fbf_paper *p, int i, int d, double *row)
     return FBF_OK;
 }
 
+static void clear_matrix(fbf_paper *p);
+
+void fbf__elastic_row(const fbf_paper *p, const double *K, int i, int d, double *row3)
+{
+    const int N = p->NVertex, n3 = 3 * N;
+    const double *k = K + (size_t)(i - 1 + d * N) * (size_t)n3;
+    int c;
+    for (c = 0; c < n3; c++) row3[1 + c] = k[c];
+    surface_fibers(p, i, row3 + d * N);
+}
+
+fbf_status fbf__matrix_A_elastic(fbf_paper *p, const double *K)
+{
+    const int N = p ? p->NVertex : 0;
+    int i, d, r;
+    if (!p || !K || p->Dim != 3 || !p->Shared || !p->Shared[1]) return FBF_E_INVALID_ARGUMENT;
+    if (!fbf__is_finite(p->gamma) || !fbf__is_finite(p->FixedDiagonal)) return FBF_E_NOT_FINITE;
+    if (!p->A && !(p->A = fbf_matrix_alloc(p->n, &p->allocator))) return FBF_E_NOMEM;
+    clear_matrix(p);
+    for (i = 1; i <= N; i++) {
+        const double S[3] = {p->PerpendicularVertexX[i], p->PerpendicularVertexY[i],
+                             p->PerpendicularVertexZ[i]};
+        for (d = 0; d < 3; d++) {
+            fbf__elastic_row(p, K, i, d, p->A[i + d * N]);
+            p->A[i + d * N][p->n] = -S[d]; /* Eq. 3-4: the pressure P S_i */
+            p->A[p->n][i + d * N] = S[d];  /* Eq. 5: the volume kept */
+        }
+    }
+    for (r = 1; r < p->n; r++)
+        if (p->Fixed[r]) p->A[r][r] = p->FixedDiagonal;
+    return FBF_OK;
+}
+
 int fbf__plain_fibers(const fbf_paper *p)
 {
     return p->Dim == 3 && !p->Kept && !(p->FiberCutoff > 0.0) && !p->YoungLaw && !p->Connections;

@@ -29,6 +29,15 @@ void fbf__add_pressure_change_of(const struct fbf_paper *p, double *const x[3],
  * j in 1..NVertex (every entry is written). FBF_E_BAD_MESH for two vertices at one place. */
 fbf_status fbf__stiffness_row(const struct fbf_paper *p, int i, int d, double *row);
 
+/* The elastic model's row (i, d) over every axis, row3[1..3N] at j + e N (every entry written):
+ * its K (3N x 3N row-major, src/elastic.h) plus the surface tension's Eq. 7 in the d block (the
+ * membrane on the solid). */
+void fbf__elastic_row(const struct fbf_paper *p, const double *K, int i, int d, double *row3);
+/* fbf_matrix_A for the elastic model: its rows (fbf__elastic_row), the pressure column and the
+ * volume row of Eq. 3-5 (the volume kept as in the fiber model), A_rr = FixedDiagonal for each
+ * fixed unknown. */
+fbf_status fbf__matrix_A_elastic(struct fbf_paper *p, const double *K);
+
 /* Every pair has a fiber of constant Y_d (3D, no cutoff, culling or strain law): the case
  * fbf__lower_rows_plain assembles. */
 int fbf__plain_fibers(const struct fbf_paper *p);

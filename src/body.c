@@ -260,8 +260,7 @@ static fbf_status check_model(const fbf_body_def *def, char *err, size_t size)
                      "fibers)");
         return FBF_E_UNSUPPORTED;
     }
-    fbf__message(err, size, "the elastic model is not in this build yet"); /* TEMPORARY */
-    return FBF_E_UNSUPPORTED;
+    return FBF_OK;
 }
 
 static fbf_status check_def(const fbf_body_def *def, char *err, size_t size)
@@ -302,7 +301,7 @@ static fbf_status allocate_state(fbf_body *b)
     for (d = 0; d < 3; d++) b->start[d] = doubles(b, N + 1, &ok);
     b->predictor = doubles(b, 3 * N + 2, &ok);
     b->rhs = doubles(b, 3 * N + 2, &ok);
-    b->row = doubles(b, N + 1, &ok);
+    b->row = doubles(b, 3 * (size_t)N + 1, &ok); /* the elastic model's rows span 3N */
     b->now.reaction = doubles(b, 3 * N, &ok);
     b->now.reaction_loads = doubles(b, 3 * N, &ok);
     b->now.reaction_base = doubles(b, 3 * N, &ok);
@@ -444,6 +443,28 @@ static fbf_status setup_step_checks(fbf_body *b, const fbf_body_def *def, int ne
     return FBF_OK;
 }
 
+/* The elastic model's stiffness of the rest shape, into the model (src/elastic.h). */
+static fbf_status setup_elastic(fbf_body *b, const fbf_body_def *def, char *err, size_t size)
+{
+    fbf__model *m = b->model;
+    double *xyz = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof *xyz);
+    fbf_status st = FBF_E_NOMEM;
+    int i, d;
+    if (xyz) {
+        for (i = 0; i < b->N; i++)
+            for (d = 0; d < 3; d++) xyz[3 * i + d] = m->rest[d][i + 1];
+        st = fbf__elastic_stiffness(b->N, xyz, m->F, m->triangles, def->elastic_modulus,
+                                    def->poisson_ratio, &b->allocator, &m->elastic_K,
+                                    &m->elastic);
+        fbf__free(&b->allocator, xyz);
+    }
+    if (st != FBF_OK)
+        fbf__message(err, size, "%s while making the elastic model's boundary-element stiffness "
+                     "(%d vertices: %.0f MB)", fbf_status_string(st), b->N,
+                     3.0 * 9.0 * 8.0 * (double)b->N * (double)b->N / 1e6);
+    return st;
+}
+
 /* The paper's arrays of the model's rest shape and triangles. */
 static fbf_status paper_of_model(fbf_body *b)
 {
@@ -486,7 +507,11 @@ static fbf_status build(const fbf_body_def *def, fbf__model *shared, fbf_body *b
     set_paper_constants(b, def);
     if (def->fiber_cutoff > 0.0 && (st = fbf__count_connections(&b->p, err, size)) != FBF_OK)
         return st;
-    if (def->cull_concave && (st = setup_culling(def, b, new_model, err, size)) != FBF_OK)
+    if (def->model == FBF_MODEL_FIBERS && def->cull_concave &&
+        (st = setup_culling(def, b, new_model, err, size)) != FBF_OK)
+        return st; /* the elastic model has no fibers to cull */
+    if (def->model == FBF_MODEL_ELASTIC && new_model &&
+        (st = setup_elastic(b, def, err, size)) != FBF_OK)
         return st;
     if ((st = fbf__rest_geometry(&b->p, err, size)) != FBF_OK) return st;
     if ((st = setup_step_checks(b, def, new_model, err, size)) != FBF_OK) return st;
@@ -575,11 +600,13 @@ fbf_status fbf__body_new(const fbf_body_def *def, fbf__model *shared, fbf_body *
         return st;
     }
     bind_ctx(b);
-    if ((st = fbf__system_choose(&b->sys, &b->p, &b->allocator, def->solver, def->bc,
+    if ((st = fbf__system_choose(&b->sys, &b->p, &b->allocator,
+                                 b->model->elastic_K ? FBF_SOLVER_DENSE_LU : def->solver, def->bc,
                                  error, error_size)) != FBF_OK) {
         fbf_body_destroy(b);
         return st;
     }
+    b->sys.elastic_K = b->model->elastic_K;
     *out = b;
     return FBF_OK;
 }
@@ -709,7 +736,7 @@ long long fbf_body_fiber_count(const fbf_body *b)
 {
     long long twice = 0;
     int i;
-    if (!b) return 0;
+    if (!b || b->model->elastic_K) return 0; /* the elastic model has no fibers */
     if (b->p.Kept) return b->now.kept_pairs;
     if (!b->p.Connections) return (long long)b->N * (b->N - 1) / 2;
     for (i = 1; i <= b->N; i++) twice += b->p.Connections[i];

@@ -67,7 +67,7 @@ static fbf_status slot_rows(fbf_body *b, int slot)
     int d;
     if (b->mode != FBF_MODE_LINEAR) return FBF_OK;
     for (d = 0; d < 3; d++)
-        if (!(b->grab_rows[slot].sum[d] = fbf__calloc(&b->allocator, (size_t)b->N + 1,
+        if (!(b->grab_rows[slot].sum[d] = fbf__calloc(&b->allocator, 3 * (size_t)b->N + 1,
                                                       sizeof(double)))) {
             free_slot_rows(b, slot);
             return FBF_E_NOMEM;

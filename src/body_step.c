@@ -56,10 +56,60 @@ static int unfixed_axis(fbf_body *b)
     return -1;
 }
 
-/* FBF_E_SINGULAR (with the message) when an axis has no fix and no tool holds the body. */
+/* The elastic model resists no rigid motion (src/elastic.h: its K has all six as null vectors,
+ * where the fibers resist turning), so its fixes must hold the rotations too: the Gram matrix of
+ * the three rotations about the rest centroid (and of the translations along axes with a fix)
+ * over the fixed axes must be regular. Pins (tools' floating axes) hold translations only. */
+static int rotations_held(const fbf_body *b)
+{
+    const int N = b->N;
+    double c[3] = {0, 0, 0}, g[6][6], scale = 0.0;
+    int modes[6], m = 0, i, d, a, k, j;
+    for (i = 1; i <= N; i++)
+        for (d = 0; d < 3; d++) c[d] += b->rest[d][i] / N;
+    for (a = 0; a < 6; a++) {
+        for (i = 1; a < 3 && i <= N && b->p.Fixed[i + a * N] != 1; i++) continue;
+        if (a >= 3 || i <= N) modes[m++] = a; /* translation a is held by a fix: a mode */
+    }
+    memset(g, 0, sizeof g);
+    for (i = 1; i <= N; i++)
+        for (d = 0; d < 3; d++) {
+            const double r[3] = {(b->rest[0][i] - c[0]) / b->extent,
+                                 (b->rest[1][i] - c[1]) / b->extent,
+                                 (b->rest[2][i] - c[2]) / b->extent};
+            double v[6];
+            if (b->p.Fixed[i + d * N] != 1) continue;
+            for (a = 0; a < 6; a++) /* mode a's component d: e_a, or (e_(a-3) x r)_d */
+                v[a] = a < 3 ? (a == d) : (a - 3 == (d + 2) % 3   ? -r[(d + 1) % 3]
+                                           : a - 3 == (d + 1) % 3 ? r[(d + 2) % 3]
+                                                                  : 0.0);
+            for (a = 0; a < m; a++)
+                for (k = 0; k < m; k++) g[a][k] += v[modes[a]] * v[modes[k]];
+        }
+    for (a = 0; a < m; a++) scale = fmax(scale, g[a][a]);
+    for (a = 0; a < m; a++) { /* Cholesky: every pivot above rounding of the largest entry */
+        for (k = 0; k < a; k++) {
+            for (j = 0; j < k; j++) g[a][k] -= g[a][j] * g[k][j];
+            g[a][k] /= g[k][k];
+        }
+        for (j = 0; j < a; j++) g[a][a] -= g[a][j] * g[a][j];
+        if (!(g[a][a] > 1e-10 * scale)) return 0;
+        g[a][a] = sqrt(g[a][a]);
+    }
+    return 1;
+}
+
+/* FBF_E_SINGULAR (with the message) when an axis has no fix and no tool holds the body, or an
+ * elastic body's fixes do not hold its rotations. */
 static fbf_status check_held(fbf_body *b)
 {
     const int k = unfixed_axis(b);
+    if (k < 0 && b->sys.elastic_K && !rotations_held(b)) {
+        fbf__message(b->error, sizeof b->error, "the system is singular: the elastic body can "
+                     "turn about an axis its fixes do not hold (an elastic solid resists no rigid "
+                     "motion); fix three vertices not on a line, or the axes of symmetry planes");
+        return FBF_E_SINGULAR;
+    }
     if (k < 0) return FBF_OK;
     fbf__message(b->error, sizeof b->error, "the system is singular: no vertex is fixed in %c "
                  "and no tool holds the body; fix at least one per axis (fbf_body_fix) to stop "

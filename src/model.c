@@ -14,6 +14,7 @@ static void free_arrays(fbf__model *m)
     fbf__free(a, m->triangles);
     fbf__free(a, m->face_neighbours);
     fbf__free(a, m->kept);
+    fbf__free(a, m->elastic_K);
 }
 
 fbf_status fbf__model_new(const fbf_body_def *def, const fbf_allocator *a, fbf__model **out)

@@ -7,6 +7,7 @@
 #define FBF_MODEL_H
 
 #include "fiberfluid.h"
+#include "elastic.h"
 
 typedef struct fbf__model {
     long refs;                 /* bodies holding it (atomic: fbf__refcount_add) */
@@ -23,6 +24,9 @@ typedef struct fbf__model {
     unsigned char *kept;       /* def.cull_concave: the rest shape's kept fibers (cull.h), else
                                   NULL */
     long kept_pairs;
+    /* FBF_MODEL_ELASTIC: the rest shape's stiffness (3N x 3N, src/elastic.h), else NULL */
+    double *elastic_K;
+    fbf__elastic_report elastic;
 } fbf__model;
 
 /* A model of def (validated) with its rest shape and triangles copied; the derived fields are

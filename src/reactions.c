@@ -23,20 +23,25 @@ static double load_at(const fbf__step_ctx *ctx, int i, int d)
     return r;
 }
 
-/* Row i of K_d of the factored matrix's geometry into ctx->row, kept for the next axis of the
- * same vertex when the moduli agree (the rows differ only by Y_d: Eq. 6-7). *cached: the
- * vertex of ctx->row (0: none). */
+/* The elastic model's stiffness couples the axes: its rows span all 3N unknowns. */
+static int coupled(const fbf__step_ctx *ctx) { return ctx->sys->elastic_K != NULL; }
+
+/* Row i of K_d of the factored matrix's geometry into ctx->row (the fiber model: [1..N], kept
+ * for the next axis of the same vertex when the moduli agree, the rows differing only by Y_d:
+ * Eq. 6-7; the elastic model: its coupled row, [1..3N]). *cached: the vertex of ctx->row (0:
+ * none). */
 static fbf_status stiffness_row(fbf__step_ctx *ctx, int i, int d, int *cached)
 {
     const double Y[3] = {ctx->p->Yx, ctx->p->Yy, ctx->p->Yz};
     fbf_status st;
+    if (coupled(ctx)) return fbf__system_coupled_row(ctx->sys, i, d, ctx->row);
     if (*cached == i && d > 0 && Y[d] == Y[d - 1]) return FBF_OK;
     *cached = 0;
     if ((st = fbf__system_matrix_row(ctx->sys, i, d, ctx->row)) == FBF_OK) *cached = i;
     return st;
 }
 
-/* - (K_d du)_i + dP S_d,i of the factored matrix's geometry. */
+/* - (K du)_(i,d) + dP S_d,i of the factored matrix's geometry. */
 static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du, double dP,
                              double *r,
                              int *cached)
@@ -46,6 +51,10 @@ static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du,
     int j;
     if (st != FBF_OK) return st;
     *r = dP * ctx->sys->snap[4 + d][i];
+    if (coupled(ctx)) {
+        for (j = 1; j <= 3 * N; j++) *r -= ctx->row[j] * du[j];
+        return FBF_OK;
+    }
     for (j = 1; j <= N; j++) *r -= ctx->row[j] * du[j + d * N];
     return FBF_OK;
 }
@@ -164,13 +173,14 @@ fbf_status fbf__reactions_sum_rows(fbf__step_ctx *ctx, int first, const int *nex
                                    double *const sum[3])
 {
     const int N = ctx->N;
+    const int width = coupled(ctx) ? 3 * N : N;
     int v, d, j, cached = 0;
-    for (d = 0; d < 3; d++) memset(sum[d], 0, ((size_t)N + 1) * sizeof(double));
+    for (d = 0; d < 3; d++) memset(sum[d], 0, ((size_t)width + 1) * sizeof(double));
     for (v = first; v >= 0; v = next[v])
         for (d = 0; d < 3; d++) {
             fbf_status st = stiffness_row(ctx, v + 1, d, &cached);
             if (st != FBF_OK) return st;
-            for (j = 1; j <= N; j++) sum[d][j] += ctx->row[j];
+            for (j = 1; j <= width; j++) sum[d][j] += ctx->row[j];
         }
     return FBF_OK;
 }
@@ -186,11 +196,15 @@ void fbf__reactions_sum(const fbf__step_ctx *ctx, int first, const int *next,
         for (d = 0; d < 3; d++) out[d] += now->reaction[3 * v + d];
     if (!fbf__reactions_need_rows(ctx)) return;
     for (d = 0; d < 3; d++) { /* as fbf__reactions_linear, summed over the list */
-        const double *s = d == 0 ? ctx->p->X : d == 1 ? ctx->p->Y : ctx->p->Z;
         const double dP = now->pressure - now->reaction_base_pressure;
         double elastic = 0.0;
-        for (j = 1; j <= N; j++)
-            elastic += sum[d][j] * (s[j] - ctx->rest[d][j] - now->reaction_base[3 * (j - 1) + d]);
+        int e;
+        for (e = coupled(ctx) ? 0 : d; e <= (coupled(ctx) ? 2 : d); e++) {
+            const double *s = e == 0 ? ctx->p->X : e == 1 ? ctx->p->Y : ctx->p->Z;
+            const double *row = sum[d] + (coupled(ctx) ? e * N : 0);
+            for (j = 1; j <= N; j++)
+                elastic += row[j] * (s[j] - ctx->rest[e][j] - now->reaction_base[3 * (j - 1) + e]);
+        }
         out[d] -= elastic;
         for (v = first; v >= 0; v = next[v])
             out[d] += now->reaction_loads[3 * v + d] + dP * ctx->sys->snap[4 + d][v + 1];

@@ -24,7 +24,8 @@ fbf_status fbf__reactions_restart(fbf__step_ctx *ctx, int count, const int *vert
  * (fbf__reactions_sum_rows): O(list + N). */
 void fbf__reactions_sum(const fbf__step_ctx *ctx, int first, const int *next,
                         double *const sum[3], double out[3]);
-/* Linear mode: sum[d][1..N] = the sum over the list of row i of K_d of the factored matrix. */
+/* Linear mode: sum[d][1..N] = the sum over the list of row i of K_d of the factored matrix
+ * (the elastic model: of its coupled rows, sum[d][1..3N]; the arrays hold 3N + 1). */
 fbf_status fbf__reactions_sum_rows(fbf__step_ctx *ctx, int first, const int *next,
                                    double *const sum[3]);
 /* Whether fbf__reactions_sum reads the rows' sum (linear mode, a step since the last fold). */

@@ -161,7 +161,8 @@ static fbf_status prepare(fbf__system *s)
         if (!vector(s, &s->snap[k])) return FBF_E_NOMEM;
     if (!s->fixed && !(s->fixed = fbf__calloc(&s->allocator, (size_t)s->p->n, sizeof(int))))
         return FBF_E_NOMEM;
-    return vector(s, &s->row) ? FBF_OK : FBF_E_NOMEM;
+    if (!s->row) s->row = fbf__calloc(&s->allocator, 3 * (size_t)s->p->NVertex + 1, sizeof *s->row);
+    return s->row ? FBF_OK : FBF_E_NOMEM;
 }
 
 /* The fixed set of the matrix about to be made. */
@@ -355,13 +356,34 @@ fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *ro
     return fbf__stiffness_row(&q, i, d, row);
 }
 
+fbf_status fbf__system_coupled_row(const fbf__system *s, int i, int d, double *row)
+{
+    const int N = s->p->NVertex;
+    fbf_paper q;
+    if (!s->elastic_K) {
+        memset(row + 1, 0, 3 * (size_t)N * sizeof *row);
+        return fbf__system_matrix_row(s, i, d, row + d * N);
+    }
+    q = *s->p; /* the matrix's geometry, for the surface tension's part */
+    q.X = s->snap[0];
+    q.Y = s->snap[1];
+    q.Z = s->snap[2];
+    q.PerpendicularVertex = s->snap[3];
+    fbf__elastic_row(&q, s->elastic_K, i, d, row);
+    return FBF_OK;
+}
+
+/* The fiber model's K_d touches axis d only; the elastic model's rows couple the axes. */
 static fbf_status move_known_to_rhs(fbf__system *s, double *B, int i, int d, double delta)
 {
+    const int N = s->p->NVertex, e0 = s->elastic_K ? 0 : d, e1 = s->elastic_K ? 2 : d;
     fbf_status st;
-    int j;
-    if ((st = fbf__system_matrix_row(s, i, d, s->row)) != FBF_OK) return st;
-    for (j = 1; j <= s->p->NVertex; j++)
-        if (j != i && !fbf__system_fixed(s, j, d)) B[j + d * s->p->NVertex] -= s->row[j] * delta;
+    int j, e;
+    if ((st = fbf__system_coupled_row(s, i, d, s->row)) != FBF_OK) return st;
+    for (e = e0; e <= e1; e++)
+        for (j = 1; j <= N; j++)
+            if ((j != i || e != d) && !fbf__system_fixed(s, j, e))
+                B[j + e * N] -= s->row[j + e * N] * delta;
     B[s->p->n] -= s->snap[4 + d][i] * delta;
     return FBF_OK;
 }

@@ -96,6 +96,8 @@ struct fbf__system {
     double *last_z[3];      /* [1..N] the Z before the matrix changed: CG's guess for the new */
     int last_valid;         /* last_y holds a solve */
     struct fbf__krylov *krylov;
+    const double *elastic_K; /* the elastic model's stiffness (the model's), else NULL: the
+                                whole-system solvers assemble it (fbf__matrix_A_elastic) */
     void *stash;            /* a held system's: the paper's arrays of its factor (row->stash) */
 };
 
@@ -141,6 +143,10 @@ int fbf__system_fixed(const fbf__system *s, int i, int d);
 /* Row i of K_d of the factored matrix's geometry, without boundary conditions, into row[1..N]
  * (fbf__stiffness_row on the snapshot). */
 fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *row);
+/* Row (i, d) of the factored matrix's stiffness over every axis, row[1..3N] at j + e N, without
+ * boundary conditions: the fiber model's K_d row in the d block (the others 0), the elastic
+ * model's coupled row (fbf__elastic_row). */
+fbf_status fbf__system_coupled_row(const fbf__system *s, int i, int d, double *row);
 /* Column j of K_d (by symmetry, row j) with its boundary conditions, into s->row[1..N]. */
 fbf_status fbf__system_block_column(fbf__system *s, int d, int j);
 /* Makes room in c for `entries` entries of an n-column matrix. */

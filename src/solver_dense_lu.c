@@ -3,6 +3,7 @@
  * fbf_lu_backsubstitute. Its state is the paper's own A and indx: s->data stays NULL. */
 #include "solve.h"
 
+#include "assembly.h"
 #include "common.h"
 #include "timer.h"
 
@@ -25,7 +26,7 @@ static void eliminate_fixed(fbf__system *s)
 static fbf_status factor(fbf__system *s)
 {
     double t0 = fbf__seconds();
-    fbf_status st = fbf_matrix_A(s->p);
+    fbf_status st = s->elastic_K ? fbf__matrix_A_elastic(s->p, s->elastic_K) : fbf_matrix_A(s->p);
     if (st == FBF_OK && s->bc == FBF_BC_ELIMINATE) eliminate_fixed(s);
     s->timings->assembly += fbf__seconds() - t0;
     t0 = fbf__seconds();

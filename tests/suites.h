@@ -30,6 +30,7 @@ Suite *readout_names_suite(void); /* test_readout_names.c: the get_ names equal 
 Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state table, the planner */
 Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LCP, volume by hand */
 Suite *grab_suite(void);      /* test_grab.c: grabbing a patch (liver2's drag, force, release) */
+Suite *elastic_suite(void);   /* test_elastic.c: the elastic model's exact solutions, objectivity */
 Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
