@@ -27,6 +27,7 @@ typedef struct bench_results {
     bench_table kernels;
     solver_table solvers;
     cull_table culling;
+    elastic_table elastic;
     step_table steps;
     contact_table contact;
     interactive_table interactive;
@@ -48,6 +49,8 @@ static int results_write_json(const bench_results *res, const machine_info *m,
     fprintf(f, ",\n");
     cull_table_json(&res->culling, f);
     fprintf(f, ",\n");
+    elastic_table_json(&res->elastic, f);
+    fprintf(f, ",\n");
     step_table_json(&res->steps, f);
     fprintf(f, ",\n");
     contact_table_json(&res->contact, f);
@@ -64,7 +67,7 @@ static int results_write_json(const bench_results *res, const machine_info *m,
  */
 /* The sections --section names, in the order they run. */
 static const char *const SECTIONS[] = {"solvers", "steps", "contact", "interactive", "kernels",
-                                       "culling"};
+                                       "culling", "elastic"};
 
 static int section_on(const bench_options *o, const char *name)
 {
@@ -89,7 +92,7 @@ static void usage(FILE *out)
                  "               solvers use at most 3 above N = 1200 and 1 above N = 3000)\n"
                  "  --json FILE  also write the tables and targets as JSON\n"
                  "  --section NAME  only one section: solvers, steps, contact, interactive,\n"
-                 "               kernels or culling\n"
+                 "               kernels, culling or elastic\n"
                  "environment: FBF_MESHES, the folder of the real meshes (default "
                  "../shared/meshes);\n"
                  "  FBF_BENCH_CONTACT_SECONDS, the contact section's budget per mesh (default "
@@ -144,9 +147,11 @@ int main(int argc, char **argv)
     if (section_on(&o, "interactive")) rc |= bench_interactive(&res.interactive, &o);
     if (section_on(&o, "kernels")) rc |= bench_kernels(&res.kernels, &o);
     if (section_on(&o, "culling")) rc |= bench_cull(&res.culling, &o);
+    if (section_on(&o, "elastic")) rc |= bench_elastic(&res.elastic, &o);
     if (section_on(&o, "kernels")) table_print(&res.kernels, &o, stdout);
     if (section_on(&o, "solvers")) solver_table_print(&res.solvers, stdout);
     if (section_on(&o, "culling")) cull_table_print(&res.culling, stdout);
+    if (section_on(&o, "elastic")) elastic_table_print(&res.elastic, stdout);
     if (section_on(&o, "steps")) step_table_print(&res.steps, stdout);
     if (section_on(&o, "contact")) contact_table_print(&res.contact, stdout);
     if (section_on(&o, "interactive")) interactive_table_print(&res.interactive, stdout);

@@ -178,6 +178,25 @@ void cull_table_json(const cull_table *t, FILE *f);
 int cull_targets(const cull_table *t, struct bench_target *out, int count);
 
 /* ---------------------------------------------------------------------------------------------
+ * The elastic table (bench_elastic.c): the elastic model's create, first step and increment
+ * against the dense LU of the same order.
+ */
+typedef struct elastic_row_t {
+    int N;
+    double create, first, increment; /* seconds; < 0: failed */
+    double lu, blas, solve;          /* fbf_lu_decompose, dgetrf, one back-substitution */
+} elastic_row_t;
+
+typedef struct elastic_table {
+    elastic_row_t rows[4];
+    int count;
+} elastic_table;
+
+int bench_elastic(elastic_table *t, const bench_options *o);
+void elastic_table_print(const elastic_table *t, FILE *out);
+void elastic_table_json(const elastic_table *t, FILE *f);
+
+/* ---------------------------------------------------------------------------------------------
  * The step table (bench_steps.c): seconds per increment of fbf_body_step by volume and stepping
  * scheme, on icospheres in linear and nonlinear mode.
  */
