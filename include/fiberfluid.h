@@ -803,6 +803,15 @@ typedef struct fbf_step_stats {
     /* Since 0.4.0. */
     int krylov_iterations; /* conjugate-gradient iterations (nonlinear mode, refactor_iterations) */
     int column_solves;     /* solves done as combinations of cached columns (column_cache_bytes) */
+    /* Since 0.6.0. Tools on fixed vertices (README "Rigid tools"): a vertex fixed in some axes
+     * is pushed along its free ones, and the part of the push along its fixed axes goes to its
+     * support (in fbf_body_get_reactions). A vertex a tool cannot push, fixed in all axes or
+     * with its free axes tangent to the tool (fixed in z under a plate normal to z), stays
+     * where its support holds it, inside the tool, with no contact force of its own. After the
+     * step (its last increment): */
+    int tool_blocked_vertices; /* such vertices inside a tool by more than 1e-9 of the rest
+                                  bounding-box diagonal */
+    double tool_blocked_depth; /* the deepest of them inside its tool (0: none) */
 } fbf_step_stats;
 /* Writes min(size, sizeof the library's fbf_step_stats) bytes of the stats to out and zeroes the
  * rest of a larger size (fields a newer header has and this library lacks), as the timings. */

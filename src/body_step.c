@@ -671,6 +671,12 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
     fbf_status st;
     long k;
     int i, d;
+    if (b->now.contact_force) { /* what the supports hold inside the tools, at the end */
+        fbf_step_stats *s = &b->now.stats;
+        st = fbf__contact_blocked(fbf__body_ctx(b), &s->tool_blocked_vertices,
+                                  &s->tool_blocked_depth);
+        if (st != FBF_OK) return st;
+    }
     for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
         for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
     st = fbf__reactions_add(fbf__body_ctx(b), b->predictor, b->now.pressure - inc->pressure0);

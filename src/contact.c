@@ -143,16 +143,53 @@ static fbf_status respond(fbf__step_ctx *ctx, double *load)
 }
 
 /* ---------------------------------------------------------------------------------------------
- * Candidates: every vertex free in all three axes within reach of a tool at y = x + u.
+ * Candidates: every vertex within reach of a tool at y = x + u that its free axes can move out
+ * of the tool.
+ *
+ * A vertex fixed in some axes (issue 21) moves along its free axes only, x = x_fixed + P s with
+ * P the projector on them, so its non-penetration g(x) >= 0 linearises to
+ * g + (P n) . du >= 0: the row's gradient is P n. Its row keeps the tool's normal n as its
+ * direction all the same: the response columns are zero on fixed axes (ELIMINATE: a load there
+ * is the support's, src/solve.c; PENALTY: 1/fixed_stiffness, the paper's give), so W and the
+ * motion are those of P n, and the force lambda n is the frictionless tool's, normal to it,
+ * whose part (I - P) n lambda the support carries: src/reactions.c takes the contact force at
+ * the fixed axes into the reactions. Nothing here reads the stiffness but through the columns,
+ * so it holds for any model whose fixed axes are eliminated.
+ * A vertex whose free axes are (nearly) tangent to the tool, |P n| <= FBF__BLOCKED_NORMAL (fixed
+ * in all axes, or fixed in z under a z plate), cannot be pushed out: no row (its W would be
+ * zero), it stays where its support holds it, inside the tool, and the step reports it
+ * (fbf_step_stats.tool_blocked_vertices). Rigid tool against rigid support, the push on it is
+ * not determined; it is taken as 0: the support carries what the body's pushed neighbours pull.
  */
 
-/* Not fixed by the host in any axis (a pin, FBF__PIN, is not a fix). */
-static int free_vertex(const fbf__step_ctx *ctx, int v)
+/* 1e-4: the tool within 0.006 degrees of tangent to the free axes. A vertex with |P n| = s
+ * moves 1/s times its depth along its free axes to leave the tool and its W entry is s^2 of a
+ * free vertex's: 1e-8, well above the active set's pivot floor (1e-12), and a push of 10^4 times
+ * the depth is already a wedge no support takes. */
+#define FBF__BLOCKED_NORMAL 1e-4
+
+/* Whether the host fixed axis d of vertex v (a pin, FBF__PIN, is not a fix). */
+static int fixed_axis(const fbf__step_ctx *ctx, int v, int d)
 {
+    return ctx->p->Fixed[v + d * ctx->N] == 1;
+}
+
+/* How many of v's axes are free. */
+static int free_axes(const fbf__step_ctx *ctx, int v)
+{
+    return !fixed_axis(ctx, v, 0) + !fixed_axis(ctx, v, 1) + !fixed_axis(ctx, v, 2);
+}
+
+/* Whether the tool's normal n at v has no part the vertex's free axes can move along: P n = 0
+ * (to FBF__BLOCKED_NORMAL). */
+static int blocked(const fbf__step_ctx *ctx, int v, const double n[3])
+{
+    double pn = 0.0;
     int d;
+    if (free_axes(ctx, v) == 3) return 0;
     for (d = 0; d < 3; d++)
-        if (ctx->p->Fixed[v + d * ctx->N] == 1) return 0;
-    return 1;
+        if (!fixed_axis(ctx, v, d)) pn += n[d] * n[d];
+    return !(sqrt(pn) > FBF__BLOCKED_NORMAL);
 }
 
 /* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
@@ -197,18 +234,47 @@ static void add_row(fbf__contact *c, int v, int slot, int kind, int owner, const
     c->active[r] = active;
 }
 
-/* A vertex stuck to a sticking tool keeps its point of the tool: two tangent rows whose gaps
- * are the tangential distance from y to where the tool has carried that point. */
+/* The tangents a stuck vertex's free axes can move along, t[0..count-1]: both of (n, t1, t2)
+ * for a vertex free in all axes; for two free axes a, b the one direction of their plane normal
+ * to n, (-n_b, n_a) / |P n| (its n . t = 0: a tangent of the tool); none for one free axis. A
+ * grip along a fixed axis would be a row nothing moves (a zero row of W). */
+static int free_tangents(const fbf__step_ctx *ctx, int v, const double n[3], double t[2][3])
+{
+    int d, a = -1, b = -1;
+    double len;
+    if (free_axes(ctx, v) == 3) {
+        tangents(n, t[0], t[1]);
+        return 2;
+    }
+    if (free_axes(ctx, v) < 2) return 0;
+    for (d = 0; d < 3; d++)
+        if (!fixed_axis(ctx, v, d)) {
+            if (a < 0) a = d;
+            else b = d;
+        }
+    len = hypot(n[a], n[b]); /* > FBF__BLOCKED_NORMAL: the vertex has a push row */
+    t[0][0] = t[0][1] = t[0][2] = 0.0;
+    t[0][a] = -n[b] / len;
+    t[0][b] = n[a] / len;
+    return 1;
+}
+
+/* A vertex stuck to a sticking tool keeps its point of the tool: a tangent row per free
+ * tangent (free_tangents) whose gap is the tangential distance from y to where the tool has
+ * carried that point. */
 static void stick_rows(fbf__step_ctx *ctx, int v, int slot, const double y[3], const double n[3],
                        int owner)
 {
-    double target[3], t1[3], t2[3], q1 = 0.0, q2 = 0.0;
-    int d;
+    double target[3], t[2][3];
+    const int count = free_tangents(ctx, v, n, t);
+    int d, j;
     fbf__tool_from_frame(&ctx->tools[slot], ctx->now->stick_point + 3 * (v - 1), target);
-    tangents(n, t1, t2);
-    for (d = 0; d < 3; d++) q1 += t1[d] * (y[d] - target[d]), q2 += t2[d] * (y[d] - target[d]);
-    add_row(ctx->contact, v, slot, FBF__ROW_STICK, owner, t1, q1, ctx->contact->active[owner]);
-    add_row(ctx->contact, v, slot, FBF__ROW_STICK, owner, t2, q2, ctx->contact->active[owner]);
+    for (j = 0; j < count; j++) {
+        double q = 0.0;
+        for (d = 0; d < 3; d++) q += t[j][d] * (y[d] - target[d]);
+        add_row(ctx->contact, v, slot, FBF__ROW_STICK, owner, t[j], q,
+                ctx->contact->active[owner]);
+    }
 }
 
 /* c's rows and their gaps q linearised at y = x + u (u: ucur, or u0 on the first pass). */
@@ -222,11 +288,11 @@ static fbf_status find_candidates(fbf__step_ctx *ctx, const double *u, double ma
     for (v = 1; v <= ctx->N; v++) {
         double y[3], phi, n[3];
         int slot, d, owner;
-        if (!free_vertex(ctx, v)) continue; /* a fixed vertex wins over a tool */
+        if (free_axes(ctx, v) == 0) continue; /* its support holds it: blocked */
         vertex_of(ctx, u, v, y);
         for (d = 0; d < 3; d++) y[d] += ctx->start[d][v];
         if ((st = nearest_tool(ctx, y, margin, &slot, &phi, n)) != FBF_OK) return st;
-        if (slot < 0) continue;
+        if (slot < 0 || blocked(ctx, v, n)) continue;
         owner = c->k;
         add_row(c, v, slot, FBF__ROW_PUSH, owner, n, phi,
                 phi < 0.0 || ctx->now->contact_tool[v - 1] == slot);
@@ -548,23 +614,40 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
  * The solve.
  */
 
-/* The largest penetration of a candidate at the solution u, and whether any vertex that is not
- * a candidate came within reach (both measured exactly, at the tools' poses). */
-static fbf_status worst_penetration(fbf__step_ctx *ctx, const double *u, double *depth)
+/* Over the vertices inside a tool at the solution u (measured exactly, at the tools' poses):
+ * the deepest of those a tool may push and, unless held is NULL, how many of the others
+ * (blocked: their supports hold them) are inside by more than `tolerance`, and the deepest of
+ * those. */
+static fbf_status penetrations(fbf__step_ctx *ctx, const double *u, double tolerance,
+                               double *depth, int *held, double *held_depth)
 {
     fbf_status st;
     int v;
-    *depth = 0.0;
+    *depth = *held_depth = 0.0;
+    if (held) *held = 0;
     for (v = 1; v <= ctx->N; v++) {
         double y[3], phi, n[3];
         int slot, d;
-        if (!free_vertex(ctx, v)) continue;
+        if (!held && free_axes(ctx, v) == 0) continue; /* blocked whatever the tool */
         vertex_of(ctx, u, v, y);
         for (d = 0; d < 3; d++) y[d] += ctx->start[d][v];
         if ((st = nearest_tool(ctx, y, 0.0, &slot, &phi, n)) != FBF_OK) return st;
-        if (slot >= 0 && -phi > *depth) *depth = -phi;
+        if (slot < 0) continue;
+        if (!blocked(ctx, v, n)) {
+            *depth = fmax(*depth, -phi);
+        } else if (held && -phi > tolerance) {
+            ++*held;
+            *held_depth = fmax(*held_depth, -phi);
+        }
     }
     return FBF_OK;
+}
+
+/* The largest penetration of a vertex a tool may push at the solution u. */
+static fbf_status worst_penetration(fbf__step_ctx *ctx, const double *u, double *depth)
+{
+    double held_depth;
+    return penetrations(ctx, u, 0.0, depth, NULL, &held_depth);
 }
 
 /* u[1..3N] += the floating axes' rigid translations t (t[j] along c->axis[j]). */
@@ -783,13 +866,25 @@ fbf_status fbf__contact_resolve(fbf__step_ctx *ctx)
     return settle(ctx);
 }
 
-fbf_status fbf__contact_penetration(fbf__step_ctx *ctx, double *depth)
+/* u = the shape now from the increment's start, in ctx->contact->load. */
+static double *shape_now(fbf__step_ctx *ctx)
 {
     double *u = ctx->contact->load;
     int v, d;
     for (d = 0; d < 3; d++)
         for (v = 1; v <= ctx->N; v++) u[v + d * ctx->N] = axis_of(ctx, d)[v] - ctx->start[d][v];
-    return worst_penetration(ctx, u, depth);
+    return u;
+}
+
+fbf_status fbf__contact_penetration(fbf__step_ctx *ctx, double *depth)
+{
+    return worst_penetration(ctx, shape_now(ctx), depth);
+}
+
+fbf_status fbf__contact_blocked(fbf__step_ctx *ctx, int *count, double *depth)
+{
+    double pushed;
+    return penetrations(ctx, shape_now(ctx), 1e-9 * ctx->extent, &pushed, count, depth);
 }
 
 /* ---------------------------------------------------------------------------------------------

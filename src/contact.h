@@ -72,8 +72,13 @@ fbf_status fbf__contact_solve(struct fbf__step_ctx *ctx);
  * increment's free solution, its contact forces become unknowns again, and the contact is
  * solved anew from p->B (a vertex the Newton pushed into a tool). */
 fbf_status fbf__contact_resolve(struct fbf__step_ctx *ctx);
-/* The deepest a free vertex of the current shape is inside a tool (0 for none). */
+/* The deepest a vertex of the current shape that a tool may push (src/contact.c, "Candidates")
+ * is inside a tool (0 for none). */
 fbf_status fbf__contact_penetration(struct fbf__step_ctx *ctx, double *depth);
+/* The vertices of the current shape inside a tool by more than 1e-9 of the extent that no tool
+ * may push (fixed in all axes, or the tool tangent to their free axes: their supports hold
+ * them), *count, and the deepest, *depth (0 for none). */
+fbf_status fbf__contact_blocked(struct fbf__step_ctx *ctx, int *count, double *depth);
 
 /* The volume Newton's direction with the active contacts held (their normal motion zero):
  * w = Z (1 + z . mu / SZ) + H (sum mu_c n_c e_c), z_c = n_c . Z at vertex c, with

@@ -1136,7 +1136,8 @@ START_TEST(tool_on_fixed_vertices)
     fbf_body *b;
     fbf_tool_def td = fbf_default_tool_def();
     double u[3 * 162], f[3 * 162];
-    int id = -1, i;
+    fbf_step_stats s;
+    int id = -1, i, inside = 0;
     sphere_mesh(&m);
     def = test_sphere_def(&m, FBF_MODE_LINEAR);
     def.density = 0.0;
@@ -1154,7 +1155,18 @@ START_TEST(tool_on_fixed_vertices)
         if (m.positions[3 * i + 2] < 0.8 - 1e-9) continue;
         ck_assert(u[3 * i] == 0.0 && u[3 * i + 1] == 0.0 && u[3 * i + 2] == 0.0);
         ck_assert(f[3 * i] == 0.0 && f[3 * i + 1] == 0.0 && f[3 * i + 2] == 0.0);
+        inside += m.positions[3 * i + 2] > 0.85 + 1e-9;
     }
+    /* (c, issue 21) fixed in all axes, they stay inside, held by their supports: reported */
+    ck_assert_int_gt(inside, 1);
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    ck_assert_int_eq(s.tool_blocked_vertices, inside);
+    ck_assert_double_eq_tol(s.tool_blocked_depth, 0.15, 1e-12); /* the pole, z = 1 */
+    set_pose(b, id, 0.0, 0.0, 1.001, flip);
+    step_ok(b, "plate off the cap");
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    ck_assert_int_eq(s.tool_blocked_vertices, 0);
+    ck_assert_double_le(max_abs(u, 3 * 162), 1.0); /* a body still */
     fbf_body_destroy(b);
     fbf_mesh_free(&m);
 }
@@ -1203,6 +1215,194 @@ static void sum_forces(const double *f, int N, double out[3])
     for (i = 0; i < N; i++)
         for (d = 0; d < 3; d++) out[d] += f[3 * i + d];
 }
+
+/* ---------------------------------------------------------------------------------------------
+ * Tools on partly fixed vertices (issue 21, item 4): a vertex fixed in some axes is pushed along
+ * its free ones; one the tool cannot push is held by its support and reported.
+ */
+
+enum { POLE = 25, SOUTH = 28 }; /* icosphere(2)'s (0, 0, 1) and (0, 0, -1) */
+
+static fbf_step_stats stats_now(const fbf_body *b)
+{
+    fbf_step_stats s;
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    return s;
+}
+
+/* The 162 sphere (Y = gamma = 3, no gravity) held by its lower cap (z <= -0.8, all axes), the
+ * pole (0, 0, 1) fixed in `axes`, and a plane solid above 1.001 turned by `tilt` radians about x
+ * (friction as given), lowered to z = h at the axis in `steps` steps. */
+static fbf_body *pole_under_plate(const fbf_mesh *m, fbf_mode mode, unsigned axes, double tilt,
+                                  fbf_friction friction, double h, int steps, int *plate)
+{
+    /* the plane's frame turned 180 degrees about x (solid z >= 0), then by tilt about x */
+    const double rot[4] = {cos(0.5 * tilt), 0.0, 0.0, -sin(0.5 * tilt)};
+    fbf_body_def def = test_sphere_def(m, mode);
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf_body *b;
+    int i, k;
+    ck_assert(m->positions[3 * POLE + 2] == 1.0 && m->positions[3 * SOUTH + 2] == -1.0);
+    def.density = 0.0;
+    b = create(&def);
+    for (i = 0; i < m->vertex_count; i++)
+        if (m->positions[3 * i + 2] <= -0.8)
+            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    if (axes) ck_assert_int_eq(fbf_body_fix(b, POLE, axes), FBF_OK);
+    td.position[2] = 1.001;
+    memcpy(td.rotation, rot, sizeof rot);
+    td.friction = friction;
+    ck_assert_int_eq(fbf_body_add_tool(b, &td, plate), FBF_OK);
+    for (k = 1; k <= steps; k++) {
+        set_pose(b, *plate, 0.0, 0.0, 1.001 + (h - 1.001) * k / steps, rot);
+        step_ok(b, "plate on the pole");
+    }
+    return b;
+}
+
+/* The plate's signed distance of x (> 0 outside), for the plate of pole_under_plate at h. */
+static double plate_gap(double tilt, double h, const double x[3])
+{
+    /* outward normal (0, sin tilt, -cos tilt) through (0, 0, h): the frame's z turned by
+     * 180 degrees + tilt about x */
+    return sin(tilt) * x[1] - cos(tilt) * (x[2] - h);
+}
+
+/* Sum of the reactions and of the contact forces balance (no other load): |sum| <= 1e-9 of the
+ * plate's force, and the plate's force is minus the contact forces' sum. */
+static void check_balance(const fbf_body *b, int plate, const char *what)
+{
+    double r[3 * 162], f[3 * 162], sr[3], sf[3];
+    const fbf_tool_contact c = contact_of(b, plate);
+    const double scale = norm3(c.force);
+    int d;
+    ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+    sum_forces(r, 162, sr);
+    sum_forces(f, 162, sf);
+    ck_assert_msg(scale > 1e-3, "%s: plate force %g", what, scale);
+    for (d = 0; d < 3; d++) {
+        ck_assert_msg(fabs(sr[d] - sf[d]) <= 1e-9 * scale, "%s: %c: reactions %.17g, contact "
+                      "%.17g (plate %g)", what, "xyz"[d], sr[d], sf[d], scale);
+        ck_assert_msg(fabs(c.force[d] + sf[d]) <= 1e-12 * scale, "%s: %c: plate %.17g, contact "
+                      "%.17g", what, "xyz"[d], c.force[d], sf[d]);
+    }
+}
+
+/* (a) The pole fixed in x and y (a symmetry support) under a plate lowered from 1.001 to 0.9:
+ * it moves with the plate (before issue 21 it stayed at z = 1, 0.1 inside), no vertex is inside,
+ * x and y stay exactly where they were, and the reactions balance the contact forces. Tilted by
+ * 10 degrees, the push's part along y goes to the pole's support: the balance holds only if the
+ * reactions take it (the pole's contact force has a y part, and the pole moves along z only). */
+START_TEST(partly_fixed_pole_moves_with_the_plate)
+{
+    fbf_mesh m = {0};
+    int mode, tilted;
+    sphere_mesh(&m);
+    for (mode = 0; mode < 2; mode++)
+        for (tilted = 0; tilted < 2; tilted++) {
+            const double tilt = tilted ? 10.0 * PI / 180.0 : 0.0;
+            char what[64];
+            double x[3 * 162], f[3 * 162];
+            int plate, i;
+            fbf_body *b = pole_under_plate(&m, mode ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR,
+                                           FBF_AXIS_X | FBF_AXIS_Y, tilt, FBF_FRICTION_NONE,
+                                           0.9, 4, &plate);
+            snprintf(what, sizeof what, "mode %d, tilt %g", mode, tilt);
+            ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+            ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+            for (i = 0; i < 162; i++)
+                ck_assert_msg(plate_gap(tilt, 0.9, x + 3 * i) >= -1e-9, "%s: vertex %d %.3g "
+                              "inside", what, i, -plate_gap(tilt, 0.9, x + 3 * i));
+            ck_assert_msg(fabs(plate_gap(tilt, 0.9, x + 3 * POLE)) <= 1e-9, "%s: pole %.17g off "
+                          "the plate", what, plate_gap(tilt, 0.9, x + 3 * POLE));
+            ck_assert_msg(x[3 * POLE] == 0.0 && x[3 * POLE + 1] == 0.0, "%s: pole at (%g, %g)",
+                          what, x[3 * POLE], x[3 * POLE + 1]);
+            ck_assert_msg(f[3 * POLE + 2] < 0.0, "%s: pole force z %g", what, f[3 * POLE + 2]);
+            ck_assert_msg(tilted ? f[3 * POLE + 1] > 0.1 * fabs(f[3 * POLE + 2])
+                                 : f[3 * POLE + 1] == 0.0,
+                          "%s: pole force y %g", what, f[3 * POLE + 1]);
+            ck_assert_int_eq(stats_now(b).tool_blocked_vertices, 0);
+            ck_assert(stats_now(b).tool_blocked_depth == 0.0);
+            check_balance(b, plate, what);
+            fbf_body_destroy(b);
+        }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* (b) The pole fixed in z only under a plate normal to z: its free axes cannot take it out, so
+ * it stays at z = 1 (exactly), 0.1 inside the plate, with no contact force; the stats report
+ * it with its depth, its neighbours are on the plate, and its reaction takes the push they pass
+ * on (down, -z) so that the reactions balance the plate. Raising the plate clears the report. */
+START_TEST(pole_fixed_in_z_is_held_by_its_support)
+{
+    fbf_mesh m = {0};
+    double x[3 * 162], f[3 * 162], r[3 * 162];
+    fbf_step_stats s;
+    int plate, i, mode;
+    sphere_mesh(&m);
+    for (mode = 0; mode < 2; mode++) {
+        fbf_body *b = pole_under_plate(&m, mode ? FBF_MODE_NONLINEAR : FBF_MODE_LINEAR,
+                                       FBF_AXIS_Z, 0.0, FBF_FRICTION_NONE, 0.9, 4, &plate);
+        const double fz = contact_of(b, plate).force[2];
+        ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_contact_forces(b, f), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_reactions(b, r), FBF_OK);
+        ck_assert(x[3 * POLE + 2] == 1.0);
+        ck_assert(f[3 * POLE] == 0.0 && f[3 * POLE + 1] == 0.0 && f[3 * POLE + 2] == 0.0);
+        for (i = 0; i < 162; i++)
+            if (i != POLE) ck_assert_double_le(x[3 * i + 2], 0.9 + 1e-9);
+        s = stats_now(b);
+        ck_assert_int_eq(s.tool_blocked_vertices, 1);
+        ck_assert_double_eq_tol(s.tool_blocked_depth, 0.1, 1e-12);
+        ck_assert_int_ge(contact_of(b, plate).active_vertices, 5);
+        ck_assert_msg(r[3 * POLE + 2] < -0.01 * fz, "mode %d: pole reaction z %g, plate %g", mode,
+                      r[3 * POLE + 2], fz);
+        check_balance(b, plate, "fixed in z");
+        set_pose(b, plate, 0.0, 0.0, 1.1, flip_x_rot);
+        step_ok(b, "plate raised");
+        s = stats_now(b);
+        ck_assert_int_eq(s.tool_blocked_vertices, 0);
+        ck_assert(s.tool_blocked_depth == 0.0);
+        fbf_body_destroy(b);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* (d) The pole fixed in x only, pressed along z: it moves as the free pole does (the free one
+ * keeps x = 0 by symmetry, to rounding), its x exactly 0; frictionless and sticking (the x-fixed
+ * pole's one free tangent, y, against the free pole's two), over two steps so that the second
+ * holds the stuck vertices. */
+START_TEST(pole_fixed_in_x_moves_as_a_free_one)
+{
+    fbf_mesh m = {0};
+    int friction;
+    sphere_mesh(&m);
+    for (friction = 0; friction < 2; friction++) {
+        const fbf_friction fr = friction ? FBF_FRICTION_STICK : FBF_FRICTION_NONE;
+        double u[3 * 162], v[3 * 162], umax, diff = 0.0;
+        int plate, i;
+        fbf_body *b = pole_under_plate(&m, FBF_MODE_LINEAR, FBF_AXIS_X, 0.0, fr, 0.9, 2, &plate);
+        fbf_body *c = pole_under_plate(&m, FBF_MODE_LINEAR, 0u, 0.0, fr, 0.9, 2, &plate);
+        ck_assert_int_eq(fbf_body_get_displacements(b, u), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_displacements(c, v), FBF_OK);
+        umax = max_abs(v, 3 * 162);
+        for (i = 0; i < 3 * 162; i++) diff = fmax(diff, fabs(u[i] - v[i]));
+        ck_assert(u[3 * POLE] == 0.0);
+        ck_assert_double_le(fabs(v[3 * POLE]), 1e-14);
+        ck_assert_double_eq_tol(u[3 * POLE + 2], -0.1, 1e-9);
+        ck_assert_msg(diff <= 1e-12 * umax, "friction %d: fixed in x against free: %g of %g",
+                      friction, diff, umax);
+        ck_assert_int_eq(contact_of(b, plate).active_vertices,
+                         contact_of(c, plate).active_vertices);
+        fbf_body_destroy(b);
+        fbf_body_destroy(c);
+    }
+    fbf_mesh_free(&m);
+}
+END_TEST
 
 /* Pins a body free in z resting on a plate (the 162 icosphere, its top vertex held in x and y
  * only, a PLANE whose surface z = -1 touches its bottom): gravity 0 -> -10 in one Euler increment
@@ -1641,6 +1841,9 @@ Suite *tools_suite(void)
     tcase_add_test(single, moving_sphere_probe);
     tcase_add_test(single, capsule_instrument);
     tcase_add_test(single, tool_on_fixed_vertices);
+    tcase_add_test(single, partly_fixed_pole_moves_with_the_plate);
+    tcase_add_test(single, pole_fixed_in_z_is_held_by_its_support);
+    tcase_add_test(single, pole_fixed_in_x_moves_as_a_free_one);
     tcase_add_test(shapes, shapes_box_closed_form);
     tcase_add_test(shapes, shapes_hull_matches_box);
     tcase_add_test(shapes, shapes_hull_on_its_faces);
