@@ -296,8 +296,11 @@ static void tally(run_state *s, double seconds)
     fbf_step_stats stats;
     fbf_timings t;
     s->seconds += seconds;
-    if (fbf_body_get_stats(s->body, &stats) == FBF_OK)
+    if (fbf_body_get_stats(s->body, &stats) == FBF_OK) {
         s->increments += stats.increments, s->rejected += stats.rejected;
+        s->blocked = stats.tool_blocked_vertices;
+        if (stats.tool_blocked_depth > s->blocked_depth) s->blocked_depth = stats.tool_blocked_depth;
+    }
     if (fbf_body_get_timings(s->body, &t) == FBF_OK)
         s->timings.assembly += t.assembly, s->timings.factor += t.factor,
         s->timings.solve += t.solve;
@@ -310,6 +313,9 @@ static void report_step(const run_state *s, int step, double seconds)
     fprintf(stderr, "\rstep %d/%d: P = %.6g, V/V0 - 1 = %.2e, max |u| = %.6g (vertex %d), "
                     "%.2f s\n", step, s->o->steps, s->pressure[step], s->volume_error[step], m, v,
             seconds);
+    if (s->blocked) /* fixed vertices a tool cannot push: their supports hold them inside it */
+        fprintf(stderr, "  %d fixed vertices held inside a tool (deepest %.3g)\n", s->blocked,
+                s->blocked_depth);
 }
 
 /* ---- files ----------------------------------------------------------------------------------- */

@@ -17,6 +17,8 @@ typedef struct run_state {
     int *force_vertices, force_count;
     char name[256], *files[MAX_FILES];
     int file_count, increments, rejected;
+    int blocked;          /* the last step's fbf_step_stats.tool_blocked_vertices */
+    double blocked_depth; /* the largest tool_blocked_depth of the steps */
     double seconds;
     fbf_timings timings;
     /* a failure: what, its status, the library's message */

@@ -68,6 +68,8 @@ static void json_state(cli_json *j, const run_state *s)
     json_key(j, "steps_done"), json_int(j, s->step);
     json_key(j, "increments"), json_int(j, s->increments);
     json_key(j, "rejected_increments"), json_int(j, s->rejected);
+    json_key(j, "tool_blocked_vertices"), json_int(j, s->blocked);
+    json_key(j, "tool_blocked_depth"), json_number(j, s->blocked_depth);
     json_key(j, "pressure"), json_number(j, fbf_body_get_pressure(s->body));
     json_key(j, "volume"), json_number(j, V);
     json_key(j, "rest_volume"), json_number(j, V0);

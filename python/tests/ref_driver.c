@@ -53,9 +53,9 @@ static void print_state(const char *prefix, fbf_body *body)
     snprintf(name, sizeof name, "%svolume", prefix);
     print_double(name, fbf_body_volume(body));
     CHECK(fbf_body_get_stats(body, &s));
-    printf("%sstats 8 %d %d %d %d %.17g %.17g %d %d\n", prefix, s.increments, s.rejected,
-           s.volume_iterations, s.refactorizations, s.max_error, s.volume_error,
-           s.krylov_iterations, s.column_solves);
+    printf("%sstats 10 %d %d %d %d %.17g %.17g %d %d %d %.17g\n", prefix, s.increments,
+           s.rejected, s.volume_iterations, s.refactorizations, s.max_error, s.volume_error,
+           s.krylov_iterations, s.column_solves, s.tool_blocked_vertices, s.tool_blocked_depth);
     printf("%sstate_hash 1 %llu\n", prefix, (unsigned long long)fbf_body_state_hash(body));
     free(xyz);
 }

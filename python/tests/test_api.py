@@ -254,6 +254,21 @@ def test_tools_api(sphere):
         b.step(1)
 
 
+def test_tool_on_fixed_vertices_is_reported(sphere):
+    """A plate on the fixed cap: the cap's vertices inside it are held by their supports and
+    counted in the stats (since 0.6.0); the pole (z = 1) is the deepest."""
+    with ff.Body(sphere) as b:
+        cap = sphere.positions[:, 2] >= 0.8
+        b.fix(cap)
+        plate = b.add_tool("plane", position=[0, 0, 1.001], rotation=[1, 0, 0, 0])
+        plate.set_pose([0, 0, 0.9])
+        st = b.step(1)
+        assert st.tool_blocked_vertices == int(np.sum(sphere.positions[:, 2] > 0.9 + 1e-9))
+        assert st.tool_blocked_vertices > 0
+        assert abs(st.tool_blocked_depth - 0.1) <= 1e-12
+        assert plate.contact.active_vertices == 0
+
+
 def test_status_and_errors_pickle():
     import pickle
 

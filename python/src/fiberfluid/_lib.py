@@ -170,6 +170,9 @@ class StepStatsStruct(Structure):
         ("volume_error", c_double),
         ("krylov_iterations", c_int),
         ("column_solves", c_int),
+        # Since 0.6.0.
+        ("tool_blocked_vertices", c_int),
+        ("tool_blocked_depth", c_double),
     ]
 
 

@@ -223,6 +223,10 @@ class StepStats:
     volume_error: float  #: (V - V_target) / V_target after the step
     krylov_iterations: int  #: conjugate-gradient iterations (nonlinear mode)
     column_solves: int  #: solves done as combinations of cached columns
+    #: vertices inside a tool that no tool may push (fixed in all axes, or the tool tangent to
+    #: their free axes): their supports hold them there (since 0.6.0)
+    tool_blocked_vertices: int
+    tool_blocked_depth: float  #: the deepest of them inside its tool (0: none)
 
 
 @dataclass(frozen=True)
