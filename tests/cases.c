@@ -26,6 +26,11 @@ static void geometry(fbf_paper *p)
 
 void run_paper_sphere(int gravity_steps, sphere_run *out)
 {
+    run_paper_sphere_mode(gravity_steps, 0, out);
+}
+
+void run_paper_sphere_mode(int gravity_steps, int nonlinear, sphere_run *out)
+{
     fbf_paper p;
     double S[3][163];
     int i, d, step, N;
@@ -49,6 +54,15 @@ void run_paper_sphere(int gravity_steps, sphere_run *out)
     for (step = 1; step <= gravity_steps; step++) {
         double dot = 0.0, scale = 0.0;
         if (step > 1) geometry(&p); /* S_i, h_i of the current shape (docs/method.md) */
+        if (step > 1 && nonlinear) { /* the paper's loop: A of the current shape, factored */
+            ck_assert_int_eq(fbf_matrix_A(&p), FBF_OK);
+            for (i = 1; i <= N; i++) {
+                S[0][i] = p.PerpendicularVertexX[i];
+                S[1][i] = p.PerpendicularVertexY[i];
+                S[2][i] = p.PerpendicularVertexZ[i];
+            }
+            ck_assert_int_eq(fbf_lu_decompose(p.A, p.n, p.indx, NULL), FBF_OK);
+        }
         ck_assert_int_eq(fbf_vector_B(&p), FBF_OK);
         ck_assert_int_eq(fbf_lu_backsubstitute(p.A, p.n, p.indx, p.B), FBF_OK);
         for (i = 1; i <= N; i++) {

@@ -17,6 +17,9 @@ typedef struct sphere_run {
 } sphere_run;
 
 void run_paper_sphere(int gravity_steps, sphere_run *out);
+/* The same with nonlinear = 1: the matrix of the current shape assembled and factored anew at
+ * every step (the paper's nonlinear loop; its FBF_MODE_NONLINEAR). */
+void run_paper_sphere_mode(int gravity_steps, int nonlinear, sphere_run *out);
 
 /* The paper's rectangle (docs/method.md; 2D, 1-based): corners 1 (-15,-20), 2 (15,-20), 3 (15,20),
  * 4 (-15,20), counter-clockwise edges, Y = 360, lower left fixed in x and y, lower right in y,

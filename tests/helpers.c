@@ -127,6 +127,7 @@ void test_paper_scheme(fbf_body_def *def)
     def->volume = FBF_VOLUME_PAPER;
     def->stepping = FBF_STEPPING_EULER;
     def->bc = FBF_BC_PENALTY;
+    def->refactor_iterations = 0; /* nonlinear: a factorization per increment, as the paper */
 }
 
 fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin)

@@ -54,8 +54,10 @@ fbf_body_def test_def_for_mesh(const fbf_mesh *m);
 fbf_body_def test_sphere_def(const fbf_mesh *m, fbf_mode mode);
 
 /* The paper's scheme on a def: its linearised volume row (FBF_VOLUME_PAPER), Euler in the load
- * (FBF_STEPPING_EULER) and the absolute 10^9 penalty (FBF_BC_PENALTY), for the paper's numbers
- * and for tests that pin what the paper's scheme does. */
+ * (FBF_STEPPING_EULER), the absolute 10^9 penalty (FBF_BC_PENALTY) and, in nonlinear mode, a
+ * factorization per increment (refactor_iterations = 0: the default CG path agrees with the
+ * paper to its tolerance, not to rounding; suite body), for the paper's numbers and for tests
+ * that pin what the paper's scheme does. */
 void test_paper_scheme(fbf_body_def *def);
 
 /* Fixes all axes of each vertex with z >= zmin; the first failing status, else FBF_OK. */

@@ -55,6 +55,46 @@ START_TEST(sphere_api_matches_paper_layer)
 }
 END_TEST
 
+/* The paper's scheme in nonlinear mode (test_paper_scheme: refactor_iterations = 0, the
+ * paper's factorization per increment, issue 21) reproduces the paper layer's nonlinear loop to
+ * rounding: 1e-13 of the largest displacement (measured 1.2e-15). The default CG path
+ * (refactor_iterations = FBF_DEFAULT_REFACTOR_ITERATIONS) solves to its tolerance instead
+ * (measured 1.7e-11, the CG's 1e-10 residual): the paper's settings must say 0. Returns the
+ * largest difference of the positions over the largest displacement. */
+static double nonlinear_against_paper(int refactor_iterations, const sphere_run *paper)
+{
+    double pos[3 * 162];
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b = NULL;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    def = test_sphere_def(&m, FBF_MODE_NONLINEAR);
+    test_paper_scheme(&def);
+    ck_assert_int_eq(def.refactor_iterations, 0);
+    def.refactor_iterations = refactor_iterations;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    gravity(b, -10.0);
+    ck_assert_int_eq(fbf_body_step(b, 10), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, pos), FBF_OK);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+    return max_abs_diff(pos, paper->positions, 3 * 162) /
+           max_abs_diff(paper->positions, paper->rest, 3 * 162);
+}
+
+START_TEST(sphere_nonlinear_matches_paper_layer)
+{
+    static sphere_run paper;
+    double exact, cg;
+    run_paper_sphere_mode(10, 1, &paper);
+    exact = nonlinear_against_paper(0, &paper);
+    cg = nonlinear_against_paper(FBF_DEFAULT_REFACTOR_ITERATIONS, &paper);
+    ck_assert_double_le(exact, 1e-13);
+    ck_assert_double_gt(cg, 1e-13); /* why test_paper_scheme sets 0 */
+}
+END_TEST
+
 START_TEST(one_step_of_ten_equals_ten_steps_of_one)
 {
     double once[3 * 162], apart[3 * 162];
@@ -544,6 +584,7 @@ Suite *body_suite(void)
     Suite *s = suite_create("body");
     TCase *t = tcase_create("body");
     tcase_add_test(t, sphere_api_matches_paper_layer);
+    tcase_add_test(t, sphere_nonlinear_matches_paper_layer);
     tcase_add_test(t, refixed_vertex_counts_from_rest);
     tcase_add_test(t, force_moves_its_vertex);
     tcase_add_test(t, far_from_origin_same_as_at_origin);

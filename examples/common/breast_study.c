@@ -28,6 +28,7 @@ static fbf_status make_body(const breast_params *prm, const fbf_mesh *m, fbf_bod
         def.volume = FBF_VOLUME_PAPER;
         def.stepping = FBF_STEPPING_EULER;
         def.bc = FBF_BC_PENALTY;
+        def.refactor_iterations = 0; /* the paper factors every increment (nonlinear mode) */
     }
     if ((st = fbf_body_create(&def, out)) != FBF_OK) return st;
     for (i = 0; i < m->vertex_count; i++) /* the chest wall: the flat base z = 0 */

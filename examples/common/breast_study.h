@@ -16,8 +16,8 @@ typedef struct breast_params {
     double density;         /* rho, kg/m^3 */
     double gravity;         /* final acceleration toward the chest wall, m/s^2 */
     int paper_scheme;       /* 1: the paper's scheme (linearised volume row, Euler steps, 10^9
-                               penalty); 0 (default): fiberfluid's (exact volume, midpoint steps,
-                               exact fixes) */
+                               penalty, a factorization per nonlinear increment); 0 (default):
+                               fiberfluid's (exact volume, midpoint steps, exact fixes) */
 } breast_params;
 
 breast_params breast_default_params(void);
