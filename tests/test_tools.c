@@ -1233,6 +1233,10 @@ static fbf_step_stats stats_now(const fbf_body *b)
 /* The 162 sphere (Y = gamma = 3, no gravity) held by its lower cap (z <= -0.8, all axes), the
  * pole (0, 0, 1) fixed in `axes`, and a plane solid above 1.001 turned by `tilt` radians about x
  * (friction as given), lowered to z = h at the axis in `steps` steps. */
+/* The solver and boundary condition of pole_under_plate's bodies (a test may set them). */
+static fbf_solver pole_solver = FBF_SOLVER_AUTO;
+static fbf_bc pole_bc = FBF_BC_ELIMINATE;
+
 static fbf_body *pole_under_plate(const fbf_mesh *m, fbf_mode mode, unsigned axes, double tilt,
                                   fbf_friction friction, double h, int steps, int *plate)
 {
@@ -1244,6 +1248,8 @@ static fbf_body *pole_under_plate(const fbf_mesh *m, fbf_mode mode, unsigned axe
     int i, k;
     ck_assert(m->positions[3 * POLE + 2] == 1.0 && m->positions[3 * SOUTH + 2] == -1.0);
     def.density = 0.0;
+    def.solver = pole_solver;
+    def.bc = pole_bc;
     b = create(&def);
     for (i = 0; i < m->vertex_count; i++)
         if (m->positions[3 * i + 2] <= -0.8)
@@ -1327,6 +1333,42 @@ START_TEST(partly_fixed_pole_moves_with_the_plate)
             check_balance(b, plate, what);
             fbf_body_destroy(b);
         }
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* (a) through every solver and both boundary conditions, the plate tilted by 10 degrees: no
+ * vertex inside, the pole on the plate, the reactions balancing the contact forces (under the
+ * penalty the pole's fixed axes give by about 1e-10, the paper's 1/fixed_stiffness). */
+START_TEST(partly_fixed_pole_every_solver)
+{
+    const double tilt = 10.0 * PI / 180.0;
+    fbf_mesh m = {0};
+    int k, bc;
+    sphere_mesh(&m);
+    for (k = 0; k < 4; k++)
+        for (bc = 0; bc < 2; bc++) {
+            char what[64];
+            double x[3 * 162];
+            int plate, i;
+            fbf_body *b;
+            if (!test_solver_or_skip(all_solvers[k])) continue;
+            pole_solver = all_solvers[k];
+            pole_bc = bc ? FBF_BC_PENALTY : FBF_BC_ELIMINATE;
+            b = pole_under_plate(&m, FBF_MODE_LINEAR, FBF_AXIS_X | FBF_AXIS_Y, tilt,
+                                 FBF_FRICTION_NONE, 0.9, 4, &plate);
+            snprintf(what, sizeof what, "%s, bc %d", fbf_solver_name(all_solvers[k]), bc);
+            ck_assert_int_eq(fbf_body_get_positions(b, x), FBF_OK);
+            for (i = 0; i < 162; i++)
+                ck_assert_msg(plate_gap(tilt, 0.9, x + 3 * i) >= -1e-9, "%s: vertex %d inside",
+                              what, i);
+            ck_assert_msg(fabs(plate_gap(tilt, 0.9, x + 3 * POLE)) <= 1e-9, "%s: pole off", what);
+            ck_assert_double_le(fabs(x[3 * POLE]) + fabs(x[3 * POLE + 1]), 1e-9);
+            check_balance(b, plate, what);
+            fbf_body_destroy(b);
+        }
+    pole_solver = FBF_SOLVER_AUTO;
+    pole_bc = FBF_BC_ELIMINATE;
     fbf_mesh_free(&m);
 }
 END_TEST
@@ -1842,6 +1884,7 @@ Suite *tools_suite(void)
     tcase_add_test(single, capsule_instrument);
     tcase_add_test(single, tool_on_fixed_vertices);
     tcase_add_test(single, partly_fixed_pole_moves_with_the_plate);
+    tcase_add_test(single, partly_fixed_pole_every_solver);
     tcase_add_test(single, pole_fixed_in_z_is_held_by_its_support);
     tcase_add_test(single, pole_fixed_in_x_moves_as_a_free_one);
     tcase_add_test(shapes, shapes_box_closed_form);
