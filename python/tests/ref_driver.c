@@ -127,6 +127,7 @@ int main(int argc, char **argv)
     const char *dir = argc > 2 ? argv[2] : "../shared/meshes";
     fbf_body *body = NULL;
     fbf_mesh m;
+    static double disp[3 * 162]; /* the elastic case's displacements */
     int i;
 
     if (!strcmp(name, "sphere") || !strcmp(name, "clone")) {
@@ -257,8 +258,29 @@ int main(int argc, char **argv)
         CHECK(fbf_body_release_grab(body, id));
         CHECK(fbf_body_step(body, 2));
         print_state("second_", body);
+    } else if (!strcmp(name, "elastic")) {
+        /* The elastic model (E = 3.25, nu = 0.5) on the 162 sphere hung by its cap under
+         * gravity in 3 increments, then a force on vertex 7 in 2 more. */
+        const double g[3] = {0, 0, -10}, f[3] = {0.3, 0, -0.5};
+        fbf_body_def def;
+        CHECK(fbf_mesh_icosphere(2, 1.0, NULL, &m));
+        def = def_of(&m, 3.0, 0.0, 1.0);
+        def.model = FBF_MODEL_ELASTIC;
+        def.elastic_modulus = 3.25;
+        def.poisson_ratio = 0.5;
+        body = create(&def);
+        for (i = 0; i < m.vertex_count; i++)
+            if (m.positions[3 * i + 2] >= 0.8) CHECK(fbf_body_fix(body, i, FBF_AXIS_ALL));
+        CHECK(fbf_body_set_acceleration(body, g));
+        CHECK(fbf_body_step(body, 3));
+        print_state("", body);
+        CHECK(fbf_body_get_displacements(body, disp));
+        print_doubles("displacements", 3 * m.vertex_count, disp);
+        CHECK(fbf_body_set_force(body, 7, f));
+        CHECK(fbf_body_step(body, 2));
+        print_state("second_", body);
     } else {
-        fprintf(stderr, "usage: ref_driver sphere|clone|liver2|plate|hull|support|nonlinear|grab [mesh dir]\n");
+        fprintf(stderr, "usage: ref_driver sphere|clone|liver2|plate|hull|support|nonlinear|grab|elastic [mesh dir]\n");
         return 2;
     }
     fbf_body_destroy(body);

@@ -39,6 +39,7 @@ from ._types import (
     MeshQuality,
     MeshReport,
     Mode,
+    Model,
     NoMemoryError,
     NotFiniteError,
     SingularError,
@@ -63,7 +64,7 @@ ERROR_SIZE = _lib.ERROR_SIZE
 __all__ = [
     "Axis", "BC", "BadMeshError", "Body", "CancelledError", "DivergedError", "Error",
     "FileError", "Friction", "GrabFalloff", "InvalidArgumentError", "LibraryNotFoundError",
-    "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "NoMemoryError",
+    "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "Model", "NoMemoryError",
     "NotFiniteError", "SingularError",
     "Solver", "Status", "StepStats", "Stepping", "Timings", "Tool", "ToolContact", "ToolShape",
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",

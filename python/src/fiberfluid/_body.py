@@ -21,6 +21,7 @@ from ._types import (
     Friction,
     GrabFalloff,
     Mode,
+    Model,
     Solver,
     Status,
     StepStats,
@@ -131,6 +132,9 @@ _DEF_FIELDS: Dict[str, Callable[[Any, str], Any]] = {
     "max_increment_displacement": real,
     "refactor_iterations": integer,
     "column_cache_bytes": _size,
+    "model": lambda v, w: int(Model.coerce(v, w)),
+    "elastic_modulus": real,
+    "poisson_ratio": real,
 }
 # Fields the package sets itself.
 _RESERVED = {
@@ -160,7 +164,9 @@ class Body:
     ``volume``, ``stepping`` (enum members, their names as strings: ``mode="nonlinear"``, or their
     values), ``fixed_stiffness``, ``fiber_cutoff``, ``cull_concave``, ``recull_each_step``,
     ``max_increments``, ``tolerance``, ``max_increment_displacement``, ``refactor_iterations``,
-    ``column_cache_bytes``, ``young_law`` (``None``, ``"exponential"`` with
+    ``column_cache_bytes``, ``model`` (``"fibers"``, the default, or ``"elastic"``: a linearly
+    elastic solid of ``elastic_modulus`` E and ``poisson_ratio`` 0.5, linear mode; ``young`` is
+    then not read; the library validates the values), ``young_law`` (``None``, ``"exponential"`` with
     ``young_law_user=alpha``, or a Python callable ``(young0, strain) -> young``) and
     ``progress`` (a callable ``(done, total) -> bool`` called after each increment of a step; a
     true return cancels the step, which rolls back and raises :class:`fiberfluid.CancelledError`).

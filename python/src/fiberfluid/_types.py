@@ -58,6 +58,16 @@ class Mode(_Choice):
     NONLINEAR = 1
 
 
+class Model(_Choice):
+    """``fbf_model``: what the body is made of (since 0.6.0). FIBERS, the paper's fibers around
+    an incompressible fluid (``young``, ``surface_tension``); ELASTIC, a linearly elastic solid by
+    boundary elements on the same surface (``elastic_modulus``, ``poisson_ratio``; linear mode).
+    ``"fibers"`` and ``"elastic"`` as strings."""
+
+    FIBERS = 0
+    ELASTIC = 1
+
+
 class Solver(_Choice):
     """``fbf_solver``: how the linear system is solved (all agree to rounding)."""
 
