@@ -447,6 +447,11 @@ public:
     {
         return def_.column_cache_bytes = n, *this;
     }
+    /* The model (since 0.6.0): FBF_MODEL_FIBERS (the default) or FBF_MODEL_ELASTIC with
+     * elastic_modulus E and poisson_ratio (0.5 only; the library validates both at build). */
+    BodyDef &model(fbf_model m) noexcept { return def_.model = m, *this; }
+    BodyDef &elastic_modulus(double e) noexcept { return def_.elastic_modulus = e, *this; }
+    BodyDef &poisson_ratio(double nu) noexcept { return def_.poisson_ratio = nu, *this; }
 
     const fbf_body_def &def() const noexcept { return def_; }
     fbf_body_def &def() noexcept { return def_; }

@@ -5,6 +5,8 @@
 // - errors throw fbf::Error with the status and the library's message (a bad vertex index, an
 //   open mesh, a missing file), and the try_ forms return the same status;
 // - ownership: moves, clones, Tools that follow their Body, buffers that are too short.
+// - the model fields (model, elastic_modulus, poisson_ratio): the def, the library's refusals,
+//   and the elastic body bit for bit against the C API once the library has it.
 // Plain C++ (no framework): prints one line per failed check and "N checks, M failed".
 // Environment: FBF_MESHES, the folder of liver2.obj (default ../shared/meshes).
 #include <fiberfluid.hpp>
@@ -581,6 +583,51 @@ void test_grabs()
 
 } // namespace
 
+// BodyDef's model, elastic_modulus and poisson_ratio: into the def, validated by the library,
+// and (once the library has the elastic model) the same bits as the C API.
+void test_models()
+{
+    const fbf::Mesh mesh = fbf::Mesh::icosphere(2);
+    const fbf_body_def d0 = fbf::BodyDef(mesh).def();
+    CHECK(d0.model == FBF_MODEL_FIBERS && d0.elastic_modulus == 1.0 && d0.poisson_ratio == 0.5);
+    const fbf::BodyDef elastic =
+        fbf::BodyDef(mesh).model(FBF_MODEL_ELASTIC).elastic_modulus(3.25).poisson_ratio(0.5);
+    CHECK(elastic.def().model == FBF_MODEL_ELASTIC && elastic.def().elastic_modulus == 3.25);
+    CHECK_THROWS(fbf::BodyDef(elastic).elastic_modulus(-2.0).build(), FBF_E_INVALID_ARGUMENT);
+    CHECK(caught_what.find("elastic_modulus = -2: must be > 0") != std::string::npos);
+    CHECK_THROWS(fbf::BodyDef(elastic).poisson_ratio(0.3).build(), FBF_E_UNSUPPORTED);
+    CHECK(caught_what.find("poisson_ratio = 0.3") != std::string::npos);
+    CHECK_THROWS(fbf::BodyDef(elastic).mode(FBF_MODE_NONLINEAR).build(), FBF_E_UNSUPPORTED);
+
+    fbf::Body b;
+    fbf::ErrorText text;
+    const fbf_status st = elastic.try_build(b, &text);
+    if (st == FBF_E_UNSUPPORTED && std::strstr(text.c_str(), "not in this build")) {
+        std::printf("test_hpp: the elastic model's bits skipped (%s)\n", text.c_str());
+        return;
+    }
+    CHECK(st == FBF_OK);
+    if (st != FBF_OK) return;
+    fbf_body_def cdef = elastic.def();
+    fbf_body *c = nullptr;
+    CHECK(fbf_body_create(&cdef, &c) == FBF_OK);
+    const double g[3] = {0, 0, -10};
+    for (int i = 0; i < mesh.vertex_count(); i++) {
+        if (mesh.vertex(i)[2] < 0.8) continue;
+        b.fix(i);
+        CHECK(fbf_body_fix(c, i, FBF_AXIS_ALL) == FBF_OK);
+    }
+    b.set_acceleration({0, 0, -10});
+    b.step(3);
+    CHECK(fbf_body_set_acceleration(c, g) == FBF_OK && fbf_body_step(c, 3) == FBF_OK);
+    std::vector<double> uc(3 * static_cast<std::size_t>(mesh.vertex_count()));
+    CHECK(fbf_body_get_displacements(c, uc.data()) == FBF_OK);
+    const std::vector<double> u = b.displacements();
+    CHECK(same_bits(u, uc));
+    CHECK(*std::max_element(u.begin(), u.end()) > 0 || *std::min_element(u.begin(), u.end()) < 0);
+    fbf_body_destroy(c);
+}
+
 int main()
 {
     std::srand(static_cast<unsigned>(std::time(nullptr)) ^ 0x5f3759dfu);
@@ -592,6 +639,7 @@ int main()
     test_bodies();
     test_tools();
     test_grabs();
+    test_models();
     std::printf("test_hpp: %d checks, %d failed\n", checks, failures);
     return failures == 0 ? 0 : 1;
 }
