@@ -210,6 +210,29 @@ static int opt_mode(cli_run_options *o, const char *v, char *e)
     return 0;
 }
 
+static int opt_model(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"fibers", "elastic"};
+    const int k = pick(v, names, 2);
+    if (k < 0) return bad_value("model", v, "is not fibers or elastic", e);
+    o->def.model = k ? FBF_MODEL_ELASTIC : FBF_MODEL_FIBERS;
+    return 0;
+}
+
+static int opt_modulus(cli_run_options *o, const char *v, char *e)
+{
+    if (cli_number(v, &o->def.elastic_modulus) || !(o->def.elastic_modulus > 0))
+        return bad_value("modulus", v, "is not a number > 0 (E of --model elastic)", e);
+    return 0;
+}
+
+/* --poisson: any number; the library says which it takes (0.5). */
+static int opt_poisson(cli_run_options *o, const char *v, char *e)
+{
+    return cli_number(v, &o->def.poisson_ratio)
+               ? bad_value("poisson", v, "is not a number (nu of --model elastic)", e) : 0;
+}
+
 static int opt_solver(cli_run_options *o, const char *v, char *e)
 {
     int k;
@@ -270,6 +293,7 @@ static const option options[] = {
     {"tool", 1, opt_tool}, {"tool-move", 1, opt_tool_move}, {"grab", 1, opt_grab},
     {"grab-move", 1, opt_grab_move}, {"steps", 1, opt_steps},
     {"increments", 1, opt_increments}, {"every", 1, opt_every}, {"mode", 1, opt_mode},
+    {"model", 1, opt_model}, {"modulus", 1, opt_modulus}, {"poisson", 1, opt_poisson},
     {"solver", 1, opt_solver}, {"stepping", 1, opt_stepping}, {"volume", 1, opt_volume},
     {"bc", 1, opt_bc}, {"tolerance", 1, opt_tolerance}, {"fiber-cutoff", 1, opt_cutoff},
     {"cull-concave", 0, opt_cull}, {"up", 1, opt_up}, {"view", 1, opt_view},

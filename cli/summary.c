@@ -99,6 +99,8 @@ void run_summary_json(const run_state *s)
     json_key(&j, "triangles"), json_int(&j, s->nt);
     json_key(&j, "steps"), json_int(&j, s->o->steps);
     json_key(&j, "increments_per_step"), json_int(&j, s->o->increments);
+    json_key(&j, "model"),
+        json_string(&j, s->o->def.model == FBF_MODEL_ELASTIC ? "elastic" : "fibers");
     if (s->body && s->pressure) json_state(&j, s);
     json_key(&j, "time_seconds"), json_number(&j, s->seconds);
     json_key(&j, "timings");

@@ -311,6 +311,53 @@ grep -q "7 -> 4 triangles; 1 triangle naming a vertex out of range dropped; 2 du
     "$out/last.out" && pass "repair: 1 out of range, 2 duplicates dropped" ||
     fail "repair duplicates: $(cat "$out/last.out")"
 
+# --- the model: --model fibers|elastic, --modulus E, --poisson NU ---
+"$bin" --help | grep -q "^  --model fibers|elastic .*\[fibers\]$" && "$bin" --help |
+    grep -q "^  --modulus E .*\[1\]$" && "$bin" --help | grep -q "^  --poisson NU .*\[0.5\]$" &&
+    pass "--help shows --model, --modulus, --poisson" || fail "--help: the model's options"
+expect 2 "--model of no model" "$bin" run --mesh "$meshes/ball.obj" --model solid
+grep -q "^fiberfluid run: --model: 'solid' is not fibers or elastic$" "$out/last.err" &&
+    pass "--model solid: the message" || fail "--model solid: $(cat "$out/last.err")"
+expect 2 "--modulus <= 0" "$bin" run --mesh "$meshes/ball.obj" --model elastic --modulus -3
+grep -q "^fiberfluid run: --modulus: '-3' is not a number > 0" "$out/last.err" &&
+    pass "--modulus -3: the message" || fail "--modulus -3: $(cat "$out/last.err")"
+expect 2 "--poisson not a number" "$bin" run --mesh "$meshes/ball.obj" --poisson half
+expect 1 "--poisson 0.3: the library refuses" "$bin" run --mesh "$meshes/ball.obj" --fix top \
+    --model elastic --modulus 3.25 --poisson 0.3 --out "$out/poisson"
+grep -q "poisson_ratio = 0.3: the elastic model takes 0.5 only" "$out/last.err" &&
+    pass "--poisson 0.3: the library's message" || fail "--poisson 0.3: $(cat "$out/last.err")"
+expect 1 "--model elastic --mode nonlinear: the library refuses" "$bin" run \
+    --mesh "$meshes/ball.obj" --fix top --model elastic --mode nonlinear --out "$out/elastic-nl"
+grep -q "FBF_MODE_LINEAR" "$out/last.err" && pass "elastic nonlinear: the library's message" ||
+    fail "elastic nonlinear: $(cat "$out/last.err")"
+# --model fibers is the default: the same VTK, bit for bit (every number %.17g)
+for m in default fibers; do
+    set -- run --mesh "$meshes/ball.obj" --fix top --gravity 0,0,-1 --steps 2 --no-svg --no-obj \
+        --json --out "$out/model-$m"
+    [ "$m" = fibers ] && set -- "$@" --model fibers --modulus 7 --poisson 0.2
+    expect 0 "ball hung, model $m" "$bin" "$@"
+    cp "$out/last.out" "$out/model-$m.json"
+done
+cmp -s "$out/model-default/ball_002.vtk" "$out/model-fibers/ball_002.vtk" &&
+    grep -q '"model": *"fibers"' "$out/model-fibers.json" &&
+    pass "--model fibers: the default's VTK (--modulus, --poisson not read)" ||
+    fail "--model fibers differs from the default"
+# the elastic model, once the library has it: it runs, and is not the fibers' answer
+"$bin" run --mesh "$meshes/ball.obj" --fix top --gravity 0,0,-1 --steps 2 --no-svg --no-obj \
+    --json --model elastic --modulus 3 --out "$out/model-elastic" >"$out/last.out" 2>"$out/last.err"
+rc=$?
+if [ "$rc" = 1 ] && grep -q "not in this build" "$out/last.err"; then
+    echo "test-cli: skipped: --model elastic (the library refuses it: not in this build yet)"
+elif [ "$rc" = 0 ] && python3 - "$out/last.out" "$out/model-default.json" <<'EOF'
+import json, sys
+e, f = (json.load(open(p)) for p in sys.argv[1:3])
+assert e["status"] == "ok" and e["model"] == "elastic" and f["model"] == "fibers", (e, f)
+assert 0 < e["max_displacement"] != f["max_displacement"], (e["max_displacement"], f["max_displacement"])
+assert abs(e["volume_ratio"] - 1) < 1e-9, e["volume_ratio"]
+EOF
+then pass "--model elastic --modulus 3: runs, its own answer, the volume kept"
+else fail "--model elastic: exit $rc: $(head -3 "$out/last.err")"; fi
+
 if [ "$failures" = 0 ]; then echo "test-cli: passed"; exit 0; fi
 echo "test-cli: $failures FAILED"
 exit 1
