@@ -1,46 +1,67 @@
-/* Mammographic compression (issue 12): the dome of the breast study (examples/breast.c, 200
- * vertices, radius and height 7 cm) on the chest wall, its flat base z = 0 fixed in all axes, is
- * pressed toward the wall by a paddle: a rigid plane parallel to the wall that moves along the
- * wall's normal, as the paper's load does. The paddle is FBF_TOOL_PLANE (solid where z <= 0 of
- * its frame) turned 180 degrees about x, quaternion (1, 0, 0, 0): at position (0, 0, h) it fills
- * z >= h. It starts 1 % of the height above the apex and is lowered in 20 steps of 4 increments
- * (fbf_body_set_tool_pose + fbf_body_step) to 50 % of the height, 2.5 % per step.
+/* Mammographic compression in the craniocaudal (CC) view (issue 21, item 5), as the clinic does
+ * it: the breast, a dome on the chest wall, is squeezed between two paddles that are
+ * perpendicular to the chest wall, one above it and one below, and close toward each other
+ * along a direction parallel to the wall, to a paddle separation of 50 mm.
  *
- * Material: breast_default_params(), Y = 800 Pa, gamma = 0, rho = 1000 kg/m^3, SI units, and no
- * gravity (acceleration 0, so rho does nothing). gamma = 0 is kept: no step folds or diverges (a
- * surface tension is not needed), and the checks below hold. Nonlinear mode (the matrix of the
- * current shape every increment): 50 % is a large deformation. The force at 50 % converges with
- * the increments: 4.3185 N with 1 per step, 4.3191 with 4, 4.3192 with 16. Linear mode (the rest
- * shape's matrix, the breast study's) gives 3.7625 N at 50 % for any number of increments, and is
- * printed for comparison; pressed on to 90 % it spreads the contact over 0.34 m^2, eleven times
- * the rest dome's curved surface (0.030 m^2; nonlinear mode: 0.064 m^2), because its fibers do
- * not turn with the tissue.
+ * Geometry. The chest wall is the dome's base plane z = 0 (fbf_mesh_dome), fixed in all axes;
+ * the breast points along +z, the patient's head is +y. The dome is a half-spheroid of base
+ * radius a and height (projection) h = 0.8 a, volume V = 2/3 pi a^2 h, for V = 500 ml and
+ * 800 ml. h/a = 0.8 is an assumption (a breast projects less far than a hemisphere, h/a = 1,
+ * and a pendulous one further than a flat one); it is not a measurement. 36 segments by 12
+ * rings: 830 vertices (the paper's 200-vertex dome gives a kinked force curve: the contact grows
+ * by whole rings). The paddles are FBF_TOOL_PLANE turned -/+90 degrees about x (quaternions
+ * (-/+0.7071, 0, 0, 0.7071)): the lower one solid where y <= -d/2, the upper one where
+ * y >= d/2. They start 1 % of a outside the dome (|y| = 1.01 a) and close symmetrically about the
+ * dome's centre to d = 50 mm in 20 steps of one increment. (In the clinic the lower paddle, the
+ * detector, stays and the upper one comes down; with the chest wall fixed the symmetric closing
+ * is the simpler set-up of the same squeeze.)
  *
- * The program fails (exit 1) unless every step is physical: the paddle force (its z component,
- * positive: the body pushes the paddle up) grows at every step, no vertex is above the paddle by
- * more than 1e-9 of the height, |V/V0 - 1| <= 1e-10 (exact volume), and the chest wall holds
- * the paddle's force (the z reactions of the base, fbf_body_get_reactions, sum to -force to 1e-9;
- * measured: within 1e-14 N).
+ * Units (fiberfluid.h): m, kN, kPa and t/m^3; printed in N, mm, cm^2 and kPa.
+ * Material: E = 3.25 kPa, the mean of fat (3.25 +- 0.91 kPa) and fibroglandular tissue
+ * (3.24 +- 0.61 kPa) of Samani, Zubovits and Plewes, Phys. Med. Biol. 52 (2007) 1565-1576.
+ * - the elastic model (FBF_MODEL_ELASTIC, E, nu = 0.5): linear elasticity, linear mode;
+ * - the fiber model with Y = E. The fiber model's Y is not E: a Y that reproduces an FEM
+ *   differs from its E by 1.1-3.5x depending on the case, and no calibration exists for this
+ *   one, so the fiber numbers are not a prediction. Linear mode as well (same assumptions),
+ *   gamma = 0.
+ * Gravity is left out. The patient stands and the breast rests on the lower paddle, whose
+ * weight (rho g V: 4.9 N at 500 ml, 7.8 N at 800 ml) the lower paddle and the chest wall carry;
+ * with it (g = 9.81 m/s^2 toward -y, 1 t/m^3), the linear fiber model turns a triangle on the
+ * lower side inside out at the last step (61 % compression, 20 or 40 steps alike): its sag and
+ * the squeeze add up beyond what a model of the rest shape's stiffness can carry. Without it
+ * both paddles carry the same force (a check of the symmetry).
  *
- * Fixed vertices win over tools: a vertex fixed in any axis is never a contact. Here the paddle
- * stays 35 mm from the chest wall and never meets one; a paddle lowered onto the wall, or two
- * paddles closing across the dome (the fixed rim is in their way long before 50 %), leave the
- * fixed vertices where their fixes hold them, inside the tool, and the step succeeds:
- * fbf_body_get_tool_contact counts only the free vertices it pushes (their forces and areas).
+ * What is printed per model and volume: the upper (compression) paddle's force, its contact
+ * area (fbf_tool_contact.area, the sum of the vertex areas |S_i| of the vertices it pushes) and
+ * the mean contact pressure force / area, beside the clinical figures of Sullivan, Beam, Goodman
+ * and Watt, "Measurement of force applied during mammography", Radiology 181 (1991) 355-357:
+ * median compression force 122.5 N at a median compressed thickness of 46.5 mm; of the paddle
+ * force about 22 % acts on the breast itself (~27 N), ~2.3 kPa mean pressure (issue 21).
  *
- * Usage: mammography [output folder, default out]. Writes there mammography_force.svg (the
- * force-thickness curves of both modes), mammography.svg (rest and compressed) and mammography.obj
- * (compressed). */
+ * The chest wall: its fixed vertices with |y| > d/2 end up inside the paddles. A vertex
+ * fixed in any axis is never a contact (today's behaviour), so the paddles pass through the
+ * fixed wall, which stays where its fixes hold it; in the clinic the paddles' edges press on the
+ * chest wall there. The program counts those vertices and reports them; the paddle force counts
+ * only the free vertices it pushes.
+ *
+ * The program fails (exit 1) unless every step is physical: the upper paddle's force never
+ * drops, no free vertex is beyond a paddle by more than 1e-9 a, and |V/V0 - 1| <= 1e-9. A model
+ * the library refuses (the elastic one in a build without it) is reported and skipped.
+ *
+ * Usage: mammography [output folder, default out]. Writes mammography_force.svg (force against
+ * separation, fiber model, both volumes), mammography_force_elastic.svg (the elastic model's,
+ * when it ran), mammography.svg (the 500 ml dome at rest and compressed, the first model that
+ * ran) and mammography.obj (that compressed shape). */
 #include "example_def.h"
 #include <fiberfluid.h>
 
-#include "breast_study.h"
 #include "svg.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <sys/stat.h>
@@ -49,198 +70,258 @@
 #define make_folder(path) ((void)(path))
 #endif
 
-#define STEPS 20      /* to 50 % of the height, 2.5 % each */
-#define INCREMENTS 4  /* per step */
-#define GAP 0.01      /* the paddle starts this fraction of the height above the apex */
+#define PI 3.14159265358979323846
+#define SEGMENTS 36
+#define RINGS 12            /* 36 * 23 + 2 = 830 vertices */
+#define ASPECT 0.8          /* h / a */
+#define SEPARATION 0.050    /* m: the paddles' final distance */
+#define STEPS 20
+#define GAP 0.01            /* the paddles start at |y| = (1 + GAP) a */
+#define MODULUS 3.25        /* kPa (Samani et al. 2007) */
+#define DENSITY 1.0         /* t/m^3 (no gravity: it does nothing) */
+#define CLINIC_FORCE 122.5  /* N, median (Sullivan et al. 1991) */
+#define CLINIC_THICKNESS 46.5 /* mm, median */
+#define CLINIC_BREAST_SHARE 0.22 /* of the paddle force on the breast itself (issue 21) */
+#define CLINIC_PRESSURE 2.3 /* kPa, mean (issue 21) */
 
-typedef struct row {
-    double thickness, force, area, mean_pressure, fluid_pressure, volume_change;
-    int active, increments;
-} row;
+enum { UPPER, LOWER };
+static const fbf_model models[2] = {FBF_MODEL_ELASTIC, FBF_MODEL_FIBERS};
+static const char *const model_names[2] = {"elastic", "fibers"};
+static const double volumes[2] = {500e-6, 800e-6}; /* m^3 */
 
-static const double paddle_rotation[4] = {1, 0, 0, 0}; /* 180 degrees about x: solid z >= h */
+typedef struct result {
+    double radius, height, separation[STEPS + 1], force[STEPS + 1]; /* N, upper paddle */
+    double lower_force, area, mean_pressure, volume_change, seconds;
+    int active, fixed_inside, ran;
+} result;
 
-static fbf_status make_body(const breast_params *prm, const fbf_mesh *m, fbf_mode mode,
-                            fbf_body **out)
+/* The paddle at y = s * half (s = +1 upper, -1 lower), solid beyond it. */
+static void paddle_pose(int s, double half, double position[3], double rotation[4])
 {
-    fbf_body_def def = example_def(m, prm->young, prm->surface_tension, prm->density);
-    char error[256];
+    position[0] = position[2] = 0, position[1] = s * half;
+    rotation[0] = s * sqrt(0.5), rotation[1] = rotation[2] = 0, rotation[3] = sqrt(0.5);
+}
+
+static fbf_status make_body(const fbf_mesh *m, fbf_model model, fbf_body **out, char *error)
+{
+    fbf_body_def def = example_def(m, MODULUS, 0.0, DENSITY);
     fbf_status st;
     int i;
-    def.mode = mode;
-    if ((st = fbf_body_create_ex(&def, out, error, sizeof error)) != FBF_OK) {
-        fprintf(stderr, "create: %s\n", error);
-        return st;
-    }
+    def.model = model;
+    def.elastic_modulus = MODULUS; /* read by the elastic model only */
+    def.poisson_ratio = 0.5;
+    if ((st = fbf_body_create_ex(&def, out, error, FBF_ERROR_SIZE)) != FBF_OK) return st;
     for (i = 0; i < m->vertex_count; i++) /* the chest wall */
         if (m->positions[3 * i + 2] == 0.0 && (st = fbf_body_fix(*out, i, FBF_AXIS_ALL)) != FBF_OK)
-            return st;
+            return strcpy(error, fbf_body_last_error(*out)), st;
     return FBF_OK;
 }
 
-/* Lowers the paddle step by step; rows[0] is the start, rows[k] after step k. xyz receives the
- * final shape. Fails on a step that fails or is not physical. */
-static int press(const breast_params *prm, const fbf_mesh *m, fbf_mode mode, row *rows,
-                 double *xyz)
+/* Closes the paddles step by step; xyz receives the final shape. Returns 0, 1 (a step failed
+ * or is not physical) or 2 (the library refuses the model: r->ran stays 0). */
+static int squeeze(const fbf_mesh *m, fbf_model model, result *r, double *xyz)
 {
-    fbf_tool_def paddle = fbf_default_tool_def();
+    const int n = m->vertex_count;
+    const double a = r->radius, start = (1 + GAP) * a;
     fbf_body *body = NULL;
-    double V0, *reactions = malloc(3 * sizeof(double) * (size_t)m->vertex_count);
-    int id, k, i, bad = 1;
-    if (!reactions || make_body(prm, m, mode, &body) != FBF_OK) goto done;
-    paddle.shape = FBF_TOOL_PLANE;
-    memcpy(paddle.rotation, paddle_rotation, sizeof paddle.rotation);
-    paddle.position[2] = prm->height * (1 + GAP);
-    if (fbf_body_add_tool(body, &paddle, &id) != FBF_OK) goto fail;
-    V0 = fbf_body_rest_volume(body);
-    memset(rows, 0, sizeof *rows);
-    rows[0].thickness = paddle.position[2];
+    char error[FBF_ERROR_SIZE];
+    int id[2], k = 0, i, s, bad = 1;
+    const clock_t t0 = clock();
+    if (make_body(m, model, &body, error) != FBF_OK) {
+        printf("%s model refused: %s\n", model_names[model == FBF_MODEL_FIBERS], error);
+        bad = body ? 1 : 2;
+        goto done;
+    }
+    for (s = UPPER; s <= LOWER; s++) {
+        fbf_tool_def paddle = fbf_default_tool_def();
+        paddle_pose(s == UPPER ? 1 : -1, start, paddle.position, paddle.rotation);
+        if (fbf_body_add_tool(body, &paddle, id + s) != FBF_OK) goto fail;
+    }
+    r->separation[0] = 2000 * start, r->force[0] = 0;
     for (k = 1; k <= STEPS; k++) {
-        const double h = prm->height * (1 - 0.5 * k / STEPS), at[3] = {0, 0, h};
-        fbf_tool_contact c;
-        fbf_step_stats stats;
-        double top = 0, wall = 0;
-        row *r = rows + k;
-        if (fbf_body_set_tool_pose(body, id, at, paddle_rotation) != FBF_OK ||
-            fbf_body_step(body, INCREMENTS) != FBF_OK ||
-            fbf_body_get_tool_contact(body, id, &c) != FBF_OK ||
-            fbf_body_get_stats(body, &stats) != FBF_OK ||
-            fbf_body_get_positions(body, xyz) != FBF_OK ||
-            fbf_body_get_reactions(body, reactions) != FBF_OK)
+        const double half = start + (0.5 * SEPARATION - start) * k / STEPS;
+        double beyond = 0;
+        fbf_tool_contact c[2];
+        for (s = UPPER; s <= LOWER; s++) {
+            double p[3], q[4];
+            paddle_pose(s == UPPER ? 1 : -1, half, p, q);
+            if (fbf_body_set_tool_pose(body, id[s], p, q) != FBF_OK) goto fail;
+        }
+        if (fbf_body_step(body, 1) != FBF_OK ||
+            fbf_body_get_tool_contact(body, id[UPPER], c + UPPER) != FBF_OK ||
+            fbf_body_get_tool_contact(body, id[LOWER], c + LOWER) != FBF_OK ||
+            fbf_body_get_positions(body, xyz) != FBF_OK)
             goto fail;
-        for (i = 0; i < m->vertex_count; i++)
-            top = fmax(top, xyz[3 * i + 2]), wall += reactions[3 * i + 2];
-        r->thickness = h;
-        r->force = c.force[2];
-        r->area = c.area;
-        r->mean_pressure = c.mean_pressure;
-        r->fluid_pressure = fbf_body_pressure(body);
-        r->volume_change = fbf_body_volume(body) / V0 - 1;
-        r->active = c.active_vertices;
-        r->increments = stats.increments;
-        if (!(r->force > r[-1].force) || top > h + 1e-9 * prm->height ||
-            !(fabs(r->volume_change) <= 1e-10) || !(fabs(wall + r->force) <= 1e-9 * r->force)) {
-            fprintf(stderr, "step %d is not physical: force %g N after %g N, top vertex %g m "
-                    "above the paddle, V/V0 - 1 = %g, chest wall %g N\n", k, r->force,
-                    r[-1].force, top - h, r->volume_change, wall);
+        r->fixed_inside = 0;
+        for (i = 0; i < n; i++) {
+            const double y = fabs(xyz[3 * i + 1]);
+            if (fbf_body_get_fixed_axes(body, i)) r->fixed_inside += y > half;
+            else beyond = fmax(beyond, y - half);
+        }
+        r->separation[k] = 2000 * half;
+        r->force[k] = 1000 * c[UPPER].force[1];
+        r->lower_force = -1000 * c[LOWER].force[1];
+        r->area = c[UPPER].area, r->mean_pressure = c[UPPER].mean_pressure;
+        r->active = c[UPPER].active_vertices;
+        r->volume_change = fbf_body_get_volume(body) / fbf_body_get_rest_volume(body) - 1;
+        if (r->force[k] < r->force[k - 1] || beyond > 1e-9 * a ||
+            !(fabs(r->volume_change) <= 1e-9)) {
+            fprintf(stderr, "%s, step %d is not physical: force %g N after %g N, a free vertex "
+                    "%g m beyond a paddle, V/V0 - 1 = %g\n",
+                    model_names[model == FBF_MODEL_FIBERS], k, r->force[k], r->force[k - 1],
+                    beyond, r->volume_change);
             goto done;
         }
     }
+    r->ran = 1;
     bad = 0;
     goto done;
 fail:
-    fprintf(stderr, "%s\n", body ? fbf_body_last_error(body) : "no body");
+    fprintf(stderr, "%s model, step %d of %d: %s\n", model_names[model == FBF_MODEL_FIBERS], k,
+            STEPS, fbf_body_get_last_error(body));
 done:
+    r->seconds = (double)(clock() - t0) / CLOCKS_PER_SEC;
     fbf_body_destroy(body);
-    free(reactions);
     return bad;
 }
 
-/* Rest and compressed, the chest wall's fixed vertices marked, the paddle at its first and last
- * heights, P and V/V0 of the last step; lengths in m. */
-static int write_picture(const char *path, const fbf_mesh *m, const row *rows,
-                         const double *compressed, const double view[3], const double up[3])
+/* The dome at rest and compressed, the chest wall's fixed vertices marked, both paddles. */
+static int write_picture(const char *path, const fbf_mesh *m, const result *r,
+                         const double *compressed, const char *model)
 {
+    const double view[3] = {1, -0.35, -0.6}, up[3] = {0, 1, 0};
     unsigned *wall = calloc((size_t)m->vertex_count, sizeof *wall);
-    svg_tool paddle;
+    char title[128];
+    svg_tool paddles[2];
     svg_scene s;
-    int i, rc;
+    int i, p, rc;
     if (!wall) return -1;
     for (i = 0; i < m->vertex_count; i++)
         wall[i] = m->positions[3 * i + 2] == 0.0 ? FBF_AXIS_ALL : 0;
-    memset(&paddle, 0, sizeof paddle);
-    paddle.shape = SVG_TOOL_PLANE;
-    paddle.normal[2] = -1; /* solid above, toward the breast below */
-    paddle.rest_center[2] = rows[0].thickness, paddle.center[2] = rows[STEPS].thickness;
+    memset(paddles, 0, sizeof paddles);
+    for (p = 0; p < 2; p++) {
+        const double side = p == UPPER ? 1 : -1;
+        paddles[p].shape = SVG_TOOL_PLANE;
+        paddles[p].normal[1] = -side; /* out of the solid, toward the breast */
+        paddles[p].rest_center[1] = side * r->separation[0] / 2000;
+        paddles[p].center[1] = side * r->separation[STEPS] / 2000;
+        paddles[p].rest_center[2] = paddles[p].center[2] = 0.5 * r->height;
+    }
+    snprintf(title, sizeof title, "fiberfluid: 500 ml breast, CC view, paddles closed to 50 mm (%s)",
+             model);
     svg_scene_init(&s);
-    s.title = "fiberfluid: breast compressed by a paddle to 50 % of its height";
-    s.length_unit = "m", s.pressure_unit = "Pa", s.deformed_label = "compressed (nonlinear)";
+    s.title = title;
+    s.length_unit = "m", s.pressure_unit = "kPa", s.deformed_label = "compressed";
+    s.note = "the chest wall (z = 0) fixed; where the paddles pass it, it stays inside them";
     s.vertex_count = m->vertex_count, s.rest = m->positions, s.deformed = compressed;
     s.triangle_count = m->triangle_count, s.triangles = m->triangles;
     memcpy(s.view, view, sizeof s.view);
     memcpy(s.up, up, sizeof s.up);
     s.fixed = wall;
-    s.tool_count = 1, s.tools = &paddle;
-    s.pressure = rows[STEPS].fluid_pressure, s.volume_ratio = 1 + rows[STEPS].volume_change;
+    s.tool_count = 2, s.tools = paddles;
+    s.volume_ratio = 1 + r->volume_change;
     rc = svg_write_scene(path, &s);
     free(wall);
     return rc;
 }
 
-/* The force-thickness curves of both modes. */
-static int write_force(const char *path, const row *rows, const row *linear)
+/* The upper paddle's force against the separation, 500 and 800 ml. */
+static int write_force(const char *path, const result *r, const char *model)
 {
-    double thickness[STEPS + 1], force[STEPS + 1], force_linear[STEPS + 1];
+    char title[128];
     svg_plot p;
-    int k;
-    for (k = 0; k <= STEPS; k++)
-        thickness[k] = 1000 * rows[k].thickness, force[k] = rows[k].force,
-        force_linear[k] = linear[k].force;
+    int v;
+    snprintf(title, sizeof title, "fiberfluid: CC compression, paddle force (%s model)", model);
     svg_plot_init(&p);
-    p.title = "fiberfluid: paddle force against breast thickness";
-    p.xlabel = "thickness: paddle height above the chest wall (mm)";
-    p.ylabel = "paddle force (N)";
+    p.title = title;
+    p.xlabel = "paddle separation (mm)";
+    p.ylabel = "upper paddle force (N)";
     p.series_count = 2;
-    p.series[0].n = p.series[1].n = STEPS + 1;
-    p.series[0].x = p.series[1].x = thickness;
-    p.series[0].y = force, p.series[0].label = "nonlinear (current shape's matrix)";
-    p.series[1].y = force_linear, p.series[1].label = "linear (rest shape's matrix)";
+    for (v = 0; v < 2; v++) {
+        p.series[v].n = STEPS + 1;
+        p.series[v].x = r[v].separation, p.series[v].y = r[v].force;
+        p.series[v].label = v ? "800 ml" : "500 ml";
+    }
     return svg_write_plot(path, &p);
 }
 
-static int write_outputs(const char *dir, const fbf_mesh *m, const row *rows,
-                         const row *linear, const double *compressed)
+static void print_row(const char *model, double volume, const result *r)
 {
-    const double view[3] = {1, 2, -0.6}, up[3] = {0, 0, 1};
-    fbf_mesh out = *m;
-    char path[1024];
-    make_folder(dir);
-    snprintf(path, sizeof path, "%s/mammography_force.svg", dir);
-    if (write_force(path, rows, linear) != 0) goto fail;
-    snprintf(path, sizeof path, "%s/mammography.svg", dir);
-    if (write_picture(path, m, rows, compressed, view, up) != 0) goto fail;
-    out.positions = (double *)compressed;
-    snprintf(path, sizeof path, "%s/mammography.obj", dir);
-    if (fbf_mesh_save_obj(path, &out) != FBF_OK) goto fail;
-    printf("wrote %s/mammography_force.svg, mammography.svg, mammography.obj\n", dir);
-    return 0;
-fail:
-    fprintf(stderr, "cannot write %s (does the folder exist?)\n", path);
-    return 1;
+    printf("%-8s %4.0f %5.1f %5.1f %6.1f %8.2f %8.2f %8.1f %7.3f %6d %6d %6.2f %7.2f %6.2f %7.2f\n",
+           model, 1e6 * volume, 1000 * r->radius, 1000 * r->height,
+           100 * (1 - SEPARATION / (2 * r->radius)), r->force[STEPS], r->lower_force,
+           1e4 * r->area, r->mean_pressure, r->active, r->fixed_inside, r->seconds,
+           r->force[STEPS] / CLINIC_FORCE, r->force[STEPS] / (CLINIC_BREAST_SHARE * CLINIC_FORCE),
+           r->mean_pressure / CLINIC_PRESSURE);
 }
 
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : "out";
-    const breast_params prm = breast_default_params();
-    row rows[STEPS + 1], linear[STEPS + 1];
-    double *compressed = NULL;
-    fbf_mesh m;
-    int k, status = 1;
-    if (fbf_mesh_dome(prm.segments, prm.rings, prm.radius, prm.height, NULL, &m) != FBF_OK)
-        return 1;
-    if (!(compressed = malloc(3 * sizeof(double) * (size_t)m.vertex_count))) goto done;
-    printf("dome %d x %d (%d vertices): radius %g m, height %g m, Y %g Pa, gamma %g N/m, no "
-           "gravity; nonlinear mode; paddle from %g m in %d steps of %d increments\n",
-           prm.segments, prm.rings, m.vertex_count, prm.radius, prm.height, prm.young,
-           prm.surface_tension, prm.height * (1 + GAP), STEPS, INCREMENTS);
-    if (press(&prm, &m, FBF_MODE_LINEAR, linear, compressed) ||
-        press(&prm, &m, FBF_MODE_NONLINEAR, rows, compressed))
-        goto done;
-    printf("%4s %10s %8s %10s %6s %10s %10s %10s %11s %5s\n", "step", "paddle mm", "compr %",
-           "force N", "active", "area cm^2", "mean p Pa", "fluid P Pa", "V/V0 - 1", "incr");
-    for (k = 0; k <= STEPS; k++) {
-        const row *r = rows + k;
-        printf("%4d %10.2f %8.1f %10.5f %6d %10.2f %10.2f %10.2f %11.1e %5d\n", k,
-               1000 * r->thickness, 100 * (1 - r->thickness / prm.height), r->force, r->active,
-               1e4 * r->area, r->mean_pressure, r->fluid_pressure, r->volume_change,
-               r->increments);
+    result results[2][2];
+    fbf_mesh meshes[2];
+    double *shape[2][2] = {{NULL, NULL}, {NULL, NULL}};
+    char path[1024];
+    int mi, v, status = 1, pictured = 0;
+    memset(results, 0, sizeof results);
+    memset(meshes, 0, sizeof meshes);
+    for (v = 0; v < 2; v++) {
+        const double a = cbrt(volumes[v] / (2.0 / 3.0 * PI * ASPECT));
+        if (fbf_mesh_dome(SEGMENTS, RINGS, a, ASPECT * a, NULL, meshes + v) != FBF_OK) goto done;
+        for (mi = 0; mi < 2; mi++) {
+            results[mi][v].radius = a, results[mi][v].height = ASPECT * a;
+            shape[mi][v] = malloc(3 * sizeof(double) * (size_t)meshes[v].vertex_count);
+            if (!shape[mi][v]) goto done;
+        }
     }
-    printf("linear mode (the rest shape's matrix): %.5f N at 25 %%, %.5f N at 50 %%\n",
-           linear[STEPS / 2].force, linear[STEPS].force);
-    status = write_outputs(dir, &m, rows, linear, compressed);
+    printf("CC view: dome %d x %d (%d vertices), h = %.1f a, chest wall fixed; E = %g kPa "
+           "(Samani et al. 2007), fibers with Y = E (not calibrated: not a prediction), "
+           "linear mode, gamma 0, no gravity; paddles closed to %g mm in %d steps\n\n", SEGMENTS,
+           RINGS, meshes[0].vertex_count, ASPECT, MODULUS, 1000 * SEPARATION, STEPS);
+    for (mi = 0; mi < 2; mi++)
+        for (v = 0; v < 2; v++) {
+            const int rc = squeeze(meshes + v, models[mi], &results[mi][v], shape[mi][v]);
+            if (rc == 2) break; /* the library refuses this model: the next one */
+            if (rc) goto done;
+        }
+    printf("%-8s %4s %5s %5s %6s %8s %8s %8s %7s %6s %6s %6s %7s %6s %7s\n", "model", "ml",
+           "a mm", "h mm", "compr%", "paddle N", "lower N", "area cm2", "p kPa", "active",
+           "wall in", "time s", "/122.5N", "/27N", "/2.3kPa");
+    for (mi = 0; mi < 2; mi++)
+        for (v = 0; v < 2; v++)
+            if (results[mi][v].ran) print_row(model_names[mi], volumes[v], &results[mi][v]);
+            else if (v == 0) printf("%-8s (refused by this library: not run)\n", model_names[mi]);
+    printf("clinic (Sullivan et al. 1991): median %.1f N at %.1f mm; about %.0f %% (%.0f N) on the "
+           "breast itself, ~%.1f kPa mean pressure (issue 21)\n", CLINIC_FORCE, CLINIC_THICKNESS,
+           100 * CLINIC_BREAST_SHARE, CLINIC_BREAST_SHARE * CLINIC_FORCE, CLINIC_PRESSURE);
+    printf("wall in: fixed chest-wall vertices inside a paddle at the end (fixed vertices are never "
+           "contacts: the paddles pass through the fixed wall; in the clinic they press on the "
+           "chest wall there)\n");
+    make_folder(dir);
+    for (mi = 0; mi < 2; mi++) {
+        if (!results[mi][0].ran || !results[mi][1].ran) continue;
+        snprintf(path, sizeof path, "%s/mammography_force%s.svg", dir,
+                 models[mi] == FBF_MODEL_FIBERS ? "" : "_elastic");
+        if (write_force(path, results[mi], model_names[mi]) != 0) goto write_failed;
+        if (pictured++) continue;
+        snprintf(path, sizeof path, "%s/mammography.svg", dir);
+        if (write_picture(path, meshes, &results[mi][0], shape[mi][0], model_names[mi]) != 0)
+            goto write_failed;
+        {
+            fbf_mesh out = meshes[0];
+            out.positions = shape[mi][0];
+            snprintf(path, sizeof path, "%s/mammography.obj", dir);
+            if (fbf_mesh_save_obj(path, &out) != FBF_OK) goto write_failed;
+        }
+    }
+    printf("wrote %s/mammography_force*.svg, mammography.svg, mammography.obj\n", dir);
+    status = results[1][0].ran && results[1][1].ran ? 0 : 1; /* the fiber model must run */
+    goto done;
+write_failed:
+    fprintf(stderr, "cannot write %s (does the folder exist?)\n", path);
 done:
-    free(compressed);
-    fbf_mesh_free(&m);
+    for (mi = 0; mi < 2; mi++)
+        for (v = 0; v < 2; v++) free(shape[mi][v]);
+    for (v = 0; v < 2; v++) fbf_mesh_free(meshes + v);
     return status;
 }
