@@ -1,140 +1,125 @@
-"""Mammographic compression: the force-thickness curve of a breast pressed by a paddle.
+"""Mammographic compression in the craniocaudal (CC) view: two paddles close on a breast.
 
-The Python version of examples/mammography.c (read its header comment for the physics): the
-breast study's dome (200 vertices, radius and height 7 cm) stands on the chest wall, its flat
-base z = 0 fixed; a paddle, a rigid plane turned 180 degrees about x (quaternion (1, 0, 0, 0), solid
-where z >= h), starts 1 % of the height above the apex and is lowered in 20 steps of 4
-increments to half the height. Material: Y = 800 Pa, gamma = 0, rho = 1000 kg/m^3, SI units, no
-gravity; nonlinear mode (the matrix of the current shape every increment), with linear mode (the
-rest shape's matrix) for comparison. Each step is checked as the C example checks it: the force
-grows, no vertex is above the paddle, the volume is kept and the chest wall holds the paddle.
+The Python version of examples/mammography.c (read its header comment for the physics and the
+sources): a half-spheroid breast (base radius a on the chest wall z = 0, fixed; height 0.8 a;
+500 and 800 ml; 830 vertices) between two paddles perpendicular to the chest wall, at y = -/+ d/2,
+closing from 1.01 a to d = 50 mm in 20 steps. E = 3.25 kPa (Samani et al., Phys. Med. Biol. 52,
+2007), the elastic model and the fiber model with Y = E (not calibrated: not a prediction), both
+in linear mode, no gravity. Units m, kN, kPa; printed in N, cm^2, kPa beside the clinic's
+(Sullivan et al., Radiology 181, 1991: median 122.5 N at 46.5 mm; ~22 % of it on the breast,
+~2.3 kPa). Each step is checked as the C example checks it.
 
     python examples/mammography.py [output folder, default out]
 
-writes mammography_force.png (the curves and the shape at rest and compressed) and
-mammography.obj (the compressed shape), and prints the table of the C example.
+writes mammography_force.png (the force curves and the 500 ml dome's side view) and
+mammography.obj (the compressed 500 ml shape of the first model that ran).
 """
 
 from __future__ import annotations
 
+import math
 import sys
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import List, Tuple
+from typing import List, Optional
 
 import numpy as np
 
 import fiberfluid as ff
 
-SEGMENTS, RINGS, RADIUS, HEIGHT = 18, 6, 0.07, 0.07
-YOUNG, GAMMA, DENSITY = 800.0, 0.0, 1000.0
-STEPS, INCREMENTS, GAP = 20, 4, 0.01
-PADDLE = [1.0, 0.0, 0.0, 0.0]  # 180 degrees about x: solid where z >= h
+SEGMENTS, RINGS, ASPECT = 36, 12, 0.8
+SEPARATION, STEPS, GAP = 0.050, 20, 0.01
+MODULUS = 3.25  # kPa
+VOLUMES = (500e-6, 800e-6)  # m^3
+CLINIC_FORCE, CLINIC_THICKNESS, CLINIC_SHARE, CLINIC_PRESSURE = 122.5, 46.5, 0.22, 2.3
+
+
+def rotation(side: int) -> List[float]:
+    """A plane turned side * 90 degrees about x: solid where side * y >= its height."""
+    return [side * math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)]
 
 
 @dataclass
-class Row:
-    thickness: float
-    force: float
-    area: float
-    mean_pressure: float
-    fluid_pressure: float
-    volume_change: float
-    active: int
+class Result:
+    model: str
+    volume: float
+    radius: float
+    separation: List[float] = field(default_factory=list)
+    force: List[float] = field(default_factory=list)  # N, upper paddle
+    lower_force: float = 0.0
+    area: float = 0.0
+    mean_pressure: float = 0.0
+    active: int = 0
+    wall_inside: int = 0
+    seconds: float = 0.0
+    shape: Optional[np.ndarray] = None
 
 
-def press(mesh: ff.Mesh, mode: str) -> Tuple[List[Row], np.ndarray]:
-    """Lowers the paddle step by step; returns the rows (the start first) and the final shape."""
-    rows = [Row(HEIGHT * (1 + GAP), 0.0, 0.0, 0.0, 0.0, 0.0, 0)]
-    with ff.Body(mesh, young=YOUNG, surface_tension=GAMMA, density=DENSITY, mode=mode) as body:
-        body.fix(mesh.positions[:, 2] == 0.0)  # the chest wall
-        paddle = body.add_tool("plane", rotation=PADDLE, position=[0, 0, rows[0].thickness])
-        v0 = body.rest_volume
+def squeeze(mesh: ff.Mesh, model: str, volume: float, a: float) -> Result:
+    r = Result(model, volume, a)
+    start = (1 + GAP) * a
+    t0 = time.process_time()
+    with ff.Body(mesh, young=MODULUS, surface_tension=0.0, model=model,
+                 elastic_modulus=MODULUS, poisson_ratio=0.5) as body:
+        wall = mesh.positions[:, 2] == 0.0
+        body.fix(wall)  # the chest wall
+        paddles = [body.add_tool("plane", rotation=rotation(s), position=[0, s * start, 0])
+                   for s in (1, -1)]
+        r.separation.append(2000 * start)
+        r.force.append(0.0)
         for k in range(1, STEPS + 1):
-            h = HEIGHT * (1 - 0.5 * k / STEPS)
-            paddle.set_pose([0, 0, h], PADDLE)
-            body.step(INCREMENTS)
-            c = paddle.contact
-            xyz = body.positions
-            wall = body.reactions[:, 2].sum()
-            r = Row(h, c.force[2], c.area, c.mean_pressure, body.pressure, body.volume / v0 - 1,
-                    c.active_vertices)
-            if not (r.force > rows[-1].force and xyz[:, 2].max() <= h + 1e-9 * HEIGHT
-                    and abs(r.volume_change) <= 1e-10 and abs(wall + r.force) <= 1e-9 * r.force):
-                raise SystemExit(f"step {k} is not physical: force {r.force} N after "
-                                 f"{rows[-1].force} N, top {xyz[:, 2].max() - h} m above the "
-                                 f"paddle, V/V0 - 1 = {r.volume_change}, chest wall {wall} N")
-            rows.append(r)
-        return rows, body.positions
+            half = start + (0.5 * SEPARATION - start) * k / STEPS
+            for s, p in zip((1, -1), paddles):
+                p.set_pose([0, s * half, 0], rotation(s))
+            body.step(1)
+            upper, lower = (p.contact for p in paddles)
+            y = np.abs(body.positions[:, 1])
+            beyond = (y[~wall] - half).max()
+            change = body.volume / body.rest_volume - 1
+            force = 1000 * upper.force[1]
+            if force < r.force[-1] or beyond > 1e-9 * a or abs(change) > 1e-9:
+                raise SystemExit(f"{model}, step {k} is not physical: force {force} N after "
+                                 f"{r.force[-1]} N, a free vertex {beyond} m beyond a paddle, "
+                                 f"V/V0 - 1 = {change}")
+            r.separation.append(2000 * half)
+            r.force.append(force)
+        r.lower_force = -1000 * lower.force[1]
+        r.area, r.mean_pressure, r.active = upper.area, upper.mean_pressure, upper.active_vertices
+        r.wall_inside = int((y[wall] > half).sum())
+        r.shape = body.positions
+    r.seconds = time.process_time() - t0
+    return r
 
 
-def side_profile(xyz: np.ndarray, mesh: ff.Mesh) -> Tuple[np.ndarray, np.ndarray]:
-    """The outline in the x-z plane, axisymmetric: for each ring of the dome (rim to apex, by its
-    rest height) the mean radius and height of its vertices now, mirrored about the axis."""
-    rest = mesh.positions
-    on_dome = np.abs(np.hypot(np.hypot(rest[:, 0], rest[:, 1]), rest[:, 2]) - RADIUS) < 1e-9 * RADIUS
-    ring = np.round(rest[:, 2] / HEIGHT * 1e9).astype(np.int64)
-    radius = np.hypot(xyz[:, 0], xyz[:, 1])
-    rs, zs = [], []
-    for key in np.unique(ring[on_dome]):  # ascending rest height
-        sel = on_dome & (ring == key)
-        rs.append(radius[sel].mean())
-        zs.append(xyz[sel, 2].mean())
-    rs, zs = np.array(rs), np.array(zs)
-    return np.concatenate([-rs, rs[::-1]]), np.concatenate([zs, zs[::-1]])
-
-
-def plot(out: Path, mesh: ff.Mesh, rows: List[Row], linear: List[Row], compressed: np.ndarray) -> Path:
+def plot(out: Path, results: List[Result], mesh: ff.Mesh) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    t = np.array([1000 * r.thickness for r in rows])
-    f = np.array([r.force for r in rows])
-    fl = np.array([r.force for r in linear])
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12.5, 5.0), gridspec_kw={"width_ratios": [1.25, 1]})
-    ax.plot(t, f, "o-", color="#c0392b", lw=2.2, ms=5, label="nonlinear (current shape)")
-    ax.plot(t, fl, "s--", color="#2c3e50", lw=1.6, ms=4, alpha=0.85, label="linear (rest shape)")
-    for k, pct, dx in ((STEPS // 2, 25, -14), (STEPS, 50, -22)):
-        ax.annotate(f"{f[k]:.2f} N at {pct} %", (t[k], f[k]), xytext=(dx, 10),
-                    textcoords="offset points", fontsize=10, color="#c0392b", ha="right",
-                    va="bottom" if k < STEPS else "center",
-                    arrowprops=dict(arrowstyle="-", color="#c0392b", lw=0.8))
-    ax.set_ylim(-0.1, 1.12 * f.max())
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12.5, 5.0))
+    for r in results:
+        ax.plot(r.separation, r.force, "o-" if r.model == "elastic" else "s--", ms=3,
+                label=f"{r.model}, {1e6 * r.volume:.0f} ml")
     ax.invert_xaxis()
-    ax.set_xlabel("breast thickness (paddle height above the chest wall) [mm]")
-    ax.set_ylabel("paddle force [N]")
-    ax.set_title("Paddle force against thickness")
+    ax.set_xlabel("paddle separation [mm]")
+    ax.set_ylabel("upper paddle force [N]")
+    ax.set_title("Paddle force against separation (E = 3.25 kPa)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", frameon=False)
-    sec = ax.secondary_xaxis("top", functions=(lambda mm: 100 * (1 - mm / (1000 * HEIGHT)),
-                                               lambda c: 1000 * HEIGHT * (1 - c / 100)))
-    sec.set_xlabel("compression [%]")
-
-    for xyz, style, fill, label in (
-            (mesh.positions, dict(color="#7f8c8d", ls="--", lw=1.6), None, "at rest"),
-            (compressed, dict(color="#c0392b", lw=2.2), "#f5b7b1", "compressed to 50 %")):
-        x, z = side_profile(xyz, mesh)
-        if fill:
-            ax2.fill(1000 * x, 1000 * z, color=fill, alpha=0.6, lw=0)
-        ax2.plot(1000 * x, 1000 * z, label=label, **style)
-    h = 1000 * rows[-1].thickness
-    ax2.axhspan(h, h + 7, color="#34495e", alpha=0.25, lw=0)
-    ax2.axhline(h, color="#34495e", lw=2)
-    ax2.text(-97, h + 3.5, "paddle", ha="left", va="center", fontsize=10, color="#2c3e50")
-    ax2.axhspan(-7, 0, color="#e9b384", alpha=0.5, lw=0)
-    ax2.text(0, -3.5, "chest wall (base fixed)", ha="center", va="center", fontsize=10, color="#6e4b2a")
+    ax.legend(frameon=False)
+    first = results[0]
+    for xyz, style, label in ((mesh.positions, dict(color="#7f8c8d", s=2), "at rest"),
+                              (first.shape, dict(color="#c0392b", s=2), "compressed")):
+        ax2.scatter(1000 * xyz[:, 2], 1000 * xyz[:, 1], label=label, **style)
+    for s in (1, -1):
+        ax2.axhline(s * 500 * SEPARATION, color="#34495e", lw=2)
+    ax2.axvline(0, color="#e9b384", lw=4)
     ax2.set_aspect("equal")
-    ax2.set_xlim(-100, 100)
-    ax2.set_ylim(-7, 1000 * HEIGHT * 1.3)
-    ax2.set_xlabel("x [mm]")
-    ax2.set_ylabel("z [mm]")
-    ax2.set_title("Shape: rest and at 50 % compression (axisymmetric profile)")
-    ax2.legend(loc="upper right", frameon=False, fontsize=9.5, ncol=2)
-    ax2.grid(True, alpha=0.3)
-    fig.suptitle(f"fiberfluid: mammographic compression of a {mesh.vertex_count}-vertex breast "
-                 f"(Y = {YOUNG:g} Pa, γ = {GAMMA:g}, incompressible fluid)", fontsize=12.5)
+    ax2.set_xlabel("z, out of the chest wall [mm]")
+    ax2.set_ylabel("y, cranio-caudal [mm]")
+    ax2.set_title(f"{first.model}, 500 ml: side view, paddles at ±25 mm")
+    ax2.legend(frameon=False, loc="upper right")
     fig.tight_layout()
     path = out / "mammography_force.png"
     fig.savefig(path, dpi=150)
@@ -145,22 +130,30 @@ def plot(out: Path, mesh: ff.Mesh, rows: List[Row], linear: List[Row], compresse
 def main() -> int:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "out")
     out.mkdir(parents=True, exist_ok=True)
-    mesh = ff.Mesh.dome(SEGMENTS, RINGS, RADIUS, HEIGHT)
-    print(f"dome {SEGMENTS} x {RINGS} ({mesh.vertex_count} vertices): radius {RADIUS} m, height "
-          f"{HEIGHT} m, Y {YOUNG} Pa, gamma {GAMMA} N/m, no gravity; nonlinear mode; paddle from "
-          f"{HEIGHT * (1 + GAP)} m in {STEPS} steps of {INCREMENTS} increments")
-    linear, _ = press(mesh, "linear")
-    rows, compressed = press(mesh, "nonlinear")
-    print(f"{'step':>4} {'paddle mm':>10} {'compr %':>8} {'force N':>10} {'active':>6} "
-          f"{'area cm^2':>10} {'mean p Pa':>10} {'fluid P Pa':>10} {'V/V0 - 1':>11}")
-    for k, r in enumerate(rows):
-        print(f"{k:4d} {1000 * r.thickness:10.2f} {100 * (1 - r.thickness / HEIGHT):8.1f} "
-              f"{r.force:10.5f} {r.active:6d} {1e4 * r.area:10.2f} {r.mean_pressure:10.2f} "
-              f"{r.fluid_pressure:10.2f} {r.volume_change:11.1e}")
-    print(f"linear mode (the rest shape's matrix): {linear[STEPS // 2].force:.5f} N at 25 %, "
-          f"{linear[STEPS].force:.5f} N at 50 %")
-    ff.Mesh(compressed, mesh.triangles).save(out / "mammography.obj")
-    png = plot(out, mesh, rows, linear, compressed)
+    results, meshes = [], {}
+    for model in ("elastic", "fibers"):
+        for volume in VOLUMES:
+            a = (volume / (2.0 / 3.0 * math.pi * ASPECT)) ** (1.0 / 3.0)
+            mesh = meshes.setdefault(volume, ff.Mesh.dome(SEGMENTS, RINGS, a, ASPECT * a))
+            try:
+                results.append(squeeze(mesh, model, volume, a))
+            except ff.UnsupportedError as e:
+                print(f"{model} model refused: {e.message}")
+                break
+    print(f"{'model':8} {'ml':>4} {'compr%':>6} {'paddle N':>8} {'lower N':>8} {'area cm2':>8} "
+          f"{'p kPa':>7} {'active':>6} {'wall in':>7} {'time s':>6} {'/122.5N':>7} {'/27N':>6} "
+          f"{'/2.3kPa':>7}")
+    for r in results:
+        f = r.force[-1]
+        print(f"{r.model:8} {1e6 * r.volume:4.0f} {100 * (1 - SEPARATION / (2 * r.radius)):6.1f} "
+              f"{f:8.2f} {r.lower_force:8.2f} {1e4 * r.area:8.1f} {r.mean_pressure:7.3f} "
+              f"{r.active:6d} {r.wall_inside:7d} {r.seconds:6.2f} {f / CLINIC_FORCE:7.2f} "
+              f"{f / (CLINIC_SHARE * CLINIC_FORCE):6.2f} {r.mean_pressure / CLINIC_PRESSURE:7.2f}")
+    print(f"clinic (Sullivan et al. 1991): median {CLINIC_FORCE} N at {CLINIC_THICKNESS} mm; about "
+          f"{100 * CLINIC_SHARE:.0f} % on the breast itself, ~{CLINIC_PRESSURE} kPa mean pressure")
+    first = results[0]
+    ff.Mesh(first.shape, meshes[first.volume].triangles).save(out / "mammography.obj")
+    png = plot(out, results, meshes[VOLUMES[0]])
     print(f"wrote {png}, {out / 'mammography.obj'}")
     return 0
 
