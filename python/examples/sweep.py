@@ -2,11 +2,12 @@
 surface tension.
 
 The set-up mammography.py had before issue 21 (the breast study's 200-vertex dome on a fixed
-chest wall, pressed by a rigid paddle, nonlinear mode, no gravity), with the paddle lowered
-from 1 % above the apex to 70 % of the height in 12 steps of 2 increments, for a 4 x 4 grid of
-Young's modulus Y (the bulk fibers, Eq. 6) and surface tension gamma (the mesh-edge fibers, Eq. 7). Each case is one
-task of a concurrent.futures.ProcessPoolExecutor: a Body is made inside its worker process
-(bodies hold C handles and are not sent between processes; the parameters and the results are).
+chest wall, pressed by a rigid paddle, nonlinear mode, no gravity), with the paddle lowered from
+1 % above the apex to 70 % of the height in 12 steps of 2 increments, for a 4 x 4 grid of
+Young's modulus Y (the bulk fibers, Eq. 6) and surface tension gamma (the mesh-edge fibers, Eq.
+7). Each case is one task of a concurrent.futures.ProcessPoolExecutor: a Body is made inside its
+worker process (bodies hold C handles and are not sent between processes; the parameters and the
+results are).
 
     python examples/sweep.py [output folder, default out] [--workers N] [--segments 36 --rings 12]
 
