@@ -118,7 +118,8 @@ static fbf_status make_body(const fbf_mesh *m, fbf_model model, fbf_body **out, 
 }
 
 /* Closes the paddles step by step; xyz receives the final shape. Returns 0, 1 (a step failed
- * or is not physical) or 2 (the library refuses the model: r->ran stays 0). */
+ * or is not physical) or 2 (the library refuses the model or what it is asked to do with it,
+ * FBF_E_UNSUPPORTED: r->ran stays 0). */
 static int squeeze(const fbf_mesh *m, fbf_model model, result *r, double *xyz)
 {
     const int n = m->vertex_count;
@@ -127,15 +128,16 @@ static int squeeze(const fbf_mesh *m, fbf_model model, result *r, double *xyz)
     char error[FBF_ERROR_SIZE];
     int id[2], k = 0, i, s, bad = 1;
     const clock_t t0 = clock();
-    if (make_body(m, model, &body, error) != FBF_OK) {
+    fbf_status st = make_body(m, model, &body, error);
+    if (st != FBF_OK) {
         printf("%s model refused: %s\n", model_names[model == FBF_MODEL_FIBERS], error);
-        bad = body ? 1 : 2;
+        bad = st == FBF_E_UNSUPPORTED ? 2 : 1;
         goto done;
     }
     for (s = UPPER; s <= LOWER; s++) {
         fbf_tool_def paddle = fbf_default_tool_def();
         paddle_pose(s == UPPER ? 1 : -1, start, paddle.position, paddle.rotation);
-        if (fbf_body_add_tool(body, &paddle, id + s) != FBF_OK) goto fail;
+        if ((st = fbf_body_add_tool(body, &paddle, id + s)) != FBF_OK) goto fail;
     }
     r->separation[0] = 2000 * start, r->force[0] = 0;
     for (k = 1; k <= STEPS; k++) {
@@ -145,12 +147,12 @@ static int squeeze(const fbf_mesh *m, fbf_model model, result *r, double *xyz)
         for (s = UPPER; s <= LOWER; s++) {
             double p[3], q[4];
             paddle_pose(s == UPPER ? 1 : -1, half, p, q);
-            if (fbf_body_set_tool_pose(body, id[s], p, q) != FBF_OK) goto fail;
+            if ((st = fbf_body_set_tool_pose(body, id[s], p, q)) != FBF_OK) goto fail;
         }
-        if (fbf_body_step(body, 1) != FBF_OK ||
-            fbf_body_get_tool_contact(body, id[UPPER], c + UPPER) != FBF_OK ||
-            fbf_body_get_tool_contact(body, id[LOWER], c + LOWER) != FBF_OK ||
-            fbf_body_get_positions(body, xyz) != FBF_OK)
+        if ((st = fbf_body_step(body, 1)) != FBF_OK ||
+            (st = fbf_body_get_tool_contact(body, id[UPPER], c + UPPER)) != FBF_OK ||
+            (st = fbf_body_get_tool_contact(body, id[LOWER], c + LOWER)) != FBF_OK ||
+            (st = fbf_body_get_positions(body, xyz)) != FBF_OK)
             goto fail;
         r->fixed_inside = 0;
         for (i = 0; i < n; i++) {
@@ -177,8 +179,9 @@ static int squeeze(const fbf_mesh *m, fbf_model model, result *r, double *xyz)
     bad = 0;
     goto done;
 fail:
-    fprintf(stderr, "%s model, step %d of %d: %s\n", model_names[model == FBF_MODEL_FIBERS], k,
-            STEPS, fbf_body_get_last_error(body));
+    fprintf(st == FBF_E_UNSUPPORTED ? stdout : stderr, "%s model, step %d of %d: %s\n",
+            model_names[model == FBF_MODEL_FIBERS], k, STEPS, fbf_body_get_last_error(body));
+    bad = st == FBF_E_UNSUPPORTED ? 2 : 1;
 done:
     r->seconds = (double)(clock() - t0) / CLOCKS_PER_SEC;
     fbf_body_destroy(body);
