@@ -259,14 +259,14 @@ int main(int argc, char **argv)
         CHECK(fbf_body_step(body, 2));
         print_state("second_", body);
     } else if (!strcmp(name, "elastic")) {
-        /* The elastic model (E = 3.25, nu = 0.5) on the 162 sphere hung by its cap under
-         * gravity in 3 increments, then a force on vertex 7 in 2 more. */
-        const double g[3] = {0, 0, -10}, f[3] = {0.3, 0, -0.5};
+        /* The elastic model (E = 32.5, nu = 0.5) on the 162 sphere hung by its cap under
+         * gravity 1 in 3 increments, then a force on vertex 7 in 2 more. */
+        const double g[3] = {0, 0, -1}, f[3] = {0.03, 0, -0.05};
         fbf_body_def def;
         CHECK(fbf_mesh_icosphere(2, 1.0, NULL, &m));
         def = def_of(&m, 3.0, 0.0, 1.0);
         def.model = FBF_MODEL_ELASTIC;
-        def.elastic_modulus = 3.25;
+        def.elastic_modulus = 32.5;
         def.poisson_ratio = 0.5;
         body = create(&def);
         for (i = 0; i < m.vertex_count; i++)

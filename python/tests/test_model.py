@@ -84,18 +84,18 @@ def test_elastic_equals_the_c_library(run_case):
         pytest.skip("the library refuses the elastic model (not in this build yet)")
     mesh = ff.Mesh.icosphere(2, 1.0)
     with ff.Body(mesh, young=3.0, surface_tension=0.0, density=1.0, model="elastic",
-                 elastic_modulus=3.25, poisson_ratio=0.5) as body:
+                 elastic_modulus=32.5, poisson_ratio=0.5) as body:
         body.fix(mesh.positions[:, 2] >= 0.8)
-        body.set_acceleration([0, 0, -10])
+        body.set_acceleration([0, 0, -1])
         body.step(3)
         out = state(body)
         out["displacements"] = body.displacements.reshape(-1)
-        body.set_force(7, [0.3, 0, -0.5])
+        body.set_force(7, [0.03, 0, -0.05])
         body.step(2)
         out.update(state(body, "second_"))
     assert_identical(out, run_case("elastic"))
-    with ff.Body(mesh, young=3.25, surface_tension=0.0, density=1.0) as fibers:  # Y = E
+    with ff.Body(mesh, young=32.5, surface_tension=0.0, density=1.0) as fibers:  # Y = E
         fibers.fix(mesh.positions[:, 2] >= 0.8)
-        fibers.set_acceleration([0, 0, -10])
+        fibers.set_acceleration([0, 0, -1])
         fibers.step(3)
         assert not np.allclose(fibers.displacements.reshape(-1), out["displacements"])

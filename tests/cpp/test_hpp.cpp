@@ -591,8 +591,8 @@ void test_models()
     const fbf_body_def d0 = fbf::BodyDef(mesh).def();
     CHECK(d0.model == FBF_MODEL_FIBERS && d0.elastic_modulus == 1.0 && d0.poisson_ratio == 0.5);
     const fbf::BodyDef elastic =
-        fbf::BodyDef(mesh).model(FBF_MODEL_ELASTIC).elastic_modulus(3.25).poisson_ratio(0.5);
-    CHECK(elastic.def().model == FBF_MODEL_ELASTIC && elastic.def().elastic_modulus == 3.25);
+        fbf::BodyDef(mesh).model(FBF_MODEL_ELASTIC).elastic_modulus(32.5).poisson_ratio(0.5);
+    CHECK(elastic.def().model == FBF_MODEL_ELASTIC && elastic.def().elastic_modulus == 32.5);
     CHECK_THROWS(fbf::BodyDef(elastic).elastic_modulus(-2.0).build(), FBF_E_INVALID_ARGUMENT);
     CHECK(caught_what.find("elastic_modulus = -2: must be > 0") != std::string::npos);
     CHECK_THROWS(fbf::BodyDef(elastic).poisson_ratio(0.3).build(), FBF_E_UNSUPPORTED);
@@ -611,13 +611,13 @@ void test_models()
     fbf_body_def cdef = elastic.def();
     fbf_body *c = nullptr;
     CHECK(fbf_body_create(&cdef, &c) == FBF_OK);
-    const double g[3] = {0, 0, -10};
+    const double g[3] = {0, 0, -1};
     for (int i = 0; i < mesh.vertex_count(); i++) {
         if (mesh.vertex(i)[2] < 0.8) continue;
         b.fix(i);
         CHECK(fbf_body_fix(c, i, FBF_AXIS_ALL) == FBF_OK);
     }
-    b.set_acceleration({0, 0, -10});
+    b.set_acceleration({0, 0, -1});
     b.step(3);
     CHECK(fbf_body_set_acceleration(c, g) == FBF_OK && fbf_body_step(c, 3) == FBF_OK);
     std::vector<double> uc(3 * static_cast<std::size_t>(mesh.vertex_count()));
