@@ -523,6 +523,171 @@ START_TEST(hung_sphere_balances_its_weight)
 }
 END_TEST
 
+/* ---------------------------------------------------------------------------------------------
+ * The machinery around the factor: drag frames from columns, new fixes as rows, grabs, tools.
+ */
+
+/* A 162 (642 outside the sanitizers) sphere hung by its cap z >= 0.8, factored by one step of
+ * a small gravity load. */
+static void hung_sphere(sphere *s, int subdivisions)
+{
+    const double g[3] = {0.0, 0.0, -1.0};
+    int i;
+    sphere_make(s, subdivisions, 1.0);
+    for (i = 0; i < s->m.vertex_count; i++)
+        if (s->m.positions[3 * i + 2] >= 0.8)
+            ck_assert_int_eq(fbf_body_fix(s->b, i, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_density(s->b, 0.001), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(s->b, g), FBF_OK);
+}
+
+static double largest_difference(const double *a, const double *b, int count, double *size)
+{
+    double worst = 0.0;
+    int k;
+    *size = 0.0;
+    for (k = 0; k < count; k++) {
+        worst = fmax(worst, fabs(a[k] - b[k]));
+        *size = fmax(*size, fabs(b[k]));
+    }
+    return worst;
+}
+
+/* A drag after the factorization (forces on two vertices, nothing else changed) is a combination
+ * of the factor's response columns, and equals the same loads solved directly by a body that
+ * had them before its first step; a fix made after the factorization is a constraint row on it
+ * (no refactorization), and equals the body that had the fix from the start. */
+START_TEST(columns_and_rows_equal_direct_solves)
+{
+    const int sub = TEST_UNDER_ASAN ? 1 : 2, v1 = 3, v2 = 17, extra = 20;
+    const double f1[3] = {0.002, 0.0, -0.001}, f2[3] = {0.0, -0.003, 0.001};
+    sphere a, b;
+    fbf_step_stats st;
+    double *ua, *ub, size, diff;
+    int N;
+    hung_sphere(&a, sub);
+    hung_sphere(&b, sub);
+    N = a.m.vertex_count;
+    ua = calloc(3 * (size_t)N, sizeof *ua);
+    ub = calloc(3 * (size_t)N, sizeof *ub);
+    ck_assert(ua && ub);
+    ck_assert_int_eq(fbf_body_step(a.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(a.b, v1, f1), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(a.b, v2, f2), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(a.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_stats(a.b, &st), FBF_OK);
+    ck_assert_int_ge(st.column_solves, 1);
+    ck_assert_int_eq(fbf_body_set_force(b.b, v1, f1), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(b.b, v2, f2), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(a.b, ua), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(b.b, ub), FBF_OK);
+    diff = largest_difference(ua, ub, 3 * N, &size);
+    ck_assert_msg(diff <= 1e-10 * size, "drag from columns: %.3e of %.3e", diff, size);
+    /* a new fix, held where the vertex is now, on both */
+    ck_assert_int_eq(fbf_body_fix(a.b, extra, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_density(a.b, 0.002), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(a.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_stats(a.b, &st), FBF_OK);
+    ck_assert_int_eq(st.refactorizations, 0);
+    ck_assert_int_eq(fbf_body_fix(b.b, extra, FBF_AXIS_ALL), FBF_OK);
+    ck_assert_int_eq(fbf_body_refactor(b.b), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_density(b.b, 0.002), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(a.b, ua), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(b.b, ub), FBF_OK);
+    diff = largest_difference(ua, ub, 3 * N, &size);
+    ck_assert_msg(diff <= 1e-9 * size, "new fix as a row: %.3e of %.3e", diff, size);
+    free(ua);
+    free(ub);
+    sphere_free(&a);
+    sphere_free(&b);
+}
+END_TEST
+
+/* A grab drags the hung solid: the patch goes where it is moved, and the grab pulls the body
+ * along the move (its force, the patch's supports' reactions, through the coupled rows). */
+START_TEST(grab_drags_the_solid)
+{
+    sphere s;
+    const double point[3] = {0.0, 0.0, -1.0}, move[3] = {0.0, 0.02, -0.01};
+    double force[3], *u;
+    int id, verts[64], count, k;
+    hung_sphere(&s, TEST_UNDER_ASAN ? 1 : 2);
+    u = calloc(3 * (size_t)s.m.vertex_count, sizeof *u);
+    ck_assert_ptr_nonnull(u);
+    ck_assert_int_eq(fbf_body_step(s.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_grab(s.b, point, 0.3, &id), FBF_OK);
+    ck_assert_int_eq(fbf_body_move_grab(s.b, id, move), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(s.b, 2), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_grab_force(s.b, id, force), FBF_OK);
+    ck_assert_msg(force[1] > 0.0 && force[2] < 0.0, "grab force %g %g %g", force[0], force[1],
+                  force[2]);
+    ck_assert_int_eq(fbf_body_get_grab_vertices(s.b, id, 64, verts, NULL, &count), FBF_OK);
+    ck_assert_int_ge(count, 1);
+    ck_assert_int_eq(fbf_body_get_displacements(s.b, u), FBF_OK);
+    ck_assert_msg(u[3 * verts[0] + 1] > 0.01, "the patch moved by %g in y", u[3 * verts[0] + 1]);
+    for (k = 0; k < 3; k++) ck_assert(isfinite(force[k]));
+    free(u);
+    sphere_free(&s);
+}
+END_TEST
+
+/* The sphere between two frictionless plates, held by its symmetry planes (the vertices on
+ * x = 0 in x, on y = 0 in y: they slide on the plates, tools pushing their free axes): the
+ * plates' forces are equal and opposite, no vertex is past a plate, and the force grows as
+ * delta^1.4..1.8 from delta/R = 0.05 to 0.2 (FEM: 1.53-1.55; the FEM values are
+ * tests/test_fem.c's). */
+START_TEST(sphere_between_plates)
+{
+    const int sub = TEST_UNDER_ASAN ? 2 : 3;
+    const double deltas[2] = {0.05, 0.2};
+    fbf_tool_def td = fbf_default_tool_def();
+    double F[2], *x;
+    sphere s;
+    int top, bottom, i, k;
+    sphere_make(&s, sub, 1.0);
+    x = calloc(3 * (size_t)s.m.vertex_count, sizeof *x);
+    ck_assert_ptr_nonnull(x);
+    for (i = 0; i < s.m.vertex_count; i++) {
+        const double *p = s.m.positions + 3 * i;
+        const unsigned axes = (fabs(p[0]) < 1e-12 ? FBF_AXIS_X : 0u) |
+                              (fabs(p[1]) < 1e-12 ? FBF_AXIS_Y : 0u);
+        if (axes) ck_assert_int_eq(fbf_body_fix(s.b, i, axes), FBF_OK);
+    }
+    td.position[2] = 1.0;
+    td.rotation[0] = 1.0; /* turned about x: the solid z >= 1 */
+    td.rotation[3] = 0.0;
+    ck_assert_int_eq(fbf_body_add_tool(s.b, &td, &top), FBF_OK);
+    td.position[2] = -1.0;
+    td.rotation[0] = 0.0;
+    td.rotation[3] = 1.0;
+    ck_assert_int_eq(fbf_body_add_tool(s.b, &td, &bottom), FBF_OK);
+    for (k = 0; k < 2; k++) {
+        const double pt[3] = {0.0, 0.0, 1.0 - deltas[k] / 2}, pb[3] = {0.0, 0.0, -pt[2]};
+        const double qt[4] = {1.0, 0.0, 0.0, 0.0}, qb[4] = {0.0, 0.0, 0.0, 1.0};
+        fbf_tool_contact ct, cb;
+        ck_assert_int_eq(fbf_body_set_tool_pose(s.b, top, pt, qt), FBF_OK);
+        ck_assert_int_eq(fbf_body_set_tool_pose(s.b, bottom, pb, qb), FBF_OK);
+        ck_assert_int_eq(fbf_body_step(s.b, 1), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_tool_contact(s.b, top, &ct), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_tool_contact(s.b, bottom, &cb), FBF_OK);
+        ck_assert_double_eq_tol(ct.force[2], -cb.force[2], 1e-9 * fabs(ct.force[2]));
+        F[k] = ct.force[2];
+        ck_assert_int_eq(fbf_body_get_positions(s.b, x), FBF_OK);
+        for (i = 0; i < s.m.vertex_count; i++)
+            ck_assert(fabs(x[3 * i + 2]) <= pt[2] + 1e-9);
+    }
+    {
+        const double exponent = log(F[1] / F[0]) / log(deltas[1] / deltas[0]);
+        ck_assert_msg(F[0] > 0.0 && exponent >= 1.4 && exponent <= 1.8,
+                      "plates: F %g, %g, exponent %.3f", F[0], F[1], exponent);
+    }
+    free(x);
+    sphere_free(&s);
+}
+END_TEST
+
 Suite *elastic_suite(void)
 {
     Suite *s = suite_create("elastic");
@@ -549,6 +714,12 @@ Suite *elastic_suite(void)
     tcase_add_test(t, unheld_rotation_refused);
     tcase_add_test(t, clone_steps_as_the_original);
     tcase_add_test(t, hung_sphere_balances_its_weight);
+    suite_add_tcase(s, t);
+    t = tcase_create("machinery");
+    tcase_set_timeout(t, 300);
+    tcase_add_test(t, columns_and_rows_equal_direct_solves);
+    tcase_add_test(t, grab_drags_the_solid);
+    tcase_add_test(t, sphere_between_plates);
     suite_add_tcase(s, t);
     return s;
 }
