@@ -1,7 +1,9 @@
 /* The test runner: `fbf-tests` runs every suite, `fbf-tests NAME` only the suite NAME.
  * Exits non-zero when any test fails; then prints how many tests skipped what this build lacks
  * (tests/skips.c). `fbf-tests --state-hashes` prints the state hashes of one run per solver (the
- * hardening suite compares two processes' lines). */
+ * hardening suite compares two processes' lines); `fbf-tests --validation-table [--fine]` the
+ * validation table of docs/validation.md (make validation). */
+#include "fem_cases.h"
 #include "helpers.h"
 #include "suites.h"
 
@@ -21,13 +23,15 @@ int main(int argc, char **argv)
                                       mesh_quality_suite,
                                       readout_names_suite, snapshot_suite, units_suite,
                                       rows_suite,     grab_suite,
-                                      corpus_suite,   elastic_suite};
+                                      corpus_suite,   elastic_suite,  fem_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i;
     int failed;
 
     if (only && strcmp(only, "--state-hashes") == 0) return test_print_state_hashes();
+    if (only && strcmp(only, "--validation-table") == 0)
+        return fem_print_table(argc > 2 && strcmp(argv[2], "--fine") == 0);
     test_skips_open();
     for (i = 0; i < sizeof suites / sizeof suites[0]; i++) {
         Suite *s = suites[i]();

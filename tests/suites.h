@@ -31,6 +31,7 @@ Suite *rows_suite(void);      /* test_rows.c: small dense solvers, the state tab
 Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LCP, volume by hand */
 Suite *grab_suite(void);      /* test_grab.c: grabbing a patch (liver2's drag, force, release) */
 Suite *elastic_suite(void);   /* test_elastic.c: the elastic model's exact solutions, objectivity */
+Suite *fem_suite(void);       /* test_fem.c: both models against the FEM references */
 Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
