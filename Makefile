@@ -269,6 +269,12 @@ TSAN_BUILD      ?= build/tsan$(if $(NOSPARSE),-$(NOSPARSE))
 TSAN_SUITES     ?= embed interactive:clone
 TSAN_OPTS       := suppressions=$(CURDIR)/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1
 
+# The validation table (docs/validation.md): both models against the FEM references of
+# validation/data at the coarse and the fine meshes (2562 vertices: about 15 minutes).
+.PHONY: validation
+validation: deps $(BUILD)/tests/fbf-tests
+	$(BUILD)/tests/fbf-tests --validation-table --fine
+
 .PHONY: valgrind tsan deps-valgrind
 deps-valgrind:
 	@command -v valgrind >/dev/null 2>&1 || { echo "missing: valgrind"; sh scripts/deps.sh --valgrind; }

@@ -133,14 +133,17 @@ static void nodal_forces(const fbf_mesh *m, field_fn field, double mu, double *F
 }
 
 /* The field's displacement prescribed on the cap z < -0.8 (fixed there), its tractions applied
- * everywhere else; returns max |u - u_exact| / max |u_exact| over the vertices. */
+ * everywhere else; returns max |u - u_exact| / max |u_exact| over the vertices. Under linear
+ * elasticity's incompressibility, the linearised volume row (FBF_VOLUME_PAPER): the exact
+ * volume would add its second-order correction, a floor of the order of the strain (2 % for
+ * the deviatoric field at every mesh). */
 static double mixed_problem_error(int subdivisions, field_fn field)
 {
     sphere s;
     double *F, *u, *exact, err = 0.0, size = 0.0;
     const double mu = 1.0 / 3.0;
     int i, k, N;
-    sphere_make(&s, subdivisions, 1.0);
+    sphere_make_with(&s, subdivisions, 1.0, FBF_VOLUME_PAPER);
     N = s.m.vertex_count;
     F = calloc(3 * (size_t)N, sizeof *F);
     u = calloc(3 * (size_t)N, sizeof *u);
@@ -176,8 +179,8 @@ static double mixed_problem_error(int subdivisions, field_fn field)
  */
 
 /* The Kelvin field: the error falls at an order of at least 1 in the mesh size (h halves from
- * 162 to 642 vertices; measured 3.3e-2 -> 1.5e-2 -> 3.8e-3 at 2562: docs/validation.md) and is
- * under 2 % at 642. */
+ * 162 to 642 vertices; measured 3.5e-2 -> 1.6e-2, docs/validation.md) and is under 2 % at
+ * 642. */
 START_TEST(kelvin_field_converges)
 {
     const double coarse = mixed_problem_error(2, kelvin_field);
@@ -189,15 +192,15 @@ START_TEST(kelvin_field_converges)
 }
 END_TEST
 
-/* A uniform deviatoric strain: within 3 % at 642 vertices (measured 2.4 %; 2 % at 2562 is the
- * validation's). */
+/* A uniform deviatoric strain: within 1.5 % at 642 vertices (measured 2.2e-2 -> 8.2e-3 from
+ * 162; 2562 is docs/validation.md's). */
 START_TEST(uniform_deviatoric_strain)
 {
     const double coarse = mixed_problem_error(2, deviatoric_field);
-    ck_assert_msg(coarse < 0.08, "deviatoric strain at 162 vertices: %.3e", coarse);
+    ck_assert_msg(coarse < 0.04, "deviatoric strain at 162 vertices: %.3e", coarse);
     if (!TEST_UNDER_ASAN) {
         const double fine = mixed_problem_error(3, deviatoric_field);
-        ck_assert_msg(fine < 0.03 && fine < coarse, "deviatoric strain at 642 vertices: %.3e "
+        ck_assert_msg(fine < 0.015 && log2(coarse / fine) >= 1.0, "deviatoric strain at 642 vertices: %.3e "
                       "(162: %.3e)", fine, coarse);
     }
 }

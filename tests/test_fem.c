@@ -71,6 +71,11 @@ START_TEST(every_row)
         test_skip("fem: the validation rows' 642-vertex bodies under the sanitizers");
         return;
     }
+#if !(defined(FBF_HAVE_SUITESPARSE) && FBF_HAVE_SUITESPARSE)
+    /* neither model's rows touch a sparse solver: the default build's run is the one */
+    test_skip("fem: the validation rows (the default build runs them)");
+    return;
+#endif
     for (c = 0; c < FEM_CASE_COUNT; c++) check_case((fem_case)c, msg, sizeof msg);
     ck_assert_msg(msg[0] == '\0', "%s", msg);
 }
