@@ -331,7 +331,14 @@ typedef enum fbf_model {
                              incompressible fluid (Eq. 1-7); young[] and surface_tension */
     FBF_MODEL_ELASTIC = 1 /* a homogeneous, isotropic, linearly elastic solid by boundary
                              elements on the same surface: elastic_modulus and poisson_ratio,
-                             surface_tension as a membrane on it */
+                             surface_tension as a membrane on it. Linear mode, DENSE_LU (AUTO
+                             picks it); its stiffness (216 N^2 bytes while made, 144 N^2
+                             after: K and the factor) is made at create, shared by clones. It
+                             resists no rigid motion: the fixes must hold the rotations too
+                             (else FBF_E_SINGULAR), and a rigid motion of the supports moves it
+                             rigidly (to rounding under FBF_VOLUME_PAPER, linear elasticity's
+                             incompressibility; the default exact volume adds its second-order
+                             correction). Validated against FEM: docs/validation.md */
 } fbf_model;
 
 /* How a fixed degree of freedom is imposed. */
