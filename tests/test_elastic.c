@@ -370,6 +370,74 @@ START_TEST(asymmetry_falls_with_refinement)
 }
 END_TEST
 
+/* A uniform strain with a volume change at nu = 0.3 (E = 1): u = eps x, sigma = 2 mu eps +
+ * lambda tr(eps) I. */
+static const double compressible_eps[3][3] = {
+    {0.03, 0.01, 0.0}, {0.01, 0.02, 0.005}, {0.0, 0.005, -0.01}};
+
+static void compressible_field(const double x[3], double mu, double u[3], double sigma[3][3])
+{
+    const double nu = 0.3, lambda = 2.0 * mu * nu / (1.0 - 2.0 * nu), tr = 0.04;
+    int i, k;
+    for (i = 0; i < 3; i++) {
+        u[i] = 0.0;
+        for (k = 0; k < 3; k++) {
+            u[i] += compressible_eps[i][k] * x[k];
+            sigma[i][k] = 2.0 * mu * compressible_eps[i][k] + (i == k ? lambda * tr : 0.0);
+        }
+    }
+}
+
+/* The kernels hold for 0 <= nu < 0.5 too (the body takes 0.5 only: fiberfluid.h): at nu = 0.3
+ * the compressible field satisfies K u = M t to a residual that falls with refinement (3.8e-2,
+ * 1.5e-2 at 42, 162 vertices). */
+START_TEST(compressible_kernels_hold)
+{
+    const double nu = 0.3, mu = 1.0 / (2.0 * (1.0 + nu));
+    double last = 1.0;
+    int sub;
+    for (sub = 1; sub <= 2; sub++) {
+        fbf_mesh m;
+        fbf__elastic_report rep;
+        double *K = NULL, *u, *F, *Fv, rn = 0.0, fn = 0.0;
+        int N, n, i, d, r, c;
+        ck_assert_int_eq(fbf_mesh_icosphere(sub, 1.0, NULL, &m), FBF_OK);
+        N = m.vertex_count;
+        n = 3 * N;
+        ck_assert_int_eq(fbf__elastic_stiffness(N, m.positions, m.triangle_count, m.triangles,
+                                                1.0, nu, NULL, &K, &rep), FBF_OK);
+        u = calloc((size_t)n, sizeof *u);
+        F = calloc((size_t)n, sizeof *F);
+        Fv = calloc((size_t)n, sizeof *Fv);
+        ck_assert(u && F && Fv);
+        nodal_forces(&m, compressible_field, mu, Fv); /* F = M t, xyz per vertex */
+        for (i = 0; i < N; i++) {
+            double ui[3], sig[3][3];
+            compressible_field(m.positions + 3 * i, mu, ui, sig);
+            for (d = 0; d < 3; d++) {
+                u[i + d * N] = ui[d]; /* the paper's order: i + d N */
+                F[i + d * N] = Fv[3 * i + d];
+            }
+        }
+        for (r = 0; r < n; r++) {
+            double sum = 0.0;
+            for (c = 0; c < n; c++) sum += K[(size_t)r * n + c] * u[c];
+            rn += (sum - F[r]) * (sum - F[r]);
+            fn += F[r] * F[r];
+        }
+        ck_assert_msg(sqrt(rn / fn) < last, "nu = 0.3, %d vertices: residual %.3e", N,
+                      sqrt(rn / fn));
+        last = sqrt(rn / fn);
+        free(K);
+        free(u);
+        free(F);
+        free(Fv);
+        fbf_mesh_free(&m);
+    }
+    ck_assert_msg(last < 0.02, "nu = 0.3: residual %.3e at 162 vertices", last);
+}
+END_TEST
+
 /* Linear in E: K of 2 E is twice K of E, to rounding. */
 START_TEST(stiffness_scales_with_the_modulus)
 {
@@ -709,6 +777,7 @@ Suite *elastic_suite(void)
     tcase_set_timeout(t, 300);
     tcase_add_test(t, asymmetry_falls_with_refinement);
     tcase_add_test(t, stiffness_scales_with_the_modulus);
+    tcase_add_test(t, compressible_kernels_hold);
     tcase_add_test(t, kelvin_kernels);
     suite_add_tcase(s, t);
     t = tcase_create("body");
