@@ -237,6 +237,10 @@ fbf_status fbf_body_set_young(fbf_body *b, const double young[3])
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     FBF__REFUSE_IF_BUSY(b, "fbf_body_set_young");
+    if (b->model->elastic_K)
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "set_young: young is the fiber model's; an "
+                              "elastic body's modulus is its def's elastic_modulus (its "
+                              "stiffness is made at create)");
     if (!young) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "young is NULL");
     if ((k = fbf__non_finite_component(young)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "young[%d] = %g is not finite", k, young[k]);

@@ -759,6 +759,34 @@ START_TEST(sphere_between_plates)
 }
 END_TEST
 
+/* Surface tension is a membrane on the solid (Eq. 7's edge springs): the hung sphere sags less
+ * with it, and its change refactors; young[] is the fibers' and is refused, the body as it was. */
+START_TEST(membrane_and_young)
+{
+    sphere s;
+    const double young[3] = {2.0, 2.0, 2.0}, down[3] = {0.0, 0.0, -1.0};
+    double u[3 * 162], plain, stiffer;
+    int bottom = 0, i;
+    hung_sphere(&s, 2);
+    for (i = 0; i < s.m.vertex_count; i++)
+        if (s.m.positions[3 * i + 2] < s.m.positions[3 * bottom + 2]) bottom = i;
+    ck_assert_int_eq(fbf_body_step(s.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(s.b, u), FBF_OK);
+    plain = u[3 * bottom + 2];
+    ck_assert_int_eq(fbf_body_set_young(s.b, young), FBF_E_UNSUPPORTED);
+    ck_assert_ptr_nonnull(strstr(fbf_body_get_last_error(s.b), "elastic_modulus"));
+    ck_assert_int_eq(fbf_body_reset(s.b), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_surface_tension(s.b, 0.5), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(s.b, down), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(s.b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(s.b, u), FBF_OK);
+    stiffer = u[3 * bottom + 2];
+    ck_assert_msg(plain < 0.0 && stiffer < 0.0 && fabs(stiffer) < 0.9 * fabs(plain),
+                  "sag %g without, %g with the membrane", plain, stiffer);
+    sphere_free(&s);
+}
+END_TEST
+
 Suite *elastic_suite(void)
 {
     Suite *s = suite_create("elastic");
@@ -786,6 +814,7 @@ Suite *elastic_suite(void)
     tcase_add_test(t, unheld_rotation_refused);
     tcase_add_test(t, clone_steps_as_the_original);
     tcase_add_test(t, hung_sphere_balances_its_weight);
+    tcase_add_test(t, membrane_and_young);
     suite_add_tcase(s, t);
     t = tcase_create("machinery");
     tcase_set_timeout(t, 300);
