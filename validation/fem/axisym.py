@@ -50,6 +50,7 @@ def gmsh_mesh(loop, hmax, refine=(), snap=None):
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
     gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", hmax)
     gmsh.model.add("m")
     geo = gmsh.model.geo
     first = None
