@@ -787,6 +787,41 @@ START_TEST(membrane_and_young)
 }
 END_TEST
 
+/* Every allocation of an elastic body's life may fail (its boundary-element matrices, K, the
+ * system, a clone, a step): the call gives FBF_E_NOMEM and nothing leaks. */
+static fbf_status elastic_life(const fbf_allocator *a, test_alloc *state, void *ctx)
+{
+    const fbf_mesh *m = ctx;
+    const double g[3] = {0.0, 0.0, -1.0};
+    fbf_body_def def = test_def_for_mesh(m);
+    fbf_body *b = NULL, *copy = NULL;
+    fbf_status st;
+    int i;
+    (void)state;
+    def.model = FBF_MODEL_ELASTIC;
+    def.density = 0.01;
+    def.allocator = a;
+    if ((st = fbf_body_create(&def, &b)) != FBF_OK) return st;
+    for (i = 0; i < m->vertex_count && st == FBF_OK; i++)
+        if (m->positions[3 * i + 2] >= 0.8) st = fbf_body_fix(b, i, FBF_AXIS_ALL);
+    if (st == FBF_OK) st = fbf_body_set_acceleration(b, g);
+    if (st == FBF_OK) st = fbf_body_step(b, 1);
+    if (st == FBF_OK) st = fbf_body_clone(b, &copy);
+    if (st == FBF_OK) st = fbf_body_step(copy, 1);
+    fbf_body_destroy(copy);
+    fbf_body_destroy(b);
+    return st;
+}
+
+START_TEST(allocations)
+{
+    fbf_mesh m;
+    ck_assert_int_eq(fbf_mesh_icosphere(1, 1.0, NULL, &m), FBF_OK);
+    ck_assert_int_gt(for_each_failing_allocation(elastic_life, &m, 400), 10);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *elastic_suite(void)
 {
     Suite *s = suite_create("elastic");
@@ -815,6 +850,7 @@ Suite *elastic_suite(void)
     tcase_add_test(t, clone_steps_as_the_original);
     tcase_add_test(t, hung_sphere_balances_its_weight);
     tcase_add_test(t, membrane_and_young);
+    tcase_add_test(t, allocations);
     suite_add_tcase(s, t);
     t = tcase_create("machinery");
     tcase_set_timeout(t, 300);
