@@ -20,11 +20,11 @@
  * Integration: far triangles by a 7-point rule of degree 5, triangles near the collocation point
  * split into four until the point is 2.5 longest edges from each part's centroid (at most 6
  * levels); the triangles at the collocation vertex by a Duffy (collapsed square) transformation
- * about it, 8 x 8 Gauss points, which integrates U's 1/r exactly in r; there T's 1/r^2 part has
- * dr/dn = 0 (the triangle is flat), and its (1 - 2 nu) part is O(1) after the transformation
- * for the two other vertices' shape functions; the collocation vertex's own coefficient (the free
- * term c with the strongly singular part) comes from the rigid-translation identity: each 3 x 3
- * diagonal block of H is minus the sum of its row's other blocks. */
+ * about it, 8 x 8 Gauss points (its Jacobian s cancels U's 1/r: a smooth integrand); there T's
+ * 1/r^2 part has dr/dn = 0 (the triangle is flat), and its (1 - 2 nu) part is O(1) after the
+ * transformation for the two other vertices' shape functions; the collocation vertex's own
+ * coefficient (the free term c with the strongly singular part) comes from the rigid-translation
+ * identity: each 3 x 3 diagonal block of H is minus the sum of its row's other blocks. */
 #ifndef FBF_ELASTIC_H
 #define FBF_ELASTIC_H
 
