@@ -511,7 +511,7 @@ deps-coverage:
 
 coverage: deps deps-coverage
 	@$(MAKE) --no-print-directory BUILD=$(COVERAGE_BUILD) SANITIZE=0 \
-	    CFLAGS='--coverage $(COVERAGE_OPT) -Wno-maybe-uninitialized $(CFLAGS)' \
+	    CFLAGS='--coverage $(COVERAGE_OPT) -DFBF_TEST_COVERAGE -Wno-maybe-uninitialized $(CFLAGS)' \
 	    LDFLAGS='--coverage $(LDFLAGS)' $(COVERAGE_BUILD)/tests/fbf-tests
 	find $(COVERAGE_BUILD) -name '*.gcda' -delete
 	FBF_MESHES=$(FBF_MESHES) $(COVERAGE_BUILD)/tests/fbf-tests

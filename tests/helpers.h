@@ -122,4 +122,14 @@ void test_skip_missing_solvers(void);
 #define TEST_UNDER_ASAN 0
 #endif
 
+/* 1 under the sanitizers and in the coverage build (make coverage defines FBF_TEST_COVERAGE:
+ * gcov's atomic counters make the dense loops of the elastic model's stiffness ten times
+ * slower), else 0: for the elastic model's tests, which then take their smaller meshes (and
+ * report what they leave out with test_skip). */
+#if TEST_UNDER_ASAN || defined(FBF_TEST_COVERAGE)
+#define TEST_LIGHT 1
+#else
+#define TEST_LIGHT 0
+#endif
+
 #endif

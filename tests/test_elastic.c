@@ -184,8 +184,13 @@ static double mixed_problem_error(int subdivisions, field_fn field)
 START_TEST(kelvin_field_converges)
 {
     const double coarse = mixed_problem_error(2, kelvin_field);
-    const double fine = TEST_UNDER_ASAN ? coarse / 2.2 : mixed_problem_error(3, kelvin_field);
+    double fine;
     ck_assert_msg(coarse < 0.05, "Kelvin field at 162 vertices: %.3e", coarse);
+    if (TEST_LIGHT) { /* the 642 body is slow there: the order is the default build's */
+        test_skip("elastic: the Kelvin field's order (642 vertices) under sanitizers, coverage");
+        return;
+    }
+    fine = mixed_problem_error(3, kelvin_field);
     ck_assert_msg(fine < 0.02, "Kelvin field at 642 vertices: %.3e", fine);
     ck_assert_msg(log2(coarse / fine) >= 1.0, "order %.2f (%.3e -> %.3e)", log2(coarse / fine),
                   coarse, fine);
@@ -198,10 +203,14 @@ START_TEST(uniform_deviatoric_strain)
 {
     const double coarse = mixed_problem_error(2, deviatoric_field);
     ck_assert_msg(coarse < 0.04, "deviatoric strain at 162 vertices: %.3e", coarse);
-    if (!TEST_UNDER_ASAN) {
+    if (TEST_LIGHT) {
+        test_skip("elastic: the deviatoric strain at 642 vertices under sanitizers, coverage");
+        return;
+    }
+    {
         const double fine = mixed_problem_error(3, deviatoric_field);
-        ck_assert_msg(fine < 0.015 && log2(coarse / fine) >= 1.0, "deviatoric strain at 642 vertices: %.3e "
-                      "(162: %.3e)", fine, coarse);
+        ck_assert_msg(fine < 0.015 && log2(coarse / fine) >= 1.0,
+                      "deviatoric strain at 642 vertices: %.3e (162: %.3e)", fine, coarse);
     }
 }
 END_TEST
@@ -346,7 +355,7 @@ START_TEST(asymmetry_falls_with_refinement)
 {
     double last_asym = 1.0, last_rigid = 1.0;
     int sub;
-    for (sub = 1; sub <= (TEST_UNDER_ASAN ? 2 : 3); sub++) {
+    for (sub = 1; sub <= (TEST_LIGHT ? 2 : 3); sub++) {
         fbf_mesh m;
         fbf__elastic_report rep;
         double *K = NULL;
@@ -630,7 +639,7 @@ static double largest_difference(const double *a, const double *b, int count, do
  * (no refactorization), and equals the body that had the fix from the start. */
 START_TEST(columns_and_rows_equal_direct_solves)
 {
-    const int sub = TEST_UNDER_ASAN ? 1 : 2, v1 = 3, v2 = 17, extra = 20;
+    const int sub = TEST_LIGHT ? 1 : 2, v1 = 3, v2 = 17, extra = 20;
     const double f1[3] = {0.002, 0.0, -0.001}, f2[3] = {0.0, -0.003, 0.001};
     sphere a, b;
     fbf_step_stats st;
@@ -684,7 +693,7 @@ START_TEST(grab_drags_the_solid)
     const double point[3] = {0.0, 0.0, -1.0}, move[3] = {0.0, 0.02, -0.01};
     double force[3], *u;
     int id, verts[64], count, k;
-    hung_sphere(&s, TEST_UNDER_ASAN ? 1 : 2);
+    hung_sphere(&s, TEST_LIGHT ? 1 : 2);
     u = calloc(3 * (size_t)s.m.vertex_count, sizeof *u);
     ck_assert_ptr_nonnull(u);
     ck_assert_int_eq(fbf_body_step(s.b, 1), FBF_OK);
@@ -711,7 +720,7 @@ END_TEST
  * tests/test_fem.c's). */
 START_TEST(sphere_between_plates)
 {
-    const int sub = TEST_UNDER_ASAN ? 2 : 3;
+    const int sub = TEST_LIGHT ? 2 : 3;
     const double deltas[2] = {0.05, 0.2};
     fbf_tool_def td = fbf_default_tool_def();
     double F[2], *x;

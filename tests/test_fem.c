@@ -67,8 +67,8 @@ START_TEST(every_row)
 {
     char msg[4096] = "";
     int c;
-    if (TEST_UNDER_ASAN) { /* the elastic suite runs the model under the sanitizers at 162 */
-        test_skip("fem: the validation rows' 642-vertex bodies under the sanitizers");
+    if (TEST_LIGHT) { /* the elastic suite runs the model there at 162 */
+        test_skip("fem: the validation rows' 642-vertex bodies (sanitizers, coverage)");
         return;
     }
 #if !(defined(FBF_HAVE_SUITESPARSE) && FBF_HAVE_SUITESPARSE)
