@@ -768,6 +768,41 @@ START_TEST(sphere_between_plates)
 }
 END_TEST
 
+/* A sticking tool drags what it touches: the hung solid's bottom pressed by a plane that then
+ * slides along x follows it (its vertex moves most of the slide), where a frictionless plane
+ * slides past (the vertex moves little along x). */
+static double slide_under(fbf_friction friction)
+{
+    sphere s;
+    fbf_tool_def td = fbf_default_tool_def();
+    const double press[3] = {0.0, 0.0, -0.98}, slid[3] = {0.02, 0.0, -0.98};
+    const double q[4] = {0.0, 0.0, 0.0, 1.0};
+    double u[3 * 162];
+    int id, bottom = 0, i;
+    hung_sphere(&s, 2);
+    for (i = 0; i < s.m.vertex_count; i++)
+        if (s.m.positions[3 * i + 2] < s.m.positions[3 * bottom + 2]) bottom = i;
+    td.position[2] = -1.0; /* the solid z <= -1: touching the bottom pole */
+    td.friction = friction;
+    ck_assert_int_eq(fbf_body_add_tool(s.b, &td, &id), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_tool_pose(s.b, id, press, q), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(s.b, 2), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_tool_pose(s.b, id, slid, q), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(s.b, 4), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_displacements(s.b, u), FBF_OK);
+    ck_assert_msg(u[3 * bottom + 2] > 0.015, "pressed up by %g", u[3 * bottom + 2]);
+    sphere_free(&s);
+    return u[3 * bottom];
+}
+
+START_TEST(sticking_tool_drags)
+{
+    const double stuck = slide_under(FBF_FRICTION_STICK), free = slide_under(FBF_FRICTION_NONE);
+    ck_assert_msg(stuck > 0.015 && fabs(free) < 0.5 * stuck, "slid 0.02: the pole moved %g "
+                  "stuck, %g frictionless", stuck, free);
+}
+END_TEST
+
 /* Surface tension is a membrane on the solid (Eq. 7's edge springs): the hung sphere sags less
  * with it, and its change refactors; young[] is the fibers' and is refused, the body as it was. */
 START_TEST(membrane_and_young)
@@ -866,6 +901,7 @@ Suite *elastic_suite(void)
     tcase_add_test(t, columns_and_rows_equal_direct_solves);
     tcase_add_test(t, grab_drags_the_solid);
     tcase_add_test(t, sphere_between_plates);
+    tcase_add_test(t, sticking_tool_drags);
     suite_add_tcase(s, t);
     return s;
 }
