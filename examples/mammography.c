@@ -21,8 +21,8 @@
  * (3.24 +- 0.61 kPa) of Samani, Zubovits and Plewes, Phys. Med. Biol. 52 (2007) 1565-1576.
  * - the elastic model (FBF_MODEL_ELASTIC, E, nu = 0.5): linear elasticity, linear mode;
  * - the fiber model with Y = E. The fiber model's Y is not E: a Y that reproduces an FEM
- *   differs from its E by 1.1-3.5x depending on the case, and no calibration exists for this
- *   one, so the fiber numbers are not a prediction. Linear mode as well (same assumptions),
+ *   is 1.4-9.2 times its E depending on the case (docs/validation.md), and no calibration
+ *   exists for this one, so the fiber numbers are not a prediction. Linear mode as well (same assumptions),
  *   gamma = 0.
  * Gravity is left out. The patient stands and the breast rests on the lower paddle, whose
  * weight (rho g V: 4.9 N at 500 ml, 7.8 N at 800 ml) the lower paddle and the chest wall carry;
