@@ -1140,11 +1140,12 @@ static void run(world *w, const call *c)
         memset(w->support_moves, 0, sizeof w->support_moves);
     }
     if (c->kind == CALL_RESET) memset(w->support_moves, 0, sizeof w->support_moves);
-    if (c->kind == CALL_STEP) { /* a vertex the host fixes in any axis is never a contact */
+    if (c->kind == CALL_STEP) { /* a vertex the host fixes in every axis is never a contact
+                                    (since 0.6.0 one fixed in some is pushed along the others) */
         int i;
         w->forces_stale = 0;
         for (i = 0; i < w->n; i++)
-            FUZZ_CHECK(!w->fixed[i] || (after.contact[3 * i] == 0.0 &&
+            FUZZ_CHECK(w->fixed[i] != 7u || (after.contact[3 * i] == 0.0 &&
                                         after.contact[3 * i + 1] == 0.0 &&
                                         after.contact[3 * i + 2] == 0.0),
                        "after a step vertex %d, fixed in %u, has the contact force %g %g %g", i,
