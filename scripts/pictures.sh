@@ -16,7 +16,7 @@ $py -m pip install -q --disable-pip-version-check matplotlib cairosvg
 $py python/examples/sweep.py out/python --workers 2 > /dev/null
 png() { $py -c "import cairosvg, sys; cairosvg.svg2png(url=sys.argv[1], write_to=sys.argv[2], output_width=1000)" "$1" "$2"; }
 png out/mammography.svg docs/pictures/mammography.png
-png out/mammography_force.svg docs/pictures/mammography_force.png
+png out/mammography_force_elastic.svg docs/pictures/mammography_force.png
 png out/breast_residual.svg docs/pictures/breast_residual.png
 png out/cli/squeeze/liver2.svg docs/pictures/liver2_squeeze.png
 png out/cli/squeeze/liver2_force.svg docs/pictures/liver2_squeeze_force.png
