@@ -346,13 +346,20 @@ fbf_status fbf__system_update(fbf__system *s, fbf_timings *timings)
 
 /* ELIMINATE with a moving support: the known increment delta of unknown (i, d) leaves the
  * system as B_j -= K_d[j][i] delta and B_n -= S_i,d delta, with K_d of the matrix's geometry. */
-fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *row)
+/* The paper's view of the matrix's geometry (its snapshot). */
+static fbf_paper matrix_geometry(const fbf__system *s)
 {
-    fbf_paper q = *s->p; /* the paper's view of the matrix's geometry */
+    fbf_paper q = *s->p;
     q.X = s->snap[0];
     q.Y = s->snap[1];
     q.Z = s->snap[2];
     q.PerpendicularVertex = s->snap[3];
+    return q;
+}
+
+fbf_status fbf__system_matrix_row(const fbf__system *s, int i, int d, double *row)
+{
+    const fbf_paper q = matrix_geometry(s);
     return fbf__stiffness_row(&q, i, d, row);
 }
 
@@ -364,11 +371,7 @@ fbf_status fbf__system_coupled_row(const fbf__system *s, int i, int d, double *r
         memset(row + 1, 0, 3 * (size_t)N * sizeof *row);
         return fbf__system_matrix_row(s, i, d, row + d * N);
     }
-    q = *s->p; /* the matrix's geometry, for the surface tension's part */
-    q.X = s->snap[0];
-    q.Y = s->snap[1];
-    q.Z = s->snap[2];
-    q.PerpendicularVertex = s->snap[3];
+    q = matrix_geometry(s); /* for the surface tension's part */
     fbf__elastic_row(&q, s->elastic_K, i, d, row);
     return FBF_OK;
 }
