@@ -723,6 +723,80 @@ FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
 /* 3N: the force of the tools on each vertex (0 where none pushes). */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
+/* The net force (3 doubles) and torque about the tool frame's origin (3 doubles; NULL: not
+ * wanted) of the body on tool `id` after the last step: the sum over the vertices it pushes of
+ * -f_i and of (x_i - origin) x (-f_i), with x_i the vertex's position now. O(1): summed when
+ * the step ends (since 0.7.0). */
+FBF_API fbf_status fbf_body_get_tool_force(const fbf_body *body, int id, double force[3],
+                                           double torque[3]);
+
+/* ---------------------------------------------------------------------------------------------
+ * Haptics (since 0.7.0; README "Haptics"): a tool's force at the device's rate (1-10 kHz) while
+ * the body steps at the picture's (30-60 Hz), the two-rate scheme with the body's exact
+ * response columns.
+ *
+ * fbf_haptic_sync, on the simulation thread, steps the body to the last pose the device gave
+ * and then builds the contact model of that state: the candidate rows (every vertex within a
+ * margin of the tool that its free axes can move out of it: 1 % of the body's extent plus
+ * twice the tool's travel since the previous sync), their tool normals and tangent planes, the
+ * contact compliance W = C H C^T between them (from the response columns of the factor, src/
+ * columns.c), the forces of the step and the Cholesky factor of the active block. It publishes
+ * the model by a triple buffer (an atomic exchange of one index: no lock, no torn read).
+ *
+ * fbf_haptic_force, on the device's thread, takes the newest published model and solves the
+ * contact problem of the tool at the pose given on it exactly (an active set on W with the
+ * Cholesky factor updated by rows, O(m^2) per tick for m active rows and independent of the
+ * mesh's size): each candidate's tool surface is its tangent plane at the sync carried with the
+ * tool's rigid motion, the body responds through W, and other tools keep the forces of the last
+ * step. For a plane tool and a body whose step is linear (linear mode, FBF_VOLUME_PAPER) the
+ * force is the one a full fbf_body_step at that pose gives, to rounding, while no vertex beyond
+ * the candidates is reached; for curved tools and the exact volume it is that step's to second
+ * order in the pose's change since the sync (README gives measured figures). The force is
+ * continuous in the pose (the contact problem's solution is), also when rows join or leave. It
+ * reads only the haptic's own memory: it does not touch the body, allocates nothing and may
+ * run while fbf_haptic_sync steps the body. One thread at a time calls fbf_haptic_force and one
+ * (another, or the same) calls fbf_haptic_sync; fbf_body_haptic_begin and fbf_haptic_end must
+ * not run concurrently with either.
+ *
+ * Requirements (else FBF_E_UNSUPPORTED with a message): linear mode; a frictionless tool
+ * (FBF_FRICTION_NONE); every axis held by a fixed vertex (a body that only tools hold has a
+ * rigid translation the tick does not model); a compiler with atomics (GCC, Clang, MSVC). The
+ * body must outlive the haptic and the tool must not be removed while it lives.
+ * Memory: three copies of the model, each about 4 k^2 doubles for k candidate rows, plus the
+ * body's response columns of the candidates (72 N bytes each). */
+typedef struct fbf_haptic fbf_haptic;
+
+/* A haptic for tool `id` of the body at its current state (fbf_haptic_sync is run once, without
+ * a step, to build the first model). *out receives it; NULL on failure. */
+FBF_API fbf_status fbf_body_haptic_begin(fbf_body *body, int tool_id, fbf_haptic **out);
+/* The device's tick: the force (3 doubles, on the tool from the body) and torque about the
+ * tool frame's origin (3 doubles, NULL: not wanted) with the tool at this pose (position: 3
+ * finite doubles; rotation: a unit quaternion x, y, z, w, or NULL for the tool's rotation at
+ * the last sync). The pose is kept for the next fbf_haptic_sync. FBF_E_INVALID_ARGUMENT or
+ * FBF_E_NOT_FINITE for a bad pose (force and torque untouched, the pose not kept). */
+FBF_API fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3],
+                                    const double rotation[4], double force[3], double torque[3]);
+/* The frame's call: sets the tool's target pose to the last pose fbf_haptic_force was given (if
+ * any since the last sync), fbf_body_step(body, 1), and publishes the model of the new state.
+ * A failed step (its status and message are the body's: fbf_body_get_last_error) leaves the
+ * body as it was and the ticks on the last model. */
+FBF_API fbf_status fbf_haptic_sync(fbf_haptic *h);
+/* Frees the haptic (NULL: nothing); the body and its tool stay as they are. */
+FBF_API void fbf_haptic_end(fbf_haptic *h);
+
+/* What the last fbf_haptic_force did, for the device's thread. */
+typedef struct fbf_haptic_info {
+    int candidates;     /* rows of the model in use */
+    int active;         /* rows the tick's solution pushes */
+    int changes;        /* rows that joined or left the active set in the tick */
+    int exact;          /* 1: the tick's contact problem was solved exactly; 0: its active set
+                           did not settle (or a row could not join: W semidefinite) and the
+                           force is the last iterate's */
+    long model;         /* the number of the model in use (1 after begin, +1 per sync) */
+    double penetration; /* the deepest a candidate is left inside its tangent plane (0 when
+                           exact); vertices beyond the candidates are not checked */
+} fbf_haptic_info;
+FBF_API fbf_status fbf_haptic_get_info(const fbf_haptic *h, fbf_haptic_info *out);
 
 /* =============================================================================================
  * 7. Read-outs: values of the body now (the getters of values return 0 or NaN for NULL;

@@ -241,6 +241,14 @@ fbf_status fbf_body_get_tool_contact(const fbf_body *b, int id, fbf_tool_contact
     return FBF_OK;
 }
 
+fbf_status fbf_body_get_tool_force(const fbf_body *b, int id, double force[3], double torque[3])
+{
+    if (!b || !force || !tool_of((fbf_body *)(void *)b, id)) return FBF_E_INVALID_ARGUMENT;
+    memcpy(force, b->now.tool[id].contact.force, 3 * sizeof *force);
+    if (torque) memcpy(torque, b->now.tool[id].torque, 3 * sizeof *torque);
+    return FBF_OK;
+}
+
 fbf_status fbf_body_get_contact_forces(const fbf_body *b, double *xyz)
 {
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
@@ -265,6 +273,18 @@ static void stick(fbf_body *b, int v, int slot)
     b->now.stick_tool[v - 1] = slot;
 }
 
+/* The torque of vertex v's contact force on the tool in slot, about the tool frame's origin:
+ * (x_v - origin) x (-f_v). */
+static void add_torque(fbf_body *b, int v, int slot)
+{
+    const double *f = b->now.contact_force + 3 * (v - 1), *o = b->now.tool[slot].pos;
+    const double r[3] = {b->p.X[v] - o[0], b->p.Y[v] - o[1], b->p.Z[v] - o[2]};
+    double *t = b->now.tool[slot].torque;
+    t[0] -= r[1] * f[2] - r[2] * f[1];
+    t[1] -= r[2] * f[0] - r[0] * f[2];
+    t[2] -= r[0] * f[1] - r[1] * f[0];
+}
+
 /* After an accepted increment: the tools' poses reached, the contact forces, each tool's sums. */
 void fbf__body_commit_contact(fbf_body *b)
 {
@@ -277,6 +297,7 @@ void fbf__body_commit_contact(fbf_body *b)
         memcpy(ts->pos, t->pos, sizeof t->pos);
         memcpy(ts->rot, t->rot, sizeof t->rot);
         memset(&ts->contact, 0, sizeof ts->contact);
+        memset(ts->torque, 0, sizeof ts->torque);
         ts->contact.iterations = c->iterations;
     }
     memcpy(b->now.contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
@@ -291,6 +312,7 @@ void fbf__body_commit_contact(fbf_body *b)
         if (t->def.friction == FBF_FRICTION_STICK && b->now.stick_tool[v - 1] != c->tool[j])
             stick(b, v, c->tool[j]); /* it touched in this increment: it holds from now on */
         for (d = 0; d < 3; d++) tc->force[d] -= b->now.contact_force[3 * (v - 1) + d];
+        add_torque(b, v, c->tool[j]);
         tc->area += b->p.PerpendicularVertex[v];
         tc->active_vertices++;
     }

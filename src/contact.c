@@ -192,6 +192,11 @@ static int blocked(const fbf__step_ctx *ctx, int v, const double n[3])
     return !(sqrt(pn) > FBF__BLOCKED_NORMAL);
 }
 
+int fbf__contact_pushable(const fbf__step_ctx *ctx, int v, const double n[3])
+{
+    return free_axes(ctx, v) > 0 && !blocked(ctx, v, n);
+}
+
 /* The nearest tool to the point y within margin: its slot (or -1), phi and n. */
 static fbf_status nearest_tool(const fbf__step_ctx *ctx, const double y[3], double margin,
                                int *slot,

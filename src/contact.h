@@ -89,6 +89,10 @@ fbf_status fbf__contact_volume_direction(struct fbf__step_ctx *ctx, double ***w)
 /* The contact forces move with the volume Newton's step: pending += step mu_c n_c. */
 void fbf__contact_volume_step(struct fbf__step_ctx *ctx, double step);
 
+/* Whether a tool with outward normal n at vertex v (1-based) can push it: some free axis of v
+ * has a part along n (else its support holds it: "blocked", src/contact.c). */
+int fbf__contact_pushable(const struct fbf__step_ctx *ctx, int v, const double n[3]);
+
 /* After a failed step: what the contact solves kept (rows, factor, H F_old) is
  * forgotten, so that the next step computes as a body that never tried it. */
 void fbf__contact_forget(fbf__contact *c);

@@ -35,6 +35,7 @@ typedef struct fbf__ramp1 {      /* a scalar load */
 typedef struct fbf__tool_state { /* one tool slot: where the last step left it */
     double pos[3], rot[4];       /* the pose the last step reached */
     fbf_tool_contact contact;    /* what it did in the last step */
+    double torque[3];            /* the body's torque on it about pos (fbf_body_get_tool_force) */
 } fbf__tool_state;
 
 typedef struct fbf__grab {       /* one grab slot (src/body_grab.c); no padding: it is hashed */

@@ -19,8 +19,7 @@ int fbf__quat_ok(const double q[4])
     return fbf__is_finite(n2) && fabs(sqrt(n2) - 1.0) <= 1e-6;
 }
 
-/* R (row-major) of the unit quaternion q = (x, y, z, w), normalised first. */
-static void rotation_matrix(const double q[4], double R[9])
+void fbf__quat_matrix(const double q[4], double R[9])
 {
     const double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     const double x = q[0] / n, y = q[1] / n, z = q[2] / n, w = q[3] / n;
@@ -34,7 +33,7 @@ static void slerp(const double a[4], const double b[4], double f, double out[4])
     double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3], s = 1.0, wa, wb;
     int k;
     if (d < 0.0) d = -d, s = -1.0; /* the short way round */
-    if (d > 0.9995) {              /* nearly equal: linear, then normalised by rotation_matrix */
+    if (d > 0.9995) {              /* nearly equal: linear, then normalised by fbf__quat_matrix */
         wa = 1.0 - f, wb = f;
     } else {
         const double th = acos(d);
@@ -55,7 +54,7 @@ void fbf__tool_pose_at(fbf__tool *t, const double applied_pos[3], const double a
                                                                   applied_pos[d]);
         slerp(applied_rot, t->target_rot, f, t->rot);
     }
-    rotation_matrix(t->rot, t->R);
+    fbf__quat_matrix(t->rot, t->R);
 }
 
 void fbf__tool_to_frame(const fbf__tool *t, const double x[3], double q[3])

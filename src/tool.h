@@ -24,6 +24,8 @@ typedef struct fbf__tool {
 fbf_status fbf__tool_check(const fbf_tool_def *def, char *err, size_t size);
 /* A quaternion (x, y, z, w) that is finite and of unit norm to 1e-6. */
 int fbf__quat_ok(const double q[4]);
+/* R (row-major) of the unit quaternion q = (x, y, z, w), normalised first. */
+void fbf__quat_matrix(const double q[4], double R[9]);
 /* The tool's pose for an increment ending at fraction f of the way from the applied pose to the
  * target (positions interpolated, rotations by slerp); f = 1 is the target exactly. */
 void fbf__tool_pose_at(fbf__tool *t, const double applied_pos[3], const double applied_rot[4],

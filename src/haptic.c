@@ -1,0 +1,639 @@
+/* Haptics (fiberfluid.h, "Haptics"; docs/contact.md, "Haptic ticks"): the two-rate scheme. A
+ * sync (the simulation thread) steps the body and builds the contact model of its state; a tick
+ * (the device's thread) solves the contact problem of that model at the device's pose.
+ *
+ * The model of a sync, for the k candidate rows c (vertex v_c at y_c, tool normal n_c, the step's
+ * force lambda0_c >= 0 along it): the body's motion under extra row forces is H C^T (lambda -
+ * lambda0) (H: the response of the paper's system with the volume row held, src/columns.h), so
+ * with W = C H C^T the gap of row c at a tick is
+ *   g_c = phi_c(pose) + (W (lambda - lambda0))_c,
+ * phi_c(pose) the signed distance of y_c to the row's tangent plane of the tool at the sync,
+ * carried with the tool's rigid motion to the tick's pose. The tick solves
+ *   g = q + W lambda >= 0, lambda >= 0, lambda . g = 0,   q = phi(pose) - W lambda0
+ * exactly by an active set whose block W_AA keeps its Cholesky factor by row updates (O(m^2) a
+ * change), starting from the last tick's set: a tick that changes nothing costs two triangular
+ * solves and one product with the inactive rows.
+ *
+ * Threads: the models live in three slots handed over by a triple buffer (one atomic exchange of
+ * an index publishes or takes one, so the ticks never wait and never read a slot being
+ * written); the device's poses reach the sync by a second, small triple buffer. */
+#include "body.h"
+
+#include "common.h"
+#include "contact.h"
+#include "tool.h"
+
+#include <math.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------------------------------------
+ * One atomic index (a triple buffer's middle slot, with FRESH: it holds news).
+ */
+
+#if defined(__GNUC__) || defined(__clang__)
+#define FBF__HAVE_ATOMICS 1
+static long exchange_index(long *slot, long value)
+{
+    return __atomic_exchange_n(slot, value, __ATOMIC_ACQ_REL);
+}
+static long load_index(long *slot) { return __atomic_load_n(slot, __ATOMIC_ACQUIRE); }
+#elif defined(_MSC_VER)
+#include <intrin.h>
+#define FBF__HAVE_ATOMICS 1
+static long exchange_index(long *slot, long value)
+{
+    return _InterlockedExchange((volatile long *)slot, value);
+}
+static long load_index(long *slot) { return _InterlockedCompareExchange((volatile long *)slot, 0, 0); }
+#else
+#define FBF__HAVE_ATOMICS 0 /* fbf_body_haptic_begin says FBF_E_UNSUPPORTED */
+static long exchange_index(long *slot, long value)
+{
+    const long old = *slot;
+    *slot = value;
+    return old;
+}
+static long load_index(long *slot) { return *slot; }
+#endif
+
+enum { FRESH = 4, SLOT_MASK = 3 };
+
+/* A triple buffer's indices: the writer's slot, the reader's, the one in between. */
+typedef struct handoff {
+    int writer, reader;
+    long middle;
+} handoff;
+
+static void handoff_init(handoff *t)
+{
+    t->writer = 0, t->reader = 1, t->middle = 2;
+}
+
+/* The writer's slot goes to the middle, marked fresh; it takes the middle's. */
+static void handoff_publish(handoff *t)
+{
+    t->writer = (int)(exchange_index(&t->middle, t->writer | FRESH) & SLOT_MASK);
+}
+
+/* The reader takes the middle's slot if it is fresh; 1 when it did. */
+static int handoff_take(handoff *t)
+{
+    if (!(load_index(&t->middle) & FRESH)) return 0;
+    t->reader = (int)(exchange_index(&t->middle, t->reader) & SLOT_MASK);
+    return 1;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The model of a sync (one slot).
+ */
+
+typedef struct model {
+    int k, capacity;  /* candidate rows, and the room of the arrays below */
+    long number;      /* 1 for begin's, +1 per sync */
+    double pos[3], rot[4], extent;
+    int *vertex;      /* [k] 1-based */
+    double *y;        /* [3k] the vertex's position at the sync */
+    double *plane;    /* [6k] the tangent plane in the tool's frame: a point, the normal */
+    double *normal;   /* [3k] the row's direction (the tool's normal at the sync) */
+    double *lambda0;  /* [k] the step's force along the row */
+    double *r0;       /* [k] W lambda0 */
+    double *W;        /* [k capacity]: W[c capacity + j] = n_c . (H n_j e_j) at v_c */
+    double *V;        /* [3k capacity]: V[(3c + d) capacity + j] = (H n_j e_j) at v_c along d */
+    /* The tick's (the reader's) state, starting at the sync's active set: */
+    double *L;        /* [capacity^2] Cholesky factor of W_AA, rows in the order of idx */
+    int *idx, m;      /* the active rows */
+    int *at;          /* [k] the row's place in idx, -1: inactive */
+    int *stuck;       /* [k] the row could not join (W_AA semidefinite with it) */
+    double *q, *lambda, *z, *x; /* [k] scratch */
+} model;
+
+struct fbf_haptic {
+    fbf_allocator allocator;
+    fbf_body *body;
+    int tool;
+    model slot[3];
+    handoff models;
+    /* The device's last pose (written by the ticks, read by the sync). */
+    struct pose {
+        double pos[3], rot[4];
+        int has_rot;
+    } pose[3];
+    handoff poses;
+    int pose_seen;          /* the sync has taken a pose */
+    double last_pos[3];     /* the tool's position at the last sync (its travel since) */
+    long syncs;
+    fbf_haptic_info info;   /* of the last tick */
+    char error[FBF_ERROR_SIZE];
+};
+
+static void model_free(model *M, const fbf_allocator *a)
+{
+    void *p[17];
+    int i = 0;
+    p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
+    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->W, p[i++] = M->V, p[i++] = M->L;
+    p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
+    p[i++] = M->z, p[i++] = M->x;
+    while (i--) fbf__free(a, p[i]);
+    memset(M, 0, sizeof *M);
+}
+
+/* Room for k rows (the writer's slot only: the reader never sees it while it grows). */
+static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
+{
+    size_t c;
+    long number = M->number;
+    if (k <= M->capacity) return FBF_OK;
+    model_free(M, a);
+    M->number = number;
+    k = k < 16 ? 16 : k + k / 2; /* growth: a few more rows do not reallocate */
+    c = (size_t)k;
+    M->vertex = fbf__calloc(a, c, sizeof(int));
+    M->idx = fbf__calloc(a, c, sizeof(int));
+    M->at = fbf__calloc(a, c, sizeof(int));
+    M->stuck = fbf__calloc(a, c, sizeof(int));
+    M->y = fbf__calloc(a, 3 * c, sizeof(double));
+    M->plane = fbf__calloc(a, 6 * c, sizeof(double));
+    M->normal = fbf__calloc(a, 3 * c, sizeof(double));
+    M->lambda0 = fbf__calloc(a, c, sizeof(double));
+    M->r0 = fbf__calloc(a, c, sizeof(double));
+    M->q = fbf__calloc(a, c, sizeof(double));
+    M->lambda = fbf__calloc(a, c, sizeof(double));
+    M->z = fbf__calloc(a, c, sizeof(double));
+    M->x = fbf__calloc(a, c, sizeof(double));
+    M->W = fbf__calloc(a, c * c, sizeof(double));
+    M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
+    M->L = fbf__calloc(a, c * c, sizeof(double));
+    if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
+        !M->lambda0 || !M->r0 || !M->q || !M->lambda || !M->z || !M->x || !M->W || !M->V ||
+        !M->L) {
+        model_free(M, a);
+        M->number = number;
+        return FBF_E_NOMEM;
+    }
+    M->capacity = k;
+    return FBF_OK;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The active block's Cholesky factor, kept by rows (the tick's).
+ */
+
+/* The contact's pivot floor (src/contact.c): a row whose pivot is below it relative to its
+ * diagonal would make W_AA semidefinite. */
+#define FBF__HAPTIC_PIVOT 1e-12
+
+/* Row j joins at the end of the active set: L gains the row (L^-1 W_Aj, sqrt(W_jj - |.|^2)).
+ * 0 when that pivot is not positive (the row is left out). */
+static int factor_append(model *M, int j)
+{
+    const size_t ld = (size_t)M->capacity;
+    double *row = M->L + (size_t)M->m * ld, d = M->W[j * ld + j];
+    const double wjj = d;
+    int a, b;
+    for (a = 0; a < M->m; a++) {
+        const double *La = M->L + (size_t)a * ld;
+        double s = M->W[(size_t)M->idx[a] * ld + j];
+        for (b = 0; b < a; b++) s -= La[b] * row[b];
+        row[a] = s / La[a];
+        d -= row[a] * row[a];
+    }
+    if (!(d > FBF__HAPTIC_PIVOT * wjj)) return 0;
+    row[M->m] = sqrt(d);
+    M->idx[M->m] = j;
+    M->at[j] = M->m++;
+    return 1;
+}
+
+/* L L^T += x x^T on the trailing block from (p, p), x of length n (Givens rotations). */
+static void factor_update(model *M, int p, int n, double *x)
+{
+    const size_t ld = (size_t)M->capacity;
+    int r, i;
+    for (r = 0; r < n; r++) {
+        double *Lrr = M->L + (size_t)(p + r) * ld + (size_t)(p + r);
+        const double h = hypot(*Lrr, x[r]), c = h / *Lrr, s = x[r] / *Lrr;
+        *Lrr = h;
+        for (i = r + 1; i < n; i++) {
+            double *Lir = M->L + (size_t)(p + i) * ld + (size_t)(p + r);
+            *Lir = (*Lir + s * x[i]) / c;
+            x[i] = c * x[i] - s * *Lir;
+        }
+    }
+}
+
+/* The active row at place p leaves: its row and column go, and the rows below take its column
+ * into their block (a rank-one update). */
+static void factor_remove(model *M, int p)
+{
+    const size_t ld = (size_t)M->capacity;
+    int i;
+    M->at[M->idx[p]] = -1;
+    for (i = p + 1; i < M->m; i++) {
+        const double *from = M->L + (size_t)i * ld;
+        double *to = M->L + (size_t)(i - 1) * ld;
+        M->x[i - p - 1] = from[p];
+        memmove(to, from, (size_t)p * sizeof *to);
+        memmove(to + p, from + p + 1, (size_t)(i - p) * sizeof *to);
+        M->idx[i - 1] = M->idx[i];
+        M->at[M->idx[i - 1]] = i - 1;
+    }
+    M->m--;
+    factor_update(M, p, M->m - p, M->x);
+}
+
+/* lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere. */
+static void solve_active(model *M)
+{
+    const size_t ld = (size_t)M->capacity;
+    int a, b;
+    for (a = 0; a < M->k; a++) M->lambda[a] = 0.0;
+    for (a = 0; a < M->m; a++) { /* L z = -q_A */
+        const double *La = M->L + (size_t)a * ld;
+        double s = -M->q[M->idx[a]];
+        for (b = 0; b < a; b++) s -= La[b] * M->z[b];
+        M->z[a] = s / La[a];
+    }
+    for (b = M->m - 1; b >= 0; b--) { /* L^T x = z, by the rows of L */
+        const double *Lb = M->L + (size_t)b * ld;
+        const double xb = M->z[b] / Lb[b];
+        for (a = 0; a < b; a++) M->z[a] -= Lb[a] * xb;
+        M->lambda[M->idx[b]] = xb;
+    }
+}
+
+/* The gap of inactive row i at the solution. */
+static double gap_of(const model *M, int i)
+{
+    const double *Wi = M->W + (size_t)i * (size_t)M->capacity;
+    double g = M->q[i];
+    int a;
+    for (a = 0; a < M->m; a++) g += Wi[M->idx[a]] * M->lambda[M->idx[a]];
+    return g;
+}
+
+/* The contact problem of the tick (q set): one change at a time, the most pulling active row
+ * leaves, else the deepest inactive one joins, until none is left (a strictly convex QP: the
+ * solution is unique and continuous in q). Returns 1 when exact. */
+static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
+{
+    const int limit = 4 * M->k + 16;
+    int it, i, a;
+    for (i = 0; i < M->k; i++) M->stuck[i] = 0;
+    info->changes = 0;
+    for (it = 0; it < limit; it++) {
+        int worst = -1;
+        double most = 0.0;
+        solve_active(M);
+        for (a = 0; a < M->m; a++)
+            if (M->lambda[M->idx[a]] < most) most = M->lambda[M->idx[a]], worst = a;
+        if (worst >= 0) {
+            factor_remove(M, worst);
+            info->changes++;
+            continue;
+        }
+        most = -tolerance;
+        for (i = 0; i < M->k; i++) {
+            double g;
+            if (M->at[i] >= 0 || M->stuck[i]) continue;
+            if ((g = gap_of(M, i)) < most) most = g, worst = i;
+        }
+        if (worst < 0) break;
+        if (!factor_append(M, worst)) M->stuck[worst] = 1;
+        else info->changes++;
+    }
+    info->penetration = 0.0;
+    for (i = 0; i < M->k; i++)
+        if (M->at[i] < 0) info->penetration = fmax(info->penetration, -gap_of(M, i));
+    return it < limit && info->penetration <= tolerance;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The tick.
+ */
+
+/* q_c = phi_c(pose) - (W lambda0)_c: phi_c the distance of y_c to the row's tangent plane moved
+ * with the tool, n . (R^T (y - pos) - p) in the tool's frame. */
+static void gaps_at(model *M, const double pos[3], const double R[9])
+{
+    int c, d;
+    for (c = 0; c < M->k; c++) {
+        const double *y = M->y + 3 * c, *pl = M->plane + 6 * c;
+        const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
+        double phi = 0.0;
+        for (d = 0; d < 3; d++)
+            phi += pl[3 + d] * (R[d] * r[0] + R[3 + d] * r[1] + R[6 + d] * r[2] - pl[d]);
+        M->q[c] = phi - M->r0[c];
+    }
+}
+
+/* The force and torque on the tool: -lambda_c R n_c summed, and (y_c + its motion - pos) x that;
+ * the motion of v_c is V (lambda - lambda0) at its rows. */
+static void force_of(const model *M, const double pos[3], const double R[9], double force[3],
+                     double torque[3])
+{
+    const size_t ld = (size_t)M->capacity;
+    int a, c, d, j;
+    force[0] = force[1] = force[2] = 0.0;
+    if (torque) torque[0] = torque[1] = torque[2] = 0.0;
+    for (a = 0; a < M->m; a++) {
+        const double *nf = M->plane + 6 * M->idx[a] + 3;
+        const double lam = M->lambda[M->idx[a]];
+        double f[3], r[3];
+        c = M->idx[a];
+        for (d = 0; d < 3; d++) f[d] = -lam * (R[3 * d] * nf[0] + R[3 * d + 1] * nf[1] +
+                                                R[3 * d + 2] * nf[2]);
+        for (d = 0; d < 3; d++) force[d] += f[d];
+        if (!torque) continue;
+        for (d = 0; d < 3; d++) {
+            const double *Vd = M->V + (3 * (size_t)c + (size_t)d) * ld;
+            double move = 0.0;
+            for (j = 0; j < M->k; j++) {
+                const double dl = M->lambda[j] - M->lambda0[j];
+                if (dl != 0.0) move += Vd[j] * dl;
+            }
+            r[d] = M->y[3 * c + d] + move - pos[d];
+        }
+        torque[0] += r[1] * f[2] - r[2] * f[1];
+        torque[1] += r[2] * f[0] - r[0] * f[2];
+        torque[2] += r[0] * f[1] - r[1] * f[0];
+    }
+}
+
+static fbf_status tick_fail(fbf_haptic *h, fbf_status st, const char *what)
+{
+    fbf__message(h->error, sizeof h->error, "fbf_haptic_force: %s", what);
+    return st;
+}
+
+/* The pose of the tick is kept for the next sync. */
+static void keep_pose(fbf_haptic *h, const double position[3], const double rotation[4])
+{
+    struct pose *p = &h->pose[h->poses.writer];
+    memcpy(p->pos, position, sizeof p->pos);
+    p->has_rot = rotation != NULL;
+    if (rotation) memcpy(p->rot, rotation, sizeof p->rot);
+    handoff_publish(&h->poses);
+}
+
+fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const double rotation[4],
+                            double force[3], double torque[3])
+{
+    model *M;
+    double R[9];
+    int d;
+    if (!h) return FBF_E_INVALID_ARGUMENT;
+    if (!position || !force) return tick_fail(h, FBF_E_INVALID_ARGUMENT, "position or force is NULL");
+    for (d = 0; d < 3; d++)
+        if (!fbf__is_finite(position[d])) return tick_fail(h, FBF_E_NOT_FINITE, "the position is not finite");
+    if (rotation && !fbf__quat_ok(rotation))
+        return tick_fail(h, FBF_E_INVALID_ARGUMENT, "the rotation is not a unit quaternion (to 1e-6)");
+    handoff_take(&h->models);
+    M = &h->slot[h->models.reader];
+    fbf__quat_matrix(rotation ? rotation : M->rot, R);
+    gaps_at(M, position, R);
+    h->info.exact = solve_contact(M, 1e-9 * M->extent, &h->info);
+    h->info.candidates = M->k;
+    h->info.active = M->m;
+    h->info.model = M->number;
+    force_of(M, position, R, force, torque);
+    keep_pose(h, position, rotation);
+    h->error[0] = '\0';
+    return FBF_OK;
+}
+
+fbf_status fbf_haptic_get_info(const fbf_haptic *h, fbf_haptic_info *out)
+{
+    if (!h || !out) return FBF_E_INVALID_ARGUMENT;
+    *out = h->info;
+    return FBF_OK;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The sync: the model of the body's state now, into the writer's slot.
+ */
+
+/* The tool at the pose the last step reached (the body's tool may hold a failed step's). */
+static fbf__tool tool_now(const fbf_haptic *h)
+{
+    const fbf_body *b = h->body;
+    fbf__tool t = b->tools[h->tool];
+    memcpy(t.pos, b->now.tool[h->tool].pos, sizeof t.pos);
+    memcpy(t.rot, b->now.tool[h->tool].rot, sizeof t.rot);
+    fbf__quat_matrix(t.rot, t.R);
+    return t;
+}
+
+/* The reach of the rows: 1 % of the body and twice the tool's travel since the last sync (the
+ * motion to expect until the next). */
+static double margin_of(const fbf_haptic *h, const fbf__tool *t)
+{
+    const double *a = t->pos, *b = h->last_pos;
+    return 0.01 * h->body->extent + 2.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) +
+                                               (a[1] - b[1]) * (a[1] - b[1]) +
+                                               (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* Row c of vertex v at y with the tool's distance phi and normal n: its plane in the tool's
+ * frame, and the step's force along n. */
+static void set_row(model *M, const fbf_body *b, const fbf__tool *t, int slot, int c, int v,
+                    const double y[3], double phi, const double n[3])
+{
+    const double foot[3] = {y[0] - phi * n[0], y[1] - phi * n[1], y[2] - phi * n[2]};
+    const double *f = b->now.contact_force + 3 * (v - 1);
+    double *pl = M->plane + 6 * c;
+    int d;
+    M->vertex[c] = v;
+    memcpy(M->y + 3 * c, y, 3 * sizeof *y);
+    memcpy(M->normal + 3 * c, n, 3 * sizeof *n);
+    fbf__tool_to_frame(t, foot, pl);
+    for (d = 0; d < 3; d++) pl[3 + d] = t->R[d] * n[0] + t->R[3 + d] * n[1] + t->R[6 + d] * n[2];
+    M->lambda0[c] = 0.0;
+    if (b->now.contact_tool[v - 1] == slot)
+        M->lambda0[c] = fmax(0.0, f[0] * n[0] + f[1] * n[1] + f[2] * n[2]);
+}
+
+/* The candidate rows: every vertex within the margin of the tool that it can push. Two passes
+ * (count, then fill), so the slot is sized once. */
+static fbf_status find_rows(fbf_haptic *h, model *M, const fbf__tool *t, double margin)
+{
+    fbf_body *b = h->body;
+    fbf__step_ctx *ctx = fbf__body_ctx(b);
+    int pass, v, k = 0;
+    for (pass = 0; pass < 2; pass++) {
+        k = 0;
+        for (v = 1; v <= b->N; v++) {
+            const double y[3] = {b->p.X[v], b->p.Y[v], b->p.Z[v]};
+            double phi, n[3];
+            fbf_status st = fbf__tool_distance(t, y, margin, &phi, n);
+            if (st != FBF_OK) return st;
+            if (!(phi < margin) || !fbf__contact_pushable(ctx, v, n)) continue;
+            if (pass == 1) set_row(M, b, t, h->tool, k, v, y, phi, n);
+            k++;
+        }
+        if (pass == 0 && model_reserve(M, &h->allocator, k) != FBF_OK) return FBF_E_NOMEM;
+    }
+    M->k = k;
+    return FBF_OK;
+}
+
+/* W and V from the candidates' response columns, one vertex's at a time (the columns' pointer
+ * holds until the next fetch); W made symmetric (H is, to rounding). */
+static fbf_status compliance(fbf_haptic *h, model *M)
+{
+    fbf_body *b = h->body;
+    const size_t ld = (size_t)M->capacity, len = (size_t)b->p.n + 1;
+    int c, j, d, e;
+    for (j = 0; j < M->k; j++) {
+        const double *col, *nj = M->normal + 3 * j;
+        fbf_status st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, M->vertex[j], &col);
+        if (st != FBF_OK) return st;
+        for (c = 0; c < M->k; c++) {
+            const int v = M->vertex[c];
+            double w = 0.0;
+            for (d = 0; d < 3; d++) {
+                double u = 0.0;
+                for (e = 0; e < 3; e++) u += nj[e] * col[(size_t)e * len + (size_t)(v + d * b->N)];
+                M->V[(3 * (size_t)c + (size_t)d) * ld + (size_t)j] = u;
+                w += M->normal[3 * c + d] * u;
+            }
+            M->W[(size_t)c * ld + (size_t)j] = w;
+        }
+    }
+    for (c = 0; c < M->k; c++)
+        for (j = 0; j < c; j++) {
+            const double w = 0.5 * (M->W[(size_t)c * ld + j] + M->W[(size_t)j * ld + c]);
+            M->W[(size_t)c * ld + j] = M->W[(size_t)j * ld + c] = w;
+        }
+    return FBF_OK;
+}
+
+/* r0 = W lambda0, and the active set of the sync (the rows the step pushes) factored. */
+static void start_tick_state(model *M)
+{
+    const size_t ld = (size_t)M->capacity;
+    int c, j;
+    for (c = 0; c < M->k; c++) {
+        double r = 0.0;
+        for (j = 0; j < M->k; j++) r += M->W[(size_t)c * ld + j] * M->lambda0[j];
+        M->r0[c] = r;
+        M->at[c] = -1;
+    }
+    M->m = 0;
+    for (c = 0; c < M->k; c++)
+        if (M->lambda0[c] > 0.0) (void)factor_append(M, c); /* a row that cannot join ticks in */
+}
+
+/* The model of the body's state now into the writer's slot, and published. */
+static fbf_status build(fbf_haptic *h)
+{
+    model *M = &h->slot[h->models.writer];
+    const fbf__tool t = tool_now(h);
+    fbf_status st;
+    if ((st = find_rows(h, M, &t, margin_of(h, &t))) != FBF_OK) return st;
+    if ((st = compliance(h, M)) != FBF_OK) return st;
+    start_tick_state(M);
+    memcpy(M->pos, t.pos, sizeof M->pos);
+    memcpy(M->rot, t.rot, sizeof M->rot);
+    memcpy(h->last_pos, t.pos, sizeof h->last_pos);
+    M->extent = h->body->extent;
+    M->number = ++h->syncs;
+    handoff_publish(&h->models);
+    return FBF_OK;
+}
+
+/* A model that could not be built: the body's message says why. */
+static fbf_status build_fail(fbf_body *b, fbf_status st, const char *call)
+{
+    if (st == FBF_E_NOMEM) return fbf__body_fail(b, st, "%s: out of memory for the haptic model", call);
+    return fbf__body_fail(b, st, "%s: a tool distance or a response column of the contact model "
+                          "failed", call);
+}
+
+fbf_status fbf_haptic_sync(fbf_haptic *h)
+{
+    fbf_body *b;
+    fbf_status st;
+    if (!h) return FBF_E_INVALID_ARGUMENT;
+    b = h->body;
+    if (!b->tools || h->tool >= b->tool_slots || !b->tools[h->tool].used)
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "fbf_haptic_sync: tool %d was removed",
+                              h->tool);
+    if (handoff_take(&h->poses) || h->pose_seen) { /* the device's newest pose */
+        const struct pose *p = &h->pose[h->poses.reader];
+        h->pose_seen = 1;
+        st = fbf_body_set_tool_pose(b, h->tool, p->pos, p->has_rot ? p->rot
+                                                                   : b->now.tool[h->tool].rot);
+        if (st != FBF_OK) return st;
+    }
+    if ((st = fbf_body_step(b, 1)) != FBF_OK) return st;
+    if ((st = build(h)) != FBF_OK) return build_fail(b, st, "fbf_haptic_sync");
+    return FBF_OK;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Begin and end.
+ */
+
+/* Why the body or the tool cannot have a haptic (FBF_OK: it can). */
+static fbf_status check_haptic(fbf_body *b, int id)
+{
+    int d, v;
+    if (!FBF__HAVE_ATOMICS)
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "fbf_body_haptic_begin: this build has no "
+                              "atomic operations (GCC, Clang or MSVC) for the thread handoff");
+    if (!b->tools || id < 0 || id >= b->tool_slots || !b->tools[id].used)
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "fbf_body_haptic_begin: tool %d does "
+                              "not exist", id);
+    if (b->mode != FBF_MODE_LINEAR)
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "fbf_body_haptic_begin: the haptic needs "
+                              "linear mode (one factor for the body's life)");
+    if (b->tools[id].def.friction != FBF_FRICTION_NONE)
+        return fbf__body_fail(b, FBF_E_UNSUPPORTED, "fbf_body_haptic_begin: tool %d sticks; "
+                              "the haptic models frictionless tools", id);
+    for (d = 0; d < 3; d++) {
+        for (v = 1; v <= b->N && b->p.Fixed[v + d * b->N] != 1; v++) {}
+        if (v > b->N)
+            return fbf__body_fail(b, FBF_E_UNSUPPORTED, "fbf_body_haptic_begin: no vertex is "
+                                  "fixed in %c: the haptic needs every axis held by a fix",
+                                  "xyz"[d]);
+    }
+    return FBF_OK;
+}
+
+fbf_status fbf_body_haptic_begin(fbf_body *b, int id, fbf_haptic **out)
+{
+    fbf_haptic *h;
+    fbf_status st;
+    if (out) *out = NULL;
+    if (!b) return FBF_E_INVALID_ARGUMENT;
+    FBF__REFUSE_IF_BUSY(b, "fbf_body_haptic_begin");
+    if (!out) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "fbf_body_haptic_begin: out is NULL");
+    if ((st = check_haptic(b, id)) != FBF_OK) return st;
+    if (!b->factored && (st = fbf_body_refactor(b)) != FBF_OK) return st;
+    if (!(h = fbf__calloc(&b->allocator, 1, sizeof *h)))
+        return fbf__body_fail(b, FBF_E_NOMEM, "fbf_body_haptic_begin: out of memory");
+    h->allocator = b->allocator;
+    h->body = b;
+    h->tool = id;
+    handoff_init(&h->models);
+    handoff_init(&h->poses);
+    memcpy(h->last_pos, b->now.tool[id].pos, sizeof h->last_pos);
+    if ((st = build(h)) != FBF_OK) {
+        fbf_haptic_end(h);
+        return build_fail(b, st, "fbf_body_haptic_begin");
+    }
+    b->error[0] = '\0';
+    *out = h;
+    return FBF_OK;
+}
+
+void fbf_haptic_end(fbf_haptic *h)
+{
+    fbf_allocator a;
+    int s;
+    if (!h) return;
+    a = h->allocator;
+    for (s = 0; s < 3; s++) model_free(&h->slot[s], &a);
+    fbf__free(&a, h);
+}
