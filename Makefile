@@ -266,7 +266,7 @@ VALGRIND_FLAGS  ?= -q --error-exitcode=99 --leak-check=full --errors-for-leak-ki
 # under -Werror). halt_on_error: the first report ends the run with exit 66. tests/tsan.supp
 # suppresses libgomp and OpenBLAS only (the reasons are in the file); $TSAN_OPTIONS may add more.
 TSAN_BUILD      ?= build/tsan$(if $(NOSPARSE),-$(NOSPARSE))
-TSAN_SUITES     ?= embed interactive:clone
+TSAN_SUITES     ?= embed interactive:clone haptic:threads
 TSAN_OPTS       := suppressions=$(CURDIR)/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1
 
 # The validation table (docs/validation.md): both models against the FEM references of

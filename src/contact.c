@@ -803,6 +803,36 @@ static int same_rows(fbf__step_ctx *ctx)
     return same;
 }
 
+/* Whether every push is along its tool's normal at the solution u, to FBF__NORMAL_SETTLED: a
+ * frictionless tool pushes along its normal where the vertex ends, not where the pass
+ * linearised it (a vertex that slid over a curved tool within the increment would keep a
+ * tangential force of the slide over the radius: 5 % of the force on a probe sliding by a
+ * fiftieth of its radius, measured). The smooth curved shapes only (spheres, capsules): planes
+ * and faces keep their normal, and at an edge (boxes, hulls, a cylinder's rims) the normal is
+ * not continuous, so a pass cannot settle it. */
+#define FBF__NORMAL_SETTLED 1e-9 /* the angle's sine */
+static fbf_status normals_settled(fbf__step_ctx *ctx, const double *u, int *settled)
+{
+    const fbf__contact *c = ctx->contact;
+    int j, d;
+    *settled = 1;
+    for (j = 0; j < c->k && *settled; j++) {
+        const double *n = c->normal + 3 * j;
+        double y[3], phi, m[3];
+        fbf_status st;
+        const fbf_tool_shape shape = ctx->tools[c->tool[j]].def.shape;
+        if (c->kind[j] != FBF__ROW_PUSH || !(c->lambda[j] > 0.0)) continue;
+        if (shape != FBF_TOOL_SPHERE && shape != FBF_TOOL_CAPSULE) continue; /* flat faces */
+        vertex_of(ctx, u, c->vertex[j], y);
+        for (d = 0; d < 3; d++) y[d] += ctx->start[d][c->vertex[j]];
+        st = fbf__tool_distance(&ctx->tools[c->tool[j]], y, HUGE_VAL, &phi, m);
+        if (st != FBF_OK) return st;
+        *settled = hypot(hypot(n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2]),
+                         n[0] * m[1] - n[1] * m[0]) <= FBF__NORMAL_SETTLED;
+    }
+    return FBF_OK;
+}
+
 /* The passes from the guess u = p->B: candidates, W and the active set at y = x + u, until no
  * vertex is inside a tool. */
 static fbf_status settle(fbf__step_ctx *ctx)
@@ -810,8 +840,8 @@ static fbf_status settle(fbf__step_ctx *ctx)
     fbf__contact *c = ctx->contact;
     double *u = ctx->p->B, depth = 0.0;
     const double tolerance = 1e-9 * ctx->extent;
-    fbf_status st;
-    int pass;
+    fbf_status st = FBF_OK;
+    int pass, settled;
     for (pass = 0; pass < FBF__CONTACT_PASSES; pass++) {
         /* reach: twice the increment's motion and 1 % of the body (a vertex beyond it that
          * enters a tool all the same is a candidate of the next pass) */
@@ -836,8 +866,11 @@ static fbf_status settle(fbf__step_ctx *ctx)
         if (c->unheld) return not_held(ctx);
         if ((st = apply_forces(ctx, u)) != FBF_OK) return st;
         if ((st = worst_penetration(ctx, u, &depth)) != FBF_OK) return st;
-        if (depth <= tolerance) break;
+        if (depth <= tolerance && (pass + 1 == FBF__CONTACT_PASSES ||
+                                   (st = normals_settled(ctx, u, &settled)) != FBF_OK || settled))
+            break;
     }
+    if (st != FBF_OK) return st;
     if (depth > tolerance)
         return fbf__step_fail(ctx, FBF_E_DIVERGED, "a vertex stays %.3g inside a tool after %d "
                               "linearisations of the contact: take more increments",

@@ -91,12 +91,14 @@ typedef struct model {
     int k, capacity;  /* candidate rows, and the room of the arrays below */
     long number;      /* 1 for begin's, +1 per sync */
     double pos[3], rot[4], extent;
+    fbf__tool tool;   /* the tool's shape, posed by the ticks (closed forms only, see gaps_at) */
     int *vertex;      /* [k] 1-based */
     double *y;        /* [3k] the vertex's position at the sync */
     double *plane;    /* [6k] the tangent plane in the tool's frame: a point, the normal */
     double *normal;   /* [3k] the row's direction (the tool's normal at the sync) */
     double *lambda0;  /* [k] the step's force along the row */
-    double *r0;       /* [k] W lambda0 */
+    double *r0;       /* [k] W lambda0 + touch */
+    double *touch;    /* [k] a pushed row's gap at the sync (0 to the step's tolerance) */
     double *W;        /* [k capacity]: W[c capacity + j] = n_c . (H n_j e_j) at v_c */
     double *V;        /* [3k capacity]: V[(3c + d) capacity + j] = (H n_j e_j) at v_c along d */
     /* The tick's (the reader's) state, starting at the sync's active set: */
@@ -105,6 +107,7 @@ typedef struct model {
     int *at;          /* [k] the row's place in idx, -1: inactive */
     int *stuck;       /* [k] the row could not join (W_AA semidefinite with it) */
     double *q, *lambda, *z, *x; /* [k] scratch */
+    double *tick_normal; /* [3k] the tool's normal at y_c at the tick's pose */
 } model;
 
 struct fbf_haptic {
@@ -128,12 +131,12 @@ struct fbf_haptic {
 
 static void model_free(model *M, const fbf_allocator *a)
 {
-    void *p[17];
+    void *p[19];
     int i = 0;
     p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
-    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->W, p[i++] = M->V, p[i++] = M->L;
+    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V, p[i++] = M->L;
     p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
-    p[i++] = M->z, p[i++] = M->x;
+    p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal;
     while (i--) fbf__free(a, p[i]);
     memset(M, 0, sizeof *M);
 }
@@ -157,16 +160,18 @@ static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
     M->normal = fbf__calloc(a, 3 * c, sizeof(double));
     M->lambda0 = fbf__calloc(a, c, sizeof(double));
     M->r0 = fbf__calloc(a, c, sizeof(double));
+    M->touch = fbf__calloc(a, c, sizeof(double));
     M->q = fbf__calloc(a, c, sizeof(double));
     M->lambda = fbf__calloc(a, c, sizeof(double));
     M->z = fbf__calloc(a, c, sizeof(double));
     M->x = fbf__calloc(a, c, sizeof(double));
+    M->tick_normal = fbf__calloc(a, 3 * c, sizeof(double));
     M->W = fbf__calloc(a, c * c, sizeof(double));
     M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
     M->L = fbf__calloc(a, c * c, sizeof(double));
     if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
-        !M->lambda0 || !M->r0 || !M->q || !M->lambda || !M->z || !M->x || !M->W || !M->V ||
-        !M->L) {
+        !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W || !M->V ||
+        !M->L || !M->tick_normal) {
         model_free(M, a);
         M->number = number;
         return FBF_E_NOMEM;
@@ -312,37 +317,52 @@ static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
  * The tick.
  */
 
-/* q_c = phi_c(pose) - (W lambda0)_c: phi_c the distance of y_c to the row's tangent plane moved
- * with the tool, n . (R^T (y - pos) - p) in the tool's frame. */
+/* Whether the tick measures the tool's own distance (the closed forms: plane, box, sphere,
+ * capsule, cylinder) rather than the rows' tangent planes (hulls and support functions, whose
+ * libccd queries allocate). */
+static int closed_form(const model *M)
+{
+    return M->tool.def.shape != FBF_TOOL_HULL && M->tool.def.shape != FBF_TOOL_SUPPORT;
+}
+
+/* q_c = phi_c(pose) - r0_c: phi_c the signed distance of y_c to the tool at the tick's pose
+ * (closed forms), else to the row's tangent plane carried with the tool, n . (R^T (y - pos) -
+ * p) in the tool's frame; the normal there goes to tick_normal. */
 static void gaps_at(model *M, const double pos[3], const double R[9])
 {
     int c, d;
+    memcpy(M->tool.pos, pos, sizeof M->tool.pos);
+    memcpy(M->tool.R, R, sizeof M->tool.R);
     for (c = 0; c < M->k; c++) {
         const double *y = M->y + 3 * c, *pl = M->plane + 6 * c;
-        const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
-        double phi = 0.0;
-        for (d = 0; d < 3; d++)
-            phi += pl[3 + d] * (R[d] * r[0] + R[3 + d] * r[1] + R[6 + d] * r[2] - pl[d]);
+        double phi = 0.0, *n = M->tick_normal + 3 * c;
+        if (closed_form(M)) {
+            (void)fbf__tool_distance(&M->tool, y, HUGE_VAL, &phi, n); /* no failure there */
+        } else {
+            const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
+            for (d = 0; d < 3; d++) {
+                phi += pl[3 + d] * (R[d] * r[0] + R[3 + d] * r[1] + R[6 + d] * r[2] - pl[d]);
+                n[d] = R[3 * d] * pl[3] + R[3 * d + 1] * pl[4] + R[3 * d + 2] * pl[5];
+            }
+        }
         M->q[c] = phi - M->r0[c];
     }
 }
 
-/* The force and torque on the tool: -lambda_c R n_c summed, and (y_c + its motion - pos) x that;
+/* The force and torque on the tool: -lambda_c n_c summed (the tool's normals at the tick), and (y_c + its motion - pos) x that;
  * the motion of v_c is V (lambda - lambda0) at its rows. */
-static void force_of(const model *M, const double pos[3], const double R[9], double force[3],
-                     double torque[3])
+static void force_of(const model *M, const double pos[3], double force[3], double torque[3])
 {
     const size_t ld = (size_t)M->capacity;
     int a, c, d, j;
     force[0] = force[1] = force[2] = 0.0;
     if (torque) torque[0] = torque[1] = torque[2] = 0.0;
     for (a = 0; a < M->m; a++) {
-        const double *nf = M->plane + 6 * M->idx[a] + 3;
+        const double *n = M->tick_normal + 3 * M->idx[a];
         const double lam = M->lambda[M->idx[a]];
         double f[3], r[3];
         c = M->idx[a];
-        for (d = 0; d < 3; d++) f[d] = -lam * (R[3 * d] * nf[0] + R[3 * d + 1] * nf[1] +
-                                                R[3 * d + 2] * nf[2]);
+        for (d = 0; d < 3; d++) f[d] = -lam * n[d];
         for (d = 0; d < 3; d++) force[d] += f[d];
         if (!torque) continue;
         for (d = 0; d < 3; d++) {
@@ -396,7 +416,7 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
     h->info.candidates = M->k;
     h->info.active = M->m;
     h->info.model = M->number;
-    force_of(M, position, R, force, torque);
+    force_of(M, position, force, torque);
     keep_pose(h, position, rotation);
     h->error[0] = '\0';
     return FBF_OK;
@@ -434,23 +454,35 @@ static double margin_of(const fbf_haptic *h, const fbf__tool *t)
                                                (a[2] - b[2]) * (a[2] - b[2]));
 }
 
-/* Row c of vertex v at y with the tool's distance phi and normal n: its plane in the tool's
- * frame, and the step's force along n. */
+/* Row c of vertex v at y with the tool's distance phi and normal n: its tangent plane in the
+ * tool's frame (through the nearest point of the tool), and the step's force along it. A vertex
+ * the tool pushes keeps the direction of the step's force (the normal of the step's last
+ * linearisation, which may differ from n at the final position by the increment's sliding), so
+ * that the tick at the sync's pose is the step's force. */
 static void set_row(model *M, const fbf_body *b, const fbf__tool *t, int slot, int c, int v,
                     const double y[3], double phi, const double n[3])
 {
     const double foot[3] = {y[0] - phi * n[0], y[1] - phi * n[1], y[2] - phi * n[2]};
     const double *f = b->now.contact_force + 3 * (v - 1);
-    double *pl = M->plane + 6 * c;
+    const double size = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    double *pl = M->plane + 6 * c, *dir = M->normal + 3 * c;
     int d;
     M->vertex[c] = v;
     memcpy(M->y + 3 * c, y, 3 * sizeof *y);
-    memcpy(M->normal + 3 * c, n, 3 * sizeof *n);
-    fbf__tool_to_frame(t, foot, pl);
-    for (d = 0; d < 3; d++) pl[3 + d] = t->R[d] * n[0] + t->R[3 + d] * n[1] + t->R[6 + d] * n[2];
+    memcpy(dir, n, 3 * sizeof *n);
     M->lambda0[c] = 0.0;
-    if (b->now.contact_tool[v - 1] == slot)
-        M->lambda0[c] = fmax(0.0, f[0] * n[0] + f[1] * n[1] + f[2] * n[2]);
+    if (b->now.contact_tool[v - 1] == slot && size > 0.0) {
+        for (d = 0; d < 3; d++) dir[d] = f[d] / size;
+        M->lambda0[c] = size;
+    }
+    fbf__tool_to_frame(t, foot, pl);
+    for (d = 0; d < 3; d++)
+        pl[3 + d] = t->R[d] * dir[0] + t->R[3 + d] * dir[1] + t->R[6 + d] * dir[2];
+    M->touch[c] = 0.0;
+    if (M->lambda0[c] > 0.0) /* the gap gaps_at will measure at the sync's pose */
+        M->touch[c] = t->def.shape == FBF_TOOL_HULL || t->def.shape == FBF_TOOL_SUPPORT
+                          ? phi * (dir[0] * n[0] + dir[1] * n[1] + dir[2] * n[2])
+                          : phi;
 }
 
 /* The candidate rows: every vertex within the margin of the tool that it can push. Two passes
@@ -508,7 +540,10 @@ static fbf_status compliance(fbf_haptic *h, model *M)
     return FBF_OK;
 }
 
-/* r0 = W lambda0, and the active set of the sync (the rows the step pushes) factored. */
+/* r0 = W lambda0 + touch, and the active set of the sync (the rows the step pushes) factored.
+ * The step's pushed rows count as touching at the sync: its volume Newton may leave one off the
+ * tool within its tolerance (a gap of 1e-6 measured on a sliding probe, where the forces stay),
+ * and the tick at the sync's pose must be the step's force, so that a handover does not jump. */
 static void start_tick_state(model *M)
 {
     const size_t ld = (size_t)M->capacity;
@@ -516,7 +551,7 @@ static void start_tick_state(model *M)
     for (c = 0; c < M->k; c++) {
         double r = 0.0;
         for (j = 0; j < M->k; j++) r += M->W[(size_t)c * ld + j] * M->lambda0[j];
-        M->r0[c] = r;
+        M->r0[c] = r + M->touch[c];
         M->at[c] = -1;
     }
     M->m = 0;
@@ -535,6 +570,7 @@ static fbf_status build(fbf_haptic *h)
     start_tick_state(M);
     memcpy(M->pos, t.pos, sizeof M->pos);
     memcpy(M->rot, t.rot, sizeof M->rot);
+    M->tool = t; /* a hull's points are the body's; the ticks do not read them */
     memcpy(h->last_pos, t.pos, sizeof h->last_pos);
     M->extent = h->body->extent;
     M->number = ++h->syncs;
