@@ -28,6 +28,7 @@ typedef struct bench_results {
     solver_table solvers;
     cull_table culling;
     elastic_table elastic;
+    haptic_table haptic;
     step_table steps;
     contact_table contact;
     interactive_table interactive;
@@ -51,6 +52,8 @@ static int results_write_json(const bench_results *res, const machine_info *m,
     fprintf(f, ",\n");
     elastic_table_json(&res->elastic, f);
     fprintf(f, ",\n");
+    haptic_table_json(&res->haptic, f);
+    fprintf(f, ",\n");
     step_table_json(&res->steps, f);
     fprintf(f, ",\n");
     contact_table_json(&res->contact, f);
@@ -67,7 +70,7 @@ static int results_write_json(const bench_results *res, const machine_info *m,
  */
 /* The sections --section names, in the order they run. */
 static const char *const SECTIONS[] = {"solvers", "steps", "contact", "interactive", "kernels",
-                                       "culling", "elastic"};
+                                       "culling", "elastic", "haptic"};
 
 static int section_on(const bench_options *o, const char *name)
 {
@@ -92,7 +95,7 @@ static void usage(FILE *out)
                  "               solvers use at most 3 above N = 1200 and 1 above N = 3000)\n"
                  "  --json FILE  also write the tables and targets as JSON\n"
                  "  --section NAME  only one section: solvers, steps, contact, interactive,\n"
-                 "               kernels, culling or elastic\n"
+                 "               kernels, culling, elastic or haptic\n"
                  "environment: FBF_MESHES, the folder of the real meshes (default "
                  "../shared/meshes);\n"
                  "  FBF_BENCH_CONTACT_SECONDS, the contact section's budget per mesh (default "
@@ -148,10 +151,12 @@ int main(int argc, char **argv)
     if (section_on(&o, "kernels")) rc |= bench_kernels(&res.kernels, &o);
     if (section_on(&o, "culling")) rc |= bench_cull(&res.culling, &o);
     if (section_on(&o, "elastic")) rc |= bench_elastic(&res.elastic, &o);
+    if (section_on(&o, "haptic")) rc |= bench_haptic(&res.haptic, &o);
     if (section_on(&o, "kernels")) table_print(&res.kernels, &o, stdout);
     if (section_on(&o, "solvers")) solver_table_print(&res.solvers, stdout);
     if (section_on(&o, "culling")) cull_table_print(&res.culling, stdout);
     if (section_on(&o, "elastic")) elastic_table_print(&res.elastic, stdout);
+    if (section_on(&o, "haptic")) haptic_table_print(&res.haptic, stdout);
     if (section_on(&o, "steps")) step_table_print(&res.steps, stdout);
     if (section_on(&o, "contact")) contact_table_print(&res.contact, stdout);
     if (section_on(&o, "interactive")) interactive_table_print(&res.interactive, stdout);
@@ -160,6 +165,7 @@ int main(int argc, char **argv)
     res.target_count = step_targets(&res.steps, &o, res.targets, res.target_count);
     res.target_count = contact_targets(&res.contact, &o, res.targets, res.target_count);
     res.target_count = interactive_targets(&res.interactive, &o, res.targets, res.target_count);
+    res.target_count = haptic_targets(&res.haptic, &o, res.targets, res.target_count);
     targets_print(res.targets, res.target_count, stdout);
     if (json && results_write_json(&res, &m, &o, json) != 0) {
         fprintf(stderr, "fbf-bench: cannot write %s\n", json);

@@ -340,6 +340,36 @@ int interactive_targets(const interactive_table *t, const bench_options *o,
                         struct bench_target *out, int count);
 
 /* ---------------------------------------------------------------------------------------------
+ * The haptic table (bench_haptic.c): ticks of fbf_haptic_force on a pressed sphere, target h7.
+ */
+typedef struct haptic_row {
+    char mesh[24];
+    int N;
+    double active;     /* active rows, mean over the ticks */
+    int candidates;    /* rows of the last model */
+    long changes;      /* rows that joined or left, over the ticks */
+    int exact;         /* every tick solved its contact problem exactly */
+    double tick, p99, worst; /* seconds: median, 99th percentile, largest tick; < 0: not run */
+    double torque_tick; /* seconds, median tick that also computes the torque */
+    double sync;       /* seconds, median fbf_haptic_sync */
+    double plain;      /* seconds, best plain linear increment of the body */
+    double ratio;      /* tick / plain */
+    char note[160];
+} haptic_row;
+
+typedef struct haptic_table {
+    haptic_row rows[2];
+    int count;
+} haptic_table;
+
+int bench_haptic(haptic_table *t, const bench_options *o);
+void haptic_table_print(const haptic_table *t, FILE *out);
+void haptic_table_json(const haptic_table *t, FILE *f);
+/* Appends target h7 (the median tick <= 20 us at N = 642 and 10242). */
+int haptic_targets(const haptic_table *t, const bench_options *o, struct bench_target *out,
+                   int count);
+
+/* ---------------------------------------------------------------------------------------------
  * Targets (bench_targets.c): PASS / FAIL lines from both tables.
  */
 typedef struct bench_target {
@@ -350,7 +380,7 @@ typedef struct bench_target {
     double limit;
 } bench_target;
 
-enum { MAX_TARGETS = 20 };
+enum { MAX_TARGETS = 32 };
 
 /* Fills out[0..] from both tables; returns the count. */
 int targets_evaluate(const bench_table *kernels, const solver_table *solvers,

@@ -44,7 +44,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 6
+#define FBF_VERSION_MINOR 7
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)
@@ -723,6 +723,10 @@ FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
 /* 3N: the force of the tools on each vertex (0 where none pushes). */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
+/* The pose the last step reached (3 doubles, and a unit quaternion x, y, z, w; either may be
+ * NULL); since 0.7.0. */
+FBF_API fbf_status fbf_body_get_tool_pose(const fbf_body *body, int id, double position[3],
+                                          double rotation[4]);
 /* The net force (3 doubles) and torque about the tool frame's origin (3 doubles; NULL: not
  * wanted) of the body on tool `id` after the last step: the sum over the vertices it pushes of
  * -f_i and of (x_i - origin) x (-f_i), with x_i the vertex's position now. O(1): summed when
@@ -752,7 +756,10 @@ FBF_API fbf_status fbf_body_get_tool_force(const fbf_body *body, int id, double 
  * force is the one a full fbf_body_step at that pose gives, to rounding, while no vertex beyond
  * the candidates is reached; for curved tools and the exact volume it is that step's to second
  * order in the pose's change since the sync (README gives measured figures). The force is
- * continuous in the pose (the contact problem's solution is), also when rows join or leave. It
+ * continuous in the pose (the contact problem's solution is), also when rows join or leave;
+ * when a tick takes a new model, the difference between the last tick's force and the new
+ * model's is added back and faded out linearly over as many ticks as the last model lasted (at
+ * most 64; fbf_haptic_info.correction), so a handover does not jump either. It
  * reads only the haptic's own memory: it does not touch the body, allocates nothing and may
  * run while fbf_haptic_sync steps the body. One thread at a time calls fbf_haptic_force and one
  * (another, or the same) calls fbf_haptic_sync; fbf_body_haptic_begin and fbf_haptic_end must
@@ -793,8 +800,9 @@ typedef struct fbf_haptic_info {
                            did not settle (or a row could not join: W semidefinite) and the
                            force is the last iterate's */
     long model;         /* the number of the model in use (1 after begin, +1 per sync) */
-    double penetration; /* the deepest a candidate is left inside its tangent plane (0 when
-                           exact); vertices beyond the candidates are not checked */
+    double penetration; /* the deepest a candidate is left inside the tool (0 when exact);
+                           vertices beyond the candidates are not checked */
+    double correction[3]; /* the blend added to the model's force (fbf_haptic_force) */
 } fbf_haptic_info;
 FBF_API fbf_status fbf_haptic_get_info(const fbf_haptic *h, fbf_haptic_info *out);
 

@@ -241,6 +241,15 @@ fbf_status fbf_body_get_tool_contact(const fbf_body *b, int id, fbf_tool_contact
     return FBF_OK;
 }
 
+fbf_status fbf_body_get_tool_pose(const fbf_body *b, int id, double position[3],
+                                  double rotation[4])
+{
+    if (!b || !tool_of((fbf_body *)(void *)b, id)) return FBF_E_INVALID_ARGUMENT;
+    if (position) memcpy(position, b->now.tool[id].pos, 3 * sizeof *position);
+    if (rotation) memcpy(rotation, b->now.tool[id].rot, 4 * sizeof *rotation);
+    return FBF_OK;
+}
+
 fbf_status fbf_body_get_tool_force(const fbf_body *b, int id, double force[3], double torque[3])
 {
     if (!b || !force || !tool_of((fbf_body *)(void *)b, id)) return FBF_E_INVALID_ARGUMENT;

@@ -125,6 +125,10 @@ struct fbf_haptic {
     int pose_seen;          /* the sync has taken a pose */
     double last_pos[3];     /* the tool's position at the last sync (its travel since) */
     long syncs;
+    /* The ticks' blending of a new model (the reader's): the force of the last tick less the new
+     * model's at the first tick on it, added in a share that falls linearly to 0. */
+    double last_force[3], last_torque[3], offset[3], offset_torque[3];
+    int have_last, last_had_torque, blend_ticks, blend_left, ticks_on_model;
     fbf_haptic_info info;   /* of the last tick */
     char error[FBF_ERROR_SIZE];
 };
@@ -283,6 +287,7 @@ static double gap_of(const model *M, int i)
 static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
 {
     const int limit = 4 * M->k + 16;
+    double deepest = 0.0;
     int it, i, a;
     for (i = 0; i < M->k; i++) M->stuck[i] = 0;
     info->changes = 0;
@@ -297,20 +302,20 @@ static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
             info->changes++;
             continue;
         }
-        most = -tolerance;
+        most = -tolerance, deepest = 0.0;
         for (i = 0; i < M->k; i++) {
             double g;
-            if (M->at[i] >= 0 || M->stuck[i]) continue;
-            if ((g = gap_of(M, i)) < most) most = g, worst = i;
+            if (M->at[i] >= 0) continue;
+            g = gap_of(M, i);
+            deepest = fmax(deepest, -g);
+            if (!M->stuck[i] && g < most) most = g, worst = i;
         }
         if (worst < 0) break;
         if (!factor_append(M, worst)) M->stuck[worst] = 1;
         else info->changes++;
     }
-    info->penetration = 0.0;
-    for (i = 0; i < M->k; i++)
-        if (M->at[i] < 0) info->penetration = fmax(info->penetration, -gap_of(M, i));
-    return it < limit && info->penetration <= tolerance;
+    info->penetration = deepest;
+    return it < limit && deepest <= tolerance;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -351,32 +356,33 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
 
 /* The force and torque on the tool: -lambda_c n_c summed (the tool's normals at the tick), and (y_c + its motion - pos) x that;
  * the motion of v_c is V (lambda - lambda0) at its rows. */
-static void force_of(const model *M, const double pos[3], double force[3], double torque[3])
+static void force_of(model *M, const double pos[3], double force[3], double torque[3])
 {
     const size_t ld = (size_t)M->capacity;
-    int a, c, d, j;
+    double *dl = M->x; /* scratch: lambda - lambda0 */
+    const int curved = closed_form(M) && M->tool.def.shape != FBF_TOOL_PLANE;
+    int a, c, d;
     force[0] = force[1] = force[2] = 0.0;
     if (torque) torque[0] = torque[1] = torque[2] = 0.0;
+    if (torque || curved)
+        for (c = 0; c < M->k; c++) dl[c] = M->lambda[c] - M->lambda0[c];
     for (a = 0; a < M->m; a++) {
-        const double *n = M->tick_normal + 3 * M->idx[a];
-        const double lam = M->lambda[M->idx[a]];
-        double f[3], r[3];
-        c = M->idx[a];
-        for (d = 0; d < 3; d++) f[d] = -lam * n[d];
-        for (d = 0; d < 3; d++) force[d] += f[d];
+        double f[3], y[3], n[3], phi;
+        const double lam = M->lambda[(c = M->idx[a])];
+        memcpy(n, M->tick_normal + 3 * c, sizeof n);
+        for (d = 0; d < 3; d++) /* where v_c is: y_c + V (lambda - lambda0) */
+            y[d] = M->y[3 * c + d] +
+                   (torque || curved ? fbf__dot(M->V + (3 * (size_t)c + (size_t)d) * ld, dl, 0,
+                                                M->k)
+                                     : 0.0);
+        if (curved) /* the tool's normal where the vertex is, not where the sync left it */
+            (void)fbf__tool_distance(&M->tool, y, HUGE_VAL, &phi, n);
+        for (d = 0; d < 3; d++) f[d] = -lam * n[d], force[d] += f[d];
         if (!torque) continue;
-        for (d = 0; d < 3; d++) {
-            const double *Vd = M->V + (3 * (size_t)c + (size_t)d) * ld;
-            double move = 0.0;
-            for (j = 0; j < M->k; j++) {
-                const double dl = M->lambda[j] - M->lambda0[j];
-                if (dl != 0.0) move += Vd[j] * dl;
-            }
-            r[d] = M->y[3 * c + d] + move - pos[d];
-        }
-        torque[0] += r[1] * f[2] - r[2] * f[1];
-        torque[1] += r[2] * f[0] - r[0] * f[2];
-        torque[2] += r[0] * f[1] - r[1] * f[0];
+        for (d = 0; d < 3; d++) y[d] -= pos[d];
+        torque[0] += y[1] * f[2] - y[2] * f[1];
+        torque[1] += y[2] * f[0] - y[0] * f[2];
+        torque[2] += y[0] * f[1] - y[1] * f[0];
     }
 }
 
@@ -384,6 +390,41 @@ static fbf_status tick_fail(fbf_haptic *h, fbf_status st, const char *what)
 {
     fbf__message(h->error, sizeof h->error, "fbf_haptic_force: %s", what);
     return st;
+}
+
+/* A new model's force differs from the last tick's by what the old model's linearisation
+ * missed since its sync (second order in the motion; a few % of the force for a probe sliding
+ * fast over a coarse mesh, measured): a step the device would feel as a buzz at the frame rate.
+ * So the difference at the first tick on a model is added back and faded out linearly over as
+ * many ticks as the last model lasted (at most FBF__BLEND_MAX): the force stays continuous and
+ * is the new model's from then on. */
+#define FBF__BLEND_MAX 64
+static void blend(fbf_haptic *h, int took, double force[3], double torque[3])
+{
+    double share;
+    int d;
+    if (took && h->have_last) {
+        h->blend_ticks = h->ticks_on_model < 1 ? 1 : h->ticks_on_model > FBF__BLEND_MAX
+                                                         ? FBF__BLEND_MAX : h->ticks_on_model;
+        h->blend_left = h->blend_ticks;
+        for (d = 0; d < 3; d++) {
+            h->offset[d] = h->last_force[d] - force[d];
+            h->offset_torque[d] = torque && h->last_had_torque ? h->last_torque[d] - torque[d]
+                                                               : 0.0;
+        }
+    }
+    if (took) h->ticks_on_model = 0;
+    h->ticks_on_model++;
+    share = h->blend_left > 0 ? (double)h->blend_left-- / h->blend_ticks : 0.0;
+    for (d = 0; d < 3; d++) {
+        h->info.correction[d] = share * h->offset[d];
+        force[d] += h->info.correction[d];
+        if (torque) torque[d] += share * h->offset_torque[d];
+    }
+    memcpy(h->last_force, force, sizeof h->last_force);
+    if (torque) memcpy(h->last_torque, torque, sizeof h->last_torque);
+    h->last_had_torque = torque != NULL;
+    h->have_last = 1;
 }
 
 /* The pose of the tick is kept for the next sync. */
@@ -401,14 +442,14 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
 {
     model *M;
     double R[9];
-    int d;
+    int d, took;
     if (!h) return FBF_E_INVALID_ARGUMENT;
     if (!position || !force) return tick_fail(h, FBF_E_INVALID_ARGUMENT, "position or force is NULL");
     for (d = 0; d < 3; d++)
         if (!fbf__is_finite(position[d])) return tick_fail(h, FBF_E_NOT_FINITE, "the position is not finite");
     if (rotation && !fbf__quat_ok(rotation))
         return tick_fail(h, FBF_E_INVALID_ARGUMENT, "the rotation is not a unit quaternion (to 1e-6)");
-    handoff_take(&h->models);
+    took = handoff_take(&h->models);
     M = &h->slot[h->models.reader];
     fbf__quat_matrix(rotation ? rotation : M->rot, R);
     gaps_at(M, position, R);
@@ -417,6 +458,7 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
     h->info.active = M->m;
     h->info.model = M->number;
     force_of(M, position, force, torque);
+    blend(h, took, force, torque);
     keep_pose(h, position, rotation);
     h->error[0] = '\0';
     return FBF_OK;

@@ -196,8 +196,12 @@ START_TEST(force_is_continuous_while_sliding)
         worst_tick = fmax(worst_tick, tick_at(h, x, z, f, &changes) / (stiffness * dx));
         if (i % 10 == 0) { /* the frame: the next model, ticked again at the same pose */
             double fb[3];
+            fbf_haptic_info info;
+            int d;
             sync_ok(h, &g);
             worst_sync = fmax(worst_sync, tick_at(h, x, z, f, &changes) / (stiffness * dx));
+            ck_assert_int_eq(fbf_haptic_get_info(h, &info), FBF_OK);
+            for (d = 0; d < 3; d++) f[d] -= info.correction[d]; /* the new model's own */
             ck_assert_int_eq(fbf_body_get_tool_force(g.body, g.tool, fb, NULL), FBF_OK);
             /* the step's volume Newton slides the pushed vertices along their rows after the
              * contact solve, and their forces keep its normals (5e-6 rad measured); the tick

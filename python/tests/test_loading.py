@@ -45,7 +45,7 @@ def test_not_a_library(tmp_path):
 def test_import_needs_no_library(tmp_path):
     r = run_python("import fiberfluid as ff; print(ff.__version__, ff.Mode.NONLINEAR.name)",
                    FIBERFLUID_LIBRARY=str(tmp_path / "nope.so"))
-    assert r.returncode == 0 and r.stdout.split() == ["0.6.0", "NONLINEAR"]
+    assert r.returncode == 0 and r.stdout.split() == ["0.7.0", "NONLINEAR"]
 
 
 def test_wrong_version_refused(cc, tmp_path):
@@ -58,4 +58,4 @@ def test_wrong_version_refused(cc, tmp_path):
             "try:\n    ff.load_library()\n"
             "except ff.LibraryVersionError as e:\n    print('LVE', e)\n")
     r = run_python(code, FIBERFLUID_LIBRARY=str(so))
-    assert r.stdout.startswith("LVE") and "0.4.0" in r.stdout and "0.6" in r.stdout, r.stdout + r.stderr
+    assert r.stdout.startswith("LVE") and "0.4.0" in r.stdout and "0.7" in r.stdout, r.stdout + r.stderr

@@ -22,7 +22,7 @@ from __future__ import annotations
 from typing import Optional, Union
 
 from . import _lib
-from ._body import Body, Tool, parse_axes
+from ._body import Body, Haptic, Tool, parse_axes
 from ._lib import LibraryNotFoundError, LibraryVersionError
 from ._mesh import Mesh
 from ._types import (
@@ -48,6 +48,7 @@ from ._types import (
     StepStats,
     Stepping,
     Timings,
+    HapticInfo,
     ToolContact,
     ToolShape,
     UnsupportedError,
@@ -63,7 +64,7 @@ ERROR_SIZE = _lib.ERROR_SIZE
 
 __all__ = [
     "Axis", "BC", "BadMeshError", "Body", "CancelledError", "DivergedError", "Error",
-    "FileError", "Friction", "GrabFalloff", "InvalidArgumentError", "LibraryNotFoundError",
+    "FileError", "Friction", "GrabFalloff", "Haptic", "HapticInfo", "InvalidArgumentError", "LibraryNotFoundError",
     "LibraryVersionError", "Mesh", "MeshQuality", "MeshReport", "Mode", "Model", "NoMemoryError",
     "NotFiniteError", "SingularError",
     "Solver", "Status", "StepStats", "Stepping", "Timings", "Tool", "ToolContact", "ToolShape",

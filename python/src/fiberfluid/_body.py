@@ -27,6 +27,7 @@ from ._types import (
     StepStats,
     Stepping,
     Timings,
+    HapticInfo,
     ToolContact,
     ToolShape,
     Volume,
@@ -192,6 +193,7 @@ class Body:
         self._lib = lib
         self._handle: Optional[int] = None
         self._tools: Dict[int, Tool] = {}
+        self._haptics: List["Haptic"] = []
         self._cbs = _Callbacks()
         mesh = Mesh.coerce(mesh)
         d = _lib.new_body_def(lib)
@@ -257,6 +259,8 @@ class Body:
     def close(self) -> None:
         """Destroys the C body now (idempotent). Any use afterwards raises ValueError."""
         if self._handle is not None:
+            for hp in list(self._haptics):  # before the body they point to
+                hp.close()
             self._handle = None
             self._finalizer()
             for t in self._tools.values():
@@ -487,6 +491,7 @@ class Body:
         b = Body.__new__(Body)
         b._lib = self._lib
         b._tools = {}
+        b._haptics = []
         b._cbs = self._cbs  # the C clone calls the same callbacks
         b._adopt(out.value)
         return b
@@ -618,6 +623,92 @@ class Body:
         """
         return Tool(self, shape, **fields)
 
+    def haptic(self, tool: "Tool") -> "Haptic":
+        """A haptic for ``tool`` (``fbf_body_haptic_begin``): :meth:`Haptic.force` at the
+        device's rate, from any one thread, while :meth:`Haptic.sync` steps the body at the
+        frame's (fiberfluid.h, "Haptics"). Close it (or use ``with``) before the body."""
+        return Haptic(self, tool)
+
+
+class Haptic:
+    """The two-rate haptic loop on one tool (made by :meth:`Body.haptic`): ``force`` solves the
+    contact of the last synchronised model at a pose in microseconds without touching the body,
+    ``sync`` steps the body to the device's last pose and publishes the next model."""
+
+    def __init__(self, body: Body, tool: "Tool") -> None:
+        if tool.body is not body:
+            raise ValueError("the tool belongs to another body")
+        self.body = body
+        self.tool = tool
+        self._ptr = ctypes.c_void_p()
+        body._call(body._lib.fbf_body_haptic_begin, tool.id, ctypes.byref(self._ptr))
+        self._force = np.zeros(3)
+        self._torque = np.zeros(3)
+        body._haptics.append(self)
+
+    @property
+    def _p(self) -> ctypes.c_void_p:
+        if not self._ptr:
+            raise ValueError("operation on a closed fiberfluid.Haptic")
+        return self._ptr
+
+    def force(self, position: ArrayLike,
+              rotation: Optional[ArrayLike] = None) -> Tuple[np.ndarray, np.ndarray]:
+        """The force on the tool and its torque about the tool frame's origin with the tool at
+        this pose (``fbf_haptic_force``); the pose is kept for the next :meth:`sync`."""
+        p = vec3(position, "position")
+        q = None if rotation is None else np.ascontiguousarray(
+            real_array(rotation, "rotation", (4,)), np.float64)
+        st = self.body._lib.fbf_haptic_force(self._p, dptr(p), None if q is None else dptr(q),
+                                             dptr(self._force), dptr(self._torque))
+        if st != 0:
+            raise make_error(Status(st), "fbf_haptic_force: bad pose (not finite, or not a "
+                             "unit quaternion)")
+        return self._force.copy(), self._torque.copy()
+
+    def sync(self) -> None:
+        """Steps the body to the device's last pose and publishes the next contact model
+        (``fbf_haptic_sync``)."""
+        st = self.body._lib.fbf_haptic_sync(self._p)
+        if st != 0:  # the message is the body's
+            raise _error_of(self.body._lib, self.body._h, st)
+
+    @property
+    def info(self) -> HapticInfo:
+        """What the last :meth:`force` did (:class:`HapticInfo`)."""
+        i = _lib.HapticInfoStruct()
+        self.body._lib.fbf_haptic_get_info(self._p, ctypes.byref(i))
+        return HapticInfo(i.candidates, i.active, i.changes, bool(i.exact), i.model,
+                          i.penetration, np.array(i.correction[:]))
+
+    def close(self) -> None:
+        """Frees the haptic (idempotent); the body and the tool stay."""
+        if self._ptr:
+            self.body._lib.fbf_haptic_end(self._ptr)
+            self._ptr = ctypes.c_void_p()
+            if self in self.body._haptics:
+                self.body._haptics.remove(self)
+
+    @property
+    def closed(self) -> bool:
+        return not self._ptr
+
+    def __enter__(self) -> "Haptic":
+        self._p
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # the interpreter is shutting down
+            pass
+
+    def __reduce__(self) -> Any:
+        raise TypeError("a fiberfluid.Haptic belongs to its Body and cannot be pickled")
+
 
 class Tool:
     """A rigid tool of a :class:`Body` (made by :meth:`Body.add_tool`)."""
@@ -734,6 +825,22 @@ class Tool:
         del self.body._tools[self._id]
         self.body._cbs.keep.extend(self._keep)  # the C side may hold them until the body dies
         self._id = None
+
+    @property
+    def pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The position and rotation (x, y, z, w) the last step reached
+        (``fbf_body_get_tool_pose``)."""
+        p, q = np.zeros(3), np.zeros(4)
+        self.body._call(self.body._lib.fbf_body_get_tool_pose, self.id, dptr(p), dptr(q))
+        return p, q
+
+    @property
+    def force(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The body's net force on the tool and its torque about the tool frame's origin after
+        the last step (``fbf_body_get_tool_force``)."""
+        f, t = np.zeros(3), np.zeros(3)
+        self.body._call(self.body._lib.fbf_body_get_tool_force, self.id, dptr(f), dptr(t))
+        return f, t
 
     @property
     def contact(self) -> ToolContact:

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, List, Optional
 
 #: The header this package mirrors (``FBF_VERSION_*`` of ``include/fiberfluid.h``).
-HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 6, 0
+HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 7, 0
 HEADER_VERSION_NUMBER = HEADER_MAJOR * 10000 + HEADER_MINOR * 100 + HEADER_PATCH
 HEADER_VERSION_STRING = f"{HEADER_MAJOR}.{HEADER_MINOR}.{HEADER_PATCH}"
 #: ``FBF_ERROR_SIZE``: every message fits a buffer of this many bytes.
@@ -209,6 +209,20 @@ class ToolContactStruct(Structure):
     ]
 
 
+class HapticInfoStruct(Structure):
+    """``fbf_haptic_info``."""
+
+    _fields_ = [
+        ("candidates", c_int),
+        ("active", c_int),
+        ("changes", c_int),
+        ("exact", c_int),
+        ("model", ctypes.c_long),
+        ("penetration", c_double),
+        ("correction", c_double * 3),
+    ]
+
+
 # The structures the ABI test compares with the C compiler's layout.
 STRUCTS = {
     "fbf_allocator": Allocator,
@@ -220,6 +234,7 @@ STRUCTS = {
     "fbf_step_stats": StepStatsStruct,
     "fbf_tool_def": ToolDef,
     "fbf_tool_contact": ToolContactStruct,
+    "fbf_haptic_info": HapticInfoStruct,
 }
 
 _body_p = c_void_p
@@ -293,6 +308,13 @@ PROTOTYPES = {
     "fbf_body_remove_tool": (_st, [_body_p, c_int]),
     "fbf_body_get_tool_contact": (_st, [_body_p, c_int, POINTER(ToolContactStruct)]),
     "fbf_body_get_contact_forces": (_st, [_body_p, _dp]),
+    "fbf_body_get_tool_pose": (_st, [_body_p, c_int, _dp, _dp]),
+    "fbf_body_get_tool_force": (_st, [_body_p, c_int, _dp, _dp]),
+    "fbf_body_haptic_begin": (_st, [_body_p, c_int, POINTER(c_void_p)]),
+    "fbf_haptic_force": (_st, [c_void_p, _dp, _dp, _dp, _dp]),
+    "fbf_haptic_sync": (_st, [c_void_p]),
+    "fbf_haptic_end": (None, [c_void_p]),
+    "fbf_haptic_get_info": (_st, [c_void_p, POINTER(HapticInfoStruct)]),
     "fbf_body_get_reactions": (_st, [_body_p, _dp]),
     "fbf_body_grab": (_st, [_body_p, _dp, c_double, _ip]),
     "fbf_body_grab_ex": (_st, [_body_p, _dp, c_double, c_enum, _ip]),

@@ -259,6 +259,19 @@ class ToolContact:
     iterations: int = 0  #: active-set iterations of the last increment
 
 
+@dataclass(frozen=True)
+class HapticInfo:
+    """``fbf_haptic_info``: what the last :meth:`Haptic.force` did."""
+
+    candidates: int  #: rows of the model in use
+    active: int  #: rows the tick's solution pushes
+    changes: int  #: rows that joined or left the active set in the tick
+    exact: bool  #: the tick's contact problem was solved exactly
+    model: int  #: the number of the model in use (1 after begin, +1 per sync)
+    penetration: float  #: the deepest a candidate is left inside the tool (0 when exact)
+    correction: np.ndarray = field(repr=True)  #: (3,) the handover's blend in the force
+
+
 #: ``FBF_SLIVER_RADIUS_RATIO``, ``FBF_CREASE_ANGLE``, ``FBF_FOLD_BACK_ANGLE`` (degrees).
 SLIVER_RADIUS_RATIO = 0.1
 CREASE_ANGLE = 60.0
