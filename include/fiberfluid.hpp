@@ -571,6 +571,11 @@ public:
                                                  const Quat &rotation = Quat{{0, 0, 0, 1}})
         noexcept;
     [[nodiscard]] inline fbf_status try_contact(fbf_tool_contact &out) const noexcept;
+    /* The body's net force on the tool and its torque about the tool's origin after the last
+     * step (fbf_body_get_tool_force), and the pose it reached (fbf_body_get_tool_pose). */
+    [[nodiscard]] inline fbf_status try_force(Vec3 &force, Vec3 *torque = nullptr) const noexcept;
+    [[nodiscard]] inline fbf_status try_pose(Vec3 &position, Quat *rotation = nullptr) const
+        noexcept;
     /* Removes the tool from its body now (its contact forces are released over the next step);
      * the Tool is empty after, also when the C call fails. An empty Tool: FBF_OK, nothing. */
     [[nodiscard]] inline fbf_status try_remove() noexcept;
@@ -580,6 +585,7 @@ public:
 #if FBF_HPP_EXCEPTIONS
     inline void set_pose(const Vec3 &position, const Quat &rotation = Quat{{0, 0, 0, 1}});
     inline fbf_tool_contact contact() const;
+    inline Vec3 force() const;
     inline void remove();
 #endif
 
@@ -1125,6 +1131,100 @@ inline int Tool::detach() noexcept
     return id;
 }
 
+inline fbf_status Tool::try_force(Vec3 &force, Vec3 *torque) const noexcept
+{
+    if (!owner_) return FBF_E_INVALID_ARGUMENT;
+    return owner_->begin(fbf_body_get_tool_force(owner_->b_, id_, force.data(),
+                                                 torque ? torque->data() : nullptr));
+}
+
+inline fbf_status Tool::try_pose(Vec3 &position, Quat *rotation) const noexcept
+{
+    if (!owner_) return FBF_E_INVALID_ARGUMENT;
+    return owner_->begin(fbf_body_get_tool_pose(owner_->b_, id_, position.data(),
+                                                rotation ? rotation->data() : nullptr));
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * fbf::Haptic: owns an fbf_haptic (fiberfluid.h, "Haptics"). Destroy it before its Body; force()
+ * from the device's thread, sync() from the frame's.
+ */
+class Haptic {
+public:
+    Haptic() noexcept = default;
+    ~Haptic() { fbf_haptic_end(h_); }
+    Haptic(Haptic &&o) noexcept : h_(o.h_), body_(o.body_) { o.h_ = nullptr, o.body_ = nullptr; }
+    Haptic &operator=(Haptic &&o) noexcept
+    {
+        if (this != &o) {
+            fbf_haptic_end(h_);
+            h_ = o.h_, body_ = o.body_;
+            o.h_ = nullptr, o.body_ = nullptr;
+        }
+        return *this;
+    }
+    Haptic(const Haptic &) = delete;
+    Haptic &operator=(const Haptic &) = delete;
+
+    /* fbf_body_haptic_begin on the tool's body. */
+    [[nodiscard]] static fbf_status try_begin(const Tool &tool, Haptic &out) noexcept
+    {
+        fbf_haptic *h = nullptr;
+        if (tool.empty()) return FBF_E_INVALID_ARGUMENT;
+        const fbf_status st = fbf_body_haptic_begin(tool.body()->get(), tool.id(), &h);
+        if (st == FBF_OK) {
+            out = Haptic();
+            out.h_ = h, out.body_ = tool.body()->get();
+        }
+        return st;
+    }
+    /* The device's tick (fbf_haptic_force); rotation nullptr: the sync's. */
+    [[nodiscard]] fbf_status try_force(const Vec3 &position, const Quat *rotation, Vec3 &force,
+                                       Vec3 *torque = nullptr) noexcept
+    {
+        return fbf_haptic_force(h_, position.data(), rotation ? rotation->data() : nullptr,
+                                force.data(), torque ? torque->data() : nullptr);
+    }
+    /* The frame's call (fbf_haptic_sync); a failure's message is the body's. */
+    [[nodiscard]] fbf_status try_sync() noexcept { return fbf_haptic_sync(h_); }
+    fbf_haptic_info info() const noexcept
+    {
+        fbf_haptic_info i{};
+        (void)fbf_haptic_get_info(h_, &i);
+        return i;
+    }
+    fbf_haptic *get() const noexcept { return h_; }
+    bool empty() const noexcept { return h_ == nullptr; }
+
+#if FBF_HPP_EXCEPTIONS
+    static Haptic begin(const Tool &tool)
+    {
+        Haptic h;
+        const fbf_status st = try_begin(tool, h);
+        if (st != FBF_OK)
+            detail::raise(st, tool.body() ? fbf_body_get_last_error(tool.body()->get())
+                                          : "fbf::Haptic: the tool is empty");
+        return h;
+    }
+    Vec3 force(const Vec3 &position, const Quat *rotation = nullptr, Vec3 *torque = nullptr)
+    {
+        Vec3 f{};
+        const fbf_status st = try_force(position, rotation, f, torque);
+        if (st != FBF_OK) detail::raise(st, "fbf_haptic_force: a bad pose or an empty Haptic");
+        return f;
+    }
+    void sync()
+    {
+        const fbf_status st = try_sync();
+        if (st != FBF_OK) detail::raise(st, body_ ? fbf_body_get_last_error(body_) : "");
+    }
+#endif
+
+private:
+    fbf_haptic *h_ = nullptr;
+    const fbf_body *body_ = nullptr;
+};
+
 #if FBF_HPP_EXCEPTIONS
 namespace detail {
 inline void tool_check(const Tool &t, fbf_status st)
@@ -1143,6 +1243,12 @@ inline fbf_tool_contact Tool::contact() const
     fbf_tool_contact c;
     detail::tool_check(*this, try_contact(c));
     return c;
+}
+inline Vec3 Tool::force() const
+{
+    Vec3 f{};
+    detail::tool_check(*this, try_force(f));
+    return f;
 }
 inline void Tool::remove()
 {

@@ -199,12 +199,10 @@ static int factor_append(model *M, int j)
     const size_t ld = (size_t)M->capacity;
     double *row = M->L + (size_t)M->m * ld, d = M->W[j * ld + j];
     const double wjj = d;
-    int a, b;
+    int a;
     for (a = 0; a < M->m; a++) {
         const double *La = M->L + (size_t)a * ld;
-        double s = M->W[(size_t)M->idx[a] * ld + j];
-        for (b = 0; b < a; b++) s -= La[b] * row[b];
-        row[a] = s / La[a];
+        row[a] = (M->W[(size_t)M->idx[a] * ld + j] - fbf__dot(La, row, 0, a)) / La[a];
         d -= row[a] * row[a];
     }
     if (!(d > FBF__HAPTIC_PIVOT * wjj)) return 0;
@@ -259,9 +257,7 @@ static void solve_active(model *M)
     for (a = 0; a < M->k; a++) M->lambda[a] = 0.0;
     for (a = 0; a < M->m; a++) { /* L z = -q_A */
         const double *La = M->L + (size_t)a * ld;
-        double s = -M->q[M->idx[a]];
-        for (b = 0; b < a; b++) s -= La[b] * M->z[b];
-        M->z[a] = s / La[a];
+        M->z[a] = (-M->q[M->idx[a]] - fbf__dot(La, M->z, 0, a)) / La[a];
     }
     for (b = M->m - 1; b >= 0; b--) { /* L^T x = z, by the rows of L */
         const double *Lb = M->L + (size_t)b * ld;

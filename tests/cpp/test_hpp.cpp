@@ -462,6 +462,34 @@ void test_bodies()
     CHECK(none.try_clone(back) == FBF_E_INVALID_ARGUMENT && back.vertex_count() == 162);
 }
 
+// fbf::Haptic: the tick at the synced pose is the tool's force after the sync's step; a tick
+// elsewhere moves it; a bad pose throws; Tool::force and try_pose read the step's.
+void test_haptic()
+{
+    const fbf::Mesh mesh = fbf::Mesh::icosphere(2);
+    fbf::Body b = sphere_body(mesh);
+    fbf::Tool t = b.add_tool(fbf::ToolDef::plane().at({0.0, 0.0, -1.3}));
+    t.set_pose({0.0, 0.0, -0.85});
+    b.step(1);
+    fbf::Haptic h = fbf::Haptic::begin(t);
+    CHECK(!h.empty());
+    const fbf::Vec3 f = h.force({0.0, 0.0, -0.85});
+    const fbf::Vec3 fs = t.force();
+    CHECK(fs[2] < 0.0 && std::fabs(f[2] - fs[2]) <= 1e-9 * std::fabs(fs[2]));
+    const fbf::Vec3 deeper = h.force({0.0, 0.0, -0.83});
+    CHECK(deeper[2] < f[2] && h.info().active > 0 && h.info().exact);
+    h.sync(); // to -0.83
+    fbf::Vec3 pos{};
+    CHECK(t.try_pose(pos) == FBF_OK && std::fabs(pos[2] + 0.83) < 1e-15);
+    CHECK(std::fabs(t.force()[2] - deeper[2]) <= 1e-2 * std::fabs(deeper[2])); // second order
+    const fbf::Vec3 bad{0.0, std::nan(""), 0.0};
+    CHECK_THROWS(h.force(bad), FBF_E_NOT_FINITE);
+    fbf::Haptic moved = std::move(h);
+    CHECK(h.empty() && !moved.empty());
+    fbf::Vec3 g{};
+    CHECK(h.try_force({0.0, 0.0, -0.85}, nullptr, g) == FBF_E_INVALID_ARGUMENT);
+}
+
 void test_tools()
 {
     const fbf::Mesh mesh = fbf::Mesh::icosphere(2);
@@ -638,6 +666,7 @@ int main()
     test_meshes();
     test_bodies();
     test_tools();
+    test_haptic();
     test_grabs();
     test_models();
     std::printf("test_hpp: %d checks, %d failed\n", checks, failures);
