@@ -722,7 +722,6 @@ fbf_status fbf_body_reset(fbf_body *b)
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and
      * delta, and the steps only skip those loops while nothing was ever set */
     if (b->now.contact_force) { /* the tools stay where they are; their forces go */
-        b->contact.held_valid = 0;
         for (i = 0; i < b->tool_slots; i++)
             memset(&b->now.tool[i].contact, 0, sizeof b->now.tool[i].contact);
     }

@@ -575,7 +575,11 @@ static fbf_status move_half_way(fbf_body *b, const increment *inc)
 static fbf_status solve_by_scheme(fbf_body *b, increment *inc)
 {
     const size_t bytes = ((size_t)b->p.n + 1) * sizeof(double);
-    fbf_status st = solve_on_shape(b, inc, inc->plan.predictor); /* Euler on the shape now */
+    fbf_status st;
+    /* the contact's last solve sums the volume Newton's direction in its pass (src/contact.c) */
+    b->contact.volume_next = b->volume == FBF_VOLUME_EXACT && !inc->plan.take_corrector;
+    st = solve_on_shape(b, inc, inc->plan.predictor); /* Euler on the shape now */
+    b->contact.volume_next = b->volume == FBF_VOLUME_EXACT;
     inc->estimate = 0.0;
     if (st != FBF_OK || !inc->plan.take_corrector) return st;
     memcpy(b->predictor, b->p.B, bytes);
@@ -855,7 +859,10 @@ static void restore(fbf_body *b)
          * a new one, so that nothing solved with that matrix passes for this one */
         if (b->sys.generation > 0) b->sys.generation = ++b->sys.last_generation;
     }
-    if (b->now.contact_force) fbf__contact_forget(&b->contact);
+    if (b->now.contact_force) { /* its pins go back to the LRU, unevicted: a retry pins them */
+        fbf__contact_forget(&b->contact);
+        fbf__columns_unpin_all(&b->columns, FBF__PIN_CONTACT);
+    }
     if (b->recull) fbf_count_connections(&b->p); /* allocates nothing now: counts of a set that
                                                     passed */
     fbf__body_geometry(b); /* of a shape that passed it before */

@@ -280,7 +280,6 @@ void fbf__body_commit_contact(fbf_body *b)
         ts->contact.iterations = c->iterations;
     }
     memcpy(b->now.contact_force, c->pending, 3 * (size_t)b->N * sizeof(double));
-    b->contact.held_valid = 0; /* the old forces are new ones now */
     for (j = 0; j < b->N; j++) b->now.contact_tool[j] = -1;
     for (j = 0; j < c->k; j++) {
         const fbf__tool *t = &b->tools[c->tool[j]];

@@ -39,24 +39,37 @@ static void free_rows(fbf__contact *c, const fbf_allocator *a)
     c->capacity = 0;
 }
 
+/* The vectors of the solve (reserve allocates them). */
+static void free_vectors(fbf__contact *c, const fbf_allocator *a)
+{
+    int j;
+    fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
+    fbf__free(a, c->vforce), fbf__free(a, c->forced), fbf__free(a, c->pins);
+    c->u0 = c->load = c->pending = c->vforce = NULL;
+    c->forced = c->pins = NULL;
+    for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
+    c->vectors_ready = 0;
+}
+
 /* The vectors of the solve and its rows (up to 3 per vertex: a normal and, on a sticking tool,
  * two tangents). */
 static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int n)
 {
     c->allocator = a;
     if (!c->vectors_ready) { /* all or none: a failed allocation leaves nothing half made */
+        const size_t N = (size_t)n / 3;
         int j, ok;
         c->u0 = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->load = fbf__calloc(a, (size_t)n + 1, sizeof(double));
-        c->held = fbf__calloc(a, (size_t)n + 1, sizeof(double));
         c->pending = fbf__calloc(a, (size_t)n, sizeof(double)); /* 3N <= n */
-        for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, (size_t)n / 3 + 1, sizeof(double));
-        ok = c->u0 && c->load && c->held && c->pending && c->w[0] && c->w[1] && c->w[2];
+        c->vforce = fbf__calloc(a, (size_t)n, sizeof(double));
+        c->forced = fbf__calloc(a, N + 1, sizeof(int));
+        c->pins = fbf__calloc(a, 4 * N + 1, sizeof(int));
+        for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, N + 1, sizeof(double));
+        ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->w[0] &&
+             c->w[1] && c->w[2];
         if (!ok) {
-            fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
-            fbf__free(a, c->held);
-            c->u0 = c->load = c->pending = c->held = NULL;
-            for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
+            free_vectors(c, a);
             return FBF_E_NOMEM;
         }
         c->vectors_ready = 1;
@@ -89,10 +102,12 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
     return FBF_OK;
 }
 
-/* The k x k matrices for the rows found. */
-static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int k)
+/* The k x k matrices for the rows found, with room for half as many more: a press gains a few
+ * rows an increment, and each new size would allocate and zero three k x k matrices. */
+static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int rows)
 {
-    if (k <= c->matrix_capacity) return FBF_OK;
+    const int k = rows + rows / 2;
+    if (rows <= c->matrix_capacity) return FBF_OK;
     fbf__free(a, c->W), fbf__free(a, c->block), fbf__free(a, c->factor);
     c->matrix_capacity = 0;
     c->W = fbf__calloc(a, (size_t)k * (size_t)k, sizeof(double));
@@ -107,17 +122,14 @@ void fbf__contact_forget(fbf__contact *c)
 {
     c->prev_k = -1;
     c->factor_m = 0;
-    c->held_valid = 0;
+    c->volume_ready = 0;
 }
 
 void fbf__contact_free(fbf__contact *c, const fbf_allocator *a)
 {
-    int j;
     free_rows(c, a);
     fbf__free(a, c->W), fbf__free(a, c->factor), fbf__free(a, c->block);
-    fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->held), fbf__free(a, c->pending);
-    for (j = 0; j < 3; j++) fbf__free(a, c->w[j]);
-
+    free_vectors(c, a);
     memset(c, 0, sizeof *c);
 }
 
@@ -303,18 +315,58 @@ static fbf_status find_candidates(fbf__step_ctx *ctx, const double *u, double ma
     return reserve_matrices(c, ctx->allocator, c->k);
 }
 
-/* q_c -= n_c . (u_c - u0_c): the gap as a function of the forces added to u0. */
-static void gaps_from_u0(fbf__step_ctx *ctx, const double *u)
+/* The old force on vertex v (1-based) still in u0: f = F_old(v) while unreleased, else 0. */
+static void old_force(const fbf__step_ctx *ctx, int v, double f[3])
+{
+    int d;
+    for (d = 0; d < 3; d++)
+        f[d] = ctx->contact->unreleased ? ctx->now->contact_force[3 * (v - 1) + d] : 0.0;
+}
+
+/* hf[3j..3j+2] = (H F_old) at row j's vertex, from the forced vertices' columns read at the rows'
+ * vertices only: the gaps need u0 there, not a pass over all n (hf: c->gy, free until the
+ * active set). */
+static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
 {
     fbf__contact *c = ctx->contact;
-    int j;
+    const size_t len = (size_t)ctx->p->n + 1;
+    int i, j, d, e;
+    memset(hf, 0, 3 * (size_t)c->k * sizeof *hf);
+    for (i = 0; c->unreleased && i < c->nforced; i++) {
+        const double *col;
+        double f[3];
+        fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, c->forced[i],
+                                         &col);
+        if (st != FBF_OK) return st;
+        old_force(ctx, c->forced[i], f);
+        for (d = 0; d < 3; d++) { /* the push's axis: a plate's is one */
+            const double *cd = col + d * len;
+            if (f[d] == 0.0) continue;
+            for (j = 0; j < c->k; j++)
+                for (e = 0; e < 3; e++) /* the response's axis at the row's vertex */
+                    hf[3 * j + e] += f[d] * cd[c->vertex[j] + e * ctx->N];
+        }
+    }
+    return FBF_OK;
+}
+
+/* q_c -= n_c . (u_c - u0_c): the gap as a function of the forces added to the free solution
+ * u0 (c->u0 less the old forces' response while unreleased). */
+static fbf_status gaps_from_u0(fbf__step_ctx *ctx, const double *u)
+{
+    fbf__contact *c = ctx->contact;
+    double *hf = c->gy;
+    fbf_status st = old_response_at_rows(ctx, hf);
+    int j, d;
+    if (st != FBF_OK) return st;
     for (j = 0; j < c->k; j++) {
         double a[3], a0[3];
         const double *n = c->normal + 3 * j;
         vertex_of(ctx, u, c->vertex[j], a);
         vertex_of(ctx, c->u0, c->vertex[j], a0);
-        c->q[j] -= n[0] * (a[0] - a0[0]) + n[1] * (a[1] - a0[1]) + n[2] * (a[2] - a0[2]);
+        for (d = 0; d < 3; d++) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[3 * j + d]));
     }
+    return FBF_OK;
 }
 
 /* The candidates as rows on the factor (src/rows.h): a push or a grip along its direction. */
@@ -659,58 +711,121 @@ static void translate(const fbf__step_ctx *ctx, const double t[3], double *u)
         for (i = 1; i <= ctx->N; i++) u[i + c->axis[j] * ctx->N] += t[j];
 }
 
-/* u = u0 + H (F_new) (+ the floating axes' translation), F_new from the active set; c->pending
- * the forces. */
-static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
+/* The volume Newton's contact forces for the active rows, when the active set's own factor is
+ * W_AA's (no floating axis): c->mu, c->zmu and, per vertex, c->vforce = sum mu_c n_c; 0 when
+ * not (fbf__contact_volume_direction then does it all). The same sums as there, so both ways
+ * give the same mu. */
+static int volume_forces(fbf__step_ctx *ctx)
 {
     fbf__contact *c = ctx->contact;
-    fbf_status st;
-    int j, d;
-    memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
-    memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
-    for (j = 0; j < c->k; j++) /* no push, no grip */
-        if (c->kind[j] != FBF__ROW_PUSH && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
+    const fbf__rows rows = rows_of(c);
+    double zmu = 0.0;
+    int j, m = 0, i, d;
+    fbf__rows_pressure(ctx, &rows, c->z);
     for (j = 0; j < c->k; j++) {
-        double f[3];
-        if (c->lambda[j] == 0.0) continue;
-        for (d = 0; d < 3; d++) {
-            f[d] = c->lambda[j] * c->normal[3 * j + d];
-            c->pending[3 * (c->vertex[j] - 1) + d] += f[d];
-        }
-        if ((st = fbf__rows_add_force(ctx, c->vertex[j], f, u)) != FBF_OK) return st;
+        c->mu[j] = 0.0;
+        if (c->lambda[c->owner[j]] > 0.0) c->index[m] = j, c->rhs[m] = c->z[j], m++;
     }
-    translate(ctx, c->alpha, u);
+    if (m == 0 || c->floating || m != c->factor_m ||
+        memcmp(c->index, c->frows, (size_t)m * sizeof *c->index))
+        return 0;
+    if (!fbf__is_finite(fbf__rows_volume_forces(c->factor, m, c->rhs, ctx->sys->SZ, c->q)))
+        return 0; /* the direction says why */
+    for (i = 0; i < m; i++) c->mu[c->index[i]] = c->q[i], zmu += c->z[c->index[i]] * c->q[i];
+    c->zmu = zmu;
+    c->beta[0] = c->beta[1] = c->beta[2] = 0.0;
+    memset(c->vforce, 0, 3 * (size_t)ctx->N * sizeof *c->vforce);
+    for (j = 0; j < c->k; j++)
+        for (d = 0; d < 3; d++)
+            c->vforce[3 * (c->vertex[j] - 1) + d] += c->mu[j] * c->normal[3 * j + d];
+    return 1;
+}
+
+/* u[1..n] += H f and, unless load is NULL, load[1..n] += H g, f and g on vertex v: one read of
+ * each of v's columns for both, and none of a column both leave out (a plate pushes along one
+ * axis: a third of the reads). */
+static fbf_status add_responses(fbf__step_ctx *ctx, int v, const double f[3], const double g[3],
+                                double *u, double *load)
+{
+    const size_t len = (size_t)ctx->p->n + 1;
+    const double *col;
+    size_t i;
+    int d;
+    fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col);
+    if (st != FBF_OK) return st;
+    for (d = 0; d < 3; d++) {
+        const double *cd = col + d * len, fd = f[d], gd = g[d];
+        if (fd == 0.0 && gd == 0.0) continue;
+        if (!load || gd == 0.0) {
+            for (i = 1; i < len; i++) u[i] += fd * cd[i];
+            continue;
+        }
+        for (i = 1; i < len; i++) u[i] += fd * cd[i], load[i] += gd * cd[i];
+    }
     return FBF_OK;
 }
 
-/* u0 = u - H F: the old contact forces released into the load. Linear mode keeps its factor, so
- * H F comes from the forced vertices' columns (solved when not held: the active set reads them
- * too); nonlinear mode's factor is new every increment, so one solve. Which way never depends
- * on what the column cache happens to hold, so a body that failed a step and its twin that
- * never tried it compute the same bits. */
+/* c->pending = F_new = sum lambda_c n_c e_c (0-based 3N), no grip without its push. */
+static void new_forces(fbf__step_ctx *ctx)
+{
+    fbf__contact *c = ctx->contact;
+    int j, d;
+    memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
+    for (j = 0; j < c->k; j++) /* no push, no grip */
+        if (c->kind[j] != FBF__ROW_PUSH && !(c->lambda[c->owner[j]] > 0.0)) c->lambda[j] = 0.0;
+    for (j = 0; j < c->k; j++)
+        for (d = 0; d < 3; d++)
+            c->pending[3 * (c->vertex[j] - 1) + d] += c->lambda[j] * c->normal[3 * j + d];
+}
+
+/* u = u0 + H (F_new - F_old) (+ the floating axes' translation), F_new from the active set
+ * into c->pending, F_old the old forces while unreleased: one pass over the columns of the
+ * vertices whose force changes, per vertex (a stuck vertex's three rows read its columns once).
+ * When the body wants the volume direction (c->volume_next), H (sum mu n) is summed in the
+ * same pass into c->load (c->volume_ready). */
+static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
+{
+    fbf__contact *c = ctx->contact;
+    const double none[3] = {0.0, 0.0, 0.0};
+    const int fuse = c->volume_next && c->k > 0 && volume_forces(ctx);
+    fbf_status st;
+    int v, d;
+    new_forces(ctx);
+    memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
+    if (fuse) memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof *c->load);
+    for (v = 1; v <= ctx->N; v++) {
+        const double *g = fuse ? c->vforce + 3 * (v - 1) : none;
+        double f[3];
+        old_force(ctx, v, f);
+        for (d = 0; d < 3; d++) f[d] = c->pending[3 * (v - 1) + d] - f[d];
+        if (f[0] == 0.0 && f[1] == 0.0 && f[2] == 0.0 && g[0] == 0.0 && g[1] == 0.0 &&
+            g[2] == 0.0)
+            continue;
+        if ((st = add_responses(ctx, v, f, g, u, fuse ? c->load : NULL)) != FBF_OK) return st;
+    }
+    translate(ctx, c->alpha, u);
+    c->volume_ready = fuse;
+    return FBF_OK;
+}
+
+/* u0 = u, the old contact forces F in it. Linear mode keeps its factor, so H F comes from the
+ * forced vertices' columns: it is released in the pass that applies the new forces
+ * (apply_forces: u = u0 + H (F_new - F)), and the gaps read it at the rows' vertices only
+ * (gaps_from_u0); nonlinear mode's factor is new every increment, so one solve now. Which way
+ * never depends on what the column cache happens to hold, so a body that failed a step and its
+ * twin that never tried it compute the same bits. */
 static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
 {
     fbf__contact *c = ctx->contact;
     int i, d;
     memcpy(c->u0, u, ((size_t)ctx->p->n + 1) * sizeof *u);
-    if (c->held_valid && c->held_generation == ctx->sys->generation) { /* the predictor's */
-        for (i = 1; i <= ctx->p->n; i++) c->u0[i] -= c->held[i];
-        return FBF_OK;
+    c->nforced = 0;
+    for (i = 0; i < ctx->N; i++) {
+        const double *f = ctx->now->contact_force + 3 * i;
+        if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) c->forced[c->nforced++] = i + 1;
     }
-    if (ctx->mode == FBF_MODE_LINEAR) { /* held = H F_old, kept for the corrector */
-        memset(c->held, 0, ((size_t)ctx->p->n + 1) * sizeof *c->held);
-        for (i = 0; i < ctx->N; i++) {
-            const double *f = ctx->now->contact_force + 3 * i;
-            fbf_status st;
-            if ((f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) &&
-                (st = fbf__rows_add_force(ctx, i + 1, f, c->held)) != FBF_OK)
-                return st;
-        }
-        for (i = 1; i <= ctx->p->n; i++) c->u0[i] -= c->held[i];
-        c->held_valid = 1;
-        c->held_generation = ctx->sys->generation;
-        return FBF_OK;
-    }
+    c->unreleased = ctx->mode == FBF_MODE_LINEAR;
+    if (c->unreleased) return FBF_OK;
     memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof(double));
     for (i = 0; i < ctx->N; i++)
         for (d = 0; d < 3; d++) c->load[i + 1 + d * ctx->N] = -ctx->now->contact_force[3 * i + d];
@@ -782,6 +897,19 @@ static fbf_status not_held(fbf__step_ctx *ctx)
                           "the body there: fix a vertex, or move a tool against it", axes);
 }
 
+/* The contact's columns are its own, beyond the cache's cap (src/columns.h): those of its rows'
+ * vertices (active, and candidates whose columns were solved) and of the vertices whose old
+ * forces it releases. Those that stop being either go back to the LRU. */
+static fbf_status pin(fbf__step_ctx *ctx)
+{
+    fbf__contact *c = ctx->contact;
+    int j, count = 0;
+    for (j = 0; j < c->k; j++) c->pins[count++] = c->vertex[j];
+    for (j = 0; c->unreleased && j < c->nforced; j++) c->pins[count++] = c->forced[j];
+    return fbf__columns_pin_set(ctx->columns, ctx->sys, ctx->allocator, FBF__PIN_CONTACT, c->pins,
+                                count);
+}
+
 /* Whether the rows found are those of the last solve with the same factor (their W and the
  * active block's Cholesky stand: the corrector of a linear-mode increment, a tool that holds
  * still), and remembers them for the next. */
@@ -811,16 +939,18 @@ static fbf_status settle(fbf__step_ctx *ctx)
         /* reach: twice the increment's motion and 1 % of the body (a vertex beyond it that
          * enters a tool all the same is a candidate of the next pass) */
         const double margin = 2.0 * largest_motion(ctx, u) + 0.01 * ctx->extent;
-        if ((st = find_candidates(ctx, u, margin)) != FBF_OK) return st;
+        c->volume_ready = 0;
+        if ((st = find_candidates(ctx, u, margin)) != FBF_OK || (st = pin(ctx)) != FBF_OK)
+            return st;
         if (c->k == 0) { /* no tool near the guess: the old forces released, none new */
-            memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
-            memset(c->pending, 0, 3 * (size_t)ctx->N * sizeof(double));
+            c->alpha[0] = c->alpha[1] = c->alpha[2] = 0.0;
+            if ((st = apply_forces(ctx, u)) != FBF_OK) return st;
             if ((st = worst_penetration(ctx, u, &depth)) != FBF_OK) return st;
             if (depth > tolerance) continue; /* released, it springs into a tool: again there */
             if (unbalanced(ctx)) return not_held(ctx);
             break;
         }
-        gaps_from_u0(ctx, u);
+        if ((st = gaps_from_u0(ctx, u)) != FBF_OK) return st;
         if (!same_rows(ctx)) { /* W's columns and the factor are of other rows: start again */
             memset(c->wdone, 0, (size_t)c->k * sizeof *c->wdone);
             c->factor_m = 0;
@@ -863,14 +993,16 @@ fbf_status fbf__contact_resolve(fbf__step_ctx *ctx)
             c->u0[i + d * ctx->N] += c->pressure_moved * ctx->sys->Z[d][i];
     c->u0[ctx->p->n] += c->pressure_moved;
     c->pressure_moved = 0.0;
+    c->volume_next = 1; /* the volume Newton that called it goes on from this solve */
     return settle(ctx);
 }
 
-/* u = the shape now from the increment's start, in ctx->contact->load. */
+/* u = the shape now from the increment's start, in ctx->contact->load (no longer H mu n). */
 static double *shape_now(fbf__step_ctx *ctx)
 {
     double *u = ctx->contact->load;
     int v, d;
+    ctx->contact->volume_ready = 0;
     for (d = 0; d < 3; d++)
         for (v = 1; v <= ctx->N; v++) u[v + d * ctx->N] = axis_of(ctx, d)[v] - ctx->start[d][v];
     return u;
@@ -899,6 +1031,11 @@ fbf_status fbf__contact_volume_direction(fbf__step_ctx *ctx, double ***w)
     double zmu = 0.0;
     int j, m = 0, i;
     fbf_status st;
+    if (c->volume_ready) { /* mu and H (sum mu n) from the forces' pass (apply_forces) */
+        fbf__rows_direction(ctx, c->zmu, c->load, c->w);
+        *w = c->w;
+        return FBF_OK;
+    }
     c->zmu = 0.0;
     fbf__rows_pressure(ctx, &rows, c->z);
     for (j = 0; j < c->k; j++) {

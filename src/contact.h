@@ -36,10 +36,16 @@ typedef struct fbf__contact {
     int *prev_vertex, prev_k, prev_generation; /* the rows of the last solve (same_rows) */
     double *prev_normal;
     int unheld;            /* the active set found no rows that hold the floating axes */
-    int vectors_ready;     /* u0, load, held, pending and w are allocated */
-    double *held;          /* [1..n] H F_old of the increment (the predictor's, for the
-                              corrector), valid while held_valid and the factor's generation */
-    int held_valid, held_generation;
+    int vectors_ready;     /* u0, load, pending, vforce, forced, pins and w are allocated */
+    int unreleased;        /* linear mode: u0 still holds the old forces' response H F_old
+                              (the free solution is u0 - H F_old; released in the pass that
+                              applies the new ones, src/contact.c apply_forces) */
+    int *forced, nforced;  /* [N] the vertices (1-based) with old forces (ctx->now) */
+    int *pins;             /* [4N] scratch: the vertices whose columns the contact pins */
+    int volume_next;       /* the body wants this solve's volume direction (the increment's
+                              last solve, exact volume): computed in the forces' pass */
+    int volume_ready;      /* mu, zmu and load = H (sum mu n) are of the last pass's rows */
+    double *vforce;        /* 0-based 3N: sum mu_c n_c per vertex (the volume's pass) */
     int nomem;             /* an allocation inside the active set failed */
     const fbf_allocator *allocator; /* the body's, for the saddle system's scratch */
     double *normal;        /* [3k] the tool's outward normal at the linearisation point */
@@ -52,7 +58,8 @@ typedef struct fbf__contact {
     double *rhs;           /* [k] scratch */
     double *z;             /* [k] n_c . Z at vertex c (the volume Newton's) */
     double *mu;            /* [k] the volume Newton's contact response to a unit pressure */
-    double *u0;            /* [n + 1] the increment's solution without new contact forces */
+    double *u0;            /* [n + 1] the increment's solution without new contact forces
+                              (with the old ones while unreleased) */
     double *load;          /* [n + 1] a load vector, solved in place */
 
     double *pending;       /* 0-based 3N: the contact forces at the end of the increment */
