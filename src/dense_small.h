@@ -6,19 +6,32 @@
 
 #include <math.h>
 
+/* a . b over n entries, in four interleaved sums: the factor's inner products are its cost
+ * (a contact block of 150 rows: 0.5 M of them), and one running sum waits on each add. */
+static inline double fbf__dot4(const double *a, const double *b, int n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * b[k], s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2], s3 += a[k + 3] * b[k + 3];
+    }
+    for (; k < n; k++) s0 += a[k] * b[k];
+    return (s0 + s1) + (s2 + s3);
+}
+
 /* M = L L^T for the symmetric m x m M (its lower triangle read), L's lower triangle written (L
  * may be M: in place). 0 when a pivot is not above relative_floor times M's largest diagonal
  * (0: not positive), i.e. M is not positive definite to that margin. */
 static inline int fbf__spd_factor(const double *M, int m, double *L, double relative_floor)
 {
     double scale = 0.0, floor;
-    int i, j, k;
+    int i, j;
     for (i = 0; i < m; i++) scale = fmax(scale, fabs(M[i * m + i]));
     floor = relative_floor * scale;
     for (i = 0; i < m; i++)
         for (j = 0; j <= i; j++) {
-            double s = M[i * m + j];
-            for (k = 0; k < j; k++) s -= L[i * m + k] * L[j * m + k];
+            const double s = M[i * m + j] - fbf__dot4(L + (size_t)i * m, L + (size_t)j * m, j);
             if (i == j) {
                 if (!(s > floor)) return 0;
                 L[i * m + i] = sqrt(s);
@@ -33,11 +46,8 @@ static inline int fbf__spd_factor(const double *M, int m, double *L, double rela
 static inline void fbf__spd_solve(const double *L, int m, const double *r, double *x)
 {
     int i, k;
-    for (i = 0; i < m; i++) { /* L y = r, then L^T x = y */
-        double s = r[i];
-        for (k = 0; k < i; k++) s -= L[i * m + k] * x[k];
-        x[i] = s / L[i * m + i];
-    }
+    for (i = 0; i < m; i++) /* L y = r, then L^T x = y */
+        x[i] = (r[i] - fbf__dot4(L + (size_t)i * m, x, i)) / L[i * m + i];
     for (i = m - 1; i >= 0; i--) {
         double s = x[i];
         for (k = i + 1; k < m; k++) s -= L[k * m + i] * x[k];

@@ -27,9 +27,10 @@ fbf_status fbf__rows_w_column(fbf__step_ctx *ctx, const fbf__rows *r, int j, dou
         if (ai >= 0 && aj >= 0) {
             w = col[(size_t)aj * len + (size_t)(v + ai * ctx->N)];
         } else {
-            for (d = 0; d < 3; d++)     /* the push's axis */
-                for (e = 0; e < 3; e++) /* the response's axis at v */
-                    w += di[e] * dj[d] * col[d * len + (size_t)(v + e * ctx->N)];
+            for (d = 0; d < 3; d++)     /* the push's axis (a plate's normal has one) */
+                for (e = 0; dj[d] != 0.0 && e < 3; e++) /* the response's axis at v */
+                    if (di[e] != 0.0)
+                        w += di[e] * dj[d] * col[d * len + (size_t)(v + e * ctx->N)];
         }
         W[(size_t)i * r->k + j] = w;
     }
