@@ -6,6 +6,7 @@
 #include "helpers.h"
 #include "suites.h"
 
+#include "body.h" /* the press's column store (b->columns: its solves and pins) */
 #include "tool.h"
 
 #include <fiberfluid/paper.h>
@@ -1866,12 +1867,112 @@ START_TEST(active_set_equals_dense_kkt)
 }
 END_TEST
 
+/* ---------------------------------------------------------------------------------------------
+ * The contact's columns are its own (issue 22): pinned beyond column_cache_bytes.
+ */
+
+/* The 642-vertex sphere under the two plates, linear mode, the column cache capped at cap. */
+static fbf_body *press_body(const fbf_mesh *m, size_t cap, int *lower, int *upper)
+{
+    fbf_body_def def = test_sphere_def(m, FBF_MODE_LINEAR);
+    fbf_body *b;
+    int i;
+    def.density = 0.0;
+    def.column_cache_bytes = cap;
+    b = create(&def);
+    for (i = 0; i < m->vertex_count; i++)
+        if (fabs(m->positions[3 * i + 2]) < 1e-9)
+            ck_assert_int_eq(fbf_body_fix(b, i, FBF_AXIS_ALL), FBF_OK);
+    *lower = add_plane(b, -1.0, identity_rot);
+    *upper = add_plane(b, 1.0, flip_x_rot);
+    return b;
+}
+
+/* Both plates at travel from touching, one increment; returns their active vertices. */
+static int press_to(fbf_body *b, int lower, int upper, double travel)
+{
+    set_pose(b, lower, 0.0, 0.0, -1.0 + travel, identity_rot);
+    set_pose(b, upper, 0.0, 0.0, 1.0 - travel, flip_x_rot);
+    step_ok(b, "press");
+    return contact_of(b, lower).active_vertices + contact_of(b, upper).active_vertices;
+}
+
+/* The vertices whose columns the contact pins now. */
+static int contact_pins(const fbf_body *b)
+{
+    int v, count = 0;
+    for (v = 1; v <= b->N; v++) count += fbf__columns_pinned(&b->columns, FBF__PIN_CONTACT, v);
+    return count;
+}
+
+/* A press whose active vertices' columns are many times the cap: each vertex's columns are
+ * solved once over the pressing increments (as many solves as with no cap, where nothing is
+ * evicted; without the pins every solve would evict its own rows' columns and solve them
+ * again), the same answer to 1e-12; the pins go when the plates leave, and a drag frame's
+ * columns then keep to the cap. */
+START_TEST(press_keeps_its_columns_beyond_the_cap)
+{
+    const double travel[] = {0.04, 0.08, 0.12, 0.16, 0.2, 0.24, 0.28, 0.282, 0.284, 0.286};
+    fbf_mesh m;
+    fbf_body *capped, *unlimited;
+    int l1, u1, l2, u2, k, i, active = 0;
+    size_t one, cap;
+    double *x1, *x2, scale;
+    ck_assert_int_eq(fbf_mesh_icosphere(3, 1.0, NULL, &m), FBF_OK);
+    one = fbf__columns_block_bytes(m.vertex_count);
+    cap = 4 * one;
+    capped = press_body(&m, cap, &l1, &u1);
+    unlimited = press_body(&m, SIZE_MAX, &l2, &u2);
+    x1 = malloc(3 * (size_t)m.vertex_count * sizeof *x1);
+    x2 = malloc(3 * (size_t)m.vertex_count * sizeof *x2);
+    ck_assert(x1 && x2);
+    for (k = 0; k < (int)(sizeof travel / sizeof travel[0]); k++) {
+        active = press_to(capped, l1, u1, travel[k]);
+        ck_assert_int_eq(press_to(unlimited, l2, u2, travel[k]), active);
+        ck_assert_int_eq(capped->columns.solves, unlimited->columns.solves);
+        ck_assert_uint_le(fbf__columns_unpinned_bytes(&capped->columns), cap);
+    }
+    ck_assert_int_gt(active, 40); /* ten times what the cap holds */
+    ck_assert_int_ge(contact_pins(capped), active);
+    ck_assert_uint_ge(capped->columns.pinned, (size_t)active * one);
+    ck_assert_int_le(capped->columns.solves, 3 * active); /* once each, not once a solve */
+    ck_assert_int_eq(fbf_body_get_positions(capped, x1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(unlimited, x2), FBF_OK);
+    scale = max_abs(x2, 3 * m.vertex_count);
+    for (i = 0; i < 3 * m.vertex_count; i++)
+        ck_assert_msg(fabs(x1[i] - x2[i]) <= 1e-12 * scale, "entry %d: %.17g vs %.17g", i,
+                      x1[i], x2[i]);
+
+    press_to(capped, l1, u1, -0.5); /* the plates leave: their forces released, */
+    ck_assert_int_eq(press_to(capped, l1, u1, -0.5), 0); /* then nothing to release */
+    ck_assert_int_eq(contact_pins(capped), 0);
+    ck_assert_uint_eq(capped->columns.pinned, 0);
+    ck_assert_uint_le(capped->columns.held, cap);
+
+    ck_assert_int_eq(fbf_body_remove_tool(capped, l1), FBF_OK); /* a drag frame by columns */
+    ck_assert_int_eq(fbf_body_remove_tool(capped, u1), FBF_OK);
+    for (k = 1; k <= 3; k++) {
+        const double f[3] = {0.0, 0.0, 1e-3 * k};
+        ck_assert_int_eq(fbf_body_set_force(capped, 0, f), FBF_OK);
+        ck_assert_int_eq(fbf_body_set_force(capped, 1, f), FBF_OK);
+        step_ok(capped, "drag");
+        ck_assert_uint_le(capped->columns.held, cap);
+    }
+    ck_assert_int_ge(stats_now(capped).column_solves, 1);
+    free(x1);
+    free(x2);
+    fbf_body_destroy(capped);
+    fbf_body_destroy(unlimited);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *tools_suite(void)
 {
     Suite *s = suite_create("tools");
     TCase *plates = tcase_create("plates"), *single = tcase_create("single");
     TCase *shapes = tcase_create("shapes"), *input = tcase_create("input");
-    TCase *floating = tcase_create("floating");
+    TCase *floating = tcase_create("floating"), *columns = tcase_create("columns");
     tcase_add_test(plates, plates_squeeze_and_release);
     tcase_add_test(plates, plates_with_the_penalty);
     tcase_add_test(plates, plates_squeeze_and_release_nonlinear);
@@ -1905,6 +2006,9 @@ Suite *tools_suite(void)
     tcase_set_timeout(shapes, 60);
     tcase_set_timeout(input, 60);
     tcase_set_timeout(floating, 60);
+    tcase_add_test(columns, press_keeps_its_columns_beyond_the_cap);
+    tcase_set_timeout(columns, 120);
+    suite_add_tcase(s, columns);
     suite_add_tcase(s, plates);
     suite_add_tcase(s, single);
     suite_add_tcase(s, shapes);

@@ -645,6 +645,66 @@ START_TEST(columns_least_recently_used)
 }
 END_TEST
 
+/* Pinned blocks are beyond the cap and never evicted; two owners pin apart (a block stays while
+ * either pins it); a set that replaces the owner's returns the others to the LRU, which evicts
+ * down to the cap at once; unpin_all returns them without evicting (the next get does). */
+START_TEST(columns_pinned_beyond_the_cap)
+{
+    fbf_paper p;
+    fbf__system s;
+    fbf_timings t;
+    fbf__columns c;
+    int v[3], w, pins[2];
+    size_t one;
+    sphere_system(&p, &s, &t, v);
+    for (w = 1; w == v[0] || w == v[1] || w == v[2]; w++) continue;
+    one = fbf__columns_block_bytes(p.NVertex);
+    memset(&c, 0, sizeof c);
+    c.cap = one + one / 2; /* one unpinned block */
+    pins[0] = v[0], pins[1] = v[1];
+    ck_assert_int_eq(fbf__columns_pin_set(&c, &s, NULL, FBF__PIN_CONTACT, pins, 2), FBF_OK);
+    get(&c, &s, v[0]), get(&c, &s, v[1]), get(&c, &s, v[2]);
+    ck_assert_uint_eq(c.held, 3 * one);
+    ck_assert_uint_eq(c.pinned, 2 * one);
+    get(&c, &s, w); /* evicts v[2], the one unpinned, not the older pinned ones */
+    ck_assert(fbf__columns_ready(&c, &s, v[0]) && fbf__columns_ready(&c, &s, v[1]));
+    ck_assert(!fbf__columns_ready(&c, &s, v[2]) && fbf__columns_ready(&c, &s, w));
+    ck_assert_int_eq(c.solves, 4);
+    ck_assert_uint_eq(fbf__columns_unpinned_bytes(&c), one);
+
+    ck_assert_int_eq(fbf__columns_pin_set(&c, &s, NULL, FBF__PIN_HAPTIC, &v[1], 1), FBF_OK);
+    ck_assert_int_eq(fbf__columns_pin_set(&c, &s, NULL, FBF__PIN_CONTACT, &v[0], 1), FBF_OK);
+    ck_assert(fbf__columns_pinned(&c, FBF__PIN_HAPTIC, v[1]));
+    ck_assert(!fbf__columns_pinned(&c, FBF__PIN_CONTACT, v[1]));
+    ck_assert(fbf__columns_ready(&c, &s, v[1])); /* the haptic owner keeps it */
+    ck_assert_uint_eq(c.pinned, 2 * one);
+
+    ck_assert_int_eq(fbf__columns_pin_set(&c, &s, NULL, FBF__PIN_CONTACT, NULL, 0), FBF_OK);
+    ck_assert(!fbf__columns_ready(&c, &s, v[0])); /* back to the LRU, older than w: evicted */
+    ck_assert(fbf__columns_ready(&c, &s, w) && fbf__columns_ready(&c, &s, v[1]));
+    ck_assert_uint_eq(c.pinned, one);
+    fbf__columns_unpin_all(&c, FBF__PIN_HAPTIC);
+    ck_assert(!fbf__columns_pinned(&c, FBF__PIN_HAPTIC, v[1]));
+    ck_assert_uint_eq(c.pinned, 0);
+    ck_assert_uint_eq(c.held, 2 * one); /* over the cap until the next get */
+    get(&c, &s, v[2]);
+    ck_assert_uint_eq(c.held, one);
+
+    pins[0] = v[2]; /* stale pinned blocks are solved again in place, pins kept */
+    ck_assert_int_eq(fbf__columns_pin_set(&c, &s, NULL, FBF__PIN_CONTACT, pins, 1), FBF_OK);
+    ck_assert_int_eq(fbf__system_factor(&s, &t), FBF_OK);
+    ck_assert(!fbf__columns_ready(&c, &s, v[2]));
+    assert_fresh(&s, get(&c, &s, v[2]), v[2]);
+    ck_assert(fbf__columns_pinned(&c, FBF__PIN_CONTACT, v[2]));
+    ck_assert_uint_eq(c.pinned, one);
+    fbf__columns_free(&c, NULL);
+    ck_assert_ptr_null(c.pin);
+    ck_assert_uint_eq(c.pinned, 0);
+    fbf__system_free(&s);
+    fbf_paper_free(&p);
+}
+END_TEST
+
 /* A new factorization makes every block stale (solved again on use, in place, to the same
  * numbers for the same shape), as fbf__columns_forget does; a cap below one block still holds
  * one, the last asked for; a cap lowered under what is held evicts as many as it takes. */
@@ -997,6 +1057,7 @@ Suite *units_suite(void)
     tcase_add_test(dense, dense_kernels_by_hand);
     tcase_add_test(columns, columns_least_recently_used);
     tcase_add_test(columns, columns_stale_and_tiny_cap);
+    tcase_add_test(columns, columns_pinned_beyond_the_cap);
     tcase_add_test(contact, contact_equals_enumerated_lcp);
     tcase_add_loop_test(volume, volume_exact_on_bipyramid, 0, 2);
     suite_add_tcase(s, krylov);
