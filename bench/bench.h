@@ -264,10 +264,11 @@ typedef struct contact_row {
     double touch;       /* seconds of the mesh's first squeeze increment (the plates touch: every
                            candidate's columns are solved); 0: not run */
     int touch_active;   /* its active vertices */
+    int unlimited;      /* column_cache_bytes = SIZE_MAX (else the default) */
     char note[160];
 } contact_row;
 
-enum { MAX_CONTACT_ROWS = 8 };
+enum { MAX_CONTACT_ROWS = 12 };
 
 typedef struct contact_table {
     contact_row rows[MAX_CONTACT_ROWS];

@@ -23,6 +23,14 @@
  * its top vertex, one fbf_body_step(b, 1) after the factor is made; the best of the repeats.
  * Target g1: the pressing increment at N = 642 with about G1_LEVEL active vertices <= 5x the
  * plain increment (PASS or FAIL; a miss does not fail the run).
+ * Issue 22 (the contact's columns are its own, beyond column_cache_bytes): the icosphere of
+ * 10242 vertices at level G1_LEVEL only, twice: with the default column_cache_bytes (64 MiB,
+ * some 90 vertices' columns; the press pins its ~100 beyond it) and with no cap (SIZE_MAX, its
+ * row's mesh marked "*"). Target g2: the pressing increment there under the default cap <= 5x
+ * the plain increment; target g3: under the default cap <= 3x the same press with no cap (before
+ * the pins: 9.4-11.4 s against 0.121 s, the press evicting its own columns every solve). Each
+ * takes some 25-40 s (the touch solves the candidates' columns, 3 solves of n = 30727 each), so
+ * --quick leaves them out and their first-time increment is not run.
  *
  * Each mesh has a budget of seconds (BUDGET_642, BUDGET_2562; $FBF_BENCH_CONTACT_SECONDS sets
  * both): a squeeze increment or a level whose predicted cost (the last such increment's) would
@@ -36,6 +44,7 @@
 #include "bench.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -49,6 +58,9 @@
 #define G1_LEVEL 100        /* target g1: active vertices */
 #define BUDGET_642 8.0      /* seconds per mesh */
 #define BUDGET_2562 22.0
+#define BUDGET_10242 90.0
+#define PRESS_LIMIT 5.0     /* target g2: pressing / plain at N = 10242, default cap */
+#define CAP_LIMIT 3.0       /* target g3: default cap / no cap, the same press */
 #define FIRST_SHARE 0.25    /* a first-time increment may take this share of what is left */
 
 enum { PRESS_RUNS = 3, PLAIN_RUNS = 9 };
@@ -57,11 +69,16 @@ static const int LEVELS[] = {50, 100, 200, 400};
 enum { LEVEL_COUNT = sizeof LEVELS / sizeof LEVELS[0] };
 
 typedef struct contact_case {
-    int subdivisions; /* icosphere-642: 3, icosphere-2562: 4 */
+    int subdivisions; /* icosphere-642: 3, icosphere-2562: 4, icosphere-10242: 5 */
     double budget;    /* seconds */
+    size_t cap;       /* column_cache_bytes; 0: the default */
+    int level;        /* the one level measured; 0: every level of LEVELS */
 } contact_case;
 
-static const contact_case CASES[] = {{3, BUDGET_642}, {4, BUDGET_2562}};
+static const contact_case CASES[] = {{3, BUDGET_642, 0, 0},
+                                     {4, BUDGET_2562, 0, 0},
+                                     {5, BUDGET_10242, 0, G1_LEVEL},
+                                     {5, BUDGET_10242, SIZE_MAX, G1_LEVEL}};
 
 /* The body with its two plates. */
 typedef struct rig {
@@ -96,7 +113,7 @@ static fbf_status rig_fix_ring(rig *r, const fbf_mesh *m)
     return st;
 }
 
-static int rig_make(rig *r, const fbf_mesh *m)
+static int rig_make(rig *r, const fbf_mesh *m, size_t cap)
 {
     fbf_body_def def = fbf_default_body_def();
     char err[160] = "";
@@ -110,6 +127,7 @@ static int rig_make(rig *r, const fbf_mesh *m)
     def.surface_tension = GAMMA;
     def.density = 0.0;
     def.mode = FBF_MODE_LINEAR;
+    if (cap) def.column_cache_bytes = cap;
     st = fbf_body_create_ex(&def, &r->b, err, sizeof err);
     if (st == FBF_OK) st = rig_fix_ring(r, m);
     if (st == FBF_OK && r->ring >= 0) return 0;
@@ -214,11 +232,12 @@ static int forget_columns(rig *r)
 /* ---------------------------------------------------------------------------------------------
  * Rows.
  */
-static contact_row *row_new(contact_table *t, int N, int level, double plain)
+static contact_row *row_new(contact_table *t, int N, int level, double plain, size_t cap)
 {
     contact_row *row = &t->rows[t->count++];
     memset(row, 0, sizeof *row);
-    snprintf(row->mesh, sizeof row->mesh, "icosphere-%d", N);
+    snprintf(row->mesh, sizeof row->mesh, "icosphere-%d%s", N, cap == SIZE_MAX ? "*" : "");
+    row->unlimited = cap == SIZE_MAX;
     row->N = N;
     row->level = level;
     row->plain = plain;
@@ -301,9 +320,9 @@ static int level_failed(rig *r, contact_row *row)
 
 /* The level: squeeze, then measure (or a row with the reason it was not). Nonzero: stop. */
 static int run_level(contact_table *t, rig *r, int level, double plain, double deadline,
-                     int runs)
+                     int runs, size_t cap)
 {
-    contact_row *row = row_new(t, fbf_body_vertex_count(r->b), level, plain);
+    contact_row *row = row_new(t, fbf_body_vertex_count(r->b), level, plain, cap);
     double spent = 0.0, predicted;
     int there = squeeze_to(r, level, deadline, &spent);
     row->squeeze = spent;
@@ -318,7 +337,9 @@ static int run_level(contact_table *t, rig *r, int level, double plain, double d
         return level_over(r, row, "over the budget: ");
     }
     if (measure_pressing(r, row, runs) != 0) return level_failed(r, row);
-    if (r->first_cost > (r->firsts ? FIRST_SHARE : 1.0) * (deadline - now()))
+    if (row->N > 2562) /* every column solved again: tens of seconds */
+        snprintf(row->note, sizeof row->note, "first: not run at this size");
+    else if (r->first_cost > (r->firsts ? FIRST_SHARE : 1.0) * (deadline - now()))
         snprintf(row->note, sizeof row->note, "first: not run, predicted %.1f s of the %.1f s "
                  "left", r->first_cost, deadline - now());
     else if (measure_first(r, row) != 0)
@@ -338,11 +359,14 @@ static double budget_of(const contact_case *c)
 }
 
 /* The remaining levels after `from` as rows with a note. */
-static void rows_left(contact_table *t, int N, int from, double plain, const char *why)
+static void rows_left(contact_table *t, const contact_case *c, int N, int from, double plain,
+                      const char *why)
 {
     int l;
     for (l = from; l < LEVEL_COUNT && t->count < MAX_CONTACT_ROWS; l++)
-        snprintf(row_new(t, N, LEVELS[l], plain)->note, sizeof t->rows[0].note, "%s", why);
+        if (!c->level || LEVELS[l] == c->level)
+            snprintf(row_new(t, N, LEVELS[l], plain, c->cap)->note, sizeof t->rows[0].note, "%s",
+                     why);
 }
 
 static int run_case(contact_table *t, const contact_case *c, const bench_options *o)
@@ -354,17 +378,17 @@ static int run_case(contact_table *t, const contact_case *c, const bench_options
     double plain = -1.0;
     int l, rc = 0, stop = 0;
     if (fbf_mesh_icosphere(c->subdivisions, 1.0, NULL, &m) != FBF_OK) return -1;
-    if (rig_make(&r, &m) != 0 ||
+    if (rig_make(&r, &m, c->cap) != 0 ||
         plain_increments(&r, o->repeats > PLAIN_RUNS ? o->repeats : PLAIN_RUNS, &plain) != 0 ||
         rig_add_plates(&r) != 0) {
-        rows_left(t, m.vertex_count, 0, plain, r.note);
+        rows_left(t, c, m.vertex_count, 0, plain, r.note);
         rc = -1;
     }
     for (l = 0; rc == 0 && !stop && l < LEVEL_COUNT && t->count < MAX_CONTACT_ROWS; l++) {
-        if (o->quick && LEVELS[l] != G1_LEVEL) continue;
-        stop = run_level(t, &r, LEVELS[l], plain, deadline, runs);
+        if ((o->quick || c->level) && LEVELS[l] != G1_LEVEL) continue;
+        stop = run_level(t, &r, LEVELS[l], plain, deadline, runs, c->cap);
         if (stop < 0) rc = -1;
-        if (stop && !o->quick) rows_left(t, m.vertex_count, l + 1, plain, r.note);
+        if (stop && !o->quick) rows_left(t, c, m.vertex_count, l + 1, plain, r.note);
     }
     fprintf(stderr, "  icosphere-%d: travel %.3f, %d active, %.1f s\n", m.vertex_count,
             r.travel, r.active, now() - t0);
@@ -420,6 +444,8 @@ void contact_table_print(const contact_table *t, FILE *out)
             fprintf(out, "%s: the touch (travel %.3f, %d active, every candidate's columns new): "
                     "%.4e s = %.0fx plain\n", t->rows[i].mesh, SQUEEZE, t->rows[i].touch_active,
                     t->rows[i].touch, t->rows[i].touch / t->rows[i].plain);
+    fprintf(out, "icosphere-10242*: column_cache_bytes = SIZE_MAX (no cap); the others the "
+                 "default (64 MiB).\n");
     fprintf(out,
             "Equator ring fixed, Y = gamma = 3, rho = 0, exact volume + midpoint, default solver. "
             "travel: each plate's, from\n  touching; active: both plates' active vertices "
@@ -441,37 +467,46 @@ void contact_table_json(const contact_table *t, FILE *f)
                    "\"s_pressing\": %.6g, \"s_pressing_solve\": %.6g, \"ratio_plain\": %.6g, "
                    "\"s_first\": %.6g, \"first_active\": %d, \"ratio_first\": %.6g, "
                    "\"s_squeeze\": %.6g, \"s_touch\": %.6g, \"touch_active\": %d, "
-                   "\"note\": ",
+                   "\"unlimited_cache\": %d, \"note\": ",
                 i ? "," : "", r->mesh, r->N, r->level, r->travel, r->active, r->iterations,
                 r->runs, r->plain, r->pressing, r->solve, r->ratio, r->first, r->first_active,
-                r->saves, r->squeeze, r->touch, r->touch_active);
+                r->saves, r->squeeze, r->touch, r->touch_active, r->unlimited);
         json_string(f, r->note);
         fputc('}', f);
     }
     fprintf(f, "]");
 }
 
-static const contact_row *g1_row(const contact_table *t)
+/* The measured row of mesh size N at level G1_LEVEL, with or without the cache's cap. */
+static const contact_row *level_row(const contact_table *t, int N, int unlimited)
 {
     int i;
     for (i = 0; i < t->count; i++)
-        if (t->rows[i].N == 642 && t->rows[i].level == G1_LEVEL) return &t->rows[i];
+        if (t->rows[i].N == N && t->rows[i].level == G1_LEVEL &&
+            t->rows[i].unlimited == unlimited)
+            return &t->rows[i];
     return NULL;
 }
 
-int contact_targets(const contact_table *t, const bench_options *o, bench_target *out,
-                    int count)
+static int measured_row(const contact_row *r) { return r && r->pressing > 0.0 && r->plain > 0.0; }
+
+static bench_target *target_start(bench_target *out, int count, const char *id, double limit)
 {
-    const contact_row *r = g1_row(t);
-    bench_target *g;
-    char first[96] = "with no column known: not measured";
-    if (count >= MAX_TARGETS) return count;
-    g = &out[count];
+    bench_target *g = &out[count];
     memset(g, 0, sizeof *g);
-    snprintf(g->id, sizeof g->id, "g1");
-    g->limit = CONTACT_LIMIT;
+    snprintf(g->id, sizeof g->id, "%s", id);
+    g->limit = limit;
     g->verdict = -1;
-    if (!r || r->pressing <= 0.0 || r->plain <= 0.0) {
+    return g;
+}
+
+static int g1_target(const contact_table *t, const bench_options *o, bench_target *out,
+                     int count)
+{
+    const contact_row *r = level_row(t, 642, 0);
+    bench_target *g = target_start(out, count, "g1", CONTACT_LIMIT);
+    char first[96] = "with no column known: not measured";
+    if (!measured_row(r)) {
         snprintf(g->text, sizeof g->text, "pressing paddle increment at N = 642 with ~%d contact "
                  "vertices vs a plain linear increment: %.160s", G1_LEVEL,
                  r && r->note[0] ? r->note : "its row did not run");
@@ -489,4 +524,48 @@ int contact_targets(const contact_table *t, const bench_options *o, bench_target
              r->active, r->pressing, r->plain, r->ratio, CONTACT_LIMIT, first, r->iterations,
              r->runs, o->quick ? " (--quick)" : "");
     return count + 1;
+}
+
+/* g2: the press at N = 10242 under the default cap vs a plain increment; g3: vs the same press
+ * with no cap. */
+static int large_targets(const contact_table *t, const bench_options *o, bench_target *out,
+                         int count)
+{
+    const contact_row *r = level_row(t, 10242, 0), *u = level_row(t, 10242, 1);
+    bench_target *g = target_start(out, count, "g2", PRESS_LIMIT);
+    const char *why = o->quick ? "not in a --quick run" : r && r->note[0] ? r->note
+                                                                         : "its row did not run";
+    if (!measured_row(r))
+        snprintf(g->text, sizeof g->text, "pressing increment at N = 10242 (~%d active, default "
+                 "column_cache_bytes) vs a plain increment: %.160s", G1_LEVEL, why);
+    else {
+        g->value = r->ratio;
+        g->verdict = r->ratio <= PRESS_LIMIT;
+        snprintf(g->text, sizeof g->text, "pressing increment at N = 10242 with %d active "
+                 "vertices, default column_cache_bytes: %.3e s vs a plain increment %.3e s = "
+                 "%.1fx (target <= %.0fx); best of %d runs", r->active, r->pressing, r->plain,
+                 r->ratio, PRESS_LIMIT, r->runs);
+    }
+    if (count + 1 >= MAX_TARGETS) return count + 1;
+    g = target_start(out, count + 1, "g3", CAP_LIMIT);
+    if (!measured_row(r) || !measured_row(u))
+        snprintf(g->text, sizeof g->text, "the press at N = 10242 under the default cap vs no "
+                 "cap: %.160s", measured_row(r) && u && u->note[0] ? u->note : why);
+    else {
+        g->value = r->pressing / u->pressing;
+        g->verdict = g->value <= CAP_LIMIT;
+        snprintf(g->text, sizeof g->text, "the press at N = 10242 (%d active) under the default "
+                 "column_cache_bytes %.3e s vs with no cap (%d active) %.3e s = %.2fx (target "
+                 "<= %.0fx)", r->active, r->pressing, u->active, u->pressing, g->value,
+                 CAP_LIMIT);
+    }
+    return count + 2;
+}
+
+int contact_targets(const contact_table *t, const bench_options *o, bench_target *out,
+                    int count)
+{
+    if (count >= MAX_TARGETS) return count;
+    count = g1_target(t, o, out, count);
+    return count >= MAX_TARGETS ? count : large_targets(t, o, out, count);
 }

@@ -11,7 +11,8 @@
  *       the dense LU's estimate.
  * A target whose rows this run did not measure (--quick, a skipped row) is "not measured".
  * Targets e1, e2 (culling) are bench_cull.c's, f1, f2 (exact volume per increment) bench_steps.c's,
- * g1 (a pressing paddle increment) bench_contact.c's, h1 .. h6 (interactive rates, issue 13: a
+ * g1 .. g3 (a pressing paddle increment; at N = 10242 under the default column cap and against
+ * none, issue 22) bench_contact.c's, h1 .. h6 (interactive rates, issue 13: a
  * nonlinear drag frame, CG increments against a factorization, a frame with a new fix, drag
  * frames from columns) bench_interactive.c's.
  */

@@ -380,7 +380,8 @@ typedef double (*fbf_young_law)(double young0, double strain, void *user);
  * mesh costs in CG iterations, and well above the few a drag's increment needs (README,
  * "Interactive rates"; `make bench`, section "interactive"). */
 #define FBF_DEFAULT_REFACTOR_ITERATIONS 30
-/* fbf_body_def.column_cache_bytes by default: 64 MiB (some 90 vertices at N = 10,242). */
+/* fbf_body_def.column_cache_bytes by default: 64 MiB (some 90 vertices' columns at N = 10,242;
+ * since issue 22 the tools' contact vertices are beyond it, not in it). */
 #define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
 
 typedef struct fbf_body_def {
@@ -441,12 +442,16 @@ typedef struct fbf_body_def {
      * a freed fix, more than 48 new axes, FBF_BC_PENALTY, or a body that has or had tools
      * refactor). */
     int refactor_iterations;
-    /* Linear mode: bytes the factor's response columns may hold (72 N bytes per vertex, least
-     * recently used evicted first; at least one vertex's are always kept). A step whose loads
-     * change on only a few vertices (a drag: forces, no change of acceleration, supports, tools
-     * or fixes; the prescribed motion of fixes held as rows, such as grabs', may change) is the
-     * combination of those vertices' columns, O(N) instead of a solve; the tools' contact reads
-     * them too. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
+    /* Linear mode: bytes the factor's response columns of loaded vertices may hold (72 N bytes
+     * per vertex, least recently used evicted first; at least one vertex's are always kept). A
+     * step whose loads change on only a few vertices (a drag: forces, no change of
+     * acceleration, supports, tools or fixes; the prescribed motion of fixes held as rows, such
+     * as grabs', may change) is the combination of those vertices' columns, O(N) instead of a
+     * solve. Since 0.7.0 (issue 22) the tools' contact keeps its own columns beyond this cap:
+     * those of its candidate vertices whose columns were solved and of the vertices it pushes,
+     * held while they are, so a press with k active vertices needs about k * 72 N bytes more
+     * (100 vertices at N = 10,242: 74 MB) and solves each vertex's columns once per factor;
+     * they return under the cap when the tool leaves. Default FBF_DEFAULT_COLUMN_CACHE_BYTES. */
     size_t column_cache_bytes;
     /* Since 0.6.0. */
     fbf_model model;           /* default FBF_MODEL_FIBERS */
