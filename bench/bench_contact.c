@@ -416,7 +416,7 @@ int bench_contact(contact_table *t, const bench_options *o)
 static void row_print(const contact_row *r, FILE *out)
 {
     char first[16] = "-", saves[16] = "-";
-    fprintf(out, "%-15s %5d %5d", r->mesh, r->N, r->level);
+    fprintf(out, "%-16s %5d %5d", r->mesh, r->N, r->level);
     if (r->pressing < 0.0) {
         fprintf(out, " %6s  %s\n", "-", r->note);
         return;
@@ -435,7 +435,7 @@ void contact_table_print(const contact_table *t, FILE *out)
     int i;
     fprintf(out, "\ncontact (issue 12): two plates squeezing the sphere, linear mode, plate travel "
                  "%g per measured increment\n", PRESS);
-    fprintf(out, "%-15s %5s %5s %6s %6s %5s %11s %4s %11s %8s %11s %7s %8s\n", "mesh", "N",
+    fprintf(out, "%-16s %5s %5s %6s %6s %5s %11s %4s %11s %8s %11s %7s %8s\n", "mesh", "N",
             "level", "travel", "active", "iter", "plain [s]", "runs", "press [s]", "x plain",
             "first [s]", "x press", "sqz [s]");
     for (i = 0; i < t->count; i++) row_print(&t->rows[i], out);

@@ -603,6 +603,18 @@ static const double *get(fbf__columns *c, fbf__system *s, int v)
     return out;
 }
 
+/* Frees the columns (nothing left held or pinned), the system and the paper arrays. */
+static void free_columns_system(fbf__columns *c, fbf__system *s, fbf_paper *p)
+{
+    fbf__columns_free(c, NULL);
+    ck_assert_ptr_null(c->block);
+    ck_assert_ptr_null(c->pin);
+    ck_assert_uint_eq(c->held, 0);
+    ck_assert_uint_eq(c->pinned, 0);
+    fbf__system_free(s);
+    fbf_paper_free(p);
+}
+
 /* Room for two vertices' columns, three asked for: the least recently used is evicted (v1, v2,
  * v1 again, then v3 evicts v2; v2 then evicts v1, the older of v1 and v3), held bytes and solves
  * counted; what is held, and what is solved again, equals a fresh solve. */
@@ -637,11 +649,7 @@ START_TEST(columns_least_recently_used)
     ck_assert_int_eq(c.solves, 4);
     ck_assert(!fbf__columns_ready(&c, &s, v[0]) && fbf__columns_ready(&c, &s, v[2]));
     ck_assert_uint_eq(c.held, 2 * one);
-    fbf__columns_free(&c, NULL);
-    ck_assert_ptr_null(c.block);
-    ck_assert_uint_eq(c.held, 0);
-    fbf__system_free(&s);
-    fbf_paper_free(&p);
+    free_columns_system(&c, &s, &p);
 }
 END_TEST
 
@@ -697,11 +705,7 @@ START_TEST(columns_pinned_beyond_the_cap)
     assert_fresh(&s, get(&c, &s, v[2]), v[2]);
     ck_assert(fbf__columns_pinned(&c, FBF__PIN_CONTACT, v[2]));
     ck_assert_uint_eq(c.pinned, one);
-    fbf__columns_free(&c, NULL);
-    ck_assert_ptr_null(c.pin);
-    ck_assert_uint_eq(c.pinned, 0);
-    fbf__system_free(&s);
-    fbf_paper_free(&p);
+    free_columns_system(&c, &s, &p);
 }
 END_TEST
 
