@@ -44,7 +44,10 @@ static long exchange_index(long *slot, long value)
 {
     return _InterlockedExchange((volatile long *)slot, value);
 }
-static long load_index(long *slot) { return _InterlockedCompareExchange((volatile long *)slot, 0, 0); }
+static long load_index(long *slot)
+{
+    return _InterlockedCompareExchange((volatile long *)slot, 0, 0);
+}
 #else
 #define FBF__HAVE_ATOMICS 0 /* fbf_body_haptic_begin says FBF_E_UNSUPPORTED */
 static long exchange_index(long *slot, long value)
@@ -138,7 +141,8 @@ static void model_free(model *M, const fbf_allocator *a)
     void *p[19];
     int i = 0;
     p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
-    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V, p[i++] = M->L;
+    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V;
+    p[i++] = M->L;
     p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
     p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal;
     while (i--) fbf__free(a, p[i]);
@@ -174,7 +178,8 @@ static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
     M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
     M->L = fbf__calloc(a, c * c, sizeof(double));
     if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
-        !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W || !M->V ||
+        !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W ||
+        !M->V ||
         !M->L || !M->tick_normal) {
         model_free(M, a);
         M->number = number;
@@ -350,7 +355,8 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
     }
 }
 
-/* The force and torque on the tool: -lambda_c n_c summed (the tool's normals at the tick), and (y_c + its motion - pos) x that;
+/* The force and torque on the tool: -lambda_c n_c summed (the tool's normals at the tick), and
+ * (y_c + its motion - pos) x that;
  * the motion of v_c is V (lambda - lambda0) at its rows. */
 static void force_of(model *M, const double pos[3], double force[3], double torque[3])
 {
@@ -440,11 +446,14 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
     double R[9];
     int d, took;
     if (!h) return FBF_E_INVALID_ARGUMENT;
-    if (!position || !force) return tick_fail(h, FBF_E_INVALID_ARGUMENT, "position or force is NULL");
+    if (!position || !force)
+        return tick_fail(h, FBF_E_INVALID_ARGUMENT, "position or force is NULL");
     for (d = 0; d < 3; d++)
-        if (!fbf__is_finite(position[d])) return tick_fail(h, FBF_E_NOT_FINITE, "the position is not finite");
+        if (!fbf__is_finite(position[d]))
+            return tick_fail(h, FBF_E_NOT_FINITE, "the position is not finite");
     if (rotation && !fbf__quat_ok(rotation))
-        return tick_fail(h, FBF_E_INVALID_ARGUMENT, "the rotation is not a unit quaternion (to 1e-6)");
+        return tick_fail(h, FBF_E_INVALID_ARGUMENT, "the rotation is not a unit quaternion "
+                         "(to 1e-6)");
     took = handoff_take(&h->models);
     M = &h->slot[h->models.reader];
     fbf__quat_matrix(rotation ? rotation : M->rot, R);
@@ -604,7 +613,11 @@ static fbf_status build(fbf_haptic *h)
     const fbf__tool t = tool_now(h);
     fbf_status st;
     if ((st = find_rows(h, M, &t, margin_of(h, &t))) != FBF_OK) return st;
-    if ((st = compliance(h, M)) != FBF_OK) return st;
+    /* the candidates' columns are the haptic's: kept beyond the drag frames' cap, so a sync
+     * solves only the new candidates' (src/columns.h) */
+    st = fbf__columns_pin_set(&h->body->columns, &h->body->sys, &h->body->allocator,
+                              FBF__PIN_HAPTIC, M->vertex, M->k);
+    if (st != FBF_OK || (st = compliance(h, M)) != FBF_OK) return st;
     start_tick_state(M);
     memcpy(M->pos, t.pos, sizeof M->pos);
     memcpy(M->rot, t.rot, sizeof M->rot);
@@ -619,7 +632,8 @@ static fbf_status build(fbf_haptic *h)
 /* A model that could not be built: the body's message says why. */
 static fbf_status build_fail(fbf_body *b, fbf_status st, const char *call)
 {
-    if (st == FBF_E_NOMEM) return fbf__body_fail(b, st, "%s: out of memory for the haptic model", call);
+    if (st == FBF_E_NOMEM)
+        return fbf__body_fail(b, st, "%s: out of memory for the haptic model", call);
     return fbf__body_fail(b, st, "%s: a tool distance or a response column of the contact model "
                           "failed", call);
 }
@@ -682,7 +696,8 @@ fbf_status fbf_body_haptic_begin(fbf_body *b, int id, fbf_haptic **out)
     if (out) *out = NULL;
     if (!b) return FBF_E_INVALID_ARGUMENT;
     FBF__REFUSE_IF_BUSY(b, "fbf_body_haptic_begin");
-    if (!out) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "fbf_body_haptic_begin: out is NULL");
+    if (!out)
+        return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "fbf_body_haptic_begin: out is NULL");
     if ((st = check_haptic(b, id)) != FBF_OK) return st;
     if (!b->factored && (st = fbf_body_refactor(b)) != FBF_OK) return st;
     if (!(h = fbf__calloc(&b->allocator, 1, sizeof *h)))
@@ -708,6 +723,7 @@ void fbf_haptic_end(fbf_haptic *h)
     int s;
     if (!h) return;
     a = h->allocator;
+    fbf__columns_unpin_all(&h->body->columns, FBF__PIN_HAPTIC); /* back to the drag frames' LRU */
     for (s = 0; s < 3; s++) model_free(&h->slot[s], &a);
     fbf__free(&a, h);
 }

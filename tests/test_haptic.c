@@ -6,6 +6,8 @@
 #include "helpers.h"
 #include "suites.h"
 
+#include "body.h" /* the column store's pins (src/columns.h) */
+
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -23,8 +25,8 @@ typedef struct rig {
     int tool;
 } rig;
 
-static rig rig_new(fbf_volume volume, fbf_tool_shape shape, double r, double z,
-                   const fbf_allocator *allocator)
+static rig rig_new_capped(fbf_volume volume, fbf_tool_shape shape, double r, double z,
+                          const fbf_allocator *allocator, size_t column_cache_bytes)
 {
     rig g;
     fbf_body_def def;
@@ -37,6 +39,7 @@ static rig rig_new(fbf_volume volume, fbf_tool_shape shape, double r, double z,
     def.density = 0.0;
     def.volume = volume;
     def.allocator = allocator;
+    if (column_cache_bytes) def.column_cache_bytes = column_cache_bytes;
     st = fbf_body_create_ex(&def, &g.body, err, sizeof err);
     ck_assert_msg(st == FBF_OK, "create: %s", err);
     ck_assert_int_eq(test_fix_z_at_least(g.body, &g.mesh, 0.8 - 1e-9), FBF_OK);
@@ -45,6 +48,12 @@ static rig rig_new(fbf_volume volume, fbf_tool_shape shape, double r, double z,
     td.position[2] = z;
     ck_assert_int_eq(fbf_body_add_tool(g.body, &td, &g.tool), FBF_OK);
     return g;
+}
+
+static rig rig_new(fbf_volume volume, fbf_tool_shape shape, double r, double z,
+                   const fbf_allocator *allocator)
+{
+    return rig_new_capped(volume, shape, r, z, allocator, 0);
 }
 
 static void rig_free(rig *g)
@@ -169,7 +178,8 @@ static void sync_ok(fbf_haptic *h, rig *g)
  * ticks of 0.001, with a sync every 10 ticks (a 1 kHz device, 100 Hz frames): the force never
  * jumps by more than the tick's step times the contact's stiffness (dF/dz of a poke at the
  * pole), neither within a model as rows join and leave nor when a sync hands over the next
- * model (measured: 0.23 and 0.26 of it, 12 rows joining or leaving); and after each sync the tick at the synced pose is the body's force there (to 1e-5). */
+ * model (measured: 0.23 and 0.26 of it, 12 rows joining or leaving); and after each sync the
+ * tick at the synced pose is the body's force there (to 1e-5). */
 START_TEST(force_is_continuous_while_sliding)
 {
     const double z = -1.5 + 0.1, dx = 0.001, eps = 1e-4;
@@ -219,14 +229,16 @@ START_TEST(force_is_continuous_while_sliding)
 END_TEST
 
 /* After begin, ticks allocate nothing (the counting allocator of the body), also when rows
- * join and leave, and a sync whose rows fit the model's room allocates nothing of the
- * haptic's (the step's own allocations are counted apart: none in a steady press). */
+ * join and leave; and syncs at a steady pose allocate nothing either, with a column cache of
+ * two vertices' blocks: the candidates' columns are pinned (an evicted column would be solved
+ * again into a new block). */
 START_TEST(ticks_do_not_allocate)
 {
     test_alloc counts = {0};
     const fbf_allocator a = test_allocator(&counts);
     const double z = -1.5 + 0.1;
-    rig g = rig_new(FBF_VOLUME_EXACT, FBF_TOOL_SPHERE, 0.5, z, &a);
+    rig g = rig_new_capped(FBF_VOLUME_EXACT, FBF_TOOL_SPHERE, 0.5, z, &a,
+                           2 * 3 * (3 * 642 + 2) * sizeof(double));
     fbf_haptic *h;
     double f[3], t[3];
     long before;
@@ -250,7 +262,19 @@ START_TEST(ticks_do_not_allocate)
     for (i = 0; i < 3; i++) sync_ok(h, &g); /* the same pose: rows and columns known */
     ck_assert_msg(counts.calls == before, "%ld allocations in 3 steady syncs",
                   counts.calls - before);
-    fbf_haptic_end(h);
+    { /* the haptic pins its candidates' columns, and lets them go at the end */
+        fbf_haptic_info info;
+        int v, pinned = 0;
+        ck_assert_int_eq(fbf_haptic_get_info(h, &info), FBF_OK);
+        for (v = 1; v <= 642; v++)
+            pinned += fbf__columns_pinned(&g.body->columns, FBF__PIN_HAPTIC, v);
+        ck_assert_msg(pinned == info.candidates && pinned > 0, "%d pinned, %d candidates", pinned,
+                      info.candidates);
+        fbf_haptic_end(h);
+        for (v = 1, pinned = 0; v <= 642; v++)
+            pinned += fbf__columns_pinned(&g.body->columns, FBF__PIN_HAPTIC, v);
+        ck_assert_int_eq(pinned, 0);
+    }
     rig_free(&g);
     ck_assert_int_eq(counts.live, 0);
 }
