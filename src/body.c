@@ -337,6 +337,7 @@ fbf_status fbf__body_geometry(fbf_body *b)
     /* the faces passed fbf_vector_A at create and never change, nor do the neighborhoods */
     fbf_status st = fbf__face_areas(&b->p);
     if (st == FBF_OK) st = fbf_vector_S(&b->p);
+    b->frame.stale_geometry = 0;
     return st;
 }
 
@@ -642,6 +643,8 @@ void fbf_body_destroy(fbf_body *b)
     fbf__free(&a, b->row);
     fbf__body_free_tools(b);
     fbf__body_free_grabs(b);
+    fbf__frame_free(b);
+    fbf__free(&a, b->readouts.reactions);
     fbf__state_free(&b->now, &a);
     fbf__state_free(&b->saved, &a);
     fbf__free(&a, b->delta);
@@ -672,7 +675,7 @@ fbf_status fbf_body_set_acceleration(fbf_body *b, const double a[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_acceleration");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_acceleration");
     if (!a) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "acceleration is NULL");
     if ((k = fbf__non_finite_component(a)) >= 0)
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "acceleration %c = %g is not finite",
@@ -686,7 +689,7 @@ fbf_status fbf_body_set_displacement(fbf_body *b, int vertex, const double d[3])
 {
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_displacement");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_displacement");
     if (!fbf__body_vertex_ok(b, vertex))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "vertex %d is out of range (0..%d)", vertex,
                     b->N - 1);
@@ -710,7 +713,7 @@ fbf_status fbf_body_reset(fbf_body *b)
 {
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_reset");
+    FBF__BEGIN_CHANGE(b, "fbf_body_reset");
     for (i = 1; i <= b->N; i++) {
         b->p.X[i] = b->rest[0][i];
         b->p.Y[i] = b->rest[1][i];
@@ -727,6 +730,7 @@ fbf_status fbf_body_reset(fbf_body *b)
             memset(&b->now.tool[i].contact, 0, sizeof b->now.tool[i].contact);
     }
     b->error[0] = '\0';
+    fbf__frame_forget(b);
     return fbf__body_geometry(b); /* the rest shape passed it at create */
 }
 
@@ -794,6 +798,8 @@ fbf_status fbf_body_get_displacements(const fbf_body *b, double *xyz)
 
 fbf_status fbf_body_get_vertex_areas(const fbf_body *b, double *xyz)
 {
+    /* a drag frame leaves the geometry to its first reader (a cache: see fiberfluid.h) */
+    if (b && fbf__body_fresh_geometry((fbf_body *)(void *)b) != FBF_OK) return FBF_E_BAD_MESH;
     double *const axes[3] = {b ? b->p.PerpendicularVertexX : NULL,
                              b ? b->p.PerpendicularVertexY : NULL,
                              b ? b->p.PerpendicularVertexZ : NULL};
@@ -811,7 +817,7 @@ double fbf_body_rest_volume(const fbf_body *b) { return b ? b->model->volume : N
 fbf_status fbf_body_set_volume(fbf_body *b, double volume)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_volume");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_volume");
     if (!fbf__is_finite(volume))
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "volume = %g is not finite", volume);
     if (!(volume > 0.0))
@@ -826,15 +832,38 @@ const char *fbf_body_last_error(const fbf_body *b)
     return b ? b->error : "body is NULL";
 }
 
-fbf_status fbf_body_get_reactions(const fbf_body *b, double *xyz)
+/* Linear mode's reactions into the cache, when it is not of the state now: K u of the rest
+ * matrix at the fixed axes (O(fixed axes x N)), once per change of the state. */
+static fbf_status fill_reactions(fbf_body *b)
 {
+    fbf__readouts *r = &b->readouts;
+    fbf_status st;
+    if (r->reactions_of == r->version + 1) return FBF_OK;
+    if (!r->reactions &&
+        !(r->reactions = fbf__calloc(&b->allocator, 3 * (size_t)b->N, sizeof *r->reactions)))
+        return FBF_E_NOMEM;
+    if ((st = fbf__reactions_linear(fbf__body_ctx(b), r->reactions)) != FBF_OK) return st;
+    r->reactions_of = r->version + 1;
+    return FBF_OK;
+}
+
+fbf_status fbf_body_get_reactions(const fbf_body *cb, double *xyz)
+{
+    fbf_body *b = (fbf_body *)(void *)cb; /* the first read after a change fills the cache */
+    const size_t bytes = 3 * (size_t)(b ? b->N : 0) * sizeof *xyz;
+    fbf_status st;
     if (!b || !xyz) return FBF_E_INVALID_ARGUMENT;
     if (b->busy) /* linear mode's reactions use the step's scratch */
-        return fbf__body_refuse_busy((fbf_body *)(void *)b, "fbf_body_get_reactions");
-    if (b->mode == FBF_MODE_LINEAR) /* K u of the rest matrix, now (scratch only) */
-        return fbf__reactions_linear(fbf__body_ctx((fbf_body *)(void *)b), xyz);
-    memcpy(xyz, b->now.reaction, 3 * (size_t)b->N * sizeof *xyz);
-    return FBF_OK;
+        return fbf__body_refuse_busy(b, "fbf_body_get_reactions");
+    if (b->mode != FBF_MODE_LINEAR) {
+        memcpy(xyz, b->now.reaction, bytes);
+        return FBF_OK;
+    }
+    st = fill_reactions(b);
+    if (st == FBF_E_NOMEM) /* no room for the cache: this read's own */
+        return fbf__reactions_linear(fbf__body_ctx(b), xyz);
+    if (st == FBF_OK) memcpy(xyz, b->readouts.reactions, bytes);
+    return st;
 }
 
 fbf_status fbf_body_get_stats_sized(const fbf_body *b, fbf_step_stats *out, size_t size)

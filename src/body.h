@@ -7,6 +7,7 @@
 #include "common.h"
 #include "constraints.h"
 #include "contact.h"
+#include "frame.h"
 #include "fiberfluid/paper.h"
 #include "solve.h"
 #include "state.h"
@@ -27,7 +28,18 @@
 typedef struct fbf__grab_rows {
     double *sum[3];         /* [1..N] per axis, NULL for a free slot */
     int generation;         /* the sys.generation they are of (0: none) */
+    double force[3];        /* fbf_body_get_grab_force's answer ... */
+    unsigned force_of;      /* ... for readouts.version + 1 (0: none) */
 } fbf__grab_rows;
+
+/* The read-outs computed on first read after a change of the state (fiberfluid.h: the first
+ * read fills them): each is valid while its stamp is version + 1. Every call that may change the
+ * state (FBF__BEGIN_CHANGE) moves version on. */
+typedef struct fbf__readouts {
+    unsigned version;
+    double *reactions;      /* 0-based 3N: fbf_body_get_reactions's answer (linear mode) */
+    unsigned reactions_of;
+} fbf__readouts;
 
 struct fbf_body {
     fbf_allocator allocator;
@@ -77,11 +89,14 @@ struct fbf_body {
     fbf__columns columns;   /* the factor's response columns (tools, drag frames, fixes) */
     fbf__grab_rows *grab_rows; /* [now.grab_capacity] per grab slot (src/body_grab.c) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
+    int frame_vertex;       /* the increment's solve is a lean frame of this vertex, 0: not */
     fbf__volume_cache vol;  /* the exact volume's (src/volume.c) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */
     double *row;            /* [1..N] scratch of a stiffness row */
     fbf__step_ctx ctx;      /* the step's units' view of this body (fbf__body_ctx) */
+    fbf__frame frame;       /* lean drag frames (src/frame.h, src/body_frame.c) */
+    fbf__readouts readouts; /* cached read-outs (fbf__readouts) */
     int busy;               /* a call that runs the host's callbacks (progress, support
                                functions, the strain law) is under way: calls on the body from
                                them are refused (FBF__REFUSE_IF_BUSY) */
@@ -126,6 +141,13 @@ fbf_status fbf__body_refuse_busy(fbf_body *b, const char *call);
     do {                                                                                         \
         if ((b)->busy) return fbf__body_refuse_busy((b), (call));                                \
     } while (0)
+/* The start of a call that may change the state: refused while busy, and the cached read-outs
+ * (fbf__readouts) are of the state before it. */
+#define FBF__BEGIN_CHANGE(b, call)                                                               \
+    do {                                                                                         \
+        FBF__REFUSE_IF_BUSY(b, call);                                                            \
+        (b)->readouts.version++;                                                                 \
+    } while (0)
 
 /* Records the message (printf-like) of a failed call in b->error and returns st. */
 fbf_status fbf__body_fail(fbf_body *b, fbf_status st, const char *format, ...) FBF__PRINTF_LIKE;
@@ -149,5 +171,27 @@ void fbf__body_pose_tools(fbf_body *b, double f);
 
 /* Geometry routines of the paper on the shape now in p.X/Y/Z. */
 fbf_status fbf__body_geometry(fbf_body *b);
+/* The same when a drag frame left p's geometry behind the shape (src/body_frame.c): whoever
+ * reads p's S_i, A_k or their totals outside a step calls it first. */
+fbf_status fbf__body_fresh_geometry(fbf_body *b);
+
+/* Lean drag frames (src/body_frame.c, src/frame.h). Whether the body's increments may be frames
+ * (linear mode on the rest loads, exact volume, no tools, no fix held as a row). */
+int fbf__frame_possible(const fbf_body *b);
+/* The frame of loads f[3] on `vertex` (1-based) and volume change dV toward the volume goal:
+ * p's positions and the pressure; *far the vertex that moved furthest from b->start, *moved by
+ * how much. p's geometry is left stale. */
+fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV, double goal,
+                           int *far, double *moved);
+/* The frame's fold check (fbf__first_inverted_face's answer): on the faces that can have
+ * turned, or on all (*full) when too many can; -1 when the geometry of the shape fails. */
+int fbf__frame_first_inverted(fbf_body *b, int *full);
+/* The windings of the frame's check into the state (full: next_winding, all of them). */
+void fbf__frame_commit_windings(fbf_body *b, int full);
+/* The frames' references are no longer of the shape (a step that was no frame, a reset). */
+void fbf__frame_forget(fbf_body *b);
+/* A copy of a body takes the reference, so that its frames compute as the original's. */
+fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from);
+void fbf__frame_free(fbf_body *b);
 
 #endif

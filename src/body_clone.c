@@ -85,7 +85,7 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     fbf_status st;
     if (copy) *copy = NULL;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_clone");
+    FBF__BEGIN_CHANGE(b, "fbf_body_clone");
     if (!copy) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "clone: copy is NULL");
     if (b->tools_used)
         return fbf__body_fail(b, FBF_E_UNSUPPORTED, "clone: the body has %d tools (a copy "
@@ -101,6 +101,7 @@ fbf_status fbf_body_clone(fbf_body *b, fbf_body **copy)
     if (st == FBF_OK && b->recull) st = fbf_count_connections(&c->p);
     if (st == FBF_OK) st = fbf__body_geometry(c);
     if (st == FBF_OK) st = share_factor(c, b);
+    if (st == FBF_OK) st = fbf__frame_copy(c, b); /* its frames compute as b's */
     if (st == FBF_OK && !c->factored) st = fold_reactions_into(c, b);
     if (st != FBF_OK) {
         fbf_body_destroy(c);

@@ -241,7 +241,7 @@ fbf_status fbf_body_grab_ex(fbf_body *b, const double point[3], double radius,
     fbf_status st;
     int slot, count;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_grab");
+    FBF__BEGIN_CHANGE(b, "fbf_body_grab");
     if ((st = check_grab(b, point, radius, falloff, id)) != FBF_OK ||
         (st = patch(b, point, radius, &count)) != FBF_OK)
         return st;
@@ -272,7 +272,7 @@ fbf_status fbf_body_move_grab(fbf_body *b, int id, const double displacement[3])
     fbf__state *s;
     int v, k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_move_grab");
+    FBF__BEGIN_CHANGE(b, "fbf_body_move_grab");
     if (check_id(b, id, "move_grab") != FBF_OK) return FBF_E_INVALID_ARGUMENT;
     if (!d) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "move_grab: displacement is NULL");
     if ((k = fbf__non_finite_component(d)) >= 0)
@@ -301,7 +301,7 @@ fbf_status fbf_body_release_grab(fbf_body *b, int id)
     int v, next, k, count = 0;
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_release_grab");
+    FBF__BEGIN_CHANGE(b, "fbf_body_release_grab");
     if (check_id(b, id, "release_grab") != FBF_OK) return FBF_E_INVALID_ARGUMENT;
     s = &b->now;
     g = &s->grab[id];
@@ -340,6 +340,10 @@ fbf_status fbf_body_get_grab_force(const fbf_body *cb, int id, double force[3])
     if (check_id(b, id, "get_grab_force") != FBF_OK) return FBF_E_INVALID_ARGUMENT;
     if (!force) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "get_grab_force: force is NULL");
     rows = &b->grab_rows[id];
+    if (rows->force_of == b->readouts.version + 1) { /* read since the last change */
+        memcpy(force, rows->force, sizeof rows->force);
+        return FBF_OK;
+    }
     if (fbf__reactions_need_rows(fbf__body_ctx(b)) && rows->generation != b->sys.generation) {
         if ((st = fbf__reactions_sum_rows(fbf__body_ctx(b), b->now.grab[id].first,
                                           b->now.grab_next, rows->sum)) != FBF_OK)
@@ -349,6 +353,8 @@ fbf_status fbf_body_get_grab_force(const fbf_body *cb, int id, double force[3])
     fbf__reactions_sum(fbf__body_ctx(b), b->now.grab[id].first, b->now.grab_next, rows->sum,
                        force);
     for (k = 0; k < 3; k++) force[k] = -force[k]; /* the grab's on the body */
+    memcpy(rows->force, force, sizeof rows->force);
+    rows->force_of = b->readouts.version + 1;
     return FBF_OK;
 }
 

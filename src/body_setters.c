@@ -120,7 +120,7 @@ fbf_status fbf__body_fix_vertices(fbf_body *b, int count, const int *vertices, u
 fbf_status fbf_body_fix(fbf_body *b, int vertex, unsigned axes)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_fix");
+    FBF__BEGIN_CHANGE(b, "fbf_body_fix");
     return fbf__body_fix_vertices(b, 1, &vertex, axes, 0, 0);
 }
 
@@ -128,7 +128,7 @@ fbf_status fbf_body_fix_many(fbf_body *b, int count, const int *vertices, unsign
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_fix_many");
+    FBF__BEGIN_CHANGE(b, "fbf_body_fix_many");
     if ((st = check_batch(b, count, vertices, NULL, NULL)) != FBF_OK) return st;
     return fbf__body_fix_vertices(b, count, vertices, axes, 1, 0);
 }
@@ -172,7 +172,7 @@ fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_force");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_force");
     if ((st = check_force(b, -1, vertex, f)) != FBF_OK) return st;
     store_force(b, vertex, f);
     b->error[0] = '\0';
@@ -184,7 +184,7 @@ fbf_status fbf_body_set_forces(fbf_body *b, int count, const int *vertices, cons
     fbf_status st;
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_forces");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_forces");
     if ((st = check_batch(b, count, vertices, forces, "forces")) != FBF_OK) return st;
     for (i = 0; i < count; i++)
         if ((st = check_force(b, i, vertices[i], forces + 3 * (size_t)i)) != FBF_OK) return st;
@@ -196,7 +196,7 @@ fbf_status fbf_body_set_forces(fbf_body *b, int count, const int *vertices, cons
 fbf_status fbf_body_clear_forces(fbf_body *b)
 {
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_clear_forces");
+    FBF__BEGIN_CHANGE(b, "fbf_body_clear_forces");
     /* forces_set stays: the applied forces go to 0 over the next step */
     memset(b->now.force.target, 0, 3 * (size_t)b->N * sizeof *b->now.force.target);
     b->error[0] = '\0';
@@ -236,7 +236,7 @@ fbf_status fbf_body_set_young(fbf_body *b, const double young[3])
     fbf_status st;
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_young");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_young");
     if (b->model->elastic_K)
         return fbf__body_fail(b, FBF_E_UNSUPPORTED, "set_young: young is the fiber model's; an "
                               "elastic body's modulus is its def's elastic_modulus (its "
@@ -262,7 +262,7 @@ fbf_status fbf_body_set_surface_tension(fbf_body *b, double gamma)
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_surface_tension");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_surface_tension");
     if ((st = check_non_negative(b, "surface_tension", gamma)) != FBF_OK) return st;
     if (gamma != b->p.gamma && (st = stiffness_changes(b)) != FBF_OK) return st;
     b->p.gamma = gamma;
@@ -274,7 +274,7 @@ fbf_status fbf_body_set_density(fbf_body *b, double density)
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_density");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_density");
     if ((st = check_non_negative(b, "density", density)) != FBF_OK) return st;
     b->now.density.target = density; /* the target: the applied density moves to it over the
                                         next step */

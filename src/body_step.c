@@ -296,7 +296,9 @@ static int by_columns(fbf_body *b, int *k)
     for (i = 1; b->now.shifts_set && i < b->p.n; i++)
         if (b->delta[i] != 0.0 && b->sys.fixed[i] != 0) return 0;
     for (v = 1; v <= b->N; v++) {
-        if (!vertex_load(b, v, f)) continue;
+        const double *r = b->rhs + v;
+        if ((r[0] == 0.0 && r[b->N] == 0.0 && r[2 * b->N] == 0.0) || !vertex_load(b, v, f))
+            continue; /* (the scan is a frame's: the cheap test first) */
         if (*k >= b->N / COLUMN_SHARE || (size_t)(*k + 1) * bytes > b->columns.cap) return 0;
         b->loaded[(*k)++] = v;
     }
@@ -339,6 +341,10 @@ static fbf_status system_solve(fbf_body *b, const plan *pl)
     fbf_status st;
     int loaded;
     fbf__constraints_drop_loads(fbf__body_ctx(b), b->p.B);
+    if (pl->columns && by_columns(b, &loaded) && loaded == 1 && fbf__frame_possible(b)) {
+        b->frame_vertex = b->loaded[0]; /* a lean frame: try_increment takes it (no u in B) */
+        return FBF_OK;
+    }
     if (pl->columns && by_columns(b, &loaded)) st = solve_by_columns(b, loaded);
     else st = fbf__system_solve(&b->sys, b->p.B, delta);
     if (st == FBF_OK) return fbf__constraints_apply(fbf__body_ctx(b), b->p.B, delta);
@@ -412,6 +418,14 @@ static double toward(double applied, double target, double f)
     return f == 1.0 ? target : applied + f * (target - applied);
 }
 
+/* The acceleration reaches accel_new and the density does not change within the increment. */
+static int hydrostatic_unchanged(const fbf_body *b, const double accel_new[3], double f)
+{
+    return accel_new[0] == b->now.accel.applied[0] && accel_new[1] == b->now.accel.applied[1] &&
+           accel_new[2] == b->now.accel.applied[2] &&
+           toward(b->now.density.applied, b->now.density.target, f) == b->now.density.applied;
+}
+
 static void increment_rhs(fbf_body *b, double f, double accel_new[3])
 {
     fbf_paper *p = &b->p;
@@ -425,7 +439,9 @@ static void increment_rhs(fbf_body *b, double f, double accel_new[3])
     for (d = 0; d < 3; d++)
         accel_new[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], f);
     /* the hydrostatic load rho h(a) moves as the pair: from the applied density and
-     * acceleration to where both are at the increment's end (fbf_body_set_density) */
+     * acceleration to where both are at the increment's end (fbf_body_set_density); a pair that
+     * does not move adds nothing (two passes less in a drag frame) */
+    if (hydrostatic_unchanged(b, accel_new, f)) return;
     if (rest_loads(b))
         fbf__add_pressure_change_of(p, b->model->rest, b->model->rest_S, accel_new,
                                     b->now.accel.applied,
@@ -478,6 +494,8 @@ typedef struct increment {
     double pressure0; /* the pressure at its start */
     double estimate;  /* max |corrector - predictor| / extent; 0 when not computed */
     plan plan;        /* how it is solved (plan_increment) */
+    int frame;        /* taken as a lean drag frame (src/body_frame.c) */
+    int full_check;   /* a frame whose fold check took every face */
 } increment;
 
 /* p->B becomes the increment's solution (u, dP) on the shape now in p (its geometry current):
@@ -497,7 +515,7 @@ static fbf_status solve_on_shape(fbf_body *b, increment *inc, matrix_path path)
     t0 = fbf__seconds();
     shift_increment(b, inc->f);
     st = system_solve(b, &inc->plan);
-    for (i = 1; st == FBF_OK && i <= p->n; i++)
+    for (i = 1; st == FBF_OK && !b->frame_vertex && i <= p->n; i++)
         if (!fbf__is_finite(p->B[i])) st = FBF_E_NOT_FINITE;
     if (st == FBF_OK && b->now.contact_force) /* the tools push */
         st = fbf__contact_solve(fbf__body_ctx(b));
@@ -522,9 +540,25 @@ static void remember_start(fbf_body *b, increment *inc)
     int d;
     for (d = 0; d < 3; d++) {
         memcpy(b->start[d], axis(b, d), ((size_t)b->N + 1) * sizeof(double));
-        memcpy(b->start_normals[d], normals[d], F * sizeof(double));
+        if (!b->frame.stale_geometry) /* else made if the increment is no frame */
+            memcpy(b->start_normals[d], normals[d], F * sizeof(double));
     }
     inc->pressure0 = b->now.pressure;
+}
+
+/* The increment is no frame but started on a frame's stale geometry: the start's, before the
+ * shape moves (no corrector in a body where frames are possible: load_ignores_shape). */
+static fbf_status start_geometry(fbf_body *b)
+{
+    const double *normals[3] = {b->p.PerpendicularFaceX, b->p.PerpendicularFaceY,
+                                b->p.PerpendicularFaceZ};
+    fbf_status st;
+    int d;
+    if (!b->frame.stale_geometry) return FBF_OK;
+    if ((st = fbf__body_geometry(b)) != FBF_OK) return st;
+    for (d = 0; d < 3; d++)
+        memcpy(b->start_normals[d], normals[d], ((size_t)b->p.NFaces + 1) * sizeof(double));
+    return FBF_OK;
 }
 
 /* Back to the increment's start (its shape passed the geometry before). */
@@ -533,7 +567,8 @@ static void undo_increment(fbf_body *b, const increment *inc)
     int d;
     for (d = 0; d < 3; d++) memcpy(axis(b, d), b->start[d], ((size_t)b->N + 1) * sizeof(double));
     b->now.pressure = inc->pressure0;
-    fbf__body_geometry(b);
+    if (inc->frame) b->frame.stale_geometry = 1; /* p's geometry is a frame's: not read */
+    else fbf__body_geometry(b);
 }
 
 /* The largest |corrector - predictor| over the vertices, over the extent (tolerance). */
@@ -618,21 +653,34 @@ static const char *remedy(const fbf_body *b)
  * the paper's volume row the volume stayed within a factor FBF__PAPER_VOLUME_BAND of its
  * target. FBF_E_DIVERGED naming the vertex or face otherwise. */
 #define FBF__PAPER_VOLUME_BAND 2.0
-static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
+static fbf_status check_runaway(fbf_body *b, int v, double moved)
 {
-    double moved;
-    const int v = fbf__furthest_moved(&b->p, b->start, &moved);
-    int k;
     if (!(moved <= b->max_move))
         return fbf__body_fail(b, FBF_E_DIVERGED, "vertex %d moved %.3g (%.3g of the body's "
                               "extent) in one increment, more than max_increment_displacement "
                               "allows: %s", v - 1, moved, moved / b->extent, remedy(b));
-    if ((k = fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->rest,
-                                      b->start_normals, b->start, b->now.winding,
-                                      b->next_winding)) > 0)
-        return fbf__body_fail(b, FBF_E_DIVERGED, "triangle %d turned inside out (vertices %d "
-                              "%d %d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
-                              b->p.V[3][k] - 1, remedy(b));
+    return FBF_OK;
+}
+
+static fbf_status check_inverted(fbf_body *b, int k)
+{
+    if (k < 0) return FBF_E_BAD_MESH;
+    if (k == 0) return FBF_OK;
+    return fbf__body_fail(b, FBF_E_DIVERGED, "triangle %d turned inside out (vertices %d %d "
+                          "%d): %s", k - 1, b->p.V[1][k] - 1, b->p.V[2][k] - 1,
+                          b->p.V[3][k] - 1, remedy(b));
+}
+
+static fbf_status check_still_a_body(fbf_body *b, const increment *inc)
+{
+    double moved;
+    const int v = fbf__furthest_moved(&b->p, b->start, &moved);
+    fbf_status st = check_runaway(b, v, moved);
+    if (st == FBF_OK)
+        st = check_inverted(b, fbf__first_inverted_face(&b->p, b->model->face_neighbours,
+                                                        b->rest, b->start_normals, b->start,
+                                                        b->now.winding, b->next_winding));
+    if (st != FBF_OK) return st;
     if (b->volume == FBF_VOLUME_PAPER) {
         const double ratio = fbf__paper_volume(&b->p) / inc->volume;
         if (!(ratio >= 1.0 / FBF__PAPER_VOLUME_BAND && ratio <= FBF__PAPER_VOLUME_BAND))
@@ -683,6 +731,21 @@ static fbf_status keep_volume(fbf_body *b, const increment *inc)
     }
 }
 
+/* The increment as a lean frame (src/body_frame.c): positions, pressure and volume, then the
+ * checks of check_still_a_body on what can have moved. */
+static fbf_status take_frame(fbf_body *b, increment *inc)
+{
+    double f[3], moved;
+    int far;
+    fbf_status st;
+    inc->frame = 1;
+    vertex_load(b, b->frame_vertex, f);
+    st = fbf__frame_take(b, b->frame_vertex, f, b->rhs[b->p.n], inc->volume, &far, &moved);
+    if (st == FBF_OK) st = check_runaway(b, far, moved);
+    if (st == FBF_OK) st = check_inverted(b, fbf__frame_first_inverted(b, &inc->full_check));
+    return st;
+}
+
 /* Takes the increment inc->f from the current state: on success p holds its result (loads not
  * yet advanced: commit_increment); on failure the body is back at the increment's start. */
 static fbf_status try_increment(fbf_body *b, increment *inc)
@@ -691,6 +754,8 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     double t0;
     int d;
     b->vol.known = NAN; /* until this increment's volume Newton */
+    b->frame_vertex = 0;
+    inc->frame = 0;
     for (d = 0; d < 3; d++)
         inc->accel[d] = toward(b->now.accel.applied[d], b->now.accel.target[d], inc->f);
     inc->volume = toward(b->now.volume.applied, b->now.volume.target, inc->f);
@@ -698,9 +763,17 @@ static fbf_status try_increment(fbf_body *b, increment *inc)
     if (b->tools_used) fbf__body_pose_tools(b, inc->f);
     if (b->recull && (st = fbf__body_cull(b, b->error, sizeof b->error)) != FBF_OK)
         return st; /* folds drop fibers; the state is untouched */
+    if (!fbf__frame_possible(b) && (st = fbf__body_fresh_geometry(b)) != FBF_OK) return st;
     remember_start(b, inc);
     st = solve_by_scheme(b, inc);
     t0 = fbf__seconds();
+    if (st == FBF_OK && b->frame_vertex) {
+        st = take_frame(b, inc);
+        if (st != FBF_OK) undo_increment(b, inc);
+        b->timings.solve += fbf__seconds() - t0;
+        return st;
+    }
+    if (st == FBF_OK) st = start_geometry(b);
     if (st == FBF_OK) {
         move_from_start(b, b->p.B, 1.0);
         b->now.pressure = inc->pressure0 + b->p.B[b->p.n];
@@ -727,13 +800,19 @@ static fbf_status commit_increment(fbf_body *b, const increment *inc)
                                   &s->tool_blocked_depth);
         if (st != FBF_OK) return st;
     }
-    for (d = 0; d < 3; d++) /* the increment's displacement, for the reactions */
+    for (d = 0; d < 3 && b->mode != FBF_MODE_LINEAR; d++) /* the increment's displacement, for
+                                                              nonlinear mode's reactions */
         for (i = 1; i <= b->N; i++) b->predictor[i + d * b->N] = axis(b, d)[i] - b->start[d][i];
     st = fbf__reactions_add(fbf__body_ctx(b), b->predictor, b->now.pressure - inc->pressure0);
     if (st != FBF_OK)
         return st;
     advance_loads(b, inc->f, inc->accel);
-    memcpy(b->now.winding, b->next_winding, 3 * (size_t)b->p.NFaces);
+    if (inc->frame) {
+        fbf__frame_commit_windings(b, inc->full_check);
+    } else {
+        memcpy(b->now.winding, b->next_winding, 3 * (size_t)b->p.NFaces);
+        fbf__frame_forget(b); /* the shape moved by no frame */
+    }
     b->now.volume.applied = inc->volume;
     if (b->now.contact_force) fbf__body_commit_contact(b);
     b->now.stats.increments++;
@@ -835,6 +914,7 @@ static fbf_status save(fbf_body *b)
     b->now.guess_SZ = b->sys.SZ;
     st = fbf__state_reserve_like(&b->saved, &b->now, &b->allocator);
     if (st == FBF_OK) fbf__state_save(&b->saved, &b->now);
+    b->frame.saved = b->frame.live;
     bind_guesses(b, 0);
     if (st != FBF_OK)
         return fbf__body_fail(b, FBF_E_NOMEM, "out of memory for the step's snapshot");
@@ -848,6 +928,7 @@ static void restore(fbf_body *b)
 {
     bind_guesses(b, 1); /* the system's arrays, allocated by now if the step solved */
     fbf__state_restore(&b->now, &b->saved);
+    b->frame.live = b->frame.saved; /* a new reference made by the step was the other buffer */
     bind_guesses(b, 0);
     if (b->now.nonlinear) {
         b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;
@@ -885,7 +966,7 @@ fbf_status fbf_body_step(fbf_body *b, int increments)
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_step");
+    FBF__BEGIN_CHANGE(b, "fbf_body_step");
     b->busy = 1; /* the progress callback, support functions and the strain law run in it */
     st = step(b, increments);
     b->busy = 0;
@@ -934,7 +1015,7 @@ fbf_status fbf_body_refactor(fbf_body *b)
 {
     fbf_status st;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_refactor");
+    FBF__BEGIN_CHANGE(b, "fbf_body_refactor");
     b->busy = 1; /* the strain law runs in it */
     st = refactor(b);
     b->busy = 0;

@@ -157,7 +157,7 @@ fbf_status fbf_body_add_tool(fbf_body *b, const fbf_tool_def *def, int *id)
     fbf_status st;
     int slot, first;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_add_tool");
+    FBF__BEGIN_CHANGE(b, "fbf_body_add_tool");
     if (!def || !id) return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "def or id is NULL");
     if (def->struct_size < offsetof(fbf_tool_def, friction) + sizeof(int) ||
         def->struct_size > sizeof known)
@@ -195,7 +195,7 @@ fbf_status fbf_body_set_tool_pose(fbf_body *b, int id, const double position[3],
     fbf__tool *t;
     int k;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_set_tool_pose");
+    FBF__BEGIN_CHANGE(b, "fbf_body_set_tool_pose");
     if (!(t = tool_of(b, id)))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     if (!position || !rotation)
@@ -219,7 +219,7 @@ fbf_status fbf_body_remove_tool(fbf_body *b, int id)
     fbf__tool *t;
     int i;
     if (!b) return FBF_E_INVALID_ARGUMENT;
-    FBF__REFUSE_IF_BUSY(b, "fbf_body_remove_tool");
+    FBF__BEGIN_CHANGE(b, "fbf_body_remove_tool");
     if (!(t = tool_of(b, id)))
         return fbf__body_fail(b, FBF_E_INVALID_ARGUMENT, "tool %d does not exist", id);
     fbf__free(&b->allocator, t->points);

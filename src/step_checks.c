@@ -195,6 +195,78 @@ int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *
     return 0;
 }
 
+/* Face k's area vector (1-based) from positions pos[d][i], as the geometry computes it. */
+static void area_at(const fbf_paper *p, double *const pos[3], int k, double out[3])
+{
+    double c[3][3];
+    int i;
+    for (i = 0; i < 3; i++) corner(pos, p->V[i + 1][k], c[i]);
+    fbf__triangle_area_vector(c[0], c[1], c[2], out);
+}
+
+/* The hinge across edge e of face k seen from its lower face: *at its winding index. */
+static hinge hinge_of(const fbf_paper *p, const int *neighbours, int k, int e, int *at)
+{
+    hinge h;
+    int lo = k, el = e, j = neighbours[3 * (k - 1) + e] + 1, q;
+    if (j < k) { /* from j: its edge whose partner is k */
+        for (q = 0; q < 3 && neighbours[3 * (j - 1) + q] != k - 1; q++) continue;
+        lo = j, el = q, j = k;
+    }
+    h.k = lo;
+    h.j = j;
+    h.a = p->V[el + 1][lo];
+    h.b = p->V[(el + 1) % 3 + 1][lo];
+    *at = 3 * (lo - 1) + el;
+    return h;
+}
+
+static void bend_from(const fbf_paper *p, hinge *h, double *const pos[3], double *y, double *x)
+{
+    double ak[3], aj[3], e[3];
+    area_at(p, pos, h->k, ak);
+    area_at(p, pos, h->j, aj);
+    edge_at(pos, h->a, h->b, e);
+    bending(ak, aj, e, y, x);
+}
+
+int fbf__first_inverted_face_among(const fbf_paper *p, const int *neighbours,
+                                   double *const rest[3], double *const start_pos[3],
+                                   const signed char *winding, const int *faces, int count,
+                                   const int *seen, int stamp, fbf__winding_changes *out)
+{
+    double *const pos[3] = {p->X, p->Y, p->Z};
+    int first = 0, q, e;
+    out->count = 0;
+    for (q = 0; q < count; q++) {
+        const int k = faces[q];
+        double a[3], s[3];
+        area_at(p, pos, k, a);
+        area_at(p, start_pos, k, s);
+        if (!(fbf__vec3_dot(a, s) > 0.0) && !sliver_at_rest(p, rest, k) && (!first || k < first))
+            first = k;
+    }
+    if (first) return first;
+    for (q = 0; q < count; q++)
+        for (e = 0; e < 3; e++) {
+            const int k = faces[q], j = neighbours[3 * (k - 1) + e] + 1;
+            int at, next;
+            double past;
+            hinge h;
+            if (seen[j] == stamp && j < k) continue; /* both checked: once, from the lower */
+            h = hinge_of(p, neighbours, k, e, &at);
+            bend_from(p, &h, start_pos, &h.y0, &h.x0);
+            bend_from(p, &h, pos, &h.y, &h.x);
+            next = wind(&h, winding[at], &past);
+            if (next != winding[at]) {
+                out->at[out->count] = at;
+                out->to[out->count++] = (signed char)next;
+            }
+            if (folded(p, rest, &h, next, past) && (!first || h.k < first)) first = h.k;
+        }
+    return first;
+}
+
 int fbf__furthest_moved(const fbf_paper *p, double *const start[3], double *moved)
 {
     const double *s[3] = {p->X, p->Y, p->Z};

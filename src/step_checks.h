@@ -36,6 +36,24 @@ int fbf__first_inverted_face(const fbf_paper *p, const int *neighbours, double *
                              double *const start[3], double *const start_pos[3],
                              const signed char *winding, signed char *next);
 
+/* The windings a check among some faces changed: out->at[k] (a winding index) became out->to[k],
+ * k < count (the arrays hold 3 F). */
+typedef struct fbf__winding_changes {
+    int *at;
+    signed char *to;
+    int count;
+} fbf__winding_changes;
+
+/* fbf__first_inverted_face's test on faces[0..count-1] (1-based, seen[k] == stamp for each of
+ * them) and the hinges across their edges, the area vectors from the positions (start_pos and
+ * p's X, Y, Z: p's geometry is not read). The answer is the whole check's when no other face or
+ * hinge can have turned (src/body_frame.c, fold_slack): the lowest flipped face, else the lowest
+ * folded hinge's face, or 0; the windings that changed go to *out. */
+int fbf__first_inverted_face_among(const fbf_paper *p, const int *neighbours,
+                                   double *const rest[3], double *const start_pos[3],
+                                   const signed char *winding, const int *faces, int count,
+                                   const int *seen, int stamp, fbf__winding_changes *out);
+
 /* The vertex (1-based) that moved furthest from start[d][i] to p's positions, and the
  * distance in *moved. */
 int fbf__furthest_moved(const fbf_paper *p, double *const start[3], double *moved);
