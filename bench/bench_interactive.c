@@ -33,7 +33,7 @@
  *   columns     linear drag frames from cached columns against the solve path
  *               (column_cache_bytes = 0): liver-smooth (--quick: liver2; target h5: <= 0.1 ms;
  *               its gravity and forces times LIVER_SMOOTH_LOAD, bench.h) and the 10242 sphere
- *               (not in --quick; target h6: <= 1 ms); one factorization per body, two bodies per
+ *               (not in --quick; target h6: <= 0.3 ms); one factorization per body, two bodies per
  *               mesh.
  * The targets count the answers as target a does: CG equal to refactoring to CG_SAME of |u|, the
  * new fix to the refactor path and the columns to the solve path to EXACT_SAME. Like the other
@@ -58,7 +58,7 @@
 #define FACTOR_LIMIT 0.1  /* h2, h3: CG increment / one factorization */
 #define FIX_LIMIT 2.0     /* h4: frame with a new fix / plain frame */
 #define LIVER_LIMIT 1e-4  /* h5: seconds */
-#define SPHERE_LIMIT 1e-3 /* h6: seconds */
+#define SPHERE_LIMIT 3e-4 /* h6: seconds */
 
 enum { WARM_FRAMES = 2, MAX_FRAMES = 64, REFACTOR_RUNS = 3 };
 

@@ -10,7 +10,10 @@
  * - Every call that can fail returns an fbf_status. On failure the body is exactly as it was
  *   before the call, and fbf_body_get_last_error() names what was wrong.
  * - fiberfluid has no global mutable state: distinct bodies may be used from distinct threads at
- *   the same time; one body must not be used by two threads at once.
+ *   the same time; one body must not be used by two threads at once. Some read-outs of a const
+ *   body fill a cache on their first call after a change of the state (fbf_body_get_reactions,
+ *   fbf_body_get_grab_force, fbf_body_get_vertex_areas: each says so), so two threads reading
+ *   one body at once need the host's lock around those calls too.
  * - Callbacks (progress, support functions, the strain law) must not call back into the body that
  *   runs them: such a call is refused with FBF_E_INVALID_ARGUMENT and a message, and changes
  *   nothing (fbf_body_destroy from a callback does nothing); the call that runs the callback goes
@@ -613,10 +616,12 @@ FBF_API fbf_status fbf_body_move_grab(fbf_body *body, int id, const double displ
  * axes carried, and the body stays where it is.) The id is free after. */
 FBF_API fbf_status fbf_body_release_grab(fbf_body *body, int id);
 /* force[3]: the force the grab exerts on the body now, counted from the grab: minus the sum of
- * its vertices' reactions (fbf_body_get_reactions), along d for a drag. O(N) in linear mode (the
- * sum of the patch's stiffness rows, made on the first call after each factorization: O(patch
- * N)), O(patch) in nonlinear mode. Refused from the body's callbacks, as
- * fbf_body_get_reactions. */
+ * its vertices' reactions (fbf_body_get_reactions), along d for a drag. Cost: the first call
+ * after a change of the state (a step, reset, fix, grab, setter) O(N) in linear mode (the sum of
+ * the patch's stiffness rows, made on the first call after each factorization: O(patch N)),
+ * O(patch) in nonlinear mode; it fills a cache of the body (see the threads above), so that
+ * further calls until the next change cost a copy of three doubles and return the same bits.
+ * Refused from the body's callbacks, as fbf_body_get_reactions. */
 FBF_API fbf_status fbf_body_get_grab_force(const fbf_body *body, int id, double force[3]);
 /* The vertices the grab holds (0-based, ascending) and their weights: *count receives how many,
  * and the first min(count, capacity) go to vertices and weights (either may be NULL; capacity 0
@@ -721,7 +726,7 @@ FBF_API fbf_status fbf_body_set_tool_pose(fbf_body *body, int id, const double p
 /* Removes the tool; its contact forces are released over the next step. */
 FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
-/* 3N: the force of the tools on each vertex (0 where none pushes). */
+/* 3N: the force of the tools on each vertex (0 where none pushes). Cost: an O(N) copy. */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
 
 /* =============================================================================================
@@ -731,14 +736,18 @@ FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz
 FBF_API int fbf_body_get_vertex_count(const fbf_body *body); /* N; 0 for NULL */
 /* Number of bulk fibers kept (unordered pairs): N(N-1)/2 without culling or cutoff. 0 for NULL. */
 FBF_API long long fbf_body_get_fiber_count(const fbf_body *body);
-FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);  /* 3*N doubles */
-FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz); /* 3*N floats */
+/* 3*N doubles, or floats; cost: an O(N) copy (and conversion). */
+FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);
+FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz);
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
-/* S_i of the current shape (Eq. 1-2), 3*N doubles. */
+/* S_i of the current shape (Eq. 1-2), 3*N doubles. Cost: an O(N) copy; the first call after a
+ * linear drag frame O(N + F) (a frame leaves the geometry to its first reader: it fills a cache
+ * of the body, see the threads above). */
 FBF_API fbf_status fbf_body_get_vertex_areas(const fbf_body *body, double *xyz);
 FBF_API double fbf_body_get_pressure(const fbf_body *body); /* accumulated P; NaN for NULL */
-FBF_API double fbf_body_get_volume(const fbf_body *body);   /* enclosed volume now; NaN for NULL */
+/* The enclosed volume now, O(F) (a pass over the triangles); NaN for NULL. */
+FBF_API double fbf_body_get_volume(const fbf_body *body);
 /* The enclosed volume of the rest shape; NaN for NULL. */
 FBF_API double fbf_body_get_rest_volume(const fbf_body *body);
 /* The FBF_AXIS_* bits fbf_body_fix fixed on the vertex (an axis only tools hold, which the step
@@ -760,7 +769,11 @@ FBF_API fbf_status fbf_body_to_mesh(const fbf_body *body, const fbf_allocator *a
  * the increments since create or reset: the haptic answer to a drag (a prescribed
  * displacement), also without tools. They balance the loads: the sum over the vertices of the
  * reactions equals that of the contact forces, the applied forces and the hydrostatic loads
- * the increments applied. */
+ * the increments applied. Cost: nonlinear mode an O(N) copy; linear mode the first call after a
+ * change of the state (a step, failed or not, reset, fix, grab, setter) O(fixed axes x N) (the
+ * stiffness rows of the fixed axes times the displacement, as summing them per increment would
+ * cost every frame), which fills a cache of the body (see the threads above): further calls
+ * until the next change cost an O(N) copy and return the same bits. */
 FBF_API fbf_status fbf_body_get_reactions(const fbf_body *body, double *xyz);
 
 /* =============================================================================================

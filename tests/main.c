@@ -94,7 +94,7 @@ int main(int argc, char **argv)
                                       mesh_quality_suite,
                                       readout_names_suite, snapshot_suite, units_suite,
                                       rows_suite,     grab_suite,
-                                      corpus_suite,   elastic_suite,  fem_suite};
+                                      corpus_suite,   elastic_suite,  fem_suite, frames_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i = 0;

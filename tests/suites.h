@@ -32,6 +32,7 @@ Suite *units_suite(void);     /* test_units.c: CG, Cholesky, columns, contact LC
 Suite *grab_suite(void);      /* test_grab.c: grabbing a patch (liver2's drag, force, release) */
 Suite *elastic_suite(void);   /* test_elastic.c: the elastic model's exact solutions, objectivity */
 Suite *fem_suite(void);       /* test_fem.c: both models against the FEM references */
+Suite *frames_suite(void);    /* test_frames.c: lean drag frames, cached read-outs */
 Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */

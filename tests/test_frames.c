@@ -1,0 +1,320 @@
+/* Lean drag frames (src/body_frame.c) against the full path, their fold check, and the cached
+ * read-outs (reactions, grab forces) against fresh computations. */
+#include "helpers.h"
+#include "suites.h"
+
+#include "body.h"      /* the frames' reference, a fresh computation of the reactions */
+#include "reactions.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The icosphere of 642 vertices or liver2. */
+static void frame_mesh(int liver, fbf_mesh *m)
+{
+    char path[1024], err[256] = "";
+    fbf_status st = liver ? fbf_mesh_load_obj(test_mesh_path("liver2.obj", path, sizeof path),
+                                              NULL, m, err, sizeof err)
+                          : fbf_mesh_icosphere(3, 1.0, NULL, m);
+    ck_assert_msg(st == FBF_OK, "%s (%s)", fbf_status_string(st), err);
+}
+
+static void lo_hi(const fbf_mesh *m, double *lo, double *hi, int *lowest)
+{
+    int i;
+    *lo = HUGE_VAL, *hi = -HUGE_VAL, *lowest = 0;
+    for (i = 0; i < m->vertex_count; i++) {
+        if (m->positions[3 * i + 2] < *lo) *lo = m->positions[3 * i + 2], *lowest = i;
+        *hi = fmax(*hi, m->positions[3 * i + 2]);
+    }
+}
+
+/* A linear body of the test material on m, its top tenth fixed; cap 0: the full path. */
+static fbf_body *frame_body(const fbf_mesh *m, size_t cap, double max_move)
+{
+    fbf_body_def def = test_def_for_mesh(m);
+    fbf_body *b = NULL;
+    double lo, hi;
+    int low;
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 1.0;
+    def.column_cache_bytes = cap;
+    if (max_move > 0.0) def.max_increment_displacement = max_move;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    lo_hi(m, &lo, &hi, &low);
+    ck_assert_int_eq(test_fix_z_at_least(b, m, hi - 0.1 * (hi - lo)), FBF_OK);
+    return b;
+}
+
+/* Frame k of the drag of the lowest vertex: gravity, a force growing with k along (sx, 0, sz). */
+static fbf_status drag(fbf_body *b, const fbf_mesh *m, int k, double sx, double sz)
+{
+    const double g[3] = {0.0, 0.0, -0.5};
+    double lo, hi, f[3];
+    int low;
+    lo_hi(m, &lo, &hi, &low);
+    f[0] = sx * k * (hi - lo), f[1] = 0.0, f[2] = sz * k * (hi - lo);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_force(b, low, f), FBF_OK);
+    return fbf_body_step(b, 1);
+}
+
+static fbf_step_stats stats(const fbf_body *b)
+{
+    fbf_step_stats s;
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    return s;
+}
+
+/* Frames equal the full path's (the solve, the volume Newton on the faces, the whole fold
+ * check) to 1e-12: positions of |u|, volume, pressure, the vertex areas of the lazy geometry. */
+START_TEST(frames_equal_full_path)
+{
+    fbf_mesh m;
+    fbf_body *lean, *full;
+    int k, i;
+    frame_mesh(_i, &m);
+    lean = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    full = frame_body(&m, 0, 0.0);
+    for (k = 1; k <= 12; k++) {
+        double *xa, *xb, *sa, *sb, du = 0.0, u = 0.0, ds = 0.0, s = 0.0;
+        ck_assert_int_eq(drag(lean, &m, k, 0.004, -0.002), FBF_OK);
+        ck_assert_int_eq(drag(full, &m, k, 0.004, -0.002), FBF_OK);
+        if (k > 1) ck_assert_int_eq(stats(lean).column_solves, 1);
+        ck_assert_int_eq(stats(full).column_solves, 0);
+        xa = test_positions(lean), xb = test_positions(full);
+        for (i = 0; i < 3 * m.vertex_count; i++) {
+            du = fmax(du, fabs(xa[i] - xb[i]));
+            u = fmax(u, fabs(xb[i] - m.positions[i]));
+        }
+        ck_assert_msg(du <= 1e-12 * u, "frame %d: %.3g of |u|", k, du / u);
+        sa = malloc(3 * (size_t)m.vertex_count * sizeof *sa);
+        sb = malloc(3 * (size_t)m.vertex_count * sizeof *sb);
+        ck_assert_int_eq(fbf_body_get_vertex_areas(lean, sa), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_vertex_areas(full, sb), FBF_OK);
+        for (i = 0; i < 3 * m.vertex_count; i++) {
+            ds = fmax(ds, fabs(sa[i] - sb[i]));
+            s = fmax(s, fabs(sb[i]));
+        }
+        ck_assert_msg(ds <= 1e-12 * s, "frame %d: areas %.3g apart", k, ds / s);
+        ck_assert(fabs(fbf_body_volume(lean) - fbf_body_volume(full)) <=
+                  1e-12 * fbf_body_volume(full));
+        ck_assert(fabs(fbf_body_volume(lean) - fbf_body_rest_volume(lean)) <=
+                  1e-12 * fbf_body_rest_volume(lean));
+        ck_assert(fabs(stats(lean).volume_error) <= 1e-12);
+        ck_assert_msg(fabs(fbf_body_pressure(lean) - fbf_body_pressure(full)) <=
+                          1e-12 * fmax(1.0, fabs(fbf_body_pressure(full))),
+                      "frame %d: pressure %.17g vs %.17g", k, fbf_body_pressure(lean),
+                      fbf_body_pressure(full));
+        free(xa), free(xb), free(sa), free(sb);
+    }
+    fbf_body_destroy(lean);
+    fbf_body_destroy(full);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* A drag that pushes the lowest vertex up through its neighbours: the frames' fold check
+ * (on the faces that can have turned) fails at the frame the full check fails, with
+ * FBF_E_DIVERGED naming a turned triangle, and rolls the body back bit for bit: a body that
+ * failed and a twin that never tried go on equal. */
+START_TEST(frame_fold_caught)
+{
+    fbf_mesh m;
+    fbf_body *lean, *full, *twin;
+    int k, failed_lean = 0, failed_full = 0;
+    frame_mesh(0, &m);
+    lean = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 10.0);
+    full = frame_body(&m, 0, 10.0);
+    twin = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 10.0);
+    for (k = 1; k <= 400 && !failed_lean; k++) {
+        const uint64_t before = fbf_body_state_hash(lean);
+        fbf_status a = drag(lean, &m, k, 0.0, 0.02), b = FBF_OK;
+        if (!failed_full) b = drag(full, &m, k, 0.0, 0.02);
+        if (b != FBF_OK) {
+            failed_full = k;
+            ck_assert_int_eq(b, FBF_E_DIVERGED);
+        }
+        if (a == FBF_OK) {
+            ck_assert_int_eq(drag(twin, &m, k, 0.0, 0.02), FBF_OK);
+            if (k > 1) ck_assert_int_eq(stats(lean).column_solves, 1);
+            continue;
+        }
+        failed_lean = k;
+        ck_assert_int_eq(a, FBF_E_DIVERGED);
+        ck_assert_msg(strstr(fbf_body_last_error(lean), "inside out") != NULL, "%s",
+                      fbf_body_last_error(lean));
+        ck_assert(fbf_body_state_hash(lean) == before);
+    }
+    ck_assert_int_gt(failed_lean, 2);
+    ck_assert_int_eq(failed_lean, failed_full);
+    /* a smaller frame after the failure: the failed body and its twin agree bit for bit */
+    ck_assert_int_eq(drag(lean, &m, failed_lean - 1, 0.001, 0.02), FBF_OK);
+    ck_assert_int_eq(drag(twin, &m, failed_lean - 1, 0.001, 0.02), FBF_OK);
+    ck_assert(fbf_body_state_hash(lean) == fbf_body_state_hash(twin));
+    fbf_body_destroy(lean);
+    fbf_body_destroy(full);
+    fbf_body_destroy(twin);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* The bound behind the fold check's skipped faces (body_frame.c, fold_slack): moves of every
+ * vertex within its slack, of either sign, from the fold reference leave the whole check
+ * passing with no winding changed. */
+START_TEST(fold_slack_holds)
+{
+    fbf_mesh m;
+    fbf_body *b;
+    fbf__frame_fold *f;
+    double *keep[3];
+    int k, d, i, trial;
+    unsigned seed = 7;
+    frame_mesh(1, &m);
+    b = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    for (k = 1; k <= 3; k++) ck_assert_int_eq(drag(b, &m, k, 0.01, -0.005), FBF_OK);
+    f = &b->frame.fold;
+    ck_assert(f->valid);
+    for (d = 0; d < 3; d++) {
+        keep[d] = malloc(((size_t)b->N + 1) * sizeof(double));
+        memcpy(keep[d], f->x[d], ((size_t)b->N + 1) * sizeof(double));
+    }
+    for (trial = 0; trial < 20; trial++) {
+        double *start[3], *now[3] = {b->p.X, b->p.Y, b->p.Z};
+        for (d = 0; d < 3; d++) start[d] = b->start[d];
+        for (i = 1; i <= b->N; i++) { /* start and now: two moves within the slack */
+            double u[2][3], n[2] = {0.0, 0.0};
+            int s;
+            for (s = 0; s < 2; s++) {
+                for (d = 0; d < 3; d++) {
+                    seed = seed * 1103515245u + 12345u;
+                    u[s][d] = (double)(seed >> 8) / (double)(1u << 24) - 0.5;
+                    n[s] += u[s][d] * u[s][d];
+                }
+                n[s] = sqrt(n[s]) + 1e-300;
+            }
+            for (d = 0; d < 3; d++) {
+                const double r = isfinite(f->slack2[i]) ? sqrt(f->slack2[i]) : 0.0;
+                start[d][i] = keep[d][i] + 0.999 * r * u[0][d] / n[0];
+                now[d][i] = keep[d][i] + 0.999 * r * u[1][d] / n[1];
+            }
+        }
+        ck_assert_int_eq(fbf__body_geometry(b), FBF_OK); /* of now */
+        {
+            double *swap[3] = {b->p.X, b->p.Y, b->p.Z};
+            double *normals[3] = {b->start_normals[0], b->start_normals[1], b->start_normals[2]};
+            b->p.X = start[0], b->p.Y = start[1], b->p.Z = start[2];
+            ck_assert_int_eq(fbf__body_geometry(b), FBF_OK);
+            for (d = 0; d < 3; d++)
+                memcpy(normals[d], d == 0 ? b->p.PerpendicularFaceX : d == 1 ?
+                       b->p.PerpendicularFaceY : b->p.PerpendicularFaceZ,
+                       ((size_t)b->p.NFaces + 1) * sizeof(double));
+            b->p.X = swap[0], b->p.Y = swap[1], b->p.Z = swap[2];
+            ck_assert_int_eq(fbf__body_geometry(b), FBF_OK);
+        }
+        ck_assert_int_eq(fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->rest,
+                                                  b->start_normals, b->start, b->now.winding,
+                                                  b->next_winding), 0);
+        ck_assert(memcmp(b->now.winding, b->next_winding, 3 * (size_t)b->p.NFaces) == 0);
+    }
+    for (d = 0; d < 3; d++) free(keep[d]);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* ---------------------------------------------------------------------------------------------
+ * Cached read-outs.
+ */
+
+/* The cached reactions equal a fresh computation bit for bit, and a second read the first. */
+static void reactions_fresh(fbf_body *b)
+{
+    const size_t n = 3 * (size_t)b->N;
+    double *a = malloc(n * sizeof *a), *c = malloc(n * sizeof *c), *fresh = malloc(n * sizeof *fresh);
+    ck_assert_int_eq(fbf_body_get_reactions(b, a), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_reactions(b, c), FBF_OK);
+    ck_assert(memcmp(a, c, n * sizeof *a) == 0);
+    ck_assert_int_eq(fbf__reactions_linear(fbf__body_ctx(b), fresh), FBF_OK);
+    ck_assert(memcmp(a, fresh, n * sizeof *a) == 0);
+    free(a), free(c), free(fresh);
+}
+
+START_TEST(cached_reactions_fresh)
+{
+    fbf_mesh m;
+    fbf_body *b;
+    double lo, hi, f[3] = {0.0, 0.0, 0.0};
+    int low, k;
+    frame_mesh(1, &m);
+    lo_hi(&m, &lo, &hi, &low);
+    b = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    reactions_fresh(b);
+    for (k = 1; k <= 3; k++) {
+        ck_assert_int_eq(drag(b, &m, k, 0.01, -0.005), FBF_OK);
+        reactions_fresh(b);
+    }
+    ck_assert_int_eq(fbf_body_fix(b, low, FBF_AXIS_ALL), FBF_OK); /* a fix: its reaction */
+    reactions_fresh(b);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    reactions_fresh(b);
+    ck_assert_int_eq(fbf_body_fix(b, low, 0), FBF_OK);
+    reactions_fresh(b);
+    f[2] = -1e3 * (hi - lo); /* tears the vertex away: a failed step */
+    ck_assert_int_eq(fbf_body_set_force(b, low, f), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_E_DIVERGED);
+    reactions_fresh(b);
+    ck_assert_int_eq(fbf_body_reset(b), FBF_OK);
+    reactions_fresh(b);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* A grab's force read twice is the same, and equal to a clone's first (fresh) read. */
+START_TEST(cached_grab_force)
+{
+    fbf_mesh m;
+    fbf_body *b, *c;
+    double lo, hi, p[3], a[3], again[3], fresh[3], move[3] = {0.0, 0.0, 0.0};
+    int low, id, k;
+    frame_mesh(1, &m);
+    lo_hi(&m, &lo, &hi, &low);
+    b = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    ck_assert_int_eq(drag(b, &m, 1, 0.0, 0.0), FBF_OK);
+    for (k = 0; k < 3; k++) p[k] = m.positions[3 * low + k];
+    ck_assert_int_eq(fbf_body_grab(b, p, 0.1 * (hi - lo), &id), FBF_OK);
+    for (k = 1; k <= 3; k++) {
+        move[0] = 0.01 * k * (hi - lo);
+        ck_assert_int_eq(fbf_body_move_grab(b, id, move), FBF_OK);
+        ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_grab_force(b, id, a), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_grab_force(b, id, again), FBF_OK);
+        ck_assert(memcmp(a, again, sizeof a) == 0);
+        ck_assert_int_eq(fbf_body_clone(b, &c), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_grab_force(c, id, fresh), FBF_OK);
+        ck_assert(memcmp(a, fresh, sizeof a) == 0);
+        fbf_body_destroy(c);
+    }
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+Suite *frames_suite(void)
+{
+    Suite *s = suite_create("frames");
+    TCase *t = tcase_create("frames");
+    tcase_set_timeout(t, 120);
+    tcase_add_loop_test(t, frames_equal_full_path, 0, 2);
+    tcase_add_test(t, frame_fold_caught);
+    tcase_add_test(t, fold_slack_holds);
+    suite_add_tcase(s, t);
+    t = tcase_create("readouts");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, cached_reactions_fresh);
+    tcase_add_test(t, cached_grab_force);
+    suite_add_tcase(s, t);
+    return s;
+}
