@@ -89,8 +89,11 @@ fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
     memcpy(c->A, r->A, sizeof r->A);
     memcpy(c->B, r->B, sizeof r->B);
     memcpy(c->C, r->C, sizeof r->C);
-    memcpy(c->mag, r->mag, sizeof r->mag);
+    memcpy(c->A_mag, r->A_mag, sizeof r->A_mag);
+    memcpy(c->B_mag, r->B_mag, sizeof r->B_mag);
+    memcpy(c->C_mag, r->C_mag, sizeof r->C_mag);
     c->V0 = r->V0;
+    c->V0_mag = r->V0_mag;
     c->floor = r->floor;
     to->frame.live = from->frame.live;
     return FBF_OK;
@@ -128,7 +131,7 @@ static void face_terms(fbf__frame_ref *r, double q[3][3], double D[][3][3])
     int j, l, m, d;
     fbf__vec3_cross(q[1], q[2], q12);
     t = fbf__vec3_dot(q[0], q12);
-    r->V0 += t, r->mag[0] += fabs(t);
+    r->V0 += t, r->V0_mag += fabs(t);
     for (j = 0; j < M; j++) {
         fbf__vec3_cross(D[j][1], q[2], X1[j]);
         fbf__vec3_cross(q[1], D[j][2], X2[j]);
@@ -138,14 +141,14 @@ static void face_terms(fbf__frame_ref *r, double q[3][3], double D[][3][3])
         double s[3];
         for (d = 0; d < 3; d++) s[d] = X1[j][d] + X2[j][d];
         t = fbf__vec3_dot(D[j][0], q12) + fbf__vec3_dot(q[0], s);
-        r->A[j] += t, r->mag[1] += fabs(t);
+        r->A[j] += t, r->A_mag[j] += fabs(t);
         for (l = 0; l < M; l++) {
             for (d = 0; d < 3; d++) s[d] = X1[l][d] + X2[l][d];
             t = fbf__vec3_dot(D[j][0], s) + fbf__vec3_dot(q[0], X12[j][l]);
-            r->B[j][l] += t, r->mag[2] += fabs(t);
+            r->B[j][l] += t, r->B_mag[j][l] += fabs(t);
             for (m = 0; m < M; m++) {
                 t = fbf__vec3_dot(D[j][0], X12[l][m]);
-                r->C[j][l][m] += t, r->mag[3] += fabs(t);
+                r->C[j][l][m] += t, r->C_mag[j][l][m] += fabs(t);
             }
         }
     }
@@ -161,7 +164,9 @@ static void make_reference(fbf_body *b, fbf__frame_ref *r, const directions *w)
     for (d = 0; d < 3; d++) memcpy(r->x[d], s[d], ((size_t)b->N + 1) * sizeof(double));
     r->V0 = 0.0;
     memset(r->A, 0, sizeof r->A), memset(r->B, 0, sizeof r->B), memset(r->C, 0, sizeof r->C);
-    memset(r->mag, 0, sizeof r->mag);
+    r->V0_mag = 0.0;
+    memset(r->A_mag, 0, sizeof r->A_mag), memset(r->B_mag, 0, sizeof r->B_mag);
+    memset(r->C_mag, 0, sizeof r->C_mag);
     for (k = 1; k <= p->NFaces; k++) {
         double q[3][3], D[FBF__FRAME_DIRECTIONS][3][3], e1[3], e2[3], A[3];
         for (c = 0; c < 3; c++) {
@@ -202,14 +207,21 @@ static void cubic_along_z(const fbf__frame_ref *r, const double *u, double cf[4]
     for (j = 0; j < 4; j++) cf[j] /= 6.0;
 }
 
-/* A bound on the rounding of the polynomial's value at u: its terms summed to mag. */
+/* A bound on the rounding of the polynomial's value at u: the sums of its coefficients' face
+ * terms in absolute value, weighted as the coefficients are (src/volume.c, cubic_rounding). */
 static double rounding_at(const fbf__frame_ref *r, const double *u)
 {
-    double a = 0.0;
-    int j;
-    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) a = fmax(a, fabs(u[j]));
-    return 16.0 * DBL_EPSILON * (r->mag[0] + a * (r->mag[1] + a * (r->mag[2] + a * r->mag[3]))) /
-           6.0;
+    enum { M = FBF__FRAME_DIRECTIONS };
+    double sum = r->V0_mag;
+    int j, l, m;
+    for (j = 0; j < M; j++) {
+        sum += r->A_mag[j] * fabs(u[j]);
+        for (l = 0; l < M; l++) {
+            sum += r->B_mag[j][l] * fabs(u[j] * u[l]);
+            for (m = 0; m < M; m++) sum += r->C_mag[j][l][m] * fabs(u[j] * u[l] * u[m]);
+        }
+    }
+    return 16.0 * DBL_EPSILON * sum / 6.0;
 }
 
 /* The c nearest 0 with the cubic's value goal (Newton from 0, the slope positive), as

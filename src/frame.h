@@ -31,12 +31,15 @@ typedef struct fbf__frame_live {
 
 /* One reference shape and the volume polynomial about it: V(x_r + sum beta_j d_j) =
  * (V0 + A_j beta_j + B_jl beta_j beta_l + C_jlm beta_j beta_l beta_m) / 6, summed over the
- * ordered indices; *_mag the sums of the faces' |terms| (their rounding). */
+ * ordered indices. */
 typedef struct fbf__frame_ref {
     double *x[3];   /* [1..N] the reference positions */
     double V0, A[FBF__FRAME_DIRECTIONS], B[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS],
         C[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS];
-    double mag[4];  /* per order: the largest coefficient magnitude */
+    /* the sums of the faces' |terms| of each coefficient (their rounding) */
+    double V0_mag, A_mag[FBF__FRAME_DIRECTIONS],
+        B_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS],
+        C_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS];
     double floor;   /* the volume the rounding of the positions alone can change */
 } fbf__frame_ref;
 

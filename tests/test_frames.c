@@ -47,14 +47,16 @@ static fbf_body *frame_body(const fbf_mesh *m, size_t cap, double max_move)
     return b;
 }
 
-/* Frame k of the drag of the lowest vertex: gravity, a force growing with k along (sx, 0, sz). */
+/* Frame k of the drag of the lowest vertex: gravity, a force along (sx, 0, sz) times k, or
+ * (k < 0) times 1.25^-k. */
 static fbf_status drag(fbf_body *b, const fbf_mesh *m, int k, double sx, double sz)
 {
     const double g[3] = {0.0, 0.0, -0.5};
     double lo, hi, f[3];
     int low;
     lo_hi(m, &lo, &hi, &low);
-    f[0] = sx * k * (hi - lo), f[1] = 0.0, f[2] = sz * k * (hi - lo);
+    f[0] = sx * (k < 0 ? pow(1.25, -k) : k) * (hi - lo), f[1] = 0.0;
+    f[2] = sz * (k < 0 ? pow(1.25, -k) : k) * (hi - lo);
     ck_assert_int_eq(fbf_body_set_acceleration(b, g), FBF_OK);
     ck_assert_int_eq(fbf_body_set_force(b, low, f), FBF_OK);
     return fbf_body_step(b, 1);
@@ -73,7 +75,7 @@ START_TEST(frames_equal_full_path)
 {
     fbf_mesh m;
     fbf_body *lean, *full;
-    int k, i;
+    int k, i, local = 0;
     frame_mesh(_i, &m);
     lean = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
     full = frame_body(&m, 0, 0.0);
@@ -108,51 +110,101 @@ START_TEST(frames_equal_full_path)
                       "frame %d: pressure %.17g vs %.17g", k, fbf_body_pressure(lean),
                       fbf_body_pressure(full));
         free(xa), free(xb), free(sa), free(sb);
+        local += lean->frame.fold.valid && lean->frame.fold.count <= lean->N / 8;
     }
+    ck_assert_int_gt(local, 3); /* frames whose fold check took only the faces that moved */
     fbf_body_destroy(lean);
     fbf_body_destroy(full);
     fbf_mesh_free(&m);
 }
 END_TEST
 
-/* A drag that pushes the lowest vertex up through its neighbours: the frames' fold check
- * (on the faces that can have turned) fails at the frame the full check fails, with
- * FBF_E_DIVERGED naming a turned triangle, and rolls the body back bit for bit: a body that
- * failed and a twin that never tried go on equal. */
+/* The check on the faces at one vertex, moved through its neighbours (the others still):
+ * it finds the triangle the whole check finds (the faces at the others cannot have turned). */
+START_TEST(local_check_finds_inversion)
+{
+    fbf_mesh m;
+    fbf_body *b;
+    fbf__winding_changes changes;
+    int *faces, *seen, count = 0, kk, v, d, whole, among;
+    frame_mesh(0, &m);
+    b = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    ck_assert_int_eq(drag(b, &m, 1, 0.0, 0.0), FBF_OK);
+    lo_hi(&m, &(double){0.0}, &(double){0.0}, &v);
+    v++; /* 1-based */
+    for (d = 0; d < 3; d++)
+        memcpy(b->start[d], d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z,
+               ((size_t)b->N + 1) * sizeof(double));
+    ck_assert_int_eq(fbf__body_geometry(b), FBF_OK);
+    for (d = 0; d < 3; d++)
+        memcpy(b->start_normals[d], d == 0 ? b->p.PerpendicularFaceX : d == 1 ?
+               b->p.PerpendicularFaceY : b->p.PerpendicularFaceZ,
+               ((size_t)b->p.NFaces + 1) * sizeof(double));
+    b->p.X[v] += 0.5; /* the lowest vertex sideways across its ring */
+    ck_assert_int_eq(fbf__body_geometry(b), FBF_OK);
+    whole = fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->rest,
+                                     b->start_normals, b->start, b->now.winding,
+                                     b->next_winding);
+    ck_assert_int_gt(whole, 0);
+    faces = calloc((size_t)b->p.NFaces + 1, sizeof *faces);
+    seen = calloc((size_t)b->p.NFaces + 1, sizeof *seen);
+    changes.at = calloc(3 * (size_t)b->p.NFaces, sizeof *changes.at);
+    changes.to = calloc(3 * (size_t)b->p.NFaces, 1);
+    for (kk = 1; kk <= b->p.NFacesSharingVertex[v]; kk++) {
+        faces[count++] = b->p.Shared[v][kk];
+        seen[b->p.Shared[v][kk]] = 1;
+    }
+    among = fbf__first_inverted_face_among(&b->p, b->model->face_neighbours, b->rest, b->start,
+                                           b->now.winding, faces, count, seen, 1, &changes);
+    ck_assert_int_eq(among, whole);
+    free(faces), free(seen), free(changes.at), free(changes.to);
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* Jumps of the lowest vertex's force along x from the hung shape (and back), each larger by
+ * 1.25: the first that turns a triangle at the vertex over fails in the frames' fold check (on
+ * the faces that can have turned) as in the full check, with FBF_E_DIVERGED naming the same
+ * triangle, and rolls the body back bit for bit: the body that failed and a twin that never
+ * tried go on equal. */
 START_TEST(frame_fold_caught)
 {
     fbf_mesh m;
     fbf_body *lean, *full, *twin;
-    int k, failed_lean = 0, failed_full = 0;
+    int k, failed = 0;
     frame_mesh(0, &m);
     lean = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 10.0);
     full = frame_body(&m, 0, 10.0);
     twin = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 10.0);
-    for (k = 1; k <= 400 && !failed_lean; k++) {
+    ck_assert_int_eq(drag(lean, &m, 0, 0.0, 0.0), FBF_OK);
+    ck_assert_int_eq(drag(full, &m, 0, 0.0, 0.0), FBF_OK);
+    ck_assert_int_eq(drag(twin, &m, 0, 0.0, 0.0), FBF_OK);
+    for (k = 1; k <= 30 && !failed; k++) {
         const uint64_t before = fbf_body_state_hash(lean);
-        fbf_status a = drag(lean, &m, k, 0.0, 0.02), b = FBF_OK;
-        if (!failed_full) b = drag(full, &m, k, 0.0, 0.02);
-        if (b != FBF_OK) {
-            failed_full = k;
-            ck_assert_int_eq(b, FBF_E_DIVERGED);
-        }
+        const fbf_status a = drag(lean, &m, -k, 0.02, 0.0), b = drag(full, &m, -k, 0.02, 0.0);
+        ck_assert_int_eq(a, b);
         if (a == FBF_OK) {
-            ck_assert_int_eq(drag(twin, &m, k, 0.0, 0.02), FBF_OK);
-            if (k > 1) ck_assert_int_eq(stats(lean).column_solves, 1);
+            ck_assert_int_eq(stats(lean).column_solves, 1);
+            ck_assert_int_eq(drag(twin, &m, -k, 0.02, 0.0), FBF_OK);
+            ck_assert_int_eq(drag(lean, &m, 0, 0.0, 0.0), FBF_OK); /* back */
+            ck_assert_int_eq(drag(full, &m, 0, 0.0, 0.0), FBF_OK);
+            ck_assert_int_eq(drag(twin, &m, 0, 0.0, 0.0), FBF_OK);
             continue;
         }
-        failed_lean = k;
+        failed = k;
         ck_assert_int_eq(a, FBF_E_DIVERGED);
-        ck_assert_msg(strstr(fbf_body_last_error(lean), "inside out") != NULL, "%s",
+        ck_assert_msg(strstr(fbf_body_last_error(lean), "inside out") != NULL, "jump %d: %s", k,
                       fbf_body_last_error(lean));
+        ck_assert_str_eq(fbf_body_last_error(lean), fbf_body_last_error(full));
         ck_assert(fbf_body_state_hash(lean) == before);
     }
-    ck_assert_int_gt(failed_lean, 2);
-    ck_assert_int_eq(failed_lean, failed_full);
+    ck_assert_int_gt(failed, 2);
     /* a smaller frame after the failure: the failed body and its twin agree bit for bit */
-    ck_assert_int_eq(drag(lean, &m, failed_lean - 1, 0.001, 0.02), FBF_OK);
-    ck_assert_int_eq(drag(twin, &m, failed_lean - 1, 0.001, 0.02), FBF_OK);
+    ck_assert_int_eq(drag(lean, &m, 1 - failed, 0.02, 0.0), FBF_OK);
+    ck_assert_int_eq(drag(twin, &m, 1 - failed, 0.02, 0.0), FBF_OK);
     ck_assert(fbf_body_state_hash(lean) == fbf_body_state_hash(twin));
+    ck_assert(fbf_body_pressure(lean) == fbf_body_pressure(twin));
     fbf_body_destroy(lean);
     fbf_body_destroy(full);
     fbf_body_destroy(twin);
@@ -309,6 +361,7 @@ Suite *frames_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_loop_test(t, frames_equal_full_path, 0, 2);
     tcase_add_test(t, frame_fold_caught);
+    tcase_add_test(t, local_check_finds_inversion);
     tcase_add_test(t, fold_slack_holds);
     suite_add_tcase(s, t);
     t = tcase_create("readouts");
