@@ -8,6 +8,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define FBF__PI 3.14159265358979323846
@@ -15,8 +16,8 @@
 /* Frames before a new reference: the volume polynomial's rounding is bounded from the
  * reference's magnitudes, which drift from the shape's as it moves. */
 enum { FRAME_LIMIT = 256 };
-/* Out-of-slack vertices beyond N / FOLD_SHARE: the fold check takes every face and the next
- * frame makes a new fold reference (the local check would cost as much). */
+/* Faces that can have turned beyond F / FOLD_SHARE: the fold check takes every face and the
+ * next frame makes a new reference (the local check would cost as much). */
 enum { FOLD_SHARE = 8 };
 
 int fbf__frame_possible(const fbf_body *b)
@@ -38,32 +39,32 @@ static fbf_status alloc_axes(fbf_body *b, double *x[3])
 static fbf_status alloc_fold(fbf_body *b)
 {
     fbf__frame_fold *f = &b->frame.fold;
-    const size_t N = (size_t)b->N + 1, F = (size_t)b->p.NFaces + 1;
-    fbf_status st = alloc_axes(b, f->x);
-    if (st != FBF_OK) return st;
-    if (!f->slack2) f->slack2 = fbf__calloc(&b->allocator, N, sizeof *f->slack2);
-    if (!f->out) f->out = fbf__calloc(&b->allocator, N, 1);
-    if (!f->moved) f->moved = fbf__calloc(&b->allocator, N, sizeof *f->moved);
+    const size_t F = (size_t)b->p.NFaces + 1;
     if (!f->face_seen) f->face_seen = fbf__calloc(&b->allocator, F, sizeof *f->face_seen);
     if (!f->faces) f->faces = fbf__calloc(&b->allocator, F, sizeof *f->faces);
     if (!f->changes.at) f->changes.at = fbf__calloc(&b->allocator, 3 * F, sizeof(int));
     if (!f->changes.to) f->changes.to = fbf__calloc(&b->allocator, 3 * F, 1);
-    return f->slack2 && f->out && f->moved && f->face_seen && f->faces && f->changes.at && f->changes.to
-               ? FBF_OK
-               : FBF_E_NOMEM;
+    return f->face_seen && f->faces && f->changes.at && f->changes.to ? FBF_OK : FBF_E_NOMEM;
+}
+
+/* A reference buffer's arrays. */
+static fbf_status alloc_ref(fbf_body *b, fbf__frame_ref *r)
+{
+    fbf_status st = alloc_axes(b, r->x);
+    if (st == FBF_OK && !r->order &&
+        !(r->order = fbf__calloc(&b->allocator, (size_t)b->p.NFaces, sizeof *r->order)))
+        st = FBF_E_NOMEM;
+    return st == FBF_OK ? alloc_fold(b) : st;
 }
 
 void fbf__frame_free(fbf_body *b)
 {
     fbf__frame_fold *f = &b->frame.fold;
     int d, r;
-    for (d = 0; d < 3; d++) {
-        for (r = 0; r < 2; r++) fbf__free(&b->allocator, b->frame.ref[r].x[d]);
-        fbf__free(&b->allocator, f->x[d]);
+    for (r = 0; r < 2; r++) {
+        for (d = 0; d < 3; d++) fbf__free(&b->allocator, b->frame.ref[r].x[d]);
+        fbf__free(&b->allocator, b->frame.ref[r].order);
     }
-    fbf__free(&b->allocator, f->slack2);
-    fbf__free(&b->allocator, f->out);
-    fbf__free(&b->allocator, f->moved);
     fbf__free(&b->allocator, f->face_seen);
     fbf__free(&b->allocator, f->faces);
     fbf__free(&b->allocator, f->changes.at);
@@ -71,11 +72,7 @@ void fbf__frame_free(fbf_body *b)
     memset(&b->frame, 0, sizeof b->frame);
 }
 
-void fbf__frame_forget(fbf_body *b)
-{
-    b->frame.live.valid = 0;
-    b->frame.fold.valid = 0;
-}
+void fbf__frame_forget(fbf_body *b) { b->frame.live.valid = 0; }
 
 fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
 {
@@ -84,8 +81,11 @@ fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
     fbf_status st;
     int d;
     if (!from->frame.live.valid) return FBF_OK;
-    if ((st = alloc_axes(to, c->x)) != FBF_OK) return st;
+    if ((st = alloc_ref(to, c)) != FBF_OK) return st;
     for (d = 0; d < 3; d++) memcpy(c->x[d], r->x[d], ((size_t)from->N + 1) * sizeof(double));
+    memcpy(c->order, r->order, (size_t)from->p.NFaces * sizeof *r->order);
+    memcpy(c->scale, r->scale, sizeof r->scale);
+    memcpy(c->largest, r->largest, sizeof r->largest);
     memcpy(c->A, r->A, sizeof r->A);
     memcpy(c->B, r->B, sizeof r->B);
     memcpy(c->C, r->C, sizeof r->C);
@@ -273,25 +273,33 @@ static fbf_status solve_beta(fbf_body *b, const fbf__frame_ref *r, const double 
  * The fold check's slack (docs/method.md, "What ends a step"; src/step_checks.h). The check
  * fails a face that turned over within the increment (its area vector at 90 degrees or more
  * from its start's) or a hinge whose bending angle crossed 180 degrees (its sine changing sign
- * with its cosine negative). Take a reference shape R where face f has area vector A (|A| twice
- * its area), its corner p0 opposite its longest edge, l1 + l2 the other two edges' lengths, and
- * alpha_fj the angle between its normal and that of the face j across each edge. Let every
- * corner of f move by at most delta from R. The edges from p0 change by at most 2 delta, so the
- * area vector by |A' - A| <= 2 delta (l1 + l2) + 4 delta^2; while that is at most sin(psi) |A|,
- * A' lies in the ball of that radius about A and turns by at most psi. With
+ * with its cosine negative). Take the reference shape R, where face f has area vector A (|A|
+ * twice its area), its corner p0 opposite its longest edge, l1 + l2 the other two edges'
+ * lengths, and alpha_fj the angle between its normal and that of the face j across each edge.
+ * Let the displacements since R of f's corners differ by at most eps along each edge. The edges
+ * from p0 change by at most eps, so the area vector by |A' - A| <= eps (l1 + l2) + eps^2;
+ * while that is at most sin(psi) |A|, A' lies in the ball of that radius about A and turns by
+ * at most psi. With
  *   psi_f = 0.9 min(pi/4, min_j (pi/2 - alpha_fj) / 2)   (0 when a hinge of f has wound, or
- *                                                        alpha_fj >= pi/2),
- * a face whose corners stay within delta_f of R, at the increment's start and at its end,
- * turns by less than 2 psi_f < 90 degrees between them (no flip), and two such faces across an
- * edge keep their normals' angle below alpha + psi_f + psi_j < 90 degrees at both ends: the
- * bending angle's cosine stays positive, so it cannot cross 180 degrees (its winding stays,
- * src/step_checks.c, wind). Each vertex gets the least delta_f of its faces (halved against the
- * rounding of these sums); a vertex that has moved by more since R is "out" from then on, and
- * only the faces at out vertices, and the hinges across their edges, are checked. */
+ *                                                        alpha_fj >= pi/2)
+ * and eps_f the eps of equality, a face whose corners' displacements differ by at most eps_f,
+ * at the increment's start and at its end, turns by less than 2 psi_f < 90 degrees between them
+ * (no flip), and two such faces across an edge keep their normals' angle below alpha + psi_f +
+ * psi_j < 90 degrees at both ends: the bending angle's cosine stays positive, so it cannot cross
+ * 180 degrees and the winding stays (src/step_checks.c, wind). Only differences count: a rigid
+ * translation turns nothing.
+ *
+ * A frame's shape is R + sum_j beta_j d_j, so the corners' differences along an edge are at
+ * most sum_j |beta_j| G_j(f), G_j(f) the largest difference of d_j along f's edges. With
+ * reach_j = max |beta_j| over the frames since R and kappa_f = max_j (G_j(f) / c_j) / eps_f
+ * (c_j scales the directions: the largest G_j), face f needs the check only while
+ * kappa_f sum_j reach_j c_j > 1: the faces sorted by kappa once per reference, a frame checks a
+ * prefix of them (and the hinges across their edges). eps_f is halved against the rounding of
+ * these sums. */
 static double fold_slack(double *const x[3], const fbf_paper *p, double *const area[3], int k,
                          const int *neighbours, const signed char *winding)
 {
-    double A[3], c[3][3], len[3], L, psi = 0.25 * FBF__PI, sin_psi, a;
+    double A[3], c[3][3], len[3], L, psi = 0.25 * FBF__PI, a;
     int e, d, longest = 0;
     for (e = 0; e < 3; e++)
         for (d = 0; d < 3; d++) c[e][d] = x[d][p->V[e + 1][k]];
@@ -303,47 +311,73 @@ static double fold_slack(double *const x[3], const fbf_paper *p, double *const a
     }
     L = len[0] + len[1] + len[2] - len[longest];
     for (d = 0; d < 3; d++) A[d] = area[d][k];
-    a = fbf__vec3_norm(A);
+    a = 2.0 * fbf__vec3_norm(A); /* |A| of the bound: area vectors here are half of it */
     for (e = 0; e < 3; e++) {
         const int j = neighbours[3 * (k - 1) + e] + 1;
         double Aj[3], cosine;
         for (d = 0; d < 3; d++) Aj[d] = area[d][j];
-        cosine = fbf__vec3_dot(A, Aj) / (a * fbf__vec3_norm(Aj));
+        cosine = fbf__vec3_dot(A, Aj) / (0.5 * a * fbf__vec3_norm(Aj));
         if (winding[3 * (k - 1) + e] != 0 || !(cosine > 0.0)) return 0.0;
         psi = fmin(psi, 0.5 * (0.5 * FBF__PI - acos(fmin(cosine, 1.0))));
     }
-    sin_psi = sin(0.9 * psi);
-    return 0.5 * 0.25 * (sqrt(L * L + 4.0 * sin_psi * 2.0 * a) - L); /* |A| = 2 a */
+    return 0.5 * 0.5 * (sqrt(L * L + 4.0 * sin(0.9 * psi) * a) - L);
 }
 
-/* The fold reference = the shape now, its vertices' slacks (the area vectors go through
- * b->start_normals, free in a frame). */
-static fbf_status make_fold_reference(fbf_body *b)
+/* The largest difference of direction j along face k's edges. */
+static double spread(const fbf_paper *p, const directions *w, int j, int k)
 {
-    fbf__frame_fold *f = &b->frame.fold;
+    double worst = 0.0, u[3][3];
+    int e;
+    for (e = 0; e < 3; e++) direction_at(w, j, p->V[e + 1][k], u[e]);
+    for (e = 0; e < 3; e++) {
+        double g[3];
+        fbf__vec3_sub(u[(e + 1) % 3], u[e], g);
+        worst = fmax(worst, fbf__vec3_norm(g));
+    }
+    return worst;
+}
+
+static int by_kappa(const void *a, const void *b)
+{
+    const fbf__face_kappa *p = a, *q = b;
+    if (p->kappa != q->kappa) return p->kappa > q->kappa ? -1 : 1;
+    return (p->face > q->face) - (p->face < q->face);
+}
+
+/* The reference's fold order (its shape in p's positions; area vectors through
+ * b->start_normals, free in a frame), and the directions' largest moves. */
+static void make_fold_order(fbf_body *b, fbf__frame_ref *r, const directions *w)
+{
     const fbf_paper *p = &b->p;
     double *const pos[3] = {p->X, p->Y, p->Z};
-    int k, d, i, c;
-    fbf_status st = alloc_fold(b);
-    if (st != FBF_OK) return st;
-    for (d = 0; d < 3; d++) memcpy(f->x[d], pos[d], ((size_t)b->N + 1) * sizeof(double));
-    for (k = 1; k <= p->NFaces; k++) {
+    const int F = p->NFaces;
+    int k, d, c, j, i;
+    for (k = 1; k <= F; k++) {
         double corner[3][3], A[3];
         for (c = 0; c < 3; c++)
             for (d = 0; d < 3; d++) corner[c][d] = pos[d][p->V[c + 1][k]];
         fbf__triangle_area_vector(corner[0], corner[1], corner[2], A);
         for (d = 0; d < 3; d++) b->start_normals[d][k] = A[d];
     }
-    for (i = 1; i <= b->N; i++) f->slack2[i] = INFINITY;
-    for (k = 1; k <= p->NFaces; k++) {
-        const double s = fold_slack(f->x, p, b->start_normals, k, b->model->face_neighbours,
-                                    b->now.winding);
-        for (c = 1; c <= 3; c++) f->slack2[p->V[c][k]] = fmin(f->slack2[p->V[c][k]], s * s);
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
+        r->scale[j] = r->largest[j] = 0.0;
+        for (k = 1; k <= F; k++) r->scale[j] = fmax(r->scale[j], spread(p, w, j, k));
+        for (i = 1; i <= b->N; i++) {
+            double u[3];
+            direction_at(w, j, i, u);
+            r->largest[j] = fmax(r->largest[j], fbf__vec3_norm(u));
+        }
+        if (!(r->scale[j] > 0.0)) r->scale[j] = 1.0; /* a direction that moves no face */
     }
-    memset(f->out, 0, (size_t)b->N + 1);
-    f->count = 0;
-    f->valid = 1;
-    return FBF_OK;
+    for (k = 1; k <= F; k++) {
+        const double eps = fold_slack(pos, p, b->start_normals, k, b->model->face_neighbours,
+                                      b->now.winding);
+        double g = 0.0;
+        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) g = fmax(g, spread(p, w, j, k) / r->scale[j]);
+        r->order[k - 1].face = k;
+        r->order[k - 1].kappa = g == 0.0 ? 0.0 : eps > 0.0 ? g / eps : INFINITY;
+    }
+    qsort(r->order, (size_t)F, sizeof *r->order, by_kappa);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -366,120 +400,150 @@ static void place(fbf_body *b, const fbf__frame_ref *r, const directions *w, con
     }
 }
 
-/* The furthest move from the increment's start (its vertex in *v), and the fold reference's out
- * vertices; *finite 0 when a position is not. */
-static double survey(fbf_body *b, int *v, int *finite)
+/* How far the frame moved a vertex from the increment's start: at most sum_j |beta_j - was_j|
+ * times the largest |d_j|, which when within max_move is all the check needs; else measured
+ * (the vertex in *v). *finite 0 when a position is not. */
+static double frame_move(fbf_body *b, const fbf__frame_ref *r, const double *beta,
+                         const double *was, int *v, int *finite)
 {
-    fbf__frame_fold *f = &b->frame.fold;
-    const double *s[3] = {b->p.X, b->p.Y, b->p.Z};
-    double worst = 0.0;
-    int i, d;
+    double bound = 0.0, moved;
+    int j, d;
     *v = 1;
     *finite = 1;
-    for (i = 1; i <= b->N; i++) {
-        double r2 = 0.0, m2 = 0.0;
-        for (d = 0; d < 3; d++) {
-            const double e = s[d][i] - b->start[d][i], g = s[d][i] - f->x[d][i];
-            r2 += e * e;
-            m2 += g * g;
-        }
-        if (!(r2 <= worst)) {
-            if (!fbf__is_finite(r2)) *finite = 0;
-            worst = r2, *v = i;
-        }
-        if (m2 > f->slack2[i] && !f->out[i]) f->out[i] = 1, f->moved[f->count++] = i;
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) bound += fabs(beta[j] - was[j]) * r->largest[j];
+    if (bound <= b->max_move) return bound;
+    *v = fbf__furthest_moved(&b->p, b->start, &moved);
+    for (d = 0; d < 3; d++) {
+        const double *s = d == 0 ? b->p.X : d == 1 ? b->p.Y : b->p.Z;
+        if (!fbf__is_finite(s[*v])) *finite = 0;
     }
-    return sqrt(worst);
+    if (!fbf__is_finite(moved)) *finite = 0;
+    return moved;
+}
+
+/* A new reference in the buffer the step's snapshot does not point to: the shape now. */
+static fbf_status renew(fbf_body *b, fbf__frame_live *L, int vertex, const directions *w)
+{
+    fbf_status st;
+    L->cur = b->frame.saved.valid ? 1 - b->frame.saved.cur : 0;
+    if ((st = alloc_ref(b, &b->frame.ref[L->cur])) != FBF_OK) return st;
+    make_reference(b, &b->frame.ref[L->cur], w);
+    make_fold_order(b, &b->frame.ref[L->cur], w);
+    L->valid = 1, L->vertex = vertex, L->generation = b->sys.generation;
+    L->frames = L->renew = 0;
+    L->pressure = b->now.pressure;
+    memset(L->beta, 0, sizeof L->beta);
+    memset(L->reach, 0, sizeof L->reach);
+    return FBF_OK;
+}
+
+/* L->beta after the frame's loads, on a new reference when the one in hand is not of them or
+ * its polynomial's rounding would pass the tolerance. */
+static fbf_status frame_beta(fbf_body *b, fbf__frame_live *L, int vertex, const directions *w,
+                             const double f[3], double dV, double goal)
+{
+    fbf_status st;
+    int ok = 0, attempt;
+    for (attempt = 0; !ok; attempt++) {
+        double beta[FBF__FRAME_DIRECTIONS];
+        if (attempt > 1)
+            return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in a "
+                                  "drag frame; take more increments");
+        if ((attempt > 0 || !L->valid || L->renew || L->vertex != vertex ||
+             L->generation != b->sys.generation || L->frames >= FRAME_LIMIT) &&
+            (st = renew(b, L, vertex, w)) != FBF_OK)
+            return st;
+        memcpy(beta, L->beta, sizeof beta);
+        if ((st = solve_beta(b, &b->frame.ref[L->cur], f, dV, goal, beta, &ok)) != FBF_OK)
+            return st;
+        if (ok) memcpy(L->beta, beta, sizeof beta);
+    }
+    return FBF_OK;
 }
 
 fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV, double goal,
                            int *far, double *moved)
 {
     fbf__frame_live L = b->frame.live;
+    double was[FBF__FRAME_DIRECTIONS];
+    const fbf__frame_ref *r;
     directions w;
     fbf_status st;
-    int ok = 0, finite, j, attempt;
+    int finite, j;
     w.Z = b->sys.Z, w.N = b->N, w.len = b->p.n + 1;
     if ((st = fbf__columns_get(&b->columns, &b->sys, &b->allocator, vertex, &w.col)) != FBF_OK)
         return st;
     b->now.stats.column_solves++;
-    for (attempt = 0; !ok; attempt++) {
-        double beta[4];
-        if (attempt > 0 || !L.valid || L.vertex != vertex || L.generation != b->sys.generation ||
-            L.frames >= FRAME_LIMIT) {
-            if (attempt > 1)
-                return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge "
-                                      "in a drag frame; take more increments");
-            /* the buffer the step's snapshot does not point to */
-            L.cur = b->frame.saved.valid ? 1 - b->frame.saved.cur : 0;
-            if ((st = alloc_axes(b, b->frame.ref[L.cur].x)) != FBF_OK) return st;
-            make_reference(b, &b->frame.ref[L.cur], &w);
-            L.valid = 1, L.vertex = vertex, L.generation = b->sys.generation, L.frames = 0;
-            L.pressure = b->now.pressure;
-            memset(L.beta, 0, sizeof L.beta);
-        }
-        memcpy(beta, L.beta, sizeof beta);
-        if ((st = solve_beta(b, &b->frame.ref[L.cur], f, dV, goal, beta, &ok)) != FBF_OK)
-            return st;
-        if (ok) memcpy(L.beta, beta, sizeof beta);
+    if ((st = frame_beta(b, &L, vertex, &w, f, dV, goal)) != FBF_OK) return st;
+    r = &b->frame.ref[L.cur];
+    /* where the increment started: the reference when it is new */
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
+        was[j] = L.frames == 0 ? 0.0 : b->frame.live.beta[j];
+        L.reach[j] = fmax(L.reach[j], fabs(L.beta[j]));
     }
-    if (!b->frame.fold.valid && (st = make_fold_reference(b)) != FBF_OK) return st;
-    place(b, &b->frame.ref[L.cur], &w, L.beta);
+    place(b, r, &w, L.beta);
     b->now.pressure = L.pressure + L.beta[3];
     for (j = 0; j < 3; j++) b->now.pressure += L.beta[j] * w.col[(size_t)j * w.len + b->p.n];
     L.frames++;
     b->frame.live = L;
     b->frame.stale_geometry = 1;
-    *moved = survey(b, far, &finite);
+    *moved = frame_move(b, r, L.beta, was, far, &finite);
     if (!finite || !fbf__is_finite(b->now.pressure))
         return fbf__body_fail(b, FBF_E_NOT_FINITE, "a drag frame's position or pressure is not "
                               "finite");
     return FBF_OK;
 }
 
-/* The faces at the out vertices, stamped. */
+/* The prefix of the reference's faces that can have turned (fold_slack), stamped; -1 when
+ * more than F / FOLD_SHARE. */
 static int faces_to_check(fbf_body *b)
 {
+    const fbf__frame_live *L = &b->frame.live;
+    const fbf__frame_ref *r = &b->frame.ref[L->cur];
     fbf__frame_fold *f = &b->frame.fold;
-    const fbf_paper *p = &b->p;
-    int q, kk, count = 0;
+    const int F = b->p.NFaces;
+    double reach = 0.0;
+    int q, j;
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) reach += L->reach[j] * r->scale[j];
     f->stamp++;
-    for (q = 0; q < f->count; q++) {
-        const int i = f->moved[q];
-        for (kk = 1; kk <= p->NFacesSharingVertex[i]; kk++) {
-            const int k = p->Shared[i][kk];
-            if (f->face_seen[k] == f->stamp) continue;
-            f->face_seen[k] = f->stamp;
-            f->faces[count++] = k;
-        }
+    for (q = 0; q < F && r->order[q].kappa * reach > 1.0; q++) {
+        if (q >= F / FOLD_SHARE) return -1;
+        f->face_seen[r->order[q].face] = f->stamp;
+        f->faces[q] = r->order[q].face;
     }
-    return count;
+    return q;
+}
+
+/* The whole check of fbf__first_inverted_face, on the geometry of the start and of now. */
+static int whole_check(fbf_body *b)
+{
+    const fbf_paper *p = &b->p;
+    double *keep[3] = {b->p.X, b->p.Y, b->p.Z};
+    int d;
+    b->p.X = b->start[0], b->p.Y = b->start[1], b->p.Z = b->start[2];
+    fbf__body_geometry(b); /* of the start, which passed it */
+    for (d = 0; d < 3; d++) {
+        double *a = d == 0 ? p->PerpendicularFaceX : d == 1 ? p->PerpendicularFaceY
+                                                            : p->PerpendicularFaceZ;
+        memcpy(b->start_normals[d], a, ((size_t)p->NFaces + 1) * sizeof(double));
+    }
+    b->p.X = keep[0], b->p.Y = keep[1], b->p.Z = keep[2];
+    if (fbf__body_geometry(b) != FBF_OK) return -1;
+    return fbf__first_inverted_face(p, b->model->face_neighbours, b->rest, b->start_normals,
+                                    b->start, b->now.winding, b->next_winding);
 }
 
 int fbf__frame_first_inverted(fbf_body *b, int *full)
 {
     fbf__frame_fold *f = &b->frame.fold;
-    const fbf_paper *p = &b->p;
-    int count;
-    *full = f->count > b->N / FOLD_SHARE;
-    if (*full) { /* every face, as a step's check; a new fold reference next frame */
-        double *keep[3] = {b->p.X, b->p.Y, b->p.Z};
-        int d;
-        f->valid = 0;
-        b->p.X = b->start[0], b->p.Y = b->start[1], b->p.Z = b->start[2];
-        fbf__body_geometry(b); /* of the start, which passed it */
-        for (d = 0; d < 3; d++) {
-            double *a = d == 0 ? p->PerpendicularFaceX : d == 1 ? p->PerpendicularFaceY
-                                                                : p->PerpendicularFaceZ;
-            memcpy(b->start_normals[d], a, ((size_t)p->NFaces + 1) * sizeof(double));
-        }
-        b->p.X = keep[0], b->p.Y = keep[1], b->p.Z = keep[2];
-        if (fbf__body_geometry(b) != FBF_OK) return -1;
-        return fbf__first_inverted_face(p, b->model->face_neighbours, b->rest, b->start_normals,
-                                        b->start, b->now.winding, b->next_winding);
+    const int count = faces_to_check(b);
+    *full = count < 0;
+    f->count = count;
+    if (*full) { /* every face, as a step's check; a new reference next frame */
+        b->frame.live.renew = 1;
+        return whole_check(b);
     }
-    count = faces_to_check(b);
-    return fbf__first_inverted_face_among(p, b->model->face_neighbours, b->rest, b->start,
+    return fbf__first_inverted_face_among(&b->p, b->model->face_neighbours, b->rest, b->start,
                                           b->now.winding, f->faces, count, f->face_seen,
                                           f->stamp, &f->changes);
 }

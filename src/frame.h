@@ -25,9 +25,17 @@ typedef struct fbf__frame_live {
     int vertex;     /* the dragged vertex (1-based) its columns are of */
     int generation; /* the factor's (sys.generation) the columns and Z are of */
     int frames;     /* frames since the reference (its rounding grows with them) */
+    int renew;      /* the next frame makes a new reference (the fold check took every face) */
     double beta[FBF__FRAME_DIRECTIONS];
+    double reach[FBF__FRAME_DIRECTIONS]; /* max |beta_j| over the frames since the reference */
     double pressure; /* the pressure at the reference */
 } fbf__frame_live;
+
+/* A face and how fast its corners move apart against its slack (body_frame.c, fold_slack). */
+typedef struct fbf__face_kappa {
+    double kappa;
+    int face;
+} fbf__face_kappa;
 
 /* One reference shape and the volume polynomial about it: V(x_r + sum beta_j d_j) =
  * (V0 + A_j beta_j + B_jl beta_j beta_l + C_jlm beta_j beta_l beta_m) / 6, summed over the
@@ -41,18 +49,15 @@ typedef struct fbf__frame_ref {
         B_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS],
         C_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS];
     double floor;   /* the volume the rounding of the positions alone can change */
+    /* The fold check's: the faces by kappa, largest first; the directions' scales c_j and
+     * largest |d_j| over the vertices. */
+    fbf__face_kappa *order; /* [F] */
+    double scale[FBF__FRAME_DIRECTIONS], largest[FBF__FRAME_DIRECTIONS];
 } fbf__frame_ref;
 
-/* The fold check's reference (its own: which faces are checked changes no result, so it is
- * not saved): positions, each vertex's slack (squared) and the vertices that have moved past
- * it since. */
+/* The fold check's scratch (which faces it takes changes no result: not saved). */
 typedef struct fbf__frame_fold {
-    int valid;
-    double *x[3];          /* [1..N] */
-    double *slack2;        /* [1..N] */
-    unsigned char *out;    /* [1..N] moved past its slack since the reference */
-    int *moved;            /* the out vertices, count of them */
-    int count;
+    int count;             /* faces the last frame checked */
     int *face_seen;        /* [1..F] stamp of the frame that checked it */
     int stamp;
     int *faces;            /* [F] the faces a frame checks */
