@@ -54,6 +54,10 @@ static fbf_status alloc_ref(fbf_body *b, fbf__frame_ref *r)
     if (st == FBF_OK && !r->order &&
         !(r->order = fbf__calloc(&b->allocator, (size_t)b->p.NFaces, sizeof *r->order)))
         st = FBF_E_NOMEM;
+    if (st == FBF_OK && !r->spread &&
+        !(r->spread = fbf__calloc(&b->allocator, FBF__FRAME_DIRECTIONS * (size_t)b->p.NFaces,
+                                  sizeof *r->spread)))
+        st = FBF_E_NOMEM;
     return st == FBF_OK ? alloc_fold(b) : st;
 }
 
@@ -64,6 +68,7 @@ void fbf__frame_free(fbf_body *b)
     for (r = 0; r < 2; r++) {
         for (d = 0; d < 3; d++) fbf__free(&b->allocator, b->frame.ref[r].x[d]);
         fbf__free(&b->allocator, b->frame.ref[r].order);
+        fbf__free(&b->allocator, b->frame.ref[r].spread);
     }
     fbf__free(&b->allocator, f->face_seen);
     fbf__free(&b->allocator, f->faces);
@@ -84,6 +89,8 @@ fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
     if ((st = alloc_ref(to, c)) != FBF_OK) return st;
     for (d = 0; d < 3; d++) memcpy(c->x[d], r->x[d], ((size_t)from->N + 1) * sizeof(double));
     memcpy(c->order, r->order, (size_t)from->p.NFaces * sizeof *r->order);
+    memcpy(c->spread, r->spread,
+           FBF__FRAME_DIRECTIONS * (size_t)from->p.NFaces * sizeof *r->spread);
     memcpy(c->scale, r->scale, sizeof r->scale);
     memcpy(c->largest, r->largest, sizeof r->largest);
     memcpy(c->A, r->A, sizeof r->A);
@@ -280,26 +287,29 @@ static fbf_status solve_beta(fbf_body *b, const fbf__frame_ref *r, const double 
  * from p0 change by at most eps, so the area vector by |A' - A| <= eps (l1 + l2) + eps^2;
  * while that is at most sin(psi) |A|, A' lies in the ball of that radius about A and turns by
  * at most psi. With
- *   psi_f = 0.9 min(pi/4, min_j (pi/2 - alpha_fj) / 2)   (0 when a hinge of f has wound, or
- *                                                        alpha_fj >= pi/2)
- * and eps_f the eps of equality, a face whose corners' displacements differ by at most eps_f,
- * at the increment's start and at its end, turns by less than 2 psi_f < 90 degrees between them
- * (no flip), and two such faces across an edge keep their normals' angle below alpha + psi_f +
- * psi_j < 90 degrees at both ends: the bending angle's cosine stays positive, so it cannot cross
+ *   psi_f = 0.9 min(pi/4, min_j cos(alpha_fj) / 2)   (0 when a hinge of f has wound, or
+ *                                                    alpha_fj >= pi/2),
+ * at most 0.9 min(pi/4, (pi/2 - alpha_fj) / 2) (cos a = sin(pi/2 - a) <= pi/2 - a), and eps_f
+ * the eps of equality with 2 psi_f / pi <= sin(psi_f) in place of the sine, a face whose
+ * corners' displacements differ by at most eps_f, at the increment's start and at its end,
+ * turns by less than 2 psi_f < 90 degrees between them (no flip), and two such faces across an
+ * edge keep their normals' angle below alpha + psi_f + psi_j < 90 degrees at both ends: the bending angle's cosine stays positive, so it cannot cross
  * 180 degrees and the winding stays (src/step_checks.c, wind). Only differences count: a rigid
  * translation turns nothing.
  *
  * A frame's shape is R + sum_j beta_j d_j, so the corners' differences along an edge are at
  * most sum_j |beta_j| G_j(f), G_j(f) the largest difference of d_j along f's edges. With
- * reach_j = max |beta_j| over the frames since R and kappa_f = max_j (G_j(f) / c_j) / eps_f
- * (c_j scales the directions: the largest G_j), face f needs the check only while
- * kappa_f sum_j reach_j c_j > 1: the faces sorted by kappa once per reference, a frame checks a
- * prefix of them (and the hinges across their edges). eps_f is halved against the rounding of
- * these sums. */
+ * R the fold order's shape (beta_R there), reach_j = max |beta_j - beta_R,j| over the frames
+ * since and kappa_f = max_j (G_j(f) / c_j) / eps_f (c_j scales the directions: the largest
+ * G_j), face f needs the check only while kappa_f sum_j reach_j c_j > 1: the faces sorted by
+ * kappa once per fold order, a frame checks a prefix of them (and the hinges across their
+ * edges). G_j depends on the directions only (kept with the reference); a frame whose prefix
+ * would pass F / FOLD_SHARE takes the whole check, and the next makes a new fold order at its
+ * start shape. eps_f is halved against the rounding of these sums. */
 static double fold_slack(double *const x[3], const fbf_paper *p, double *const area[3], int k,
                          const int *neighbours, const signed char *winding)
 {
-    double A[3], c[3][3], len[3], L, psi = 0.25 * FBF__PI, a;
+    double A[3], c[3][3], len[3], L, psi = 0.25 * FBF__PI, a, an;
     int e, d, longest = 0;
     for (e = 0; e < 3; e++)
         for (d = 0; d < 3; d++) c[e][d] = x[d][p->V[e + 1][k]];
@@ -311,16 +321,17 @@ static double fold_slack(double *const x[3], const fbf_paper *p, double *const a
     }
     L = len[0] + len[1] + len[2] - len[longest];
     for (d = 0; d < 3; d++) A[d] = area[d][k];
-    a = 2.0 * fbf__vec3_norm(A); /* |A| of the bound: area vectors here are half of it */
+    an = fbf__vec3_norm(A);
+    a = 2.0 * an; /* |A| of the bound: area vectors here are half of it */
     for (e = 0; e < 3; e++) {
         const int j = neighbours[3 * (k - 1) + e] + 1;
         double Aj[3], cosine;
         for (d = 0; d < 3; d++) Aj[d] = area[d][j];
-        cosine = fbf__vec3_dot(A, Aj) / (0.5 * a * fbf__vec3_norm(Aj));
+        cosine = fbf__vec3_dot(A, Aj) / (an * fbf__vec3_norm(Aj));
         if (winding[3 * (k - 1) + e] != 0 || !(cosine > 0.0)) return 0.0;
-        psi = fmin(psi, 0.5 * (0.5 * FBF__PI - acos(fmin(cosine, 1.0))));
+        if (0.5 * cosine < psi) psi = 0.5 * cosine;
     }
-    return 0.5 * 0.5 * (sqrt(L * L + 4.0 * sin(0.9 * psi) * a) - L);
+    return 0.5 * 0.5 * (sqrt(L * L + 4.0 * (2.0 / FBF__PI) * 0.9 * psi * a) - L);
 }
 
 /* The largest difference of direction j along face k's edges. */
@@ -344,14 +355,39 @@ static int by_kappa(const void *a, const void *b)
     return (p->face > q->face) - (p->face < q->face);
 }
 
-/* The reference's fold order (its shape in p's positions; area vectors through
- * b->start_normals, free in a frame), and the directions' largest moves. */
-static void make_fold_order(fbf_body *b, fbf__frame_ref *r, const directions *w)
+/* The directions' spreads per face, scaled, and their largest components (once per reference:
+ * they do not depend on the shape). */
+static void make_spreads(fbf_body *b, fbf__frame_ref *r, const directions *w)
+{
+    const fbf_paper *p = &b->p;
+    const int F = p->NFaces;
+    int k, j, i;
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
+        r->scale[j] = r->largest[j] = 0.0;
+        for (k = 1; k <= F; k++) {
+            const double g = spread(p, w, j, k);
+            r->spread[FBF__FRAME_DIRECTIONS * (k - 1) + j] = g;
+            if (g > r->scale[j]) r->scale[j] = g;
+        }
+        for (i = 1; i <= b->N; i++) {
+            double u[3], n;
+            direction_at(w, j, i, u);
+            n = fbf__vec3_norm(u);
+            if (!(n <= r->largest[j])) r->largest[j] = n; /* NaN stays: the move is measured */
+        }
+        if (!(r->scale[j] > 0.0)) r->scale[j] = 1.0; /* a direction that moves no face */
+        for (k = 0; k < F; k++) r->spread[FBF__FRAME_DIRECTIONS * k + j] /= r->scale[j];
+    }
+}
+
+/* The fold order of the shape in p's positions (area vectors through b->start_normals, free in
+ * a frame). */
+static void make_fold_order(fbf_body *b, fbf__frame_ref *r)
 {
     const fbf_paper *p = &b->p;
     double *const pos[3] = {p->X, p->Y, p->Z};
     const int F = p->NFaces;
-    int k, d, c, j, i;
+    int k, d, c, j;
     for (k = 1; k <= F; k++) {
         double corner[3][3], A[3];
         for (c = 0; c < 3; c++)
@@ -359,23 +395,14 @@ static void make_fold_order(fbf_body *b, fbf__frame_ref *r, const directions *w)
         fbf__triangle_area_vector(corner[0], corner[1], corner[2], A);
         for (d = 0; d < 3; d++) b->start_normals[d][k] = A[d];
     }
-    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
-        r->scale[j] = r->largest[j] = 0.0;
-        for (k = 1; k <= F; k++) r->scale[j] = fmax(r->scale[j], spread(p, w, j, k));
-        for (i = 1; i <= b->N; i++) {
-            double u[3];
-            direction_at(w, j, i, u);
-            r->largest[j] = fmax(r->largest[j], fbf__vec3_norm(u));
-        }
-        if (!(r->scale[j] > 0.0)) r->scale[j] = 1.0; /* a direction that moves no face */
-    }
     for (k = 1; k <= F; k++) {
         const double eps = fold_slack(pos, p, b->start_normals, k, b->model->face_neighbours,
                                       b->now.winding);
-        double g = 0.0;
-        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) g = fmax(g, spread(p, w, j, k) / r->scale[j]);
+        const double *g = r->spread + FBF__FRAME_DIRECTIONS * (k - 1);
+        double most = 0.0;
+        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) most = g[j] > most ? g[j] : most;
         r->order[k - 1].face = k;
-        r->order[k - 1].kappa = g == 0.0 ? 0.0 : eps > 0.0 ? g / eps : INFINITY;
+        r->order[k - 1].kappa = most == 0.0 ? 0.0 : eps > 0.0 ? most / eps : INFINITY;
     }
     qsort(r->order, (size_t)F, sizeof *r->order, by_kappa);
 }
@@ -428,12 +455,12 @@ static fbf_status renew(fbf_body *b, fbf__frame_live *L, int vertex, const direc
     L->cur = b->frame.saved.valid ? 1 - b->frame.saved.cur : 0;
     if ((st = alloc_ref(b, &b->frame.ref[L->cur])) != FBF_OK) return st;
     make_reference(b, &b->frame.ref[L->cur], w);
-    make_fold_order(b, &b->frame.ref[L->cur], w);
+    make_spreads(b, &b->frame.ref[L->cur], w);
     L->valid = 1, L->vertex = vertex, L->generation = b->sys.generation;
-    L->frames = L->renew = 0;
+    L->frames = 0;
+    L->renew_fold = 1;
     L->pressure = b->now.pressure;
     memset(L->beta, 0, sizeof L->beta);
-    memset(L->reach, 0, sizeof L->reach);
     return FBF_OK;
 }
 
@@ -449,7 +476,7 @@ static fbf_status frame_beta(fbf_body *b, fbf__frame_live *L, int vertex, const 
         if (attempt > 1)
             return fbf__body_fail(b, FBF_E_DIVERGED, "the volume Newton did not converge in a "
                                   "drag frame; take more increments");
-        if ((attempt > 0 || !L->valid || L->renew || L->vertex != vertex ||
+        if ((attempt > 0 || !L->valid || L->vertex != vertex ||
              L->generation != b->sys.generation || L->frames >= FRAME_LIMIT) &&
             (st = renew(b, L, vertex, w)) != FBF_OK)
             return st;
@@ -477,9 +504,17 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     if ((st = frame_beta(b, &L, vertex, &w, f, dV, goal)) != FBF_OK) return st;
     r = &b->frame.ref[L.cur];
     /* where the increment started: the reference when it is new */
-    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
         was[j] = L.frames == 0 ? 0.0 : b->frame.live.beta[j];
-        L.reach[j] = fmax(L.reach[j], fabs(L.beta[j]));
+    if (L.renew_fold) { /* of the start shape, still in p */
+        make_fold_order(b, &b->frame.ref[L.cur]);
+        memcpy(L.fold_beta, was, sizeof was);
+        memset(L.reach, 0, sizeof L.reach);
+        L.renew_fold = 0;
+    }
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) {
+        const double moved = fabs(L.beta[j] - L.fold_beta[j]);
+        if (moved > L.reach[j]) L.reach[j] = moved;
     }
     place(b, r, &w, L.beta);
     b->now.pressure = L.pressure + L.beta[3];
@@ -540,7 +575,7 @@ int fbf__frame_first_inverted(fbf_body *b, int *full)
     *full = count < 0;
     f->count = count;
     if (*full) { /* every face, as a step's check; a new reference next frame */
-        b->frame.live.renew = 1;
+        b->frame.live.renew_fold = 1;
         return whole_check(b);
     }
     return fbf__first_inverted_face_among(&b->p, b->model->face_neighbours, b->rest, b->start,

@@ -929,6 +929,7 @@ static void restore(fbf_body *b)
     bind_guesses(b, 1); /* the system's arrays, allocated by now if the step solved */
     fbf__state_restore(&b->now, &b->saved);
     b->frame.live = b->frame.saved; /* a new reference made by the step was the other buffer */
+    b->frame.live.renew_fold = 1;   /* the fold order may be of a shape rolled back */
     bind_guesses(b, 0);
     if (b->now.nonlinear) {
         b->sys.last_valid = b->now.guess_valid, b->sys.SZ = b->now.guess_SZ;

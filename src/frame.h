@@ -25,9 +25,11 @@ typedef struct fbf__frame_live {
     int vertex;     /* the dragged vertex (1-based) its columns are of */
     int generation; /* the factor's (sys.generation) the columns and Z are of */
     int frames;     /* frames since the reference (its rounding grows with them) */
-    int renew;      /* the next frame makes a new reference (the fold check took every face) */
+    int renew_fold; /* the next frame makes a new fold order (the check took every face, or a
+                       failed step may have left the order of a shape it rolled back) */
     double beta[FBF__FRAME_DIRECTIONS];
-    double reach[FBF__FRAME_DIRECTIONS]; /* max |beta_j| over the frames since the reference */
+    double fold_beta[FBF__FRAME_DIRECTIONS]; /* beta at the fold order's shape */
+    double reach[FBF__FRAME_DIRECTIONS]; /* max |beta_j - fold_beta_j| over the frames since */
     double pressure; /* the pressure at the reference */
 } fbf__frame_live;
 
@@ -49,9 +51,10 @@ typedef struct fbf__frame_ref {
         B_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS],
         C_mag[FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS][FBF__FRAME_DIRECTIONS];
     double floor;   /* the volume the rounding of the positions alone can change */
-    /* The fold check's: the faces by kappa, largest first; the directions' scales c_j and
-     * largest |d_j| over the vertices. */
+    /* The fold check's: the faces by kappa, largest first (of the fold order's shape); each
+     * face's spread G_j / c_j of the directions; their scales c_j and largest |d_j|. */
     fbf__face_kappa *order; /* [F] */
+    double *spread;         /* [4 F], face k's at 4 (k - 1) + j */
     double scale[FBF__FRAME_DIRECTIONS], largest[FBF__FRAME_DIRECTIONS];
 } fbf__frame_ref;
 

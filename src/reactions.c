@@ -59,23 +59,35 @@ static fbf_status elastic_at(fbf__step_ctx *ctx, int i, int d, const double *du,
     return FBF_OK;
 }
 
+/* Linear mode's increment: the loads at the fixed axes only (the elastic part when read). */
+static void add_linear(fbf__step_ctx *ctx)
+{
+    const int N = ctx->N;
+    const int *fixed = ctx->p->Fixed;
+    double *sum = ctx->now->reaction_loads;
+    int i, d;
+    for (d = 0; d < 3; d++) /* rows in the system's order: one pass over each axis's */
+        for (i = 1; i <= N; i++)
+            if (fixed[i + d * N] == 1) sum[3 * (i - 1) + d] += load_at(ctx, i, d);
+    ctx->now->reaction_moved = 1;
+}
+
 fbf_status fbf__reactions_add(fbf__step_ctx *ctx, const double *du, double dP)
 {
     const int N = ctx->N;
     int i, d, cached = 0;
+    if (ctx->mode == FBF_MODE_LINEAR) {
+        add_linear(ctx);
+        return FBF_OK;
+    }
     for (i = 1; i <= N; i++)
         for (d = 0; d < 3; d++) {
             double r = 0.0;
             fbf_status st;
             if (ctx->p->Fixed[i + d * N] != 1) continue; /* free, or a pin (it carries nothing) */
-            if (ctx->mode == FBF_MODE_LINEAR) { /* the elastic part when read (see above) */
-                ctx->now->reaction_loads[3 * (i - 1) + d] += load_at(ctx, i, d);
-                continue;
-            }
             if ((st = elastic_at(ctx, i, d, du, dP, &r, &cached)) != FBF_OK) return st;
             ctx->now->reaction[3 * (i - 1) + d] += r + load_at(ctx, i, d);
         }
-    ctx->now->reaction_moved |= ctx->mode == FBF_MODE_LINEAR;
     return FBF_OK;
 }
 

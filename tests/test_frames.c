@@ -286,9 +286,11 @@ START_TEST(fold_slack_holds)
         among = fbf__first_inverted_face_among(&b->p, b->model->face_neighbours, b->rest,
                                                b->start, b->now.winding, faces, count, seen,
                                                trial + 1, &changes);
-        ck_assert_msg(among == whole, "trial %d: %d faces, %d vs %d", trial, count, among, whole);
+        ck_assert_msg(among == whole, "trial %d: %d faces, %d vs %d", trial, count, among,
+                      whole);
         if (whole == 0) { /* the windings: those of the prefix's hinges only */
-            for (q = 0; q < changes.count; q++) b->next_winding[changes.at[q]] = b->now.winding[changes.at[q]];
+            for (q = 0; q < changes.count; q++)
+                b->next_winding[changes.at[q]] = b->now.winding[changes.at[q]];
             ck_assert(memcmp(b->now.winding, b->next_winding, 3 * (size_t)F) == 0);
         }
     }
