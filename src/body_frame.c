@@ -47,11 +47,11 @@ static fbf_status alloc_fold(fbf_body *b)
     return f->face_seen && f->faces && f->changes.at && f->changes.to ? FBF_OK : FBF_E_NOMEM;
 }
 
-/* A reference buffer's arrays. */
+/* A reference buffer's fold arrays (and the frames' scratch). */
 static fbf_status alloc_ref(fbf_body *b, fbf__frame_ref *r)
 {
-    fbf_status st = alloc_axes(b, r->x);
-    if (st == FBF_OK && !r->order &&
+    fbf_status st = FBF_OK;
+    if (!r->order &&
         !(r->order = fbf__calloc(&b->allocator, (size_t)b->p.NFaces, sizeof *r->order)))
         st = FBF_E_NOMEM;
     if (st == FBF_OK && !r->spread &&
@@ -86,13 +86,11 @@ fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
     fbf_status st;
     int d;
     if (!from->frame.live.valid) return FBF_OK;
-    if ((st = alloc_ref(to, c)) != FBF_OK) return st;
+    /* what the frames' bits depend on; the fold's arrays are made at the copy's first frame
+     * (they only choose the faces to check), so a copy costs 3 N doubles */
+    if ((st = alloc_axes(to, c->x)) != FBF_OK) return st;
     for (d = 0; d < 3; d++) memcpy(c->x[d], r->x[d], ((size_t)from->N + 1) * sizeof(double));
-    memcpy(c->order, r->order, (size_t)from->p.NFaces * sizeof *r->order);
-    memcpy(c->spread, r->spread,
-           FBF__FRAME_DIRECTIONS * (size_t)from->p.NFaces * sizeof *r->spread);
-    memcpy(c->scale, r->scale, sizeof r->scale);
-    memcpy(c->largest, r->largest, sizeof r->largest);
+    c->spread_made = 0;
     memcpy(c->A, r->A, sizeof r->A);
     memcpy(c->B, r->B, sizeof r->B);
     memcpy(c->C, r->C, sizeof r->C);
@@ -103,6 +101,7 @@ fbf_status fbf__frame_copy(fbf_body *to, const fbf_body *from)
     c->V0_mag = r->V0_mag;
     c->floor = r->floor;
     to->frame.live = from->frame.live;
+    to->frame.live.renew_fold = 1;
     return FBF_OK;
 }
 
@@ -453,9 +452,9 @@ static fbf_status renew(fbf_body *b, fbf__frame_live *L, int vertex, const direc
 {
     fbf_status st;
     L->cur = b->frame.saved.valid ? 1 - b->frame.saved.cur : 0;
-    if ((st = alloc_ref(b, &b->frame.ref[L->cur])) != FBF_OK) return st;
+    if ((st = alloc_axes(b, b->frame.ref[L->cur].x)) != FBF_OK) return st;
     make_reference(b, &b->frame.ref[L->cur], w);
-    make_spreads(b, &b->frame.ref[L->cur], w);
+    b->frame.ref[L->cur].spread_made = 0;
     L->valid = 1, L->vertex = vertex, L->generation = b->sys.generation;
     L->frames = 0;
     L->renew_fold = 1;
@@ -503,6 +502,11 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     b->now.stats.column_solves++;
     if ((st = frame_beta(b, &L, vertex, &w, f, dV, goal)) != FBF_OK) return st;
     r = &b->frame.ref[L.cur];
+    if (!r->spread_made) {
+        if ((st = alloc_ref(b, &b->frame.ref[L.cur])) != FBF_OK) return st;
+        make_spreads(b, &b->frame.ref[L.cur], &w);
+        b->frame.ref[L.cur].spread_made = 1;
+    }
     /* where the increment started: the reference when it is new */
     for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
         was[j] = L.frames == 0 ? 0.0 : b->frame.live.beta[j];

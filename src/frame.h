@@ -55,6 +55,7 @@ typedef struct fbf__frame_ref {
      * face's spread G_j / c_j of the directions; their scales c_j and largest |d_j|. */
     fbf__face_kappa *order; /* [F] */
     double *spread;         /* [4 F], face k's at 4 (k - 1) + j */
+    int spread_made;        /* spread, scale and largest are of this reference's directions */
     double scale[FBF__FRAME_DIRECTIONS], largest[FBF__FRAME_DIRECTIONS];
 } fbf__frame_ref;
 

@@ -130,6 +130,13 @@ void test_paper_scheme(fbf_body_def *def)
     def->refactor_iterations = 0; /* nonlinear: a factorization per increment, as the paper */
 }
 
+fbf_step_stats test_stats(const fbf_body *b)
+{
+    fbf_step_stats s;
+    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
+    return s;
+}
+
 fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin)
 {
     fbf_status st = FBF_OK;

@@ -60,6 +60,9 @@ fbf_body_def test_sphere_def(const fbf_mesh *m, fbf_mode mode);
  * that pin what the paper's scheme does. */
 void test_paper_scheme(fbf_body_def *def);
 
+/* The body's fbf_step_stats (asserted). */
+fbf_step_stats test_stats(const fbf_body *b);
+
 /* Fixes all axes of each vertex with z >= zmin; the first failing status, else FBF_OK. */
 fbf_status test_fix_z_at_least(fbf_body *b, const fbf_mesh *m, double zmin);
 

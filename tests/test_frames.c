@@ -62,13 +62,6 @@ static fbf_status drag(fbf_body *b, const fbf_mesh *m, int k, double sx, double 
     return fbf_body_step(b, 1);
 }
 
-static fbf_step_stats stats(const fbf_body *b)
-{
-    fbf_step_stats s;
-    ck_assert_int_eq(fbf_body_get_stats(b, &s), FBF_OK);
-    return s;
-}
-
 /* Frames equal the full path's (the solve, the volume Newton on the faces, the whole fold
  * check) to 1e-12: positions of |u|, volume, pressure, the vertex areas of the lazy geometry. */
 START_TEST(frames_equal_full_path)
@@ -83,8 +76,8 @@ START_TEST(frames_equal_full_path)
         double *xa, *xb, *sa, *sb, du = 0.0, u = 0.0, ds = 0.0, s = 0.0;
         ck_assert_int_eq(drag(lean, &m, k, 0.004, -0.002), FBF_OK);
         ck_assert_int_eq(drag(full, &m, k, 0.004, -0.002), FBF_OK);
-        if (k > 1) ck_assert_int_eq(stats(lean).column_solves, 1);
-        ck_assert_int_eq(stats(full).column_solves, 0);
+        if (k > 1) ck_assert_int_eq(test_stats(lean).column_solves, 1);
+        ck_assert_int_eq(test_stats(full).column_solves, 0);
         xa = test_positions(lean), xb = test_positions(full);
         for (i = 0; i < 3 * m.vertex_count; i++) {
             du = fmax(du, fabs(xa[i] - xb[i]));
@@ -104,7 +97,7 @@ START_TEST(frames_equal_full_path)
                   1e-12 * fbf_body_volume(full));
         ck_assert(fabs(fbf_body_volume(lean) - fbf_body_rest_volume(lean)) <=
                   1e-12 * fbf_body_rest_volume(lean));
-        ck_assert(fabs(stats(lean).volume_error) <= 1e-12);
+        ck_assert(fabs(test_stats(lean).volume_error) <= 1e-12);
         ck_assert_msg(fabs(fbf_body_pressure(lean) - fbf_body_pressure(full)) <=
                           1e-12 * fmax(1.0, fabs(fbf_body_pressure(full))),
                       "frame %d: pressure %.17g vs %.17g", k, fbf_body_pressure(lean),
@@ -185,7 +178,7 @@ START_TEST(frame_fold_caught)
         const fbf_status a = drag(lean, &m, -k, 0.02, 0.0), b = drag(full, &m, -k, 0.02, 0.0);
         ck_assert_int_eq(a, b);
         if (a == FBF_OK) {
-            ck_assert_int_eq(stats(lean).column_solves, 1);
+            ck_assert_int_eq(test_stats(lean).column_solves, 1);
             ck_assert_int_eq(drag(twin, &m, -k, 0.02, 0.0), FBF_OK);
             ck_assert_int_eq(drag(lean, &m, 0, 0.0, 0.0), FBF_OK); /* back */
             ck_assert_int_eq(drag(full, &m, 0, 0.0, 0.0), FBF_OK);
