@@ -102,6 +102,8 @@ typedef struct model {
     double *lambda0;  /* [k] the step's force along the row */
     double *r0;       /* [k] W lambda0 + touch */
     double *touch;    /* [k] a pushed row's gap at the sync (0 to the step's tolerance) */
+    double *wmax;     /* [k] max_j |W_cj|: bounds what the pushes can move row c */
+    int *moved;       /* [k] scratch: the rows whose force changed since the sync */
     double *W;        /* [k capacity]: W[c capacity + j] = n_c . (H n_j e_j) at v_c */
     double *V;        /* [3k capacity]: V[(3c + d) capacity + j] = (H n_j e_j) at v_c along d */
     /* The tick's (the reader's) state, starting at the sync's active set: */
@@ -138,13 +140,14 @@ struct fbf_haptic {
 
 static void model_free(model *M, const fbf_allocator *a)
 {
-    void *p[19];
+    void *p[21];
     int i = 0;
     p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
     p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V;
     p[i++] = M->L;
     p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
-    p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal;
+    p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal, p[i++] = M->wmax;
+    p[i++] = M->moved;
     while (i--) fbf__free(a, p[i]);
     memset(M, 0, sizeof *M);
 }
@@ -174,13 +177,15 @@ static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
     M->z = fbf__calloc(a, c, sizeof(double));
     M->x = fbf__calloc(a, c, sizeof(double));
     M->tick_normal = fbf__calloc(a, 3 * c, sizeof(double));
+    M->wmax = fbf__calloc(a, c, sizeof(double));
+    M->moved = fbf__calloc(a, c, sizeof(int));
     M->W = fbf__calloc(a, c * c, sizeof(double));
     M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
     M->L = fbf__calloc(a, c * c, sizeof(double));
     if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
         !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W ||
         !M->V ||
-        !M->L || !M->tick_normal) {
+        !M->L || !M->tick_normal || !M->wmax || !M->moved) {
         model_free(M, a);
         M->number = number;
         return FBF_E_NOMEM;
@@ -288,7 +293,7 @@ static double gap_of(const model *M, int i)
 static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
 {
     const int limit = 4 * M->k + 16;
-    double deepest = 0.0;
+    double deepest = 0.0, total;
     int it, i, a;
     for (i = 0; i < M->k; i++) M->stuck[i] = 0;
     info->changes = 0;
@@ -304,9 +309,13 @@ static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
             continue;
         }
         most = -tolerance, deepest = 0.0;
+        for (a = 0, total = 0.0; a < M->m; a++) total += M->lambda[M->idx[a]];
         for (i = 0; i < M->k; i++) {
             double g;
             if (M->at[i] >= 0) continue;
+            /* |W_iA lambda_A| <= wmax_i sum(lambda): a row that far from the tool cannot be
+             * inside it (most rows of a wide margin) */
+            if (M->q[i] - M->wmax[i] * total >= -tolerance) continue;
             g = gap_of(M, i);
             deepest = fmax(deepest, -g);
             if (!M->stuck[i] && g < most) most = g, worst = i;
@@ -342,7 +351,14 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
     for (c = 0; c < M->k; c++) {
         const double *y = M->y + 3 * c, *pl = M->plane + 6 * c;
         double phi = 0.0, *n = M->tick_normal + 3 * c;
-        if (closed_form(M)) {
+        if (M->tool.def.shape == FBF_TOOL_PLANE) { /* the solid z <= 0 of its frame */
+            for (d = 0; d < 3; d++) n[d] = R[3 * d + 2], phi += n[d] * (y[d] - pos[d]);
+        } else if (M->tool.def.shape == FBF_TOOL_SPHERE) {
+            const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
+            const double len = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+            phi = len - M->tool.def.radius;
+            for (d = 0; d < 3; d++) n[d] = len > 0.0 ? r[d] / len : d == 2;
+        } else if (closed_form(M)) {
             (void)fbf__tool_distance(&M->tool, y, HUGE_VAL, &phi, n); /* no failure there */
         } else {
             const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
@@ -361,22 +377,24 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
 static void force_of(model *M, const double pos[3], double force[3], double torque[3])
 {
     const size_t ld = (size_t)M->capacity;
-    double *dl = M->x; /* scratch: lambda - lambda0 */
+    double *dl = M->x; /* scratch: lambda - lambda0 on the rows whose force changed */
     const int curved = closed_form(M) && M->tool.def.shape != FBF_TOOL_PLANE;
-    int a, c, d;
+    int a, c, d, j, moved = 0;
     force[0] = force[1] = force[2] = 0.0;
     if (torque) torque[0] = torque[1] = torque[2] = 0.0;
     if (torque || curved)
-        for (c = 0; c < M->k; c++) dl[c] = M->lambda[c] - M->lambda0[c];
+        for (c = 0; c < M->k; c++)
+            if (M->lambda[c] != M->lambda0[c])
+                dl[moved] = M->lambda[c] - M->lambda0[c], M->moved[moved++] = c;
     for (a = 0; a < M->m; a++) {
         double f[3], y[3], n[3], phi;
         const double lam = M->lambda[(c = M->idx[a])];
         memcpy(n, M->tick_normal + 3 * c, sizeof n);
-        for (d = 0; d < 3; d++) /* where v_c is: y_c + V (lambda - lambda0) */
-            y[d] = M->y[3 * c + d] +
-                   (torque || curved ? fbf__dot(M->V + (3 * (size_t)c + (size_t)d) * ld, dl, 0,
-                                                M->k)
-                                     : 0.0);
+        for (d = 0; d < 3; d++) { /* where v_c is: y_c + V (lambda - lambda0) */
+            const double *Vcd = M->V + (3 * (size_t)c + (size_t)d) * ld;
+            y[d] = M->y[3 * c + d];
+            for (j = 0; j < moved; j++) y[d] += Vcd[M->moved[j]] * dl[j];
+        }
         if (curved) /* the tool's normal where the vertex is, not where the sync left it */
             (void)fbf__tool_distance(&M->tool, y, HUGE_VAL, &phi, n);
         for (d = 0; d < 3; d++) f[d] = -lam * n[d], force[d] += f[d];
@@ -596,9 +614,13 @@ static void start_tick_state(model *M)
     const size_t ld = (size_t)M->capacity;
     int c, j;
     for (c = 0; c < M->k; c++) {
-        double r = 0.0;
-        for (j = 0; j < M->k; j++) r += M->W[(size_t)c * ld + j] * M->lambda0[j];
+        double r = 0.0, w = 0.0;
+        for (j = 0; j < M->k; j++) {
+            r += M->W[(size_t)c * ld + j] * M->lambda0[j];
+            w = fmax(w, fabs(M->W[(size_t)c * ld + j]));
+        }
         M->r0[c] = r + M->touch[c];
+        M->wmax[c] = w;
         M->at[c] = -1;
     }
     M->m = 0;
