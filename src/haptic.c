@@ -377,15 +377,15 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
 static void force_of(model *M, const double pos[3], double force[3], double torque[3])
 {
     const size_t ld = (size_t)M->capacity;
-    double *dl = M->x; /* scratch: lambda - lambda0 on the rows whose force changed */
+    double *dl = M->x, *dense = M->z; /* scratch: lambda - lambda0, packed and whole */
     const int curved = closed_form(M) && M->tool.def.shape != FBF_TOOL_PLANE;
     int a, c, d, j, moved = 0;
     force[0] = force[1] = force[2] = 0.0;
     if (torque) torque[0] = torque[1] = torque[2] = 0.0;
     if (torque || curved)
         for (c = 0; c < M->k; c++)
-            if (M->lambda[c] != M->lambda0[c])
-                dl[moved] = M->lambda[c] - M->lambda0[c], M->moved[moved++] = c;
+            if ((dense[c] = M->lambda[c] - M->lambda0[c]) != 0.0)
+                dl[moved] = dense[c], M->moved[moved++] = c;
     for (a = 0; a < M->m; a++) {
         double f[3], y[3], n[3], phi;
         const double lam = M->lambda[(c = M->idx[a])];
@@ -393,7 +393,10 @@ static void force_of(model *M, const double pos[3], double force[3], double torq
         for (d = 0; d < 3; d++) { /* where v_c is: y_c + V (lambda - lambda0) */
             const double *Vcd = M->V + (3 * (size_t)c + (size_t)d) * ld;
             y[d] = M->y[3 * c + d];
-            for (j = 0; j < moved; j++) y[d] += Vcd[M->moved[j]] * dl[j];
+            if (2 * moved > M->k) /* most rows: the whole row, vectorised */
+                y[d] += fbf__dot(Vcd, dense, 0, M->k);
+            else
+                for (j = 0; j < moved; j++) y[d] += Vcd[M->moved[j]] * dl[j];
         }
         if (curved) /* the tool's normal where the vertex is, not where the sync left it */
             (void)fbf__tool_distance(&M->tool, y, HUGE_VAL, &phi, n);
