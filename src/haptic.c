@@ -103,6 +103,9 @@ typedef struct model {
     double *r0;       /* [k] W lambda0 + touch */
     double *touch;    /* [k] a pushed row's gap at the sync (0 to the step's tolerance) */
     double *wmax;     /* [k] max_j |W_cj|: bounds what the pushes can move row c */
+    /* The ticks' record of each inactive row (the reader's): its gap, q and the pushes' drift
+     * when it was last measured (maybe_inside); seen_drift -inf: measure it. */
+    double *seen_gap, *seen_q, *seen_drift, *last_lambda, drift;
     int *moved;       /* [k] scratch: the rows whose force changed since the sync */
     double *W;        /* [k capacity]: W[c capacity + j] = n_c . (H n_j e_j) at v_c */
     double *V;        /* [3k capacity]: V[(3c + d) capacity + j] = (H n_j e_j) at v_c along d */
@@ -140,14 +143,15 @@ struct fbf_haptic {
 
 static void model_free(model *M, const fbf_allocator *a)
 {
-    void *p[21];
+    void *p[25];
     int i = 0;
     p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
     p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V;
     p[i++] = M->L;
     p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
     p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal, p[i++] = M->wmax;
-    p[i++] = M->moved;
+    p[i++] = M->moved, p[i++] = M->seen_gap, p[i++] = M->seen_q, p[i++] = M->seen_drift;
+    p[i++] = M->last_lambda;
     while (i--) fbf__free(a, p[i]);
     memset(M, 0, sizeof *M);
 }
@@ -179,13 +183,18 @@ static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
     M->tick_normal = fbf__calloc(a, 3 * c, sizeof(double));
     M->wmax = fbf__calloc(a, c, sizeof(double));
     M->moved = fbf__calloc(a, c, sizeof(int));
+    M->seen_gap = fbf__calloc(a, c, sizeof(double));
+    M->seen_q = fbf__calloc(a, c, sizeof(double));
+    M->seen_drift = fbf__calloc(a, c, sizeof(double));
+    M->last_lambda = fbf__calloc(a, c, sizeof(double));
     M->W = fbf__calloc(a, c * c, sizeof(double));
     M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
     M->L = fbf__calloc(a, c * c, sizeof(double));
     if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
         !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W ||
         !M->V ||
-        !M->L || !M->tick_normal || !M->wmax || !M->moved) {
+        !M->L || !M->tick_normal || !M->wmax || !M->moved ||
+        !M->seen_gap || !M->seen_q || !M->seen_drift || !M->last_lambda) {
         model_free(M, a);
         M->number = number;
         return FBF_E_NOMEM;
@@ -287,13 +296,34 @@ static double gap_of(const model *M, int i)
     return g;
 }
 
+/* drift += |lambda - the last solve's lambda|_1: the pushes' change since a model's first tick,
+ * which bounds how far they can have moved any row since it was last measured. */
+static void track_pushes(model *M)
+{
+    double d = 0.0;
+    int c;
+    for (c = 0; c < M->k; c++) d += fabs(M->lambda[c] - M->last_lambda[c]);
+    memcpy(M->last_lambda, M->lambda, (size_t)M->k * sizeof *M->lambda);
+    M->drift += d;
+}
+
+/* Whether inactive row i may be inside the tool: its gap when last measured, plus the change of
+ * its q since, less what the pushes' changes since can have moved it, |W_i . dlambda| <=
+ * wmax_i |dlambda|_1. Most candidates of a wide margin are far from every push: no product. */
+static int maybe_inside(const model *M, int i, double tolerance)
+{
+    const double bound = M->seen_gap[i] + (M->q[i] - M->seen_q[i]) -
+                         M->wmax[i] * (M->drift - M->seen_drift[i]);
+    return !(bound >= -tolerance);
+}
+
 /* The contact problem of the tick (q set): one change at a time, the most pulling active row
  * leaves, else the deepest inactive one joins, until none is left (a strictly convex QP: the
  * solution is unique and continuous in q). Returns 1 when exact. */
 static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
 {
     const int limit = 4 * M->k + 16;
-    double deepest = 0.0, total;
+    double deepest = 0.0;
     int it, i, a;
     for (i = 0; i < M->k; i++) M->stuck[i] = 0;
     info->changes = 0;
@@ -301,22 +331,21 @@ static int solve_contact(model *M, double tolerance, fbf_haptic_info *info)
         int worst = -1;
         double most = 0.0;
         solve_active(M);
+        track_pushes(M);
         for (a = 0; a < M->m; a++)
             if (M->lambda[M->idx[a]] < most) most = M->lambda[M->idx[a]], worst = a;
         if (worst >= 0) {
+            M->seen_drift[M->idx[worst]] = -HUGE_VAL; /* its last gap is of before it pushed */
             factor_remove(M, worst);
             info->changes++;
             continue;
         }
         most = -tolerance, deepest = 0.0;
-        for (a = 0, total = 0.0; a < M->m; a++) total += M->lambda[M->idx[a]];
         for (i = 0; i < M->k; i++) {
             double g;
-            if (M->at[i] >= 0) continue;
-            /* |W_iA lambda_A| <= wmax_i sum(lambda): a row that far from the tool cannot be
-             * inside it (most rows of a wide margin) */
-            if (M->q[i] - M->wmax[i] * total >= -tolerance) continue;
+            if (M->at[i] >= 0 || !maybe_inside(M, i, tolerance)) continue;
             g = gap_of(M, i);
+            M->seen_gap[i] = g, M->seen_q[i] = M->q[i], M->seen_drift[i] = M->drift;
             deepest = fmax(deepest, -g);
             if (!M->stuck[i] && g < most) most = g, worst = i;
         }
@@ -625,7 +654,10 @@ static void start_tick_state(model *M)
         M->r0[c] = r + M->touch[c];
         M->wmax[c] = w;
         M->at[c] = -1;
+        M->seen_drift[c] = -HUGE_VAL; /* every row measured at the first tick */
+        M->last_lambda[c] = M->lambda0[c];
     }
+    M->drift = 0.0;
     M->m = 0;
     for (c = 0; c < M->k; c++)
         if (M->lambda0[c] > 0.0) (void)factor_append(M, c); /* a row that cannot join ticks in */
