@@ -96,14 +96,14 @@ static void about_x(double a, double q[4])
  * there (a twin body synced at the same pose, stepped to each in turn: frictionless linear
  * contact has no history, so each step's answer is the pose's). */
 static double tick_against_steps(fbf_volume volume, const double (*poses)[3], const double *tilt,
-                                 int count, double *torque_error)
+                                 int count, int set_changes, double *torque_error)
 {
-    const double start[3] = {0.0, 0.0, -0.8};
+    const double start[3] = {0.0, 0.0, -0.75};
     rig a = rig_new(volume, FBF_TOOL_PLANE, 0.0, -1.2, NULL);
     rig b = rig_new(volume, FBF_TOOL_PLANE, 0.0, -1.2, NULL);
     fbf_haptic *h;
     double worst = 0.0;
-    int i, sync_active = -1, changed = 0;
+    int i, sync_active = -1, joined = 0, left = 0;
     step_to(&a, start, identity_rot);
     step_to(&b, start, identity_rot);
     h = begin(&a);
@@ -117,39 +117,43 @@ static double tick_against_steps(fbf_volume volume, const double (*poses)[3], co
         ck_assert_msg(info.exact && info.active >= 5, "pose %d: exact %d, %d active", i,
                       info.exact, info.active);
         if (i == 0) sync_active = info.active;
-        changed += info.active != sync_active;
+        joined += info.active > sync_active, left += info.active < sync_active;
         step_to(&b, poses[i], q);
         ck_assert_int_eq(fbf_body_get_tool_force(b.body, b.tool, fs, ts), FBF_OK);
         ck_assert_msg(fs[2] < 0.0, "pose %d: the plate is not pushed down (%g)", i, fs[2]);
         worst = fmax(worst, diff3(f, fs) / norm3(fs));
         *torque_error = fmax(*torque_error, diff3(t, ts) / (norm3(fs) * 1.0)); /* radius 1 */
     }
-    ck_assert_msg(count < 5 || changed >= 1, "the poses did not change the active set");
+    ck_assert_msg(!set_changes || (joined && left), "rows did not join (%d) and leave (%d)",
+                  joined, left);
     fbf_haptic_end(h);
     rig_free(&a);
     rig_free(&b);
     return worst;
 }
 
-/* A plate moved up and down and sideways (rows leave when it backs off by 0.02: 19 to 15;
- * sideways nothing changes): the tick is the full step's contact problem, to rounding. */
+/* A plate moved up and down and sideways (rows join when it rises by 0.025, 19 to 23, and
+ * leave when it backs off by 0.08; sideways nothing changes): the tick is the full step's
+ * contact problem, to rounding. */
 START_TEST(tick_equals_the_full_step)
 {
-    const double poses[5][3] = {{0.0, 0.0, -0.8}, {0.0, 0.0, -0.78}, {0.0, 0.0, -0.82},
-                                {0.3, -0.2, -0.8}, {0.0, 0.0, -0.77}};
+    const double poses[5][3] = {{0.0, 0.0, -0.75}, {0.0, 0.0, -0.725}, {0.0, 0.0, -0.83},
+                                {0.3, -0.2, -0.75}, {0.0, 0.0, -0.72}};
+    const double small[5][3] = {{0.0, 0.0, -0.75}, {0.0, 0.0, -0.73}, {0.0, 0.0, -0.78},
+                                {0.3, -0.2, -0.75}, {0.0, 0.0, -0.72}};
     const double tilt[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
-    const double tilted[2][3] = {{0.0, 0.0, -0.8}, {0.0, 0.0, -0.8}};
+    const double tilted[2][3] = {{0.0, 0.0, -0.75}, {0.0, 0.0, -0.75}};
     const double angles[2] = {0.01, -0.02};
-    double torque, worst = tick_against_steps(FBF_VOLUME_PAPER, poses, tilt, 5, &torque);
+    double torque, worst = tick_against_steps(FBF_VOLUME_PAPER, poses, tilt, 5, 1, &torque);
     ck_assert_msg(worst <= 1e-9, "plate: tick vs step %.3g", worst);
     ck_assert_msg(torque <= 1e-9, "plate: torque tick vs step %.3g", torque);
     /* tilted by 0.01 and 0.02 rad: the rows keep the sync's directions, an error of the angle
      * times the motion it makes (measured 2.8e-4) */
-    worst = tick_against_steps(FBF_VOLUME_PAPER, tilted, angles, 2, &torque);
+    worst = tick_against_steps(FBF_VOLUME_PAPER, tilted, angles, 2, 0, &torque);
     ck_assert_msg(worst <= 1e-3, "tilted plate: tick vs step %.3g", worst);
     /* the exact volume's Newton: second order in the motion since the sync (measured 3.8e-3
-     * for moves of 0.03, 3 % of the radius) */
-    worst = tick_against_steps(FBF_VOLUME_EXACT, poses, tilt, 5, &torque);
+     * for moves of 0.03, 3 % of the radius; 1.4e-2 for the 0.08 above) */
+    worst = tick_against_steps(FBF_VOLUME_EXACT, small, tilt, 5, 0, &torque);
     ck_assert_msg(worst <= 1e-2, "exact volume: tick vs step %.3g", worst);
 }
 END_TEST
