@@ -790,7 +790,8 @@ FBF_API fbf_status fbf_body_haptic_begin(fbf_body *body, int tool_id, fbf_haptic
  * tool frame's origin (3 doubles, NULL: not wanted) with the tool at this pose (position: 3
  * finite doubles; rotation: a unit quaternion x, y, z, w, or NULL for the tool's rotation at
  * the last sync). The pose is kept for the next fbf_haptic_sync. FBF_E_INVALID_ARGUMENT or
- * FBF_E_NOT_FINITE for a bad pose (force and torque untouched, the pose not kept). */
+ * FBF_E_NOT_FINITE for a bad pose, or one so far from the model's that its numbers overflow
+ * (force and torque untouched, the pose not kept). */
 FBF_API fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3],
                                     const double rotation[4], double force[3], double torque[3]);
 /* The frame's call: sets the tool's target pose to the last pose fbf_haptic_force was given (if

@@ -384,7 +384,7 @@ static void gaps_at(model *M, const double pos[3], const double R[9])
             for (d = 0; d < 3; d++) n[d] = R[3 * d + 2], phi += n[d] * (y[d] - pos[d]);
         } else if (M->tool.def.shape == FBF_TOOL_SPHERE) {
             const double r[3] = {y[0] - pos[0], y[1] - pos[1], y[2] - pos[2]};
-            const double len = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+            const double len = hypot(hypot(r[0], r[1]), r[2]); /* no overflow far away */
             phi = len - M->tool.def.radius;
             for (d = 0; d < 3; d++) n[d] = len > 0.0 ? r[d] / len : d == 2;
         } else if (closed_form(M)) {
@@ -436,6 +436,11 @@ static void force_of(model *M, const double pos[3], double force[3], double torq
         torque[1] += y[2] * f[0] - y[0] * f[2];
         torque[2] += y[0] * f[1] - y[1] * f[0];
     }
+}
+
+static int finite3(const double v[3])
+{
+    return fbf__is_finite(v[0]) && fbf__is_finite(v[1]) && fbf__is_finite(v[2]);
 }
 
 static fbf_status tick_fail(fbf_haptic *h, fbf_status st, const char *what)
@@ -493,7 +498,7 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
                             double force[3], double torque[3])
 {
     model *M;
-    double R[9];
+    double R[9], out[3], out_torque[3];
     int d, took;
     if (!h) return FBF_E_INVALID_ARGUMENT;
     if (!position || !force)
@@ -512,8 +517,13 @@ fbf_status fbf_haptic_force(fbf_haptic *h, const double position[3], const doubl
     h->info.candidates = M->k;
     h->info.active = M->m;
     h->info.model = M->number;
-    force_of(M, position, force, torque);
-    blend(h, took, force, torque);
+    force_of(M, position, out, torque ? out_torque : NULL);
+    if (!finite3(out) || (torque && !finite3(out_torque)))
+        return tick_fail(h, FBF_E_NOT_FINITE, "the pose is too far from the model's for its "
+                         "numbers (a force that is not finite)");
+    blend(h, took, out, torque ? out_torque : NULL);
+    memcpy(force, out, sizeof out);
+    if (torque) memcpy(torque, out_torque, sizeof out_torque);
     keep_pose(h, position, rotation);
     h->error[0] = '\0';
     return FBF_OK;

@@ -72,6 +72,11 @@ static void step_to(rig *g, const double pos[3], const double rot[4])
 
 static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
+static int finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
 static double diff3(const double a[3], const double b[3])
 {
     const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
@@ -441,6 +446,58 @@ START_TEST(refusals)
 }
 END_TEST
 
+/* Poses from a fixed pseudo-random sequence with specials among them (NaN, infinities, 1e300,
+ * quaternions that are not unit, the probe far inside the body): every tick answers with a
+ * status, a refused one writes nothing, an accepted one a finite force; every sync answers with
+ * a status and a message when it fails, and the ticks go on after it. */
+START_TEST(any_pose_gets_an_answer)
+{
+    const double z = -1.5 + 0.1, here[3] = {0.0, 0.0, z};
+    const double specials[6] = {NAN, INFINITY, -INFINITY, 1e300, -1e300, 0.0};
+    rig g = rig_new(FBF_VOLUME_EXACT, FBF_TOOL_SPHERE, 0.5, z, NULL);
+    fbf_haptic *h;
+    unsigned long seed = 12345;
+    int i, ok = 0, refused = 0, failed_syncs = 0;
+    step_to(&g, here, identity_rot);
+    h = begin(&g);
+    for (i = 0; i < 600; i++) {
+        double p[3], q[4], f[3] = {7.0, 7.0, 7.0}, t[3];
+        int d, special;
+        fbf_status st;
+        for (d = 0; d < 3; d++) {
+            seed = seed * 6364136223846793005ul + 1442695040888963407ul;
+            p[d] = here[d] + 0.6 * ((double)(seed >> 33) / 2147483648.0 - 0.5);
+        }
+        special = (int)((seed >> 20) % 40);
+        if (special < 6) p[special % 3] = specials[special];
+        for (d = 0; d < 4; d++) q[d] = d == 3 ? 1.0 : 0.0;
+        if (special == 7) q[3] = 1.5;
+        st = fbf_haptic_force(h, p, special == 8 ? NULL : q, f, special == 9 ? NULL : t);
+        if (st == FBF_OK) {
+            ck_assert_msg(finite3(f), "tick %d: a force that is not finite", i);
+            ok++;
+        } else {
+            ck_assert_msg(st == FBF_E_NOT_FINITE || st == FBF_E_INVALID_ARGUMENT,
+                          "tick %d: %s", i, fbf_status_string(st));
+            ck_assert_msg(f[0] == 7.0 && f[1] == 7.0 && f[2] == 7.0, "a refused tick wrote");
+            refused++;
+        }
+        if (i % 25 == 24) {
+            st = fbf_haptic_sync(h);
+            if (st != FBF_OK) {
+                ck_assert_msg(fbf_body_last_error(g.body)[0] != '\0', "sync %s without a "
+                              "message", fbf_status_string(st));
+                failed_syncs++;
+            }
+        }
+    }
+    ck_assert_msg(ok > 300 && refused > 10, "%d ticks answered, %d refused", ok, refused);
+    (void)failed_syncs;
+    fbf_haptic_end(h);
+    rig_free(&g);
+}
+END_TEST
+
 Suite *haptic_suite(void)
 {
     Suite *s = suite_create("haptic");
@@ -451,6 +508,7 @@ Suite *haptic_suite(void)
     tcase_add_test(tc, ticks_do_not_allocate);
     tcase_add_test(tc, tool_force_is_the_contact_forces);
     tcase_add_test(tc, refusals);
+    tcase_add_test(tc, any_pose_gets_an_answer);
     suite_add_tcase(s, tc);
     tc = tcase_create("threads"); /* make tsan */
     tcase_set_timeout(tc, 300);
