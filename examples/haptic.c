@@ -99,6 +99,7 @@ typedef struct frames {
     double pose[MAX_FRAMES][3], force[MAX_FRAMES][3], time[MAX_FRAMES], seconds[MAX_FRAMES];
     int count;
     double *shape, shape_pose[3]; /* the positions at the end of the slide, and the probe's */
+    double *settled;              /* the positions under gravity before the probe pushed */
     int shape_taken;
 } frames;
 
@@ -257,7 +258,9 @@ static int write_scene(const char *dir, const fbf_mesh *m, const frames *f, cons
     memcpy(probe.center, f->shape_pose, sizeof probe.center);
     svg_scene_init(&s);
     s.title = "liver2 under the haptic probe at the end of the slide";
-    s.vertex_count = m->vertex_count, s.rest = m->positions, s.deformed = f->shape;
+    s.rest_label = "settled under gravity, the probe touching";
+    s.deformed_label = "pressed by 0.1 and slid by 0.3 (|u| from settled)";
+    s.vertex_count = m->vertex_count, s.rest = f->settled, s.deformed = f->shape;
     s.triangle_count = m->triangle_count, s.triangles = m->triangles;
     s.view[0] = 0.0, s.view[1] = -0.2, s.view[2] = -1.0; /* from the front, a little above */
     s.up[0] = 0.0, s.up[1] = 1.0, s.up[2] = 0.0;
@@ -285,7 +288,9 @@ int main(int argc, char **argv)
     if ((st = add_probe(b, m.vertex_count, d.top, &id)) != FBF_OK ||
         (st = fbf_body_haptic_begin(b, id, &d.h)) != FBF_OK)
         return fail("probe", st, fbf_body_get_last_error(b));
-    if (!(f.shape = malloc(3 * sizeof *f.shape * (size_t)m.vertex_count)))
+    f.shape = malloc(3 * sizeof *f.shape * (size_t)m.vertex_count);
+    f.settled = malloc(3 * sizeof *f.settled * (size_t)m.vertex_count);
+    if (!f.shape || !f.settled || fbf_body_get_positions(b, f.settled) != FBF_OK)
         return fail("memory", FBF_E_NOMEM, NULL);
     if (pthread_create(&thread, NULL, device_thread, &d) != 0) return fail("thread", 0, NULL);
     rc = run_frames(b, id, &d, &f);
@@ -313,6 +318,7 @@ int main(int argc, char **argv)
         write_scene(dir, &m, &f, d.top, fbf_body_get_volume(b) / fbf_body_get_rest_volume(b)) != 0)
         rc = fail("svg", FBF_E_IO, dir);
     free(f.shape);
+    free(f.settled);
     fbf_haptic_end(d.h);
     fbf_body_destroy(b);
     fbf_mesh_free(&m);
