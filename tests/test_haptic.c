@@ -446,6 +446,46 @@ START_TEST(refusals)
 }
 END_TEST
 
+/* A hull (a cube of half-width 2, its top face at the plate's height) presses as the plate:
+ * its ticks measure the rows' tangent planes carried with the tool (libccd's queries are not
+ * made in a tick), which on a face are the face: the same forces as the plate's ticks. */
+START_TEST(hull_ticks_as_the_plate)
+{
+    static const double corners[8][3] = {{-2, -2, -2}, {2, -2, -2}, {-2, 2, -2}, {2, 2, -2},
+                                         {-2, -2, 2},  {2, -2, 2},  {-2, 2, 2},  {2, 2, 2}};
+    const double at[3] = {0.0, 0.0, -0.75}, hull_at[3] = {0.0, 0.0, -2.75};
+    rig plate = rig_new(FBF_VOLUME_PAPER, FBF_TOOL_PLANE, 0.0, -1.2, NULL);
+    rig hull = rig_new(FBF_VOLUME_PAPER, FBF_TOOL_PLANE, 0.0, -9.0, NULL);
+    fbf_tool_def td = fbf_default_tool_def();
+    fbf_haptic *hp, *hh;
+    int id, i;
+    td.shape = FBF_TOOL_HULL;
+    td.points = &corners[0][0];
+    td.point_count = 8;
+    td.position[2] = -3.2;
+    ck_assert_int_eq(fbf_body_remove_tool(hull.body, hull.tool), FBF_OK);
+    ck_assert_int_eq(fbf_body_add_tool(hull.body, &td, &id), FBF_OK);
+    hull.tool = id;
+    step_to(&plate, at, identity_rot);
+    step_to(&hull, hull_at, identity_rot);
+    hp = begin(&plate);
+    hh = begin(&hull);
+    for (i = 0; i < 4; i++) {
+        const double dz = 0.01 * (i - 1), dx = 0.05 * i;
+        const double p[3] = {dx, 0.0, at[2] + dz}, q[3] = {dx, 0.0, hull_at[2] + dz};
+        double fp[3], fh[3];
+        ck_assert_int_eq(fbf_haptic_force(hp, p, NULL, fp, NULL), FBF_OK);
+        ck_assert_int_eq(fbf_haptic_force(hh, q, NULL, fh, NULL), FBF_OK);
+        ck_assert_msg(fp[2] < 0.0 && diff3(fp, fh) <= 1e-6 * norm3(fp),
+                      "pose %d: plate %.12g, hull %.12g", i, fp[2], fh[2]);
+    }
+    fbf_haptic_end(hp);
+    fbf_haptic_end(hh);
+    rig_free(&plate);
+    rig_free(&hull);
+}
+END_TEST
+
 /* Poses from a fixed pseudo-random sequence with specials among them (NaN, infinities, 1e300,
  * quaternions that are not unit, the probe far inside the body): every tick answers with a
  * status, a refused one writes nothing, an accepted one a finite force; every sync answers with
@@ -509,6 +549,7 @@ Suite *haptic_suite(void)
     tcase_add_test(tc, tool_force_is_the_contact_forces);
     tcase_add_test(tc, refusals);
     tcase_add_test(tc, any_pose_gets_an_answer);
+    tcase_add_test(tc, hull_ticks_as_the_plate);
     suite_add_tcase(s, tc);
     tc = tcase_create("threads"); /* make tsan */
     tcase_set_timeout(tc, 300);
