@@ -14,6 +14,7 @@
 #include "rows.h"
 #include "tool.h"
 
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 
@@ -45,8 +46,9 @@ static void free_vectors(fbf__contact *c, const fbf_allocator *a)
     int j;
     fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
     fbf__free(a, c->vforce), fbf__free(a, c->forced), fbf__free(a, c->pins);
-    c->u0 = c->load = c->pending = c->vforce = NULL;
-    c->forced = c->pins = NULL;
+    fbf__free(a, c->hf), fbf__free(a, c->hf_stamp), fbf__free(a, c->hf_force);
+    c->u0 = c->load = c->pending = c->vforce = c->hf = c->hf_force = NULL;
+    c->forced = c->pins = c->hf_stamp = NULL;
     for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
     c->vectors_ready = 0;
 }
@@ -65,9 +67,13 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         c->vforce = fbf__calloc(a, (size_t)n, sizeof(double));
         c->forced = fbf__calloc(a, N + 1, sizeof(int));
         c->pins = fbf__calloc(a, 4 * N + 1, sizeof(int));
+        c->hf = fbf__calloc(a, 3 * N, sizeof(double));
+        c->hf_force = fbf__calloc(a, 3 * N, sizeof(double));
+        c->hf_stamp = fbf__calloc(a, N + 1, sizeof(int));
+        c->hf_clock = 1, c->hf_generation = 0; /* nothing known (generations start at 1) */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, N + 1, sizeof(double));
-        ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->w[0] &&
-             c->w[1] && c->w[2];
+        ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->hf &&
+             c->hf_force && c->hf_stamp && c->w[0] && c->w[1] && c->w[2];
         if (!ok) {
             free_vectors(c, a);
             return FBF_E_NOMEM;
@@ -121,6 +127,7 @@ static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int 
 void fbf__contact_forget(fbf__contact *c)
 {
     c->prev_k = -1;
+    c->hf_generation = 0;
     c->factor_m = 0;
     c->volume_ready = 0;
 }
@@ -328,16 +335,24 @@ static void old_force(const fbf__step_ctx *ctx, int v, double f[3])
         f[d] = ctx->contact->unreleased ? ctx->now->contact_force[3 * (v - 1) + d] : 0.0;
 }
 
-/* hf[3j..3j+2] = (H F_old) at row j's vertex, from the forced vertices' columns read at the rows'
- * vertices only: the gaps need u0 there, not a pass over all n (hf: c->gy, free until the
- * active set). */
-static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
+/* c->hf at the rows' vertices not known yet: (H F_old) there, from the forced vertices' columns
+ * read at those vertices only (the gaps need u0 there, not a pass over all n). Kept for the
+ * increment's later solves (its corrector, the volume Newton's), whose rows are mostly the same
+ * vertices: H F_old is the same while the factor and F_old are (release_old_forces). Each entry
+ * is summed in the same order whichever solve computes it. */
+static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
 {
     fbf__contact *c = ctx->contact;
     const size_t len = (size_t)ctx->p->n + 1;
+    int *missing = c->index, count = 0; /* c->index is free until the active set */
     int i, j, d, e;
-    memset(hf, 0, 3 * (size_t)c->k * sizeof *hf);
-    for (i = 0; c->unreleased && i < c->nforced; i++) {
+    for (j = 0; j < c->k; j++) {
+        const int v = c->vertex[j];
+        if (c->hf_stamp[v] == c->hf_clock) continue;
+        c->hf_stamp[v] = c->hf_clock, missing[count++] = v;
+        for (e = 0; e < 3; e++) c->hf[3 * (v - 1) + e] = 0.0;
+    }
+    for (i = 0; c->unreleased && count && i < c->nforced; i++) {
         const double *col;
         double f[3];
         fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, c->forced[i],
@@ -347,9 +362,9 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
         for (d = 0; d < 3; d++) { /* the push's axis: a plate's is one */
             const double *cd = col + d * len;
             if (f[d] == 0.0) continue;
-            for (j = 0; j < c->k; j++)
+            for (j = 0; j < count; j++)
                 for (e = 0; e < 3; e++) /* the response's axis at the row's vertex */
-                    hf[3 * j + e] += f[d] * cd[c->vertex[j] + e * ctx->N];
+                    c->hf[3 * (missing[j] - 1) + e] += f[d] * cd[missing[j] + e * ctx->N];
         }
     }
     return FBF_OK;
@@ -360,16 +375,15 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
 static fbf_status gaps_from_u0(fbf__step_ctx *ctx, const double *u)
 {
     fbf__contact *c = ctx->contact;
-    double *hf = c->gy;
-    fbf_status st = old_response_at_rows(ctx, hf);
+    fbf_status st = old_response_at_rows(ctx);
     int j, d;
     if (st != FBF_OK) return st;
     for (j = 0; j < c->k; j++) {
         double a[3], a0[3];
-        const double *n = c->normal + 3 * j;
+        const double *n = c->normal + 3 * j, *hf = c->hf + 3 * (c->vertex[j] - 1);
         vertex_of(ctx, u, c->vertex[j], a);
         vertex_of(ctx, c->u0, c->vertex[j], a0);
-        for (d = 0; d < 3; d++) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[3 * j + d]));
+        for (d = 0; d < 3; d++) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[d]));
     }
     return FBF_OK;
 }
@@ -746,27 +760,64 @@ static int volume_forces(fbf__step_ctx *ctx)
     return 1;
 }
 
-/* u[1..n] += H f and, unless load is NULL, load[1..n] += H g, f and g on vertex v: one read of
- * each of v's columns for both, and none of a column both leave out (a plate pushes along one
- * axis: a third of the reads). */
+/* x[1..len-1] += sum_t a_t col_t[.], up to 4 terms a pass: the columns are read as before, but
+ * x is read and written once per 4 columns instead of once per column (the terms are added to
+ * each x[i] in their order, so the sum has the bits of one pass per column). */
+typedef struct column_sum {
+    double *x;
+    size_t len;
+    const double *col[4];
+    double a[4];
+    int terms;
+} column_sum;
+
+static void sum_flush(column_sum *s)
+{
+    double *restrict x = s->x;
+    const size_t len = s->len;
+    size_t i;
+    int t;
+    if (s->terms == 4) {
+        const double *restrict c0 = s->col[0], *restrict c1 = s->col[1];
+        const double *restrict c2 = s->col[2], *restrict c3 = s->col[3];
+        const double a0 = s->a[0], a1 = s->a[1], a2 = s->a[2], a3 = s->a[3];
+        for (i = 1; i < len; i++) x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
+    } else {
+        for (t = 0; t < s->terms; t++) {
+            const double *restrict col = s->col[t], a = s->a[t];
+            for (i = 1; i < len; i++) x[i] += a * col[i];
+        }
+    }
+    s->terms = 0;
+}
+
+static void sum_add(column_sum *s, const double *col, double a)
+{
+    s->col[s->terms] = col, s->a[s->terms++] = a;
+    if (s->terms == 4) sum_flush(s);
+}
+
+/* sum_u += H f and, unless sum_load is NULL, sum_load += H g, f and g on vertex v: the terms of
+ * v's columns that either needs (a plate pushes along one axis: a third of the reads). A column
+ * in a sum must stay held until its flush: the contact's pinned ones do (src/columns.h); another
+ * is flushed at once, and flushes what came before it first. */
 static fbf_status add_responses(fbf__step_ctx *ctx, int v, const double f[3], const double g[3],
-                                double *u, double *load)
+                                column_sum *sum_u, column_sum *sum_load)
 {
     const size_t len = (size_t)ctx->p->n + 1;
+    const int pinned = fbf__columns_pinned(ctx->columns, FBF__PIN_CONTACT, v);
     const double *col;
-    size_t i;
     int d;
-    fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col);
-    if (st != FBF_OK) return st;
+    fbf_status st;
+    if (!pinned) sum_flush(sum_u), sum_load ? sum_flush(sum_load) : (void)0;
+    if ((st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col)) != FBF_OK)
+        return st;
     for (d = 0; d < 3; d++) {
-        const double *cd = col + d * len, fd = f[d], gd = g[d];
-        if (fd == 0.0 && gd == 0.0) continue;
-        if (!load || gd == 0.0) {
-            for (i = 1; i < len; i++) u[i] += fd * cd[i];
-            continue;
-        }
-        for (i = 1; i < len; i++) u[i] += fd * cd[i], load[i] += gd * cd[i];
+        if (f[d] == 0.0 && g[d] == 0.0) continue;
+        sum_add(sum_u, col + d * len, f[d]);
+        if (sum_load && g[d] != 0.0) sum_add(sum_load, col + d * len, g[d]);
     }
+    if (!pinned) sum_flush(sum_u), sum_load ? sum_flush(sum_load) : (void)0;
     return FBF_OK;
 }
 
@@ -793,11 +844,14 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
     fbf__contact *c = ctx->contact;
     const double none[3] = {0.0, 0.0, 0.0};
     const int fuse = c->volume_next && c->k > 0 && volume_forces(ctx);
+    const size_t len = (size_t)ctx->p->n + 1;
+    column_sum sum_u = {NULL, 0, {NULL}, {0.0}, 0}, sum_load = {NULL, 0, {NULL}, {0.0}, 0};
     fbf_status st;
     int v, d;
     new_forces(ctx);
-    memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
-    if (fuse) memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof *c->load);
+    memcpy(u, c->u0, len * sizeof *u);
+    if (fuse) memset(c->load, 0, len * sizeof *c->load);
+    sum_u.x = u, sum_load.x = c->load, sum_u.len = sum_load.len = len;
     for (v = 1; v <= ctx->N; v++) {
         const double *g = fuse ? c->vforce + 3 * (v - 1) : none;
         double f[3];
@@ -806,11 +860,30 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
         if (f[0] == 0.0 && f[1] == 0.0 && f[2] == 0.0 && g[0] == 0.0 && g[1] == 0.0 &&
             g[2] == 0.0)
             continue;
-        if ((st = add_responses(ctx, v, f, g, u, fuse ? c->load : NULL)) != FBF_OK) return st;
+        if ((st = add_responses(ctx, v, f, g, &sum_u, fuse ? &sum_load : NULL)) != FBF_OK)
+            return st;
     }
+    sum_flush(&sum_u), sum_flush(&sum_load);
     translate(ctx, c->alpha, u);
     c->volume_ready = fuse;
     return FBF_OK;
+}
+
+/* c->hf stands while the factor and F_old are those it was summed for (linear mode: F_old
+ * unreleased), else it starts again (nonlinear mode: every increment, as zeros). */
+static void keep_old_response(fbf__step_ctx *ctx)
+{
+    fbf__contact *c = ctx->contact;
+    const size_t bytes = 3 * (size_t)ctx->N * sizeof *c->hf_force;
+    if (c->unreleased && c->hf_generation == ctx->sys->generation &&
+        !memcmp(c->hf_force, ctx->now->contact_force, bytes))
+        return;
+    memcpy(c->hf_force, ctx->now->contact_force, bytes);
+    c->hf_generation = c->unreleased ? ctx->sys->generation : 0;
+    if (++c->hf_clock == INT_MAX) { /* every stamp is older than the clock again */
+        memset(c->hf_stamp, 0, ((size_t)ctx->N + 1) * sizeof *c->hf_stamp);
+        c->hf_clock = 1;
+    }
 }
 
 /* u0 = u, the old contact forces F in it. Linear mode keeps its factor, so H F comes from the
@@ -830,6 +903,7 @@ static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
         if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) c->forced[c->nforced++] = i + 1;
     }
     c->unreleased = ctx->mode == FBF_MODE_LINEAR;
+    keep_old_response(ctx);
     if (c->unreleased) return FBF_OK;
     memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof(double));
     for (i = 0; i < ctx->N; i++)
