@@ -762,7 +762,8 @@ static int volume_forces(fbf__step_ctx *ctx)
 
 /* x[1..len-1] += sum_t a_t col_t[.], up to 4 terms a pass: the columns are read as before, but
  * x is read and written once per 4 columns instead of once per column (the terms are added to
- * each x[i] in their order, so the sum has the bits of one pass per column). */
+ * each x[i] in their order, so the sum has the bits of one pass per column). The loops take two
+ * elements a step: GCC's -O2 vectorises those, not a loop that needs a remainder. */
 typedef struct column_sum {
     double *x;
     size_t len;
@@ -771,23 +772,32 @@ typedef struct column_sum {
     int terms;
 } column_sum;
 
+static void sum4(double *restrict x, const double *const *col, const double *a, size_t len)
+{
+    const double *restrict c0 = col[0], *restrict c1 = col[1];
+    const double *restrict c2 = col[2], *restrict c3 = col[3];
+    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
+    size_t i;
+    for (i = 1; i + 1 < len; i += 2) {
+        x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
+        x[i + 1] = x[i + 1] + a0 * c0[i + 1] + a1 * c1[i + 1] + a2 * c2[i + 1] + a3 * c3[i + 1];
+    }
+    for (; i < len; i++) x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
+}
+
+static void sum1(double *restrict x, const double *restrict col, double a, size_t len)
+{
+    size_t i;
+    for (i = 1; i + 1 < len; i += 2) x[i] += a * col[i], x[i + 1] += a * col[i + 1];
+    for (; i < len; i++) x[i] += a * col[i];
+}
+
 static void sum_flush(column_sum *s)
 {
-    double *restrict x = s->x;
-    const size_t len = s->len;
-    size_t i;
     int t;
-    if (s->terms == 4) {
-        const double *restrict c0 = s->col[0], *restrict c1 = s->col[1];
-        const double *restrict c2 = s->col[2], *restrict c3 = s->col[3];
-        const double a0 = s->a[0], a1 = s->a[1], a2 = s->a[2], a3 = s->a[3];
-        for (i = 1; i < len; i++) x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
-    } else {
-        for (t = 0; t < s->terms; t++) {
-            const double *restrict col = s->col[t], a = s->a[t];
-            for (i = 1; i < len; i++) x[i] += a * col[i];
-        }
-    }
+    if (s->terms == 4) sum4(s->x, s->col, s->a, s->len);
+    else
+        for (t = 0; t < s->terms; t++) sum1(s->x, s->col[t], s->a[t], s->len);
     s->terms = 0;
 }
 
