@@ -69,7 +69,7 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         c->pins = fbf__calloc(a, 4 * N + 1, sizeof(int));
         c->hf = fbf__calloc(a, 3 * N, sizeof(double));
         c->hf_force = fbf__calloc(a, 3 * N, sizeof(double));
-        c->hf_stamp = fbf__calloc(a, N + 1, sizeof(int));
+        c->hf_stamp = fbf__calloc(a, 3 * N, sizeof(int));
         c->hf_clock = 1, c->hf_generation = 0; /* nothing known (generations start at 1) */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, N + 1, sizeof(double));
         ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->hf &&
@@ -335,23 +335,24 @@ static void old_force(const fbf__step_ctx *ctx, int v, double f[3])
         f[d] = ctx->contact->unreleased ? ctx->now->contact_force[3 * (v - 1) + d] : 0.0;
 }
 
-/* c->hf at the rows' vertices not known yet: (H F_old) there, from the forced vertices' columns
- * read at those vertices only (the gaps need u0 there, not a pass over all n). Kept for the
- * increment's later solves (its corrector, the volume Newton's), whose rows are mostly the same
- * vertices: H F_old is the same while the factor and F_old are (release_old_forces). Each entry
- * is summed in the same order whichever solve computes it. */
+/* c->hf at the rows' vertices and axes not known yet, the axes along which a row's direction has
+ * a part (a plate's rows: z alone, a third of the reads): (H F_old) there, from the forced
+ * vertices' columns read at those entries only (the gaps need u0 there, not a pass over all n).
+ * Kept for the increment's later solves (its corrector, the volume Newton's), whose rows are
+ * mostly the same: H F_old is the same while the factor and F_old are (keep_old_response).
+ * Each entry is summed in the same order whichever solve computes it. */
 static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
 {
     fbf__contact *c = ctx->contact;
     const size_t len = (size_t)ctx->p->n + 1;
-    int *missing = c->index, count = 0; /* c->index is free until the active set */
+    int *missing = c->index, count = 0; /* 3(v - 1) + e; c->index is free until the active set */
     int i, j, d, e;
-    for (j = 0; j < c->k; j++) {
-        const int v = c->vertex[j];
-        if (c->hf_stamp[v] == c->hf_clock) continue;
-        c->hf_stamp[v] = c->hf_clock, missing[count++] = v;
-        for (e = 0; e < 3; e++) c->hf[3 * (v - 1) + e] = 0.0;
-    }
+    for (j = 0; j < c->k; j++)
+        for (e = 0; e < 3; e++) {
+            const int at = 3 * (c->vertex[j] - 1) + e;
+            if (c->normal[3 * j + e] == 0.0 || c->hf_stamp[at] == c->hf_clock) continue;
+            c->hf_stamp[at] = c->hf_clock, c->hf[at] = 0.0, missing[count++] = at;
+        }
     for (i = 0; c->unreleased && count && i < c->nforced; i++) {
         const double *col;
         double f[3];
@@ -362,9 +363,8 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
         for (d = 0; d < 3; d++) { /* the push's axis: a plate's is one */
             const double *cd = col + d * len;
             if (f[d] == 0.0) continue;
-            for (j = 0; j < count; j++)
-                for (e = 0; e < 3; e++) /* the response's axis at the row's vertex */
-                    c->hf[3 * (missing[j] - 1) + e] += f[d] * cd[missing[j] + e * ctx->N];
+            for (j = 0; j < count; j++) /* the response's axis e at the row's vertex */
+                c->hf[missing[j]] += f[d] * cd[missing[j] / 3 + 1 + missing[j] % 3 * ctx->N];
         }
     }
     return FBF_OK;
@@ -383,7 +383,8 @@ static fbf_status gaps_from_u0(fbf__step_ctx *ctx, const double *u)
         const double *n = c->normal + 3 * j, *hf = c->hf + 3 * (c->vertex[j] - 1);
         vertex_of(ctx, u, c->vertex[j], a);
         vertex_of(ctx, c->u0, c->vertex[j], a0);
-        for (d = 0; d < 3; d++) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[d]));
+        for (d = 0; d < 3; d++) /* an axis the direction has no part along adds nothing */
+            if (n[d] != 0.0) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[d]));
     }
     return FBF_OK;
 }
@@ -891,7 +892,7 @@ static void keep_old_response(fbf__step_ctx *ctx)
     memcpy(c->hf_force, ctx->now->contact_force, bytes);
     c->hf_generation = c->unreleased ? ctx->sys->generation : 0;
     if (++c->hf_clock == INT_MAX) { /* every stamp is older than the clock again */
-        memset(c->hf_stamp, 0, ((size_t)ctx->N + 1) * sizeof *c->hf_stamp);
+        memset(c->hf_stamp, 0, 3 * (size_t)ctx->N * sizeof *c->hf_stamp);
         c->hf_clock = 1;
     }
 }
@@ -926,16 +927,19 @@ static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
     return FBF_OK;
 }
 
+/* The largest |u_v|: the root of the largest square (sqrt is monotone and correctly rounded, so
+ * the same bits as the largest root, one root instead of N). */
 static double largest_motion(const fbf__step_ctx *ctx, const double *u)
 {
     double m = 0.0;
     int v;
     for (v = 1; v <= ctx->N; v++) {
-        double a[3];
+        double a[3], r2;
         vertex_of(ctx, u, v, a);
-        m = fmax(m, sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+        r2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        if (r2 > m) m = r2;
     }
-    return m;
+    return sqrt(m);
 }
 
 /* ---------------------------------------------------------------------------------------------
