@@ -1967,6 +1967,73 @@ START_TEST(press_keeps_its_columns_beyond_the_cap)
 }
 END_TEST
 
+/* The largest |c->hf - H F_old| over the entries the contact keeps (F_old: c->hf_force, H from
+ * the columns, summed over the forced vertices in order), over the largest |H F_old|; *count
+ * the entries. 0 entries when what it keeps is of another factor. */
+static double old_response_error(fbf_body *b, int *count)
+{
+    const fbf__contact *c = &b->contact;
+    const size_t len = (size_t)b->p.n + 1;
+    double worst = 0.0, scale = 0.0;
+    int at, v, d;
+    *count = 0;
+    if (c->hf_generation != b->sys.generation) return 0.0;
+    for (at = 0; at < 3 * b->N; at++) {
+        double sum = 0.0;
+        if (c->hf_stamp[at] != c->hf_clock) continue;
+        for (v = 1; v <= b->N; v++)
+            for (d = 0; d < 3; d++) {
+                const double f = c->hf_force[3 * (v - 1) + d];
+                const double *col;
+                if (f == 0.0) continue;
+                ck_assert_int_eq(fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &col),
+                                 FBF_OK);
+                sum += f * col[d * len + at / 3 + 1 + (size_t)(at % 3) * b->N];
+            }
+        worst = fmax(worst, fabs(c->hf[at] - sum));
+        scale = fmax(scale, fabs(sum));
+        ++*count;
+    }
+    return scale > 0.0 ? worst / scale : worst;
+}
+
+/* The contact keeps H F_old at its rows for the increment's later solves (the corrector, the
+ * volume Newton's resolves): what it keeps is H F_old of the forces it was kept for, to 1e-12,
+ * and a twin that forgets it before every increment (as after a failed step) presses to the
+ * same positions, bit for bit. */
+START_TEST(press_keeps_the_old_response)
+{
+    const double travel[] = {0.04, 0.12, 0.2, 0.28, 0.282, 0.284, 0.286};
+    fbf_mesh m;
+    fbf_body *kept, *forgetful;
+    int l1, u1, l2, u2, k, count, checked = 0;
+    double *x1, *x2;
+    ck_assert_int_eq(fbf_mesh_icosphere(3, 1.0, NULL, &m), FBF_OK);
+    kept = press_body(&m, SIZE_MAX, &l1, &u1);
+    forgetful = press_body(&m, SIZE_MAX, &l2, &u2);
+    x1 = malloc(3 * (size_t)m.vertex_count * sizeof *x1);
+    x2 = malloc(3 * (size_t)m.vertex_count * sizeof *x2);
+    ck_assert(x1 && x2);
+    for (k = 0; k < (int)(sizeof travel / sizeof travel[0]); k++) {
+        int active;
+        fbf__contact_forget(&forgetful->contact);
+        active = press_to(kept, l1, u1, travel[k]);
+        ck_assert_int_eq(press_to(forgetful, l2, u2, travel[k]), active);
+        ck_assert_double_le(old_response_error(kept, &count), 1e-12);
+        checked += count;
+        ck_assert_int_eq(fbf_body_get_positions(kept, x1), FBF_OK);
+        ck_assert_int_eq(fbf_body_get_positions(forgetful, x2), FBF_OK);
+        ck_assert(!memcmp(x1, x2, 3 * (size_t)m.vertex_count * sizeof *x1));
+    }
+    ck_assert_int_gt(checked, 100); /* the plates' rows at the later travels */
+    free(x1);
+    free(x2);
+    fbf_body_destroy(kept);
+    fbf_body_destroy(forgetful);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 Suite *tools_suite(void)
 {
     Suite *s = suite_create("tools");
@@ -1979,6 +2046,7 @@ Suite *tools_suite(void)
     tcase_add_test(plates, paper_volume_returns_exactly);
     tcase_add_test(plates, contact_forces_balance);
     tcase_add_test(plates, hull_paddle_equals_plane);
+    tcase_add_test(plates, press_keeps_the_old_response);
     tcase_add_test(single, one_contact_equals_prescribed_displacement);
     tcase_add_test(single, sticking_vertex_follows_the_tool);
     tcase_add_test(single, moving_sphere_probe);
