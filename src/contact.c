@@ -566,9 +566,9 @@ static void pgs(fbf__contact *c, const double *W)
     for (i = 0; i < c->k; i++) c->active[i] = c->lambda[c->owner[i]] > 0.0;
 }
 
-/* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere. 0: W_AA is not
- * positive definite. */
-static int solve_active(fbf__contact *c, int *idx)
+/* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere; idx[0..*count-1]
+ * the active rows. 0: W_AA is not positive definite. */
+static int solve_active(fbf__contact *c, int *idx, int *count)
 {
     int m = 0, i;
     c->alpha[0] = c->alpha[1] = c->alpha[2] = 0.0;
@@ -576,6 +576,7 @@ static int solve_active(fbf__contact *c, int *idx)
         c->lambda[i] = 0.0;
         if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
     }
+    *count = m;
     if (c->floating == 0 && m > 0 && m == c->factor_m &&
         !memcmp(idx, c->frows, (size_t)m * sizeof *idx)) { /* the same block as last time */
         fbf__spd_solve(c->factor, m, c->rhs, c->mu);
@@ -616,15 +617,30 @@ static void set_active(fbf__contact *c, int row, int on)
         if (c->owner[i] == row) c->active[i] = on;
 }
 
+/* gap(c, c->W, i) with the forces of the active rows idx[0..m-1] (ascending; the others are 0):
+ * the same terms in the same order, m of them instead of k. */
+static double active_gap(const fbf__contact *c, const int *idx, int m, int i)
+{
+    const double *Wi = c->W + (size_t)i * c->k;
+    double g = c->q[i];
+    int t;
+    for (t = 0; t < m; t++)
+        if (c->lambda[idx[t]] != 0.0) g += Wi[idx[t]] * c->lambda[idx[t]];
+    for (t = 0; t < c->floating; t++) g += c->normal[3 * i + c->axis[t]] * c->alpha[t];
+    return g;
+}
+
 /* The primal-dual active set's bulk update (Hintermueller, Ito, Kunisch 2002): every push that
- * pulls leaves, every vertex not pushed and inside joins. Returns the rows changed. */
-static int bulk_update(fbf__contact *c, double tolerance)
+ * pulls leaves, every vertex not pushed and inside joins. Returns the rows changed. The active
+ * rows are those solve_active solved, idx[0..m-1]: the set changes only after the gaps. */
+static int bulk_update(fbf__contact *c, const int *idx, int m, double tolerance)
 {
     int i, changed = 0;
     for (i = 0; i < c->k; i++) {
         if (c->kind[i] != FBF__ROW_PUSH) continue;
         if (c->active[i] && c->lambda[i] < 0.0) set_active(c, i, 0), changed++;
-        else if (!c->active[i] && gap(c, c->W, i) < -tolerance) set_active(c, i, 1), changed++;
+        else if (!c->active[i] && active_gap(c, idx, m, i) < -tolerance)
+            set_active(c, i, 1), changed++;
     }
     return changed;
 }
@@ -647,11 +663,11 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
     fbf_status st;
     int it, i, *idx = c->index;
     for (it = 0; it < FBF__ACTIVE_SET_ITERATIONS; it++) {
-        int worst = -1;
+        int worst = -1, m;
         double most = 0.0;
         c->iterations = it + 1;
         if ((st = fill_columns(ctx, 0)) != FBF_OK) return st;
-        if (!solve_active(c, idx)) {
+        if (!solve_active(c, idx, &m)) {
             if (c->floating == 0) return pgs_all(ctx);
             if (!hold_more(c)) { /* nothing left to hold it */
                 c->unheld = 1;
@@ -660,7 +676,7 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
             continue;
         }
         if (it < FBF__BULK_ITERATIONS) {
-            if (bulk_update(c, tolerance) == 0) return FBF_OK;
+            if (bulk_update(c, idx, m, tolerance) == 0) return FBF_OK;
             continue;
         }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */

@@ -486,9 +486,10 @@ fbf_status fbf__tool_distance(const fbf__tool *t, const double x[3], double marg
     if (t->def.shape == FBF_TOOL_PLANE) { /* the frame's z alone: the contact's sweeps take every
                                              vertex several times an increment (the same bits) */
         const double r[3] = {x[0] - t->pos[0], x[1] - t->pos[1], x[2] - t->pos[2]};
-        nl[0] = 0.0, nl[1] = 0.0, nl[2] = 1.0;
+        int i;
         *phi = t->R[2] * r[0] + t->R[5] * r[1] + t->R[8] * r[2];
-        to_body(t, nl, n);
+        for (i = 0; i < 3; i++) /* to_body of (0, 0, 1), written out (the same products) */
+            n[i] = t->R[3 * i] * 0.0 + t->R[3 * i + 1] * 0.0 + t->R[3 * i + 2] * 1.0;
         return FBF_OK;
     }
     if (t->def.shape == FBF_TOOL_HULL || t->def.shape == FBF_TOOL_SUPPORT)
