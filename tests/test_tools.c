@@ -1997,6 +1997,20 @@ static double old_response_error(fbf_body *b, int *count)
     return scale > 0.0 ? worst / scale : worst;
 }
 
+/* Whether a and b are at the same positions, bit for bit. */
+static int same_positions(const fbf_body *a, const fbf_body *b)
+{
+    const size_t n = 3 * (size_t)fbf_body_vertex_count(a);
+    double *x = malloc(2 * n * sizeof *x);
+    int same;
+    ck_assert(x);
+    ck_assert_int_eq(fbf_body_get_positions(a, x), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, x + n), FBF_OK);
+    same = !memcmp(x, x + n, n * sizeof *x);
+    free(x);
+    return same;
+}
+
 /* The contact keeps H F_old at its rows for the increment's later solves (the corrector, the
  * volume Newton's resolves): what it keeps is H F_old of the forces it was kept for, to 1e-12,
  * and a twin that forgets it before every increment (as after a failed step) presses to the
@@ -2007,27 +2021,17 @@ START_TEST(press_keeps_the_old_response)
     fbf_mesh m;
     fbf_body *kept, *forgetful;
     int l1, u1, l2, u2, k, count, checked = 0;
-    double *x1, *x2;
     ck_assert_int_eq(fbf_mesh_icosphere(3, 1.0, NULL, &m), FBF_OK);
     kept = press_body(&m, SIZE_MAX, &l1, &u1);
     forgetful = press_body(&m, SIZE_MAX, &l2, &u2);
-    x1 = malloc(3 * (size_t)m.vertex_count * sizeof *x1);
-    x2 = malloc(3 * (size_t)m.vertex_count * sizeof *x2);
-    ck_assert(x1 && x2);
     for (k = 0; k < (int)(sizeof travel / sizeof travel[0]); k++) {
-        int active;
         fbf__contact_forget(&forgetful->contact);
-        active = press_to(kept, l1, u1, travel[k]);
-        ck_assert_int_eq(press_to(forgetful, l2, u2, travel[k]), active);
+        ck_assert_int_eq(press_to(kept, l1, u1, travel[k]), press_to(forgetful, l2, u2, travel[k]));
         ck_assert_double_le(old_response_error(kept, &count), 1e-12);
         checked += count;
-        ck_assert_int_eq(fbf_body_get_positions(kept, x1), FBF_OK);
-        ck_assert_int_eq(fbf_body_get_positions(forgetful, x2), FBF_OK);
-        ck_assert(!memcmp(x1, x2, 3 * (size_t)m.vertex_count * sizeof *x1));
+        ck_assert(same_positions(kept, forgetful));
     }
     ck_assert_int_gt(checked, 100); /* the plates' rows at the later travels */
-    free(x1);
-    free(x2);
     fbf_body_destroy(kept);
     fbf_body_destroy(forgetful);
     fbf_mesh_free(&m);
