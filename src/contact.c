@@ -824,6 +824,12 @@ static void sum_add(column_sum *s, const double *col, double a)
     if (s->terms == 4) sum_flush(s);
 }
 
+static void flush_both(column_sum *sum_u, column_sum *sum_load)
+{
+    sum_flush(sum_u);
+    if (sum_load) sum_flush(sum_load);
+}
+
 /* sum_u += H f and, unless sum_load is NULL, sum_load += H g, f and g on vertex v: the terms of
  * v's columns that either needs (a plate pushes along one axis: a third of the reads). A column
  * in a sum must stay held until its flush: the contact's pinned ones do (src/columns.h); another
@@ -836,7 +842,7 @@ static fbf_status add_responses(fbf__step_ctx *ctx, int v, const double f[3], co
     const double *col;
     int d;
     fbf_status st;
-    if (!pinned) sum_flush(sum_u), sum_load ? sum_flush(sum_load) : (void)0;
+    if (!pinned) flush_both(sum_u, sum_load);
     if ((st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col)) != FBF_OK)
         return st;
     for (d = 0; d < 3; d++) {
@@ -844,7 +850,7 @@ static fbf_status add_responses(fbf__step_ctx *ctx, int v, const double f[3], co
         sum_add(sum_u, col + d * len, f[d]);
         if (sum_load && g[d] != 0.0) sum_add(sum_load, col + d * len, g[d]);
     }
-    if (!pinned) sum_flush(sum_u), sum_load ? sum_flush(sum_load) : (void)0;
+    if (!pinned) flush_both(sum_u, sum_load);
     return FBF_OK;
 }
 
@@ -890,7 +896,7 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
         if ((st = add_responses(ctx, v, f, g, &sum_u, fuse ? &sum_load : NULL)) != FBF_OK)
             return st;
     }
-    sum_flush(&sum_u), sum_flush(&sum_load);
+    flush_both(&sum_u, &sum_load);
     translate(ctx, c->alpha, u);
     c->volume_ready = fuse;
     return FBF_OK;

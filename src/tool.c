@@ -483,8 +483,9 @@ fbf_status fbf__tool_distance(const fbf__tool *t, const double x[3], double marg
 {
     double q[3], nl[3];
     (void)margin; /* every shape answers exactly at any distance */
-    if (t->def.shape == FBF_TOOL_PLANE) { /* the frame's z alone: the contact's sweeps take every
-                                             vertex several times an increment (the same bits) */
+    if (t->def.shape == FBF_TOOL_PLANE) {
+        /* the frame's z alone, the same bits as closed_form's: the contact's sweeps ask this of
+         * every vertex several times an increment */
         const double r[3] = {x[0] - t->pos[0], x[1] - t->pos[1], x[2] - t->pos[2]};
         int i;
         *phi = t->R[2] * r[0] + t->R[5] * r[1] + t->R[8] * r[2];
