@@ -67,9 +67,9 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         c->vforce = fbf__calloc(a, (size_t)n, sizeof(double));
         c->forced = fbf__calloc(a, N + 1, sizeof(int));
         c->pins = fbf__calloc(a, 4 * N + 1, sizeof(int));
-        c->hf = fbf__calloc(a, 3 * N, sizeof(double));
+        c->hf = fbf__calloc(a, 3 * N + 1, sizeof(double));
         c->hf_force = fbf__calloc(a, 3 * N, sizeof(double));
-        c->hf_stamp = fbf__calloc(a, 3 * N, sizeof(int));
+        c->hf_stamp = fbf__calloc(a, 3 * N + 1, sizeof(int));
         c->hf_clock = 1, c->hf_generation = 0; /* nothing known (generations start at 1) */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, N + 1, sizeof(double));
         ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->hf &&
@@ -345,11 +345,11 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
 {
     fbf__contact *c = ctx->contact;
     const size_t len = (size_t)ctx->p->n + 1;
-    int *missing = c->index, count = 0; /* 3(v - 1) + e; c->index is free until the active set */
+    int *missing = c->index, count = 0; /* v + e N; c->index is free until the active set */
     int i, j, d, e;
     for (j = 0; j < c->k; j++)
         for (e = 0; e < 3; e++) {
-            const int at = 3 * (c->vertex[j] - 1) + e;
+            const int at = c->vertex[j] + e * ctx->N;
             if (c->normal[3 * j + e] == 0.0 || c->hf_stamp[at] == c->hf_clock) continue;
             c->hf_stamp[at] = c->hf_clock, c->hf[at] = 0.0, missing[count++] = at;
         }
@@ -363,8 +363,8 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
         for (d = 0; d < 3; d++) { /* the push's axis: a plate's is one */
             const double *cd = col + d * len;
             if (f[d] == 0.0) continue;
-            for (j = 0; j < count; j++) /* the response's axis e at the row's vertex */
-                c->hf[missing[j]] += f[d] * cd[missing[j] / 3 + 1 + missing[j] % 3 * ctx->N];
+            for (j = 0; j < count; j++) /* the response's axis e at the row's vertex v */
+                c->hf[missing[j]] += f[d] * cd[missing[j]];
         }
     }
     return FBF_OK;
@@ -380,9 +380,11 @@ static fbf_status gaps_from_u0(fbf__step_ctx *ctx, const double *u)
     if (st != FBF_OK) return st;
     for (j = 0; j < c->k; j++) {
         double a[3], a0[3];
-        const double *n = c->normal + 3 * j, *hf = c->hf + 3 * (c->vertex[j] - 1);
+        const double *n = c->normal + 3 * j;
+        double hf[3];
         vertex_of(ctx, u, c->vertex[j], a);
         vertex_of(ctx, c->u0, c->vertex[j], a0);
+        vertex_of(ctx, c->hf, c->vertex[j], hf);
         for (d = 0; d < 3; d++) /* an axis the direction has no part along adds nothing */
             if (n[d] != 0.0) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[d]));
     }
@@ -914,7 +916,7 @@ static void keep_old_response(fbf__step_ctx *ctx)
     memcpy(c->hf_force, ctx->now->contact_force, bytes);
     c->hf_generation = c->unreleased ? ctx->sys->generation : 0;
     if (++c->hf_clock == INT_MAX) { /* every stamp is older than the clock again */
-        memset(c->hf_stamp, 0, 3 * (size_t)ctx->N * sizeof *c->hf_stamp);
+        memset(c->hf_stamp, 0, (3 * (size_t)ctx->N + 1) * sizeof *c->hf_stamp);
         c->hf_clock = 1;
     }
 }

@@ -41,9 +41,9 @@ typedef struct fbf__contact {
                               (the free solution is u0 - H F_old; released in the pass that
                               applies the new ones, src/contact.c apply_forces) */
     int *forced, nforced;  /* [N] the vertices (1-based) with old forces (ctx->now) */
-    double *hf;            /* 0-based 3N: H F_old at the entries whose hf_stamp is hf_clock
+    double *hf;            /* [1..3N] as u: H F_old at the entries whose hf_stamp is hf_clock
                               (the gaps', src/contact.c old_response_at_rows) */
-    int *hf_stamp, hf_clock;
+    int *hf_stamp, hf_clock; /* [1..3N] */
     double *hf_force;      /* 0-based 3N: the F_old and hf_generation hf is of */
     int hf_generation;
     int *pins;             /* [4N] scratch: the vertices whose columns the contact pins */

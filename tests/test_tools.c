@@ -1978,7 +1978,7 @@ static double old_response_error(fbf_body *b, int *count)
     int at, v, d;
     *count = 0;
     if (c->hf_generation != b->sys.generation) return 0.0;
-    for (at = 0; at < 3 * b->N; at++) {
+    for (at = 1; at <= 3 * b->N; at++) {
         double sum = 0.0;
         if (c->hf_stamp[at] != c->hf_clock) continue;
         for (v = 1; v <= b->N; v++)
@@ -1988,7 +1988,7 @@ static double old_response_error(fbf_body *b, int *count)
                 if (f == 0.0) continue;
                 ck_assert_int_eq(fbf__columns_get(&b->columns, &b->sys, &b->allocator, v, &col),
                                  FBF_OK);
-                sum += f * col[d * len + at / 3 + 1 + (size_t)(at % 3) * b->N];
+                sum += f * col[d * len + (size_t)at];
             }
         worst = fmax(worst, fabs(c->hf[at] - sum));
         scale = fmax(scale, fabs(sum));
