@@ -14,6 +14,7 @@
 #include "rows.h"
 #include "tool.h"
 
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 
@@ -45,8 +46,9 @@ static void free_vectors(fbf__contact *c, const fbf_allocator *a)
     int j;
     fbf__free(a, c->u0), fbf__free(a, c->load), fbf__free(a, c->pending);
     fbf__free(a, c->vforce), fbf__free(a, c->forced), fbf__free(a, c->pins);
-    c->u0 = c->load = c->pending = c->vforce = NULL;
-    c->forced = c->pins = NULL;
+    fbf__free(a, c->hf), fbf__free(a, c->hf_stamp), fbf__free(a, c->hf_force);
+    c->u0 = c->load = c->pending = c->vforce = c->hf = c->hf_force = NULL;
+    c->forced = c->pins = c->hf_stamp = NULL;
     for (j = 0; j < 3; j++) fbf__free(a, c->w[j]), c->w[j] = NULL;
     c->vectors_ready = 0;
 }
@@ -65,9 +67,13 @@ static fbf_status reserve(fbf__contact *c, const fbf_allocator *a, int rows, int
         c->vforce = fbf__calloc(a, (size_t)n, sizeof(double));
         c->forced = fbf__calloc(a, N + 1, sizeof(int));
         c->pins = fbf__calloc(a, 4 * N + 1, sizeof(int));
+        c->hf = fbf__calloc(a, 3 * N + 1, sizeof(double));
+        c->hf_force = fbf__calloc(a, 3 * N, sizeof(double));
+        c->hf_stamp = fbf__calloc(a, 3 * N + 1, sizeof(int));
+        c->hf_clock = 1, c->hf_generation = 0; /* nothing known (generations start at 1) */
         for (j = 0; j < 3; j++) c->w[j] = fbf__calloc(a, N + 1, sizeof(double));
-        ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->w[0] &&
-             c->w[1] && c->w[2];
+        ok = c->u0 && c->load && c->pending && c->vforce && c->forced && c->pins && c->hf &&
+             c->hf_force && c->hf_stamp && c->w[0] && c->w[1] && c->w[2];
         if (!ok) {
             free_vectors(c, a);
             return FBF_E_NOMEM;
@@ -121,6 +127,7 @@ static fbf_status reserve_matrices(fbf__contact *c, const fbf_allocator *a, int 
 void fbf__contact_forget(fbf__contact *c)
 {
     c->prev_k = -1;
+    c->hf_generation = 0;
     c->factor_m = 0;
     c->volume_ready = 0;
 }
@@ -328,16 +335,25 @@ static void old_force(const fbf__step_ctx *ctx, int v, double f[3])
         f[d] = ctx->contact->unreleased ? ctx->now->contact_force[3 * (v - 1) + d] : 0.0;
 }
 
-/* hf[3j..3j+2] = (H F_old) at row j's vertex, from the forced vertices' columns read at the rows'
- * vertices only: the gaps need u0 there, not a pass over all n (hf: c->gy, free until the
- * active set). */
-static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
+/* c->hf at the rows' vertices and axes not known yet, the axes along which a row's direction has
+ * a part (a plate's rows: z alone, a third of the reads): (H F_old) there, from the forced
+ * vertices' columns read at those entries only (the gaps need u0 there, not a pass over all n).
+ * Kept for the increment's later solves (its corrector, the volume Newton's), whose rows are
+ * mostly the same: H F_old is the same while the factor and F_old are (keep_old_response).
+ * Each entry is summed in the same order whichever solve computes it. */
+static fbf_status old_response_at_rows(fbf__step_ctx *ctx)
 {
     fbf__contact *c = ctx->contact;
     const size_t len = (size_t)ctx->p->n + 1;
+    int *missing = c->index, count = 0; /* v + e N; c->index is free until the active set */
     int i, j, d, e;
-    memset(hf, 0, 3 * (size_t)c->k * sizeof *hf);
-    for (i = 0; c->unreleased && i < c->nforced; i++) {
+    for (j = 0; j < c->k; j++)
+        for (e = 0; e < 3; e++) {
+            const int at = c->vertex[j] + e * ctx->N;
+            if (c->normal[3 * j + e] == 0.0 || c->hf_stamp[at] == c->hf_clock) continue;
+            c->hf_stamp[at] = c->hf_clock, c->hf[at] = 0.0, missing[count++] = at;
+        }
+    for (i = 0; c->unreleased && count && i < c->nforced; i++) {
         const double *col;
         double f[3];
         fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, c->forced[i],
@@ -347,9 +363,8 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
         for (d = 0; d < 3; d++) { /* the push's axis: a plate's is one */
             const double *cd = col + d * len;
             if (f[d] == 0.0) continue;
-            for (j = 0; j < c->k; j++)
-                for (e = 0; e < 3; e++) /* the response's axis at the row's vertex */
-                    hf[3 * j + e] += f[d] * cd[c->vertex[j] + e * ctx->N];
+            for (j = 0; j < count; j++) /* the response's axis e at the row's vertex v */
+                c->hf[missing[j]] += f[d] * cd[missing[j]];
         }
     }
     return FBF_OK;
@@ -360,16 +375,18 @@ static fbf_status old_response_at_rows(fbf__step_ctx *ctx, double *hf)
 static fbf_status gaps_from_u0(fbf__step_ctx *ctx, const double *u)
 {
     fbf__contact *c = ctx->contact;
-    double *hf = c->gy;
-    fbf_status st = old_response_at_rows(ctx, hf);
+    fbf_status st = old_response_at_rows(ctx);
     int j, d;
     if (st != FBF_OK) return st;
     for (j = 0; j < c->k; j++) {
         double a[3], a0[3];
         const double *n = c->normal + 3 * j;
+        double hf[3];
         vertex_of(ctx, u, c->vertex[j], a);
         vertex_of(ctx, c->u0, c->vertex[j], a0);
-        for (d = 0; d < 3; d++) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[3 * j + d]));
+        vertex_of(ctx, c->hf, c->vertex[j], hf);
+        for (d = 0; d < 3; d++) /* an axis the direction has no part along adds nothing */
+            if (n[d] != 0.0) c->q[j] -= n[d] * (a[d] - (a0[d] - hf[d]));
     }
     return FBF_OK;
 }
@@ -551,9 +568,9 @@ static void pgs(fbf__contact *c, const double *W)
     for (i = 0; i < c->k; i++) c->active[i] = c->lambda[c->owner[i]] > 0.0;
 }
 
-/* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere. 0: W_AA is not
- * positive definite. */
-static int solve_active(fbf__contact *c, int *idx)
+/* One solve of the active block: lambda_A = W_AA^-1 (-q_A), lambda = 0 elsewhere; idx[0..*count-1]
+ * the active rows. 0: W_AA is not positive definite. */
+static int solve_active(fbf__contact *c, int *idx, int *count)
 {
     int m = 0, i;
     c->alpha[0] = c->alpha[1] = c->alpha[2] = 0.0;
@@ -561,6 +578,7 @@ static int solve_active(fbf__contact *c, int *idx)
         c->lambda[i] = 0.0;
         if (c->active[i]) idx[m] = i, c->rhs[m] = -c->q[i], m++;
     }
+    *count = m;
     if (c->floating == 0 && m > 0 && m == c->factor_m &&
         !memcmp(idx, c->frows, (size_t)m * sizeof *idx)) { /* the same block as last time */
         fbf__spd_solve(c->factor, m, c->rhs, c->mu);
@@ -601,15 +619,30 @@ static void set_active(fbf__contact *c, int row, int on)
         if (c->owner[i] == row) c->active[i] = on;
 }
 
+/* gap(c, c->W, i) with the forces of the active rows idx[0..m-1] (ascending; the others are 0):
+ * the same terms in the same order, m of them instead of k. */
+static double active_gap(const fbf__contact *c, const int *idx, int m, int i)
+{
+    const double *Wi = c->W + (size_t)i * c->k;
+    double g = c->q[i];
+    int t;
+    for (t = 0; t < m; t++)
+        if (c->lambda[idx[t]] != 0.0) g += Wi[idx[t]] * c->lambda[idx[t]];
+    for (t = 0; t < c->floating; t++) g += c->normal[3 * i + c->axis[t]] * c->alpha[t];
+    return g;
+}
+
 /* The primal-dual active set's bulk update (Hintermueller, Ito, Kunisch 2002): every push that
- * pulls leaves, every vertex not pushed and inside joins. Returns the rows changed. */
-static int bulk_update(fbf__contact *c, double tolerance)
+ * pulls leaves, every vertex not pushed and inside joins. Returns the rows changed. The active
+ * rows are those solve_active solved, idx[0..m-1]: the set changes only after the gaps. */
+static int bulk_update(fbf__contact *c, const int *idx, int m, double tolerance)
 {
     int i, changed = 0;
     for (i = 0; i < c->k; i++) {
         if (c->kind[i] != FBF__ROW_PUSH) continue;
         if (c->active[i] && c->lambda[i] < 0.0) set_active(c, i, 0), changed++;
-        else if (!c->active[i] && gap(c, c->W, i) < -tolerance) set_active(c, i, 1), changed++;
+        else if (!c->active[i] && active_gap(c, idx, m, i) < -tolerance)
+            set_active(c, i, 1), changed++;
     }
     return changed;
 }
@@ -632,11 +665,11 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
     fbf_status st;
     int it, i, *idx = c->index;
     for (it = 0; it < FBF__ACTIVE_SET_ITERATIONS; it++) {
-        int worst = -1;
+        int worst = -1, m;
         double most = 0.0;
         c->iterations = it + 1;
         if ((st = fill_columns(ctx, 0)) != FBF_OK) return st;
-        if (!solve_active(c, idx)) {
+        if (!solve_active(c, idx, &m)) {
             if (c->floating == 0) return pgs_all(ctx);
             if (!hold_more(c)) { /* nothing left to hold it */
                 c->unheld = 1;
@@ -645,7 +678,7 @@ static fbf_status active_set(fbf__step_ctx *ctx, double tolerance)
             continue;
         }
         if (it < FBF__BULK_ITERATIONS) {
-            if (bulk_update(c, tolerance) == 0) return FBF_OK;
+            if (bulk_update(c, idx, m, tolerance) == 0) return FBF_OK;
             continue;
         }
         for (i = 0; i < c->k; i++) /* a push that pulls: release it (and its grip) */
@@ -746,27 +779,80 @@ static int volume_forces(fbf__step_ctx *ctx)
     return 1;
 }
 
-/* u[1..n] += H f and, unless load is NULL, load[1..n] += H g, f and g on vertex v: one read of
- * each of v's columns for both, and none of a column both leave out (a plate pushes along one
- * axis: a third of the reads). */
+/* x[1..len-1] += sum_t a_t col_t[.], up to 4 terms a pass: the columns are read as before, but
+ * x is read and written once per 4 columns instead of once per column (the terms are added to
+ * each x[i] in their order, so the sum has the bits of one pass per column). The loops take two
+ * elements a step: GCC's -O2 vectorises those, not a loop that needs a remainder. */
+typedef struct column_sum {
+    double *x;
+    size_t len;
+    const double *col[4];
+    double a[4];
+    int terms;
+} column_sum;
+
+static void sum4(double *restrict x, const double *const *col, const double *a, size_t len)
+{
+    const double *restrict c0 = col[0], *restrict c1 = col[1];
+    const double *restrict c2 = col[2], *restrict c3 = col[3];
+    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
+    size_t i;
+    for (i = 1; i + 1 < len; i += 2) {
+        x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
+        x[i + 1] = x[i + 1] + a0 * c0[i + 1] + a1 * c1[i + 1] + a2 * c2[i + 1] + a3 * c3[i + 1];
+    }
+    for (; i < len; i++) x[i] = x[i] + a0 * c0[i] + a1 * c1[i] + a2 * c2[i] + a3 * c3[i];
+}
+
+static void sum1(double *restrict x, const double *restrict col, double a, size_t len)
+{
+    size_t i;
+    for (i = 1; i + 1 < len; i += 2) x[i] += a * col[i], x[i + 1] += a * col[i + 1];
+    for (; i < len; i++) x[i] += a * col[i];
+}
+
+static void sum_flush(column_sum *s)
+{
+    int t;
+    if (s->terms == 4) sum4(s->x, s->col, s->a, s->len);
+    else
+        for (t = 0; t < s->terms; t++) sum1(s->x, s->col[t], s->a[t], s->len);
+    s->terms = 0;
+}
+
+static void sum_add(column_sum *s, const double *col, double a)
+{
+    s->col[s->terms] = col, s->a[s->terms++] = a;
+    if (s->terms == 4) sum_flush(s);
+}
+
+static void flush_both(column_sum *sum_u, column_sum *sum_load)
+{
+    sum_flush(sum_u);
+    if (sum_load) sum_flush(sum_load);
+}
+
+/* sum_u += H f and, unless sum_load is NULL, sum_load += H g, f and g on vertex v: the terms of
+ * v's columns that either needs (a plate pushes along one axis: a third of the reads). A column
+ * in a sum must stay held until its flush: the contact's pinned ones do (src/columns.h); another
+ * is flushed at once, and flushes what came before it first. */
 static fbf_status add_responses(fbf__step_ctx *ctx, int v, const double f[3], const double g[3],
-                                double *u, double *load)
+                                column_sum *sum_u, column_sum *sum_load)
 {
     const size_t len = (size_t)ctx->p->n + 1;
+    const int pinned = fbf__columns_pinned(ctx->columns, FBF__PIN_CONTACT, v);
     const double *col;
-    size_t i;
     int d;
-    fbf_status st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col);
-    if (st != FBF_OK) return st;
+    fbf_status st;
+    if (!pinned) flush_both(sum_u, sum_load);
+    if ((st = fbf__columns_get(ctx->columns, ctx->sys, ctx->allocator, v, &col)) != FBF_OK)
+        return st;
     for (d = 0; d < 3; d++) {
-        const double *cd = col + d * len, fd = f[d], gd = g[d];
-        if (fd == 0.0 && gd == 0.0) continue;
-        if (!load || gd == 0.0) {
-            for (i = 1; i < len; i++) u[i] += fd * cd[i];
-            continue;
-        }
-        for (i = 1; i < len; i++) u[i] += fd * cd[i], load[i] += gd * cd[i];
+        if (f[d] == 0.0 && g[d] == 0.0) continue;
+        sum_add(sum_u, col + d * len, f[d]);
+        if (sum_load && g[d] != 0.0) sum_add(sum_load, col + d * len, g[d]);
     }
+    if (!pinned) flush_both(sum_u, sum_load);
     return FBF_OK;
 }
 
@@ -793,11 +879,14 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
     fbf__contact *c = ctx->contact;
     const double none[3] = {0.0, 0.0, 0.0};
     const int fuse = c->volume_next && c->k > 0 && volume_forces(ctx);
+    const size_t len = (size_t)ctx->p->n + 1;
+    column_sum sum_u = {NULL, 0, {NULL}, {0.0}, 0}, sum_load = {NULL, 0, {NULL}, {0.0}, 0};
     fbf_status st;
     int v, d;
     new_forces(ctx);
-    memcpy(u, c->u0, ((size_t)ctx->p->n + 1) * sizeof *u);
-    if (fuse) memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof *c->load);
+    memcpy(u, c->u0, len * sizeof *u);
+    if (fuse) memset(c->load, 0, len * sizeof *c->load);
+    sum_u.x = u, sum_load.x = c->load, sum_u.len = sum_load.len = len;
     for (v = 1; v <= ctx->N; v++) {
         const double *g = fuse ? c->vforce + 3 * (v - 1) : none;
         double f[3];
@@ -806,11 +895,30 @@ static fbf_status apply_forces(fbf__step_ctx *ctx, double *u)
         if (f[0] == 0.0 && f[1] == 0.0 && f[2] == 0.0 && g[0] == 0.0 && g[1] == 0.0 &&
             g[2] == 0.0)
             continue;
-        if ((st = add_responses(ctx, v, f, g, u, fuse ? c->load : NULL)) != FBF_OK) return st;
+        if ((st = add_responses(ctx, v, f, g, &sum_u, fuse ? &sum_load : NULL)) != FBF_OK)
+            return st;
     }
+    flush_both(&sum_u, &sum_load);
     translate(ctx, c->alpha, u);
     c->volume_ready = fuse;
     return FBF_OK;
+}
+
+/* c->hf stands while the factor and F_old are those it was summed for (linear mode: F_old
+ * unreleased), else it starts again (nonlinear mode: every increment, as zeros). */
+static void keep_old_response(fbf__step_ctx *ctx)
+{
+    fbf__contact *c = ctx->contact;
+    const size_t bytes = 3 * (size_t)ctx->N * sizeof *c->hf_force;
+    if (c->unreleased && c->hf_generation == ctx->sys->generation &&
+        !memcmp(c->hf_force, ctx->now->contact_force, bytes))
+        return;
+    memcpy(c->hf_force, ctx->now->contact_force, bytes);
+    c->hf_generation = c->unreleased ? ctx->sys->generation : 0;
+    if (++c->hf_clock == INT_MAX) { /* every stamp is older than the clock again */
+        memset(c->hf_stamp, 0, (3 * (size_t)ctx->N + 1) * sizeof *c->hf_stamp);
+        c->hf_clock = 1;
+    }
 }
 
 /* u0 = u, the old contact forces F in it. Linear mode keeps its factor, so H F comes from the
@@ -830,6 +938,7 @@ static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
         if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) c->forced[c->nforced++] = i + 1;
     }
     c->unreleased = ctx->mode == FBF_MODE_LINEAR;
+    keep_old_response(ctx);
     if (c->unreleased) return FBF_OK;
     memset(c->load, 0, ((size_t)ctx->p->n + 1) * sizeof(double));
     for (i = 0; i < ctx->N; i++)
@@ -842,16 +951,19 @@ static fbf_status release_old_forces(fbf__step_ctx *ctx, const double *u)
     return FBF_OK;
 }
 
+/* The largest |u_v|: the root of the largest square (sqrt is monotone and correctly rounded, so
+ * the same bits as the largest root, one root instead of N). */
 static double largest_motion(const fbf__step_ctx *ctx, const double *u)
 {
     double m = 0.0;
     int v;
     for (v = 1; v <= ctx->N; v++) {
-        double a[3];
+        double a[3], r2;
         vertex_of(ctx, u, v, a);
-        m = fmax(m, sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+        r2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        if (r2 > m) m = r2;
     }
-    return m;
+    return sqrt(m);
 }
 
 /* ---------------------------------------------------------------------------------------------
