@@ -502,6 +502,7 @@ static fbf_status build(const fbf_body_def *def, fbf__model *shared, fbf_body *b
     }
     for (d = 0; d < 3; d++) b->rest[d] = b->model->rest[d]; /* read-only (swap_rest moves the
                                                                 pointers only) */
+    b->force_pending = FBF__FORCES_SETTLED; /* no load yet */
     b->now.shape[0] = b->p.X; /* the live state's shape is the paper's (state.h) */
     b->now.shape[1] = b->p.Y;
     b->now.shape[2] = b->p.Z;
@@ -720,6 +721,7 @@ fbf_status fbf_body_reset(fbf_body *b)
         b->p.Z[i] = b->rest[2][i];
     }
     fbf__state_reset(&b->now); /* loads, targets, reactions, contact forces */
+    b->force_pending = FBF__FORCES_SETTLED;
     b->now.density.applied = b->now.density.target; /* no hydrostatic load: any density is exact */
     b->now.volume.target = b->now.volume.applied = b->model->volume;
     /* forces_set and shifts_set stay: the last increment's values may still be in p.Force and

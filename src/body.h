@@ -23,6 +23,10 @@
  * are 1): the factor treats it as fixed, the contact as free (src/contact.c). */
 #define FBF__PIN 2
 
+/* fbf_body.force_pending besides a vertex: no applied force differs from its target; not known
+ * (any may: the lean step then takes the ordinary path once, which settles them). */
+enum { FBF__FORCES_SETTLED = -1, FBF__FORCES_ANY = -2 };
+
 /* Work of a grab slot (src/body_grab.c), not state: linear mode's sum over the grab's vertices
  * of the rows of each K_d of the factored matrix, its force's O(N) part (fbf__reactions_sum). */
 typedef struct fbf__grab_rows {
@@ -90,6 +94,9 @@ struct fbf_body {
     fbf__grab_rows *grab_rows; /* [now.grab_capacity] per grab slot (src/body_grab.c) */
     int *loaded;            /* [N] scratch: the loaded vertices of a drag frame (body_step.c) */
     int frame_vertex;       /* the increment's solve is a lean frame of this vertex, 0: not */
+    int force_pending;      /* the only vertex (0-based) whose applied force may differ from its
+                               target (every other one's equal to it bit for bit), or
+                               FBF__FORCES_SETTLED / FBF__FORCES_ANY (body_step.c, lean steps) */
     fbf__volume_cache vol;  /* the exact volume's (src/volume.c) */
     fbf__constraints constraints; /* linear mode: fixes newer than the factor */
     double *rhs;            /* [1..n] the loads of the increment's last solve (before its bcs) */

@@ -29,6 +29,7 @@ static void copy_state(fbf_body *to, const fbf_body *from)
     int r;
     for (r = 1; r < from->p.n; r++) to->p.Fixed[r] = from->p.Fixed[r] == 1;
     fbf__state_copy(&to->now, &from->now);
+    to->force_pending = from->force_pending;
 }
 
 /* The factor in hand, shared when the solver can; else the copy factors at its first step. A

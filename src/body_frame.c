@@ -160,11 +160,12 @@ static void face_terms(fbf__frame_ref *r, double q[3][3], double D[][3][3])
     }
 }
 
-/* The reference r = the shape now (p's positions), its polynomial along w. */
+/* The reference r = the increment's start (b->start: a lean step's p holds no shape yet), its
+ * polynomial along w. */
 static void make_reference(fbf_body *b, fbf__frame_ref *r, const directions *w)
 {
     const fbf_paper *p = &b->p;
-    const double *s[3] = {p->X, p->Y, p->Z};
+    const double *s[3] = {b->start[0], b->start[1], b->start[2]};
     double largest = 0.0, area = 0.0;
     int k, c, j, d, i;
     for (d = 0; d < 3; d++) memcpy(r->x[d], s[d], ((size_t)b->N + 1) * sizeof(double));
@@ -379,12 +380,12 @@ static void make_spreads(fbf_body *b, fbf__frame_ref *r, const directions *w)
     }
 }
 
-/* The fold order of the shape in p's positions (area vectors through b->start_normals, free in
- * a frame). */
+/* The fold order of the increment's start shape (b->start; area vectors through
+ * b->start_normals, free in a frame). */
 static void make_fold_order(fbf_body *b, fbf__frame_ref *r)
 {
     const fbf_paper *p = &b->p;
-    double *const pos[3] = {p->X, p->Y, p->Z};
+    double *const pos[3] = {b->start[0], b->start[1], b->start[2]};
     const int F = p->NFaces;
     int k, d, c, j;
     for (k = 1; k <= F; k++) {
@@ -447,7 +448,7 @@ static double frame_move(fbf_body *b, const fbf__frame_ref *r, const double *bet
     return moved;
 }
 
-/* A new reference in the buffer the step's snapshot does not point to: the shape now. */
+/* A new reference in the buffer the step's snapshot does not point to: the start shape. */
 static fbf_status renew(fbf_body *b, fbf__frame_live *L, int vertex, const directions *w)
 {
     fbf_status st;
@@ -510,7 +511,7 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     /* where the increment started: the reference when it is new */
     for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
         was[j] = L.frames == 0 ? 0.0 : b->frame.live.beta[j];
-    if (L.renew_fold) { /* of the start shape, still in p */
+    if (L.renew_fold) { /* of the start shape */
         make_fold_order(b, &b->frame.ref[L.cur]);
         memcpy(L.fold_beta, was, sizeof was);
         memset(L.reach, 0, sizeof L.reach);

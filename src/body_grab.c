@@ -322,6 +322,7 @@ fbf_status fbf_body_release_grab(fbf_body *b, int id)
         s->grab_weight[v] = 0.0;
     }
     s->forces_set = 1;
+    b->force_pending = FBF__FORCES_ANY; /* the freed vertices' applied forces moved */
     memset(g, 0, sizeof *g);
     g->first = -1;
     free_slot_rows(b, id);

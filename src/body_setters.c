@@ -166,6 +166,10 @@ static void store_force(fbf_body *b, int vertex, const double f[3])
 {
     memcpy(b->now.force.target + 3 * vertex, f, 3 * sizeof *f);
     if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) b->now.forces_set = 1;
+    /* one vertex pending keeps a drag frame lean (body_step.c); a second, any */
+    b->force_pending = b->force_pending == FBF__FORCES_SETTLED || b->force_pending == vertex
+                           ? vertex
+                           : FBF__FORCES_ANY;
 }
 
 fbf_status fbf_body_set_force(fbf_body *b, int vertex, const double f[3])
@@ -199,6 +203,7 @@ fbf_status fbf_body_clear_forces(fbf_body *b)
     FBF__BEGIN_CHANGE(b, "fbf_body_clear_forces");
     /* forces_set stays: the applied forces go to 0 over the next step */
     memset(b->now.force.target, 0, 3 * (size_t)b->N * sizeof *b->now.force.target);
+    b->force_pending = FBF__FORCES_ANY;
     b->error[0] = '\0';
     return FBF_OK;
 }

@@ -240,8 +240,9 @@ static int plan_fixes(const fbf_body *b, int *m)
     *m = 0;
     for (r = 1; r < b->p.n; r++) {
         const int had = b->sys.fixed[r], has = b->p.Fixed[r];
-        const int grab = b->now.grab_of && b->now.grab_of[(r - 1) % b->N] >= 0;
-        if (had == has) continue;
+        int grab;
+        if (had == has) continue; /* (first: a drag frame's scan, which no division may slow) */
+        grab = b->now.grab_of && b->now.grab_of[(r - 1) % b->N] >= 0;
         if (b->mode != FBF_MODE_LINEAR || b->tools_used || b->now.contact_force || had != 0 ||
             has != 1 || b->sys.bc != FBF_BC_ELIMINATE)
             return 0;
@@ -267,10 +268,10 @@ static fbf_status matrix_of_shape(fbf_body *b, matrix_path path)
  */
 enum { COLUMN_SHARE = 16 }; /* at most N / COLUMN_SHARE loaded vertices */
 
-/* The increment's load on vertex v (b->rhs, as the boundary conditions leave it: ELIMINATE
- * replaces a fixed unknown's by its prescribed increment, zero here). Returns whether it is
- * nonzero. */
-static int vertex_load(const fbf_body *b, int v, double f[3])
+/* The load raw[3] of vertex v (1-based) as the solve takes it: 0 on the axes whose load goes to
+ * a support (ELIMINATE replaces a fixed unknown's by its prescribed increment, zero here).
+ * Returns whether it is nonzero. */
+static int load_of(const fbf_body *b, int v, const double raw[3], double f[3])
 {
     int d;
     for (d = 0; d < 3; d++) {
@@ -279,9 +280,16 @@ static int vertex_load(const fbf_body *b, int v, double f[3])
          * support, as a factored fix's would (src/constraints.c) */
         f[d] = (factored && b->sys.bc == FBF_BC_ELIMINATE) || (!factored && b->p.Fixed[r] == 1)
                    ? 0.0
-                   : b->rhs[r];
+                   : raw[d];
     }
     return f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0;
+}
+
+/* The increment's load on vertex v (b->rhs), as the solve takes it. */
+static int vertex_load(const fbf_body *b, int v, double f[3])
+{
+    const double raw[3] = {b->rhs[v], b->rhs[v + b->N], b->rhs[v + 2 * b->N]};
+    return load_of(b, v, raw, f);
 }
 
 /* Whether a solve the plan lets go by columns does: no factored support moving (a moving row,
@@ -968,6 +976,150 @@ static const char *step_message(fbf_status st)
     }
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * Lean steps (issue 22): a one-increment step whose only load change is one vertex's force, in
+ * a body where drag frames are possible, is that frame and nothing else. The ordinary step's
+ * O(N) passes (the snapshot, the increment's start copy, B and its copy, the loads' advance,
+ * the reactions' sums) would each cost as much as the frame: instead it keeps what the frame
+ * changes. The shape: p's axes trade buffers with b->start, so the start stays there unmoved
+ * (the fold and move checks read it) and a failure trades back. The loads: one vertex's applied
+ * force (b->force_pending says which may differ from its target); the others' increments are
+ * +0, which leave the reactions' sums as they are (a sum started at +0 is never -0). A lean
+ * step that fails puts back what it changed, bit for bit, and the ordinary step runs instead
+ * (and fails or halves as it would have).
+ */
+
+typedef struct lean {
+    int v;              /* the vertex, 1-based */
+    double raw[3];      /* its increment's load as B would hold it (target - applied) */
+    double f[3];        /* as the solve takes it (load_of) */
+    double volume;      /* the target volume, where the increment ends */
+    double pressure0;   /* the pressure at the start */
+    int full_check;     /* the fold check took every face */
+} lean;
+
+/* The step's loads stay as they are but for forces_pending's force; the acceleration, the
+ * density and the fixes as the factor has them. */
+static int lean_loads(const fbf_body *b)
+{
+    const fbf__state *s = &b->now;
+    int m;
+    return s->forces_set && !s->shifts_set && b->force_pending >= 0 &&
+           s->density.applied == s->density.target && s->accel.applied[0] == s->accel.target[0] &&
+           s->accel.applied[1] == s->accel.target[1] && s->accel.applied[2] == s->accel.target[2] &&
+           b->factored && plan_fixes(b, &m) && m == 0;
+}
+
+/* Whether the step can be lean, and its increment in l. */
+static int lean_possible(const fbf_body *b, int increments, lean *l)
+{
+    const double *target, *applied;
+    int d;
+    if (increments != 1 || b->progress || !fbf__frame_possible(b) || !lean_loads(b) ||
+        b->N / COLUMN_SHARE < 1 || b->columns.cap < fbf__columns_block_bytes(b->N))
+        return 0; /* by_columns would refuse it (one loaded vertex, a block in the cache) */
+    l->v = b->force_pending + 1;
+    target = b->now.force.target + 3 * b->force_pending;
+    applied = b->now.force.applied + 3 * b->force_pending;
+    for (d = 0; d < 3; d++) l->raw[d] = 1.0 * (target[d] - applied[d]); /* gap's, f = 1 */
+    l->volume = b->now.volume.target; /* toward(applied, target, 1) */
+    l->pressure0 = b->now.pressure;
+    l->full_check = 0;
+    return load_of(b, l->v, l->raw, l->f);
+}
+
+/* p's axes and b->start trade buffers (the live state's shape follows p's). */
+static void trade_start(fbf_body *b)
+{
+    swap(&b->p.X, &b->start[0]);
+    swap(&b->p.Y, &b->start[1]);
+    swap(&b->p.Z, &b->start[2]);
+    b->now.shape[0] = b->p.X, b->now.shape[1] = b->p.Y, b->now.shape[2] = b->p.Z;
+}
+
+/* The frame, its start left in b->start (take_frame's, without the solve before it). */
+static fbf_status lean_take(fbf_body *b, lean *l)
+{
+    double moved;
+    int far;
+    fbf_status st;
+    trade_start(b);
+    b->frame.saved = b->frame.live; /* a new reference goes to the other buffer */
+    b->vol.known = NAN;
+    st = fbf__frame_take(b, l->v, l->f, l->volume - b->now.volume.applied, l->volume, &far,
+                         &moved);
+    if (st == FBF_OK) st = check_runaway(b, far, moved);
+    if (st == FBF_OK) st = check_inverted(b, fbf__frame_first_inverted(b, &l->full_check));
+    return st;
+}
+
+/* Back to the start: what lean_take changed (restore's, for what a frame can change). */
+static void lean_undo(fbf_body *b, const lean *l)
+{
+    trade_start(b);
+    b->now.pressure = l->pressure0;
+    b->frame.live = b->frame.saved;
+    b->frame.live.renew_fold = 1;  /* the fold order may be of the shape rolled back */
+    b->frame.stale_geometry = 1;   /* a whole fold check made p's geometry the frame's */
+}
+
+/* commit_increment's for the frame: the vertex's reactions and force, the hydrostatic pair
+ * where it is (unchanged), the windings, the volume. The loads land on their targets, which
+ * their setters checked finite: nothing here can fail. */
+static void lean_commit(fbf_body *b, const lean *l)
+{
+    double *applied = b->now.force.applied + 3 * (l->v - 1);
+    int d;
+    for (d = 0; d < 3; d++) /* add_linear's at this vertex: the other fixed axes' loads are +0 */
+        if (b->p.Fixed[l->v + d * b->N] == 1) b->now.reaction_loads[3 * (l->v - 1) + d] += l->raw[d];
+    b->now.reaction_moved = 1;
+    memcpy(applied, b->now.force.target + 3 * (l->v - 1), 3 * sizeof *applied);
+    memcpy(b->now.accel.applied, b->now.accel.target, sizeof b->now.accel.applied);
+    b->now.density.applied = b->now.density.target;
+    fbf__frame_commit_windings(b, l->full_check);
+    b->now.volume.applied = l->volume;
+    b->now.stats.increments++;
+    b->force_pending = FBF__FORCES_SETTLED;
+}
+
+/* The step as a lean frame when it can be one: 1 when taken (it cannot fail once its frame
+ * passed), 0 when the ordinary step is to run (the body as it was). */
+static int lean_step(fbf_body *b, int increments)
+{
+    const double t0 = fbf__seconds();
+    lean l;
+    if (!lean_possible(b, increments, &l)) return 0;
+    if (lean_take(b, &l) != FBF_OK) {
+        lean_undo(b, &l);
+        memset(&b->now.stats, 0, sizeof b->now.stats);
+        return 0;
+    }
+    lean_commit(b, &l);
+    b->timings.solve += fbf__seconds() - t0;
+    return 1;
+}
+
+/* The step from its snapshot (save): all of it happens, or the body is back as it was. */
+static fbf_status ordinary_step(fbf_body *b, int increments)
+{
+    fbf_status st;
+    begin_transaction(b);
+    b->error[0] = '\0'; /* the place that fails may say what failed */
+    st = prepare_factor(b, 0);
+    if (st == FBF_OK)
+        st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
+                                : fixed_increments(b, increments);
+    end_transaction(b, st); /* the factor in hand goes back with the state */
+    if (st != FBF_OK) {
+        restore(b);
+        if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
+    } else {
+        b->error[0] = '\0';
+        b->force_pending = FBF__FORCES_SETTLED; /* the last increment lands on the targets */
+    }
+    return st;
+}
+
 static fbf_status step(fbf_body *b, int increments);
 
 fbf_status fbf_body_step(fbf_body *b, int increments)
@@ -992,20 +1144,10 @@ static fbf_status step(fbf_body *b, int increments)
     memset(&b->timings, 0, sizeof b->timings);
     memset(&b->now.stats, 0, sizeof b->now.stats);
     b->sys.krylov_iterations = 0;
-    if ((st = check_held(b)) != FBF_OK || (st = save(b)) != FBF_OK) return st;
-    begin_transaction(b);
-    b->error[0] = '\0'; /* the place that fails may say what failed */
-    st = prepare_factor(b, 0);
-    if (st == FBF_OK)
-        st = b->tolerance > 0.0 ? adaptive_increments(b, increments)
-                                : fixed_increments(b, increments);
-    end_transaction(b, st); /* the factor in hand goes back with the state */
-    if (st != FBF_OK) {
-        restore(b);
-        if (!b->error[0]) fbf__message(b->error, sizeof b->error, "%s", step_message(st));
-    } else {
-        b->error[0] = '\0';
-    }
+    if ((st = check_held(b)) != FBF_OK) return st;
+    if (lean_step(b, increments)) b->error[0] = '\0';
+    else if ((st = save(b)) != FBF_OK) return st;
+    else st = ordinary_step(b, increments);
     { /* the last increment's volume Newton knows V (one pass over the faces less) */
         const double V = st == FBF_OK && b->volume == FBF_VOLUME_EXACT &&
                                  fbf__is_finite(b->vol.known)
