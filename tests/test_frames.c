@@ -341,6 +341,108 @@ START_TEST(cached_reactions_fresh)
 }
 END_TEST
 
+/* Everything a step changes of b equals c's bit for bit: the hashed state (shape, pressure,
+ * applied loads), the reactions, the windings, the frames' coefficients. */
+static void same_bits(fbf_body *b, fbf_body *c)
+{
+    const size_t n = 3 * (size_t)b->N;
+    double *rb = malloc(n * sizeof *rb), *rc = malloc(n * sizeof *rc);
+    ck_assert(fbf_body_state_hash(b) == fbf_body_state_hash(c));
+    ck_assert(memcmp(&b->now.pressure, &c->now.pressure, sizeof b->now.pressure) == 0);
+    ck_assert_int_eq(fbf_body_get_reactions(b, rb), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_reactions(c, rc), FBF_OK);
+    ck_assert(memcmp(rb, rc, n * sizeof *rb) == 0);
+    ck_assert(memcmp(b->now.reaction_loads, c->now.reaction_loads, n * sizeof(double)) == 0);
+    ck_assert(memcmp(b->now.winding, c->now.winding, 3 * (size_t)b->p.NFaces) == 0);
+    ck_assert(memcmp(b->frame.live.beta, c->frame.live.beta, sizeof b->frame.live.beta) == 0);
+    free(rb), free(rc);
+}
+
+/* A lean step (src/body_step.c: no snapshot, p's axes traded with the start) against the
+ * ordinary step taking the same frame (force_pending unknown sends it there): equal bit for
+ * bit after every frame, the reactions too, with the dragged vertex fixed along z (its z load
+ * goes to its support: the one reaction sum a lean step adds to), over enough frames to make
+ * new references (FRAME_LIMIT) and fold orders. */
+START_TEST(lean_equals_ordinary)
+{
+    fbf_mesh m;
+    fbf_body *lean, *ordinary;
+    double lo, hi;
+    int low, k;
+    frame_mesh(1, &m);
+    lo_hi(&m, &lo, &hi, &low);
+    lean = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    ordinary = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    ck_assert_int_eq(fbf_body_fix(lean, low, FBF_AXIS_Z), FBF_OK);
+    ck_assert_int_eq(fbf_body_fix(ordinary, low, FBF_AXIS_Z), FBF_OK);
+    for (k = 1; k <= 300; k++) {
+        const double *start = lean->start[0];
+        const int j = k % 40 < 20 ? k % 40 : 40 - k % 40; /* back and forth */
+        ordinary->force_pending = FBF__FORCES_ANY;
+        ck_assert_int_eq(drag(lean, &m, j + 1, 0.002, -0.002), FBF_OK);
+        ck_assert_int_eq(drag(ordinary, &m, j + 1, 0.002, -0.002), FBF_OK);
+        if (k > 1) ck_assert(lean->p.X == start); /* it was lean: the axes traded */
+        ck_assert_int_eq(test_stats(lean).column_solves, test_stats(ordinary).column_solves);
+        ck_assert_int_eq(test_stats(lean).increments, 1);
+        same_bits(lean, ordinary);
+        if (k % 50 == 0) reactions_fresh(lean); /* the cached read-out: the uncached sum */
+    }
+    reactions_fresh(lean);
+    fbf_body_destroy(lean);
+    fbf_body_destroy(ordinary);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
+/* A lean step that fails (a triangle turned, or the vertex ran away) leaves the body bit for
+ * bit as it was: the shape back in its buffers, the frames' coefficients, the applied force,
+ * the reactions; and it then goes on as a twin that never tried. */
+START_TEST(lean_failure_rolls_back)
+{
+    fbf_mesh m;
+    fbf_body *b, *twin;
+    int k, failed = 0;
+    frame_mesh(0, &m);
+    b = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    twin = frame_body(&m, FBF_DEFAULT_COLUMN_CACHE_BYTES, 0.0);
+    ck_assert_int_eq(drag(b, &m, 1, 0.01, 0.0), FBF_OK);
+    ck_assert_int_eq(drag(twin, &m, 1, 0.01, 0.0), FBF_OK);
+    ck_assert_int_eq(drag(b, &m, 2, 0.01, 0.0), FBF_OK); /* a frame since the reference */
+    ck_assert_int_eq(drag(twin, &m, 2, 0.01, 0.0), FBF_OK);
+    for (k = 1; k <= 40 && !failed; k++) {
+        double *x0[3] = {b->p.X, b->p.Y, b->p.Z}, *s0 = b->start[0];
+        const fbf__frame_live live = b->frame.live;
+        const fbf_status st = drag(b, &m, -4 * k, 0.05, 0.0);
+        if (st == FBF_OK) {
+            ck_assert_int_eq(drag(b, &m, 2, 0.01, 0.0), FBF_OK); /* back */
+            continue;
+        }
+        failed = k;
+        ck_assert_int_eq(st, FBF_E_DIVERGED);
+        ck_assert(b->p.X == x0[0] && b->p.Y == x0[1] && b->p.Z == x0[2] && b->start[0] == s0);
+        ck_assert(b->frame.live.cur == live.cur && b->frame.live.frames == live.frames);
+        ck_assert(memcmp(b->frame.live.beta, live.beta, sizeof live.beta) == 0);
+    }
+    ck_assert_int_gt(failed, 0);
+    /* the twin took the same successful frames (each undone by the frame back) */
+    for (k = 1; k < failed; k++) {
+        ck_assert_int_eq(drag(twin, &m, -4 * k, 0.05, 0.0), FBF_OK);
+        ck_assert_int_eq(drag(twin, &m, 2, 0.01, 0.0), FBF_OK);
+    }
+    ck_assert_int_eq(drag(twin, &m, 2, 0.01, 0.0), FBF_OK); /* b's target is back at 2 next */
+    ck_assert_int_eq(drag(b, &m, 2, 0.01, 0.0), FBF_OK);
+    same_bits(b, twin);
+    for (k = 3; k <= 6; k++) {
+        ck_assert_int_eq(drag(b, &m, k, 0.01, 0.0), FBF_OK);
+        ck_assert_int_eq(drag(twin, &m, k, 0.01, 0.0), FBF_OK);
+        same_bits(b, twin);
+    }
+    fbf_body_destroy(b);
+    fbf_body_destroy(twin);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* A grab's force read twice is the same, and equal to a clone's first (fresh) read. */
 START_TEST(cached_grab_force)
 {
@@ -385,6 +487,11 @@ Suite *frames_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_test(t, cached_reactions_fresh);
     tcase_add_test(t, cached_grab_force);
+    suite_add_tcase(s, t);
+    t = tcase_create("lean");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, lean_equals_ordinary);
+    tcase_add_test(t, lean_failure_rolls_back);
     suite_add_tcase(s, t);
     return s;
 }
