@@ -403,6 +403,8 @@ static void make_fold_order(fbf_body *b, fbf__frame_ref *r)
         for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) most = g[j] > most ? g[j] : most;
         r->order[k - 1].face = k;
         r->order[k - 1].kappa = most == 0.0 ? 0.0 : eps > 0.0 ? most / eps : INFINITY;
+        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
+            r->order[k - 1].weight[j] = eps > 0.0 ? g[j] * r->scale[j] / eps : INFINITY;
     }
     qsort(r->order, (size_t)F, sizeof *r->order, by_kappa);
 }
@@ -534,8 +536,20 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     return FBF_OK;
 }
 
-/* The prefix of the reference's faces that can have turned (fold_slack), stamped; -1 when
- * more than F / FOLD_SHARE. */
+/* Whether face o of the prefix can have turned by its own spreads: sum_j reach_j G_j(f) /
+ * eps_f > 1, the bound of fold_slack before kappa_f's max over the directions (eps_f's halving
+ * covers the sum's rounding). */
+static int may_turn(const fbf__face_kappa *o, const double *reach)
+{
+    double sum = 0.0;
+    int j;
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) sum += reach[j] * o->weight[j];
+    return !(sum <= 1.0);
+}
+
+/* The faces of the reference's prefix that can have turned (fold_slack), stamped; -1 when
+ * more than F / FOLD_SHARE. The prefix is where kappa_f sum_j reach_j c_j > 1; of it, the faces
+ * whose own spreads bound their move within their slack are not checked either. */
 static int faces_to_check(fbf_body *b)
 {
     const fbf__frame_live *L = &b->frame.live;
@@ -543,15 +557,16 @@ static int faces_to_check(fbf_body *b)
     fbf__frame_fold *f = &b->frame.fold;
     const int F = b->p.NFaces;
     double reach = 0.0;
-    int q, j;
+    int q, j, count = 0;
     for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) reach += L->reach[j] * r->scale[j];
     f->stamp++;
     for (q = 0; q < F && r->order[q].kappa * reach > 1.0; q++) {
-        if (q >= F / FOLD_SHARE) return -1;
+        if (!may_turn(&r->order[q], L->reach)) continue;
+        if (count >= F / FOLD_SHARE) return -1;
         f->face_seen[r->order[q].face] = f->stamp;
-        f->faces[q] = r->order[q].face;
+        f->faces[count++] = r->order[q].face;
     }
-    return q;
+    return count;
 }
 
 /* The whole check of fbf__first_inverted_face, on the geometry of the start and of now. */

@@ -33,9 +33,12 @@ typedef struct fbf__frame_live {
     double pressure; /* the pressure at the reference */
 } fbf__frame_live;
 
-/* A face and how fast its corners move apart against its slack (body_frame.c, fold_slack). */
+/* A face and how fast its corners move apart against its slack (body_frame.c, fold_slack):
+ * kappa_f, its sort key, and G_j(f) / eps_f per direction, the bound itself (kept with the key:
+ * a frame reads them in the order's sequence). */
 typedef struct fbf__face_kappa {
     double kappa;
+    double weight[FBF__FRAME_DIRECTIONS];
     int face;
 } fbf__face_kappa;
 

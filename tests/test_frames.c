@@ -208,7 +208,8 @@ END_TEST
 /* The bound behind the fold check's skipped faces (body_frame.c, fold_slack): shapes R + sum_j
  * beta_j d_j at the start and the end of an increment, beta random up to reaches that put a
  * few faces in the checked prefix and many more: the check of the prefix (and its hinges)
- * answers as the whole check, and no winding outside it changes. */
+ * answers as the whole check, and no winding outside it changes; so does the check of the
+ * prefix's faces whose own weights pass the bound (what a frame checks). */
 START_TEST(fold_slack_holds)
 {
     fbf_mesh m;
@@ -229,7 +230,7 @@ START_TEST(fold_slack_holds)
     changes.at = calloc(3 * (size_t)F, sizeof *changes.at);
     changes.to = calloc(3 * (size_t)F, 1);
     for (trial = 0; trial < 24; trial++) {
-        double beta[2][FBF__FRAME_DIRECTIONS], reach = 0.0, target;
+        double beta[2][FBF__FRAME_DIRECTIONS], reach = 0.0, target, each[FBF__FRAME_DIRECTIONS];
         double *pos[3] = {b->p.X, b->p.Y, b->p.Z};
         const double *col;
         int s, j, d, i, count = 0, whole, among, q;
@@ -245,7 +246,9 @@ START_TEST(fold_slack_holds)
                 most = fmax(most, fabs(beta[s][j]));
             }
             reach += most * r->scale[j];
+            each[j] = most;
         }
+        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) each[j] *= target / reach;
         for (s = 0; s < 2; s++)
             for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) beta[s][j] *= target / reach;
         for (s = 0; s < 2; s++) /* start, then now */
@@ -282,6 +285,28 @@ START_TEST(fold_slack_holds)
         ck_assert_msg(among == whole, "trial %d: %d faces, %d vs %d", trial, count, among,
                       whole);
         if (whole == 0) { /* the windings: those of the prefix's hinges only */
+            for (q = 0; q < changes.count; q++)
+                b->next_winding[changes.at[q]] = b->now.winding[changes.at[q]];
+            ck_assert(memcmp(b->now.winding, b->next_winding, 3 * (size_t)F) == 0);
+        }
+        /* the prefix's faces whose own bound, sum_j reach_j G_j / eps (the weights), passes 1:
+         * a frame's check (faces_to_check); the same answer, the same windings */
+        for (q = 0, count = 0; q < F && r->order[q].kappa * target > 1.0; q++) {
+            double sum = 0.0;
+            for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) sum += each[j] * r->order[q].weight[j];
+            if (sum <= 1.0) continue;
+            faces[count++] = r->order[q].face;
+            seen[r->order[q].face] = 100 + trial;
+        }
+        among = fbf__first_inverted_face_among(&b->p, b->model->face_neighbours, b->rest,
+                                               b->start, b->now.winding, faces, count, seen,
+                                               100 + trial, &changes);
+        ck_assert_msg(among == whole, "trial %d, by weights: %d faces, %d vs %d", trial, count,
+                      among, whole);
+        if (whole == 0) {
+            whole = fbf__first_inverted_face(&b->p, b->model->face_neighbours, b->rest,
+                                             b->start_normals, b->start, b->now.winding,
+                                             b->next_winding);
             for (q = 0; q < changes.count; q++)
                 b->next_winding[changes.at[q]] = b->now.winding[changes.at[q]];
             ck_assert(memcmp(b->now.winding, b->next_winding, 3 * (size_t)F) == 0);
