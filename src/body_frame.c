@@ -160,11 +160,12 @@ static void face_terms(fbf__frame_ref *r, double q[3][3], double D[][3][3])
     }
 }
 
-/* The reference r = the shape now (p's positions), its polynomial along w. */
+/* The reference r = the increment's start (b->start: a lean step's p holds no shape yet), its
+ * polynomial along w. */
 static void make_reference(fbf_body *b, fbf__frame_ref *r, const directions *w)
 {
     const fbf_paper *p = &b->p;
-    const double *s[3] = {p->X, p->Y, p->Z};
+    const double *s[3] = {b->start[0], b->start[1], b->start[2]};
     double largest = 0.0, area = 0.0;
     int k, c, j, d, i;
     for (d = 0; d < 3; d++) memcpy(r->x[d], s[d], ((size_t)b->N + 1) * sizeof(double));
@@ -379,12 +380,12 @@ static void make_spreads(fbf_body *b, fbf__frame_ref *r, const directions *w)
     }
 }
 
-/* The fold order of the shape in p's positions (area vectors through b->start_normals, free in
- * a frame). */
+/* The fold order of the increment's start shape (b->start; area vectors through
+ * b->start_normals, free in a frame). */
 static void make_fold_order(fbf_body *b, fbf__frame_ref *r)
 {
     const fbf_paper *p = &b->p;
-    double *const pos[3] = {p->X, p->Y, p->Z};
+    double *const pos[3] = {b->start[0], b->start[1], b->start[2]};
     const int F = p->NFaces;
     int k, d, c, j;
     for (k = 1; k <= F; k++) {
@@ -402,6 +403,8 @@ static void make_fold_order(fbf_body *b, fbf__frame_ref *r)
         for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) most = g[j] > most ? g[j] : most;
         r->order[k - 1].face = k;
         r->order[k - 1].kappa = most == 0.0 ? 0.0 : eps > 0.0 ? most / eps : INFINITY;
+        for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
+            r->order[k - 1].weight[j] = eps > 0.0 ? g[j] * r->scale[j] / eps : INFINITY;
     }
     qsort(r->order, (size_t)F, sizeof *r->order, by_kappa);
 }
@@ -447,7 +450,7 @@ static double frame_move(fbf_body *b, const fbf__frame_ref *r, const double *bet
     return moved;
 }
 
-/* A new reference in the buffer the step's snapshot does not point to: the shape now. */
+/* A new reference in the buffer the step's snapshot does not point to: the start shape. */
 static fbf_status renew(fbf_body *b, fbf__frame_live *L, int vertex, const directions *w)
 {
     fbf_status st;
@@ -510,7 +513,7 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     /* where the increment started: the reference when it is new */
     for (j = 0; j < FBF__FRAME_DIRECTIONS; j++)
         was[j] = L.frames == 0 ? 0.0 : b->frame.live.beta[j];
-    if (L.renew_fold) { /* of the start shape, still in p */
+    if (L.renew_fold) { /* of the start shape */
         make_fold_order(b, &b->frame.ref[L.cur]);
         memcpy(L.fold_beta, was, sizeof was);
         memset(L.reach, 0, sizeof L.reach);
@@ -533,8 +536,20 @@ fbf_status fbf__frame_take(fbf_body *b, int vertex, const double f[3], double dV
     return FBF_OK;
 }
 
-/* The prefix of the reference's faces that can have turned (fold_slack), stamped; -1 when
- * more than F / FOLD_SHARE. */
+/* Whether face o of the prefix can have turned by its own spreads: sum_j reach_j G_j(f) /
+ * eps_f > 1, the bound of fold_slack before kappa_f's max over the directions (eps_f's halving
+ * covers the sum's rounding). */
+static int may_turn(const fbf__face_kappa *o, const double *reach)
+{
+    double sum = 0.0;
+    int j;
+    for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) sum += reach[j] * o->weight[j];
+    return !(sum <= 1.0);
+}
+
+/* The faces of the reference's prefix that can have turned (fold_slack), stamped; -1 when
+ * more than F / FOLD_SHARE. The prefix is where kappa_f sum_j reach_j c_j > 1; of it, the faces
+ * whose own spreads bound their move within their slack are not checked either. */
 static int faces_to_check(fbf_body *b)
 {
     const fbf__frame_live *L = &b->frame.live;
@@ -542,15 +557,16 @@ static int faces_to_check(fbf_body *b)
     fbf__frame_fold *f = &b->frame.fold;
     const int F = b->p.NFaces;
     double reach = 0.0;
-    int q, j;
+    int q, j, count = 0;
     for (j = 0; j < FBF__FRAME_DIRECTIONS; j++) reach += L->reach[j] * r->scale[j];
     f->stamp++;
     for (q = 0; q < F && r->order[q].kappa * reach > 1.0; q++) {
-        if (q >= F / FOLD_SHARE) return -1;
+        if (!may_turn(&r->order[q], L->reach)) continue;
+        if (count >= F / FOLD_SHARE) return -1;
         f->face_seen[r->order[q].face] = f->stamp;
-        f->faces[q] = r->order[q].face;
+        f->faces[count++] = r->order[q].face;
     }
-    return q;
+    return count;
 }
 
 /* The whole check of fbf__first_inverted_face, on the geometry of the start and of now. */
