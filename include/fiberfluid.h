@@ -760,9 +760,13 @@ FBF_API fbf_status fbf_body_get_tool_force(const fbf_body *body, int id, double 
  * fbf_haptic_force, on the device's thread, takes the newest published model and solves the
  * contact problem of the tool at the pose given on it exactly (an active set on W with the
  * Cholesky factor updated by rows, O(m^2) per tick for m active rows and independent of the
- * mesh's size): each candidate's tool surface is its tangent plane at the sync carried with the
- * tool's rigid motion, the body responds through W, and other tools keep the forces of the last
- * step. For a plane tool and a body whose step is linear (linear mode, FBF_VOLUME_PAPER) the
+ * mesh's size; an inactive row is measured only when its last gap and the change since allow it
+ * inside): each candidate's distance to the tool at the tick's pose is the tool's closed form
+ * (plane, box, sphere, capsule, cylinder) or, for hulls and support functions, its tangent plane
+ * at the sync carried with the tool's rigid motion; the body responds through W, the force is
+ * along the tool's normal where each vertex then is, and other tools keep the forces of the
+ * last step. The torque costs O(m k) more for k rows (the vertices' motion), as does a curved
+ * tool's force. For a plane tool and a body whose step is linear (linear mode, FBF_VOLUME_PAPER) the
  * force is the one a full fbf_body_step at that pose gives, to rounding, while no vertex beyond
  * the candidates is reached; for curved tools and the exact volume it is that step's to second
  * order in the pose's change since the sync (README gives measured figures). The force is
@@ -779,8 +783,8 @@ FBF_API fbf_status fbf_body_get_tool_force(const fbf_body *body, int id, double 
  * (FBF_FRICTION_NONE); every axis held by a fixed vertex (a body that only tools hold has a
  * rigid translation the tick does not model); a compiler with atomics (GCC, Clang, MSVC). The
  * body must outlive the haptic and the tool must not be removed while it lives.
- * Memory: three copies of the model, each about 4 k^2 doubles for k candidate rows, plus the
- * body's response columns of the candidates (72 N bytes each). */
+ * Memory: three copies of the model, each about 5 k^2 doubles for k candidate rows, plus the
+ * body's response columns of the candidates (72 N bytes each, pinned while the haptic lives). */
 typedef struct fbf_haptic fbf_haptic;
 
 /* A haptic for tool `id` of the body at its current state (fbf_haptic_sync is run once, without
