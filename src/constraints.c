@@ -53,6 +53,21 @@ static fbf__rows rows_of(const fbf__constraints *c)
     return r;
 }
 
+/* The held axes exactly where the constraints put them: w[axis][vertex] = 0 for a direction
+ * (u NULL), or u[unknown] = rhs (the prescribed value) for a solution. The solve through W
+ * leaves them off by its rounding times W's condition, which an ill-conditioned body (a soft
+ * material under a large load) makes visible: a fixed vertex moved by 1e-8 of its position in
+ * a step (the API fuzzer's invariant). The refinement in fbf__constraints_apply takes the rest
+ * of the body with it first, so what is snapped here is the last rounding. */
+static void hold_exactly(const fbf__constraints *c, double *const *w, double *u)
+{
+    int t;
+    for (t = 0; t < c->m; t++) {
+        if (w) w[c->axis[t]][c->vertex[t]] = 0.0;
+        if (u) u[c->unknown[t]] = c->rhs[t];
+    }
+}
+
 /* The pressure response with the constraints held (keep_volume's direction), from the rows. */
 static fbf_status held_direction(fbf__step_ctx *ctx)
 {
@@ -66,6 +81,7 @@ static fbf_status held_direction(fbf__step_ctx *ctx)
     memset(load, 0, ((size_t)ctx->p->n + 1) * sizeof *load);
     if ((st = fbf__rows_add(ctx, &rows, c->mu, load)) != FBF_OK) return st;
     fbf__rows_direction(ctx, zmu, load, c->w);
+    hold_exactly(c, c->w, NULL);
     return FBF_OK;
 }
 
@@ -140,11 +156,18 @@ fbf_status fbf__constraints_apply(fbf__step_ctx *ctx, double *u, const double *d
 {
     fbf__constraints *c = ctx->constraints;
     const fbf__rows rows = rows_of(c);
-    int t;
+    fbf_status st;
+    int t, pass;
     if (c->m == 0) return FBF_OK;
-    for (t = 0; t < c->m; t++) c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
-    fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
-    return fbf__rows_add(ctx, &rows, c->rhs, u);
+    for (pass = 0; pass < 2; pass++) { /* the solve, and one refinement of its residual */
+        for (t = 0; t < c->m; t++)
+            c->rhs[t] = (delta ? delta[c->unknown[t]] : 0.0) - u[c->unknown[t]];
+        fbf__spd_solve(c->W, c->m, c->rhs, c->rhs);
+        if ((st = fbf__rows_add(ctx, &rows, c->rhs, u)) != FBF_OK) return st;
+    }
+    for (t = 0; t < c->m; t++) c->rhs[t] = delta ? delta[c->unknown[t]] : 0.0;
+    hold_exactly(c, NULL, u);
+    return FBF_OK;
 }
 
 void fbf__constraints_drop_loads(fbf__step_ctx *ctx, double *B)

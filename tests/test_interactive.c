@@ -622,6 +622,44 @@ END_TEST
  * The fuzzer's findings (tests/fuzz/corpus/api/crash-*.bin of 0.4.0).
  */
 
+/* new-fix-held-as-a-row-on-an-ill-conditioned-body (0.7.0's CI): a soft body (Y = 0.3) under
+ * a huge load, a vertex fixed after the factor (held as a row on it) and a step: the fixed axis
+ * stays exactly where the fix put it. Before, the constraint's solve through W and the volume
+ * Newton's direction with the row held left it off by their rounding times W's condition: the
+ * fuzzer saw a fixed vertex move by 1e-8 of its position. */
+START_TEST(new_fix_holds_exactly_on_a_soft_body)
+{
+    fbf_mesh m;
+    fbf_body_def def;
+    fbf_body *b;
+    const double g1[3] = {0.0, 0.0, -0.3}, g2[3] = {0.0, 0.0, -0.4};
+    double before[3 * 162], after[3 * 162];
+    int v, i;
+    ck_assert_int_eq(fbf_mesh_icosphere(2, 1.0, NULL, &m), FBF_OK);
+    def = test_sphere_def(&m, FBF_MODE_LINEAR);
+    def.young[0] = def.young[1] = def.young[2] = 0.3;
+    def.surface_tension = 0.03;
+    def.max_increment_displacement = INFINITY;
+    ck_assert_int_eq(fbf_body_create(&def, &b), FBF_OK);
+    ck_assert_int_eq(test_fix_z_at_least(b, &m, 0.8 - 1e-9), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g1), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    for (v = 0, i = 1; i < m.vertex_count; i++) /* the lowest, far from the support */
+        if (m.positions[3 * i + 2] < m.positions[3 * v + 2]) v = i;
+    ck_assert_int_eq(fbf_body_fix(b, v, FBF_AXIS_X | FBF_AXIS_Y), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, before), FBF_OK);
+    ck_assert_int_eq(fbf_body_set_acceleration(b, g2), FBF_OK);
+    ck_assert_int_eq(fbf_body_step(b, 1), FBF_OK);
+    ck_assert_int_eq(fbf_body_get_positions(b, after), FBF_OK);
+    ck_assert_msg(after[3 * v] == before[3 * v] && after[3 * v + 1] == before[3 * v + 1],
+                  "the new fix moved: x %.17g -> %.17g, y %.17g -> %.17g", before[3 * v],
+                  after[3 * v], before[3 * v + 1], after[3 * v + 1]);
+    ck_assert_msg(fabs(after[3 * v + 2] - before[3 * v + 2]) > 1e-6, "z did not move");
+    fbf_body_destroy(b);
+    fbf_mesh_free(&m);
+}
+END_TEST
+
 /* crash-clone-reactions-without-factor: a linear copy that does not share the factor (SPARSE)
  * reads its reactions, changes a fix and its modulus before its first step; the reactions are
  * the original's. */
@@ -850,6 +888,7 @@ Suite *interactive_suite(void)
     t = tcase_create("findings");
     tcase_set_timeout(t, 120);
     tcase_add_test(t, clone_without_factor_reactions);
+    tcase_add_test(t, new_fix_holds_exactly_on_a_soft_body);
     tcase_add_test(t, clone_short_def_material);
     tcase_add_loop_test(t, failed_refactor_keeps_geometry, 0, 2);
     tcase_add_loop_test(t, failed_step_forgotten, 0, 2);
