@@ -141,60 +141,64 @@ struct fbf_haptic {
     char error[FBF_ERROR_SIZE];
 };
 
+/* The model's arrays, the one list of them (model_free and model_reserve walk it): each with its
+ * length per row, or per row squared (a k x k matrix) when `square`. */
+enum { INT_ARRAYS = 5, DOUBLE_ARRAYS = 19 };
+typedef struct arrays {
+    int **ints[INT_ARRAYS];
+    double **doubles[DOUBLE_ARRAYS];
+    int per[DOUBLE_ARRAYS], square[DOUBLE_ARRAYS];
+} arrays;
+
+static arrays arrays_of(model *M)
+{
+    arrays r;
+    double **d[DOUBLE_ARRAYS];
+    static const int per[DOUBLE_ARRAYS] = {3, 6, 3, 1, 1, 1, 1, 1, 1, 1, 3, 1, 1, 1, 1, 1,
+                                           1, 3, 1};
+    static const int square[DOUBLE_ARRAYS] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                              1, 1, 1};
+    int i;
+    r.ints[0] = &M->vertex, r.ints[1] = &M->idx, r.ints[2] = &M->at, r.ints[3] = &M->stuck;
+    r.ints[4] = &M->moved;
+    d[0] = &M->y, d[1] = &M->plane, d[2] = &M->normal, d[3] = &M->lambda0, d[4] = &M->r0;
+    d[5] = &M->touch, d[6] = &M->q, d[7] = &M->lambda, d[8] = &M->z, d[9] = &M->x;
+    d[10] = &M->tick_normal, d[11] = &M->wmax, d[12] = &M->seen_gap, d[13] = &M->seen_q;
+    d[14] = &M->seen_drift, d[15] = &M->last_lambda, d[16] = &M->W, d[17] = &M->V;
+    d[18] = &M->L;
+    for (i = 0; i < DOUBLE_ARRAYS; i++)
+        r.doubles[i] = d[i], r.per[i] = per[i], r.square[i] = square[i];
+    return r;
+}
+
 static void model_free(model *M, const fbf_allocator *a)
 {
-    void *p[25];
-    int i = 0;
-    p[i++] = M->vertex, p[i++] = M->y, p[i++] = M->plane, p[i++] = M->normal;
-    p[i++] = M->lambda0, p[i++] = M->r0, p[i++] = M->touch, p[i++] = M->W, p[i++] = M->V;
-    p[i++] = M->L;
-    p[i++] = M->idx, p[i++] = M->at, p[i++] = M->stuck, p[i++] = M->q, p[i++] = M->lambda;
-    p[i++] = M->z, p[i++] = M->x, p[i++] = M->tick_normal, p[i++] = M->wmax;
-    p[i++] = M->moved, p[i++] = M->seen_gap, p[i++] = M->seen_q, p[i++] = M->seen_drift;
-    p[i++] = M->last_lambda;
-    while (i--) fbf__free(a, p[i]);
+    const arrays r = arrays_of(M);
+    int i;
+    for (i = 0; i < INT_ARRAYS; i++) fbf__free(a, *r.ints[i]);
+    for (i = 0; i < DOUBLE_ARRAYS; i++) fbf__free(a, *r.doubles[i]);
     memset(M, 0, sizeof *M);
 }
 
 /* Room for k rows (the writer's slot only: the reader never sees it while it grows). */
 static fbf_status model_reserve(model *M, const fbf_allocator *a, int k)
 {
+    arrays r;
     size_t c;
     long number = M->number;
+    int i, ok = 1;
     if (k <= M->capacity) return FBF_OK;
     model_free(M, a);
     M->number = number;
     k = k < 16 ? 16 : k + k / 2; /* growth: a few more rows do not reallocate */
     c = (size_t)k;
-    M->vertex = fbf__calloc(a, c, sizeof(int));
-    M->idx = fbf__calloc(a, c, sizeof(int));
-    M->at = fbf__calloc(a, c, sizeof(int));
-    M->stuck = fbf__calloc(a, c, sizeof(int));
-    M->y = fbf__calloc(a, 3 * c, sizeof(double));
-    M->plane = fbf__calloc(a, 6 * c, sizeof(double));
-    M->normal = fbf__calloc(a, 3 * c, sizeof(double));
-    M->lambda0 = fbf__calloc(a, c, sizeof(double));
-    M->r0 = fbf__calloc(a, c, sizeof(double));
-    M->touch = fbf__calloc(a, c, sizeof(double));
-    M->q = fbf__calloc(a, c, sizeof(double));
-    M->lambda = fbf__calloc(a, c, sizeof(double));
-    M->z = fbf__calloc(a, c, sizeof(double));
-    M->x = fbf__calloc(a, c, sizeof(double));
-    M->tick_normal = fbf__calloc(a, 3 * c, sizeof(double));
-    M->wmax = fbf__calloc(a, c, sizeof(double));
-    M->moved = fbf__calloc(a, c, sizeof(int));
-    M->seen_gap = fbf__calloc(a, c, sizeof(double));
-    M->seen_q = fbf__calloc(a, c, sizeof(double));
-    M->seen_drift = fbf__calloc(a, c, sizeof(double));
-    M->last_lambda = fbf__calloc(a, c, sizeof(double));
-    M->W = fbf__calloc(a, c * c, sizeof(double));
-    M->V = fbf__calloc(a, 3 * c * c, sizeof(double));
-    M->L = fbf__calloc(a, c * c, sizeof(double));
-    if (!M->vertex || !M->idx || !M->at || !M->stuck || !M->y || !M->plane || !M->normal ||
-        !M->lambda0 || !M->r0 || !M->touch || !M->q || !M->lambda || !M->z || !M->x || !M->W ||
-        !M->V ||
-        !M->L || !M->tick_normal || !M->wmax || !M->moved ||
-        !M->seen_gap || !M->seen_q || !M->seen_drift || !M->last_lambda) {
+    r = arrays_of(M);
+    for (i = 0; i < INT_ARRAYS; i++) ok &= (*r.ints[i] = fbf__calloc(a, c, sizeof(int))) != NULL;
+    for (i = 0; i < DOUBLE_ARRAYS; i++) {
+        const size_t len = (size_t)r.per[i] * c * (r.square[i] ? c : 1);
+        ok &= (*r.doubles[i] = fbf__calloc(a, len, sizeof(double))) != NULL;
+    }
+    if (!ok) {
         model_free(M, a);
         M->number = number;
         return FBF_E_NOMEM;
