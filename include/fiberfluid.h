@@ -47,7 +47,7 @@
 
 /* The one source of the version (the Makefile reads these three lines). */
 #define FBF_VERSION_MAJOR 0
-#define FBF_VERSION_MINOR 7
+#define FBF_VERSION_MINOR 8
 #define FBF_VERSION_PATCH 0
 #define FBF_STRINGIFY_(x) #x
 #define FBF_STRINGIFY(x) FBF_STRINGIFY_(x)

@@ -45,7 +45,7 @@ def test_not_a_library(tmp_path):
 def test_import_needs_no_library(tmp_path):
     r = run_python("import fiberfluid as ff; print(ff.__version__, ff.Mode.NONLINEAR.name)",
                    FIBERFLUID_LIBRARY=str(tmp_path / "nope.so"))
-    assert r.returncode == 0 and r.stdout.split() == ["0.7.0", "NONLINEAR"]
+    assert r.returncode == 0 and r.stdout.split() == ["0.8.0", "NONLINEAR"]
 
 
 def test_wrong_version_refused(cc, tmp_path):

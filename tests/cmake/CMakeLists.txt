@@ -6,7 +6,7 @@
 cmake_minimum_required(VERSION 3.13)
 project(fiberfluid_consumer LANGUAGES C CXX)
 
-find_package(fiberfluid 0.7 REQUIRED)
+find_package(fiberfluid 0.8 REQUIRED)
 
 add_executable(app main.c)
 target_link_libraries(app PRIVATE fiberfluid::fiberfluid)

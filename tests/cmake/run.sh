@@ -4,10 +4,10 @@
 # 1. make install DESTDIR= PREFIX=<tmp>/prefix installs the headers, both libraries, the .pc file
 #    and the CMake package; pkg-config finds them and C hosts built with its flags (shared and
 #    --static) run.
-# 2. The CMake project tests/cmake/ (find_package(fiberfluid 0.7 REQUIRED)) is configured with
+# 2. The CMake project tests/cmake/ (find_package(fiberfluid 0.8 REQUIRED)) is configured with
 #    -DCMAKE_PREFIX_PATH=<tmp>/prefix, built and run: main.c against fiberfluid::fiberfluid and
 #    fiberfluid::fiberfluid_static, and examples/cpp/liver_drag.cpp (the C++ wrapper).
-# 3. find_package accepts no version and this minor series, refuses another (0.6, 0.8 for 0.7).
+# 3. find_package accepts no version and this minor series, refuses another (0.7, 0.9 for 0.8).
 # 4. make uninstall (same variables) leaves no file in the prefix.
 # 5. Relocation: installed with DESTDIR=<tmp>/stage PREFIX=/opt/fbf and a multiarch
 #    LIBDIR=/opt/fbf/lib/<arch>, the package found under <tmp>/stage/opt/fbf builds and runs

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, List, Optional
 
 #: The header this package mirrors (``FBF_VERSION_*`` of ``include/fiberfluid.h``).
-HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 7, 0
+HEADER_MAJOR, HEADER_MINOR, HEADER_PATCH = 0, 8, 0
 HEADER_VERSION_NUMBER = HEADER_MAJOR * 10000 + HEADER_MINOR * 100 + HEADER_PATCH
 HEADER_VERSION_STRING = f"{HEADER_MAJOR}.{HEADER_MINOR}.{HEADER_PATCH}"
 #: ``FBF_ERROR_SIZE``: every message fits a buffer of this many bytes.
