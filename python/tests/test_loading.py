@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from conftest import loaded_library_file
+from fiberfluid import _lib
 
 
 def run_python(code: str, **env: str) -> subprocess.CompletedProcess:
@@ -58,4 +59,5 @@ def test_wrong_version_refused(cc, tmp_path):
             "try:\n    ff.load_library()\n"
             "except ff.LibraryVersionError as e:\n    print('LVE', e)\n")
     r = run_python(code, FIBERFLUID_LIBRARY=str(so))
-    assert r.stdout.startswith("LVE") and "0.4.0" in r.stdout and "0.7" in r.stdout, r.stdout + r.stderr
+    assert (r.stdout.startswith("LVE") and "0.4.0" in r.stdout and
+            "%d.%d" % (_lib.HEADER_MAJOR, _lib.HEADER_MINOR) in r.stdout), r.stdout + r.stderr
