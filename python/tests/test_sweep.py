@@ -1,0 +1,208 @@
+"""fiberfluid.sweep: a sweep through a process pool, a multiprocessing Pool and a Dask LocalCluster
+gives, point for point and bit for bit, what a serial run of the same points gives."""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import multiprocessing
+import os
+import subprocess
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+import fiberfluid as ff
+from fiberfluid import sweep
+
+POINTS = sweep.grid(young=[2.0, 5.0], gamma=[1.0, 3.0], subdivisions=[2])
+
+
+def hang(young: float, gamma: float, subdivisions: int = 1) -> dict:
+    """A sweep point: an icosphere hung by its cap under gravity, its summary with positions."""
+    mesh = ff.Mesh.icosphere(subdivisions, 1.0)
+    with ff.Body(mesh, young=young, surface_tension=gamma, density=1.0) as body:
+        body.fix(mesh.positions[:, 2] >= 0.8)
+        body.set_acceleration([0, 0, -10])
+        body.step(4)
+        out = sweep.summary(body, positions=True)
+    out["pid"] = os.getpid()
+    return out
+
+
+def press(young: float) -> dict:
+    """A sweep point with a tool: a plane pushed up into a sphere fixed at its top."""
+    mesh = ff.Mesh.icosphere(1, 1.0)
+    with ff.Body(mesh, young=young, surface_tension=1.0, density=1.0) as body:
+        body.fix(mesh.positions[:, 2] >= 0.8)
+        plane = body.add_tool("plane", position=[0, 0, -1.01])
+        plane.set_pose([0, 0, -0.8])
+        body.step(3)
+        return sweep.summary(body)
+
+
+def blas_threads(_: object) -> int:
+    """The thread count of the OpenBLAS that libfiberfluid loaded, in this worker."""
+    ff.Mesh.icosphere(0)  # loads libfiberfluid, and with it BLAS
+    blas = ctypes.CDLL("libopenblas.so.0")  # the copy already loaded (same soname)
+    return int(blas.openblas_get_num_threads())
+
+
+def crash(_: object) -> None:
+    os._exit(3)
+
+
+def assert_same(got: dict, want: dict) -> None:
+    """Bit for bit: every number and array of the summaries equal (the pids aside)."""
+    assert set(got) == set(want)
+    for key in want:
+        if key == "pid":
+            continue
+        a, b = np.asarray(got[key]), np.asarray(want[key])
+        assert a.shape == b.shape and a.dtype == b.dtype, key
+        assert a.tobytes() == b.tobytes(), key
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return [hang(**p) for p in POINTS]
+
+
+def test_import_is_lazy():
+    """import fiberfluid (and fiberfluid.sweep) loads no C library: a worker pins BLAS first."""
+    if not os.path.exists("/proc/self/maps"):
+        pytest.skip("needs /proc/self/maps")
+    code = ("import fiberfluid, fiberfluid.sweep\n"
+            "maps = open('/proc/self/maps').read()\n"
+            "assert 'libfiberfluid' not in maps and 'libopenblas.so' not in maps, 'loaded'\n"
+            "fiberfluid.Mesh.icosphere(0)\n"
+            "assert 'libfiberfluid' in open('/proc/self/maps').read()\n")
+    env = {k: v for k, v in os.environ.items() if k != "FIBERFLUID_LIBRARY"}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+
+
+def test_grid_order():
+    assert sweep.grid(a=[1, 2], b="xy") == [
+        {"a": 1, "b": "x"}, {"a": 1, "b": "y"}, {"a": 2, "b": "x"}, {"a": 2, "b": "y"}]
+    assert sweep.grid() == [{}]
+
+
+def test_points_differ(serial):
+    """The points give different results (else the order checks below could not fail)."""
+    hashes = [r["state_hash"] for r in serial]
+    assert len(set(hashes)) == len(hashes)
+    assert all(r["max_displacement"] > 0 and r["reaction"][2] != 0 for r in serial)
+
+
+def test_process_pool_equals_serial(serial):
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        got = sweep.run(hang, POINTS, pool)
+    assert len(got) == len(POINTS)
+    for g, s in zip(got, serial):
+        assert_same(g, s)
+    assert os.getpid() not in {g["pid"] for g in got}
+
+
+def test_own_pool_equals_serial(serial):
+    got = sweep.run(hang, POINTS, workers=2)
+    for g, s in zip(got, serial):
+        assert_same(g, s)
+    assert len({g["pid"] for g in got}) <= 2 and os.getpid() not in {g["pid"] for g in got}
+
+
+def test_in_process(serial):
+    got = sweep.run(hang, POINTS, workers=0)
+    for g, s in zip(got, serial):
+        assert_same(g, s)
+    assert {g["pid"] for g in got} == {os.getpid()}
+
+
+def test_multiprocessing_pool(serial):
+    """apply_async, as in multiprocessing.Pool and ray.util.multiprocessing.Pool."""
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        got = sweep.run(hang, POINTS, pool)
+    for g, s in zip(got, serial):
+        assert_same(g, s)
+
+
+def test_tool_summary():
+    got = sweep.run(press, [1.0, 4.0], workers=0)
+    for r in got:
+        assert r["tool_forces"].shape == (1, 3) and r["contact_areas"].shape == (1,)
+        assert r["tool_forces"][0, 2] < 0 and r["contact_areas"][0] > 0  # the body pushes down
+    assert got[0]["tool_forces"][0, 2] != got[1]["tool_forces"][0, 2]
+
+
+def test_failure_is_an_entry():
+    points = [dict(young=2.0, gamma=1.0), dict(young=-1.0, gamma=1.0), dict(young=5.0, gamma=1.0)]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        got = sweep.run(hang, points, pool)
+    assert isinstance(got[1], sweep.Failure) and not isinstance(got[0], sweep.Failure)
+    f = got[1]
+    assert f.params == points[1] and f.status == "INVALID_ARGUMENT"
+    assert f.type == "fiberfluid.InvalidArgumentError" and "young" in f.message.lower()
+    assert "hang" in f.traceback
+    assert_same(got[2], hang(**points[2]))
+
+
+def test_failure_raises():
+    points = [dict(young=2.0, gamma=1.0), dict(young=-1.0, gamma=1.0)]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        with pytest.raises(ff.InvalidArgumentError):
+            sweep.run(hang, points, pool, errors="raise")
+    with pytest.raises(ff.InvalidArgumentError):
+        sweep.run(hang, points, workers=0, errors="raise")
+    with pytest.raises(ValueError):
+        sweep.run(hang, points, workers=0, errors="ignore")
+
+
+def test_dead_worker_is_a_failure():
+    got = sweep.run(crash, [0], workers=1)
+    assert isinstance(got[0], sweep.Failure) and "BrokenProcessPool" in got[0].type
+
+
+def test_not_an_executor():
+    with pytest.raises(TypeError, match="submit"):
+        sweep.run(hang, POINTS, executor=object())
+
+
+def _openblas_loaded_by_library() -> bool:
+    name = ctypes.util.find_library("openblas")
+    return bool(name) and (os.cpu_count() or 1) >= 2 and "OPENBLAS_NUM_THREADS" not in os.environ
+
+
+def test_blas_pinned_in_workers():
+    if not _openblas_loaded_by_library():
+        pytest.skip("needs OpenBLAS, 2+ cores and no OPENBLAS_NUM_THREADS in the environment")
+    assert sweep.run(blas_threads, [0, 1], workers=2) == [1, 1]
+    # the contrast (this test can fail): unpinned, a fresh worker's OpenBLAS takes every core
+    assert sweep.run(blas_threads, [0], workers=1, threads=None) == [os.cpu_count()]
+
+
+def test_blas_pinned_in_forked_workers():
+    """A forked worker inherits the parent's loaded BLAS: threadpoolctl limits it."""
+    pytest.importorskip("threadpoolctl")
+    if not _openblas_loaded_by_library():
+        pytest.skip("needs OpenBLAS, 2+ cores and no OPENBLAS_NUM_THREADS in the environment")
+    ff.Mesh.icosphere(0)  # the parent loads the library before forking
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
+        assert sweep.run(blas_threads, [0, 1], pool) == [1, 1]
+
+
+def test_dask_local_cluster(serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        got = sweep.run(hang, POINTS, client)  # the Client: submit(pure=False)
+        points = POINTS + [dict(young=-1.0, gamma=1.0)]
+        got_executor = sweep.run(hang, points, client.get_executor())
+    for g, e, s in zip(got, got_executor, serial):
+        assert_same(g, s)
+        assert_same(e, s)
+    assert os.getpid() not in {g["pid"] for g in got}
+    assert isinstance(got_executor[-1], sweep.Failure)
+    assert got_executor[-1].status == "INVALID_ARGUMENT"
