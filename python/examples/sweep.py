@@ -5,9 +5,10 @@ The set-up mammography.py had before issue 21 (the breast study's 200-vertex dom
 chest wall, pressed by a rigid paddle, nonlinear mode, no gravity), with the paddle lowered from
 1 % above the apex to 70 % of the height in 12 steps of 2 increments, for a 4 x 4 grid of
 Young's modulus Y (the bulk fibers, Eq. 6) and surface tension gamma (the mesh-edge fibers, Eq.
-7). Each case is one task of a concurrent.futures.ProcessPoolExecutor: a Body is made inside its
-worker process (bodies hold C handles and are not sent between processes; the parameters and the
-results are).
+7). Each case is one point of fiberfluid.sweep.run, which runs it in a process pool (or any
+executor: a Dask Client, a Ray pool, see python/README.md): a Body is made inside its worker
+process (bodies hold C handles and are not sent between processes; the parameters and the results
+are), each worker's BLAS on one thread, the results back in the order of the cases.
 
     python examples/sweep.py [output folder, default out] [--workers N] [--segments 36 --rings 12]
 
@@ -20,13 +21,13 @@ import argparse
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Dict, Tuple
 
 import numpy as np
 
 import fiberfluid as ff
+from fiberfluid import sweep
 
 YOUNGS = [400.0, 800.0, 1600.0, 3200.0]  # Pa
 GAMMAS = [0.0, 2.0, 5.0, 10.0]  # N/m
@@ -39,27 +40,27 @@ def press(young: float, gamma: float, segments: int = 18, rings: int = 6) -> Dic
     """One case: returns the paddle force, the fluid pressure and the contact at the end."""
     t0 = time.perf_counter()
     mesh = ff.Mesh.dome(segments, rings, RADIUS, HEIGHT)
-    try:
-        with ff.Body(mesh, young=young, surface_tension=gamma, density=1000.0, mode="nonlinear") as b:
-            b.fix(mesh.positions[:, 2] == 0.0)
-            paddle = b.add_tool("plane", rotation=PADDLE, position=[0, 0, 1.01 * HEIGHT])
-            for k in range(1, STEPS + 1):
-                paddle.set_pose([0, 0, HEIGHT * (1 - COMPRESSION * k / STEPS)])
-                b.step(INCREMENTS)
-            c = paddle.contact
-            return dict(force=c.force[2], pressure=b.pressure, active=c.active_vertices,
-                        area=c.area, seconds=time.perf_counter() - t0, error="")
-    except ff.Error as e:  # a case that fails is reported, not fatal to the sweep
-        return dict(force=np.nan, pressure=np.nan, active=0, area=np.nan,
-                    seconds=time.perf_counter() - t0, error=f"{e.status.name}: {e.message}")
+    with ff.Body(mesh, young=young, surface_tension=gamma, density=1000.0, mode="nonlinear") as b:
+        b.fix(mesh.positions[:, 2] == 0.0)
+        paddle = b.add_tool("plane", rotation=PADDLE, position=[0, 0, 1.01 * HEIGHT])
+        for k in range(1, STEPS + 1):
+            paddle.set_pose([0, 0, HEIGHT * (1 - COMPRESSION * k / STEPS)])
+            b.step(INCREMENTS)
+        c = paddle.contact
+        return dict(force=c.force[2], pressure=b.pressure, active=c.active_vertices,
+                    area=c.area, seconds=time.perf_counter() - t0, error="")
 
 
-def sweep(workers: int, segments: int, rings: int) -> Dict[Tuple[float, float], Dict[str, float]]:
-    cases = [(y, g) for y in YOUNGS for g in GAMMAS]
-    n = len(cases)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        results = pool.map(press, *zip(*cases), [segments] * n, [rings] * n)
-        return dict(zip(cases, results))
+def sweep_cases(workers: int, segments: int, rings: int) -> Dict[Tuple[float, float], Dict[str, float]]:
+    cases = sweep.grid(young=YOUNGS, gamma=GAMMAS, segments=[segments], rings=[rings])
+    results = sweep.run(press, cases, workers=workers)  # a case that fails is reported, not fatal
+    out = {}
+    for case, r in zip(cases, results):
+        if isinstance(r, sweep.Failure):
+            r = dict(force=np.nan, pressure=np.nan, active=0, area=np.nan, seconds=0.0,
+                     error=f"{r.status or r.type}: {r.message}")
+        out[(case["young"], case["gamma"])] = r
+    return out
 
 
 def plot(out: Path, res: Dict[Tuple[float, float], Dict[str, float]], vertices: int) -> Path:
@@ -107,7 +108,7 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res = sweep(args.workers, args.segments, args.rings)
+    res = sweep_cases(args.workers, args.segments, args.rings)
     wall = time.perf_counter() - t0
     print(f"{'Y Pa':>8} {'gamma N/m':>10} {'force N':>10} {'P Pa':>10} {'active':>7} "
           f"{'area cm^2':>10} {'s':>6}")

@@ -50,6 +50,13 @@ def blas_threads(_: object) -> int:
     return int(blas.openblas_get_num_threads())
 
 
+def need(module: str):
+    """pytest.importorskip, or a plain import (an error, not a skip) with FBF_SWEEP_STRICT=1 (CI)."""
+    if os.environ.get("FBF_SWEEP_STRICT") == "1":
+        return __import__(module)
+    return pytest.importorskip(module)
+
+
 def crash(_: object) -> None:
     os._exit(3)
 
@@ -184,7 +191,7 @@ def test_blas_pinned_in_workers():
 
 def test_blas_pinned_in_forked_workers():
     """A forked worker inherits the parent's loaded BLAS: threadpoolctl limits it."""
-    pytest.importorskip("threadpoolctl")
+    need("threadpoolctl")
     if not _openblas_loaded_by_library():
         pytest.skip("needs OpenBLAS, 2+ cores and no OPENBLAS_NUM_THREADS in the environment")
     ff.Mesh.icosphere(0)  # the parent loads the library before forking
@@ -193,7 +200,7 @@ def test_blas_pinned_in_forked_workers():
 
 
 def test_dask_local_cluster(serial):
-    distributed = pytest.importorskip("distributed")
+    distributed = need("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
