@@ -16,7 +16,7 @@ a C handle and never crosses processes. ::
             return sweep.summary(body)
 
     if __name__ == "__main__":
-        points = sweep.grid(young=[1.0, 3.0, 9.0], gamma=[0.0, 3.0])
+        points = sweep.grid(young=[3.0, 9.0, 27.0], gamma=[1.0, 3.0])
         results = sweep.run(hang, points, workers=2)       # in the order of points
         bad = [r for r in results if isinstance(r, sweep.Failure)]
 
