@@ -51,7 +51,8 @@ def press(young: float, gamma: float, segments: int = 18, rings: int = 6) -> Dic
                     area=c.area, seconds=time.perf_counter() - t0, error="")
 
 
-def sweep_cases(workers: int, segments: int, rings: int) -> Dict[Tuple[float, float], Dict[str, float]]:
+def sweep_cases(workers: int, segments: int,
+                rings: int) -> Dict[Tuple[float, float], Dict[str, float]]:
     cases = sweep.grid(young=YOUNGS, gamma=GAMMAS, segments=[segments], rings=[rings])
     results = sweep.run(press, cases, workers=workers)  # a case that fails is reported, not fatal
     out = {}

@@ -51,7 +51,7 @@ def blas_threads(_: object) -> int:
 
 
 def need(module: str):
-    """pytest.importorskip, or a plain import (an error, not a skip) with FBF_SWEEP_STRICT=1 (CI)."""
+    """pytest.importorskip, or with FBF_SWEEP_STRICT=1 (CI) a plain import: an error, not a skip."""
     if os.environ.get("FBF_SWEEP_STRICT") == "1":
         return __import__(module)
     return pytest.importorskip(module)
@@ -176,24 +176,49 @@ def test_not_an_executor():
         sweep.run(hang, POINTS, executor=object())
 
 
+def test_not_importable():
+    """A lambda, or a function of a notebook, cannot reach a spawned worker: said before any
+    worker starts (not as a failure of every point)."""
+    with pytest.raises(TypeError, match="top level"):
+        sweep.run(lambda young: young, [1.0], workers=1)
+    code = ("from fiberfluid import sweep\n"
+            "def f(x): return x\n"
+            "try:\n"
+            "    sweep.run(f, [1], workers=1)\n"
+            "except TypeError as e:\n"
+            "    assert 'interactive' in str(e), e\n"
+            "else:\n"
+            "    raise SystemExit('no error')\n")
+    r = subprocess.run([sys.executable, "-"], input=code, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert sweep.run(lambda young: 2 * young, [1.0, 2.0], workers=0) == [2.0, 4.0]
+
+
 def _openblas_loaded_by_library() -> bool:
-    name = ctypes.util.find_library("openblas")
-    return bool(name) and (os.cpu_count() or 1) >= 2 and "OPENBLAS_NUM_THREADS" not in os.environ
+    """Whether the thread tests can tell 1 thread from several: libfiberfluid brings OpenBLAS,
+    2+ cores, and no variable OpenBLAS reads already set."""
+    if not os.path.exists("/proc/self/maps") or not hasattr(os, "sched_getaffinity"):
+        return False
+    ff.Mesh.icosphere(0)
+    with open("/proc/self/maps") as f:
+        loaded = "libopenblas" in f.read()
+    preset = {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"} & set(os.environ)
+    return loaded and len(os.sched_getaffinity(0)) >= 2 and not preset
 
 
 def test_blas_pinned_in_workers():
     if not _openblas_loaded_by_library():
-        pytest.skip("needs OpenBLAS, 2+ cores and no OPENBLAS_NUM_THREADS in the environment")
+        pytest.skip("needs Linux, OpenBLAS, 2+ cores and no *_NUM_THREADS in the environment")
     assert sweep.run(blas_threads, [0, 1], workers=2) == [1, 1]
     # the contrast (this test can fail): unpinned, a fresh worker's OpenBLAS takes every core
-    assert sweep.run(blas_threads, [0], workers=1, threads=None) == [os.cpu_count()]
+    assert sweep.run(blas_threads, [0], workers=1, threads=None)[0] > 1
 
 
 def test_blas_pinned_in_forked_workers():
     """A forked worker inherits the parent's loaded BLAS: threadpoolctl limits it."""
     need("threadpoolctl")
     if not _openblas_loaded_by_library():
-        pytest.skip("needs OpenBLAS, 2+ cores and no OPENBLAS_NUM_THREADS in the environment")
+        pytest.skip("needs Linux, OpenBLAS, 2+ cores and no *_NUM_THREADS in the environment")
     ff.Mesh.icosphere(0)  # the parent loads the library before forking
     with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
         assert sweep.run(blas_threads, [0, 1], pool) == [1, 1]

@@ -33,15 +33,22 @@ body: a sweep gains by running bodies side by side, not by splitting one body's 
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import multiprocessing
 import os
+import pickle
+import sys
 import traceback
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional
+from typing import (TYPE_CHECKING, Any, Callable, ContextManager, Dict, Iterable, List,
+                    Mapping, Optional)
 
 import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ._body import Body
 
 __all__ = ["Failure", "grid", "pin_threads", "run", "summary"]
 
@@ -68,7 +75,8 @@ def grid(**axes: Iterable[Any]) -> List[Dict[str, Any]]:
     ``grid(young=[1, 2], gamma=[0, 5])`` is ``[{"young": 1, "gamma": 0}, {"young": 1, "gamma": 5},
     {"young": 2, "gamma": 0}, {"young": 2, "gamma": 5}]``."""
     names = list(axes)
-    return [dict(zip(names, values)) for values in itertools.product(*(list(axes[n]) for n in names))]
+    values = itertools.product(*(list(axes[n]) for n in names))
+    return [dict(zip(names, v)) for v in values]
 
 
 def pin_threads(threads: int = 1) -> None:
@@ -116,7 +124,8 @@ def _failure(params: Any, e: BaseException) -> Failure:
 
 
 def run(fn: Callable[..., Any], params: Iterable[Any], executor: Any = None, *,
-        workers: Optional[int] = None, errors: str = "return", threads: Optional[int] = 1) -> List[Any]:
+        workers: Optional[int] = None, errors: str = "return",
+        threads: Optional[int] = 1) -> List[Any]:
     """Runs ``fn`` on every point of ``params`` through ``executor`` and returns the results in the
     order of ``params``.
 
@@ -146,23 +155,46 @@ def run(fn: Callable[..., Any], params: Iterable[Any], executor: Any = None, *,
     catch = errors == "return"
     if executor is None and workers == 0:
         point = _Point(fn, None, catch)
-        if threads is None:
-            return [point(p) for p in points]
-        try:
-            from threadpoolctl import threadpool_limits  # type: ignore[import-not-found]
-        except ImportError:
-            return [point(p) for p in points]
-        with threadpool_limits(threads):
+        with _limits(threads):
             return [point(p) for p in points]
     point = _Point(fn, threads, catch)
     if executor is None:
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n < 0:
             raise ValueError(f"workers must be >= 0, not {n}")
+        _check_importable(fn)
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=max(1, min(n, len(points) or 1)), mp_context=ctx) as pool:
+        n = max(1, min(n, len(points) or 1))
+        with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
             return _collect(_submit(pool, point, points), points, catch)
     return _collect(_submit(executor, point, points), points, catch)
+
+
+def _limits(threads: Optional[int]) -> ContextManager[Any]:
+    """threadpoolctl's limits for the points run here (no environment variables: this process
+    may have loaded BLAS long ago, and its environment is not the sweep's to change)."""
+    if threads is None:
+        return contextlib.nullcontext()
+    try:
+        from threadpoolctl import threadpool_limits  # type: ignore[import-not-found]
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(threads)
+
+
+def _check_importable(fn: Callable[..., Any]) -> None:
+    """A spawned worker gets ``fn`` by name: say so now rather than fail every point."""
+    try:
+        pickle.dumps(fn)
+    except Exception as e:
+        raise TypeError(f"{fn!r} cannot be sent to a worker process ({e}): define it at the top "
+                        "level of a module") from None
+    main = sys.modules.get("__main__")
+    main_file = getattr(main, "__file__", None) or ""
+    if getattr(fn, "__module__", None) == "__main__" and not os.path.isfile(main_file):
+        raise TypeError(f"{fn!r} is defined in an interactive session (a notebook), which spawned "
+                        "workers cannot import: put it in a .py module and import it, or pass a "
+                        "Dask Client (it sends functions by value)")
 
 
 def _submit(executor: Any, point: _Point, points: List[Any]) -> List[Any]:
@@ -174,26 +206,29 @@ def _submit(executor: Any, point: _Point, points: List[Any]) -> List[Any]:
         return [executor.submit(point, p) for p in points]
     if hasattr(executor, "apply_async"):
         return [executor.apply_async(point, (p,)) for p in points]
-    raise TypeError(f"{type(executor).__name__} has neither submit() nor apply_async(): "
-                    "give a concurrent.futures executor, a Dask Client or a multiprocessing-style Pool")
+    raise TypeError(f"{type(executor).__name__} has neither submit() nor apply_async(): give a "
+                    "concurrent.futures executor, a Dask Client or a multiprocessing-style Pool")
 
 
 def _collect(pending: List[Any], points: List[Any], catch: bool) -> List[Any]:
     out: List[Any] = []
-    for i, (p, f) in enumerate(zip(points, pending)):
-        try:
-            out.append(f.result() if hasattr(f, "result") else f.get())
-        except Exception as e:  # the worker died, or the result did not pickle
-            if not catch:
-                for g in pending[i + 1:]:
-                    if hasattr(g, "cancel"):
-                        g.cancel()
-                raise
-            out.append(_failure(p, e))
+    try:
+        for p, f in zip(points, pending):
+            try:
+                out.append(f.result() if hasattr(f, "result") else f.get())
+            except Exception as e:  # raised by fn, or the worker died, or the result did not pickle
+                if not catch:
+                    raise
+                out.append(_failure(p, e))
+    except BaseException:  # a raise, or Ctrl-C here: the points not started are not started
+        for g in pending[len(out):]:
+            if hasattr(g, "cancel"):
+                g.cancel()
+        raise
     return out
 
 
-def summary(body: Any, positions: bool = False) -> Dict[str, Any]:
+def summary(body: "Body", positions: bool = False) -> Dict[str, Any]:
     """A plain summary of a Body after its steps, to return from a sweep point: ``pressure``,
     ``volume``, ``volume_ratio`` (V/V0), ``max_displacement`` (max |u|), ``reaction`` (the sum of
     the supports' reactions, 3), ``tool_forces`` (K×3: each tool's force from the body, in the
