@@ -57,6 +57,17 @@ def need(module: str):
     return pytest.importorskip(module)
 
 
+def mark(i: int, folder: str) -> None:
+    """Fails at point 0; the others leave a file behind after a while."""
+    import time
+
+    if i == 0:
+        raise ValueError("point 0")
+    time.sleep(0.4)
+    with open(os.path.join(folder, str(i)), "w"):
+        pass
+
+
 def crash(_: object) -> None:
     os._exit(3)
 
@@ -164,6 +175,17 @@ def test_failure_raises():
         sweep.run(hang, points, workers=0, errors="raise")
     with pytest.raises(ValueError):
         sweep.run(hang, points, workers=0, errors="ignore")
+
+
+def test_raise_cancels_the_rest(tmp_path):
+    points = [dict(i=i, folder=str(tmp_path)) for i in range(8)]
+    with ProcessPoolExecutor(max_workers=1) as pool:
+        with pytest.raises(ValueError, match="point 0"):
+            sweep.run(mark, points, pool, errors="raise")
+    assert len(list(tmp_path.iterdir())) < 4  # the queued ones ran, not the cancelled ones
+    got = sweep.run(mark, points, workers=2)  # the contrast: errors="return" runs them all
+    assert isinstance(got[0], sweep.Failure) and got[1:] == [None] * 7
+    assert len(list(tmp_path.iterdir())) == 7
 
 
 def test_dead_worker_is_a_failure():
