@@ -462,6 +462,27 @@ test-python: $(BUILD)/libfiberfluid.so
 	    $(PY_VENV)/bin/python -m pytest -q -p no:cacheprovider tests
 # --- end of Python package ---
 
+# The package's own copies (python/setup.py runs make python-pkg and copies them into the
+# package): $(BUILD)/pkg/libfiberfluid.so, the same objects as the library with the soname
+# libfiberfluid.so (the name it has inside the package), and $(BUILD)/pkg/fiberfluid, the
+# command line linked against that library with the run path $$ORIGIN/.. (the program sits in
+# fiberfluid/bin/, the library in fiberfluid/). make wheel: scripts/wheel.sh, a manylinux wheel
+# (pip wheel + auditwheel repair) in $(BUILD)/wheel/.
+PKG_DIR      := $(BUILD)/pkg
+.PHONY: python-pkg wheel
+python-pkg: $(PKG_DIR)/libfiberfluid.so $(PKG_DIR)/fiberfluid
+
+$(PKG_DIR)/libfiberfluid.so: $(OBJ)
+	@mkdir -p $(dir $@)
+	$(CC) -shared -Wl,-soname,libfiberfluid.so $(LDSAN) $(LDFLAGS) -o $@ $^ $(LIBS)
+
+$(PKG_DIR)/fiberfluid: $(CLI_OBJ) $(CLI_SVG_OBJ) $(PKG_DIR)/libfiberfluid.so
+	$(CC) $(LDSAN) $(LDFLAGS) -o $@ $(CLI_OBJ) $(CLI_SVG_OBJ) $(PKG_DIR)/libfiberfluid.so -lm \
+	    -Wl,-rpath,'$$ORIGIN/..'
+
+wheel:
+	sh scripts/wheel.sh $(BUILD)/wheel
+
 # --- bit-for-bit regression harness (tests/bitwise/) ---
 # make bitwise              builds $(BITWISE_BIN) (tests/bitwise/bitwise.c, public header only,
 #                           against the static library) and runs it into $(BUILD)/bitwise/now.txt:

@@ -413,6 +413,17 @@ _lock = threading.Lock()
 _library: Optional[Library] = None
 
 
+def _checkout_build() -> Optional[Path]:
+    """The checkout's build folder when the package runs from ``<checkout>/python/src`` (an
+    editable install or PYTHONPATH) and ``make lib`` has built the library there, else None."""
+    src = Path(__file__).resolve().parent.parent
+    checkout = src.parent.parent
+    if src.name != "src" or not (checkout / "include" / "fiberfluid.h").is_file():
+        return None
+    build = checkout / os.environ.get("FIBERFLUID_BUILD", "build")
+    return build if (build / "libfiberfluid.so").exists() else None
+
+
 def _candidates() -> List[tuple]:
     """(path or name, how it was found) in the order they are tried."""
     out = []
@@ -425,6 +436,9 @@ def _candidates() -> List[tuple]:
         p = here / name
         if p.exists():
             out.append((str(p), "the copy inside the fiberfluid package"))
+    checkout = _checkout_build()
+    if checkout is not None:
+        out.append((str(checkout / "libfiberfluid.so"), "the checkout's build (editable install)"))
     found = ctypes.util.find_library("fiberfluid")
     if found:
         out.append((found, 'ctypes.util.find_library("fiberfluid")'))
