@@ -28,5 +28,9 @@ echo "wheel: pip wheel ./python (make python-pkg in this checkout)"
     -w "$out/raw" ./python
 raw=$(ls "$out"/raw/fiberfluid-*.whl)
 echo "wheel: auditwheel repair $raw"
-PATH="$(cd "$tools/bin" && pwd):$PATH" "$tools/bin/auditwheel" repair --strip -w "$out" "$raw"
+# --strip: the grafted libraries and ours without their debugging symbols (16 MB instead of 50).
+PATH="$(cd "$tools/bin" && pwd):$PATH" "$tools/bin/auditwheel" repair --strip -w "$out" "$raw" \
+    >"$out/repair.log" 2>&1 || { cat "$out/repair.log"; echo "wheel: auditwheel repair failed"; exit 1; }
+echo "wheel: $(grep -c 'Stripping symbols from fiberfluid.libs/' "$out/repair.log") libraries grafted" \
+    "into fiberfluid.libs/ (log: $out/repair.log)"
 ls "$out"/fiberfluid-*manylinux*.whl

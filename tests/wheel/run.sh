@@ -24,8 +24,8 @@ python=${PYTHON:-python3}
 work=$(mktemp -d /tmp/fbf-wheel.XXXXXX)
 start=$(date +%s)
 failures=0
-fail() { echo "test-wheel: FAILED: $*"; failures=$((failures + 1)); }
-pass() { echo "test-wheel: ok: $*"; }
+fail() { echo "test-wheel: FAILED ($(($(date +%s) - start)) s): $*"; failures=$((failures + 1)); }
+pass() { echo "test-wheel: ok ($(($(date +%s) - start)) s): $*"; }
 pip_q() { "$@" -q --disable-pip-version-check; }
 snippet=$(cd "$(dirname "$snippet")" && pwd)/$(basename "$snippet")
 repo=$(pwd)
@@ -108,7 +108,6 @@ if "$tools/bin/python" -m build --sdist --no-isolation -o "$work/sdist" ./python
     done
     if [ -z "$missing" ]; then pass "the sdist carries the C sources ($(grep -c '\.c$' "$work/sdist.txt") .c files)"
     else fail "the sdist lacks$missing"; fi
-    cp "$sdist" "$work/sdist/copy.tar.gz"
     pip_q "$work/venv/bin/python" -m pip uninstall -y fiberfluid
     if (cd "$work" && "$work/venv/bin/python" -m pip install -v --disable-pip-version-check --no-deps \
         "$sdist") >"$work/sdist-install.log" 2>&1 &&
