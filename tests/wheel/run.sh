@@ -61,7 +61,7 @@ for f in "$lib" "$prog"; do
 done
 
 # 3. The sandbox. The files to hide: what the unrepaired library resolves to beyond glibc.
-mkdir -p "$work/raw" && (cd "$work/raw" && unzip -q "$repo/$raw") || fail "unzip $raw"
+"$python" -m zipfile -e "$raw" "$work/raw" || fail "unpacking $raw"
 rawlib=$work/raw/fiberfluid/libfiberfluid.so
 hide=$(env -u LD_LIBRARY_PATH ldd "$rawlib" | awk '$3 ~ /^\// {print $1, $3}' | grep -v -E "$glibc" |
     while read -r _ path; do readlink -f "$path"; done | sort -u)
