@@ -7,6 +7,8 @@
 #   make bitwise         every case of tests/bitwise/ as hex floats into build/bitwise/now.txt;
 #                        make bitwise-base REV=<rev> compares it bit for bit with <rev>'s library
 #   make coverage        the Check suite under gcov, and the line coverage of src/ (gcovr)
+#   make wheel           the Python package as a manylinux wheel in build/wheel/ (scripts/wheel.sh;
+#                        tests/wheel/run.sh tests it with the system libraries hidden)
 
 PREFIX     ?= /usr/local
 CC         ?= cc
