@@ -312,6 +312,7 @@ FBF_INLINE fbf_status fbf_mesh_quality(const fbf_mesh *mesh, fbf_mesh_quality_re
  */
 typedef struct fbf_body fbf_body; /* opaque */
 
+/* Whether the matrix follows the shape (fbf_body_def.mode). */
 typedef enum fbf_mode {
     FBF_MODE_LINEAR,   /* matrix from the rest shape, factored once; each step back-substitutes */
     FBF_MODE_NONLINEAR /* matrix rebuilt from the current shape and refactored every increment */
@@ -387,6 +388,8 @@ typedef double (*fbf_young_law)(double young0, double strain, void *user);
  * since issue 22 the tools' contact vertices are beyond it, not in it). */
 #define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
 
+/* What fbf_body_create makes a body of: the mesh, the material and the options. Start from
+ * fbf_default_body_def(); the default of each field is in its comment. */
 typedef struct fbf_body_def {
     size_t struct_size;        /* sizeof(fbf_body_def) in the host's header: leave it alone */
     int header_version;        /* FBF_VERSION_NUMBER of the host's header: leave it alone */
@@ -677,6 +680,7 @@ typedef enum fbf_tool_shape {
     FBF_TOOL_SUPPORT   /* the host's support function (libccd GJK + EPA) */
 } fbf_tool_shape;
 
+/* What a tool does along its surface (fbf_tool_def.friction). */
 typedef enum fbf_friction {
     FBF_FRICTION_NONE, /* frictionless: the tool pushes along its normal only */
     FBF_FRICTION_STICK /* sticking: a vertex the tool pushes keeps its point of the tool (from the
@@ -688,6 +692,8 @@ typedef enum fbf_friction {
  * scales the tolerances of libccd's queries (since 0.5.0). dir need not be a unit vector. */
 typedef void (*fbf_support_fn)(const double dir[3], double out[3], void *user);
 
+/* A rigid tool for fbf_body_add_tool: its shape, sizes, pose and friction. Start from
+ * fbf_default_tool_def(). */
 typedef struct fbf_tool_def {
     size_t struct_size;        /* as fbf_body_def's: leave it alone */
     int header_version;
@@ -714,6 +720,8 @@ typedef struct fbf_tool_contact {
     int iterations;       /* active-set iterations of the last increment */
 } fbf_tool_contact;
 
+/* As fbf_body_def_init and fbf_default_body_def, for a tool: the defaults (a frictionless plane
+ * at the origin), with the caller's size and header version. */
 FBF_API fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version);
 FBF_INLINE fbf_tool_def fbf_default_tool_def(void)
 {
@@ -730,6 +738,7 @@ FBF_API fbf_status fbf_body_set_tool_pose(fbf_body *body, int id, const double p
                                           const double rotation[4]);
 /* Removes the tool; its contact forces are released over the next step. */
 FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
+/* The tool's force, contact area, mean pressure and active vertices after the last step. */
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
 /* 3N: the force of the tools on each vertex (0 where none pushes). Cost: an O(N) copy. */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
@@ -831,6 +840,7 @@ FBF_API long long fbf_body_get_fiber_count(const fbf_body *body);
 /* 3*N doubles, or floats; cost: an O(N) copy (and conversion). */
 FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz);
+/* 3*N doubles: the rest positions, and the displacements (positions - rest positions). */
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
 /* S_i of the current shape (Eq. 1-2), 3*N doubles. Cost: an O(N) copy; the first call after a

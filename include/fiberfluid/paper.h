@@ -24,6 +24,7 @@
 /* The paper's default for a fixed degree of freedom: its diagonal element becomes 10^9. */
 #define FBF_PAPER_FIXED_DIAGONAL 1e9
 
+/* The paper's arrays and constants under its names, 1-based (made by fbf_paper_init). */
 typedef struct fbf_paper {
     /* Sizes (set by fbf_paper_init). */
     int Dim;       /* 3, or 2 for polygons */

@@ -691,6 +691,7 @@ class Haptic:
 
     @property
     def closed(self) -> bool:
+        """Whether the haptic loop has ended (:meth:`close`)."""
         return not self._ptr
 
     def __enter__(self) -> "Haptic":
