@@ -518,3 +518,37 @@ coverage: deps deps-coverage
 	gcovr --root . --filter 'src/' --print-summary -o $(COVERAGE_BUILD)/coverage.txt $(COVERAGE_BUILD)
 	@echo "coverage: the per-file table is in $(COVERAGE_BUILD)/coverage.txt"
 # --- end of coverage ---
+
+# --- documentation (docs/) ---
+# make docs        docs/reference/c.md from the public headers' comments (scripts/c_reference.py:
+#                  a public name without a comment fails it) and the Python reference, pdoc's
+#                  pages of python/src in $(BUILD)/docs/python/ (under python -W error: a pdoc
+#                  warning fails it), after scripts/py_docstrings.py (a public name without a
+#                  docstring fails it). pdoc is pip-installed into $(BUILD)/venv when missing.
+# make docs-check  what CI runs: the same, except that docs/reference/c.md must already be what
+#                  the headers give (else: run make docs and commit it); then tests/docs/run.sh
+#                  (the generators fail on an undocumented name, the snippet runner on a broken
+#                  snippet) and the README's snippets as pasted (scripts/readme_snippets.sh,
+#                  against $(BUILD)'s static library and the venv make test-python made).
+DOC_HEADERS := include/fiberfluid.h include/fiberfluid/paper.h
+DOC_C_REF   := docs/reference/c.md
+.PHONY: docs docs-check docs-python
+docs:
+	python3 scripts/c_reference.py $(DOC_HEADERS) -o $(DOC_C_REF)
+	@$(MAKE) --no-print-directory docs-python
+
+docs-python:
+	@test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
+	@$(PY_VENV)/bin/python -c 'import pdoc, numpy' 2>/dev/null || \
+	    $(PY_VENV)/bin/python -m pip install -q --disable-pip-version-check pdoc numpy
+	PYTHONPATH=$(CURDIR)/python/src $(PY_VENV)/bin/python scripts/py_docstrings.py fiberfluid
+	PYTHONPATH=$(CURDIR)/python/src $(PY_VENV)/bin/python -W error -m pdoc fiberfluid \
+	    -o $(BUILD)/docs/python
+	@echo "docs: the Python reference in $(BUILD)/docs/python/index.html"
+
+docs-check: $(STATIC)
+	python3 scripts/c_reference.py --check $(DOC_HEADERS) -o $(DOC_C_REF)
+	@$(MAKE) --no-print-directory docs-python
+	PYTHON=$(PY_VENV)/bin/python sh tests/docs/run.sh $(BUILD)
+	PYTHON=$(PY_VENV)/bin/python FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh README.md $(BUILD)
+# --- end of documentation ---
