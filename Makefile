@@ -529,7 +529,8 @@ coverage: deps deps-coverage
 #                  the headers give (else: run make docs and commit it); then tests/docs/run.sh
 #                  (the generators fail on an undocumented name, the snippet runner on a broken
 #                  snippet) and the README's snippets as pasted (scripts/readme_snippets.sh,
-#                  against $(BUILD)'s static library and the venv make test-python made).
+#                  against $(BUILD)'s static library and the venv make test-python made), and
+#                  the tutorial's C program.
 DOC_HEADERS := include/fiberfluid.h include/fiberfluid/paper.h
 DOC_C_REF   := docs/reference/c.md
 .PHONY: docs docs-check docs-python
@@ -551,4 +552,5 @@ docs-check: $(STATIC)
 	@$(MAKE) --no-print-directory docs-python
 	PYTHON=$(PY_VENV)/bin/python sh tests/docs/run.sh $(BUILD)
 	PYTHON=$(PY_VENV)/bin/python FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh README.md $(BUILD)
+	WANT=c FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh docs/tutorial.md $(BUILD)
 # --- end of documentation ---

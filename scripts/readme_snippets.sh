@@ -7,7 +7,8 @@
 # the script, and so does a README with no such python and c block.
 #   sh scripts/readme_snippets.sh [README.md] [BUILD=build]
 # Environment: PYTHON (default BUILD/venv/bin/python), CC (cc), FBF_LIBS (the link line's
-# libraries, as the Makefile's LIBS).
+# libraries, as the Makefile's LIBS), WANT (default "python c": the kinds of block the file must
+# have; "c" for a page whose Python blocks are not marked, such as docs/tutorial.md).
 set -eu
 readme=${1:-README.md}
 build=${2:-build}
@@ -28,15 +29,20 @@ awk -v dir="$work" '
     { armed = 0 }
 ' "$readme"
 
+want=${WANT:-python c}
 npy=$(ls "$work"/*.py 2>/dev/null | wc -l)
 nc=$(ls "$work"/*.c 2>/dev/null | wc -l)
-if [ "$npy" -lt 1 ] || [ "$nc" -lt 1 ]; then
-    echo "readme_snippets: $readme has $npy python and $nc c blocks after <!-- ci: run -->; want one of each" >&2
-    exit 1
-fi
+for kind in $want; do
+    case $kind in python) n=$npy;; c) n=$nc;; *) echo "readme_snippets: WANT: $kind?" >&2; exit 2;; esac
+    if [ "$n" -lt 1 ]; then
+        echo "readme_snippets: $readme has $npy python and $nc c blocks after <!-- ci: run -->; want one of each of: $want" >&2
+        exit 1
+    fi
+done
 
 fail=0
 for f in "$work"/*.c "$work"/*.py; do
+    [ -e "$f" ] || continue
     name=$(basename "$f")
     case $f in
     *.c)
