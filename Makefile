@@ -521,18 +521,20 @@ coverage: deps deps-coverage
 
 # --- documentation (docs/) ---
 # make docs        docs/reference/c.md from the public headers' comments (scripts/c_reference.py:
-#                  a public name without a comment fails it) and the Python reference, pdoc's
-#                  pages of python/src in $(BUILD)/docs/python/ (under python -W error: a pdoc
-#                  warning fails it), after scripts/py_docstrings.py (a public name without a
-#                  docstring fails it). pdoc is pip-installed into $(BUILD)/venv when missing.
-# make docs-check  what CI runs: the same, except that docs/reference/c.md must already be what
-#                  the headers give (else: run make docs and commit it); then tests/docs/run.sh
+#                  a public name without a comment fails it) and the Python reference from
+#                  python/src's docstrings: pdoc's pages in $(BUILD)/docs/python/ (under python
+#                  -W error: a pdoc warning fails it) and docs/reference/python.md
+#                  (scripts/py_reference.py), after scripts/py_docstrings.py (a public name
+#                  without a docstring fails it). pdoc is pip-installed into $(BUILD)/venv.
+# make docs-check  what CI runs: the same, except that docs/reference/c.md and python.md must
+#                  already be what the sources give (else: run make docs, commit them); then tests/docs/run.sh
 #                  (the generators fail on an undocumented name, the snippet runner on a broken
 #                  snippet) and the README's snippets as pasted (scripts/readme_snippets.sh,
 #                  against $(BUILD)'s static library and the venv make test-python made), and
 #                  the tutorial's C program.
 DOC_HEADERS := include/fiberfluid.h include/fiberfluid/paper.h
 DOC_C_REF   := docs/reference/c.md
+DOC_PY_REF  := docs/reference/python.md
 .PHONY: docs docs-check docs-python
 docs:
 	python3 scripts/c_reference.py $(DOC_HEADERS) -o $(DOC_C_REF)
@@ -546,10 +548,12 @@ docs-python:
 	PYTHONPATH=$(CURDIR)/python/src $(PY_VENV)/bin/python -W error -m pdoc fiberfluid \
 	    -o $(BUILD)/docs/python
 	@echo "docs: the Python reference in $(BUILD)/docs/python/index.html"
+	PYTHONPATH=$(CURDIR)/python/src $(PY_VENV)/bin/python scripts/py_reference.py \
+	    $(if $(DOC_CHECK),--check) -o $(DOC_PY_REF)
 
 docs-check: $(STATIC)
 	python3 scripts/c_reference.py --check $(DOC_HEADERS) -o $(DOC_C_REF)
-	@$(MAKE) --no-print-directory docs-python
+	@$(MAKE) --no-print-directory DOC_CHECK=1 docs-python
 	PYTHON=$(PY_VENV)/bin/python sh tests/docs/run.sh $(BUILD)
 	PYTHON=$(PY_VENV)/bin/python FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh README.md $(BUILD)
 	WANT=c FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh docs/tutorial.md $(BUILD)

@@ -68,6 +68,11 @@ expect_fail "a function without a docstring" "badpkg.helper: no docstring" \
 expect_fail "a method without a docstring" "badpkg.Thing.method: no docstring" \
     env PYTHONPATH="$work/py" "$python" scripts/py_docstrings.py badpkg
 
+# py_reference --check: a reference the docstrings no longer give is stale.
+sed '1,/^## Classes/s/^Constants:/Constant:/' docs/reference/python.md > "$work/python.md"
+expect_fail "a stale Python reference" "out of date" \
+    env PYTHONPATH=python/src "$python" scripts/py_reference.py --check -o "$work/python.md"
+
 # pdoc under -W error (as make docs runs it): a warning of pdoc's (a name in __all__ that does
 # not resolve) fails it.
 mkdir -p "$work/py/warnpkg"
@@ -92,4 +97,4 @@ expect_fail "a README without marked snippets" "want one of each" \
     env PYTHON="$python" sh scripts/readme_snippets.sh "$work/README_none.md" "$build"
 
 if [ "$failures" -ne 0 ]; then echo "tests/docs: $failures check(s) failed"; exit 1; fi
-echo "tests/docs: every broken input was refused (12 checks)"
+echo "tests/docs: every broken input was refused (13 checks)"
