@@ -151,7 +151,7 @@ typedef struct fbf_mesh {
     fbf_allocator allocator; /* what allocated the arrays (copied from the call that made it) */
 } fbf_mesh;
 
-/* Reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
+/* fbf_mesh_load_obj reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
  * negative (relative) indices, polygons fanned into triangles (v0, vi, vi+1); other lines
  * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept.
  * Limits: a file that is not an OBJ or never ends (/dev/zero, a FIFO or socket that keeps
@@ -180,7 +180,8 @@ FBF_API fbf_status fbf_mesh_save_obj(const char *path, const fbf_mesh *mesh);
 /* Releases the arrays and zeroes the struct. NULL or an already freed mesh is a no-op. */
 FBF_API void fbf_mesh_free(fbf_mesh *mesh);
 
-/* Generators (all outward oriented, vertices on a sphere of the given radius about the origin). */
+/* Generators (all outward oriented, vertices on a sphere of the given radius about the origin):
+ * fbf_mesh_octahedron, fbf_mesh_icosahedron. */
 FBF_API fbf_status fbf_mesh_octahedron(double radius, const fbf_allocator *allocator,
                                        fbf_mesh *out);
 FBF_API fbf_status fbf_mesh_icosahedron(double radius, const fbf_allocator *allocator,
@@ -720,8 +721,9 @@ typedef struct fbf_tool_contact {
     int iterations;       /* active-set iterations of the last increment */
 } fbf_tool_contact;
 
-/* As fbf_body_def_init and fbf_default_body_def, for a tool: the defaults (a frictionless plane
- * at the origin), with the caller's size and header version. */
+/* fbf_tool_def_init and fbf_default_tool_def: as fbf_body_def_init and fbf_default_body_def, for
+ * a tool: the defaults (a frictionless plane at the origin), with the caller's size and header
+ * version. */
 FBF_API fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version);
 FBF_INLINE fbf_tool_def fbf_default_tool_def(void)
 {
@@ -828,6 +830,7 @@ typedef struct fbf_haptic_info {
                            vertices beyond the candidates are not checked */
     double correction[3]; /* the blend added to the model's force (fbf_haptic_force) */
 } fbf_haptic_info;
+/* Fills *out with what the last fbf_haptic_force did. */
 FBF_API fbf_status fbf_haptic_get_info(const fbf_haptic *h, fbf_haptic_info *out);
 
 /* =============================================================================================
@@ -840,7 +843,8 @@ FBF_API long long fbf_body_get_fiber_count(const fbf_body *body);
 /* 3*N doubles, or floats; cost: an O(N) copy (and conversion). */
 FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz);
-/* 3*N doubles: the rest positions, and the displacements (positions - rest positions). */
+/* 3*N doubles: fbf_body_get_rest_positions the rest positions, fbf_body_get_displacements the
+ * displacements (positions - rest positions). */
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
 /* S_i of the current shape (Eq. 1-2), 3*N doubles. Cost: an O(N) copy; the first call after a
@@ -884,7 +888,8 @@ FBF_API fbf_status fbf_body_get_reactions(const fbf_body *body, double *xyz);
  * <fiberfluid/paper.h>.
  */
 /* The solver's name ("auto", "dense_lu", "block", "sparse", "sparse_lu"; NULL for a value that is
- * not an fbf_solver) and whether this build has it (SPARSE and SPARSE_LU need SuiteSparse). */
+ * not an fbf_solver) and whether this build has it (fbf_solver_available: SPARSE and SPARSE_LU
+ * need SuiteSparse). */
 FBF_API const char *fbf_solver_name(fbf_solver solver);
 FBF_API int fbf_solver_available(fbf_solver solver);
 /* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the

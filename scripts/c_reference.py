@@ -5,9 +5,10 @@
     python3 scripts/c_reference.py --check ... -o docs/reference/c.md   # fails when the file is stale
 
 A header is read as paragraphs (runs of non-blank lines; a struct, enum or inline body belongs
-to the paragraph it opens). A paragraph documents every declaration in it when a comment comes
-before its first declaration (the header's style: one comment over a group, such as the mesh
-generators). Every public name must be documented: each FBF_API and FBF_INLINE function, each
+to the paragraph it opens). A declaration is documented by a comment right before it or on its line;
+one without belongs to the commented group above it when a comment of its paragraph names it,
+when it is a variant of the group's first or the previous declaration (fbf_body_create_ex), or
+when it is a macro of the previous one's family (FBF_AXIS_Y). Every public name must be documented: each FBF_API and FBF_INLINE function, each
 struct, enum and function-pointer typedef, each enumerator (a comment on its line, the line
 before it, or the enum's own comment for the first value when it says what 0 is), each FBF_
 macro (a comment before it in its paragraph or on its line). A name that is not is printed as
@@ -35,6 +36,26 @@ SECTION = re.compile(r"^/\* =+\s*$")
 class Decl:
     def __init__(self, kind, name, line):
         self.kind, self.name, self.line = kind, name, line
+
+
+def family(name):
+    return name.rsplit("_", 1)[0] if "_" in name else name
+
+
+def in_group(decl, prev, head, text):
+    """Whether a declaration with no comment of its own belongs to the commented group above it
+    (the header's style: one comment over the generators, over the position read-outs): its
+    name is in a comment of the paragraph, or it is a variant of the group's first or the
+    previous declaration (one name a prefix of the other: fbf_body_create_ex, fbf_mesh_quality
+    after fbf_mesh_quality_sized), or a macro of the previous macro's family (FBF_AXIS_Y after
+    FBF_AXIS_X). A new function appended to a group it is no variant of needs its comment."""
+    comments = " ".join(re.findall(r"/\*.*?\*/", text, re.S))
+    if re.search(r"\b%s\b" % re.escape(decl.name), comments):
+        return True
+    for other in (head, prev):
+        if other and (decl.name.startswith(other.name) or other.name.startswith(decl.name)):
+            return True
+    return bool(prev and decl.kind == prev.kind == "macro" and family(decl.name) == family(prev.name))
 
 
 def comment_text(lines):
@@ -131,6 +152,7 @@ def scan(path, text):
                 items.insert(0, (True, ["/* " + rest + " */"]))
         lead, code, decls, problems = [], [], [], []
         seen_decl = seen_comment = False
+        run_head = prev_decl = None
         enum, enum_doc, prev_comment = None, False, False
         lineno = start
         for is_comment, chunk in items:
@@ -181,7 +203,11 @@ def scan(path, text):
             if found:
                 # A comment anywhere before it in the paragraph: the header documents groups
                 # (one comment over the mesh generators, over the position read-outs).
-                documented = seen_comment or has_trailing
+                documented = has_trailing or prev_comment or (seen_comment and in_group(
+                    found, prev_decl, run_head, "\n".join(para)))
+                if prev_comment or has_trailing:
+                    run_head = found
+                prev_decl = found
                 decls.append(found)
                 if not documented:
                     problems.append(found)
@@ -240,7 +266,7 @@ def main():
             headers.append((h, f.read()))
     doc, problems = render(headers)
     for rel, d in problems:
-        print("%s:%d: undocumented %s %s (a comment before its paragraph or on its line)"
+        print("%s:%d: undocumented %s %s (a comment right before it or on its line, or its name in its group's comment)"
               % (rel, d.line, d.kind, d.name), file=sys.stderr)
     if problems:
         print("c_reference: %d undocumented public name(s)" % len(problems), file=sys.stderr)

@@ -30,6 +30,11 @@ sed 's|^#endif /\* FIBERFLUID_H \*/|\nFBF_API int fbf_undocumented_call(const fb
     include/fiberfluid.h > "$work/include/fiberfluid.h"
 expect_fail "an undocumented function" "undocumented function fbf_undocumented_call" cref -o "$work/c.md"
 
+# A function appended to a commented group it is no variant of (the position read-outs).
+sed 's|^FBF_API fbf_status fbf_body_get_displacements(.*|&\nFBF_API fbf_status fbf_body_get_normals(const fbf_body *body, double *xyz);|' \
+    include/fiberfluid.h > "$work/include/fiberfluid.h"
+expect_fail "a function appended to a group" "undocumented function fbf_body_get_normals" cref -o "$work/c.md"
+
 # An enum with a comment, one of whose values has none.
 sed 's|^#endif /\* FIBERFLUID_H \*/|\n/* Colours. */\ntypedef enum fbf_colour {\n    FBF_RED, /* red */\n    FBF_GREEN\n} fbf_colour;\n\n&|' \
     include/fiberfluid.h > "$work/include/fiberfluid.h"
@@ -97,4 +102,4 @@ expect_fail "a README without marked snippets" "want one of each" \
     env PYTHON="$python" sh scripts/readme_snippets.sh "$work/README_none.md" "$build"
 
 if [ "$failures" -ne 0 ]; then echo "tests/docs: $failures check(s) failed"; exit 1; fi
-echo "tests/docs: every broken input was refused (13 checks)"
+echo "tests/docs: every broken input was refused (14 checks)"
