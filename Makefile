@@ -530,8 +530,9 @@ coverage: deps deps-coverage
 #                  already be what the sources give (else: run make docs, commit them); then tests/docs/run.sh
 #                  (the generators fail on an undocumented name, the snippet runner on a broken
 #                  snippet) and the README's snippets as pasted (scripts/readme_snippets.sh,
-#                  against $(BUILD)'s static library and the venv make test-python made), and
-#                  the tutorial's C program.
+#                  against $(BUILD)'s static library and the venv make test-python made), the
+#                  tutorial's C program, and every relative link and picture of README.md and
+#                  docs/ (scripts/doc_links.py: the file, and the heading or anchor of a #fragment).
 DOC_HEADERS := include/fiberfluid.h include/fiberfluid/paper.h
 DOC_C_REF   := docs/reference/c.md
 DOC_PY_REF  := docs/reference/python.md
@@ -557,4 +558,5 @@ docs-check: $(STATIC)
 	PYTHON=$(PY_VENV)/bin/python sh tests/docs/run.sh $(BUILD)
 	PYTHON=$(PY_VENV)/bin/python FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh README.md $(BUILD)
 	WANT=c FBF_LIBS='$(LIBS)' sh scripts/readme_snippets.sh docs/tutorial.md $(BUILD)
+	python3 scripts/doc_links.py
 # --- end of documentation ---

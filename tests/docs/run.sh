@@ -101,5 +101,10 @@ printf '# t\n\n```python\nprint(1)\n```\n' > "$work/README_none.md"
 expect_fail "a README without marked snippets" "want one of each" \
     env PYTHON="$python" sh scripts/readme_snippets.sh "$work/README_none.md" "$build"
 
+# The link check: a link to a missing file and to a missing heading.
+printf '# Page\n\n## A heading\n\n[ok](#a-heading) [gone](nowhere.md) [no such](#other)\n' > "$work/links.md"
+expect_fail "a link to a missing file" "broken link nowhere.md" python3 scripts/doc_links.py "$work/links.md"
+expect_fail "a link to a missing heading" "broken link #other" python3 scripts/doc_links.py "$work/links.md"
+
 if [ "$failures" -ne 0 ]; then echo "tests/docs: $failures check(s) failed"; exit 1; fi
-echo "tests/docs: every broken input was refused (14 checks)"
+echo "tests/docs: every broken input was refused (16 checks)"
