@@ -151,7 +151,7 @@ typedef struct fbf_mesh {
     fbf_allocator allocator; /* what allocated the arrays (copied from the call that made it) */
 } fbf_mesh;
 
-/* Reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
+/* fbf_mesh_load_obj reads a Wavefront OBJ file: `v x y z` lines and `f` lines in the forms a, a/b, a//c and a/b/c,
  * negative (relative) indices, polygons fanned into triangles (v0, vi, vi+1); other lines
  * (vn, vt, usemtl, comments, ...) are ignored. Vertices no face uses are kept.
  * Limits: a file that is not an OBJ or never ends (/dev/zero, a FIFO or socket that keeps
@@ -180,7 +180,8 @@ FBF_API fbf_status fbf_mesh_save_obj(const char *path, const fbf_mesh *mesh);
 /* Releases the arrays and zeroes the struct. NULL or an already freed mesh is a no-op. */
 FBF_API void fbf_mesh_free(fbf_mesh *mesh);
 
-/* Generators (all outward oriented, vertices on a sphere of the given radius about the origin). */
+/* Generators (all outward oriented, vertices on a sphere of the given radius about the origin):
+ * fbf_mesh_octahedron, fbf_mesh_icosahedron. */
 FBF_API fbf_status fbf_mesh_octahedron(double radius, const fbf_allocator *allocator,
                                        fbf_mesh *out);
 FBF_API fbf_status fbf_mesh_icosahedron(double radius, const fbf_allocator *allocator,
@@ -312,6 +313,7 @@ FBF_INLINE fbf_status fbf_mesh_quality(const fbf_mesh *mesh, fbf_mesh_quality_re
  */
 typedef struct fbf_body fbf_body; /* opaque */
 
+/* Whether the matrix follows the shape (fbf_body_def.mode). */
 typedef enum fbf_mode {
     FBF_MODE_LINEAR,   /* matrix from the rest shape, factored once; each step back-substitutes */
     FBF_MODE_NONLINEAR /* matrix rebuilt from the current shape and refactored every increment */
@@ -387,6 +389,8 @@ typedef double (*fbf_young_law)(double young0, double strain, void *user);
  * since issue 22 the tools' contact vertices are beyond it, not in it). */
 #define FBF_DEFAULT_COLUMN_CACHE_BYTES ((size_t)64 << 20)
 
+/* What fbf_body_create makes a body of: the mesh, the material and the options. Start from
+ * fbf_default_body_def(); the default of each field is in its comment. */
 typedef struct fbf_body_def {
     size_t struct_size;        /* sizeof(fbf_body_def) in the host's header: leave it alone */
     int header_version;        /* FBF_VERSION_NUMBER of the host's header: leave it alone */
@@ -677,6 +681,7 @@ typedef enum fbf_tool_shape {
     FBF_TOOL_SUPPORT   /* the host's support function (libccd GJK + EPA) */
 } fbf_tool_shape;
 
+/* What a tool does along its surface (fbf_tool_def.friction). */
 typedef enum fbf_friction {
     FBF_FRICTION_NONE, /* frictionless: the tool pushes along its normal only */
     FBF_FRICTION_STICK /* sticking: a vertex the tool pushes keeps its point of the tool (from the
@@ -688,6 +693,8 @@ typedef enum fbf_friction {
  * scales the tolerances of libccd's queries (since 0.5.0). dir need not be a unit vector. */
 typedef void (*fbf_support_fn)(const double dir[3], double out[3], void *user);
 
+/* A rigid tool for fbf_body_add_tool: its shape, sizes, pose and friction. Start from
+ * fbf_default_tool_def(). */
 typedef struct fbf_tool_def {
     size_t struct_size;        /* as fbf_body_def's: leave it alone */
     int header_version;
@@ -714,6 +721,9 @@ typedef struct fbf_tool_contact {
     int iterations;       /* active-set iterations of the last increment */
 } fbf_tool_contact;
 
+/* fbf_tool_def_init and fbf_default_tool_def: as fbf_body_def_init and fbf_default_body_def, for
+ * a tool: the defaults (a frictionless plane at the origin), with the caller's size and header
+ * version. */
 FBF_API fbf_status fbf_tool_def_init(fbf_tool_def *def, size_t size, int header_version);
 FBF_INLINE fbf_tool_def fbf_default_tool_def(void)
 {
@@ -730,6 +740,7 @@ FBF_API fbf_status fbf_body_set_tool_pose(fbf_body *body, int id, const double p
                                           const double rotation[4]);
 /* Removes the tool; its contact forces are released over the next step. */
 FBF_API fbf_status fbf_body_remove_tool(fbf_body *body, int id);
+/* The tool's force, contact area, mean pressure and active vertices after the last step. */
 FBF_API fbf_status fbf_body_get_tool_contact(const fbf_body *body, int id, fbf_tool_contact *out);
 /* 3N: the force of the tools on each vertex (0 where none pushes). Cost: an O(N) copy. */
 FBF_API fbf_status fbf_body_get_contact_forces(const fbf_body *body, double *xyz);
@@ -819,6 +830,7 @@ typedef struct fbf_haptic_info {
                            vertices beyond the candidates are not checked */
     double correction[3]; /* the blend added to the model's force (fbf_haptic_force) */
 } fbf_haptic_info;
+/* Fills *out with what the last fbf_haptic_force did. */
 FBF_API fbf_status fbf_haptic_get_info(const fbf_haptic *h, fbf_haptic_info *out);
 
 /* =============================================================================================
@@ -831,6 +843,8 @@ FBF_API long long fbf_body_get_fiber_count(const fbf_body *body);
 /* 3*N doubles, or floats; cost: an O(N) copy (and conversion). */
 FBF_API fbf_status fbf_body_get_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_positions_f(const fbf_body *body, float *xyz);
+/* 3*N doubles: fbf_body_get_rest_positions the rest positions, fbf_body_get_displacements the
+ * displacements (positions - rest positions). */
 FBF_API fbf_status fbf_body_get_rest_positions(const fbf_body *body, double *xyz);
 FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz);
 /* S_i of the current shape (Eq. 1-2), 3*N doubles. Cost: an O(N) copy; the first call after a
@@ -874,7 +888,8 @@ FBF_API fbf_status fbf_body_get_reactions(const fbf_body *body, double *xyz);
  * <fiberfluid/paper.h>.
  */
 /* The solver's name ("auto", "dense_lu", "block", "sparse", "sparse_lu"; NULL for a value that is
- * not an fbf_solver) and whether this build has it (SPARSE and SPARSE_LU need SuiteSparse). */
+ * not an fbf_solver) and whether this build has it (fbf_solver_available: SPARSE and SPARSE_LU
+ * need SuiteSparse). */
 FBF_API const char *fbf_solver_name(fbf_solver solver);
 FBF_API int fbf_solver_available(fbf_solver solver);
 /* Factors the body's matrix now, at a moment the host chooses (since 0.4.0): nonlinear mode the
