@@ -18,40 +18,21 @@
 #define CLI_DEFAULT_DENSITY 1.0
 
 #define CLI_MAX_ITEMS 32 /* --fix, --force, --tool, --grab each at most this often */
-#define CLI_MAX_TERMS 4  /* terms joined by & in one selection */
 #define CLI_MESSAGE 512
 
 /* ---- selections (select.c) ------------------------------------------------------------------ */
-typedef enum cli_term_kind {
-    TERM_LESS,    /* axis < value */
-    TERM_GREATER, /* axis > value */
-    TERM_TOP,     /* within fraction `value` of the extent below the highest vertex (up axis) */
-    TERM_BOTTOM,  /* the same above the lowest */
-    TERM_INDEX,   /* the 0-based vertex numbers and ranges a-b in `list` */
-    TERM_NEAREST, /* the one vertex nearest `point` */
-    TERM_ALL
-} cli_term_kind;
-
-typedef struct cli_term {
-    cli_term_kind kind;
-    int axis;
-    double value, point[3];
-    const char *list; /* TERM_INDEX: into the spec, up to list_end */
-    const char *list_end;
-} cli_term;
-
+/* A selection's grammar is the library's (fbf_select_vertices, fiberfluid.h): these wrap it. */
 typedef struct cli_selection {
-    const char *spec; /* as given */
-    int term_count;
-    cli_term terms[CLI_MAX_TERMS]; /* all must hold */
-    unsigned axes;                 /* FBF_AXIS_* from a ":xyz" suffix; FBF_AXIS_ALL without */
+    const char *spec; /* as given (the caller keeps it alive) */
+    int allow_axes;   /* whether a ":xyz" suffix was allowed */
+    unsigned axes;    /* FBF_AXIS_* from a ":xyz" suffix; FBF_AXIS_ALL without */
 } cli_selection;
 
 /* Parses SEL[:AXES] (SEL: TERM[&TERM...]); allow_axes 0 refuses the suffix. 0 on success,
- * else -1 with a message in error. */
+ * else -1 with a message in error (CLI_MESSAGE bytes). */
 int cli_selection_parse(const char *spec, int allow_axes, cli_selection *out, char *error);
-/* Marks (mark[i] = 1) the vertices the selection takes; returns how many, or -1 with a
- * message (an index out of range). up_axis: 0, 1, 2 for top and bottom. */
+/* Sets mark[i] to 1 for the vertices the selection takes and 0 for the others; returns how
+ * many, or -1 with a message (an index out of range). up_axis: 0, 1, 2 for top and bottom. */
 int cli_selection_apply(const cli_selection *sel, int n, const double *xyz, int up_axis,
                         unsigned char *mark, char *error);
 

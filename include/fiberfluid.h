@@ -523,6 +523,29 @@ FBF_API const char *fbf_body_get_last_error(const fbf_body *body);
 #define FBF_AXIS_Z 4u
 #define FBF_AXIS_ALL 7u
 
+/* Vertex selections by words: the grammar of the command line's --fix and --force, for hosts
+ * that take a selection from a user (the Python package's Body.select). spec is
+ * TERM[&TERM...][:AXES], at most 4 terms, all of which must hold:
+ *   x<V, y>V, z>V ...  the coordinate strictly below or above V (z>=V reads as z>V);
+ *   top, top=F         within the fraction F (default 0.05) of the extent along up_axis below the
+ *                      highest vertex (>= hi - F (hi - lo)); bottom, bottom=F above the lowest;
+ *   index:I,J,K-L      0-based vertex numbers and inclusive ranges;
+ *   nearest:X,Y,Z      the one vertex nearest the point (the first of equals);
+ *   all                every vertex;
+ * and AXES, after the last ':', letters of xyz (the FBF_AXIS_* bits into *axes; FBF_AXIS_ALL
+ * without a suffix). Numbers are read by strtod in the C locale and must be finite.
+ * positions: vertex_count xyz triples (the rest shape for the command line); mark: vertex_count
+ * bytes, set to 1 for the vertices selected and 0 for the others; *count (may be NULL) their
+ * number (0 is not an error: the caller decides). With positions and mark both NULL only the
+ * grammar is checked (vertex_count and up_axis ignored, index ranges not checked). axes NULL
+ * refuses a suffix ("no axes suffix here"). Returns FBF_OK, FBF_E_INVALID_ARGUMENT (a NULL
+ * spec, a bad term, an index out of range, vertex_count < 1, up_axis not 0..2, one of positions
+ * and mark NULL) or FBF_E_NOT_FINITE (a position), with a message in error (error_size bytes,
+ * at most FBF_ERROR_SIZE needed; may be NULL) and mark all 0 (when the arguments are valid). Allocates nothing. O(N) per term. */
+FBF_API fbf_status fbf_select_vertices(const char *spec, int vertex_count, const double *positions,
+                                       int up_axis, unsigned char *mark, int *count,
+                                       unsigned *axes, char *error, size_t error_size);
+
 /* Fixes (axes bits set) or frees (axes = 0) each direction of a vertex. Refactors at next step.
  * A newly fixed axis holds the vertex where it is now; a freed axis drops its prescribed
  * displacement (fbf_body_set_displacement). */

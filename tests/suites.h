@@ -35,6 +35,7 @@ Suite *fem_suite(void);       /* test_fem.c: both models against the FEM referen
 Suite *haptic_suite(void);    /* test_haptic.c: ticks against full steps, threads */
 Suite *frames_suite(void);    /* test_frames.c: lean drag frames, cached read-outs */
 Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
+Suite *select_suite(void);    /* test_select.c: fbf_select_vertices, the selection words */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
 int test_print_state_hashes(void);
