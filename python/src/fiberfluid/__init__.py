@@ -17,12 +17,11 @@ found at first use: ``$FIBERFLUID_LIBRARY``, the copy bundled in the package, th
 ``ctypes.util.find_library("fiberfluid")``.
 """
 
-from __future__ import annotations
-
-from typing import Optional, Union
+import typing as _t
 
 from . import _lib
-from ._body import Body, Haptic, Tool, parse_axes
+from ._body import Body, Haptic, Tool, parse_axes, plane_rotation
+from ._results import History, python_terms
 from ._lib import LibraryNotFoundError, LibraryVersionError
 from ._mesh import Mesh
 from ._types import (
@@ -71,10 +70,11 @@ __all__ = [
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",
     "library_version", "solver_available", "solver_name", "status_string", "parse_axes",
     "SLIVER_RADIUS_RATIO", "CREASE_ANGLE", "FOLD_BACK_ANGLE",
+    "History", "plane_rotation", "python_terms",
 ]
 
 
-def load_library(path: Optional[str] = None) -> str:
+def load_library(path: _t.Optional[str] = None) -> str:
     """Loads libfiberfluid now (from ``path`` if given, else as at first use) and returns its
     path. Raises :class:`LibraryNotFoundError` or :class:`LibraryVersionError`."""
     return _lib.load(path).path
@@ -90,18 +90,18 @@ def library_version() -> str:
     return _lib.load().version_string
 
 
-def status_string(status: Union[Status, int]) -> str:
+def status_string(status: _t.Union[Status, int]) -> str:
     """``fbf_status_string``: the library's sentence for a status."""
     return _lib.load().fbf_status_string(int(status)).decode()
 
 
-def solver_name(solver: Union[Solver, str, int]) -> str:
+def solver_name(solver: _t.Union[Solver, str, int]) -> str:
     """``fbf_solver_name``: "auto", "dense_lu", "block", "sparse" or "sparse_lu"."""
     s = Solver.coerce(solver, "solver")
     return _lib.load().fbf_solver_name(int(s)).decode()
 
 
-def solver_available(solver: Union[Solver, str, int]) -> bool:
+def solver_available(solver: _t.Union[Solver, str, int]) -> bool:
     """``fbf_solver_available``: whether this build has the solver (SPARSE and SPARSE_LU need
     SuiteSparse)."""
     s = Solver.coerce(solver, "solver")

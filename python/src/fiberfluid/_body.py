@@ -5,13 +5,14 @@ from __future__ import annotations
 import ctypes
 import math
 import numbers
+import signal
 import threading
 import weakref
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _lib
+from . import _lib, _results
 from ._convert import SIZE_MAX, dptr, integer, iptr, real, real_array, vec3, vertex_indices
 from ._mesh import Mesh, _take
 from ._types import (
@@ -69,6 +70,7 @@ class _Callbacks:
     def __init__(self) -> None:
         self.keep: List[Any] = []
         self.local = threading.local()
+        self.user_progress: Optional[Callable[[int, int], Any]] = None
 
     def store(self, exc: BaseException) -> None:
         if getattr(self.local, "exc", None) is None:
@@ -80,10 +82,24 @@ class _Callbacks:
         return exc
 
 
-def _progress_trampoline(fn: Callable[[int, int], Any], cbs: _Callbacks) -> Any:
+def _progress_trampoline(cbs: _Callbacks) -> Any:
+    """The def's progress callback: cancels the step when Ctrl-C was pressed during it (the
+    flag Body.step's SIGINT handler sets), updates Body.step's progress display, and calls the
+    user's ``progress``. The flag is read again last: the handler runs between any two lines."""
+    local = cbs.local
+
     def progress(done: int, total: int, user: Any) -> int:
         try:
-            return 1 if fn(done, total) else 0
+            flag = getattr(local, "interrupt", None)
+            if flag and flag[0]:
+                return 1
+            shown = getattr(local, "display", None)
+            if shown is not None:
+                shown.update(done, total)
+            fn = cbs.user_progress
+            if fn is not None and fn(done, total):
+                return 1
+            return 1 if flag and flag[0] else 0
         except BaseException as e:  # noqa: B902 - also KeyboardInterrupt: cancel the step
             cbs.store(e)
             return 1
@@ -150,6 +166,14 @@ def _young3(young: Any) -> np.ndarray:
     return vec3(young, "young")
 
 
+def _up_axis(up: AxesLike) -> int:
+    if isinstance(up, str) and up.strip().lower() in _AXIS_LETTERS:
+        return "xyz".index(up.strip().lower())
+    if isinstance(up, numbers.Integral) and not isinstance(up, bool) and 0 <= int(up) <= 2:
+        return int(up)
+    raise ValueError(f"up: {up!r} must be 'x', 'y', 'z' (or 0, 1, 2)")
+
+
 def _error_of(lib: _lib.Library, handle: int, status: int) -> Error:
     msg = lib.fbf_body_get_last_error(handle).decode(errors="replace")
     return make_error(status, msg or lib.fbf_status_string(status).decode())
@@ -170,7 +194,10 @@ class Body:
     then not read; the library validates the values), ``young_law`` (``None``, ``"exponential"`` with
     ``young_law_user=alpha``, or a Python callable ``(young0, strain) -> young``) and
     ``progress`` (a callable ``(done, total) -> bool`` called after each increment of a step; a
-    true return cancels the step, which rolls back and raises :class:`fiberfluid.CancelledError`).
+    true return cancels the step, which rolls back and raises :class:`fiberfluid.CancelledError`)
+    and ``interruptible`` (default True: the body has a progress callback, so that Ctrl-C during
+    :meth:`step` cancels it; False leaves the library without one, which keeps its lean
+    one-increment drag frames).
     An exception raised in a callback cancels the step (progress) or makes it fail with
     ``Status.NOT_FINITE`` (young law) and is raised again from :meth:`step`, its ``__cause__``
     the :class:`fiberfluid.Error` of the step; the body is unchanged.
@@ -195,6 +222,8 @@ class Body:
         self._tools: Dict[int, Tool] = {}
         self._haptics: List["Haptic"] = []
         self._cbs = _Callbacks()
+        self._recorders: List[_results.History] = []
+        self._applied: Optional[np.ndarray] = None
         mesh = Mesh.coerce(mesh)
         d = _lib.new_body_def(lib)
         pos, tri = mesh.positions, mesh.triangles
@@ -208,6 +237,7 @@ class Body:
         law = fields.pop("young_law", None)
         law_user = fields.pop("young_law_user", None)
         progress = fields.pop("progress", None)
+        interruptible = fields.pop("interruptible", True)
         for name, value in fields.items():
             if name in _RESERVED:
                 raise TypeError(f"Body(): {name!r} is set by the package (from the mesh) and cannot be given")
@@ -232,10 +262,11 @@ class Body:
                 raise TypeError("young_law must be None, 'exponential' or a callable (young0, strain) -> young")
         elif law_user is not None:
             raise TypeError("young_law_user without young_law")
-        if progress is not None:
-            if not callable(progress):
-                raise TypeError("progress must be a callable (done, total) -> bool")
-            cb = _progress_trampoline(progress, self._cbs)
+        if progress is not None and not callable(progress):
+            raise TypeError("progress must be a callable (done, total) -> bool")
+        self._cbs.user_progress = progress
+        if progress is not None or interruptible:
+            cb = _progress_trampoline(self._cbs)
             self._cbs.keep.append(cb)
             d.progress = cb
         handle = ctypes.c_void_p()
@@ -247,6 +278,8 @@ class Body:
             if exc is not None:
                 raise exc from err
             raise err
+        self._settings = {"model": Model(d.model).name.lower(), "mode": Mode(d.mode).name.lower(),
+                          "solver": Solver(d.solver).name.lower()}
         self._adopt(handle.value)
         if exc is not None:
             raise exc
@@ -303,11 +336,18 @@ class Body:
                 f"P={self.pressure:.6g}, V={self.volume:.6g}>")
 
     # ---- fixes ------------------------------------------------------------------------------
-    def fix(self, vertices: ArrayLike, axes: AxesLike = "xyz") -> None:
-        """Fixes ``axes`` of ``vertices`` (one index, an array of them or a boolean mask of length
-        N); ``axes``: letters of ``"xyz"`` or :class:`Axis` bits; ``0`` / ``""`` frees. A newly
+    def fix(self, vertices: ArrayLike, axes: Optional[AxesLike] = None) -> None:
+        """Fixes ``axes`` of ``vertices`` (one index, an array of them, a boolean mask of length
+        N, or a selection string as :meth:`select` reads it, e.g. ``"top"`` or
+        ``"nearest:-0.39,-0.52,15.05:xy"``); ``axes``: letters of ``"xyz"`` or :class:`Axis`
+        bits (default all, or a selection's ``:xy`` suffix); ``0`` / ``""`` frees. A newly
         fixed axis holds the vertex where it is now. All entries are checked first."""
-        bits = parse_axes(axes)
+        if isinstance(vertices, str):  # a selection; its ":xy" suffix unless axes is given
+            idx, suffix = self._select(vertices, "z", False, True)
+            bits = suffix if axes is None else parse_axes(axes)
+            self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), bits)
+            return
+        bits = parse_axes("xyz" if axes is None else axes)
         if isinstance(vertices, numbers.Integral) and not isinstance(vertices, (bool, np.bool_)):
             self._call(self._lib.fbf_body_fix, integer(vertices, "vertex"), bits)
             return
@@ -365,7 +405,9 @@ class Body:
     def set_force(self, vertex: int, f: ArrayLike) -> None:
         """Target force on one vertex, reached over the next step."""
         f = vec3(f, "force")
-        self._call(self._lib.fbf_body_set_force, integer(vertex, "vertex"), dptr(f))
+        v = integer(vertex, "vertex")
+        self._call(self._lib.fbf_body_set_force, v, dptr(f))
+        self._applied_array()[v] = f
 
     def set_forces(self, vertices: ArrayLike, forces: ArrayLike) -> None:
         """Target forces on many vertices (``forces``: K×3, or one 3-vector for all), in order
@@ -376,10 +418,23 @@ class Body:
             f = np.broadcast_to(f, (idx.size, 3))
         f = real_array(f, "forces", (idx.size, 3))
         self._call(self._lib.fbf_body_set_forces, int(idx.size), iptr(idx), dptr(f))
+        self._applied_array()[idx] = f
 
     def clear_forces(self) -> None:
         """Every vertex's target force to 0 (released over the next step)."""
         self._call(self._lib.fbf_body_clear_forces)
+        self._applied = None
+
+    def _applied_array(self) -> np.ndarray:
+        if self._applied is None:
+            self._applied = np.zeros((self.vertex_count, 3), np.float64)
+        return self._applied
+
+    @property
+    def applied_forces(self) -> np.ndarray:
+        """N×3: the target force of each vertex last set (:meth:`set_force`, :meth:`set_forces`;
+        reached by the next step), as this Body object recorded them."""
+        return self._applied_array().copy()
 
     def set_displacement(self, vertex: int, d: ArrayLike) -> None:
         """Target displacement (from the rest position) of a vertex's fixed axes: a moving
@@ -450,20 +505,51 @@ class Body:
         self._call(self._lib.fbf_body_set_density, real(density, "density"))
 
     # ---- stepping ---------------------------------------------------------------------------
-    def step(self, increments: int = 1) -> StepStats:
+    def step(self, increments: int = 1, progress: bool = False) -> StepStats:
         """Moves the loads to their targets in ``increments`` increments (``fbf_body_step``) and
         returns :attr:`stats`. A failed or cancelled step leaves the body as it was and raises
         :class:`fiberfluid.Error`; an exception from a callback (progress, young law, a support
-        function) is raised again here."""
+        function) is raised again here.
+
+        ``progress=True`` shows the increments: a tqdm bar when tqdm is installed, else a line
+        on stderr. Ctrl-C during the step (in the main thread, with Python's default SIGINT
+        handler, and an ``interruptible`` body) cancels it at the next increment: the body rolls
+        back and ``KeyboardInterrupt`` is raised (its ``__cause__`` the
+        :class:`fiberfluid.CancelledError`). A Ctrl-C after the last increment's check lets the
+        step finish (it is kept) and raises ``KeyboardInterrupt`` after it. While a
+        :meth:`record` is open, each successful step adds a row to it."""
         n = integer(increments, "increments")
         h = self._h
-        st = self._lib.fbf_body_step(h, n)
+        local = self._cbs.local
+        flag = [False]
+        display = _results.StepProgress(n) if progress else None
+        old_handler = None
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            def on_sigint(signum: int, frame: Any) -> None:
+                flag[0] = True
+            old_handler = signal.signal(signal.SIGINT, on_sigint)
+        saved = getattr(local, "interrupt", None), getattr(local, "display", None)
+        local.interrupt, local.display = flag, display
+        try:
+            st = self._lib.fbf_body_step(h, n)
+        finally:
+            local.interrupt, local.display = saved
+            if old_handler is not None:
+                signal.signal(signal.SIGINT, old_handler)
+            if display is not None:
+                display.close()
         exc = self._cbs.pop()
         for t in list(self._tools.values()):
             e = t._pop_exception()
             if exc is None:
                 exc = e
         err = _error_of(self._lib, h, st) if st != 0 else None
+        if flag[0] and exc is None:
+            exc = KeyboardInterrupt()
+        if err is None:
+            for r in list(self._recorders):
+                r._after_step()
         if exc is not None:
             if err is not None:
                 raise exc from err
@@ -479,6 +565,7 @@ class Body:
     def reset(self) -> None:
         """Back to the rest shape with no load applied and no targets (fixes are kept)."""
         self._call(self._lib.fbf_body_reset)
+        self._applied = None
 
     def clone(self) -> "Body":
         """A second body of the same model in the same state (``fbf_body_clone``); refused
@@ -493,6 +580,9 @@ class Body:
         b._tools = {}
         b._haptics = []
         b._cbs = self._cbs  # the C clone calls the same callbacks
+        b._recorders = []
+        b._applied = None if self._applied is None else self._applied.copy()
+        b._settings = dict(self._settings)
         b._adopt(out.value)
         return b
 
@@ -598,6 +688,115 @@ class Body:
         t = _lib.Timings()
         self._call(self._lib.fbf_body_get_timings_sized, ctypes.byref(t), ctypes.sizeof(t))
         return Timings(t.assembly, t.factor, t.solve)
+
+    # ---- selections, results, files ---------------------------------------------------------
+    def _select(self, spec: str, up: AxesLike, rest: bool, allow_axes: bool) -> Tuple[np.ndarray, int]:
+        if not isinstance(spec, str):
+            raise TypeError(f"a selection must be a string such as 'top' or 'z>15.6', not {type(spec).__name__}")
+        up_axis = _up_axis(up)
+        xyz = np.ascontiguousarray(self.rest_positions if rest else self.positions)
+        n = xyz.shape[0]
+        mark = np.zeros(n, np.uint8)
+        count = ctypes.c_int(0)
+        axes = ctypes.c_uint(7)
+        buf = ctypes.create_string_buffer(_lib.ERROR_SIZE)
+        st = self._lib.fbf_select_vertices(spec.encode(), n, dptr(xyz), up_axis,
+                                           mark.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)),
+                                           ctypes.byref(count),
+                                           ctypes.byref(axes) if allow_axes else None,
+                                           buf, _lib.ERROR_SIZE)
+        if st != 0:
+            raise make_error(st, f"selection {spec!r}: " + buf.value.decode(errors="replace"))
+        return np.flatnonzero(mark).astype(np.intc), int(axes.value)
+
+    def select(self, spec: str, up: AxesLike = "z", rest: bool = False) -> np.ndarray:
+        """The vertices (ascending int32 indices) a selection of the command line's words takes
+        (``fbf_select_vertices``, the grammar of ``fiberfluid run --fix``): ``"top"``,
+        ``"bottom=0.1"`` (within 10 % of the extent along ``up``), ``"z>15.6"``, ``"x<-3&y>0"``
+        (all terms hold), ``"index:0,5,7-9"``, ``"nearest:x,y,z"``, ``"all"``; an axes suffix
+        (``":xy"``) is allowed and ignored here (:meth:`fix` reads it). Of the current shape
+        (``rest=True``: the rest shape, as the command line). Taking no vertex is not an error
+        (an empty array). A bad spec raises :class:`fiberfluid.InvalidArgumentError`."""
+        return self._select(spec, up, rest, True)[0]
+
+    def record(self) -> _results.History:
+        """A :class:`fiberfluid.History` recording this body: ``with body.record() as h:``
+        writes row 0 now and a row after each successful :meth:`step` until the block ends;
+        ``h.frame()`` then gives the table. Set ``h.load`` before a step to record a load."""
+        return _results.History(self)
+
+    def ramp(self, steps: int, gravity: Optional[ArrayLike] = None,
+             moves: Any = None, increments: int = 1, progress: bool = False) -> _results.History:
+        """Ramps the loads over ``steps`` steps exactly as ``fiberfluid run --steps`` does, and
+        returns the :class:`fiberfluid.History` (``load`` = s/steps).
+
+        At step s of S: the acceleration ``gravity[k] * s / S`` (when ``gravity`` is given),
+        each tool at ``p0[k] + move[k] * s / S`` with its rotation kept (``p0``: its target
+        position when the ramp starts; every tool of the body gets its pose set each step,
+        those without a move at p0), then :meth:`step` (``increments``, ``progress``). ``moves``:
+        ``{tool: (dx, dy, dz)}`` or a sequence in the order of :attr:`tools`. The same
+        operations in the same order as the command line, so the same press gives the same
+        history bit for bit."""
+        S = integer(steps, "steps")
+        if S < 1:
+            raise ValueError("steps must be >= 1")
+        g = None if gravity is None else [float(x) for x in vec3(gravity, "gravity")]
+        tools = self.tools
+        move = {t: (0.0, 0.0, 0.0) for t in tools}
+        if isinstance(moves, dict):
+            for t, m in moves.items():
+                if t not in move:
+                    raise ValueError(f"moves: {t!r} is not a tool of this body")
+                move[t] = tuple(float(x) for x in vec3(m, "move"))
+        elif moves is not None:
+            ms = list(moves)
+            if len(ms) > len(tools):
+                raise ValueError(f"moves: {len(ms)} moves for {len(tools)} tools")
+            for t, m in zip(tools, ms):
+                move[t] = tuple(float(x) for x in vec3(m, "move"))
+        start = {t: ([float(x) for x in t.position], t.rotation) for t in tools}
+        with self.record() as h:
+            h.load = 0 / S
+            h._rows[-1][1] = h.load
+            for s in range(1, S + 1):
+                if g is not None:
+                    self.set_acceleration([g[0] * s / S, g[1] * s / S, g[2] * s / S])
+                for t in tools:
+                    p0, q0 = start[t]
+                    m = move[t]
+                    t.set_pose([p0[0] + m[0] * s / S, p0[1] + m[1] * s / S, p0[2] + m[2] * s / S], q0)
+                h.load = s / S
+                self.step(increments, progress=progress)
+        return h
+
+    @property
+    def fields(self) -> Dict[str, np.ndarray]:
+        """The point fields: ``displacement`` (N×3), ``displacement_magnitude`` (|u|, N),
+        ``contact_force``, ``reaction``, ``applied_force`` (N×3) and ``fixed`` (N, the axis
+        bits x=1 y=2 z=4)."""
+        return _results.fields(self)
+
+    def to_pyvista(self) -> Any:
+        """The current shape as a ``pyvista.PolyData``: the :attr:`fields` as point arrays and
+        ``P``, ``V``, ``V0``, ``V/V0`` as field data. Needs ``pip install pyvista``."""
+        return _results.to_pyvista(self)
+
+    def save(self, path: Any) -> Any:
+        """Writes the current shape by the extension of ``path`` and returns its Path: ``.obj``
+        (the shape), ``.vtp`` (VTK XML PolyData with the :attr:`fields` and P, V, V/V0 as field
+        data; written by the package, no PyVista needed), ``.vtk`` (legacy VTK, the point fields),
+        ``.ply`` (positions, displacement, |u|). Missing folders are made; a failure raises
+        :class:`fiberfluid.FileError` ("cannot write out/x.vtp: Permission denied")."""
+        return _results.save(self, path)
+
+    def plot(self, scalars: str = "displacement_magnitude", show: bool = True, **kwargs: Any) -> Any:
+        """Shows the body coloured by a point field (default |u|): PyVista when installed
+        (returns the Plotter), else matplotlib (returns the Figure). ``show=False`` builds it
+        without showing (off screen)."""
+        return _results.plot(self, scalars=scalars, show=show, **kwargs)
+
+    def _repr_html_(self) -> str:
+        return _results.body_html(self)
 
     def to_mesh(self) -> Mesh:
         """The current shape as a :class:`Mesh` (``fbf_body_to_mesh``)."""
@@ -851,6 +1050,69 @@ class Tool:
 
     def __reduce__(self) -> Any:
         raise TypeError("a fiberfluid.Tool belongs to its Body and cannot be pickled or copied")
+
+    # ---- a context manager: leaving the block removes the tool ----------------------------
+    def __enter__(self) -> "Tool":
+        self.id
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if not self.removed and not self.body.closed:
+            self.remove()
+
+    def _repr_html_(self) -> str:
+        return _results.tool_html(self)
+
+    # ---- common placements (the command line's plane:z=min, plane:z=max+0.01) -------------
+    @classmethod
+    def plane(cls, body: Body, point: ArrayLike, normal: ArrayLike, **fields: Any) -> "Tool":
+        """A plane tool through ``point`` whose solid lies behind ``normal`` (the normal points
+        out of the solid, toward the body), rotated as the command line rotates
+        ``plane:point=...,normal=...`` (the shortest turn of +z onto the normal)."""
+        n = [float(x) for x in vec3(normal, "normal")]
+        if not math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 0:
+            raise ValueError("normal must not be zero")
+        return cls(body, "plane", position=[float(x) for x in vec3(point, "point")],
+                   rotation=plane_rotation(n), **fields)
+
+    @classmethod
+    def plane_below(cls, body: Body, gap: float = 0.0, axis: str = "z", **fields: Any) -> "Tool":
+        """A plane under the body: at its lowest coordinate along ``axis`` minus ``gap``, its
+        solid below, pushing along +axis (``fiberfluid run --tool plane:z=min``; ``gap`` d is
+        ``plane:z=min-d``). Placed on the body's current shape."""
+        d = real(gap, "gap")
+        return cls._anchored(body, axis, -1, -d if d else 0.0, fields)  # min-0 is min + 0.0
+
+    @classmethod
+    def plane_above(cls, body: Body, gap: float = 0.0, axis: str = "z", **fields: Any) -> "Tool":
+        """A plane over the body: at its highest coordinate along ``axis`` plus ``gap``, pushing
+        along -axis (``--tool plane:z=max+0.01`` is ``Tool.plane_above(body, 0.01)``)."""
+        return cls._anchored(body, axis, 1, real(gap, "gap"), fields)
+
+    @classmethod
+    def _anchored(cls, body: Body, axis: str, side: int, offset: float,
+                  fields: Dict[str, Any]) -> "Tool":
+        a = _up_axis(axis)
+        xyz = body.positions[:, a]
+        point = [0.0, 0.0, 0.0]
+        point[a] = float(xyz.min() if side < 0 else xyz.max()) + offset
+        normal = [0.0, 0.0, 0.0]
+        normal[a] = float(-side)  # out of the solid, toward the body
+        return cls.plane(body, point, normal, **fields)
+
+
+def plane_rotation(normal: Sequence[float]) -> List[float]:
+    """The unit quaternion (x, y, z, w) taking the frame's +z onto ``normal``, computed as the
+    command line computes it (cli/tools.c, rotation_to), to the bit."""
+    n0, n1, n2 = (float(v) for v in normal)
+    length = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    n = (n0 / length, n1 / length, n2 / length)
+    w = 1 + n[2]
+    if w < 1e-12:  # n = -z: half a turn about x
+        return [1.0, 0.0, 0.0, 0.0]
+    q = [-n[1], n[0], 0.0, w]  # (z x n, 1 + z.n), normalised
+    s = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[3] * q[3])
+    return [q[0] / s, q[1] / s, 0.0, q[3] / s]
 
     def __repr__(self) -> str:
         state = "removed" if self._id is None else f"id {self._id}"

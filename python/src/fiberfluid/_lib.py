@@ -322,6 +322,9 @@ PROTOTYPES = {
     "fbf_body_release_grab": (_st, [_body_p, c_int]),
     "fbf_body_get_grab_force": (_st, [_body_p, c_int, _dp]),
     "fbf_body_get_grab_vertices": (_st, [_body_p, c_int, c_int, _ip, _dp, _ip]),
+    # Since 0.8.0 (issue 23: the command line's selection words).
+    "fbf_select_vertices": (_st, [c_char_p, c_int, _dp, c_int, POINTER(ctypes.c_ubyte), _ip,
+                                  POINTER(c_uint), c_char_p, c_size_t]),
 }
 
 # The old names of renamed functions (include/fiberfluid.h, "Old names (aliases, kept until

@@ -106,6 +106,11 @@ class Mesh:
         """F, the number of triangles."""
         return int(self._triangles.shape[0])
 
+    def _repr_html_(self) -> str:
+        from ._results import mesh_html
+
+        return mesh_html(self)
+
     def __repr__(self) -> str:
         return f"fiberfluid.Mesh({self.vertex_count} vertices, {self.triangle_count} triangles)"
 

@@ -210,7 +210,11 @@ ERROR_CLASSES: Dict[Status, Type[Error]] = {
 
 
 def make_error(status: int, message: str) -> Error:
-    """The Error subclass for ``status`` (a status this package does not know: plain Error)."""
+    """The Error subclass for ``status`` (a status this package does not know: plain Error),
+    the message's C identifiers in Python terms (``FBF_MODE_NONLINEAR`` -> ``mode="nonlinear"``)."""
+    from ._results import python_terms  # here: _results imports this module
+
+    message = python_terms(message)
     try:
         st = Status(status)
     except ValueError:  # a newer library's code
