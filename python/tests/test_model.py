@@ -66,8 +66,8 @@ def test_conversion_errors(fields, exc, words):
         ({"elastic_modulus": 0}, ff.InvalidArgumentError, "elastic_modulus = 0: must be > 0"),
         ({"elastic_modulus": float("nan")}, ff.NotFiniteError, "not finite"),
         ({"poisson_ratio": 0.3}, ff.UnsupportedError, "poisson_ratio = 0.3: the elastic model takes 0.5 only"),
-        ({"mode": "nonlinear"}, ff.UnsupportedError, "FBF_MODE_LINEAR"),
-        ({"solver": "block"}, ff.UnsupportedError, "FBF_SOLVER_DENSE_LU"),
+        ({"mode": "nonlinear"}, ff.UnsupportedError, 'mode="linear"'),
+        ({"solver": "block"}, ff.UnsupportedError, 'solver="dense_lu"'),
     ],
 )
 def test_library_messages(fields, exc, words):

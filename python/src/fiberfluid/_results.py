@@ -247,46 +247,65 @@ def _numbers(a: np.ndarray) -> str:
     return " ".join(repr(float(v)) for v in flat)
 
 
-def vtp_text(body: _t.Any) -> str:
-    """The body as VTK XML PolyData (ASCII): points, triangles, the point fields and the field
-    data P, V, V0, V/V0."""
+def _xml_text(body: _t.Any, kind: str) -> str:
+    """The body as VTK XML (ASCII) of ``kind`` "PolyData" or "UnstructuredGrid": points,
+    triangles, the point fields and the field data P, V, V0, V/V0."""
     xyz, tri = body.positions, body.triangles
     n, f = xyz.shape[0], tri.shape[0]
     out = ['<?xml version="1.0"?>',
-           '<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
-           "<PolyData>", "<FieldData>"]
+           f'<VTKFile type="{kind}" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
+           f"<{kind}>", "<FieldData>"]
     for name, v in field_data(body).items():
         out.append(f'<DataArray type="Float64" Name="{name}" NumberOfTuples="1" format="ascii">'
                    f"{repr(float(v))}</DataArray>")
-    out += ["</FieldData>",
-            f'<Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="0" '
-            f'NumberOfStrips="0" NumberOfPolys="{f}">', "<PointData>"]
+    out.append("</FieldData>")
+    if kind == "PolyData":
+        out.append(f'<Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="0" '
+                   f'NumberOfStrips="0" NumberOfPolys="{f}">')
+    else:
+        out.append(f'<Piece NumberOfPoints="{n}" NumberOfCells="{f}">')
+    out.append("<PointData>")
     for name, a in fields(body).items():
-        kind = "Int32" if a.dtype.kind in "iu" else "Float64"
+        vtype = "Int32" if a.dtype.kind in "iu" else "Float64"
         comps = a.shape[1] if a.ndim == 2 else 1
-        out.append(f'<DataArray type="{kind}" Name="{name}" NumberOfComponents="{comps}" '
+        out.append(f'<DataArray type="{vtype}" Name="{name}" NumberOfComponents="{comps}" '
                    f'format="ascii">{_numbers(a)}</DataArray>')
+    cells = "Polys" if kind == "PolyData" else "Cells"
     out += ["</PointData>", "<Points>",
             f'<DataArray type="Float64" Name="Points" NumberOfComponents="3" format="ascii">'
-            f"{_numbers(xyz)}</DataArray>", "</Points>", "<Polys>",
+            f"{_numbers(xyz)}</DataArray>", "</Points>", f"<{cells}>",
             f'<DataArray type="Int64" Name="connectivity" format="ascii">{_numbers(tri)}</DataArray>',
             f'<DataArray type="Int64" Name="offsets" format="ascii">'
-            f"{_numbers(np.arange(1, f + 1, dtype=np.int64) * 3)}</DataArray>",
-            "</Polys>", "</Piece>", "</PolyData>", "</VTKFile>", ""]
+            f"{_numbers(np.arange(1, f + 1, dtype=np.int64) * 3)}</DataArray>"]
+    if kind != "PolyData":  # VTK_TRIANGLE
+        out.append(f'<DataArray type="UInt8" Name="types" format="ascii">{" ".join(["5"] * f)}</DataArray>')
+    out += [f"</{cells}>", "</Piece>", f"</{kind}>", "</VTKFile>", ""]
     return "\n".join(out)
 
 
+def vtp_text(body: _t.Any) -> str:
+    """The body as VTK XML PolyData (ASCII; PyVista and ParaView read it)."""
+    return _xml_text(body, "PolyData")
+
+
+def vtu_text(body: _t.Any) -> str:
+    """The body as VTK XML UnstructuredGrid of triangles (ASCII; meshio reads it too)."""
+    return _xml_text(body, "UnstructuredGrid")
+
+
 def vtk_text(body: _t.Any) -> str:
-    """The body as legacy VTK (ASCII POLYDATA, version 4.2): points, triangles and the point
-    fields only (no cell or field data: what meshio reads)."""
+    """The body as legacy VTK (ASCII UNSTRUCTURED_GRID of triangles, version 4.2: meshio reads
+    it, as do PyVista and ParaView): points, triangles and the point fields only (P, V, V0 in
+    the title line)."""
     xyz, tri = body.positions, body.triangles
     n, f = xyz.shape[0], tri.shape[0]
     fd = field_data(body)
     out = ["# vtk DataFile Version 4.2",
            f"fiberfluid body: P {fd['P']!r} V {fd['V']!r} V0 {fd['V0']!r}", "ASCII",
-           "DATASET POLYDATA", f"POINTS {n} double", _numbers(xyz),
-           f"POLYGONS {f} {4 * f}",
+           "DATASET UNSTRUCTURED_GRID", f"POINTS {n} double", _numbers(xyz),
+           f"CELLS {f} {4 * f}",
            "\n".join(f"3 {a} {b} {c}" for a, b, c in tri.tolist()),
+           f"CELL_TYPES {f}", "\n".join(["5"] * f),
            f"POINT_DATA {n}"]
     for name, a in fields(body).items():
         if a.ndim == 2:
@@ -315,7 +334,8 @@ def ply_text(body: _t.Any) -> str:
 
 def save(body: _t.Any, path: _t.Union[str, os.PathLike]) -> Path:
     """Writes the body by the extension of ``path``: ``.obj`` (the shape), ``.vtp`` (VTK XML
-    PolyData with the fields), ``.vtk`` (legacy VTK, point fields), ``.ply``. Folders are made;
+    PolyData with the fields), ``.vtu`` (the same as an UnstructuredGrid), ``.vtk`` (legacy
+    VTK, point fields), ``.ply``. Folders are made;
     a failure raises :class:`fiberfluid.FileError` with the system's reason."""
     p = Path(path)
     ext = p.suffix.lower()
@@ -323,9 +343,10 @@ def save(body: _t.Any, path: _t.Union[str, os.PathLike]) -> Path:
         _prepare(p)
         body.to_mesh().save(p)
         return p
-    writers = {".vtp": vtp_text, ".vtk": vtk_text, ".ply": ply_text}
+    writers = {".vtp": vtp_text, ".vtu": vtu_text, ".vtk": vtk_text, ".ply": ply_text}
     if ext not in writers:
-        raise ValueError(f"save: {os.fspath(path)!r}: the extension must be .obj, .vtp, .vtk or .ply")
+        raise ValueError(f"save: {os.fspath(path)!r}: the extension must be .obj, .vtp, .vtu, "
+                         ".vtk or .ply")
     return _write_text(p, writers[ext](body))
 
 

@@ -1,0 +1,349 @@
+"""Results out of a Body (issue 23): the History and Body.ramp against the command line's press
+bit for bit, selections, plane placements, fields, files, PyVista, plots, Jupyter, progress,
+Ctrl-C, messages in Python terms, Tool as a context manager and a clean dir(fiberfluid)."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fiberfluid as ff
+from conftest import HERE, REPO, compile_c
+
+FIX = "nearest:-0.39,-0.52,15.05:xy"
+STEPS = 4  # the CI's squeeze has 14; 4 keeps each run near a second
+
+
+def press(meshes: Path, steps: int = STEPS) -> ff.History:
+    """The paddle press of .ci/run through Python."""
+    mesh = ff.Mesh.load(meshes / "liver2.obj")
+    body = ff.Body(mesh, young=30, surface_tension=3, density=1)
+    body.fix(FIX)
+    ff.Tool.plane_below(body)                      # --tool plane:z=min
+    upper = ff.Tool.plane_above(body, 0.01)        # --tool plane:z=max+0.01
+    return body.ramp(steps, gravity=(0, 0, -10), moves={upper: (0, 0, -0.7)})
+
+
+def same_bits(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return type(a) is type(b) and a == b and math.copysign(1, a) == math.copysign(1, b)
+
+
+def test_history_equals_the_c_press_bit_for_bit(meshes, cc, libdir, tmp_path):
+    """The same press written out in C against the library (python/tests/press_driver.c, the
+    CLI's operations in its order) prints the same rows: every value == and of the same sign."""
+    drv = compile_c(cc, HERE / "press_driver.c", tmp_path / "press_driver", libdir)
+    r = subprocess.run([str(drv), str(meshes / "liver2.obj"), str(STEPS), "30", "3", "-10", FIX,
+                        "-0.7"], capture_output=True, text=True,
+                       env=dict(os.environ, LD_LIBRARY_PATH=str(libdir)))
+    assert r.returncode == 0, r.stderr
+    h = press(meshes)
+    assert len(h) == STEPS + 1
+    c_rows = [line.split() for line in r.stdout.splitlines()]
+    assert len(c_rows) == len(h)
+    for c_row, row in zip(c_rows, h.rows()):
+        assert len(c_row) == len(row)
+        for text, (name, value) in zip(c_row, row.items()):
+            want = int(text) if isinstance(value, int) else float(text)
+            assert same_bits(value, want), (row["step"], name, value, text)
+    f = h.arrays()
+    assert f["tool1_travel"][-1] == pytest.approx(0.7)   # the upper plate went down 0.7
+    assert f["tool0_fz"][-1] < 0 < f["tool1_fz"][-1]      # pushed down and up
+    assert f["load"].tolist() == [s / STEPS for s in range(STEPS + 1)]
+
+
+def cli_binary() -> Path:
+    for p in (REPO / "build" / "fiberfluid", Path(os.environ.get("FIBERFLUID_CLI", "/nonexistent"))):
+        if p.is_file():
+            return p
+    pytest.skip(f"no fiberfluid command-line program in {REPO / 'build'} (make cli)")
+
+
+def test_history_equals_the_cli_json_history(meshes, tmp_path):
+    """The acceptance line of issue 23: `fiberfluid run ... --json`'s "history" == the
+    History of the same press through Python, bit for bit ("%.17g" reads back exactly)."""
+    exe = cli_binary()
+    r = subprocess.run([str(exe), "run", "--mesh", str(meshes / "liver2.obj"), "--young", "30",
+                        "--surface-tension", "3", "--gravity", "0,0,-10", "--fix", FIX,
+                        "--tool", "plane:z=min", "--tool", "plane:z=max+0.01",
+                        "--tool-move", "0,0,-0.7", "--steps", str(STEPS), "--json", "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    if "history" not in doc:
+        pytest.skip("this fiberfluid run --json has no \"history\" yet (issue 23 item 3)")
+    h = press(meshes)
+    assert len(doc["history"]) == len(h)
+    for cli_row, row in zip(doc["history"], h.rows()):
+        assert list(cli_row) == list(row), "the columns and their order"
+        for name, value in row.items():
+            got = cli_row[name]
+            if got is None:  # JSON null: not finite
+                assert not math.isfinite(value), name
+                continue
+            want = int(got) if isinstance(value, int) else float(got)
+            assert same_bits(value, want), (row["step"], name, value, got)
+
+
+# ---- recording a hand-written loop --------------------------------------------------------------
+
+def hung_sphere(**kw) -> ff.Body:
+    mesh = ff.Mesh.icosphere(2, 1.0)
+    b = ff.Body(mesh, young=3.0, surface_tension=3.0, density=1.0, **kw)
+    b.fix("z>0.8")
+    return b
+
+
+def test_record_rows_and_columns():
+    with hung_sphere() as b:
+        with ff.Tool.plane_below(b, gap=0.05) as plate:
+            with b.record() as h:
+                for k in range(1, 4):
+                    b.set_acceleration([0, 0, -10 * k])
+                    h.load = k / 3
+                    b.step(2)
+            b.step()  # not recorded
+            f = h.arrays()
+            assert plate.id == 0
+        assert plate.removed and b.tools == []  # leaving the with removed it
+        assert len(h) == 4 and f["step"].tolist() == [0, 1, 2, 3]
+        assert math.isnan(f["load"][0]) and f["load"][1:].tolist() == [1 / 3, 2 / 3, 1.0]
+        assert h.columns[:6] == ["step", "load", "pressure", "volume", "volume_ratio", "max_u"]
+        assert h.columns[6:] == [f"tool0_{c}" for c in ("travel", "fx", "fy", "fz", "force", "area", "active")]
+        assert f["max_u"][0] == 0 and np.all(np.diff(f["max_u"]) > 0)
+        assert f["volume_ratio"] == pytest.approx(1, abs=1e-9)
+
+
+def test_frame_is_pandas_or_numpy(monkeypatch):
+    with hung_sphere() as b, b.record() as h:
+        b.set_acceleration([0, 0, -5])
+        b.step()
+    pd = pytest.importorskip("pandas")
+    df = h.frame()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == h.columns and len(df) == 2
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    d = h.frame()
+    assert isinstance(d, dict) and d["step"].dtype == np.int64 and d["pressure"].dtype == np.float64
+
+
+def test_failed_step_adds_no_row():
+    with hung_sphere() as b, b.record() as h:
+        with pytest.raises(ff.InvalidArgumentError):
+            b.step(0)
+    assert len(h) == 1
+
+
+def test_csv(tmp_path):
+    with hung_sphere() as b, b.record() as h:
+        b.set_acceleration([0, 0, -5])
+        b.step()
+    p = h.to_csv(tmp_path / "deep" / "h.csv")
+    lines = p.read_text().splitlines()
+    assert lines[0] == "step,load,pressure,volume,volume_ratio,max_u"
+    assert lines[1].startswith("0,,")  # NaN load: empty
+    assert float(lines[2].split(",")[2]) == h.arrays()["pressure"][1]
+
+
+# ---- selections and placements -----------------------------------------------------------------
+
+def test_select_words():
+    with hung_sphere() as b:
+        z = b.positions[:, 2]
+        assert b.select("z>0.8").tolist() == np.flatnonzero(z > 0.8).tolist()
+        top = b.select("top=0.1")
+        assert top.tolist() == np.flatnonzero(z >= z.max() - 0.1 * (z.max() - z.min())).tolist()
+        assert b.select("index:0,3-5").tolist() == [0, 3, 4, 5]
+        near = b.select("nearest:0,0,-2")
+        assert near.tolist() == [int(np.argmin(((b.positions - [0, 0, -2]) ** 2).sum(1)))]
+        assert b.select("x>0&z<0").tolist() == np.flatnonzero((b.positions[:, 0] > 0) & (z < 0)).tolist()
+        assert b.select("z>5").size == 0
+        xs = b.positions[:, 0]
+        assert b.select("top", up="x").tolist() == np.flatnonzero(xs >= xs.max() - 0.05 * np.ptp(xs)).tolist()
+        with pytest.raises(ff.InvalidArgumentError, match="bad selection term 'w>3'"):
+            b.select("w>3")
+        with pytest.raises(ff.InvalidArgumentError, match="out of range"):
+            b.select("index:1000")
+        b.fix("nearest:0,0,-1:z")
+        v = int(near[0])
+        assert b.is_fixed(v) == ff.Axis.Z and b.is_fixed(int(b.select("z>0.8")[0])) == ff.Axis.ALL
+        b.fix("nearest:0,0,-1:z", axes="xy")
+        assert b.is_fixed(v) == ff.Axis.X | ff.Axis.Y
+
+
+def test_plane_placements_are_the_cli_poses():
+    with hung_sphere() as b:
+        z = b.positions[:, 2]
+        lo, hi = ff.Tool.plane_below(b), ff.Tool.plane_above(b, 0.01)
+        assert lo.position.tolist() == [0, 0, z.min()]
+        assert hi.position.tolist() == [0, 0, z.max() + 0.01]
+        # cli/tools.c rotation_to: +z -> (-0, 0, 0, 1), -z -> (1, 0, 0, 0), bit for bit
+        assert [math.copysign(1, v) for v in lo.rotation] == [-1, 1, 1, 1]
+        assert lo.rotation.tolist() == [0, 0, 0, 1] and hi.rotation.tolist() == [1, 0, 0, 0]
+        side = ff.Tool.plane_below(b, gap=0.2, axis="x")
+        assert side.position.tolist() == [b.positions[:, 0].min() - 0.2, 0, 0]
+        q = np.array(ff.plane_rotation([1, 1, 0]))
+        assert np.linalg.norm(q) == pytest.approx(1)
+        # q rotates +z onto the normal
+        x, y, zq, w = q
+        rz = [2 * (x * zq + w * y), 2 * (y * zq - w * x), 1 - 2 * (x * x + y * y)]
+        assert rz == pytest.approx([2 ** -0.5, 2 ** -0.5, 0], abs=1e-15)
+
+
+# ---- fields, files, PyVista, plots, Jupyter ------------------------------------------------------
+
+@pytest.fixture()
+def loaded():
+    b = hung_sphere()
+    ff.Tool.plane_below(b, gap=-0.05)  # 0.05 inside the sphere's bottom: contact
+    b.set_forces([1, 2], [0, 0.5, 0])
+    b.set_acceleration([0, 0, -10])
+    b.step(3)
+    yield b
+    b.close()
+
+
+def test_fields(loaded):
+    f = loaded.fields
+    u = loaded.displacements
+    assert np.array_equal(f["displacement"], u)
+    assert np.array_equal(f["displacement_magnitude"], np.linalg.norm(u, axis=1)) or \
+        np.allclose(f["displacement_magnitude"], np.linalg.norm(u, axis=1), rtol=1e-15)
+    assert np.array_equal(f["contact_force"], loaded.contact_forces) and np.any(f["contact_force"] != 0)
+    assert np.array_equal(f["reaction"], loaded.reactions)
+    assert f["applied_force"][1].tolist() == [0, 0.5, 0] and not f["applied_force"][3].any()
+    assert f["fixed"].tolist() == loaded.fixed.tolist()
+
+
+def test_save_vtp_vtu_vtk_ply_obj(loaded, tmp_path):
+    out = tmp_path / "a" / "b"
+    paths = {e: loaded.save(out / f"x.{e}") for e in ("vtp", "vtu", "vtk", "ply", "obj")}
+    assert all(p.is_file() for p in paths.values())
+    root = ET.parse(paths["vtp"]).getroot()  # well-formed XML; the values read back exactly
+    arrays = {a.get("Name"): a.text.split() for a in root.iter("DataArray")}
+    assert [float(v) for v in arrays["P"]] == [loaded.pressure]
+    assert np.array_equal(np.array(arrays["displacement"], float).reshape(-1, 3), loaded.displacements)
+    assert ff.Mesh.load(paths["obj"]).vertex_count == loaded.vertex_count
+    meshio = pytest.importorskip("meshio")
+    for e in ("vtu", "vtk"):
+        m = meshio.read(paths[e])
+        assert np.array_equal(m.points, loaded.positions)
+        assert np.array_equal(m.point_data["reaction"], loaded.reactions)
+        assert np.array_equal(m.cells_dict["triangle"], loaded.triangles)
+    assert float(np.asarray(meshio.read(paths["vtu"]).field_data["V/V0"]).ravel()[0]) == \
+        loaded.volume / loaded.rest_volume
+    assert meshio.read(paths["ply"]).points.shape == (loaded.vertex_count, 3)
+
+
+def test_save_errors(loaded, tmp_path):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ff.FileError, match=r"cannot write .*file/x\.vtp: Not a directory"):
+        loaded.save(tmp_path / "file" / "x.vtp")
+    with pytest.raises(ValueError, match="extension"):
+        loaded.save(tmp_path / "x.stl")
+
+
+def test_to_pyvista(loaded, monkeypatch):
+    pv = pytest.importorskip("pyvista")
+    m = loaded.to_pyvista()
+    assert isinstance(m, pv.PolyData) and m.n_points == loaded.vertex_count
+    assert m.n_cells == loaded.triangle_count
+    assert np.array_equal(m.point_data["contact_force"], loaded.contact_forces)
+    assert m.field_data["P"][0] == loaded.pressure and m.field_data["V/V0"][0] == loaded.volume / loaded.rest_volume
+    r = pv.read(loaded.save(Path(os.environ.get("TMPDIR", "/tmp")) / f"ff_{os.getpid()}.vtp"))
+    assert np.array_equal(r.point_data["displacement"], loaded.displacements)
+    monkeypatch.setitem(sys.modules, "pyvista", None)
+    with pytest.raises(ImportError, match="pip install pyvista"):
+        loaded.to_pyvista()
+
+
+def test_plot_matplotlib(loaded, monkeypatch):
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    monkeypatch.setitem(sys.modules, "pyvista", None)  # the fallback
+    fig = loaded.plot(show=False)
+    assert fig.axes and hasattr(fig, "savefig")
+
+
+def test_repr_html(loaded):
+    html = loaded._repr_html_()
+    assert "<table>" in html and ">vertices<" in html and f">{loaded.vertex_count}<" in html
+    assert "plane" in html and "max |u|" in html
+    assert "<table>" in loaded.tools[0]._repr_html_() and ">vertices<" in ff.Mesh.icosphere(1, 1)._repr_html_()
+    with hung_sphere() as b, b.record() as h:
+        pass
+    assert "<t" in h._repr_html_()
+
+
+# ---- progress and Ctrl-C -------------------------------------------------------------------------
+
+def test_progress_line_without_tqdm(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    with hung_sphere() as b:
+        b.set_acceleration([0, 0, -10])
+        b.step(3, progress=True)
+    err = capsys.readouterr().err
+    assert "increment 3/3" in err and err.endswith("\n")
+
+
+def test_ctrl_c_cancels_the_step_and_rolls_back():
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals go to the main thread")
+    mesh = ff.Mesh.icosphere(3, 1.0)
+    with ff.Body(mesh, young=3.0, surface_tension=3.0) as b:
+        b.fix(mesh.positions[:, 2] >= 0.8)
+        b.set_acceleration([0, 0, -5])
+        b.step(2)
+        before = b.state_hash
+        b.set_acceleration([0, 0, -10])
+        timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        try:
+            with pytest.raises(KeyboardInterrupt) as info:
+                b.step(100000)  # ~1 min uninterrupted
+        finally:
+            timer.cancel()
+        assert isinstance(info.value.__cause__, ff.CancelledError)
+        assert b.state_hash == before  # rolled back
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        b.step(1)  # still usable
+        assert b.state_hash != before
+
+
+# ---- messages, context managers, the namespace ---------------------------------------------------
+
+@pytest.mark.parametrize("c, py", [
+    ("use FBF_MODE_NONLINEAR (linear mode", 'use mode="nonlinear" (linear mode'),
+    ("take more increments (fbf_body_def.max_increments)", "take more increments (max_increments=)"),
+    ("FBF_SOLVER_AUTO or FBF_SOLVER_DENSE_LU", 'solver="auto" or solver="dense_lu"'),
+    ("the paper's linearised volume row: use FBF_VOLUME_EXACT", 'the paper\'s linearised volume row: use volume="exact"'),
+    ("set a tolerance (fbf_body_def.tolerance)", "set a tolerance (tolerance=)"),
+])
+def test_python_terms(c, py):
+    assert ff.python_terms(c) == py
+
+
+def test_real_messages_in_python_terms():
+    with pytest.raises(ff.UnsupportedError) as e:
+        ff.Body(ff.Mesh.icosphere(1, 1.0), model="elastic", mode="nonlinear")
+    assert 'mode="linear"' in str(e.value) and "FBF_" not in str(e.value)
+    with pytest.raises(ff.UnsupportedError) as e:
+        ff.Body(ff.Mesh.icosphere(1, 1.0), model="elastic", solver="block")
+    assert 'solver="dense_lu"' in e.value.message and "FBF_" not in e.value.message
+
+
+def test_dir_is_clean():
+    public = {n for n in dir(ff) if not n.startswith("_")}
+    submodules = {"sweep"}  # documented submodules, present once imported
+    assert public - submodules == set(ff.__all__) - {"__version__"}
+    for leak in ("Optional", "Union", "annotations", "Any", "List"):
+        assert leak not in dir(ff)
