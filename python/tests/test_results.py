@@ -347,3 +347,17 @@ def test_dir_is_clean():
     assert public - submodules == set(ff.__all__) - {"__version__"}
     for leak in ("Optional", "Union", "annotations", "Any", "List"):
         assert leak not in dir(ff)
+
+
+def test_mesh_save_makes_folders_and_names_the_reason(tmp_path):
+    """The README's first snippet ends with body.to_mesh().save("out/hung.obj")."""
+    m = ff.Mesh.icosphere(1, 1.0)
+    p = tmp_path / "out" / "deeper" / "hung.obj"
+    m.save(p)
+    assert ff.Mesh.load(p).vertex_count == m.vertex_count
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ff.FileError, match=r"cannot write .*file/x\.obj: Not a directory"):
+        m.save(tmp_path / "file" / "x.obj")
+    os.mkdir(tmp_path / "dir.obj")
+    with pytest.raises(ff.FileError, match=r"cannot write .*dir\.obj: Is a directory"):
+        m.save(tmp_path / "dir.obj")

@@ -37,6 +37,17 @@ def _take(lib: _lib.Library, m: _lib.MeshStruct) -> "Mesh":
     return Mesh._from_owned(pos, tri)
 
 
+def _why_not_writable(path: PathLike) -> str:
+    """The system's reason a file cannot be written (the C library reports no errno): an open
+    for writing of the same path, which fails the same way."""
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as e:
+        return e.strerror or str(e)
+    return "the write failed (disk full?)"
+
+
 class Mesh:
     """A triangle mesh: ``positions`` (N×3 float64) and ``triangles`` (F×3 int32, 0-based,
     counter-clockwise seen from outside).
@@ -152,11 +163,21 @@ class Mesh:
         return _take(lib, m)
 
     def save(self, path: PathLike) -> None:
-        """Writes the mesh as OBJ (``v`` and 1-based ``f`` lines; ``fbf_mesh_save_obj``)."""
+        """Writes the mesh as OBJ (``v`` and 1-based ``f`` lines; ``fbf_mesh_save_obj``).
+        Missing folders are made; a failure raises :class:`fiberfluid.FileError` with the
+        system's reason ("cannot write out/x.obj: Permission denied")."""
         lib = _lib.load()
         m = self._struct()
+        parent = os.path.dirname(os.fspath(path))
+        try:
+            if parent:
+                os.makedirs(parent, exist_ok=True)
+        except OSError as e:
+            _check(lib, Status.IO, f"cannot write {os.fspath(path)}: {e.strerror}")
         st = lib.fbf_mesh_save_obj(os.fsencode(path), ctypes.byref(m))
-        _check(lib, st, f"cannot write {os.fspath(path)!r}" if st == Status.IO else "")
+        if st == Status.IO:
+            _check(lib, st, f"cannot write {os.fspath(path)}: {_why_not_writable(path)}")
+        _check(lib, st, "")
 
     # ---- generators -------------------------------------------------------------------------
     @staticmethod
