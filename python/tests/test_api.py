@@ -47,8 +47,8 @@ def test_load_errors(tmp_path):
     with pytest.raises(ff.FileError) as e:
         ff.Mesh.load(bad)
     assert "3" in e.value.message  # names the line
-    with pytest.raises(ff.FileError):
-        ff.Mesh.icosahedron().save(tmp_path / "no" / "such" / "dir.obj")
+    with pytest.raises(ff.FileError):  # a missing folder is made (issue 23); a file is no folder
+        ff.Mesh.icosahedron().save(bad / "dir.obj")
 
 
 def test_open_mesh_refused(sphere):

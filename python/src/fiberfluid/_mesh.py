@@ -170,8 +170,8 @@ class Mesh:
         m = self._struct()
         parent = os.path.dirname(os.fspath(path))
         try:
-            if parent:
-                os.makedirs(parent, exist_ok=True)
+            if parent and not os.path.exists(parent):
+                os.makedirs(parent)
         except OSError as e:
             _check(lib, Status.IO, f"cannot write {os.fspath(path)}: {e.strerror}")
         st = lib.fbf_mesh_save_obj(os.fsencode(path), ctypes.byref(m))
