@@ -323,10 +323,13 @@ def test_ctrl_c_cancels_the_step_and_rolls_back():
 
 @pytest.mark.parametrize("c, py", [
     ("use FBF_MODE_NONLINEAR (linear mode", 'use mode="nonlinear" (linear mode'),
-    ("take more increments (fbf_body_def.max_increments)", "take more increments (max_increments=)"),
+    ("take more increments (fbf_body_def.max_increments)", "take more increments (Body(max_increments=...))"),
+    ("def.young_law returned a modulus <= 0", "young_law returned a modulus <= 0"),
+    ("a sphere needs fbf_tool_def.radius > 0", "a sphere needs add_tool(radius=...) > 0"),
+    ("unknown axis bits 9 (FBF_AXIS_ALL is 7)", 'unknown axis bits 9 (axes="xyz" is 7)'),
     ("FBF_SOLVER_AUTO or FBF_SOLVER_DENSE_LU", 'solver="auto" or solver="dense_lu"'),
     ("the paper's linearised volume row: use FBF_VOLUME_EXACT", 'the paper\'s linearised volume row: use volume="exact"'),
-    ("set a tolerance (fbf_body_def.tolerance)", "set a tolerance (tolerance=)"),
+    ("set a tolerance (fbf_body_def.tolerance)", "set a tolerance (Body(tolerance=...))"),
 ])
 def test_python_terms(c, py):
     assert ff.python_terms(c) == py
@@ -361,3 +364,16 @@ def test_mesh_save_makes_folders_and_names_the_reason(tmp_path):
     os.mkdir(tmp_path / "dir.obj")
     with pytest.raises(ff.FileError, match=r"cannot write .*dir\.obj: Is a directory"):
         m.save(tmp_path / "dir.obj")
+
+
+def test_ramp_progress_and_moves_by_position(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    with hung_sphere() as b:
+        plate = ff.Tool.plane_below(b, gap=0.1)
+        h = b.ramp(3, gravity=[0, 0, -9], moves=[(0, 0, 0.3)], progress=True)
+        assert "ramp: step 3/3" in capsys.readouterr().err
+        assert h["tool0_travel"].tolist() == pytest.approx([0, 0.1, 0.2, 0.3], abs=1e-15)
+        assert plate.position.tolist() == pytest.approx([0, 0, b.rest_positions[:, 2].min() - 0.1 + 0.3])
+        with pytest.raises(ValueError, match="3 moves for 1 tools"):
+            b.ramp(2, moves=[(0, 0, 0)] * 3)

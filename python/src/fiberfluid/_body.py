@@ -733,7 +733,9 @@ class Body:
         At step s of S: the acceleration ``gravity[k] * s / S`` (when ``gravity`` is given),
         each tool at ``p0[k] + move[k] * s / S`` with its rotation kept (``p0``: its target
         position when the ramp starts; every tool of the body gets its pose set each step,
-        those without a move at p0), then :meth:`step` (``increments``, ``progress``). ``moves``:
+        those without a move at p0), then :meth:`step` (``increments``). ``progress=True``
+        shows the steps (tqdm, or a line on stderr). Ctrl-C stops the ramp at the step it
+        cancels (rolled back; the History keeps the rows before it). ``moves``:
         ``{tool: (dx, dy, dz)}`` or a sequence in the order of :attr:`tools`. The same
         operations in the same order as the command line, so the same press gives the same
         history bit for bit."""
@@ -755,19 +757,31 @@ class Body:
             for t, m in zip(tools, ms):
                 move[t] = tuple(float(x) for x in vec3(m, "move"))
         start = {t: ([float(x) for x in t.position], t.rotation) for t in tools}
-        with self.record() as h:
-            h.load = 0 / S
-            h._rows[-1][1] = h.load
-            for s in range(1, S + 1):
-                if g is not None:
-                    self.set_acceleration([g[0] * s / S, g[1] * s / S, g[2] * s / S])
-                for t in tools:
-                    p0, q0 = start[t]
-                    m = move[t]
-                    t.set_pose([p0[0] + m[0] * s / S, p0[1] + m[1] * s / S, p0[2] + m[2] * s / S], q0)
-                h.load = s / S
-                self.step(increments, progress=progress)
+        shown = _results.StepProgress(S, "ramp") if progress else None
+        try:
+            with self.record() as h:
+                h.load = 0 / S
+                h._rows[-1][1] = h.load
+                self._ramp_steps(h, S, g, tools, start, move, increments, shown)
+        finally:
+            if shown is not None:
+                shown.close()
         return h
+
+    def _ramp_steps(self, h: _results.History, S: int, g: Optional[List[float]], tools: List["Tool"],
+                    start: Dict["Tool", Any], move: Dict["Tool", Any], increments: int,
+                    shown: Optional[_results.StepProgress]) -> None:
+        for s in range(1, S + 1):
+            if g is not None:
+                self.set_acceleration([g[0] * s / S, g[1] * s / S, g[2] * s / S])
+            for t in tools:
+                p0, q0 = start[t]
+                m = move[t]
+                t.set_pose([p0[0] + m[0] * s / S, p0[1] + m[1] * s / S, p0[2] + m[2] * s / S], q0)
+            h.load = s / S
+            self.step(increments)
+            if shown is not None:
+                shown.update(s, S)
 
     @property
     def fields(self) -> Dict[str, np.ndarray]:

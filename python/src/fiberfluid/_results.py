@@ -24,8 +24,8 @@ _ENUM_KEYWORDS = {
     "MODEL": "model", "FRICTION": "friction", "TOOL": "shape", "GRAB": "falloff",
 }
 _ENUM_RE = re.compile(r"\bFBF_(MODE|SOLVER|VOLUME|STEPPING|BC|MODEL|FRICTION|TOOL|GRAB)_([A-Z_]+[A-Z])\b")
-_DEF_FIELD_RE = re.compile(r"\b(?:def\.|fbf_body_def\.|fbf_tool_def\.)([a-z_]+)\b(?! =)")
-_DEF_ASSIGN_RE = re.compile(r"\b(?:fbf_body_def\.|fbf_tool_def\.)([a-z_]+) = ")
+_DEF_FIELD_RE = re.compile(r"\b(fbf_body_def|fbf_tool_def)\.([a-z_]+)\b")
+_BARE_DEF_RE = re.compile(r"(?<![\w.])def\.([a-z_]+)\b")
 _AXIS_RE = re.compile(r"\bFBF_AXIS_ALL\b")
 
 
@@ -36,15 +36,21 @@ def _enum_word(m: "re.Match[str]") -> str:
     return f'{_ENUM_KEYWORDS[kind]}="{name}"'
 
 
+def _def_field(m: "re.Match[str]") -> str:
+    call = "Body" if m.group(1) == "fbf_body_def" else "add_tool"
+    return f"{call}({m.group(2)}=...)"
+
+
 def python_terms(message: str) -> str:
     """The library's message with its C identifiers as the Python keywords that set them:
     ``FBF_MODE_NONLINEAR`` -> ``mode="nonlinear"``, ``fbf_body_def.max_increments`` ->
-    ``max_increments=``, ``FBF_SOLVER_DENSE_LU`` -> ``solver="dense_lu"``."""
+    ``Body(max_increments=...)``, ``fbf_tool_def.radius`` -> ``add_tool(radius=...)``,
+    ``FBF_SOLVER_DENSE_LU`` -> ``solver="dense_lu"``, ``def.young_law`` -> ``young_law``."""
     if "FBF_" not in message and "_def." not in message and "def." not in message:
         return message
     out = _ENUM_RE.sub(_enum_word, message)
-    out = _DEF_ASSIGN_RE.sub(lambda m: f"{m.group(1)}=", out)
-    out = _DEF_FIELD_RE.sub(lambda m: f"{m.group(1)}=", out)
+    out = _DEF_FIELD_RE.sub(_def_field, out)
+    out = _BARE_DEF_RE.sub(lambda m: m.group(1), out)
     out = _AXIS_RE.sub('axes="xyz"', out)
     return out
 
@@ -468,7 +474,8 @@ class StepProgress:
         except ImportError:
             tqdm = None
         if tqdm is not None:
-            self.bar = tqdm(total=increments, desc=label, unit="increment", leave=False)
+            self.bar = tqdm(total=increments, desc=label, leave=False,
+                            unit="increment" if label == "step" else "step")
         self.done = 0
 
     def update(self, done: int, total: int) -> None:
@@ -477,7 +484,8 @@ class StepProgress:
                 self.bar.total = total
             self.bar.update(done - self.done)
         else:
-            sys.stderr.write(f"\r{self.label}: increment {done}/{total}   ")
+            unit = "increment" if self.label == "step" else "step"
+            sys.stderr.write(f"\r{self.label}: {unit} {done}/{total}   ")
             sys.stderr.flush()
         self.done = done
 
