@@ -58,4 +58,7 @@ def test_wrong_version_refused(cc, tmp_path):
             "try:\n    ff.load_library()\n"
             "except ff.LibraryVersionError as e:\n    print('LVE', e)\n")
     r = run_python(code, FIBERFLUID_LIBRARY=str(so))
-    assert r.stdout.startswith("LVE") and "0.4.0" in r.stdout and "0.7" in r.stdout, r.stdout + r.stderr
+    import fiberfluid  # the header's major.minor (0.8 since issue 23), named in the message
+
+    wanted = ".".join(fiberfluid.__version__.split(".")[:2])
+    assert r.stdout.startswith("LVE") and "0.4.0" in r.stdout and wanted in r.stdout, r.stdout + r.stderr
