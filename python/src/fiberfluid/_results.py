@@ -61,7 +61,10 @@ def python_terms(message: str) -> str:
 BODY_COLUMNS = ("step", "load", "pressure", "volume", "volume_ratio", "max_u")
 #: Each tool t's columns, ``tool{t}_`` before each.
 TOOL_COLUMNS = ("travel", "fx", "fy", "fz", "force", "area", "active")
-_INT_COLUMNS = {"step"} | {f"tool{t}_active" for t in range(64)}
+
+
+def _is_int_column(name: str) -> bool:
+    return name == "step" or (name.startswith("tool") and name.endswith("_active"))
 
 
 def max_displacement(u: np.ndarray) -> float:
@@ -162,7 +165,7 @@ class History:
         """The columns as numpy arrays (int64 for step and the active counts, else float64)."""
         out = {}
         for k, name in enumerate(self.columns):
-            dtype = np.int64 if name in _INT_COLUMNS else np.float64
+            dtype = np.int64 if _is_int_column(name) else np.float64
             out[name] = np.array([r[k] for r in self._rows], dtype=dtype)
         return out
 
