@@ -346,8 +346,8 @@ def test_real_messages_in_python_terms():
 
 def test_dir_is_clean():
     public = {n for n in dir(ff) if not n.startswith("_")}
-    submodules = {"sweep"}  # documented submodules, present once imported
-    assert public - submodules == set(ff.__all__) - {"__version__"}
+    assert public == set(ff.__all__) - {"__version__"}
+    assert ff.sweep.run  # the sweep helper is a plain attribute
     for leak in ("Optional", "Union", "annotations", "Any", "List"):
         assert leak not in dir(ff)
 

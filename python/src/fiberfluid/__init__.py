@@ -54,6 +54,7 @@ from ._types import (
     Volume,
 )
 from ._types import CREASE_ANGLE, FOLD_BACK_ANGLE, SLIVER_RADIUS_RATIO
+from . import sweep  # loads no C library (the first Mesh or Body does)
 
 #: The package's version: that of the C header it wraps.
 __version__ = _lib.HEADER_VERSION_STRING
@@ -70,7 +71,7 @@ __all__ = [
     "UnsupportedError", "Volume", "ERROR_SIZE", "__version__", "load_library", "library_path",
     "library_version", "solver_available", "solver_name", "status_string", "parse_axes",
     "SLIVER_RADIUS_RATIO", "CREASE_ANGLE", "FOLD_BACK_ANGLE",
-    "History", "plane_rotation", "python_terms",
+    "History", "plane_rotation", "python_terms", "sweep",
 ]
 
 
