@@ -36,6 +36,9 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   set(_fbf_top ON)
 else()
   set(_fbf_top OFF)
+  # project() sets fiberfluid_VERSION in this folder only; a host that uses add_subdirectory or
+  # FetchContent reads it as one that uses find_package does.
+  set(fiberfluid_VERSION "${PROJECT_VERSION}" PARENT_SCOPE)
 endif()
 
 # While the major version is 0 the soname carries major.minor (a minor version may break the ABI).

@@ -167,7 +167,7 @@ bench: deps-bench
 # --- install and uninstall ---
 # make install [DESTDIR=...] [PREFIX=/usr/local] [LIBDIR=$(PREFIX)/lib] [INCLUDEDIR=...] [BINDIR=...]
 #   the headers (fiberfluid.h, fiberfluid.hpp, fiberfluid/*.h) into INCLUDEDIR, both libraries,
-#   fiberfluid.pc (LIBDIR/pkgconfig) and the CMake package (LIBDIR/cmake/fiberfluid/, made from
+#   fiberfluid.pc and fiberfluid-static.pc (LIBDIR/pkgconfig) and the CMake package (LIBDIR/cmake/fiberfluid/, made from
 #   cmake/*.cmake.in) into LIBDIR, and the command-line program $(CLI_BIN) into BINDIR when the
 #   Makefile defines CLI_BIN. make uninstall, with the same variables, removes exactly those
 #   files (and the two folders of fiberfluid's own, when empty).
@@ -177,6 +177,7 @@ BINDIR     ?= $(PREFIX)/bin
 FBF_SUBHDR := $(notdir $(wildcard include/fiberfluid/*.h))
 FBF_EMPTY  :=
 FBF_SPACE  := $(FBF_EMPTY) $(FBF_EMPTY)
+COMMA      := ,
 # fbf_rel DIR: DIR relative to PREFIX when it is below it ("lib"), else DIR (absolute).
 fbf_rel     = $(patsubst $(PREFIX)/%,%,$(1))
 # The .pc file's folders: $${prefix}/lib, or absolute when not below PREFIX.
@@ -194,10 +195,21 @@ FBF_CMAKE_FILES := $(BUILD)/cmake/fiberfluid-config.cmake $(BUILD)/cmake/fiberfl
 # Made again at every install (fbf-always): they hold PREFIX and LIBDIR, which may differ from
 # the last time.
 .PHONY: fbf-always uninstall
-$(BUILD)/fiberfluid.pc: fbf-always
+# fiberfluid.pc (the shared library) and fiberfluid-static.pc (libfiberfluid.a by its full path and
+# the libraries it needs: `pkg-config --libs fiberfluid-static` is a static link of fiberfluid,
+# which `pkg-config --static --libs fiberfluid` cannot be: it keeps Libs' -lfiberfluid, and the
+# linker takes the .so). PC_RPATH=1 (the default unless PREFIX is /usr) adds -Wl,-rpath,$${libdir}
+# to fiberfluid.pc's Libs, so a program built with its flags starts from any prefix without
+# LD_LIBRARY_PATH; PC_RPATH=0 leaves it out (docs/embedding.md). The CMake build writes the same
+# files from the same templates, cmake/*.pc.in.
+PC_RPATH   ?= $(if $(filter /usr /usr/,$(PREFIX)),0,1)
+FBF_PC_FILES := $(BUILD)/fiberfluid.pc $(BUILD)/fiberfluid-static.pc
+$(FBF_PC_FILES): $(BUILD)/%.pc: cmake/%.pc.in fbf-always
 	@mkdir -p $(dir $@)
-	printf 'prefix=%s\nlibdir=%s\nincludedir=%s\n\nName: fiberfluid\nDescription: soft tissue as elastic fibers filled with fluid (Costa method)\nVersion: %s\nLibs: -L$${libdir} -lfiberfluid\nLibs.private: %s\nCflags: -I$${includedir}\n' \
-	    '$(PREFIX)' '$(call fbf_pcdir,$(LIBDIR))' '$(call fbf_pcdir,$(INCLUDEDIR))' '$(VERSION)' '$(LIBS)' > $@
+	sed -e 's|@FBF_PC_PREFIX@|$(PREFIX)|g' -e 's|@FBF_PC_LIBDIR@|$(call fbf_pcdir,$(LIBDIR))|g' \
+	    -e 's|@FBF_PC_INCLUDEDIR@|$(call fbf_pcdir,$(INCLUDEDIR))|g' -e 's|@FBF_VERSION@|$(VERSION)|g' \
+	    -e 's|@FBF_PC_LIBS_PRIVATE@|$(LIBS)|g' \
+	    -e 's|@FBF_PC_RPATH@|$(if $(filter 1,$(PC_RPATH)), -Wl$(COMMA)-rpath$(COMMA)$${libdir})|g' $< > $@
 
 $(FBF_CMAKE_FILES): $(BUILD)/cmake/%.cmake: cmake/%.cmake.in fbf-always
 	@mkdir -p $(dir $@)
@@ -208,7 +220,7 @@ $(FBF_CMAKE_FILES): $(BUILD)/cmake/%.cmake: cmake/%.cmake.in fbf-always
 
 # CLI_BIN may be defined further down the Makefile than this rule, where a prerequisite would
 # already have been expanded (empty): the recipe, expanded when it runs, builds it in that case.
-install: lib $(BUILD)/fiberfluid.pc $(FBF_CMAKE_FILES) $(if $(CLI_BIN),$(CLI_BIN))
+install: lib $(FBF_PC_FILES) $(FBF_CMAKE_FILES) $(if $(CLI_BIN),$(CLI_BIN))
 	$(if $(CLI_BIN),@$(MAKE) --no-print-directory $(CLI_BIN))
 	install -d $(DESTDIR)$(INCLUDEDIR)/fiberfluid $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(LIBDIR)/cmake/fiberfluid
 	install -m 644 include/fiberfluid.h include/fiberfluid.hpp $(DESTDIR)$(INCLUDEDIR)/
@@ -217,7 +229,7 @@ install: lib $(BUILD)/fiberfluid.pc $(FBF_CMAKE_FILES) $(if $(CLI_BIN),$(CLI_BIN
 	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
 	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libfiberfluid.so.$(SOMAJOR)
 	ln -sf libfiberfluid.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libfiberfluid.so
-	install -m 644 $(BUILD)/fiberfluid.pc $(DESTDIR)$(LIBDIR)/pkgconfig/
+	install -m 644 $(FBF_PC_FILES) $(DESTDIR)$(LIBDIR)/pkgconfig/
 	install -m 644 $(FBF_CMAKE_FILES) $(DESTDIR)$(LIBDIR)/cmake/fiberfluid/
 	$(if $(CLI_BIN),install -d $(DESTDIR)$(BINDIR))
 	$(if $(CLI_BIN),install -m 755 $(CLI_BIN) $(DESTDIR)$(BINDIR)/)
@@ -227,7 +239,7 @@ uninstall:
 	rm -f $(addprefix $(DESTDIR)$(INCLUDEDIR)/fiberfluid/,$(FBF_SUBHDR))
 	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/,libfiberfluid.a libfiberfluid.so.$(VERSION) \
 	    libfiberfluid.so.$(SOMAJOR) libfiberfluid.so)
-	rm -f $(DESTDIR)$(LIBDIR)/pkgconfig/fiberfluid.pc
+	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/pkgconfig/,$(notdir $(FBF_PC_FILES)))
 	rm -f $(addprefix $(DESTDIR)$(LIBDIR)/cmake/fiberfluid/,$(notdir $(FBF_CMAKE_FILES)))
 	$(if $(CLI_BIN),rm -f $(DESTDIR)$(BINDIR)/$(notdir $(CLI_BIN)))
 	for d in $(DESTDIR)$(INCLUDEDIR)/fiberfluid $(DESTDIR)$(LIBDIR)/cmake/fiberfluid; do \

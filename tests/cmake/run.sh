@@ -2,8 +2,9 @@
 # Installation checks (issue 14): sh tests/cmake/run.sh BUILD   (BUILD: a build folder without
 # SANITIZE, e.g. build; a consumer built without the sanitizers cannot load a sanitized library).
 # 1. make install DESTDIR= PREFIX=<tmp>/prefix installs the headers, both libraries, the .pc file
-#    and the CMake package; pkg-config finds them and C hosts built with its flags (shared and
-#    --static) run.
+#    and the CMake package; pkg-config finds them, a C host built with `pkg-config --cflags --libs
+#    fiberfluid` runs without LD_LIBRARY_PATH (the .pc's rpath), and one built with
+#    `pkg-config --libs fiberfluid-static` runs and needs no libfiberfluid.so.
 # 2. The CMake project tests/cmake/ (find_package(fiberfluid 0.8 REQUIRED)) is configured with
 #    -DCMAKE_PREFIX_PATH=<tmp>/prefix, built and run: main.c against fiberfluid::fiberfluid and
 #    fiberfluid::fiberfluid_static, and examples/cpp/liver_drag.cpp (the C++ wrapper).
@@ -70,7 +71,7 @@ files_in "$prefix" > "$tmp/installed"
 : > "$log"
 for f in include/fiberfluid.h include/fiberfluid.hpp include/fiberfluid/paper.h \
     lib/libfiberfluid.a "lib/libfiberfluid.so.$version" lib/libfiberfluid.so \
-    lib/pkgconfig/fiberfluid.pc lib/cmake/fiberfluid/fiberfluid-config.cmake \
+    lib/pkgconfig/fiberfluid.pc lib/pkgconfig/fiberfluid-static.pc lib/cmake/fiberfluid/fiberfluid-config.cmake \
     lib/cmake/fiberfluid/fiberfluid-config-version.cmake; do
     grep -qx "./$f" "$tmp/installed" || echo "missing: $f" >> "$log"
 done
@@ -91,25 +92,31 @@ else
 fi
 
 pc() { PKG_CONFIG_LIBDIR=$prefix/lib/pkgconfig pkg-config "$@"; }
-pc_host() { # pc_host OUTPUT SHARED|STATIC
-    if [ "$2" = STATIC ]; then
-        libs="$prefix/lib/libfiberfluid.a $(pc --libs --static fiberfluid | sed 's/-lfiberfluid//')"
-    else
-        libs=$(pc --libs fiberfluid)
-    fi
-    # shellcheck disable=SC2086
-    $CC -std=c99 -DFBF_FOUND_VERSION="\"$(pc --modversion fiberfluid)\"" \
-        $(pc --cflags fiberfluid) "$root/tests/cmake/main.c" -o "$1" $libs -lm &&
-        LD_LIBRARY_PATH=$prefix/lib "$1"
+# pc_host OUTPUT PKG [--static]: main.c built with `pkg-config --cflags --libs [--static] PKG`
+# alone, run with LD_LIBRARY_PATH unset (fiberfluid.pc's rpath finds the library).
+pc_host() {
+    # shellcheck disable=SC2046
+    $CC -std=c99 -DFBF_FOUND_VERSION="\"$(pc --modversion "$2")\"" \
+        $(pc --cflags "$2") "$root/tests/cmake/main.c" -o "$1" $(pc --libs $3 "$2") &&
+        env -u LD_LIBRARY_PATH "$1"
 }
 if command -v pkg-config > /dev/null 2>&1; then
     check "pkg-config: fiberfluid $version" test "$(pc --modversion fiberfluid 2>&1)" = "$version"
+    check "pkg-config: fiberfluid-static $version" \
+        test "$(pc --modversion fiberfluid-static 2>&1)" = "$version"
     check "pkg-config --cflags is -I$prefix/include" \
         test "$(pc --cflags fiberfluid | tr -d ' ')" = "-I$prefix/include"
-    check "a C host built with pkg-config --cflags --libs runs (shared library)" \
-        pc_host "$tmp/pc_shared" SHARED
-    check "a C host built with pkg-config --libs --static runs (static library)" \
-        pc_host "$tmp/pc_static" STATIC
+    check "a C host built with pkg-config --cflags --libs fiberfluid runs without LD_LIBRARY_PATH" \
+        pc_host "$tmp/pc_shared" fiberfluid
+    check "it runs with the installed libfiberfluid.so (the .pc's rpath)" sh -c \
+        "env -u LD_LIBRARY_PATH ldd '$tmp/pc_shared' | grep -q '=> $prefix/lib/libfiberfluid.so'"
+    check "a C host built with pkg-config --libs fiberfluid-static runs" \
+        pc_host "$tmp/pc_static" fiberfluid-static
+    check "a C host built with pkg-config --static --libs fiberfluid-static runs" \
+        pc_host "$tmp/pc_static2" fiberfluid-static --static
+    check "the fiberfluid-static host needs no libfiberfluid.so (ldd, readelf)" sh -c \
+        "! ldd '$tmp/pc_static' | grep -q libfiberfluid && ! ldd '$tmp/pc_static2' | grep -q libfiberfluid &&
+         ! readelf -d '$tmp/pc_static' | grep -q 'NEEDED.*libfiberfluid'"
 else
     echo "pkg-config is not installed (make deps installs it)" > "$log"
     fail "pkg-config"
