@@ -492,6 +492,25 @@ FBF_INLINE fbf_body_def fbf_default_body_def(void)
 FBF_API fbf_status fbf_body_create(const fbf_body_def *def, fbf_body **out);
 FBF_API fbf_status fbf_body_create_ex(const fbf_body_def *def, fbf_body **out, char *error,
                                       size_t error_size);
+/* A body from a host's float positions and uint32 triangles, as engines hold them (since 0.8.0):
+ * the def as for fbf_body_create_ex, with def->positions and def->triangles NULL (else
+ * FBF_E_INVALID_ARGUMENT) and def->vertex_count, def->triangle_count counting the input.
+ * Vertex i is xyz[0..2] at (const char *)xyz + i * vertex_stride, triangle t the three indices at
+ * (const char *)triangles + t * triangle_stride; strides in bytes, at least 12 (packed) and a
+ * multiple of 4 (an interleaved vertex buffer: pass its vertex size, e.g. 32 for position,
+ * normal, uv; 0 is refused, not read as "packed"), both arrays aligned for their type.
+ * The host copies nothing: create reads the input once, into double/int arrays through the def's
+ * allocator, validates them as fbf_body_create_ex validates its arrays and builds the body from
+ * them, then frees them (nothing of the input is kept or read after the call). float to double
+ * is exact, so the body equals the one fbf_body_create_ex makes of the same values as doubles,
+ * bit for bit. Errors as fbf_body_create_ex's, and: a NaN or infinite coordinate
+ * FBF_E_NOT_FINITE naming the vertex, an index >= vertex_count (those above INT_MAX included)
+ * FBF_E_BAD_MESH naming the triangle, a NULL array, a bad stride or alignment
+ * FBF_E_INVALID_ARGUMENT. On failure *out is NULL. */
+FBF_API fbf_status fbf_body_create_from_float(const fbf_body_def *def, const float *xyz,
+                                              size_t vertex_stride, const uint32_t *triangles,
+                                              size_t triangle_stride, fbf_body **out, char *error,
+                                              size_t error_size);
 /* NULL is a no-op. */
 FBF_API void fbf_body_destroy(fbf_body *body);
 
@@ -837,6 +856,13 @@ FBF_API fbf_status fbf_body_get_displacements(const fbf_body *body, double *xyz)
  * linear drag frame O(N + F) (a frame leaves the geometry to its first reader: it fills a cache
  * of the body, see the threads above). */
 FBF_API fbf_status fbf_body_get_vertex_areas(const fbf_body *body, double *xyz);
+/* Area-weighted vertex normals of the current shape (since 0.8.0): for each vertex the sum of
+ * its triangles' (p1 - p0) x (p2 - p0), scaled to unit length, 3*N values; outward for a body's
+ * counter-clockwise triangles. A vertex whose sum is zero gets (0, 0, 0). Computed from the
+ * positions and triangles on each call, O(N + F), no cache (safe from several threads reading
+ * one body). _f writes floats (for a renderer's vertex buffer). */
+FBF_API fbf_status fbf_body_get_normals(const fbf_body *body, double *xyz);
+FBF_API fbf_status fbf_body_get_normals_f(const fbf_body *body, float *xyz);
 FBF_API double fbf_body_get_pressure(const fbf_body *body); /* accumulated P; NaN for NULL */
 /* The enclosed volume now, O(F) (a pass over the triangles); NaN for NULL. */
 FBF_API double fbf_body_get_volume(const fbf_body *body);

@@ -565,6 +565,19 @@ fbf_status fbf_body_create_ex(const fbf_body_def *host_def, fbf_body **out, char
         return FBF_E_INVALID_ARGUMENT;
     }
     if ((st = def_as_known(host_def, &known, error, error_size)) != FBF_OK) return st;
+    return fbf__body_create_known(def, out, error, error_size);
+}
+
+fbf_status fbf__body_def_known(const fbf_body_def *host_def, fbf_body_def *known, char *error,
+                               size_t error_size)
+{
+    return def_as_known(host_def, known, error, error_size);
+}
+
+fbf_status fbf__body_create_known(const fbf_body_def *def, fbf_body **out, char *error,
+                                  size_t error_size)
+{
+    fbf_status st;
     if ((st = check_def(def, error, error_size)) != FBF_OK) {
         if (st == FBF_E_NOMEM)
             fbf__message(error, error_size, "out of memory while validating the mesh");

@@ -123,6 +123,13 @@ static inline fbf__step_ctx *fbf__body_ctx(fbf_body *b)
  * that model (a copy: def is the original's as it is now, its positions and triangles unread). */
 fbf_status fbf__body_new(const fbf_body_def *def, fbf__model *shared, fbf_body **out,
                          char *error, size_t error_size);
+/* The host's def as this library knows it (defaults for the fields an older header lacks; a
+ * newer one refused): fbf_body_create_ex's first step. */
+fbf_status fbf__body_def_known(const fbf_body_def *host_def, fbf_body_def *known, char *error,
+                               size_t error_size);
+/* Validates a known def (its mesh included) and makes the body: fbf_body_create_ex's rest. */
+fbf_status fbf__body_create_known(const fbf_body_def *def, fbf_body **out, char *error,
+                                  size_t error_size);
 
 /* Culls the fibers of the shape now in p.X/Y/Z into b->kept, and recounts the connections; on
  * failure err says what failed (a vertex left without fibers). */
