@@ -95,7 +95,7 @@ int main(int argc, char **argv)
                                       readout_names_suite, snapshot_suite, units_suite,
                                       rows_suite,     grab_suite,
                                       corpus_suite,   elastic_suite,  fem_suite,
-                                      haptic_suite,   frames_suite};
+                                      haptic_suite,   frames_suite, float_input_suite};
     const char *only = argc > 1 ? argv[1] : NULL;
     SRunner *runner = NULL;
     size_t i = 0;

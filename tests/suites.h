@@ -34,6 +34,7 @@ Suite *elastic_suite(void);   /* test_elastic.c: the elastic model's exact solut
 Suite *fem_suite(void);       /* test_fem.c: both models against the FEM references */
 Suite *haptic_suite(void);    /* test_haptic.c: ticks against full steps, threads */
 Suite *frames_suite(void);    /* test_frames.c: lean drag frames, cached read-outs */
+Suite *float_input_suite(void); /* test_float_input.c: float/uint32 strided input, vertex normals */
 Suite *corpus_suite(void);    /* test_corpus.c: the shared and generated meshes hung, squeezed, dragged */
 
 /* test_hardening.c: prints the state hashes of one run per solver (fbf-tests --state-hashes). */
