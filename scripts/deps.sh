@@ -5,6 +5,7 @@
 #   scripts/deps.sh --valgrind  also valgrind (make valgrind)
 #   scripts/deps.sh --fuzz   also clang, whose libFuzzer the fuzz targets use (make fuzz)
 #   scripts/deps.sh --coverage  also gcovr (make coverage)
+#   scripts/deps.sh --cmake  also cmake, ninja and clang (tests/cmake/build.sh)
 # As root (or with sudo available) it runs apt-get; otherwise it prints the exact command.
 set -eu
 
@@ -14,6 +15,7 @@ case "${1:-}" in
 --fuzz) packages="$packages clang" ;;
 --valgrind) packages="$packages valgrind" ;;
 --coverage) packages="$packages gcovr" ;;
+--cmake) packages="$packages cmake ninja-build clang" ;;
 esac
 
 missing=""

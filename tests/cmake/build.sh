@@ -25,6 +25,10 @@ else
     trap 'rm -rf "$work"' EXIT HUP INT TERM
 fi
 log=$work/log
+# cmake, ninja and clang (scripts/deps.sh --cmake installs the missing ones; ninja is optional).
+for tool in cmake clang; do
+    command -v "$tool" > /dev/null 2>&1 || { sh "$root/scripts/deps.sh" --cmake || exit 2; break; }
+done
 generator=
 command -v ninja > /dev/null 2>&1 && generator="-G Ninja"
 start=$(date +%s)
