@@ -165,6 +165,13 @@ inline int to_int(std::size_t n) noexcept
 {
     return n > static_cast<std::size_t>(2147483647) ? -1 : static_cast<int>(n);
 }
+/* The elements of `stride` bytes whose first 12 bytes fit in `bytes` (0 for a zero stride: the
+ * C call then names the stride). */
+inline int strided_count(std::size_t bytes, std::size_t stride) noexcept
+{
+    if (stride == 0 || bytes < 12) return 0;
+    return to_int((bytes - 12) / stride + 1);
+}
 } // namespace detail
 
 /* The exception of the throwing forms (declared in both modes; thrown only with exceptions). */
@@ -652,6 +659,41 @@ public:
     {
         return try_create(BodyDef(def).mesh(mesh).def(), out, error);
     }
+    /* An engine's float positions and uint32 triangles (fbf_body_create_from_float): the
+     * counts come from the spans (vertex i at byte i * vertex_stride of xyz, triangle t at byte
+     * t * triangle_stride of triangles; strides in bytes, 12 when packed); def's positions,
+     * triangles and counts are set here. The spans are read during the call only. */
+    [[nodiscard]] static fbf_status try_create_from_float(
+        fbf_body_def def, span<const float> xyz, span<const std::uint32_t> triangles, Body &out,
+        ErrorText *error = nullptr, std::size_t vertex_stride = 3 * sizeof(float),
+        std::size_t triangle_stride = 3 * sizeof(std::uint32_t)) noexcept
+    {
+        fbf_body *b = nullptr;
+        def.positions = nullptr;
+        def.triangles = nullptr;
+        def.vertex_count = detail::strided_count(xyz.size() * sizeof(float), vertex_stride);
+        def.triangle_count =
+            detail::strided_count(triangles.size() * sizeof(std::uint32_t), triangle_stride);
+        const fbf_status st = fbf_body_create_from_float(
+            &def, xyz.data(), vertex_stride, triangles.data(), triangle_stride, &b,
+            error ? error->text : nullptr, error ? sizeof error->text : 0);
+        if (st == FBF_OK) out = adopt(b);
+        return st;
+    }
+#if FBF_HPP_EXCEPTIONS
+    static Body from_float(const fbf_body_def &def, span<const float> xyz,
+                           span<const std::uint32_t> triangles,
+                           std::size_t vertex_stride = 3 * sizeof(float),
+                           std::size_t triangle_stride = 3 * sizeof(std::uint32_t))
+    {
+        Body b;
+        ErrorText e;
+        const fbf_status st =
+            try_create_from_float(def, xyz, triangles, b, &e, vertex_stride, triangle_stride);
+        if (st != FBF_OK) detail::raise(st, e.text);
+        return b;
+    }
+#endif
     [[nodiscard]] fbf_status try_clone(Body &out) noexcept
     {
         fbf_body *c = nullptr;
@@ -810,6 +852,15 @@ public:
     {
         return read(fbf_body_get_vertex_areas, xyz, 3);
     }
+    /* Area-weighted unit vertex normals of the current shape (fbf_body_get_normals, _f). */
+    [[nodiscard]] fbf_status try_get_normals(span<double> xyz) const noexcept
+    {
+        return read(fbf_body_get_normals, xyz, 3);
+    }
+    [[nodiscard]] fbf_status try_get_normals(span<float> xyz) const noexcept
+    {
+        return read(fbf_body_get_normals_f, xyz, 3);
+    }
     [[nodiscard]] fbf_status try_get_reactions(span<double> xyz) const noexcept
     {
         return read(fbf_body_get_reactions, xyz, 3);
@@ -929,6 +980,8 @@ public:
     void get_rest_positions(span<double> xyz) const { check(try_get_rest_positions(xyz)); }
     void get_displacements(span<double> xyz) const { check(try_get_displacements(xyz)); }
     void get_vertex_areas(span<double> xyz) const { check(try_get_vertex_areas(xyz)); }
+    void get_normals(span<double> xyz) const { check(try_get_normals(xyz)); }
+    void get_normals(span<float> xyz) const { check(try_get_normals(xyz)); }
     void get_reactions(span<double> xyz) const { check(try_get_reactions(xyz)); }
     void get_contact_forces(span<double> xyz) const { check(try_get_contact_forces(xyz)); }
     void get_fixed(span<unsigned> axes) const { check(try_get_fixed(axes)); }
@@ -948,6 +1001,8 @@ public:
     {
         return vec<double>(&Body::try_get_vertex_areas, 3);
     }
+    std::vector<double> normals() const { return vec<double>(&Body::try_get_normals, 3); }
+    std::vector<float> normals_f() const { return vec<float>(&Body::try_get_normals, 3); }
     std::vector<double> reactions() const { return vec<double>(&Body::try_get_reactions, 3); }
     std::vector<double> contact_forces() const
     {

@@ -656,6 +656,53 @@ void test_models()
     fbf_body_destroy(c);
 }
 
+/* Issue 23: fbf::Body::from_float (an interleaved float vertex buffer, padded uint32 triangles)
+ * makes the body the C call makes; normals() and normals_f() are fbf_body_get_normals'. */
+static void test_float_input_and_normals()
+{
+    fbf::Mesh m = fbf::Mesh::icosphere(2, 1.0);
+    const int nv = m.vertex_count(), nt = m.triangle_count();
+    std::vector<float> vb(8 * static_cast<std::size_t>(nv), -7.0f); /* xyz, normal, uv */
+    std::vector<std::uint32_t> ib(4 * static_cast<std::size_t>(nt), 0xdeadbeefu);
+    for (int i = 0; i < nv; i++)
+        for (int d = 0; d < 3; d++)
+            vb[8 * i + d] = static_cast<float>(m.positions()[3 * i + d] * (1.0 + 0.01 * d));
+    for (int t = 0; t < nt; t++)
+        for (int c = 0; c < 3; c++)
+            ib[4 * t + c] = static_cast<std::uint32_t>(m.c_mesh().triangles[3 * t + c]);
+    fbf_body_def def = fbf_default_body_def();
+    def.young[0] = def.young[1] = def.young[2] = 3.0;
+    def.surface_tension = 3.0;
+    fbf::Body b = fbf::Body::from_float(def, vb, ib, 32, 16);
+    CHECK(b.vertex_count() == nv);
+    fbf_body_def cdef = def;
+    cdef.vertex_count = nv;
+    cdef.triangle_count = nt;
+    fbf_body *cb = nullptr;
+    CHECK(fbf_body_create_from_float(&cdef, vb.data(), 32, ib.data(), 16, &cb, nullptr, 0) ==
+          FBF_OK);
+    CHECK(fbf_body_state_hash(cb) == fbf_body_state_hash(b.get()));
+    std::vector<double> cn(3 * static_cast<std::size_t>(nv));
+    std::vector<float> cnf(cn.size());
+    CHECK(fbf_body_get_normals(cb, cn.data()) == FBF_OK);
+    CHECK(fbf_body_get_normals_f(cb, cnf.data()) == FBF_OK);
+    CHECK(same_bits(b.normals(), cn));
+    CHECK(b.normals_f() == cnf);
+    CHECK(std::fabs(b.normals()[0] * b.normals()[0] + b.normals()[1] * b.normals()[1] +
+                    b.normals()[2] * b.normals()[2] - 1.0) < 1e-14);
+    fbf_body_destroy(cb);
+    std::vector<double> small(5);
+    CHECK(b.try_get_normals(small) == FBF_E_INVALID_ARGUMENT);
+    CHECK_THROWS(b.get_normals(small), FBF_E_INVALID_ARGUMENT);
+    ib[4 * 3 + 1] = 0x80000000u; /* out of range, and past INT_MAX */
+    fbf::Body bad;
+    fbf::ErrorText e;
+    CHECK(fbf::Body::try_create_from_float(def, vb, ib, bad, &e, 32, 16) == FBF_E_BAD_MESH);
+    CHECK(bad.empty() && std::string(e.c_str()).find("triangle 3") != std::string::npos);
+    CHECK_THROWS(fbf::Body::from_float(def, vb, ib, 32, 16), FBF_E_BAD_MESH);
+    CHECK(fbf::Body::try_create_from_float(def, vb, ib, bad, &e, 0, 16) == FBF_E_INVALID_ARGUMENT);
+}
+
 int main()
 {
     std::srand(static_cast<unsigned>(std::time(nullptr)) ^ 0x5f3759dfu);
@@ -669,6 +716,7 @@ int main()
     test_haptic();
     test_grabs();
     test_models();
+    test_float_input_and_normals();
     std::printf("test_hpp: %d checks, %d failed\n", checks, failures);
     return failures == 0 ? 0 : 1;
 }
