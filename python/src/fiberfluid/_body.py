@@ -155,12 +155,31 @@ def _error_of(lib: _lib.Library, handle: int, status: int) -> Error:
     return make_error(status, msg or lib.fbf_status_string(status).decode())
 
 
+def _engine_arrays(mesh: Any) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """``mesh`` as an engine's arrays, read in place by ``fbf_body_create_from_float``: a
+    ``(positions, triangles)`` pair of a float32 N×3 array and a uint32 F×3 array whose rows may
+    be strided (a field of a structured vertex buffer, every other row) but whose three values
+    are adjacent. Anything else is None (the Mesh path, which converts and copies)."""
+    if not (isinstance(mesh, tuple) and len(mesh) == 2):
+        return None
+    xyz, tri = mesh
+    if not (isinstance(xyz, np.ndarray) and isinstance(tri, np.ndarray)):
+        return None
+    for a, dtype in ((xyz, np.float32), (tri, np.uint32)):
+        if (a.dtype != dtype or a.ndim != 2 or a.shape[1] != 3 or a.strides[1] != 4
+                or a.strides[0] < 12 or a.dtype.byteorder not in "=|"):
+            return None
+    return xyz, tri
+
+
 class Body:
     """A soft body: a closed surface of elastic fibers filled with incompressible fluid.
 
     ``Body(mesh, young=3.0, surface_tension=3.0, density=1.0, **fields)`` makes an
     ``fbf_body`` at rest. ``mesh`` is a :class:`Mesh`, a ``(positions, triangles)`` pair or a
-    ``trimesh.Trimesh``. ``young`` is Y (Eq. 6) for all three directions or ``(Yx, Yy, Yz)``.
+    ``trimesh.Trimesh``; a pair of a float32 N×3 and a uint32 F×3 array (an engine's vertex and
+    index buffers, rows strided or not) is read in place, without a float64 copy
+    (``fbf_body_create_from_float``). ``young`` is Y (Eq. 6) for all three directions or ``(Yx, Yy, Yz)``.
     Every other ``fbf_body_def`` field may be given by name: ``mode``, ``solver``, ``bc``,
     ``volume``, ``stepping`` (enum members, their names as strings: ``mode="nonlinear"``, or their
     values), ``fixed_stiffness``, ``fiber_cutoff``, ``cull_concave``, ``recull_each_step``,
@@ -195,13 +214,17 @@ class Body:
         self._tools: Dict[int, Tool] = {}
         self._haptics: List["Haptic"] = []
         self._cbs = _Callbacks()
-        mesh = Mesh.coerce(mesh)
+        engine = _engine_arrays(mesh)  # float32 + uint32 arrays read in place, or None
         d = _lib.new_body_def(lib)
-        pos, tri = mesh.positions, mesh.triangles
-        d.vertex_count = mesh.vertex_count
-        d.positions = dptr(pos)
-        d.triangle_count = mesh.triangle_count
-        d.triangles = iptr(tri)
+        if engine is None:
+            mesh = Mesh.coerce(mesh)
+            pos, tri = mesh.positions, mesh.triangles
+            d.vertex_count = mesh.vertex_count
+            d.positions = dptr(pos)
+            d.triangle_count = mesh.triangle_count
+            d.triangles = iptr(tri)
+        else:
+            d.vertex_count, d.triangle_count = engine[0].shape[0], engine[1].shape[0]
         d.young[:] = list(_young3(young))
         d.surface_tension = real(surface_tension, "surface_tension")
         d.density = real(density, "density")
@@ -240,7 +263,13 @@ class Body:
             d.progress = cb
         handle = ctypes.c_void_p()
         buf = ctypes.create_string_buffer(_lib.ERROR_SIZE)
-        st = lib.fbf_body_create_ex(ctypes.byref(d), ctypes.byref(handle), buf, _lib.ERROR_SIZE)
+        if engine is None:
+            st = lib.fbf_body_create_ex(ctypes.byref(d), ctypes.byref(handle), buf, _lib.ERROR_SIZE)
+        else:
+            xyz, tri = engine
+            st = lib.fbf_body_create_from_float(ctypes.byref(d), xyz.ctypes.data, xyz.strides[0],
+                                                tri.ctypes.data, tri.strides[0],
+                                                ctypes.byref(handle), buf, _lib.ERROR_SIZE)
         exc = self._cbs.pop()
         if st != 0:
             err = make_error(st, buf.value.decode(errors="replace") or lib.fbf_status_string(st).decode())
@@ -547,6 +576,18 @@ class Body:
     def vertex_areas(self) -> np.ndarray:
         """S_i of the current shape (Eq. 1-2), N×3 float64."""
         return self._vec_n3(self._lib.fbf_body_get_vertex_areas)
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Area-weighted unit vertex normals of the current shape, N×3 float64
+        (``fbf_body_get_normals``; outward, a new array each call)."""
+        return self._vec_n3(self._lib.fbf_body_get_normals)
+
+    def normals_f32(self) -> np.ndarray:
+        """:attr:`normals` as N×3 float32 (``fbf_body_get_normals_f``, for a vertex buffer)."""
+        out = np.empty((self.vertex_count, 3), np.float32)
+        self._call(self._lib.fbf_body_get_normals_f, out.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
+        return out
 
     @property
     def reactions(self) -> np.ndarray:

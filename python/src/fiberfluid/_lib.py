@@ -293,6 +293,11 @@ PROTOTYPES = {
     "fbf_body_get_rest_positions": (_st, [_body_p, _dp]),
     "fbf_body_get_displacements": (_st, [_body_p, _dp]),
     "fbf_body_get_vertex_areas": (_st, [_body_p, _dp]),
+    # issue 23 (engine input and normals)
+    "fbf_body_create_from_float": (_st, [POINTER(BodyDef), c_void_p, c_size_t, c_void_p, c_size_t,
+                                         POINTER(_body_p), c_char_p, c_size_t]),
+    "fbf_body_get_normals": (_st, [_body_p, _dp]),
+    "fbf_body_get_normals_f": (_st, [_body_p, POINTER(c_float)]),
     "fbf_body_get_pressure": (c_double, [_body_p]),
     "fbf_body_get_volume": (c_double, [_body_p]),
     "fbf_body_get_last_error": (c_char_p, [_body_p]),
