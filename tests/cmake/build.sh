@@ -6,7 +6,9 @@
 #    tests/cmake/ (app, app_static, liver_drag) against the exported targets, and C hosts built
 #    with the installed fiberfluid.pc (runs without LD_LIBRARY_PATH) and fiberfluid-static.pc
 #    (needs no libfiberfluid.so).
-# 2. clang: the library and the program (-Werror), fbf_* only, the program runs.
+# 2. clang: the library and the program (-Werror) with FIBERFLUID_SUITESPARSE and
+#    FIBERFLUID_SIMD_DISPATCH OFF: fbf_* only, no SuiteSparse linked, no AVX kernels, the
+#    program runs.
 # 3. add_subdirectory (tests/cmake/subdir, clang) and FetchContent (tests/cmake/fetch, gcc, from a
 #    git clone of HEAD when the checkout is a clean git tree, else SOURCE_DIR): app and app_static
 #    build and run.
@@ -102,9 +104,14 @@ else fail "gcc: a host built with fiberfluid-static.pc runs and needs no libfibe
 
 # 2. clang.
 b=$work/clang
-check "clang: configure and build (library, program)" \
-    configure clang "$b" "$root" -DFIBERFLUID_BUILD_TESTS=OFF
+check "clang: configure and build (library, program; SuiteSparse and SIMD dispatch OFF)" \
+    configure clang "$b" "$root" -DFIBERFLUID_BUILD_TESTS=OFF -DFIBERFLUID_SUITESPARSE=OFF \
+    -DFIBERFLUID_SIMD_DISPATCH=OFF
 check "clang: libfiberfluid.so exports fbf_* only" only_fbf_exports "$b/libfiberfluid.so"
+check "clang: FIBERFLUID_SUITESPARSE=OFF links no SuiteSparse" sh -c \
+    "! readelf -d '$b/libfiberfluid.so' | grep -Eq 'NEEDED.*(cholmod|klu)'"
+check "clang: FIBERFLUID_SIMD_DISPATCH=OFF builds no AVX kernels (the gcc build has them)" sh -c \
+    "nm '$work/gcc/libfiberfluid.a' | grep -q '_avx2\$' && ! nm '$b/libfiberfluid.a' | grep -q '_avx'"
 check "clang: the program runs (fiberfluid --version)" "$b/fiberfluid" --version
 
 # 3. add_subdirectory and FetchContent.
