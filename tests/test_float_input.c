@@ -176,9 +176,9 @@ START_TEST(bad_input_is_refused_with_a_status)
     e.tri[7].v[1] = nv;
     expect_refused(&def, xyz, vs, tri, ts, FBF_E_BAD_MESH, "triangle 7: vertex index");
     e.tri[7].v[1] = 0x80000000u;
-    expect_refused(&def, xyz, vs, tri, ts, FBF_E_BAD_MESH, "2147483648");
+    expect_refused(&def, xyz, vs, tri, ts, FBF_E_BAD_MESH, "index 2147483648 ");
     e.tri[7].v[1] = 0xffffffffu;
-    expect_refused(&def, xyz, vs, tri, ts, FBF_E_BAD_MESH, "4294967295");
+    expect_refused(&def, xyz, vs, tri, ts, FBF_E_BAD_MESH, "index 4294967295 ");
     e.tri[7].v[1] = (uint32_t)e.m.triangles[3 * 7 + 1];
     /* the usual mesh checks still run: a repeated vertex, an open mesh */
     e.tri[3].v[2] = e.tri[3].v[0];
