@@ -174,7 +174,21 @@ if(FIBERFLUID_BUILD_STATIC)
   fbf_usage(fiberfluid_static)
   # PRIVATE: a static library's dependencies still travel to the host's link line
   # ($<LINK_ONLY:...>), without their include folders.
-  target_link_libraries(fiberfluid_static PRIVATE ${_fbf_link_libs})
+  # In the installed package a library from the linker's default folders is named (cholmod,
+  # ccd, m: as the Makefile's package names them, so it does not pin this machine's paths), any
+  # other by its full path.
+  set(_fbf_static_links)
+  foreach(_fbf_lib IN LISTS _fbf_link_libs)
+    get_filename_component(_fbf_dir "${_fbf_lib}" DIRECTORY)
+    get_filename_component(_fbf_lname "${_fbf_lib}" NAME_WE)
+    string(REGEX REPLACE "^lib" "" _fbf_lname "${_fbf_lname}")
+    if(_fbf_dir IN_LIST CMAKE_C_IMPLICIT_LINK_DIRECTORIES)
+      list(APPEND _fbf_static_links "$<BUILD_INTERFACE:${_fbf_lib}>$<INSTALL_INTERFACE:${_fbf_lname}>")
+    else()
+      list(APPEND _fbf_static_links "${_fbf_lib}")
+    endif()
+  endforeach()
+  target_link_libraries(fiberfluid_static PRIVATE ${_fbf_static_links})
   if(MSVC)
     set_target_properties(fiberfluid_static PROPERTIES OUTPUT_NAME fiberfluid_static)
   endif()
