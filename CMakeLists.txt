@@ -153,7 +153,7 @@ endif()
 
 set(_fbf_link_libs "${FBF_CCD_LIBRARY}")
 if(FIBERFLUID_SUITESPARSE)
-  list(PREPEND _fbf_link_libs ${_fbf_ss_libs})
+  set(_fbf_link_libs ${_fbf_ss_libs} ${_fbf_link_libs}) # (list(PREPEND) needs CMake 3.15)
 endif()
 if(FBF_M_LIBRARY)
   list(APPEND _fbf_link_libs "${FBF_M_LIBRARY}")
