@@ -85,6 +85,9 @@ int cli_number(const char *s, double *out);
 /* count comma-separated finite numbers taking the whole string. 0 on success. */
 int cli_numbers(const char *s, int count, double *out);
 int cli_integer(const char *s, long lo, long hi, int *out);
+/* The name among names[0..count-1] nearest to word (edit distance at most 2, or a third of the
+ * word's length when longer), else NULL: for "did you mean". */
+const char *cli_nearest(const char *word, size_t len, const char *const *names, int count);
 
 /* ---- run (run.c, run_options.c) ------------------------------------------------------------- */
 typedef struct cli_force {
@@ -114,6 +117,10 @@ typedef struct cli_run_options {
     double gravity[3];
     int steps, increments, every, up_axis;
     int quiet, json, write_obj, write_vtk, write_svg;
+    int formats;         /* CLI_FORMAT_* bits of --format; written when write_vtk */
+    const char *csv;     /* --csv FILE: the history as a table, or NULL */
+    int argc;            /* the arguments after "run", for the JSON's inputs */
+    char **argv;
     double view[3];
 } cli_run_options;
 
@@ -122,6 +129,8 @@ typedef struct cli_run_options {
 int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done);
 int cli_run(cli_run_options *o); /* resolves the tools' anchors on the mesh */
 void cli_usage(FILE *out);
+/* The help of one command (run, check, repair); 0, or -1 for no such command. */
+int cli_command_usage(const char *cmd, FILE *out);
 /* Prints "fiberfluid CMD: message" (or "fiberfluid: message" for a NULL cmd) and
  * "see fiberfluid --help" on stderr; returns CLI_USAGE. */
 int cli_usage_error(const char *cmd, const char *message);
@@ -171,18 +180,58 @@ typedef struct cli_history {
 int cli_write_plots(const char *base, const cli_run_options *o, const cli_history *h,
                     void (*wrote)(const char *path, void *user), void *user);
 
-/* ---- output (vtk.c, json.c) ----------------------------------------------------------------- */
-typedef struct cli_frame {
-    int step, steps;
-    int vertex_count, triangle_count;
-    const double *positions, *displacement, *contact, *reaction, *applied;
-    const int *triangles;
-    const unsigned *fixed;
-    double pressure, volume, rest_volume;
-} cli_frame;
+/* ---- output (vtk.c, tool_mesh.c, json.c) ------------------------------------------------ */
+/* The VTK files a run writes (--format): bits. */
+#define CLI_FORMAT_VTP 1 /* XML PolyData, the default */
+#define CLI_FORMAT_VTU 2 /* XML UnstructuredGrid of triangles (meshio reads it; not .vtp) */
+#define CLI_FORMAT_VTK 4 /* legacy ASCII, an UNSTRUCTURED_GRID of triangles */
+#define CLI_MAX_ARRAYS 8
+#define CLI_MAX_FIELDS 16
 
-/* VTK legacy ASCII POLYDATA, every number %.17g. 0 on success. */
-int cli_write_vtk(const char *path, const cli_frame *frame);
+typedef struct cli_point_array {
+    const char *name;
+    int components;         /* of values */
+    const double *values;   /* components per point, or NULL: */
+    const unsigned *flags;  /* one integer per point */
+} cli_point_array;
+
+typedef struct cli_field_value { /* one tuple of field data */
+    const char *name;
+    int components, integer;
+    double value[3];
+} cli_field_value;
+
+typedef struct cli_surface {
+    const char *title;
+    int vertex_count, triangle_count;
+    const double *positions;
+    const int *triangles;
+    int array_count, field_count;
+    cli_point_array arrays[CLI_MAX_ARRAYS];
+    cli_field_value fields[CLI_MAX_FIELDS];
+} cli_surface;
+
+/* One format's file, every number %.17g. 0 on success. */
+int cli_write_surface(const char *path, int format, const cli_surface *s);
+
+typedef struct cli_pvd_entry {
+    double time;
+    int part;         /* 0 the body, 1 + t tool t */
+    char file[300];   /* relative to the .pvd, without the extension */
+} cli_pvd_entry;
+
+/* The collection of the entries' files, each file.ext. 0 on success. */
+int cli_write_pvd(const char *path, const char *ext, const char *comment, int count,
+                  const cli_pvd_entry *e);
+
+/* A tool's surface at a pose as triangles (outward), for its own file: a plane as a square patch
+ * centred on the body's projection and sized to the body (centre and diagonal of its bounding
+ * box), a box's 12 triangles, a sphere as a 16 x 32 latitude-longitude mesh. */
+#define CLI_TOOL_MAX_VERTICES 512
+#define CLI_TOOL_MAX_TRIANGLES 1024
+int cli_tool_surface(const cli_tool *tool, const double position[3], const double rotation[4],
+                     const double body_centre[3], double body_diagonal, double *xyz, int *tri,
+                     int *triangle_count);
 
 /* A small JSON writer on a FILE: values separated by commas as they come. */
 typedef struct cli_json {

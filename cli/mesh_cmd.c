@@ -62,7 +62,8 @@ static int parse(const char *cmd, int argc, char **argv, int files, mesh_args *a
     memset(a, 0, sizeof *a);
     for (i = 0; i < argc; i++) {
         const char *arg = argv[i];
-        if (!strcmp(arg, "--help") || !strcmp(arg, "-h")) return cli_usage(stdout), -1;
+        if (!strcmp(arg, "--help") || !strcmp(arg, "-h"))
+            return cli_command_usage(cmd, stdout), -1;
         if (!strcmp(arg, "--json")) a->json = 1;
         else if (!strcmp(arg, "--tolerance") && i + 1 == argc)
             return usage(cmd, "--tolerance needs a value");
@@ -70,8 +71,13 @@ static int parse(const char *cmd, int argc, char **argv, int files, mesh_args *a
             if (cli_number(argv[++i], &a->tolerance) || a->tolerance < 0)
                 return usage(cmd, "--tolerance needs a number >= 0");
         } else if (!strncmp(arg, "--", 2)) {
+            static const char *const names[] = {"json", "tolerance", "help"};
+            const char *near = cli_nearest(arg + 2, strlen(arg + 2), names, 3);
             char message[CLI_MESSAGE];
-            snprintf(message, sizeof message, "unknown option '%s'", arg);
+            if (near)
+                snprintf(message, sizeof message, "unknown option '%.200s'; did you mean --%s?",
+                         arg, near);
+            else snprintf(message, sizeof message, "unknown option '%.200s'", arg);
             return usage(cmd, message);
         } else if (got < files) {
             *(got++ ? &a->out : &a->in) = arg;

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 int cli_number(const char *s, double *out)
 {
@@ -39,4 +40,39 @@ int cli_integer(const char *s, long lo, long hi, int *out)
     if (*end != '\0' || errno != 0 || v < lo || v > hi) return -1;
     *out = (int)v;
     return 0;
+}
+
+/* The edit distance (insertions, deletions, substitutions, and a swap of two neighbours) of
+ * a[0..la) and b, both at most 63 characters. */
+static int distance(const char *a, size_t la, const char *b)
+{
+    int d[64][64];
+    const size_t lb = strlen(b);
+    size_t i, j;
+    if (la > 63 || lb > 63) return 64;
+    for (i = 0; i <= la; i++) d[i][0] = (int)i;
+    for (j = 0; j <= lb; j++) d[0][j] = (int)j;
+    for (i = 1; i <= la; i++)
+        for (j = 1; j <= lb; j++) {
+            int best = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            if (d[i - 1][j] + 1 < best) best = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < best) best = d[i][j - 1] + 1;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < best)
+                best = d[i - 2][j - 2] + 1;
+            d[i][j] = best;
+        }
+    return d[la][lb];
+}
+
+const char *cli_nearest(const char *word, size_t len, const char *const *names, int count)
+{
+    const int limit = len > 6 ? (int)len / 3 : 2;
+    const char *best = NULL;
+    int k, best_d = limit + 1;
+    for (k = 0; k < count; k++) {
+        const int d = distance(word, len, names[k]);
+        if (d < best_d) best_d = d, best = names[k];
+    }
+    return best;
 }

@@ -92,6 +92,13 @@ static int allocate(run_state *s)
     s->volume_error = calloc(steps, sizeof *s->volume_error);
     s->tool_force = calloc(steps * (size_t)(s->o->tool_count + 1), sizeof *s->tool_force);
     s->fixed = calloc(n, sizeof *s->fixed);
+    s->history = calloc(steps * (size_t)history_width(s), sizeof *s->history);
+    s->tool_start = calloc(3 * (size_t)(s->o->tool_count + 1), sizeof *s->tool_start);
+    s->magnitude = calloc(n, sizeof *s->magnitude);
+    s->tool_xyz = calloc(3 * CLI_TOOL_MAX_VERTICES, sizeof *s->tool_xyz);
+    s->tool_triangles = calloc(3 * CLI_TOOL_MAX_TRIANGLES, sizeof *s->tool_triangles);
+    if (!s->history || !s->tool_start || !s->magnitude || !s->tool_xyz || !s->tool_triangles)
+        return -1;
     s->force_vertices = calloc(n, sizeof *s->force_vertices);
     return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices
                ? 0 : -1;
@@ -105,6 +112,26 @@ static int progress(int done, int total, void *user)
     return 0;
 }
 
+/* 1 for a regular file that opens: a load that fails on it failed on its content. */
+static int readable(const char *path)
+{
+    struct stat st;
+    FILE *f;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode) || !(f = fopen(path, "r"))) return 0;
+    fclose(f);
+    return 1;
+}
+
+/* What to try when the mesh is refused: check it and repair it, with its name. */
+static const char *repair_hint(run_state *s)
+{
+    snprintf(s->hint_text, sizeof s->hint_text,
+             "the mesh has problems: see them with `fiberfluid check %.400s` and try "
+             "`fiberfluid repair %.400s %.200s-repaired.obj`, then run on the repaired file",
+             s->o->mesh, s->o->mesh, s->name);
+    return s->hint_text;
+}
+
 static int load(run_state *s)
 {
     char error[FBF_ERROR_SIZE];
@@ -112,6 +139,7 @@ static int load(run_state *s)
     char what[CLI_MESSAGE];
     if (st != FBF_OK) {
         snprintf(what, sizeof what, "cannot load %s", s->o->mesh);
+        if (readable(s->o->mesh)) s->hint = repair_hint(s);
         return refused(s, what, st, error);
     }
     s->n = s->mesh.vertex_count, s->nt = s->mesh.triangle_count;
@@ -127,6 +155,7 @@ static int create(run_state *s)
     def.triangle_count = s->nt, def.triangles = s->mesh.triangles;
     if (s->tty) def.progress = progress, def.progress_user = s;
     st = fbf_body_create_ex(&def, &s->body, error, sizeof error);
+    if (st == FBF_E_BAD_MESH) s->hint = repair_hint(s);
     return st != FBF_OK ? refused(s, "the body was refused", st, error) : 0;
 }
 
@@ -274,7 +303,7 @@ static int measure(run_state *s, int step)
         fbf_body_get_contact_forces(s->body, s->contact) != FBF_OK ||
         fbf_body_get_reactions(s->body, s->reaction) != FBF_OK ||
         fbf_body_get_positions(s->body, s->xyz) != FBF_OK ||
-        fbf_body_get_fixed(s->body, s->fixed) != FBF_OK)
+        fbf_body_get_fixed(s->body, s->fixed) != FBF_OK || history_record(s, step))
         return body_refused(s, "read-out", FBF_E_INVALID_ARGUMENT);
     return 0;
 }
@@ -320,17 +349,168 @@ static void report_step(const run_state *s, int step, double seconds)
 
 /* ---- files ----------------------------------------------------------------------------------- */
 
+static const char *const format_ext[3] = {"vtp", "vtu", "vtk"};
+
+static void field(cli_surface *f, const char *name, double value, int integer)
+{
+    cli_field_value *v = f->fields + f->field_count++;
+    v->name = name, v->components = 1, v->integer = integer, v->value[0] = value;
+}
+
+static void array(cli_surface *f, const char *name, int components, const double *values,
+                  const unsigned *flags)
+{
+    cli_point_array *a = f->arrays + f->array_count++;
+    a->name = name, a->components = components, a->values = values, a->flags = flags;
+}
+
+/* The body at step `step`: point arrays per vertex, the numbers of the body as field data. */
+static void body_surface(run_state *s, int step, cli_surface *f)
+{
+    const double *row = s->history + (size_t)step * history_width(s);
+    int i;
+    for (i = 0; i < s->n; i++) { /* as max_u in the history */
+        const double *u = s->disp + 3 * i;
+        s->magnitude[i] = sqrt((u[0] * u[0] + u[1] * u[1]) + u[2] * u[2]);
+    }
+    memset(f, 0, sizeof *f);
+    f->vertex_count = s->n, f->triangle_count = s->nt;
+    f->positions = s->xyz, f->triangles = s->mesh.triangles;
+    array(f, "displacement", 3, s->disp, NULL);
+    array(f, "displacement_magnitude", 1, s->magnitude, NULL);
+    array(f, "contact_force", 3, s->contact, NULL);
+    array(f, "reaction", 3, s->reaction, NULL);
+    array(f, "applied_force", 3, s->applied, NULL);
+    array(f, "fixed", 1, NULL, s->fixed);
+    field(f, "pressure", row[1], 0);
+    field(f, "volume", row[2], 0);
+    field(f, "rest_volume", fbf_body_get_rest_volume(s->body), 0);
+    field(f, "volume_ratio", row[3], 0);
+    field(f, "load", row[0], 0);
+    field(f, "time", history_time(s, step), 0);
+    field(f, "step", step, 1);
+    field(f, "steps", s->o->steps, 1);
+}
+
+/* Tool t at step `step` (its surface in s->tool_xyz), its force, area and travel as field data. */
+static void tool_surface(run_state *s, int step, int t, const double centre[3], double diagonal,
+                         cli_surface *f)
+{
+    const double *row = s->history + (size_t)step * history_width(s) + HISTORY_COLUMNS +
+                        HISTORY_TOOL_COLUMNS * t;
+    double p[3], q[4];
+    cli_field_value *force;
+    memset(f, 0, sizeof *f);
+    (void)fbf_body_get_tool_pose(s->body, s->tool_ids[t], p, q);
+    f->vertex_count = cli_tool_surface(s->o->tools + t, p, q, centre, diagonal, s->tool_xyz,
+                                       s->tool_triangles, &f->triangle_count);
+    f->positions = s->tool_xyz, f->triangles = s->tool_triangles;
+    field(f, "tool", t, 1);
+    force = f->fields + f->field_count;
+    field(f, "force", row[1], 0);
+    force->components = 3, force->value[1] = row[2], force->value[2] = row[3];
+    field(f, "force_magnitude", row[4], 0);
+    field(f, "area", row[5], 0);
+    field(f, "active_vertices", row[6], 1);
+    field(f, "travel", row[0], 0);
+    field(f, "load", row[-HISTORY_TOOL_COLUMNS * t - HISTORY_COLUMNS], 0);
+    field(f, "time", history_time(s, step), 0);
+    field(f, "step", step, 1);
+}
+
+/* The centre and diagonal of the body's bounding box now (a plane's patch is sized to it). */
+static double bounds(const run_state *s, double centre[3])
+{
+    double lo[3], hi[3];
+    int i, k;
+    for (k = 0; k < 3; k++) lo[k] = hi[k] = s->xyz[k];
+    for (i = 0; i < s->n; i++)
+        for (k = 0; k < 3; k++)
+            lo[k] = fmin(lo[k], s->xyz[3 * i + k]), hi[k] = fmax(hi[k], s->xyz[3 * i + k]);
+    for (k = 0; k < 3; k++) centre[k] = (lo[k] + hi[k]) / 2;
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+static int remember(run_state *s, double time, int part, const char *base)
+{
+    if (s->pvd_count == s->pvd_capacity) {
+        const int cap = s->pvd_capacity ? 2 * s->pvd_capacity : 64;
+        cli_pvd_entry *grown = realloc(s->pvd, (size_t)cap * sizeof *grown);
+        if (!grown) return -1;
+        s->pvd = grown, s->pvd_capacity = cap;
+    }
+    s->pvd[s->pvd_count].time = time, s->pvd[s->pvd_count].part = part;
+    snprintf(s->pvd[s->pvd_count].file, sizeof s->pvd->file, "%s", base);
+    s->pvd_count++;
+    return 0;
+}
+
+/* The body's and each tool's file of frame `step` in every --format. */
+static int write_vtk_files(run_state *s, int step)
+{
+    char path[1200], base[300], title[400];
+    cli_surface f;
+    double centre[3], diagonal = bounds(s, centre);
+    int part, k;
+    for (part = 0; part <= s->o->tool_count; part++) {
+        if (part == 0) {
+            snprintf(base, sizeof base, "%s_%03d", s->name, step);
+            body_surface(s, step, &f);
+            snprintf(title, sizeof title, "fiberfluid %s: %s, step %d of %d",
+                     fbf_version_string(), s->name, step, s->o->steps);
+        } else {
+            snprintf(base, sizeof base, "%s_tool%d_%03d", s->name, part - 1, step);
+            tool_surface(s, step, part - 1, centre, diagonal, &f);
+            snprintf(title, sizeof title, "fiberfluid %s: %s, tool %d (%s), step %d of %d",
+                     fbf_version_string(), s->name, part - 1,
+                     cli_tool_shape_name(s->o->tools[part - 1].shape), step, s->o->steps);
+        }
+        f.title = title;
+        for (k = 0; k < 3; k++) {
+            if (!(s->o->formats & (1 << k))) continue;
+            snprintf(path, sizeof path, "%s/%s.%s", s->o->out_dir, base, format_ext[k]);
+            if (cli_write_surface(path, 1 << k, &f))
+                return refused(s, path, FBF_E_IO, "cannot write the file");
+            wrote(path, s);
+        }
+        if (remember(s, history_time(s, step), part, base))
+            return refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    }
+    return 0;
+}
+
+/* NAME.pvd (the .vtp files, else the .vtu), NAME_vtu.pvd when both are written. */
+static int write_pvds(run_state *s)
+{
+    char path[1200], comment[600];
+    int k, first = 1;
+    const char *time = "the load fraction step/steps";
+    for (k = 0; k < s->o->tool_count; k++) {
+        const double *m = s->o->tools[k].move;
+        if (m[0] != 0 || m[1] != 0 || m[2] != 0) {
+            time = "the travel of the first moving tool, |p(step) - p(0)|";
+            break;
+        }
+    }
+    snprintf(comment, sizeof comment, "fiberfluid %s: %s; timestep: %s; part 0 the body, "
+             "part 1 + t tool t", fbf_version_string(), s->name, time);
+    for (k = 0; k < 2 && s->pvd_count; k++) {
+        if (!(s->o->formats & (1 << k))) continue;
+        snprintf(path, sizeof path, "%s/%s%s.pvd", s->o->out_dir, s->name, first ? "" : "_vtu");
+        if (cli_write_pvd(path, format_ext[k], comment, s->pvd_count, s->pvd))
+            return refused(s, path, FBF_E_IO, "cannot write the file");
+        wrote(path, s);
+        first = 0;
+    }
+    return 0;
+}
+
 static int write_frame(run_state *s, int step)
 {
     char path[1200];
-    cli_frame f;
     fbf_mesh m;
     fbf_status st;
-    f.step = step, f.steps = s->o->steps, f.vertex_count = s->n, f.triangle_count = s->nt;
-    f.positions = s->xyz, f.displacement = s->disp, f.contact = s->contact;
-    f.reaction = s->reaction, f.applied = s->applied, f.triangles = s->mesh.triangles;
-    f.fixed = s->fixed, f.pressure = fbf_body_get_pressure(s->body);
-    f.volume = fbf_body_get_volume(s->body), f.rest_volume = fbf_body_get_rest_volume(s->body);
     if (s->o->write_obj) {
         snprintf(path, sizeof path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step);
         if ((st = fbf_body_to_mesh(s->body, NULL, &m)) != FBF_OK)
@@ -340,12 +520,7 @@ static int write_frame(run_state *s, int step)
         if (st != FBF_OK) return refused(s, path, st, "cannot write the file");
         wrote(path, s);
     }
-    if (s->o->write_vtk) {
-        snprintf(path, sizeof path, "%s/%s_%03d.vtk", s->o->out_dir, s->name, step);
-        if (cli_write_vtk(path, &f)) return refused(s, path, FBF_E_IO, "cannot write the file");
-        wrote(path, s);
-    }
-    return 0;
+    return s->o->write_vtk ? write_vtk_files(s, step) : 0;
 }
 
 static int due(const run_state *s, int step)
@@ -435,12 +610,17 @@ int cli_run(cli_run_options *o)
     if (!rc) rc = tools(&s, o);
     if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
+    if (s.pvd_count && write_pvds(&s) && !rc) rc = s.exit_code;
+    if (o->csv && s.history && history_csv(&s, o->csv) && !rc)
+        rc = refused(&s, o->csv, FBF_E_IO, "cannot write the file");
+    else if (o->csv && s.history)
+        wrote(o->csv, &s);
     if (rc) {
         if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);
         else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
                      s.message[0] ? ": " : "", s.message);
         if (s.hint) fprintf(stderr, "fiberfluid run: hint: %s\n", s.hint);
-        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid --help\n");
+        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid run --help\n");
     }
     if (o->json) run_summary_json(&s);
     else if (!rc && !o->quiet) summary_text(&s);
@@ -448,7 +628,8 @@ int cli_run(cli_run_options *o)
     fbf_mesh_free(&s.mesh);
     free(s.disp), free(s.contact), free(s.reaction), free(s.target), free(s.applied);
     free(s.xyz), free(s.pressure), free(s.volume_error), free(s.tool_force), free(s.fixed);
-    free(s.force_vertices);
+    free(s.force_vertices), free(s.history), free(s.tool_start), free(s.pvd);
+    free(s.magnitude), free(s.tool_xyz), free(s.tool_triangles);
     for (i = 0; i < s.file_count; i++) free(s.files[i]);
     return rc;
 }

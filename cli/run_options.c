@@ -60,6 +60,37 @@ FLAG(opt_no_obj, write_obj, 0)
 FLAG(opt_no_vtk, write_vtk, 0)
 FLAG(opt_no_svg, write_svg, 0)
 FLAG(opt_cull, def.cull_concave, 1)
+STORE(opt_csv, csv)
+
+/* --format vtp|vtu|vtk[,...]: the VTK files of each frame (replacing the default vtp). */
+static int opt_format(cli_run_options *o, const char *v, char *e)
+{
+    static const char *const names[] = {"vtp", "vtu", "vtk"};
+    const char *p = v;
+    int formats = 0;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        const size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        int k, found = -1;
+        for (k = 0; k < 3; k++)
+            if (strlen(names[k]) == len && !strncmp(p, names[k], len)) found = k;
+        if (found < 0)
+            return bad_value("format", v, "is not vtp, vtu or vtk (or a list: vtp,vtk)", e);
+        formats |= 1 << found;
+        p += len + (comma != NULL);
+    }
+    if (!formats) return bad_value("format", v, "is not vtp, vtu or vtk (or a list: vtp,vtk)", e);
+    o->formats = formats;
+    return 0;
+}
+
+/* --vtk-legacy: the legacy .vtk too. */
+static int opt_vtk_legacy(cli_run_options *o, const char *v, char *e)
+{
+    (void)v, (void)e;
+    o->formats |= CLI_FORMAT_VTK;
+    return 0;
+}
 
 static int opt_fix(cli_run_options *o, const char *v, char *e)
 {
@@ -300,8 +331,10 @@ static const option options[] = {
     {"units", 1, opt_units}, {"force-unit", 1, opt_force_unit},
     {"pressure-unit", 1, opt_pressure_unit}, {"no-obj", 0, opt_no_obj},
     {"no-vtk", 0, opt_no_vtk}, {"no-svg", 0, opt_no_svg}, {"quiet", 0, opt_quiet},
-    {"json", 0, opt_json},
+    {"json", 0, opt_json}, {"csv", 1, opt_csv}, {"format", 1, opt_format},
+    {"vtk-legacy", 0, opt_vtk_legacy},
 };
+#define OPTION_COUNT ((int)(sizeof options / sizeof *options))
 
 static const option *find(const char *name, size_t len)
 {
@@ -325,7 +358,22 @@ static void defaults(cli_run_options *o)
     o->steps = o->increments = 1;
     o->up_axis = 2;
     o->write_obj = o->write_vtk = o->write_svg = 1;
+    o->formats = CLI_FORMAT_VTP;
     o->view[0] = 0.35, o->view[1] = 1, o->view[2] = -0.25;
+}
+
+/* "unknown option '--yung'; did you mean --young?" (the nearest name by edit distance). */
+static int unknown(const char *arg, const char *eq, char *e)
+{
+    const char *names[OPTION_COUNT], *near;
+    const size_t len = eq ? (size_t)(eq - arg - 2) : strlen(arg + 2);
+    int k;
+    for (k = 0; k < OPTION_COUNT; k++) names[k] = options[k].name;
+    near = cli_nearest(arg + 2, len, names, OPTION_COUNT);
+    if (near) snprintf(e, CLI_MESSAGE, "unknown option '%.200s'; did you mean --%s?", arg, near);
+    else snprintf(e, CLI_MESSAGE, "unknown option '%.200s' (the options: fiberfluid run --help)",
+                  arg);
+    return -1;
 }
 
 /* One argument (and its value, from "=" or the next argument); returns how many it used. */
@@ -356,7 +404,7 @@ static int one_(cli_run_options *o, int argc, char **argv, int i, char *e)
         return 1;
     }
     opt = find(arg + 2, eq ? (size_t)(eq - arg - 2) : strlen(arg + 2));
-    if (!opt) return snprintf(e, CLI_MESSAGE, "unknown option '%s'", arg), -1;
+    if (!opt) return unknown(arg, eq, e);
     if (!opt->takes_value) {
         if (eq) return snprintf(e, CLI_MESSAGE, "--%s takes no value", opt->name), -1;
         return opt->set(o, NULL, e) ? -1 : 1;
@@ -372,9 +420,10 @@ int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done)
     int i, used;
     defaults(o);
     *done = 0;
+    o->argc = argc, o->argv = argv;
     for (i = 0; i < argc; i += used) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            cli_usage(stdout);
+            cli_command_usage("run", stdout);
             *done = 1;
             return CLI_OK;
         }

@@ -20,13 +20,33 @@ typedef struct run_state {
     int blocked;          /* the last step's fbf_step_stats.tool_blocked_vertices */
     double blocked_depth; /* the largest tool_blocked_depth of the steps */
     double seconds;
+    /* the history (history.c): row s after step s, HISTORY_COLUMNS + 7 per tool doubles */
+    double *history, *tool_start; /* tool_start: each tool's position at step 0 */
+    int history_rows;
+    cli_pvd_entry *pvd;           /* the frames written to the .pvd (body and tools) */
+    int pvd_count, pvd_capacity;
+    double *magnitude, *tool_xyz; /* |u| per vertex; a tool's surface (CLI_TOOL_MAX_...) */
+    int *tool_triangles;
     fbf_timings timings;
     /* a failure: what, its status, the library's message */
     fbf_status status;
     int exit_code;
     char what[CLI_MESSAGE], message[FBF_ERROR_SIZE];
     const char *hint; /* NULL, or what to try, in the command line's terms */
+    char hint_text[1200];
 } run_state;
+
+#define HISTORY_COLUMNS 5 /* load, pressure, volume, volume_ratio, max_u */
+#define HISTORY_TOOL_COLUMNS 7 /* travel, fx, fy, fz, force, area, active */
+int history_width(const run_state *s);
+/* Records row `step` (the history schema, notes in docs/cli.md); 0, or -1 with s's failure. */
+int history_record(run_state *s, int step);
+/* The time of frame `step` in the .pvd: the first moving tool's travel, else the load. */
+double history_time(const run_state *s, int step);
+void history_json(cli_json *j, const run_state *s);
+/* The history as CSV (the same columns and numbers); 0 on success. */
+int history_csv(const run_state *s, const char *path);
+void inputs_json(cli_json *j, const run_state *s);
 
 /* The largest |u| of the last read-out and its vertex. */
 double run_max_displacement(const run_state *s, int *vertex);

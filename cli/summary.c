@@ -2,6 +2,7 @@
 #include "cli.h"
 #include "run_state.h"
 
+#include <math.h>
 #include <string.h>
 
 static void json_tools(cli_json *j, const run_state *s)
@@ -103,7 +104,9 @@ void run_summary_json(const run_state *s)
     json_key(&j, "increments_per_step"), json_int(&j, s->o->increments);
     json_key(&j, "model"),
         json_string(&j, s->o->def.model == FBF_MODEL_ELASTIC ? "elastic" : "fibers");
+    inputs_json(&j, s);
     if (s->body && s->pressure) json_state(&j, s);
+    if (s->history) history_json(&j, s);
     json_key(&j, "time_seconds"), json_number(&j, s->seconds);
     json_key(&j, "timings");
     json_open(&j, NULL, '{');
@@ -116,4 +119,137 @@ void run_summary_json(const run_state *s)
     for (i = 0; i < s->file_count; i++) json_string(&j, s->files[i]);
     json_close(&j, ']');
     json_close(&j, '}');
+}
+
+/* ---- the inputs ------------------------------------------------------------------------------- */
+
+static void string_or_null(cli_json *j, const char *s)
+{
+    if (s) json_string(j, s);
+    else json_number(j, NAN); /* null */
+}
+
+static void json_material(cli_json *j, const fbf_body_def *d)
+{
+    json_key(j, "material");
+    json_open(j, NULL, '{');
+    json_key(j, "model"), json_string(j, d->model == FBF_MODEL_ELASTIC ? "elastic" : "fibers");
+    json_key(j, "young"), json_vector(j, d->young);
+    json_key(j, "surface_tension"), json_number(j, d->surface_tension);
+    json_key(j, "density"), json_number(j, d->density);
+    json_key(j, "elastic_modulus"), json_number(j, d->elastic_modulus);
+    json_key(j, "poisson_ratio"), json_number(j, d->poisson_ratio);
+    json_close(j, '}');
+}
+
+static void json_scheme(cli_json *j, const fbf_body_def *d)
+{
+    const char *solver = fbf_solver_name(d->solver);
+    json_key(j, "mode"), json_string(j, d->mode == FBF_MODE_NONLINEAR ? "nonlinear" : "linear");
+    json_key(j, "solver"), json_string(j, solver ? solver : "?");
+    json_key(j, "stepping"), json_string(j, d->stepping == FBF_STEPPING_EULER ? "euler"
+                                                                               : "midpoint");
+    json_key(j, "volume"), json_string(j, d->volume == FBF_VOLUME_PAPER ? "paper" : "exact");
+    json_key(j, "bc"), json_string(j, d->bc == FBF_BC_PENALTY ? "penalty" : "eliminate");
+    json_key(j, "tolerance"), json_number(j, d->tolerance);
+    json_key(j, "fiber_cutoff"), json_number(j, d->fiber_cutoff);
+    json_key(j, "cull_concave"), json_int(j, d->cull_concave);
+}
+
+static void json_loads(cli_json *j, const cli_run_options *o)
+{
+    int k;
+    json_key(j, "gravity"), json_vector(j, o->gravity);
+    json_key(j, "fixes");
+    json_open(j, NULL, '[');
+    for (k = 0; k < o->fix_count; k++) json_string(j, o->fixes[k].spec);
+    json_close(j, ']');
+    json_key(j, "forces");
+    json_open(j, NULL, '[');
+    for (k = 0; k < o->force_count; k++) {
+        json_open(j, NULL, '{');
+        json_key(j, "selection"), json_string(j, o->forces[k].text);
+        json_key(j, "force"), json_vector(j, o->forces[k].f);
+        json_close(j, '}');
+    }
+    json_close(j, ']');
+}
+
+/* The tools as given and as placed (a min/max anchor resolved on the mesh once it is read). */
+static void json_tool_specs(cli_json *j, const cli_run_options *o)
+{
+    int k;
+    json_key(j, "tools");
+    json_open(j, NULL, '[');
+    for (k = 0; k < o->tool_count; k++) {
+        const cli_tool *t = o->tools + k;
+        json_open(j, NULL, '{');
+        json_key(j, "spec"), json_string(j, t->spec);
+        json_key(j, "shape"), json_string(j, cli_tool_shape_name(t->shape));
+        json_key(j, t->shape == FBF_TOOL_PLANE ? "point" : "center"), json_vector(j, t->point);
+        if (t->shape == FBF_TOOL_PLANE) json_key(j, "normal"), json_vector(j, t->normal);
+        if (t->shape == FBF_TOOL_BOX) json_key(j, "half"), json_vector(j, t->half);
+        if (t->shape == FBF_TOOL_SPHERE) json_key(j, "radius"), json_number(j, t->radius);
+        json_key(j, "move"), json_vector(j, t->move);
+        json_key(j, "friction"), json_string(j, t->friction == FBF_FRICTION_STICK ? "stick"
+                                                                                   : "none");
+        json_close(j, '}');
+    }
+    json_close(j, ']');
+    json_key(j, "grabs");
+    json_open(j, NULL, '[');
+    for (k = 0; k < o->grab_count; k++) {
+        const cli_grab *g = o->grabs + k;
+        json_open(j, NULL, '{');
+        json_key(j, "point"), json_vector(j, g->point);
+        json_key(j, "radius"), json_number(j, g->radius);
+        json_key(j, "falloff"), json_string(j, g->falloff == FBF_GRAB_RIGID ? "rigid" : "smooth");
+        json_key(j, "move"), json_vector(j, g->move);
+        json_close(j, '}');
+    }
+    json_close(j, ']');
+}
+
+static void json_outputs(cli_json *j, const cli_run_options *o)
+{
+    static const char *const names[] = {"vtp", "vtu", "vtk"};
+    int k;
+    json_key(j, "units");
+    json_open(j, NULL, '{');
+    json_key(j, "length"), string_or_null(j, o->length_unit);
+    json_key(j, "force"), string_or_null(j, o->force_unit);
+    json_key(j, "pressure"), string_or_null(j, o->pressure_unit);
+    json_close(j, '}');
+    json_key(j, "up"), json_string(j, o->up_axis == 0 ? "x" : o->up_axis == 1 ? "y" : "z");
+    json_key(j, "out"), json_string(j, o->out_dir);
+    json_key(j, "formats");
+    json_open(j, NULL, '[');
+    for (k = 0; k < 3; k++)
+        if (o->write_vtk && (o->formats & (1 << k))) json_string(j, names[k]);
+    json_close(j, ']');
+    json_key(j, "csv"), string_or_null(j, o->csv);
+}
+
+void inputs_json(cli_json *j, const run_state *s)
+{
+    const cli_run_options *o = s->o;
+    int k;
+    json_key(j, "inputs");
+    json_open(j, NULL, '{');
+    json_key(j, "command");
+    json_open(j, NULL, '[');
+    json_string(j, "fiberfluid"), json_string(j, "run");
+    for (k = 0; k < o->argc; k++) json_string(j, o->argv[k]);
+    json_close(j, ']');
+    json_key(j, "version"), json_string(j, fbf_version_string());
+    json_key(j, "mesh"), json_string(j, o->mesh);
+    json_material(j, &o->def);
+    json_scheme(j, &o->def);
+    json_key(j, "steps"), json_int(j, o->steps);
+    json_key(j, "increments"), json_int(j, o->increments);
+    json_key(j, "every"), json_int(j, o->every);
+    json_loads(j, o);
+    json_tool_specs(j, o);
+    json_outputs(j, o);
+    json_close(j, '}');
 }

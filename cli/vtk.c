@@ -1,70 +1,177 @@
-/* The VTK legacy writer: ASCII POLYDATA, every number %.17g (reads back bit for bit). */
+/* The VTK writers: XML PolyData (.vtp), XML UnstructuredGrid (.vtu), legacy ASCII (.vtk, as an
+ * UNSTRUCTURED_GRID of triangles, which meshio reads: it refuses legacy POLYDATA), and the .pvd
+ * collection. Every number is printed with %.17g, so a file reads back bit for bit. The same
+ * surface (points, triangles, point arrays, field data) goes into each format: the quantities
+ * that are one number for the body (pressure, volume...) are field data only, never cell
+ * arrays. */
 #include "cli.h"
 
 #include <stdio.h>
+#include <string.h>
 
-static void vectors(FILE *out, const char *name, int n, const double *v)
+static void print_values(FILE *out, const cli_point_array *a, int n)
+{
+    int i, k;
+    for (i = 0; i < n; i++) {
+        if (a->flags) fprintf(out, "%u\n", a->flags[i]);
+        else
+            for (k = 0; k < a->components; k++)
+                fprintf(out, "%.17g%c", a->values[a->components * i + k],
+                        k + 1 == a->components ? '\n' : ' ');
+    }
+}
+
+static void print_field_values(FILE *out, const cli_field_value *f)
+{
+    int k;
+    for (k = 0; k < f->components; k++) {
+        if (f->integer) fprintf(out, "%d", (int)f->value[k]);
+        else fprintf(out, "%.17g", f->value[k]);
+        fputc(k + 1 == f->components ? '\n' : ' ', out);
+    }
+}
+
+/* ---- XML (.vtp, .vtu) ------------------------------------------------------------------------- */
+
+static void xml_field_data(FILE *out, const cli_surface *s)
+{
+    int f;
+    if (!s->field_count) return;
+    fputs("<FieldData>\n", out);
+    for (f = 0; f < s->field_count; f++) {
+        const cli_field_value *v = s->fields + f;
+        fprintf(out, "<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\" "
+                     "NumberOfTuples=\"1\" format=\"ascii\">\n",
+                v->integer ? "Int32" : "Float64", v->name, v->components);
+        print_field_values(out, v);
+        fputs("</DataArray>\n", out);
+    }
+    fputs("</FieldData>\n", out);
+}
+
+static void xml_point_data(FILE *out, const cli_surface *s)
+{
+    int a;
+    fputs("<PointData>\n", out);
+    for (a = 0; a < s->array_count; a++) {
+        const cli_point_array *p = s->arrays + a;
+        fprintf(out, "<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\" "
+                     "format=\"ascii\">\n",
+                p->flags ? "Int32" : "Float64", p->name, p->flags ? 1 : p->components);
+        print_values(out, p, s->vertex_count);
+        fputs("</DataArray>\n", out);
+    }
+    fputs("</PointData>\n", out);
+}
+
+static void xml_points(FILE *out, const cli_surface *s)
+{
+    cli_point_array p;
+    memset(&p, 0, sizeof p);
+    p.components = 3, p.values = s->positions;
+    fputs("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+          out);
+    print_values(out, &p, s->vertex_count);
+    fputs("</DataArray>\n</Points>\n", out);
+}
+
+/* The triangles as connectivity and offsets (and, in a .vtu, their cell types: 5, a triangle). */
+static void xml_cells(FILE *out, const cli_surface *s, int grid)
 {
     int i;
-    fprintf(out, "VECTORS %s double\n", name);
-    for (i = 0; i < n; i++)
-        fprintf(out, "%.17g %.17g %.17g\n", v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    fprintf(out, "<%s>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n",
+            grid ? "Cells" : "Polys");
+    for (i = 0; i < s->triangle_count; i++)
+        fprintf(out, "%d %d %d\n", s->triangles[3 * i], s->triangles[3 * i + 1],
+                s->triangles[3 * i + 2]);
+    fputs("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n", out);
+    for (i = 0; i < s->triangle_count; i++) fprintf(out, "%d\n", 3 * (i + 1));
+    fputs("</DataArray>\n", out);
+    if (grid) {
+        fputs("<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n", out);
+        for (i = 0; i < s->triangle_count; i++) fputs("5\n", out);
+        fputs("</DataArray>\n", out);
+    }
+    fprintf(out, "</%s>\n", grid ? "Cells" : "Polys");
 }
 
-static void field_data(FILE *out, const cli_frame *f)
+static void write_xml(FILE *out, const cli_surface *s, int grid)
 {
-    fprintf(out, "FIELD FieldData 5\n");
-    fprintf(out, "pressure 1 1 double\n%.17g\n", f->pressure);
-    fprintf(out, "volume 1 1 double\n%.17g\n", f->volume);
-    fprintf(out, "rest_volume 1 1 double\n%.17g\n", f->rest_volume);
-    fprintf(out, "step 1 1 int\n%d\n", f->step);
-    fprintf(out, "steps 1 1 int\n%d\n", f->steps);
+    const char *type = grid ? "UnstructuredGrid" : "PolyData";
+    fprintf(out, "<?xml version=\"1.0\"?>\n<!-- %s -->\n<VTKFile type=\"%s\" version=\"1.0\" "
+                 "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<%s>\n",
+            s->title, type, type);
+    xml_field_data(out, s);
+    if (grid)
+        fprintf(out, "<Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n", s->vertex_count,
+                s->triangle_count);
+    else
+        fprintf(out, "<Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+                     "NumberOfStrips=\"0\" NumberOfPolys=\"%d\">\n",
+                s->vertex_count, s->triangle_count);
+    xml_point_data(out, s);
+    xml_points(out, s);
+    xml_cells(out, s, grid);
+    fprintf(out, "</Piece>\n</%s>\n</VTKFile>\n", type);
 }
 
-static void geometry(FILE *out, const cli_frame *f)
+/* ---- legacy (.vtk) ---------------------------------------------------------------------------- */
+
+static void write_legacy(FILE *out, const cli_surface *s)
 {
-    int i;
-    fprintf(out, "POINTS %d double\n", f->vertex_count);
-    for (i = 0; i < f->vertex_count; i++)
-        fprintf(out, "%.17g %.17g %.17g\n", f->positions[3 * i], f->positions[3 * i + 1],
-                f->positions[3 * i + 2]);
-    fprintf(out, "POLYGONS %d %d\n", f->triangle_count, 4 * f->triangle_count);
-    for (i = 0; i < f->triangle_count; i++)
-        fprintf(out, "3 %d %d %d\n", f->triangles[3 * i], f->triangles[3 * i + 1],
-                f->triangles[3 * i + 2]);
+    cli_point_array p;
+    int i, a;
+    fprintf(out, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\n", s->title);
+    if (s->field_count) fprintf(out, "FIELD FieldData %d\n", s->field_count);
+    for (i = 0; i < s->field_count; i++) {
+        fprintf(out, "%s %d 1 %s\n", s->fields[i].name, s->fields[i].components,
+                s->fields[i].integer ? "int" : "double");
+        print_field_values(out, s->fields + i);
+    }
+    memset(&p, 0, sizeof p);
+    p.components = 3, p.values = s->positions;
+    fprintf(out, "POINTS %d double\n", s->vertex_count);
+    print_values(out, &p, s->vertex_count);
+    fprintf(out, "CELLS %d %d\n", s->triangle_count, 4 * s->triangle_count);
+    for (i = 0; i < s->triangle_count; i++)
+        fprintf(out, "3 %d %d %d\n", s->triangles[3 * i], s->triangles[3 * i + 1],
+                s->triangles[3 * i + 2]);
+    fprintf(out, "CELL_TYPES %d\n", s->triangle_count);
+    for (i = 0; i < s->triangle_count; i++) fputs("5\n", out);
+    if (s->array_count) fprintf(out, "POINT_DATA %d\n", s->vertex_count);
+    for (a = 0; a < s->array_count; a++) {
+        const cli_point_array *v = s->arrays + a;
+        if (v->flags) fprintf(out, "SCALARS %s int 1\nLOOKUP_TABLE default\n", v->name);
+        else if (v->components == 3) fprintf(out, "VECTORS %s double\n", v->name);
+        else fprintf(out, "SCALARS %s double %d\nLOOKUP_TABLE default\n", v->name, v->components);
+        print_values(out, v, s->vertex_count);
+    }
 }
 
-static void point_data(FILE *out, const cli_frame *f)
-{
-    int i;
-    fprintf(out, "POINT_DATA %d\n", f->vertex_count);
-    vectors(out, "displacement", f->vertex_count, f->displacement);
-    vectors(out, "contact_force", f->vertex_count, f->contact);
-    vectors(out, "reaction", f->vertex_count, f->reaction);
-    vectors(out, "applied_force", f->vertex_count, f->applied);
-    fprintf(out, "SCALARS fixed int 1\nLOOKUP_TABLE default\n");
-    for (i = 0; i < f->vertex_count; i++) fprintf(out, "%u\n", f->fixed[i]);
-}
-
-static void cell_data(FILE *out, const cli_frame *f)
-{
-    int i;
-    fprintf(out, "CELL_DATA %d\nSCALARS pressure double 1\nLOOKUP_TABLE default\n",
-            f->triangle_count);
-    for (i = 0; i < f->triangle_count; i++) fprintf(out, "%.17g\n", f->pressure);
-}
-
-int cli_write_vtk(const char *path, const cli_frame *f)
+int cli_write_surface(const char *path, int format, const cli_surface *s)
 {
     FILE *out = fopen(path, "w");
     int bad;
     if (!out) return -1;
-    fprintf(out, "# vtk DataFile Version 3.0\nfiberfluid %s: step %d of %d\nASCII\n"
-                 "DATASET POLYDATA\n", fbf_version_string(), f->step, f->steps);
-    field_data(out, f);
-    geometry(out, f);
-    point_data(out, f);
-    cell_data(out, f);
+    if (format == CLI_FORMAT_VTK) write_legacy(out, s);
+    else write_xml(out, s, format == CLI_FORMAT_VTU);
+    bad = ferror(out);
+    return fclose(out) == 0 && !bad ? 0 : -1;
+}
+
+int cli_write_pvd(const char *path, const char *ext, const char *comment, int count,
+                  const cli_pvd_entry *e)
+{
+    FILE *out = fopen(path, "w");
+    int i, bad;
+    if (!out) return -1;
+    fprintf(out, "<?xml version=\"1.0\"?>\n<!-- %s -->\n<VTKFile type=\"Collection\" "
+                 "version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+                 "<Collection>\n", comment);
+    for (i = 0; i < count; i++)
+        fprintf(out, "<DataSet timestep=\"%.17g\" group=\"\" part=\"%d\" file=\"%s.%s\"/>\n",
+                e[i].time, e[i].part, e[i].file, ext);
+    fputs("</Collection>\n</VTKFile>\n", out);
     bad = ferror(out);
     return fclose(out) == 0 && !bad ? 0 : -1;
 }
