@@ -122,12 +122,6 @@ static void write_legacy(FILE *out, const cli_surface *s)
     cli_point_array p;
     int i, a;
     fprintf(out, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\n", s->title);
-    if (s->field_count) fprintf(out, "FIELD FieldData %d\n", s->field_count);
-    for (i = 0; i < s->field_count; i++) {
-        fprintf(out, "%s %d 1 %s\n", s->fields[i].name, s->fields[i].components,
-                s->fields[i].integer ? "int" : "double");
-        print_field_values(out, s->fields + i);
-    }
     memset(&p, 0, sizeof p);
     p.components = 3, p.values = s->positions;
     fprintf(out, "POINTS %d double\n", s->vertex_count);
@@ -138,6 +132,14 @@ static void write_legacy(FILE *out, const cli_surface *s)
                 s->triangles[3 * i + 2]);
     fprintf(out, "CELL_TYPES %d\n", s->triangle_count);
     for (i = 0; i < s->triangle_count; i++) fputs("5\n", out);
+    /* the field data after the cells (VTK reads it anywhere in the dataset; meshio keeps it as
+     * field data only there: right after DATASET it drops it) */
+    if (s->field_count) fprintf(out, "FIELD FieldData %d\n", s->field_count);
+    for (i = 0; i < s->field_count; i++) {
+        fprintf(out, "%s %d 1 %s\n", s->fields[i].name, s->fields[i].components,
+                s->fields[i].integer ? "int" : "double");
+        print_field_values(out, s->fields + i);
+    }
     if (s->array_count) fprintf(out, "POINT_DATA %d\n", s->vertex_count);
     for (a = 0; a < s->array_count; a++) {
         const cli_point_array *v = s->arrays + a;

@@ -1,4 +1,5 @@
-/* Reads back the .vtk that `fiberfluid run` wrote (a minimal legacy-VTK reader) and compares it
+/* Reads back the legacy .vtk that `fiberfluid run --format vtk` wrote (a minimal reader of its
+ * UNSTRUCTURED_GRID; the body's numbers as field data, no cell data) and compares it
  * with the same case run here through the API: the same library, so the displacements, fixes,
  * positions, contact forces, reactions, pressure and volume must be equal bit for bit (the file
  * has %.17g).
@@ -29,8 +30,8 @@
 #define HANG_STEPS 10
 
 typedef struct vtk {
-    int n, nt, steps_field;
-    double pressure, volume, cell_pressure;
+    int n, nt, steps_field, cell_data;
+    double pressure, volume, volume_ratio;
     double *points, *displacement, *contact, *reaction;
     int *fixed;
 } vtk;
@@ -62,6 +63,7 @@ static int read_field(FILE *in, vtk *v)
         if (comps != 1 || tuples != 1 || read_doubles(in, 1, &value)) return -1;
         if (!strcmp(name, "pressure")) v->pressure = value;
         else if (!strcmp(name, "volume")) v->volume = value;
+        else if (!strcmp(name, "volume_ratio")) v->volume_ratio = value;
         else if (!strcmp(name, "steps")) v->steps_field = (int)value;
     }
     return 0;
@@ -97,7 +99,6 @@ static int read_scalars(FILE *in, vtk *v, int cells)
         double x;
         if (read_doubles(in, 1, &x)) return -1;
         if (!cells && !strcmp(name, "fixed")) v->fixed[i] = (int)x;
-        if (cells && !strcmp(name, "pressure") && i == 0) v->cell_pressure = x;
     }
     return 0;
 }
@@ -128,12 +129,17 @@ static int read_body(FILE *in, vtk *v)
             if (fscanf(in, "%d %255s", &v->n, type) != 2 || v->n <= 0 || allocate(v) ||
                 read_doubles(in, 3 * v->n, v->points))
                 return -1;
-        } else if (!strcmp(t, "POLYGONS")) {
+        } else if (!strcmp(t, "CELLS")) {
             if (fscanf(in, "%d %d", &v->nt, &size) != 2) return -1;
             for (i = 0; i < size; i++)
                 if (fscanf(in, "%d", &x) != 1) return -1;
+        } else if (!strcmp(t, "CELL_TYPES")) { /* all 5, triangles */
+            if (fscanf(in, "%d", &size) != 1 || size != v->nt) return -1;
+            for (i = 0; i < size; i++)
+                if (fscanf(in, "%d", &x) != 1 || x != 5) return -1;
         } else if (!strcmp(t, "POINT_DATA") || !strcmp(t, "CELL_DATA")) {
             cells = t[0] == 'C';
+            v->cell_data = v->cell_data || cells;
             if (fscanf(in, "%d", &x) != 1 || x != (cells ? v->nt : v->n)) return -1;
         } else if (!strcmp(t, "VECTORS")) {
             if (read_vectors(in, v)) return -1;
@@ -153,12 +159,12 @@ static int read_vtk(const char *path, vtk *v)
     FILE *in = fopen(path, "r");
     int rc = -1;
     memset(v, 0, sizeof *v);
-    v->pressure = v->volume = v->cell_pressure = NAN;
+    v->pressure = v->volume = v->volume_ratio = NAN;
     if (!in) return -1;
     if (fgets(line, sizeof line, in) && !strncmp(line, "# vtk DataFile Version", 22) &&
         fgets(line, sizeof line, in) && fgets(line, sizeof line, in) &&
         !strncmp(line, "ASCII", 5) && fgets(line, sizeof line, in) &&
-        !strncmp(line, "DATASET POLYDATA", 16))
+        !strncmp(line, "DATASET UNSTRUCTURED_GRID", 25))
         rc = read_body(in, v);
     fclose(in);
     return rc;
@@ -279,6 +285,7 @@ static int compare(const vtk *v, fbf_body *b)
     unsigned *fixed = malloc(sizeof *fixed * (size_t)n);
     int i, bad = 0, fixed_count = 0;
     const double P = fbf_body_pressure(b), V = fbf_body_volume(b);
+    const double ratio = V / fbf_body_get_rest_volume(b);
     if (!u || !fixed || v->n != n || fbf_body_get_displacements(b, u) != FBF_OK ||
         fbf_body_get_positions(b, x) != FBF_OK || fbf_body_get_fixed(b, fixed) != FBF_OK ||
         fbf_body_get_contact_forces(b, c) != FBF_OK || fbf_body_get_reactions(b, r) != FBF_OK) {
@@ -292,8 +299,10 @@ static int compare(const vtk *v, fbf_body *b)
         for (i = 0; i < 3 * n; i++)
             c_max = fmax(c_max, fabs(c[i])), r_max = fmax(r_max, fabs(r[i]));
         bad += differ("pressure", 1, &v->pressure, &P);
-        bad += differ("cell pressure", 1, &v->cell_pressure, &P);
         bad += differ("volume", 1, &v->volume, &V);
+        bad += differ("volume_ratio", 1, &v->volume_ratio, &ratio);
+        if (v->cell_data) /* the body's numbers are field data only (issue 23) */
+            bad++, fprintf(stderr, "vtk_check: the file has cell data\n");
         for (i = 0; i < n; i++) {
             fixed_count += fixed[i] != 0;
             if ((unsigned)v->fixed[i] != fixed[i] && !bad++)
