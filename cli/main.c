@@ -80,9 +80,11 @@ static void run_usage(FILE *out)
 "    fiberfluid run --mesh liver2.obj --young 30 --fix 'nearest:0,0,15:xy' \\\n"
 "        --tool plane:z=min --tool plane:z=max+0.01 --tool-move 0,0,-0.3 \\\n"
 "        --steps 6 --every 3 --json --out out/squeeze > out/squeeze.json\n"
-"  probe it with a sphere pressed 0.4 into its side, the bottom held:\n"
-"    fiberfluid run --mesh liver2.obj --fix bottom \\\n"
-"        --tool 'sphere:center=0,-5,12,radius=1,move=0,0.4,0' --steps 4 --out out/probe\n", out);
+"  probe it with a sphere of radius 0.3 pushed 0.2 into its side, the bottom held, the\n"
+"  legacy .vtk too:\n"
+"    fiberfluid run --mesh liver2.obj --young 30 --fix bottom \\\n"
+"        --tool 'sphere:center=-0.3,-1.41,14.97,radius=0.3,move=0,0.2,0' --steps 4 \\\n"
+"        --format vtp,vtk --json --out out/probe > out/probe.json\n", out);
 }
 
 static void check_usage(FILE *out)

@@ -59,6 +59,18 @@ static int make_folders(const char *dir)
     return 0;
 }
 
+/* The folders of the --csv file's path. */
+static int csv_folder(const char *path)
+{
+    char dir[1024];
+    const char *slash = strrchr(path, '/');
+    if (!slash || slash == path) return 0;
+    if ((size_t)(slash - path) >= sizeof dir) return -1;
+    memcpy(dir, path, (size_t)(slash - path));
+    dir[slash - path] = '\0';
+    return make_folders(dir);
+}
+
 static void mesh_name(run_state *s)
 {
     const char *base = strrchr(s->o->mesh, '/'), *dot;
@@ -611,7 +623,7 @@ int cli_run(cli_run_options *o)
     if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
     if (s.pvd_count && write_pvds(&s) && !rc) rc = s.exit_code;
-    if (o->csv && s.history && history_csv(&s, o->csv) && !rc)
+    if (o->csv && s.history && (csv_folder(o->csv) || history_csv(&s, o->csv)) && !rc)
         rc = refused(&s, o->csv, FBF_E_IO, "cannot write the file");
     else if (o->csv && s.history)
         wrote(o->csv, &s);

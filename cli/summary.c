@@ -106,7 +106,7 @@ void run_summary_json(const run_state *s)
         json_string(&j, s->o->def.model == FBF_MODEL_ELASTIC ? "elastic" : "fibers");
     inputs_json(&j, s);
     if (s->body && s->pressure) json_state(&j, s);
-    if (s->history) history_json(&j, s);
+    history_json(&j, s); /* [] before the mesh is read */
     json_key(&j, "time_seconds"), json_number(&j, s->seconds);
     json_key(&j, "timings");
     json_open(&j, NULL, '{');

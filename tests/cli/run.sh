@@ -23,7 +23,8 @@ expect() {
 
 # --- run: liver2 hung by its top under gravity ---
 expect 0 "run liver2 --json" "$bin" run --mesh "$meshes/liver2.obj" --fix 'z>15.6' \
-    --young 30 --surface-tension 3 --gravity 0,0,-10 --steps 10 --json --out "$out/liver2"
+    --young 30 --surface-tension 3 --gravity 0,0,-10 --steps 10 --json --out "$out/liver2" \
+    --vtk-legacy --csv "$out/liver2/history.csv"
 cp "$out/last.out" "$out/liver2.json"
 if python3 - "$out/liver2.json" <<'EOF'
 import json, os, sys
@@ -36,12 +37,49 @@ assert abs(s["volume_ratio"] - 1) < 1e-10, s["volume_ratio"]
 assert abs(s["volume"] / s["rest_volume"] - s["volume_ratio"]) < 1e-15
 assert 0 < s["max_displacement"] < 1, s["max_displacement"]
 assert s["reaction_total"][2] < 0 and s["tools"] == [] and s["time_seconds"] >= 0
-for end in ("_010.obj", "_010.vtk", ".svg", "_pressure.svg"):
+for end in ("_010.obj", "_010.vtp", "_010.vtk", ".pvd", ".svg", "_pressure.svg"):
     assert any(f.endswith("liver2" + end) for f in s["files"]), (end, s["files"])
 for f in s["files"]:
     assert os.path.getsize(f) > 0, f
 EOF
 then pass "run liver2: the JSON summary"; else fail "run liver2: the JSON summary"; fi
+# the inputs and the per-step history (the schema shared with Python's History, docs/cli.md)
+if python3 - "$out/liver2.json" "$out/liver2/history.csv" "$out/liver2/liver2.pvd" <<'EOF'
+import csv, json, math, sys, xml.etree.ElementTree as ET
+s = json.load(open(sys.argv[1]))
+i = s["inputs"]
+assert i["mesh"].endswith("liver2.obj") and i["version"] == s["version"], i
+assert i["material"]["young"] == [30, 30, 30] and i["material"]["surface_tension"] == 3, i
+assert i["material"]["density"] == 1 and i["mode"] == "linear" and i["solver"] == "auto", i
+assert i["stepping"] == "midpoint" and i["steps"] == 10 and i["increments"] == 1, i
+assert i["gravity"] == [0, 0, -10] and i["fixes"] == ["z>15.6"] and i["tools"] == [], i
+assert i["formats"] == ["vtp", "vtk"] and i["command"][:3] == ["fiberfluid", "run", "--mesh"], i
+h = s["history"]
+keys = ["step", "load", "pressure", "volume", "volume_ratio", "max_u"]
+assert len(h) == 11 and all(list(r) == keys for r in h), (len(h), list(h[0]))
+assert [r["step"] for r in h] == list(range(11)) and [r["load"] for r in h] == [k / 10 for k in range(11)]
+assert h[0]["max_u"] == 0 and h[0]["pressure"] == 0 and h[0]["volume_ratio"] == 1, h[0]
+assert all(abs(r["volume_ratio"] - 1) < 1e-10 for r in h), [r["volume_ratio"] for r in h]
+assert all(r["volume"] / s["rest_volume"] == r["volume_ratio"] for r in h)
+u = [r["max_u"] for r in h]
+assert all(a < b for a, b in zip(u, u[1:])), u          # more gravity, more sag
+assert all(r["pressure"] < 0 for r in h[1:]), [r["pressure"] for r in h]
+last = h[-1]                                              # the summary is the last row
+assert (last["pressure"], last["volume_ratio"], last["max_u"]) == \
+    (s["pressure"], s["volume_ratio"], s["max_displacement"]), (last, s)
+# the sag grows about in proportion to the load (within 1 %: the shape is updated each step)
+assert all(abs(u[k] / u[10] - k / 10) < 0.01 for k in range(11)), [x / u[10] for x in u]
+rows = list(csv.reader(open(sys.argv[2])))
+assert rows[0] == keys, rows[0]
+assert len(rows) == 12, len(rows)
+for r, row in zip(h, rows[1:]):                           # the CSV is the JSON history
+    assert int(row[0]) == r["step"] and [float(x) for x in row[1:]] == [r[k] for k in keys[1:]], row
+sets = ET.parse(sys.argv[3]).getroot().findall("Collection/DataSet")
+assert [(d.get("timestep"), d.get("part"), d.get("file")) for d in sets] == [("1", "0", "liver2_010.vtp")], \
+    [d.attrib for d in sets]
+EOF
+then pass "run liver2: inputs, 11 history rows (volume kept, sag growing), the CSV equals it, the .pvd"
+else fail "run liver2: inputs/history/csv/pvd"; fi
 
 # --- the VTK it wrote against the same case through the API, bit for bit ---
 expect 0 "vtk_check: the VTK equals the API's run" "$build/tests/cli/vtk_check" \
@@ -52,7 +90,7 @@ cat "$out/last.out"
 expect 0 "run liver2 between two plates" "$bin" run "$meshes/liver2.obj" --young 30 \
     --surface-tension 3 --fix 'nearest:0,0,15:xy' --tool 'plane:z=min' \
     --tool 'plane:z=max+0.01' --tool-move 0,0,-0.3 --steps 6 --every 3 --json \
-    --out "$out/plates" --units mm --force-unit N
+    --out "$out/plates" --units mm --force-unit N --format vtp,vtu,vtk --csv "$out/plates.csv"
 if python3 - "$out/last.out" <<'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -62,10 +100,45 @@ assert lower["shape"] == upper["shape"] == "plane"
 assert upper["push"] > 0 and upper["active_vertices"] > 0, upper
 assert lower["push"] > 0, lower
 names = [f.rsplit("/", 1)[1] for f in s["files"]]
-for f in ("liver2_000.vtk", "liver2_003.vtk", "liver2_006.vtk", "liver2_force.svg"):
+for f in ("liver2_000.vtk", "liver2_003.vtp", "liver2_006.vtu", "liver2_force.svg",
+          "liver2_tool0_003.vtp", "liver2_tool1_006.vtk", "liver2.pvd", "liver2_vtu.pvd"):
     assert f in names, (f, names)
 EOF
 then pass "plates: both plates push, files every 3 steps"; else fail "plates: JSON"; fi
+if python3 - "$out/last.out" "$out/plates.csv" "$out/plates/liver2.pvd" <<'EOF'
+import csv, json, sys, xml.etree.ElementTree as ET
+s = json.load(open(sys.argv[1]))
+h = s["history"]
+tool = ["travel", "fx", "fy", "fz", "force", "area", "active"]
+keys = ["step", "load", "pressure", "volume", "volume_ratio", "max_u"] + \
+    ["tool%d_%s" % (t, k) for t in range(2) for k in tool]
+assert len(h) == 7 and all(list(r) == keys for r in h), list(h[0])
+assert s["inputs"]["units"] == {"length": "mm", "force": "N", "pressure": None}, s["inputs"]
+assert [t["spec"] for t in s["inputs"]["tools"]] == ["plane:z=min", "plane:z=max+0.01"]
+assert s["inputs"]["tools"][1]["move"] == [0, 0, -0.3], s["inputs"]["tools"]
+f = [r["tool1_force"] for r in h]
+assert f[0] == 0 and all(a < b for a, b in zip(f, f[1:])), f    # the squeeze: the force grows
+assert all(abs(r["tool1_travel"] - 0.05 * r["step"]) < 1e-12 for r in h), [r["tool1_travel"] for r in h]
+assert all(r["tool0_travel"] == 0 for r in h)
+for r in h[1:]:   # no gravity, the fix holds x and y only: the plates' z forces balance
+    assert r["tool1_fz"] > 0 > r["tool0_fz"], r
+    assert abs(r["tool0_fz"] + r["tool1_fz"]) < 1e-9 * r["tool1_fz"], r
+    assert abs(r["tool1_force"] - abs(r["tool1_fz"])) <= 1e-15 * r["tool1_force"], r
+    assert r["tool1_active"] > 0 and r["tool1_area"] > 0 and abs(r["volume_ratio"] - 1) < 1e-10, r
+assert h[-1]["tool1_fz"] == s["tools"][1]["force"][2] and h[-1]["tool1_area"] == s["tools"][1]["area"]
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == 7 and list(rows[0]) == keys, list(rows[0])
+for r, row in zip(h, rows):
+    for k in keys:
+        assert (int if k == "step" or k.endswith("_active") else float)(row[k]) == r[k], (k, row[k], r[k])
+sets = ET.parse(sys.argv[3]).getroot().findall("Collection/DataSet")
+got = [(float(d.get("timestep")), int(d.get("part")), d.get("file")) for d in sets]
+want = [(h[k]["tool1_travel"], p, "liver2%s_%03d.vtp" % (("", "_tool0", "_tool1")[p], k))
+        for k in (0, 3, 6) for p in range(3)]
+assert got == want, (got, want)
+EOF
+then pass "plates: 7 history rows, the force grows, plates balance, CSV = JSON, .pvd times = travel"
+else fail "plates: history/csv/pvd"; fi
 expect 0 "vtk_check plates: contact forces and reactions equal the API's" \
     "$build/tests/cli/vtk_check" "$out/plates/liver2_006.vtk" "$meshes/liver2.obj" plates
 cat "$out/last.out"
@@ -89,7 +162,8 @@ EOF
 grab=$1 drag=$2 top=$3
 expect 0 "run liver2 dragged by a grab, 200 steps" "$bin" run --mesh "$meshes/liver2.obj" \
     --up y --fix bottom --young 30 --surface-tension 3 --gravity 0,-10,0 --cull-concave \
-    --solver block --grab "$grab" --grab-move "$drag,0,0" --steps 200 --json --out "$out/grab"
+    --solver block --grab "$grab" --grab-move "$drag,0,0" --steps 200 --json --out "$out/grab" \
+    --format vtk
 if python3 - "$out/last.out" "$out/grab/liver2_200.vtk" "$drag" "$top" <<'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -141,8 +215,8 @@ grep -q 'class="zero"' "$out/plates/liver2_volume.svg" &&
 # --- the defaults (Y = 3, gamma = 3, rho = 1: the Python package's): the issue's command ---
 expect 0 "the issue's command with the default material" "$bin" run --mesh "$meshes/liver2.obj" \
     --fix 'z>15.6' --gravity 0,0,-10 --steps 10 --out "$out/issue/"
-"$bin" --help | grep -q "^  --young .*\[3\]$" && "$bin" --help |
-    grep -q "^  --surface-tension .*\[3\]$" && "$bin" --help | grep -q "^  --density .*\[1\]$" &&
+"$bin" run --help | grep -q "^  --young .*\[3\]$" && "$bin" run --help |
+    grep -q "^  --surface-tension .*\[3\]$" && "$bin" run --help | grep -q "^  --density .*\[1\]$" &&
     pass "--help shows the defaults 3, 3, 1" || fail "--help: defaults not shown"
 
 # --- the library refuses: exit 1 with the status and the message ---
@@ -171,12 +245,12 @@ grep -q "^fiberfluid run: --fix: bad selection term 'w>3'" "$out/last.err" &&
     pass "bad selection: the option named" || fail "bad selection: $(cat "$out/last.err")"
 expect 2 "a bad number" "$bin" run --mesh "$meshes/liver2.obj" --young abc
 if [ "$(cat "$out/last.err")" = "fiberfluid run: --young: 'abc' is not a number > 0 (Y or YX,YY,YZ)
-see fiberfluid --help" ]; then pass "usage error: one line and see --help"
+see fiberfluid run --help" ]; then pass "usage error: one line and see --help"
 else fail "usage error: not one line: $(head -5 "$out/last.err")"; fi
 expect 2 "a selection of no vertex" "$bin" run --mesh "$meshes/liver2.obj" --fix 'z>99' \
     --out "$out/none"
 [ "$(cat "$out/last.err")" = "fiberfluid run: --fix 'z>99' selects no vertex
-see fiberfluid --help" ] && pass "a selection of no vertex: one line" ||
+see fiberfluid run --help" ] && pass "a selection of no vertex: one line" ||
     fail "a selection of no vertex: $(cat "$out/last.err")"
 for cmd in check run repair; do
     if [ "$cmd" = repair ]; then set -- /dev/zero "$out/zero.obj"; else set -- /dev/zero; fi
@@ -312,8 +386,8 @@ grep -q "7 -> 4 triangles; 1 triangle naming a vertex out of range dropped; 2 du
     fail "repair duplicates: $(cat "$out/last.out")"
 
 # --- the model: --model fibers|elastic, --modulus E, --poisson NU ---
-"$bin" --help | grep -q "^  --model fibers|elastic .*\[fibers\]$" && "$bin" --help |
-    grep -q "^  --modulus E .*\[1\]$" && "$bin" --help | grep -q "^  --poisson NU .*\[0.5\]$" &&
+"$bin" run --help | grep -q "^  --model fibers|elastic .*\[fibers\]$" && "$bin" run --help |
+    grep -q "^  --modulus E .*\[1\]$" && "$bin" run --help | grep -q "^  --poisson NU .*\[0.5\]$" &&
     pass "--help shows --model, --modulus, --poisson" || fail "--help: the model's options"
 expect 2 "--model of no model" "$bin" run --mesh "$meshes/ball.obj" --model solid
 grep -q "^fiberfluid run: --model: 'solid' is not fibers or elastic$" "$out/last.err" &&
@@ -338,7 +412,7 @@ for m in default fibers; do
     expect 0 "ball hung, model $m" "$bin" "$@"
     cp "$out/last.out" "$out/model-$m.json"
 done
-cmp -s "$out/model-default/ball_002.vtk" "$out/model-fibers/ball_002.vtk" &&
+cmp -s "$out/model-default/ball_002.vtp" "$out/model-fibers/ball_002.vtp" &&
     grep -q '"model": *"fibers"' "$out/model-fibers.json" &&
     pass "--model fibers: the default's VTK (--modulus, --poisson not read)" ||
     fail "--model fibers differs from the default"
@@ -357,6 +431,96 @@ assert abs(e["volume_ratio"] - 1) < 1e-9, e["volume_ratio"]
 EOF
 then pass "--model elastic --modulus 3: runs, its own answer, the volume kept"
 else fail "--model elastic: exit $rc: $(head -3 "$out/last.err")"; fi
+
+# --- the help of each command: its own usage and examples (the run examples run as printed) ---
+for cmd in run check repair; do
+    expect 0 "$cmd --help" "$bin" "$cmd" --help
+    cp "$out/last.out" "$out/help-$cmd.txt"
+    grep -q "^usage: fiberfluid $cmd " "$out/help-$cmd.txt" && grep -q "^Example" "$out/help-$cmd.txt" &&
+        pass "$cmd --help: its usage line and an example" || fail "$cmd --help: $(head -3 "$out/help-$cmd.txt")"
+    "$bin" help "$cmd" | cmp -s - "$out/help-$cmd.txt" && pass "help $cmd = $cmd --help" ||
+        fail "help $cmd differs from $cmd --help"
+done
+"$bin" --help >"$out/help-top.txt"
+for a in run check repair top; do for b in run check repair top; do
+    [ "$a" \< "$b" ] && cmp -s "$out/help-$a.txt" "$out/help-$b.txt" && fail "help: $a and $b print the same page"
+done; done
+grep -q "fiberfluid run --help" "$out/help-top.txt" && ! grep -q -- "--surface-tension" "$out/help-top.txt" &&
+    pass "--help: the overview, pointing to each command's --help" || fail "--help: $(cat "$out/help-top.txt")"
+for what in "hang" "squeeze" "probe"; do
+    grep -q "^  $what " "$out/help-run.txt" && pass "run --help: a '$what' example" ||
+        fail "run --help: no '$what' example"
+done
+# the examples as printed, liver2.obj and out/ replaced by this test's paths
+mkdir -p "$out/help"
+sed -n '/^Examples:/,$p' "$out/help-run.txt" | sed -n '/^    fiberfluid\|^        /p' |
+    sed "s#^    fiberfluid#\"\$bin\"#; s#liver2.obj#$meshes/liver2.obj#; s#out/#$out/help/#g" \
+        >"$out/help/examples.sh"
+expect 0 "run --help: its three examples run as printed" env bin="$bin" sh -e "$out/help/examples.sh"
+if python3 - "$out/help" <<'EOF'
+import csv, json, sys
+d = sys.argv[1]
+hang = list(csv.DictReader(open(d + "/hang.csv")))
+assert len(hang) == 11 and float(hang[-1]["max_u"]) > 0, hang[-1]
+squeeze, probe = (json.load(open("%s/%s.json" % (d, n))) for n in ("squeeze", "probe"))
+assert squeeze["tools"][1]["push"] > 0 and len(squeeze["history"]) == 7, squeeze["tools"]
+f = [r["tool0_force"] for r in probe["history"]]
+assert f[0] == 0 and all(a < b for a, b in zip(f, f[1:])), f   # the probe pushes harder as it goes in
+assert probe["history"][-1]["tool0_active"] > 0 and probe["history"][-1]["tool0_fy"] < 0
+EOF
+then pass "run --help examples: the hang's CSV, the squeeze's and the probe's growing forces"
+else fail "run --help examples: their results"; fi
+
+# --- "did you mean" for unknown options and commands ---
+expect 2 "run --yung" "$bin" run --mesh "$meshes/liver2.obj" --yung 30
+[ "$(cat "$out/last.err")" = "fiberfluid run: unknown option '--yung'; did you mean --young?
+see fiberfluid run --help" ] && pass "--yung: did you mean --young?" || fail "--yung: $(cat "$out/last.err")"
+expect 2 "run --surface-tenson=3" "$bin" run --mesh "$meshes/liver2.obj" --surface-tenson=3
+grep -q "did you mean --surface-tension?" "$out/last.err" && pass "--surface-tenson: did you mean" ||
+    fail "--surface-tenson: $(cat "$out/last.err")"
+expect 2 "run --frobnicate" "$bin" run --mesh "$meshes/liver2.obj" --frobnicate
+! grep -q "did you mean" "$out/last.err" && pass "--frobnicate: no far-fetched guess" ||
+    fail "--frobnicate: $(cat "$out/last.err")"
+expect 2 "check --jsn" "$bin" check --jsn "$meshes/ball.obj"
+grep -q "did you mean --json?" "$out/last.err" && pass "check --jsn: did you mean --json?" ||
+    fail "check --jsn: $(cat "$out/last.err")"
+expect 2 "fiberfluid rn" "$bin" rn
+grep -q "unknown command 'rn'; did you mean run?" "$out/last.err" && pass "rn: did you mean run?" ||
+    fail "rn: $(cat "$out/last.err")"
+
+# --- run on a mesh the library refuses: try fiberfluid repair ---
+expect 1 "run on liver.obj (42 unused vertices)" "$bin" run --mesh "$meshes/liver.obj" --fix top \
+    --out "$out/refused"
+grep -q "^fiberfluid run: hint: .*fiberfluid check .*liver.obj.*fiberfluid repair .*liver.obj" \
+    "$out/last.err" && pass "a refused mesh: the hint names check and repair" ||
+    fail "a refused mesh: $(cat "$out/last.err")"
+expect 1 "run on a file the OBJ loader refuses (NaN)" "$bin" run --mesh "$out/bad.obj" --json \
+    --out "$out/refused"
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["status"]=="error" and "fiberfluid repair" in s["hint"] and s["history"]==[] and s["inputs"]["mesh"].endswith("bad.obj"), s' \
+    "$out/last.out" && pass "a refused file: the hint in the JSON, the inputs, an empty history" ||
+    fail "a refused file JSON: $(cat "$out/last.out")"
+expect 1 "run on a missing file" "$bin" run --mesh "$out/no-such.obj" --fix all
+! grep -q "hint" "$out/last.err" && pass "a missing file: no repair hint" || fail "missing: $(cat "$out/last.err")"
+
+# --- every VTK file the runs wrote, read by meshio (pip) as a user would ---
+expect 0 "ball pressed by a box and probed by a sphere, all three formats" "$bin" run \
+    --mesh "$meshes/ball.obj" --fix bottom --tool 'box:center=0,0,1.6,half=2,2,0.5,move=0,0,-0.2' \
+    --tool 'sphere:center=1.35,0,0,radius=0.3,move=-0.1,0,0' --steps 2 --every 1 \
+    --format vtp,vtu,vtk --no-svg --no-obj --out "$out/shapes"
+venv=$build/venv
+if { [ -x "$venv/bin/python" ] || python3 -m venv "$venv" >/dev/null 2>&1; } &&
+    { "$venv/bin/python" -c 'import meshio' 2>/dev/null ||
+        "$venv/bin/python" -m pip install -q --disable-pip-version-check meshio >"$out/pip.log" 2>&1; }
+then
+    expect 0 "meshio reads every .vtu and .vtk written, each .vtp equals its .vtu, the .pvd files" \
+        "$venv/bin/python" "$(dirname "$0")/read_vtk.py" "$out/liver2" "$out/plates" "$out/grab" \
+        "$out/shapes" "$out/help/probe" "$out/help/squeeze"
+    cat "$out/last.out"
+elif [ "${FBF_REQUIRE_MESHIO:-0}" = 1 ]; then
+    fail "meshio could not be installed into $venv (FBF_REQUIRE_MESHIO=1): $(tail -3 "$out/pip.log" 2>/dev/null)"
+else
+    echo "test-cli: skipped: meshio could not be installed into $venv (no network?); CI sets FBF_REQUIRE_MESHIO=1"
+fi
 
 if [ "$failures" = 0 ]; then echo "test-cli: passed"; exit 0; fi
 echo "test-cli: $failures FAILED"
