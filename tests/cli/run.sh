@@ -82,8 +82,8 @@ then pass "run liver2: inputs, 11 history rows (volume kept, sag growing), the C
 else fail "run liver2: inputs/history/csv/pvd"; fi
 
 # --- the VTK it wrote against the same case through the API, bit for bit ---
-expect 0 "vtk_check: the VTK equals the API's run" "$build/tests/cli/vtk_check" \
-    "$out/liver2/liver2_010.vtk" "$meshes/liver2.obj"
+expect 0 "vtk_check: the VTK and the --csv history equal the API's run" "$build/tests/cli/vtk_check" \
+    "$out/liver2/liver2_010.vtk" "$meshes/liver2.obj" hang "$out/liver2/history.csv"
 cat "$out/last.out"
 
 # --- run with two plates closing on liver2 (a mammography-like squeeze), every 5 steps ---
@@ -139,8 +139,9 @@ assert got == want, (got, want)
 EOF
 then pass "plates: 7 history rows, the force grows, plates balance, CSV = JSON, .pvd times = travel"
 else fail "plates: history/csv/pvd"; fi
-expect 0 "vtk_check plates: contact forces and reactions equal the API's" \
-    "$build/tests/cli/vtk_check" "$out/plates/liver2_006.vtk" "$meshes/liver2.obj" plates
+expect 0 "vtk_check plates: contact forces, reactions and the history equal the API's" \
+    "$build/tests/cli/vtk_check" "$out/plates/liver2_006.vtk" "$meshes/liver2.obj" plates \
+    "$out/plates.csv"
 cat "$out/last.out"
 
 # --- the issue's drag (fbf_body_grab): liver2 (y up, its lowest 5 % fixed) grabbed at its top

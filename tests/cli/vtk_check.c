@@ -16,8 +16,11 @@
  *           (0, 0, -0.3) * s / 6 before step s = 1..6, one increment each: the contact forces
  *           and the reactions are not zero.
  *
- * Usage: vtk_check FILE.vtk MESH.obj [hang|plates] (hang). Exit 0 when everything agrees, 1
- * otherwise. */
+ * With HISTORY.csv (the run's --csv), also the per-step history computed here from the API
+ * with the schema's operations (docs/cli.md), every cell ==.
+ *
+ * Usage: vtk_check FILE.vtk MESH.obj [hang|plates [HISTORY.csv]] (hang). Exit 0 when everything
+ * agrees, 1 otherwise. */
 #include <fiberfluid.h>
 
 #include <math.h>
@@ -172,6 +175,48 @@ static int read_vtk(const char *path, vtk *v)
 
 /* ---- the same case through the API ----------------------------------------------------------- */
 
+/* The history row of the schema (docs/cli.md), computed here from the API as Python's History
+ * does: step, load, P, V, V/V0, max |u|, then per tool travel, fx, fy, fz, |F|, area, active. */
+#define MAX_TOOLS 2
+#define ROW (6 + 7 * MAX_TOOLS)
+
+static double norm3(const double v[3])
+{
+    return sqrt((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+}
+
+static int record(fbf_body *b, int step, int steps, int tools, const int *id, double *start,
+                  double *row)
+{
+    const int n = fbf_body_vertex_count(b);
+    double *u = malloc(sizeof *u * 3 * (size_t)n), best = 0;
+    int i, t, k;
+    if (!row) return free(u), 0;
+    if (!u || fbf_body_get_displacements(b, u) != FBF_OK) return free(u), -1;
+    for (i = 0; i < n; i++) {
+        const double m = sqrt((u[3 * i] * u[3 * i] + u[3 * i + 1] * u[3 * i + 1]) +
+                              u[3 * i + 2] * u[3 * i + 2]);
+        if (m > best) best = m;
+    }
+    free(u);
+    row += step * ROW;
+    row[0] = step, row[1] = (double)step / steps, row[2] = fbf_body_get_pressure(b);
+    row[3] = fbf_body_get_volume(b), row[4] = row[3] / fbf_body_get_rest_volume(b);
+    row[5] = best;
+    for (t = 0; t < tools; t++) {
+        double p[3], q[4], d[3], *r = row + 6 + 7 * t;
+        fbf_tool_contact c;
+        if (fbf_body_get_tool_pose(b, id[t], p, q) != FBF_OK ||
+            fbf_body_get_tool_contact(b, id[t], &c) != FBF_OK)
+            return -1;
+        if (step == 0) memcpy(start + 3 * t, p, sizeof p);
+        for (k = 0; k < 3; k++) d[k] = p[k] - start[3 * t + k];
+        r[0] = norm3(d), r[1] = c.force[0], r[2] = c.force[1], r[3] = c.force[2];
+        r[4] = norm3(c.force), r[5] = c.area, r[6] = c.active_vertices;
+    }
+    return 0;
+}
+
 static fbf_body *create(const fbf_mesh *m)
 {
     fbf_body_def def = fbf_default_body_def();
@@ -191,7 +236,7 @@ static fbf_body *fail(fbf_body *b)
     return NULL;
 }
 
-static fbf_body *run_hang(const fbf_mesh *m)
+static fbf_body *run_hang(const fbf_mesh *m, double *history)
 {
     fbf_body *b = create(m);
     int i, s;
@@ -199,10 +244,12 @@ static fbf_body *run_hang(const fbf_mesh *m)
     for (i = 0; i < m->vertex_count; i++)
         if (m->positions[3 * i + 2] > FIX_Z && fbf_body_fix(b, i, FBF_AXIS_ALL) != FBF_OK)
             return fail(b);
+    if (record(b, 0, HANG_STEPS, 0, NULL, NULL, history)) return fail(b);
     for (s = 1; s <= HANG_STEPS; s++) {
         const double g[3] = {0, 0, -10}, a[3] = {g[0] * s / HANG_STEPS, g[1] * s / HANG_STEPS,
                                                  g[2] * s / HANG_STEPS};
-        if (fbf_body_set_acceleration(b, a) != FBF_OK || fbf_body_step(b, 1) != FBF_OK)
+        if (fbf_body_set_acceleration(b, a) != FBF_OK || fbf_body_step(b, 1) != FBF_OK ||
+            record(b, s, HANG_STEPS, 0, NULL, NULL, history))
             return fail(b);
     }
     return b;
@@ -223,8 +270,9 @@ static void rotation_to(const double normal[3], double q[4])
     q[0] /= s, q[1] /= s, q[3] /= s;
 }
 
-static fbf_body *run_plates(const fbf_mesh *m)
+static fbf_body *run_plates(const fbf_mesh *m, double *history)
 {
+    double start[3 * MAX_TOOLS];
     const double target[3] = {0, 0, 15}, zero[3] = {0, 0, 0};
     const double normal[2][3] = {{0, 0, 1}, {0, 0, -1}}, move[2][3] = {{0, 0, 0}, {0, 0, -0.3}};
     double lo = m->positions[2], hi = m->positions[2], point[2][3] = {{0, 0, 0}, {0, 0, 0}};
@@ -250,6 +298,7 @@ static fbf_body *run_plates(const fbf_mesh *m)
         rotation_to(normal[t], def.rotation);
         if (fbf_body_add_tool(b, &def, id + t) != FBF_OK) return fail(b);
     }
+    if (record(b, 0, PLATE_STEPS, 2, id, start, history)) return fail(b);
     for (s = 1; s <= PLATE_STEPS; s++) {
         if (fbf_body_set_acceleration(b, zero) != FBF_OK) return fail(b);
         for (t = 0; t < 2; t++) {
@@ -258,7 +307,8 @@ static fbf_body *run_plates(const fbf_mesh *m)
             rotation_to(normal[t], q);
             if (fbf_body_set_tool_pose(b, id[t], p, q) != FBF_OK) return fail(b);
         }
-        if (fbf_body_step(b, 1) != FBF_OK) return fail(b);
+        if (fbf_body_step(b, 1) != FBF_OK || record(b, s, PLATE_STEPS, 2, id, start, history))
+            return fail(b);
     }
     return b;
 }
@@ -319,19 +369,56 @@ static int compare(const vtk *v, fbf_body *b)
     return bad != 0;
 }
 
+/* The CLI's --csv of the case against the API's rows: every cell == (an empty cell: NaN). */
+static int compare_history(const char *path, const double *rows, int steps, int tools)
+{
+    char line[8192];
+    FILE *in = fopen(path, "r");
+    int r = 0, bad = 0;
+    const int columns = 6 + 7 * tools;
+    if (!in || !fgets(line, sizeof line, in)) {
+        fprintf(stderr, "vtk_check: cannot read %s\n", path);
+        if (in) fclose(in);
+        return 1;
+    }
+    while (fgets(line, sizeof line, in) && r <= steps) {
+        const char *p = line;
+        int c;
+        for (c = 0; c < columns; c++) {
+            char *end;
+            const double x = *p == ',' || *p == '\n' ? NAN : strtod(p, &end);
+            const double want = rows[r * ROW + c];
+            if (!(x == want) && !(isnan(x) && isnan(want)) && !bad++)
+                fprintf(stderr, "vtk_check: %s row %d column %d: CLI %.17g, API %.17g\n", path,
+                        r, c, x, want);
+            p = strchr(p, ',');
+            if (!p) break;
+            p++;
+        }
+        if (c < columns - 1 && !bad++) fprintf(stderr, "vtk_check: %s row %d short\n", path, r);
+        r++;
+    }
+    fclose(in);
+    if (r != steps + 1) return fprintf(stderr, "vtk_check: %s: %d rows\n", path, r), 1;
+    if (!bad)
+        printf("vtk_check: the %d history rows of %s equal the API's bit for bit\n", r, path);
+    return bad != 0;
+}
+
 int main(int argc, char **argv)
 {
+    double history[(HANG_STEPS + 1) * ROW]; /* HANG_STEPS >= PLATE_STEPS */
     char error[FBF_ERROR_SIZE];
     fbf_mesh m;
     fbf_body *b;
     vtk v;
     int rc = 1, plates, steps;
-    if (argc < 3 || argc > 4 ||
-        (argc == 4 && strcmp(argv[3], "hang") != 0 && strcmp(argv[3], "plates") != 0)) {
-        fprintf(stderr, "usage: vtk_check FILE.vtk MESH.obj [hang|plates]\n");
+    if (argc < 3 || argc > 5 ||
+        (argc >= 4 && strcmp(argv[3], "hang") != 0 && strcmp(argv[3], "plates") != 0)) {
+        fprintf(stderr, "usage: vtk_check FILE.vtk MESH.obj [hang|plates [HISTORY.csv]]\n");
         return 2;
     }
-    plates = argc == 4 && !strcmp(argv[3], "plates");
+    plates = argc >= 4 && !strcmp(argv[3], "plates");
     steps = plates ? PLATE_STEPS : HANG_STEPS;
     if (read_vtk(argv[1], &v) != 0) {
         fprintf(stderr, "vtk_check: cannot read %s as legacy VTK POLYDATA\n", argv[1]);
@@ -341,7 +428,8 @@ int main(int argc, char **argv)
     } else if (fbf_mesh_load_obj(argv[2], NULL, &m, error, sizeof error) != FBF_OK) {
         fprintf(stderr, "vtk_check: %s: %s\n", argv[2], error);
     } else {
-        if ((b = plates ? run_plates(&m) : run_hang(&m))) rc = compare(&v, b);
+        if ((b = plates ? run_plates(&m, history) : run_hang(&m, history))) rc = compare(&v, b);
+        if (b && argc == 5 && compare_history(argv[4], history, steps, plates ? 2 : 0)) rc = 1;
         fbf_body_destroy(b);
         fbf_mesh_free(&m);
     }
