@@ -118,6 +118,7 @@ typedef struct cli_run_options {
     int steps, increments, every, up_axis;
     int quiet, json, write_obj, write_vtk, write_svg;
     int formats;         /* CLI_FORMAT_* bits of --format; written when write_vtk */
+    int vtk_legacy;      /* --vtk-legacy: CLI_FORMAT_VTK added to formats */
     const char *csv;     /* --csv FILE: the history as a table, or NULL */
     int argc;            /* the arguments after "run", for the JSON's inputs */
     char **argv;

@@ -84,13 +84,8 @@ static int opt_format(cli_run_options *o, const char *v, char *e)
     return 0;
 }
 
-/* --vtk-legacy: the legacy .vtk too. */
-static int opt_vtk_legacy(cli_run_options *o, const char *v, char *e)
-{
-    (void)v, (void)e;
-    o->formats |= CLI_FORMAT_VTK;
-    return 0;
-}
+/* --vtk-legacy: the legacy .vtk too (added to --format's list after parsing, wherever it is). */
+FLAG(opt_vtk_legacy, vtk_legacy, 1)
 
 static int opt_fix(cli_run_options *o, const char *v, char *e)
 {
@@ -429,6 +424,7 @@ int cli_run_parse(int argc, char **argv, cli_run_options *o, int *done)
         }
         if ((used = one(o, argc, argv, i, error)) < 0) goto usage;
     }
+    if (o->vtk_legacy) o->formats |= CLI_FORMAT_VTK;
     if (o->mesh) return CLI_OK;
     snprintf(error, sizeof error, "run needs --mesh FILE");
 usage:
