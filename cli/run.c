@@ -14,7 +14,7 @@
 
 /* ---- failures and files ---------------------------------------------------------------------- */
 
-static int refused(run_state *s, const char *what, fbf_status st, const char *message)
+int run_refused(run_state *s, const char *what, fbf_status st, const char *message)
 {
     snprintf(s->what, sizeof s->what, "%.500s", what);
     snprintf(s->message, sizeof s->message, "%s", message ? message : "");
@@ -32,10 +32,10 @@ static int usage(run_state *s, const char *what)
 
 static int body_refused(run_state *s, const char *what, fbf_status st)
 {
-    return refused(s, what, st, fbf_body_get_last_error(s->body));
+    return run_refused(s, what, st, fbf_body_get_last_error(s->body));
 }
 
-static void wrote(const char *path, void *user)
+void run_wrote(const char *path, void *user)
 {
     run_state *s = user;
     const size_t len = strlen(path) + 1;
@@ -152,10 +152,10 @@ static int load(run_state *s)
     if (st != FBF_OK) {
         snprintf(what, sizeof what, "cannot load %s", s->o->mesh);
         if (readable(s->o->mesh)) s->hint = repair_hint(s);
-        return refused(s, what, st, error);
+        return run_refused(s, what, st, error);
     }
     s->n = s->mesh.vertex_count, s->nt = s->mesh.triangle_count;
-    return allocate(s) ? refused(s, "out of memory", FBF_E_NOMEM, NULL) : 0;
+    return allocate(s) ? run_refused(s, "out of memory", FBF_E_NOMEM, NULL) : 0;
 }
 
 static int create(run_state *s)
@@ -168,7 +168,7 @@ static int create(run_state *s)
     if (s->tty) def.progress = progress, def.progress_user = s;
     st = fbf_body_create_ex(&def, &s->body, error, sizeof error);
     if (st == FBF_E_BAD_MESH) s->hint = repair_hint(s);
-    return st != FBF_OK ? refused(s, "the body was refused", st, error) : 0;
+    return st != FBF_OK ? run_refused(s, "the body was refused", st, error) : 0;
 }
 
 /* Marks the selection's vertices; a selection that takes none is a usage error. */
@@ -193,7 +193,7 @@ static int fix(run_state *s)
     unsigned char *mark = malloc((size_t)s->n);
     int f, i, rc = 0;
     fbf_status st;
-    if (!mark) return refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    if (!mark) return run_refused(s, "out of memory", FBF_E_NOMEM, NULL);
     for (f = 0; f < s->o->fix_count && !rc; f++) {
         memset(mark, 0, (size_t)s->n);
         rc = select_vertices(s, s->o->fixes + f, "--fix", mark);
@@ -213,7 +213,7 @@ static int forces(run_state *s)
 {
     unsigned char *mark = calloc((size_t)s->n, 1), *any = calloc((size_t)s->n, 1);
     int f, i, k, rc = 0;
-    if (!mark || !any) rc = refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    if (!mark || !any) rc = run_refused(s, "out of memory", FBF_E_NOMEM, NULL);
     for (f = 0; f < s->o->force_count && !rc; f++) {
         memset(mark, 0, (size_t)s->n);
         rc = select_vertices(s, &s->o->forces[f].where, "--force", mark);
@@ -361,163 +361,6 @@ static void report_step(const run_state *s, int step, double seconds)
 
 /* ---- files ----------------------------------------------------------------------------------- */
 
-static const char *const format_ext[3] = {"vtp", "vtu", "vtk"};
-
-static void field(cli_surface *f, const char *name, double value, int integer)
-{
-    cli_field_value *v = f->fields + f->field_count++;
-    v->name = name, v->components = 1, v->integer = integer, v->value[0] = value;
-}
-
-static void array(cli_surface *f, const char *name, int components, const double *values,
-                  const unsigned *flags)
-{
-    cli_point_array *a = f->arrays + f->array_count++;
-    a->name = name, a->components = components, a->values = values, a->flags = flags;
-}
-
-/* The body at step `step`: point arrays per vertex, the numbers of the body as field data. */
-static void body_surface(run_state *s, int step, cli_surface *f)
-{
-    const double *row = s->history + (size_t)step * history_width(s);
-    int i;
-    for (i = 0; i < s->n; i++) { /* as max_u in the history */
-        const double *u = s->disp + 3 * i;
-        s->magnitude[i] = sqrt((u[0] * u[0] + u[1] * u[1]) + u[2] * u[2]);
-    }
-    memset(f, 0, sizeof *f);
-    f->vertex_count = s->n, f->triangle_count = s->nt;
-    f->positions = s->xyz, f->triangles = s->mesh.triangles;
-    array(f, "displacement", 3, s->disp, NULL);
-    array(f, "displacement_magnitude", 1, s->magnitude, NULL);
-    array(f, "contact_force", 3, s->contact, NULL);
-    array(f, "reaction", 3, s->reaction, NULL);
-    array(f, "applied_force", 3, s->applied, NULL);
-    array(f, "fixed", 1, NULL, s->fixed);
-    field(f, "pressure", row[1], 0);
-    field(f, "volume", row[2], 0);
-    field(f, "rest_volume", fbf_body_get_rest_volume(s->body), 0);
-    field(f, "volume_ratio", row[3], 0);
-    field(f, "load", row[0], 0);
-    field(f, "time", history_time(s, step), 0);
-    field(f, "step", step, 1);
-    field(f, "steps", s->o->steps, 1);
-}
-
-/* Tool t at step `step` (its surface in s->tool_xyz), its force, area and travel as field data. */
-static void tool_surface(run_state *s, int step, int t, const double centre[3], double diagonal,
-                         cli_surface *f)
-{
-    const double *row = s->history + (size_t)step * history_width(s) + HISTORY_COLUMNS +
-                        HISTORY_TOOL_COLUMNS * t;
-    double p[3], q[4];
-    cli_field_value *force;
-    memset(f, 0, sizeof *f);
-    (void)fbf_body_get_tool_pose(s->body, s->tool_ids[t], p, q);
-    f->vertex_count = cli_tool_surface(s->o->tools + t, p, q, centre, diagonal, s->tool_xyz,
-                                       s->tool_triangles, &f->triangle_count);
-    f->positions = s->tool_xyz, f->triangles = s->tool_triangles;
-    field(f, "tool", t, 1);
-    force = f->fields + f->field_count;
-    field(f, "force", row[1], 0);
-    force->components = 3, force->value[1] = row[2], force->value[2] = row[3];
-    field(f, "force_magnitude", row[4], 0);
-    field(f, "area", row[5], 0);
-    field(f, "active_vertices", row[6], 1);
-    field(f, "travel", row[0], 0);
-    field(f, "load", row[-HISTORY_TOOL_COLUMNS * t - HISTORY_COLUMNS], 0);
-    field(f, "time", history_time(s, step), 0);
-    field(f, "step", step, 1);
-}
-
-/* The centre and diagonal of the body's bounding box now (a plane's patch is sized to it). */
-static double bounds(const run_state *s, double centre[3])
-{
-    double lo[3], hi[3];
-    int i, k;
-    for (k = 0; k < 3; k++) lo[k] = hi[k] = s->xyz[k];
-    for (i = 0; i < s->n; i++)
-        for (k = 0; k < 3; k++)
-            lo[k] = fmin(lo[k], s->xyz[3 * i + k]), hi[k] = fmax(hi[k], s->xyz[3 * i + k]);
-    for (k = 0; k < 3; k++) centre[k] = (lo[k] + hi[k]) / 2;
-    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                (hi[2] - lo[2]) * (hi[2] - lo[2]));
-}
-
-static int remember(run_state *s, double time, int part, const char *base)
-{
-    if (s->pvd_count == s->pvd_capacity) {
-        const int cap = s->pvd_capacity ? 2 * s->pvd_capacity : 64;
-        cli_pvd_entry *grown = realloc(s->pvd, (size_t)cap * sizeof *grown);
-        if (!grown) return -1;
-        s->pvd = grown, s->pvd_capacity = cap;
-    }
-    s->pvd[s->pvd_count].time = time, s->pvd[s->pvd_count].part = part;
-    snprintf(s->pvd[s->pvd_count].file, sizeof s->pvd->file, "%s", base);
-    s->pvd_count++;
-    return 0;
-}
-
-/* The body's and each tool's file of frame `step` in every --format. */
-static int write_vtk_files(run_state *s, int step)
-{
-    char path[1200], base[300], title[400];
-    cli_surface f;
-    double centre[3], diagonal = bounds(s, centre);
-    int part, k;
-    for (part = 0; part <= s->o->tool_count; part++) {
-        if (part == 0) {
-            snprintf(base, sizeof base, "%s_%03d", s->name, step);
-            body_surface(s, step, &f);
-            snprintf(title, sizeof title, "fiberfluid %s: %s, step %d of %d",
-                     fbf_version_string(), s->name, step, s->o->steps);
-        } else {
-            snprintf(base, sizeof base, "%s_tool%d_%03d", s->name, part - 1, step);
-            tool_surface(s, step, part - 1, centre, diagonal, &f);
-            snprintf(title, sizeof title, "fiberfluid %s: %s, tool %d (%s), step %d of %d",
-                     fbf_version_string(), s->name, part - 1,
-                     cli_tool_shape_name(s->o->tools[part - 1].shape), step, s->o->steps);
-        }
-        f.title = title;
-        for (k = 0; k < 3; k++) {
-            if (!(s->o->formats & (1 << k))) continue;
-            snprintf(path, sizeof path, "%s/%s.%s", s->o->out_dir, base, format_ext[k]);
-            if (cli_write_surface(path, 1 << k, &f))
-                return refused(s, path, FBF_E_IO, "cannot write the file");
-            wrote(path, s);
-        }
-        if (remember(s, history_time(s, step), part, base))
-            return refused(s, "out of memory", FBF_E_NOMEM, NULL);
-    }
-    return 0;
-}
-
-/* NAME.pvd (the .vtp files, else the .vtu), NAME_vtu.pvd when both are written. */
-static int write_pvds(run_state *s)
-{
-    char path[1200], comment[600];
-    int k, first = 1;
-    const char *time = "the load fraction step/steps";
-    for (k = 0; k < s->o->tool_count; k++) {
-        const double *m = s->o->tools[k].move;
-        if (m[0] != 0 || m[1] != 0 || m[2] != 0) {
-            time = "the travel of the first moving tool, |p(step) - p(0)|";
-            break;
-        }
-    }
-    snprintf(comment, sizeof comment, "fiberfluid %s: %s; timestep: %s; part 0 the body, "
-             "part 1 + t tool t", fbf_version_string(), s->name, time);
-    for (k = 0; k < 2 && s->pvd_count; k++) {
-        if (!(s->o->formats & (1 << k))) continue;
-        snprintf(path, sizeof path, "%s/%s%s.pvd", s->o->out_dir, s->name, first ? "" : "_vtu");
-        if (cli_write_pvd(path, format_ext[k], comment, s->pvd_count, s->pvd))
-            return refused(s, path, FBF_E_IO, "cannot write the file");
-        wrote(path, s);
-        first = 0;
-    }
-    return 0;
-}
-
 static int write_frame(run_state *s, int step)
 {
     char path[1200];
@@ -529,10 +372,10 @@ static int write_frame(run_state *s, int step)
             return body_refused(s, "mesh", st);
         st = fbf_mesh_save_obj(path, &m);
         fbf_mesh_free(&m);
-        if (st != FBF_OK) return refused(s, path, st, "cannot write the file");
-        wrote(path, s);
+        if (st != FBF_OK) return run_refused(s, path, st, "cannot write the file");
+        run_wrote(path, s);
     }
-    return s->o->write_vtk ? write_vtk_files(s, step) : 0;
+    return s->o->write_vtk ? run_write_vtk_files(s, step) : 0;
 }
 
 static int due(const run_state *s, int step)
@@ -557,13 +400,13 @@ static int pictures(run_state *s)
     p.applied = s->force_count ? s->applied : NULL;
     p.contact = s->o->tool_count ? s->contact : NULL;
     p.pressure = s->pressure[s->o->steps], p.volume_ratio = 1 + s->volume_error[s->o->steps];
-    if (cli_write_picture(&p)) return refused(s, path, FBF_E_IO, "cannot write the file");
-    wrote(path, s);
+    if (cli_write_picture(&p)) return run_refused(s, path, FBF_E_IO, "cannot write the file");
+    run_wrote(path, s);
     h.steps = s->o->steps, h.tool_count = s->o->tool_count, h.pressure = s->pressure;
     h.volume_error = s->volume_error, h.tool_force = s->tool_force;
     snprintf(path, sizeof path, "%s/%s", s->o->out_dir, s->name);
-    if (cli_write_plots(path, s->o, &h, wrote, s))
-        return refused(s, path, FBF_E_IO, "cannot write the plots");
+    if (cli_write_plots(path, s->o, &h, run_wrote, s))
+        return run_refused(s, path, FBF_E_IO, "cannot write the plots");
     return 0;
 }
 
@@ -615,18 +458,18 @@ int cli_run(cli_run_options *o)
     s.tty = !o->quiet && isatty(STDERR_FILENO);
     mesh_name(&s);
     rc = load(&s);
-    if (!rc && make_folders(o->out_dir)) rc = refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
+    if (!rc && make_folders(o->out_dir)) rc = run_refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
     if (!rc) rc = create(&s);
     if (!rc) rc = fix(&s);
     if (!rc) rc = forces(&s);
     if (!rc) rc = tools(&s, o);
     if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
-    if (s.pvd_count && write_pvds(&s) && !rc) rc = s.exit_code;
+    if (s.pvd_count && run_write_pvds(&s) && !rc) rc = s.exit_code;
     if (o->csv && s.history && (csv_folder(o->csv) || history_csv(&s, o->csv)) && !rc)
-        rc = refused(&s, o->csv, FBF_E_IO, "cannot write the file");
+        rc = run_refused(&s, o->csv, FBF_E_IO, "cannot write the file");
     else if (o->csv && s.history)
-        wrote(o->csv, &s);
+        run_wrote(o->csv, &s);
     if (rc) {
         if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);
         else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),

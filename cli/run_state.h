@@ -48,6 +48,15 @@ void history_json(cli_json *j, const run_state *s);
 int history_csv(const run_state *s, const char *path);
 void inputs_json(cli_json *j, const run_state *s);
 
+/* run.c: a failure (what, its status, the library's message; returns CLI_REFUSED) and a file
+ * written (listed in the summary). */
+int run_refused(run_state *s, const char *what, fbf_status st, const char *message);
+void run_wrote(const char *path, void *user);
+/* frames.c: the body's and each tool's VTK files of step `step`; the .pvd of the frames written
+ * (NAME.pvd, and NAME_vtu.pvd when both .vtp and .vtu are). 0, or s's exit code. */
+int run_write_vtk_files(run_state *s, int step);
+int run_write_pvds(run_state *s);
+
 /* The largest |u| of the last read-out and its vertex. */
 double run_max_displacement(const run_state *s, int *vertex);
 /* The summary of the run (also of a failed one) as one JSON object on stdout. */
