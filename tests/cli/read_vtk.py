@@ -3,7 +3,8 @@
 .vtu and .vtk: meshio.read (meshio reads no .vtp: it has no PolyData reader, legacy or XML).
 .vtp: parsed as VTK XML PolyData here (ElementTree; the counts, the offsets, the indices) and
 compared, number for number, with the .vtu of the same frame when there is one (meshio's reading
-of it). With the `vtk` package installed (not needed), also VTK's own vtkXMLPolyDataReader.
+of it). With the `vtk` package installed (not needed), also VTK's own vtkXMLPolyDataReader; with
+PyVista, its PVDReader on each .pvd.
 Each .pvd: its DataSets name files that exist, their times rise, one per part per frame.
 
 Usage: python read_vtk.py DIR... ; prints one line per folder, exits 1 on the first mismatch.
@@ -90,7 +91,22 @@ def check_pvd(path):
     for d in sets:
         assert os.path.exists(os.path.join(folder, d.get("file"))), (path, d.get("file"))
     assert len(sets) == len(parts) * len(set(times)), path
+    check_pyvista(path, sorted(set(times)), len(parts))
     return len(set(times)), len(parts)
+
+
+def check_pyvista(path, times, parts):
+    """With PyVista installed (not needed): its PVDReader gives each frame's body and tools."""
+    try:
+        import pyvista
+    except ImportError:
+        return
+    reader = pyvista.get_reader(path)
+    assert list(reader.time_values) == times, (path, reader.time_values, times)
+    for t in times:
+        reader.set_active_time_value(t)
+        blocks = reader.read()
+        assert blocks.n_blocks == parts and blocks[0].n_points > 0, (path, t, blocks)
 
 
 def check(folder):
