@@ -109,10 +109,9 @@ static int allocate(run_state *s)
     s->magnitude = calloc(n, sizeof *s->magnitude);
     s->tool_xyz = calloc(3 * CLI_TOOL_MAX_VERTICES, sizeof *s->tool_xyz);
     s->tool_triangles = calloc(3 * CLI_TOOL_MAX_TRIANGLES, sizeof *s->tool_triangles);
-    if (!s->history || !s->tool_start || !s->magnitude || !s->tool_xyz || !s->tool_triangles)
-        return -1;
     s->force_vertices = calloc(n, sizeof *s->force_vertices);
-    return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices
+    return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices &&
+                   s->history && s->tool_start && s->magnitude && s->tool_xyz && s->tool_triangles
                ? 0 : -1;
 }
 
