@@ -14,7 +14,7 @@
 
 /* ---- failures and files ---------------------------------------------------------------------- */
 
-static int refused(run_state *s, const char *what, fbf_status st, const char *message)
+int run_refused(run_state *s, const char *what, fbf_status st, const char *message)
 {
     snprintf(s->what, sizeof s->what, "%.500s", what);
     snprintf(s->message, sizeof s->message, "%s", message ? message : "");
@@ -32,10 +32,10 @@ static int usage(run_state *s, const char *what)
 
 static int body_refused(run_state *s, const char *what, fbf_status st)
 {
-    return refused(s, what, st, fbf_body_get_last_error(s->body));
+    return run_refused(s, what, st, fbf_body_get_last_error(s->body));
 }
 
-static void wrote(const char *path, void *user)
+void run_wrote(const char *path, void *user)
 {
     run_state *s = user;
     const size_t len = strlen(path) + 1;
@@ -57,6 +57,18 @@ static int make_folders(const char *dir)
             path[k] = c;
         }
     return 0;
+}
+
+/* The folders of the --csv file's path. */
+static int csv_folder(const char *path)
+{
+    char dir[1024];
+    const char *slash = strrchr(path, '/');
+    if (!slash || slash == path) return 0;
+    if ((size_t)(slash - path) >= sizeof dir) return -1;
+    memcpy(dir, path, (size_t)(slash - path));
+    dir[slash - path] = '\0';
+    return make_folders(dir);
 }
 
 static void mesh_name(run_state *s)
@@ -92,8 +104,14 @@ static int allocate(run_state *s)
     s->volume_error = calloc(steps, sizeof *s->volume_error);
     s->tool_force = calloc(steps * (size_t)(s->o->tool_count + 1), sizeof *s->tool_force);
     s->fixed = calloc(n, sizeof *s->fixed);
+    s->history = calloc(steps * (size_t)history_width(s), sizeof *s->history);
+    s->tool_start = calloc(3 * (size_t)(s->o->tool_count + 1), sizeof *s->tool_start);
+    s->magnitude = calloc(n, sizeof *s->magnitude);
+    s->tool_xyz = calloc(3 * CLI_TOOL_MAX_VERTICES, sizeof *s->tool_xyz);
+    s->tool_triangles = calloc(3 * CLI_TOOL_MAX_TRIANGLES, sizeof *s->tool_triangles);
     s->force_vertices = calloc(n, sizeof *s->force_vertices);
-    return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices
+    return s->pressure && s->volume_error && s->tool_force && s->fixed && s->force_vertices &&
+                   s->history && s->tool_start && s->magnitude && s->tool_xyz && s->tool_triangles
                ? 0 : -1;
 }
 
@@ -105,6 +123,26 @@ static int progress(int done, int total, void *user)
     return 0;
 }
 
+/* 1 for a regular file that opens: a load that fails on it failed on its content. */
+static int readable(const char *path)
+{
+    struct stat st;
+    FILE *f;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode) || !(f = fopen(path, "r"))) return 0;
+    fclose(f);
+    return 1;
+}
+
+/* What to try when the mesh is refused: check it and repair it, with its name. */
+static const char *repair_hint(run_state *s)
+{
+    snprintf(s->hint_text, sizeof s->hint_text,
+             "the mesh has problems: see them with `fiberfluid check %.400s` and try "
+             "`fiberfluid repair %.400s %.200s-repaired.obj`, then run on the repaired file",
+             s->o->mesh, s->o->mesh, s->name);
+    return s->hint_text;
+}
+
 static int load(run_state *s)
 {
     char error[FBF_ERROR_SIZE];
@@ -112,10 +150,11 @@ static int load(run_state *s)
     char what[CLI_MESSAGE];
     if (st != FBF_OK) {
         snprintf(what, sizeof what, "cannot load %s", s->o->mesh);
-        return refused(s, what, st, error);
+        if (readable(s->o->mesh)) s->hint = repair_hint(s);
+        return run_refused(s, what, st, error);
     }
     s->n = s->mesh.vertex_count, s->nt = s->mesh.triangle_count;
-    return allocate(s) ? refused(s, "out of memory", FBF_E_NOMEM, NULL) : 0;
+    return allocate(s) ? run_refused(s, "out of memory", FBF_E_NOMEM, NULL) : 0;
 }
 
 static int create(run_state *s)
@@ -127,7 +166,8 @@ static int create(run_state *s)
     def.triangle_count = s->nt, def.triangles = s->mesh.triangles;
     if (s->tty) def.progress = progress, def.progress_user = s;
     st = fbf_body_create_ex(&def, &s->body, error, sizeof error);
-    return st != FBF_OK ? refused(s, "the body was refused", st, error) : 0;
+    if (st == FBF_E_BAD_MESH) s->hint = repair_hint(s);
+    return st != FBF_OK ? run_refused(s, "the body was refused", st, error) : 0;
 }
 
 /* Marks the selection's vertices; a selection that takes none is a usage error. */
@@ -152,7 +192,7 @@ static int fix(run_state *s)
     unsigned char *mark = malloc((size_t)s->n);
     int f, i, rc = 0;
     fbf_status st;
-    if (!mark) return refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    if (!mark) return run_refused(s, "out of memory", FBF_E_NOMEM, NULL);
     for (f = 0; f < s->o->fix_count && !rc; f++) {
         memset(mark, 0, (size_t)s->n);
         rc = select_vertices(s, s->o->fixes + f, "--fix", mark);
@@ -172,7 +212,7 @@ static int forces(run_state *s)
 {
     unsigned char *mark = calloc((size_t)s->n, 1), *any = calloc((size_t)s->n, 1);
     int f, i, k, rc = 0;
-    if (!mark || !any) rc = refused(s, "out of memory", FBF_E_NOMEM, NULL);
+    if (!mark || !any) rc = run_refused(s, "out of memory", FBF_E_NOMEM, NULL);
     for (f = 0; f < s->o->force_count && !rc; f++) {
         memset(mark, 0, (size_t)s->n);
         rc = select_vertices(s, &s->o->forces[f].where, "--force", mark);
@@ -274,7 +314,7 @@ static int measure(run_state *s, int step)
         fbf_body_get_contact_forces(s->body, s->contact) != FBF_OK ||
         fbf_body_get_reactions(s->body, s->reaction) != FBF_OK ||
         fbf_body_get_positions(s->body, s->xyz) != FBF_OK ||
-        fbf_body_get_fixed(s->body, s->fixed) != FBF_OK)
+        fbf_body_get_fixed(s->body, s->fixed) != FBF_OK || history_record(s, step))
         return body_refused(s, "read-out", FBF_E_INVALID_ARGUMENT);
     return 0;
 }
@@ -323,29 +363,18 @@ static void report_step(const run_state *s, int step, double seconds)
 static int write_frame(run_state *s, int step)
 {
     char path[1200];
-    cli_frame f;
     fbf_mesh m;
     fbf_status st;
-    f.step = step, f.steps = s->o->steps, f.vertex_count = s->n, f.triangle_count = s->nt;
-    f.positions = s->xyz, f.displacement = s->disp, f.contact = s->contact;
-    f.reaction = s->reaction, f.applied = s->applied, f.triangles = s->mesh.triangles;
-    f.fixed = s->fixed, f.pressure = fbf_body_get_pressure(s->body);
-    f.volume = fbf_body_get_volume(s->body), f.rest_volume = fbf_body_get_rest_volume(s->body);
     if (s->o->write_obj) {
         snprintf(path, sizeof path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step);
         if ((st = fbf_body_to_mesh(s->body, NULL, &m)) != FBF_OK)
             return body_refused(s, "mesh", st);
         st = fbf_mesh_save_obj(path, &m);
         fbf_mesh_free(&m);
-        if (st != FBF_OK) return refused(s, path, st, "cannot write the file");
-        wrote(path, s);
+        if (st != FBF_OK) return run_refused(s, path, st, "cannot write the file");
+        run_wrote(path, s);
     }
-    if (s->o->write_vtk) {
-        snprintf(path, sizeof path, "%s/%s_%03d.vtk", s->o->out_dir, s->name, step);
-        if (cli_write_vtk(path, &f)) return refused(s, path, FBF_E_IO, "cannot write the file");
-        wrote(path, s);
-    }
-    return 0;
+    return s->o->write_vtk ? run_write_vtk_files(s, step) : 0;
 }
 
 static int due(const run_state *s, int step)
@@ -370,13 +399,13 @@ static int pictures(run_state *s)
     p.applied = s->force_count ? s->applied : NULL;
     p.contact = s->o->tool_count ? s->contact : NULL;
     p.pressure = s->pressure[s->o->steps], p.volume_ratio = 1 + s->volume_error[s->o->steps];
-    if (cli_write_picture(&p)) return refused(s, path, FBF_E_IO, "cannot write the file");
-    wrote(path, s);
+    if (cli_write_picture(&p)) return run_refused(s, path, FBF_E_IO, "cannot write the file");
+    run_wrote(path, s);
     h.steps = s->o->steps, h.tool_count = s->o->tool_count, h.pressure = s->pressure;
     h.volume_error = s->volume_error, h.tool_force = s->tool_force;
     snprintf(path, sizeof path, "%s/%s", s->o->out_dir, s->name);
-    if (cli_write_plots(path, s->o, &h, wrote, s))
-        return refused(s, path, FBF_E_IO, "cannot write the plots");
+    if (cli_write_plots(path, s->o, &h, run_wrote, s))
+        return run_refused(s, path, FBF_E_IO, "cannot write the plots");
     return 0;
 }
 
@@ -428,19 +457,24 @@ int cli_run(cli_run_options *o)
     s.tty = !o->quiet && isatty(STDERR_FILENO);
     mesh_name(&s);
     rc = load(&s);
-    if (!rc && make_folders(o->out_dir)) rc = refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
+    if (!rc && make_folders(o->out_dir)) rc = run_refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
     if (!rc) rc = create(&s);
     if (!rc) rc = fix(&s);
     if (!rc) rc = forces(&s);
     if (!rc) rc = tools(&s, o);
     if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
+    if (s.pvd_count && run_write_pvds(&s) && !rc) rc = s.exit_code;
+    if (o->csv && s.history && (csv_folder(o->csv) || history_csv(&s, o->csv)) && !rc)
+        rc = run_refused(&s, o->csv, FBF_E_IO, "cannot write the file");
+    else if (o->csv && s.history)
+        run_wrote(o->csv, &s);
     if (rc) {
         if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);
         else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
                      s.message[0] ? ": " : "", s.message);
         if (s.hint) fprintf(stderr, "fiberfluid run: hint: %s\n", s.hint);
-        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid --help\n");
+        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid run --help\n");
     }
     if (o->json) run_summary_json(&s);
     else if (!rc && !o->quiet) summary_text(&s);
@@ -448,7 +482,8 @@ int cli_run(cli_run_options *o)
     fbf_mesh_free(&s.mesh);
     free(s.disp), free(s.contact), free(s.reaction), free(s.target), free(s.applied);
     free(s.xyz), free(s.pressure), free(s.volume_error), free(s.tool_force), free(s.fixed);
-    free(s.force_vertices);
+    free(s.force_vertices), free(s.history), free(s.tool_start), free(s.pvd);
+    free(s.magnitude), free(s.tool_xyz), free(s.tool_triangles);
     for (i = 0; i < s.file_count; i++) free(s.files[i]);
     return rc;
 }
