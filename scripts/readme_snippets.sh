@@ -8,7 +8,9 @@
 #   sh scripts/readme_snippets.sh [README.md] [BUILD=build]
 # Environment: PYTHON (default BUILD/venv/bin/python), CC (cc), FBF_LIBS (the link line's
 # libraries, as the Makefile's LIBS), WANT (default "python c": the kinds of block the file must
-# have; "c" for a page whose Python blocks are not marked, such as docs/tutorial.md).
+# have; "c" for a page whose Python blocks are not marked, such as docs/tutorial.md), EXTRACT (a
+# folder: only write the snippets there, as snippet_N.py / snippet_N.c, and run none: the wheel's
+# test runs the Python one from the installed wheel).
 set -eu
 readme=${1:-README.md}
 build=${2:-build}
@@ -28,6 +30,11 @@ awk -v dir="$work" '
     inside { print > file; next }
     { armed = 0 }
 ' "$readme"
+
+if [ -n "${EXTRACT:-}" ]; then
+    mkdir -p "$EXTRACT" && cp "$work"/snippet_* "$EXTRACT"/
+    exit 0
+fi
 
 want=${WANT:-python c}
 npy=$(ls "$work"/*.py 2>/dev/null | wc -l)

@@ -7,7 +7,7 @@
 # at them and gives the wheel the manylinux tag of the oldest glibc it needs.
 # OUT-DIR (default build/wheel) receives fiberfluid-*-manylinux_*.whl; OUT-DIR/raw the wheel
 # before repair (tests/wheel/run.sh uses it to check that its sandbox hides the system libraries).
-# The tools (auditwheel, patchelf, setuptools, wheel) come from PyPI into a virtual environment,
+# The tools (auditwheel, patchelf, setuptools, wheel, build: tests/wheel/run.sh makes the sdist) come from PyPI into a virtual environment,
 # FBF_WHEEL_TOOLS (default build/wheel-tools). PYTHON: the interpreter it is made from.
 set -eu
 cd "$(dirname "$0")/.."
@@ -16,9 +16,9 @@ tools=${FBF_WHEEL_TOOLS:-build/wheel-tools}
 python=${PYTHON:-python3}
 
 test -x "$tools/bin/python" || "$python" -m venv "$tools"
-echo "wheel: the tools in $tools (auditwheel, patchelf, setuptools, wheel from PyPI)"
+echo "wheel: the tools in $tools (auditwheel, patchelf, setuptools, wheel, build from PyPI)"
 "$tools/bin/python" -m pip install -q --disable-pip-version-check \
-    auditwheel patchelf "setuptools>=70.1" wheel
+    auditwheel patchelf "setuptools>=70.1" wheel build
 
 rm -rf "$out/raw" && mkdir -p "$out/raw"
 rm -f "$out"/fiberfluid-*.whl

@@ -2,8 +2,9 @@
 # The wheel that installs anywhere (.ci/run "== the wheel"; needs root for the sandbox).
 # Usage: tests/wheel/run.sh [WHEEL-DIR [SNIPPET.py]]
 #   WHEEL-DIR  what scripts/wheel.sh wrote (default build/wheel; built when it holds no wheel)
-#   SNIPPET    the Python run from the installed wheel (default tests/wheel/snippet.py, the
-#              stand-in for README's snippet; pass the file the README's snippet is extracted to)
+#   SNIPPET    the Python run from the installed wheel in the sandbox, from the checkout's root
+#              (.ci/run passes README.md's snippet, extracted by scripts/readme_snippets.sh with
+#              EXTRACT=; default tests/wheel/snippet.py, a stand-in that needs no mesh file)
 # Checks:
 #   1. auditwheel show: the wheel is manylinux;
 #   2. ldd of the installed library and program: only the wheel's own libraries
@@ -29,6 +30,7 @@ pass() { echo "test-wheel: ok ($(($(date +%s) - start)) s): $*"; }
 pip_q() { "$@" -q --disable-pip-version-check; }
 snippet=$(cd "$(dirname "$snippet")" && pwd)/$(basename "$snippet")
 repo=$(pwd)
+standin=$repo/tests/wheel/snippet.py # the sdist's check runs it outside the checkout
 
 ls "$dir"/fiberfluid-*manylinux*.whl >/dev/null 2>&1 || sh scripts/wheel.sh "$dir" >"$work/wheel.log" 2>&1 ||
     { cat "$work/wheel.log"; echo "test-wheel: FAILED: scripts/wheel.sh"; exit 1; }
@@ -71,7 +73,7 @@ if [ "$count" -ge 5 ] && echo "$hide" | grep -q cholmod && echo "$hide" | grep -
 else fail "the unrepaired library's system libraries: $hide"; fi
 cat >"$work/sandbox.sh" <<EOF
 for f in $(echo "$hide" | tr '\n' ' '); do mount --bind /dev/null "\$f" || exit 99; done
-cd "$work" && exec env -u LD_LIBRARY_PATH -u FIBERFLUID_LIBRARY -u PYTHONPATH LD_LIBRARY_PATH= "\$@"
+cd "\${SANDBOX_DIR:-$work}" && exec env -u LD_LIBRARY_PATH -u FIBERFLUID_LIBRARY -u PYTHONPATH LD_LIBRARY_PATH= "\$@"
 EOF
 sandbox() { unshare -m sh "$work/sandbox.sh" "$@"; }
 if ! sandbox true; then
@@ -80,7 +82,8 @@ else
     if sandbox "$work/venv/bin/python" -c "import ctypes; ctypes.CDLL('$rawlib')" >"$work/raw.txt" 2>&1; then
         fail "the unrepaired library loads in the sandbox: the system libraries are not hidden"
     else pass "the unrepaired library fails in the sandbox ($(tail -1 "$work/raw.txt" | cut -c1-90))"; fi
-    if sandbox "$work/venv/bin/python" "$snippet" >"$work/snippet.txt" 2>&1; then
+    # From the checkout's root, where a reader pastes README's snippet (it reads ../shared/meshes).
+    if SANDBOX_DIR=$repo sandbox "$work/venv/bin/python" "$snippet" >"$work/snippet.txt" 2>&1; then
         pass "the snippet from the wheel in the sandbox: $(tail -1 "$work/snippet.txt")"
     else cat "$work/snippet.txt"; fail "the snippet from the wheel in the sandbox"; fi
     v() { sed -n "s/^#define FBF_VERSION_$1 *\([0-9]*\).*/\1/p" include/fiberfluid.h; }
@@ -112,9 +115,9 @@ if "$tools/bin/python" -m build --sdist --no-isolation -o "$work/sdist" ./python
     if (cd "$work" && "$work/venv/bin/python" -m pip install -v --disable-pip-version-check --no-deps \
         "$sdist") >"$work/sdist-install.log" 2>&1 &&
         grep -q "bundled .*/csrc/build/pkg/libfiberfluid.so" "$work/sdist-install.log" &&
-        (cd "$work" && env -u FIBERFLUID_LIBRARY "$work/venv/bin/python" "$snippet") >"$work/s.txt" 2>&1 &&
+        (cd "$work" && env -u FIBERFLUID_LIBRARY "$work/venv/bin/python" "$standin") >"$work/s.txt" 2>&1 &&
         "$work/venv/bin/fiberfluid" --version >/dev/null; then
-        pass "pip install <sdist> built the library from csrc/ and runs the snippet"
+        pass "pip install <sdist> built the library from csrc/ and runs the stand-in snippet"
     else tail -30 "$work/sdist-install.log"; cat "$work/s.txt" 2>/dev/null; fail "pip install <sdist>"; fi
 else tail -20 "$work/sdist.log"; fail "python -m build --sdist ./python"; fi
 
