@@ -78,10 +78,10 @@ def test_history_equals_the_cli_json_history(meshes, tmp_path):
                         "--tool-move", "0,0,-0.7", "--steps", str(STEPS), "--json", "--out",
                         str(tmp_path / "out")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
-    if "history" not in doc:
-        pytest.skip("this fiberfluid run --json has no \"history\" yet (issue 23 item 3)")
-    h = press(meshes)
+    assert_same_history(json.loads(r.stdout), press(meshes))
+
+
+def assert_same_history(doc, h: ff.History) -> None:
     assert len(doc["history"]) == len(h)
     for cli_row, row in zip(doc["history"], h.rows()):
         assert list(cli_row) == list(row), "the columns and their order"
@@ -92,6 +92,37 @@ def test_history_equals_the_cli_json_history(meshes, tmp_path):
                 continue
             want = int(got) if isinstance(value, int) else float(got)
             assert same_bits(value, want), (row["step"], name, value, got)
+
+
+def test_ramp_of_forces_and_grabs_equals_the_cli(tmp_path):
+    """--force SEL=F (summed where selections overlap) and --grab/--grab-move ramp as
+    Body.ramp(forces=..., grabs=...) does, bit for bit."""
+    exe = cli_binary()
+    obj = tmp_path / "sphere.obj"
+    ff.Mesh.icosphere(2, 1.0).save(obj)
+    forces = {"z<-0.8": (0.01, 0.0, -0.05), "z<-0.9&x>0": (0.0, 0.02, 0.0)}
+    args = [str(exe), "run", "--mesh", str(obj), "--young", "3", "--surface-tension", "3",
+            "--gravity", "0,0,-3", "--fix", "top", "--grab", "0.9,0,0,0.35",
+            "--grab-move", "0.1,0,0.05", "--steps", "3", "--increments", "2", "--json",
+            "--no-vtk", "--no-obj", "--no-svg", "--out", str(tmp_path / "out")]
+    for where, f in forces.items():
+        args += ["--force", f"{where}={f[0]},{f[1]},{f[2]}"]
+    r = subprocess.run(args, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    body = ff.Body(ff.Mesh.load(obj), young=3, surface_tension=3, density=1)
+    body.fix("top")
+    grab = body.grab([0.9, 0, 0], 0.35)
+    h = body.ramp(3, gravity=(0, 0, -3), forces=forces, grabs={grab: (0.1, 0, 0.05)}, increments=2)
+    assert_same_history(json.loads(r.stdout), h)
+    low = body.select("z<-0.9&x>0", rest=True)
+    assert body.fields["applied_force"][low[0]] == pytest.approx([0.01, 0.02, -0.05], abs=1e-15)
+    assert body.grab_force(grab)[0] > 0  # the grab pulls the patch out along +x
+
+
+def test_ramp_refuses_a_force_on_no_vertex():
+    with hung_sphere() as b:
+        with pytest.raises(ValueError, match="selects no vertex"):
+            b.ramp(2, forces={"z>5": (0, 0, 1)})
 
 
 # ---- recording a hand-written loop --------------------------------------------------------------

@@ -767,7 +767,8 @@ class Body:
         return _results.History(self)
 
     def ramp(self, steps: int, gravity: Optional[ArrayLike] = None,
-             moves: Any = None, increments: int = 1, progress: bool = False) -> _results.History:
+             moves: Any = None, increments: int = 1, progress: bool = False,
+             forces: Any = None, grabs: Any = None) -> _results.History:
         """Ramps the loads over ``steps`` steps exactly as ``fiberfluid run --steps`` does, and
         returns the :class:`fiberfluid.History` (``load`` = s/steps).
 
@@ -777,9 +778,13 @@ class Body:
         those without a move at p0), then :meth:`step` (``increments``). ``progress=True``
         shows the steps (tqdm, or a line on stderr). Ctrl-C stops the ramp at the step it
         cancels (rolled back; the History keeps the rows before it). ``moves``:
-        ``{tool: (dx, dy, dz)}`` or a sequence in the order of :attr:`tools`. The same
-        operations in the same order as the command line, so the same press gives the same
-        history bit for bit."""
+        ``{tool: (dx, dy, dz)}`` or a sequence in the order of :attr:`tools`. ``forces``
+        (``--force SEL=FX,FY,FZ``): ``{selection: (fx, fy, fz)}``, the selection a
+        :meth:`select` spec of the rest shape, indices or a mask; each selected vertex gets
+        that force at the end (the sum where selections overlap), ``f * s / S`` at step s.
+        ``grabs`` (``--grab-move``): ``{grab_id: (dx, dy, dz)}`` for grabs made with
+        :meth:`grab`, moved by ``d * s / S``. The same operations in the same order as the
+        command line, so the same press gives the same history bit for bit."""
         S = integer(steps, "steps")
         if S < 1:
             raise ValueError("steps must be >= 1")
@@ -798,27 +803,59 @@ class Body:
             for t, m in zip(tools, ms):
                 move[t] = tuple(float(x) for x in vec3(m, "move"))
         start = {t: ([float(x) for x in t.position], t.rotation) for t in tools}
+        loads = (self._ramp_forces(forces), self._ramp_grabs(grabs))
         shown = _results.StepProgress(S, "ramp") if progress else None
         try:
             with self.record() as h:
                 h.load = 0 / S
                 h._rows[-1][1] = h.load
-                self._ramp_steps(h, S, g, tools, start, move, increments, shown)
+                self._ramp_steps(h, S, g, tools, start, move, loads, increments, shown)
         finally:
             if shown is not None:
                 shown.close()
         return h
 
+    def _ramp_forces(self, forces: Any) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+        """The ramp's end forces as the command line sums them: (vertices, K×3) or None."""
+        if not forces:
+            return None
+        if not isinstance(forces, dict):
+            raise TypeError("forces: a dict {selection: (fx, fy, fz)}")
+        target = np.zeros((self.vertex_count, 3))
+        taken = np.zeros(self.vertex_count, dtype=bool)
+        for where, f in forces.items():
+            idx = self.select(where, rest=True) if isinstance(where, str) else \
+                vertex_indices(where, self.vertex_count)
+            if idx.size == 0:
+                raise ValueError(f"forces: {where!r} selects no vertex")
+            target[idx] += np.asarray(vec3(f, "force"), dtype=float)
+            taken[idx] = True
+        verts = np.nonzero(taken)[0].astype(np.int32)
+        return verts, target[verts]
+
+    def _ramp_grabs(self, grabs: Any) -> List[Tuple[int, List[float]]]:
+        if not grabs:
+            return []
+        if not isinstance(grabs, dict):
+            raise TypeError("grabs: a dict {grab_id: (dx, dy, dz)}")
+        return [(integer(gid, "grab"), [float(x) for x in vec3(d, "grab move")])
+                for gid, d in grabs.items()]
+
     def _ramp_steps(self, h: _results.History, S: int, g: Optional[List[float]], tools: List["Tool"],
-                    start: Dict["Tool", Any], move: Dict["Tool", Any], increments: int,
+                    start: Dict["Tool", Any], move: Dict["Tool", Any], loads: Any, increments: int,
                     shown: Optional[_results.StepProgress]) -> None:
-        for s in range(1, S + 1):
+        forces, grabs = loads
+        for s in range(1, S + 1):  # cli/run.c targets(): gravity, forces, tools, grabs
             if g is not None:
                 self.set_acceleration([g[0] * s / S, g[1] * s / S, g[2] * s / S])
+            if forces is not None:
+                self.set_forces(forces[0], forces[1] * s / S)
             for t in tools:
                 p0, q0 = start[t]
                 m = move[t]
                 t.set_pose([p0[0] + m[0] * s / S, p0[1] + m[1] * s / S, p0[2] + m[2] * s / S], q0)
+            for gid, d in grabs:
+                self.move_grab(gid, [d[0] * s / S, d[1] * s / S, d[2] * s / S])
             h.load = s / S
             self.step(increments)
             if shown is not None:
