@@ -127,9 +127,13 @@ $(TEST_BIN): $(TEST_OBJ) $(STATIC)
 
 # FBF_MESHES: where the public test meshes are (../shared/meshes beside the checkout).
 FBF_MESHES ?= $(abspath ../shared/meshes)
+# The select suite reads numbers under a German locale (a decimal comma) when one is compiled:
+# localedef puts de_DE into $(BUILD)/locale (LOCPATH) where the system has the locale sources.
 test check: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
-	FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
+	@test -d $(BUILD)/locale/de_DE.UTF-8 || localedef -i de_DE -f UTF-8 $(BUILD)/locale/de_DE.UTF-8 \
+	    >/dev/null 2>&1 || echo "test: no de_DE locale (localedef): the select suite skips its locale check"
+	LOCPATH=$(BUILD)/locale FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
 	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cpp
 	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cli

@@ -549,21 +549,23 @@ FBF_API const char *fbf_body_get_last_error(const fbf_body *body);
 /* Vertex selections by words: the grammar of the command line's --fix and --force, for hosts
  * that take a selection from a user (the Python package's Body.select). spec is
  * TERM[&TERM...][:AXES], at most 4 terms, all of which must hold:
- *   x<V, y>V, z>V ...  the coordinate strictly below or above V (z>=V reads as z>V);
+ *   x<V, y>V, z>V ...  the coordinate strictly below or above V; x<=V, z>=V ... or equal;
  *   top, top=F         within the fraction F (default 0.05) of the extent along up_axis below the
  *                      highest vertex (>= hi - F (hi - lo)); bottom, bottom=F above the lowest;
  *   index:I,J,K-L      0-based vertex numbers and inclusive ranges;
  *   nearest:X,Y,Z      the one vertex nearest the point (the first of equals);
  *   all                every vertex;
  * and AXES, after the last ':', letters of xyz (the FBF_AXIS_* bits into *axes; FBF_AXIS_ALL
- * without a suffix). Numbers are read by strtod in the C locale and must be finite.
+ * without a suffix). Numbers are decimal (digits, sign, '.', exponent; no spaces, hex, inf or
+ * nan), read the same whatever the process's LC_NUMERIC, and must be finite. No empty term
+ * ("z>1&", "&&"); an index range runs upwards (5-3 is refused).
  * positions: vertex_count xyz triples (the rest shape for the command line); mark: vertex_count
  * bytes, set to 1 for the vertices selected and 0 for the others; *count (may be NULL) their
  * number (0 is not an error: the caller decides). With positions and mark both NULL only the
  * grammar is checked (vertex_count and up_axis ignored, index ranges not checked). axes NULL
  * refuses a suffix ("no axes suffix here"). Returns FBF_OK, FBF_E_INVALID_ARGUMENT (a NULL
  * spec, a bad term, an index out of range, vertex_count < 1, up_axis not 0..2, one of positions
- * and mark NULL) or FBF_E_NOT_FINITE (a position), with a message in error (error_size bytes,
+ * and mark NULL, vertex_count > INT_MAX / 3) or FBF_E_NOT_FINITE (a position), with a message in error (error_size bytes,
  * at most FBF_ERROR_SIZE needed; may be NULL) and mark all 0 (when the arguments are valid). Allocates nothing. O(N) per term. */
 FBF_API fbf_status fbf_select_vertices(const char *spec, int vertex_count, const double *positions,
                                        int up_axis, unsigned char *mark, int *count,

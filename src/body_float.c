@@ -20,6 +20,21 @@ static fbf_status check_stride(const char *what, size_t stride, size_t elem, cha
     return FBF_OK;
 }
 
+/* FBF_OK when count elements of stride bytes from p fit in the address space (an absurd
+ * stride times the count would wrap the pointer). */
+static fbf_status check_span(const char *what, const void *p, size_t stride, int count,
+                             size_t elem, char *err, size_t size)
+{
+    const size_t last = (size_t)(count - 1);
+    if (last > (SIZE_MAX - 3 * elem) / stride ||
+        (uintptr_t)p > UINTPTR_MAX - (last * stride + 3 * elem)) {
+        fbf__message(err, size, "%s stride %lu: %d of them do not fit in memory", what,
+                     (unsigned long)stride, count);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    return FBF_OK;
+}
+
 static fbf_status check_input(const fbf_body_def *def, const float *xyz, size_t vertex_stride,
                               const uint32_t *tri, size_t triangle_stride, char *err, size_t size)
 {
@@ -48,7 +63,11 @@ static fbf_status check_input(const fbf_body_def *def, const float *xyz, size_t 
                      "indices (got %d and %d)", def->vertex_count, def->triangle_count);
         return FBF_E_INVALID_ARGUMENT;
     }
-    return FBF_OK;
+    if ((st = check_span("vertex", xyz, vertex_stride, def->vertex_count, sizeof(float), err,
+                         size)) != FBF_OK)
+        return st;
+    return check_span("triangle", tri, triangle_stride, def->triangle_count, sizeof(uint32_t),
+                      err, size);
 }
 
 /* The input's vertices as interleaved doubles (float to double is exact). */

@@ -7,7 +7,8 @@
  * "listed", bit 0 "every term so far holds"). */
 #include "common.h"
 
-#include <errno.h>
+#include <limits.h>
+#include <locale.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,13 +16,14 @@
 #define MAX_TERMS 4       /* terms joined by & */
 #define MAX_TERM_TEXT 128 /* characters of one term */
 #define DEFAULT_BAND 0.05 /* top, bottom: within 5 % of the extent */
+#define MAX_NUMBER_TEXT 64 /* characters of one number */
 
 typedef enum term_kind { TERM_LESS, TERM_GREATER, TERM_TOP, TERM_BOTTOM, TERM_INDEX,
                          TERM_NEAREST, TERM_ALL } term_kind;
 
 typedef struct term {
     term_kind kind;
-    int axis;
+    int axis, inclusive;          /* TERM_LESS, TERM_GREATER: <= and >= */
     double value, point[3];
     const char *list, *list_end; /* TERM_INDEX: into the spec */
 } term;
@@ -36,14 +38,35 @@ static int axis_of(char c)
     return c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
 }
 
-/* A whole finite number (strtod: the C locale's decimal point). */
+/* A decimal number at s, whatever the process's locale: its characters (digits, sign, '.',
+ * exponent; no space, no inf or nan) are copied with '.' turned into the locale's decimal point,
+ * which strtod reads. Returns the characters read, 0 when none form a finite number. */
+static size_t c_number(const char *s, double *out)
+{
+    const char *point = localeconv()->decimal_point;
+    char text[MAX_NUMBER_TEXT], *end;
+    const size_t n = strspn(s, "0123456789+-.eE");
+    const size_t point_len = point && *point ? strlen(point) : 1;
+    size_t k, at = 0, used, dots = 0;
+    for (k = 0; k < n; k++) dots += s[k] == '.';
+    if (n == 0 || n + dots * point_len >= sizeof text) return 0;
+    for (k = 0; k < n; k++) {
+        if (s[k] == '.' && point && *point) memcpy(text + at, point, point_len), at += point_len;
+        else text[at++] = s[k];
+    }
+    text[at] = '\0';
+    *out = strtod(text, &end);
+    if (end == text || !isfinite(*out)) return 0; /* an overflow is HUGE_VAL */
+    used = (size_t)(end - text);
+    for (k = 0, at = 0; at < used; k++) at += s[k] == '.' ? point_len : 1; /* back to s */
+    return k;
+}
+
+/* A whole finite number. */
 static int number(const char *s, double *out)
 {
-    char *end;
-    if (!*s) return -1;
-    errno = 0;
-    *out = strtod(s, &end);
-    return *end == '\0' && errno == 0 && isfinite(*out) ? 0 : -1;
+    const size_t n = c_number(s, out);
+    return n > 0 && s[n] == '\0' ? 0 : -1;
 }
 
 /* count numbers separated by commas, nothing after the last. */
@@ -51,13 +74,9 @@ static int numbers(const char *s, int count, double *out)
 {
     int k;
     for (k = 0; k < count; k++) {
-        char *end;
-        if (!*s) return -1;
-        errno = 0;
-        out[k] = strtod(s, &end);
-        if (end == s || errno != 0 || !isfinite(out[k])) return -1;
-        if (k + 1 < count ? *end != ',' : *end != '\0') return -1;
-        s = end + 1;
+        const size_t n = c_number(s, out + k);
+        if (n == 0 || (k + 1 < count ? s[n] != ',' : s[n] != '\0')) return -1;
+        s += n + 1;
     }
     return 0;
 }
@@ -73,12 +92,14 @@ static const char *axes_suffix(const char *spec, unsigned *axes)
     return colon;
 }
 
+/* I,J,K-L: numbers joined by ',', each optionally a range I-J (one '-'). */
 static int index_list_ok(const char *s, const char *end)
 {
-    int digits = 0;
+    int digits = 0, in_range = 0;
     for (; s < end; s++) {
         if (*s >= '0' && *s <= '9') digits++;
-        else if ((*s == ',' || *s == '-') && digits) digits = 0;
+        else if (*s == ',' && digits) digits = 0, in_range = 0;
+        else if (*s == '-' && digits && !in_range) digits = 0, in_range = 1;
         else return 0;
     }
     return digits > 0;
@@ -122,7 +143,8 @@ static fbf_status parse_term(const char *s, const char *end, term *t, message m)
     if (axis_of(text[0]) >= 0 && (text[1] == '<' || text[1] == '>')) {
         t->axis = axis_of(text[0]);
         t->kind = text[1] == '<' ? TERM_LESS : TERM_GREATER;
-        if (number(text + 2 + (text[2] == '='), &t->value) == 0) return FBF_OK;
+        t->inclusive = text[2] == '=';
+        if (number(text + 2 + t->inclusive, &t->value) == 0) return FBF_OK;
     }
 bad:
     fbf__message(m.buf, m.size, "bad selection term '%.*s' (x<V, z>V, top[=F], bottom[=F], "
@@ -146,6 +168,10 @@ static fbf_status parse(const char *spec, unsigned *axes, term *t, int *count, m
     while (s < end) {
         const char *amp = memchr(s, '&', (size_t)(end - s));
         const char *stop = amp ? amp : end;
+        if (stop == s || (amp && amp + 1 == end)) {
+            fbf__message(m.buf, m.size, "'%s': an empty term (around '&')", spec);
+            return FBF_E_INVALID_ARGUMENT;
+        }
         if (*count == MAX_TERMS) {
             fbf__message(m.buf, m.size, "'%s': at most %d terms", spec, MAX_TERMS);
             return FBF_E_INVALID_ARGUMENT;
@@ -191,7 +217,11 @@ static fbf_status apply_index(const term *t, int n, unsigned char *mark, message
         char *e;
         long a = strtol(s, &e, 10), b = a;
         if (*e == '-' && e < t->list_end) b = strtol(e + 1, &e, 10);
-        if (a < 0 || b < a || b >= n) {
+        if (b < a) {
+            fbf__message(m.buf, m.size, "index range %ld-%ld runs backwards", a, b);
+            return FBF_E_INVALID_ARGUMENT;
+        }
+        if (a < 0 || b >= n) {
             fbf__message(m.buf, m.size, "index %ld%s%.0ld out of range (the mesh has %d "
                          "vertices, 0 .. %d)", a, b != a ? "-" : "", b != a ? b : 0L, n, n - 1);
             return FBF_E_INVALID_ARGUMENT;
@@ -221,9 +251,11 @@ static fbf_status apply_term(const term *t, int n, const double *xyz, int up,
                                            : xyz[3 * i + up] <= lo + t->value * (hi - lo);
         return FBF_OK;
     case TERM_LESS: case TERM_GREATER:
-        for (i = 0; i < n; i++)
-            mark[i] &= t->kind == TERM_LESS ? xyz[3 * i + t->axis] < t->value
-                                            : xyz[3 * i + t->axis] > t->value;
+        for (i = 0; i < n; i++) {
+            const double v = xyz[3 * (size_t)i + (size_t)t->axis];
+            mark[i] &= t->inclusive ? (t->kind == TERM_LESS ? v <= t->value : v >= t->value)
+                                    : (t->kind == TERM_LESS ? v < t->value : v > t->value);
+        }
         return FBF_OK;
     default: return FBF_OK; /* TERM_ALL */
     }
@@ -238,15 +270,17 @@ static fbf_status arguments_ok(const char *spec, int n, const double *xyz, int u
         return FBF_E_INVALID_ARGUMENT;
     }
     if (!xyz && !mark) return FBF_OK; /* the grammar alone */
-    if (!xyz || !mark || n < 1 || up < 0 || up > 2) {
+    if (!xyz || !mark || n < 1 || n > INT_MAX / 3 || up < 0 || up > 2) {
         fbf__message(m.buf, m.size, "fbf_select_vertices: %s", !xyz || !mark
                      ? "positions and mark must both be given (or both NULL: the grammar alone)"
-                     : n < 1 ? "vertex_count must be >= 1" : "up_axis must be 0, 1 or 2");
+                     : n < 1 || n > INT_MAX / 3 ? "vertex_count must be in 1 .. INT_MAX / 3"
+                     : "up_axis must be 0, 1 or 2");
         return FBF_E_INVALID_ARGUMENT;
     }
-    for (i = 0; i < 3 * n; i++)
-        if (!isfinite(xyz[i])) {
-            fbf__message(m.buf, m.size, "fbf_select_vertices: vertex %d is not finite", i / 3);
+    for (i = 0; i < n; i++)
+        if (!isfinite(xyz[3 * (size_t)i]) || !isfinite(xyz[3 * (size_t)i + 1]) ||
+            !isfinite(xyz[3 * (size_t)i + 2])) {
+            fbf__message(m.buf, m.size, "fbf_select_vertices: vertex %d is not finite", i);
             return FBF_E_NOT_FINITE;
         }
     return FBF_OK;

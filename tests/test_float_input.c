@@ -193,6 +193,11 @@ START_TEST(bad_input_is_refused_with_a_status)
     expect_refused(&def, xyz, 14, tri, ts, FBF_E_INVALID_ARGUMENT, "vertex stride 14");
     expect_refused(&def, xyz, vs, tri, 0, FBF_E_INVALID_ARGUMENT, "triangle stride 0");
     expect_refused(&def, xyz, vs, tri, 6, FBF_E_INVALID_ARGUMENT, "triangle stride 6");
+    /* a stride times the count past the address space (read nothing: refused before) */
+    expect_refused(&def, xyz, (size_t)-1 / 4 * 4, tri, ts, FBF_E_INVALID_ARGUMENT,
+                   "do not fit in memory");
+    expect_refused(&def, xyz, vs, tri, (size_t)-1 / 8 * 4, FBF_E_INVALID_ARGUMENT,
+                   "do not fit in memory");
     /* NULL and misaligned arrays, a def that also has double arrays, counts */
     expect_refused(&def, NULL, vs, tri, ts, FBF_E_INVALID_ARGUMENT, "xyz is NULL");
     expect_refused(&def, xyz, vs, NULL, ts, FBF_E_INVALID_ARGUMENT, "triangles is NULL");

@@ -3,7 +3,9 @@
 #include "helpers.h"
 #include "suites.h"
 
+#include <locale.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 /* Ten points on the z axis, z = 0, 1, ..., 9 (x = i % 2, y = -i). */
@@ -39,7 +41,10 @@ START_TEST(words)
     ck_assert_int_eq(selected("all", &axes), 0x3ff);
     ck_assert_uint_eq(axes, FBF_AXIS_ALL);
     ck_assert_int_eq(selected("z>6.5", NULL), 0x380);        /* 7, 8, 9 */
-    ck_assert_int_eq(selected("z>=7", NULL), 0x300);         /* strict: 8, 9 */
+    ck_assert_int_eq(selected("z>=7", NULL), 0x380);         /* 7, 8, 9 */
+    ck_assert_int_eq(selected("z<=1", NULL), 0x3);           /* 0, 1 */
+    ck_assert_int_eq(selected("z>7", NULL), 0x300);          /* strict: 8, 9 */
+    ck_assert_int_eq(selected("z<=1e-400", NULL), 0x1);      /* 1e-400 underflows to 0: z <= 0 */
     ck_assert_int_eq(selected("z<2", NULL), 0x3);            /* 0, 1 */
     ck_assert_int_eq(selected("x>0.5&z<5", NULL), 0xa);      /* 1, 3 */
     ck_assert_int_eq(selected("top", NULL), 0x200);          /* z >= 9 - 0.45 */
@@ -98,6 +103,17 @@ START_TEST(errors)
     refused("z>1:xy", NULL, FBF_E_INVALID_ARGUMENT, "no axes suffix here");
     refused("all&all&all&all&all", &axes, FBF_E_INVALID_ARGUMENT, "at most 4 terms");
     refused(":xyz", &axes, FBF_E_INVALID_ARGUMENT, "empty selection");
+    refused("z>1&", &axes, FBF_E_INVALID_ARGUMENT, "an empty term");
+    refused("&z>1", &axes, FBF_E_INVALID_ARGUMENT, "an empty term");
+    refused("z>1&&x<0", &axes, FBF_E_INVALID_ARGUMENT, "an empty term");
+    refused("index:1-2-3", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("index:5-3", &axes, FBF_E_INVALID_ARGUMENT, "index range 5-3 runs backwards");
+    refused(" z>1", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("z> 1", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("z>1 ", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("z>0x10", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("z>inf", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    refused("z>1,5", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term");
     /* the grammar alone: no positions, index ranges not checked */
     ck_assert_int_eq(fbf_select_vertices("index:99&z>1:x", 0, NULL, 0, NULL, NULL, &axes, err,
                                          sizeof err), FBF_OK);
@@ -117,6 +133,28 @@ START_TEST(errors)
 }
 END_TEST
 
+/* The numbers read the same whatever LC_NUMERIC says (a host may run in a German locale, where
+ * strtod reads "0,5"): de_DE when the system has it (LOCPATH: make test compiles one into the
+ * build folder when localedef can), otherwise a note and nothing checked. */
+START_TEST(locale_independent)
+{
+    const char *old = setlocale(LC_NUMERIC, NULL);
+    char saved[64];
+    snprintf(saved, sizeof saved, "%s", old ? old : "C");
+    setup_points();
+    if (!setlocale(LC_NUMERIC, "de_DE.UTF-8") && !setlocale(LC_NUMERIC, "de_DE.utf8")) {
+        test_skip("the de_DE locale (localedef), for the decimal comma");
+        return;
+    }
+    ck_assert_str_eq(localeconv()->decimal_point, ",");
+    ck_assert_int_eq(selected("z>6.5", NULL), 0x380);
+    ck_assert_int_eq(selected("nearest:0.9,-3.2,3.4", NULL), 0x8);
+    ck_assert_int_eq(selected("top=0.25", NULL), 0x380);
+    refused("z>6,5", NULL, FBF_E_INVALID_ARGUMENT, "bad selection term");
+    setlocale(LC_NUMERIC, saved);
+}
+END_TEST
+
 Suite *select_suite(void)
 {
     Suite *s = suite_create("select");
@@ -124,6 +162,7 @@ Suite *select_suite(void)
     tcase_add_test(tc, words);
     tcase_add_test(tc, up_axis);
     tcase_add_test(tc, errors);
+    tcase_add_test(tc, locale_independent);
     suite_add_tcase(s, tc);
     return s;
 }
