@@ -2,9 +2,11 @@
 bit for bit, selections, plane placements, fields, files, PyVista, plots, Jupyter, progress,
 Ctrl-C, messages in Python terms, Tool as a context manager and a clean dir(fiberfluid)."""
 
+import errno
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -408,3 +410,161 @@ def test_ramp_progress_and_moves_by_position(capsys, monkeypatch):
         assert plate.position.tolist() == pytest.approx([0, 0, b.rest_positions[:, 2].min() - 0.1 + 0.3])
         with pytest.raises(ValueError, match="3 moves for 1 tools"):
             b.ramp(2, moves=[(0, 0, 0)] * 3)
+
+
+# ---- review items 5, 6, 8 and the write-failure reason -------------------------------------------
+
+def steps_counter(stop_at, action):
+    """A progress callback that calls action() at the first increment of step stop_at."""
+    seen = {"step": 0}
+
+    def progress(done, total):
+        if done == 1:
+            seen["step"] += 1
+        return action() if seen["step"] == stop_at and done == 1 else False
+    return progress
+
+
+def test_ramp_ctrl_c_keeps_its_history_on_the_exception():
+    """A real SIGINT during step 3 of 5: KeyboardInterrupt, step 3 rolled back, e.history the
+    rows 0..2 (the History the docstring promises)."""
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals go to the main thread")
+
+    def sigint():
+        os.kill(os.getpid(), signal.SIGINT)  # the handler Body.step installed sets its flag
+        return False
+    with hung_sphere(progress=steps_counter(3, sigint)) as b:
+        with pytest.raises(KeyboardInterrupt) as info:
+            b.ramp(5, gravity=(0, 0, -10), increments=2)
+        h = info.value.history
+        assert isinstance(h, ff.History) and not h.recording
+        assert h["step"].tolist() == [0, 1, 2] and h["load"].tolist() == [0, 0.2, 0.4]
+        assert isinstance(info.value.__cause__, ff.CancelledError)
+        # the body is at step 2's shape: the cancelled step 3 rolled back
+        assert h["max_u"][-1] == ff._results.max_displacement(b.displacements) > 0
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_ramp_failed_step_keeps_its_history_on_the_exception():
+    with hung_sphere(progress=steps_counter(4, lambda: True)) as b:  # cancels step 4
+        with pytest.raises(ff.CancelledError) as info:
+            b.ramp(6, gravity=(0, 0, -10))
+        assert info.value.history["step"].tolist() == [0, 1, 2, 3]
+    with hung_sphere() as b:  # a grab that does not exist: refused at step 1, row 0 kept
+        with pytest.raises(ff.InvalidArgumentError) as info:
+            b.ramp(3, grabs={7: (0, 0, 1)})
+        assert len(info.value.history) == 1
+        assert "move_grab: grab 7 does not exist (ids come from Body.grab" in str(info.value)
+        assert "fbf_" not in str(info.value)
+
+
+def test_fix_selection_of_no_vertex_is_refused():
+    with hung_sphere() as b:
+        before = b.fixed.copy()
+        with pytest.raises(ff.InvalidArgumentError, match=r"selection 'z>1000' takes no vertex"):
+            b.fix("z>1000")
+        with pytest.raises(ff.InvalidArgumentError, match=r"selection 'x>5:xy' takes no vertex"):
+            b.fix("x>5:xy", axes="z")
+        assert np.array_equal(b.fixed, before)  # nothing changed
+        b.fix(np.array([], dtype=int))  # an empty index array is still not an error
+
+
+def test_fix_selection_reads_up_and_rest():
+    mesh = ff.Mesh.icosphere(2, 1.0)
+    y_up = ff.Mesh(mesh.positions * [1.0, 2.0, 0.5], mesh.triangles)  # tall along y
+    with ff.Body(y_up) as b:
+        top_y = b.select("top", up="y")
+        assert not np.array_equal(top_y, b.select("top"))
+        b.fix("top", up="y")
+        assert np.flatnonzero(b.fixed).tolist() == top_y.tolist()
+    with hung_sphere() as b:
+        b.set_acceleration([0, 0, -30])
+        b.step(2)
+        spec = "z<-0.95"
+        rest, now = b.select(spec, rest=True), b.select(spec)
+        assert rest.size and not np.array_equal(rest, now)  # the bottom sagged
+        b.fix(spec, axes="z", rest=True)
+        assert np.flatnonzero(b.fixed == ff.Axis.Z).tolist() == rest.tolist()
+
+
+@pytest.mark.parametrize("c, py", [
+    ("fix at least one per axis (fbf_body_fix) to stop", "fix at least one per axis (Body.fix) to stop"),
+    ("fbf_body_set_tool_pose called from inside", "Tool.set_pose called from inside"),
+    ("volume 9 is not an fbf_volume", "volume 9 is not a fiberfluid.Volume"),
+    ("start from fbf_default_tool_def()", "start from Body.add_tool()"),
+    ("fbf_body_get_positions_f: x", "Body.positions_f: x"),  # not in the table: the prefix rule
+    ("vertex stride 14: must be at least 12", "the positions' row stride (14 bytes) must be at least 12"),
+    ("need vertex_count >= 4 and triangle_count >= 4", "need at least 4 vertices and at least 4 triangles"),
+])
+def test_python_terms_of_c_names(c, py):
+    assert ff.python_terms(c) == py
+
+
+def c_message_literals():
+    """The string literals of src/*.c (comments removed) that name an fbf_ identifier."""
+    src = REPO / "src"
+    if not (src / "body_step.c").is_file():
+        pytest.skip(f"no C sources in {src} (set FIBERFLUID_REPO)")
+    out = []
+    for path in sorted(src.glob("*.c")):
+        text = re.sub(r"/\*.*?\*/", " ", path.read_text(), flags=re.S)
+        out += [s for s in re.findall(r'"((?:[^"\\\n]|\\.)*)"', text) if "fbf_" in s]
+    return out
+
+
+def test_every_c_name_in_a_message_has_its_python_name():
+    """Every fbf_ name in a message string of the library is in the table, names something
+    the package has (Body.fix, Tool.set_pose, fiberfluid.Mode...) and is gone once translated."""
+    literals = c_message_literals()
+    names = {n for s in literals for n in re.findall(r"\bfbf_[a-z0-9_]*[a-z0-9]", s)}
+    assert {"fbf_body_fix", "fbf_body_step", "fbf_body_haptic_begin"} <= names and len(names) > 30
+    for name in sorted(names):
+        py = ff._results._FUNCTIONS.get(name)
+        assert py is not None, f"{name} (in a message of src/*.c) has no Python name"
+        obj = ff
+        for part in py.rstrip("()").replace("fiberfluid.", "").split("."):
+            obj = getattr(obj, part)  # AttributeError: a Python name that does not exist
+    for s in literals:
+        assert "fbf_" not in ff.python_terms(s), s
+
+
+def test_real_messages_name_python_methods():
+    with ff.Body(ff.Mesh.icosphere(1, 1.0)) as b:  # nothing fixed: singular
+        b.set_acceleration([0, 0, -1])
+        with pytest.raises(ff.SingularError) as e:
+            b.step()
+        assert "Body.fix" in str(e.value) and "fbf_" not in str(e.value)
+
+    def reenter(done, total):
+        b.set_acceleration([0, 0, -2])  # refused: the body is inside its step
+    with hung_sphere(progress=reenter) as b:
+        b.set_acceleration([0, 0, -1])
+        with pytest.raises(ff.InvalidArgumentError) as e:
+            b.step()
+        assert str(e.value).startswith("Body.set_acceleration called from inside")
+        assert "fbf_" not in str(e.value)
+    with hung_sphere() as b:
+        with pytest.raises(ff.InvalidArgumentError) as e:
+            b.release_grab(3)
+        assert "release_grab: grab 3 does not exist (ids come from Body.grab and end at " \
+            "Body.release_grab)" in str(e.value)
+        with pytest.raises(ff.InvalidArgumentError) as e:
+            b.grab_force(3)
+        assert str(e.value).startswith("grab_force: grab 3 does not exist")
+        tool = b.add_tool("sphere", radius=0.2, position=(0, 0, -1.5), friction="stick")
+        with pytest.raises(ff.Error) as e:
+            b.haptic(tool)
+        assert str(e.value).startswith("Body.haptic: ") and "fbf_" not in str(e.value)
+
+
+def test_why_not_writable_creates_nothing(tmp_path):
+    from fiberfluid._mesh import _why_not_writable
+    target = tmp_path / "new.obj"
+    assert _why_not_writable(target) == "the write failed (disk full?)"
+    assert not target.exists()  # no empty file left behind
+    (tmp_path / "file").write_text("x")
+    assert _why_not_writable(tmp_path / "file" / "x.obj") == os.strerror(errno.ENOTDIR)
+    assert _why_not_writable(tmp_path / "missing" / "x.obj") == os.strerror(errno.ENOENT)
+    assert _why_not_writable(tmp_path) == os.strerror(errno.EISDIR)
+    assert (tmp_path / "file").read_text() == "x"

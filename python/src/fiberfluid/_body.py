@@ -13,7 +13,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _lib, _results
-from ._convert import SIZE_MAX, dptr, integer, iptr, real, real_array, vec3, vertex_indices
+from ._convert import SIZE_MAX, dptr, integer, iptr, real, real_array, structured_xyz, vec3, vertex_indices
 from ._mesh import Mesh, _take
 from ._types import (
     BC,
@@ -181,18 +181,23 @@ def _error_of(lib: _lib.Library, handle: int, status: int) -> Error:
 
 def _engine_arrays(mesh: Any) -> Optional[Tuple[np.ndarray, np.ndarray]]:
     """``mesh`` as an engine's arrays, read in place by ``fbf_body_create_from_float``: a
-    ``(positions, triangles)`` pair of a float32 N×3 array and a uint32 F×3 array whose rows may
-    be strided (a field of a structured vertex buffer, every other row) but whose three values
-    are adjacent. Anything else is None (the Mesh path, which converts and copies)."""
+    ``(positions, triangles)`` pair of a float32 N×3 array (or a structured vertex buffer,
+    :func:`structured_xyz`) and a uint32 F×3 array whose rows may be strided (a field of a
+    structured vertex buffer, every other row) but whose three values are adjacent, with
+    aligned data and a row stride that is a multiple of 4 bytes (what the C function reads).
+    Anything else is None: the Mesh path, which converts and copies."""
     if not (isinstance(mesh, tuple) and len(mesh) == 2):
         return None
-    xyz, tri = mesh
+    xyz, tri = structured_xyz(mesh[0]), mesh[1]
     if not (isinstance(xyz, np.ndarray) and isinstance(tri, np.ndarray)):
         return None
     for a, dtype in ((xyz, np.float32), (tri, np.uint32)):
         if (a.dtype != dtype or a.ndim != 2 or a.shape[1] != 3 or a.strides[1] != 4
-                or a.strides[0] < 12 or a.dtype.byteorder not in "=|"):
+                or a.strides[0] < 12 or a.strides[0] % 4 != 0 or not a.flags.aligned
+                or a.ctypes.data % 4 != 0 or a.dtype.byteorder not in "=|"):
             return None
+    if xyz.shape[0] < 4 or tri.shape[0] < 4:  # the Mesh path says what a body needs
+        return None
     return xyz, tri
 
 
@@ -202,8 +207,10 @@ class Body:
     ``Body(mesh, young=3.0, surface_tension=3.0, density=1.0, **fields)`` makes an
     ``fbf_body`` at rest. ``mesh`` is a :class:`Mesh`, a ``(positions, triangles)`` pair or a
     ``trimesh.Trimesh``; a pair of a float32 N×3 and a uint32 F×3 array (an engine's vertex and
-    index buffers, rows strided or not) is read in place, without a float64 copy
-    (``fbf_body_create_from_float``). ``young`` is Y (Eq. 6) for all three directions or ``(Yx, Yy, Yz)``.
+    index buffers, rows strided or not; or a structured vertex buffer, as :class:`Mesh` reads
+    it) is read in place, without a float64 copy (``fbf_body_create_from_float``), when its
+    data is aligned and its row stride a multiple of 4 bytes; other arrays (a packed 14-byte
+    vertex, an unaligned field, another dtype or byte order) are copied instead. ``young`` is Y (Eq. 6) for all three directions or ``(Yx, Yy, Yz)``.
     Every other ``fbf_body_def`` field may be given by name: ``mode``, ``solver``, ``bc``,
     ``volume``, ``stepping`` (enum members, their names as strings: ``mode="nonlinear"``, or their
     values), ``fixed_stiffness``, ``fiber_cutoff``, ``cull_concave``, ``recull_each_step``,
@@ -246,7 +253,7 @@ class Body:
         engine = _engine_arrays(mesh)  # float32 + uint32 arrays read in place, or None
         d = _lib.new_body_def(lib)
         if engine is None:
-            mesh = Mesh.coerce(mesh)
+            mesh = Mesh.coerce(mesh)  # a copy: any dtype, stride, alignment or byte order
             pos, tri = mesh.positions, mesh.triangles
             d.vertex_count = mesh.vertex_count
             d.positions = dptr(pos)
@@ -365,14 +372,23 @@ class Body:
                 f"P={self.pressure:.6g}, V={self.volume:.6g}>")
 
     # ---- fixes ------------------------------------------------------------------------------
-    def fix(self, vertices: ArrayLike, axes: Optional[AxesLike] = None) -> None:
+    def fix(self, vertices: ArrayLike, axes: Optional[AxesLike] = None, up: AxesLike = "z",
+            rest: bool = False) -> None:
         """Fixes ``axes`` of ``vertices`` (one index, an array of them, a boolean mask of length
         N, or a selection string as :meth:`select` reads it, e.g. ``"top"`` or
         ``"nearest:-0.39,-0.52,15.05:xy"``); ``axes``: letters of ``"xyz"`` or :class:`Axis`
         bits (default all, or a selection's ``:xy`` suffix); ``0`` / ``""`` frees. A newly
-        fixed axis holds the vertex where it is now. All entries are checked first."""
+        fixed axis holds the vertex where it is now. All entries are checked first.
+
+        A selection is read as :meth:`select` reads it: ``up`` is the axis of ``"top"`` and
+        ``"bottom"`` (default ``"z"``; ``"y"`` for a y-up mesh), of the current shape
+        (``rest=True``: the rest shape, as the command line). A selection that takes no vertex
+        raises :class:`fiberfluid.InvalidArgumentError` (``fiberfluid run --fix`` refuses it
+        too), since fixing nothing would only show later as a singular or drifting body."""
         if isinstance(vertices, str):  # a selection; its ":xy" suffix unless axes is given
-            idx, suffix = self._select(vertices, "z", False, True)
+            idx, suffix = self._select(vertices, up, rest, True)
+            if idx.size == 0:
+                raise make_error(Status.INVALID_ARGUMENT, f"selection {vertices!r} takes no vertex")
             bits = suffix if axes is None else parse_axes(axes)
             self._call(self._lib.fbf_body_fix_many, int(idx.size), iptr(idx), bits)
             return
@@ -776,15 +792,26 @@ class Body:
         each tool at ``p0[k] + move[k] * s / S`` with its rotation kept (``p0``: its target
         position when the ramp starts; every tool of the body gets its pose set each step,
         those without a move at p0), then :meth:`step` (``increments``). ``progress=True``
-        shows the steps (tqdm, or a line on stderr). Ctrl-C stops the ramp at the step it
-        cancels (rolled back; the History keeps the rows before it). ``moves``:
+        shows the steps (tqdm, or a line on stderr). ``moves``:
         ``{tool: (dx, dy, dz)}`` or a sequence in the order of :attr:`tools`. ``forces``
         (``--force SEL=FX,FY,FZ``): ``{selection: (fx, fy, fz)}``, the selection a
         :meth:`select` spec of the rest shape, indices or a mask; each selected vertex gets
         that force at the end (the sum where selections overlap), ``f * s / S`` at step s.
         ``grabs`` (``--grab-move``): ``{grab_id: (dx, dy, dz)}`` for grabs made with
         :meth:`grab`, moved by ``d * s / S``. The same operations in the same order as the
-        command line, so the same press gives the same history bit for bit."""
+        command line, so the same press gives the same history bit for bit.
+
+        Ctrl-C stops the ramp at the step it cancels (that step rolls back) and a failed step
+        (:class:`fiberfluid.DivergedError`, ...) or a callback's exception stops it too: the
+        exception raised (``KeyboardInterrupt``, the :class:`fiberfluid.Error`, the callback's)
+        carries the History of the rows recorded before it as ``exc.history``, and the body
+        is left at the last step that succeeded::
+
+            try:
+                h = body.ramp(50, gravity=(0, 0, -10))
+            except (KeyboardInterrupt, fiberfluid.Error) as e:
+                h = e.history  # rows 0 .. the last step done
+        """
         S = integer(steps, "steps")
         if S < 1:
             raise ValueError("steps must be >= 1")
@@ -809,7 +836,11 @@ class Body:
             with self.record() as h:
                 h.load = 0 / S
                 h._rows[-1][1] = h.load
-                self._ramp_steps(h, S, g, tools, start, move, loads, increments, shown)
+                try:
+                    self._ramp_steps(h, S, g, tools, start, move, loads, increments, shown)
+                except BaseException as e:  # Ctrl-C, a failed step, a callback's exception
+                    e.history = h  # type: ignore[attr-defined]  # the rows so far, for the caller
+                    raise
         finally:
             if shown is not None:
                 shown.close()

@@ -38,6 +38,33 @@ def real_array(value: Any, what: str, shape: Tuple[int, ...] = (-1, 3)) -> np.nd
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
+# The field names of a structured vertex buffer's positions, most likely first.
+_POSITION_FIELDS = ("pos", "position", "positions", "xyz", "p", "vertex", "vertices", "co")
+
+
+def structured_xyz(value: Any) -> Any:
+    """A structured (record) vertex array as the N×3 view of its coordinates, without a copy
+    where numpy can: its fields ``x, y, z``, else its field of three numbers named ``pos``,
+    ``position``, ``xyz``... or its only one. Anything not structured is returned unchanged; a
+    structured array with none of these raises TypeError (pass its coordinates: ``buf["pos"]``)."""
+    if not isinstance(value, np.ndarray) or value.dtype.names is None:
+        return value
+    names = value.dtype.names
+    fields = value.dtype.fields or {}
+    if value.ndim == 1 and all(n in names and fields[n][0].kind in "iuf" and fields[n][0].shape == ()
+                               for n in "xyz"):
+        from numpy.lib import recfunctions
+
+        return recfunctions.structured_to_unstructured(value[["x", "y", "z"]])
+    triples = [n for n in names if fields[n][0].shape == (3,) and fields[n][0].base.kind in "iuf"]
+    named = [n for n in _POSITION_FIELDS if n in triples]
+    if value.ndim == 1 and (named or len(triples) == 1):
+        return value[(named or triples)[0]]
+    raise TypeError(f"positions: a structured array of fields {list(names)} has no coordinates "
+                    "(fields x, y, z or one field of 3 numbers such as 'pos'): pass them, "
+                    "e.g. buffer['pos']")
+
+
 def check_shape(arr: np.ndarray, shape: Tuple[int, ...], what: str) -> None:
     """ValueError unless ``arr.shape`` matches ``shape`` (-1 matches any length)."""
     ok = arr.ndim == len(shape) and all(s == -1 or s == a for s, a in zip(shape, arr.shape))

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import ctypes
+import errno
 import os
+import stat
 from typing import Any, Union
 
 import numpy as np
 
 from . import _lib
-from ._convert import dptr, int_array, integer, iptr, real, real_array
+from ._convert import dptr, int_array, integer, iptr, real, real_array, structured_xyz
 from ._types import MeshQuality, MeshReport, Status, make_error
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -38,11 +40,19 @@ def _take(lib: _lib.Library, m: _lib.MeshStruct) -> "Mesh":
 
 
 def _why_not_writable(path: PathLike) -> str:
-    """The system's reason a file cannot be written (the C library reports no errno): an open
-    for writing of the same path, which fails the same way."""
+    """The system's reason a file cannot be written (the C library reports no errno), found
+    without creating or changing anything: an existing path is opened for appending without
+    O_CREAT (EISDIR, EACCES...); a new one's folder is looked at (ENOENT, ENOTDIR, EACCES)."""
+    p = os.fspath(path)
     try:
-        with open(path, "ab"):
-            pass
+        if os.path.lexists(p):
+            os.close(os.open(p, os.O_WRONLY | os.O_APPEND))
+        else:
+            folder = os.path.dirname(os.path.abspath(p))
+            if not stat.S_ISDIR(os.stat(folder).st_mode):
+                raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR))
+            if not os.access(folder, os.W_OK | os.X_OK):
+                raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
     except OSError as e:
         return e.strerror or str(e)
     return "the write failed (disk full?)"
@@ -53,7 +63,9 @@ class Mesh:
     counter-clockwise seen from outside).
 
     ``Mesh(positions, triangles)`` copies its inputs: positions of any real dtype, triangles of
-    any integer dtype (or floats holding whole numbers), any memory order. The arrays it exposes
+    any integer dtype (or floats holding whole numbers), any memory order; positions may also be
+    a structured (record) vertex buffer, read by its fields ``x, y, z`` or its field of three
+    numbers (``pos``, ``position``, ``xyz``... or the only one). The arrays it exposes
     are read-only; make a new Mesh to change them. Whether the mesh is a valid closed surface is
     checked where it matters, by :class:`fiberfluid.Body` (and :meth:`check` where available).
 
@@ -65,7 +77,7 @@ class Mesh:
     __slots__ = ("_positions", "_triangles")
 
     def __init__(self, positions: Any, triangles: Any) -> None:
-        pos = real_array(positions, "positions", (-1, 3)).copy()
+        pos = real_array(structured_xyz(positions), "positions", (-1, 3)).copy()
         tri = int_array(triangles, "triangles", (-1, 3)).copy()
         self._init(pos, tri)
 

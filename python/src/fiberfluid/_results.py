@@ -41,17 +41,92 @@ def _def_field(m: "re.Match[str]") -> str:
     return f"{call}({m.group(2)}=...)"
 
 
+# C function and type names -> the Python call or enum (``(fbf_body_fix)`` -> ``(Body.fix)``).
+# Every fbf_ name in a message string of src/*.c is here (test_results.py checks the sources); a
+# name not in the table still loses its prefix (_C_PREFIXES), so no message says "fbf_".
+_FUNCTIONS = {
+    "fbf_body_create": "Body()", "fbf_body_create_ex": "Body()",
+    "fbf_body_create_from_float": "Body()", "fbf_default_body_def": "Body()",
+    "fbf_default_tool_def": "Body.add_tool()", "fbf_body_def": "Body()", "fbf_tool_def": "Body.add_tool()",
+    "fbf_body_destroy": "Body.close", "fbf_body_clone": "Body.clone",
+    "fbf_body_fix": "Body.fix", "fbf_body_fix_many": "Body.fix",
+    "fbf_body_set_acceleration": "Body.set_acceleration",
+    "fbf_body_set_displacement": "Body.set_displacement",
+    "fbf_body_set_force": "Body.set_force", "fbf_body_set_forces": "Body.set_forces",
+    "fbf_body_clear_forces": "Body.clear_forces", "fbf_body_set_volume": "Body.set_volume",
+    "fbf_body_set_young": "Body.set_young", "fbf_body_set_density": "Body.set_density",
+    "fbf_body_set_surface_tension": "Body.set_surface_tension",
+    "fbf_body_reset": "Body.reset", "fbf_body_step": "Body.step", "fbf_body_refactor": "Body.refactor",
+    "fbf_body_get_reactions": "Body.reactions",
+    "fbf_body_grab": "Body.grab", "fbf_body_grab_ex": "Body.grab",
+    "fbf_body_move_grab": "Body.move_grab", "fbf_body_release_grab": "Body.release_grab",
+    "fbf_body_get_grab_force": "Body.grab_force", "fbf_body_get_grab_vertices": "Body.grab_vertices",
+    "fbf_body_add_tool": "Body.add_tool", "fbf_body_remove_tool": "Tool.remove",
+    "fbf_body_set_tool_pose": "Tool.set_pose", "fbf_body_get_tool_pose": "Tool.pose",
+    "fbf_body_get_tool_force": "Tool.force", "fbf_body_get_tool_contact": "Tool.contact",
+    "fbf_body_haptic_begin": "Body.haptic", "fbf_haptic_force": "Haptic.force",
+    "fbf_haptic_sync": "Haptic.sync", "fbf_haptic_end": "Haptic.close",
+    "fbf_select_vertices": "Body.select", "fbf_mesh_load_obj": "Mesh.load",
+    "fbf_mesh_save_obj": "Mesh.save", "fbf_mesh_check": "Mesh.check",
+    "fbf_mesh_repair": "Mesh.repair", "fbf_mesh_quality": "Mesh.quality",
+    "fbf_mesh_quality_sized": "Mesh.quality",
+    # enum types ("mode 9 is not an fbf_mode" -> "... not a fiberfluid.Mode")
+    "fbf_mode": "fiberfluid.Mode", "fbf_model": "fiberfluid.Model", "fbf_solver": "fiberfluid.Solver",
+    "fbf_bc": "fiberfluid.BC", "fbf_volume": "fiberfluid.Volume", "fbf_stepping": "fiberfluid.Stepping",
+    "fbf_tool_shape": "fiberfluid.ToolShape", "fbf_friction": "fiberfluid.Friction",
+    "fbf_grab_falloff": "fiberfluid.GrabFalloff", "fbf_status": "fiberfluid.Status",
+}
+_C_PREFIXES = (("fbf_body_get_", "Body."), ("fbf_body_", "Body."), ("fbf_haptic_", "Haptic."),
+               ("fbf_mesh_", "Mesh."), ("fbf_", ""))
+_C_NAME_RE = re.compile(r"\b(an? )?(fbf_[a-z0-9_]*[a-z0-9])\b(\(\))?")
+
+# The float input's C parameters (fbf_body_create_from_float) in terms of Body()'s arrays.
+_PHRASES = [(re.compile(a), b) for a, b in (
+    (r"\bvertex stride (\d+): must be", r"the positions' row stride (\1 bytes) must be"),
+    (r"\btriangle stride (\d+): must be", r"the triangles' row stride (\1 bytes) must be"),
+    (r"\bxyz is not aligned for its type", "the positions are not aligned for float32"),
+    (r"\btriangles is not aligned for its type", "the triangles are not aligned for uint32"),
+    (r"\bxyz is NULL", "the positions are missing"),
+    (r"\btriangles is NULL", "the triangles are missing"),
+    (r"\bvertex_count >= (\d+)", r"at least \1 vertices"),
+    (r"\btriangle_count >= (\d+)", r"at least \1 triangles"),
+    (r"\bvertex_count\b", "the vertex count"),
+    (r"\btriangle_count\b", "the triangle count"),
+    # short call names in the grab messages ("get_grab_force: grab 3 does not exist")
+    (r"(?<![\w.])get_grab_(force|vertices)\b", r"grab_\1"),
+)]
+
+
+def _c_name(m: "re.Match[str]") -> str:
+    article, name = m.group(1), m.group(2)
+    py = _FUNCTIONS.get(name)
+    if py is None:
+        py = next(p + name[len(c):] for c, p in _C_PREFIXES if name.startswith(c))
+    if m.group(3) and not py.endswith("()"):
+        py += "()"
+    if article:
+        py = ("an " if py[0].lower() in "aeiou" else "a ") + py
+    return py
+
+
 def python_terms(message: str) -> str:
-    """The library's message with its C identifiers as the Python keywords that set them:
-    ``FBF_MODE_NONLINEAR`` -> ``mode="nonlinear"``, ``fbf_body_def.max_increments`` ->
+    """The library's message with its C identifiers as the Python keywords and calls that set
+    them: ``FBF_MODE_NONLINEAR`` -> ``mode="nonlinear"``, ``fbf_body_def.max_increments`` ->
     ``Body(max_increments=...)``, ``fbf_tool_def.radius`` -> ``add_tool(radius=...)``,
-    ``FBF_SOLVER_DENSE_LU`` -> ``solver="dense_lu"``, ``def.young_law`` -> ``young_law``."""
-    if "FBF_" not in message and "_def." not in message and "def." not in message:
+    ``FBF_SOLVER_DENSE_LU`` -> ``solver="dense_lu"``, ``def.young_law`` -> ``young_law``, C
+    functions as the methods that call them (``fbf_body_fix`` -> ``Body.fix``,
+    ``fbf_body_set_tool_pose`` -> ``Tool.set_pose``), C enum types as the package's
+    (``fbf_mode`` -> ``fiberfluid.Mode``) and the float input's parameters as Body()'s arrays
+    (``vertex stride 14`` -> ``the positions' row stride (14 bytes)``)."""
+    if not any(k in message for k in ("FBF_", "fbf_", "def.", "xyz", "stride", "_count", "get_")):
         return message
     out = _ENUM_RE.sub(_enum_word, message)
     out = _DEF_FIELD_RE.sub(_def_field, out)
     out = _BARE_DEF_RE.sub(lambda m: m.group(1), out)
     out = _AXIS_RE.sub('axes="xyz"', out)
+    out = _C_NAME_RE.sub(_c_name, out)
+    for pattern, words in _PHRASES:
+        out = pattern.sub(words, out)
     return out
 
 
