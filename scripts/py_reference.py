@@ -104,6 +104,14 @@ def indent(text):
     return "\n".join(("  " + l) if l.strip() else "" for l in text.split("\n"))
 
 
+def constant(value: object) -> str:
+    """A constant as the reference shows it: a submodule by its name (its repr holds the path of
+    the checkout, which would make the file differ between checkouts), anything else its repr."""
+    if inspect.ismodule(value):
+        return "<module %r>" % value.__name__
+    return repr(value)
+
+
 def render(modname):
     mod = importlib.import_module(modname)
     names = list(getattr(mod, "__all__", [n for n in vars(mod) if not n.startswith("_")]))
@@ -121,7 +129,7 @@ def render(modname):
     out += [md(inspect.getdoc(mod)), ""]
     out += ["Contents: " + ", ".join("[`%s`](#%s)" % (n, n.lower()) for n in classes + funcs + enums + errors), ""]
     if consts:
-        out += ["Constants: " + ", ".join("`%s` = `%r`" % (n, getattr(mod, n)) for n in consts), ""]
+        out += ["Constants: " + ", ".join("`%s` = `%s`" % (n, constant(getattr(mod, n))) for n in consts), ""]
     out += ["## Classes", ""]
     for n in classes:
         cls = getattr(mod, n)
