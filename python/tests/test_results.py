@@ -121,6 +121,15 @@ def test_ramp_of_forces_and_grabs_equals_the_cli(tmp_path):
     assert body.grab_force(grab)[0] > 0  # the grab pulls the patch out along +x
 
 
+def test_select_refuses_a_nul_and_reads_inclusive_bounds():
+    with hung_sphere() as b:
+        with pytest.raises(ff.InvalidArgumentError, match="NUL"):
+            b.select("z>0.5\0garbage")
+        zmax = float(b.rest_positions[:, 2].max())
+        assert b.select(f"z>={zmax!r}", rest=True).size >= 1   # inclusive: the top vertex
+        assert b.select(f"z>{zmax!r}", rest=True).size == 0
+
+
 def test_ramp_refuses_a_force_on_no_vertex():
     with hung_sphere() as b:
         with pytest.raises(ValueError, match="selects no vertex"):

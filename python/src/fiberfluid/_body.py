@@ -750,6 +750,8 @@ class Body:
     def _select(self, spec: str, up: AxesLike, rest: bool, allow_axes: bool) -> Tuple[np.ndarray, int]:
         if not isinstance(spec, str):
             raise TypeError(f"a selection must be a string such as 'top' or 'z>15.6', not {type(spec).__name__}")
+        if "\0" in spec:  # C would read only up to it
+            raise make_error(Status.INVALID_ARGUMENT, f"selection {spec!r}: a NUL character")
         up_axis = _up_axis(up)
         xyz = np.ascontiguousarray(self.rest_positions if rest else self.positions)
         n = xyz.shape[0]
