@@ -19,6 +19,11 @@
 
 #define CLI_MAX_ITEMS 32 /* --fix, --force, --tool, --grab each at most this often */
 #define CLI_MESSAGE 512
+/* A file's path holds at most CLI_PATH - 1 bytes and its name (the last part) CLI_NAME_MAX: Linux's
+ * PATH_MAX (with the NUL) and NAME_MAX. A run refuses, before it starts, an --out and a --name
+ * whose files would not fit: a path is never cut (a cut one names another file). */
+#define CLI_PATH 4096
+#define CLI_NAME_MAX 255
 
 /* ---- selections (select.c) ------------------------------------------------------------------ */
 /* A selection's grammar is the library's (fbf_select_vertices, fiberfluid.h): these wrap it. */
@@ -66,9 +71,18 @@ int cli_number(const char *s, double *out);
 /* count comma-separated finite numbers taking the whole string. 0 on success. */
 int cli_numbers(const char *s, int count, double *out);
 int cli_integer(const char *s, long lo, long hi, int *out);
-/* The name among names[0..count-1] nearest to word (edit distance at most 2, or a third of the
- * word's length when longer), else NULL: for "did you mean". */
+/* The name among names[0..count-1] nearest to word, else NULL: for "did you mean". The edit
+ * distance must be small for the word's length: at most half of it up to 6 characters (and at
+ * most 2), a third of it beyond; so nothing for "" (a bare "--"), and "rn" -> "run" but not
+ * "ab" -> "bc". */
 const char *cli_nearest(const char *word, size_t len, const char *const *names, int count);
+/* text into buf (size bytes), whole when it fits, else its start, "..." and its end (cut
+ * between UTF-8 characters): a path too long for a message still shows both ends. */
+void cli_abbreviate(char *buf, size_t size, const char *text);
+/* text as one POSIX shell word, as a user would paste it: as it is when it holds only
+ * characters no shell treats specially, else in single quotes (a ' as '\''); a word starting
+ * with '-' gets "./" before it (it would read as an option). malloc'ed; NULL without memory. */
+char *cli_shell_word(const char *text);
 
 /* ---- run (run.c, run_options.c) ------------------------------------------------------------- */
 typedef struct cli_force {
@@ -193,6 +207,9 @@ typedef struct cli_surface {
     cli_field_value fields[CLI_MAX_FIELDS];
 } cli_surface;
 
+/* 1 when s is UTF-8 of characters that XML 1.0 allows, with no control character (so it can go
+ * into an XML file's attribute or comment, a legacy .vtk's title line and an SVG text). */
+int cli_xml_text_ok(const char *s);
 /* One format's file, every number %.17g. 0 on success. */
 int cli_write_surface(const char *path, int format, const cli_surface *s);
 
@@ -202,7 +219,8 @@ typedef struct cli_pvd_entry {
     char file[300];   /* relative to the .pvd, without the extension */
 } cli_pvd_entry;
 
-/* The collection of the entries' files, each file.ext. 0 on success. */
+/* The collection of the entries' files, each file.ext (escaped for XML; the comment's "--"
+ * spaced out). 0 on success. */
 int cli_write_pvd(const char *path, const char *ext, const char *comment, int count,
                   const cli_pvd_entry *e);
 

@@ -100,26 +100,36 @@ static int remember(run_state *s, double time, int part, const char *base)
         s->pvd = grown, s->pvd_capacity = cap;
     }
     s->pvd[s->pvd_count].time = time, s->pvd[s->pvd_count].part = part;
-    snprintf(s->pvd[s->pvd_count].file, sizeof s->pvd->file, "%s", base);
+    memcpy(s->pvd[s->pvd_count].file, base, strlen(base) + 1);
     s->pvd_count++;
     return 0;
+}
+
+/* base = the printf of format, whole (a file name: cli_run checked that the longest fits). */
+static int base_name(run_state *s, char *base, size_t size, const char *format, int a, int b)
+{
+    const int n = snprintf(base, size, format, s->name, a, b);
+    return n >= 0 && (size_t)n < size ? 0
+                                      : run_refused(s, base, FBF_E_IO, "the file name is too long");
 }
 
 /* The body's and each tool's file of frame `step` in every --format. */
 int run_write_vtk_files(run_state *s, int step)
 {
-    char path[1200], base[300], title[400];
+    char path[CLI_PATH], base[sizeof s->pvd->file], title[400]; /* the title: under 400 bytes,
+                                                                   as the name is at most 255 */
     cli_surface f;
     double centre[3], diagonal = bounds(s, centre);
     int part, k;
     for (part = 0; part <= s->o->tool_count; part++) {
         if (part == 0) {
-            snprintf(base, sizeof base, "%s_%03d", s->name, step);
+            if (base_name(s, base, sizeof base, "%s_%03d", step, 0)) return s->exit_code;
             body_surface(s, step, &f);
             snprintf(title, sizeof title, "fiberfluid %s: %s, step %d of %d",
                      fbf_version_string(), s->name, step, s->o->steps);
         } else {
-            snprintf(base, sizeof base, "%s_tool%d_%03d", s->name, part - 1, step);
+            if (base_name(s, base, sizeof base, "%s_tool%d_%03d", part - 1, step))
+                return s->exit_code;
             tool_surface(s, step, part - 1, centre, diagonal, &f);
             snprintf(title, sizeof title, "fiberfluid %s: %s, tool %d (%s), step %d of %d",
                      fbf_version_string(), s->name, part - 1,
@@ -128,9 +138,9 @@ int run_write_vtk_files(run_state *s, int step)
         f.title = title;
         for (k = 0; k < 3; k++) {
             if (!(s->o->formats & (1 << k))) continue;
-            snprintf(path, sizeof path, "%s/%s.%s", s->o->out_dir, base, format_ext[k]);
-            if (cli_write_surface(path, 1 << k, &f))
-                return run_refused(s, path, FBF_E_IO, "cannot write the file");
+            if (run_path(s, path, "%s/%s.%s", s->o->out_dir, base, format_ext[k]))
+                return s->exit_code;
+            if (cli_write_surface(path, 1 << k, &f)) return run_write_failed(s, path);
             run_wrote(path, s);
         }
         if (remember(s, history_time(s, step), part, base))
@@ -142,7 +152,7 @@ int run_write_vtk_files(run_state *s, int step)
 /* NAME.pvd (the .vtp files, else the .vtu), NAME_vtu.pvd when both are written. */
 int run_write_pvds(run_state *s)
 {
-    char path[1200], comment[600];
+    char path[CLI_PATH], comment[600]; /* the comment fits: the name is at most 255 bytes */
     int k, first = 1;
     const char *time = "the load fraction step/steps";
     for (k = 0; k < s->o->tool_count; k++) {
@@ -156,9 +166,10 @@ int run_write_pvds(run_state *s)
              "part 1 + t tool t", fbf_version_string(), s->name, time);
     for (k = 0; k < 2 && s->pvd_count; k++) {
         if (!(s->o->formats & (1 << k))) continue;
-        snprintf(path, sizeof path, "%s/%s%s.pvd", s->o->out_dir, s->name, first ? "" : "_vtu");
+        if (run_path(s, path, "%s/%s%s.pvd", s->o->out_dir, s->name, first ? "" : "_vtu"))
+            return s->exit_code;
         if (cli_write_pvd(path, format_ext[k], comment, s->pvd_count, s->pvd))
-            return run_refused(s, path, FBF_E_IO, "cannot write the file");
+            return run_write_failed(s, path);
         run_wrote(path, s);
         first = 0;
     }

@@ -5,6 +5,7 @@
 #include "cli.h"
 #include "run_state.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -121,10 +122,11 @@ void history_json(cli_json *j, const run_state *s)
 int history_csv(const run_state *s, const char *path)
 {
     const int w = history_width(s);
-    FILE *out = fopen(path, "w");
+    FILE *out;
     char buf[64];
     int r, c, bad;
-    if (!out) return -1;
+    errno = 0;
+    if (!(out = fopen(path, "w"))) return -1;
     fputs("step", out);
     for (c = 0; c < w; c++) fprintf(out, ",%s", key(c, buf, sizeof buf));
     fputc('\n', out);

@@ -67,7 +67,9 @@ static int distance(const char *a, size_t la, const char *b)
 
 const char *cli_nearest(const char *word, size_t len, const char *const *names, int count)
 {
-    const int limit = len > 6 ? (int)len / 3 : 2;
+    /* len / 2 for a short word: "--ab" is 2 edits from "--bc" and "--grab", as far as from most
+     * short options; a long one's typo is at most a third of it */
+    const int limit = len > 6 ? (int)len / 3 : len >= 4 ? 2 : (int)len / 2;
     const char *best = NULL;
     int k, best_d = limit + 1;
     for (k = 0; k < count; k++) {
@@ -75,4 +77,53 @@ const char *cli_nearest(const char *word, size_t len, const char *const *names, 
         if (d < best_d) best_d = d, best = names[k];
     }
     return best;
+}
+
+/* How far back from p (within text) to the start of its UTF-8 character. */
+static size_t character_start(const char *text, size_t p)
+{
+    while (p > 0 && ((unsigned char)text[p] & 0xc0) == 0x80) p--;
+    return p;
+}
+
+void cli_abbreviate(char *buf, size_t size, const char *text)
+{
+    const size_t len = strlen(text);
+    size_t head, tail;
+    if (len < size) {
+        memcpy(buf, text, len + 1);
+        return;
+    }
+    if (size < 8) { /* no room for both ends */
+        buf[0] = '\0';
+        return;
+    }
+    head = character_start(text, (size - 4) / 2);
+    tail = len - (size - 4 - head);
+    while (tail < len && ((unsigned char)text[tail] & 0xc0) == 0x80) tail++; /* a character's start */
+    memcpy(buf, text, head);
+    memcpy(buf + head, "...", 3);
+    memcpy(buf + head + 3, text + tail, len - tail + 1);
+}
+
+char *cli_shell_word(const char *text)
+{
+    static const char safe[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                               "_./+-,:@%=";
+    const int dash = text[0] == '-', plain = text[0] && strspn(text, safe) == strlen(text);
+    size_t quotes = 0, n;
+    const char *c;
+    char *out, *o;
+    for (c = text; *c; c++) quotes += *c == '\'';
+    n = strlen(text) + 3 * quotes + 2 * !plain + 2 * dash + 1;
+    if (!(o = out = malloc(n))) return NULL;
+    if (dash) *o++ = '.', *o++ = '/';
+    if (!plain) *o++ = '\'';
+    for (c = text; *c; c++) {
+        if (*c == '\'' && !plain) memcpy(o, "'\\''", 4), o += 4; /* close, \', reopen */
+        else *o++ = *c;
+    }
+    if (!plain) *o++ = '\'';
+    *o = '\0';
+    return out;
 }

@@ -4,6 +4,7 @@
 
 #include "svg.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -140,13 +141,20 @@ static int force_plot(const char *path, const cli_run_options *o, const cli_hist
     return rc;
 }
 
+/* path = base + suffix, whole (CLI_PATH bytes); -1 when it does not fit. */
+static int plot_path(char *path, const char *base, const char *suffix)
+{
+    const int n = snprintf(path, CLI_PATH, "%s%s", base, suffix);
+    return n >= 0 && n < CLI_PATH ? 0 : (errno = ENAMETOOLONG, -1);
+}
+
 int cli_write_plots(const char *base, const cli_run_options *o, const cli_history *h,
                     void (*wrote)(const char *path, void *user), void *user)
 {
     const size_t n = (size_t)h->steps + 1;
     double *x = malloc(sizeof *x * n), *err = malloc(sizeof *err * n),
            *gap = malloc(sizeof *gap * n);
-    char path[1200], yl[160];
+    char path[CLI_PATH], yl[160];
     svg_plot p;
     int s, rc = -1, by_thickness;
     if (!x || !err || !gap) goto done;
@@ -156,17 +164,17 @@ int cli_write_plots(const char *base, const cli_run_options *o, const cli_histor
     p.ylabel = label(yl, sizeof yl, "fluid pressure P",
                      o->pressure_unit ? o->pressure_unit : "model units");
     p.series[0].n = (int)n, p.series[0].x = x, p.series[0].y = h->pressure;
-    snprintf(path, sizeof path, "%s_pressure.svg", base);
+    if (plot_path(path, base, "_pressure.svg")) goto done;
     if (svg_write_plot(path, &p)) goto done;
     wrote(path, user);
     p.title = "incompressibility: volume error per load step";
     p.ylabel = "|V/V0 - 1|", p.log_y = 1, p.series[0].y = err;
-    snprintf(path, sizeof path, "%s_volume.svg", base);
+    if (plot_path(path, base, "_volume.svg")) goto done;
     if (svg_write_plot(path, &p)) goto done; /* errors exactly 0 drawn at the axis, noted */
     wrote(path, user);
     if (h->tool_count > 0) {
         by_thickness = thickness(o, h->steps, gap);
-        snprintf(path, sizeof path, "%s_force.svg", base);
+        if (plot_path(path, base, "_force.svg")) goto done;
         if (force_plot(path, o, h, by_thickness ? gap : x, by_thickness)) goto done;
         wrote(path, user);
     }

@@ -4,6 +4,7 @@
 #include "run_state.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,9 +15,25 @@
 
 /* ---- failures and files ---------------------------------------------------------------------- */
 
+/* A failure after the run's first one (a .pvd or the --csv written after it): noted in s->also,
+ * printed after the first, which keeps its status, message and exit code. */
+static int also_failed(run_state *s, const char *what, fbf_status st, const char *message)
+{
+    const size_t used = strlen(s->also);
+    char shown[200], entry[CLI_MESSAGE];
+    size_t n;
+    cli_abbreviate(shown, sizeof shown, what);
+    snprintf(entry, sizeof entry, "%s%s: %s%s%.200s", used ? "; " : "", shown,
+             fbf_status_string(st), message && message[0] ? ": " : "", message ? message : "");
+    n = strlen(entry);
+    if (used + n < sizeof s->also) memcpy(s->also + used, entry, n + 1); /* else: the first ones */
+    return s->exit_code;
+}
+
 int run_refused(run_state *s, const char *what, fbf_status st, const char *message)
 {
-    snprintf(s->what, sizeof s->what, "%.500s", what);
+    if (s->exit_code) return also_failed(s, what, st, message);
+    cli_abbreviate(s->what, sizeof s->what, what);
     snprintf(s->message, sizeof s->message, "%s", message ? message : "");
     s->status = st;
     return s->exit_code = CLI_REFUSED;
@@ -24,10 +41,33 @@ int run_refused(run_state *s, const char *what, fbf_status st, const char *messa
 
 static int usage(run_state *s, const char *what)
 {
-    snprintf(s->what, sizeof s->what, "%.500s", what);
+    if (s->exit_code) return also_failed(s, what, FBF_E_INVALID_ARGUMENT, NULL);
+    cli_abbreviate(s->what, sizeof s->what, what);
     s->message[0] = '\0';
     s->status = FBF_E_INVALID_ARGUMENT;
     return s->exit_code = CLI_USAGE;
+}
+
+int run_write_failed(run_state *s, const char *path)
+{
+    char message[FBF_ERROR_SIZE];
+    snprintf(message, sizeof message, "cannot write the file%s%s", errno ? ": " : "",
+             errno ? strerror(errno) : "");
+    return run_refused(s, path, FBF_E_IO, message);
+}
+
+int run_path(run_state *s, char *path, const char *format, ...)
+{
+    char message[FBF_ERROR_SIZE];
+    va_list ap;
+    int n;
+    va_start(ap, format);
+    n = vsnprintf(path, CLI_PATH, format, ap);
+    va_end(ap);
+    if (n >= 0 && n < CLI_PATH) return 0;
+    snprintf(message, sizeof message, "the path is too long (%d bytes; at most %d)", n,
+             CLI_PATH - 1);
+    return run_refused(s, path, FBF_E_IO, message);
 }
 
 static int body_refused(run_state *s, const char *what, fbf_status st)
@@ -39,38 +79,62 @@ void run_wrote(const char *path, void *user)
 {
     run_state *s = user;
     const size_t len = strlen(path) + 1;
-    if (s->file_count < MAX_FILES && (s->files[s->file_count] = malloc(len)))
-        memcpy(s->files[s->file_count++], path, len);
+    char *copy;
+    if (s->file_count == s->file_capacity) {
+        const int cap = s->file_capacity ? 2 * s->file_capacity : 64;
+        char **grown = realloc(s->files, (size_t)cap * sizeof *grown);
+        if (!grown) {
+            s->files_unlisted++;
+            return;
+        }
+        s->files = grown, s->file_capacity = cap;
+    }
+    if (!(copy = malloc(len))) {
+        s->files_unlisted++;
+        return;
+    }
+    memcpy(copy, path, len);
+    s->files[s->file_count++] = copy;
 }
 
+/* Makes dir and the folders above it; -1 with errno set. */
 static int make_folders(const char *dir)
 {
-    char path[1024];
-    size_t k, len = strlen(dir);
-    if (len >= sizeof path) return -1;
+    const size_t len = strlen(dir);
+    char *path = malloc(len + 1);
+    size_t k;
+    int rc = 0;
+    if (!path) return -1;
     memcpy(path, dir, len + 1);
-    for (k = 1; k <= len; k++)
+    for (k = 1; k <= len && !rc; k++)
         if (path[k] == '/' || path[k] == '\0') {
             const char c = path[k];
             path[k] = '\0';
-            if (mkdir(path, 0777) != 0 && errno != EEXIST) return -1;
+            if (mkdir(path, 0777) != 0 && errno != EEXIST) rc = -1;
             path[k] = c;
         }
-    return 0;
+    free(path);
+    if (!rc) errno = 0;
+    return rc;
 }
 
 /* The folders of the --csv file's path. */
 static int csv_folder(const char *path)
 {
-    char dir[1024];
     const char *slash = strrchr(path, '/');
+    char *dir;
+    int rc;
     if (!slash || slash == path) return 0;
-    if ((size_t)(slash - path) >= sizeof dir) return -1;
+    if (!(dir = malloc((size_t)(slash - path) + 1))) return -1;
     memcpy(dir, path, (size_t)(slash - path));
     dir[slash - path] = '\0';
-    return make_folders(dir);
+    rc = make_folders(dir);
+    free(dir);
+    return rc;
 }
 
+/* The files' base name: --name, else the mesh's file name without its extension. Its whole
+ * length is kept in name_length (check_names refuses one that does not fit). */
 static void mesh_name(run_state *s)
 {
     const char *base = strrchr(s->o->mesh, '/'), *dot;
@@ -79,9 +143,52 @@ static void mesh_name(run_state *s)
     if (s->o->name) base = s->o->name;
     dot = strrchr(base, '.');
     len = dot && !s->o->name && dot != base ? (size_t)(dot - base) : strlen(base);
-    if (len >= sizeof s->name) len = sizeof s->name - 1;
+    s->name_length = len;
+    if (len >= sizeof s->name) len = 0;
     memcpy(s->name, base, len);
     s->name[len] = '\0';
+}
+
+/* The longest file name the run would write: NAME_tool<T>_<steps>.vtp (T the last tool), or
+ * NAME_<steps>.vtp without tools, or NAME_pressure.svg when that is longer. */
+static size_t longest_file_name(const run_state *s)
+{
+    const cli_run_options *o = s->o;
+    const int frame = o->tool_count
+                          ? snprintf(NULL, 0, "_tool%d_%03d.vtp", o->tool_count - 1, o->steps)
+                          : snprintf(NULL, 0, "_%03d.vtp", o->steps);
+    const size_t plots = strlen("_pressure.svg");
+    return s->name_length + (frame > 0 && (size_t)frame > plots ? (size_t)frame : plots);
+}
+
+/* Before anything runs: the name goes into the VTK XML and SVG files (UTF-8 text, no control
+ * character), every file's name fits in CLI_NAME_MAX bytes and its path in CLI_PATH - 1. A
+ * usage error names the part that is wrong; nothing is cut. */
+static int check_names(run_state *s)
+{
+    const char *from = s->o->name ? "--name" : "the mesh's file name (give --name)";
+    const size_t longest = longest_file_name(s), out = strlen(s->o->out_dir);
+    char what[CLI_MESSAGE], shown[160];
+    cli_abbreviate(shown, sizeof shown, s->o->name ? s->o->name : s->o->mesh);
+    if (s->name_length >= sizeof s->name || longest > CLI_NAME_MAX) {
+        snprintf(what, sizeof what, "%s '%s': the name is too long (%lu bytes): its files' names "
+                 "would be %lu bytes, more than %d", from, shown, (unsigned long)s->name_length,
+                 (unsigned long)longest, CLI_NAME_MAX);
+        return usage(s, what);
+    }
+    if (!cli_xml_text_ok(s->name)) {
+        snprintf(what, sizeof what, "%s '%s': the name has a control character or is not "
+                 "UTF-8 (the VTK XML and SVG files cannot hold it)", from, shown);
+        return usage(s, what);
+    }
+    if (out + 1 + longest >= CLI_PATH) {
+        cli_abbreviate(shown, sizeof shown, s->o->out_dir);
+        snprintf(what, sizeof what, "--out '%s' (%lu bytes): the files' paths would be %lu bytes, "
+                 "more than %d", shown, (unsigned long)out, (unsigned long)(out + 1 + longest),
+                 CLI_PATH - 1);
+        return usage(s, what);
+    }
+    return 0;
 }
 
 static double now(void)
@@ -133,13 +240,25 @@ static int readable(const char *path)
     return 1;
 }
 
-/* What to try when the mesh is refused: check it and repair it, with its name. */
+/* What to try when the mesh is refused: check it and repair it, with its name (the paths
+ * shell-quoted, to paste as they are). NULL without memory. */
 static const char *repair_hint(run_state *s)
 {
-    snprintf(s->hint_text, sizeof s->hint_text,
-             "the mesh has problems: see them with `fiberfluid check %.400s` and try "
-             "`fiberfluid repair %.400s %.200s-repaired.obj`, then run on the repaired file",
-             s->o->mesh, s->o->mesh, s->name);
+    static const char format[] = "the mesh has problems: see them with `fiberfluid check %s` "
+                                 "and try `fiberfluid repair %s %s`, then run on the repaired file";
+    char *repaired = malloc(s->name_length + sizeof "-repaired.obj");
+    char *mesh = cli_shell_word(s->o->mesh), *out = NULL;
+    int n;
+    if (repaired) {
+        memcpy(repaired, s->name, s->name_length);
+        memcpy(repaired + s->name_length, "-repaired.obj", sizeof "-repaired.obj");
+        out = cli_shell_word(repaired);
+    }
+    free(s->hint_text), s->hint_text = NULL;
+    if (mesh && out && (n = snprintf(NULL, 0, format, mesh, mesh, out)) > 0 &&
+        (s->hint_text = malloc((size_t)n + 1)))
+        snprintf(s->hint_text, (size_t)n + 1, format, mesh, mesh, out);
+    free(repaired), free(mesh), free(out);
     return s->hint_text;
 }
 
@@ -147,9 +266,10 @@ static int load(run_state *s)
 {
     char error[FBF_ERROR_SIZE];
     fbf_status st = fbf_mesh_load_obj(s->o->mesh, NULL, &s->mesh, error, sizeof error);
-    char what[CLI_MESSAGE];
+    char what[CLI_MESSAGE], shown[CLI_MESSAGE - 16];
     if (st != FBF_OK) {
-        snprintf(what, sizeof what, "cannot load %s", s->o->mesh);
+        cli_abbreviate(shown, sizeof shown, s->o->mesh);
+        snprintf(what, sizeof what, "cannot load %s", shown);
         if (readable(s->o->mesh)) s->hint = repair_hint(s);
         return run_refused(s, what, st, error);
     }
@@ -362,11 +482,11 @@ static void report_step(const run_state *s, int step, double seconds)
 
 static int write_frame(run_state *s, int step)
 {
-    char path[1200];
+    char path[CLI_PATH];
     fbf_mesh m;
     fbf_status st;
     if (s->o->write_obj) {
-        snprintf(path, sizeof path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step);
+        if (run_path(s, path, "%s/%s_%03d.obj", s->o->out_dir, s->name, step)) return s->exit_code;
         if ((st = fbf_body_to_mesh(s->body, NULL, &m)) != FBF_OK)
             return body_refused(s, "mesh", st);
         st = fbf_mesh_save_obj(path, &m);
@@ -384,11 +504,11 @@ static int due(const run_state *s, int step)
 
 static int pictures(run_state *s)
 {
-    char path[1200], title[512];
+    char path[CLI_PATH], title[512]; /* the title fits: the name is at most CLI_NAME_MAX */
     cli_picture p;
     cli_history h;
     memset(&p, 0, sizeof p);
-    snprintf(path, sizeof path, "%s/%s.svg", s->o->out_dir, s->name);
+    if (run_path(s, path, "%s/%s.svg", s->o->out_dir, s->name)) return s->exit_code;
     snprintf(title, sizeof title, "fiberfluid %s: %s, %d vert%s fixed, %d tool%s, %d load step%s",
              fbf_version_string(), s->name, s->fixed_count, s->fixed_count == 1 ? "ex" : "ices",
              s->o->tool_count, s->o->tool_count == 1 ? "" : "s", s->o->steps,
@@ -399,13 +519,15 @@ static int pictures(run_state *s)
     p.applied = s->force_count ? s->applied : NULL;
     p.contact = s->o->tool_count ? s->contact : NULL;
     p.pressure = s->pressure[s->o->steps], p.volume_ratio = 1 + s->volume_error[s->o->steps];
-    if (cli_write_picture(&p)) return run_refused(s, path, FBF_E_IO, "cannot write the file");
+    errno = 0;
+    if (cli_write_picture(&p)) return run_write_failed(s, path);
     run_wrote(path, s);
     h.steps = s->o->steps, h.tool_count = s->o->tool_count, h.pressure = s->pressure;
     h.volume_error = s->volume_error, h.tool_force = s->tool_force;
-    snprintf(path, sizeof path, "%s/%s", s->o->out_dir, s->name);
+    if (run_path(s, path, "%s/%s", s->o->out_dir, s->name)) return s->exit_code;
+    errno = 0;
     if (cli_write_plots(path, s->o, &h, run_wrote, s))
-        return run_refused(s, path, FBF_E_IO, "cannot write the plots");
+        return run_refused(s, path, FBF_E_IO, errno ? strerror(errno) : "cannot write the plots");
     return 0;
 }
 
@@ -448,6 +570,28 @@ static void summary_text(const run_state *s)
            1 + s->volume_error[s->step], m, v, s->seconds, s->file_count, s->o->out_dir);
 }
 
+/* The .pvd files and the --csv, also after a failure (the frames and the rows done); a failure
+ * here after an earlier one goes into s->also. A file is listed only once written. */
+static void write_collections(run_state *s)
+{
+    const char *csv = s->o->csv;
+    if (s->pvd_count) (void)run_write_pvds(s);
+    if (!csv || !s->history) return;
+    errno = 0;
+    if (csv_folder(csv) || history_csv(s, csv)) (void)run_write_failed(s, csv);
+    else run_wrote(csv, s);
+}
+
+static void print_failure(const run_state *s)
+{
+    if (s->exit_code == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s->what);
+    else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s->what, fbf_status_string(s->status),
+                 s->message[0] ? ": " : "", s->message);
+    if (s->hint) fprintf(stderr, "fiberfluid run: hint: %s\n", s->hint);
+    if (s->also[0]) fprintf(stderr, "fiberfluid run: also: %s\n", s->also);
+    if (s->exit_code == CLI_USAGE) fprintf(stderr, "see fiberfluid run --help\n");
+}
+
 int cli_run(cli_run_options *o)
 {
     run_state s;
@@ -456,26 +600,22 @@ int cli_run(cli_run_options *o)
     s.o = o;
     s.tty = !o->quiet && isatty(STDERR_FILENO);
     mesh_name(&s);
-    rc = load(&s);
-    if (!rc && make_folders(o->out_dir)) rc = run_refused(&s, o->out_dir, FBF_E_IO, "cannot make it");
+    rc = check_names(&s);
+    if (!rc) rc = load(&s);
+    if (!rc && make_folders(o->out_dir)) {
+        char message[FBF_ERROR_SIZE];
+        snprintf(message, sizeof message, "cannot make it: %s", strerror(errno));
+        rc = run_refused(&s, o->out_dir, FBF_E_IO, message);
+    }
     if (!rc) rc = create(&s);
     if (!rc) rc = fix(&s);
     if (!rc) rc = forces(&s);
     if (!rc) rc = tools(&s, o);
     if (!rc) rc = grabs(&s);
     if (!rc) rc = steps(&s);
-    if (s.pvd_count && run_write_pvds(&s) && !rc) rc = s.exit_code;
-    if (o->csv && s.history && (csv_folder(o->csv) || history_csv(&s, o->csv)) && !rc)
-        rc = run_refused(&s, o->csv, FBF_E_IO, "cannot write the file");
-    else if (o->csv && s.history)
-        run_wrote(o->csv, &s);
-    if (rc) {
-        if (rc == CLI_USAGE) fprintf(stderr, "fiberfluid run: %s\n", s.what);
-        else fprintf(stderr, "fiberfluid run: %s: %s%s%s\n", s.what, fbf_status_string(s.status),
-                     s.message[0] ? ": " : "", s.message);
-        if (s.hint) fprintf(stderr, "fiberfluid run: hint: %s\n", s.hint);
-        if (rc == CLI_USAGE) fprintf(stderr, "see fiberfluid run --help\n");
-    }
+    write_collections(&s);
+    rc = s.exit_code; /* the first failure's */
+    if (rc) print_failure(&s);
     if (o->json) run_summary_json(&s);
     else if (!rc && !o->quiet) summary_text(&s);
     fbf_body_destroy(s.body);
@@ -483,7 +623,8 @@ int cli_run(cli_run_options *o)
     free(s.disp), free(s.contact), free(s.reaction), free(s.target), free(s.applied);
     free(s.xyz), free(s.pressure), free(s.volume_error), free(s.tool_force), free(s.fixed);
     free(s.force_vertices), free(s.history), free(s.tool_start), free(s.pvd);
-    free(s.magnitude), free(s.tool_xyz), free(s.tool_triangles);
+    free(s.magnitude), free(s.tool_xyz), free(s.tool_triangles), free(s.hint_text);
     for (i = 0; i < s.file_count; i++) free(s.files[i]);
+    free(s.files);
     return rc;
 }

@@ -4,8 +4,6 @@
 
 #include "cli.h"
 
-#define MAX_FILES 4096
-
 typedef struct run_state {
     const cli_run_options *o;
     fbf_mesh mesh;
@@ -15,8 +13,11 @@ typedef struct run_state {
     double *pressure, *volume_error, *tool_force;                /* per step */
     unsigned *fixed;
     int *force_vertices, force_count;
-    char name[256], *files[MAX_FILES];
-    int file_count, increments, rejected;
+    char name[CLI_NAME_MAX + 1];
+    size_t name_length; /* the name's whole length (name holds it when it fits) */
+    char **files;       /* the files written, in order (the JSON's "files") */
+    int file_count, file_capacity, files_unlisted; /* unlisted: no memory to list them */
+    int increments, rejected;
     int blocked;          /* the last step's fbf_step_stats.tool_blocked_vertices */
     double blocked_depth; /* the largest tool_blocked_depth of the steps */
     double seconds;
@@ -28,12 +29,14 @@ typedef struct run_state {
     double *magnitude, *tool_xyz; /* |u| per vertex; a tool's surface (CLI_TOOL_MAX_...) */
     int *tool_triangles;
     fbf_timings timings;
-    /* a failure: what, its status, the library's message */
+    /* the run's failure (the first: a later one only goes into also): what, its status, the
+     * library's message */
     fbf_status status;
     int exit_code;
     char what[CLI_MESSAGE], message[FBF_ERROR_SIZE];
     const char *hint; /* NULL, or what to try, in the command line's terms */
-    char hint_text[1200];
+    char *hint_text;  /* malloc'ed (the repair hint) */
+    char also[2 * CLI_MESSAGE]; /* failures after the first (a .pvd, the --csv), "; " between */
 } run_state;
 
 #define HISTORY_COLUMNS 5 /* load, pressure, volume, volume_ratio, max_u */
@@ -48,10 +51,16 @@ void history_json(cli_json *j, const run_state *s);
 int history_csv(const run_state *s, const char *path);
 void inputs_json(cli_json *j, const run_state *s);
 
-/* run.c: a failure (what, its status, the library's message; returns CLI_REFUSED) and a file
+/* run.c: a failure (what, its status, the library's message; returns CLI_REFUSED, or the exit
+ * code of an earlier failure, which it keeps: this one then goes into s->also) and a file
  * written (listed in the summary). */
 int run_refused(run_state *s, const char *what, fbf_status st, const char *message);
+/* A file that could not be written: run_refused with FBF_E_IO and errno's text. */
+int run_write_failed(run_state *s, const char *path);
 void run_wrote(const char *path, void *user);
+/* path (CLI_PATH bytes) = the printf of format: 0, or run_refused (FBF_E_IO) when it does not
+ * fit: never a cut path. (cli_run refuses beforehand an --out and a --name that would not fit.) */
+int run_path(run_state *s, char *path, const char *format, ...);
 /* frames.c: the body's and each tool's VTK files of step `step`; the .pvd of the frames written
  * (NAME.pvd, and NAME_vtu.pvd when both .vtp and .vtu are). 0, or s's exit code. */
 int run_write_vtk_files(run_state *s, int step);

@@ -96,6 +96,8 @@ void run_summary_json(const run_state *s)
         json_key(&j, "status_text"), json_string(&j, fbf_status_string(s->status));
         json_key(&j, "message"), json_string(&j, s->message);
         if (s->hint) json_key(&j, "hint"), json_string(&j, s->hint);
+        /* failures after the first (a .pvd or the --csv not written): text, "; " between */
+        if (s->also[0]) json_key(&j, "also_failed"), json_string(&j, s->also);
     }
     json_key(&j, "mesh"), json_string(&j, s->o->mesh);
     json_key(&j, "vertices"), json_int(&j, s->n);
@@ -118,6 +120,7 @@ void run_summary_json(const run_state *s)
     json_open(&j, NULL, '[');
     for (i = 0; i < s->file_count; i++) json_string(&j, s->files[i]);
     json_close(&j, ']');
+    if (s->files_unlisted) json_key(&j, "files_unlisted"), json_int(&j, s->files_unlisted);
     json_close(&j, '}');
 }
 

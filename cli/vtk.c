@@ -6,6 +6,7 @@
  * arrays. */
 #include "cli.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -29,6 +30,65 @@ static void print_field_values(FILE *out, const cli_field_value *f)
         else fprintf(out, "%.17g", f->value[k]);
         fputc(k + 1 == f->components ? '\n' : ' ', out);
     }
+}
+
+/* ---- XML text --------------------------------------------------------------------------------- */
+
+/* The length of the UTF-8 sequence at s of a character XML 1.0 allows (tab, newline, carriage
+ * return, U+0020 and above; no surrogate, no U+FFFE or U+FFFF, no overlong form), else 0. */
+static int xml_char(const unsigned char *s)
+{
+    unsigned long c;
+    int n, k;
+    if (s[0] < 0x80) return s[0] >= 0x20 || s[0] == '\t' || s[0] == '\n' || s[0] == '\r';
+    n = s[0] >= 0xf0 ? 4 : s[0] >= 0xe0 ? 3 : s[0] >= 0xc2 ? 2 : 0;
+    if (!n || s[0] > 0xf4) return 0;
+    c = s[0] & (0x7f >> n);
+    for (k = 1; k < n; k++) {
+        if ((s[k] & 0xc0) != 0x80) return 0;
+        c = c << 6 | (s[k] & 0x3f);
+    }
+    if ((n == 3 && c < 0x800) || (n == 4 && (c < 0x10000 || c > 0x10ffff))) return 0;
+    return (c >= 0xd800 && c <= 0xdfff) || c == 0xfffe || c == 0xffff ? 0 : n;
+}
+
+int cli_xml_text_ok(const char *s)
+{
+    const unsigned char *p = (const unsigned char *)s;
+    while (*p) {
+        const int n = xml_char(p);
+        if (!n || *p < 0x20 || *p == 0x7f) return 0; /* no control character: names are a line */
+        p += n;
+    }
+    return 1;
+}
+
+/* s in an attribute value between double quotes: the five XML specials as entities. (The names
+ * in it passed cli_xml_text_ok: cli_run refuses the others.) */
+static void xml_attribute(FILE *out, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '&') fputs("&amp;", out);
+        else if (*s == '<') fputs("&lt;", out);
+        else if (*s == '>') fputs("&gt;", out);
+        else if (*s == '"') fputs("&quot;", out);
+        else if (*s == '\'') fputs("&apos;", out);
+        else fputc(*s, out);
+    }
+}
+
+/* "<!-- s -->": XML forbids "--" inside a comment and a '-' right before "-->", so a space goes
+ * between two '-' ("a--b" is written "a- -b"), and the space before "-->" follows a last '-'.
+ * Entities mean nothing in a comment: &, < and > stay as they are. */
+static void xml_comment(FILE *out, const char *s)
+{
+    char before = ' ';
+    fputs("<!-- ", out);
+    for (; *s; before = *s++) {
+        if (*s == '-' && before == '-') fputc(' ', out);
+        fputc(*s, out);
+    }
+    fputs(" -->\n", out);
 }
 
 /* ---- XML (.vtp, .vtu) ------------------------------------------------------------------------- */
@@ -98,9 +158,10 @@ static void xml_cells(FILE *out, const cli_surface *s, int grid)
 static void write_xml(FILE *out, const cli_surface *s, int grid)
 {
     const char *type = grid ? "UnstructuredGrid" : "PolyData";
-    fprintf(out, "<?xml version=\"1.0\"?>\n<!-- %s -->\n<VTKFile type=\"%s\" version=\"1.0\" "
-                 "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<%s>\n",
-            s->title, type, type);
+    fputs("<?xml version=\"1.0\"?>\n", out);
+    xml_comment(out, s->title);
+    fprintf(out, "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                 "header_type=\"UInt64\">\n<%s>\n", type, type);
     xml_field_data(out, s);
     if (grid)
         fprintf(out, "<Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n", s->vertex_count,
@@ -117,11 +178,22 @@ static void write_xml(FILE *out, const cli_surface *s, int grid)
 
 /* ---- legacy (.vtk) ---------------------------------------------------------------------------- */
 
+/* The legacy header's title line holds at most 256 characters (the format's limit): the title's
+ * first 255 bytes, cut before a UTF-8 continuation byte (a character is not split). */
+static int legacy_title_length(const char *title)
+{
+    int n = (int)strlen(title);
+    if (n <= 255) return n;
+    for (n = 255; n > 0 && ((unsigned char)title[n] & 0xc0) == 0x80; n--) continue;
+    return n;
+}
+
 static void write_legacy(FILE *out, const cli_surface *s)
 {
     cli_point_array p;
     int i, a;
-    fprintf(out, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET UNSTRUCTURED_GRID\n", s->title);
+    fprintf(out, "# vtk DataFile Version 3.0\n%.*s\nASCII\nDATASET UNSTRUCTURED_GRID\n",
+            legacy_title_length(s->title), s->title);
     memset(&p, 0, sizeof p);
     p.components = 3, p.values = s->positions;
     fprintf(out, "POINTS %d double\n", s->vertex_count);
@@ -152,9 +224,10 @@ static void write_legacy(FILE *out, const cli_surface *s)
 
 int cli_write_surface(const char *path, int format, const cli_surface *s)
 {
-    FILE *out = fopen(path, "w");
+    FILE *out;
     int bad;
-    if (!out) return -1;
+    errno = 0; /* a failure's reason (run_write_failed) */
+    if (!(out = fopen(path, "w"))) return -1;
     if (format == CLI_FORMAT_VTK) write_legacy(out, s);
     else write_xml(out, s, format == CLI_FORMAT_VTU);
     bad = ferror(out);
@@ -164,15 +237,20 @@ int cli_write_surface(const char *path, int format, const cli_surface *s)
 int cli_write_pvd(const char *path, const char *ext, const char *comment, int count,
                   const cli_pvd_entry *e)
 {
-    FILE *out = fopen(path, "w");
+    FILE *out;
     int i, bad;
-    if (!out) return -1;
-    fprintf(out, "<?xml version=\"1.0\"?>\n<!-- %s -->\n<VTKFile type=\"Collection\" "
-                 "version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-                 "<Collection>\n", comment);
-    for (i = 0; i < count; i++)
-        fprintf(out, "<DataSet timestep=\"%.17g\" group=\"\" part=\"%d\" file=\"%s.%s\"/>\n",
-                e[i].time, e[i].part, e[i].file, ext);
+    errno = 0;
+    if (!(out = fopen(path, "w"))) return -1;
+    fputs("<?xml version=\"1.0\"?>\n", out);
+    xml_comment(out, comment);
+    fputs("<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" "
+          "header_type=\"UInt64\">\n<Collection>\n", out);
+    for (i = 0; i < count; i++) {
+        fprintf(out, "<DataSet timestep=\"%.17g\" group=\"\" part=\"%d\" file=\"", e[i].time,
+                e[i].part);
+        xml_attribute(out, e[i].file);
+        fprintf(out, ".%s\"/>\n", ext);
+    }
     fputs("</Collection>\n</VTKFile>\n", out);
     bad = ferror(out);
     return fclose(out) == 0 && !bad ? 0 : -1;
