@@ -111,7 +111,7 @@ def check_pyvista(path, times, parts):
 
 def check(folder):
     counts = {"vtp": 0, "vtu": 0, "vtk": 0}
-    for path in sorted(glob.glob(os.path.join(folder, "*.vt[uk]"))):
+    for path in sorted(glob.glob(os.path.join(glob.escape(folder), "*.vt[uk]"))):
         m = check_meshio(path)
         counts[path[-3:]] += 1
         if path.endswith(".vtk") and os.path.exists(path[:-1] + "u"):
@@ -121,7 +121,7 @@ def check(folder):
                 assert np.array_equal(np.asarray(m.point_data[k]).reshape(v.shape), v), (path, k)
             for k, v in u.field_data.items():
                 assert np.array_equal(np.ravel(m.field_data[k]), np.ravel(v)), (path, k)
-    for path in sorted(glob.glob(os.path.join(folder, "*.vtp"))):
+    for path in sorted(glob.glob(os.path.join(glob.escape(folder), "*.vtp"))):
         points, triangles, point, field = read_vtp(path)
         counts["vtp"] += 1
         check_vtk_module(path, len(points), len(triangles))
@@ -136,7 +136,7 @@ def check(folder):
                 assert np.array_equal(point[k].reshape(v.shape), v), (path, k)
             for k, v in u.field_data.items():
                 assert np.array_equal(field[k], np.ravel(v)), (path, k)
-    pvds = [check_pvd(p) for p in sorted(glob.glob(os.path.join(folder, "*.pvd")))]
+    pvds = [check_pvd(p) for p in sorted(glob.glob(os.path.join(glob.escape(folder), "*.pvd")))]
     print("read_vtk: %s: %d .vtp (XML PolyData), %d .vtu and %d .vtk read by meshio %s, "
           ".pvd (frames, parts): %s" % (folder, counts["vtp"], counts["vtu"], counts["vtk"],
                                         meshio.__version__, pvds))

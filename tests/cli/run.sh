@@ -503,6 +503,150 @@ python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["status"]=
 expect 1 "run on a missing file" "$bin" run --mesh "$out/no-such.obj" --fix all
 ! grep -q "hint" "$out/last.err" && pass "a missing file: no repair hint" || fail "missing: $(cat "$out/last.err")"
 
+# --- names XML must escape: & < > " ' in attributes, "--" and a last "-" in comments ---
+xname='a--b&c"d<e>'"'"'f\g-'   # a mesh file named a--b&c"d<e>'f\g-.obj
+mkdir -p "$out/xml" && cp "$meshes/ball.obj" "$out/xml/$xname.obj" || fail "copy $xname.obj"
+expect 0 "run on a mesh named $xname.obj, all three formats and a tool" "$bin" run \
+    --mesh "$out/xml/$xname.obj" --fix bottom --gravity 0,0,-1 --steps 2 --every 1 \
+    --tool 'sphere:center=1.35,0,0,radius=0.3,move=-0.1,0,0' --format vtp,vtu,vtk --json \
+    --out "$out/xml/run" --csv "$out/xml/run/h.csv"
+cp "$out/last.out" "$out/xml/run.json"
+expect 0 "run with --name 'x--y&<\"'\''-'" "$bin" run --mesh "$meshes/ball.obj" --fix bottom \
+    --name "x--y&<\"'-" --steps 1 --format vtu,vtp --out "$out/xml/named" --json
+cp "$out/last.out" "$out/xml/named.json"
+if python3 - "$out/xml" "$xname" <<'EOF'
+import glob, json, os, sys, xml.etree.ElementTree as ET
+d, name = sys.argv[1:3]
+for run, base in (("run", name), ("named", "x--y&<\"'-")):
+    s = json.load(open("%s/%s.json" % (d, run)))             # the JSON escapes it too
+    assert s["status"] == "ok" and s["files"], s
+    files = [f for f in s["files"] if f.endswith((".vtp", ".vtu", ".pvd", ".svg"))]
+    assert all(os.path.basename(f).startswith(base) for f in s["files"] if not f.endswith(".csv")), s["files"]
+    assert len(files) >= 6 and all(os.path.exists(f) for f in s["files"]), s["files"]
+    for f in files:                                           # well-formed, every one
+        ET.parse(f)
+    for f in [f for f in files if not f.endswith(".svg")]:
+        text = open(f).read()                                 # the comment: "--" spaced out
+        comment = text[text.index("<!--") + 4:text.index("-->")]
+        assert "--" not in comment and not comment.endswith("-"), comment
+        assert base.replace("--", "- -") in comment, (comment, base)
+    for p in glob.glob(glob.escape(d + "/" + run) + "/*.pvd"):  # file= names the real file
+        sets = ET.parse(p).getroot().findall("Collection/DataSet")
+        assert sets and all(x.get("file").startswith(base) for x in sets), [x.attrib for x in sets]
+        assert all(os.path.exists(os.path.join(os.path.dirname(p), x.get("file"))) for x in sets), p
+    legacy = glob.glob(glob.escape(d + "/" + run) + "/*_002.vtk")
+    for f in legacy:                                          # the legacy title: the name as it is
+        assert open(f).read().split("\n")[1].startswith("fiberfluid ") and base in open(f).read(), f
+    assert run != "run" or len(legacy) == 2, legacy
+EOF
+then pass "names with -- & < > \" ' \\: every .vtp/.vtu/.pvd/.svg parses, comments safe, file= the real file"
+else fail "names with XML specials"; fi
+for bad in "$(printf 'a\001b')" "$(printf 'a\377b')" "$(printf 'a\nb')"; do
+    expect 2 "--name with a control character or not UTF-8" "$bin" run --mesh "$meshes/ball.obj" \
+        --fix bottom --name "$bad" --out "$out/xml/bad"
+    grep -q "the name has a control character or is not UTF-8" "$out/last.err" &&
+        [ ! -e "$out/xml/bad" ] && pass "a name XML cannot hold: refused, nothing written" ||
+        fail "a name XML cannot hold: $(cat "$out/last.err")"
+done
+
+# --- paths are never cut: a long --out and --name work whole, too long ones are refused (the
+# paths here, about 1300 bytes, were cut at 1199 before: the .vtp overwrote the .obj) ---
+long=$out/long
+for i in 1 2 3 4 5 6 7; do long=$long/$(printf 'd%.0s' $(seq 150)); done    # about 1100 bytes
+lname=$(printf 'n%.0s' $(seq 200))
+expect 0 "run with a $(printf %s "$long" | wc -c)-byte --out and a 200-byte --name" "$bin" run \
+    --mesh "$meshes/ball.obj" --name "$lname" --fix bottom --steps 1 --no-svg --json \
+    --tool 'plane:z=min' --format vtp,vtk --out "$long"
+if python3 - "$out/last.out" "$long" "$lname" <<'EOF'
+import json, os, sys
+s, d, n = json.load(open(sys.argv[1])), sys.argv[2], sys.argv[3]
+want = [n + e for e in ("_001.obj", "_001.vtp", "_001.vtk", "_tool0_001.vtp", "_tool0_001.vtk", ".pvd")]
+assert s["status"] == "ok" and sorted(s["files"]) == sorted(d + "/" + w for w in want), s["files"]
+assert sorted(os.listdir(d)) == sorted(want), os.listdir(d)      # nothing under a cut name
+assert open(d + "/" + n + "_001.obj").read(2) != "<?" and open(d + "/" + n + "_001.vtp").read(5) == "<?xml"
+title = open(d + "/" + n + "_tool0_001.vtk").read().split("\n")[1]
+assert len(title) <= 256 and n in title, len(title)                # the legacy title's limit
+EOF
+then pass "long paths: every file under its whole name, the JSON lists them"; else fail "long paths"; fi
+expect 2 "a 245-byte --name (its files' names over 255 bytes)" "$bin" run --mesh "$meshes/ball.obj" \
+    --name "$(printf 'n%.0s' $(seq 245))" --fix bottom --tool 'plane:z=min' --out "$out/long2"
+grep -q "^fiberfluid run: --name 'n*\.\.\.n*': the name is too long (245 bytes): its files' names would be 259 bytes, more than 255$" \
+    "$out/last.err" && [ ! -e "$out/long2" ] &&
+    pass "a too long --name: exit 2, the name and the lengths, nothing written" ||
+    fail "a too long --name: $(cat "$out/last.err")"
+expect 0 "a 240-byte --name without tools (its files' names fit)" "$bin" run \
+    --mesh "$meshes/ball.obj" --name "$(printf 'n%.0s' $(seq 240))" --fix bottom --steps 1 \
+    --no-obj --no-svg --format vtp,vtk --out "$out/long240"
+title=$(sed -n 2p "$out/long240/$(printf 'n%.0s' $(seq 240))_001.vtk")
+[ "${#title}" -le 256 ] && [ "${#title}" -ge 250 ] && case $title in "fiberfluid "*) true;; *) false;; esac &&
+    pass "the legacy title is cut to the format's 256 characters (${#title})" ||
+    fail "the legacy title: ${#title} characters: $title"
+toolong=$long
+for i in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21; do toolong=$toolong/$(printf 'e%.0s' $(seq 150)); done
+expect 2 "an --out of $(printf %s "$toolong" | wc -c) bytes (the paths over 4095)" "$bin" run \
+    --mesh "$meshes/ball.obj" --fix bottom --out "$toolong" --json
+grep -q "^fiberfluid run: --out '.*d\.\.\.e*' ([0-9]* bytes): the files' paths would be [0-9]* bytes, more than 4095$" \
+    "$out/last.err" && python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["status"]=="error" and s["exit_code"]==2 and s["files"]==[] and "--out" in s["error"], s' \
+    "$out/last.out" && pass "a too long --out: exit 2, its start and end shown, nothing written" ||
+    fail "a too long --out: $(cat "$out/last.err")"
+
+# --- the files list names only files written; a later failure keeps the first one's message ---
+expect 2 "--fix of no vertex and an unwritable --csv" "$bin" run --mesh "$meshes/ball.obj" \
+    --fix 'z>1000' --steps 1 --out "$out/later" --csv /proc/nope/x.csv --json
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["files"] == [] and s["error"] == "--fix '"'z>1000'"' selects no vertex" and s["status_text"] == "invalid argument" and "/proc/nope/x.csv" in s["also_failed"], s' \
+    "$out/last.out" && grep -q "^fiberfluid run: also: /proc/nope/x.csv: .*cannot write the file" "$out/last.err" &&
+    pass "an unwritable --csv after a usage error: not listed, the first error kept, the second on stderr" ||
+    fail "--csv after an error: $(cat "$out/last.out" "$out/last.err")"
+mkdir -p "$out/later2/liver2.pvd" "$out/later2/csv-dir"     # a folder where the .pvd and the CSV go
+expect 1 "a divergence, then the .pvd and the --csv cannot be written" "$bin" run \
+    --mesh "$meshes/liver2.obj" --fix 'z>15.6' --gravity 0,0,-10 --steps 1 --young 1 \
+    --surface-tension 0 --every 1 --no-obj --out "$out/later2" --csv "$out/later2/csv-dir" --json
+python3 - "$out/last.out" <<'EOF' && grep -q "^fiberfluid run: step 1 of 1: diverged" "$out/last.err" &&
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["exit_code"] == 1 and s["error"] == "step 1 of 1" and "diverge" in s["status_text"], s
+assert "liver2.pvd" in s["also_failed"] and "csv-dir" in s["also_failed"], s["also_failed"]
+names = [f.rsplit("/", 1)[1] for f in s["files"]]
+assert names == ["liver2_000.vtp"], names                  # frame 0 only: no .pvd, no CSV
+EOF
+    grep -q "^fiberfluid run: hint: try more --increments" "$out/last.err" &&
+    pass "a .pvd and a CSV failing after a divergence: the divergence reported, they are not listed" ||
+    fail "the .pvd after a divergence: $(cat "$out/last.out" "$out/last.err")"
+mkdir -p "$out/later3/ball.pvd"
+expect 1 "a .pvd that cannot be written (no earlier failure)" "$bin" run --mesh "$meshes/ball.obj" \
+    --fix bottom --steps 1 --no-svg --out "$out/later3" --json
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["error"].endswith("ball.pvd") and "Is a directory" in s["message"] and not any(f.endswith(".pvd") for f in s["files"]) and len(s["files"]) == 2, s' \
+    "$out/last.out" && pass "a .pvd not written: the error names it and why, not listed" ||
+    fail "a .pvd not written: $(cat "$out/last.out")"
+
+# --- "did you mean" only for a near word: nothing for a bare "--" or for short far words ---
+for arg in -- --=3 --ab --x; do
+    expect 2 "run $arg" "$bin" run --mesh "$meshes/ball.obj" "$arg"
+    grep -q "unknown option '$arg' (the options" "$out/last.err" && ! grep -q "did you mean" "$out/last.err" &&
+        pass "run $arg: no suggestion" || fail "run $arg: $(cat "$out/last.err")"
+done
+expect 2 "check --" "$bin" check -- "$meshes/ball.obj"
+! grep -q "did you mean" "$out/last.err" && pass "check --: no suggestion" || fail "check --: $(cat "$out/last.err")"
+expect 2 "run --bd (one edit from --bc)" "$bin" run --mesh "$meshes/ball.obj" --bd 1
+grep -q "did you mean --bc?" "$out/last.err" && pass "--bd: did you mean --bc?" || fail "--bd: $(cat "$out/last.err")"
+
+# --- the repair hint's commands, shell-quoted, run as pasted ---
+mkdir -p "$out/hint" && cp "$meshes/liver.obj" "$out/hint/my liver's \$x.obj"
+hinted="$(cd "$out/hint" && pwd)/my liver's \$x.obj"
+expect 1 "run on \"my liver's \$x.obj\" (refused)" "$bin" run --mesh "$hinted" --fix top \
+    --out "$out/hint/out"
+sed -n 's/^fiberfluid run: hint: .*`fiberfluid \(check [^`]*\)`.*`fiberfluid \(repair [^`]*\)`.*/\1\n\2/p' \
+    "$out/last.err" >"$out/hint/commands"
+check_cmd=$(sed -n 1p "$out/hint/commands") repair_cmd=$(sed -n 2p "$out/hint/commands")
+bin_path=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
+if [ "$(wc -l <"$out/hint/commands")" = 2 ] &&
+    (cd "$out/hint" && sh -c "\"\$0\" $check_cmd" "$bin_path" >check.out;
+        [ $? = 1 ] && grep -q "42 unused vertices" check.out) &&
+    (cd "$out/hint" && sh -c "\"\$0\" $repair_cmd" "$bin_path" >repair.out &&
+        [ -s "my liver's \$x-repaired.obj" ]); then
+    pass "the hint's check and repair commands run as pasted (quoted paths)"
+else fail "the hint's commands: $(cat "$out/last.err") $(cat "$out/hint/commands")"; fi
+
 # --- every VTK file the runs wrote, read by meshio (pip) as a user would ---
 expect 0 "ball pressed by a box and probed by a sphere, all three formats" "$bin" run \
     --mesh "$meshes/ball.obj" --fix bottom --tool 'box:center=0,0,1.6,half=2,2,0.5,move=0,0,-0.2' \
@@ -515,7 +659,8 @@ if { [ -x "$venv/bin/python" ] || python3 -m venv "$venv" >/dev/null 2>&1; } &&
 then
     expect 0 "meshio reads every .vtu and .vtk written, each .vtp equals its .vtu, the .pvd files" \
         "$venv/bin/python" "$(dirname "$0")/read_vtk.py" "$out/liver2" "$out/plates" "$out/grab" \
-        "$out/shapes" "$out/help/probe" "$out/help/squeeze"
+        "$out/shapes" "$out/help/probe" "$out/help/squeeze" "$out/xml/run" "$out/xml/named" \
+        "$long" "$out/long240"
     cat "$out/last.out"
 elif [ "${FBF_REQUIRE_MESHIO:-0}" = 1 ]; then
     fail "meshio could not be installed into $venv (FBF_REQUIRE_MESHIO=1): $(tail -3 "$out/pip.log" 2>/dev/null)"
