@@ -76,6 +76,9 @@ int cli_integer(const char *s, long lo, long hi, int *out);
  * most 2), a third of it beyond; so nothing for "" (a bare "--"), and "rn" -> "run" but not
  * "ab" -> "bc". */
 const char *cli_nearest(const char *word, size_t len, const char *const *names, int count);
+/* The length (1 to 4) of the UTF-8 character at s, or 0 for a byte that does not start a valid
+ * one (an overlong form, a surrogate, past U+10FFFF, cut short) and for the NUL. */
+int cli_utf8_length(const unsigned char *s);
 /* text into buf (size bytes), whole when it fits, else its start, "..." and its end (cut
  * between UTF-8 characters): a path too long for a message still shows both ends. */
 void cli_abbreviate(char *buf, size_t size, const char *text);

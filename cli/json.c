@@ -24,16 +24,20 @@ void json_close(cli_json *j, char bracket)
     if (j->depth == 0) fputc('\n', j->out);
 }
 
-/* s in quotes, escaped. */
+/* s in quotes, escaped. A byte that is not UTF-8 (a path may hold any) is written as \udcXX,
+ * as Python's surrogateescape reads it: os.fsencode gives the path's bytes back. */
 static void quoted(FILE *out, const char *s)
 {
+    const unsigned char *p = (const unsigned char *)s;
     fputc('"', out);
-    for (; s && *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') fprintf(out, "\\%c", c);
-        else if (c == '\n') fputs("\\n", out);
-        else if (c < 0x20) fprintf(out, "\\u%04x", c);
-        else fputc(c, out);
+    while (p && *p) {
+        const int n = cli_utf8_length(p);
+        if (*p == '"' || *p == '\\') fprintf(out, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", out);
+        else if (*p < 0x20) fprintf(out, "\\u%04x", *p);
+        else if (!n) fprintf(out, "\\udc%02x", *p);
+        else fwrite(p, 1, (size_t)n, out);
+        p += n ? n : 1;
     }
     fputc('"', out);
 }

@@ -127,3 +127,19 @@ char *cli_shell_word(const char *text)
     *o = '\0';
     return out;
 }
+
+int cli_utf8_length(const unsigned char *s)
+{
+    unsigned long c;
+    int n, k;
+    if (s[0] < 0x80) return s[0] ? 1 : 0;
+    n = s[0] >= 0xf0 ? 4 : s[0] >= 0xe0 ? 3 : s[0] >= 0xc2 ? 2 : 0; /* 0xc0, 0xc1: overlong */
+    if (!n || s[0] > 0xf4) return 0;
+    c = s[0] & (0x7f >> n);
+    for (k = 1; k < n; k++) {
+        if ((s[k] & 0xc0) != 0x80) return 0; /* also at the string's end */
+        c = c << 6 | (s[k] & 0x3f);
+    }
+    if ((n == 3 && c < 0x800) || (n == 4 && (c < 0x10000 || c > 0x10ffff))) return 0;
+    return c >= 0xd800 && c <= 0xdfff ? 0 : n; /* no surrogate */
+}

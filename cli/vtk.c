@@ -34,22 +34,14 @@ static void print_field_values(FILE *out, const cli_field_value *f)
 
 /* ---- XML text --------------------------------------------------------------------------------- */
 
-/* The length of the UTF-8 sequence at s of a character XML 1.0 allows (tab, newline, carriage
- * return, U+0020 and above; no surrogate, no U+FFFE or U+FFFF, no overlong form), else 0. */
+/* The length of the UTF-8 character at s if XML 1.0 allows it (tab, newline, carriage return,
+ * U+0020 and above but U+FFFE and U+FFFF), else 0. */
 static int xml_char(const unsigned char *s)
 {
-    unsigned long c;
-    int n, k;
-    if (s[0] < 0x80) return s[0] >= 0x20 || s[0] == '\t' || s[0] == '\n' || s[0] == '\r';
-    n = s[0] >= 0xf0 ? 4 : s[0] >= 0xe0 ? 3 : s[0] >= 0xc2 ? 2 : 0;
-    if (!n || s[0] > 0xf4) return 0;
-    c = s[0] & (0x7f >> n);
-    for (k = 1; k < n; k++) {
-        if ((s[k] & 0xc0) != 0x80) return 0;
-        c = c << 6 | (s[k] & 0x3f);
-    }
-    if ((n == 3 && c < 0x800) || (n == 4 && (c < 0x10000 || c > 0x10ffff))) return 0;
-    return (c >= 0xd800 && c <= 0xdfff) || c == 0xfffe || c == 0xffff ? 0 : n;
+    const int n = cli_utf8_length(s);
+    if (n == 1) return s[0] >= 0x20 || s[0] == '\t' || s[0] == '\n' || s[0] == '\r';
+    if (n == 3 && s[0] == 0xef && s[1] == 0xbf && (s[2] == 0xbe || s[2] == 0xbf)) return 0;
+    return n;
 }
 
 int cli_xml_text_ok(const char *s)

@@ -549,6 +549,14 @@ for bad in "$(printf 'a\001b')" "$(printf 'a\377b')" "$(printf 'a\nb')"; do
         fail "a name XML cannot hold: $(cat "$out/last.err")"
 done
 
+# a folder whose name is not UTF-8 (Latin-1 e-acute): the JSON stays UTF-8, the byte as \udce9
+latin=$out/xml/$(printf 'caf\351')
+expect 0 "run into a folder named caf\\351 (not UTF-8), --json" "$bin" run --mesh "$meshes/ball.obj" \
+    --fix bottom --steps 1 --no-svg --json --out "$latin"
+python3 -c 'import json,os,sys; s=json.loads(open(sys.argv[1],"rb").read().decode("utf-8")); assert s["status"]=="ok" and s["inputs"]["out"].endswith("caf\udce9") and all(os.path.exists(os.fsencode(f)) for f in s["files"]) and len(s["files"])==3, s["files"]' \
+    "$out/last.out" && pass "a path that is not UTF-8: valid JSON, the byte as Python's surrogateescape" ||
+    fail "a path not UTF-8 in the JSON: $(head -c 300 "$out/last.out")"
+
 # --- paths are never cut: a long --out and --name work whole, too long ones are refused (the
 # paths here, about 1300 bytes, were cut at 1199 before: the .vtp overwrote the .obj) ---
 long=$out/long
