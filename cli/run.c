@@ -4,8 +4,8 @@
 #include "run_state.h"
 
 #include <errno.h>
-#include <stdarg.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -113,8 +113,9 @@ static int make_folders(const char *dir)
             if (mkdir(path, 0777) != 0 && errno != EEXIST) rc = -1;
             path[k] = c;
         }
+    k = (size_t)errno; /* mkdir's, kept past free */
     free(path);
-    if (!rc) errno = 0;
+    errno = rc ? (int)k : 0;
     return rc;
 }
 
