@@ -103,7 +103,7 @@ static int make_folders(const char *dir)
     const size_t len = strlen(dir);
     char *path = malloc(len + 1);
     size_t k;
-    int rc = 0;
+    int rc = 0, error;
     if (!path) return -1;
     memcpy(path, dir, len + 1);
     for (k = 1; k <= len && !rc; k++)
@@ -113,9 +113,9 @@ static int make_folders(const char *dir)
             if (mkdir(path, 0777) != 0 && errno != EEXIST) rc = -1;
             path[k] = c;
         }
-    k = (size_t)errno; /* mkdir's, kept past free */
+    error = errno; /* mkdir's, kept past free */
     free(path);
-    errno = rc ? (int)k : 0;
+    errno = rc ? error : 0;
     return rc;
 }
 
