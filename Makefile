@@ -370,7 +370,7 @@ fuzz: deps deps-fuzz
 	    cp tests/fuzz/corpus/$$t/* $(FUZZ_DIR)/corpus/$$t/ || exit 1; done
 	$(FUZZ_ENV) $(FUZZ_DIR)/fuzz_obj $(FUZZ_FLAGS) -max_len=8192 -dict=tests/fuzz/obj.dict \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/obj/ $(FUZZ_DIR)/corpus/obj
-	$(FUZZ_ENV) $(FUZZ_DIR)/fuzz_api $(FUZZ_FLAGS) -max_len=512 \
+	$(FUZZ_ENV) $(FUZZ_DIR)/fuzz_api $(FUZZ_FLAGS) -max_len=512 -dict=tests/fuzz/api.dict \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/api/ $(FUZZ_DIR)/corpus/api
 
 -include $(wildcard $(FUZZ_DIR)/obj/*.d $(FUZZ_DIR)/*.d)

@@ -506,6 +506,7 @@ typedef struct world {
     int forces_stale;             /* remove_tool or reset since the last successful step: the
                                      tools' forces and the contact forces need not balance */
     fuzz_alloc *alloc;
+    const fbf_allocator *al;  /* A's allocator (alloc's) */
     progress_state *progress; /* A's callback (never called if struct_size leaves it out) */
     int max_increments;       /* the def's, or the default if struct_size leaves it out */
     int n;
@@ -523,6 +524,10 @@ typedef struct world {
     fbf_step_stats stats;         /* A's stats after its last step (only a step changes them) */
     /* Since 0.4.0. */
     int calls_0_4;                /* the def asked for the 0.4.0 fields: calls are read % 25 */
+    int calls_0_8;                /* and mode bit 4: % 28, with select, normals, from_float */
+    fbf_body_def def;             /* A's def (its positions and triangles not kept: A's rest
+                                     positions and triangles stand for them) */
+    uint64_t hash0;               /* A's state hash at create */
     double young[3], gamma, density; /* the material in use: the def's, or the last setter's */
     int refactor_iterations;      /* the def's (or the default) */
     size_t column_cache_bytes;    /* the def's (or the default) */
@@ -1489,6 +1494,9 @@ static unsigned make_def(reader *r, fbf_body_def *def, double size, int n, long 
     /* bits 2-3 = 01, not bit 2 alone: corpus/api/crash-contact-reserve-nomem.bin, written
        before 0.4.0, has the mode byte 0x3D */
     *fields_0_4 = b < 0xF0 && ((b >> 2) & 3u) == 1u;
+    /* bit 4 with the 0.4.0 fields: the calls of 0.8.0 too (% 28); no file of corpus/api/
+       written before has it (FBF_FUZZ_TRACE prints "calls of 0.8.0") */
+    if (*fields_0_4 && (b & 16u)) *fields_0_4 = 2;
     b = u8(r); /* solver: one of those this build has, or (int)b - 0xF3 (-3 .. 12) */
     def->solver = b >= 0xF0 ? (fbf_solver)((int)b - 0xF3) : available[b % (unsigned)count];
     b = u8(r); /* bc: b & 1, or (int)b - 0xF3 */
@@ -1848,11 +1856,396 @@ static int tool_id(const world *w, reader *r, unsigned *nulls)
     }
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * The calls of 0.8.0 (% 28): fbf_select_vertices on a string of the input, the normals, a body
+ * from floats. None of them changes A (checked).
+ */
+
+/* The text before a ":xyz" suffix (the part after the last ':' when it is only x, y and z),
+ * as README's grammar has it: *suffix 1 when there is one. Written here from the grammar, not
+ * from src/select.c. */
+static size_t without_suffix(const char *spec, int *suffix)
+{
+    const char *colon = strrchr(spec, ':');
+    size_t k;
+    *suffix = 0;
+    if (!colon || !colon[1]) return strlen(spec);
+    for (k = 1; colon[k]; k++)
+        if (colon[k] != 'x' && colon[k] != 'y' && colon[k] != 'z') return strlen(spec);
+    *suffix = 1;
+    return (size_t)(colon - spec);
+}
+
+/* fbf_select_vertices into a mark of exactly n bytes (so ASan sees a write past it) and a
+ * message buffer of size bytes followed by a canary. */
+static fbf_status select_into(const char *spec, int n, const double *xyz, int up,
+                              unsigned char *mark, int *count, unsigned *axes, size_t size,
+                              char *msg)
+{
+    char buf[FBF_ERROR_SIZE + 16];
+    fbf_status st;
+    memset(buf, 0x7f, sizeof buf);
+    st = fbf_select_vertices(spec, n, xyz, up, mark, count, axes, size ? buf : NULL, size);
+    FUZZ_CHECK(fuzz_known_status(st), "select('%s') returned the unknown status %d", spec,
+               (int)st);
+    if (size) {
+        FUZZ_CHECK(memchr(buf, '\0', size) != NULL, "select('%s'): the message is not "
+                   "terminated within its %lu bytes", spec, (unsigned long)size);
+        FUZZ_CHECK(buf[size] == 0x7f, "select('%s') wrote past its %lu-byte message", spec,
+                   (unsigned long)size);
+    }
+    if (msg) snprintf(msg, FBF_ERROR_SIZE, "%s", size ? buf : "");
+    return st;
+}
+
+/* The vertex nearest p, to the rounding of a long double sum: the least distance, and whether
+ * vertex at is within a relative 1e-12 of it. */
+static int is_nearest(const double *xyz, int n, const double p[3], int at)
+{
+    long double best = -1.0L, d_at = 0.0L;
+    int i, k;
+    for (i = 0; i < n; i++) {
+        long double d = 0.0L;
+        for (k = 0; k < 3; k++) {
+            const long double e = (long double)xyz[3 * i + k] - (long double)p[k];
+            d += e * e;
+        }
+        if (best < 0.0L || d < best) best = d;
+        if (i == at) d_at = d;
+    }
+    return d_at <= best * (1.0L + 1e-12L);
+}
+
+/* The single-term checks the harness can make without parsing numbers: all, top, bottom (the
+ * extreme vertex is in; with no fraction given 0.05 > 0, so all of the extreme's equals too),
+ * nearest (one vertex, the nearest). term: the term's text. */
+static void check_term(const char *term, const double *xyz, int n, int up,
+                       const unsigned char *mark, int count)
+{
+    int i, lo = 0, hi = 0;
+    for (i = 1; i < n; i++) {
+        if (xyz[3 * i + up] < xyz[3 * lo + up]) lo = i;
+        if (xyz[3 * i + up] > xyz[3 * hi + up]) hi = i;
+    }
+    if (strcmp(term, "all") == 0) FUZZ_CHECK(count == n, "select('all') gave %d of %d", count, n);
+    if (strncmp(term, "top", 3) == 0)
+        FUZZ_CHECK(mark[hi], "select('%s') left out the highest vertex %d", term, hi);
+    if (strncmp(term, "bottom", 6) == 0)
+        FUZZ_CHECK(mark[lo], "select('%s') left out the lowest vertex %d", term, lo);
+    if (strncmp(term, "nearest:", 8) == 0) {
+        double p[3];
+        char *e;
+        int at = -1;
+        FUZZ_CHECK(count == 1, "select('%s') gave %d vertices", term, count);
+        for (i = 0; i < n; i++)
+            if (mark[i]) at = i;
+        /* the point, read as the grammar says (strtod) */
+        p[0] = strtod(term + 8, &e);
+        p[1] = strtod(e + 1, &e);
+        p[2] = strtod(e + 1, &e);
+        FUZZ_CHECK(is_nearest(xyz, n, p, at), "select('%s') gave vertex %d, not the nearest",
+                   term, at);
+    }
+}
+
+/* The terms of a successful spec one by one (split at '&', the suffix left out): each alone
+ * must succeed, and the spec's marks are their conjunction. */
+static void check_conjunction(const char *spec, int n, const double *xyz, int up,
+                              const unsigned char *mark)
+{
+    static unsigned char all[MAX_VERTICES], one[MAX_VERTICES];
+    char text[128], msg[FBF_ERROR_SIZE];
+    int suffix, i, c;
+    const size_t len = without_suffix(spec, &suffix);
+    size_t start = 0;
+    memset(all, 1, (size_t)n);
+    FUZZ_CHECK(len < sizeof text, "select('%s') succeeded with a term text of %lu", spec,
+               (unsigned long)len);
+    while (start <= len) {
+        const char *amp = memchr(spec + start, '&', len - start);
+        const size_t stop = amp ? (size_t)(amp - spec) : len;
+        fbf_status st;
+        memcpy(text, spec + start, stop - start);
+        text[stop - start] = '\0';
+        st = select_into(text, n, xyz, up, one, &c, NULL, sizeof msg, msg);
+        FUZZ_CHECK(st == FBF_OK, "select('%s') succeeded but its term '%s' alone gave %s (%s)",
+                   spec, text, fbf_status_string(st), msg);
+        check_term(text, xyz, n, up, one, c);
+        for (i = 0; i < n; i++) all[i] = (unsigned char)(all[i] && one[i]);
+        start = stop + 1;
+    }
+    for (i = 0; i < n; i++)
+        FUZZ_CHECK(all[i] == mark[i], "select('%s'): vertex %d is %d, its terms give %d", spec,
+                   i, mark[i], all[i]);
+}
+
+/* 25: a byte L (the string's length L & 63; L >> 6: the positions: A's, A's rest positions,
+ * A's with one coordinate NaN (a vertex byte follows), none (the grammar alone)), a byte u
+ * (below 0xF0 up_axis u % 3; else by u & 3 the bad up axis -1 or 3, vertex_count 0 or -1),
+ * a byte e (bit 7 a message buffer of FBF_ERROR_SIZE, else of e & 15 bytes; bit 6 axes NULL;
+ * bit 5 count NULL), then the string. */
+static void select_call(world *w, reader *r)
+{
+    static double xyz[3 * MAX_VERTICES];
+    static snapshot s0, s1;
+    const unsigned l = u8(r), source = l >> 6, u = u8(r), e = u8(r);
+    const int bad = u >= 0xF0;
+    const int up = !bad ? (int)(u % 3u) : (u & 3u) == 0 ? -1 : (u & 3u) == 1 ? 3 : 0;
+    const int n = !bad || (u & 3u) < 2 ? w->n : (u & 3u) == 2 ? 0 : -1;
+    const size_t msg_size = e & 0x80u ? FBF_ERROR_SIZE : e & 15u;
+    int nan_vertex = -1, count = -7, suffix, i, sum = 0;
+    unsigned axes = 99u;
+    unsigned char *mark;
+    char *spec, msg[FBF_ERROR_SIZE];
+    fbf_status st, grammar;
+    size_t k;
+    if (source == 1) FUZZ_CHECK(fbf_body_get_rest_positions(w->a, xyz) == FBF_OK, "rest");
+    else FUZZ_CHECK(fbf_body_get_positions(w->a, xyz) == FBF_OK, "positions");
+    if (source == 2) {
+        nan_vertex = (int)(u8(r) % (unsigned)w->n);
+        xyz[3 * nan_vertex + 2] = NAN;
+    }
+    spec = malloc((l & 63u) + 1); /* exactly: ASan sees a read past the terminator */
+    mark = malloc((size_t)w->n);
+    FUZZ_CHECK(spec && mark, "out of memory");
+    for (k = 0; k < (l & 63u); k++) spec[k] = (char)u8(r);
+    spec[k] = '\0';
+    memset(mark, 0x55, (size_t)w->n);
+    if (tracing())
+        fprintf(stderr, "%5d  select(\"%s\", n %d, %s, up %d, message %lu%s%s)", w->calls, spec,
+                n, source == 3 ? "grammar" : source == 1 ? "rest" : source == 2 ? "NaN" : "now",
+                up, (unsigned long)msg_size, e & 0x40u ? ", axes NULL" : "",
+                e & 0x20u ? ", count NULL" : "");
+    take(w->a, w->n, &s0);
+    st = select_into(spec, n, source == 3 ? NULL : xyz, up, source == 3 ? NULL : mark,
+                     e & 0x20u ? NULL : &count, e & 0x40u ? NULL : &axes, msg_size, msg);
+    if (tracing()) fprintf(stderr, " -> %s%s%s\n", fbf_status_string(st), *msg ? ": " : "", msg);
+    take(w->a, w->n, &s1);
+    FUZZ_CHECK(fuzz_same_bits(&s0, &s1, sizeof s0), "select changed the body");
+    grammar = select_into(spec, 0, NULL, 0, NULL, NULL, e & 0x40u ? NULL : &axes, 0, NULL);
+    (void)without_suffix(spec, &suffix);
+    if (!(e & 0x20u)) FUZZ_CHECK(count == 0 || st == FBF_OK, "a failed select set count %d", count);
+    if (st != FBF_OK && msg_size > 1)
+        FUZZ_CHECK(msg[0] != '\0', "select('%s') failed (%s) without a message", spec,
+                   fbf_status_string(st));
+    if (st == FBF_OK) FUZZ_CHECK(msg_size == 0 || msg[0] == '\0', "select('%s') succeeded with "
+                                 "the message '%s'", spec, msg);
+    if (source == 3) {
+        FUZZ_CHECK(st == grammar, "select('%s') of the grammar alone: %s, then %s", spec,
+                   fbf_status_string(st), fbf_status_string(grammar));
+        for (i = 0; i < w->n; i++) FUZZ_CHECK(mark[i] == 0x55, "the grammar alone wrote a mark");
+    } else if (bad) {
+        FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT, "select with up %d, n %d: %s", up, n,
+                   fbf_status_string(st));
+        for (i = 0; i < w->n; i++) FUZZ_CHECK(mark[i] == 0x55, "a refused select wrote a mark");
+    } else if (nan_vertex >= 0) {
+        FUZZ_CHECK(st == FBF_E_NOT_FINITE, "select('%s') of positions with a NaN: %s", spec,
+                   fbf_status_string(st));
+    } else {
+        /* the grammar alone refuses what the whole call refuses, but an index out of range */
+        if (grammar != FBF_OK) FUZZ_CHECK(st == grammar, "select('%s'): %s, its grammar %s", spec,
+                                          fbf_status_string(st), fbf_status_string(grammar));
+        else if (st != FBF_OK)
+            FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT && strstr(msg, "out of range") != NULL,
+                       "select('%s'): the grammar is OK, the call %s (%s)", spec,
+                       fbf_status_string(st), msg);
+        if (e & 0x40u) FUZZ_CHECK(!suffix || st == FBF_E_INVALID_ARGUMENT,
+                                  "select('%s') took a suffix with axes NULL", spec);
+        for (i = 0; i < w->n; i++) {
+            FUZZ_CHECK(mark[i] <= 1u, "select('%s'): mark[%d] = %u", spec, i, mark[i]);
+            FUZZ_CHECK(st == FBF_OK || mark[i] == 0, "a failed select('%s') marked %d", spec, i);
+            sum += mark[i];
+        }
+        if (st == FBF_OK) {
+            if (!(e & 0x20u)) FUZZ_CHECK(count == sum, "select('%s'): count %d, %d marks", spec,
+                                         count, sum);
+            if (!(e & 0x40u))
+                FUZZ_CHECK(axes >= 1u && axes <= 7u && (suffix || axes == FBF_AXIS_ALL),
+                           "select('%s'): axes %u", spec, axes);
+            check_conjunction(spec, w->n, xyz, up, mark);
+        }
+    }
+    free(spec);
+    free(mark);
+}
+
+/* 26: fbf_body_get_normals and _f of A (and B, the sibling): finite, unit or zero, the floats
+ * the doubles rounded, A and B the same bits, A unchanged; NULLs refused. _f allocates: the
+ * failing allocation gives FBF_E_NOMEM. */
+static void normals_call(world *w)
+{
+    static double na[3 * MAX_VERTICES], nb[3 * MAX_VERTICES];
+    static float fa[3 * MAX_VERTICES];
+    static snapshot s0, s1;
+    fbf_status st, stf;
+    long live;
+    int i;
+    take(w->a, w->n, &s0);
+    if (tracing()) fprintf(stderr, "%5d  normals", w->calls);
+    w->alloc->hit = 0;
+    live = w->alloc->live;
+    st = fbf_body_get_normals(w->a, na);
+    stf = fbf_body_get_normals_f(w->a, fa);
+    if (tracing()) fprintf(stderr, " -> %s, _f %s\n", fbf_status_string(st),
+                           fbf_status_string(stf));
+    FUZZ_CHECK(st == FBF_OK, "get_normals: %s", fbf_status_string(st));
+    FUZZ_CHECK(stf == FBF_OK || (stf == FBF_E_NOMEM && w->alloc->hit),
+               "get_normals_f: %s (failed allocation: %d)", fbf_status_string(stf),
+               w->alloc->hit);
+    FUZZ_CHECK(w->alloc->live == live, "get_normals_f kept %ld blocks", w->alloc->live - live);
+    take(w->a, w->n, &s1);
+    FUZZ_CHECK(fuzz_same_bits(&s0, &s1, sizeof s0), "the normals changed the body");
+    for (i = 0; i < w->n; i++) {
+        const double *v = na + 3 * i;
+        const double len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        FUZZ_CHECK(isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]),
+                   "normal %d is (%g, %g, %g)", i, v[0], v[1], v[2]);
+        FUZZ_CHECK((v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) || fabs(len - 1.0) < 1e-12,
+                   "normal %d (%g, %g, %g) has the length %.17g (positions %g %g %g)", i, v[0],
+                   v[1], v[2], len, s0.pos[3 * i], s0.pos[3 * i + 1], s0.pos[3 * i + 2]);
+    }
+    if (stf == FBF_OK)
+        for (i = 0; i < 3 * w->n; i++)
+            FUZZ_CHECK(fuzz_same_bits(&fa[i], &(float){(float)na[i]}, sizeof(float)),
+                       "normals_f[%d] = %.9g, the double %.17g", i, fa[i], na[i]);
+    FUZZ_CHECK(fbf_body_get_normals(w->b, nb) == FBF_OK, "B's normals");
+    FUZZ_CHECK(fuzz_same_bits(na, nb, 3 * (size_t)w->n * sizeof(double)),
+               "A's and B's normals differ");
+    FUZZ_CHECK(fbf_body_get_normals(NULL, na) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_get_normals(w->a, NULL) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_get_normals_f(NULL, fa) == FBF_E_INVALID_ARGUMENT &&
+                   fbf_body_get_normals_f(w->a, NULL) == FBF_E_INVALID_ARGUMENT,
+               "a NULL to the normals was not refused");
+}
+
+/* 27: fbf_body_create_from_float of A's rest positions and triangles as floats and uint32 in
+ * buffers with strides, through A's allocator (its failing allocation too). A byte f: the vertex
+ * stride 12 + 4 (f & 7) bytes, the triangle stride 12 + 4 ((f >> 3) & 3); f >> 5: 0-3 nothing
+ * wrong, 4 one coordinate (a vertex byte) NaN or inf (a byte), 5 an index (a vertex byte,
+ * then a byte: N, N + 7, 2^31, UINT32_MAX), 6 a bad argument (a byte: stride 0, 13, 8, xyz
+ * NULL, triangles NULL, xyz misaligned, def->positions set, out NULL), 7 one coordinate
+ * (a vertex byte, an axis byte) set to (float) value(). The status must be the double body's
+ * (fbf_body_create_ex of the same floats as doubles), or the fault's; a body must equal that
+ * one (state hash, rest volume, fiber count, rest positions), and A at create when the floats
+ * are A's rest positions exactly. */
+static void float_call(world *w, reader *r)
+{
+    static double rest[3 * MAX_VERTICES], asd[3 * MAX_VERTICES], got[3 * MAX_VERTICES];
+    static int tri[3 * MAX_TRIANGLES];
+    static uint32_t tbuf[(3 + 3) * MAX_TRIANGLES + 1];
+    static float vbuf[(3 + 7) * MAX_VERTICES + 1];
+    const unsigned f = u8(r), fault = f >> 5;
+    const size_t vs = 12 + 4 * (f & 7u), ts = 12 + 4 * ((f >> 3) & 3u);
+    const int nt = fbf_body_triangle_count(w->a);
+    fbf_body_def def = w->def;
+    fbf_body *fb = NULL, *db = NULL;
+    fbf_status want = FBF_OK, st, st_d;
+    char err[FBF_ERROR_SIZE], err_d[FBF_ERROR_SIZE];
+    const float *xyz = vbuf;
+    const uint32_t *tp = tbuf;
+    size_t vstride = vs, tstride = ts;
+    fbf_body **out;
+    int i, k, exact = 1, finite = 1;
+    unsigned arg = 0;
+    long live = w->alloc->live;
+    FUZZ_CHECK(fbf_body_get_rest_positions(w->a, rest) == FBF_OK &&
+                   fbf_body_get_triangles(w->a, tri) == FBF_OK, "rest positions, triangles");
+    memset(vbuf, 0xff, sizeof vbuf); /* NaN between the vertices: a read of them shows */
+    memset(tbuf, 0xff, sizeof tbuf);
+    for (i = 0; i < w->n; i++)
+        for (k = 0; k < 3; k++) vbuf[i * (vs / 4) + (size_t)k] = (float)rest[3 * i + k];
+    for (i = 0; i < nt; i++)
+        for (k = 0; k < 3; k++) tbuf[i * (ts / 4) + (size_t)k] = (uint32_t)tri[3 * i + k];
+    if (fault == 4 || fault == 7) {
+        const int v = (int)(u8(r) % (unsigned)w->n);
+        const unsigned b = u8(r);
+        vbuf[v * (vs / 4) + b % 3u] = fault == 7 ? (float)value(r) : b & 4u ? INFINITY : NAN;
+    } else if (fault == 5) {
+        const int t = (int)(u8(r) % (unsigned)nt);
+        const unsigned b = u8(r);
+        const uint32_t bad[4] = {(uint32_t)w->n, (uint32_t)w->n + 7u, 0x80000000u, 0xffffffffu};
+        tbuf[t * (ts / 4) + b % 3u] = bad[(b >> 2) & 3u];
+        want = FBF_E_BAD_MESH;
+    } else if (fault == 6) {
+        arg = u8(r) % 8u;
+        want = FBF_E_INVALID_ARGUMENT;
+        switch (arg) {
+        case 0: vstride = 0; break;
+        case 1: vstride = 13; break;
+        case 2: tstride = 8; break;
+        case 3: xyz = NULL; break;
+        case 4: tp = NULL; break;
+        case 5: xyz = (const float *)(const void *)((const char *)vbuf + 2); break;
+        case 6: def.positions = rest; break;
+        default: break; /* out NULL */
+        }
+    }
+    for (i = 0; i < w->n; i++)
+        for (k = 0; k < 3; k++) {
+            const float x = vbuf[i * (vs / 4) + (size_t)k];
+            asd[3 * i + k] = (double)x;
+            if (!isfinite(x)) finite = 0;
+            if ((double)x != rest[3 * i + k]) exact = 0;
+        }
+    if (!finite && want == FBF_OK) want = FBF_E_NOT_FINITE;
+    out = fault == 6 && arg == 7 ? NULL : &fb;
+    if (tracing())
+        fprintf(stderr, "%5d  create_from_float(vertex stride %lu, triangle stride %lu, fault %u"
+                "/%u, exact %d)", w->calls, (unsigned long)vstride, (unsigned long)tstride, fault,
+                arg, exact);
+    w->alloc->hit = 0;
+    def.positions = fault == 6 && arg == 6 ? rest : NULL;
+    def.triangles = NULL;
+    def.allocator = w->al;
+    def.progress = NULL;
+    st = fbf_body_create_from_float(&def, xyz, vstride, tp, tstride, out, err, sizeof err);
+    if (tracing()) fprintf(stderr, " -> %s%s%s\n", fbf_status_string(st), *err ? ": " : "", err);
+    FUZZ_CHECK(fuzz_known_status(st), "create_from_float: the unknown status %d", (int)st);
+    FUZZ_CHECK(st == FBF_OK ? err[0] == '\0' : err[0] != '\0',
+               "create_from_float: %s with the message '%s'", fbf_status_string(st), err);
+    if (st != FBF_OK) FUZZ_CHECK(fb == NULL, "a failed create_from_float set *out");
+    if (w->alloc->hit && st == FBF_E_NOMEM) {
+        FUZZ_CHECK(w->alloc->live == live, "a create_from_float without memory kept %ld blocks",
+                   w->alloc->live - live);
+        return;
+    }
+    if (want != FBF_OK) {
+        FUZZ_CHECK(st == want, "create_from_float with fault %u/%u: %s, not %s (%s)", fault, arg,
+                   fbf_status_string(st), fbf_status_string(want), err);
+        FUZZ_CHECK(w->alloc->live == live, "a failed create_from_float kept %ld blocks",
+                   w->alloc->live - live);
+        return;
+    }
+    def.positions = asd;
+    def.triangles = tri;
+    def.allocator = NULL;
+    st_d = fbf_body_create_ex(&def, &db, err_d, sizeof err_d);
+    FUZZ_CHECK(st == st_d, "create_from_float: %s (%s), create_ex of the same values %s (%s)",
+               fbf_status_string(st), err, fbf_status_string(st_d), err_d);
+    if (st == FBF_OK) {
+        const double va = fbf_body_rest_volume(fb), vd = fbf_body_rest_volume(db);
+        FUZZ_CHECK(fbf_body_state_hash(fb) == fbf_body_state_hash(db) &&
+                       fuzz_same_bits(&va, &vd, sizeof va) &&
+                       fbf_body_get_fiber_count(fb) == fbf_body_get_fiber_count(db),
+                   "the body from floats differs from the one of the same doubles");
+        FUZZ_CHECK(fbf_body_get_rest_positions(fb, got) == FBF_OK &&
+                       fuzz_same_bits(got, asd, 3 * (size_t)w->n * sizeof(double)),
+                   "the body from floats has other rest positions");
+        if (exact)
+            FUZZ_CHECK(fbf_body_state_hash(fb) == w->hash0,
+                       "the body from A's rest positions as floats differs from A at create");
+    }
+    fbf_body_destroy(fb);
+    fbf_body_destroy(db);
+    FUZZ_CHECK(w->alloc->live == live, "create_from_float and destroy kept %ld blocks",
+               w->alloc->live - live);
+}
+
 static void sequence(world *w, reader *r)
 {
     int ops;
     for (ops = 0; ops < MAX_OPS && !at_end(r); ops++) {
-        const unsigned op = u8(r) % (w->calls_0_4 ? 25u : 17u);
+        const unsigned op = u8(r) % (w->calls_0_8 ? 28u : w->calls_0_4 ? 25u : 17u);
         call c;
         memset(&c, 0, sizeof c);
         switch (op) {
@@ -1975,6 +2368,9 @@ static void sequence(world *w, reader *r)
             c.singles = (int)(u8(r) & 1u);
             run(w, &c);
             break;
+        case 25: select_call(w, r); break;
+        case 26: normals_call(w); break;
+        case 27: float_call(w, r); break;
         default: { /* 24 clone: a byte b, from 0xF0 a NULL copy; else b & 1: keep A's original */
             const unsigned b = u8(r);
             c.kind = CALL_CLONE;
@@ -2031,6 +2427,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (k = 0; k < 3; k++) w.centre[k] = 0.5 * (lo[k] + hi[k]);
     }
     w.alloc = &alloc;
+    w.al = &al;
     w.progress = &prog;
     /* the library's default when the def's struct_size leaves the field out */
     w.max_increments = def.struct_size >= offsetof(fbf_body_def, max_increments) + sizeof(int)
@@ -2053,7 +2450,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             const double cutoff = HAS(fiber_cutoff) ? def.fiber_cutoff : d.fiber_cutoff;
             const int cull = HAS(cull_concave) ? def.cull_concave : d.cull_concave;
             w.eliminate = (HAS(bc) ? def.bc : d.bc) == FBF_BC_ELIMINATE;
-            w.calls_0_4 = fields_0_4;
+            w.calls_0_4 = fields_0_4 != 0;
+            w.calls_0_8 = fields_0_4 == 2;
             memcpy(w.young, HAS(young) ? def.young : d.young, sizeof w.young);
             w.gamma = HAS(surface_tension) ? def.surface_tension : d.surface_tension;
             w.density = HAS(density) ? def.density : d.density;
@@ -2081,13 +2479,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 "solver %d, bc %d, cutoff %g, cull %d/%d, stiffness %g, law %s, "
                 "max_increments %d, volume %d, stepping %d, tolerance %g, "
                 "max_increment_displacement %g, refactor_iterations %d, column_cache_bytes %lu, "
-                "calls of 0.4.0 %d, struct_size %lu, failing allocation %ld -> %s%s%s\n", w.n,
+                "calls of 0.4.0 %d, of 0.8.0 %d, struct_size %lu, failing allocation %ld -> %s%s%s\n", w.n,
                 def.young[0], def.young[1], def.young[2], def.surface_tension, def.density,
                 (int)def.mode, (int)def.solver, (int)def.bc, def.fiber_cutoff, def.cull_concave,
                 def.recull_each_step, def.fixed_stiffness,
                 def.young_law ? "exponential" : "none", def.max_increments, (int)def.volume,
                 (int)def.stepping, def.tolerance, def.max_increment_displacement,
-                def.refactor_iterations, (unsigned long)def.column_cache_bytes, w.calls_0_4,
+                def.refactor_iterations, (unsigned long)def.column_cache_bytes, w.calls_0_4, w.calls_0_8,
                 (unsigned long)def.struct_size, fail_at, fbf_status_string(st), st ? ": " : "",
                 err);
     FUZZ_CHECK(fuzz_known_status(st), "create returned the unknown status %d", (int)st);
@@ -2136,6 +2534,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     check_fixed(&w, w.a, "A");
+    w.def = def;
+    w.def.positions = NULL, w.def.triangles = NULL; /* freed with the mesh */
+    w.hash0 = fbf_body_state_hash(w.a);
     sequence(&w, &r);
     fbf_body_destroy(w.a);
     fbf_body_destroy(w.b);
