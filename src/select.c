@@ -8,6 +8,7 @@
 #include "common.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -143,7 +144,12 @@ static fbf_status parse(const char *spec, unsigned *axes, term *t, int *count, m
     }
     if (axes) *axes = suffix_axes;
     if (!end) end = spec + strlen(spec);
-    while (s < end) {
+    if (s == end) {
+        fbf__message(m.buf, m.size, "empty selection '%s'", spec);
+        return FBF_E_INVALID_ARGUMENT;
+    }
+    /* every '&' is followed by a term: "z>0&" is refused as "z>0&&y<1" is (its empty term) */
+    for (;;) {
         const char *amp = memchr(s, '&', (size_t)(end - s));
         const char *stop = amp ? amp : end;
         if (*count == MAX_TERMS) {
@@ -151,13 +157,9 @@ static fbf_status parse(const char *spec, unsigned *axes, term *t, int *count, m
             return FBF_E_INVALID_ARGUMENT;
         }
         if ((st = parse_term(s, stop, t + (*count)++, m)) != FBF_OK) return st;
-        s = amp ? amp + 1 : end;
+        if (!amp) return FBF_OK;
+        s = amp + 1;
     }
-    if (*count == 0) {
-        fbf__message(m.buf, m.size, "empty selection '%s'", spec);
-        return FBF_E_INVALID_ARGUMENT;
-    }
-    return FBF_OK;
 }
 
 /* ---- applying -------------------------------------------------------------------------------- */
@@ -169,17 +171,59 @@ static void extent(int n, const double *xyz, int axis, double *lo, double *hi)
     for (i = 0; i < n; i++) *lo = fmin(*lo, xyz[3 * i + axis]), *hi = fmax(*hi, xyz[3 * i + axis]);
 }
 
-/* The first vertex of the least squared distance to p. */
-static int nearest(int n, const double *xyz, const double p[3])
+/* The first vertex of the least squared distance to p, the coordinates times scale (a power of
+ * 2); *best that distance. */
+static int nearest_scaled(int n, const double *xyz, const double p[3], double scale, double *best)
 {
-    double best = INFINITY;
     int i, k, at = 0;
+    *best = INFINITY;
     for (i = 0; i < n; i++) {
         double d = 0;
-        for (k = 0; k < 3; k++) d += (xyz[3 * i + k] - p[k]) * (xyz[3 * i + k] - p[k]);
-        if (d < best) best = d, at = i;
+        for (k = 0; k < 3; k++) {
+            const double e = xyz[3 * i + k] * scale - p[k] * scale;
+            d += e * e;
+        }
+        if (d < *best) *best = d, at = i;
     }
     return at;
+}
+
+/* The largest magnitude of the coordinates and of p. */
+static double largest(int n, const double *xyz, const double p[3])
+{
+    double m = fmax(fabs(p[0]), fmax(fabs(p[1]), fabs(p[2])));
+    int i;
+    for (i = 0; i < 3 * n; i++) m = fmax(m, fabs(xyz[i]));
+    return m;
+}
+
+/* The first vertex of the least squared distance to p, from the plain sums when they are normal
+ * numbers (their rounding decides ties as it always has). When every distance overflows (a
+ * point or positions beyond 1e154) they are compared again on coordinates times 2^-600, where
+ * no square overflows (2 DBL_MAX 2^-600 squared is below 2^850); when the least underflows
+ * (distances below 1e-154, every one 0: the first vertex), times 2^600 if that overflows
+ * nothing (all magnitudes below 2^400). Scaling by a power of 2 is exact, but for the
+ * subnormals of 2^-600. Left as they are: distances below 1e-154 beside a magnitude above 2^400
+ * (1e120), a difference of 1e-274 of the largest. */
+static int nearest(int n, const double *xyz, const double p[3])
+{
+    double best;
+    const int at = nearest_scaled(n, xyz, p, 1.0, &best);
+    if (best == INFINITY) return nearest_scaled(n, xyz, p, ldexp(1.0, -600), &best);
+    if (best < DBL_MIN && largest(n, xyz, p) < ldexp(1.0, 400))
+        return nearest_scaled(n, xyz, p, ldexp(1.0, 600), &best);
+    return at;
+}
+
+/* The edge of the band of top=f (bottom=f): hi - f (hi - lo) (lo + f (hi - lo)), from half the
+ * extent when the extent overflows (positions beyond DBL_MAX / 2: hi - lo is infinite, and
+ * f = 0.05 would have selected every vertex). An f >= 1 may overflow to an edge beyond lo
+ * (hi): every vertex, as it should. */
+static double band_edge(double lo, double hi, double f, int top)
+{
+    const double extent = hi - lo;
+    const double d = isfinite(extent) ? f * extent : 2.0 * (f * (0.5 * hi - 0.5 * lo));
+    return top ? hi - d : lo + d;
 }
 
 /* mark[i] &= "i is in the index list" (bit 1 marks the listed vertices for the while). */
@@ -214,12 +258,14 @@ static fbf_status apply_term(const term *t, int n, const double *xyz, int up,
         at = nearest(n, xyz, t->point);
         for (i = 0; i < n; i++) mark[i] &= i == at;
         return FBF_OK;
-    case TERM_TOP: case TERM_BOTTOM:
+    case TERM_TOP: case TERM_BOTTOM: {
+        double edge;
         extent(n, xyz, up, &lo, &hi);
+        edge = band_edge(lo, hi, t->value, t->kind == TERM_TOP);
         for (i = 0; i < n; i++)
-            mark[i] &= t->kind == TERM_TOP ? xyz[3 * i + up] >= hi - t->value * (hi - lo)
-                                           : xyz[3 * i + up] <= lo + t->value * (hi - lo);
+            mark[i] &= t->kind == TERM_TOP ? xyz[3 * i + up] >= edge : xyz[3 * i + up] <= edge;
         return FBF_OK;
+    }
     case TERM_LESS: case TERM_GREATER:
         for (i = 0; i < n; i++)
             mark[i] &= t->kind == TERM_LESS ? xyz[3 * i + t->axis] < t->value

@@ -3,6 +3,7 @@
 #include "helpers.h"
 #include "suites.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -117,6 +118,57 @@ START_TEST(errors)
 }
 END_TEST
 
+/* Found by tests/fuzz/fuzz_api.c (call 25, corpus/api/crash-select-trailing-amp.bin): a '&'
+ * at the end was read as nothing, "z>1&" as "z>1", where "z>1&&z<5" and "&z>1" are refused. */
+START_TEST(trailing_ampersand)
+{
+    unsigned axes;
+    setup_points();
+    refused("z>1&", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term ''");
+    refused("z>1&:x", &axes, FBF_E_INVALID_ARGUMENT, "bad selection term ''");
+    refused("all&all&all&all&", &axes, FBF_E_INVALID_ARGUMENT, "at most 4 terms");
+    ck_assert_int_eq(selected("z>1&z<3", NULL), 0x4);
+}
+END_TEST
+
+/* The selection of points far out (fuzz_api, corpus/api/crash-select-band-overflow.bin and
+ * crash-select-nearest-overflow.bin): a host's positions, not a body's (create keeps an extent
+ * below 1e50). top took every vertex when hi - lo overflowed (an edge of -inf), nearest the
+ * first vertex when every squared distance overflowed, or underflowed to 0. */
+START_TEST(far_and_tiny_points)
+{
+    const double z4[12] = {0, 0, -DBL_MAX, 0, 0, -0.5 * DBL_MAX, 0, 0, 0.5 * DBL_MAX,
+                           0, 0, DBL_MAX};
+    const double x2[6] = {-1e300, 0, 0, 1e300, 0, 0};
+    const double x3[9] = {0, 0, 0, 3e-300, 0, 0, 1e-300, 0, 0};
+    unsigned char mark[4];
+    int count;
+    ck_assert_int_eq(fbf_select_vertices("top", 4, z4, 2, mark, &count, NULL, NULL, 0), FBF_OK);
+    ck_assert_int_eq(count, 1); /* the edge is 0.9 DBL_MAX */
+    ck_assert_int_eq(mark[3], 1);
+    ck_assert_int_eq(fbf_select_vertices("bottom=0.3", 4, z4, 2, mark, &count, NULL, NULL, 0),
+                     FBF_OK);
+    ck_assert_int_eq(count, 2); /* -0.4 DBL_MAX */
+    ck_assert(mark[0] && mark[1]);
+    ck_assert_int_eq(fbf_select_vertices("top=1", 4, z4, 2, mark, &count, NULL, NULL, 0), FBF_OK);
+    ck_assert_int_eq(count, 4);
+    ck_assert_int_eq(fbf_select_vertices("top=0", 4, z4, 2, mark, &count, NULL, NULL, 0), FBF_OK);
+    ck_assert_int_eq(count, 1);
+    ck_assert_int_eq(fbf_select_vertices("nearest:1e308,0,0", 2, x2, 2, mark, &count, NULL, NULL,
+                                         0), FBF_OK);
+    ck_assert_int_eq(count, 1);
+    ck_assert_int_eq(mark[1], 1);
+    ck_assert_int_eq(fbf_select_vertices("nearest:1.1e-300,0,0", 3, x3, 2, mark, &count, NULL,
+                                         NULL, 0), FBF_OK);
+    ck_assert_int_eq(count, 1);
+    ck_assert_int_eq(mark[2], 1);
+    /* an exact match stays the first of equals */
+    ck_assert_int_eq(fbf_select_vertices("nearest:0,0,0", 3, x3, 2, mark, &count, NULL, NULL, 0),
+                     FBF_OK);
+    ck_assert_int_eq(mark[0], 1);
+}
+END_TEST
+
 Suite *select_suite(void)
 {
     Suite *s = suite_create("select");
@@ -124,6 +176,8 @@ Suite *select_suite(void)
     tcase_add_test(tc, words);
     tcase_add_test(tc, up_axis);
     tcase_add_test(tc, errors);
+    tcase_add_test(tc, trailing_ampersand);
+    tcase_add_test(tc, far_and_tiny_points);
     suite_add_tcase(s, tc);
     return s;
 }

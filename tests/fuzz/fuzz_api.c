@@ -1928,10 +1928,26 @@ static void check_term(const char *term, const double *xyz, int n, int up,
         if (xyz[3 * i + up] > xyz[3 * hi + up]) hi = i;
     }
     if (strcmp(term, "all") == 0) FUZZ_CHECK(count == n, "select('all') gave %d of %d", count, n);
-    if (strncmp(term, "top", 3) == 0)
-        FUZZ_CHECK(mark[hi], "select('%s') left out the highest vertex %d", term, hi);
-    if (strncmp(term, "bottom", 6) == 0)
-        FUZZ_CHECK(mark[lo], "select('%s') left out the lowest vertex %d", term, lo);
+    if (strncmp(term, "top", 3) == 0 || strncmp(term, "bottom", 6) == 0) {
+        /* in the band of the fraction F of the extent (in long double: no overflow), to a
+           rounding of the band's edge */
+        const int top = term[0] == 't';
+        const char *eq = strchr(term, '=');
+        const long double f = eq ? strtod(eq + 1, NULL) : 0.05, a = xyz[3 * lo + up],
+                          z = xyz[3 * hi + up];
+        const long double edge = top ? z - f * (z - a) : a + f * (z - a);
+        const long double tol = 1e-13L * (fabsl(a) + fabsl(z)) * (1.0L + f);
+        FUZZ_CHECK(mark[top ? hi : lo], "select('%s') left out the %s vertex %d", term,
+                   top ? "highest" : "lowest", top ? hi : lo);
+        for (i = 0; i < n; i++) {
+            const long double x = xyz[3 * i + up];
+            const int in = top ? x >= edge + tol : x <= edge - tol;
+            const int out = top ? x < edge - tol : x > edge + tol;
+            FUZZ_CHECK(!(in && !mark[i]) && !(out && mark[i]),
+                       "select('%s'): vertex %d at %.17g is %s, the band's edge is %.17Lg", term,
+                       i, xyz[3 * i + up], mark[i] ? "in" : "out", edge);
+        }
+    }
     if (strncmp(term, "nearest:", 8) == 0) {
         double p[3];
         char *e;
@@ -1983,7 +1999,7 @@ static void check_conjunction(const char *spec, int n, const double *xyz, int up
  * A's with one coordinate NaN (a vertex byte follows), none (the grammar alone)), a byte u
  * (below 0xF0 up_axis u % 3; else by u & 3 the bad up axis -1 or 3, vertex_count 0 or -1),
  * a byte e (bit 7 a message buffer of FBF_ERROR_SIZE, else of e & 15 bytes; bit 6 axes NULL;
- * bit 5 count NULL), then the string. */
+ * bit 5 count NULL; bit 4 the positions scaled by a value() that follows), then the string. */
 static void select_call(world *w, reader *r)
 {
     static double xyz[3 * MAX_VERTICES];
@@ -2001,6 +2017,13 @@ static void select_call(world *w, reader *r)
     size_t k;
     if (source == 1) FUZZ_CHECK(fbf_body_get_rest_positions(w->a, xyz) == FBF_OK, "rest");
     else FUZZ_CHECK(fbf_body_get_positions(w->a, xyz) == FBF_OK, "positions");
+    if (e & 0x10u) { /* scaled by a value() (positions of a host, not of a body: any size) */
+        const double scale = value(r);
+        for (k = 0; k < 3 * (size_t)w->n; k++) {
+            xyz[k] *= scale;
+            if (!isfinite(xyz[k])) nan_vertex = (int)(k / 3);
+        }
+    }
     if (source == 2) {
         nan_vertex = (int)(u8(r) % (unsigned)w->n);
         xyz[3 * nan_vertex + 2] = NAN;
@@ -2012,10 +2035,10 @@ static void select_call(world *w, reader *r)
     spec[k] = '\0';
     memset(mark, 0x55, (size_t)w->n);
     if (tracing())
-        fprintf(stderr, "%5d  select(\"%s\", n %d, %s, up %d, message %lu%s%s)", w->calls, spec,
-                n, source == 3 ? "grammar" : source == 1 ? "rest" : source == 2 ? "NaN" : "now",
-                up, (unsigned long)msg_size, e & 0x40u ? ", axes NULL" : "",
-                e & 0x20u ? ", count NULL" : "");
+        fprintf(stderr, "%5d  select(\"%s\", n %d, %s%s, up %d, message %lu%s%s)", w->calls,
+                spec, n, source == 3 ? "grammar" : source == 1 ? "rest" : source == 2 ? "NaN" : "now",
+                e & 0x10u ? " scaled" : "", up, (unsigned long)msg_size,
+                e & 0x40u ? ", axes NULL" : "", e & 0x20u ? ", count NULL" : "");
     take(w->a, w->n, &s0);
     st = select_into(spec, n, source == 3 ? NULL : xyz, up, source == 3 ? NULL : mark,
                      e & 0x20u ? NULL : &count, e & 0x40u ? NULL : &axes, msg_size, msg);
