@@ -13,6 +13,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "fuzz_common.h"
+#include "fuzz_select.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -245,6 +246,30 @@ static void make_body(const fbf_mesh *m, int cull)
     fbf_body_destroy(b);
 }
 
+/* The "#sel SPEC" lines of the input (comments to the reader): fbf_select_vertices of SPEC on
+ * the loaded mesh, up axis the line's number % 3 (check_selection, fuzz_select.h). The OBJ's
+ * coordinates are any finite doubles (1e308, subnormals): the selection's arithmetic at any
+ * scale. At most 8 lines, 120 characters each. */
+static void select_lines(const uint8_t *data, size_t size, const fbf_mesh *m)
+{
+    size_t at = 0;
+    int lines = 0;
+    while (at + 5 <= size && lines < 8) {
+        const uint8_t *nl = memchr(data + at, '\n', size - at);
+        const size_t end = nl ? (size_t)(nl - data) : size;
+        if (memcmp(data + at, "#sel ", 5) == 0) {
+            char spec[121];
+            size_t len = end - at - 5;
+            if (len > 120) len = 120;
+            memcpy(spec, data + at + 5, len);
+            spec[len] = '\0';
+            if (len && spec[len - 1] == '\r') spec[len - 1] = '\0';
+            check_selection(spec, m->vertex_count, m->positions, lines++ % 3);
+        }
+        at = end + 1;
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     fuzz_alloc a = {0, 0, 0, 0};
@@ -268,6 +293,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     FUZZ_CHECK(err[0] == '\0', "a successful load left the message '%.60s'", err);
     check_mesh(&m);
+    select_lines(data, size, &m);
     FUZZ_CHECK(a.count > 0, "a load without any allocation");
     load_with_failing_allocation(1 + (long)(hash(data, size) % (uint32_t)a.count));
     round_trip(&m);
