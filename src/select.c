@@ -215,15 +215,15 @@ static int nearest(int n, const double *xyz, const double p[3])
     return at;
 }
 
-/* The edge of the band of top=f (bottom=f): hi - f (hi - lo) (lo + f (hi - lo)), from half the
- * extent when the extent overflows (positions beyond DBL_MAX / 2: hi - lo is infinite, and
- * f = 0.05 would have selected every vertex). An f >= 1 may overflow to an edge beyond lo
- * (hi): every vertex, as it should. */
+/* The edge of the band of top=f (bottom=f): hi - f (hi - lo) (lo + f (hi - lo)). When the
+ * extent overflows (positions beyond DBL_MAX / 2: hi - lo is infinite, and f = 0.05 would have
+ * selected every vertex) the edge takes h = f (hi - lo) / 2 twice, hi - h - h: for f < 1 no
+ * partial sum leaves [lo, hi]; an f >= 1 may reach -inf (+inf), every vertex, as it should. */
 static double band_edge(double lo, double hi, double f, int top)
 {
-    const double extent = hi - lo;
-    const double d = isfinite(extent) ? f * extent : 2.0 * (f * (0.5 * hi - 0.5 * lo));
-    return top ? hi - d : lo + d;
+    const double extent = hi - lo, h = f * (0.5 * hi - 0.5 * lo);
+    if (isfinite(extent)) return top ? hi - f * extent : lo + f * extent;
+    return top ? (hi - h) - h : (lo + h) + h;
 }
 
 /* mark[i] &= "i is in the index list" (bit 1 marks the listed vertices for the while). */

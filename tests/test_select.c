@@ -150,6 +150,15 @@ START_TEST(far_and_tiny_points)
                      FBF_OK);
     ck_assert_int_eq(count, 2); /* -0.4 DBL_MAX */
     ck_assert(mark[0] && mark[1]);
+    /* found by fuzz_obj (corpus/obj/select_far_coordinates.obj): 2 (f h) overflowed for f < 1 */
+    ck_assert_int_eq(fbf_select_vertices("top=0.999", 4, z4, 2, mark, &count, NULL, NULL, 0),
+                     FBF_OK);
+    ck_assert_int_eq(count, 3); /* -0.998 DBL_MAX */
+    ck_assert_int_eq(mark[0], 0);
+    ck_assert_int_eq(fbf_select_vertices("bottom=0.999", 4, z4, 2, mark, &count, NULL, NULL, 0),
+                     FBF_OK);
+    ck_assert_int_eq(count, 3);
+    ck_assert_int_eq(mark[3], 0);
     ck_assert_int_eq(fbf_select_vertices("top=1", 4, z4, 2, mark, &count, NULL, NULL, 0), FBF_OK);
     ck_assert_int_eq(count, 4);
     ck_assert_int_eq(fbf_select_vertices("top=0", 4, z4, 2, mark, &count, NULL, NULL, 0), FBF_OK);
