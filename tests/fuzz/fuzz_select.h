@@ -149,7 +149,7 @@ static void check_conjunction(const char *spec, int n, const double *xyz, int up
  * (positions and mark NULL) gives the same status, but for an index out of range. */
 static void check_selection(const char *spec, int n, const double *xyz, int up)
 {
-    unsigned char *mark = malloc((size_t)n);
+    unsigned char *mark = malloc(n > 0 ? (size_t)n : 1u);
     char msg[FBF_ERROR_SIZE];
     unsigned axes = 99u, axes_g = 98u;
     int count = -7, sum = 0, suffix, i;
@@ -157,6 +157,12 @@ static void check_selection(const char *spec, int n, const double *xyz, int up)
     FUZZ_CHECK(mark != NULL, "out of memory");
     memset(mark, 0x55, (size_t)n);
     st = select_into(spec, n, xyz, up, mark, &count, &axes, sizeof msg, msg);
+    if (n < 1 || !xyz) { /* a mesh without vertices (fuzz_obj): refused, whatever the spec */
+        FUZZ_CHECK(st == FBF_E_INVALID_ARGUMENT, "select('%s') of %d vertices: %s", spec, n,
+                   fbf_status_string(st));
+        free(mark);
+        return;
+    }
     grammar = select_into(spec, 0, NULL, 0, NULL, NULL, &axes_g, 0, NULL);
     (void)without_suffix(spec, &suffix);
     FUZZ_CHECK(st == FBF_OK ? msg[0] == '\0' : msg[0] != '\0', "select('%s'): %s, message '%s'",
