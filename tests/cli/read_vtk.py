@@ -52,9 +52,13 @@ def read_vtp(path):
 
 
 def check_vtk_module(path, n, nt):
+    """VTK's own XML PolyData reader, when VTK is installed (PyVista brings it; CI sets
+    FBF_REQUIRE_VTK=1, and then its absence is a failure)."""
     try:
         import vtk  # noqa: F401 (optional)
     except ImportError:
+        if os.environ.get("FBF_REQUIRE_VTK") == "1":
+            raise
         return
     r = vtk.vtkXMLPolyDataReader()
     r.SetFileName(path)
@@ -100,6 +104,8 @@ def check_pyvista(path, times, parts):
     try:
         import pyvista
     except ImportError:
+        if os.environ.get("FBF_REQUIRE_VTK") == "1":
+            raise
         return
     reader = pyvista.get_reader(path)
     assert list(reader.time_values) == times, (path, reader.time_values, times)
