@@ -81,7 +81,7 @@ BENCH_LIBS := -lopenblas -llapacke
 DEPS_HDR   := check.h ccd/ccd.h $(SPARSE_HDR)
 BENCH_HDR  := $(DEPS_HDR) cblas.h lapacke.h
 
-.PHONY: all lib test check examples demo bench deps deps-bench install clean
+.PHONY: all lib test test-c check examples demo bench deps deps-bench install clean
 all: lib
 lib: $(STATIC) $(BUILD)/libfiberfluid.so
 
@@ -127,14 +127,18 @@ $(TEST_BIN): $(TEST_OBJ) $(STATIC)
 
 # FBF_MESHES: where the public test meshes are (../shared/meshes beside the checkout).
 FBF_MESHES ?= $(abspath ../shared/meshes)
-# The select suite reads numbers under a German locale (a decimal comma) when one is compiled:
-# localedef puts de_DE into $(BUILD)/locale (LOCPATH) where the system has the locale sources.
-test check: deps
+test-c: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
 	@test -d $(BUILD)/locale/de_DE.UTF-8 || localedef -i de_DE -f UTF-8 $(BUILD)/locale/de_DE.UTF-8 \
 	    >/dev/null 2>&1 || echo "test: no de_DE locale (localedef): the select suite skips its locale check"
 	LOCPATH=$(BUILD)/locale FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
+
+# The select suite reads numbers under a German locale (a decimal comma) when one is compiled:
+# localedef puts de_DE into $(BUILD)/locale (LOCPATH) where the system has the locale sources.
+# make test-c: the Check suite and the embedding checks alone (CI's SUITESPARSE=0 run: the C++
+# and command-line tests do not depend on the solvers).
+test check: test-c
 	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cpp
 	@$(MAKE) --no-print-directory BUILD=$(BUILD) test-cli
 	$(if $(PYTHON_TESTS),@$(MAKE) --no-print-directory test-python)

@@ -197,16 +197,15 @@ static void extent(int n, const double *xyz, int axis, double *lo, double *hi)
     for (i = 0; i < n; i++) *lo = fmin(*lo, xyz[3 * i + axis]), *hi = fmax(*hi, xyz[3 * i + axis]);
 }
 
-/* The first vertex of the least squared distance to p, the coordinates times scale (a power of
- * 2); *best that distance. */
-static int nearest_scaled(int n, const double *xyz, const double p[3], double scale, double *best)
+/* The first vertex of the least squared distance to p (the plain sums); *best that distance. */
+static int nearest_plain(int n, const double *xyz, const double p[3], double *best)
 {
     int i, k, at = 0;
     *best = INFINITY;
     for (i = 0; i < n; i++) {
         double d = 0;
         for (k = 0; k < 3; k++) {
-            const double e = xyz[3 * i + k] * scale - p[k] * scale;
+            const double e = xyz[3 * (size_t)i + k] - p[k];
             d += e * e;
         }
         if (d < *best) *best = d, at = i;
@@ -214,30 +213,56 @@ static int nearest_scaled(int n, const double *xyz, const double p[3], double sc
     return at;
 }
 
-/* The largest magnitude of the coordinates and of p. */
-static double largest(int n, const double *xyz, const double p[3])
+/* A squared distance as s 4^e, s in [1, 12) (e = INT_MIN: the distance 0): no square under- or
+ * overflows whatever the magnitudes (subnormal, or near DBL_MAX, where x - p is taken in
+ * halves). */
+typedef struct scaled_distance {
+    int e;
+    double s;
+} scaled_distance;
+
+static scaled_distance distance_scaled(const double *x, const double p[3])
 {
-    double m = fmax(fabs(p[0]), fmax(fabs(p[1]), fabs(p[2])));
-    int i;
-    for (i = 0; i < 3 * n; i++) m = fmax(m, fabs(xyz[i]));
-    return m;
+    scaled_distance d = {INT_MIN, 0.0};
+    double v[3], m = 0;
+    int k, half = 0;
+    for (k = 0; k < 3; k++) half |= !isfinite(v[k] = x[k] - p[k]);
+    for (k = 0; k < 3 && half; k++) v[k] = 0.5 * x[k] - 0.5 * p[k];
+    for (k = 0; k < 3; k++) m = fmax(m, fabs(v[k]));
+    if (m == 0) return d;
+    d.e = ilogb(m); /* m in [2^e, 2^(e+1)): each v / 2^e in (-2, 2) */
+    for (k = 0; k < 3; k++) {
+        const double t = ldexp(v[k], -d.e);
+        d.s += t * t;
+    }
+    d.e += half;
+    return d;
 }
 
-/* The first vertex of the least squared distance to p, from the plain sums when they are normal
- * numbers (their rounding decides ties as it always has). When every distance overflows (a
- * point or positions beyond 1e154) they are compared again on coordinates times 2^-600, where
- * no square overflows (2 DBL_MAX 2^-600 squared is below 2^850); when the least underflows
- * (distances below 1e-154, every one 0: the first vertex), times 2^600 if that overflows
- * nothing (all magnitudes below 2^400). Scaling by a power of 2 is exact, but for the
- * subnormals of 2^-600. Left as they are: distances below 1e-154 beside a magnitude above 2^400
- * (1e120), a difference of 1e-274 of the largest. */
+/* a < b: s in [1, 12), so exponents two apart decide alone (12 < 4^2). */
+static int scaled_less(scaled_distance a, scaled_distance b)
+{
+    if (b.e == INT_MIN) return 0;
+    if (a.e == INT_MIN) return 1;
+    if (b.e - a.e >= 2 || a.e - b.e >= 2) return a.e < b.e;
+    return a.e == b.e ? a.s < b.s : a.e < b.e ? a.s < 4 * b.s : 4 * a.s < b.s;
+}
+
+/* The first vertex of the least squared distance to p: the plain sums when their least is a
+ * normal number (their rounding decides ties as it always has); when it overflows (a point or
+ * positions beyond 1e154) or underflows (distances below 1e-154), the distances compared as
+ * s 4^e, which neither can. */
 static int nearest(int n, const double *xyz, const double p[3])
 {
     double best;
-    const int at = nearest_scaled(n, xyz, p, 1.0, &best);
-    if (best == INFINITY) return nearest_scaled(n, xyz, p, ldexp(1.0, -600), &best);
-    if (best < DBL_MIN && largest(n, xyz, p) < ldexp(1.0, 400))
-        return nearest_scaled(n, xyz, p, ldexp(1.0, 600), &best);
+    scaled_distance least;
+    int i, at = nearest_plain(n, xyz, p, &best);
+    if (best >= DBL_MIN && best < INFINITY) return at;
+    least = distance_scaled(xyz, p), at = 0;
+    for (i = 1; i < n; i++) {
+        const scaled_distance d = distance_scaled(xyz + 3 * (size_t)i, p);
+        if (scaled_less(d, least)) least = d, at = i;
+    }
     return at;
 }
 

@@ -210,6 +210,21 @@ START_TEST(far_and_tiny_points)
                                          NULL, 0), FBF_OK);
     ck_assert_int_eq(count, 1);
     ck_assert_int_eq(mark[2], 1);
+    /* fuzz_obj (corpus/obj/select_subnormal_beside_huge.obj, CI of issue 23): subnormal
+     * distances beside a coordinate of 1.7e308, where no scaling by one power of 2 fits both */
+    {
+        const double x4[12] = {0, 0, 0, 1.7e308, 0, 0, 1e-320, 2e-320, 0, 0, -1.7e308, 0};
+        ck_assert_int_eq(fbf_select_vertices("nearest:1e-320,1.9e-320,0", 4, x4, 2, mark, &count,
+                                             NULL, NULL, 0), FBF_OK);
+        ck_assert_int_eq(count, 1);
+        ck_assert_int_eq(mark[2], 1);
+        ck_assert_int_eq(fbf_select_vertices("nearest:0,-1e308,0", 4, x4, 2, mark, &count,
+                                             NULL, NULL, 0), FBF_OK);
+        ck_assert_int_eq(mark[3], 1); /* 0.7e308 away; the origin 1e308 (squares overflow) */
+        ck_assert_int_eq(fbf_select_vertices("nearest:1.6e308,1e-300,0", 4, x4, 2, mark, &count,
+                                             NULL, NULL, 0), FBF_OK);
+        ck_assert_int_eq(mark[1], 1);
+    }
     /* an exact match stays the first of equals */
     ck_assert_int_eq(fbf_select_vertices("nearest:0,0,0", 3, x3, 2, mark, &count, NULL, NULL, 0),
                      FBF_OK);
