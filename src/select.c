@@ -106,6 +106,24 @@ static int index_list_ok(const char *s, const char *end)
     return digits > 0;
 }
 
+/* Each range I-J of a well-formed list runs upwards (part of the grammar: 5-3 is refused
+ * without positions too). */
+static fbf_status index_ranges_upward(const char *s, const char *end, message m)
+{
+    while (s < end) {
+        char *e;
+        const long a = strtol(s, &e, 10);
+        long b = a;
+        if (*e == '-' && e < end) b = strtol(e + 1, &e, 10);
+        if (b < a) {
+            fbf__message(m.buf, m.size, "index range %ld-%ld runs backwards", a, b);
+            return FBF_E_INVALID_ARGUMENT;
+        }
+        s = e + 1;
+    }
+    return FBF_OK;
+}
+
 /* `top`, `top=F`: 1 when text is the word (t set), 0 when it is not, -1 for a bad fraction. */
 static int band(const char *text, const char *word, term_kind kind, term *t)
 {
@@ -133,7 +151,7 @@ static fbf_status parse_term(const char *s, const char *end, term *t, message m)
     }
     if (strncmp(text, "index:", 6) == 0) {
         t->kind = TERM_INDEX, t->list = s + 6, t->list_end = end;
-        if (index_list_ok(t->list, end)) return FBF_OK;
+        if (index_list_ok(t->list, end)) return index_ranges_upward(t->list, end, m);
         goto bad;
     }
     if (strncmp(text, "nearest:", 8) == 0) {
@@ -286,11 +304,7 @@ static fbf_status apply_index(const term *t, int n, unsigned char *mark, message
         char *e;
         long a = strtol(s, &e, 10), b = a;
         if (*e == '-' && e < t->list_end) b = strtol(e + 1, &e, 10);
-        if (b < a) {
-            fbf__message(m.buf, m.size, "index range %ld-%ld runs backwards", a, b);
-            return FBF_E_INVALID_ARGUMENT;
-        }
-        if (a < 0 || b >= n) {
+        if (a < 0 || b >= n) { /* b >= a: index_ranges_upward */
             fbf__message(m.buf, m.size, "index %ld%s%.0ld out of range (the mesh has %d "
                          "vertices, 0 .. %d)", a, b != a ? "-" : "", b != a ? b : 0L, n, n - 1);
             return FBF_E_INVALID_ARGUMENT;

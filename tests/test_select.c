@@ -122,6 +122,10 @@ START_TEST(errors)
     ck_assert_uint_eq(axes, FBF_AXIS_X);
     ck_assert_int_eq(fbf_select_vertices("q", 0, NULL, 0, NULL, NULL, &axes, err, sizeof err),
                      FBF_E_INVALID_ARGUMENT);
+    /* a backwards range is the grammar's (fuzz_obj, corpus/obj/select_backwards_range.obj) */
+    ck_assert_int_eq(fbf_select_vertices("index:0,22147483647-4", 0, NULL, 0, NULL, NULL, &axes,
+                                         err, sizeof err), FBF_E_INVALID_ARGUMENT);
+    ck_assert(strstr(err, "runs backwards") != NULL);
     ck_assert_int_eq(fbf_select_vertices(NULL, 10, pts, 2, mark, NULL, NULL, err, sizeof err),
                      FBF_E_INVALID_ARGUMENT);
     ck_assert_int_eq(fbf_select_vertices("all", 10, pts, 3, mark, NULL, NULL, NULL, 0),
