@@ -129,8 +129,9 @@ $(TEST_BIN): $(TEST_OBJ) $(STATIC)
 FBF_MESHES ?= $(abspath ../shared/meshes)
 test-c: deps
 	@$(MAKE) --no-print-directory $(TEST_BIN) $(BUILD)/libfiberfluid.so
-	@test -d $(BUILD)/locale/de_DE.UTF-8 || localedef -i de_DE -f UTF-8 $(BUILD)/locale/de_DE.UTF-8 \
-	    >/dev/null 2>&1 || echo "test: no de_DE locale (localedef): the select suite skips its locale check"
+	@test -d $(BUILD)/locale/de_DE.UTF-8 || { mkdir -p $(BUILD)/locale && \
+	    localedef -i de_DE -f UTF-8 $(BUILD)/locale/de_DE.UTF-8 >/dev/null 2>&1; } || \
+	    echo "test: no de_DE locale (localedef): the select suite skips its locale check"
 	LOCPATH=$(BUILD)/locale FBF_MESHES=$(FBF_MESHES) $(TEST_BIN)
 	FBF_LIBS='$(LIBS)' sh tests/embedding.sh $(BUILD)
 
